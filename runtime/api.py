@@ -1,0 +1,87 @@
+"""The five entry points every format plugs into: read, write, load, save, validate."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from modelgram.runtime import registry
+from modelgram.runtime.document import Document
+from modelgram.runtime.errors import ModelgramError
+
+
+def read_bytes(path) -> bytes:
+    try:
+        return Path(path).read_bytes()
+    except OSError as e:
+        raise ModelgramError(f"cannot read file: {e.strerror or e}", file=str(path)) from None
+
+
+def read(path, format: str | None = None) -> Document:
+    """Parse a file into its format-level document (lossless)."""
+    data = read_bytes(path)
+    spec = registry.get(format) if format else registry.detect(data[:64], str(path))
+    try:
+        doc = spec.parse(data)
+    except ModelgramError as e:
+        e.file = e.file or str(path)
+        raise
+    doc.meta["source"] = str(path)
+    return doc
+
+
+def parse(data: bytes, format: str | None = None, filename: str | None = None) -> Document:
+    spec = registry.get(format) if format else registry.detect(bytes(data[:64]), filename)
+    return spec.parse(data)
+
+
+def dumps(doc: Document) -> bytes:
+    return doc.spec.build(doc)
+
+
+def write(doc: Document, path, format: str | None = None) -> None:
+    """Write a document; the file appears atomically (temporary file, then rename)."""
+    spec = registry.get(format) if format else doc.spec
+    if spec.id != doc.format:
+        raise ModelgramError(f"a {doc.format} document cannot be written as {spec.id}; "
+                             "use save(load(...)) to convert through the scene")
+    write_atomic(path, spec.build(doc))
+
+
+def load(path, format: str | None = None):
+    """Read a file and map it into the scene model."""
+    doc = read(path, format)
+    scene = doc.spec.scene_module().to_scene(doc)
+    scene.metadata.setdefault("source_format", doc.format)
+    return scene
+
+
+def save(scene, path, format: str | None = None, **options) -> Document:
+    """Encode a scene into a format (by name or by the path's extension) and write it."""
+    spec = registry.get(format) if format else registry.get(Path(path).suffix or str(path))
+    doc = spec.scene_module().from_scene(scene, **options)
+    write_atomic(path, spec.build(doc))
+    return doc
+
+
+def write_atomic(path, data: bytes) -> None:
+    """Never leaves a half-written file: write beside the target, fsync, rename over it."""
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    except OSError as e:
+        raise ModelgramError(f"cannot write file: {e.strerror or e}", file=str(path)) from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except OSError as e:
+        Path(tmp).unlink(missing_ok=True)
+        raise ModelgramError(f"cannot write file: {e.strerror or e}", file=str(path)) from None
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

@@ -1,0 +1,130 @@
+"""The catalogue of finding codes, and the Finding itself.
+
+Every code any validator can emit is a `Code` here: the engine's generic codes are declared in
+this module, each format's own codes in its schema module's registration. `all_codes()` gathers
+both; `codegen/` renders the catalogue into docs/CODES.md.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+
+class Severity(enum.IntEnum):
+    INFO = 0
+    WARNING = 1
+    ERROR = 2
+
+    @classmethod
+    def parse(cls, text: str) -> "Severity":
+        try:
+            return cls[text.strip().upper()]
+        except KeyError:
+            raise ValueError(f"unknown severity {text!r} (use error, warning or info)") from None
+
+    def __str__(self) -> str:
+        return self.name.lower()
+
+
+@dataclass(frozen=True)
+class Code:
+    """A stable finding code: what it means, how bad by default, which pass emits it."""
+
+    code: str
+    severity: Severity
+    message: str          # str.format template over the finding's arguments
+    pass_name: str        # STRUCTURE, COUNTS, LIMITS, INDEX_RANGE, OFFSETS, ...
+    doc: str
+
+    def __call__(self, *, path: str = "", offset: int | None = None, line: int | None = None,
+                 column: int | None = None, **args) -> "Finding":
+        return Finding(self.code, self.severity, self.message.format(**args), path, offset,
+                       line, column)
+
+
+@dataclass
+class Finding:
+    code: str
+    severity: Severity
+    message: str
+    path: str = ""
+    offset: int | None = None
+    line: int | None = None
+    column: int | None = None
+    count: int = 1            # identical findings folded into one
+
+    def to_json(self) -> dict:
+        return {"code": self.code, "severity": str(self.severity), "message": self.message,
+                "path": self.path, "offset": self.offset, "line": self.line,
+                "column": self.column, **({"count": self.count} if self.count != 1 else {})}
+
+    def location(self) -> str:
+        if self.line is not None:
+            return f"{self.line}:{self.column or 0}"
+        if self.offset is not None:
+            return f"@{self.offset}"
+        return ""
+
+
+E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
+
+# Codes of the shared engines, emitted for any format.
+GENERIC: tuple[Code, ...] = (
+    Code("IO_UNREADABLE", E, "cannot read file: {reason}", "IO",
+         "The file could not be opened or read."),
+    Code("FORMAT_UNKNOWN", E, "no registered format matches this file", "IO",
+         "Neither the content nor the extension identify a known format."),
+    Code("STRUCT_UNREADABLE", E, "{reason}", "STRUCTURE",
+         "The stream cannot be parsed past this point (truncated, wrong magic, lying count). "
+         "Validation stops here with this one fatal finding."),
+    Code("STRUCT_BLOCK_OUTSIDE_FILE", E,
+         "{block} spans bytes {start}..{stop} but the file has {size} bytes", "OFFSETS",
+         "A block addressed by an offset and a count extends past the end of the file."),
+    Code("STRUCT_BLOCK_PAST_END", E,
+         "{block} ends at byte {stop}, past the declared end {end}", "OFFSETS",
+         "A block lies (partly) beyond the end offset the header declares."),
+    Code("STRUCT_END_MISMATCH", W, "declared end {end} differs from the file size {size}", "OFFSETS",
+         "The header's end offset is not the file's size (trailing or missing bytes)."),
+    Code("STRUCT_BLOCK_OVERLAP", W, "{block} overlaps {other}", "OFFSETS",
+         "Two blocks share bytes; a writer never produces this."),
+    Code("STRUCT_UNREFERENCED_BYTES", I, "{size} bytes at {start} belong to no block", "OFFSETS",
+         "Bytes that no offset points to; kept so that the file round-trips exactly."),
+    Code("STRUCT_DERIVED_MISMATCH", E, "{field} is {value}, the data implies {expected}", "COUNTS",
+         "A size or count field disagrees with the data it describes."),
+    Code("STRUCT_CONST_MISMATCH", E, "{field} is {value}, expected {expected}", "STRUCTURE",
+         "A field with one allowed value (a version number) has another."),
+    Code("COUNT_NOT_POSITIVE", E, "{field} is {value}; the loader requires at least one", "COUNTS",
+         "A count that the engine's loader requires to be greater than zero."),
+    Code("LIMIT_EXCEEDED", E, "{field} is {value}, over the {tier} limit {limit} ({source})",
+         "LIMITS", "A count or size over a limit of the selected profile's tiers."),
+    Code("INDEX_OUT_OF_RANGE", E, "{field} is {value}, not in 0..{bound} ({what})",
+         "INDEX_RANGE", "An index points outside the array it indexes."),
+    Code("STRING_UNTERMINATED", W, "{field} fills all {size} bytes with no NUL terminator",
+         "STRUCTURE", "A fixed-width C string that the engine would read past its end."),
+    Code("FLOAT_NOT_FINITE", E, "{field} is {value}", "FLOAT_FINITE",
+         "A NaN or infinite float where a finite number is required."),
+    Code("REPORT_TRUNCATED", I, "{count} more findings not shown (limit {limit})", "REPORT",
+         "The report was capped; raise --max to see more."),
+)
+
+
+def all_codes() -> dict[str, Code]:
+    """Generic codes plus every registered format's codes, by code."""
+    from modelgram.runtime import registry
+
+    codes = {c.code: c for c in GENERIC}
+    for fmt in registry.formats():
+        for c in fmt.codes:
+            codes.setdefault(c.code, c)
+    return codes
+
+
+def code(name: str) -> Code:
+    for c in GENERIC:
+        if c.code == name:
+            return c
+    codes = all_codes()
+    if name in codes:
+        return codes[name]
+    raise KeyError(name)

@@ -1,0 +1,77 @@
+"""The format-level document: everything a file holds, as the grammar names it.
+
+`data` maps the grammar's field names to values (ints, bytes, numpy arrays for bulk blocks);
+`meta` is the engine's bookkeeping (the layout found on parse, findings, the source path) and
+never part of equality. Decoded views of the format (positions, normals, uvs) are methods
+looked up in the format's registration: `doc.view("positions")`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(eq=False)
+class Document:
+    format: str
+    data: dict[str, Any]
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __getitem__(self, key: str) -> Any:
+        return self.data[key]
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        self.data[key] = value
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.data
+
+    @property
+    def spec(self):
+        from modelgram.runtime import registry
+        return registry.get(self.format)
+
+    def view(self, name: str, *args, **kwargs):
+        """A decoded view declared by the format (e.g. 'positions', 'normals', 'uvs')."""
+        views = self.spec.views
+        if name not in views:
+            raise KeyError(f"{self.format} has no view {name!r} (it has {', '.join(views)})")
+        return views[name](self, *args, **kwargs)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Document):
+            return NotImplemented
+        return self.format == other.format and same_value(self.data, other.data)
+
+    def without(self, *names: str) -> "Document":
+        """A copy without the named fields (to show that build derives them)."""
+        return Document(self.format, {k: v for k, v in self.data.items() if k not in names},
+                        dict(self.meta))
+
+    def __repr__(self) -> str:
+        parts = []
+        for k, v in self.data.items():
+            if isinstance(v, np.ndarray):
+                parts.append(f"{k}=<{len(v)} x {v.dtype.itemsize} B>")
+            elif isinstance(v, (list, tuple)):
+                parts.append(f"{k}=[{len(v)}]")
+            else:
+                parts.append(f"{k}={v!r}")
+        return f"Document({self.format}: {', '.join(parts)})"
+
+
+def same_value(a: Any, b: Any) -> bool:
+    """Deep equality where arrays compare by dtype, shape and bytes (so NaN == NaN, -0 != 0)."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        if not (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)):
+            return False
+        return a.dtype == b.dtype and a.shape == b.shape and \
+            np.ascontiguousarray(a).tobytes() == np.ascontiguousarray(b).tobytes()
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(same_value(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(same_value(x, y) for x, y in zip(a, b))
+    return type(a) is type(b) and a == b

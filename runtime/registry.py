@@ -1,0 +1,114 @@
+"""The format registry. Each module in `schemas/` ends with one `register(FormatSpec(...))`;
+nothing central lists the formats. Modules are imported on first use, so `import modelgram`
+stays light."""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from modelgram.runtime.errors import FormatNotFound
+
+ENGINES = {"binary": "modelgram.runtime.binary"}
+
+
+@dataclass(frozen=True)
+class FormatSpec:
+    id: str
+    title: str
+    extensions: tuple[str, ...]           # lower case, with the dot: (".md2",)
+    engine: str                           # key of ENGINES
+    grammar: Any
+    magic: bytes | None = None            # content at offset 0 that identifies the format
+    sniff: Callable[[bytes], bool] | None = None   # for formats without magic
+    limits: tuple = ()                    # runtime.rules.Limit
+    rules: tuple = ()                     # other runtime.rules checks
+    codes: tuple = ()                     # every Code the format can emit (rules' codes included)
+    profiles: dict[str, frozenset[str]] = field(default_factory=dict)   # name -> limit tiers
+    default_profile: str = "default"
+    views: dict[str, Callable] = field(default_factory=dict)
+    scene: str | None = None              # module with to_scene(doc) / from_scene(scene)
+    can_read: bool = True
+    can_write: bool = True
+    can_validate: bool = True
+    spec_note: str = ""                   # spec_notes/<file>
+
+    def engine_module(self):
+        return importlib.import_module(ENGINES[self.engine])
+
+    def scene_module(self):
+        if not self.scene:
+            from modelgram.runtime.errors import UnsupportedOperation
+            raise UnsupportedOperation(f"{self.id} has no scene mapping")
+        return importlib.import_module(self.scene)
+
+    def parse(self, data: bytes):
+        return self.engine_module().parse(self.grammar, data, self.id)
+
+    def build(self, doc) -> bytes:
+        return self.engine_module().build(self.grammar, doc)
+
+    def matches(self, head: bytes) -> bool:
+        if self.magic is not None:
+            return head.startswith(self.magic)
+        return bool(self.sniff and self.sniff(head))
+
+
+_FORMATS: dict[str, FormatSpec] = {}
+_loaded = False
+
+
+def register(spec: FormatSpec) -> FormatSpec:
+    if spec.id in _FORMATS and _FORMATS[spec.id] is not spec:
+        raise ValueError(f"format {spec.id!r} registered twice")
+    _FORMATS[spec.id] = spec
+    return spec
+
+
+def _load_all() -> None:
+    global _loaded
+    if _loaded:
+        return
+    import modelgram.schemas as pkg
+    for info in pkgutil.iter_modules(pkg.__path__):
+        if not info.name.startswith("_"):
+            importlib.import_module(f"{pkg.__name__}.{info.name}")
+    _loaded = True
+
+
+def formats() -> list[FormatSpec]:
+    _load_all()
+    return sorted(_FORMATS.values(), key=lambda s: s.id)
+
+
+def get(name: str) -> FormatSpec:
+    """A format by id or extension ('md2', '.md2', 'MD2')."""
+    _load_all()
+    key = name.lower().strip()
+    if key in _FORMATS:
+        return _FORMATS[key]
+    ext = key if key.startswith(".") else "." + key
+    for spec in _FORMATS.values():
+        if ext in spec.extensions:
+            return spec
+    known = ", ".join(sorted(_FORMATS))
+    raise FormatNotFound(f"unknown format {name!r} (known: {known})")
+
+
+def detect(head: bytes, filename: str | None = None) -> FormatSpec:
+    """Content first (magic or sniffing rule), the file name's extension second."""
+    _load_all()
+    for spec in formats():
+        if spec.matches(head):
+            return spec
+    if filename:
+        suffixes = [s.lower() for s in Path(filename).suffixes]
+        for n in range(len(suffixes), 0, -1):
+            ext = "".join(suffixes[-n:])
+            for spec in formats():
+                if ext in spec.extensions:
+                    return spec
+    raise FormatNotFound("no registered format matches this file", file=filename)

@@ -1,0 +1,234 @@
+"""Declarative checks that schemas list, and their one generic evaluator.
+
+A schema says *what* must hold (`Limit("num_xyz", 2048, ...)`, `IndexRange("tris",
+"index_xyz", bound="num_xyz", ...)`); this module checks it on any document with numpy arrays,
+vectorised, and turns each violation into a Finding with a JSON pointer and a byte offset.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterator
+
+import numpy as np
+
+from modelgram.runtime.catalogue import Code, Finding, Severity
+
+E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
+
+
+@dataclass(frozen=True)
+class Limit:
+    """`field` must be <= limit (or < limit when `inclusive`, like ioquake3's `>=` checks).
+    Applies when one of its `tiers` is in the selected profile."""
+
+    field: str
+    limit: int
+    tiers: tuple[str, ...]
+    code: str
+    source: str
+    scope: str = "model"
+    severity: Severity = E
+    inclusive: bool = False
+    doc: str = ""
+
+    def codes(self):
+        op = ">=" if self.inclusive else ">"
+        return [Code(self.code, self.severity,
+                     "{field} is {value}, over the {tier} limit {limit} ({source})", "LIMITS",
+                     self.doc or f"{self.field} {op} {self.limit} per {self.scope} "
+                                 f"({', '.join(self.tiers)}; {self.source}).")]
+
+
+@dataclass(frozen=True)
+class Positive:
+    """A count the loader requires to be > 0."""
+
+    field: str
+    code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{field} is {value}; the loader requires at least one",
+                     "COUNTS", self.doc or f"{self.field} must be greater than zero.")]
+
+
+@dataclass(frozen=True)
+class IndexRange:
+    """Every value of `block[field]` (a record field path) lies in 0 .. bound-1; `bound` is a
+    header field name or a number."""
+
+    block: str
+    field: str
+    bound: str | int
+    code: str
+    what: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{field} is {value}, not below {bound_name} = {bound} ({what})",
+                     "INDEX_RANGE", self.doc or f"{self.block}[].{self.field} must index "
+                                                f"{self.what} (< {self.bound}).")]
+
+
+@dataclass(frozen=True)
+class Terminated:
+    """Fixed-width C strings in `block[field]` (or header `field` when block is None) must
+    hold a NUL within their width."""
+
+    block: str | None
+    field: str
+    code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, W, "{field} fills all {size} bytes with no NUL terminator",
+                     "STRUCTURE", self.doc or f"{self.field} must be NUL-terminated.")]
+
+
+@dataclass(frozen=True)
+class Finite:
+    """Floats in `block[field]` must be finite."""
+
+    block: str
+    field: str
+    code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{field} is {value}", "FLOAT_FINITE",
+                     self.doc or f"{self.block}[].{self.field} must be finite.")]
+
+
+@dataclass(frozen=True)
+class RunListWalk:
+    """The run list in `block` must end with its 0 exactly at the block's end; item field
+    `index` must be < `bound`."""
+
+    runlist: object        # runtime.binary.RunList
+    index: str
+    bound: str
+    code_walk: str
+    code_index: str
+    what: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code_walk, E, "{problem}", "STRUCTURE",
+                     self.doc or f"walking {self.runlist.block} must consume exactly its words, "
+                                 "ending with the 0 count."),
+                Code(self.code_index, E, "{field} is {value}, not below {bound_name} = {bound} ({what})",
+                     "INDEX_RANGE", f"{self.runlist.block} vertex {self.index} must be < {self.bound}.")]
+
+
+# ---------------------------------------------------------------------------------------------
+
+def _value(doc, name):
+    return int(doc.data[name]) if not isinstance(name, int) else name
+
+
+def check(rule, doc, spec, tiers: frozenset[str], locate, budget: int) -> tuple[list[Finding], int]:
+    """Findings of one rule (at most `budget` of them) and how many there are in all.
+    `locate(block, index, field_path, flat_k)` gives a byte offset or None."""
+    codes = {c.code: c for c in rule.codes()}
+    if isinstance(rule, Limit):
+        if not set(rule.tiers) & tiers:
+            return [], 0
+        value = _value(doc, rule.field)
+        over = value >= rule.limit if rule.inclusive else value > rule.limit
+        if not over:
+            return [], 0
+        tier = "/".join(t for t in rule.tiers if t in tiers)
+        return [codes[rule.code](field=rule.field, value=value, tier=tier, limit=rule.limit,
+                                 source=rule.source, path="/" + rule.field,
+                                 offset=locate(None, None, rule.field, 0))], 1
+    if isinstance(rule, Positive):
+        value = _value(doc, rule.field)
+        if value > 0:
+            return [], 0
+        return [codes[rule.code](field=rule.field, value=value, path="/" + rule.field,
+                                 offset=locate(None, None, rule.field, 0))], 1
+    if isinstance(rule, IndexRange):
+        bound = _value(doc, rule.bound)
+        values = _column(doc.data[rule.block], rule.field)
+        bad = (values < 0) | (values >= bound)
+        return _elementwise(codes[rule.code], rule.block, rule.field, values, bad, locate, budget,
+                            bound=bound, bound_name=rule.bound if isinstance(rule.bound, str) else rule.what,
+                            what=rule.what)
+    if isinstance(rule, Finite):
+        values = _column(doc.data[rule.block], rule.field)
+        bad = ~np.isfinite(values)
+        return _elementwise(codes[rule.code], rule.block, rule.field, values, bad, locate, budget)
+    if isinstance(rule, Terminated):
+        if rule.block is None:
+            raw = np.array([doc.data[rule.field]], dtype=f"S{len(doc.data[rule.field])}")
+        else:
+            raw = _column(doc.data[rule.block], rule.field)
+        width = raw.dtype.itemsize
+        # numpy drops trailing NULs on access: a full-width item had none at all.
+        lengths = np.char.str_len(raw) if raw.size else np.zeros(0, int)
+        full = lengths == width
+        if np.any(full):
+            as_bytes = raw.view(np.uint8).reshape(raw.shape + (width,))
+            full &= ~np.any(as_bytes == 0, axis=-1)
+        return _elementwise(codes[rule.code], rule.block, rule.field, raw, full, locate, budget,
+                            size=width)
+    if isinstance(rule, RunListWalk):
+        return _check_runs(rule, doc, codes, locate, budget)
+    raise TypeError(f"unknown rule {rule!r}")
+
+
+def _column(arr: np.ndarray, path: str) -> np.ndarray:
+    for part in path.split("/") if path else ():
+        arr = arr[part]
+    return arr
+
+
+def _elementwise(code: Code, block, field, values, bad, locate, budget, **args):
+    total = int(np.count_nonzero(bad))
+    if not total:
+        return [], 0
+    out = []
+    idx = np.argwhere(bad)[:budget]
+    for pos in idx:
+        record, rest = int(pos[0]), [int(p) for p in pos[1:]]
+        flat = int(np.ravel_multi_index(rest, values.shape[1:])) if rest else 0
+        parts = [block, str(record)] + (field.split("/") if field else []) + [str(p) for p in rest]
+        ptr = "/" + "/".join(parts) if block else "/" + field
+        name = ptr[1:].replace("/", ".")
+        v = values[tuple(pos)]
+        v = v.decode("latin-1") if isinstance(v, bytes) else v.item() if hasattr(v, "item") else v
+        out.append(code(field=name, value=v, path=ptr, offset=locate(block, record, field, flat), **args))
+    return out, total
+
+
+def _check_runs(rule: RunListWalk, doc, codes, locate, budget):
+    from modelgram.runtime.binary import decode_runs
+
+    block = rule.runlist.block
+    runs, problems = decode_runs(rule.runlist, doc.data[block])
+    out, total = [], 0
+    for kind, word in problems:
+        text = {"unterminated": "the list has no terminating 0 count",
+                "overrun": "a run at word {w} needs more words than the list has",
+                "trailing": "words after the terminating 0 count, from word {w}"}[kind]
+        out.append(codes[rule.code_walk](problem=text.format(w=word), path=f"/{block}/{word}",
+                                         offset=locate(block, word, None, 0)))
+        total += 1
+    bound = _value(doc, rule.bound)
+    for run in runs:
+        values = run.items[rule.index]
+        bad = (values < 0) | (values >= bound)
+        n = int(np.count_nonzero(bad))
+        if not n:
+            continue
+        total += n
+        per = run.items.dtype.itemsize // 4
+        fo = run.items.dtype.fields[rule.index][1] // 4
+        for j in np.flatnonzero(bad)[:max(0, budget - len(out))]:
+            word = run.word + 1 + int(j) * per + fo
+            out.append(codes[rule.code_index](
+                field=f"{block}[{word}]", value=int(values[j]), bound=bound, bound_name=rule.bound,
+                what=rule.what,
+                path=f"/{block}/{word}", offset=locate(block, word, None, 0)))
+    return out, total

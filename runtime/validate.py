@@ -1,0 +1,161 @@
+"""Validation: collect every finding of a file, then apply the user's settings.
+
+Order: read the bytes, detect the format, parse (an unreadable stream is one fatal
+STRUCT_UNREADABLE finding with its location), the engine's structural findings, then the
+format's rules under the selected profile. Settings: `ignore` / `only` codes, severity
+overrides per code, and a cap on how many findings are kept (`truncated` says so).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterable, Mapping
+
+from modelgram.runtime.catalogue import Finding, Severity, code
+from modelgram.runtime.errors import FormatNotFound, ModelgramError
+
+
+@dataclass
+class Report:
+    file: str | None
+    format: str | None
+    profile: str | None
+    findings: list[Finding] = field(default_factory=list)
+    truncated: bool = False
+    total: int = 0          # findings before the cap
+
+    @property
+    def errors(self) -> int:
+        return sum(f.severity == Severity.ERROR for f in self.findings)
+
+    @property
+    def warnings(self) -> int:
+        return sum(f.severity == Severity.WARNING for f in self.findings)
+
+    @property
+    def ok(self) -> bool:
+        return self.errors == 0
+
+    def codes(self) -> list[str]:
+        return [f.code for f in self.findings]
+
+    def to_json(self) -> dict:
+        return {"file": self.file, "format": self.format, "profile": self.profile,
+                "ok": self.ok, "errors": self.errors, "warnings": self.warnings,
+                "total": self.total, "truncated": self.truncated,
+                "findings": [f.to_json() for f in self.findings]}
+
+    def to_text(self) -> str:
+        lines = []
+        name = self.file or "<bytes>"
+        for f in self.findings:
+            loc = f.location()
+            where = f"{name}:{loc}" if loc else name
+            count = f" (x{f.count})" if f.count > 1 else ""
+            lines.append(f"{where}: {f.severity}: {f.code}: {f.message}{count}"
+                         + (f" [{f.path}]" if f.path else ""))
+        verdict = "ok" if self.ok else "FAILED"
+        more = f", {self.total - len(self.findings)} more not shown" if self.truncated else ""
+        lines.append(f"{name}: {verdict} ({self.format or '?'}, profile {self.profile or '-'}): "
+                     f"{self.errors} errors, {self.warnings} warnings{more}")
+        return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class Settings:
+    profile: str | None = None
+    ignore: frozenset[str] = frozenset()
+    only: frozenset[str] = frozenset()
+    severity: Mapping[str, Severity] = field(default_factory=dict)
+    max_findings: int = 1000
+
+    def keeps(self, f: Finding) -> bool:
+        if self.only and f.code not in self.only:
+            return False
+        return f.code not in self.ignore
+
+
+def validate(source, *, format: str | None = None, profile: str | None = None,
+             ignore: Iterable[str] = (), only: Iterable[str] = (),
+             severity: Mapping[str, str | Severity] | None = None,
+             max_findings: int = 1000) -> Report:
+    """Validate a file path, bytes, or a Document. Never raises for bad content."""
+    from modelgram.runtime import registry
+    from modelgram.runtime.document import Document
+
+    sev = {k: v if isinstance(v, Severity) else Severity.parse(v) for k, v in (severity or {}).items()}
+    settings = Settings(profile, frozenset(ignore), frozenset(only), sev, max(1, max_findings))
+    name = None
+    raw: list[Finding] = []
+    spec = None
+    if isinstance(source, Document):
+        spec, doc = source.spec, source
+        raw += doc.meta.get("findings", [])
+    else:
+        if isinstance(source, (bytes, bytearray, memoryview)):
+            data = bytes(source)
+        else:
+            name = str(source)
+            try:
+                data = Path(source).read_bytes()
+            except OSError as e:
+                return _finish(Report(name, None, profile),
+                               [code("IO_UNREADABLE")(reason=e.strerror or str(e))], settings)
+        try:
+            spec = registry.get(format) if format else registry.detect(data[:64], name)
+        except FormatNotFound:
+            return _finish(Report(name, None, profile), [code("FORMAT_UNKNOWN")()], settings)
+        try:
+            doc = spec.parse(data)
+        except ModelgramError as e:
+            return _finish(Report(name, spec.id, profile or spec.default_profile),
+                           [code("STRUCT_UNREADABLE")(reason=e.message, path=e.path, offset=e.offset,
+                                                      line=e.line, column=e.column)], settings)
+        raw += doc.meta.get("findings", [])
+    profile = profile or spec.default_profile
+    if profile not in spec.profiles:
+        raise ModelgramError(f"{spec.id} has no profile {profile!r} "
+                             f"(it has {', '.join(spec.profiles)})")
+    found, unlisted = run_rules(spec, doc, spec.profiles[profile], settings)
+    return _finish(Report(name, spec.id, profile), raw + found, settings, unlisted)
+
+
+def run_rules(spec, doc, tiers, settings: Settings | None = None) -> tuple[list[Finding], int]:
+    """The rules' findings, each rule listing at most the cap; and how many it left unlisted
+    (counted, never materialised: a file with a million bad indices stays cheap)."""
+    from modelgram.runtime import rules
+
+    settings = settings or Settings()
+    locate = spec.engine_module().locator(spec.grammar, doc)
+    out: list[Finding] = []
+    unlisted = 0
+    for rule in (*spec.limits, *spec.rules):
+        if not any(settings.keeps(_probe(c.code)) for c in rule.codes()):
+            continue
+        found, total = rules.check(rule, doc, spec, tiers, locate, settings.max_findings)
+        out += found
+        if found and settings.keeps(found[-1]):
+            unlisted += total - len(found)
+    return out, unlisted
+
+
+def _probe(code_name: str) -> Finding:
+    return Finding(code_name, Severity.INFO, "")
+
+
+def _finish(report: Report, raw: list[Finding], settings: Settings, unlisted: int = 0) -> Report:
+    kept = []
+    for f in raw:
+        if not settings.keeps(f):
+            continue
+        if f.code in settings.severity:
+            f.severity = settings.severity[f.code]
+        kept.append(f)
+    report.total = sum(f.count for f in kept) + unlisted
+    report.truncated = unlisted > 0
+    if len(kept) > settings.max_findings:
+        report.truncated = True
+        kept = kept[:settings.max_findings]
+    report.findings = kept
+    return report
