@@ -87,6 +87,14 @@ class BinaryGrammar:
             names.add(self.end)
         return names
 
+    def magic_fields(self) -> dict[str, Any]:
+        return {sc.name: sc.subcon.value for sc in self.header.subcons
+                if isinstance(sc.subcon, cs.Const)}
+
+    def expected_fields(self) -> dict[str, Any]:
+        return {sc.name: sc.subcon.value for sc in self.header.subcons
+                if isinstance(sc.subcon, Expect)}
+
     def const_fields(self) -> dict[str, Any]:
         """Header fields with one allowed value: magic (Const) and versions (Expect)."""
         out = {}
@@ -256,6 +264,11 @@ def parse(grammar: BinaryGrammar, data: bytes | bytearray | memoryview, fmt_id: 
                 field=b.record_size, value=values[b.record_size], expected=dt.itemsize,
                 path=_ptr(b.record_size), offset=_header_offset(grammar, b.record_size)))
 
+    for sc in grammar.header.subcons:
+        if isinstance(sc.subcon, Expect) and values[sc.name] != sc.subcon.value:
+            findings.append(code("STRUCT_CONST_MISMATCH")(
+                field=sc.name, value=values[sc.name], expected=sc.subcon.value,
+                path=_ptr(sc.name), offset=_header_offset(grammar, sc.name)))
     derived = _derive(grammar, blocks)
     pins = {k: values[k] for k in derived if values.get(k) != derived[k]}
     findings += _layout_findings(grammar, values, spans, size)
@@ -415,7 +428,10 @@ def _assign(out: np.ndarray, value) -> None:
         elif out.dtype[name].kind == "S" or (out.dtype[name].subdtype and out.dtype[name].subdtype[0].kind == "S"):
             out[name] = [s.encode("latin-1") if isinstance(s, str) else s for s in src]
         else:
-            out[name] = np.asarray(src)
+            src = np.asarray(src)
+            if src.size == out[name].size:     # [[]] for an empty subarray has lost its shape
+                src = src.reshape(out[name].shape)
+            out[name] = src
 
 
 def build(grammar: BinaryGrammar, doc: Document) -> bytes:
@@ -510,23 +526,34 @@ def encode_runs(runlist: RunList, runs: Sequence[tuple[str, np.ndarray]]) -> np.
 # locations for findings
 
 def locator(grammar: BinaryGrammar, doc: Document) -> Callable:
-    """locate(block, record, field_path, k) -> byte offset of that element in the file
-    (the parsed file's offsets, or the canonical layout for a built document)."""
+    """locate(block, record, inner) -> file offset of byte `inner` of that record; for the
+    header, locate(None, field_name, 0). Uses the parsed offsets (or the canonical layout of a
+    built document). `locate.dtype(block)` is the block's record dtype."""
     derived = _derive(grammar, coerce_blocks(grammar, doc.data))
 
-    def locate(block, record, field_path, k):
+    def locate(block, record, inner):
         if block is None:
             try:
-                return _header_offset(grammar, field_path)
+                return _header_offset(grammar, record)
             except KeyError:
                 return None
         b = grammar.block(block)
         arr = doc.data[block]
-        base = doc.data.get(b.offset, derived[b.offset]) + record * arr.dtype.itemsize
-        if not field_path:
-            return base
-        off, sub = field_offset(arr.dtype, field_path)
-        elem = sub.subdtype[0].itemsize if sub.subdtype else sub.itemsize
-        return base + off + k * elem
+        return int(doc.data.get(b.offset, derived[b.offset])) + record * arr.dtype.itemsize + inner
 
+    locate.dtype = lambda block: doc.data[block].dtype
     return locate
+
+
+def coerce(grammar: BinaryGrammar, data: dict) -> dict:
+    """Plain data (from JSON or a user) -> document data: blocks as structured arrays."""
+    return {**data, **coerce_blocks(grammar, data)}
+
+
+def complete(grammar: BinaryGrammar, doc: Document) -> Document:
+    """The document with every derived field filled in as build would write it (so rules can
+    run on a document built in Python, before it is written)."""
+    blocks = coerce_blocks(grammar, doc.data)
+    values = {**grammar.magic_fields(), **grammar.expected_fields(), **doc.data, **blocks,
+              **_derive(grammar, blocks)}
+    return Document(doc.format, values, dict(doc.meta))

@@ -78,9 +78,6 @@ GENERIC: tuple[Code, ...] = (
     Code("STRUCT_UNREADABLE", E, "{reason}", "STRUCTURE",
          "The stream cannot be parsed past this point (truncated, wrong magic, lying count). "
          "Validation stops here with this one fatal finding."),
-    Code("STRUCT_BLOCK_OUTSIDE_FILE", E,
-         "{block} spans bytes {start}..{stop} but the file has {size} bytes", "OFFSETS",
-         "A block addressed by an offset and a count extends past the end of the file."),
     Code("STRUCT_BLOCK_PAST_END", E,
          "{block} ends at byte {stop}, past the declared end {end}", "OFFSETS",
          "A block lies (partly) beyond the end offset the header declares."),
@@ -94,18 +91,6 @@ GENERIC: tuple[Code, ...] = (
          "A size or count field disagrees with the data it describes."),
     Code("STRUCT_CONST_MISMATCH", E, "{field} is {value}, expected {expected}", "STRUCTURE",
          "A field with one allowed value (a version number) has another."),
-    Code("COUNT_NOT_POSITIVE", E, "{field} is {value}; the loader requires at least one", "COUNTS",
-         "A count that the engine's loader requires to be greater than zero."),
-    Code("LIMIT_EXCEEDED", E, "{field} is {value}, over the {tier} limit {limit} ({source})",
-         "LIMITS", "A count or size over a limit of the selected profile's tiers."),
-    Code("INDEX_OUT_OF_RANGE", E, "{field} is {value}, not in 0..{bound} ({what})",
-         "INDEX_RANGE", "An index points outside the array it indexes."),
-    Code("STRING_UNTERMINATED", W, "{field} fills all {size} bytes with no NUL terminator",
-         "STRUCTURE", "A fixed-width C string that the engine would read past its end."),
-    Code("FLOAT_NOT_FINITE", E, "{field} is {value}", "FLOAT_FINITE",
-         "A NaN or infinite float where a finite number is required."),
-    Code("REPORT_TRUNCATED", I, "{count} more findings not shown (limit {limit})", "REPORT",
-         "The report was capped; raise --max to see more."),
 )
 
 

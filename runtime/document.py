@@ -41,10 +41,20 @@ class Document:
             raise KeyError(f"{self.format} has no view {name!r} (it has {', '.join(views)})")
         return views[name](self, *args, **kwargs)
 
+    def content(self) -> dict[str, Any]:
+        """The data without the fields the engine derives (counts, offsets, sizes, magic,
+        version): what two documents must share to describe the same file."""
+        grammar = self.spec.grammar
+        if not hasattr(grammar, "derived_fields"):
+            return self.data
+        derived = set(grammar.derived_fields()) | set(grammar.magic_fields())
+        defaults = grammar.expected_fields()          # a version left out builds as expected
+        return {**defaults, **{k: v for k, v in self.data.items() if k not in derived}}
+
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Document):
             return NotImplemented
-        return self.format == other.format and same_value(self.data, other.data)
+        return self.format == other.format and same_value(self.content(), other.content())
 
     def without(self, *names: str) -> "Document":
         """A copy without the named fields (to show that build derives them)."""

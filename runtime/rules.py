@@ -129,7 +129,8 @@ def _value(doc, name):
 
 def check(rule, doc, spec, tiers: frozenset[str], locate, budget: int) -> tuple[list[Finding], int]:
     """Findings of one rule (at most `budget` of them) and how many there are in all.
-    `locate(block, index, field_path, flat_k)` gives a byte offset or None."""
+    `locate(block, record, inner)` gives the byte offset of a record's byte `inner` (of a
+    header field when block is None and record is its name), or None."""
     codes = {c.code: c for c in rule.codes()}
     if isinstance(rule, Limit):
         if not set(rule.tiers) & tiers:
@@ -141,13 +142,13 @@ def check(rule, doc, spec, tiers: frozenset[str], locate, budget: int) -> tuple[
         tier = "/".join(t for t in rule.tiers if t in tiers)
         return [codes[rule.code](field=rule.field, value=value, tier=tier, limit=rule.limit,
                                  source=rule.source, path="/" + rule.field,
-                                 offset=locate(None, None, rule.field, 0))], 1
+                                 offset=locate(None, rule.field, 0))], 1
     if isinstance(rule, Positive):
         value = _value(doc, rule.field)
         if value > 0:
             return [], 0
         return [codes[rule.code](field=rule.field, value=value, path="/" + rule.field,
-                                 offset=locate(None, None, rule.field, 0))], 1
+                                 offset=locate(None, rule.field, 0))], 1
     if isinstance(rule, IndexRange):
         bound = _value(doc, rule.bound)
         values = _column(doc.data[rule.block], rule.field)
@@ -184,21 +185,46 @@ def _column(arr: np.ndarray, path: str) -> np.ndarray:
     return arr
 
 
+def element(dtype: np.dtype, field: str, idx: tuple[int, ...]) -> tuple[list[str], int]:
+    """JSON-pointer parts and byte offset inside a record of the element `idx` of record field
+    `field` (numpy puts subarray axes last, e.g. verts/lightnormalindex -> (num_xyz,))."""
+    parts, offset, idx = [], 0, list(idx)
+    for name in field.split("/") if field else ():
+        sub, o = dtype.fields[name][:2]
+        parts.append(name)
+        offset += o
+        if sub.subdtype is not None:
+            base, shape = sub.subdtype
+            here, idx = idx[:len(shape)], idx[len(shape):]
+            parts += [str(i) for i in here]
+            offset += int(np.ravel_multi_index(here, shape)) * base.itemsize if here else 0
+            sub = base
+        dtype = sub
+    if idx:        # a plain (non-structured) block with subarray items
+        parts += [str(i) for i in idx]
+        if dtype.subdtype is not None:
+            offset += int(np.ravel_multi_index(idx, dtype.subdtype[1])) * dtype.subdtype[0].itemsize
+    return parts, offset
+
+
 def _elementwise(code: Code, block, field, values, bad, locate, budget, **args):
     total = int(np.count_nonzero(bad))
     if not total:
         return [], 0
     out = []
-    idx = np.argwhere(bad)[:budget]
-    for pos in idx:
-        record, rest = int(pos[0]), [int(p) for p in pos[1:]]
-        flat = int(np.ravel_multi_index(rest, values.shape[1:])) if rest else 0
-        parts = [block, str(record)] + (field.split("/") if field else []) + [str(p) for p in rest]
-        ptr = "/" + "/".join(parts) if block else "/" + field
-        name = ptr[1:].replace("/", ".")
+    record_dtype = None
+    for pos in np.argwhere(bad)[:budget]:
+        record, rest = int(pos[0]), tuple(int(p) for p in pos[1:])
+        if block:
+            record_dtype = record_dtype or locate.dtype(block)
+            parts, inner = element(record_dtype, field, rest)
+            ptr = "/" + "/".join([block, str(record)] + parts)
+            offset = locate(block, record, inner)
+        else:
+            ptr, offset = "/" + field, locate(None, field, 0)
         v = values[tuple(pos)]
         v = v.decode("latin-1") if isinstance(v, bytes) else v.item() if hasattr(v, "item") else v
-        out.append(code(field=name, value=v, path=ptr, offset=locate(block, record, field, flat), **args))
+        out.append(code(field=ptr[1:].replace("/", "."), value=v, path=ptr, offset=offset, **args))
     return out, total
 
 
@@ -213,7 +239,7 @@ def _check_runs(rule: RunListWalk, doc, codes, locate, budget):
                 "overrun": "a run at word {w} needs more words than the list has",
                 "trailing": "words after the terminating 0 count, from word {w}"}[kind]
         out.append(codes[rule.code_walk](problem=text.format(w=word), path=f"/{block}/{word}",
-                                         offset=locate(block, word, None, 0)))
+                                         offset=locate(block, word, 0)))
         total += 1
     bound = _value(doc, rule.bound)
     for run in runs:
@@ -230,5 +256,5 @@ def _check_runs(rule: RunListWalk, doc, codes, locate, budget):
             out.append(codes[rule.code_index](
                 field=f"{block}[{word}]", value=int(values[j]), bound=bound, bound_name=rule.bound,
                 what=rule.what,
-                path=f"/{block}/{word}", offset=locate(block, word, None, 0)))
+                path=f"/{block}/{word}", offset=locate(block, word, 0)))
     return out, total

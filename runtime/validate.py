@@ -86,33 +86,31 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
 
     sev = {k: v if isinstance(v, Severity) else Severity.parse(v) for k, v in (severity or {}).items()}
     settings = Settings(profile, frozenset(ignore), frozenset(only), sev, max(1, max_findings))
-    name = None
-    raw: list[Finding] = []
-    spec = None
     if isinstance(source, Document):
-        spec, doc = source.spec, source
-        raw += doc.meta.get("findings", [])
+        # judged as the file it would write: derived fields and offsets are then real
+        format = format or source.format
+        source = source.spec.build(source)
+    name = None
+    if isinstance(source, (bytes, bytearray, memoryview)):
+        data = bytes(source)
     else:
-        if isinstance(source, (bytes, bytearray, memoryview)):
-            data = bytes(source)
-        else:
-            name = str(source)
-            try:
-                data = Path(source).read_bytes()
-            except OSError as e:
-                return _finish(Report(name, None, profile),
-                               [code("IO_UNREADABLE")(reason=e.strerror or str(e))], settings)
+        name = str(source)
         try:
-            spec = registry.get(format) if format else registry.detect(data[:64], name)
-        except FormatNotFound:
-            return _finish(Report(name, None, profile), [code("FORMAT_UNKNOWN")()], settings)
-        try:
-            doc = spec.parse(data)
-        except ModelgramError as e:
-            return _finish(Report(name, spec.id, profile or spec.default_profile),
-                           [code("STRUCT_UNREADABLE")(reason=e.message, path=e.path, offset=e.offset,
-                                                      line=e.line, column=e.column)], settings)
-        raw += doc.meta.get("findings", [])
+            data = Path(source).read_bytes()
+        except OSError as e:
+            return _finish(Report(name, None, profile),
+                           [code("IO_UNREADABLE")(reason=e.strerror or str(e))], settings)
+    try:
+        spec = registry.get(format) if format else registry.detect(data[:64], name)
+    except FormatNotFound:
+        return _finish(Report(name, None, profile), [code("FORMAT_UNKNOWN")()], settings)
+    try:
+        doc = spec.parse(data)
+    except ModelgramError as e:
+        return _finish(Report(name, spec.id, profile or spec.default_profile),
+                       [code("STRUCT_UNREADABLE")(reason=e.message, path=e.path, offset=e.offset,
+                                                  line=e.line, column=e.column)], settings)
+    raw = list(doc.meta.get("findings", []))
     profile = profile or spec.default_profile
     if profile not in spec.profiles:
         raise ModelgramError(f"{spec.id} has no profile {profile!r} "
@@ -127,7 +125,10 @@ def run_rules(spec, doc, tiers, settings: Settings | None = None) -> tuple[list[
     from modelgram.runtime import rules
 
     settings = settings or Settings()
-    locate = spec.engine_module().locator(spec.grammar, doc)
+    engine = spec.engine_module()
+    if hasattr(engine, "complete"):
+        doc = engine.complete(spec.grammar, doc)
+    locate = engine.locator(spec.grammar, doc)
     out: list[Finding] = []
     unlisted = 0
     for rule in (*spec.limits, *spec.rules):

@@ -1,0 +1,256 @@
+"""The `modelgram` command line.
+
+Exit codes: 0 success (for validate: no error finding remains), 1 validation errors or fuzz
+failures, 2 a file that cannot be read, an unknown format, or wrong usage. Heavy modules are
+imported by the command that needs them, so `modelgram --help` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+EXIT_OK, EXIT_FINDINGS, EXIT_USAGE = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):          # argparse exits 2 too; keep its usage line, drop noise
+        self.print_usage(sys.stderr)
+        print(f"modelgram: error: {message}", file=sys.stderr)
+        sys.exit(EXIT_USAGE)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="modelgram", description="Read, write and validate classic 3D model "
+                "formats losslessly (md2 and the formats registered in modelgram.schemas).")
+    p.add_argument("--version", action="version", version="modelgram 0.1.0")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    s = sub.add_parser("formats", help="list the registered formats")
+    s.add_argument("--json", action="store_true")
+
+    s = sub.add_parser("info", help="format, version and scene counts of a file")
+    s.add_argument("file")
+    s.add_argument("--format", help="format id or extension, instead of detection")
+    s.add_argument("--json", action="store_true")
+
+    s = sub.add_parser("validate", help="check files; exit 1 when an error remains")
+    s.add_argument("files", nargs="+", metavar="FILE")
+    s.add_argument("--format", help="format id or extension, instead of detection")
+    s.add_argument("--json", action="store_true", help="one JSON report per file, in a list")
+    s.add_argument("--profile", help="limit tiers to apply (see `modelgram formats`)")
+    s.add_argument("--ignore", action="append", default=[], metavar="CODE")
+    s.add_argument("--only", action="append", default=[], metavar="CODE")
+    s.add_argument("--severity", action="append", default=[], metavar="CODE=LEVEL",
+                   help="re-rate a code: error, warning or info")
+    s.add_argument("--max", type=int, default=1000, metavar="N", help="keep at most N findings")
+
+    s = sub.add_parser("codes", help="the catalogue of finding codes")
+    s.add_argument("--format", help="only this format's codes (and the generic ones)")
+    s.add_argument("--json", action="store_true")
+
+    s = sub.add_parser("dump", help="the document as JSON")
+    s.add_argument("file")
+    s.add_argument("--format")
+    s.add_argument("-o", "--output", help="write to this file instead of standard output")
+    s.add_argument("--indent", type=int, default=None)
+
+    s = sub.add_parser("build", help="write a file from a `dump` (dump then build gives the same bytes)")
+    s.add_argument("dump", metavar="DUMP.json")
+    s.add_argument("-o", "--output", required=True)
+
+    s = sub.add_parser("rewrite", help="parse and write back (byte-identical when untouched)")
+    s.add_argument("input")
+    s.add_argument("output")
+    s.add_argument("--format")
+
+    s = sub.add_parser("convert", help="convert through the scene model")
+    s.add_argument("input")
+    s.add_argument("output")
+    s.add_argument("--to", metavar="FORMAT", help="format id or extension (default: by OUTPUT's extension)")
+    s.add_argument("--from", dest="from_", metavar="FORMAT")
+
+    s = sub.add_parser("fuzz", help="robustness campaign: truncations and random mutations")
+    s.add_argument("files", nargs="+", metavar="FILE")
+    s.add_argument("--mutations", type=int, default=10000)
+    s.add_argument("--truncations", default="all", help="'all' or how many offsets to sample")
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--json", action="store_true")
+    s.add_argument("--save-failures", metavar="DIR", help="save inputs that fail here")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not args.command:
+        parser.print_help()
+        return EXIT_USAGE
+    from modelgram.runtime.errors import ModelgramError
+    try:
+        return COMMANDS[args.command](args)
+    except ModelgramError as e:
+        print(f"modelgram: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        return 130
+    except BrokenPipeError:
+        return EXIT_OK
+
+
+# ---------------------------------------------------------------------------------------------
+
+def cmd_formats(args) -> int:
+    from modelgram.runtime import registry
+    rows = [{"id": s.id, "title": s.title, "extensions": list(s.extensions),
+             "read": s.can_read, "write": s.can_write, "validate": s.can_validate,
+             "profiles": list(s.profiles), "default_profile": s.default_profile}
+            for s in registry.formats()]
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return EXIT_OK
+    for r in rows:
+        ops = "".join(c if r[k] else "-" for c, k in (("r", "read"), ("w", "write"), ("v", "validate")))
+        print(f"{r['id']:<10} {ops}  {' '.join(r['extensions']):<12} {r['title']}  "
+              f"(profiles: {', '.join(r['profiles'])}; default {r['default_profile']})")
+    return EXIT_OK
+
+
+def cmd_info(args) -> int:
+    from modelgram.runtime import api
+    from modelgram.runtime.errors import ModelgramError
+
+    doc = api.read(args.file, args.format)
+    spec = doc.spec
+    info = {"file": args.file, "format": spec.id, "title": spec.title}
+    if "version" in doc:
+        info["version"] = doc["version"]
+    try:
+        scene = spec.scene_module().to_scene(doc)
+        info.update(scene.counts())
+    except ModelgramError as e:
+        info["scene_error"] = str(e)
+    # the format's own counts: every num_* header field, without the prefix
+    info.update({k[4:]: int(v) for k, v in doc.data.items() if k.startswith("num_")})
+    info["bytes"] = doc.meta.get("size")
+    if args.json:
+        print(json.dumps(info, indent=2))
+    else:
+        width = max(len(k) for k in info)
+        for k, v in info.items():
+            print(f"{k + ':':<{width + 1}} {v}")
+    return EXIT_OK
+
+
+def cmd_validate(args) -> int:
+    from modelgram.runtime.catalogue import Severity
+    from modelgram.runtime.validate import validate
+
+    overrides = {}
+    for item in args.severity:
+        code, sep, level = item.partition("=")
+        if not sep:
+            raise _usage(f"--severity takes CODE=LEVEL, not {item!r}")
+        try:
+            overrides[code] = Severity.parse(level)
+        except ValueError as e:
+            raise _usage(str(e)) from None
+    if args.max < 1:
+        raise _usage("--max must be at least 1")
+    reports = [validate(f, format=args.format, profile=args.profile, ignore=args.ignore,
+                        only=args.only, severity=overrides, max_findings=args.max)
+               for f in args.files]
+    if args.json:
+        print(json.dumps([r.to_json() for r in reports], indent=2))
+    else:
+        for r in reports:
+            print(r.to_text())
+    unreadable = {"IO_UNREADABLE", "FORMAT_UNKNOWN"}
+    if any(unreadable & set(r.codes()) for r in reports):
+        return EXIT_USAGE
+    return EXIT_OK if all(r.ok for r in reports) else EXIT_FINDINGS
+
+
+def cmd_codes(args) -> int:
+    from modelgram.runtime import catalogue, registry
+
+    codes = list(catalogue.GENERIC)
+    specs = [registry.get(args.format)] if args.format else registry.formats()
+    for spec in specs:
+        codes += [c for c in spec.codes if c not in codes]
+    if args.json:
+        print(json.dumps([{"code": c.code, "severity": str(c.severity), "pass": c.pass_name,
+                           "message": c.message, "doc": c.doc} for c in codes], indent=2))
+    else:
+        for c in codes:
+            print(f"{c.code:<32} {str(c.severity):<8} {c.pass_name:<12} {c.doc}")
+    return EXIT_OK
+
+
+def cmd_dump(args) -> int:
+    from modelgram.runtime import api, jsonio
+
+    text = jsonio.dumps(api.read(args.file, args.format), indent=args.indent)
+    if args.output:
+        api.write_atomic(args.output, text.encode())
+    else:
+        sys.stdout.write(text + "\n")
+    return EXIT_OK
+
+
+def cmd_build(args) -> int:
+    from modelgram.runtime import api, jsonio
+
+    doc = jsonio.loads(api.read_bytes(args.dump).decode("utf-8", "replace"))
+    api.write(doc, args.output)
+    return EXIT_OK
+
+
+def cmd_rewrite(args) -> int:
+    from modelgram.runtime import api
+
+    api.write(api.read(args.input, args.format), args.output)
+    return EXIT_OK
+
+
+def cmd_convert(args) -> int:
+    from modelgram.runtime import api, registry
+    from modelgram.runtime.errors import LimitError
+
+    target = registry.get(args.to) if args.to else None
+    scene = api.load(args.input, args.from_)
+    try:
+        api.save(scene, args.output, target.id if target else None)
+    except LimitError as e:
+        print(f"modelgram: error: {e}", file=sys.stderr)
+        for f in e.findings:
+            print(f"  {f.severity}: {f.code}: {f.message}", file=sys.stderr)
+        return EXIT_FINDINGS
+    return EXIT_OK
+
+
+def cmd_fuzz(args) -> int:
+    from modelgram.fuzz import campaign
+
+    argv = [*args.files, "--mutations", str(args.mutations), "--truncations", args.truncations,
+            "--seed", str(args.seed)]
+    if args.json:
+        argv.append("--json")
+    if args.save_failures:
+        argv += ["--save-failures", args.save_failures]
+    return campaign.main(argv)
+
+
+def _usage(message: str):
+    from modelgram.runtime.errors import ModelgramError
+    return ModelgramError(message)
+
+
+COMMANDS = {"formats": cmd_formats, "info": cmd_info, "validate": cmd_validate,
+            "codes": cmd_codes, "dump": cmd_dump, "build": cmd_build, "rewrite": cmd_rewrite,
+            "convert": cmd_convert, "fuzz": cmd_fuzz}
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,86 @@
+"""Documents as JSON (`modelgram dump` / `modelgram build`), losslessly.
+
+Blocks of records become columns ({field: nested lists}), fixed-width byte strings become
+latin-1 text (one character per byte, so nothing is lost), floats are written with repr
+(exact for float32 and float64). The parsed layout (pinned offsets, unreferenced bytes) goes
+in "layout", so dump -> build reproduces the original bytes of an odd file too.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import numpy as np
+
+from modelgram.runtime.document import Document
+from modelgram.runtime.errors import BuildError
+
+LAYOUT_KEYS = ("pins", "gaps", "layout", "size")
+
+
+def to_plain(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        if value.dtype.names:
+            return {name: to_plain(value[name]) for name in value.dtype.names}
+        if value.dtype.kind == "S":
+            return np.vectorize(lambda b: b.decode("latin-1"), otypes=[object])(value).tolist() \
+                if value.size else [[]] * 0
+        return value.tolist()
+    if isinstance(value, bytes):
+        return {"$bytes": value.decode("latin-1")}
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, dict):
+        return {k: to_plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_plain(v) for v in value]
+    return value
+
+
+def from_plain(value: Any) -> Any:
+    if isinstance(value, dict):
+        if set(value) == {"$bytes"}:
+            return value["$bytes"].encode("latin-1")
+        return {k: from_plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [from_plain(v) for v in value]
+    return value
+
+
+def dump(doc: Document) -> dict:
+    layout = {k: doc.meta[k] for k in LAYOUT_KEYS if k in doc.meta}
+    if "gaps" in layout:
+        layout["gaps"] = [[start, raw.hex()] for start, raw in layout["gaps"]]
+    return {"format": doc.format, "data": to_plain(doc.data), "layout": to_plain(layout)}
+
+
+def dumps(doc: Document, indent: int | None = None) -> str:
+    return json.dumps(dump(doc), indent=indent)
+
+
+def load(obj: dict) -> Document:
+    from modelgram.runtime import registry
+
+    try:
+        spec = registry.get(obj["format"])
+        data = from_plain(obj["data"])
+    except (KeyError, TypeError):
+        raise BuildError("not a modelgram dump: it needs 'format' and 'data'") from None
+    doc = Document(spec.id, spec.engine_module().coerce(spec.grammar, data))
+    layout = obj.get("layout") or {}
+    if "gaps" in layout:
+        doc.meta["gaps"] = [(int(s), bytes.fromhex(h)) for s, h in layout["gaps"]]
+    if "pins" in layout:
+        doc.meta["pins"] = dict(layout["pins"])
+    if "layout" in layout:
+        doc.meta["layout"] = tuple(tuple(x) for x in layout["layout"])
+    return doc
+
+
+def loads(text: str) -> Document:
+    try:
+        obj = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise BuildError(f"invalid JSON: {e.msg}", line=e.lineno, column=e.colno) from None
+    return load(obj)
