@@ -551,9 +551,10 @@ def coerce(grammar: BinaryGrammar, data: dict) -> dict:
 
 
 def complete(grammar: BinaryGrammar, doc: Document) -> Document:
-    """The document with every derived field filled in as build would write it (so rules can
-    run on a document built in Python, before it is written)."""
+    """The document with every missing derived field filled in as build would write it (so
+    rules can run on a document built in Python, before it is written). A parsed document
+    keeps the values its file holds."""
     blocks = coerce_blocks(grammar, doc.data)
-    values = {**grammar.magic_fields(), **grammar.expected_fields(), **doc.data, **blocks,
-              **_derive(grammar, blocks)}
+    values = {**grammar.magic_fields(), **grammar.expected_fields(), **_derive(grammar, blocks),
+              **doc.data, **blocks}
     return Document(doc.format, values, dict(doc.meta))
