@@ -32,3 +32,22 @@ def faerie() -> Path:
 @pytest.fixture
 def broken_md2() -> Path:
     return require_corpus("md2") / "assimp" / "broken" / "malformed_zero_numvertices.md2"
+
+
+PEERS = ("assimp", "impasse", "kaitai", "ufbx", "pycollada", "npm")
+
+
+def pytest_runtest_makereport(item, call):
+    """In CI (MODELGRAM_REQUIRE_PEERS=1) a test skipped because an independent implementation
+    is missing fails instead: CI installs them, so their absence is a broken set-up."""
+    if os.environ.get("MODELGRAM_REQUIRE_PEERS") != "1" or call.excinfo is None:
+        return None
+    if call.excinfo.errisinstance(pytest.skip.Exception):
+        reason = str(call.excinfo.value).lower()
+        if any(peer in reason for peer in PEERS):
+            from _pytest.reports import TestReport
+            report = TestReport.from_item_and_call(item, call)
+            report.outcome = "failed"
+            report.longrepr = f"required peer missing in CI: {reason}"
+            return report
+    return None

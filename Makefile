@@ -1,0 +1,50 @@
+# Two entry points do all the set-up on a fresh machine:
+#   make demo   - generate the bundled example md2, validate, inspect and convert it
+#   make test   - the whole test suite
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+OUT    ?= build/demo
+
+.PHONY: setup system-deps demo test fuzz bench codegen clean
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[test,bench]'
+	touch $@
+
+setup: $(VENV)/.installed
+
+# The independent implementations the differential tests compare against (Debian packages).
+system-deps:
+	@command -v assimp >/dev/null && [ -e /usr/lib/x86_64-linux-gnu/libassimp.so.5 -o -e /usr/lib/aarch64-linux-gnu/libassimp.so.5 ] \
+	  || { [ "$$(id -u)" = 0 ] && apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq assimp-utils libassimp5 >/dev/null; } \
+	  || echo "note: assimp not installed (needs root); differential tests will be skipped"
+
+demo: setup
+	mkdir -p $(OUT)
+	$(PY) examples/make_example.py $(OUT)/blob.md2
+	$(VENV)/bin/modelgram validate $(OUT)/blob.md2
+	$(VENV)/bin/modelgram info $(OUT)/blob.md2
+	$(VENV)/bin/modelgram convert $(OUT)/blob.md2 $(OUT)/blob-reencoded.md2
+	$(VENV)/bin/modelgram dump $(OUT)/blob.md2 -o $(OUT)/blob.json
+	$(VENV)/bin/modelgram build $(OUT)/blob.json -o $(OUT)/blob-rebuilt.md2
+	cmp $(OUT)/blob.md2 $(OUT)/blob-rebuilt.md2 && echo "dump -> build: byte-identical"
+
+test: setup system-deps
+	$(PY) -m pytest -q
+
+# The full robustness campaign: every truncation and 10,000 mutations of each corpus md2.
+fuzz: setup
+	$(VENV)/bin/modelgram fuzz ../shared/corpus/md2/assimp/faerie.md2 \
+	  ../shared/corpus/md2/assimp/broken/malformed_zero_numvertices.md2 --mutations 10000
+
+bench: setup system-deps
+	$(PY) bench/md2.py
+
+codegen: setup
+	$(PY) -m modelgram.codegen.codes_doc
+
+clean:
+	rm -rf build $(VENV) .pytest_cache .hypothesis

@@ -1,0 +1,139 @@
+"""The command line, run as a user runs it: a subprocess, its output and its exit code."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from conftest import REPO
+
+
+def run(*args, cwd=None):
+    proc = subprocess.run([sys.executable, "-m", "modelgram.runtime.cli", *map(str, args)],
+                          capture_output=True, text=True, cwd=cwd, timeout=120)
+    assert "Traceback" not in proc.stderr, proc.stderr
+    return proc
+
+
+def test_help_and_formats():
+    assert run("--help").returncode == 0
+    out = run("formats", "--json")
+    assert out.returncode == 0
+    assert any(f["id"] == "md2" and ".md2" in f["extensions"] for f in json.loads(out.stdout))
+
+
+def test_no_command_prints_help_and_exits_2():
+    proc = run()
+    assert proc.returncode == 2 and "COMMAND" in proc.stdout
+
+
+def test_info_json_uses_assimp_names(faerie):
+    proc = run("info", faerie, "--json")
+    assert proc.returncode == 0, proc.stderr
+    info = json.loads(proc.stdout)
+    assert info["format"] == "md2" and info["version"] == 8
+    assert (info["meshes"], info["faces"], info["frames"], info["tris"]) == (1, 654, 198, 654)
+    assert {"vertices", "materials", "animations", "bones", "nodes", "cameras", "lights"} <= info.keys()
+
+
+def test_validate_exit_codes(faerie, broken_md2, tmp_path):
+    assert run("validate", faerie).returncode == 0
+    bad = run("validate", broken_md2)
+    assert bad.returncode == 1 and "MD2_NO_VERTICES" in bad.stdout and "@24" in bad.stdout
+    both = run("validate", faerie, broken_md2, "--json")
+    reports = json.loads(both.stdout)
+    assert both.returncode == 1 and [r["ok"] for r in reports] == [True, False]
+    keys = {"code", "severity", "message", "path", "offset", "line", "column"}
+    assert all(keys <= f.keys() for f in reports[1]["findings"])
+    missing = run("validate", tmp_path / "nope.md2")
+    assert missing.returncode == 2 and "IO_UNREADABLE" in missing.stdout
+    (tmp_path / "x.txt").write_text("hello")
+    assert run("validate", tmp_path / "x.txt").returncode == 2
+
+
+def test_validate_settings(broken_md2):
+    codes = ["MD2_NO_VERTICES", "MD2_NO_ST", "MD2_TRIANGLE_XYZ_INDEX", "MD2_TRIANGLE_ST_INDEX",
+             "MD2_GLCMD_WALK"]
+    args = [a for c in codes for a in ("--ignore", c)]
+    assert run("validate", broken_md2, *args).returncode == 0
+    assert run("validate", broken_md2, "--only", "MD2_NO_ST", "--severity", "MD2_NO_ST=info").returncode == 0
+    capped = json.loads(run("validate", broken_md2, "--json", "--max", "1").stdout)[0]
+    assert len(capped["findings"]) == 1 and capped["truncated"]
+    assert run("validate", broken_md2, "--profile", "format").returncode == 1
+
+
+@pytest.mark.parametrize("args", [
+    ("validate", "--severity", "X=loud", "f.md2"),
+    ("validate", "--max", "0", "f.md2"),
+    ("validate",),
+    ("frobnicate",),
+    ("convert", "a.md2", "b.md2", "--to", "nosuchformat"),
+])
+def test_bad_usage_exits_2_with_a_message(args, tmp_path):
+    proc = run(*args, cwd=tmp_path)
+    assert proc.returncode == 2 and "modelgram: error:" in proc.stderr
+
+
+def test_unknown_profile_is_a_clear_error(faerie):
+    proc = run("validate", faerie, "--profile", "nope")
+    assert proc.returncode == 2 and "no profile 'nope'" in proc.stderr
+
+
+def test_dump_then_build_gives_the_same_bytes(faerie, broken_md2, tmp_path):
+    for src in (faerie, broken_md2):
+        dump = tmp_path / (src.stem + ".json")
+        out = tmp_path / src.name
+        assert run("dump", src, "-o", dump).returncode == 0
+        assert json.loads(dump.read_text())["format"] == "md2"
+        assert run("build", dump, "-o", out).returncode == 0
+        assert out.read_bytes() == src.read_bytes()
+
+
+def test_build_rejects_a_bad_dump(tmp_path):
+    (tmp_path / "d.json").write_text("{not json")
+    proc = run("build", tmp_path / "d.json", "-o", tmp_path / "o.md2")
+    assert proc.returncode == 2 and "invalid JSON" in proc.stderr
+    assert not (tmp_path / "o.md2").exists()
+
+
+def test_rewrite_is_byte_identical(faerie, broken_md2, tmp_path):
+    for src in (faerie, broken_md2):
+        out = tmp_path / src.name
+        assert run("rewrite", src, out).returncode == 0
+        assert out.read_bytes() == src.read_bytes()
+
+
+def test_rewrite_of_an_unreadable_file_leaves_no_output(faerie, tmp_path):
+    cut = tmp_path / "cut.md2"
+    cut.write_bytes(faerie.read_bytes()[:5000])
+    proc = run("rewrite", cut, tmp_path / "out.md2")
+    assert proc.returncode == 2 and "offset" in proc.stderr
+    assert not (tmp_path / "out.md2").exists()
+    assert list(tmp_path.iterdir()) == [cut]          # no temporary file left behind
+
+
+def test_convert_md2_to_md2_reencodes(faerie, tmp_path):
+    out = tmp_path / "again.md2"
+    proc = run("convert", faerie, out, "--to", "md2")
+    assert proc.returncode == 0, proc.stderr
+    assert run("validate", out).returncode == 0
+    info = json.loads(run("info", out, "--json").stdout)
+    assert (info["faces"], info["frames"]) == (654, 198)
+
+
+def test_codes_lists_the_catalogue():
+    out = json.loads(run("codes", "--format", "md2", "--json").stdout)
+    names = {c["code"] for c in out}
+    assert {"STRUCT_UNREADABLE", "MD2_MAX_VERTS", "MD2_GLCMD_WALK"} <= names
+
+
+def test_import_is_light():
+    """`import modelgram` and `--help` must not pull in numpy, construct, lxml or hypothesis."""
+    code = ("import sys, modelgram, modelgram.runtime.cli as c; c.build_parser().format_help(); "
+            "heavy = {'numpy', 'construct', 'lxml', 'xmlschema', 'hypothesis'} & set(sys.modules); "
+            "print(sorted(heavy))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -1,0 +1,24 @@
+"""The wheel holds one package, modelgram, built from schemas/, runtime/, codegen/, fuzz/."""
+
+import subprocess
+import sys
+import zipfile
+
+from conftest import REPO
+
+
+def test_wheel_contents(tmp_path):
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
+                    "-q", "-w", str(tmp_path), str(REPO)], check=True, capture_output=True,
+                   timeout=300)
+    [wheel] = tmp_path.glob("modelgram-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    for required in ("modelgram/__init__.py", "modelgram/schemas/md2.py",
+                     "modelgram/runtime/binary.py", "modelgram/runtime/cli.py",
+                     "modelgram/runtime/scene/__init__.py", "modelgram/codegen/codes_doc.py",
+                     "modelgram/fuzz/__init__.py"):
+        assert required in names
+    assert not any(n.startswith(("modelgram/tests", "tests/", "modelgram/bench")) for n in names)
+    entry = [n for n in names if n.endswith("entry_points.txt")]
+    text = zipfile.ZipFile(wheel).read(entry[0]).decode()
+    assert "modelgram = modelgram.runtime.cli:main" in text
