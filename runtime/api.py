@@ -52,7 +52,11 @@ def write(doc: Document, path, format: str | None = None) -> None:
 def load(path, format: str | None = None):
     """Read a file and map it into the scene model."""
     doc = read(path, format)
-    scene = doc.spec.scene_module().to_scene(doc)
+    try:
+        scene = doc.spec.scene_module().to_scene(doc)
+    except ModelgramError as e:
+        e.file = e.file or str(path)
+        raise
     scene.metadata.setdefault("source_format", doc.format)
     return scene
 
