@@ -44,7 +44,7 @@ def compile_ksy(ksy: Path, workdir: Path, timeout: float = 300) -> tuple[ModuleT
 
     workdir.mkdir(parents=True, exist_ok=True)
     (workdir / "package.json").write_text('{"private": true}\n')
-    _run(["npm", "install", "--no-audit", "--no-fund", "--silent", *NPM_PACKAGES],
+    _run(["npm", "install", "--no-audit", "--no-fund", "--loglevel=error", *NPM_PACKAGES],
          workdir, timeout, "npm install")
     (workdir / "compile.js").write_text(_COMPILE_JS)
     out = workdir / "generated"
@@ -67,6 +67,8 @@ def _run(cmd: list[str], cwd: Path, timeout: float, what: str) -> str:
     except subprocess.TimeoutExpired:
         raise Unavailable(f"{what} timed out after {timeout:.0f} s (offline?)") from None
     if done.returncode:
-        lines = (done.stderr or done.stdout).strip().splitlines()
-        raise Unavailable(f"{what} failed: {lines[-1] if lines else f'exit {done.returncode}'}")
+        lines = (done.stderr or done.stdout).strip().splitlines() or [f"exit {done.returncode}"]
+        # npm's first "...: message" line names the cause; its last is a log file's path
+        reason = next((line for line in lines if ": " in line), lines[-1])
+        raise Unavailable(f"{what} failed: {reason[:200]}")
     return done.stdout

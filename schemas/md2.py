@@ -9,6 +9,7 @@ import numpy as np
 from construct import Bytes, Const, Float32l, Int8ub, Int16sl, Int32sl, Struct, this
 
 from modelgram.runtime.binary import BinaryGrammar, Block, Expect, RunList
+from modelgram.runtime.decode import dequantize, lookup, normalise_pixels
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import (
     W, Finite, IndexRange, Limit, Positive, RunListWalk, Terminated,
@@ -175,12 +176,15 @@ rules = (
 
 # -- decoded views ------------------------------------------------------------------------------
 
+# `frames` selects frames (an index, a slice or an index array) before decoding.
 views = dict(
-    positions=lambda d: d["frames"]["verts"]["v"] * d["frames"]["scale"][:, None, :]
-    + d["frames"]["translate"][:, None, :],
-    normals=lambda d: NORMALS[np.minimum(d["frames"]["verts"]["lightnormalindex"], len(NORMALS) - 1)],
-    uvs=lambda d: np.stack([d["st"]["s"] / np.float32(d["skinwidth"]),
-                            d["st"]["t"] / np.float32(d["skinheight"])], axis=-1),
+    positions=lambda d, frames=slice(None): dequantize(
+        d["frames"]["verts"]["v"][frames], d["frames"]["scale"][frames],
+        d["frames"]["translate"][frames]),
+    normals=lambda d, frames=slice(None): lookup(
+        NORMALS, d["frames"]["verts"]["lightnormalindex"][frames]),
+    uvs=lambda d: np.stack([normalise_pixels(d["st"]["s"], d["skinwidth"]),
+                            normalise_pixels(d["st"]["t"], d["skinheight"])], axis=-1),
     frame_names=lambda d: [n.decode("latin-1") for n in d["frames"]["name"].tolist()],
     skin_names=lambda d: [n.decode("latin-1") for n in d["skins"].tolist()],
 )

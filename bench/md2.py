@@ -1,0 +1,365 @@
+"""md2 benchmark: modelgram against Kaitai Struct, a bare numpy decoder and assimp.
+
+    python bench/md2.py            # full run (well under a minute, plus the npm install)
+    python bench/md2.py --quick    # smoke run: fewer repeats and Kaitai frames, every peer
+
+One md2 at the Quake II limits (2048 vertices, 4096 triangles, 512 frames; random but valid,
+fixed seed) is built with modelgram in a temporary folder. Every peer runs in this process,
+one after another, from the same bytes in memory; a time is the best of several repeats.
+Targets are printed PASS/MISS, never asserted: this is a measurement, not a test. A peer
+that cannot run here is printed as skipped, with the reason. Peers: see bench/README.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import importlib.metadata
+import io
+import os
+import platform
+import struct
+import sys
+import tempfile
+import time
+import tracemalloc
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from modelgram.runtime import registry
+from modelgram.runtime.binary import dtype_of, encode_runs
+from modelgram.runtime.document import Document
+from modelgram.runtime.validate import validate
+from modelgram.schemas import md2
+
+from _kaitai import Unavailable, compile_ksy
+
+SPEC = registry.get("md2")
+NUM_XYZ, NUM_TRIS, NUM_FRAMES = 2048, 4096, 512    # qfiles.h MAX_VERTS, MAX_TRIANGLES, MAX_FRAMES
+SKIN_W = SKIN_H = 256
+SEED = 2
+# shared/ lies beside the repository (the work tree here, a fresh clone in CI)
+KSY = Path(__file__).resolve().parents[2] / "shared" / "peers" / "kaitai" / "quake2_md2.ksy"
+
+
+@dataclass(frozen=True)
+class Target:
+    ratio: str          # what is divided by what
+    at_most: float | None = None
+    at_least: float | None = None
+
+    def text(self) -> str:
+        return f"<= {self.at_most:g}x" if self.at_most is not None else f">= {self.at_least:g}x"
+
+    def met(self, value: float) -> bool:
+        return value <= self.at_most if self.at_most is not None else value >= self.at_least
+
+
+VS_KAITAI = Target("Kaitai / modelgram", at_least=1000)
+VS_NUMPY = Target("modelgram / numpy", at_most=2)
+VS_ASSIMP = Target("modelgram / assimp", at_most=1)
+MEMORY = Target("peak / decoded", at_most=3)
+
+
+# -- the model ----------------------------------------------------------------------------------
+
+def make_md2(seed: int) -> bytes:
+    """Random but valid: three distinct corners per triangle, normal indices in the table, and
+    GL commands covering every triangle once (one 3-vertex strip or fan each, alternating)."""
+    rng = np.random.default_rng(seed)
+    st = np.zeros(NUM_XYZ, dtype_of(md2.dstvert_t))
+    st["s"] = rng.integers(0, SKIN_W, NUM_XYZ)
+    st["t"] = rng.integers(0, SKIN_H, NUM_XYZ)
+
+    tris = np.zeros(NUM_TRIS, dtype_of(md2.dtriangle_t))
+    tris["index_xyz"] = distinct_triples(rng, NUM_XYZ, NUM_TRIS)
+    tris["index_st"] = tris["index_xyz"]                      # one st per vertex: no seams
+
+    frames = np.zeros(NUM_FRAMES, dtype_of(md2.daliasframe_t, {"num_xyz": NUM_XYZ}))
+    frames["scale"] = rng.uniform(0.05, 0.25, (NUM_FRAMES, 3))    # qdata: bbox extent / 255
+    frames["translate"] = rng.uniform(-32, 0, (NUM_FRAMES, 3))    # qdata: bbox minimum
+    frames["name"] = [b"frame%03d" % i for i in range(NUM_FRAMES)]
+    frames["verts"]["v"] = rng.integers(0, 256, (NUM_FRAMES, NUM_XYZ, 3))
+    frames["verts"]["lightnormalindex"] = rng.integers(0, len(md2.NORMALS), (NUM_FRAMES, NUM_XYZ))
+
+    corners = np.zeros((NUM_TRIS, 3), dtype_of(md2.glcmd_vertex_t))
+    corners["index_xyz"] = tris["index_xyz"]
+    corners["s"] = (st["s"][tris["index_st"]] + 0.5) / SKIN_W     # qdata's half-texel centre
+    corners["t"] = (st["t"][tris["index_st"]] + 0.5) / SKIN_H
+    glcmds = encode_runs(md2.glcmds, [("fan" if i % 2 else "strip", c)
+                                      for i, c in enumerate(corners)])
+
+    return SPEC.build(Document("md2", {
+        "skinwidth": SKIN_W, "skinheight": SKIN_H,
+        "skins": np.array([b"models/bench/skin.pcx"], "S64"),
+        "st": st, "tris": tris, "frames": frames, "glcmds": glcmds,
+    }))
+
+
+def distinct_triples(rng: np.random.Generator, n: int, count: int) -> np.ndarray:
+    """`count` rows of three different indices below n: draw from the values left and shift
+    past the ones taken, so no triangle is degenerate."""
+    a = rng.integers(0, n, count)
+    b = rng.integers(0, n - 1, count)
+    b += b >= a
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    c = rng.integers(0, n - 2, count)
+    c += c >= lo
+    c += c >= hi
+    return np.stack([a, b, c], axis=1)
+
+
+# -- the decoders -------------------------------------------------------------------------------
+
+def modelgram_all(data: bytes):
+    doc = SPEC.parse(data)
+    return doc.view("positions"), doc.view("normals")
+
+
+def modelgram_frame0(data: bytes):
+    doc = SPEC.parse(data)
+    return doc.view("positions", 0), doc.view("normals", 0)
+
+
+def numpy_all(data: bytes):
+    """The practical limit: the same numbers with plain numpy, from the header's offsets."""
+    head = np.frombuffer(data, "<i4", 17)
+    num_xyz, num_frames, ofs_frames = int(head[6]), int(head[10]), int(head[14])
+    frame = np.dtype([("scale", "<f4", 3), ("translate", "<f4", 3), ("name", "S16"),
+                      ("verts", "u1", (num_xyz, 4))])
+    frames = np.frombuffer(data, frame, num_frames, ofs_frames)
+    v, scale, translate = frames["verts"], frames["scale"], frames["translate"]
+    positions = np.empty((num_frames, num_xyz, 3), np.float32)
+    for k in range(3):  # an axis at a time, so numpy's inner loop runs over vertices, not 3 axes
+        np.multiply(v[:, :, k], scale[:, k, None], out=positions[:, :, k])
+        positions[:, :, k] += translate[:, k, None]
+    # take, not fancy indexing (several times faster); clip like modelgram's view
+    normals = np.take(md2.NORMALS, v[:, :, 3], axis=0, mode="clip")
+    return positions, normals
+
+
+def kaitai_all(parser, data: bytes):
+    """Parse every block modelgram's parse offers, and read every decoded position and normal
+    into float arrays, as a user of the Kaitai parser would."""
+    model = parser.from_bytes(data)
+    _ = model.skins, model.tex_coords, model.triangles, model.gl_cmds   # lazy: parse them
+    positions = [[(p.x, p.y, p.z) for p in (v.position for v in f.vertices)] for f in model.frames]
+    normals = [[v.normal for v in f.vertices] for f in model.frames]
+    return np.array(positions, np.float32), np.array(normals, np.float32)
+
+
+def with_frame_count(data: bytes, frames: int) -> bytes:
+    """The same file claiming only its first `frames` frames (num_frames is at byte 40)."""
+    patched = bytearray(data)
+    struct.pack_into("<i", patched, 40, frames)
+    return bytes(patched)
+
+
+def assimp_frame0(impasse, ffi, data: bytes):
+    scene = impasse.load(io.BytesIO(data), file_type="md2", processing=0)  # no post-processing
+    mesh = scene.meshes[0].struct
+    n = mesh.mNumVertices
+    # assimp's arrays copied out through cffi: impasse's per-element sequences would time
+    # Python, not assimp
+    positions = np.frombuffer(ffi.buffer(mesh.mVertices, 12 * n), np.float32).reshape(n, 3)
+    normals = np.frombuffer(ffi.buffer(mesh.mNormals, 12 * n), np.float32).reshape(n, 3)
+    return positions.copy(), normals.copy()
+
+
+def load_assimp():
+    try:
+        import impasse
+        from impasse.structs import ffi
+    except ImportError:
+        raise Unavailable("the PyPI package impasse is not installed") from None
+    except Exception as e:  # impasse looks for libassimp when imported
+        raise Unavailable(f"impasse cannot load libassimp ({e}); apt-get install libassimp5") from None
+    return impasse, ffi
+
+
+# -- measuring ----------------------------------------------------------------------------------
+
+def best_of(repeats: int, fn, *args):
+    """Best wall time of `repeats` calls, and the last result (for the cross-checks)."""
+    best, result = float("inf"), None
+    for _ in range(repeats):
+        result = None           # free the last result and any garbage, so every call starts alike
+        gc.collect()
+        start = time.perf_counter()
+        result = fn(*args)
+        best = min(best, time.perf_counter() - start)
+    return best, result
+
+
+def peak_memory(fn, *args):
+    """Peak bytes allocated while fn runs. tracemalloc sees Python objects and numpy's
+    buffers; the input, allocated before, is not counted."""
+    tracemalloc.start()
+    try:
+        result = fn(*args)
+        return tracemalloc.get_traced_memory()[1], result
+    finally:
+        tracemalloc.stop()
+
+
+def max_diff(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.abs(a.astype(np.float64) - b).max()) if a.shape == b.shape else float("inf")
+
+
+# -- the run ------------------------------------------------------------------------------------
+
+class Table:
+    def __init__(self):
+        self.rows: list[tuple[str, ...]] = []
+
+    def add(self, case="", peer="", value="", target: Target | None = None, ratio=None, note=""):
+        if target is None:
+            self.rows.append((case, peer, value, note, "", ""))
+        elif ratio is None:
+            self.rows.append((case, peer, value, note or target.ratio, target.text(), "SKIP"))
+        else:
+            self.rows.append((case, peer, value, f"{target.ratio} {ratio:.3g}x", target.text(),
+                              "PASS" if target.met(ratio) else "MISS"))
+
+    def print(self):
+        head = ("case", "peer", "measured", "ratio", "target", "")
+        widths = [max(len(r[i]) for r in self.rows + [head]) for i in range(len(head) - 1)]
+        for r in [head] + self.rows:
+            cells = [c.rjust(w) if i == 2 else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths))]
+            print("  ".join(cells + [r[-1]]).rstrip())
+
+
+def seconds(t: float) -> str:
+    return f"{t:.2f} s" if t >= 1 else f"{t * 1e3:.3g} ms"
+
+
+def run_kaitai(ksy: Path, workdir: Path, data: bytes, frames: int, repeats: int, reference):
+    """(estimated seconds for all frames, peer label, note, max |difference|)."""
+    if not ksy.is_file():
+        raise Unavailable(f"{ksy} not found")
+    module, version = compile_ksy(ksy, workdir)
+    parser = module.Quake2Md2
+    kaitai_all(parser, with_frame_count(data, 1))     # warm up: the first call costs more
+    t_fixed, _ = best_of(repeats, kaitai_all, parser, with_frame_count(data, 0))
+    t_some, decoded = best_of(repeats, kaitai_all, parser, with_frame_count(data, frames))
+    per_frame = (t_some - t_fixed) / frames
+    runtime = f"kaitaistruct {importlib.metadata.version('kaitaistruct')}"
+    if frames == NUM_FRAMES:
+        estimate = t_some
+        note = f"Kaitai: measured on all {NUM_FRAMES} frames ({runtime})"
+    else:
+        estimate = t_fixed + per_frame * NUM_FRAMES
+        note = (f"* Kaitai: estimated. {frames} of {NUM_FRAMES} frames timed, scaled linearly: "
+                f"{seconds(t_fixed)} for header, skins, st, triangles and GL commands + "
+                f"{seconds(per_frame)} a frame x {NUM_FRAMES} ({runtime})")
+    diff = max(max_diff(k, r[:frames]) for k, r in zip(decoded, reference))
+    return estimate, f"Kaitai Struct {version}", note, diff
+
+
+def run_assimp(data: bytes, repeats: int, reference):
+    """(seconds, peer label, note, max |difference|) for frame 0."""
+    impasse, ffi = load_assimp()
+    try:
+        t, decoded = best_of(repeats, assimp_frame0, impasse, ffi, data)
+    except impasse.errors.AssimpError as e:
+        raise Unavailable(f"assimp cannot read the file: {e}") from None
+    note = ("assimp: aiImportFileFromMemory without post-processing; it decodes frame 0 only, "
+            f"3 vertices a triangle ({len(decoded[0])})")
+    corners = SPEC.parse(data)["tris"]["index_xyz"].ravel()   # assimp's vertex order
+    diff = max(max_diff(a, r[corners]) for a, r in zip(decoded, reference))
+    return t, f"assimp (impasse {importlib.metadata.version('impasse')})", note, diff
+
+
+def attempt(fn, *args):
+    """fn's result, or the Unavailable it raised (a skipped peer)."""
+    try:
+        return fn(*args)
+    except Unavailable as e:
+        return e
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="smoke run: fewer repeats and frames")
+    ap.add_argument("--repeats", type=int, help="repeats per timing (default 20, quick 3)")
+    ap.add_argument("--kaitai-frames", type=int,
+                    help=f"frames Kaitai decodes, scaled to {NUM_FRAMES} (default 32, quick 8)")
+    ap.add_argument("--ksy", type=Path, default=KSY, help="Kaitai grammar (default: %(default)s)")
+    args = ap.parse_args(argv)
+    repeats = args.repeats or (3 if args.quick else 20)
+    kaitai_repeats = 2 if args.quick else 3
+    kaitai_frames = min(args.kaitai_frames or (8 if args.quick else 32), NUM_FRAMES)
+
+    with tempfile.TemporaryDirectory(prefix="md2-bench-") as tmp:
+        tmp = Path(tmp)
+        path = tmp / "limits.md2"
+        path.write_bytes(make_md2(SEED))
+        data = path.read_bytes()
+        report = validate(data, format="md2", profile="strict")
+        print(f"md2 benchmark{' (quick)' if args.quick else ''}: {NUM_XYZ} vertices, {NUM_TRIS} "
+              f"triangles, {NUM_FRAMES} frames, seed {SEED}: {len(data):,} bytes written to {path}")
+        print(f"  modelgram validate (strict): {'ok' if report.ok else 'FAILED'}, "
+              f"{len(report.findings)} findings")
+        if not report.ok:
+            print(report.to_text())
+            return 1
+        print(f"  python {platform.python_version()}, numpy {np.__version__}, {os.cpu_count()} cpus; "
+              f"every peer in this process, one after another, from the bytes in memory")
+        print(f"  a time is the best of {repeats} repeats (Kaitai: {kaitai_repeats}), "
+              f"each after a gc.collect()\n")
+
+        # memory first, before anything else has run; Kaitai last, as it leaves a large heap
+        modelgram_all(data)                                 # warm up imports and caches
+        peak, (positions, normals) = peak_memory(modelgram_all, data)
+        decoded = positions.nbytes + normals.nbytes
+        t_all, _ = best_of(repeats, modelgram_all, data)
+        t_np, bare = best_of(repeats, numpy_all, data)
+        checks = [("bare numpy", max(max_diff(b, r) for b, r in zip(bare, (positions, normals))))]
+        del bare
+        t_f0, frame0 = best_of(repeats, modelgram_frame0, data)
+        assimp = attempt(run_assimp, data, repeats, frame0)
+        kaitai = attempt(run_kaitai, args.ksy, tmp / "kaitai", data, kaitai_frames,
+                         kaitai_repeats, (positions, normals))
+
+    table, notes = Table(), []
+    table.add(f"all {NUM_FRAMES} frames, positions + normals", "modelgram", seconds(t_all),
+              note="parse + views")
+    table.add("", "bare numpy", seconds(t_np), VS_NUMPY, t_all / t_np)
+    if isinstance(kaitai, Unavailable):
+        table.add("", "Kaitai Struct", "skipped", VS_KAITAI, note=str(kaitai))
+    else:
+        t, label, note, diff = kaitai
+        estimated = " *" if kaitai_frames < NUM_FRAMES else ""
+        table.add("", label, seconds(t) + estimated, VS_KAITAI, t / t_all)
+        notes.append(note)
+        checks.append((f"Kaitai frames 0-{kaitai_frames - 1}", diff))
+    table.add("frame 0, positions + normals", "modelgram", seconds(t_f0),
+              note="parse + views of frame 0")
+    if isinstance(assimp, Unavailable):
+        table.add("", "assimp", "skipped", VS_ASSIMP, note=str(assimp))
+    else:
+        t, label, note, diff = assimp
+        table.add("", label, seconds(t), VS_ASSIMP, t_f0 / t)
+        notes.append(note)
+        checks.append(("assimp frame 0 by triangle corner", diff))
+    table.add("peak memory, parse + all frames", "modelgram", f"{peak / 2**20:.1f} MiB",
+              MEMORY, peak / decoded)
+    notes.append(f"memory: tracemalloc peak during one parse + decode of all frames, against the "
+                 f"decoded positions + normals ({decoded / 2**20:.1f} MiB); the input bytes "
+                 f"({len(data) / 2**20:.1f} MiB) were allocated before and are not counted")
+
+    table.print()
+    print()
+    for note in notes:
+        print(note)
+    # the peers must decode the same numbers, or the times compare different work;
+    # float32 v*scale+translate against Kaitai's doubles differs by rounding only
+    print("cross-checks against modelgram, max |difference|: " + "; ".join(
+        f"{name} {diff:.2g} {'agree' if diff <= 1e-4 else 'DIFFER'}" for name, diff in checks))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
