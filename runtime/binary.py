@@ -247,8 +247,9 @@ def parse(grammar: BinaryGrammar, data: bytes | bytearray | memoryview, fmt_id: 
         try:
             dt = grammar.record_dtype(b, values)
         except ValueError:
-            bad = [v for v in dims_of(grammar).values()]
-            raise ParseError(f"record size of {b.name} is negative ({', '.join(f'{n}={values[n]}' for n in bad)})",
+            bad = [n for (blk, _), n in dims_of(grammar).items() if blk == b.name]
+            why = "negative" if any(values[n] < 0 for n in bad) else "over numpy's 2 GiB per record"
+            raise ParseError(f"record size of {b.name} is {why} ({', '.join(f'{n}={values[n]}' for n in bad)})",
                              offset=_header_offset(grammar, bad[0]), path=_ptr(bad[0])) from None
         nbytes = count * dt.itemsize
         if nbytes and (ofs < 0 or ofs + nbytes > size):
@@ -300,8 +301,9 @@ def _layout_findings(grammar, values, spans, size) -> list[Finding]:
                 out.append(code("STRUCT_BLOCK_PAST_END")(block=name, stop=stop, end=end,
                                                          path=_ptr(name), offset=start))
         if end != size:
-            out.append(code("STRUCT_END_MISMATCH")(end=end, size=size, path=_ptr(grammar.end),
-                                                   offset=_header_offset(grammar, grammar.end)))
+            name = "STRUCT_END_PAST_FILE" if end > size else "STRUCT_END_MISMATCH"
+            out.append(code(name)(end=end, size=size, path=_ptr(grammar.end),
+                                  offset=_header_offset(grammar, grammar.end)))
     ordered = sorted(spans)
     for (s1, e1, n1), (s2, e2, n2) in zip(ordered, ordered[1:]):
         if s2 < e1:

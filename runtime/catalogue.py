@@ -81,8 +81,11 @@ GENERIC: tuple[Code, ...] = (
     Code("STRUCT_BLOCK_PAST_END", E,
          "{block} ends at byte {stop}, past the declared end {end}", "OFFSETS",
          "A block lies (partly) beyond the end offset the header declares."),
-    Code("STRUCT_END_MISMATCH", W, "declared end {end} differs from the file size {size}", "OFFSETS",
-         "The header's end offset is not the file's size (trailing or missing bytes)."),
+    Code("STRUCT_END_PAST_FILE", E, "declared end {end} is past the end of the file ({size} bytes)",
+         "OFFSETS", "The header's end offset points beyond the file: the file is truncated or the "
+         "offset lies."),
+    Code("STRUCT_END_MISMATCH", W, "declared end {end} is before the file's end ({size} bytes)",
+         "OFFSETS", "Bytes follow the header's end offset (trailing data)."),
     Code("STRUCT_BLOCK_OVERLAP", W, "{block} overlaps {other}", "OFFSETS",
          "Two blocks share bytes; a writer never produces this."),
     Code("STRUCT_UNREFERENCED_BYTES", I, "{size} bytes at {start} belong to no block", "OFFSETS",

@@ -170,7 +170,8 @@ def check(rule, doc, spec, tiers: frozenset[str], locate, budget: int) -> tuple[
         lengths = np.char.str_len(raw) if raw.size else np.zeros(0, int)
         full = lengths == width
         if np.any(full):
-            as_bytes = raw.view(np.uint8).reshape(raw.shape + (width,))
+            # a field of a record array is strided; the byte view needs it contiguous
+            as_bytes = np.ascontiguousarray(raw).view(np.uint8).reshape(raw.shape + (width,))
             full &= ~np.any(as_bytes == 0, axis=-1)
         return _elementwise(codes[rule.code], rule.block, rule.field, raw, full, locate, budget,
                             size=width)

@@ -200,3 +200,23 @@ def small_doc(skinheight=8, num_st=3):
     return modelgram.Document("md2", {"skinwidth": 8, "skinheight": skinheight,
                                       "skins": np.zeros(0, "S64"), "st": st, "tris": tris,
                                       "frames": frames, "glcmds": words})
+
+
+def test_end_offset_past_the_file_is_an_error_and_trailing_bytes_a_warning(faerie):
+    data = faerie.read_bytes()
+    [f] = modelgram.validate(patched(data, ofs_end=len(data) + 4)).findings
+    assert (f.code, str(f.severity), f.path, f.offset) == ("STRUCT_END_PAST_FILE", "error", "/ofs_end", 64)
+    codes = modelgram.validate(data + b"\0" * 8).codes()
+    assert codes == ["STRUCT_END_MISMATCH", "STRUCT_UNREFERENCED_BYTES"]
+    assert SPEC.build(SPEC.parse(data + b"junk")) == data + b"junk"
+
+
+def test_detection_by_content_first_then_extension(faerie, tmp_path):
+    no_ext = tmp_path / "model"
+    no_ext.write_bytes(faerie.read_bytes())
+    assert modelgram.read(no_ext).format == "md2"
+    wrong = tmp_path / "model.md2"
+    wrong.write_bytes(b"IDPX" + faerie.read_bytes()[4:])
+    [f] = modelgram.validate(wrong).findings
+    assert f.code == "STRUCT_UNREADABLE" and f.path == "/ident"
+    assert registry.detect(b"IDP2....", "x.bin").id == "md2"
