@@ -169,6 +169,16 @@ def dtype_of(con: cs.Construct, context: dict | None = None) -> np.dtype:
     raise TypeError(f"{type(con).__name__} cannot be a bulk record field")
 
 
+def _exact_itemsize(dt: np.dtype) -> int:
+    """A dtype's size in Python ints, so it cannot wrap like numpy's own past 2 GiB."""
+    if dt.subdtype is not None:
+        base, shape = dt.subdtype
+        return _exact_itemsize(base) * int(np.prod(shape, dtype=object))
+    if dt.names:
+        return sum(_exact_itemsize(dt.fields[n][0]) for n in dt.names)
+    return dt.itemsize
+
+
 def dims_of(grammar: BinaryGrammar) -> dict[tuple[str, str], str]:
     """{(block, record field path): header field} for record arrays sized by the header."""
     out: dict[tuple[str, str], str] = {}
@@ -246,6 +256,9 @@ def parse(grammar: BinaryGrammar, data: bytes | bytearray | memoryview, fmt_id: 
                              offset=_header_offset(grammar, b.count), path=_ptr(b.count))
         try:
             dt = grammar.record_dtype(b, values)
+            # numpy wraps a record size past 2 GiB around (even to a negative itemsize)
+            if dt.itemsize != _exact_itemsize(dt):
+                raise ValueError(dt.itemsize)
         except ValueError:
             bad = [n for (blk, _), n in dims_of(grammar).items() if blk == b.name]
             why = "negative" if any(values[n] < 0 for n in bad) else "over numpy's 2 GiB per record"

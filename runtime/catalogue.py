@@ -75,6 +75,8 @@ GENERIC: tuple[Code, ...] = (
          "The file could not be opened or read."),
     Code("FORMAT_UNKNOWN", E, "no registered format matches this file", "IO",
          "Neither the content nor the extension identify a known format."),
+    Code("DOCUMENT_UNBUILDABLE", E, "the document cannot be written: {reason}", "STRUCTURE",
+         "A document given to validate cannot be built into bytes (wrong types or shapes)."),
     Code("STRUCT_UNREADABLE", E, "{reason}", "STRUCTURE",
          "The stream cannot be parsed past this point (truncated, wrong magic, lying count). "
          "Validation stops here with this one fatal finding."),

@@ -89,7 +89,11 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
     if isinstance(source, Document):
         # judged as the file it would write: derived fields and offsets are then real
         format = format or source.format
-        source = source.spec.build(source)
+        try:
+            source = source.spec.build(source)
+        except ModelgramError as e:
+            return _finish(Report(None, source.format, profile),
+                           [code("DOCUMENT_UNBUILDABLE")(reason=e.message, path=e.path)], settings)
     name = None
     if isinstance(source, (bytes, bytearray, memoryview)):
         data = bytes(source)

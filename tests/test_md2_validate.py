@@ -220,3 +220,10 @@ def test_detection_by_content_first_then_extension(faerie, tmp_path):
     [f] = modelgram.validate(wrong).findings
     assert f.code == "STRUCT_UNREADABLE" and f.path == "/ident"
     assert registry.detect(b"IDP2....", "x.bin").id == "md2"
+
+
+def test_an_unbuildable_document_is_a_finding_not_an_exception():
+    doc = small_doc()
+    doc["st"] = [[1, 2, 3]]
+    [f] = modelgram.validate(doc).findings
+    assert (f.code, f.path) == ("DOCUMENT_UNBUILDABLE", "/st")

@@ -1,0 +1,457 @@
+"""Robustness campaign: truncate and mutate real files; modelgram must fail only in its own way.
+
+For every input made from a source file (the file itself, its prefixes, random mutations):
+
+* `spec.parse` returns a document or raises a ModelgramError that says where (an offset, or a
+  line for text formats);
+* a parsed document builds back to exactly the input bytes: the engine keeps layouts and
+  bytes it would not write itself, so this holds for any readable input;
+* `modelgram.validate(data)` returns a report, never raises, and reports STRUCT_UNREADABLE
+  exactly when parse refused the input;
+* nothing takes longer than `slow_seconds` or allocates more than `memory_limit`: tracemalloc
+  measures a sample of the inputs exactly, the process's peak RSS is watched on all of them.
+
+Anything else is a failure, saved with its input so it can be replayed alone:
+
+    python -m modelgram.fuzz.campaign FILE... [--mutations N] [--seed S] [--truncations all|N]
+    python -m modelgram.fuzz.campaign fuzz-failures/faerie-roundtrip-0123abcd.md2 \\
+        --mutations 0 --truncations 0
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import random
+import signal
+import sys
+import time
+import tracemalloc
+import traceback
+from collections import Counter
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import construct as cs
+
+from modelgram.runtime import registry
+from modelgram.runtime.errors import ModelgramError
+from modelgram.runtime.validate import validate
+
+try:
+    import resource
+except ImportError:             # not POSIX: no RSS watch, no address-space cap
+    resource = None
+
+MiB = 1 << 20
+
+# Values that break size arithmetic: zero, signs, int32 and int16 edges, powers of two, and
+# counts of k-byte items that just fill 2 GiB (a record of a few more bytes then overflows
+# int32: md2 frames of (2**31 - 1) // 4 vertices did). The file's length is added per input.
+INTERESTING_INTS = (0, 1, -1, 2**31 - 1, -2**31, 2**15 - 1, -2**15, 2**16, 2**24, 2**30,
+                    *((2**31 - 1) // k for k in (2, 4, 8, 12, 16)))
+KEPT_FAILURE_INPUTS = 100      # inputs kept in memory; every failure is still counted
+
+
+class Hang(BaseException):
+    """Raised by the alarm inside a stuck input; BaseException so no `except Exception` in the
+    code under test swallows it."""
+
+
+@dataclass
+class Failure:
+    kind: str           # foreign-exception, unlocated-error, rebuild, roundtrip, validate-raised,
+                        # inconsistent, hang, slow, memory
+    label: str          # how the input was made from the source
+    detail: str
+    data: bytes = field(default=b"", repr=False)
+    saved: str | None = None
+
+    def to_json(self) -> dict:
+        return {"kind": self.kind, "input": self.label, "detail": self.detail,
+                "size": len(self.data), "saved": self.saved}
+
+
+@dataclass
+class CampaignResult:
+    source: str
+    format: str
+    size: int
+    seed: int
+    inputs: int = 0
+    parsed: int = 0
+    refused: Counter = field(default_factory=Counter)       # ModelgramError class -> inputs
+    refused_at: Counter = field(default_factory=Counter)    # error path -> inputs
+    findings: Counter = field(default_factory=Counter)      # validate's code -> findings
+    failures: list[Failure] = field(default_factory=list)
+    failure_kinds: Counter = field(default_factory=Counter)
+    seconds: float = 0.0
+    traced_inputs: int = 0
+    peak_traced: int = 0
+    peak_traced_input: str = ""
+    slowest: float = 0.0
+    slowest_input: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return not self.failure_kinds
+
+    def to_json(self) -> dict:
+        return {"source": self.source, "format": self.format, "size": self.size,
+                "seed": self.seed, "inputs": self.inputs, "seconds": round(self.seconds, 3),
+                "parsed": self.parsed, "refused": dict(self.refused),
+                "refused_at": dict(self.refused_at.most_common()),
+                "findings": dict(self.findings.most_common()),
+                "slowest": {"seconds": round(self.slowest, 4), "input": self.slowest_input},
+                "memory": {"traced_inputs": self.traced_inputs, "peak_bytes": self.peak_traced,
+                           "input": self.peak_traced_input},
+                "failure_kinds": dict(self.failure_kinds),
+                "failures": [f.to_json() for f in self.failures]}
+
+    def to_text(self) -> str:
+        refused = sum(self.refused.values())
+        lines = [f"{self.source} ({self.format}, {self.size} bytes, seed {self.seed}): "
+                 f"{self.inputs} inputs in {self.seconds:.1f} s",
+                 f"  parsed           {self.parsed}",
+                 f"  refused          {refused}  "
+                 + ", ".join(f"{k} {v}" for k, v in self.refused.most_common()),
+                 "    where          " + ", ".join(f"{k} {v}" for k, v in self.refused_at.most_common(8)),
+                 "  findings         " + (", ".join(f"{k} {v}" for k, v in self.findings.most_common())
+                                         or "none"),
+                 f"  slowest input    {self.slowest * 1000:.1f} ms ({self.slowest_input})",
+                 f"  peak memory      {self.peak_traced / MiB:.1f} MiB traced over "
+                 f"{self.traced_inputs} sampled inputs ({self.peak_traced_input})"]
+        if self.ok:
+            lines.append("  failures         none")
+        else:
+            lines.append("  failures         " + ", ".join(f"{k} {v}" for k, v in self.failure_kinds.items()))
+            for f in self.failures:
+                where = f" -> {f.saved}" if f.saved else ""
+                lines.append(f"    {f.kind}: {f.label}{where}\n      " + f.detail.strip().replace("\n", "\n      "))
+        return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------------------------
+# inputs
+
+def mutate(rng: random.Random, data: bytes, *, header_size: int = 0,
+           byteorder: str = "little") -> tuple[bytes, str]:
+    """1 to 3 random edits of `data`, and what they were."""
+    buf = bytearray(data)
+    done = [_edit(rng, buf, header_size, byteorder) for _ in range(rng.randint(1, 3))]
+    return bytes(buf), "; ".join(done)
+
+
+def _edit(rng, buf: bytearray, header_size: int, byteorder: str) -> str:
+    if len(buf) < 4:
+        buf.append(rng.randrange(256))
+        return "append a byte"
+    op = rng.choice(("bit", "byte", "int", "int", "splice"))
+    if op == "bit":
+        pos, bit = rng.randrange(len(buf)), rng.randrange(8)
+        buf[pos] ^= 1 << bit
+        return f"flip bit {bit} of byte {pos}"
+    if op == "byte":
+        pos, value = rng.randrange(len(buf)), rng.choice((0x00, 0xFF, rng.randrange(256)))
+        buf[pos] = value
+        return f"byte {pos} = 0x{value:02x}"
+    if op == "int":
+        # Half of them hit the header, aligned: that is where counts and offsets live.
+        if header_size >= 4 and rng.random() < 0.5:
+            pos = rng.randrange(0, min(header_size, len(buf)) - 3, 4)
+        else:
+            pos = rng.randrange(len(buf) - 3)
+        value = rng.choice(INTERESTING_INTS + (len(buf), len(buf) + 1, rng.randrange(-2**31, 2**31)))
+        buf[pos:pos + 4] = value.to_bytes(4, byteorder, signed=True)
+        return f"int32 {value} at {pos}"
+    start = rng.randrange(len(buf))
+    n = min(rng.choice((1, 4, 16, 64, 1024)), len(buf) - start)
+    chunk = bytes(buf[start:start + n])
+    kind = rng.choice(("copy", "insert", "delete"))
+    if kind == "delete":
+        del buf[start:start + n]
+        return f"delete {n} bytes at {start}"
+    dest = rng.randrange(len(buf) + 1)
+    if kind == "insert":
+        buf[dest:dest] = chunk
+        return f"insert {n} bytes from {start} at {dest}"
+    buf[dest:dest + n] = chunk
+    return f"copy {n} bytes from {start} to {dest}"
+
+
+def truncation_points(spec, data: bytes, truncations, rng: random.Random) -> list[int]:
+    """Prefix lengths to try: all of them, or N of them that include every block boundary
+    (and one byte either side) of the parsed original."""
+    if truncations == "all":
+        return list(range(len(data)))
+    n = int(truncations)
+    if n <= 0:
+        return []
+    marks = {0, 1}
+    grammar = spec.grammar
+    marks |= {getattr(grammar, "header_size", 0) + d for d in (-1, 0, 1)}
+    try:
+        doc = spec.parse(data)
+        for b in getattr(grammar, "blocks", ()):
+            start = doc.data[b.offset]
+            for edge in (start, start + doc.data[b.name].nbytes):
+                marks |= {edge - 1, edge, edge + 1}
+    except ModelgramError:
+        pass
+    points = sorted(p for p in marks if 0 <= p < len(data))[:n]
+    rest = sorted(set(range(len(data))) - set(points))
+    return sorted(points + rng.sample(rest, min(len(rest), n - len(points))))
+
+
+def _byteorder(grammar) -> str:
+    for sc in getattr(getattr(grammar, "header", None), "subcons", ()):
+        con = sc.subcon
+        while not isinstance(con, cs.FormatField) and hasattr(con, "subcon"):
+            con = con.subcon
+        if isinstance(con, cs.FormatField):
+            return "big" if con.fmtstr[0] == ">" else "little"
+    return "little"
+
+
+# ---------------------------------------------------------------------------------------------
+# checking one input
+
+@contextmanager
+def _deadline(seconds: float):
+    """Interrupt the block with Hang after `seconds` (main thread on POSIX; else no guard)."""
+    try:
+        previous = signal.signal(signal.SIGALRM, _raise_hang)
+    except (ValueError, AttributeError):
+        yield
+        return
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _raise_hang(signum, frame):
+    raise Hang()
+
+
+@dataclass
+class Peak:
+    bytes: int = 0
+
+
+@contextmanager
+def allocation_peak(enabled: bool = True):
+    """Measure the most memory allocated at once inside the block (`peak.bytes`, by tracemalloc;
+    numpy reports its buffers to it). Works when tracing is already on, and leaves it as found."""
+    peak = Peak()
+    if not enabled:
+        yield peak
+        return
+    was_tracing = tracemalloc.is_tracing()
+    if not was_tracing:
+        tracemalloc.start()
+    tracemalloc.reset_peak()
+    base = tracemalloc.get_traced_memory()[0]
+    try:
+        yield peak
+    finally:
+        peak.bytes = tracemalloc.get_traced_memory()[1] - base
+        if not was_tracing:
+            tracemalloc.stop()
+
+
+def _max_rss() -> int:
+    if resource is None:
+        return 0
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024    # KiB on Linux
+
+
+def _short_traceback() -> str:
+    return "".join(traceback.format_exc(limit=-6))
+
+
+class _Checker:
+    def __init__(self, spec, result: CampaignResult, *, save_dir, slow_seconds, hang_seconds,
+                 memory_limit, memory_sample):
+        self.spec, self.result = spec, result
+        self.save_dir = Path(save_dir) if save_dir else None
+        self.slow_seconds, self.hang_seconds = slow_seconds, hang_seconds
+        self.memory_limit, self.memory_sample = memory_limit, max(1, memory_sample)
+
+    def check(self, data: bytes, label: str) -> None:
+        r = self.result
+        traced = r.inputs % self.memory_sample == 0
+        r.inputs += 1
+        rss = _max_rss()
+        with allocation_peak(enabled=traced) as peak:
+            start = time.perf_counter()
+            try:
+                with _deadline(self.hang_seconds):
+                    self._exercise(data, label)
+            except Hang:
+                self.fail("hang", label, f"interrupted after {self.hang_seconds} s", data)
+            elapsed = time.perf_counter() - start
+        if elapsed > r.slowest:
+            r.slowest, r.slowest_input = elapsed, label
+        if elapsed > self.slow_seconds:
+            self.fail("slow", label, f"took {elapsed:.2f} s", data)
+        if traced:
+            r.traced_inputs += 1
+            if peak.bytes > r.peak_traced:
+                r.peak_traced, r.peak_traced_input = peak.bytes, label
+            if peak.bytes > self.memory_limit:
+                self.fail("memory", label, f"allocated {peak.bytes / MiB:.1f} MiB (tracemalloc peak)", data)
+        # Cheap enough for every input, but it only sees new highs of the process.
+        grown = _max_rss() - rss
+        if grown > self.memory_limit:
+            self.fail("memory", label, f"peak RSS grew by {grown / MiB:.1f} MiB", data)
+
+    def _exercise(self, data: bytes, label: str) -> None:
+        spec, r = self.spec, self.result
+        parsed = None               # True, False, or None when parse failed in a foreign way
+        try:
+            doc = spec.parse(data)
+            parsed = True
+        except ModelgramError as e:
+            parsed = False
+            r.refused[type(e).__name__] += 1
+            r.refused_at[e.path or "/"] += 1
+            if e.offset is None and e.line is None:
+                self.fail("unlocated-error", label, f"{type(e).__name__} without a location: {e}", data)
+        except Exception:
+            self.fail("foreign-exception", label, "spec.parse: " + _short_traceback(), data)
+        if parsed:
+            r.parsed += 1
+            try:
+                rebuilt = spec.build(doc)
+            except Exception:
+                self.fail("rebuild", label, "spec.build(spec.parse(data)): " + _short_traceback(), data)
+            else:
+                if rebuilt != data:
+                    at = next((i for i, (a, b) in enumerate(zip(rebuilt, data)) if a != b),
+                              min(len(rebuilt), len(data)))
+                    self.fail("roundtrip", label, f"build(parse(data)) differs from data at byte {at} "
+                              f"({len(rebuilt)} bytes built, {len(data)} read)", data)
+        try:
+            report = validate(data)
+        except Exception:
+            self.fail("validate-raised", label, "modelgram.validate: " + _short_traceback(), data)
+            return
+        for f in report.findings:
+            r.findings[f.code] += f.count
+        if parsed is not None and report.format == spec.id:
+            unreadable = "STRUCT_UNREADABLE" in report.codes()
+            if unreadable == parsed:
+                self.fail("inconsistent", label,
+                          f"parse {'succeeded' if parsed else 'failed'} but validate "
+                          f"{'reports' if unreadable else 'does not report'} STRUCT_UNREADABLE", data)
+
+    def fail(self, kind: str, label: str, detail: str, data: bytes) -> None:
+        r = self.result
+        r.failure_kinds[kind] += 1
+        if len(r.failures) >= KEPT_FAILURE_INPUTS:
+            return
+        failure = Failure(kind, label, detail, data)
+        if self.save_dir is not None:
+            failure.saved = str(self._save(failure))
+        r.failures.append(failure)
+
+    def _save(self, failure: Failure) -> Path:
+        self.save_dir.mkdir(parents=True, exist_ok=True)
+        source = Path(self.result.source)
+        digest = hashlib.sha1(failure.data).hexdigest()[:12]
+        path = self.save_dir / f"{source.stem}-{failure.kind}-{digest}{source.suffix}"
+        path.write_bytes(failure.data)
+        path.with_name(path.name + ".txt").write_text(
+            f"{failure.kind}: {failure.label}\nsource: {source}\n\n{failure.detail}\n")
+        return path
+
+
+# ---------------------------------------------------------------------------------------------
+
+def run(source, mutations: int = 10000, truncations="all", seed: int = 0, *,
+        format: str | None = None, save_dir=None, slow_seconds: float = 2.0,
+        hang_seconds: float = 30.0, memory_limit: int = 64 * MiB,
+        memory_sample: int = 100) -> CampaignResult:
+    """Check the source (bytes or a path), its prefixes (`truncations`: "all", or how many)
+    and `mutations` random mutations of it. Inputs that fail are kept on the result and, with
+    `save_dir`, written there. Every `memory_sample`-th input runs under tracemalloc."""
+    if isinstance(source, (bytes, bytearray, memoryview)):
+        data, name = bytes(source), "<bytes>"
+    else:
+        data, name = Path(source).read_bytes(), str(source)
+    spec = registry.get(format) if format else registry.detect(data[:64], name)
+    result = CampaignResult(name, spec.id, len(data), seed)
+    checker = _Checker(spec, result, save_dir=save_dir, slow_seconds=slow_seconds,
+                       hang_seconds=hang_seconds, memory_limit=memory_limit,
+                       memory_sample=memory_sample)
+    rng = random.Random(seed)
+    header_size = getattr(spec.grammar, "header_size", 0)
+    byteorder = _byteorder(spec.grammar)
+    started = time.perf_counter()
+    checker.check(data, "the file itself")
+    for cut in truncation_points(spec, data, truncations, rng):
+        checker.check(data[:cut], f"truncated to {cut} bytes")
+    for i in range(mutations):
+        mutated, how = mutate(rng, data, header_size=header_size, byteorder=byteorder)
+        checker.check(mutated, f"mutation {i}: {how}")
+    result.seconds = time.perf_counter() - started
+    return result
+
+
+def _cap_address_space(extra: int) -> None:
+    """Let the process map at most `extra` bytes more than it has now, so a runaway
+    allocation becomes a MemoryError (a recorded failure) rather than the OOM killer."""
+    if resource is None:
+        return
+    try:
+        status = Path("/proc/self/status").read_text()
+        size_kib = int(next(line.split()[1] for line in status.splitlines()
+                            if line.startswith("VmSize:")))
+        limit = size_kib * 1024 + extra
+        resource.setrlimit(resource.RLIMIT_AS, (limit, resource.getrlimit(resource.RLIMIT_AS)[1]))
+    except (OSError, ValueError, StopIteration):
+        pass                                            # not Linux: no cap
+
+
+def _truncations(text: str):
+    if text == "all":
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError("--truncations takes 'all' or a number") from None
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m modelgram.fuzz.campaign",
+                                 description="Truncate and mutate model files; report every "
+                                             "input that modelgram does not handle in its own way.")
+    ap.add_argument("files", nargs="+", metavar="FILE")
+    ap.add_argument("--mutations", type=int, default=10000)
+    ap.add_argument("--truncations", type=_truncations, default="all", metavar="all|N")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--format", help="format id (default: detect)")
+    ap.add_argument("--save-failures", "--save", dest="save", default="fuzz-failures",
+                    metavar="DIR", help="folder for failing inputs (default: %(default)s)")
+    ap.add_argument("--memory-cap", type=int, default=4096, metavar="MiB",
+                    help="address space the campaign may add (0: no cap; default %(default)s)")
+    ap.add_argument("--json", action="store_true", help="print the results as JSON")
+    args = ap.parse_args(argv)
+    if args.memory_cap:
+        _cap_address_space(args.memory_cap * MiB)
+    results = [run(f, args.mutations, args.truncations, args.seed, format=args.format,
+                   save_dir=args.save) for f in args.files]
+    if args.json:
+        print(json.dumps([r.to_json() for r in results], indent=2))
+    else:
+        print("\n".join(r.to_text() for r in results))
+    return 0 if all(r.ok for r in results) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
