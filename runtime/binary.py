@@ -1,21 +1,27 @@
 """The binary engine: one implementation of parse, build and structural checks for every
 construct grammar in `schemas/`.
 
-A binary grammar is a fixed-size header (a construct `Struct`) plus blocks: arrays of
-fixed-size records at an offset named by a header field, with their length in another.
+A binary grammar is a *section*: a fixed-size header (a construct `Struct`) followed by
+
+* blocks: arrays of fixed-size records at an offset named by a header field, their shape in
+  one or more count fields (md3's xyznormals are num_frames x num_verts);
+* chains: sections of their own (md3 surfaces, md4 LODs), the first at an offset, each next
+  one where the previous one's `end` field says; offsets inside them are relative to them.
+
 Records are construct structs too, but blocks are read with `numpy.frombuffer` through a
 structured dtype derived from the record, so a million vertices cost one call, and built
-back with `tobytes`. Counts, offsets, record sizes and the end offset are *derived*: build
+back with `tobytes`. Counts, offsets, record sizes and end offsets are *derived*: build
 computes them from the arrays, so a user never types them.
 
 Round trips are byte-exact also for files laid out unlike the canonical writer: parse records
 the layout it found (offsets that differ from the canonical ones, derived fields that lie,
-bytes no block covers) in `Document.meta`, and build reproduces it as long as the blocks
-still have the sizes they had. Edit a block's length and the canonical layout is used.
+bytes no block covers) in `Document.meta`, and build reproduces it as long as every block and
+chain still has the size it had. Edit one and the canonical layout is written.
 """
 
 from __future__ import annotations
 
+import math
 import re
 import struct
 from dataclasses import dataclass, field
@@ -34,13 +40,34 @@ from modelgram.runtime.errors import BuildError, ParseError
 
 @dataclass(frozen=True)
 class Block:
-    """`count` records of `record` at the absolute offset in header field `offset`."""
+    """Records of `record` at the offset in header field `offset` (relative to the section;
+    absolute in the file's root section), shaped by the header field(s) `count`.
+
+    `negative_offset`: the block is present only when the offset field is negative, and lies
+    at minus that offset (MDR's compressed frames share `ofs_frames` with the plain ones)."""
+
+    name: str
+    offset: str
+    count: str | tuple[str, ...]
+    record: cs.Construct
+    record_size: str | None = None     # header field that repeats the record size (md2 framesize)
+    negative_offset: bool = False
+    doc: str = ""
+
+    @property
+    def counts(self) -> tuple[str, ...]:
+        return (self.count,) if isinstance(self.count, str) else tuple(self.count)
+
+
+@dataclass(frozen=True)
+class Chain:
+    """`count` sections of `section`, the first at header field `offset`, each next one at the
+    previous one's start plus its `section.end` field."""
 
     name: str
     offset: str
     count: str
-    record: cs.Construct
-    record_size: str | None = None     # header field that repeats the record size (md2 framesize)
+    section: "Section"
     doc: str = ""
 
 
@@ -49,7 +76,7 @@ class RunList:
     """A block of 32-bit words holding runs: a signed count, then |count| items; 0 ends the list.
 
     md2's GL commands are one: count > 0 a triangle strip, count < 0 a fan. Raw words stay in
-    the document; `decode` walks them into runs of structured items."""
+    the document; `decode_runs` walks them into runs of structured items."""
 
     block: str
     item: cs.Construct
@@ -58,33 +85,42 @@ class RunList:
 
 
 @dataclass(frozen=True)
-class BinaryGrammar:
-    name: str
+class Section:
     header: cs.Struct
-    blocks: tuple[Block, ...]
-    end: str | None = None               # header field holding the end offset / file size
-    runlists: tuple[RunList, ...] = ()
+    blocks: tuple = ()                    # Block and Chain, in the order the data is written
+    end: str | None = None               # header field: where the section ends (its size)
+    back: str | None = None              # header field: file start minus section start (md4)
 
     @property
     def header_size(self) -> int:
         return self.header.sizeof()
 
-    def block(self, name: str) -> Block:
+    def block(self, name: str):
         for b in self.blocks:
             if b.name == name:
                 return b
         raise KeyError(name)
+
+    def plain_blocks(self) -> list[Block]:
+        return [b for b in self.blocks if isinstance(b, Block)]
+
+    def chains(self) -> list[Chain]:
+        return [b for b in self.blocks if isinstance(b, Chain)]
 
     def magic(self) -> bytes | None:
         first = self.header.subcons[0].subcon
         return first.value if isinstance(first, cs.Const) else None
 
     def derived_fields(self) -> set[str]:
-        names = {b.count for b in self.blocks} | {b.offset for b in self.blocks}
-        names |= {b.record_size for b in self.blocks if b.record_size}
+        """Header fields that build computes (of this section, not of its chains)."""
+        names: set[str] = set()
+        for b in self.blocks:
+            names.add(b.offset)
+            names.update(b.counts if isinstance(b, Block) else (b.count,))
+            if isinstance(b, Block) and b.record_size:
+                names.add(b.record_size)
         names |= set(dims_of(self).values())
-        if self.end:
-            names.add(self.end)
+        names |= {n for n in (self.end, self.back) if n}
         return names
 
     def magic_fields(self) -> dict[str, Any]:
@@ -97,16 +133,26 @@ class BinaryGrammar:
 
     def const_fields(self) -> dict[str, Any]:
         """Header fields with one allowed value: magic (Const) and versions (Expect)."""
-        out = {}
-        for sc in self.header.subcons:
-            if isinstance(sc.subcon, cs.Const):
-                out[sc.name] = sc.subcon.value
-            elif isinstance(sc.subcon, Expect):
-                out[sc.name] = sc.subcon.value
-        return out
+        return {**self.magic_fields(), **self.expected_fields()}
 
     def record_dtype(self, block: Block, context: dict) -> np.dtype:
         return dtype_of(block.record, context)
+
+    def field_offset(self, name: str) -> int:
+        off = 0
+        for sc in self.header.subcons:
+            if sc.name == name:
+                return off
+            off += sc.sizeof()
+        raise KeyError(name)
+
+
+@dataclass(frozen=True)
+class BinaryGrammar(Section):
+    """A file: its root section (offsets absolute, `end` the file size) and its name."""
+
+    name: str = "binary"
+    runlists: tuple[RunList, ...] = ()
 
 
 class Expect(cs.Subconstruct):
@@ -179,8 +225,9 @@ def _exact_itemsize(dt: np.dtype) -> int:
     return dt.itemsize
 
 
-def dims_of(grammar: BinaryGrammar) -> dict[tuple[str, str], str]:
-    """{(block, record field path): header field} for record arrays sized by the header."""
+def dims_of(grammar: "Section") -> dict[tuple[str, str], str]:
+    """{(block, record field path): header field} for record arrays sized by the header (of
+    this section's own blocks)."""
     out: dict[tuple[str, str], str] = {}
 
     def walk(con, block, prefix):
@@ -195,7 +242,7 @@ def dims_of(grammar: BinaryGrammar) -> dict[tuple[str, str], str]:
                 out[(block, prefix)] = name
             walk(con.subcon, block, prefix)
 
-    for b in grammar.blocks:
+    for b in grammar.plain_blocks():
         walk(b.record, b.name, "")
     return out
 
@@ -221,8 +268,142 @@ def field_offset(dtype: np.dtype, path: str) -> tuple[int, np.dtype]:
 # ---------------------------------------------------------------------------------------------
 # parse
 
-def _ptr(name: str) -> str:
-    return "/" + name
+def _ptr(scope: str, name: str) -> str:
+    return f"{scope}/{name}"
+
+
+def _alternatives(section: Section) -> set[str]:
+    """Offset fields shared by a block and its negative-offset alternative."""
+    return {b.offset for b in section.plain_blocks() if b.negative_offset}
+
+
+def _record_dtype(section: Section, b: Block, values: dict, base: int, scope: str) -> np.dtype:
+    try:
+        dt = section.record_dtype(b, values)
+        # numpy wraps a record size past 2 GiB around (even to a negative itemsize)
+        if dt.itemsize != _exact_itemsize(dt):
+            raise ValueError(dt.itemsize)
+        return dt
+    except ValueError:
+        bad = [n for (blk, _), n in dims_of(section).items() if blk == b.name]
+        why = "negative" if any(values[n] < 0 for n in bad) else "over numpy's 2 GiB per record"
+        raise ParseError(f"record size of {b.name} is {why} "
+                         f"({', '.join(f'{n}={values[n]}' for n in bad)})",
+                         offset=base + section.field_offset(bad[0]), path=_ptr(scope, bad[0])) from None
+
+
+class _Reader:
+    """One parse: the buffer, and what it learns about the layout on the way."""
+
+    def __init__(self, grammar: BinaryGrammar, buf: bytearray):
+        self.grammar, self.buf, self.size = grammar, buf, len(buf)
+        self.findings: list[Finding] = []
+        self.spans: list[tuple[int, int, str]] = []
+        self.pins: dict[str, int] = {}
+        self.bases: dict[str, int] = {}
+
+    def fail(self, message, base, section, field_name, scope):
+        offset = base + section.field_offset(field_name) if field_name else base
+        raise ParseError(message, offset=max(0, min(offset, self.size)),
+                         path=_ptr(scope, field_name) if field_name else scope or "/")
+
+    def section(self, section: Section, base: int, scope: str) -> dict:
+        hsize = section.header_size
+        label = scope or "/"
+        if base < 0 or base + hsize > self.size:
+            what = f"{self.grammar.name} header" if not scope else f"{scope}: header"
+            raise ParseError(f"{what} needs bytes {base}..{base + hsize}, the file has {self.size}",
+                             offset=max(0, min(base + hsize, self.size)), path=label)
+        try:
+            header = section.header.parse(bytes(self.buf[base:base + hsize]))
+        except cs.ConstError:
+            first = section.header.subcons[0]
+            got = bytes(self.buf[base:base + len(first.subcon.value)])
+            raise ParseError(f"not a {self.grammar.name} file: {first.name} is {got!r}, "
+                             f"expected {section.magic()!r}", offset=base,
+                             path=_ptr(scope, first.name)) from None
+        except cs.ConstructError as e:  # pragma: no cover - fixed-size headers of plain fields
+            raise ParseError(f"{label} header: {e}", offset=base, path=label) from None
+        values = {k: v for k, v in header.items() if not k.startswith("_")}
+        self.bases[scope] = base
+        first_span = len(self.spans)
+        self.spans.append((base, base + hsize, scope + "/header" if scope else "header"))
+        for sc in section.header.subcons:
+            if isinstance(sc.subcon, Expect) and values[sc.name] != sc.subcon.value:
+                self.findings.append(code("STRUCT_CONST_MISMATCH")(
+                    field=_ptr(scope, sc.name)[1:], value=values[sc.name], expected=sc.subcon.value,
+                    path=_ptr(scope, sc.name), offset=base + section.field_offset(sc.name)))
+
+        data = dict(values)
+        for item in section.blocks:
+            if isinstance(item, Chain):
+                data[item.name] = self.chain(section, item, values, base, scope)
+            else:
+                data[item.name] = self.block(section, item, values, base, scope)
+
+        derived, _ = derive(section, data, base)
+        for k, v in derived.items():
+            if values.get(k) != v:
+                self.pins[_ptr(scope, k)] = values[k]
+        if section.end:
+            end = base + values[section.end]
+            for start, stop, name in self.spans[first_span + 1:]:
+                if stop > end:
+                    self.findings.append(code("STRUCT_BLOCK_PAST_END")(
+                        block=name, stop=stop, end=end, path=name, offset=start))
+        return data
+
+    def block(self, section: Section, b: Block, values: dict, base: int, scope: str) -> np.ndarray:
+        shape = tuple(values[c] for c in b.counts)
+        for c, n in zip(b.counts, shape):
+            if n < 0:
+                self.fail(f"{_ptr(scope, c)[1:]} is {n}, a count cannot be negative",
+                          base, section, c, scope)
+        dt = _record_dtype(section, b, values, base, scope)
+        ofs = values[b.offset]
+        shared = b.offset in _alternatives(section)
+        if b.record_size and values[b.record_size] != dt.itemsize:
+            self.findings.append(code("STRUCT_DERIVED_MISMATCH")(
+                field=_ptr(scope, b.record_size)[1:], value=values[b.record_size],
+                expected=dt.itemsize, path=_ptr(scope, b.record_size),
+                offset=base + section.field_offset(b.record_size)))
+        if shared and (ofs < 0) != b.negative_offset:
+            return np.zeros((0,) + shape[1:], dt)     # the other alternative is present
+        start = base + (-ofs if b.negative_offset else ofs)
+        n = math.prod(shape)
+        nbytes = n * dt.itemsize
+        where = _ptr(scope, b.name)
+        if nbytes and (start < 0 or start + nbytes > self.size):
+            raise ParseError(
+                f"{where[1:]}: {' x '.join(map(str, shape))} records of {dt.itemsize} bytes at "
+                f"offset {start} need bytes {start}..{start + nbytes}, the file has {self.size}",
+                offset=max(0, min(start, self.size)), path=where)
+        if not n:
+            return np.zeros(shape, dt)
+        self.spans.append((start, start + nbytes, where))
+        return np.frombuffer(self.buf, dt, n, start).reshape(shape)
+
+    def chain(self, section: Section, ch: Chain, values: dict, base: int, scope: str) -> list:
+        n = values[ch.count]
+        if n < 0:
+            self.fail(f"{_ptr(scope, ch.count)[1:]} is {n}, a count cannot be negative",
+                      base, section, ch.count, scope)
+        if n * ch.section.header_size > self.size:     # a lying count fails before any work
+            self.fail(f"{_ptr(scope, ch.count)[1:]} is {n}: {n} headers of "
+                      f"{ch.section.header_size} bytes cannot fit in {self.size} bytes",
+                      base, section, ch.count, scope)
+        pos = base + values[ch.offset]
+        out = []
+        for i in range(n):
+            where = f"{scope}/{ch.name}/{i}"
+            element = self.section(ch.section, pos, where)
+            out.append(element)
+            step = element[ch.section.end]
+            if step <= 0 and i + 1 < n:
+                self.fail(f"{where[1:]}: {ch.section.end} is {step}, so element {i + 1} "
+                          "cannot be found", pos, ch.section, ch.section.end, where)
+            pos += step
+        return out
 
 
 def parse(grammar: BinaryGrammar, data: bytes | bytearray | memoryview, fmt_id: str) -> Document:
@@ -230,98 +411,27 @@ def parse(grammar: BinaryGrammar, data: bytes | bytearray | memoryview, fmt_id: 
     read; inconsistencies that still leave the file readable become findings in
     `doc.meta['findings']`, reported by `validate`."""
     buf = bytearray(data)      # one copy, so the arrays are writable and independent of `data`
-    size = len(buf)
-    hsize = grammar.header_size
-    if size < hsize:
-        raise ParseError(f"{grammar.name} header needs {hsize} bytes, the file has {size}",
-                         offset=size, path="/")
-    try:
-        header = grammar.header.parse(bytes(buf[:hsize]))
-    except cs.ConstError as e:
-        first = grammar.header.subcons[0]
-        got = bytes(buf[:len(first.subcon.value)]) if isinstance(first.subcon, cs.Const) else "?"
-        raise ParseError(f"not a {grammar.name} file: {first.name} is {got!r}, "
-                         f"expected {grammar.magic()!r}", offset=0, path=_ptr(first.name)) from None
-    except cs.ConstructError as e:  # pragma: no cover - fixed-size header of plain fields
-        raise ParseError(f"{grammar.name} header: {e}", offset=0, path="/") from None
-
-    values: dict[str, Any] = {k: v for k, v in header.items() if not k.startswith("_")}
-    findings: list[Finding] = []
-    spans: list[tuple[int, int, str]] = [(0, hsize, "header")]
-    blocks: dict[str, np.ndarray] = {}
-    for b in grammar.blocks:
-        count, ofs = values[b.count], values[b.offset]
-        if count < 0:
-            raise ParseError(f"{b.count} is {count}, a count cannot be negative",
-                             offset=_header_offset(grammar, b.count), path=_ptr(b.count))
-        try:
-            dt = grammar.record_dtype(b, values)
-            # numpy wraps a record size past 2 GiB around (even to a negative itemsize)
-            if dt.itemsize != _exact_itemsize(dt):
-                raise ValueError(dt.itemsize)
-        except ValueError:
-            bad = [n for (blk, _), n in dims_of(grammar).items() if blk == b.name]
-            why = "negative" if any(values[n] < 0 for n in bad) else "over numpy's 2 GiB per record"
-            raise ParseError(f"record size of {b.name} is {why} ({', '.join(f'{n}={values[n]}' for n in bad)})",
-                             offset=_header_offset(grammar, bad[0]), path=_ptr(bad[0])) from None
-        nbytes = count * dt.itemsize
-        if nbytes and (ofs < 0 or ofs + nbytes > size):
-            raise ParseError(
-                f"{b.name}: {count} records of {dt.itemsize} bytes at offset {ofs} need bytes "
-                f"{ofs}..{ofs + nbytes}, the file has {size}",
-                offset=max(0, min(ofs, size)), path=_ptr(b.name))
-        blocks[b.name] = np.frombuffer(buf, dt, count, ofs if nbytes else 0) if count else np.zeros(0, dt)
-        if nbytes:
-            spans.append((ofs, ofs + nbytes, b.name))
-        if b.record_size and values[b.record_size] != dt.itemsize:
-            findings.append(code("STRUCT_DERIVED_MISMATCH")(
-                field=b.record_size, value=values[b.record_size], expected=dt.itemsize,
-                path=_ptr(b.record_size), offset=_header_offset(grammar, b.record_size)))
-
-    for sc in grammar.header.subcons:
-        if isinstance(sc.subcon, Expect) and values[sc.name] != sc.subcon.value:
-            findings.append(code("STRUCT_CONST_MISMATCH")(
-                field=sc.name, value=values[sc.name], expected=sc.subcon.value,
-                path=_ptr(sc.name), offset=_header_offset(grammar, sc.name)))
-    derived = _derive(grammar, blocks)
-    pins = {k: values[k] for k in derived if values.get(k) != derived[k]}
-    findings += _layout_findings(grammar, values, spans, size)
-    gaps = _gaps(buf, spans, size)
-    for start, raw in gaps:
-        findings.append(code("STRUCT_UNREFERENCED_BYTES")(size=len(raw), start=start, offset=start))
-
-    doc = Document(fmt_id, {**values, **blocks})
-    doc.meta.update(size=size, pins=pins, gaps=gaps, layout=_layout_key(grammar, blocks),
-                    findings=findings)
-    return doc
-
-
-def _header_offset(grammar: BinaryGrammar, name: str) -> int:
-    off = 0
-    for sc in grammar.header.subcons:
-        if sc.name == name:
-            return off
-        off += sc.sizeof()
-    raise KeyError(name)
-
-
-def _layout_findings(grammar, values, spans, size) -> list[Finding]:
-    out = []
+    reader = _Reader(grammar, buf)
+    values = reader.section(grammar, 0, "")
+    size = reader.size
+    findings = reader.findings
     if grammar.end:
         end = values[grammar.end]
-        for start, stop, name in spans[1:]:
-            if stop > end:
-                out.append(code("STRUCT_BLOCK_PAST_END")(block=name, stop=stop, end=end,
-                                                         path=_ptr(name), offset=start))
         if end != size:
             name = "STRUCT_END_PAST_FILE" if end > size else "STRUCT_END_MISMATCH"
-            out.append(code(name)(end=end, size=size, path=_ptr(grammar.end),
-                                  offset=_header_offset(grammar, grammar.end)))
-    ordered = sorted(spans)
+            findings.append(code(name)(end=end, size=size, path=_ptr("", grammar.end),
+                                       offset=grammar.field_offset(grammar.end)))
+    ordered = sorted(reader.spans)
     for (s1, e1, n1), (s2, e2, n2) in zip(ordered, ordered[1:]):
         if s2 < e1:
-            out.append(code("STRUCT_BLOCK_OVERLAP")(block=n2, other=n1, path=_ptr(n2), offset=s2))
-    return out
+            findings.append(code("STRUCT_BLOCK_OVERLAP")(block=n2, other=n1, path=n2, offset=s2))
+    gaps = _gaps(buf, reader.spans, size)
+    for start, raw in gaps:
+        findings.append(code("STRUCT_UNREFERENCED_BYTES")(size=len(raw), start=start, offset=start))
+    doc = Document(fmt_id, values)
+    doc.meta.update(size=size, pins=reader.pins, gaps=gaps, bases=reader.bases,
+                    layout=layout_key(grammar, values), findings=findings)
+    return doc
 
 
 def _gaps(buf: bytearray, spans, size) -> list[tuple[int, bytes]]:
@@ -336,54 +446,113 @@ def _gaps(buf: bytearray, spans, size) -> list[tuple[int, bytes]]:
 
 
 # ---------------------------------------------------------------------------------------------
-# build
+# derived fields and layout
 
-def _derive(grammar: BinaryGrammar, blocks: dict[str, np.ndarray]) -> dict[str, int]:
-    """The derived header fields implied by the blocks, canonical layout (blocks in grammar
-    order right after the header)."""
+def derive(section: Section, data: dict, base: int = 0) -> tuple[dict[str, int], int]:
+    """The derived header fields of a section whose blocks and chains are `data` (arrays and
+    lists of element dicts), in the canonical layout (header, then blocks and chains in
+    grammar order), and the section's size. `base` is where the section starts in the file."""
     out: dict[str, int] = {}
-    for (bname, fpath), dim in dims_of(grammar).items():
-        arr = blocks[bname]
-        sub = field_offset(arr.dtype, fpath)[1]
+    for (bname, fpath), dim in dims_of(section).items():
+        sub = field_offset(data[bname].dtype, fpath)[1]
         out[dim] = sub.shape[0] if sub.shape else 0
-    pos = grammar.header_size
-    for b in grammar.blocks:
-        arr = blocks[b.name]
-        out[b.count] = len(arr)
-        out[b.offset] = pos
-        if b.record_size:
-            out[b.record_size] = arr.dtype.itemsize
+    _derive_counts(section, data, out)
+    pos = section.header_size
+    alternatives = _alternatives(section)
+    for item in section.blocks:
+        if isinstance(item, Chain):
+            out[item.count] = len(data[item.name])
+            out[item.offset] = pos
+            for element in data[item.name]:
+                pos += derive(item.section, element, base + pos)[1]
+            continue
+        arr = data[item.name]
+        if item.negative_offset:
+            if arr.size:
+                out[item.offset] = -pos
+        elif item.offset not in out or item.offset not in alternatives:
+            out[item.offset] = pos
+        if item.record_size:
+            out[item.record_size] = arr.dtype.itemsize
         pos += arr.nbytes
-    if grammar.end:
-        out[grammar.end] = pos
-    return out
+    if section.end:
+        out[section.end] = pos
+    if section.back:
+        out[section.back] = -base
+    return out, pos
 
 
-def _layout_key(grammar, blocks) -> tuple:
-    return tuple((b.name, blocks[b.name].dtype.itemsize, len(blocks[b.name])) for b in grammar.blocks)
+def _derive_counts(section: Section, data: dict, out: dict) -> None:
+    """Count fields from block shapes; blocks sharing a count must agree (an absent
+    negative-offset alternative does not count)."""
+    seen: dict[str, tuple[int, str]] = {}
+    alternatives = _alternatives(section)
+    for b in section.plain_blocks():
+        arr = data[b.name]
+        if b.offset in alternatives and arr.size == 0 and any(
+                o.offset == b.offset and o is not b and data[o.name].size
+                for o in section.plain_blocks()):
+            continue
+        if arr.ndim != len(b.counts):
+            raise BuildError(f"{b.name} must have {len(b.counts)} dimensions "
+                             f"({' x '.join(b.counts)}), it has shape {arr.shape}", path="/" + b.name)
+        for c, n in zip(b.counts, arr.shape):
+            if c in seen and seen[c][0] != n:
+                raise BuildError(f"{b.name} and {seen[c][1]} disagree on {c}: {n} and {seen[c][0]}",
+                                 path="/" + b.name)
+            seen.setdefault(c, (n, b.name))
+            out[c] = seen[c][0]
 
 
-def coerce_blocks(grammar: BinaryGrammar, data: dict) -> dict[str, np.ndarray]:
-    """Each block as a structured array of the record's dtype, from an array or the columnar
-    form `{field: column}` that `dump` writes. Header-sized record dims (num_xyz) are taken
-    from the data's shapes, not from a count the user typed."""
+def layout_key(section: Section, data: dict, scope: str = "") -> tuple:
+    """What must stay the same for a parsed layout to still apply: every block's shape and
+    record size, every chain's length."""
+    key = []
+    for item in section.blocks:
+        value = data[item.name]
+        if isinstance(item, Chain):
+            key.append((_ptr(scope, item.name), len(value)))
+            for i, element in enumerate(value):
+                key += layout_key(item.section, element, f"{scope}/{item.name}/{i}")
+        else:
+            key.append((_ptr(scope, item.name), value.dtype.itemsize, tuple(value.shape)))
+    return tuple(key)
+
+
+# ---------------------------------------------------------------------------------------------
+# plain data -> arrays
+
+def coerce(grammar: Section, data: dict, scope: str = "") -> dict:
+    """Plain data (from JSON or a user) -> document data: blocks as structured arrays of their
+    record dtype, chains as lists of element dicts. Header-sized record dims (md2's num_xyz)
+    come from the data's shapes, not from a count the user typed."""
+    out = dict(data)
     dims = dims_of(grammar)
-    out = {}
-    for b in grammar.blocks:
-        value = data.get(b.name)
+    for item in grammar.blocks:
+        where = _ptr(scope, item.name)
+        value = data.get(item.name)
+        if isinstance(item, Chain):
+            if value is None:
+                value = []
+            if not isinstance(value, (list, tuple)):
+                raise BuildError(f"{where[1:]} must be a list of {item.name}", path=where)
+            out[item.name] = [coerce(item.section, element, f"{where}/{i}")
+                              for i, element in enumerate(value)]
+            continue
+        ndim = len(item.counts)
         if value is None:
-            value = []
-        context = {}
-        for (bname, fpath), dim in dims.items():
-            if bname != b.name:
-                continue
-            context[dim] = _infer_dim(value, fpath, data.get(dim))
-        dt = grammar.record_dtype(b, context)
-        out[b.name] = to_records(value, dt, path=_ptr(b.name))
+            value = np.zeros((0,) * ndim, grammar.record_dtype(item, {
+                dim: data.get(dim) or 0 for (b, _), dim in dims.items() if b == item.name}))
+        context = {dim: _infer_dim(value, fpath, data.get(dim), ndim)
+                   for (bname, fpath), dim in dims.items() if bname == item.name}
+        out[item.name] = to_records(value, grammar.record_dtype(item, context), where, ndim)
     return out
 
 
-def _infer_dim(value, fpath, fallback) -> int:
+coerce_blocks = coerce        # the name the first md2 code used
+
+
+def _infer_dim(value, fpath, fallback, ndim=1) -> int:
     if isinstance(value, np.ndarray) and value.dtype.names:
         sub = field_offset(value.dtype, fpath)[1]
         return sub.shape[0] if sub.shape else 0
@@ -395,53 +564,59 @@ def _infer_dim(value, fpath, fallback) -> int:
         while isinstance(leaf, dict):
             leaf = next(iter(leaf.values()))
         arr = np.asarray(leaf, dtype=object if not len(leaf) else None)
-        if arr.ndim >= 2:
-            return arr.shape[1]
+        if arr.ndim > ndim:
+            return arr.shape[ndim]
     return int(fallback or 0)
 
 
-def to_records(value, dt: np.dtype, path: str = "") -> np.ndarray:
-    """A structured (or plain) array of dtype `dt` from an array, a list, or columns."""
+def to_records(value, dt: np.dtype, path: str = "", ndim: int = 1) -> np.ndarray:
+    """An array of dtype `dt` with `ndim` record axes from an array, a list, or columns."""
     try:
         if isinstance(value, np.ndarray):
             if value.dtype == dt:
                 return value
             if dt.names:
-                out = np.zeros(len(value), dt)
+                out = np.zeros(value.shape[:ndim], dt)
                 _assign(out, value)
                 return out
             return value.astype(dt, casting="same_kind" if dt.kind == value.dtype.kind else "unsafe")
         if isinstance(value, dict):
-            n = _column_length(value)
-            out = np.zeros(n, dt)
+            out = np.zeros(_column_shape(value, ndim), dt)
             _assign(out, value)
             return out
-        if dt.names:
+        if dt.names and ndim == 1:
             return np.array([tuple(r) if not isinstance(r, dict) else tuple(r[k] for k in dt.names)
                              for r in value], dt)
         if dt.kind == "S":
             return np.array([v.encode("latin-1") if isinstance(v, str) else v for v in value], dt)
         return np.asarray(value, dt)
     except (ValueError, TypeError, KeyError, OverflowError) as e:
-        raise BuildError(f"cannot make {path or 'array'} of {dt}: {e}", path=path) from None
+        raise BuildError(f"cannot make {path[1:] or 'array'} of {dt}: {e}", path=path) from None
 
 
-def _column_length(columns: dict) -> int:
+def _column_shape(columns: dict, ndim: int) -> tuple[int, ...]:
     leaf = columns
     while isinstance(leaf, dict):
         if not leaf:
-            return 0
+            return (0,) * ndim
         leaf = next(iter(leaf.values()))
-    return len(leaf)
+    shape = []
+    for _ in range(ndim):
+        shape.append(len(leaf))
+        leaf = leaf[0] if len(leaf) else []
+    return tuple(shape)
 
 
 def _assign(out: np.ndarray, value) -> None:
     for name in out.dtype.names:
         src = value[name]
-        if out.dtype[name].names or (out.dtype[name].subdtype and out.dtype[name].subdtype[0].names):
+        sub = out.dtype[name]
+        if sub.names or (sub.subdtype and sub.subdtype[0].names):
             _assign(out[name], src)
-        elif out.dtype[name].kind == "S" or (out.dtype[name].subdtype and out.dtype[name].subdtype[0].kind == "S"):
-            out[name] = [s.encode("latin-1") if isinstance(s, str) else s for s in src]
+        elif sub.kind == "S" or (sub.subdtype and sub.subdtype[0].kind == "S"):
+            out[name] = np.vectorize(lambda s: s.encode("latin-1") if isinstance(s, str) else s,
+                                     otypes=[object])(np.asarray(src, dtype=object)) \
+                if np.size(src) else src
         else:
             src = np.asarray(src)
             if src.size == out[name].size:     # [[]] for an empty subarray has lost its shape
@@ -449,38 +624,54 @@ def _assign(out: np.ndarray, value) -> None:
             out[name] = src
 
 
+# ---------------------------------------------------------------------------------------------
+# build
+
 def build(grammar: BinaryGrammar, doc: Document) -> bytes:
     """Document -> bytes. Derived fields are computed; the parsed layout (pins and gaps) is
-    reproduced when every block still has its parsed size."""
-    blocks = coerce_blocks(grammar, doc.data)
-    derived = _derive(grammar, blocks)
-    unchanged = doc.meta.get("layout") == _layout_key(grammar, blocks)
+    reproduced when every block and chain still has its parsed shape."""
+    data = coerce(grammar, doc.data)
+    unchanged = doc.meta.get("layout") == layout_key(grammar, data)
     pins = doc.meta.get("pins", {}) if unchanged else {}
-    values = {**{k: v for k, v in doc.data.items() if k not in blocks}, **derived, **pins}
-
-    header_fields = [sc.name for sc in grammar.header.subcons]
-    missing = [n for n in header_fields if n not in values
-               and n not in grammar.const_fields()]
-    if missing:
-        raise BuildError(f"{grammar.name}: header fields missing: {', '.join(missing)}",
-                         path=_ptr(missing[0]))
-    try:
-        head = grammar.header.build({k: values.get(k) for k in header_fields})
-    except (cs.ConstructError, struct.error, TypeError, ValueError) as e:
-        raise BuildError(f"{grammar.name} header: {e}", path="/") from None
-
-    spans = [(values[b.offset], blocks[b.name]) for b in grammar.blocks if len(blocks[b.name])]
-    total = max([len(head)] + [o + a.nbytes for o, a in spans])
+    writes: list[tuple[int, bytes]] = []
+    _emit(grammar, data, 0, "", pins, writes, grammar.name)
     gaps = doc.meta.get("gaps", []) if unchanged else []
-    if gaps:
-        total = max(total, max(s + len(g) for s, g in gaps))
+    total = max([start + len(raw) for start, raw in writes + list(gaps)] or [0])
     out = bytearray(total)
-    for start, raw in gaps:
+    for start, raw in list(gaps) + writes:
         out[start:start + len(raw)] = raw
-    out[:len(head)] = head
-    for ofs, arr in spans:
-        out[ofs:ofs + arr.nbytes] = np.ascontiguousarray(arr).tobytes()
     return bytes(out)
+
+
+def _emit(section: Section, data: dict, base: int, scope: str, pins: dict, writes: list,
+          name: str) -> dict:
+    """Queue the section's header, blocks and chains at `base`; returns the header values."""
+    derived, _ = derive(section, data, base)
+    own = {k[len(scope) + 1:]: v for k, v in pins.items()
+           if k.startswith(scope + "/") and "/" not in k[len(scope) + 1:]}
+    values = {**{k: v for k, v in data.items() if k not in derived}, **derived, **own}
+    header_fields = [sc.name for sc in section.header.subcons]
+    missing = [n for n in header_fields if values.get(n) is None and n not in section.const_fields()]
+    if missing:
+        raise BuildError(f"{name}: header fields missing: {', '.join(missing)}",
+                         path=_ptr(scope, missing[0]))
+    try:
+        writes.append((base, section.header.build({k: values.get(k) for k in header_fields})))
+    except (cs.ConstructError, struct.error, TypeError, ValueError) as e:
+        raise BuildError(f"{scope[1:] or name} header: {e}", path=scope or "/") from None
+    for item in section.blocks:
+        value = data[item.name]
+        if isinstance(item, Chain):
+            pos = base + values[item.offset]
+            for i, element in enumerate(value):
+                element_values = _emit(item.section, element, pos, f"{scope}/{item.name}/{i}",
+                                       pins, writes, name)
+                pos += element_values[item.section.end]
+        elif value.size:
+            ofs = values[item.offset]
+            writes.append((base + (-ofs if item.negative_offset else ofs),
+                           np.ascontiguousarray(value).tobytes()))
+    return values
 
 
 # ---------------------------------------------------------------------------------------------
@@ -537,39 +728,52 @@ def encode_runs(runlist: RunList, runs: Sequence[tuple[str, np.ndarray]]) -> np.
     return np.concatenate(parts)
 
 
+
+
 # ---------------------------------------------------------------------------------------------
 # locations for findings
 
 def locator(grammar: BinaryGrammar, doc: Document) -> Callable:
-    """locate(block, record, inner) -> file offset of byte `inner` of that record; for the
-    header, locate(None, field_name, 0). Uses the parsed offsets (or the canonical layout of a
-    built document). `locate.dtype(block)` is the block's record dtype."""
-    derived = _derive(grammar, coerce_blocks(grammar, doc.data))
+    """locate(scope, block, record, inner) -> file offset of byte `inner` of record number
+    `record` (flat, for blocks of several dimensions) of `block` in the section at JSON
+    pointer `scope` ("" for the root, "/surfaces/2"); locate(scope, None, field, 0) is a header
+    field's offset. Uses the offsets of the parsed file."""
+    if "bases" not in doc.meta:
+        doc = parse(grammar, build(grammar, doc), doc.format)
+    bases = doc.meta["bases"]
 
-    def locate(block, record, inner):
+    def section_at(scope: str) -> tuple[Section, dict]:
+        section, data = grammar, doc.data
+        parts = scope.strip("/").split("/") if scope else []
+        for name, index in zip(parts[::2], parts[1::2]):
+            section = section.block(name).section
+            data = data[name][int(index)]
+        return section, data
+
+    def locate(scope, block, record, inner):
+        section, data = section_at(scope)
+        base = bases.get(scope)
+        if base is None:
+            return None
         if block is None:
             try:
-                return _header_offset(grammar, record)
+                return base + section.field_offset(record)
             except KeyError:
                 return None
-        b = grammar.block(block)
-        arr = doc.data[block]
-        return int(doc.data.get(b.offset, derived[b.offset])) + record * arr.dtype.itemsize + inner
+        b = section.block(block)
+        ofs = data[b.offset]
+        return base + (-ofs if b.negative_offset else ofs) + record * data[block].dtype.itemsize + inner
 
-    locate.dtype = lambda block: doc.data[block].dtype
+    def dtype(scope, block):
+        return section_at(scope)[1][block].dtype
+
+    locate.dtype = dtype
     return locate
 
 
-def coerce(grammar: BinaryGrammar, data: dict) -> dict:
-    """Plain data (from JSON or a user) -> document data: blocks as structured arrays."""
-    return {**data, **coerce_blocks(grammar, data)}
-
-
 def complete(grammar: BinaryGrammar, doc: Document) -> Document:
-    """The document with every missing derived field filled in as build would write it (so
-    rules can run on a document built in Python, before it is written). A parsed document
-    keeps the values its file holds."""
-    blocks = coerce_blocks(grammar, doc.data)
-    values = {**grammar.magic_fields(), **grammar.expected_fields(), **_derive(grammar, blocks),
-              **doc.data, **blocks}
-    return Document(doc.format, values, dict(doc.meta))
+    """The document as its file holds it, every derived field filled in (so rules can run on a
+    document built in Python before it is written). A parsed document is returned as it is."""
+    if "bases" in doc.meta:
+        return doc
+    return parse(grammar, build(grammar, doc), doc.format)

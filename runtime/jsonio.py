@@ -74,8 +74,12 @@ def load(obj: dict) -> Document:
     if "pins" in layout:
         doc.meta["pins"] = dict(layout["pins"])
     if "layout" in layout:
-        doc.meta["layout"] = tuple(tuple(x) for x in layout["layout"])
+        doc.meta["layout"] = _tuples(layout["layout"])
     return doc
+
+
+def _tuples(value):
+    return tuple(_tuples(v) for v in value) if isinstance(value, list) else value
 
 
 def loads(text: str) -> Document:

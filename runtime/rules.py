@@ -30,6 +30,7 @@ class Limit:
     scope: str = "model"
     severity: Severity = E
     inclusive: bool = False
+    within: str = ""      # chain path the rule applies in, e.g. "surfaces"
     doc: str = ""
 
     def codes(self):
@@ -46,11 +47,28 @@ class Positive:
 
     field: str
     code: str
+    within: str = ""      # chain path the rule applies in, e.g. "surfaces"
     doc: str = ""
 
     def codes(self):
         return [Code(self.code, E, "{field} is {value}; the loader requires at least one",
                      "COUNTS", self.doc or f"{self.field} must be greater than zero.")]
+
+
+@dataclass(frozen=True)
+class Equals:
+    """`field` must equal `other` (a header field; "/name" for the file header's), e.g. each
+    md3 surface's num_frames equal to the model's."""
+
+    field: str
+    other: str
+    code: str
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{field} is {value}, but {other_name} is {expected}",
+                     "COUNTS", self.doc or f"{self.field} must equal {self.other}.")]
 
 
 @dataclass(frozen=True)
@@ -63,6 +81,7 @@ class IndexRange:
     bound: str | int
     code: str
     what: str
+    within: str = ""      # chain path the rule applies in, e.g. "surfaces"
     doc: str = ""
 
     def codes(self):
@@ -79,6 +98,7 @@ class Terminated:
     block: str | None
     field: str
     code: str
+    within: str = ""      # chain path the rule applies in, e.g. "surfaces"
     doc: str = ""
 
     def codes(self):
@@ -93,6 +113,7 @@ class Finite:
     block: str
     field: str
     code: str
+    within: str = ""      # chain path the rule applies in, e.g. "surfaces"
     doc: str = ""
 
     def codes(self):
@@ -111,6 +132,7 @@ class RunListWalk:
     code_walk: str
     code_index: str
     what: str
+    within: str = ""      # chain path the rule applies in, e.g. "surfaces"
     doc: str = ""
 
     def codes(self):
@@ -123,60 +145,114 @@ class RunListWalk:
 
 # ---------------------------------------------------------------------------------------------
 
-def _value(doc, name):
-    return int(doc.data[name]) if not isinstance(name, int) else name
+@dataclass(frozen=True)
+class Scope:
+    """Where a rule is evaluated: a section's data, the file's, and the section's pointer."""
+
+    data: dict
+    root: dict
+    prefix: str = ""
+
+    def value(self, name):
+        if isinstance(name, int):
+            return name
+        return int(self.root[name[1:]] if name.startswith("/") else self.data[name])
+
+    def path(self, name: str) -> str:
+        return f"{self.prefix}/{name.lstrip('/')}" if not name.startswith("/") else name
+
+
+def scopes(doc, within: str) -> Iterator[Scope]:
+    """Every section a rule applies to: the file for "", each element of a chain ("surfaces"),
+    each element of a nested chain ("lods/surfaces")."""
+    current = [Scope(doc.data, doc.data, "")]
+    for name in within.split("/") if within else ():
+        current = [Scope(element, doc.data, f"{s.prefix}/{name}/{i}")
+                   for s in current for i, element in enumerate(s.data[name])]
+    return iter(current)
 
 
 def check(rule, doc, spec, tiers: frozenset[str], locate, budget: int) -> tuple[list[Finding], int]:
     """Findings of one rule (at most `budget` of them) and how many there are in all.
-    `locate(block, record, inner)` gives the byte offset of a record's byte `inner` (of a
-    header field when block is None and record is its name), or None."""
+    `locate(scope, block, record, inner)` gives a byte offset (see binary.locator)."""
+    if isinstance(rule, Limit) and not set(rule.tiers) & tiers:
+        return [], 0
+    out, total = [], 0
+    for scope in scopes(doc, rule.within):
+        found, n = _check(rule, scope, tiers, locate, max(0, budget - len(out)))
+        out += found
+        total += n
+    return out, total
+
+
+def _check(rule, scope: Scope, tiers, locate, budget):
     codes = {c.code: c for c in rule.codes()}
+    here = scope.prefix
     if isinstance(rule, Limit):
-        if not set(rule.tiers) & tiers:
-            return [], 0
-        value = _value(doc, rule.field)
+        value = scope.value(rule.field)
         over = value >= rule.limit if rule.inclusive else value > rule.limit
         if not over:
             return [], 0
         tier = "/".join(t for t in rule.tiers if t in tiers)
-        return [codes[rule.code](field=rule.field, value=value, tier=tier, limit=rule.limit,
-                                 source=rule.source, path="/" + rule.field,
-                                 offset=locate(None, rule.field, 0))], 1
+        path = scope.path(rule.field)
+        return [codes[rule.code](field=path[1:].replace("/", "."), value=value, tier=tier,
+                                 limit=rule.limit, source=rule.source, path=path,
+                                 offset=locate(here, None, rule.field, 0))], 1
     if isinstance(rule, Positive):
-        value = _value(doc, rule.field)
+        value = scope.value(rule.field)
         if value > 0:
             return [], 0
-        return [codes[rule.code](field=rule.field, value=value, path="/" + rule.field,
-                                 offset=locate(None, rule.field, 0))], 1
+        path = scope.path(rule.field)
+        return [codes[rule.code](field=path[1:].replace("/", "."), value=value, path=path,
+                                 offset=locate(here, None, rule.field, 0))], 1
+    if isinstance(rule, Equals):
+        value, expected = scope.value(rule.field), scope.value(rule.other)
+        if value == expected:
+            return [], 0
+        path = scope.path(rule.field)
+        return [codes[rule.code](field=path[1:].replace("/", "."), value=value,
+                                 other_name=scope.path(rule.other)[1:].replace("/", "."),
+                                 expected=expected, path=path,
+                                 offset=locate(here, None, rule.field, 0))], 1
     if isinstance(rule, IndexRange):
-        bound = _value(doc, rule.bound)
-        values = _column(doc.data[rule.block], rule.field)
+        bound = scope.value(rule.bound)
+        arr = scope.data[rule.block]
+        values = _column(arr, rule.field)
         bad = (values < 0) | (values >= bound)
-        return _elementwise(codes[rule.code], rule.block, rule.field, values, bad, locate, budget,
-                            bound=bound, bound_name=rule.bound if isinstance(rule.bound, str) else rule.what,
-                            what=rule.what)
+        name = scope.path(rule.bound)[1:].replace("/", ".") if isinstance(rule.bound, str) else rule.what
+        return _elementwise(codes[rule.code], scope, rule.block, arr, rule.field, values, bad,
+                            locate, budget, bound=bound, bound_name=name, what=rule.what)
     if isinstance(rule, Finite):
-        values = _column(doc.data[rule.block], rule.field)
+        arr = scope.data[rule.block]
+        values = _column(arr, rule.field)
         bad = ~np.isfinite(values)
-        return _elementwise(codes[rule.code], rule.block, rule.field, values, bad, locate, budget)
+        return _elementwise(codes[rule.code], scope, rule.block, arr, rule.field, values, bad,
+                            locate, budget)
     if isinstance(rule, Terminated):
         if rule.block is None:
-            raw = np.array([doc.data[rule.field]], dtype=f"S{len(doc.data[rule.field])}")
+            raw = np.array([scope.data[rule.field]], dtype=f"S{len(scope.data[rule.field])}")
+            arr = None
         else:
-            raw = _column(doc.data[rule.block], rule.field)
+            arr = scope.data[rule.block]
+            raw = _column(arr, rule.field)
         width = raw.dtype.itemsize
         # numpy drops trailing NULs on access: a full-width item had none at all.
-        lengths = np.char.str_len(raw) if raw.size else np.zeros(0, int)
+        lengths = np.char.str_len(raw) if raw.size else np.zeros(raw.shape, int)
         full = lengths == width
         if np.any(full):
             # a field of a record array is strided; the byte view needs it contiguous
             as_bytes = np.ascontiguousarray(raw).view(np.uint8).reshape(raw.shape + (width,))
             full &= ~np.any(as_bytes == 0, axis=-1)
-        return _elementwise(codes[rule.code], rule.block, rule.field, raw, full, locate, budget,
-                            size=width)
+        if arr is None:
+            if not full[0]:
+                return [], 0
+            path = scope.path(rule.field)
+            return [codes[rule.code](field=path[1:].replace("/", "."), size=width, path=path,
+                                     offset=locate(here, None, rule.field, 0))], 1
+        return _elementwise(codes[rule.code], scope, rule.block, arr, rule.field, raw, full,
+                            locate, budget, size=width)
     if isinstance(rule, RunListWalk):
-        return _check_runs(rule, doc, codes, locate, budget)
+        return _check_runs(rule, scope, codes, locate, budget)
     raise TypeError(f"unknown rule {rule!r}")
 
 
@@ -208,41 +284,41 @@ def element(dtype: np.dtype, field: str, idx: tuple[int, ...]) -> tuple[list[str
     return parts, offset
 
 
-def _elementwise(code: Code, block, field, values, bad, locate, budget, **args):
+def _elementwise(code: Code, scope: Scope, block, arr, field, values, bad, locate, budget, **args):
+    """One finding per bad element; `arr.ndim` leading axes index records (md3's
+    xyznormals are frames x vertices), the rest the field's own subarray."""
     total = int(np.count_nonzero(bad))
     if not total:
         return [], 0
     out = []
-    record_dtype = None
+    lead = arr.ndim
     for pos in np.argwhere(bad)[:budget]:
-        record, rest = int(pos[0]), tuple(int(p) for p in pos[1:])
-        if block:
-            record_dtype = record_dtype or locate.dtype(block)
-            parts, inner = element(record_dtype, field, rest)
-            ptr = "/" + "/".join([block, str(record)] + parts)
-            offset = locate(block, record, inner)
-        else:
-            ptr, offset = "/" + field, locate(None, field, 0)
+        record_idx, rest = tuple(int(p) for p in pos[:lead]), tuple(int(p) for p in pos[lead:])
+        record = int(np.ravel_multi_index(record_idx, arr.shape))
+        parts, inner = element(arr.dtype, field, rest)
+        ptr = "/".join([scope.prefix, block, *map(str, record_idx), *parts])
         v = values[tuple(pos)]
         v = v.decode("latin-1") if isinstance(v, bytes) else v.item() if hasattr(v, "item") else v
-        out.append(code(field=ptr[1:].replace("/", "."), value=v, path=ptr, offset=offset, **args))
+        out.append(code(field=ptr[1:].replace("/", "."), value=v, path=ptr,
+                        offset=locate(scope.prefix, block, record, inner), **args))
     return out, total
 
 
-def _check_runs(rule: RunListWalk, doc, codes, locate, budget):
+def _check_runs(rule: RunListWalk, scope: Scope, codes, locate, budget):
     from modelgram.runtime.binary import decode_runs
 
     block = rule.runlist.block
-    runs, problems = decode_runs(rule.runlist, doc.data[block])
+    here = scope.prefix
+    runs, problems = decode_runs(rule.runlist, scope.data[block])
     out, total = [], 0
     for kind, word in problems:
         text = {"unterminated": "the list has no terminating 0 count",
                 "overrun": "a run at word {w} needs more words than the list has",
                 "trailing": "words after the terminating 0 count, from word {w}"}[kind]
-        out.append(codes[rule.code_walk](problem=text.format(w=word), path=f"/{block}/{word}",
-                                         offset=locate(block, word, 0)))
+        out.append(codes[rule.code_walk](problem=text.format(w=word), path=f"{here}/{block}/{word}",
+                                         offset=locate(here, block, word, 0)))
         total += 1
-    bound = _value(doc, rule.bound)
+    bound = scope.value(rule.bound)
     for run in runs:
         values = run.items[rule.index]
         bad = (values < 0) | (values >= bound)
@@ -256,6 +332,5 @@ def _check_runs(rule: RunListWalk, doc, codes, locate, budget):
             word = run.word + 1 + int(j) * per + fo
             out.append(codes[rule.code_index](
                 field=f"{block}[{word}]", value=int(values[j]), bound=bound, bound_name=rule.bound,
-                what=rule.what,
-                path=f"/{block}/{word}", offset=locate(block, word, 0)))
+                what=rule.what, path=f"{here}/{block}/{word}", offset=locate(here, block, word, 0)))
     return out, total

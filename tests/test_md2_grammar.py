@@ -66,7 +66,7 @@ def test_editing_a_block_relays_out_canonically(faerie):
 def test_odd_layout_is_pinned_and_reproduced(broken_md2):
     data = broken_md2.read_bytes()
     doc = SPEC.parse(data)
-    assert doc.meta["pins"] == {"ofs_skins": 0, "ofs_st": 0, "ofs_glcmds": 0, "ofs_end": 256}
+    assert doc.meta["pins"] == {"/ofs_skins": 0, "/ofs_st": 0, "/ofs_glcmds": 0, "/ofs_end": 256}
     assert doc.meta["gaps"] == [(120, data[120:])]
     assert SPEC.build(doc) == data
     # once a block changes size, the parsed layout no longer applies: canonical offsets
