@@ -29,3 +29,24 @@ def lookup(table: np.ndarray, index: np.ndarray) -> np.ndarray:
 def normalise_pixels(pixels: np.ndarray, size: int) -> np.ndarray:
     """Pixel coordinates -> 0..1 texture coordinates (float32)."""
     return np.divide(pixels, np.float32(size or 1), dtype=np.float32)
+
+
+def scale(values: np.ndarray, factor: float) -> np.ndarray:
+    """Fixed-point integers -> float32 (md3's xyz x 1/64)."""
+    return np.multiply(values, np.float32(factor), dtype=np.float32)
+
+
+_LATLONG: np.ndarray | None = None
+
+
+def latlong_normals(packed: np.ndarray) -> np.ndarray:
+    """md3/MDS packed normals -> unit float32 vectors. The low byte is the zenith, the high
+    byte the azimuth, each in steps of 2*pi/256 (Quake III's tr_surface.c decode)."""
+    global _LATLONG
+    if _LATLONG is None:       # all 65536 codes, once: a decode is then one take
+        step = 2 * np.pi / 256
+        codes = np.arange(65536)
+        azimuth, zenith = (codes >> 8 & 0xFF) * step, (codes & 0xFF) * step
+        _LATLONG = np.stack([np.cos(azimuth) * np.sin(zenith), np.sin(azimuth) * np.sin(zenith),
+                             np.cos(zenith)], axis=-1).astype(np.float32)
+    return np.take(_LATLONG, packed.astype(np.uint16, copy=False), axis=0)
