@@ -43,7 +43,11 @@ class FormatSpec:
         if not self.scene:
             from modelgram.runtime.errors import UnsupportedOperation
             raise UnsupportedOperation(f"{self.id} has no scene mapping")
-        return importlib.import_module(self.scene)
+        try:
+            return importlib.import_module(self.scene)
+        except ModuleNotFoundError as e:
+            from modelgram.runtime.errors import UnsupportedOperation
+            raise UnsupportedOperation(f"{self.id}: scene mapping {self.scene} is missing ({e})") from None
 
     def parse(self, data: bytes):
         return self.engine_module().parse(self.grammar, data, self.id)
