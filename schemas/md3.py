@@ -149,11 +149,13 @@ rules = (
     Terminated("shaders", "name", "MD3_SHADER_NAME_UNTERMINATED", within=S),
 )
 
-# -- decoded views (per surface: `surface` is its index) ---------------------------------------
+# -- decoded views (per surface: `surface` is its index; `frames` selects frames) --------------
 
 views = dict(
-    positions=lambda d, surface: scale(d["surfaces"][surface]["xyznormals"]["xyz"], MD3_XYZ_SCALE),
-    normals=lambda d, surface: latlong_normals(d["surfaces"][surface]["xyznormals"]["normal"]),
+    positions=lambda d, surface, frames=slice(None): scale(
+        d["surfaces"][surface]["xyznormals"]["xyz"][frames], MD3_XYZ_SCALE),
+    normals=lambda d, surface, frames=slice(None): latlong_normals(
+        d["surfaces"][surface]["xyznormals"]["normal"][frames]),
     uvs=lambda d, surface: d["surfaces"][surface]["st"]["st"],
     tag_origins=lambda d: d["tags"]["origin"],
     tag_axes=lambda d: d["tags"]["axis"],
