@@ -58,6 +58,43 @@ class Block:
     def counts(self) -> tuple[str, ...]:
         return (self.count,) if isinstance(self.count, str) else tuple(self.count)
 
+    @property
+    def variable(self) -> "Variable | None":
+        return variable_part(self.record)
+
+    @property
+    def fixed_record(self) -> cs.Construct:
+        v = self.variable
+        return v.fixed if v else self.record
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A record that ends in an array counted by one of its own fields (md4/MDR vertices and
+    their weights). The document keeps the fixed part in the block and the items of every
+    record, in order, in one array named after the field."""
+
+    fixed: cs.Struct
+    items: str            # the array field's name: the document key of the items
+    count: str            # the fixed field that counts each record's items
+    item: cs.Construct
+
+
+def variable_part(record: cs.Construct) -> Variable | None:
+    while isinstance(record, cs.Renamed):
+        record = record.subcon
+    if not isinstance(record, cs.Struct) or not record.subcons:
+        return None
+    last = record.subcons[-1]
+    array = last.subcon
+    if not isinstance(array, cs.Array) or isinstance(array.count, int):
+        return None
+    m = _THIS_FIELD.match(repr(array.count))
+    own = [sc.name for sc in record.subcons[:-1]]
+    if not m or m.group(1) not in own:
+        return None
+    return Variable(cs.Struct(*record.subcons[:-1]), last.name, m.group(1), array.subcon)
+
 
 @dataclass(frozen=True)
 class Chain:
@@ -136,7 +173,7 @@ class Section:
         return {**self.magic_fields(), **self.expected_fields()}
 
     def record_dtype(self, block: Block, context: dict) -> np.dtype:
-        return dtype_of(block.record, context)
+        return dtype_of(block.fixed_record, context)
 
     def field_offset(self, name: str) -> int:
         off = 0
@@ -243,7 +280,7 @@ def dims_of(grammar: "Section") -> dict[tuple[str, str], str]:
             walk(con.subcon, block, prefix)
 
     for b in grammar.plain_blocks():
-        walk(b.record, b.name, "")
+        walk(b.fixed_record, b.name, "")
     return out
 
 
@@ -338,6 +375,9 @@ class _Reader:
         for item in section.blocks:
             if isinstance(item, Chain):
                 data[item.name] = self.chain(section, item, values, base, scope)
+            elif item.variable:
+                data[item.name], data[item.variable.items] = self.variable_block(
+                    section, item, values, base, scope)
             else:
                 data[item.name] = self.block(section, item, values, base, scope)
 
@@ -383,6 +423,47 @@ class _Reader:
         self.spans.append((start, start + nbytes, where))
         return np.frombuffer(self.buf, dt, n, start).reshape(shape)
 
+    def variable_block(self, section: Section, b: Block, values: dict, base: int, scope: str):
+        """Records of varying size, walked one by one (each says how many items follow it);
+        the bytes are then gathered into two arrays with one fancy index each."""
+        var = b.variable
+        n = values[b.count]
+        where = _ptr(scope, b.name)
+        if n < 0:
+            self.fail(f"{_ptr(scope, b.count)[1:]} is {n}, a count cannot be negative",
+                      base, section, b.count, scope)
+        fixed_dt, item_dt = dtype_of(var.fixed), dtype_of(var.item)
+        start = base + values[b.offset]
+        if n and (start < 0 or start + n * fixed_dt.itemsize > self.size):
+            raise ParseError(f"{where[1:]}: {n} records of at least {fixed_dt.itemsize} bytes at "
+                             f"offset {start} do not fit in the file ({self.size} bytes)",
+                             offset=max(0, min(start, self.size)), path=where)
+        count_at, count_dt = field_offset(fixed_dt, var.count)
+        starts = np.empty(n, np.int64)
+        counts = np.empty(n, np.int64)
+        pos = start
+        for i in range(n):
+            if pos + fixed_dt.itemsize > self.size:
+                raise ParseError(f"{where[1:]}/{i}: record at offset {pos} runs past the end of "
+                                 f"the file", offset=min(pos, self.size), path=f"{where}/{i}")
+            k = int(np.frombuffer(self.buf, count_dt, 1, pos + count_at)[0])
+            end = pos + fixed_dt.itemsize + k * item_dt.itemsize
+            if k < 0 or end > self.size:
+                raise ParseError(f"{where[1:]}/{i}: {var.count} is {k}, "
+                                 + ("a count cannot be negative" if k < 0 else
+                                    f"its {var.items} would end at {end}, past the file's end"),
+                                 offset=pos + count_at, path=f"{where}/{i}/{var.count}")
+            starts[i], counts[i] = pos, k
+            pos = end
+        if pos > start:
+            self.spans.append((start, pos, where))
+        raw = np.frombuffer(self.buf, np.uint8)
+        fixed = raw[starts[:, None] + np.arange(fixed_dt.itemsize)].view(fixed_dt).reshape(n)
+        item_starts = _item_offsets(starts + fixed_dt.itemsize, counts, item_dt.itemsize)
+        items = raw[item_starts[:, None] + np.arange(item_dt.itemsize)].view(item_dt) \
+            .reshape(len(item_starts))
+        return fixed, items
+
     def chain(self, section: Section, ch: Chain, values: dict, base: int, scope: str) -> list:
         n = values[ch.count]
         if n < 0:
@@ -404,6 +485,14 @@ class _Reader:
                           "cannot be found", pos, ch.section, ch.section.end, where)
             pos += step
         return out
+
+
+def _item_offsets(first: np.ndarray, counts: np.ndarray, size: int) -> np.ndarray:
+    """Byte offsets of every item when record r's `counts[r]` items start at `first[r]`."""
+    total = int(counts.sum())
+    record = np.repeat(np.arange(len(counts)), counts)
+    within = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
+    return first[record] + within * size
 
 
 def parse(grammar: BinaryGrammar, data: bytes | bytearray | memoryview, fmt_id: str) -> Document:
@@ -453,10 +542,18 @@ def derive(section: Section, data: dict, base: int = 0) -> tuple[dict[str, int],
     lists of element dicts), in the canonical layout (header, then blocks and chains in
     grammar order), and the section's size. `base` is where the section starts in the file."""
     out: dict[str, int] = {}
+    given: dict[str, str] = {}          # dim -> the non-empty block that set it
     for (bname, fpath), dim in dims_of(section).items():
         sub = field_offset(data[bname].dtype, fpath)[1]
-        out[dim] = sub.shape[0] if sub.shape else 0
-    _derive_counts(section, data, out)
+        n = sub.shape[0] if sub.shape else 0
+        if not data[bname].size:        # empty (an absent MDR alternative): no evidence
+            out.setdefault(dim, n)
+            continue
+        if dim in given and out[dim] != n:
+            raise BuildError(f"{bname} records hold {n} for {dim}, {given[dim]} records {out[dim]}",
+                             path="/" + bname)
+        out[dim], given[dim] = n, bname
+    _derive_counts(section, data, out, given)
     pos = section.header_size
     alternatives = _alternatives(section)
     for item in section.blocks:
@@ -474,7 +571,7 @@ def derive(section: Section, data: dict, base: int = 0) -> tuple[dict[str, int],
             out[item.offset] = pos
         if item.record_size:
             out[item.record_size] = arr.dtype.itemsize
-        pos += arr.nbytes
+        pos += arr.nbytes + (data[item.variable.items].nbytes if item.variable else 0)
     if section.end:
         out[section.end] = pos
     if section.back:
@@ -482,10 +579,11 @@ def derive(section: Section, data: dict, base: int = 0) -> tuple[dict[str, int],
     return out, pos
 
 
-def _derive_counts(section: Section, data: dict, out: dict) -> None:
-    """Count fields from block shapes; blocks sharing a count must agree (an absent
-    negative-offset alternative does not count)."""
-    seen: dict[str, tuple[int, str]] = {}
+def _derive_counts(section: Section, data: dict, out: dict, dims: dict[str, str]) -> None:
+    """Count fields from block shapes; blocks sharing a count must agree, with each other and
+    with record dims of the same name (md4's num_bones: bone names and frame bones); an absent
+    negative-offset alternative does not count."""
+    seen: dict[str, tuple[int, str]] = {c: (out[c], b) for c, b in dims.items()}
     alternatives = _alternatives(section)
     for b in section.plain_blocks():
         arr = data[b.name]
@@ -516,6 +614,8 @@ def layout_key(section: Section, data: dict, scope: str = "") -> tuple:
                 key += layout_key(item.section, element, f"{scope}/{item.name}/{i}")
         else:
             key.append((_ptr(scope, item.name), value.dtype.itemsize, tuple(value.shape)))
+            if item.variable:
+                key.append((_ptr(scope, item.variable.items), len(data[item.variable.items])))
     return tuple(key)
 
 
@@ -546,6 +646,16 @@ def coerce(grammar: Section, data: dict, scope: str = "") -> dict:
         context = {dim: _infer_dim(value, fpath, data.get(dim), ndim)
                    for (bname, fpath), dim in dims.items() if bname == item.name}
         out[item.name] = to_records(value, grammar.record_dtype(item, context), where, ndim)
+        if item.variable:
+            var = item.variable
+            items = data.get(var.items)
+            out[var.items] = to_records([] if items is None else items, dtype_of(var.item),
+                                        _ptr(scope, var.items))
+            declared = int(out[item.name][var.count].sum()) if len(out[item.name]) else 0
+            if declared != len(out[var.items]):
+                raise BuildError(f"{item.name} declare {declared} {var.items} in {var.count}, "
+                                 f"{var.items} has {len(out[var.items])}",
+                                 path=_ptr(scope, var.items))
     return out
 
 
@@ -627,6 +737,20 @@ def _assign(out: np.ndarray, value) -> None:
 # ---------------------------------------------------------------------------------------------
 # build
 
+def _interleave(fixed: np.ndarray, items: np.ndarray, var: Variable) -> bytes:
+    """Each record's fixed part followed by its items, scattered with one index each."""
+    counts = fixed[var.count].astype(np.int64)
+    fsize, isize = fixed.dtype.itemsize, items.dtype.itemsize
+    sizes = fsize + counts * isize
+    starts = np.cumsum(sizes) - sizes
+    out = np.empty(int(sizes.sum()), np.uint8)
+    out[starts[:, None] + np.arange(fsize)] = np.ascontiguousarray(fixed).view(np.uint8).reshape(-1, fsize)
+    item_starts = _item_offsets(starts + fsize, counts, isize)
+    out[item_starts[:, None] + np.arange(isize)] = \
+        np.ascontiguousarray(items).view(np.uint8).reshape(-1, isize)
+    return out.tobytes()
+
+
 def build(grammar: BinaryGrammar, doc: Document) -> bytes:
     """Document -> bytes. Derived fields are computed; the parsed layout (pins and gaps) is
     reproduced when every block and chain still has its parsed shape."""
@@ -655,6 +779,14 @@ def _emit(section: Section, data: dict, base: int, scope: str, pins: dict, write
     if missing:
         raise BuildError(f"{name}: header fields missing: {', '.join(missing)}",
                          path=_ptr(scope, missing[0]))
+    for sc in section.header.subcons:      # fixed-width names: NUL-padded, like C strings
+        if isinstance(sc.subcon, cs.Bytes) and isinstance(values.get(sc.name), (bytes, str)):
+            raw = values[sc.name]
+            raw = raw.encode("latin-1") if isinstance(raw, str) else raw
+            if len(raw) > sc.subcon.length:
+                raise BuildError(f"{_ptr(scope, sc.name)[1:]} is {len(raw)} bytes, the field "
+                                 f"holds {sc.subcon.length}", path=_ptr(scope, sc.name))
+            values[sc.name] = raw.ljust(sc.subcon.length, b"\0")
     try:
         writes.append((base, section.header.build({k: values.get(k) for k in header_fields})))
     except (cs.ConstructError, struct.error, TypeError, ValueError) as e:
@@ -669,8 +801,11 @@ def _emit(section: Section, data: dict, base: int, scope: str, pins: dict, write
                 pos += element_values[item.section.end]
         elif value.size:
             ofs = values[item.offset]
-            writes.append((base + (-ofs if item.negative_offset else ofs),
-                           np.ascontiguousarray(value).tobytes()))
+            start = base + (-ofs if item.negative_offset else ofs)
+            if item.variable:
+                writes.append((start, _interleave(value, data[item.variable.items], item.variable)))
+            else:
+                writes.append((start, np.ascontiguousarray(value).tobytes()))
     return values
 
 
@@ -760,8 +895,22 @@ def locator(grammar: BinaryGrammar, doc: Document) -> Callable:
                 return base + section.field_offset(record)
             except KeyError:
                 return None
+        owner = _items_owner(section, block)
+        if owner is not None:          # an item of variable records: find its record first
+            fixed = data[owner.name]
+            counts = fixed[owner.variable.count].astype(np.int64)
+            isize = data[block].dtype.itemsize
+            sizes = fixed.dtype.itemsize + counts * isize
+            r = int(np.searchsorted(np.cumsum(counts), record, side="right"))
+            before = int(counts[:r].sum())
+            return base + data[owner.offset] + int(sizes[:r].sum()) + fixed.dtype.itemsize \
+                + (record - before) * isize + inner
         b = section.block(block)
         ofs = data[b.offset]
+        if b.variable:
+            counts = data[block][b.variable.count].astype(np.int64)
+            sizes = data[block].dtype.itemsize + counts * dtype_of(b.variable.item).itemsize
+            return base + ofs + int(sizes[:record].sum()) + inner
         return base + (-ofs if b.negative_offset else ofs) + record * data[block].dtype.itemsize + inner
 
     def dtype(scope, block):
@@ -769,6 +918,33 @@ def locator(grammar: BinaryGrammar, doc: Document) -> Callable:
 
     locate.dtype = dtype
     return locate
+
+
+def _items_owner(section: Section, name: str) -> Block | None:
+    for b in section.plain_blocks():
+        if b.variable and b.variable.items == name:
+            return b
+    return None
+
+
+def content(section: Section, data: dict) -> dict:
+    """`data` without what build derives, in every section; fixed-width header strings
+    NUL-padded to their width (as they will be written); absent versions as expected."""
+    derived = section.derived_fields() | set(section.magic_fields())
+    out = dict(section.expected_fields())
+    data = coerce(section, data) if section.plain_blocks() else data
+    for k, v in data.items():
+        if k in derived:
+            continue
+        out[k] = v
+    for sc in section.header.subcons:
+        if isinstance(sc.subcon, cs.Bytes) and isinstance(out.get(sc.name), (bytes, str)):
+            raw = out[sc.name]
+            out[sc.name] = (raw.encode("latin-1") if isinstance(raw, str) else raw).ljust(
+                sc.subcon.length, b"\0")
+    for ch in section.chains():
+        out[ch.name] = [content(ch.section, element) for element in data.get(ch.name, [])]
+    return out
 
 
 def complete(grammar: BinaryGrammar, doc: Document) -> Document:

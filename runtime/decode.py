@@ -50,3 +50,26 @@ def latlong_normals(packed: np.ndarray) -> np.ndarray:
         _LATLONG = np.stack([np.cos(azimuth) * np.sin(zenith), np.sin(azimuth) * np.sin(zenith),
                              np.cos(zenith)], axis=-1).astype(np.float32)
     return np.take(_LATLONG, packed.astype(np.uint16, copy=False), axis=0)
+
+
+MC_SCALE_TRANSLATION = 1.0 / 64          # tr_local.h MC_SCALE_X/Y/Z
+MC_SCALE_ROTATION = 1.0 / ((1 << 15) - 2)  # MC_SCALE_VECT
+
+
+def uncompress_bones(comp: np.ndarray) -> np.ndarray:
+    """MDR compressed bones (..., 12) uint16 -> (..., 3, 4) float32 matrices, as ioquake3's
+    MC_UnCompress: c0..c2 the translation column, c3..c11 the rotation rows."""
+    c = comp.astype(np.float32) - 32768
+    out = np.empty(comp.shape[:-1] + (3, 4), np.float32)
+    out[..., :, 3] = c[..., 0:3] * np.float32(MC_SCALE_TRANSLATION)
+    out[..., :, :3] = c[..., 3:12].reshape(comp.shape[:-1] + (3, 3)) * np.float32(MC_SCALE_ROTATION)
+    return out
+
+
+def compress_bones(matrices: np.ndarray) -> np.ndarray:
+    """The inverse of uncompress_bones, rounding to the nearest code (clamped to 16 bits)."""
+    m = np.asarray(matrices, np.float64)
+    t = m[..., :, 3] / MC_SCALE_TRANSLATION
+    r = m[..., :, :3].reshape(m.shape[:-2] + (9,)) / MC_SCALE_ROTATION
+    codes = np.concatenate([t, r], axis=-1) + 32768
+    return np.clip(np.rint(codes), 0, 65535).astype(np.uint16)

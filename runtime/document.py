@@ -42,14 +42,13 @@ class Document:
         return views[name](self, *args, **kwargs)
 
     def content(self) -> dict[str, Any]:
-        """The data without the fields the engine derives (counts, offsets, sizes, magic,
-        version): what two documents must share to describe the same file."""
-        grammar = self.spec.grammar
-        if not hasattr(grammar, "derived_fields"):
-            return self.data
-        derived = set(grammar.derived_fields()) | set(grammar.magic_fields())
-        defaults = grammar.expected_fields()          # a version left out builds as expected
-        return {**defaults, **{k: v for k, v in self.data.items() if k not in derived}}
+        """The data without the fields the engine derives (counts, offsets, sizes, magic; a
+        version left out counts as the expected one): what two documents must share to
+        describe the same file."""
+        engine = self.spec.engine_module()
+        if hasattr(engine, "content"):
+            return engine.content(self.spec.grammar, self.data)
+        return self.data
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Document):

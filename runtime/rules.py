@@ -122,6 +122,30 @@ class Finite:
 
 
 @dataclass(frozen=True)
+class WeightSum:
+    """Skinning weights: the `field` of the items each record of `block` owns (`count` of
+    them, in order) must be >= 0 and sum to 1 within `tolerance` per record (warnings: the
+    engines normalise nothing, they blend what is there)."""
+
+    block: str
+    count: str
+    items: str
+    field: str
+    code: str
+    tolerance: float = 0.01
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, W, "the {items} of {field} sum to {value:.4g}, not 1 "
+                     "(tolerance {tolerance})",
+                     "SKIN_WEIGHTS", self.doc or f"the {self.items} of each {self.block} record "
+                                                 "must sum to 1."),
+                Code(self.code + "_NEGATIVE", W, "{field} is {value}, a weight below 0",
+                     "SKIN_WEIGHTS", f"{self.items} {self.field} must not be negative.")]
+
+
+@dataclass(frozen=True)
 class RunListWalk:
     """The run list in `block` must end with its 0 exactly at the block's end; item field
     `index` must be < `bound`."""
@@ -253,6 +277,18 @@ def _check(rule, scope: Scope, tiers, locate, budget):
                             locate, budget, size=width)
     if isinstance(rule, RunListWalk):
         return _check_runs(rule, scope, codes, locate, budget)
+    if isinstance(rule, WeightSum):
+        records, items = scope.data[rule.block], scope.data[rule.items]
+        weights = _column(items, rule.field).astype(np.float64)
+        counts = records[rule.count].astype(np.int64)
+        owner = np.repeat(np.arange(len(records)), counts)
+        sums = np.bincount(owner, weights, minlength=len(records))
+        bad_sum = np.abs(sums - 1) > rule.tolerance
+        out, total = _elementwise(codes[rule.code], scope, rule.block, records, "", sums,
+                                  bad_sum, locate, budget, tolerance=rule.tolerance, items=rule.items)
+        neg, n = _elementwise(codes[rule.code + "_NEGATIVE"], scope, rule.items, items, rule.field,
+                              weights, weights < 0, locate, max(0, budget - len(out)))
+        return out + neg, total + n
     raise TypeError(f"unknown rule {rule!r}")
 
 

@@ -35,7 +35,7 @@ md3Header_t = Struct(
 )
 
 md3Frame_t = Struct(
-    "bounds" / Float32l[2][3],          # mins, maxs
+    "bounds" / Float32l[3][2],          # float bounds[2][3]: mins, maxs (construct nests the other way)
     "local_origin" / Float32l[3],
     "radius" / Float32l,
     "name" / Bytes(16),
