@@ -1,4 +1,4 @@
-"""Generate the demo model: a wobbling icosphere with 3 animations, written as md2.
+"""Generate the demo model: a wobbling sphere with 3 animations, written as md2.
 
     python examples/make_example.py OUT.md2
 
@@ -16,38 +16,27 @@ import modelgram
 from modelgram.runtime.scene import Animation, Material, Mesh, MorphChannel, MorphTarget, Node, Scene, Texture
 
 
-def icosphere(subdivisions: int = 2) -> tuple[np.ndarray, np.ndarray]:
-    t = (1 + 5 ** 0.5) / 2
-    verts = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t),
-             (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
-    faces = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
-             (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
-             (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
-    v = [np.array(p, float) / np.linalg.norm(p) for p in verts]
-    f = faces
-    for _ in range(subdivisions):
-        cache: dict[tuple[int, int], int] = {}
-
-        def mid(a, b):
-            key = (min(a, b), max(a, b))
-            if key not in cache:
-                m = v[a] + v[b]
-                v.append(m / np.linalg.norm(m))
-                cache[key] = len(v) - 1
-            return cache[key]
-
-        f = [tri for a, b, c in f for tri in
-             ((a, mid(a, b), mid(c, a)), (b, mid(b, c), mid(a, b)), (c, mid(c, a), mid(b, c)),
-              (mid(a, b), mid(b, c), mid(c, a)))]
-    return np.array(v, np.float32), np.array(f, np.int32)
+def uv_sphere(rows: int = 12, cols: int = 24) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Unit sphere on a latitude/longitude grid; the seam column is doubled so UVs do not wrap."""
+    lat = np.linspace(-np.pi / 2, np.pi / 2, rows + 1)
+    lon = np.linspace(0, 2 * np.pi, cols + 1)
+    lon_grid, lat_grid = np.meshgrid(lon, lat)
+    unit = np.stack([np.cos(lat_grid) * np.cos(lon_grid), np.cos(lat_grid) * np.sin(lon_grid),
+                     np.sin(lat_grid)], axis=-1).reshape(-1, 3).astype(np.float32)
+    uv = np.stack([lon_grid / (2 * np.pi), (lat_grid + np.pi / 2) / np.pi], axis=-1)
+    v = np.arange((rows + 1) * (cols + 1)).reshape(rows + 1, cols + 1)
+    a, b, c, d = v[:-1, :-1], v[:-1, 1:], v[1:, 1:], v[1:, :-1]
+    quads = np.stack([np.stack([a, b, c], -1), np.stack([a, c, d], -1)], 2).reshape(-1, 3)
+    # the pole rows' degenerate triangles (two corners at the same point) are dropped
+    keep = ~((np.arange(len(quads)) // (2 * cols) == 0) & (np.arange(len(quads)) % 2 == 0)) & \
+        ~((np.arange(len(quads)) // (2 * cols) == rows - 1) & (np.arange(len(quads)) % 2 == 1))
+    return unit, quads[keep].astype(np.int32), uv.reshape(-1, 2).astype(np.float32)
 
 
 def main(argv: list[str]) -> int:
     out = argv[0] if argv else "blob.md2"
-    unit, faces = icosphere(2)
+    unit, faces, uv = uv_sphere()
     radius = 16.0
-    uv = np.stack([0.5 + np.arctan2(unit[:, 1], unit[:, 0]) / (2 * np.pi),
-                   0.5 + np.arcsin(np.clip(unit[:, 2], -1, 1)) / np.pi], axis=1)
     targets, animations = [], []
     for name, count, wobble in (("stand", 8, 0.05), ("pulse", 6, 0.25), ("squash", 6, 0.4)):
         start = len(targets)
