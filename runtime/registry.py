@@ -26,7 +26,7 @@ class FormatSpec:
     sniff: Callable[[bytes], bool] | None = None   # for formats without magic
     limits: tuple = ()                    # runtime.rules.Limit
     rules: tuple = ()                     # other runtime.rules checks
-    codes: tuple = ()                     # every Code the format can emit (rules' codes included)
+    codes: tuple = ()                     # every Code it can emit; default: its rules' codes
     profiles: dict[str, frozenset[str]] = field(default_factory=dict)   # name -> limit tiers
     default_profile: str = "default"
     views: dict[str, Callable] = field(default_factory=dict)
@@ -35,6 +35,11 @@ class FormatSpec:
     can_write: bool = True
     can_validate: bool = True
     spec_note: str = ""                   # spec_notes/<file>
+
+    def __post_init__(self):
+        if not self.codes:     # every code the format's limits and rules can emit
+            object.__setattr__(self, "codes", tuple(
+                c for r in (*self.limits, *self.rules) for c in r.codes()))
 
     def engine_module(self):
         return importlib.import_module(ENGINES[self.engine])

@@ -173,7 +173,6 @@ register(FormatSpec(
     magic=b"IDP3",
     limits=limits,
     rules=rules,
-    codes=tuple(c for r in limits + rules for c in r.codes()),
     profiles={"default": frozenset({"format", "engine"}),
               "format": frozenset({"format"}),
               "engine": frozenset({"engine"}),

@@ -8,12 +8,11 @@ Facts and decisions: spec_notes/md4.md.
 
 from construct import Bytes, Const, Float32l, Int16ul, Int32sl, Struct, this
 
-from modelgram.runtime.binary import BinaryGrammar, Block, Chain, Expect, Section
+from modelgram.runtime.binary import BinaryGrammar, Block, Chain, Expect
 from modelgram.runtime.decode import uncompress_bones
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import Finite, IndexRange, Limit, Positive, Terminated, WeightSum
-from modelgram.schemas.md4 import md4LOD_t as mdrLOD_t
-from modelgram.schemas.md4 import md4Surface_t as mdrSurface_t
+from modelgram.schemas import md4
 from modelgram.schemas.md4 import md4Triangle_t as mdrTriangle_t
 from modelgram.schemas.md4 import md4Vertex_t as mdrVertex_t
 
@@ -59,24 +58,7 @@ mdrTag_t = Struct(
 
 # -- layout: header, frames (plain or compressed), LODs, tags -----------------------------------
 
-surface = Section(
-    header=mdrSurface_t,
-    blocks=(
-        Block("verts", offset="ofs_verts", count="num_verts", record=mdrVertex_t),
-        Block("triangles", offset="ofs_triangles", count="num_triangles", record=mdrTriangle_t),
-        Block("bone_references", offset="ofs_bone_references", count="num_bone_references",
-              record=Int32sl),
-    ),
-    end="ofs_end",
-    back="ofs_header",
-)
-
-lod = Section(
-    header=mdrLOD_t,
-    blocks=(Chain("surfaces", offset="ofs_surfaces", count="num_surfaces", section=surface),),
-    end="ofs_end",
-)
-
+# LODs and surfaces are md4's, record for record (mdrLOD_t, mdrSurface_t, mdrVertex_t).
 grammar = BinaryGrammar(
     name="mdr",
     header=mdrHeader_t,
@@ -84,7 +66,7 @@ grammar = BinaryGrammar(
         Block("frames", offset="ofs_frames", count="num_frames", record=mdrFrame_t),
         Block("comp_frames", offset="ofs_frames", count="num_frames", record=mdrCompFrame_t,
               negative_offset=True),
-        Chain("lods", offset="ofs_lods", count="num_lods", section=lod),
+        Chain("lods", offset="ofs_lods", count="num_lods", section=md4.lod),
         Block("tags", offset="ofs_tags", count="num_tags", record=mdrTag_t),
     ),
     end="ofs_end",
@@ -141,7 +123,6 @@ register(FormatSpec(
     magic=b"RDM5",
     limits=limits,
     rules=rules,
-    codes=tuple(c for r in limits + rules for c in r.codes()),
     profiles={"default": frozenset({"format", "engine"}),
               "format": frozenset({"format"}),
               "engine": frozenset({"engine"}),
