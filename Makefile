@@ -42,6 +42,7 @@ fuzz: setup
 
 bench: setup system-deps
 	$(PY) bench/md2.py
+	$(PY) bench/md3.py
 
 codegen: setup
 	$(PY) -m modelgram.codegen.codes_doc

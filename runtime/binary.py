@@ -332,7 +332,7 @@ def _record_dtype(section: Section, b: Block, values: dict, base: int, scope: st
 class _Reader:
     """One parse: the buffer, and what it learns about the layout on the way."""
 
-    def __init__(self, grammar: BinaryGrammar, buf: bytearray):
+    def __init__(self, grammar: BinaryGrammar, buf: np.ndarray):
         self.grammar, self.buf, self.size = grammar, buf, len(buf)
         self.findings: list[Finding] = []
         self.spans: list[tuple[int, int, str]] = []
@@ -499,7 +499,9 @@ def parse(grammar: BinaryGrammar, data: bytes | bytearray | memoryview, fmt_id: 
     """Bytes -> Document. Raises ParseError (with offset and path) when the bytes cannot be
     read; inconsistencies that still leave the file readable become findings in
     `doc.meta['findings']`, reported by `validate`."""
-    buf = bytearray(data)      # one copy, so the arrays are writable and independent of `data`
+    # one copy, so the arrays are writable and independent of `data` (a numpy copy: about
+    # twice as fast as bytearray() on a large file, which first-touches fresh pages slowly)
+    buf = np.frombuffer(data, np.uint8).copy()
     reader = _Reader(grammar, buf)
     values = reader.section(grammar, 0, "")
     size = reader.size
@@ -523,7 +525,7 @@ def parse(grammar: BinaryGrammar, data: bytes | bytearray | memoryview, fmt_id: 
     return doc
 
 
-def _gaps(buf: bytearray, spans, size) -> list[tuple[int, bytes]]:
+def _gaps(buf: np.ndarray, spans, size) -> list[tuple[int, bytes]]:
     gaps, pos = [], 0
     for start, stop, _ in sorted(spans):
         if start > pos:

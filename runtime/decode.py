@@ -37,6 +37,7 @@ def scale(values: np.ndarray, factor: float) -> np.ndarray:
 
 
 _LATLONG: np.ndarray | None = None
+CHUNK = 1 << 18            # elements per take: a 2 MB index temporary
 
 
 def latlong_normals(packed: np.ndarray) -> np.ndarray:
@@ -49,7 +50,14 @@ def latlong_normals(packed: np.ndarray) -> np.ndarray:
         azimuth, zenith = (codes >> 8 & 0xFF) * step, (codes & 0xFF) * step
         _LATLONG = np.stack([np.cos(azimuth) * np.sin(zenith), np.sin(azimuth) * np.sin(zenith),
                              np.cos(zenith)], axis=-1).astype(np.float32)
-    return np.take(_LATLONG, packed.astype(np.uint16, copy=False), axis=0)
+    codes = packed.astype(np.uint16, copy=False)
+    out = np.empty(codes.shape + (3,), np.float32)
+    flat_codes, flat_out = codes.reshape(-1), out.reshape(-1, 3)
+    # in chunks: take converts indices to intp, a full-size temporary otherwise
+    for start in range(0, len(flat_codes), CHUNK):
+        np.take(_LATLONG, flat_codes[start:start + CHUNK], axis=0, out=flat_out[start:start + CHUNK],
+                mode="clip")
+    return out
 
 
 MC_SCALE_TRANSLATION = 1.0 / 64          # tr_local.h MC_SCALE_X/Y/Z
@@ -73,3 +81,53 @@ def compress_bones(matrices: np.ndarray) -> np.ndarray:
     r = m[..., :, :3].reshape(m.shape[:-2] + (9,)) / MC_SCALE_ROTATION
     codes = np.concatenate([t, r], axis=-1) + 32768
     return np.clip(np.rint(codes), 0, 65535).astype(np.uint16)
+
+
+# -- rotations (tags, bones) ----------------------------------------------------------------------
+# Matrices act on column vectors (the scene model's convention); quaternions are (x, y, z, w).
+
+def quaternions_from_matrices(rotations: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) rotation matrices (or the upper-left 3x3 of 4x4 transforms) -> (..., 4) unit
+    quaternions xyzw with w >= 0, float64. Each matrix uses the best-conditioned of the four
+    standard formulas (the largest of 4x^2, 4y^2, 4z^2, 4w^2), so no branch divides by ~0."""
+    r = np.asarray(rotations, np.float64)[..., :3, :3]
+    r00, r01, r02 = r[..., 0, 0], r[..., 0, 1], r[..., 0, 2]
+    r10, r11, r12 = r[..., 1, 0], r[..., 1, 1], r[..., 1, 2]
+    r20, r21, r22 = r[..., 2, 0], r[..., 2, 1], r[..., 2, 2]
+    # Row k is 4 * q_k * q: pick the row whose own component (4 q_k^2) is largest.
+    rows = np.stack([
+        np.stack([1 + r00 - r11 - r22, r01 + r10, r02 + r20, r21 - r12], -1),
+        np.stack([r01 + r10, 1 - r00 + r11 - r22, r12 + r21, r02 - r20], -1),
+        np.stack([r02 + r20, r12 + r21, 1 - r00 - r11 + r22, r10 - r01], -1),
+        np.stack([r21 - r12, r02 - r20, r10 - r01, 1 + r00 + r11 + r22], -1)], -2)
+    best = np.argmax(np.diagonal(rows, axis1=-2, axis2=-1), axis=-1)
+    q = np.take_along_axis(rows, best[..., None, None], axis=-2)[..., 0, :]
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    return np.where(q[..., 3:] < 0, -q, q)
+
+
+def matrices_from_quaternions(quaternions: np.ndarray) -> np.ndarray:
+    """(..., 4) quaternions xyzw (normalised here) -> (..., 3, 3) rotation matrices, float64."""
+    q = np.asarray(quaternions, np.float64)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    x, y, z, w = (q[..., k] for k in range(4))
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], -2)
+
+
+def rotations_and_scales(linear: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(..., 3, 3) linear parts L -> (rotations R, scales s) with L = R @ diag(s): R a proper
+    rotation, s per axis (one negative for a mirror; 0 for a collapsed axis). Exact up to
+    rounding when L's columns are orthogonal (any rotation times per-axis scales, collapsed
+    axes included); otherwise R is the nearest rotation (polar decomposition) and the shear is
+    dropped."""
+    m = np.asarray(linear, np.float64)[..., :3, :3]
+    u, _, vt = np.linalg.svd(m)
+    # A proper rotation: flip the direction of the smallest singular value if needed.
+    sign = np.where(np.linalg.det(u @ vt) < 0, -1.0, 1.0)
+    u = u.copy()
+    u[..., :, 2] *= sign[..., None]
+    r = u @ vt
+    return r, np.einsum("...ji,...ji->...i", r, m)
