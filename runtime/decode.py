@@ -6,24 +6,66 @@ whole columns and no full-size temporaries are made; `take` rather than fancy in
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
+
+
+PARALLEL_MIN = 1 << 20      # elements; below this a thread hand-off costs more than it saves
+CHUNK = 1 << 18             # indices per take: a 2 MB temporary
+_POOL = None
+
+
+def _in_parallel(work, rows: int, size: int) -> None:
+    """Run work(slice) over row ranges, on every core for large arrays: numpy releases the
+    GIL inside ufuncs and take, so the parts really run at once."""
+    global _POOL
+    workers = os.cpu_count() or 1
+    if size < PARALLEL_MIN or workers == 1 or rows < 2:
+        work(slice(None))
+        return
+    if _POOL is None:
+        _POOL = ThreadPoolExecutor(workers, thread_name_prefix="modelgram-decode")
+    bounds = np.linspace(0, rows, min(workers, rows) + 1).astype(int)
+    list(_POOL.map(work, [slice(a, b) for a, b in zip(bounds, bounds[1:])]))
 
 
 def dequantize(codes: np.ndarray, scale: np.ndarray, translate: np.ndarray) -> np.ndarray:
     """codes (frames, n, k) integers -> float32 `codes * scale + translate`, where scale and
     translate are per frame and component, (frames, k)."""
     out = np.empty(codes.shape, np.float32)
-    for axis in range(codes.shape[-1]):
-        column = out[..., axis]
-        np.multiply(codes[..., axis], scale[..., axis, None], out=column, dtype=np.float32)
-        np.add(column, translate[..., axis, None], out=column)
+    if codes.ndim < 3:          # one frame: (n, k) with (k,) scale
+        codes, scale, translate, view = codes[None], scale[None], translate[None], out[None]
+    else:
+        view = out
+
+    def work(rows):
+        for axis in range(codes.shape[-1]):
+            column = view[rows, ..., axis]
+            np.multiply(codes[rows, ..., axis], scale[rows, axis, None], out=column,
+                        dtype=np.float32)
+            np.add(column, translate[rows, axis, None], out=column)
+
+    _in_parallel(work, len(codes), codes.size)
     return out
 
 
 def lookup(table: np.ndarray, index: np.ndarray) -> np.ndarray:
     """table[index] for each index (any shape), indices past the table clamped to its last
     row (a validator reports them; a decoder must still return something)."""
-    return np.take(table, index, axis=0, mode="clip")
+    out = np.empty(index.shape + table.shape[1:], table.dtype)
+    flat_index, flat_out = index.reshape(-1), out.reshape((-1,) + table.shape[1:])
+
+    def work(rows):
+        # in chunks: take converts indices to intp, a full-size temporary otherwise
+        start, stop, _ = rows.indices(len(flat_index))
+        for a in range(start, stop, CHUNK):
+            b = min(a + CHUNK, stop)
+            np.take(table, flat_index[a:b], axis=0, out=flat_out[a:b], mode="clip")
+
+    _in_parallel(work, len(flat_index), flat_index.size)
+    return out
 
 
 def normalise_pixels(pixels: np.ndarray, size: int) -> np.ndarray:
@@ -37,7 +79,6 @@ def scale(values: np.ndarray, factor: float) -> np.ndarray:
 
 
 _LATLONG: np.ndarray | None = None
-CHUNK = 1 << 18            # elements per take: a 2 MB index temporary
 
 
 def latlong_normals(packed: np.ndarray) -> np.ndarray:
@@ -50,14 +91,7 @@ def latlong_normals(packed: np.ndarray) -> np.ndarray:
         azimuth, zenith = (codes >> 8 & 0xFF) * step, (codes & 0xFF) * step
         _LATLONG = np.stack([np.cos(azimuth) * np.sin(zenith), np.sin(azimuth) * np.sin(zenith),
                              np.cos(zenith)], axis=-1).astype(np.float32)
-    codes = packed.astype(np.uint16, copy=False)
-    out = np.empty(codes.shape + (3,), np.float32)
-    flat_codes, flat_out = codes.reshape(-1), out.reshape(-1, 3)
-    # in chunks: take converts indices to intp, a full-size temporary otherwise
-    for start in range(0, len(flat_codes), CHUNK):
-        np.take(_LATLONG, flat_codes[start:start + CHUNK], axis=0, out=flat_out[start:start + CHUNK],
-                mode="clip")
-    return out
+    return lookup(_LATLONG, packed.astype(np.uint16, copy=False))
 
 
 MC_SCALE_TRANSLATION = 1.0 / 64          # tr_local.h MC_SCALE_X/Y/Z
