@@ -1,26 +1,52 @@
 """Hypothesis strategies derived from a format's grammar and its declarative rules.
 
-`documents("md2")` draws documents that every rule of the format accepts, for any registered
-binary format; nothing here names an md2 field. The header's construct types give the value
-ranges, each block's record gives its numpy dtype (`dtype_of`), and the rules narrow them:
+`documents("md3")` draws documents that every rule of the format accepts, for any registered
+binary format; nothing here names a field of md2, md3 or any other format.
+
+How a grammar becomes a strategy
+--------------------------------
+A binary grammar is a tree of sections: the file's own header and blocks, and for each chain
+a section of its own (md3's surfaces). `Model` looks at every kind of section once
+(`SectionModel`): each header field is *constant* (magic, version), *derived* (counts, offsets,
+record sizes, the end offset: build computes them) or *free*, and each rule is filed under the
+section its `within` names ("" the file's header, "surfaces" every surface). A document is then
+drawn top-down, one section at a time (`_section`):
+
+1. free header fields, over their construct type's range;
+2. sizes: every count (a block may have several: md3's tags are num_frames x num_tags), every
+   record dimension a header field gives (md2's num_xyz) and every chain's length, at most
+   `max_records`; bounds are drawn before the counts of the records that index into them, and
+   a bound of 0 leaves those records out;
+3. fields an Equals rule ties to another one copy its value, so a count that shapes blocks in
+   several sections agrees everywhere (md3's num_frames: frames, tags and each surface's
+   xyznormals);
+4. blocks: records of the block's numpy dtype (`dtype_of`) in the shape of its counts, each
+   scalar record field drawn as one column; one of two blocks sharing an offset field
+   (a negative-offset alternative, MDR's compressed frames) is drawn, the other left empty;
+   run lists are drawn as well-formed runs; chain elements are drawn as sections of their own.
+
+The rules narrow what is drawn:
 
     Positive(count)                 count >= 1
     Limit(field, limit)             field <= limit (< limit if inclusive), for the profile's tiers
+    Equals(field, other)            field takes other's value ("/name": the file header's)
     IndexRange(block, f, bound)     block[f] in 0 .. bound-1
     Finite(block, f)                finite floats
     Terminated(block, f)            a NUL within the width
     RunListWalk(runlist, i, bound)  a well-formed run list whose item field i is < bound
     Const / Expect                  their one value
 
-Derived fields (counts, offsets, record sizes, the end offset) are never drawn. They are
-computed here for the canonical layout (the header, then the blocks in grammar order), without
-the engine, so `parse(build(d)) == d` checks the engine against that layout, not against
-itself.
+Derived fields are never drawn: `canonical_layout` computes them for the canonical layout
+(each section's header, then its blocks and chains in grammar order, chain elements back to
+back), without the engine, so `parse(build(d)) == d` checks the engine against that layout,
+not against itself.
 
-`minimal_document` builds the smallest valid document with chosen counts (so the limit tests
-reach 4096 triangles without drawing them), `invalid_variants` breaks a valid document once
-per rule so that exactly that rule's code fires, and `scenes` draws triangle-mesh Scenes for
-scene-level fuzzing.
+`minimal_document` builds the smallest valid document with chosen sizes (so the limit tests
+reach 8192 triangles in a surface without drawing them), `with_value` changes one field of one
+section and keeps the rest valid, `invalid_variants` breaks a valid document once per rule so
+that exactly that rule's code fires, and `scenes` draws triangle-mesh Scenes for scene-level
+fuzzing. Sections are addressed as findings address them: "" the file's header, "/surfaces/0"
+the first surface.
 """
 
 from __future__ import annotations
@@ -28,20 +54,27 @@ from __future__ import annotations
 import math
 import string
 from dataclasses import dataclass, field
-from typing import Iterator
+from typing import Callable, Iterable, Iterator
 
 import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from modelgram.runtime import registry
-from modelgram.runtime.binary import BinaryGrammar, dims_of, dtype_of, field_offset
+from modelgram.runtime.binary import (
+    BinaryGrammar, Block, Chain, RunList, Section, dims_of, dtype_of, field_offset,
+)
 from modelgram.runtime.document import Document
-from modelgram.runtime.rules import Finite, IndexRange, Positive, RunListWalk, Terminated
+from modelgram.runtime.rules import (
+    Equals, Finite, IndexRange, Limit, Positive, RunListWalk, Terminated,
+)
 
 # A limit of at most this many records is cheap enough for edge mode to draw exactly
-# (md2's 32 skins); bigger ones (4096 triangles) are left to deterministic tests.
+# (md2's 32 skins, md3's 16 tags); bigger ones (4096 triangles) and chains (32 surfaces, each
+# a section of its own) are left to deterministic tests.
 EDGE_LIMIT_RECORDS = 64
+
+Resolve = Callable[[str | int], int]     # a rule's operand -> its value in one section
 
 
 # ---------------------------------------------------------------------------------------------
@@ -58,8 +91,10 @@ class Leaf:
 
 
 def leaves(dtype: np.dtype, prefix: str = "", outer: tuple[int, ...] = ()) -> list[Leaf]:
-    base, shape = dtype.subdtype if dtype.subdtype else (dtype, ())
-    shape = outer + tuple(shape)
+    base, shape = dtype, outer
+    while base.subdtype is not None:        # md3's bounds: float32[2][3] nests two subarrays
+        base, inner = base.subdtype
+        shape += tuple(inner)
     if base.names is None:
         return [Leaf(prefix, base, shape)]
     out: list[Leaf] = []
@@ -87,10 +122,120 @@ class FieldRules:
     terminated: set[str] = field(default_factory=set)
 
 
+class SectionModel:
+    """One kind of section (the file's root, or a chain's element) and the rules filed under
+    it: which header fields are free, fixed, derived or tied to another, the range of every
+    size, and what the rules ask of each record field."""
+
+    def __init__(self, section: Section, path: str):
+        self.section, self.path = section, path
+        self.header_cons = {sc.name: sc for sc in section.header.subcons}
+        self.consts = section.const_fields()
+        derived = section.derived_fields()
+        self.free = [n for n in self.header_cons if n not in derived and n not in self.consts]
+        self.chains = {c.count: c for c in section.chains()}
+        self.runlists: dict[str, RunList] = {}
+        # offset field -> the blocks sharing it when one is a negative-offset alternative
+        plain = section.plain_blocks()
+        self.alternatives = {b.offset: [o for o in plain if o.offset == b.offset]
+                             for b in plain if b.negative_offset}
+        self.limits: list[Limit] = []             # active in the profile
+        self.upper: dict[str, int] = {}           # field -> largest value the limits allow
+        self.positive: set[str] = set()
+        self.ties: dict[str, str] = {}            # field -> the field it Equals
+        self.fields: dict[str | None, FieldRules] = {}    # block (None: header) -> its rules
+        self.items: dict[str, FieldRules] = {}    # run list items, by run list block
+
+    def add(self, rule) -> None:
+        if isinstance(rule, Limit):
+            self.limits.append(rule)
+            top = rule.limit - 1 if rule.inclusive else rule.limit
+            self.upper[rule.field] = min(top, self.upper.get(rule.field, top))
+        elif isinstance(rule, Positive):
+            self.positive.add(rule.field)
+        elif isinstance(rule, Equals):
+            self.ties[rule.field] = rule.other
+        elif isinstance(rule, IndexRange):
+            self._rules(rule.block).bounds[rule.field] = rule.bound
+        elif isinstance(rule, Finite):
+            self._rules(rule.block).finite.add(rule.field)
+        elif isinstance(rule, Terminated):
+            self._rules(rule.block).terminated.add(rule.field)
+        elif isinstance(rule, RunListWalk):
+            self.runlists[rule.runlist.block] = rule.runlist
+            self.items.setdefault(rule.runlist.block, FieldRules()).bounds[rule.index] = rule.bound
+        else:
+            # Drawing past a rule would make "valid" documents that are not.
+            raise TypeError(f"no strategy knows how to satisfy {rule!r}")
+
+    def finish(self) -> None:
+        """Index what the rules say, once they are all added."""
+        blocks = [b for b in self.section.plain_blocks() if b.name not in self.runlists]
+        self.counts = list(dict.fromkeys(c for b in blocks for c in b.counts))
+        self.dims = sorted(set(dims_of(self.section).values()))
+        # count -> the bounds its records' indices must stay below
+        self.bounds_on: dict[str, list] = {}
+        for name, rules in self.fields.items():
+            if name is not None and rules.bounds:
+                for c in self.section.block(name).counts:
+                    self.bounds_on.setdefault(c, []).extend(rules.bounds.values())
+        bounds = {b for bs in self.bounds_on.values() for b in bs if isinstance(b, str)}
+        # A bound of records that must exist (a Positive count) must leave them a valid index.
+        self.needs_one = self.positive | {b for c, bs in self.bounds_on.items()
+                                          if c in self.positive for b in bs if isinstance(b, str)}
+        sizes = list(dict.fromkeys(self.counts + self.dims + list(self.chains)))
+        self.sizes = sorted(sizes, key=lambda n: n not in bounds)        # bounds first
+        # the order fields get their values in: a tie after what it copies
+        self.order = ([n for n in self.free + self.sizes if n not in self.ties]
+                      + [n for n in self.free + self.sizes if n in self.ties])
+        drawn = set(self.free + self.sizes) | {b.count for b in self.section.plain_blocks()
+                                               if b.name in self.runlists}
+        for name in [*self.ties, *self.upper, *self.positive]:
+            if name not in drawn:
+                raise TypeError(f"no strategy draws {self.path or 'the header'}'s {name}, "
+                                "which a rule constrains (derived, but not a size)")
+
+    def _rules(self, block) -> FieldRules:
+        return self.fields.setdefault(block, FieldRules())
+
+    def rules_of(self, block) -> FieldRules:
+        return self.fields.get(block, FieldRules())
+
+    def child(self, chain: Chain) -> str:
+        return f"{self.path}/{chain.name}" if self.path else chain.name
+
+    def lowest(self, name: str) -> int:
+        return 1 if name in self.needs_one else 0
+
+    def header_dtype(self, name: str) -> np.dtype:
+        return dtype_of(self.header_cons[name])
+
+    def header_range(self, name: str) -> tuple[int, int]:
+        info = np.iinfo(self.header_dtype(name))
+        lo = 1 if name in self.needs_one else int(info.min)
+        return lo, min(int(info.max), self.upper.get(name, int(info.max)))
+
+    def neutral(self, name: str):
+        """A free header field's plainest valid value: 0, 0.0 or NUL bytes."""
+        dt = self.header_dtype(name)
+        if dt.kind in "iu":
+            lo, hi = self.header_range(name)
+            return min(max(0, lo), hi)
+        return 0.0 if dt.kind == "f" else b"\0" * dt.itemsize
+
+    def record_dtype(self, block: Block, sizes: dict) -> np.dtype:
+        return dtype_of(block.record, sizes)
+
+    def shape(self, block: Block, sizes: dict, present: dict) -> tuple[int, ...]:
+        """The block's shape from its counts; a left-out alternative has no records."""
+        shape = tuple(int(sizes[c]) for c in block.counts)
+        return shape if present.get(block.offset, block) is block else (0,) + shape[1:]
+
+
 class Model:
-    """A binary format's grammar and rules, indexed for drawing: which header fields are
-    free, fixed or derived, the count range of every block and header-sized dimension, and
-    what the rules ask of each record field."""
+    """A binary format's grammar and rules, indexed for drawing: one SectionModel per kind of
+    section, by its path ("" the root, "surfaces", "lods/surfaces"); limits only of the
+    profile's tiers."""
 
     def __init__(self, fmt, profile: str | None = None):
         spec = registry.get(fmt) if isinstance(fmt, str) else fmt
@@ -100,75 +245,68 @@ class Model:
         self.spec, self.grammar = spec, grammar
         self.profile = profile or spec.default_profile
         self.tiers = spec.profiles[self.profile]
-        self.consts = grammar.const_fields()
-        self.derived = grammar.derived_fields()
-        self.header_cons = {sc.name: sc for sc in grammar.header.subcons}
-        self.free_header = [n for n in self.header_cons
-                            if n not in self.derived and n not in self.consts]
-        self.runlists = {rl.block: rl for rl in grammar.runlists}
-        self.record_counts = [b.count for b in grammar.blocks if b.name not in self.runlists]
-        self.dims = sorted(set(dims_of(grammar).values()))
+        self.sections = {path: SectionModel(s, path) for path, s in _section_kinds(grammar)}
+        self.root = self.sections[""]
+        self.root.runlists.update({rl.block: rl for rl in grammar.runlists})
+        for rule in spec.limits:
+            if set(rule.tiers) & self.tiers:
+                self.section(rule.within).add(rule)
+        for rule in spec.rules:
+            self.section(rule.within).add(rule)
+        for sm in self.sections.values():
+            sm.finish()
 
-        self.active_limits = [r for r in spec.limits if set(r.tiers) & self.tiers]
-        self.upper: dict[str, int] = {}
-        for r in self.active_limits:
-            top = r.limit - 1 if r.inclusive else r.limit
-            self.upper[r.field] = min(top, self.upper.get(r.field, top))
-        self.positive = {r.field for r in spec.rules if isinstance(r, Positive)}
-
-        self.fields: dict[str | None, FieldRules] = {}
-        self.items: dict[str, FieldRules] = {}       # run list items, by run list block
-        for r in spec.rules:
-            if isinstance(r, IndexRange):
-                self._rules(r.block).bounds[r.field] = r.bound
-            elif isinstance(r, Finite):
-                self._rules(r.block).finite.add(r.field)
-            elif isinstance(r, Terminated):
-                self._rules(r.block).terminated.add(r.field)
-            elif isinstance(r, RunListWalk):
-                self.items.setdefault(r.runlist.block, FieldRules()).bounds[r.index] = r.bound
-            elif not isinstance(r, Positive):
-                # Drawing past a rule would make "valid" documents that are not.
-                raise TypeError(f"no strategy knows how to satisfy {r!r}")
-        # A bound of 0 leaves no valid index, so a field that bounds indices is kept >= 1.
-        self.bound_fields = {b for rules in (*self.fields.values(), *self.items.values())
-                             for b in rules.bounds.values() if isinstance(b, str)}
-
-    def _rules(self, block) -> FieldRules:
-        return self.fields.setdefault(block, FieldRules())
-
-    def rules_of(self, block) -> FieldRules:
-        return self.fields.get(block, FieldRules())
+    def section(self, within: str) -> SectionModel:
+        try:
+            return self.sections[within]
+        except KeyError:
+            raise TypeError(f"{self.spec.id} has no section {within!r} "
+                            f"(it has {', '.join(map(repr, self.sections))})") from None
 
     @property
-    def size_fields(self) -> list[str]:
-        return self.record_counts + self.dims
+    def active_limits(self) -> list[Limit]:
+        return [r for sm in self.sections.values() for r in sm.limits]
 
-    def lowest(self, name: str) -> int:
-        return 1 if name in self.positive or name in self.bound_fields else 0
 
-    def count_range(self, name: str, cap: int) -> tuple[int, int]:
-        lo = self.lowest(name)
-        return lo, max(lo, min(cap, self.upper.get(name, cap)))
-
-    def header_dtype(self, name: str) -> np.dtype:
-        return dtype_of(self.header_cons[name])
-
-    def header_range(self, name: str) -> tuple[int, int]:
-        info = np.iinfo(self.header_dtype(name))
-        lo = max(int(info.min), 1 if name in self.positive else int(info.min))
-        return lo, min(int(info.max), self.upper.get(name, int(info.max)))
-
-    def record_dtype(self, block, sizes: dict) -> np.dtype:
-        return dtype_of(block.record, sizes)
+def _section_kinds(section: Section, path: str = "") -> Iterator[tuple[str, Section]]:
+    yield path, section
+    for chain in section.chains():
+        yield from _section_kinds(chain.section, f"{path}/{chain.name}" if path else chain.name)
 
 
 def _model(fmt, profile) -> Model:
     return fmt if isinstance(fmt, Model) else Model(fmt, profile)
 
 
-def _resolve(bound, values: dict) -> int:
-    return bound if isinstance(bound, int) else int(values[bound])
+def _lookup(name: str | int, values: dict, root: dict) -> int:
+    """A rule's operand in one section: a number, a field of the section, or (a leading "/")
+    a field of the file's header."""
+    if isinstance(name, int):
+        return name
+    return int(root[name[1:]] if name.startswith("/") else values[name])
+
+
+def elements_of(data: dict, within: str) -> list[tuple[str, dict]]:
+    """(pointer, data) of every section `within` names in document data: [("", data)] for "",
+    [("/surfaces/0", ...), ("/surfaces/1", ...)] for "surfaces"."""
+    current = [("", data)]
+    for name in within.split("/") if within else ():
+        current = [(f"{ptr}/{name}/{i}", element)
+                   for ptr, d in current for i, element in enumerate(d[name])]
+    return current
+
+
+def _element_at(data: dict, at: str) -> dict:
+    parts = at.strip("/").split("/") if at else []
+    for name, index in zip(parts[::2], parts[1::2]):
+        data = data[name][int(index)]
+    return data
+
+
+def _kind(at: str) -> str:
+    """The section kind of a pointer: "/surfaces/0" -> "surfaces"."""
+    parts = at.strip("/").split("/") if at else []
+    return "/".join(parts[::2])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -194,12 +332,14 @@ def c_strings(width: int, *, terminated: bool = True, edge: bool = True) -> st.S
     return strings
 
 
-def _elements(rules: FieldRules, path: str, dtype: np.dtype, values: dict, edge: bool):
+def _elements(rules: FieldRules, path: str, dtype: np.dtype, resolve: Resolve, edge: bool):
     if dtype.kind in "iu":
         info = np.iinfo(dtype)
         lo, hi = int(info.min), int(info.max)
         if path in rules.bounds:
-            return st.integers(max(lo, 0), min(hi, _resolve(rules.bounds[path], values) - 1))
+            # (a bound of 0 comes with no records, so the empty range is never drawn from)
+            top = max(0, min(hi, resolve(rules.bounds[path]) - 1))
+            return st.integers(max(lo, 0), top)
         if edge:    # nothing bounds the field, so its type's extremes are valid values
             return _sometimes(st.integers(lo, hi), st.sampled_from(sorted({lo, hi, max(lo, -1)})))
         return st.integers(lo, hi)
@@ -211,9 +351,10 @@ def _elements(rules: FieldRules, path: str, dtype: np.dtype, values: dict, edge:
     raise TypeError(f"no strategy for a {dtype} record field")
 
 
-def _leaf_arrays(rules: FieldRules, leaf: Leaf, n: int, values: dict, edge: bool):
-    shape = (n,) + leaf.shape
-    elements = _elements(rules, leaf.path, leaf.dtype, values, edge)
+def _leaf_arrays(rules: FieldRules, leaf: Leaf, shape: tuple[int, ...], resolve: Resolve,
+                 edge: bool):
+    shape = shape + leaf.shape
+    elements = _elements(rules, leaf.path, leaf.dtype, resolve, edge)
     if leaf.dtype.kind == "S":
         # hnp.arrays rejects b"ab\0" for S dtypes (numpy reads it back as b"ab"); a list keeps
         # the bytes exactly, which is all the file sees.
@@ -223,31 +364,38 @@ def _leaf_arrays(rules: FieldRules, leaf: Leaf, n: int, values: dict, edge: bool
     return hnp.arrays(leaf.dtype, shape, elements=elements)
 
 
-def records(rules: FieldRules, dtype: np.dtype, n: int, values: dict, edge: bool):
-    """`n` records of `dtype`, each scalar field drawn as one column under `rules`."""
+def records(rules: FieldRules, dtype: np.dtype, shape: int | tuple[int, ...], resolve: Resolve,
+            edge: bool):
+    """Records of `dtype` in `shape` (a count, or one per count of a block: frames x
+    vertices), each scalar field drawn as one column under `rules`; `resolve` gives the value
+    of an IndexRange bound."""
+    shape = (shape,) if isinstance(shape, int) else tuple(shape)
     fields = leaves(dtype)
 
     def assemble(columns):
-        out = np.zeros(n, dtype)
+        out = np.zeros(shape, dtype)
         for leaf, col in zip(fields, columns):
             column(out, leaf.path)[...] = col
         return out
 
-    return st.tuples(*(_leaf_arrays(rules, f, n, values, edge) for f in fields)).map(assemble)
+    return st.tuples(*(_leaf_arrays(rules, f, shape, resolve, edge) for f in fields)).map(assemble)
 
 
 @st.composite
-def _run_list(draw, model: Model, block, values: dict, cap: int, edge: bool):
-    """Words of a well-formed run list: runs of 1..cap items, a 0 at the end."""
-    rl = model.runlists[block.name]
+def _run_list(draw, sm: SectionModel, block: Block, resolve: Resolve, cap: int, edge: bool):
+    """Words of a well-formed run list: runs of 1..cap items, a 0 at the end (no runs when a
+    bound of 0 leaves the items no valid index)."""
+    rl = sm.runlists[block.name]
+    rules = sm.items.get(block.name, FieldRules())
     item = dtype_of(rl.item)
     per = item.itemsize // 4
     runs = draw(st.lists(st.tuples(st.booleans(), st.integers(1, cap)), max_size=cap))
-    max_words = model.upper.get(block.count)
+    if any(resolve(b) <= 0 for b in rules.bounds.values()):
+        runs = []
+    max_words = sm.upper.get(block.count)
     while max_words is not None and runs and 1 + sum(1 + k * per for _, k in runs) > max_words:
         runs.pop()
-    items = draw(records(model.items.get(block.name, FieldRules()), item,
-                         sum(k for _, k in runs), values, edge))
+    items = draw(records(rules, item, sum(k for _, k in runs), resolve, edge))
     words, pos = [], 0
     for positive, k in runs:
         words.append(np.array([k if positive else -k], "<i4"))
@@ -260,70 +408,69 @@ def _run_list(draw, model: Model, block, values: dict, cap: int, edge: bool):
 # ---------------------------------------------------------------------------------------------
 # documents
 
-def canonical_layout(grammar: BinaryGrammar, blocks: dict[str, np.ndarray]) -> dict[str, int]:
-    """The derived header fields of `blocks` written in the canonical layout: the header, then
-    every block in grammar order (the order qdata writes md2, FORMATS.md 1.2)."""
-    out: dict[str, int] = {}
-    for (bname, path), dim in dims_of(grammar).items():
-        shape = field_offset(blocks[bname].dtype, path)[1].shape
-        out[dim] = int(shape[0]) if shape else 0
-    pos = grammar.header_size
-    for b in grammar.blocks:
-        arr = blocks[b.name]
-        out[b.count] = len(arr)
-        out[b.offset] = pos
-        if b.record_size:
-            out[b.record_size] = arr.dtype.itemsize
-        pos += arr.nbytes
-    if grammar.end:
-        out[grammar.end] = pos
-    return out
-
-
-def _document(model: Model, header: dict, blocks: dict) -> Document:
-    values = {**model.consts, **header, **canonical_layout(model.grammar, blocks)}
-    data = {name: values[name] for name in model.header_cons}
-    data.update(blocks)
-    return Document(model.spec.id, data)
-
-
 def documents(fmt, *, max_records: int = 6, edge: bool = True,
               profile: str | None = None) -> st.SearchStrategy[Document]:
     """Valid documents of a binary format (an id or a FormatSpec), with every derived field
-    set as build writes it. Every count stays within `max_records`, and so does every record
-    dimension a header field gives (md2's num_xyz). `edge` also draws type extremes, names one
-    byte short of their width, and counts exactly at cheap limits. `profile` selects the limit
-    tiers (default: the format's default profile)."""
+    set as build writes it. Every size stays within `max_records`: each count of a block, each
+    record dimension a header field gives (md2's num_xyz), each chain's length (md3's
+    surfaces). `edge` also draws type extremes, names one byte short of their width, and counts
+    exactly at cheap limits. `profile` selects the limit tiers (default: the format's default
+    profile)."""
     model = _model(fmt, profile)
-    return _documents(model, max_records, edge)
+    return _section(model, model.root, None, max_records, edge).map(
+        lambda content: _document(model, content))
 
 
 @st.composite
-def _documents(draw, model: Model, cap: int, edge: bool):
-    sizes = {}
-    for name in model.size_fields:
-        lo, hi = model.count_range(name, cap)
-        choice = st.integers(lo, hi)
-        top = model.upper.get(name)
-        if edge and top is not None and lo <= top <= EDGE_LIMIT_RECORDS:
-            choice = _sometimes(choice, st.just(top))
-        sizes[name] = draw(choice)
-    header = {name: draw(_header_value(model, name, edge)) for name in model.free_header}
-    values = {**header, **sizes}
-    blocks = {}
-    for b in model.grammar.blocks:
-        if b.name in model.runlists:
-            blocks[b.name] = draw(_run_list(model, b, values, cap, edge))
+def _section(draw, model: Model, sm: SectionModel, root: dict | None, cap: int, edge: bool):
+    """The content of one section (`root`: the values of the file's header, None when this is
+    it): its constant and free header fields, blocks and chain elements. Sizes are only
+    drawn; the arrays and lists carry them, and canonical_layout derives them back."""
+    values = dict(sm.consts)
+    root = values if root is None else root
+
+    def resolve(name):
+        return _lookup(name, values, root)
+
+    for name in sm.order:
+        if name in sm.ties:
+            values[name] = resolve(sm.ties[name])
+        elif name in sm.sizes:
+            values[name] = draw(_size(sm, name, resolve, cap, edge))
         else:
-            blocks[b.name] = draw(records(model.rules_of(b.name), model.record_dtype(b, sizes),
-                                          sizes[b.count], values, edge))
-    return _document(model, header, blocks)
+            values[name] = draw(_header_value(sm, name, edge))
+    present = {ofs: draw(st.sampled_from(blocks)) for ofs, blocks in sm.alternatives.items()}
+    content = {name: values[name] for name in (*sm.consts, *sm.free)}
+    for item in sm.section.blocks:
+        if isinstance(item, Chain):
+            child = model.sections[sm.child(item)]
+            content[item.name] = [draw(_section(model, child, root, cap, edge))
+                                  for _ in range(values[item.count])]
+        elif item.name in sm.runlists:
+            content[item.name] = draw(_run_list(sm, item, resolve, cap, edge))
+        else:
+            content[item.name] = draw(records(sm.rules_of(item.name),
+                                              sm.record_dtype(item, values),
+                                              sm.shape(item, values, present), resolve, edge))
+    return content
 
 
-def _header_value(model: Model, name: str, edge: bool):
-    dt = model.header_dtype(name)
+def _size(sm: SectionModel, name: str, resolve: Resolve, cap: int, edge: bool):
+    lo = sm.lowest(name)
+    top = sm.upper.get(name)
+    hi = cap if top is None else min(cap, top)
+    if any(resolve(b) <= 0 for b in sm.bounds_on.get(name, ())):
+        return st.just(lo)      # records indexing below a bound of 0 cannot be valid: none
+    choice = st.integers(lo, max(lo, hi))
+    if edge and top is not None and lo <= top <= EDGE_LIMIT_RECORDS and name not in sm.chains:
+        choice = _sometimes(choice, st.just(top))
+    return choice
+
+
+def _header_value(sm: SectionModel, name: str, edge: bool):
+    dt = sm.header_dtype(name)
     if dt.kind in "iu":
-        lo, hi = model.header_range(name)
+        lo, hi = sm.header_range(name)
         if edge:
             return _sometimes(st.integers(lo, hi), st.sampled_from(sorted({lo, hi})))
         return st.integers(lo, hi)
@@ -332,37 +479,238 @@ def _header_value(model: Model, name: str, edge: bool):
         return st.floats(width=8 * dt.itemsize, allow_nan=False)
     if dt.kind == "S":
         width = dt.itemsize
-        return c_strings(width, terminated=name in model.rules_of(None).terminated,
+        return c_strings(width, terminated=name in sm.rules_of(None).terminated,
                          edge=edge).map(lambda b: b.ljust(width, b"\0"))
     raise TypeError(f"no strategy for header field {name} ({dt})")
 
 
-def _neutral_header(model: Model, name: str):
-    dt = model.header_dtype(name)
-    if dt.kind in "iu":
-        lo, hi = model.header_range(name)
-        return min(max(0, lo), hi)
-    return 0.0 if dt.kind == "f" else b"\0" * dt.itemsize
+# ---------------------------------------------------------------------------------------------
+# the canonical layout (the oracle: written from the grammar, not taken from the engine)
 
+def canonical_layout(section: Section, data: dict, base: int = 0) -> dict:
+    """`data` (one section's header fields, blocks and chain elements; for a grammar, the
+    file's) with every derived field set as the canonical layout puts it: the header, then
+    every block and chain in grammar order (the order q3data and qdata write, FORMATS.md 1.2
+    and 2.4), chain elements back to back, each laid out the same way with offsets relative
+    to its start. `base` is where the section starts in the file (for a `back` field).
 
-def minimal_document(fmt, *, profile: str | None = None, **values) -> Document:
-    """The smallest valid document, with the counts, array dimensions or header fields given
-    by name (`num_tris=4097`) set to those values. Every record is zero, which every rule
-    accepts: index 0 is below any bound of at least 1, 0.0 is finite, b"" is terminated."""
-    model = _model(fmt, profile)
-    unknown = set(values) - set(model.size_fields) - set(model.free_header)
-    if unknown:
-        raise TypeError(f"{model.spec.id}: cannot set {', '.join(sorted(unknown))} "
-                        f"(settable: {', '.join(model.size_fields + model.free_header)})")
-    sizes = {n: values.get(n, model.lowest(n)) for n in model.size_fields}
-    header = {n: values.get(n, _neutral_header(model, n)) for n in model.free_header}
-    blocks = {}
-    for b in model.grammar.blocks:
-        if b.name in model.runlists:
-            blocks[b.name] = np.zeros(1, dtype_of(b.record))      # just the terminating 0
+    Counts are the blocks' shapes and chains' lengths, record dimensions and sizes their
+    dtypes'. Of two blocks sharing an offset field, an empty one beside a non-empty
+    alternative is absent from the file: it sets no field and takes no bytes; a present
+    negative-offset block stores minus its offset."""
+    derived = section.derived_fields()
+    out = {k: v for k, v in data.items() if k not in derived}
+    for (bname, path), dim in dims_of(section).items():
+        shape = field_offset(data[bname].dtype, path)[1].shape
+        out[dim] = int(shape[0]) if shape else 0
+    pos = section.header_size
+    for item in section.blocks:
+        if isinstance(item, Chain):
+            out[item.count], out[item.offset] = len(data[item.name]), pos
+            elements = []
+            for element in data[item.name]:
+                elements.append(canonical_layout(item.section, element, base + pos))
+                pos += elements[-1][item.section.end]
+            out[item.name] = elements
+            continue
+        arr = data[item.name]
+        if _absent(section, item, data):
+            continue
+        for count, n in zip(item.counts, arr.shape):
+            out[count] = int(n)
+        if item.record_size:
+            out[item.record_size] = arr.dtype.itemsize
+        if not item.negative_offset:
+            out[item.offset] = pos
+        elif arr.size:
+            out[item.offset] = -pos
         else:
-            blocks[b.name] = np.zeros(sizes[b.count], model.record_dtype(b, sizes))
-    return _document(model, header, blocks)
+            out.setdefault(item.offset, 0)      # its plain alternative, if any, says where
+        pos += arr.nbytes
+    if section.end:
+        out[section.end] = pos
+    if section.back:
+        out[section.back] = -base
+    return out
+
+
+def _absent(section: Section, block: Block, data: dict) -> bool:
+    """An empty block whose offset field a non-empty alternative uses."""
+    return data[block.name].size == 0 and any(
+        other is not block and other.offset == block.offset and data[other.name].size
+        for other in section.plain_blocks())
+
+
+def _document(model: Model, content: dict) -> Document:
+    return Document(model.spec.id, canonical_layout(model.grammar, content))
+
+
+def minimal_document(fmt, *, profile: str | None = None, within: str = "", **values) -> Document:
+    """The smallest valid document, with sizes or free header fields set by name: fields of
+    the sections `within` names (every one of them; each chain on the way there gets one
+    element), or, with a leading "/", of the file's header:
+
+        minimal_document("md2", num_tris=4097)
+        minimal_document("md3", within="surfaces", num_verts=1000, **{"/num_surfaces": 2})
+
+    Every record is zero, which every rule accepts: index 0 is below any bound of at least 1
+    (a bound of records that exist is at least 1), 0.0 is finite, b"" is terminated."""
+    model = _model(fmt, profile)
+    target = model.section(within)
+    at_root = {k.lstrip("/"): v for k, v in values.items() if k.startswith("/") or not within}
+    at_target = {k: v for k, v in values.items() if not k.startswith("/")} if within else {}
+    for sm, given in ((model.root, at_root), (target, at_target)):
+        unknown = set(given) - set(sm.sizes) - set(sm.free)
+        if unknown:
+            where = f" in {sm.path}" if sm.path else ""
+            raise TypeError(f"{model.spec.id}: cannot set {', '.join(sorted(unknown))}{where} "
+                            f"(settable: {', '.join(sm.sizes + sm.free)})")
+    return _document(model, _minimal(model, model.root, None, at_root, within, at_target))
+
+
+def _minimal(model: Model, sm: SectionModel, root: dict | None, given: dict, within: str,
+             target_given: dict) -> dict:
+    values = dict(sm.consts)
+    root = values if root is None else root
+
+    def resolve(name):
+        return _lookup(name, values, root)
+
+    toward = {c.count for c in sm.section.chains()
+              if within == sm.child(c) or within.startswith(sm.child(c) + "/")}
+    for name in sm.order:
+        if name in given:
+            values[name] = given[name]
+        elif name in sm.ties:
+            values[name] = resolve(sm.ties[name])
+        elif name in sm.sizes:
+            values[name] = max(sm.lowest(name), 1 if name in toward else 0)
+        else:
+            values[name] = sm.neutral(name)
+    # Zero records index 0: a bound of records that exist must be at least 1.
+    fixed = set(given) | set(sm.ties)
+    raised = True
+    while raised:
+        raised = False
+        for block, rules in sm.fields.items():
+            if block is None or not all(values[c] for c in sm.section.block(block).counts):
+                continue
+            for bound in rules.bounds.values():
+                if isinstance(bound, str) and bound in values and bound not in fixed \
+                        and values[bound] <= 0:
+                    values[bound], raised = 1, True
+    present = {ofs: next((b for b in blocks if not b.negative_offset), blocks[0])
+               for ofs, blocks in sm.alternatives.items()}
+    content = {name: values[name] for name in (*sm.consts, *sm.free)}
+    for item in sm.section.blocks:
+        if isinstance(item, Chain):
+            child = model.sections[sm.child(item)]
+            child_given = target_given if child.path == within else {}
+            content[item.name] = [_minimal(model, child, root, child_given, within, target_given)
+                                  for _ in range(values[item.count])]
+        elif item.name in sm.runlists:
+            content[item.name] = np.zeros(1, dtype_of(item.record))   # the terminating 0
+        else:
+            content[item.name] = np.zeros(sm.shape(item, values, present),
+                                          sm.record_dtype(item, values))
+    return content
+
+
+# ---------------------------------------------------------------------------------------------
+# changing one field
+
+def with_value(fmt, doc: Document, name: str, value: int, *, at: str = "") -> Document | None:
+    """`doc` with size or free header field `name` of the section at `at` ("" the file's
+    header, "/surfaces/0" a chain element) set to `value`. Blocks grow with zero records
+    (valid, see minimal_document) or lose their last ones on the count's axis; chains grow
+    with minimal elements or lose their last ones; fields an Equals rule ties to the changed
+    one follow it (each md3 surface's num_frames the model's). None when the field cannot be
+    set that way: a derived offset or size, a run list's length, a value outside the field's
+    type, or zero records that would index below a bound of 0."""
+    model = _model(fmt or doc.format, None)
+    data = _tree_copy(doc.data)
+    if not _set(model, model.section(_kind(at)), _element_at(data, at), name, value, data):
+        return None
+    data = canonical_layout(model.grammar, data)
+    for sm in model.sections.values():
+        for tied, other in sm.ties.items():
+            for ptr, element in elements_of(data, sm.path):
+                want = _lookup(other, element, data)
+                if (ptr, tied) != (at, name) and element[tied] != want:
+                    if not _set(model, sm, element, tied, want, data):
+                        return None
+    data = canonical_layout(model.grammar, data)
+    if _indexes_below_zero(model, data):
+        return None
+    return Document(model.spec.id, data)
+
+
+def _set(model: Model, sm: SectionModel, element: dict, name: str, value: int, root: dict) -> bool:
+    con = sm.header_cons.get(name)
+    if con is None or name in sm.consts or dtype_of(con).kind not in "iu":
+        return False
+    info = np.iinfo(dtype_of(con))
+    if not info.min <= value <= info.max:
+        return False
+    if name in sm.free:
+        element[name] = value
+        return True
+    if value < 0 or name not in sm.sizes:
+        return False
+    if name in sm.chains:
+        chain = sm.chains[name]
+        child = model.sections[sm.child(chain)]
+        elements = element[chain.name][:value]
+        element[chain.name] = elements + [_minimal(model, child, root, {}, "", {})
+                                          for _ in range(value - len(elements))]
+        return True
+    sizes = {**element, name: value}
+    for b in sm.section.plain_blocks():
+        arr = element[b.name]
+        dtype = sm.record_dtype(b, sizes) if b.name not in sm.runlists else arr.dtype
+        if name not in b.counts and dtype == arr.dtype:
+            continue
+        if b.name in sm.runlists:
+            return False            # a run list's length is its words'
+        shape = tuple(value if c == name else n for c, n in zip(b.counts, arr.shape))
+        if _absent(sm.section, b, element):
+            shape = (0,) + shape[1:]
+        element[b.name] = _resized(arr, shape, dtype)
+    return True
+
+
+def _resized(arr: np.ndarray, shape: tuple[int, ...], dtype: np.dtype) -> np.ndarray:
+    """`arr` as records of `dtype` in `shape`, keeping what fits and zero-filling the rest."""
+    out = np.zeros(shape, dtype)
+    for leaf in leaves(dtype):
+        src, dst = column(arr, leaf.path), column(out, leaf.path)
+        common = tuple(slice(0, min(a, b)) for a, b in zip(src.shape, dst.shape))
+        dst[common] = src[common]
+    return out
+
+
+def _tree_copy(data):
+    """Document data with its dicts and lists copied (arrays are replaced, never changed)."""
+    if isinstance(data, dict):
+        return {k: _tree_copy(v) for k, v in data.items()}
+    if isinstance(data, list):
+        return [_tree_copy(v) for v in data]
+    return data
+
+
+def _indexes_below_zero(model: Model, data: dict) -> bool:
+    """Whether records exist that index below a bound of 0 (so no value of theirs is valid)."""
+    for sm in model.sections.values():
+        for _, element in elements_of(data, sm.path):
+            def bad(bounds):
+                return any(_lookup(b, element, data) <= 0 for b in bounds.values())
+            if any(block is not None and element[block].size and bad(rules.bounds)
+                   for block, rules in sm.fields.items()):
+                return True
+            if any(len(element[block]) > 1 and bad(rules.bounds)
+                   for block, rules in sm.items.items()):
+                return True
+    return False
 
 
 # ---------------------------------------------------------------------------------------------
@@ -371,120 +719,95 @@ def minimal_document(fmt, *, profile: str | None = None, **values) -> Document:
 def invalid_variants(doc: Document, fmt=None, *, profile: str | None = None
                      ) -> Iterator[tuple[str, Document]]:
     """(code, variant) for each rule that `doc` can break alone: the variant is `doc` changed
-    so that validating it under `profile` gives exactly one finding, of that code. `doc` must
-    be valid and complete (from `documents`, `minimal_document`, or a parse). Rules that cannot
-    break alone are skipped: emptying a block that another block indexes breaks its indices
-    too; an index rule over an empty block has nothing to break."""
+    in one place (the first section the rule applies in where it can be) so that validating
+    it under `profile` gives exactly one finding, of that code. `doc` must be valid and
+    complete (from `documents`, `minimal_document`, or a parse). Rules that cannot break alone
+    are skipped: emptying a block that another block indexes breaks its indices too; an index
+    rule over empty blocks has nothing to break; a per-surface rule needs a surface."""
     model = _model(fmt or doc.format, profile)
-    data = doc.data
-    for rule in model.active_limits:
-        over = (rule.limit if rule.inclusive else rule.limit + 1)
-        if model.upper[rule.field] == over - 1:          # no stricter limit on the same field
-            variant = with_value(model, doc, rule.field, over)
-            if variant is not None:
-                yield rule.code, variant
+    for sm in model.sections.values():
+        for rule in sm.limits:
+            over = rule.limit if rule.inclusive else rule.limit + 1
+            if sm.upper[rule.field] == over - 1:          # no stricter limit on the same field
+                yield from _first(rule.code, (with_value(model, doc, rule.field, over, at=ptr)
+                                              for ptr, _ in elements_of(doc.data, sm.path)))
     for rule in model.spec.rules:
+        sm = model.section(rule.within)
+        scopes = elements_of(doc.data, rule.within)
         if isinstance(rule, Positive):
-            if not _indexes_into(model, data, rule.field):
-                variant = with_value(model, doc, rule.field, 0)
-                if variant is not None:
-                    yield rule.code, variant
+            candidates = (with_value(model, doc, rule.field, 0, at=ptr) for ptr, _ in scopes)
+        elif isinstance(rule, Equals):
+            candidates = (with_value(model, doc, rule.field, v, at=ptr) for ptr, element in scopes
+                          for v in _unequal(sm, rule, element, doc.data))
         elif isinstance(rule, IndexRange):
-            bound = _resolve(rule.bound, data)
-            variant = _with_first(model, doc, rule.block, rule.field,
-                                  lambda col: bound <= np.iinfo(col.dtype).max, bound)
-            if variant is not None:
-                yield rule.code, variant
+            candidates = (_with_first(model, doc, ptr, rule.block, rule.field,
+                                      lambda col, b=_lookup(rule.bound, element, doc.data):
+                                      b if b <= np.iinfo(col.dtype).max else None)
+                          for ptr, element in scopes)
         elif isinstance(rule, Finite):
-            variant = _with_first(model, doc, rule.block, rule.field, lambda col: True, np.nan)
-            if variant is not None:
-                yield rule.code, variant
+            candidates = (_with_first(model, doc, ptr, rule.block, rule.field, lambda col: np.nan)
+                          for ptr, _ in scopes)
+        elif isinstance(rule, Terminated) and rule.block is None:
+            candidates = (_replaced(model, doc, ptr, {rule.field: b"x" * len(element[rule.field])})
+                          for ptr, element in scopes)
         elif isinstance(rule, Terminated):
-            if rule.block is None:
-                width = len(data[rule.field])
-                yield rule.code, _replaced(model, doc, {rule.field: b"x" * width})
-            else:
-                variant = _with_first(model, doc, rule.block, rule.field, lambda col: True,
+            candidates = (_with_first(model, doc, ptr, rule.block, rule.field,
                                       lambda col: b"x" * col.dtype.itemsize)
-                if variant is not None:
-                    yield rule.code, variant
+                          for ptr, _ in scopes)
         elif isinstance(rule, RunListWalk):
-            yield from _broken_runs(model, doc, rule)
+            for ptr, element in scopes[:1]:
+                yield from _broken_runs(model, doc, ptr, element, rule)
+            continue
+        else:
+            continue
+        yield from _first(rule.code, candidates)
 
 
-def _indexes_into(model: Model, data: dict, name: str) -> bool:
-    """Whether some index in `data` is bounded by header field `name`."""
-    for block, rules in model.fields.items():
-        if name in rules.bounds.values() and block is not None and len(data[block]):
-            return True
-    walk_blocks = [b for b, rules in model.items.items() if name in rules.bounds.values()]
-    return any(len(data[b]) > 1 for b in walk_blocks)     # more than the terminating 0
+def _first(code: str, candidates: Iterable[Document | None]) -> Iterator[tuple[str, Document]]:
+    variant = next((v for v in candidates if v is not None), None)
+    if variant is not None:
+        yield code, variant
 
 
-def with_value(fmt, doc: Document, name: str, value: int) -> Document | None:
-    """`doc` with count, array dimension or header field `name` set to `value`: blocks grow
-    with zero records (valid, see minimal_document) or lose their last ones; None when the
-    field cannot be set (a run list's length, a value outside the field's type)."""
-    model = _model(fmt, None)
-    g = model.grammar
-    blocks = {b.name: doc.data[b.name] for b in g.blocks}
-    if name in model.record_counts:
-        b = next(b for b in g.blocks if b.count == name)
-        blocks[b.name] = _regrown(blocks[b.name], blocks[b.name].dtype, value)
-    elif name in model.dims:
-        sizes = {**canonical_layout(g, blocks), name: value}
-        for b in g.blocks:
-            dt = model.record_dtype(b, sizes)
-            if dt != blocks[b.name].dtype:
-                blocks[b.name] = _regrown(blocks[b.name], dt, len(blocks[b.name]))
-    elif name in model.free_header:
-        info = np.iinfo(model.header_dtype(name))
-        if not info.min <= value <= info.max:
-            return None
-        return _replaced(model, doc, {name: value})
-    else:
-        return None
-    return _replaced(model, doc, blocks)
+def _unequal(sm: SectionModel, rule: Equals, element: dict, root: dict) -> list[int]:
+    """Values just off the one an Equals rule wants, within the field's limits."""
+    want = _lookup(rule.other, element, root)
+    top = sm.upper.get(rule.field)
+    return [v for v in (want + 1, want - 1) if top is None or v <= top]
 
 
-def _regrown(arr: np.ndarray, dtype: np.dtype, n: int) -> np.ndarray:
-    """`arr` as `n` records of `dtype`, keeping what fits and zero-filling the rest."""
-    out = np.zeros(n, dtype)
-    m = min(n, len(arr))
-    for leaf in leaves(dtype):
-        src, dst = column(arr, leaf.path), column(out, leaf.path)
-        common = tuple(slice(0, min(a, b)) for a, b in zip(src.shape[1:], dst.shape[1:]))
-        dst[(slice(0, m),) + common] = src[(slice(0, m),) + common]
-    return out
+def _replaced(model: Model, doc: Document, at: str, changes: dict) -> Document:
+    data = _tree_copy(doc.data)
+    _element_at(data, at).update(changes)
+    return _document(model, data)
 
 
-def _replaced(model: Model, doc: Document, changes: dict) -> Document:
-    data = {**doc.data, **changes}
-    blocks = {b.name: data[b.name] for b in model.grammar.blocks}
-    header = {n: data[n] for n in model.free_header}
-    return _document(model, header, blocks)
-
-
-def _with_first(model, doc, block, path, applicable, value) -> Document | None:
-    arr = doc.data[block].copy()
+def _with_first(model, doc, at, block, path, value: Callable) -> Document | None:
+    """`doc` with the first element of record field `block[path]` in section `at` set to
+    value(column); None when there is none, or value gives None."""
+    arr = _element_at(doc.data, at)[block].copy()
     col = column(arr, path)
-    if not col.size or not applicable(col):
+    if not col.size:
         return None
-    col.flat[0] = value(col) if callable(value) else value
-    return _replaced(model, doc, {block: arr})
+    new = value(col)
+    if new is None:
+        return None
+    col.flat[0] = new
+    return _replaced(model, doc, at, {block: arr})
 
 
-def _broken_runs(model: Model, doc: Document, rule: RunListWalk) -> Iterator[tuple[str, Document]]:
+def _broken_runs(model: Model, doc: Document, at: str, element: dict, rule: RunListWalk
+                 ) -> Iterator[tuple[str, Document]]:
     block = rule.runlist.block
-    words = doc.data[block]
+    words = element[block]
     # Without its terminating 0 the walk runs off the end: one walk finding.
-    yield rule.code_walk, _replaced(model, doc, {block: words[:-1].copy()})
+    yield rule.code_walk, _replaced(model, doc, at, {block: words[:-1].copy()})
     if len(words) > 1:
         item = dtype_of(rule.runlist.item)
         first_index = 1 + item.fields[rule.index][1] // 4      # the first run's first item
         broken = words.copy()
-        broken[first_index] = _resolve(rule.bound, doc.data)
-        yield rule.code_index, _replaced(model, doc, {block: broken})
+        broken[first_index] = _lookup(rule.bound, element, doc.data)
+        yield rule.code_index, _replaced(model, doc, at, {block: broken})
 
 
 # ---------------------------------------------------------------------------------------------

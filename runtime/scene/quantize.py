@@ -31,3 +31,29 @@ def nearest_direction(vectors: np.ndarray, table: np.ndarray, chunk: int = 1 << 
     for lo in range(0, len(flat), chunk):
         out[lo:lo + chunk] = np.argmax(flat[lo:lo + chunk] @ table.T, axis=1)
     return out.reshape(v.shape[:-1])
+
+
+_LATLONG_STEP = float(np.float32(255) / np.float32(360))   # C's `255.0f / 360.0f`
+
+
+def latlong_codes(normals: np.ndarray) -> np.ndarray:
+    """(..., 3) directions -> 16-bit packed normals (md3, MDS) exactly as id's `NormalToLatLong`
+    (Quake III `common/mathlib.c`, used by q3data): azimuth `a = (int)(RAD2DEG(atan2(y, x)) *
+    (255.0f / 360.0f)) & 0xFF` in the high byte, zenith `b = (int)(RAD2DEG(acos(z)) * ...) & 0xFF`
+    in the low byte, in double precision with C's truncation toward zero (a negative azimuth
+    wraps: -90 degrees is 193). x == y == 0 is a pole: 0 when z > 0, else 0x0080.
+
+    The encode scale is 255/360 but the decode step (`runtime.decode.latlong_normals`) is
+    360/256, so codes drift on a round trip: for zenith bytes 1..127, encode(decode(c)) has
+    the zenith one lower and the azimuth one lower (azimuth 1..128) or one higher (129..255,
+    where atan2 is negative and truncation rounds up). The function does not normalise
+    (NormalToLatLong does not either); z is clipped to [-1, 1] where C's acos would give NaN."""
+    n = np.asarray(normals, np.float64)
+    x, y, z = n[..., 0], n[..., 1], n[..., 2]
+    azimuth = np.trunc(np.arctan2(y, x) * 180.0 / np.pi * _LATLONG_STEP).astype(np.int64) & 0xFF
+    zenith = np.trunc(np.arccos(np.clip(z, -1, 1)) * 180.0 / np.pi * _LATLONG_STEP) \
+        .astype(np.int64) & 0xFF
+    pole = (x == 0) & (y == 0)
+    zenith = np.where(pole, np.where(z > 0, 0, 128), zenith)
+    azimuth = np.where(pole, 0, azimuth)
+    return (zenith | azimuth << 8).astype(np.uint16)
