@@ -37,8 +37,10 @@ class Code:
     pass_name: str        # STRUCTURE, COUNTS, LIMITS, INDEX_RANGE, OFFSETS, ...
     doc: str
 
-    def __call__(self, *, path: str = "", offset: int | None = None, line: int | None = None,
-                 column: int | None = None, **args) -> "Finding":
+    def __call__(self, *, path: str = "", offset: int | tuple | None = None,
+                 line: int | None = None, column: int | None = None, **args) -> "Finding":
+        if isinstance(offset, tuple):      # a text engine's locator answers (line, column)
+            (line, column), offset = offset, None
         return Finding(self.code, self.severity, self.message.format(**args), path, offset,
                        line, column)
 

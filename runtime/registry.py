@@ -12,7 +12,7 @@ from typing import Any, Callable
 
 from modelgram.runtime.errors import FormatNotFound
 
-ENGINES = {"binary": "modelgram.runtime.binary"}
+ENGINES = {"binary": "modelgram.runtime.binary", "text": "modelgram.runtime.text"}
 
 
 @dataclass(frozen=True)

@@ -146,6 +146,23 @@ class WeightSum:
 
 
 @dataclass(frozen=True)
+class Ordinal:
+    """`block[field]` numbers the records: record i must say i (md5's leading vert/tri/weight
+    index, which Doom 3 skips but other readers index by)."""
+
+    block: str
+    field: str
+    code: str
+    severity: Severity = W
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, self.severity, "{field} is {value}, but the record is number {expected}",
+                     "INDEX_RANGE", self.doc or f"{self.block}[i].{self.field} must be i.")]
+
+
+@dataclass(frozen=True)
 class RunListWalk:
     """The run list in `block` must end with its 0 exactly at the block's end; item field
     `index` must be < `bound`."""
@@ -277,6 +294,13 @@ def _check(rule, scope: Scope, tiers, locate, budget):
                             locate, budget, size=width)
     if isinstance(rule, RunListWalk):
         return _check_runs(rule, scope, codes, locate, budget)
+    if isinstance(rule, Ordinal):
+        arr = scope.data[rule.block]
+        values = _column(arr, rule.field)
+        expected = np.arange(len(values))
+        return _elementwise(codes[rule.code], scope, rule.block, arr, rule.field, values,
+                            values != expected, locate, budget,
+                            per_element=lambda pos: {"expected": pos[0]})
     if isinstance(rule, WeightSum):
         records, items = scope.data[rule.block], scope.data[rule.items]
         weights = _column(items, rule.field).astype(np.float64)
@@ -320,7 +344,8 @@ def element(dtype: np.dtype, field: str, idx: tuple[int, ...]) -> tuple[list[str
     return parts, offset
 
 
-def _elementwise(code: Code, scope: Scope, block, arr, field, values, bad, locate, budget, **args):
+def _elementwise(code: Code, scope: Scope, block, arr, field, values, bad, locate, budget,
+                 per_element=None, **args):
     """One finding per bad element; `arr.ndim` leading axes index records (md3's
     xyznormals are frames x vertices), the rest the field's own subarray."""
     total = int(np.count_nonzero(bad))
@@ -335,8 +360,9 @@ def _elementwise(code: Code, scope: Scope, block, arr, field, values, bad, locat
         ptr = "/".join([scope.prefix, block, *map(str, record_idx), *parts])
         v = values[tuple(pos)]
         v = v.decode("latin-1") if isinstance(v, bytes) else v.item() if hasattr(v, "item") else v
+        more = per_element(record_idx) if per_element else {}
         out.append(code(field=ptr[1:].replace("/", "."), value=v, path=ptr,
-                        offset=locate(scope.prefix, block, record, inner), **args))
+                        offset=locate(scope.prefix, block, record, inner), **args, **more))
     return out, total
 
 

@@ -1,0 +1,684 @@
+"""The text engine: one implementation of parse, write and structural checks for every
+token-stream grammar in `schemas/` (md5 now; OBJ, ASCII FBX and Ogre .material to come).
+
+A text grammar is a tree of declarative elements that reads like the format's spec:
+`Keyword("numJoints")`, `Field("version", INT)`, `Count("num_joints", "joints")`,
+`Table("verts", "vert", Column("index", INT), Vec("st", 2), ...)`, `Repeat("meshes", ...)`.
+Tables (runs of records of one shape: md5 `vert` lines, joints, frame values) are converted
+column by column with numpy, never value by value in Python.
+
+Lossless: parse records, for every element, the source text it came from; write emits that
+text again for every element whose value is unchanged, and renders the canonical style only
+for what was edited (a whole table or repeat when its length changed). Whitespace and
+comments between elements are kept as they were. A document built in Python has no source
+and is written canonically.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from modelgram.runtime.catalogue import code
+from modelgram.runtime.document import Document, same_value
+from modelgram.runtime.errors import BuildError, ParseError
+
+INT, FLOAT, STRING, NAME = "int", "float", "string", "name"
+
+
+# ---------------------------------------------------------------------------------------------
+# lexing
+
+@dataclass(frozen=True)
+class Lexer:
+    """Token rules of a format: comment markers, the string quote, punctuation characters."""
+
+    line_comment: str | None = "//"
+    block_comment: tuple[str, str] | None = ("/*", "*/")
+    quote: str = '"'
+    punctuation: str = "(){}"
+
+    def pattern(self) -> re.Pattern:
+        trivia = [r"\s+"]
+        if self.line_comment:
+            trivia.append(re.escape(self.line_comment) + r"[^\n]*")
+        if self.block_comment:
+            a, b = map(re.escape, self.block_comment)
+            trivia.append(f"{a}.*?(?:{b}|\\Z)")
+        q = re.escape(self.quote)
+        punct = "".join(re.escape(c) for c in self.punctuation)
+        return re.compile(
+            f"(?P<trivia>(?:{'|'.join(trivia)})+)"
+            f"|(?P<string>{q}[^{q}\\n]*{q})"
+            f"|(?P<punct>[{punct}])"
+            f"|(?P<word>[^\\s{punct}{q}]+)"
+            f"|(?P<bad>.)", re.S)
+
+
+class Tokens:
+    """The token stream of a text, with source offsets; line:column computed on demand."""
+
+    def __init__(self, text: str, lexer: Lexer, file: str | None = None):
+        self.text, self.file = text, file
+        self._line_starts = None
+        kinds, values, starts = [], [], []
+        for m in lexer.pattern().finditer(text):
+            kind = m.lastgroup
+            if kind == "trivia":
+                continue
+            if kind == "bad":
+                line, col = self.line_col(m.start())
+                raise ParseError(f"unexpected character {m.group()!r}", line=line, column=col,
+                                 offset=m.start(), file=file)
+            kinds.append(kind)
+            values.append(m.group())
+            starts.append(m.start())
+        self.kinds, self.values = kinds, values
+        self.starts = np.array(starts + [len(text)], np.int64)
+        self.ends = np.array([s + len(v) for s, v in zip(starts, values)] + [len(text)], np.int64)
+        self.pos = 0
+
+    def __len__(self):
+        return len(self.values)
+
+    def line_col(self, offset: int) -> tuple[int, int]:
+        if self._line_starts is None:
+            self._line_starts = np.flatnonzero(np.frombuffer(self.text.encode("utf-32-le"),
+                                                             np.uint32) == 10) + 1
+        line = int(np.searchsorted(self._line_starts, offset, side="right"))
+        start = int(self._line_starts[line - 1]) if line else 0
+        return line + 1, offset - start + 1
+
+    def peek(self, k: int = 0) -> str | None:
+        i = self.pos + k
+        return self.values[i] if i < len(self.values) else None
+
+    def error(self, message: str, path: str, at: int | None = None) -> ParseError:
+        offset = int(self.starts[min(self.pos if at is None else at, len(self.values))])
+        line, col = self.line_col(offset)
+        return ParseError(message, path=path, line=line, column=col, offset=offset, file=self.file)
+
+    def take(self, path: str, expected: str) -> str:
+        if self.pos >= len(self.values):
+            raise self.error(f"expected {expected}, the file ends", path)
+        self.pos += 1
+        return self.values[self.pos - 1]
+
+
+# ---------------------------------------------------------------------------------------------
+# values
+
+def parse_number(token: str, kind: str, tokens: Tokens, path: str, at: int):
+    try:
+        if kind == INT:
+            return int(token)
+        return float(token)
+    except ValueError:
+        raise tokens.error(f"expected {'an integer' if kind == INT else 'a number'}, "
+                           f"found {token!r}", path, at) from None
+
+
+def format_float(value: float) -> str:
+    """id's FS_WriteFloatString: %1.10f with trailing zeros and a trailing point removed."""
+    text = f"{value:.10f}".rstrip("0").rstrip(".")
+    return text or "0"           # "-0" stays: it keeps the value's sign, as id's writer does
+
+
+def render(value, kind: str) -> str:
+    if kind == STRING:
+        return f'"{value}"'
+    if kind == INT:
+        return str(int(value))
+    if kind == FLOAT:
+        return format_float(float(value))
+    return str(value)
+
+
+# ---------------------------------------------------------------------------------------------
+# parse state and output pieces
+
+class _Parse:
+    def __init__(self, tokens: Tokens):
+        self.tokens = tokens
+        self.spans: dict[str, tuple[int, int, Any]] = {}   # path -> (first token, end token, value)
+        self.findings: list = []
+        self.cells: dict[str, tuple[int, int, tuple[int, ...]]] = {}  # table path -> (first token, row width, column token index)
+
+
+@dataclass
+class Piece:
+    text: str
+    before: str                      # the canonical separator before it
+    source: tuple[int, int] | None   # token range it was copied from
+
+
+class _Writer:
+    def __init__(self, doc_meta: dict, text: str | None, tokens: Tokens | None):
+        self.spans = doc_meta.get("spans", {}) if text is not None else {}
+        self.text, self.tokens = text, tokens
+        self.pieces: list[Piece] = []
+        self.depth = 0
+
+    def sep(self, before: str) -> str:
+        """Indent after the last newline only: blank lines stay empty."""
+        return before + "\t" * self.depth if before.endswith("\n") else before
+
+    def emit(self, text: str, before: str):
+        self.pieces.append(Piece(text, self.sep(before), None))
+
+    def reuse(self, path: str, value, before: str) -> bool:
+        """Copy the source text of `path` when its value is what was parsed."""
+        span = self.spans.get(path)
+        if span is None or not same_value(span[2], value):
+            return False
+        first, end = span[0], span[1]
+        if end <= first:
+            return False
+        text = self.text[int(self.tokens.starts[first]):int(self.tokens.ends[end - 1])]
+        self.pieces.append(Piece(text, self.sep(before), (first, end)))
+        return True
+
+    def result(self) -> str:
+        out = []
+        prev = None
+        for i, piece in enumerate(self.pieces):
+            if prev is not None and prev.source and piece.source and prev.source[1] <= piece.source[0]:
+                out.append(self.text[int(self.tokens.ends[prev.source[1] - 1]):
+                                     int(self.tokens.starts[piece.source[0]])])
+            elif i == 0 and piece.source:
+                out.append(self.text[:int(self.tokens.starts[piece.source[0]])])
+            elif i:
+                out.append(piece.before)
+            out.append(piece.text)
+            prev = piece
+        if prev is not None and prev.source:
+            out.append(self.text[int(self.tokens.ends[prev.source[1] - 1]):])
+        elif out:
+            out.append("\n")
+        return "".join(out)
+
+
+# ---------------------------------------------------------------------------------------------
+# grammar vocabulary
+
+class Element:
+    before = " "
+
+    def starts_with(self) -> str | None:
+        return None
+
+    def parse(self, p: _Parse, data: dict, path: str) -> None:
+        raise NotImplementedError
+
+    def write(self, w: _Writer, data: dict, path: str) -> None:
+        raise NotImplementedError
+
+    def derived(self) -> set[str]:
+        return set()
+
+
+@dataclass
+class Keyword(Element):
+    text: str
+    before: str = "\n"
+
+    def starts_with(self):
+        return self.text
+
+    def key(self, path: str) -> str:
+        return f"{path}#{id(self)}"      # a literal has no value: its span is keyed by element
+
+    def parse(self, p, data, path):
+        t = p.tokens
+        got = t.take(path, repr(self.text))
+        if got != self.text:
+            raise t.error(f"expected {self.text!r}, found {got!r}", path or "/", t.pos - 1)
+        p.spans[self.key(path)] = (t.pos - 1, t.pos, None)
+
+    def write(self, w, data, path):
+        if not w.reuse(self.key(path), None, self.before):
+            w.emit(self.text, self.before)
+
+
+@dataclass
+class Punct(Keyword):
+    before: str = " "
+
+    def write(self, w, data, path):
+        if self.text == "}":
+            w.depth -= 1
+        super().write(w, data, path)
+        if self.text == "{":
+            w.depth += 1
+
+
+def _read_value(p: _Parse, kind: str, path: str):
+    t = p.tokens
+    at = t.pos
+    token = t.take(path, f"a {kind}")
+    if kind == STRING:
+        if t.kinds[at] != "string":
+            raise t.error(f"expected a quoted string, found {token!r}", path, at)
+        return token[1:-1]
+    if kind == NAME:
+        return token
+    return parse_number(token, kind, t, path, at)
+
+
+@dataclass
+class Field(Element):
+    name: str
+    kind: str
+    expect: Any = None           # the one correct value (a version), reported when it differs
+    before: str = " "
+
+    def parse(self, p, data, path):
+        at = p.tokens.pos
+        value = _read_value(p, self.kind, f"{path}/{self.name}")
+        data[self.name] = value
+        p.spans[f"{path}/{self.name}"] = (at, p.tokens.pos, value)
+        if self.expect is not None and value != self.expect:
+            line, col = p.tokens.line_col(int(p.tokens.starts[at]))
+            p.findings.append(code("STRUCT_CONST_MISMATCH")(
+                field=f"{path}/{self.name}"[1:], value=value, expected=self.expect,
+                path=f"{path}/{self.name}", line=line, column=col))
+
+    def write(self, w, data, path):
+        value = data.get(self.name, self.expect)
+        if value is None:
+            raise BuildError(f"{(path + '/' + self.name)[1:]} is missing", path=f"{path}/{self.name}")
+        if not w.reuse(f"{path}/{self.name}", value, self.before):
+            w.emit(render(value, self.kind), self.before)
+
+
+@dataclass
+class Count(Element):
+    """A declared count, derived on write from the length of `of` (a sibling table or repeat).
+    The declared value is kept for validation (it may lie)."""
+
+    name: str
+    of: str
+    before: str = " "
+
+    def derived(self):
+        return {self.name}
+
+    def parse(self, p, data, path):
+        at = p.tokens.pos
+        value = _read_value(p, INT, f"{path}/{self.name}")
+        if value < 0:
+            raise p.tokens.error(f"{self.name} is {value}, a count cannot be negative",
+                                 f"{path}/{self.name}", at)
+        data[self.name] = value
+        p.spans[f"{path}/{self.name}"] = (at, p.tokens.pos, value)
+
+    def write(self, w, data, path):
+        value = len(data.get(self.of, ()))
+        if not w.reuse(f"{path}/{self.name}", value, self.before):
+            w.emit(str(value), self.before)
+
+
+@dataclass
+class Optional_(Element):
+    """Elements present only when the next token is their first keyword."""
+
+    elements: tuple
+    present: str            # data key whose presence means the elements are written
+
+    def starts_with(self):
+        return self.elements[0].starts_with()
+
+    def parse(self, p, data, path):
+        if p.tokens.peek() == self.starts_with():
+            for e in self.elements:
+                e.parse(p, data, path)
+
+    def write(self, w, data, path):
+        if data.get(self.present) is not None:
+            for e in self.elements:
+                e.write(w, data, path)
+
+
+def Optional(*elements, present: str):
+    return Optional_(tuple(elements), present)
+
+
+@dataclass
+class Column:
+    name: str
+    kind: str
+
+    width = 1
+
+
+@dataclass
+class Vec:
+    """A parenthesised vector `( a b c )`."""
+
+    name: str
+    n: int
+    kind: str = FLOAT
+
+    @property
+    def width(self):
+        return self.n + 2
+
+
+@dataclass
+class Several:
+    """`n` values of one kind in a row, without parentheses (md5 `tri 0 0 2 1`)."""
+
+    name: str
+    n: int
+    kind: str = INT
+
+    @property
+    def width(self):
+        return self.n
+
+
+def _dtype(kind: str, values=None):
+    if kind == INT:
+        return np.dtype(np.int64)
+    if kind == FLOAT:
+        return np.dtype(np.float64)
+    longest = max((len(v) for v in values), default=1) if values is not None else 1
+    return np.dtype(f"U{max(longest, 1)}")
+
+
+@dataclass
+class Table(Element):
+    """Rows of one shape, each starting with `keyword` (md5 `vert ...`) or, with no keyword,
+    running up to the closing brace (md5 joints). Parsed column by column with numpy."""
+
+    name: str
+    keyword: str | None
+    columns: tuple
+    before: str = "\n"
+
+    def starts_with(self):
+        return self.keyword
+
+    @property
+    def width(self) -> int:
+        return (1 if self.keyword else 0) + sum(c.width for c in self.columns)
+
+    def parse(self, p, data, path):
+        t, w = p.tokens, self.width
+        where = f"{path}/{self.name}"
+        start = t.pos
+        if self.keyword:
+            n = 0
+            while start + n * w < len(t) and t.values[start + n * w] == self.keyword:
+                n += 1
+        else:
+            try:
+                end = t.values.index("}", start)
+            except ValueError:
+                raise t.error(f"{self.name}: no closing '}}'", where, len(t)) from None
+            n, rest = divmod(end - start, w)
+            if rest:
+                n += 1        # a short row: the structure check below names it
+        if start + n * w > len(t):
+            raise t.error(f"{self.name}: row {n - 1} is cut short by the end of the file",
+                          f"{where}/{n - 1}", len(t))
+        cells = np.array(t.values[start:start + n * w], dtype=object).reshape(n, w)
+        kinds = np.array(t.kinds[start:start + n * w], dtype=object).reshape(n, w)
+        fields, j = [], 0
+        if self.keyword:
+            j = 1
+        columns = {}
+        for c in self.columns:
+            if isinstance(c, Vec):
+                self._expect(t, cells, j, "(", where, start)
+                self._expect(t, cells, j + c.n + 1, ")", where, start)
+                raw = cells[:, j + 1:j + 1 + c.n]
+                columns[c.name] = (self._convert(t, raw, c.kind, kinds[:, j + 1:j + 1 + c.n], where, start, j + 1), (c.n,))
+            elif isinstance(c, Several):
+                raw = cells[:, j:j + c.n]
+                columns[c.name] = (self._convert(t, raw, c.kind, kinds[:, j:j + c.n], where, start, j), (c.n,))
+            else:
+                columns[c.name] = (self._convert(t, cells[:, j:j + 1], c.kind, kinds[:, j:j + 1], where, start, j)[:, 0], ())
+            j += c.width
+        dtype = np.dtype([(name, arr.dtype, shape) for name, (arr, shape) in columns.items()])
+        out = np.zeros(n, dtype)
+        for name, (arr, _) in columns.items():
+            out[name] = arr
+        t.pos = start + n * w
+        data[self.name] = out
+        p.spans[where] = (start, t.pos, out.copy())
+        p.cells[where] = (start, w, tuple(self._column_tokens()))
+
+    def _column_tokens(self):
+        j = 1 if self.keyword else 0
+        for c in self.columns:
+            yield j + (1 if isinstance(c, Vec) else 0)       # first value token
+            j += c.width
+
+    def _expect(self, t, cells, j, text, where, start):
+        bad = np.flatnonzero(cells[:, j] != text)
+        if len(bad):
+            r = int(bad[0])
+            raise t.error(f"{self.name} row {r}: expected {text!r}, found {cells[r, j]!r}",
+                          f"{where}/{r}", start + r * self.width + j)
+
+    def _convert(self, t, raw, kind, kinds, where, start, j):
+        if kind == STRING:
+            bad = np.argwhere(kinds != "string")
+            if len(bad):
+                r, c = map(int, bad[0])
+                raise t.error(f"{self.name} row {r}: expected a quoted string, found {raw[r, c]!r}",
+                              f"{where}/{r}", start + r * self.width + j + c)
+            flat = [s[1:-1] for s in raw.ravel()]
+            return np.array(flat, _dtype(STRING, flat)).reshape(raw.shape)
+        try:
+            return raw.astype(_dtype(kind))
+        except (ValueError, TypeError, OverflowError):
+            for (r, c), token in np.ndenumerate(raw):     # only to name the bad token
+                try:
+                    parse_number(token, kind, t, where, 0)
+                except ParseError:
+                    raise t.error(f"{self.name} row {r}: expected "
+                                  f"{'an integer' if kind == INT else 'a number'}, found {token!r}",
+                                  f"{where}/{r}", start + r * self.width + j + c) from None
+            raise
+
+    def write(self, w, data, path):
+        where = f"{path}/{self.name}"
+        rows = data.get(self.name)
+        if rows is None:
+            rows = np.zeros(0, [(c.name, _dtype(c.kind)) for c in self.columns])
+        if w.reuse(where, rows, self.before):
+            return
+        span = w.spans.get(where)
+        unchanged = np.zeros(len(rows), bool)
+        if span is not None and len(span[2]) == len(rows) and span[2].dtype == rows.dtype:
+            unchanged = rows == span[2]          # row by row: edits touch only their rows
+        width = self.width
+        for r in range(len(rows)):
+            if unchanged[r]:
+                first = span[0] + r * width
+                w.pieces.append(Piece(w.text[int(w.tokens.starts[first]):
+                                             int(w.tokens.ends[first + width - 1])],
+                                      w.sep(self.before), (first, first + width)))
+                continue
+            parts = [self.keyword] if self.keyword else []
+            for c in self.columns:
+                v = rows[c.name][r]
+                if isinstance(c, Vec):
+                    parts.append("( " + " ".join(render(x, c.kind) for x in v) + " )")
+                elif isinstance(c, Several):
+                    parts.append(" ".join(render(x, c.kind) for x in v))
+                else:
+                    parts.append(render(v, c.kind))
+            w.emit(" ".join(parts), self.before)
+
+
+@dataclass
+class Values(Element):
+    """Numbers up to the closing brace (an md5anim frame), as one numpy array."""
+
+    name: str
+    kind: str = FLOAT
+    per_line: int = 6
+    before: str = "\n"
+
+    def parse(self, p, data, path):
+        t = p.tokens
+        where = f"{path}/{self.name}"
+        start = t.pos
+        try:
+            end = t.values.index("}", start)
+        except ValueError:
+            raise t.error(f"{self.name}: no closing '}}'", where, len(t)) from None
+        raw = np.array(t.values[start:end], dtype=object)
+        try:
+            arr = raw.astype(_dtype(self.kind))
+        except (ValueError, TypeError):
+            for i, token in enumerate(raw):
+                parse_number(token, self.kind, t, f"{where}/{i}", start + i)
+            raise
+        t.pos = end
+        data[self.name] = arr
+        p.spans[where] = (start, end, arr.copy())
+
+    def write(self, w, data, path):
+        values = np.asarray(data.get(self.name, ()))
+        if w.reuse(f"{path}/{self.name}", values, self.before):
+            return
+        for a in range(0, len(values), self.per_line):
+            w.emit(" ".join(render(v, self.kind) for v in values[a:a + self.per_line]), self.before)
+
+
+@dataclass
+class Repeat(Element):
+    """Records of `elements` while the next token is their first keyword."""
+
+    name: str
+    elements: tuple
+
+    def starts_with(self):
+        return self.elements[0].starts_with()
+
+    def derived(self):
+        return set().union(*(e.derived() for e in self.elements))
+
+    def parse(self, p, data, path):
+        items = []
+        first = self.starts_with()
+        while p.tokens.peek() == first:
+            item: dict = {}
+            for e in self.elements:
+                e.parse(p, item, f"{path}/{self.name}/{len(items)}")
+            items.append(item)
+        data[self.name] = items
+
+    def write(self, w, data, path):
+        for i, item in enumerate(data.get(self.name, [])):
+            for e in self.elements:
+                e.write(w, item, f"{path}/{self.name}/{i}")
+
+
+@dataclass(frozen=True)
+class TextGrammar:
+    name: str
+    elements: tuple
+    lexer: Lexer = Lexer()
+    encoding: str = "latin-1"       # byte-transparent: idLexer reads bytes
+
+    def derived_fields(self) -> set[str]:
+        return set().union(*(e.derived() for e in self.elements))
+
+
+# ---------------------------------------------------------------------------------------------
+# the engine's entry points (the registry calls these)
+
+def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
+    text = bytes(data).decode(grammar.encoding)
+    tokens = Tokens(text, grammar.lexer)
+    p = _Parse(tokens)
+    values: dict = {}
+    for e in grammar.elements:
+        e.parse(p, values, "")
+    if tokens.pos < len(tokens):
+        raise tokens.error(f"unexpected {tokens.peek()!r} after the end of the {grammar.name} "
+                           "grammar", "/")
+    _count_findings(grammar.elements, values, "", p)
+    doc = Document(fmt_id, values)
+    doc.meta.update(source=None, text=text, spans=p.spans, cells=p.cells, tokens=tokens,
+                    findings=p.findings, size=len(data))
+    return doc
+
+
+def _count_findings(elements, data, path, p: _Parse) -> None:
+    """A declared count that differs from what follows it."""
+    for e in elements:
+        if isinstance(e, Count):
+            actual = len(data.get(e.of, ()))
+            if data.get(e.name) != actual:
+                first = p.spans[f"{path}/{e.name}"][0]
+                line, col = p.tokens.line_col(int(p.tokens.starts[first]))
+                p.findings.append(code("STRUCT_DERIVED_MISMATCH")(
+                    field=f"{path}/{e.name}"[1:], value=data.get(e.name), expected=actual,
+                    path=f"{path}/{e.name}", line=line, column=col))
+        elif isinstance(e, Repeat):
+            for i, item in enumerate(data.get(e.name, [])):
+                _count_findings(e.elements, item, f"{path}/{e.name}/{i}", p)
+        elif isinstance(e, Optional_):
+            _count_findings(e.elements, data, path, p)
+
+
+def build(grammar: TextGrammar, doc: Document) -> bytes:
+    w = _Writer(doc.meta, doc.meta.get("text"), doc.meta.get("tokens"))
+    for e in grammar.elements:
+        e.write(w, doc.data, "")
+    return w.result().encode(grammar.encoding)
+
+
+def coerce(grammar: TextGrammar, data: dict) -> dict:
+    return data
+
+
+def content(grammar: TextGrammar, data: dict) -> dict:
+    derived = grammar.derived_fields()
+
+    def strip(value):
+        if isinstance(value, dict):
+            return {k: strip(v) for k, v in value.items() if k not in derived}
+        if isinstance(value, list):
+            return [strip(v) for v in value]
+        return value
+
+    return strip(data)
+
+
+def locator(grammar: TextGrammar, doc: Document) -> Callable:
+    """locate(scope, block, record, inner) -> (line, column) of a table row or a field."""
+    if "tokens" not in doc.meta:
+        doc = parse(grammar, build(grammar, doc), doc.format)
+    tokens, spans, cells = doc.meta["tokens"], doc.meta["spans"], doc.meta["cells"]
+
+    def at_token(i: int):
+        return tokens.line_col(int(tokens.starts[min(i, len(tokens))]))
+
+    def locate(scope, block, record, inner):
+        if block is None:
+            span = spans.get(f"{scope}/{record}")
+            return at_token(span[0]) if span else None
+        cell = cells.get(f"{scope}/{block}")
+        if cell is None:
+            return None
+        start, width, _ = cell
+        return at_token(start + record * width)
+
+    locate.dtype = lambda scope, block: None
+    return locate
+
+
+def complete(grammar: TextGrammar, doc: Document) -> Document:
+    if "tokens" in doc.meta:
+        return doc
+    return parse(grammar, build(grammar, doc), doc.format)
