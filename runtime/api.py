@@ -7,6 +7,7 @@ import tempfile
 from pathlib import Path
 
 from modelgram.runtime import registry
+from modelgram.runtime.registry import HEAD
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
 
@@ -21,7 +22,7 @@ def read_bytes(path) -> bytes:
 def read(path, format: str | None = None) -> Document:
     """Parse a file into its format-level document (lossless)."""
     data = read_bytes(path)
-    spec = registry.get(format) if format else registry.detect(data[:64], str(path))
+    spec = registry.get(format) if format else registry.detect(data[:HEAD], str(path))
     try:
         doc = spec.parse(data)
     except ModelgramError as e:
@@ -32,7 +33,7 @@ def read(path, format: str | None = None) -> Document:
 
 
 def parse(data: bytes, format: str | None = None, filename: str | None = None) -> Document:
-    spec = registry.get(format) if format else registry.detect(bytes(data[:64]), filename)
+    spec = registry.get(format) if format else registry.detect(bytes(data[:HEAD]), filename)
     return spec.parse(data)
 
 

@@ -12,6 +12,8 @@ from typing import Any, Callable
 
 from modelgram.runtime.errors import FormatNotFound
 
+HEAD = 4096          # bytes of a file that content detection looks at
+
 ENGINES = {"binary": "modelgram.runtime.binary", "text": "modelgram.runtime.text"}
 
 

@@ -163,6 +163,23 @@ class Ordinal:
 
 
 @dataclass(frozen=True)
+class Parent:
+    """A hierarchy stored parents first: `block[field]` is -1 (a root) or the index of an
+    earlier record."""
+
+    block: str
+    field: str
+    code: str
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{field} is {value}: a parent must be -1 or an earlier "
+                     "record (this is record {expected})", "LINKS",
+                     self.doc or f"{self.block}[i].{self.field} must be -1 or < i.")]
+
+
+@dataclass(frozen=True)
 class RunListWalk:
     """The run list in `block` must end with its 0 exactly at the block's end; item field
     `index` must be < `bound`."""
@@ -294,6 +311,12 @@ def _check(rule, scope: Scope, tiers, locate, budget):
                             locate, budget, size=width)
     if isinstance(rule, RunListWalk):
         return _check_runs(rule, scope, codes, locate, budget)
+    if isinstance(rule, Parent):
+        arr = scope.data[rule.block]
+        values = _column(arr, rule.field)
+        bad = (values < -1) | (values >= np.arange(len(values)))
+        return _elementwise(codes[rule.code], scope, rule.block, arr, rule.field, values, bad,
+                            locate, budget, per_element=lambda pos: {"expected": pos[0]})
     if isinstance(rule, Ordinal):
         arr = scope.data[rule.block]
         values = _column(arr, rule.field)

@@ -83,6 +83,7 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
     """Validate a file path, bytes, or a Document. Never raises for bad content."""
     from modelgram.runtime import registry
     from modelgram.runtime.document import Document
+    from modelgram.runtime.registry import HEAD
 
     sev = {k: v if isinstance(v, Severity) else Severity.parse(v) for k, v in (severity or {}).items()}
     settings = Settings(profile, frozenset(ignore), frozenset(only), sev, max(1, max_findings))
@@ -105,7 +106,7 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
             return _finish(Report(name, None, profile),
                            [code("IO_UNREADABLE")(reason=e.strerror or str(e))], settings)
     try:
-        spec = registry.get(format) if format else registry.detect(data[:64], name)
+        spec = registry.get(format) if format else registry.detect(data[:HEAD], name)
     except FormatNotFound:
         return _finish(Report(name, None, profile), [code("FORMAT_UNKNOWN")()], settings)
     try:

@@ -6,7 +6,7 @@ Source: dhewm/dhewm3 `neo/renderer/Model_md5.cpp` (`idRenderModelMD5::LoadModel`
 """
 
 from modelgram.runtime.registry import FormatSpec, register
-from modelgram.runtime.rules import IndexRange, Ordinal
+from modelgram.runtime.rules import IndexRange, Ordinal, Parent
 from modelgram.runtime.text import (
     FLOAT, INT, STRING, Column, Count, Field, Keyword, Optional, Punct, Repeat, Several,
     Table, TextGrammar, Vec,
@@ -46,6 +46,7 @@ grammar = TextGrammar(
 
 M = "meshes"
 rules = (
+    Parent("joints", "parent", "MD5_JOINT_PARENT"),
     IndexRange("weights", "joint", "/num_joints", "MD5_WEIGHT_JOINT_INDEX", "joint", within=M),
     IndexRange("tris", "indexes", "num_verts", "MD5_TRIANGLE_INDEX", "mesh vertex", within=M),
     IndexRange("verts", "start_weight", "num_weights", "MD5_VERTEX_WEIGHT_INDEX", "mesh weight",

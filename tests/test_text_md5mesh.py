@@ -123,3 +123,35 @@ def faerie_free_bob():
 def md5_broken():
     from conftest import require_corpus
     return require_corpus("md5") / "assimp" / "broken"
+
+
+ALL_MD5 = [p for ext in ("*.md5anim", "*.md5camera") for p in corpus_files("md5", ext)]
+
+
+@pytest.mark.parametrize("path", ALL_MD5, ids=lambda p: p.name)
+def test_anim_and_camera_files_round_trip_and_are_detected_by_content(path, tmp_path):
+    data = path.read_bytes()
+    doc = modelgram.parse(data)                      # no file name: content alone decides
+    assert doc.format == path.suffix[1:]
+    assert doc.spec.build(doc) == data
+
+
+def test_anim_frames_are_numpy_arrays_of_the_declared_width():
+    from conftest import require_corpus
+    doc = modelgram.read(require_corpus("md5") / "katsbits_bob" / "Bob.md5anim")
+    assert doc["num_frames"] == len(doc["frames"]) == 140
+    assert {len(f["values"]) for f in doc["frames"]} == {doc["num_animated_components"]}
+    assert doc["frames"][0]["values"].dtype == np.float64
+    assert doc["hierarchy"]["parent"][0] == -1 and modelgram.validate(doc).ok
+
+
+def test_camera_cut_past_the_last_frame_names_its_line(md5_broken):
+    [f] = modelgram.validate(md5_broken / "InvalidCameraCut.md5camera").findings
+    assert (f.code, f.path, f.line) == ("MD5CAMERA_CUT_FRAME", "/cuts/0/frame", 9)
+
+
+def test_a_parent_after_its_child_is_reported():
+    text = (b'MD5Version 10\ncommandline ""\nnumJoints 2\nnumMeshes 0\njoints {\n'
+            b'"a" 1 ( 0 0 0 ) ( 0 0 0 )\n"b" -1 ( 0 0 0 ) ( 0 0 0 )\n}\n')
+    [f] = modelgram.validate(text, format="md5mesh").findings
+    assert (f.code, f.path, f.line) == ("MD5_JOINT_PARENT", "/joints/0/parent", 6)

@@ -1,0 +1,558 @@
+"""md4 (id, IDP4 v1) and MDR (Raven / ioquake3, RDM5 v2) <-> scene. One module for both: the
+two share LODs, surfaces, variable-length vertices and weights; md4 adds bone names, MDR frame
+names, compressed frames and tags. `to_scene` dispatches on `doc.format`.
+
+What the formats hold and what we make of it (spec_notes/md4.md has the sources):
+
+* Bones are stored per frame as model-space 3x4 matrices (rotation rows, translation in column
+  3), with no hierarchy: every scene bone is a root (parent -1), and frame 0 is the bind pose
+  (the files have no other).
+* A vertex is skinned as the renderers do (Quake III RB_SurfaceAnim, ioquake3
+  RB_MDRSurfaceAnim): position = sum of weight * (bone matrix @ offset), normal = sum of weight *
+  (bone rotation @ normal). `boneIndex` is the global bone number (the renderers index the
+  frame's bones with it), whatever the qfiles.h comment says about bone references.
+* Faces list each file triangle's corners reversed: Quake III culls GL_FRONT for front-sided
+  shaders, so file triangles are clockwise seen from the front; scene faces are
+  counter-clockwise.
+* texcoords[0] is (s, 1 - t): Quake III's t grows downward from the image's top row, the scene's
+  origin is bottom-left.
+* The files carry no frame rate. We assume FRAME_RATE (20 Hz, Quake III's default server rate
+  sv_fps 20); to_scene takes another one as an argument and metadata records the assumption.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from modelgram.runtime import registry
+from modelgram.runtime.binary import complete, dtype_of
+from modelgram.runtime.catalogue import Severity
+from modelgram.runtime.decode import (
+    MC_SCALE_ROTATION, MC_SCALE_TRANSLATION, matrix_to_quaternion, quaternion_to_matrix,
+)
+from modelgram.runtime.document import Document
+from modelgram.runtime.errors import (
+    BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
+)
+from modelgram.runtime.scene import (
+    Animation, Bone, Material, Mesh, Node, NodeChannel, Scene, Skeleton, Skin, Texture,
+)
+from modelgram.runtime.scene.topology import vertex_normals
+from modelgram.runtime.validate import run_rules
+
+FRAME_RATE = 20.0
+DEFAULT_MATERIAL = "DefaultMaterial"
+MAGIC = {"md4": b"IDP4", "mdr": b"RDM5"}
+# Per-vertex attributes that keep what a scene cannot say, so that a file read and written back
+# keeps its per-weight offsets (each weight has its own point, not one bind position) and its
+# normals as stored (in bone space).
+OFFSETS_ATTRIBUTE = "md4_weight_offsets"     # (n, 3 * k): offset of slot j in columns 3j..3j+2
+NORMALS_ATTRIBUTE = "md4_normals"            # (n, 3)
+# Scene metadata with the same purpose: the frames' bone matrices as stored (float32, exact
+# where the quaternions are not) and the frames' bounds, local origins and radii.
+STORED_MATRICES = "md4_bone_matrices"        # (frames, bones, 3, 4)
+STORED_FRAMES = "md4_frame_bounds"           # structured: bounds (2, 3), local_origin, radius
+
+
+# -- md4 / MDR -> scene ------------------------------------------------------------------------
+
+def to_scene(doc: Document, frame_rate: float = FRAME_RATE) -> Scene:
+    """A Skeleton of root bones (md4 names, `bone_N` for MDR) bound at frame 0, one Animation
+    with a bone NodeChannel per bone (translation, rotation, and scale when a matrix is not a
+    pure rotation), every surface of every LOD a skinned Mesh (LOD 0 under the model's node,
+    LOD n under a node `<name>_lod<n>`, each mesh's metadata["lod"] saying which), one
+    Material per distinct shader name, and MDR tags as Nodes on their bones' frame-0 matrices."""
+    fmt = doc.format
+    if fmt not in MAGIC:
+        raise ModelgramError(f"modelgram.runtime.scene.md4 maps md4 and mdr, not {fmt}")
+    doc = complete(doc.spec.grammar, doc)      # a document typed in Python: counts filled in
+    _check_mappable(doc)
+    stored = np.asarray(doc.view("bone_matrices"), np.float32)           # (F, B, 3, 4)
+    matrices = stored.astype(np.float64)
+    num_frames, num_bones = matrices.shape[:2]
+    name = _c_string(doc["name"]) or fmt
+    bone_names = doc.view("bone_names") if fmt == "md4" else [f"bone_{b}" for b in range(num_bones)]
+    bind = _homogeneous(matrices[0])
+    skeleton = Skeleton(name, [Bone(n, -1, bind[b]) for b, n in enumerate(bone_names)])
+
+    rotations, scales = _decompose(matrices[..., :3])
+    times = np.arange(num_frames) / frame_rate
+    unit = np.all(np.abs(scales - 1) <= 1e-5, axis=(0, 2))                 # per bone
+    channels = [NodeChannel("bone", b, times, matrices[:, b, :, 3].copy(), rotations[:, b],
+                            None if unit[b] else scales[:, b]) for b in range(num_bones)]
+    animation = Animation(name, num_frames / frame_rate, channels, frame_rate)
+
+    meshes, materials, shader_index, nodes = [], [], {}, []
+    for l, lod in enumerate(doc["lods"]):
+        first = len(meshes)
+        for s, surf in enumerate(lod["surfaces"]):
+            shader = _c_string(surf["shader"])
+            if shader not in shader_index:
+                shader_index[shader] = len(materials)
+                materials.append(Material(shader or DEFAULT_MATERIAL,
+                                          textures=[Texture(shader)] if shader else []))
+            mesh = _surface_mesh(surf, matrices[0])
+            mesh.material = shader_index[shader]
+            mesh.metadata.update(lod=l, surface=s)
+            meshes.append(mesh)
+        nodes.append(Node(name if l == 0 else f"{name}_lod{l}", meshes=list(range(first, len(meshes))),
+                          metadata={"lod": l}))
+    if not nodes:
+        nodes.append(Node(name, metadata={"lod": 0}))
+    for tag in doc["tags"] if fmt == "mdr" else ():
+        b = int(tag["bone_index"])
+        nodes.append(Node(_c_string(tag["name"]), parent=0, transform=bind[b].copy(),
+                          metadata={"tag": True, "bone": b}))
+
+    frames = doc["comp_frames"] if fmt == "mdr" and len(doc["comp_frames"]) else doc["frames"]
+    metadata = {"source_format": fmt, "name": name, "frame_rate": frame_rate,
+                "frame_rate_assumed": True, "num_frames": num_frames,
+                # as stored, for a writer: used again while the animation still gives them
+                STORED_MATRICES: stored.copy(),
+                STORED_FRAMES: frames[["bounds", "local_origin", "radius"]].copy()}
+    if fmt == "mdr":
+        metadata["compressed"] = bool(len(doc["comp_frames"]))
+        if len(doc["frames"]):
+            metadata["frame_names"] = doc.view("frame_names")
+    return Scene(meshes=meshes, materials=materials, nodes=nodes, skeletons=[skeleton],
+                 animations=[animation], metadata=metadata)
+
+
+def _check_mappable(doc: Document) -> None:
+    """Indices the mapping follows must exist; anything else is the validator's business."""
+    num_frames, num_bones = doc["num_frames"], doc["num_bones"]
+    if num_frames < 1:
+        raise ParseError(f"{doc.format} has no frames, so no bind pose to map", path="/num_frames")
+    for l, lod in enumerate(doc["lods"]):
+        for s, surf in enumerate(lod["surfaces"]):
+            here = f"/lods/{l}/surfaces/{s}"
+            weights = surf["weights"]["bone_index"]
+            bad = np.flatnonzero((weights < 0) | (weights >= num_bones))
+            if len(bad):
+                raise ParseError(f"{here[1:]}/weights/{bad[0]}: bone_index is {weights[bad[0]]}, "
+                                 f"not below num_bones = {num_bones}",
+                                 path=f"{here}/weights/{bad[0]}/bone_index")
+            indexes = surf["triangles"]["indexes"]
+            bad = np.argwhere((indexes < 0) | (indexes >= surf["num_verts"]))
+            if len(bad):
+                t, c = bad[0]
+                raise ParseError(f"{here[1:]}/triangles/{t}: index {c} is {indexes[t, c]}, not "
+                                 f"below num_verts = {surf['num_verts']}",
+                                 path=f"{here}/triangles/{t}/indexes/{c}")
+    if doc.format == "mdr":
+        bad = np.flatnonzero((doc["tags"]["bone_index"] < 0) | (doc["tags"]["bone_index"] >= num_bones))
+        if len(bad):
+            raise ParseError(f"tags/{bad[0]}: bone_index is {doc['tags']['bone_index'][bad[0]]}, "
+                             f"not below {num_bones}", path=f"/tags/{bad[0]}/bone_index")
+
+
+def _surface_mesh(surf: dict, bind: np.ndarray) -> Mesh:
+    """One surface as a skinned mesh, skinned at the bind frame `bind` (B, 3, 4)."""
+    verts, items = surf["verts"], surf["weights"]
+    counts = verts["num_weights"].astype(np.int64)
+    joints, weights, offsets = _padded(counts, items["bone_index"], items["bone_weight"],
+                                       items["offset"])
+    m = bind[joints]                                                     # (n, k, 3, 4)
+    points = np.einsum("nkij,nkj->nki", m[..., :3], offsets) + m[..., 3]
+    positions = np.einsum("nk,nki->ni", weights, points)
+    blend = np.einsum("nk,nkij->nij", weights, m[..., :3])
+    normals = _unit(np.einsum("nij,nj->ni", blend, verts["normal"].astype(np.float64)))
+    st = verts["tex_coords"].astype(np.float32)
+    uv = np.stack([st[:, 0], 1 - st[:, 1]], axis=1)
+    faces = surf["triangles"]["indexes"][:, ::-1]                        # clockwise -> ccw
+    return Mesh(_c_string(surf["name"]), positions, faces, normals=normals, texcoords=[uv],
+                skin=Skin(joints, weights.astype(np.float32)),
+                attributes={OFFSETS_ATTRIBUTE: offsets.reshape(len(counts), -1).astype(np.float32),
+                            NORMALS_ATTRIBUTE: verts["normal"].astype(np.float32)},
+                metadata={"shader": _c_string(surf["shader"]), "ident": bytes(surf["ident"]),
+                          "bone_references": surf["bone_references"].astype(np.int32)})
+
+
+def _padded(counts, bone_index, bone_weight, offset):
+    """Each vertex's weights, in file order, in k = max(counts, 1) slots; unused slots have
+    joint 0 and weight 0."""
+    n = len(counts)
+    k = max(int(counts.max(initial=0)), 1)
+    owner = np.repeat(np.arange(n), counts)
+    slot = np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts)
+    joints = np.zeros((n, k), np.int32)
+    weights = np.zeros((n, k), np.float64)
+    offsets = np.zeros((n, k, 3), np.float64)
+    joints[owner, slot] = bone_index
+    weights[owner, slot] = bone_weight
+    offsets[owner, slot] = offset
+    return joints, weights, offsets
+
+
+def _decompose(linear: np.ndarray):
+    """(..., 3, 3) -> rotations (..., 4) xyzw and per-axis scales (..., 3), with
+    linear = R @ diag(scale); a reflection is a negative x scale. Shear is not representable."""
+    scales = np.linalg.norm(linear, axis=-2)
+    scales[..., 0] *= np.where(np.linalg.det(linear) < 0, -1, 1)
+    rotation = linear / np.where(scales == 0, 1, scales)[..., None, :]
+    return matrix_to_quaternion(rotation), scales
+
+
+def _homogeneous(m34: np.ndarray) -> np.ndarray:
+    out = np.zeros(m34.shape[:-2] + (4, 4))
+    out[..., :3, :] = m34
+    out[..., 3, 3] = 1
+    return out
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    length = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+
+
+def _c_string(raw) -> str:
+    raw = bytes(raw)
+    return raw.split(b"\0", 1)[0].decode("latin-1")
+
+
+# -- scene -> md4 / MDR ------------------------------------------------------------------------
+
+def from_scene(scene: Scene, format: str = "md4", compressed: bool = False,
+               profile: str = "default", all_lods: bool = False) -> Document:
+    """Encode the scene's triangle meshes as one LOD (meshes whose metadata["lod"] is 0 or
+    absent; `all_lods` writes every LOD the metadata names) and check the document against the
+    format's limits and rules under `profile`, raising LimitError before anything is written.
+
+    Bones are the skeleton of the meshes' skins (every bone a root, its model-space matrix
+    per frame); frames are the keys of the first animation with bone channels (their times'
+    union, channels interpolated), else the bind pose alone. Each weight's offset is the
+    vertex's bind position in its bone's space (the inverse of the bone's bind matrix, which is
+    frame 0 for a scene read from md4/MDR); a file read with to_scene gets its own offsets and
+    normals back when the geometry is unchanged. Meshes without a skin ride on bone 0 (a scene
+    without skeleton gets one identity bone "root"). MDR frames are compressed when
+    `compressed` (MC_UnCompress's 16-bit codes; translations within +-512)."""
+    if format not in MAGIC:
+        raise ModelgramError(f"modelgram.runtime.scene.md4 writes md4 and mdr, not {format!r}")
+    spec = registry.get(format)
+    if profile not in spec.profiles:
+        raise ModelgramError(f"{format} has no profile {profile!r} (it has {', '.join(spec.profiles)})")
+    if compressed and format != "mdr":
+        raise UnsupportedOperation("only MDR has compressed frames")
+    lods = _lods(scene, all_lods)
+    skeleton, sk = _skeleton(scene, [m for _, group in lods for _, m in group])
+    bind = np.stack([np.asarray(b.bind_matrix, np.float64) for b in skeleton.bones])   # (B, 4, 4)
+    frames = _frames(scene, skeleton, sk, bind)                                        # (F, B, 4, 4)
+    num_bones = len(skeleton.bones)
+
+    m34 = frames[:, :, :3, :].astype(np.float32)
+    stored = scene.metadata.get(STORED_MATRICES)
+    kept = isinstance(stored, np.ndarray) and stored.shape == m34.shape and np.allclose(
+        m34, stored, rtol=0, atol=1e-5 * max(1.0, float(np.abs(stored).max(initial=0))))
+    if kept:
+        m34 = stored.astype(np.float32)
+
+    magic = MAGIC[format]
+    ident = magic
+    lod_data, skinned = [], []
+    for lod, group in lods:
+        surfaces = []
+        for index, m in group:
+            surface, parts = _surface(scene, index, m, bind, num_bones)
+            same = scene.metadata.get("source_format") == format
+            ident_meta = m.metadata.get("ident")
+            surface["ident"] = ident_meta if same and isinstance(ident_meta, bytes) \
+                and len(ident_meta) == 4 else ident
+            surfaces.append(surface)
+            skinned.append(parts)
+        lod_data.append({"surfaces": surfaces})
+
+    name = scene.metadata.get("name") or skeleton.name or \
+        (scene.nodes[0].name if scene.nodes else "") or format
+    data = {"name": _fixed(name, 64, "/name")}
+    frame_dt = {"md4": "md4Frame_t", "mdr": "mdrCompFrame_t" if compressed else "mdrFrame_t"}[format]
+    schema = __import__(f"modelgram.schemas.{format}", fromlist=[frame_dt])
+    records = np.zeros(len(frames), dtype_of(getattr(schema, frame_dt), {"num_bones": num_bones}))
+    boxes = scene.metadata.get(STORED_FRAMES)
+    if kept and all(part[5] for part in skinned) and isinstance(boxes, np.ndarray) \
+            and boxes.shape == (len(frames),) and boxes.dtype.names == ("bounds", "local_origin", "radius"):
+        # Nothing moved: the frames keep the bounds the file declared.
+        records["bounds"], records["local_origin"], records["radius"] = \
+            boxes["bounds"], boxes["local_origin"], boxes["radius"]
+    else:
+        records["bounds"], records["local_origin"], records["radius"] = _bounds(frames, skinned)
+    if compressed:
+        records["bones"]["comp"] = _compress(m34)
+        data["comp_frames"] = records
+    else:
+        records["bones"]["matrix"] = m34
+        data["frames"] = records
+    if format == "md4":
+        data["bone_names"] = np.array([_fixed(b.name, 64, f"/skeletons/{sk}/bones/{i}/name")
+                                       for i, b in enumerate(skeleton.bones)], "S64")
+    elif not compressed:
+        names = scene.metadata.get("frame_names")
+        if not (isinstance(names, list) and len(names) == len(frames)):
+            names = [f"frame{i}" for i in range(len(frames))]
+        records["name"] = [_fixed(n, 16, f"/metadata/frame_names/{i}") for i, n in enumerate(names)]
+    if format == "mdr":
+        data["tags"] = _tags(scene, num_bones)
+    data["lods"] = lod_data
+    doc = Document(format, data)
+
+    # The document as the file will hold it, counts and offsets included, is what rules check.
+    doc = spec.parse(spec.build(doc))
+    findings, _ = run_rules(spec, doc, spec.profiles[profile])
+    errors = [f for f in findings if f.severity == Severity.ERROR]
+    if errors:
+        more = f"; and {len(errors) - 3} more" if len(errors) > 3 else ""
+        raise LimitError(f"the scene does not fit {format} (profile {profile}): "
+                         + "; ".join(f.message for f in errors[:3]) + more, findings=findings,
+                         path=errors[0].path)
+    return doc
+
+
+def _lods(scene: Scene, all_lods: bool) -> list[tuple[int, list[tuple[int, Mesh]]]]:
+    groups: dict[int, list[tuple[int, Mesh]]] = {}
+    for i, m in enumerate(scene.meshes):
+        lod = int(m.metadata.get("lod", 0) or 0)
+        if lod == 0 or all_lods:
+            groups.setdefault(lod, []).append((i, m))
+    if not groups.get(0):
+        raise BuildError("the scene has no mesh for LOD 0; md4 and MDR need at least one surface",
+                         path="/meshes")
+    return sorted(groups.items())
+
+
+def _skeleton(scene: Scene, meshes: list[Mesh]) -> tuple[Skeleton, int]:
+    used = {m.skin.skeleton for m in meshes if m.skin is not None}
+    if len(used) > 1:
+        raise UnsupportedOperation(f"md4 and MDR have one skeleton; the meshes use skeletons "
+                                   f"{sorted(used)}")
+    index = used.pop() if used else 0
+    if index < len(scene.skeletons) and scene.skeletons[index].bones:
+        return scene.skeletons[index], index
+    if used or any(m.skin is not None for m in meshes):
+        raise BuildError(f"the meshes' skins use skeleton {index}, which the scene does not have",
+                         path=f"/skeletons/{index}")
+    return Skeleton(scene.metadata.get("name") or "", [Bone("root", -1, np.eye(4))]), -1
+
+
+def _frames(scene: Scene, skeleton: Skeleton, sk: int, bind: np.ndarray) -> np.ndarray:
+    """(F, B, 4, 4) model-space bone matrices at the key times of the first animation with bone
+    channels for this skeleton (the bind pose when there is none)."""
+    bones = skeleton.bones
+    channels = {}
+    for animation in scene.animations if sk >= 0 else ():
+        found = {c.index: c for c in animation.channels
+                 if isinstance(c, NodeChannel) and c.target == "bone" and c.skeleton == sk}
+        if found:
+            channels = found
+            break
+    if not channels:
+        return bind[None].copy()
+    times = np.unique(np.concatenate([np.asarray(c.times, np.float64) for c in channels.values()]))
+    parents = [b.parent for b in bones]
+    local_bind = np.empty_like(bind)
+    for b, p in enumerate(parents):
+        local_bind[b] = bind[b] if p < 0 else np.linalg.solve(bind[p], bind[b])
+    model = np.empty((len(times), len(bones), 4, 4))
+    for b in _parents_first(parents):
+        local = np.broadcast_to(local_bind[b], (len(times), 4, 4)).copy()
+        c = channels.get(b)
+        if c is not None:
+            t0, r0, s0 = _trs(local_bind[b])
+            t = _sample(c.times, c.translations, times, t0)
+            r = _sample_rotation(c.times, c.rotations, times, r0)
+            s = _sample(c.times, c.scales, times, s0)
+            local[:, :3, :3] = quaternion_to_matrix(r) * s[:, None, :]
+            local[:, :3, 3] = t
+        p = parents[b]
+        model[:, b] = local if p < 0 else model[:, p] @ local
+    return model
+
+
+def _parents_first(parents: list[int]) -> list[int]:
+    order, placed = [], set()
+    pending = list(range(len(parents)))
+    while pending:
+        rest = [b for b in pending if parents[b] >= 0 and parents[b] not in placed]
+        ready = [b for b in pending if b not in rest]
+        if not ready:
+            raise BuildError(f"the skeleton's parents form a cycle or point outside it (bones {rest})",
+                             path="/skeletons")
+        order += ready
+        placed.update(ready)
+        pending = rest
+    return order
+
+
+def _trs(m: np.ndarray):
+    rotation, scale = _decompose(m[:3, :3])
+    return m[:3, 3], rotation, scale
+
+
+def _sample(key_times, values, times, default) -> np.ndarray:
+    if values is None or len(values) == 0:
+        return np.broadcast_to(default, (len(times), 3)).astype(np.float64)
+    values = np.asarray(values, np.float64)
+    kt = np.asarray(key_times, np.float64)
+    return np.stack([np.interp(times, kt, values[:, i]) for i in range(3)], axis=1)
+
+
+def _sample_rotation(key_times, values, times, default) -> np.ndarray:
+    """Normalised linear interpolation between neighbouring keys (on the shorter arc)."""
+    if values is None or len(values) == 0:
+        return np.broadcast_to(default, (len(times), 4)).astype(np.float64)
+    q = np.asarray(values, np.float64)
+    kt = np.asarray(key_times, np.float64)
+    hi = np.clip(np.searchsorted(kt, times, side="right"), 1, max(len(kt) - 1, 1))
+    lo = hi - 1
+    if len(kt) == 1:
+        return np.broadcast_to(q[0], (len(times), 4)).copy()
+    span = kt[hi] - kt[lo]
+    f = np.clip(np.divide(times - kt[lo], span, out=np.zeros_like(times), where=span > 0), 0, 1)
+    a, b = q[lo], q[hi]
+    b = np.where(np.sum(a * b, axis=1, keepdims=True) < 0, -b, b)
+    return _unit(a * (1 - f)[:, None] + b * f[:, None])
+
+
+def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int):
+    """The surface dict of one mesh, and (joints, weights, offsets) of its weights for the
+    frame bounds."""
+    where = f"/meshes/{index}"
+    if m.primitive != "triangles" or m.face_sizes is not None or m.faces.ndim != 2 \
+            or m.faces.shape[1] != 3:
+        raise UnsupportedOperation(f"md4 and MDR hold triangles only; mesh {index} ({m.name!r}) "
+                                   f"has {m.primitive}: triangulate it first", path=f"{where}/faces")
+    n = m.num_vertices
+    if len(m.faces) and (m.faces.min() < 0 or m.faces.max() >= n):
+        raise BuildError(f"mesh {index} faces index vertices outside 0..{n - 1}", path=f"{where}/faces")
+    positions = m.positions.astype(np.float64)
+    if not np.all(np.isfinite(positions)):
+        raise BuildError(f"mesh {index} ({m.name!r}) has positions that are not finite",
+                         path=f"{where}/positions")
+    if m.skin is not None:
+        joints = np.asarray(m.skin.joints, np.int64).reshape(n, -1)
+        weights = np.asarray(m.skin.weights, np.float64).reshape(n, -1)
+        if joints.shape != weights.shape:
+            raise BuildError(f"mesh {index} skin joints {joints.shape} and weights {weights.shape} "
+                             "differ in shape", path=f"{where}/skin")
+        if joints.size and (joints.min() < 0 or joints.max() >= num_bones):
+            raise BuildError(f"mesh {index} skin joints index bones outside 0..{num_bones - 1}",
+                             path=f"{where}/skin/joints")
+    else:
+        joints, weights = np.zeros((n, 1), np.int64), np.ones((n, 1))
+    used = weights != 0
+    lonely = ~used.any(axis=1)              # no weight at all: all on its first slot's bone
+    used[lonely, 0] = True
+    weights = np.where(lonely[:, None] & (np.arange(weights.shape[1]) == 0), 1.0, weights)
+    k = joints.shape[1]
+
+    m_bind = bind[joints]                                                # (n, k, 4, 4)
+    offsets = _stored_offsets(m, joints, weights, m_bind, positions)
+    kept = offsets is not None
+    if offsets is None:
+        homogeneous = np.concatenate([positions, np.ones((n, 1))], axis=1)
+        offsets = np.einsum("nkij,nj->nki", np.linalg.inv(m_bind), homogeneous)[..., :3]
+    normals = _file_normals(m, joints, weights, m_bind, positions)
+
+    uv = m.texcoords[0][:, :2].astype(np.float64) if m.texcoords else np.zeros((n, 2))
+    verts = np.zeros(n, [("normal", "<f4", (3,)), ("tex_coords", "<f4", (2,)),
+                         ("num_weights", "<i4")])
+    verts["normal"] = normals
+    verts["tex_coords"] = np.stack([uv[:, 0], 1 - uv[:, 1]], axis=1)
+    verts["num_weights"] = used.sum(axis=1)
+    items = np.zeros(int(used.sum()), [("bone_index", "<i4"), ("bone_weight", "<f4"),
+                                       ("offset", "<f4", (3,))])
+    items["bone_index"], items["bone_weight"], items["offset"] = \
+        joints[used], weights[used], offsets[used]
+    triangles = np.zeros(len(m.faces), [("indexes", "<i4", (3,))])
+    triangles["indexes"] = m.faces[:, ::-1]
+    surface = {"name": _fixed(m.name, 64, f"{where}/name"),
+               "shader": _fixed(_shader(scene, m), 64, f"{where}/material"),
+               "shader_index": 0, "verts": verts, "weights": items, "triangles": triangles,
+               "bone_references": np.unique(joints[used]).astype("<i4")}
+    owner = np.nonzero(used)[0]
+    return surface, (joints[used], weights[used], offsets[used].astype(np.float32), owner, n, kept)
+
+
+def _stored_offsets(m, joints, weights, m_bind, positions):
+    """The per-weight offsets to_scene kept, when they still skin to the mesh's positions."""
+    stored = m.attributes.get(OFFSETS_ATTRIBUTE)
+    if stored is None or np.shape(stored) != (len(positions), 3 * joints.shape[1]):
+        return None
+    offsets = np.asarray(stored, np.float64).reshape(len(positions), -1, 3)
+    points = np.einsum("nkij,nkj->nki", m_bind[..., :3, :3], offsets) + m_bind[..., :3, 3]
+    skinned = np.einsum("nk,nki->ni", weights, points)
+    scale = max(1.0, float(np.abs(positions).max(initial=0)))
+    return offsets if np.allclose(skinned, positions, rtol=0, atol=1e-5 * scale) else None
+
+
+def _file_normals(m, joints, weights, m_bind, positions) -> np.ndarray:
+    """Normals as the file stores them: n with sum(weight * bone rotation) @ n along the scene
+    normal (the inverse of to_scene's skinning), unit length; the stored ones when they still
+    give the mesh's normals."""
+    blend = np.einsum("nk,nkij->nij", weights, m_bind[..., :3, :3])
+    wanted = m.normals.astype(np.float64) if m.normals is not None else \
+        vertex_normals(positions, m.faces).astype(np.float64)
+    stored = m.attributes.get(NORMALS_ATTRIBUTE)
+    if stored is not None and np.shape(stored) == (len(positions), 3):
+        stored = np.asarray(stored, np.float64)
+        again = _unit(np.einsum("nij,nj->ni", blend, stored))
+        if np.allclose(again, _unit(wanted), rtol=0, atol=1e-5):
+            return stored
+    return _unit(np.einsum("nij,nj->ni", np.linalg.pinv(blend), wanted))
+
+
+def _shader(scene: Scene, m: Mesh) -> str:
+    if m.material is None or not 0 <= m.material < len(scene.materials):
+        return ""
+    material = scene.materials[m.material]
+    for t in material.textures:
+        if t.semantic == "diffuse":
+            return t.path
+    return "" if material.name == DEFAULT_MATERIAL else material.name
+
+
+def _bounds(frames: np.ndarray, skinned: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per frame: bounds of every written vertex (all LODs, skinned as the renderer does),
+    their midpoint and the distance from it to a corner (qfiles.h: localOrigin, radius)."""
+    joints = np.concatenate([s[0] for s in skinned])
+    weights = np.concatenate([s[1] for s in skinned])
+    offsets = np.concatenate([s[2] for s in skinned]).astype(np.float64)
+    starts = np.cumsum([0] + [s[4] for s in skinned])
+    owner = np.concatenate([s[3] + start for s, start in zip(skinned, starts)])
+    total = int(starts[-1])
+    bounds = np.zeros((len(frames), 2, 3))
+    for f, m in enumerate(frames):            # one pass per frame, vectorised over the weights
+        mb = m[joints]
+        points = weights[:, None] * (np.einsum("tij,tj->ti", mb[:, :3, :3], offsets) + mb[:, :3, 3])
+        p = np.stack([np.bincount(owner, points[:, i], minlength=total) for i in range(3)], axis=1)
+        if total:
+            bounds[f] = p.min(axis=0), p.max(axis=0)
+    origin = bounds.mean(axis=1)
+    return bounds, origin, np.linalg.norm(bounds[:, 1] - origin, axis=1)
+
+
+def _tags(scene: Scene, num_bones: int) -> np.ndarray:
+    tags = [(i, n) for i, n in enumerate(scene.nodes) if n.metadata.get("tag")
+            and isinstance(n.metadata.get("bone"), (int, np.integer))]
+    out = np.zeros(len(tags), [("bone_index", "<i4"), ("name", "S32")])
+    for row, (i, node) in enumerate(tags):
+        out[row] = (node.metadata["bone"], _fixed(node.name, 32, f"/nodes/{i}/name"))
+    return out
+
+
+def _compress(m34: np.ndarray) -> np.ndarray:
+    """MC_UnCompress's codes, rounded to the nearest; a value outside the 16-bit range is a
+    LimitError, not a silent clamp."""
+    t = m34[..., :, 3] / MC_SCALE_TRANSLATION
+    r = m34[..., :, :3].reshape(m34.shape[:-2] + (9,)) / MC_SCALE_ROTATION
+    codes = np.rint(np.concatenate([t, r], axis=-1)) + 32768
+    if np.any(codes < 0) or np.any(codes > 65535) or not np.all(np.isfinite(codes)):
+        raise LimitError("MDR compressed frames hold translations within +-512 and matrix entries "
+                         "within +-1.00003; a bone matrix is outside", path="/comp_frames")
+    return codes.astype(np.uint16)
+
+
+def _fixed(text, width: int, path: str) -> bytes:
+    raw = text if isinstance(text, bytes) else str(text).encode("latin-1", "replace")
+    if len(raw) > width - 1:
+        raise LimitError(f"{raw.decode('latin-1')!r} is {len(raw)} bytes; the field holds "
+                         f"{width - 1} and a NUL", path=path)
+    return raw
