@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import os
 import tempfile
 from pathlib import Path
@@ -65,7 +66,10 @@ def load(path, format: str | None = None):
 def save(scene, path, format: str | None = None, **options) -> Document:
     """Encode a scene into a format (by name or by the path's extension) and write it."""
     spec = registry.get(format) if format else registry.get(Path(path).suffix or str(path))
-    doc = spec.scene_module().from_scene(scene, **options)
+    encode = spec.scene_module().from_scene
+    if "format" in inspect.signature(encode).parameters:    # one mapping serving several formats
+        options.setdefault("format", spec.id)
+    doc = encode(scene, **options)
     write_atomic(path, spec.build(doc))
     return doc
 

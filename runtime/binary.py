@@ -935,8 +935,13 @@ def content(section: Section, data: dict) -> dict:
     derived = section.derived_fields() | set(section.magic_fields())
     out = dict(section.expected_fields())
     data = coerce(section, data) if section.plain_blocks() else data
+    # An empty block whose alternative (sharing its offset field) holds the data is absent, and
+    # its record dims mean nothing: MDR's plain frames of a compressed file, typed or parsed.
+    absent = {b.name for b in section.plain_blocks() if b.offset in _alternatives(section)
+              and not data[b.name].size and any(o is not b and o.offset == b.offset
+                                                and data[o.name].size for o in section.plain_blocks())}
     for k, v in data.items():
-        if k in derived:
+        if k in derived or k in absent:
             continue
         out[k] = v
     for sc in section.header.subcons:

@@ -165,37 +165,3 @@ def rotations_and_scales(linear: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     u[..., :, 2] *= sign[..., None]
     r = u @ vt
     return r, np.einsum("...ji,...ji->...i", r, m)
-
-
-def matrix_to_quaternion(rotations: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotation matrices (acting on column vectors) -> (..., 4) unit quaternions
-    (x, y, z, w) with w >= 0. Shepperd's method, branch-free: each matrix uses the largest of
-    the four diagonal combinations, so rotations near 180 degrees stay exact."""
-    m = np.asarray(rotations, np.float64)
-    m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
-    m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
-    m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
-    t = np.stack([1 + m00 + m11 + m22, 1 + m00 - m11 - m22,
-                  1 - m00 + m11 - m22, 1 - m00 - m11 + m22])          # 4w^2, 4x^2, 4y^2, 4z^2
-    candidates = np.stack([
-        np.stack([m21 - m12, m02 - m20, m10 - m01, t[0]], -1),
-        np.stack([t[1], m01 + m10, m02 + m20, m21 - m12], -1),
-        np.stack([m01 + m10, t[2], m12 + m21, m02 - m20], -1),
-        np.stack([m02 + m20, m12 + m21, t[3], m10 - m01], -1)])
-    best = np.argmax(t, axis=0)
-    q = np.take_along_axis(candidates, best[None, ..., None], axis=0)[0]
-    q = q * (0.5 / np.sqrt(np.maximum(np.take_along_axis(t, best[None], axis=0)[0], 1e-300)))[..., None]
-    q /= np.maximum(np.linalg.norm(q, axis=-1, keepdims=True), 1e-300)
-    return np.where(q[..., 3:] < 0, -q, q)
-
-
-def quaternion_to_matrix(quaternions: np.ndarray) -> np.ndarray:
-    """(..., 4) quaternions (x, y, z, w), normalised first -> (..., 3, 3) rotation matrices
-    acting on column vectors."""
-    q = np.asarray(quaternions, np.float64)
-    q = q / np.maximum(np.linalg.norm(q, axis=-1, keepdims=True), 1e-300)
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], -2)

@@ -28,7 +28,8 @@ from modelgram.runtime import registry
 from modelgram.runtime.binary import complete, dtype_of
 from modelgram.runtime.catalogue import Severity
 from modelgram.runtime.decode import (
-    MC_SCALE_ROTATION, MC_SCALE_TRANSLATION, matrix_to_quaternion, quaternion_to_matrix,
+    MC_SCALE_ROTATION, MC_SCALE_TRANSLATION, matrices_from_quaternions, quaternions_from_matrices,
+    rotations_and_scales,
 )
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import (
@@ -39,6 +40,8 @@ from modelgram.runtime.scene import (
 )
 from modelgram.runtime.scene.topology import vertex_normals
 from modelgram.runtime.validate import run_rules
+from modelgram.schemas import md4 as md4_schema
+from modelgram.schemas import mdr as mdr_schema
 
 FRAME_RATE = 20.0
 DEFAULT_MATERIAL = "DefaultMaterial"
@@ -48,6 +51,7 @@ MAGIC = {"md4": b"IDP4", "mdr": b"RDM5"}
 # normals as stored (in bone space).
 OFFSETS_ATTRIBUTE = "md4_weight_offsets"     # (n, 3 * k): offset of slot j in columns 3j..3j+2
 NORMALS_ATTRIBUTE = "md4_normals"            # (n, 3)
+TEXCOORDS_ATTRIBUTE = "md4_tex_coords"       # (n, 2) s, t as stored (1 - v loses float32 bits)
 # Scene metadata with the same purpose: the frames' bone matrices as stored (float32, exact
 # where the quaternions are not) and the frames' bounds, local origins and radii.
 STORED_MATRICES = "md4_bone_matrices"        # (frames, bones, 3, 4)
@@ -70,7 +74,8 @@ def to_scene(doc: Document, frame_rate: float = FRAME_RATE) -> Scene:
     stored = np.asarray(doc.view("bone_matrices"), np.float32)           # (F, B, 3, 4)
     matrices = stored.astype(np.float64)
     num_frames, num_bones = matrices.shape[:2]
-    name = _c_string(doc["name"]) or fmt
+    stored_name = _c_string(doc["name"])
+    name = stored_name or fmt
     bone_names = doc.view("bone_names") if fmt == "md4" else [f"bone_{b}" for b in range(num_bones)]
     bind = _homogeneous(matrices[0])
     skeleton = Skeleton(name, [Bone(n, -1, bind[b]) for b, n in enumerate(bone_names)])
@@ -105,7 +110,7 @@ def to_scene(doc: Document, frame_rate: float = FRAME_RATE) -> Scene:
                           metadata={"tag": True, "bone": b}))
 
     frames = doc["comp_frames"] if fmt == "mdr" and len(doc["comp_frames"]) else doc["frames"]
-    metadata = {"source_format": fmt, "name": name, "frame_rate": frame_rate,
+    metadata = {"source_format": fmt, "name": stored_name, "frame_rate": frame_rate,
                 "frame_rate_assumed": True, "num_frames": num_frames,
                 # as stored, for a writer: used again while the animation still gives them
                 STORED_MATRICES: stored.copy(),
@@ -160,10 +165,12 @@ def _surface_mesh(surf: dict, bind: np.ndarray) -> Mesh:
     st = verts["tex_coords"].astype(np.float32)
     uv = np.stack([st[:, 0], 1 - st[:, 1]], axis=1)
     faces = surf["triangles"]["indexes"][:, ::-1]                        # clockwise -> ccw
+    flat_offsets = offsets.reshape(len(counts), 3 * joints.shape[1]).astype(np.float32)
     return Mesh(_c_string(surf["name"]), positions, faces, normals=normals, texcoords=[uv],
                 skin=Skin(joints, weights.astype(np.float32)),
-                attributes={OFFSETS_ATTRIBUTE: offsets.reshape(len(counts), -1).astype(np.float32),
-                            NORMALS_ATTRIBUTE: verts["normal"].astype(np.float32)},
+                attributes={OFFSETS_ATTRIBUTE: flat_offsets,
+                            NORMALS_ATTRIBUTE: verts["normal"].astype(np.float32),
+                            TEXCOORDS_ATTRIBUTE: st.copy()},
                 metadata={"shader": _c_string(surf["shader"]), "ident": bytes(surf["ident"]),
                           "bone_references": surf["bone_references"].astype(np.int32)})
 
@@ -186,11 +193,9 @@ def _padded(counts, bone_index, bone_weight, offset):
 
 def _decompose(linear: np.ndarray):
     """(..., 3, 3) -> rotations (..., 4) xyzw and per-axis scales (..., 3), with
-    linear = R @ diag(scale); a reflection is a negative x scale. Shear is not representable."""
-    scales = np.linalg.norm(linear, axis=-2)
-    scales[..., 0] *= np.where(np.linalg.det(linear) < 0, -1, 1)
-    rotation = linear / np.where(scales == 0, 1, scales)[..., None, :]
-    return matrix_to_quaternion(rotation), scales
+    linear = R @ diag(scale) (a mirror is one negative scale); shear is not representable."""
+    rotation, scales = rotations_and_scales(linear)
+    return quaternions_from_matrices(rotation), scales
 
 
 def _homogeneous(m34: np.ndarray) -> np.ndarray:
@@ -225,7 +230,7 @@ def from_scene(scene: Scene, format: str = "md4", compressed: bool = False,
     frame 0 for a scene read from md4/MDR); a file read with to_scene gets its own offsets and
     normals back when the geometry is unchanged. Meshes without a skin ride on bone 0 (a scene
     without skeleton gets one identity bone "root"). MDR frames are compressed when
-    `compressed` (MC_UnCompress's 16-bit codes; translations within +-512)."""
+    `compressed` (MC_UnCompress's 16-bit codes; translations within -512 .. 511.98)."""
     if format not in MAGIC:
         raise ModelgramError(f"modelgram.runtime.scene.md4 writes md4 and mdr, not {format!r}")
     spec = registry.get(format)
@@ -241,35 +246,38 @@ def from_scene(scene: Scene, format: str = "md4", compressed: bool = False,
 
     m34 = frames[:, :, :3, :].astype(np.float32)
     stored = scene.metadata.get(STORED_MATRICES)
+    # (1e-4: what rotation, translation and scale keep of a compressed, slightly skewed matrix)
     kept = isinstance(stored, np.ndarray) and stored.shape == m34.shape and np.allclose(
-        m34, stored, rtol=0, atol=1e-5 * max(1.0, float(np.abs(stored).max(initial=0))))
+        m34, stored, rtol=0, atol=1e-4 * max(1.0, float(np.abs(stored).max(initial=0))))
     if kept:
         m34 = stored.astype(np.float32)
 
-    magic = MAGIC[format]
-    ident = magic
+    same_format = scene.metadata.get("source_format") == format
     lod_data, skinned = [], []
     for lod, group in lods:
         surfaces = []
         for index, m in group:
             surface, parts = _surface(scene, index, m, bind, num_bones)
-            same = scene.metadata.get("source_format") == format
-            ident_meta = m.metadata.get("ident")
-            surface["ident"] = ident_meta if same and isinstance(ident_meta, bytes) \
-                and len(ident_meta) == 4 else ident
+            # the engines overwrite it (SF_MD4, SF_MDR); we write the file's magic, or keep
+            # what a file of the same format had
+            ident = m.metadata.get("ident")
+            surface["ident"] = ident if same_format and isinstance(ident, bytes) \
+                and len(ident) == 4 else MAGIC[format]
             surfaces.append(surface)
             skinned.append(parts)
         lod_data.append({"surfaces": surfaces})
 
-    name = scene.metadata.get("name") or skeleton.name or \
-        (scene.nodes[0].name if scene.nodes else "") or format
+    name = scene.metadata.get("name")
+    if not isinstance(name, str):
+        name = skeleton.name or (scene.nodes[0].name if scene.nodes else "") or format
     data = {"name": _fixed(name, 64, "/name")}
-    frame_dt = {"md4": "md4Frame_t", "mdr": "mdrCompFrame_t" if compressed else "mdrFrame_t"}[format]
-    schema = __import__(f"modelgram.schemas.{format}", fromlist=[frame_dt])
-    records = np.zeros(len(frames), dtype_of(getattr(schema, frame_dt), {"num_bones": num_bones}))
+    record = md4_schema.md4Frame_t if format == "md4" else \
+        mdr_schema.mdrCompFrame_t if compressed else mdr_schema.mdrFrame_t
+    records = np.zeros(len(frames), dtype_of(record, {"num_bones": num_bones}))
     boxes = scene.metadata.get(STORED_FRAMES)
     if kept and all(part[5] for part in skinned) and isinstance(boxes, np.ndarray) \
-            and boxes.shape == (len(frames),) and boxes.dtype.names == ("bounds", "local_origin", "radius"):
+            and boxes.shape == (len(frames),) \
+            and boxes.dtype.names == ("bounds", "local_origin", "radius"):
         # Nothing moved: the frames keep the bounds the file declared.
         records["bounds"], records["local_origin"], records["radius"] = \
             boxes["bounds"], boxes["local_origin"], boxes["radius"]
@@ -319,17 +327,20 @@ def _lods(scene: Scene, all_lods: bool) -> list[tuple[int, list[tuple[int, Mesh]
 
 
 def _skeleton(scene: Scene, meshes: list[Mesh]) -> tuple[Skeleton, int]:
+    """The skeleton the meshes' skins use; one identity bone "root" (index -1) when no mesh
+    has a skin. Meshes without a skin ride on bone 0."""
     used = {m.skin.skeleton for m in meshes if m.skin is not None}
     if len(used) > 1:
         raise UnsupportedOperation(f"md4 and MDR have one skeleton; the meshes use skeletons "
                                    f"{sorted(used)}")
-    index = used.pop() if used else 0
-    if index < len(scene.skeletons) and scene.skeletons[index].bones:
-        return scene.skeletons[index], index
-    if used or any(m.skin is not None for m in meshes):
-        raise BuildError(f"the meshes' skins use skeleton {index}, which the scene does not have",
-                         path=f"/skeletons/{index}")
-    return Skeleton(scene.metadata.get("name") or "", [Bone("root", -1, np.eye(4))]), -1
+    if not used:
+        name = scene.metadata.get("name")
+        return Skeleton(name if isinstance(name, str) else "", [Bone("root", -1, np.eye(4))]), -1
+    index = used.pop()
+    if not 0 <= index < len(scene.skeletons) or not scene.skeletons[index].bones:
+        raise BuildError(f"the meshes' skins use skeleton {index}, which the scene does not have "
+                         "(or which has no bones)", path=f"/skeletons/{index}")
+    return scene.skeletons[index], index
 
 
 def _frames(scene: Scene, skeleton: Skeleton, sk: int, bind: np.ndarray) -> np.ndarray:
@@ -359,7 +370,7 @@ def _frames(scene: Scene, skeleton: Skeleton, sk: int, bind: np.ndarray) -> np.n
             t = _sample(c.times, c.translations, times, t0)
             r = _sample_rotation(c.times, c.rotations, times, r0)
             s = _sample(c.times, c.scales, times, s0)
-            local[:, :3, :3] = quaternion_to_matrix(r) * s[:, None, :]
+            local[:, :3, :3] = matrices_from_quaternions(r) * s[:, None, :]
             local[:, :3, 3] = t
         p = parents[b]
         model[:, b] = local if p < 0 else model[:, p] @ local
@@ -412,8 +423,9 @@ def _sample_rotation(key_times, values, times, default) -> np.ndarray:
 
 
 def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int):
-    """The surface dict of one mesh, and (joints, weights, offsets) of its weights for the
-    frame bounds."""
+    """The surface dict of one mesh, and what the frame bounds need: the written weights'
+    joints, weights, offsets and vertices, the vertex count, and whether the offsets were the
+    stored ones."""
     where = f"/meshes/{index}"
     if m.primitive != "triangles" or m.face_sizes is not None or m.faces.ndim != 2 \
             or m.faces.shape[1] != 3:
@@ -427,21 +439,21 @@ def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int
         raise BuildError(f"mesh {index} ({m.name!r}) has positions that are not finite",
                          path=f"{where}/positions")
     if m.skin is not None:
-        joints = np.asarray(m.skin.joints, np.int64).reshape(n, -1)
-        weights = np.asarray(m.skin.weights, np.float64).reshape(n, -1)
-        if joints.shape != weights.shape:
+        joints = np.asarray(m.skin.joints, np.int64)
+        weights = np.asarray(m.skin.weights, np.float64)
+        joints, weights = (a.reshape(n, 1) if a.ndim == 1 else a for a in (joints, weights))
+        if joints.shape != weights.shape or len(joints) != n or joints.ndim != 2:
             raise BuildError(f"mesh {index} skin joints {joints.shape} and weights {weights.shape} "
-                             "differ in shape", path=f"{where}/skin")
+                             f"must both be ({n}, k)", path=f"{where}/skin")
         if joints.size and (joints.min() < 0 or joints.max() >= num_bones):
             raise BuildError(f"mesh {index} skin joints index bones outside 0..{num_bones - 1}",
                              path=f"{where}/skin/joints")
-    else:
+    if m.skin is None or joints.shape[1] == 0:
         joints, weights = np.zeros((n, 1), np.int64), np.ones((n, 1))
     used = weights != 0
     lonely = ~used.any(axis=1)              # no weight at all: all on its first slot's bone
     used[lonely, 0] = True
     weights = np.where(lonely[:, None] & (np.arange(weights.shape[1]) == 0), 1.0, weights)
-    k = joints.shape[1]
 
     m_bind = bind[joints]                                                # (n, k, 4, 4)
     offsets = _stored_offsets(m, joints, weights, m_bind, positions)
@@ -451,11 +463,10 @@ def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int
         offsets = np.einsum("nkij,nj->nki", np.linalg.inv(m_bind), homogeneous)[..., :3]
     normals = _file_normals(m, joints, weights, m_bind, positions)
 
-    uv = m.texcoords[0][:, :2].astype(np.float64) if m.texcoords else np.zeros((n, 2))
     verts = np.zeros(n, [("normal", "<f4", (3,)), ("tex_coords", "<f4", (2,)),
                          ("num_weights", "<i4")])
     verts["normal"] = normals
-    verts["tex_coords"] = np.stack([uv[:, 0], 1 - uv[:, 1]], axis=1)
+    verts["tex_coords"] = _file_tex_coords(m, n)
     verts["num_weights"] = used.sum(axis=1)
     items = np.zeros(int(used.sum()), [("bone_index", "<i4"), ("bone_weight", "<f4"),
                                        ("offset", "<f4", (3,))])
@@ -466,7 +477,7 @@ def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int
     surface = {"name": _fixed(m.name, 64, f"{where}/name"),
                "shader": _fixed(_shader(scene, m), 64, f"{where}/material"),
                "shader_index": 0, "verts": verts, "weights": items, "triangles": triangles,
-               "bone_references": np.unique(joints[used]).astype("<i4")}
+               "bone_references": _bone_references(m, joints[used], num_bones)}
     owner = np.nonzero(used)[0]
     return surface, (joints[used], weights[used], offsets[used].astype(np.float32), owner, n, kept)
 
@@ -476,7 +487,7 @@ def _stored_offsets(m, joints, weights, m_bind, positions):
     stored = m.attributes.get(OFFSETS_ATTRIBUTE)
     if stored is None or np.shape(stored) != (len(positions), 3 * joints.shape[1]):
         return None
-    offsets = np.asarray(stored, np.float64).reshape(len(positions), -1, 3)
+    offsets = np.asarray(stored, np.float64).reshape(len(positions), joints.shape[1], 3)
     points = np.einsum("nkij,nkj->nki", m_bind[..., :3, :3], offsets) + m_bind[..., :3, 3]
     skinned = np.einsum("nk,nki->ni", weights, points)
     scale = max(1.0, float(np.abs(positions).max(initial=0)))
@@ -497,6 +508,32 @@ def _file_normals(m, joints, weights, m_bind, positions) -> np.ndarray:
         if np.allclose(again, _unit(wanted), rtol=0, atol=1e-5):
             return stored
     return _unit(np.einsum("nij,nj->ni", np.linalg.pinv(blend), wanted))
+
+
+def _file_tex_coords(m: Mesh, n: int) -> np.ndarray:
+    """(s, t) = (u, 1 - v); the stored ones while they still give the mesh's texcoords."""
+    if not m.texcoords:
+        return np.zeros((n, 2), np.float32)
+    uv = m.texcoords[0][:, :2].astype(np.float32)
+    st = np.stack([uv[:, 0], 1 - uv[:, 1]], axis=1)
+    stored = m.attributes.get(TEXCOORDS_ATTRIBUTE)
+    if stored is not None and np.shape(stored) == (n, 2):
+        stored = np.asarray(stored, np.float32)
+        again = np.stack([stored[:, 0], 1 - stored[:, 1]], axis=1)
+        if np.array_equal(again, uv):
+            return stored
+    return st
+
+
+def _bone_references(m: Mesh, used: np.ndarray, num_bones: int) -> np.ndarray:
+    """The bones the surface's weights use, in order; the stored list (its order, extra bones)
+    while it still names every bone used and nothing outside the skeleton."""
+    stored = m.metadata.get("bone_references")
+    if stored is not None:
+        stored = np.asarray(stored, np.int64).ravel()
+        if np.all((stored >= 0) & (stored < num_bones)) and np.all(np.isin(used, stored)):
+            return stored.astype("<i4")
+    return np.unique(used).astype("<i4")
 
 
 def _shader(scene: Scene, m: Mesh) -> str:
@@ -545,8 +582,9 @@ def _compress(m34: np.ndarray) -> np.ndarray:
     r = m34[..., :, :3].reshape(m34.shape[:-2] + (9,)) / MC_SCALE_ROTATION
     codes = np.rint(np.concatenate([t, r], axis=-1)) + 32768
     if np.any(codes < 0) or np.any(codes > 65535) or not np.all(np.isfinite(codes)):
-        raise LimitError("MDR compressed frames hold translations within +-512 and matrix entries "
-                         "within +-1.00003; a bone matrix is outside", path="/comp_frames")
+        raise LimitError("MDR compressed frames hold translations in -512 .. 511.98 and rotation "
+                         "entries in -1.00006 .. 1.00003; a bone matrix is outside",
+                         path="/comp_frames")
     return codes.astype(np.uint16)
 
 
