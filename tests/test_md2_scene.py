@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import modelgram
+import shapes
 from modelgram.runtime import registry
 from modelgram.runtime.binary import decode_runs
 from modelgram.runtime.errors import LimitError, ModelgramError, UnsupportedOperation
@@ -47,19 +48,9 @@ def impasse():
 def torus(rows=10, cols=14, frames=3, normals=True) -> Scene:
     """A UV-mapped torus with both seams duplicated (so welding has work to do), its corners
     counter-clockwise seen from outside, and `frames` distinct morph targets."""
-    j, i = np.meshgrid(np.arange(rows + 1), np.arange(cols + 1), indexing="ij")
-    # Angles from the wrapped index, so seam duplicates get bit-identical positions.
-    a_u = 2 * np.pi * (i % cols) / cols
-    a_v = 2 * np.pi * (j % rows) / rows
-    ring = 3 + np.cos(a_v)
-    base = np.stack([ring * np.cos(a_u), ring * np.sin(a_u), np.sin(a_v)], -1).reshape(-1, 3)
-    normal = np.stack([np.cos(a_v) * np.cos(a_u), np.cos(a_v) * np.sin(a_u), np.sin(a_v)],
-                      -1).reshape(-1, 3)
-    uv = np.stack([i / cols, j / rows], -1).reshape(-1, 2)
-    a = (j[:-1, :-1] * (cols + 1) + i[:-1, :-1]).ravel()
-    b, c, d = a + 1, a + cols + 2, a + cols + 1
-    faces = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
-    bulge = np.sin(a_u).reshape(-1, 1)
+    t = shapes.torus(rows, cols)
+    base, normal, uv, faces = t.positions, t.normals, t.uvs, t.faces
+    bulge = np.sin(t.angle_u).reshape(-1, 1)
     targets = [MorphTarget(f"bend{k + 1}", base * (1 + 0.1 * k * bulge) + [k, 0.5 * k, 0],
                            normal if normals else None) for k in range(frames)]
     mesh = Mesh("torus", base, faces, normals=normal if normals else None, texcoords=[uv],

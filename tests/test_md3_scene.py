@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import modelgram
+import shapes
 from modelgram.runtime import registry
 from modelgram.runtime.decode import (
     latlong_normals, matrices_from_quaternions, quaternions_from_matrices, rotations_and_scales,
@@ -91,17 +92,8 @@ def ribbon(num_vertices: int, num_faces: int | None = None, frames: int = 1) -> 
 def torus(rows=8, cols=12, frames=3, normals=True) -> Scene:
     """A UV-mapped torus with both seams duplicated, counter-clockwise from outside, `frames`
     morph targets, a material, and two tags of which one moves."""
-    j, i = np.meshgrid(np.arange(rows + 1), np.arange(cols + 1), indexing="ij")
-    a_u = 2 * np.pi * (i % cols) / cols
-    a_v = 2 * np.pi * (j % rows) / rows
-    ring = 3 + np.cos(a_v)
-    base = np.stack([ring * np.cos(a_u), ring * np.sin(a_u), np.sin(a_v)], -1).reshape(-1, 3)
-    normal = np.stack([np.cos(a_v) * np.cos(a_u), np.cos(a_v) * np.sin(a_u), np.sin(a_v)],
-                      -1).reshape(-1, 3)
-    uv = np.stack([i / cols, j / rows], -1).reshape(-1, 2)
-    a = (j[:-1, :-1] * (cols + 1) + i[:-1, :-1]).ravel()
-    b, c, d = a + 1, a + cols + 2, a + cols + 1
-    faces = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+    t = shapes.torus(rows, cols)
+    base, normal, uv, faces = t.positions, t.normals, t.uvs, t.faces
     targets = [MorphTarget(f"bend{k + 1}", base * (1 + 0.1 * k) + [k, 0, 0],
                            normal if normals else None) for k in range(frames)]
     mesh = Mesh("torus", base, faces, normals=normal if normals else None, texcoords=[uv],
