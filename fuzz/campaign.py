@@ -8,8 +8,15 @@ For every input made from a source file (the file itself, its prefixes, random m
   bytes it would not write itself, so this holds for any readable input;
 * `modelgram.validate(data)` returns a report, never raises, and reports STRUCT_UNREADABLE
   exactly when parse refused the input;
+* none of it warns (numpy's "invalid value" on a signalling NaN, say): a warning is noise to
+  the user, and an exception under `-W error`;
 * nothing takes longer than `slow_seconds` or allocates more than `memory_limit`: tracemalloc
   measures a sample of the inputs exactly, the process's peak RSS is watched on all of them.
+
+Truncations include every header and block boundary of the parsed source (chain elements',
+such as md3 surfaces, too). Half the integer mutations hit a header field of some section
+(`header_fields`): counts that lie (num_surfaces), chains that break (a surface's ofs_end a
+little off, 0 or negative), offsets that point before their section.
 
 Anything else is a failure, saved with its input so it can be replayed alone:
 
@@ -29,14 +36,17 @@ import sys
 import time
 import tracemalloc
 import traceback
+import warnings
 from collections import Counter
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Sequence
 
 import construct as cs
 
 from modelgram.runtime import registry
+from modelgram.runtime.binary import Section
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.validate import validate
 
@@ -63,7 +73,7 @@ class Hang(BaseException):
 @dataclass
 class Failure:
     kind: str           # foreign-exception, unlocated-error, rebuild, roundtrip, validate-raised,
-                        # inconsistent, hang, slow, memory
+                        # inconsistent, warning, hang, slow, memory
     label: str          # how the input was made from the source
     detail: str
     data: bytes = field(default=b"", repr=False)
@@ -136,15 +146,26 @@ class CampaignResult:
 # ---------------------------------------------------------------------------------------------
 # inputs
 
-def mutate(rng: random.Random, data: bytes, *, header_size: int = 0,
+@dataclass(frozen=True)
+class HeaderField:
+    """An integer field of a section header, located in one file."""
+
+    offset: int         # in the file
+    size: int           # bytes
+    signed: bool
+    path: str           # JSON pointer: /surfaces/0/ofs_end
+
+
+def mutate(rng: random.Random, data: bytes, *, fields: Sequence[HeaderField] = (),
            byteorder: str = "little") -> tuple[bytes, str]:
-    """1 to 3 random edits of `data`, and what they were."""
+    """1 to 3 random edits of `data`, and what they were. `fields` are the integer header
+    fields of the source (`header_fields`): half of the integer edits hit one of them."""
     buf = bytearray(data)
-    done = [_edit(rng, buf, header_size, byteorder) for _ in range(rng.randint(1, 3))]
+    done = [_edit(rng, buf, fields, byteorder) for _ in range(rng.randint(1, 3))]
     return bytes(buf), "; ".join(done)
 
 
-def _edit(rng, buf: bytearray, header_size: int, byteorder: str) -> str:
+def _edit(rng, buf: bytearray, fields: Sequence[HeaderField], byteorder: str) -> str:
     if len(buf) < 4:
         buf.append(rng.randrange(256))
         return "append a byte"
@@ -158,11 +179,10 @@ def _edit(rng, buf: bytearray, header_size: int, byteorder: str) -> str:
         buf[pos] = value
         return f"byte {pos} = 0x{value:02x}"
     if op == "int":
-        # Half of them hit the header, aligned: that is where counts and offsets live.
-        if header_size >= 4 and rng.random() < 0.5:
-            pos = rng.randrange(0, min(header_size, len(buf)) - 3, 4)
-        else:
-            pos = rng.randrange(len(buf) - 3)
+        usable = [f for f in fields if f.offset + f.size <= len(buf)]
+        if usable and rng.random() < 0.5:
+            return _edit_field(rng, buf, rng.choice(usable), byteorder)
+        pos = rng.randrange(len(buf) - 3)
         value = rng.choice(INTERESTING_INTS + (len(buf), len(buf) + 1, rng.randrange(-2**31, 2**31)))
         buf[pos:pos + 4] = value.to_bytes(4, byteorder, signed=True)
         return f"int32 {value} at {pos}"
@@ -181,36 +201,104 @@ def _edit(rng, buf: bytearray, header_size: int, byteorder: str) -> str:
     return f"copy {n} bytes from {start} to {dest}"
 
 
+def _edit_field(rng, buf: bytearray, f: HeaderField, byteorder: str) -> str:
+    """A count, offset or size that lies: an interesting value, a little off the true one (a
+    chain's next element inside the previous one), or its negation (an offset before its
+    section)."""
+    raw = bytes(buf[f.offset:f.offset + f.size])
+    current = int.from_bytes(raw, byteorder, signed=f.signed)
+    value = rng.choice(INTERESTING_INTS + (len(buf), len(buf) + 1, -current,
+                                           *(current + d for d in (-8, -4, -1, 1, 4, 8))))
+    bits = 8 * f.size
+    value &= (1 << bits) - 1                      # what the field's bytes can hold
+    if f.signed and value >= 1 << (bits - 1):
+        value -= 1 << bits
+    buf[f.offset:f.offset + f.size] = value.to_bytes(f.size, byteorder, signed=f.signed)
+    return f"{f.path} = {value} (was {current}, at {f.offset})"
+
+
+def _sections(spec, data: bytes):
+    """(pointer, section, section data, file offset) of every section of a binary file as the
+    engine reads it: the root, then each chain element. Just the root's header (with no data)
+    when the file does not parse; nothing for formats without sections."""
+    grammar = spec.grammar
+    if not isinstance(grammar, Section):
+        return []
+    try:
+        with warnings.catch_warnings():     # as a foreign exception, the checker's to report
+            warnings.simplefilter("ignore")
+            doc = spec.parse(data)
+    except Exception:
+        return [("", grammar, None, 0)]
+    out = []
+
+    def walk(section, values, ptr):
+        out.append((ptr, section, values, doc.meta["bases"][ptr]))
+        for chain in section.chains():
+            for i, element in enumerate(values[chain.name]):
+                walk(chain.section, element, f"{ptr}/{chain.name}/{i}")
+
+    walk(grammar, doc.data, "")
+    return out
+
+
+def header_fields(spec, data: bytes) -> list[HeaderField]:
+    """The integer header fields of every section of `data` (md3: the model's header and each
+    surface's): where counts, offsets and sizes live."""
+    out = []
+    for ptr, section, _, base in _sections(spec, data):
+        pos = base
+        for sc in section.header.subcons:
+            con = _format_field(sc)
+            code = con.fmtstr[-1] if con is not None else ""
+            if code and code in "bhilqBHILQ":
+                out.append(HeaderField(pos, sc.sizeof(), code.islower(), f"{ptr}/{sc.name}"))
+            pos += sc.sizeof()
+    return out
+
+
+def block_edges(spec, data: bytes) -> set[int]:
+    """Where every section's header and every block of the parsed `data` start and end."""
+    edges = set()
+    for _, section, values, base in _sections(spec, data):
+        edges |= {base, base + section.header_size}
+        for b in section.plain_blocks() if values is not None else ():
+            ofs, arr = values[b.offset], values[b.name]
+            if not arr.size or (b.negative_offset and ofs >= 0):
+                continue
+            start = base + (-ofs if b.negative_offset else ofs)
+            items = values[b.variable.items].nbytes if b.variable else 0   # md4's weights
+            edges |= {start, start + arr.nbytes + items}
+    return edges
+
+
 def truncation_points(spec, data: bytes, truncations, rng: random.Random) -> list[int]:
-    """Prefix lengths to try: all of them, or N of them that include every block boundary
-    (and one byte either side) of the parsed original."""
+    """Prefix lengths to try: all of them, or N of them that include every header and block
+    boundary (and one byte either side) of the parsed original, chain elements' included."""
     if truncations == "all":
         return list(range(len(data)))
     n = int(truncations)
     if n <= 0:
         return []
     marks = {0, 1}
-    grammar = spec.grammar
-    marks |= {getattr(grammar, "header_size", 0) + d for d in (-1, 0, 1)}
-    try:
-        doc = spec.parse(data)
-        for b in getattr(grammar, "blocks", ()):
-            start = doc.data[b.offset]
-            for edge in (start, start + doc.data[b.name].nbytes):
-                marks |= {edge - 1, edge, edge + 1}
-    except ModelgramError:
-        pass
+    for edge in block_edges(spec, data):
+        marks |= {edge - 1, edge, edge + 1}
     points = sorted(p for p in marks if 0 <= p < len(data))[:n]
     rest = sorted(set(range(len(data))) - set(points))
     return sorted(points + rng.sample(rest, min(len(rest), n - len(points))))
 
 
+def _format_field(con) -> cs.FormatField | None:
+    """The plain number a header field is, under its names and wrappers (Expect)."""
+    while not isinstance(con, cs.FormatField) and hasattr(con, "subcon"):
+        con = con.subcon
+    return con if isinstance(con, cs.FormatField) else None
+
+
 def _byteorder(grammar) -> str:
     for sc in getattr(getattr(grammar, "header", None), "subcons", ()):
-        con = sc.subcon
-        while not isinstance(con, cs.FormatField) and hasattr(con, "subcon"):
-            con = con.subcon
-        if isinstance(con, cs.FormatField):
+        con = _format_field(sc)
+        if con is not None:
             return "big" if con.fmtstr[0] == ">" else "little"
     return "little"
 
@@ -290,8 +378,13 @@ class _Checker:
         with allocation_peak(enabled=traced) as peak:
             start = time.perf_counter()
             try:
-                with _deadline(self.hang_seconds):
+                with _deadline(self.hang_seconds), warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
                     self._exercise(data, label)
+                # A warning reaches the user as noise, and as an exception under -W error.
+                for w in {(w.category.__name__, str(w.message), w.filename, w.lineno)
+                          for w in caught}:
+                    self.fail("warning", label, "{}: {} ({}:{})".format(*w), data)
             except Hang:
                 self.fail("hang", label, f"interrupted after {self.hang_seconds} s", data)
             elapsed = time.perf_counter() - start
@@ -390,14 +483,14 @@ def run(source, mutations: int = 10000, truncations="all", seed: int = 0, *,
                        hang_seconds=hang_seconds, memory_limit=memory_limit,
                        memory_sample=memory_sample)
     rng = random.Random(seed)
-    header_size = getattr(spec.grammar, "header_size", 0)
+    fields = header_fields(spec, data)
     byteorder = _byteorder(spec.grammar)
     started = time.perf_counter()
     checker.check(data, "the file itself")
     for cut in truncation_points(spec, data, truncations, rng):
         checker.check(data[:cut], f"truncated to {cut} bytes")
     for i in range(mutations):
-        mutated, how = mutate(rng, data, header_size=header_size, byteorder=byteorder)
+        mutated, how = mutate(rng, data, fields=fields, byteorder=byteorder)
         checker.check(mutated, f"mutation {i}: {how}")
     result.seconds = time.perf_counter() - started
     return result

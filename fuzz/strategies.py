@@ -23,7 +23,9 @@ drawn top-down, one section at a time (`_section`):
 4. blocks: records of the block's numpy dtype (`dtype_of`) in the shape of its counts, each
    scalar record field drawn as one column; one of two blocks sharing an offset field
    (a negative-offset alternative, MDR's compressed frames) is drawn, the other left empty;
-   run lists are drawn as well-formed runs; chain elements are drawn as sections of their own.
+   records that own a varying number of items (md4's vertices and their weights) get a count
+   of items each, and the items of all of them in one array; run lists are drawn as
+   well-formed runs; chain elements are drawn as sections of their own.
 
 The rules narrow what is drawn:
 
@@ -34,6 +36,7 @@ The rules narrow what is drawn:
     Finite(block, f)                finite floats
     Terminated(block, f)            a NUL within the width
     RunListWalk(runlist, i, bound)  a well-formed run list whose item field i is < bound
+    WeightSum(block, n, items, f)   each record owns at least one item; their f sum to 1
     Const / Expect                  their one value
 
 Derived fields are never drawn: `canonical_layout` computes them for the canonical layout
@@ -66,7 +69,7 @@ from modelgram.runtime.binary import (
 )
 from modelgram.runtime.document import Document
 from modelgram.runtime.rules import (
-    Equals, Finite, IndexRange, Limit, Positive, RunListWalk, Terminated,
+    Equals, Finite, IndexRange, Limit, Positive, RunListWalk, Terminated, WeightSum,
 )
 
 # A limit of at most this many records is cheap enough for edge mode to draw exactly
@@ -139,6 +142,9 @@ class SectionModel:
         plain = section.plain_blocks()
         self.alternatives = {b.offset: [o for o in plain if o.offset == b.offset]
                              for b in plain if b.negative_offset}
+        # items array (the document key of a variable record's items) -> the owning block
+        self.owners = {b.variable.items: b for b in plain if b.variable}
+        self.weights: dict[str, WeightSum] = {}   # owning block -> the rule weighing its items
         self.limits: list[Limit] = []             # active in the profile
         self.upper: dict[str, int] = {}           # field -> largest value the limits allow
         self.positive: set[str] = set()
@@ -164,6 +170,8 @@ class SectionModel:
         elif isinstance(rule, RunListWalk):
             self.runlists[rule.runlist.block] = rule.runlist
             self.items.setdefault(rule.runlist.block, FieldRules()).bounds[rule.index] = rule.bound
+        elif isinstance(rule, WeightSum):
+            self.weights[rule.block] = rule
         else:
             # Drawing past a rule would make "valid" documents that are not.
             raise TypeError(f"no strategy knows how to satisfy {rule!r}")
@@ -177,7 +185,7 @@ class SectionModel:
         self.bounds_on: dict[str, list] = {}
         for name, rules in self.fields.items():
             if name is not None and rules.bounds:
-                for c in self.section.block(name).counts:
+                for c in self.block_of(name).counts:
                     self.bounds_on.setdefault(c, []).extend(rules.bounds.values())
         bounds = {b for bs in self.bounds_on.values() for b in bs if isinstance(b, str)}
         # A bound of records that must exist (a Positive count) must leave them a valid index.
@@ -200,6 +208,10 @@ class SectionModel:
 
     def rules_of(self, block) -> FieldRules:
         return self.fields.get(block, FieldRules())
+
+    def block_of(self, name: str) -> Block:
+        """The block of a rule's `block`: a block's name, or a variable record's items."""
+        return self.owners.get(name) or self.section.block(name)
 
     def child(self, chain: Chain) -> str:
         return f"{self.path}/{chain.name}" if self.path else chain.name
@@ -224,7 +236,8 @@ class SectionModel:
         return 0.0 if dt.kind == "f" else b"\0" * dt.itemsize
 
     def record_dtype(self, block: Block, sizes: dict) -> np.dtype:
-        return dtype_of(block.record, sizes)
+        """The block's records (their fixed part, for records owning items)."""
+        return self.section.record_dtype(block, sizes)
 
     def shape(self, block: Block, sizes: dict, present: dict) -> tuple[int, ...]:
         """The block's shape from its counts; a left-out alternative has no records."""
@@ -262,10 +275,6 @@ class Model:
         except KeyError:
             raise TypeError(f"{self.spec.id} has no section {within!r} "
                             f"(it has {', '.join(map(repr, self.sections))})") from None
-
-    @property
-    def active_limits(self) -> list[Limit]:
-        return [r for sm in self.sections.values() for r in sm.limits]
 
 
 def _section_kinds(section: Section, path: str = "") -> Iterator[tuple[str, Section]]:
@@ -405,6 +414,43 @@ def _run_list(draw, sm: SectionModel, block: Block, resolve: Resolve, cap: int, 
     return np.concatenate(words).astype(dtype_of(block.record))
 
 
+@st.composite
+def _variable_records(draw, sm: SectionModel, block: Block, n: int, sizes: dict,
+                      resolve: Resolve, cap: int, edge: bool):
+    """Records owning a varying number of items (md4's vertices and their weights): the fixed
+    parts, each with its count of items (at least one where a WeightSum rule weighs them),
+    and the items of all of them, in order; weighed items get weights that sum to 1."""
+    var = block.variable
+    rule = sm.weights.get(block.name)
+    fixed = draw(records(sm.rules_of(block.name), sm.record_dtype(block, sizes), n, resolve, edge))
+    counts = np.array(draw(st.lists(st.integers(1 if rule else 0, cap), min_size=n, max_size=n)),
+                      np.int64)
+    fixed[var.count] = counts
+    total = int(counts.sum())
+    items = draw(records(sm.rules_of(var.items), dtype_of(var.item), total, resolve, edge))
+    if rule:
+        raw = np.array(draw(st.lists(st.floats(0, 1, width=32), min_size=total, max_size=total)),
+                       np.float64)
+        owner = np.repeat(np.arange(n), counts)
+        firsts = np.cumsum(counts) - counts
+        raw[firsts[np.bincount(owner, raw, minlength=n) == 0]] = 1.0
+        column(items, rule.field)[...] = raw / np.bincount(owner, raw, minlength=n)[owner]
+    return fixed, items
+
+
+def _with_minimal_items(sm: SectionModel, block: Block, fixed: np.ndarray, items: np.ndarray,
+                        kept: int) -> tuple[np.ndarray, np.ndarray]:
+    """`fixed` records of which the first `kept` own `items`; the others get the fewest items
+    that are valid: one of weight 1 where a WeightSum rule weighs them, none otherwise."""
+    var, rule = block.variable, sm.weights.get(block.name)
+    fixed = fixed.copy()
+    fixed[var.count][kept:] = 1 if rule else 0
+    new = np.zeros(len(fixed) - kept if rule else 0, dtype_of(var.item))
+    if rule:
+        column(new, rule.field)[...] = 1
+    return fixed, np.concatenate([items, new])
+
+
 # ---------------------------------------------------------------------------------------------
 # documents
 
@@ -448,6 +494,9 @@ def _section(draw, model: Model, sm: SectionModel, root: dict | None, cap: int, 
                                   for _ in range(values[item.count])]
         elif item.name in sm.runlists:
             content[item.name] = draw(_run_list(sm, item, resolve, cap, edge))
+        elif item.variable:
+            content[item.name], content[item.variable.items] = draw(_variable_records(
+                sm, item, values[item.count], values, resolve, cap, edge))
         else:
             content[item.name] = draw(records(sm.rules_of(item.name),
                                               sm.record_dtype(item, values),
@@ -526,7 +575,7 @@ def canonical_layout(section: Section, data: dict, base: int = 0) -> dict:
             out[item.offset] = -pos
         else:
             out.setdefault(item.offset, 0)      # its plain alternative, if any, says where
-        pos += arr.nbytes
+        pos += arr.nbytes + (data[item.variable.items].nbytes if item.variable else 0)
     if section.end:
         out[section.end] = pos
     if section.back:
@@ -554,7 +603,8 @@ def minimal_document(fmt, *, profile: str | None = None, within: str = "", **val
         minimal_document("md3", within="surfaces", num_verts=1000, **{"/num_surfaces": 2})
 
     Every record is zero, which every rule accepts: index 0 is below any bound of at least 1
-    (a bound of records that exist is at least 1), 0.0 is finite, b"" is terminated."""
+    (a bound of records that exist is at least 1), 0.0 is finite, b"" is terminated; records
+    whose items a WeightSum rule weighs own one item of weight 1."""
     model = _model(fmt, profile)
     target = model.section(within)
     at_root = {k.lstrip("/"): v for k, v in values.items() if k.startswith("/") or not within}
@@ -565,7 +615,16 @@ def minimal_document(fmt, *, profile: str | None = None, within: str = "", **val
             where = f" in {sm.path}" if sm.path else ""
             raise TypeError(f"{model.spec.id}: cannot set {', '.join(sorted(unknown))}{where} "
                             f"(settable: {', '.join(sm.sizes + sm.free)})")
-    return _document(model, _minimal(model, model.root, None, at_root, within, at_target))
+    # Records in a chain element may index into the file header's counts (md4's weights,
+    # below /num_bones): raise those to 1 too, and lay the document out again.
+    while True:
+        data = canonical_layout(model.grammar,
+                                _minimal(model, model.root, None, at_root, within, at_target))
+        short = {name: 1 for name in _bounds_at_zero(model, data)
+                 if name not in at_root and name in model.root.order}
+        if not short:
+            return Document(model.spec.id, data)
+        at_root = {**at_root, **short}
 
 
 def _minimal(model: Model, sm: SectionModel, root: dict | None, given: dict, within: str,
@@ -593,7 +652,7 @@ def _minimal(model: Model, sm: SectionModel, root: dict | None, given: dict, wit
     while raised:
         raised = False
         for block, rules in sm.fields.items():
-            if block is None or not all(values[c] for c in sm.section.block(block).counts):
+            if block is None or not all(values[c] for c in sm.block_of(block).counts):
                 continue
             for bound in rules.bounds.values():
                 if isinstance(bound, str) and bound in values and bound not in fixed \
@@ -610,6 +669,10 @@ def _minimal(model: Model, sm: SectionModel, root: dict | None, given: dict, wit
                                   for _ in range(values[item.count])]
         elif item.name in sm.runlists:
             content[item.name] = np.zeros(1, dtype_of(item.record))   # the terminating 0
+        elif item.variable:
+            content[item.name], content[item.variable.items] = _with_minimal_items(
+                sm, item, np.zeros(values[item.count], sm.record_dtype(item, values)),
+                np.zeros(0, dtype_of(item.variable.item)), 0)
         else:
             content[item.name] = np.zeros(sm.shape(item, values, present),
                                           sm.record_dtype(item, values))
@@ -675,7 +738,13 @@ def _set(model: Model, sm: SectionModel, element: dict, name: str, value: int, r
         shape = tuple(value if c == name else n for c, n in zip(b.counts, arr.shape))
         if _absent(sm.section, b, element):
             shape = (0,) + shape[1:]
-        element[b.name] = _resized(arr, shape, dtype)
+        if b.variable:          # kept records keep their items, new ones get minimal ones
+            kept = min(len(arr), shape[0])
+            items = element[b.variable.items][:int(arr[b.variable.count][:kept].sum())]
+            element[b.name], element[b.variable.items] = _with_minimal_items(
+                sm, b, _resized(arr, shape, dtype), items, kept)
+        else:
+            element[b.name] = _resized(arr, shape, dtype)
     return True
 
 
@@ -698,19 +767,28 @@ def _tree_copy(data):
     return data
 
 
+def _bounds_at_zero(model: Model, data: dict) -> set[str]:
+    """File header fields ("/name" bounds) of 0 that records in some section index below."""
+    return {b[1:] for b in _indexing_below_zero(model, data)
+            if isinstance(b, str) and b.startswith("/")}
+
+
 def _indexes_below_zero(model: Model, data: dict) -> bool:
     """Whether records exist that index below a bound of 0 (so no value of theirs is valid)."""
+    return bool(_indexing_below_zero(model, data))
+
+
+def _indexing_below_zero(model: Model, data: dict) -> list:
+    out = []
     for sm in model.sections.values():
         for _, element in elements_of(data, sm.path):
-            def bad(bounds):
-                return any(_lookup(b, element, data) <= 0 for b in bounds.values())
-            if any(block is not None and element[block].size and bad(rules.bounds)
-                   for block, rules in sm.fields.items()):
-                return True
-            if any(len(element[block]) > 1 and bad(rules.bounds)
-                   for block, rules in sm.items.items()):
-                return True
-    return False
+            for block, rules in sm.fields.items():
+                if block is not None and element[block].size:
+                    out += [b for b in rules.bounds.values() if _lookup(b, element, data) <= 0]
+            for block, rules in sm.items.items():
+                if len(element[block]) > 1:       # more than the terminating 0
+                    out += [b for b in rules.bounds.values() if _lookup(b, element, data) <= 0]
+    return out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -758,6 +836,10 @@ def invalid_variants(doc: Document, fmt=None, *, profile: str | None = None
             for ptr, element in scopes[:1]:
                 yield from _broken_runs(model, doc, ptr, element, rule)
             continue
+        elif isinstance(rule, WeightSum):
+            yield from _first(rule.code + "_NEGATIVE", (_reweighed(model, doc, ptr, rule, True)
+                                                        for ptr, _ in scopes))
+            candidates = (_reweighed(model, doc, ptr, rule, False) for ptr, _ in scopes)
         else:
             continue
         yield from _first(rule.code, candidates)
@@ -794,6 +876,26 @@ def _with_first(model, doc, at, block, path, value: Callable) -> Document | None
         return None
     col.flat[0] = new
     return _replaced(model, doc, at, {block: arr})
+
+
+def _reweighed(model: Model, doc: Document, at: str, rule: WeightSum, negative: bool
+               ) -> Document | None:
+    """The first record's weights summing to about 2; or (`negative`) the first record with
+    two weights given one below 0 and the other more, so that they still sum to 1."""
+    element = _element_at(doc.data, at)
+    counts = element[rule.block][rule.count].astype(np.int64)
+    candidates = np.flatnonzero(counts >= (2 if negative else 1))
+    if not candidates.size:
+        return None
+    first = int(counts[:candidates[0]].sum())
+    items = element[rule.items].copy()
+    weights = column(items, rule.field)
+    if negative:
+        weights[first + 1] += weights[first] + 0.5
+        weights[first] = -0.5
+    else:
+        weights[first] += 1
+    return _replaced(model, doc, at, {rule.items: items})
 
 
 def _broken_runs(model: Model, doc: Document, at: str, element: dict, rule: RunListWalk

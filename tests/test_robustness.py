@@ -1,5 +1,6 @@
-"""Robustness (STYLE.md point 10): truncated, mutated and hostile md2 input gives findings or
-modelgram's own located error; never a foreign exception, a hang or a big allocation.
+"""Robustness (STYLE.md point 10): truncated, mutated and hostile md2 and md3 input gives
+findings or modelgram's own located error; never a foreign exception, a hang or a big
+allocation.
 
 A seeded sample of the fuzz campaign keeps this to seconds (`python -m modelgram.fuzz.campaign
 FILE` runs all of it). Inputs that once broke modelgram are kept in fuzz_regressions/, each
@@ -14,6 +15,7 @@ import struct
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import modelgram
@@ -24,13 +26,20 @@ from modelgram.runtime import binary, registry
 from modelgram.runtime.errors import ParseError
 
 SPEC = registry.get("md2")
+MD3 = registry.get("md3")
 CORPUS = Path(__file__).parents[2] / "shared" / "corpus"
 SAMPLES = {"faerie": CORPUS / "md2" / "assimp" / "faerie.md2",
-           "zero_numvertices": CORPUS / "md2" / "assimp" / "broken" / "malformed_zero_numvertices.md2"}
+           "zero_numvertices": CORPUS / "md2" / "assimp" / "broken" / "malformed_zero_numvertices.md2",
+           "watercan": CORPUS / "md3" / "kt_watercan" / "watercan.md3",            # 1 surface
+           "tplgun": CORPUS / "md3" / "unvanquished" / "lgun" / "tplgun.md3"}      # 2 surfaces
 REGRESSIONS = Path(__file__).parent / "fuzz_regressions"
 HEADER = {sc.name: 4 * i for i, sc in enumerate(SPEC.grammar.header.subcons)}   # 17 x int32
 MiB = 1 << 20
 SMALL_MD2 = SPEC.build(minimal_document(SPEC))       # 1 vertex, triangle, st and frame
+# 2 frames, 1 tag, 2 surfaces of 1 shader, 1 triangle, 2 vertices (xyznormals 2 x 2)
+SMALL_MD3 = MD3.build(minimal_document(MD3, within="surfaces", num_triangles=1, num_verts=2,
+                                       num_shaders=1, **{"/num_surfaces": 2, "/num_frames": 2,
+                                                         "/num_tags": 1}))
 
 
 def patched(data: bytes, **fields) -> bytes:
@@ -59,14 +68,42 @@ def test_campaign_sample_has_no_failures(name, tmp_path):
     assert result.parsed and sum(result.refused.values()), result.to_text()
 
 
-def test_truncation_sample_includes_every_block_boundary():
-    points = campaign.truncation_points(SPEC, SMALL_MD2, 20, random.Random(0))
-    doc = SPEC.parse(SMALL_MD2)
-    edges = {SPEC.grammar.header_size}
-    for b in SPEC.grammar.blocks:
-        edges |= {doc[b.offset], doc[b.offset] + doc[b.name].nbytes}
-    assert edges - {len(SMALL_MD2)} <= set(points)
-    assert len(points) == len(set(points)) == 20
+def _edges(section, data, base=0) -> set[int]:
+    """Header and block boundaries, walked from the document's offsets (chains: each element
+    at the previous one's start plus its end field)."""
+    out = {base, base + section.header_size}
+    for item in section.blocks:
+        if isinstance(item, binary.Chain):
+            start = base + data[item.offset]
+            for element in data[item.name]:
+                out |= _edges(item.section, element, start)
+                start += element[item.section.end]
+        else:
+            start = base + data[item.offset]
+            out |= {start, start + data[item.name].nbytes}
+    return out
+
+
+@pytest.mark.parametrize("spec, data", [(SPEC, SMALL_MD2), (MD3, SMALL_MD3)], ids=["md2", "md3"])
+def test_truncation_sample_includes_every_block_boundary(spec, data):
+    n = 60
+    points = campaign.truncation_points(spec, data, n, random.Random(0))
+    edges = _edges(spec.grammar, spec.parse(data).data)
+    assert edges - {len(data)} <= set(points)
+    assert len(points) == len(set(points)) == n
+
+
+def test_header_fields_of_every_section_are_mutation_targets():
+    fields = {f.path: f for f in campaign.header_fields(MD3, SMALL_MD3)}
+    doc = MD3.parse(SMALL_MD3)
+    second = doc["ofs_surfaces"] + doc["surfaces"][0]["ofs_end"]
+    assert fields["/num_surfaces"].offset == 84
+    assert fields["/surfaces/1/ofs_end"].offset == second + 104
+    assert {"/version", "/surfaces/0/num_frames", "/surfaces/1/ofs_xyznormals"} <= set(fields)
+    assert "/ident" not in fields and "/surfaces/0/name" not in fields
+    rng = random.Random(3)
+    edits = [campaign.mutate(rng, SMALL_MD3, fields=list(fields.values()))[1] for _ in range(200)]
+    assert any("/surfaces/1/ofs_end = " in how for how in edits)
 
 
 # -- the campaign notices what it is meant to ----------------------------------------------------
@@ -110,7 +147,22 @@ def test_campaign_flags_slow_hanging_and_allocating_inputs(monkeypatch):
     assert [f.kind for f in campaign.run(SMALL_MD2, 0, 0, hang_seconds=0.1).failures] == ["hang"]
 
 
+def test_campaign_flags_warnings(monkeypatch):
+    # numpy's "invalid value encountered" reaches the user as noise, and raises under -W error
+    real_parse = binary.parse
+
+    def noisy_parse(grammar, data, fmt_id):
+        np.array([np.nan], np.float32).astype(np.int32)
+        return real_parse(grammar, data, fmt_id)
+
+    monkeypatch.setattr(binary, "parse", noisy_parse)
+    failures = campaign.run(SMALL_MD3, 0, 0).failures
+    assert [f.kind for f in failures] == ["warning"]
+    assert "RuntimeWarning: invalid value encountered in cast" in failures[0].detail
+
+
 # -- hostile headers -----------------------------------------------------------------------------
+# md2: fields of its one header, by name
 
 HOSTILE = [
     # field, value, where the error must point
@@ -154,9 +206,82 @@ def test_largest_frame_record_without_frames_reads_and_validates_cheaply():
     assert "STRUCT_UNREADABLE" not in codes
 
 
+# md3: fields of any section, by JSON pointer; surface offsets are relative to the surface
+MD3_FIELDS = {f.path: f for f in campaign.header_fields(MD3, SMALL_MD3)}
+MD3_HOSTILE = [
+    # field, value, where the error must point
+    ("/num_surfaces", 2**31 - 1, "/num_surfaces"),         # headers that cannot fit the file
+    ("/num_surfaces", -1, "/num_surfaces"),
+    ("/num_surfaces", 3, "/surfaces/2"),                   # one more than the file holds
+    ("/ofs_surfaces", -1, "/surfaces/0"),
+    ("/ofs_surfaces", 2**31 - 1, "/surfaces/0"),
+    ("/surfaces/0/ofs_end", 0, "/surfaces/0/ofs_end"),      # the next surface is this one
+    ("/surfaces/0/ofs_end", -108, "/surfaces/0/ofs_end"),
+    ("/surfaces/0/ofs_end", -2**31, "/surfaces/0/ofs_end"),
+    ("/surfaces/0/ofs_end", 2**31 - 1, "/surfaces/1"),     # the next surface is past the end
+    ("/surfaces/0/num_frames", 2**31 - 1, "/surfaces/0/xyznormals"),   # xyznormals that lie
+    ("/surfaces/1/num_frames", 2**28, "/surfaces/1/xyznormals"),
+    ("/surfaces/0/num_verts", 2**31 - 1, "/surfaces/0/st"),
+    ("/surfaces/1/num_verts", -1, "/surfaces/1/num_verts"),
+    ("/surfaces/0/num_triangles", 2**31 - 1, "/surfaces/0/triangles"),
+    ("/surfaces/1/num_shaders", (2**31 - 1) // 68, "/surfaces/1/shaders"),
+    ("/surfaces/0/ofs_xyznormals", -2**31, "/surfaces/0/xyznormals"),  # before the file
+    ("/surfaces/1/ofs_st", 2**31 - 1, "/surfaces/1/st"),
+    ("/num_frames", 2**31 - 1, "/frames"),
+    ("/num_tags", 2**31 - 1, "/tags"),
+    ("/num_tags", -2**31, "/num_tags"),
+]
+
+
+def md3_patched(**fields) -> bytes:
+    out = bytearray(SMALL_MD3)
+    for path, value in fields.items():
+        f = MD3_FIELDS[path]
+        out[f.offset:f.offset + f.size] = value.to_bytes(f.size, "little", signed=f.signed)
+    return bytes(out)
+
+
+@pytest.mark.parametrize("field, value, path", MD3_HOSTILE,
+                         ids=[f"{f[1:]}={v}" for f, v, _ in MD3_HOSTILE])
+def test_hostile_md3_header_is_refused_without_allocating(field, value, path):
+    data = md3_patched(**{field: value})
+    with allocation_peak() as peak:
+        with pytest.raises(ParseError) as raised:
+            MD3.parse(data)
+        report = modelgram.validate(data)
+    assert peak.bytes < 16 * MiB
+    assert raised.value.path == path and 0 <= raised.value.offset <= len(data)
+    assert [(f.code, f.path) for f in report.findings] == [("STRUCT_UNREADABLE", path)]
+
+
+def test_md3_surface_frames_that_lie_without_vertices_read_cheaply():
+    # 2**31 - 1 frames of no vertices are no bytes: the surface reads, and says it lies.
+    data = md3_patched(**{"/surfaces/0/num_frames": 2**31 - 1, "/surfaces/0/num_verts": 0,
+                          "/surfaces/0/num_triangles": 0})
+    with allocation_peak() as peak:
+        doc = MD3.parse(data)
+        rebuilt = MD3.build(doc)
+        report = modelgram.validate(data)
+    assert peak.bytes < 16 * MiB
+    assert rebuilt == data
+    assert doc["surfaces"][0]["xyznormals"].shape == (2**31 - 1, 0)
+    assert ("MD3_SURFACE_FRAMES", "/surfaces/0/num_frames") in [(f.code, f.path)
+                                                                 for f in report.findings]
+    assert "STRUCT_UNREADABLE" not in report.codes()
+
+
+def test_md3_last_surface_ofs_end_that_lies_is_a_finding():
+    # Nothing follows the last surface, so its ofs_end is not needed to read the file.
+    data = md3_patched(**{"/surfaces/1/ofs_end": -8})
+    doc = MD3.parse(data)
+    assert MD3.build(doc) == data
+    codes = modelgram.validate(data).codes()
+    assert "STRUCT_BLOCK_PAST_END" in codes and "STRUCT_UNREADABLE" not in codes
+
+
 # -- kept regressions ----------------------------------------------------------------------------
 
-REGRESSION_FILES = sorted(REGRESSIONS.glob("*.md2"))
+REGRESSION_FILES = sorted(p for p in REGRESSIONS.iterdir() if p.suffix != ".json")
 
 
 def test_every_regression_input_states_its_findings():
