@@ -35,10 +35,10 @@ demo: setup
 test: setup system-deps
 	$(PY) -m pytest -q
 
-# The full robustness campaign: every truncation and 10,000 mutations of each corpus md2.
+# The full robustness campaign: every truncation and 10,000 mutations of each corpus file.
 fuzz: setup
-	$(VENV)/bin/modelgram fuzz ../shared/corpus/md2/assimp/faerie.md2 \
-	  ../shared/corpus/md2/assimp/broken/malformed_zero_numvertices.md2 --mutations 10000
+	$(VENV)/bin/modelgram fuzz $$(find ../shared/corpus/md2 ../shared/corpus/md3 -name '*.md[23]' | sort) \
+	  --mutations 10000
 
 bench: setup system-deps
 	$(PY) bench/md2.py
