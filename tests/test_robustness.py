@@ -296,3 +296,14 @@ def test_fuzz_regression(path):
     assert [{"code": f.code, "path": f.path, "offset": f.offset} for f in report.findings] == expected
     result = campaign.run(path, mutations=100, truncations="all", seed=7)
     assert result.ok, result.to_text()
+
+
+@pytest.mark.parametrize("golden", ["golden_md4", "golden_mdr", "golden_mdr_compressed"])
+def test_campaign_sample_of_the_spec_built_md4_and_mdr_files(golden):
+    """No md4 or MDR file exists with a usable licence: the campaign runs on the golden files
+    tests/test_md4.py packs from the spec (the full campaign: 10,000 mutations each)."""
+    import test_md4
+    data = getattr(test_md4, golden)()
+    result = campaign.run(data, mutations=150, truncations=60, seed=7,
+                          format="md4" if golden == "golden_md4" else "mdr")
+    assert result.ok, result.to_text()
