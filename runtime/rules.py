@@ -326,11 +326,12 @@ def _check(rule, scope: Scope, tiers, locate, budget):
                             per_element=lambda pos: {"expected": pos[0]})
     if isinstance(rule, WeightSum):
         records, items = scope.data[rule.block], scope.data[rule.items]
-        weights = _column(items, rule.field).astype(np.float64)
+        with np.errstate(invalid="ignore"):     # a signalling NaN is one more bad weight
+            weights = _column(items, rule.field).astype(np.float64)
         counts = records[rule.count].astype(np.int64)
         owner = np.repeat(np.arange(len(records)), counts)
         sums = np.bincount(owner, weights, minlength=len(records))
-        bad_sum = np.abs(sums - 1) > rule.tolerance
+        bad_sum = ~(np.abs(sums - 1) <= rule.tolerance)     # a NaN sum is not near 1 either
         out, total = _elementwise(codes[rule.code], scope, rule.block, records, "", sums,
                                   bad_sum, locate, budget, tolerance=rule.tolerance, items=rule.items)
         neg, n = _elementwise(codes[rule.code + "_NEGATIVE"], scope, rule.items, items, rule.field,
