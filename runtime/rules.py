@@ -337,6 +337,8 @@ def _check(rule, scope: Scope, tiers, locate, budget):
         neg, n = _elementwise(codes[rule.code + "_NEGATIVE"], scope, rule.items, items, rule.field,
                               weights, weights < 0, locate, max(0, budget - len(out)))
         return out + neg, total + n
+    if isinstance(rule, APPENDED_RULES):      # the rules appended at the end of this module
+        return _check_appended(rule, scope, codes, locate, budget)
     raise TypeError(f"unknown rule {rule!r}")
 
 
@@ -420,3 +422,375 @@ def _check_runs(rule: RunListWalk, scope: Scope, codes, locate, budget):
                 field=f"{block}[{word}]", value=int(values[j]), bound=bound, bound_name=rule.bound,
                 what=rule.what, path=f"{here}/{block}/{word}", offset=locate(here, block, word, 0)))
     return out, total
+
+
+# ---------------------------------------------------------------------------------------------
+# Runs, blends, unit vectors, table lengths and ordered lists (md5 first). Where a rule takes a
+# `bound` or a `count` by name, the name may be a header field ("/name" for the file's), a
+# number, or a sibling table or list, which then counts by its length (the rows that are there,
+# not what a count declares: a lying count is STRUCT_DERIVED_MISMATCH's business).
+
+def _size(scope: Scope, name) -> int:
+    if isinstance(name, (int, np.integer)):
+        return int(name)
+    if not name.startswith("/"):
+        value = scope.data[name]
+        if isinstance(value, (list, tuple, np.ndarray)):
+            return len(value)
+    return scope.value(name)
+
+
+def _size_name(scope: Scope, name) -> str:
+    return scope.path(name)[1:].replace("/", ".") if isinstance(name, str) else str(name)
+
+
+@dataclass(frozen=True)
+class Span:
+    """Each record of `block` reads the run of `length` items from `start` (md5 vertices their
+    weights, md5anim joints their animated components), which must lie in 0 .. bound-1. With
+    a `bits` mask the run's length is the number of the mask's bits set in the `length` field
+    (md5anim's flags, whose six component bits are 63).
+    `empty_code`: a record whose run is empty (or negative) is an error of its own (md5mesh's
+    countWeight 0). `start_code`: the start itself must lie in 0 .. bound-1 whenever bound > 0,
+    whatever the length (the loader's own check of md5anim's startIndex); a run whose start is
+    reported so is not reported again."""
+
+    block: str
+    start: str
+    length: str
+    bound: str | int
+    code: str
+    what: str
+    bits: int = 0
+    empty_code: str = ""
+    start_code: str = ""
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        n = f"popcount({self.length})" if self.bits else self.length
+        out = [Code(self.code, E, "{field} is {value} and the record reads {count} {what}, up to "
+                    "{last}: past the last of {bound_name} = {bound}", "INDEX_RANGE",
+                    self.doc or f"{self.block}[].{self.start} + {n} must be at most "
+                                f"{self.bound} ({self.what})."),
+               ]
+        if self.empty_code:
+            out.append(Code(self.empty_code, E, "{field} is {value}: the record reads no {what}",
+                            "COUNTS", f"{self.block}[].{self.length} must be at least 1 "
+                                      f"(the record reads {self.what})."))
+        if self.start_code:
+            out.append(Code(self.start_code, E, "{field} is {value}, not below {bound_name} = "
+                            "{bound} ({what})", "INDEX_RANGE",
+                            f"{self.block}[].{self.start} must be below {self.bound} whenever "
+                            "that is not 0, even for a record that reads nothing."))
+        return out
+
+
+@dataclass(frozen=True)
+class SpanSum:
+    """Blend weights read by runs: each record of `block` blends the `count` items of `items`
+    from `start` (md5 vertices their weights), whose `field` must sum to 1 within `tolerance`
+    (a warning: engines blend what is there and normalise nothing). Runs that leave the items
+    are Span's business and are skipped here. Every item's `field` must be positive:
+    `negative_code` (a warning) below 0, `zero_code` (info: a weight that moves nothing) at 0."""
+
+    block: str
+    start: str
+    count: str
+    items: str
+    field: str
+    code: str
+    negative_code: str
+    zero_code: str = ""
+    tolerance: float = 0.01
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        out = [Code(self.code, W, "the {items} of {field} sum to {value:.7g}, not 1 "
+                    "(tolerance {tolerance})", "SKIN_WEIGHTS",
+                    self.doc or f"the {self.items} {self.field}s each {self.block} record "
+                                f"reads must sum to 1 (within {self.tolerance})."),
+               Code(self.negative_code, W, "{field} is {value}, below 0", "SKIN_WEIGHTS",
+                    f"{self.items}[].{self.field} must not be negative.")]
+        if self.zero_code:
+            out.append(Code(self.zero_code, I, "{field} is 0: the item moves nothing",
+                            "SKIN_WEIGHTS", f"{self.items}[].{self.field} of 0 contributes "
+                                            "nothing (some readers drop it)."))
+        return out
+
+
+@dataclass(frozen=True)
+class UnitLength:
+    """Vectors in `block[field]` must not be longer than 1 + `tolerance` (the x, y, z of a unit
+    quaternion whose w a reader derives as sqrt(1 - x^2 - y^2 - z^2))."""
+
+    block: str
+    field: str
+    code: str
+    tolerance: float = 1e-5
+    severity: Severity = W
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, self.severity, "{field} has length {value:.9g}, over 1 "
+                     "(tolerance {tolerance})", "FLOAT_RANGE",
+                     self.doc or f"|{self.block}[].{self.field}| must be at most 1.")]
+
+
+@dataclass(frozen=True)
+class RowCount:
+    """Table `block` must have as many rows as `count` says (a field, or a sibling table or list
+    counted by its length), e.g. md5anim's bounds: one row per frame."""
+
+    block: str
+    count: str
+    code: str
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{field} has {value} rows, but {count_name} is {expected}",
+                     "COUNTS", self.doc or f"{self.block} must have one row per {self.count}.")]
+
+
+@dataclass(frozen=True)
+class Length:
+    """The array `field` must hold exactly `bound` values (a field, "/name" for the file's, or
+    a number), e.g. each md5anim frame numAnimatedComponents."""
+
+    field: str
+    bound: str | int
+    code: str
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{field} holds {value} values, but {bound_name} is {bound}",
+                     "COUNTS", self.doc or f"{self.field} must hold {self.bound} values.")]
+
+
+@dataclass(frozen=True)
+class ListOrdinal:
+    """Element i of the list `chain` must say i in its `field` (md5anim's frame numbers: the
+    loader stops at the first frame numbered otherwise)."""
+
+    chain: str
+    field: str
+    code: str
+    severity: Severity = E
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, self.severity, "{field} is {value}, but the element is number "
+                     "{expected}", "INDEX_RANGE",
+                     self.doc or f"{self.chain}[i].{self.field} must be i.")]
+
+
+@dataclass(frozen=True)
+class SingleRoot:
+    """Only the first record of `block` may be a root (a negative `field`)."""
+
+    block: str
+    field: str
+    code: str
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{field} is {value}: only the first record may be a root",
+                     "LINKS", self.doc or f"{self.block}[i].{self.field} must be >= 0 for i > 0.")]
+
+
+@dataclass(frozen=True)
+class Between:
+    """Every value of `block[field]` lies in low .. high-1 (each a number, a field, or a
+    sibling table or list counted by its length), e.g. md5camera's cuts in 1 .. numFrames-1."""
+
+    block: str
+    field: str
+    low: str | int
+    high: str | int
+    code: str
+    what: str
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{field} is {value}, outside {low} .. {high_name} - 1 = {last} "
+                     "({what})", "INDEX_RANGE",
+                     self.doc or f"{self.block}[].{self.field} must be in {self.low} .. "
+                                 f"{self.high} - 1 ({self.what}).")]
+
+
+@dataclass(frozen=True)
+class Ascending:
+    """The values of `block[field]` must increase from record to record (strictly, unless
+    `strict` is False)."""
+
+    block: str
+    field: str
+    code: str
+    strict: bool = True
+    severity: Severity = W
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        order = "above" if self.strict else "at least"
+        return [Code(self.code, self.severity, "{field} is {value}, not " + order +
+                     " the previous {previous}", "ORDER",
+                     self.doc or f"{self.block}[].{self.field} must increase.")]
+
+
+@dataclass(frozen=True)
+class AtMost:
+    """Header field `field` must be at most `factor` times `bound` (a field, or a table or list
+    counted by its length), e.g. md5anim's numAnimatedComponents <= 6 numJoints."""
+
+    field: str
+    bound: str | int
+    code: str
+    factor: int = 1
+    within: str = ""
+    doc: str = ""
+
+    def codes(self):
+        times = f"{self.factor} x " if self.factor != 1 else ""
+        return [Code(self.code, E, "{field} is {value}, over " + times + "{bound_name} = {limit}",
+                     "COUNTS", self.doc or f"{self.field} must be at most {times}{self.bound}.")]
+
+
+def _popcount(values: np.ndarray) -> np.ndarray:
+    v = np.asarray(values).astype(np.int64).view(np.uint64)
+    return np.bitwise_count(v).astype(np.int64)
+
+
+def _ints(values: np.ndarray) -> np.ndarray:
+    return np.asarray(values).astype(np.int64)
+
+
+def _check_appended(rule, scope: Scope, codes, locate, budget):
+    here = scope.prefix
+    if isinstance(rule, Span):
+        arr = scope.data[rule.block]
+        bound, name = _size(scope, rule.bound), _size_name(scope, rule.bound)
+        starts, raw = _ints(_column(arr, rule.start)), _ints(_column(arr, rule.length))
+        lengths = _popcount(raw & rule.bits) if rule.bits else raw
+        out, total = [], 0
+        reported = np.zeros(starts.shape, bool)
+        if rule.start_code:
+            reported = (bound > 0) & ((starts < 0) | (starts >= bound))
+            found, n = _elementwise(codes[rule.start_code], scope, rule.block, arr, rule.start,
+                                    starts, reported, locate, budget, bound=bound,
+                                    bound_name=name, what=rule.what)
+            out, total = out + found, total + n
+        if rule.empty_code:
+            found, n = _elementwise(codes[rule.empty_code], scope, rule.block, arr, rule.length,
+                                    raw, lengths <= 0, locate, max(0, budget - len(out)),
+                                    what=rule.what)
+            out, total = out + found, total + n
+        over = (lengths > 0) & ((starts < 0) | (starts + lengths > bound)) & ~reported
+        found, n = _elementwise(codes[rule.code], scope, rule.block, arr, rule.start, starts, over,
+                                locate, max(0, budget - len(out)), bound=bound, bound_name=name,
+                                what=rule.what, per_element=lambda pos: {
+                                    "count": int(lengths[pos]),
+                                    "last": int(starts[pos] + lengths[pos] - 1)})
+        return out + found, total + n
+    if isinstance(rule, SpanSum):
+        records, items = scope.data[rule.block], scope.data[rule.items]
+        with np.errstate(invalid="ignore"):
+            weights = _column(items, rule.field).astype(np.float64)
+        starts, counts = _ints(_column(records, rule.start)), _ints(_column(records, rule.count))
+        valid = (counts > 0) & (starts >= 0) & (starts + counts <= len(items))
+        sums = np.full(len(records), np.nan)
+        if np.any(valid):
+            c, s = counts[valid], starts[valid]
+            first = np.cumsum(c) - c
+            picked = np.arange(int(c.sum())) - np.repeat(first, c) + np.repeat(s, c)
+            sums[valid] = np.add.reduceat(weights[picked], first)
+        with np.errstate(invalid="ignore"):
+            bad = valid & ~(np.abs(sums - 1) <= rule.tolerance)    # a NaN sum is not near 1
+        out, total = _elementwise(codes[rule.code], scope, rule.block, records, "", sums, bad,
+                                  locate, budget, tolerance=rule.tolerance, items=rule.items)
+        found, n = _elementwise(codes[rule.negative_code], scope, rule.items, items, rule.field,
+                                weights, weights < 0, locate, max(0, budget - len(out)))
+        out, total = out + found, total + n
+        if rule.zero_code:
+            found, n = _elementwise(codes[rule.zero_code], scope, rule.items, items, rule.field,
+                                    weights, weights == 0, locate, max(0, budget - len(out)))
+            out, total = out + found, total + n
+        return out, total
+    if isinstance(rule, UnitLength):
+        arr = scope.data[rule.block]
+        with np.errstate(invalid="ignore", over="ignore"):
+            lengths = np.linalg.norm(_column(arr, rule.field).astype(np.float64), axis=-1)
+            bad = ~(lengths <= 1 + rule.tolerance)            # NaN is not a unit vector either
+        return _elementwise(codes[rule.code], scope, rule.block, arr, rule.field, lengths, bad,
+                            locate, budget, tolerance=rule.tolerance)
+    if isinstance(rule, RowCount):
+        rows, expected = len(scope.data[rule.block]), _size(scope, rule.count)
+        if rows == expected:
+            return [], 0
+        path = scope.path(rule.block)
+        return [codes[rule.code](field=path[1:].replace("/", "."), value=rows, expected=expected,
+                                 count_name=_size_name(scope, rule.count), path=path,
+                                 offset=locate(here, rule.block, min(rows, expected), 0))], 1
+    if isinstance(rule, Length):
+        values, bound = scope.data[rule.field], _size(scope, rule.bound)
+        if len(values) == bound:
+            return [], 0
+        path = scope.path(rule.field)
+        return [codes[rule.code](field=path[1:].replace("/", "."), value=len(values), bound=bound,
+                                 bound_name=_size_name(scope, rule.bound), path=path,
+                                 offset=locate(here, None, rule.field, 0))], 1
+    if isinstance(rule, ListOrdinal):
+        chain = scope.data[rule.chain]
+        values = np.array([item.get(rule.field) for item in chain], dtype=object)
+        bad = np.flatnonzero(values != np.arange(len(values)))
+        out = []
+        for i in bad[:budget]:
+            i = int(i)
+            path = f"{here}/{rule.chain}/{i}/{rule.field}"
+            out.append(codes[rule.code](field=path[1:].replace("/", "."), value=values[i],
+                                        expected=i, path=path,
+                                        offset=locate(here, None, f"{rule.chain}/{i}/{rule.field}", 0)))
+        return out, len(bad)
+    if isinstance(rule, SingleRoot):
+        arr = scope.data[rule.block]
+        values = _column(arr, rule.field)
+        bad = (values < 0) & (np.arange(len(values)) > 0)
+        return _elementwise(codes[rule.code], scope, rule.block, arr, rule.field, values, bad,
+                            locate, budget)
+    if isinstance(rule, Between):
+        arr = scope.data[rule.block]
+        values = _column(arr, rule.field)
+        low, high = _size(scope, rule.low), _size(scope, rule.high)
+        bad = (values < low) | (values >= high)
+        return _elementwise(codes[rule.code], scope, rule.block, arr, rule.field, values, bad,
+                            locate, budget, low=low, high_name=_size_name(scope, rule.high),
+                            last=high - 1, what=rule.what)
+    if isinstance(rule, Ascending):
+        arr = scope.data[rule.block]
+        values = _column(arr, rule.field)
+        bad = np.zeros(values.shape, bool)
+        if len(values) > 1:
+            bad[1:] = values[1:] <= values[:-1] if rule.strict else values[1:] < values[:-1]
+        return _elementwise(codes[rule.code], scope, rule.block, arr, rule.field, values, bad,
+                            locate, budget, per_element=lambda pos: {
+                                "previous": values[pos[0] - 1].item()})
+    if isinstance(rule, AtMost):
+        value, bound = scope.value(rule.field), _size(scope, rule.bound)
+        if value <= rule.factor * bound:
+            return [], 0
+        path = scope.path(rule.field)
+        return [codes[rule.code](field=path[1:].replace("/", "."), value=value,
+                                 bound_name=_size_name(scope, rule.bound), limit=rule.factor * bound,
+                                 path=path, offset=locate(here, None, rule.field, 0))], 1
+    raise TypeError(f"unknown rule {rule!r}")
+
+
+APPENDED_RULES = (Span, SpanSum, UnitLength, RowCount, Length, ListOrdinal, SingleRoot, Between,
+                  Ascending, AtMost)

@@ -317,7 +317,13 @@ class Count(Element):
 
     def write(self, w, data, path):
         value = len(data.get(self.of, ()))
-        if not w.reuse(f"{path}/{self.name}", value, self.before):
+        where = f"{path}/{self.name}"
+        span = w.spans.get(where)
+        # a count that lied when parsed is copied as it was while its records are untouched
+        if span is not None and w.spans.get(where + "#records") == value:
+            if w.reuse(where, span[2], self.before):
+                return
+        if not w.reuse(where, value, self.before):
             w.emit(str(value), self.before)
 
 
@@ -618,6 +624,7 @@ def _count_findings(elements, data, path, p: _Parse) -> None:
     for e in elements:
         if isinstance(e, Count):
             actual = len(data.get(e.of, ()))
+            p.spans[f"{path}/{e.name}#records"] = actual
             if data.get(e.name) != actual:
                 first = p.spans[f"{path}/{e.name}"][0]
                 line, col = p.tokens.line_col(int(p.tokens.starts[first]))

@@ -5,11 +5,11 @@ spec_notes/md5.md.
 """
 
 from modelgram.runtime.registry import FormatSpec, register
-from modelgram.runtime.rules import IndexRange, Positive
+from modelgram.runtime.rules import Ascending, Between, Positive, UnitLength
 from modelgram.runtime.text import (
     FLOAT, INT, Column, Count, Field, Keyword, Punct, Table, TextGrammar, Vec,
 )
-from modelgram.schemas.md5mesh import header
+from modelgram.schemas.md5mesh import QUATERNION_TOLERANCE, header
 
 grammar = TextGrammar(
     name="md5camera",
@@ -30,7 +30,14 @@ grammar = TextGrammar(
 rules = (
     Positive("num_frames", "MD5CAMERA_NO_FRAMES"),
     Positive("frame_rate", "MD5CAMERA_FRAME_RATE"),
-    IndexRange("cuts", "frame", "num_frames", "MD5CAMERA_CUT_FRAME", "camera frame"),
+    Between("cuts", "frame", 1, "num_frames", "MD5CAMERA_CUT_FRAME", "camera frame",
+            doc="A cut is a camera frame in 1 .. numFrames - 1 ('Invalid camera cut')."),
+    Ascending("cuts", "frame", "MD5CAMERA_CUT_ORDER",
+              doc="Cuts must ascend strictly: the loader does not check, but its playback skips "
+                  "one frame per cut passed, in the order listed."),
+    UnitLength("camera", "orientation", "MD5CAMERA_QUATERNION", QUATERNION_TOLERANCE,
+               doc="A camera orientation is the (x, y, z) of a unit quaternion: |xyz| must be "
+                   "at most 1 (+1e-5)."),
 )
 
 register(FormatSpec(
@@ -42,5 +49,6 @@ register(FormatSpec(
     sniff=lambda head: head.lstrip().startswith(b"MD5Version") and b"numCuts" in head,
     rules=rules,
     profiles={"default": frozenset({"engine"}), "strict": frozenset({"engine"})},
+    scene="modelgram.runtime.scene.md5",
     spec_note="spec_notes/md5.md",
 ))

@@ -6,7 +6,7 @@ Source: dhewm/dhewm3 `neo/renderer/Model_md5.cpp` (`idRenderModelMD5::LoadModel`
 """
 
 from modelgram.runtime.registry import FormatSpec, register
-from modelgram.runtime.rules import IndexRange, Ordinal, Parent
+from modelgram.runtime.rules import IndexRange, Ordinal, Parent, Span, SpanSum, UnitLength
 from modelgram.runtime.text import (
     FLOAT, INT, STRING, Column, Count, Field, Keyword, Optional, Punct, Repeat, Several,
     Table, TextGrammar, Vec,
@@ -45,12 +45,30 @@ grammar = TextGrammar(
 )
 
 M = "meshes"
+# Tolerances: id's exporter writes six decimals, so a unit quaternion's (x, y, z) may come out
+# up to ~4e-7 longer than 1 (Bob's do), and four biases may sum to 1 +- 2e-6.
+QUATERNION_TOLERANCE = 1e-5
+BIAS_TOLERANCE = 1e-3
 rules = (
     Parent("joints", "parent", "MD5_JOINT_PARENT"),
+    UnitLength("joints", "orientation", "MD5_JOINT_QUATERNION", QUATERNION_TOLERANCE,
+               doc="A joint orientation is the (x, y, z) of a unit quaternion: |xyz| must be at "
+                   "most 1 (+1e-5). Longer, the engine's w = sqrt(|1 - |xyz|^2|) makes a "
+                   "quaternion that is not a unit one and a matrix that is not a rotation "
+                   "(assimp takes w = 0 instead)."),
     IndexRange("weights", "joint", "/num_joints", "MD5_WEIGHT_JOINT_INDEX", "joint", within=M),
     IndexRange("tris", "indexes", "num_verts", "MD5_TRIANGLE_INDEX", "mesh vertex", within=M),
-    IndexRange("verts", "start_weight", "num_weights", "MD5_VERTEX_WEIGHT_INDEX", "mesh weight",
-               within=M),
+    Span("verts", "start_weight", "count_weight", "weights", "MD5_VERTEX_WEIGHT_RANGE", "weights",
+         empty_code="MD5_VERTEX_NO_WEIGHTS", start_code="MD5_VERTEX_WEIGHT_INDEX", within=M,
+         doc="A vertex blends the countWeight weights from startWeight: startWeight + "
+             "countWeight must be at most the mesh's number of weights (Doom 3 only warns, then "
+             "reads past its weight list; assimp throws 'Invalid weight index')."),
+    SpanSum("verts", "start_weight", "count_weight", "weights", "bias", "MD5_WEIGHT_BIAS_SUM",
+            negative_code="MD5_WEIGHT_BIAS_NEGATIVE", zero_code="MD5_WEIGHT_BIAS_ZERO",
+            tolerance=BIAS_TOLERANCE, within=M,
+            doc="The biases of a vertex's weights should sum to 1 (+-1e-3): Doom 3 blends them "
+                "as they are, so other sums scale the vertex about the joints (assimp "
+                "normalises its bone weights but places the vertex with the raw biases)."),
     Ordinal("verts", "index", "MD5_VERT_NUMBER", within=M),
     Ordinal("tris", "index", "MD5_TRI_NUMBER", within=M),
     Ordinal("weights", "index", "MD5_WEIGHT_NUMBER", within=M),
@@ -65,5 +83,6 @@ register(FormatSpec(
     sniff=lambda head: head.lstrip().startswith(b"MD5Version") and b"numMeshes" in head,
     rules=rules,
     profiles={"default": frozenset({"engine"}), "strict": frozenset({"engine"})},
+    scene="modelgram.runtime.scene.md5",
     spec_note="spec_notes/md5.md",
 ))

@@ -155,3 +155,16 @@ def test_a_parent_after_its_child_is_reported():
             b'"a" 1 ( 0 0 0 ) ( 0 0 0 )\n"b" -1 ( 0 0 0 ) ( 0 0 0 )\n}\n')
     [f] = modelgram.validate(text, format="md5mesh").findings
     assert (f.code, f.path, f.line) == ("MD5_JOINT_PARENT", "/joints/0/parent", 6)
+
+
+def test_a_lying_count_round_trips_until_its_records_change():
+    text = (b'MD5Version 10\ncommandline ""\nnumJoints 2\nnumMeshes 0\n'
+            b'joints {\n\t"origin" -1 ( 0 0 0 ) ( 0 0 0 )\n}\n')
+    doc = SPEC.parse(text)
+    assert SPEC.build(doc) == text
+    doc["joints"] = np.concatenate([doc["joints"], doc["joints"]])
+    assert b"numJoints 2\n" in SPEC.build(doc) and SPEC.parse(SPEC.build(doc)).meta["findings"] == []
+    doc["joints"] = doc["joints"][:1]            # back as parsed: the file as it was
+    assert SPEC.build(doc) == text
+    fresh = modelgram.Document("md5mesh", doc.data)  # no source: counts are derived
+    assert b"numJoints 1\n" in SPEC.build(fresh)
