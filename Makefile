@@ -43,6 +43,7 @@ fuzz: setup
 bench: setup system-deps
 	$(PY) bench/md2.py
 	$(PY) bench/md3.py
+	$(PY) bench/md5.py
 
 codegen: setup
 	$(PY) -m modelgram.codegen.codes_doc

@@ -42,20 +42,18 @@ class Lexer:
     punctuation: str = "(){}"
 
     def pattern(self) -> re.Pattern:
-        trivia = [r"\s+"]
+        """Two groups, comments and tokens, so that `split` returns gap, comment, token,
+        gap, ... at C speed (the group that did not match is None); gaps must be whitespace."""
+        comments = []
         if self.line_comment:
-            trivia.append(re.escape(self.line_comment) + r"[^\n]*")
+            comments.append(re.escape(self.line_comment) + r"[^\n]*")
         if self.block_comment:
             a, b = map(re.escape, self.block_comment)
-            trivia.append(f"{a}.*?(?:{b}|\\Z)")
+            comments.append(f"{a}.*?(?:{b}|\\Z)")
         q = re.escape(self.quote)
         punct = "".join(re.escape(c) for c in self.punctuation)
-        return re.compile(
-            f"(?P<trivia>(?:{'|'.join(trivia)})+)"
-            f"|(?P<string>{q}[^{q}\\n]*{q})"
-            f"|(?P<punct>[{punct}])"
-            f"|(?P<word>[^\\s{punct}{q}]+)"
-            f"|(?P<bad>.)", re.S)
+        tokens = [f"{q}[^{q}\\n]*{q}", f"[{punct}]", f"[^\\s{punct}{q}]+"]
+        return re.compile(f"({'|'.join(comments) or '(?!)'})|({'|'.join(tokens)})", re.S)
 
 
 class Tokens:
@@ -64,21 +62,28 @@ class Tokens:
     def __init__(self, text: str, lexer: Lexer, file: str | None = None):
         self.text, self.file = text, file
         self._line_starts = None
-        kinds, values, starts = [], [], []
-        for m in lexer.pattern().finditer(text):
-            kind = m.lastgroup
-            if kind == "trivia":
-                continue
-            if kind == "bad":
-                line, col = self.line_col(m.start())
-                raise ParseError(f"unexpected character {m.group()!r}", line=line, column=col,
-                                 offset=m.start(), file=file)
-            kinds.append(kind)
-            values.append(m.group())
-            starts.append(m.start())
-        self.kinds, self.values = kinds, values
-        self.starts = np.array(starts + [len(text)], np.int64)
-        self.ends = np.array([s + len(v) for s, v in zip(starts, values)] + [len(text)], np.int64)
+        pieces = np.array(lexer.pattern().split(text), dtype=object)
+        absent = pieces == None                      # noqa: E711 (elementwise)
+        pieces[absent] = ""
+        lengths = np.fromiter(map(len, pieces), np.int64, len(pieces))
+        offsets = np.concatenate([[0], np.cumsum(lengths)])
+        gaps = pieces[0::3]
+        if not "".join(gaps).isspace() and any(gaps):
+            for i, gap in enumerate(gaps):          # only to name the bad character
+                if gap and not gap.isspace():
+                    at = int(offsets[3 * i]) + len(gap) - len(gap.lstrip())
+                    line, col = self.line_col(at)
+                    raise ParseError(f"unexpected character {text[at]!r}", line=line,
+                                     column=col, offset=at, file=file)
+        present = ~absent[2::3]
+        values = pieces[2::3][present].tolist()
+        starts = offsets[2::3][present]
+        quote, punct = lexer.quote, lexer.punctuation
+        self.kinds = ["string" if v[0] == quote else "punct" if v in punct else "word"
+                      for v in values]
+        self.values = values
+        self.starts = np.append(starts, len(text))
+        self.ends = np.append(starts + lengths[2::3][present], len(text))
         self.pos = 0
 
     def __len__(self):
@@ -485,11 +490,14 @@ class Table(Element):
         except (ValueError, TypeError, OverflowError):
             for (r, c), token in np.ndenumerate(raw):     # only to name the bad token
                 try:
-                    parse_number(token, kind, t, where, 0)
+                    value = parse_number(token, kind, t, where, 0)
                 except ParseError:
                     raise t.error(f"{self.name} row {r}: expected "
                                   f"{'an integer' if kind == INT else 'a number'}, found {token!r}",
                                   f"{where}/{r}", start + r * self.width + j + c) from None
+                if kind == INT and not -2**63 <= value < 2**63:      # numpy's OverflowError
+                    raise t.error(f"{self.name} row {r}: {token} is out of the 64-bit integer "
+                                  "range", f"{where}/{r}", start + r * self.width + j + c)
             raise
 
     def write(self, w, data, path):
