@@ -50,6 +50,8 @@ def from_plain(value: Any) -> Any:
 
 def dump(doc: Document) -> dict:
     layout = {k: doc.meta[k] for k in LAYOUT_KEYS if k in doc.meta}
+    if "text" in doc.meta:          # a text format keeps its source, to write it back as it was
+        layout["source"] = doc.meta["text"]
     if "gaps" in layout:
         layout["gaps"] = [[start, raw.hex()] for start, raw in layout["gaps"]]
     return {"format": doc.format, "data": to_plain(doc.data), "layout": to_plain(layout)}
@@ -69,6 +71,9 @@ def load(obj: dict) -> Document:
         raise BuildError("not a modelgram dump: it needs 'format' and 'data'") from None
     doc = Document(spec.id, spec.engine_module().coerce(spec.grammar, data))
     layout = obj.get("layout") or {}
+    if "source" in layout:          # the spans of the source; unedited values write it back
+        source = spec.parse(layout["source"].encode(spec.grammar.encoding))
+        doc.meta.update(source.meta)
     if "gaps" in layout:
         doc.meta["gaps"] = [(int(s), bytes.fromhex(h)) for s, h in layout["gaps"]]
     if "pins" in layout:

@@ -653,8 +653,37 @@ def build(grammar: TextGrammar, doc: Document) -> bytes:
     return w.result().encode(grammar.encoding)
 
 
-def coerce(grammar: TextGrammar, data: dict) -> dict:
-    return data
+def coerce(grammar: TextGrammar | tuple, data: dict) -> dict:
+    """Plain data (from JSON) -> document data: tables as structured arrays of the dtypes a
+    parse gives, values as arrays, repeats as lists of element dicts."""
+    elements = grammar.elements if isinstance(grammar, TextGrammar) else grammar
+    out = dict(data)
+    for e in elements:
+        if isinstance(e, Table) and isinstance(data.get(e.name), dict):
+            out[e.name] = _table_from_columns(e, data[e.name])
+        elif isinstance(e, Values) and e.name in data:
+            out[e.name] = np.asarray(data[e.name], _dtype(e.kind))
+        elif isinstance(e, Repeat):
+            out[e.name] = [coerce(e.elements, item) for item in data.get(e.name, [])]
+        elif isinstance(e, Optional_):
+            out = coerce(e.elements, out)
+    return out
+
+
+def _table_from_columns(table: Table, columns: dict) -> np.ndarray:
+    arrays = {}
+    for c in table.columns:
+        if c.kind == STRING:
+            values = list(np.ravel(columns[c.name]))
+            arrays[c.name] = np.array(values, _dtype(STRING, values))
+        else:
+            arrays[c.name] = np.asarray(columns[c.name], _dtype(c.kind))
+    n = len(next(iter(arrays.values()))) if arrays else 0
+    dtype = np.dtype([(c.name, arrays[c.name].dtype, arrays[c.name].shape[1:]) for c in table.columns])
+    out = np.zeros(n, dtype)
+    for name, arr in arrays.items():
+        out[name] = arr
+    return out
 
 
 def content(grammar: TextGrammar, data: dict) -> dict:

@@ -137,3 +137,21 @@ def test_import_is_light():
             "print(sorted(heavy))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_dump_and_build_of_a_text_format_keeps_the_source(tmp_path):
+    from conftest import require_corpus
+    src = require_corpus("md5") / "katsbits_bob" / "Bob.md5mesh"
+    dump = tmp_path / "bob.json"
+    assert run("dump", src, "-o", dump).returncode == 0
+    assert run("build", dump, "-o", tmp_path / "same.md5mesh").returncode == 0
+    assert (tmp_path / "same.md5mesh").read_bytes() == src.read_bytes()
+    edited = json.loads(dump.read_text())
+    edited["data"]["meshes"][1]["shader"] = "new.png"
+    dump.write_text(json.dumps(edited))
+    assert run("build", dump, "-o", tmp_path / "edited.md5mesh").returncode == 0
+    before = src.read_text("latin-1").splitlines()
+    after = (tmp_path / "edited.md5mesh").read_text("latin-1").splitlines()
+    assert len(before) == len(after)
+    assert [(a, b) for a, b in zip(before, after) if a != b] == [
+        ('\tshader "guard1_face.png"', '\tshader "new.png"')]
