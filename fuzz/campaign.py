@@ -31,6 +31,7 @@ import argparse
 import hashlib
 import json
 import random
+import re
 import signal
 import sys
 import time
@@ -48,6 +49,7 @@ import construct as cs
 from modelgram.runtime import registry
 from modelgram.runtime.binary import Section
 from modelgram.runtime.errors import ModelgramError
+from modelgram.runtime.text import TextGrammar, Tokens
 from modelgram.runtime.validate import validate
 
 try:
@@ -304,6 +306,89 @@ def _byteorder(grammar) -> str:
 
 
 # ---------------------------------------------------------------------------------------------
+# text inputs: token-level mutations
+
+# What a number token may become: digits turned letters, too big for any type, not a number,
+# a negative zero, an int32 edge, an exponent past double.
+NUMBER_CORRUPTIONS = ("nan", "-nan", "inf", "-inf", "-0", "-0.0", "1e400", "-1e400",
+                      "99999999999999999999999999", "2147483648", "-2147483649", "-1", "0",
+                      "0x10", "1e5", "+1", "1.", ".5", "1,5")
+NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+def text_tokens(grammar: TextGrammar, text: str) -> list[tuple[int, int, str, str]]:
+    """(start, end, kind, value) of every token of `text`; [] when it does not lex."""
+    try:
+        t = Tokens(text, grammar.lexer)
+    except ModelgramError:
+        return []
+    return [(int(t.starts[i]), int(t.ends[i]), t.kinds[i], t.values[i]) for i in range(len(t))]
+
+
+def mutate_text(rng: random.Random, text: str, tokens) -> tuple[str, str]:
+    """1 or 2 token-level edits of `text` (latin-1 decoded bytes, so offsets are bytes'):
+    a token deleted or duplicated, a number corrupted, a quote or a brace removed."""
+    if not tokens:
+        return text, "none: no tokens"
+    numbers = [t for t in tokens if NUMBER.match(t[3])]
+    strings = [t for t in tokens if t[2] == "string"]
+    braces = [t for t in tokens if t[3] in "{}"]
+    edits = []
+    for _ in range(rng.randint(1, 2)):
+        op = rng.choice(("delete", "duplicate", "number", "number", "quote", "brace"))
+        pool = {"number": numbers, "quote": strings, "brace": braces}.get(op) or tokens
+        edits.append((op, rng.choice(pool)))
+    # right to left, one edit per token, so the offsets of the others stay valid
+    done, seen = [], set()
+    for op, (start, end, kind, value) in sorted(edits, key=lambda e: -e[1][0]):
+        if start in seen:
+            continue
+        seen.add(start)
+        if op == "delete":
+            text = text[:start] + text[end:]
+            done.append(f"delete {value[:20]!r} at {start}")
+        elif op == "duplicate":
+            text = text[:end] + " " + value + text[end:]
+            done.append(f"duplicate {value[:20]!r} at {start}")
+        elif op == "number":
+            if NUMBER.match(value) and rng.random() < 0.3:
+                new = value.translate(str.maketrans("0123456789", "oIzEhSGTBq"))
+            else:
+                new = rng.choice(NUMBER_CORRUPTIONS)
+            text = text[:start] + new + text[end:]
+            done.append(f"{value[:20]!r} -> {new!r} at {start}")
+        elif op == "quote":
+            at = start if kind != "string" or rng.random() < 0.5 else end - 1
+            if text[at] == '"':
+                text = text[:at] + text[at + 1:]
+                done.append(f"remove the quote at {at}")
+            else:
+                text = text[:start] + text[end:]
+                done.append(f"delete {value[:20]!r} at {start}")
+        else:
+            text = text[:start] + text[end:]
+            done.append(f"remove {value!r} at {start}")
+    return text, "; ".join(reversed(done))
+
+
+def line_truncations(data: bytes, truncations, rng: random.Random,
+                     max_lines: int = 6000) -> list[int]:
+    """Prefix lengths of a text: "all" cuts at every line end and start (a sample of
+    `max_lines` lines for longer files) and a sample of byte offsets; N: N of each."""
+    ends = [i for i, b in enumerate(data) if b == 10]
+    marks = {0}
+    lines = ends if truncations == "all" and len(ends) <= max_lines else \
+        sorted(rng.sample(ends, min(len(ends), max_lines if truncations == "all" else int(truncations))))
+    for e in lines:
+        marks |= {e, e + 1}
+    n = 200 if truncations == "all" else int(truncations)
+    if n <= 0:
+        return []
+    marks |= set(rng.sample(range(len(data)), min(len(data), n)))
+    return sorted(p for p in marks if 0 <= p < len(data))
+
+
+# ---------------------------------------------------------------------------------------------
 # checking one input
 
 @contextmanager
@@ -369,6 +454,7 @@ class _Checker:
         self.save_dir = Path(save_dir) if save_dir else None
         self.slow_seconds, self.hang_seconds = slow_seconds, hang_seconds
         self.memory_limit, self.memory_sample = memory_limit, max(1, memory_sample)
+        self.text = isinstance(spec.grammar, TextGrammar)
 
     def check(self, data: bytes, label: str) -> None:
         r = self.result
@@ -415,6 +501,9 @@ class _Checker:
             r.refused_at[e.path or "/"] += 1
             if e.offset is None and e.line is None:
                 self.fail("unlocated-error", label, f"{type(e).__name__} without a location: {e}", data)
+            elif self.text and (e.line is None or e.column is None):
+                self.fail("unlocated-error", label, f"{type(e).__name__} without a line and "
+                          f"column: {e}", data)
         except Exception:
             self.fail("foreign-exception", label, "spec.parse: " + _short_traceback(), data)
         if parsed:
@@ -483,10 +572,14 @@ def run(source, mutations: int = 10000, truncations="all", seed: int = 0, *,
                        hang_seconds=hang_seconds, memory_limit=memory_limit,
                        memory_sample=memory_sample)
     rng = random.Random(seed)
-    fields = header_fields(spec, data)
-    byteorder = _byteorder(spec.grammar)
     started = time.perf_counter()
     checker.check(data, "the file itself")
+    if checker.text:
+        _run_text(checker, spec, data, mutations, truncations, rng)
+        result.seconds = time.perf_counter() - started
+        return result
+    fields = header_fields(spec, data)
+    byteorder = _byteorder(spec.grammar)
     for cut in truncation_points(spec, data, truncations, rng):
         checker.check(data[:cut], f"truncated to {cut} bytes")
     for i in range(mutations):
@@ -494,6 +587,22 @@ def run(source, mutations: int = 10000, truncations="all", seed: int = 0, *,
         checker.check(mutated, f"mutation {i}: {how}")
     result.seconds = time.perf_counter() - started
     return result
+
+
+def _run_text(checker: _Checker, spec, data: bytes, mutations: int, truncations,
+              rng: random.Random) -> None:
+    """Text formats: prefixes at line ends and byte offsets, then token-level mutations. An
+    empty (or token-less) source has nothing to mutate but what the raw edits add."""
+    for cut in line_truncations(data, truncations, rng):
+        checker.check(data[:cut], f"truncated to {cut} bytes")
+    encoding = spec.grammar.encoding
+    text = data.decode(encoding, errors="replace")
+    tokens = text_tokens(spec.grammar, text)
+    if not tokens:
+        mutations = 0               # nothing to delete, duplicate, corrupt or unquote
+    for i in range(mutations):
+        mutated, how = mutate_text(rng, text, tokens)
+        checker.check(mutated.encode(encoding, errors="replace"), f"mutation {i}: {how}")
 
 
 def _cap_address_space(extra: int) -> None:

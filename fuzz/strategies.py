@@ -461,7 +461,10 @@ def documents(fmt, *, max_records: int = 6, edge: bool = True,
     record dimension a header field gives (md2's num_xyz), each chain's length (md3's
     surfaces). `edge` also draws type extremes, names one byte short of their width, and counts
     exactly at cheap limits. `profile` selects the limit tiers (default: the format's default
-    profile)."""
+    profile). A text format's documents come from fuzz/text_strategies.py."""
+    from modelgram.fuzz import text_strategies
+    if not isinstance(fmt, Model) and text_strategies.is_text(fmt):
+        return text_strategies.documents(fmt, max_records=max_records)
     model = _model(fmt, profile)
     return _section(model, model.root, None, max_records, edge).map(
         lambda content: _document(model, content))
