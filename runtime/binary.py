@@ -421,7 +421,17 @@ class _Reader:
         if not n:
             return np.zeros(shape, dt)
         self.spans.append((start, start + nbytes, where))
+        self.inside(section, b, start, base, scope)
         return np.frombuffer(self.buf, dt, n, start).reshape(shape)
+
+    def inside(self, section: Section, b: Block, start: int, base: int, scope: str) -> None:
+        """A relative offset must point past its own section's header: one pointing into it
+        or before the section is the writer's bug (the engines read whatever lies there)."""
+        header_end = base + section.header_size
+        if scope and start < header_end:
+            self.findings.append(code("STRUCT_BLOCK_BEFORE_SECTION")(
+                block=_ptr(scope, b.name)[1:], start=start, header_end=header_end,
+                path=_ptr(scope, b.offset), offset=base + section.field_offset(b.offset)))
 
     def variable_block(self, section: Section, b: Block, values: dict, base: int, scope: str):
         """Records of varying size, walked one by one (each says how many items follow it);
@@ -457,6 +467,7 @@ class _Reader:
             pos = end
         if pos > start:
             self.spans.append((start, pos, where))
+            self.inside(section, b, start, base, scope)
         raw = np.frombuffer(self.buf, np.uint8)
         fixed = raw[starts[:, None] + np.arange(fixed_dt.itemsize)].view(fixed_dt).reshape(n)
         item_starts = _item_offsets(starts + fixed_dt.itemsize, counts, item_dt.itemsize)

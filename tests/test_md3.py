@@ -409,3 +409,14 @@ def test_corpus_file_matches_its_golden_report(name):
         golden.parent.mkdir(parents=True, exist_ok=True)
         golden.write_text(json.dumps(report, indent=2) + "\n")
     assert report == json.loads(golden.read_text())
+
+
+def test_a_relative_offset_pointing_back_into_its_surface_is_reported():
+    import struct as _struct
+    from conftest import require_corpus
+    data = bytearray((require_corpus("md3") / "kt_watercan" / "watercan.md3").read_bytes())
+    surface = _struct.unpack_from("<i", data, 100)[0]            # ofs_surfaces
+    _struct.pack_into("<i", data, surface + 96, 40)                # ofs_st -> inside the header
+    report = modelgram.validate(bytes(data))
+    found = [f for f in report.findings if f.code == "STRUCT_BLOCK_BEFORE_SECTION"]
+    assert [(f.path, f.offset) for f in found] == [("/surfaces/0/ofs_st", surface + 96)]

@@ -599,10 +599,11 @@ def test_offsets_outside_their_section_are_findings():
         ("MD4_TRIANGLE_INDEX", "/lods/0/surfaces/0/triangles/0/indexes/0", 1112),
         ("MD4_TRIANGLE_INDEX", "/lods/0/surfaces/0/triangles/0/indexes/1", 1116)}
     # Before its surface: surface 1 @1112 with ofs_triangles -12 reads surface 0's bone
-    # references (0, 1, 2, valid indices). The engine has no code for "starts before its
-    # section"; the overlap and the orphaned triangle bytes report it.
+    # references (0, 1, 2, valid indices): reported at the offset field, with the overlap and
+    # the orphaned triangle bytes.
     data = patched(golden_md4(), "<i", 1112 + 152, -12)
     assert found(data) == {
+        ("STRUCT_BLOCK_BEFORE_SECTION", "/lods/0/surfaces/1/ofs_triangles", 1112 + 152),
         ("STRUCT_BLOCK_OVERLAP", "/lods/0/surfaces/1/triangles", 1100),
         ("STRUCT_UNREFERENCED_BYTES", "", 1432)}
 
