@@ -13,7 +13,6 @@ that cannot run here is printed as skipped, with the reason. Peers: see bench/RE
 from __future__ import annotations
 
 import argparse
-import gc
 import importlib.metadata
 import io
 import os
@@ -21,9 +20,6 @@ import platform
 import struct
 import sys
 import tempfile
-import time
-import tracemalloc
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -34,6 +30,8 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.validate import validate
 from modelgram.schemas import md2
 
+from _common import (Table, Target, attempt, best_of, distinct_triples,
+                     load_assimp, max_diff, peak_memory, print_report, seconds)
 from _kaitai import Unavailable, compile_ksy
 
 SPEC = registry.get("md2")
@@ -42,19 +40,6 @@ SKIN_W = SKIN_H = 256
 SEED = 2
 # shared/ lies beside the repository (the work tree here, a fresh clone in CI)
 KSY = Path(__file__).resolve().parents[2] / "shared" / "peers" / "kaitai" / "quake2_md2.ksy"
-
-
-@dataclass(frozen=True)
-class Target:
-    ratio: str          # what is divided by what
-    at_most: float | None = None
-    at_least: float | None = None
-
-    def text(self) -> str:
-        return f"<= {self.at_most:g}x" if self.at_most is not None else f">= {self.at_least:g}x"
-
-    def met(self, value: float) -> bool:
-        return value <= self.at_most if self.at_most is not None else value >= self.at_least
 
 
 VS_KAITAI = Target("Kaitai / modelgram", at_least=1000)
@@ -96,19 +81,6 @@ def make_md2(seed: int) -> bytes:
         "skins": np.array([b"models/bench/skin.pcx"], "S64"),
         "st": st, "tris": tris, "frames": frames, "glcmds": glcmds,
     }))
-
-
-def distinct_triples(rng: np.random.Generator, n: int, count: int) -> np.ndarray:
-    """`count` rows of three different indices below n: draw from the values left and shift
-    past the ones taken, so no triangle is degenerate."""
-    a = rng.integers(0, n, count)
-    b = rng.integers(0, n - 1, count)
-    b += b >= a
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    c = rng.integers(0, n - 2, count)
-    c += c >= lo
-    c += c >= hi
-    return np.stack([a, b, c], axis=1)
 
 
 # -- the decoders -------------------------------------------------------------------------------
@@ -168,72 +140,7 @@ def assimp_frame0(impasse, ffi, data: bytes):
     return positions.copy(), normals.copy()
 
 
-def load_assimp():
-    try:
-        import impasse
-        from impasse.structs import ffi
-    except ImportError:
-        raise Unavailable("the PyPI package impasse is not installed") from None
-    except Exception as e:  # impasse looks for libassimp when imported
-        raise Unavailable(f"impasse cannot load libassimp ({e}); apt-get install libassimp5") from None
-    return impasse, ffi
-
-
-# -- measuring ----------------------------------------------------------------------------------
-
-def best_of(repeats: int, fn, *args):
-    """Best wall time of `repeats` calls, and the last result (for the cross-checks)."""
-    best, result = float("inf"), None
-    for _ in range(repeats):
-        result = None           # free the last result and any garbage, so every call starts alike
-        gc.collect()
-        start = time.perf_counter()
-        result = fn(*args)
-        best = min(best, time.perf_counter() - start)
-    return best, result
-
-
-def peak_memory(fn, *args):
-    """Peak bytes allocated while fn runs. tracemalloc sees Python objects and numpy's
-    buffers; the input, allocated before, is not counted."""
-    tracemalloc.start()
-    try:
-        result = fn(*args)
-        return tracemalloc.get_traced_memory()[1], result
-    finally:
-        tracemalloc.stop()
-
-
-def max_diff(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.abs(a.astype(np.float64) - b).max()) if a.shape == b.shape else float("inf")
-
-
 # -- the run ------------------------------------------------------------------------------------
-
-class Table:
-    def __init__(self):
-        self.rows: list[tuple[str, ...]] = []
-
-    def add(self, case="", peer="", value="", target: Target | None = None, ratio=None, note=""):
-        if target is None:
-            self.rows.append((case, peer, value, note, "", ""))
-        elif ratio is None:
-            self.rows.append((case, peer, value, note or target.ratio, target.text(), "SKIP"))
-        else:
-            self.rows.append((case, peer, value, f"{target.ratio} {ratio:.3g}x", target.text(),
-                              "PASS" if target.met(ratio) else "MISS"))
-
-    def print(self):
-        head = ("case", "peer", "measured", "ratio", "target", "")
-        widths = [max(len(r[i]) for r in self.rows + [head]) for i in range(len(head) - 1)]
-        for r in [head] + self.rows:
-            cells = [c.rjust(w) if i == 2 else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths))]
-            print("  ".join(cells + [r[-1]]).rstrip())
-
-
-def seconds(t: float) -> str:
-    return f"{t:.2f} s" if t >= 1 else f"{t * 1e3:.3g} ms"
-
 
 def run_kaitai(ksy: Path, workdir: Path, data: bytes, frames: int, repeats: int, reference):
     """(estimated seconds for all frames, peer label, note, max |difference|)."""
@@ -270,14 +177,6 @@ def run_assimp(data: bytes, repeats: int, reference):
     corners = SPEC.parse(data)["tris"]["index_xyz"].ravel()   # assimp's vertex order
     diff = max(max_diff(a, r[corners]) for a, r in zip(decoded, reference))
     return t, f"assimp (impasse {importlib.metadata.version('impasse')})", note, diff
-
-
-def attempt(fn, *args):
-    """fn's result, or the Unavailable it raised (a skipped peer)."""
-    try:
-        return fn(*args)
-    except Unavailable as e:
-        return e
 
 
 def main(argv=None) -> int:
@@ -350,14 +249,8 @@ def main(argv=None) -> int:
                  f"decoded positions + normals ({decoded / 2**20:.1f} MiB); the input bytes "
                  f"({len(data) / 2**20:.1f} MiB) were allocated before and are not counted")
 
-    table.print()
-    print()
-    for note in notes:
-        print(note)
-    # the peers must decode the same numbers, or the times compare different work;
     # float32 v*scale+translate against Kaitai's doubles differs by rounding only
-    print("cross-checks against modelgram, max |difference|: " + "; ".join(
-        f"{name} {diff:.2g} {'agree' if diff <= 1e-4 else 'DIFFER'}" for name, diff in checks))
+    print_report(table, notes, checks)
     return 0
 
 

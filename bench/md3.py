@@ -8,7 +8,7 @@ triangles, about 34 MB; random but valid, fixed seed) is built with modelgram in
 folder. Every peer runs in this process, one after another, from the same bytes in memory; a
 time is the best of several repeats. Targets are printed PASS/MISS, never asserted: this is a
 measurement, not a test. A peer that cannot run here is printed as skipped, with the reason.
-Peers: see bench/README.md. The helpers shared with the md2 benchmark come from bench/md2.py.
+Peers: see bench/README.md. The helpers shared by the benchmarks are in bench/_common.py.
 """
 
 from __future__ import annotations
@@ -31,7 +31,8 @@ from modelgram.runtime.validate import validate
 from modelgram.schemas import md3
 
 from _kaitai import Unavailable
-from md2 import Table, Target, attempt, best_of, load_assimp, max_diff, peak_memory, seconds
+from _common import (Table, Target, attempt, best_of, distinct_triples, load_assimp,
+                     max_diff, peak_memory, print_report, seconds)
 
 SPEC = registry.get("md3")
 # qfiles.h MD3_MAX_VERTS, MD3_MAX_FRAMES, MD3_MAX_TRIANGLES (about 2 triangles a vertex, as
@@ -82,18 +83,6 @@ def make_md3(seed: int) -> bytes:
                       "shaders": shaders, "triangles": triangles, "st": st,
                       "xyznormals": xyznormals}],
     }))
-
-
-def distinct_triples(rng: np.random.Generator, n: int, count: int) -> np.ndarray:
-    """`count` rows of three different indices below n (as bench/md2.py draws them)."""
-    a = rng.integers(0, n, count)
-    b = rng.integers(0, n - 1, count)
-    b += b >= a
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    c = rng.integers(0, n - 2, count)
-    c += c >= lo
-    c += c >= hi
-    return np.stack([a, b, c], axis=1)
 
 
 # -- the decoders -------------------------------------------------------------------------------
@@ -277,14 +266,7 @@ def main(argv=None) -> int:
                  f"decoded positions + normals ({decoded / 2**20:.1f} MiB); the input bytes "
                  f"({len(data) / 2**20:.1f} MiB) were allocated before and are not counted")
 
-    table.print()
-    print()
-    for note in notes:
-        print(note)
-    # the peers must decode the same numbers, or the times compare different work
-    print("cross-checks against modelgram, max |difference|: " + "; ".join(
-        f"{name} {diff:.2g} {'agree' if diff <= tolerance else 'DIFFER'} (<= {tolerance:g})"
-        for name, diff, tolerance in checks))
+    print_report(table, notes, checks)
     return 0
 
 

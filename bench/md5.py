@@ -37,7 +37,7 @@ from modelgram.runtime import registry
 from modelgram.runtime.scene import md5
 
 from _kaitai import Unavailable
-from md2 import Table, Target, attempt, best_of, load_assimp, max_diff, seconds
+from _common import Table, Target, attempt, best_of, load_assimp, max_diff, print_report, seconds
 
 MESH, ANIM = registry.get("md5mesh"), registry.get("md5anim")
 BOB = Path(__file__).resolve().parents[2] / "shared" / "corpus" / "md5" / "katsbits_bob"
@@ -215,12 +215,7 @@ def main(argv=None) -> int:
                  f"{sum(p.nbytes for p in skinned) / 2**10:.0f} KiB, model-space matrices "
                  f"{decoded / 2**10:.0f} KiB)")
 
-    table.print()
-    print()
-    for note in notes:
-        print(note)
-    print("cross-checks against modelgram, max |difference|: " + "; ".join(
-        f"{name} {diff:.2g} {'agree' if diff <= 1e-4 else 'DIFFER'}" for name, diff in checks))
+    print_report(table, notes, checks)
     return 0
 
 
