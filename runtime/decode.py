@@ -136,14 +136,14 @@ def quaternions_from_matrices(rotations: np.ndarray) -> np.ndarray:
         np.stack([r21 - r12, r02 - r20, r10 - r01, 1 + r00 + r11 + r22], -1)], -2)
     best = np.argmax(np.diagonal(rows, axis1=-2, axis2=-1), axis=-1)
     q = np.take_along_axis(rows, best[..., None, None], axis=-2)[..., 0, :]
-    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    q /= np.maximum(np.linalg.norm(q, axis=-1, keepdims=True), 1e-300)   # a zero matrix stays 0
     return np.where(q[..., 3:] < 0, -q, q)
 
 
 def matrices_from_quaternions(quaternions: np.ndarray) -> np.ndarray:
     """(..., 4) quaternions xyzw (normalised here) -> (..., 3, 3) rotation matrices, float64."""
     q = np.asarray(quaternions, np.float64)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    q = q / np.maximum(np.linalg.norm(q, axis=-1, keepdims=True), 1e-300)
     x, y, z, w = (q[..., k] for k in range(4))
     return np.stack([
         np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),

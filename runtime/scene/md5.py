@@ -36,6 +36,7 @@ import numpy as np
 
 from modelgram.runtime import registry
 from modelgram.runtime.catalogue import Finding, Severity, code
+from modelgram.runtime.decode import matrices_from_quaternions, quaternions_from_matrices
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import (
     BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
@@ -108,35 +109,6 @@ def md5_xyz(quaternions) -> np.ndarray:
     q = np.asarray(quaternions, np.float64)
     q = np.where(q[..., 3:] < 0, -q, q)
     return -q[..., :3] + 0.0                    # + 0.0: a zero is written 0, not -0
-
-
-def quaternions_from_matrices(m) -> np.ndarray:
-    """(..., 3, 3) rotations on column vectors -> (..., 4) unit quaternions xyzw, w >= 0.
-    Shepperd's method without branches: each matrix uses the largest of 4w^2, 4x^2, 4y^2, 4z^2."""
-    m = np.asarray(m, np.float64)
-    m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
-    m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
-    m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
-    rows = np.stack([                                      # row k is 4 q_k q (x, y, z, w)
-        np.stack([1 + m00 - m11 - m22, m01 + m10, m02 + m20, m21 - m12], -1),
-        np.stack([m01 + m10, 1 - m00 + m11 - m22, m12 + m21, m02 - m20], -1),
-        np.stack([m02 + m20, m12 + m21, 1 - m00 - m11 + m22, m10 - m01], -1),
-        np.stack([m21 - m12, m02 - m20, m10 - m01, 1 + m00 + m11 + m22], -1)], -2)
-    best = np.argmax(np.diagonal(rows, axis1=-2, axis2=-1), axis=-1)
-    q = np.take_along_axis(rows, best[..., None, None], axis=-2)[..., 0, :]
-    q = q / np.maximum(np.linalg.norm(q, axis=-1, keepdims=True), 1e-300)
-    return np.where(q[..., 3:] < 0, -q, q)
-
-
-def matrices_from_quaternions(q) -> np.ndarray:
-    """(..., 4) quaternions xyzw (normalised first) -> (..., 3, 3) rotations on column vectors."""
-    q = np.asarray(q, np.float64)
-    q = q / np.maximum(np.linalg.norm(q, axis=-1, keepdims=True), 1e-300)
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], -2)
 
 
 def _homogeneous(r: np.ndarray, t: np.ndarray) -> np.ndarray:
