@@ -42,7 +42,7 @@ from modelgram.runtime.rules import (
     RowCount, SingleRoot, Span, SpanSum, UnitLength,
 )
 from modelgram.runtime.text import (
-    FLOAT, INT, NAME, STRING, Column, Count, Field, Optional_, Repeat, Several, Table,
+    FLOAT, INT, STRING, Count, Field, Optional_, Repeat, Several, Table,
     TextGrammar, Values, Vec, _dtype,
 )
 

@@ -24,13 +24,13 @@ from __future__ import annotations
 import math
 import re
 import struct
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
 import construct as cs
 import numpy as np
 
-from modelgram.runtime.catalogue import Code, Finding, code
+from modelgram.runtime.catalogue import Finding, code
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, ParseError
 
@@ -282,12 +282,6 @@ def dims_of(grammar: "Section") -> dict[tuple[str, str], str]:
     for b in grammar.plain_blocks():
         walk(b.fixed_record, b.name, "")
     return out
-
-
-def _field_of(arr: np.ndarray, path: str) -> np.ndarray:
-    for part in path.split("/"):
-        arr = arr[part]
-    return arr
 
 
 def field_offset(dtype: np.dtype, path: str) -> tuple[int, np.dtype]:
@@ -670,9 +664,6 @@ def coerce(grammar: Section, data: dict, scope: str = "") -> dict:
                                  f"{var.items} has {len(out[var.items])}",
                                  path=_ptr(scope, var.items))
     return out
-
-
-coerce_blocks = coerce        # the name the first md2 code used
 
 
 def _infer_dim(value, fpath, fallback, ndim=1) -> int:

@@ -8,7 +8,7 @@ both; `codegen/` renders the catalogue into docs/CODES.md.
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 
 class Severity(enum.IntEnum):

@@ -17,8 +17,8 @@ and is written canonically.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Callable
 
 import numpy as np
 
@@ -438,9 +438,7 @@ class Table(Element):
                           f"{where}/{n - 1}", len(t))
         cells = np.array(t.values[start:start + n * w], dtype=object).reshape(n, w)
         kinds = np.array(t.kinds[start:start + n * w], dtype=object).reshape(n, w)
-        fields, j = [], 0
-        if self.keyword:
-            j = 1
+        j = 1 if self.keyword else 0
         columns = {}
         for c in self.columns:
             if isinstance(c, Vec):

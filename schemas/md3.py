@@ -7,7 +7,6 @@ decode), `common/mathlib.c` `NormalToLatLong` (normal encode), GtkRadiant q3data
 Facts and decisions: spec_notes/md3.md.
 """
 
-import numpy as np
 from construct import Bytes, Const, Float32l, Int16sl, Int16ul, Int32sl, Struct
 
 from modelgram.runtime.binary import BinaryGrammar, Block, Chain, Expect, Section

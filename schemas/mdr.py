@@ -13,8 +13,6 @@ from modelgram.runtime.decode import uncompress_bones
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import Finite, IndexRange, Limit, Positive, Terminated, WeightSum
 from modelgram.schemas import md4
-from modelgram.schemas.md4 import md4Triangle_t as mdrTriangle_t
-from modelgram.schemas.md4 import md4Vertex_t as mdrVertex_t
 
 # -- records ----------------------------------------------------------------------------------
 

@@ -5,7 +5,6 @@ its mesh (check_anim_against_mesh)."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 import modelgram

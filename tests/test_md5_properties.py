@@ -6,7 +6,6 @@ from __future__ import annotations
 import random
 from pathlib import Path
 
-import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -17,7 +16,7 @@ from modelgram.fuzz.strategies import documents as any_documents
 from modelgram.fuzz.text_strategies import documents
 from modelgram.runtime import registry
 from modelgram.runtime.catalogue import Severity
-from modelgram.runtime.text import FLOAT, INT, Column, Several, Table, Vec
+from modelgram.runtime.text import FLOAT, INT, Several, Table, Vec
 
 FORMATS = ("md5mesh", "md5anim", "md5camera")
 SETTINGS = settings(max_examples=40, deadline=None,

@@ -21,7 +21,7 @@ from modelgram.runtime.errors import (
     BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
 )
 from modelgram.runtime.scene import (
-    Animation, Bone, Camera, Material, Mesh, Node, NodeChannel, Scene, Skeleton, Skin, Texture,
+    Animation, Bone, Material, Mesh, NodeChannel, Scene, Skeleton, Skin, Texture,
 )
 from modelgram.runtime.scene import md5
 from modelgram.runtime.scene.md5 import (
@@ -29,7 +29,7 @@ from modelgram.runtime.scene.md5 import (
     model_space, quaternion_w, quaternions_from_matrices, rotations, scene_quaternions, to_scene,
 )
 
-from conftest import CORPUS, corpus_files, require_corpus
+from conftest import corpus_files, require_corpus
 
 MESH, ANIM, CAMERA = (registry.get(k) for k in ("md5mesh", "md5anim", "md5camera"))
 MESHES = [p for p in corpus_files("md5", "*.md5mesh") if "broken" not in p.parts]
