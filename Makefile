@@ -44,6 +44,7 @@ bench: setup system-deps
 	$(PY) bench/md2.py
 	$(PY) bench/md3.py
 	$(PY) bench/md5.py
+	$(PY) bench/obj.py
 
 codegen: setup
 	$(PY) -m modelgram.codegen.codes_doc

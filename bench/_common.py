@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gc
+import sys
 import time
 import tracemalloc
 from dataclasses import dataclass
@@ -61,6 +62,53 @@ def best_of(repeats: int, fn, *args):
     return best, result
 
 
+def timed(repeats: int, budget: float, fn, *args):
+    """Like best_of, but stops repeating once `budget` seconds have gone (a slow peer runs
+    once or twice, a fast one `repeats` times): (best, runs, last result)."""
+    best, runs, spent, result = float("inf"), 0, 0.0, None
+    while runs < max(1, repeats) and (runs == 0 or spent < budget):
+        result = None
+        gc.collect()
+        start = time.perf_counter()
+        result = fn(*args)
+        took = time.perf_counter() - start
+        best, runs, spent = min(best, took), runs + 1, spent + took
+    return best, runs, result
+
+
+def _status_kib(key: str) -> int | None:
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith(key + ":"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return None
+
+
+def peak_rss(fn, *args):
+    """Resident-set high-water while fn runs, above the resident set before it: (bytes, result).
+    Unlike tracemalloc it sees every allocation, C and C++ ones included (a native loader's
+    heap), but also pages the allocator keeps: run it in a fresh process, one fn per process.
+    On Linux the high-water mark is reset first (/proc/self/clear_refs); elsewhere the
+    process's lifetime maximum (getrusage) is used, so call it before anything large."""
+    gc.collect()
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+    except OSError:
+        pass
+    before = _status_kib("VmRSS")
+    result = fn(*args)
+    high = _status_kib("VmHWM")
+    if before is None or high is None:     # no /proc: ru_maxrss is KiB on Linux, bytes on macOS
+        import resource     # Unix only, and only needed here
+        scale = 1 if sys.platform == "darwin" else 1024
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * scale, result
+    return (high - before) * 1024, result
+
+
 def peak_memory(fn, *args):
     """Peak bytes allocated while fn runs. tracemalloc sees Python objects and numpy's
     buffers; the input, allocated before, is not counted."""
@@ -95,6 +143,18 @@ class Table:
         for r in [head] + self.rows:
             cells = [c.rjust(w) if i == 2 else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths))]
             print("  ".join(cells + [r[-1]]).rstrip())
+
+
+def print_columns(head: tuple[str, ...], rows: list[tuple[str, ...]], right: set[int] = frozenset()):
+    """A plain table: the columns in `right` (indices) right-aligned, the others left."""
+    widths = [max(len(r[i]) for r in rows + [head]) for i in range(len(head))]
+    for r in [head] + rows:
+        print("  ".join(c.rjust(w) if i in right else c.ljust(w)
+                        for i, (c, w) in enumerate(zip(r, widths))).rstrip())
+
+
+def mib(n: float) -> str:
+    return f"{n / 2**20:.1f} MiB"
 
 
 def seconds(t: float) -> str:

@@ -26,6 +26,13 @@ is known before it; then the cells. The rules narrow what is drawn:
     SpanSum(block, ..., items, f)  runs are groups of consecutive items whose f sum to 1
     UnitLength(block, f)           |v| <= 1
     Between(block, f, low, high)   low .. high-1; with Ascending, strictly increasing
+
+A `Statements` tree (Ogre scripts) is drawn from its rules in the same way: `Vocabulary` gives
+the keys each section may hold (and which sections nest where), `Form` the exact values of
+its statements, `UniqueName` distinct names per namespace, `Inherits` parents among the
+names drawn before. `texts(fmt)` renders a drawn document in a random but valid layout
+(indentation, blank lines, comments, braces on the header's line or the next, CRLF), to
+check that a file written by hand reads as that document and writes back byte for byte.
 """
 
 from __future__ import annotations
@@ -38,11 +45,11 @@ from hypothesis import strategies as st
 from modelgram.runtime import registry
 from modelgram.runtime.document import Document
 from modelgram.runtime.rules import (
-    AtMost, Ascending, Between, IndexRange, Length, ListOrdinal, Ordinal, Parent, Positive,
-    RowCount, SingleRoot, Span, SpanSum, UnitLength,
+    AtMost, Ascending, Between, Form, IndexRange, Inherits, Length, ListOrdinal, Ordinal,
+    Parent, Positive, RowCount, SingleRoot, Span, SpanSum, UniqueName, UnitLength, Vocabulary,
 )
 from modelgram.runtime.text import (
-    FLOAT, INT, STRING, Count, Field, Optional_, Repeat, Several, Table,
+    FLOAT, INT, STRING, Count, Field, Optional_, Repeat, Several, Statements, Table,
     TextGrammar, Values, Vec, _dtype,
 )
 
@@ -83,7 +90,7 @@ class TextModel:
         self.scopes: dict[str, ScopeModel] = {}
         self.root = self._scope(self.grammar.elements, "")
         for rule in (*spec.limits, *spec.rules):
-            self.scopes[rule.within].rules.append(rule)
+            self.scopes[getattr(rule, "within", "")].rules.append(rule)
 
     def _scope(self, elements, path) -> ScopeModel:
         sm = ScopeModel(path)
@@ -99,6 +106,8 @@ class TextModel:
                     sm.fields[e.name] = e
                 elif isinstance(e, (Table, Values)):
                     sm.sized[e.name] = e
+                elif isinstance(e, Statements):
+                    sm.fields[e.name] = e
                 elif isinstance(e, Repeat):
                     sm.sized[e.name] = e
                     sm.children[e.name] = self._scope(e.elements, f"{path}/{e.name}".lstrip("/"))
@@ -256,6 +265,8 @@ def _scope(draw, tm: TextModel, sm: ScopeModel, parent, cap: int, index: int = 0
             if isinstance(e, Optional_):
                 if draw(st.booleans()):
                     walk(e.elements)
+            elif isinstance(e, Statements):
+                data[e.name] = draw(_statements(tm, sm, e, cap))
             elif isinstance(e, Field):
                 data[e.name] = s.value(e.name)
             elif isinstance(e, Count):
@@ -386,3 +397,174 @@ def documents(fmt, *, max_records: int = 5) -> st.SearchStrategy[Document]:
     longer: factor x that many), each Count set to the length it counts."""
     tm = model(fmt)
     return _scope(tm, tm.root, None, max_records).map(lambda data: Document(tm.spec.id, data))
+
+
+# ---------------------------------------------------------------------------------------------
+# statement trees
+
+def tokens_of(lexer) -> st.SearchStrategy[str]:
+    """Values as a script writes them: words and numbers, $variables, quoted strings (with
+    spaces, braces, colons, line breaks and escaped quotes where the lexer allows them)."""
+    inner = "abc XYZ{}:;*-._/" + ("\n" if lexer.quote_escape else "")
+    quoted = st.lists(st.one_of(st.sampled_from(inner),
+                                st.just(lexer.quote_escape + lexer.quote) if lexer.quote_escape
+                                else st.nothing()), max_size=8)
+    return st.one_of(
+        words(),
+        decimals(-10, 10).map(lambda v: f"{v:g}"),
+        words(6).map(lambda w: "$" + w),
+        quoted.map(lambda parts: lexer.quote + "".join(parts) + lexer.quote))
+
+
+@st.composite
+def _statements(draw, tm: TextModel, sm: ScopeModel, element: Statements, cap: int):
+    rules = [r for r in sm.rules if getattr(r, "tree", None) == element.name]
+    vocab = next((r for r in rules if isinstance(r, Vocabulary)), None)
+    forms = {r.key: r for r in rules if isinstance(r, Form)}
+    spaces = {k: i for r in rules if isinstance(r, UniqueName)
+              for i, keys in enumerate(r.namespaces) for k in keys}
+    inherits = any(isinstance(r, Inherits) for r in rules)
+    lexer = tm.grammar.lexer
+    value = tokens_of(lexer)
+    defined: list[str] = []        # top-level names drawn so far: parents to choose from
+    taken: set = set()
+
+    def key_word():
+        return draw(words(10).filter(lambda w: w not in element.modifiers and w not in forms))
+
+    def values_for(key):
+        if key in forms:
+            return [("$" + draw(words(6))) if want == "$" else draw(value) if want is None
+                    else want for want in forms[key].form]
+        return draw(st.lists(value, max_size=4))
+
+    def body(section_key, depth):
+        section = vocab.sections.get(section_key) if vocab else None
+        checked = section is not None and not section.open
+        attributes = sorted(section.attributes | vocab.anywhere) if checked else []
+        nested = sorted(k for k in section.sections if k in vocab.sections) if checked else []
+        out = []
+        for _ in range(draw(st.integers(0, 3 if depth else cap))):
+            nest = depth < 3 and draw(st.booleans()) and (nested or not checked)
+            if not nest and not attributes and checked:
+                continue
+            if nest:
+                key = draw(st.sampled_from(nested)) if checked else key_word()
+                node = {}
+                if depth == 0 and element.modifiers and draw(st.integers(0, 4)) == 0:
+                    node["modifiers"] = [draw(st.sampled_from(element.modifiers))]
+                if depth == 0 and key in spaces:
+                    ident = (spaces[key], tuple(node.get("modifiers", ())))
+                    name = draw(words(12).filter(lambda w: (*ident, w) not in taken))
+                    taken.add((*ident, name))
+                    values = [name]
+                else:
+                    values = draw(st.lists(value, max_size=2))
+                node.update(key=key, values=values)
+                if depth == 0 and inherits and element.inherit and defined and draw(st.booleans()):
+                    node["parents"] = [draw(st.sampled_from(defined))]
+                node["body"] = body(key, depth + 1)
+                if depth == 0 and values:
+                    defined.append(values[0])         # as written: a parent is a token too
+            else:
+                key = draw(st.sampled_from(attributes)) if checked else key_word()
+                if key in forms and depth:       # `import` and the like: the file's level
+                    continue
+                node = {"key": key, "values": values_for(key)}
+            out.append(node)
+        return out
+
+    return body("", 0)
+
+
+def _statement_element(tm: TextModel) -> Statements:
+    found = [e for e in tm.grammar.elements if isinstance(e, Statements)]
+    if not found:
+        raise TypeError(f"{tm.spec.id} has no statement tree")
+    return found[0]
+
+
+@st.composite
+def layouts(draw, lexer, element: Statements, items: list) -> str:
+    """`items` (statements) written in a random layout that reads back as the same tree."""
+    nl = draw(st.sampled_from(["\n", "\r\n"]))
+    lc = lexer.line_comment
+    bc = lexer.block_comment
+
+    def space():
+        return draw(st.sampled_from([" ", "  ", "\t", " \t "]))
+
+    def comment_line():
+        if lc and draw(st.integers(0, 5)) == 0:
+            return f"{lc} {draw(st.sampled_from(['note', '{ } :', 'x // y', '']))}{nl}"
+        return ""
+
+    def inline():
+        if bc and draw(st.integers(0, 6)) == 0:
+            text = draw(st.sampled_from(["", "c", f"two{nl}lines", "{ }"]))
+            return f"{space()}{bc[0]}{text}{bc[1]}{space()}"
+        return space()
+
+    out: list[str] = []
+    commented = [False]             # the line ends in a comment: what follows needs a new line
+
+    def line_start(depth):
+        commented[0] = False
+        out.append(draw(st.sampled_from([nl, nl + nl, nl + "   " + nl])))
+        out.append(comment_line())
+        out.append(draw(st.sampled_from(["\t", "    ", "  ", ""])) * depth)
+
+    def statement(node, depth):
+        out.append(inline().join([*node.get("modifiers", []), node["key"], *node["values"]]))
+        if "parents" in node:
+            out.append(draw(st.sampled_from([" ", ""])) + element.inherit)
+            out.append(draw(st.sampled_from([" ", "", nl + "\t"])))     # a parent may start a line
+            out.append(space().join(node["parents"]))
+        if "body" in node:
+            if draw(st.booleans()):
+                line_start(depth)
+            else:
+                out.append(space())
+            out.append("{")
+            for k, child in enumerate(node["body"]):
+                # on the line of `{` or of a `}`; after a property, a new line
+                same_line = k == 0 or "body" in node["body"][k - 1]
+                if draw(st.integers(0, 3)) or not same_line or commented[0]:
+                    line_start(depth + 1)
+                else:
+                    out.append(space())
+                statement(child, depth + 1)
+            if node["body"] and "body" not in node["body"][-1] and not commented[0] \
+                    and draw(st.integers(0, 3)) == 0:
+                out.append(space())          # `lighting off }`: a brace ends a property too
+            else:
+                line_start(depth)
+            out.append("}")
+        elif lc and draw(st.integers(0, 4)) == 0:
+            out.append(f"{space()}{lc} after")
+            commented[0] = True
+
+    out.append(comment_line())
+    for i, node in enumerate(items):
+        if i and ("body" not in items[i - 1] or commented[0] or draw(st.integers(0, 3))):
+            line_start(0)
+        elif i:
+            out.append(space())
+        statement(node, 0)
+    out.append(draw(st.sampled_from(["", nl, nl + nl])))
+    return "".join(out)
+
+
+def texts(fmt, *, max_records: int = 4) -> st.SearchStrategy[tuple[Document, bytes]]:
+    """(document, bytes): a drawn document of a statement-tree format and a hand-written
+    looking file of it (see `layouts`)."""
+    tm = model(fmt)
+    element = _statement_element(tm)
+
+    @st.composite
+    def draw_both(draw):
+        doc = draw(documents(fmt, max_records=max_records))
+        text = draw(layouts(tm.grammar.lexer, element, doc.data[element.name]))
+        return doc, text.encode(tm.grammar.encoding)
+
+    return draw_both()

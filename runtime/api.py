@@ -69,7 +69,12 @@ def save(scene, path, format: str | None = None, **options) -> Document:
     encode = spec.scene_module().from_scene
     if "format" in inspect.signature(encode).parameters:    # one mapping serving several formats
         options.setdefault("format", spec.id)
+    if "name" in inspect.signature(encode).parameters:      # files that name their companions
+        options.setdefault("name", Path(path).stem)
     doc = encode(scene, **options)
+    companions = doc.meta.get("companions", {})
+    for name, companion in companions.items():              # an OBJ's MTL library beside it
+        write_atomic(Path(path).parent / name, companion.spec.build(companion))
     write_atomic(path, spec.build(doc))
     return doc
 

@@ -101,6 +101,20 @@ GENERIC: tuple[Code, ...] = (
          "A size or count field disagrees with the data it describes."),
     Code("STRUCT_CONST_MISMATCH", E, "{field} is {value}, expected {expected}", "STRUCTURE",
          "A field with one allowed value (a version number) has another."),
+    Code("TEXT_UNKNOWN_STATEMENT", I, "unknown statement {keyword!r}: kept, not interpreted",
+         "STRUCTURE", "A line statement whose keyword the grammar does not know. It is kept "
+         "and written back, but means nothing to the scene mapping."),
+    Code("TEXT_NUMBER", E, "{keyword}: {token!r} is not a number (its valid prefix is used, as "
+         "assimp and tinyobjloader do)", "SYNTAX",
+         "A number field that is not a well-formed decimal float."),
+    Code("TEXT_CORNER", E, "{keyword}: {token!r} is not a corner of the form v, v/vt, v//vn or "
+         "v/vt/vn", "SYNTAX", "An element corner that is not one of the four index forms."),
+    Code("XML_SCHEMA", E, "{reason}", "SCHEMA",
+         "The XML breaks the format's XSD (schemas/<format>.xsd): one finding per entry of "
+         "libxml2's validation log, at the element's line:column and data pointer."),
+    Code("XML_NUMBER", E, "{element}/@{attribute} is {value!r}, not {expected}", "STRUCTURE",
+         "An attribute the grammar binds to a numeric array does not hold a number of its "
+         "kind; the cell reads as absent (NaN, or the engine's ABSENT_INT)."),
 )
 
 

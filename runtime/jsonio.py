@@ -51,7 +51,11 @@ def from_plain(value: Any) -> Any:
 def dump(doc: Document) -> dict:
     layout = {k: doc.meta[k] for k in LAYOUT_KEYS if k in doc.meta}
     if "text" in doc.meta:          # a text format keeps its source, to write it back as it was
-        layout["source"] = doc.meta["text"]
+        text = doc.meta["text"]
+        if isinstance(text, bytes):     # a line grammar's text: kept as the file's own bytes
+            from modelgram.runtime.lines import encode
+            text = {"$bytes": encode(text, doc.meta.get("encoding", "utf-8")).decode("latin-1")}
+        layout["source"] = text
     if "gaps" in layout:
         layout["gaps"] = [[start, raw.hex()] for start, raw in layout["gaps"]]
     return {"format": doc.format, "data": to_plain(doc.data), "layout": to_plain(layout)}
@@ -72,7 +76,8 @@ def load(obj: dict) -> Document:
     doc = Document(spec.id, spec.engine_module().coerce(spec.grammar, data))
     layout = obj.get("layout") or {}
     if "source" in layout:          # the spans of the source; unedited values write it back
-        source = spec.parse(layout["source"].encode(spec.grammar.encoding))
+        raw = from_plain(layout["source"])
+        source = spec.parse(raw if isinstance(raw, bytes) else raw.encode(spec.grammar.encoding))
         doc.meta.update(source.meta)
     if "gaps" in layout:
         doc.meta["gaps"] = [(int(s), bytes.fromhex(h)) for s, h in layout["gaps"]]

@@ -14,7 +14,8 @@ from modelgram.runtime.errors import FormatNotFound
 
 HEAD = 4096          # bytes of a file that content detection looks at
 
-ENGINES = {"binary": "modelgram.runtime.binary", "text": "modelgram.runtime.text"}
+ENGINES = {"binary": "modelgram.runtime.binary", "text": "modelgram.runtime.text",
+           "xml": "modelgram.runtime.xml"}
 
 
 @dataclass(frozen=True)

@@ -226,15 +226,19 @@ def scopes(doc, within: str) -> Iterator[Scope]:
     current = [Scope(doc.data, doc.data, "")]
     for name in within.split("/") if within else ():
         current = [Scope(element, doc.data, f"{s.prefix}/{name}/{i}")
-                   for s in current for i, element in enumerate(s.data[name])]
+                   for s in current for i, element in enumerate(s.data.get(name, ()))]
     return iter(current)
 
 
 def check(rule, doc, spec, tiers: frozenset[str], locate, budget: int) -> tuple[list[Finding], int]:
     """Findings of one rule (at most `budget` of them) and how many there are in all.
     `locate(scope, block, record, inner)` gives a byte offset (see binary.locator)."""
+    if hasattr(rule, "evaluate"):         # a rule over a line grammar's statement stream
+        return rule.evaluate(doc, spec, tiers, locate, budget)
     if isinstance(rule, Limit) and not set(rule.tiers) & tiers:
         return [], 0
+    if hasattr(rule, "check"):      # a rule that evaluates itself (an engine's: xml.SchemaValid)
+        return rule.check(doc, spec, tiers, locate, budget)
     out, total = [], 0
     for scope in scopes(doc, rule.within):
         found, n = _check(rule, scope, tiers, locate, max(0, budget - len(out)))
@@ -794,3 +798,703 @@ def _check_appended(rule, scope: Scope, codes, locate, budget):
 
 APPENDED_RULES = (Span, SpanSum, UnitLength, RowCount, Length, ListOrdinal, SingleRoot, Between,
                   Ascending, AtMost)
+
+
+# ---------------------------------------------------------------------------------------------
+# rules of line grammars (OBJ, MTL): statement streams, evaluated by the rule itself
+
+def _statements(doc, keyword=None):
+    for i, item in enumerate(doc.data.get("statements", [])):
+        if keyword is None or item.get("keyword") == keyword:
+            yield i, item
+
+
+def _capped(found: list, budget: int) -> tuple[list, int]:
+    return found[:budget], len(found)
+
+
+def _corner_findings(code, locate, i, item, corners, budget, **fields):
+    """Findings for the corners `corners` (flat indices) of a References item."""
+    sizes = np.asarray(item["sizes"], np.int64)
+    offsets = np.concatenate(([0], np.cumsum(sizes)))
+    out = []
+    for c in corners[:budget].tolist():
+        row = int(np.searchsorted(offsets, c, side="right")) - 1
+        out.append(code(path=f"/statements/{i}/index/{c}",
+                        offset=locate(i, row, c - int(offsets[row])),
+                        **{k: (v(c) if callable(v) else v) for k, v in fields.items()}))
+    return out
+
+
+@dataclass(frozen=True)
+class StreamIndex:
+    """Each corner index of `keyword` names a record of its stream: 1..n counts from the
+    file's first record, -1..-k back from the last record defined before the element
+    (relative), 0 is no record (tinyobjloader and Blender reject it, ufbx reads it as absent)."""
+
+    keyword: str
+    code: str
+    zero_code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{keyword} corner {value} is out of range: {what}", "INDEX_RANGE",
+                     self.doc or f"{self.keyword} indices must name defined records."),
+                Code(self.zero_code, E, "{keyword} corner has index 0 in its {stream} slot "
+                     "(indices count from 1)", "INDEX_RANGE",
+                     f"OBJ indices are 1-based; 0 names nothing.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        from modelgram.runtime.lines import FORM_SLOTS, row_counts
+        codes = {c.code: c for c in self.codes()}
+        stmt = spec.grammar.by_keyword[self.keyword]
+        before = {s: row_counts(doc, s) for s in stmt.streams}
+        totals = {s: int(before[s][-1] + _rows_of(doc, s, -1)) if len(before[s]) else 0
+                  for s in stmt.streams}
+        out, total = [], 0
+        for i, item in _statements(doc, self.keyword):
+            index = np.asarray(item["index"], np.int64).reshape(-1, 3)
+            present = np.zeros(index.shape, bool)
+            if item.get("form") == "mixed":
+                for c, f in enumerate(item["forms"]):
+                    present[c, list(FORM_SLOTS[f])] = True
+            else:
+                present[:, list(FORM_SLOTS.get(item.get("form"), (0,)))] = True
+            for slot, stream in enumerate(stmt.streams):
+                vals = index[:, slot]
+                here = int(before[stream][i])
+                zero = np.flatnonzero(present[:, slot] & (vals == 0))
+                high = present[:, slot] & (vals > totals[stream])
+                low = present[:, slot] & (vals < 0) & (-vals > here)
+                bad = np.flatnonzero(high | low)
+                total += len(zero) + len(bad)
+                room = max(0, budget - len(out))
+                out += _corner_findings(codes[self.zero_code], locate, i, item, zero, room,
+                                        keyword=self.keyword, stream=stream)
+                room = max(0, budget - len(out))
+                out += _corner_findings(
+                    codes[self.code], locate, i, item, bad, room, keyword=self.keyword,
+                    value=lambda c, vals=vals: int(vals[c]),
+                    what=lambda c, vals=vals, here=here, stream=stream, n=totals[stream]:
+                        f"{stream} {int(vals[c])} relative to the {here} {stream} records defined "
+                        "so far" if vals[c] < 0 else f"the file has {n} {stream} records")
+        return out, total
+
+
+def _rows_of(doc, keyword, item):
+    """Rows of statement `item` when it is a `keyword` numbers item, else 0."""
+    items = doc.data.get("statements", [])
+    if not items:
+        return 0
+    it = items[item]
+    return len(it["values"]) if it.get("keyword") == keyword and "values" in it else 0
+
+
+@dataclass(frozen=True)
+class Corners:
+    """An element needs at least its statement's `min_corners` corners (a face 3, a line 2)."""
+
+    keyword: str
+    code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{keyword} has {value} corner(s); it needs at least {least}",
+                     "STRUCTURE", self.doc or f"{self.keyword} needs enough corners.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        least = spec.grammar.by_keyword[self.keyword].min_corners
+        code = self.codes()[0]
+        found = []
+        for i, item in _statements(doc, self.keyword):
+            sizes = np.asarray(item["sizes"])
+            for row in np.flatnonzero(sizes < least)[:budget].tolist():
+                found.append(code(keyword=self.keyword, value=int(sizes[row]), least=least,
+                                  path=f"/statements/{i}/sizes/{row}", offset=locate(i, row)))
+        return _capped(found, budget)
+
+
+@dataclass(frozen=True)
+class CornerForms:
+    """All corners of an element share one index form (the spec forbids mixing), and the form
+    uses only the element's streams (a point has no vt, a line no vn)."""
+
+    keyword: str
+    mixed_code: str
+    form_code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.mixed_code, E, "{keyword} mixes index forms {forms}", "STRUCTURE",
+                     self.doc or "One element's corners must all use one index form."),
+                Code(self.form_code, E, "{keyword} corners of the form {form} use a stream "
+                     "{keyword} does not have ({streams})", "STRUCTURE",
+                     f"{self.keyword} corners may only reference its own streams.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        from modelgram.runtime.lines import FORM_SLOTS
+        codes = {c.code: c for c in self.codes()}
+        streams = spec.grammar.by_keyword[self.keyword].streams
+        found = []
+        for i, item in _statements(doc, self.keyword):
+            forms = item["forms"] if item.get("form") == "mixed" else (item.get("form"),)
+            if item.get("form") == "mixed":
+                found.append(codes[self.mixed_code](keyword=self.keyword,
+                                                    forms=", ".join(sorted(set(forms))),
+                                                    path=f"/statements/{i}", offset=locate(i)))
+            for f in sorted(set(forms)):
+                if f in FORM_SLOTS and max(FORM_SLOTS[f]) >= len(streams):
+                    found.append(codes[self.form_code](keyword=self.keyword, form=f,
+                                                       streams="/".join(streams),
+                                                       path=f"/statements/{i}", offset=locate(i)))
+        return _capped(found, budget)
+
+
+@dataclass(frozen=True)
+class Arity:
+    """A numbers statement has one of its allowed counts of numbers (v: 3, 4, 6 or 7)."""
+
+    keyword: str
+    code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{keyword} has {value} numbers; it takes {allowed}",
+                     "STRUCTURE", self.doc or f"{self.keyword} takes a fixed count of numbers.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        allowed = spec.grammar.by_keyword[self.keyword].arity
+        code = self.codes()[0]
+        found = []
+        for i, item in _statements(doc, self.keyword):
+            n = np.asarray(item["values"]).shape[1] if np.ndim(item["values"]) == 2 else 1
+            if n not in allowed:
+                found.append(code(keyword=self.keyword, value=n,
+                                  allowed=", ".join(map(str, allowed)),
+                                  path=f"/statements/{i}/values", offset=locate(i)))
+        return _capped(found, budget)
+
+
+@dataclass(frozen=True)
+class FiniteNumbers:
+    """Numbers of the `keywords` statements are finite (nan/inf parse, but mean nothing)."""
+
+    keywords: tuple[str, ...]
+    code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{keyword} holds {value}", "FLOAT_FINITE",
+                     self.doc or "Vertex data must be finite.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        code = self.codes()[0]
+        found, total = [], 0
+        for i, item in _statements(doc):
+            if item.get("keyword") not in self.keywords or "values" not in item:
+                continue
+            values = np.asarray(item["values"], np.float64)
+            rows, cols = np.nonzero(~np.isfinite(values.reshape(len(values), -1)))
+            total += len(rows)
+            for r, c in zip(rows[:max(0, budget - len(found))].tolist(), cols.tolist()):
+                found.append(code(keyword=item["keyword"], value=float(values[r, c]),
+                                  path=f"/statements/{i}/values/{r}/{c}", offset=locate(i, r)))
+        return found, total
+
+
+@dataclass(frozen=True)
+class SomeColored:
+    """Vertex colours (`v x y z r g b`) on some vertices but not all: readers then invent the
+    missing ones (assimp black, ufbx white)."""
+
+    keyword: str
+    colored: int             # numbers of a coloured record (6 or more)
+    code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, W, "{colored} of {total} {keyword} records have colours; the "
+                     "first without is record {first}", "CONSISTENCY",
+                     self.doc or "Vertex colours should be on every vertex or none.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        items = [(i, it) for i, it in _statements(doc, self.keyword)]
+        widths = [(i, np.shape(it["values"])[1] if np.ndim(it["values"]) == 2 else 1,
+                   len(it["values"])) for i, it in items]
+        colored = sum(n for _, w, n in widths if w >= self.colored)
+        total = sum(n for _, _, n in widths)
+        if colored in (0, total):
+            return [], 0
+        first_item = next(i for i, w, n in widths if w < self.colored and n)
+        before = sum(n for i, _, n in widths if i < first_item)
+        return [self.codes()[0](keyword=self.keyword, colored=colored, total=total,
+                                first=before + 1, path=f"/statements/{first_item}",
+                                offset=locate(first_item))], 1
+
+
+@dataclass(frozen=True)
+class Arguments:
+    """Each statement's arguments follow its declared syntax (an integer for illum, r g b for
+    Kd, options then a file for map_Kd ...)."""
+
+    code: str
+    option_code: str = ""
+    doc: str = ""
+
+    def codes(self):
+        out = [Code(self.code, E, "{problem}", "SYNTAX",
+                    self.doc or "A statement's arguments do not follow its syntax.")]
+        if self.option_code:
+            out.append(Code(self.option_code, W, "{problem}", "SYNTAX",
+                            "A texture map option that the format does not define."))
+        return out
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        from modelgram.runtime.lines import Statement, read_args
+        codes = {c.code: c for c in self.codes()}
+        grammar = spec.grammar
+        found = []
+        for i, item in _statements(doc):
+            stmt = grammar.by_keyword.get(item.get("keyword"))
+            if not isinstance(stmt, Statement):
+                continue
+            _, problems = read_args(grammar, stmt, item.get("args", ""))
+            for column, problem in problems:
+                name = (self.option_code if self.option_code and "unknown option" in problem
+                        else self.code)
+                found.append(codes[name](problem=problem, path=f"/statements/{i}/args",
+                                         offset=locate.args(i, column)))
+        return _capped(found, budget)
+
+
+@dataclass(frozen=True)
+class InSection:
+    """Statements that describe a section (a material's Kd) come after the statement that
+    opens one (`newmtl`); each section's name is unique."""
+
+    opener: str
+    code: str
+    duplicate_code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, W, "{keyword} before any {opener}: it belongs to no section",
+                     "STRUCTURE", self.doc or f"statements must follow a {self.opener}."),
+                Code(self.duplicate_code, W, "{opener} {name!r} again (first at statement {first});"
+                     " readers keep one of them", "LINKS", f"{self.opener} names must be unique.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        codes = {c.code: c for c in self.codes()}
+        found, seen, opened = [], {}, False
+        for i, item in _statements(doc):
+            keyword = item.get("keyword")
+            if keyword == self.opener:
+                opened = True
+                name = item.get("args", "").strip()
+                if name in seen:
+                    found.append(codes[self.duplicate_code](
+                        opener=self.opener, name=name, first=seen[name],
+                        path=f"/statements/{i}", offset=locate(i)))
+                seen.setdefault(name, i)
+            elif not opened and keyword != spec.grammar.comment:
+                found.append(codes[self.code](keyword=keyword, opener=self.opener,
+                                              path=f"/statements/{i}", offset=locate(i)))
+        return _capped(found, budget)
+
+
+@dataclass(frozen=True)
+class FileReferences:
+    """Files a statement names (mtllib's libraries, a material's maps) exist beside the file
+    and can be read; checked only when the document was read from a file."""
+
+    keywords: tuple[str, ...]
+    code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, W, "{keyword} names {file!r}, which {problem}", "LINKS",
+                     self.doc or "Referenced files must exist beside the file.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        from modelgram.runtime.lines import referenced_files
+        code = self.codes()[0]
+        found = []
+        for i, keyword, name, path in referenced_files(doc, spec.grammar, self.keywords):
+            problem = _unreadable(path)
+            if problem:
+                found.append(code(keyword=keyword, file=name, problem=problem,
+                                  path=f"/statements/{i}/args", offset=locate(i)))
+        return _capped(found, budget)
+
+
+def _unreadable(path) -> str:
+    if path is None:
+        return ""
+    try:
+        with open(path, "rb") as f:
+            f.read(1)
+    except FileNotFoundError:
+        return "does not exist"
+    except IsADirectoryError:
+        return "is a directory"
+    except OSError as e:
+        return f"cannot be read ({e.strerror or e})"
+    return ""
+
+
+@dataclass(frozen=True)
+class MaterialReferences:
+    """`usemtl` names a material of the libraries `mtllib` loads (checked when they can be
+    read); a name no library defines gives the default material in every reader."""
+
+    keyword: str
+    library: str
+    code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, W, "{keyword} {name!r} names no material of {libraries}",
+                     "LINKS", self.doc or "usemtl must name a material of the mtllib files.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        from modelgram.runtime.lines import library_materials
+        names, libraries = library_materials(doc, spec.grammar, self.library)
+        if libraries is None:
+            return [], 0
+        code = self.codes()[0]
+        found = []
+        for i, item in _statements(doc, self.keyword):
+            name = item.get("args", "").strip()
+            if name not in names:
+                found.append(code(keyword=self.keyword, name=name,
+                                  libraries=", ".join(libraries) or "no library",
+                                  path=f"/statements/{i}/args", offset=locate(i)))
+        return _capped(found, budget)
+
+
+# ---------------------------------------------------------------------------------------------
+# rules over statement trees (runtime/text.py `Statements`: `key values`, nested sections),
+# evaluated by the rule itself. A statement is located by its pointer: the text engine's
+# locator answers "statements/3/body/0" with its first token, ".../values" + k with its
+# k-th value.
+
+def _tree(items, where: str):
+    """(pointer, statement, key of the enclosing section or "" for the file) of every
+    statement, in file order, without recursion."""
+    stack = [(where, items, "")]
+    pending: list = []
+    while stack or pending:
+        if pending:
+            path, node, parent = pending.pop()
+            yield path, node, parent
+            body = node.get("body")
+            if isinstance(body, list):
+                pending.extend((f"{path}/body/{i}", c, node.get("key", ""))
+                               for i, c in reversed(list(enumerate(body))))
+            continue
+        prefix, nodes, parent = stack.pop()
+        pending.extend((f"{prefix}/{i}", c, parent) for i, c in reversed(list(enumerate(nodes))))
+
+
+def _first(found: list, budget: int) -> tuple[list, int]:
+    return found[:budget], len(found)
+
+
+def _where(locate, path: str, part: str | None = None, k: int = 0):
+    return locate("", None, path[1:] + (f"/{part}" if part else ""), k)
+
+
+def _at(location) -> str:
+    if isinstance(location, tuple):
+        return f"line {location[0]}, column {location[1]}"
+    return "" if location is None else f"byte {location}"
+
+
+def _hint(word: str, known) -> str:
+    import difflib
+    close = difflib.get_close_matches(word, sorted(known), n=1, cutoff=0.75)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _name(spec, node) -> str | None:
+    values = node.get("values") or ()
+    return spec.grammar.lexer.unquote(values[0]) if values else None
+
+
+@dataclass(frozen=True)
+class Section:
+    """What a section of a statement tree may hold: attribute keys and the keys of nested
+    sections. An `open` section (an extension point, Ogre's rtshader_system) is not checked
+    inside."""
+
+    attributes: frozenset = frozenset()
+    sections: frozenset = frozenset()
+    open: bool = False
+
+
+@dataclass(frozen=True)
+class Vocabulary:
+    """Every attribute is one its section knows, and every section one its parent may hold
+    (`sections` by section key, "" for the file; `anywhere`: keys valid in every section)."""
+
+    tree: str
+    sections: dict               # section key -> Section
+    code: str
+    section_code: str
+    anywhere: frozenset = frozenset()
+    doc: str = ""
+    section_doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, W, "{section} has no attribute {key!r}{hint}", "VOCABULARY",
+                     self.doc or "An attribute its section does not know."),
+                Code(self.section_code, W, "{key!r} is not a section {section} can hold{hint}",
+                     "VOCABULARY", self.section_doc or "A nested section its parent cannot hold.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        codes = {c.code: c for c in self.codes()}
+        found = []
+        unchecked: set = set()        # pointers of sections nobody knows: not looked into
+        for path, node, parent in _tree(doc.data.get(self.tree, []), f"/{self.tree}"):
+            owner = path.rsplit("/body/", 1)[0] if "/body/" in path else None
+            if owner in unchecked:
+                unchecked.add(path)
+                continue
+            known = self.sections.get(parent)
+            if known is None or known.open:
+                unchecked.add(path)
+                continue
+            key = node.get("key", "")
+            where = f"{parent}" if parent else "the file"
+            if "body" in node:
+                if key not in known.sections:
+                    hint = (" (it is an attribute: it takes no { } body)" if key in known.attributes
+                            else _hint(key, known.sections))
+                    found.append(codes[self.section_code](key=key, section=where, hint=hint, path=path,
+                                                          offset=_where(locate, path)))
+                if key not in self.sections:
+                    unchecked.add(path)
+            elif key not in known.attributes and key not in self.anywhere:
+                hint = (" (it is a section: it needs a { } body)" if key in known.sections
+                        else _hint(key, known.attributes))
+                found.append(codes[self.code](key=key, section=where, hint=hint, path=path,
+                                              offset=_where(locate, path)))
+        return _first(found, budget)
+
+
+@dataclass(frozen=True)
+class UniqueName:
+    """Top-level sections of one namespace (a tuple of keys) have distinct names (their
+    first value). Flagged sections (`abstract`) form namespaces of their own."""
+
+    tree: str
+    namespaces: tuple
+    code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{key} {name!r} is defined again (first at {first})",
+                     "UNIQUE_ID", self.doc or "Two sections of one namespace share a name.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        code = self.codes()[0]
+        space = {k: i for i, keys in enumerate(self.namespaces) for k in keys}
+        first: dict = {}
+        found = []
+        for i, node in enumerate(doc.data.get(self.tree, [])):
+            key = node.get("key")
+            if "body" not in node or key not in space or not node.get("values"):
+                continue
+            name = _name(spec, node)
+            ident = (space[key], tuple(node.get("modifiers", ())), name)
+            path = f"/{self.tree}/{i}"
+            if ident in first:
+                found.append(code(key=key, name=name, first=_at(_where(locate, first[ident], "values")),
+                                  path=f"{path}/values/0", offset=_where(locate, path, "values")))
+            else:
+                first[ident] = path
+        return _first(found, budget)
+
+
+@dataclass(frozen=True)
+class Inherits:
+    """Each parent a section names (`key name : parent`) is a top-level section of the file
+    or of what it imports (`import <name | *> from <file>`, files beside this one, followed
+    recursively). Sections are matched by name whatever their key, as Ogre's
+    ScriptCompiler::locateTarget does. Imports are only read when the file was read from
+    disk; a parent that may be in an import that could not be read is a warning."""
+
+    tree: str
+    import_key: str
+    code: str
+    unresolved_code: str
+    import_code: str
+    wildcard: str = "*"
+    max_files: int = 64           # imported files read in all (cycles are followed once)
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{key} {name!r} inherits from {parent!r}, defined neither in "
+                     "this file nor in what it imports", "LINKS",
+                     self.doc or "A parent section that exists nowhere."),
+                Code(self.unresolved_code, W, "{key} {name!r} inherits from {parent!r}: not in this "
+                     "file; {why}", "LINKS",
+                     "A parent section that is not in the file, where an import that may define "
+                     "it could not be read."),
+                Code(self.import_code, W, "import of {file!r}: {reason}", "LINKS",
+                     "An imported file that is not beside the importing one, or cannot be read.")]
+
+    def _imports(self, spec, items):
+        """(index, target, file) of each well-formed import statement at the top level."""
+        unquote = spec.grammar.lexer.unquote
+        for i, node in enumerate(items):
+            values = node.get("values") or ()
+            if node.get("key") == self.import_key and "body" not in node and len(values) >= 3:
+                yield i, unquote(values[0]), unquote(values[-1])
+
+    def _names(self, spec, items, base, seen: set):
+        """Top-level section names of `items` and of what they import (read from `base`);
+        and whether some import could not be read."""
+        from modelgram.runtime.errors import ModelgramError
+        names = {_name(spec, n) for n in items if "body" in n and n.get("values")}
+        blind = False
+        for _, target, file in self._imports(spec, items):
+            path = (base / file).resolve() if base is not None else None
+            if path is None or not path.is_file() or len(seen) >= self.max_files:
+                blind = True
+                continue
+            if path in seen:
+                continue
+            seen.add(path)
+            try:
+                other = spec.parse(path.read_bytes()).data.get(self.tree, [])
+            except (ModelgramError, OSError):
+                blind = True
+                continue
+            theirs, unread = self._names(spec, other, path.parent, seen)
+            blind |= unread
+            names |= theirs if target == self.wildcard else theirs & {target}
+        return names, blind
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        from pathlib import Path
+        from modelgram.runtime.errors import ModelgramError
+        codes = {c.code: c for c in self.codes()}
+        items = doc.data.get(self.tree, [])
+        source = doc.meta.get("source")
+        base = Path(source).parent if source else None
+        found = []
+        if base is not None:            # each import's own file, named where it is imported
+            for i, target, file in self._imports(spec, items):
+                path = f"/{self.tree}/{i}"
+                values = items[i]["values"]
+                reason = None
+                if not (base / file).is_file():
+                    reason = f"no such file beside {Path(source).name}"
+                else:
+                    try:
+                        spec.parse((base / file).read_bytes())
+                    except (ModelgramError, OSError) as e:
+                        reason = f"cannot be read ({getattr(e, 'message', e)})"
+                if reason:
+                    found.append(codes[self.import_code](
+                        file=file, reason=reason, path=f"{path}/values/{len(values) - 1}",
+                        offset=_where(locate, path, "values", len(values) - 1)))
+        names, blind = self._names(spec, items, base, {Path(source).resolve()} if source else set())
+        if base is None and any(True for _ in self._imports(spec, items)):
+            why = "this file imports others, which are only read when it is read from disk"
+        else:
+            why = "an import that may define it could not be read"
+        unquote = spec.grammar.lexer.unquote
+        for path, node, _ in _tree(items, f"/{self.tree}"):
+            for k, parent in enumerate(node.get("parents") or ()):
+                name = unquote(parent)
+                if name in names:
+                    continue
+                args = dict(key=node.get("key"), name=_name(spec, node), parent=name,
+                            path=f"{path}/parents/{k}", offset=_where(locate, path, "parents", k))
+                if blind:
+                    found.append(codes[self.unresolved_code](why=why, **args))
+                else:
+                    found.append(codes[self.code](**args))
+        return _first(found, budget)
+
+
+@dataclass(frozen=True)
+class FileReference:
+    """The file that value `value` of each `key` attribute of a `section` names lies beside
+    the document's file (checked only for a document read from disk; `$variables` are not
+    resolved). Engines look resources up in their own search paths, hence a warning."""
+
+    tree: str
+    section: str
+    key: str
+    code: str
+    value: int = 0
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, W, "{key} {file!r} is not beside {document}", "LINKS",
+                     self.doc or f"A file that `{self.key}` names is missing.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        from pathlib import Path
+        source = doc.meta.get("source")
+        if not source:
+            return [], 0
+        base, code = Path(source).parent, self.codes()[0]
+        found = []
+        for path, node, parent in _tree(doc.data.get(self.tree, []), f"/{self.tree}"):
+            values = node.get("values") or ()
+            if parent != self.section or node.get("key") != self.key or "body" in node \
+                    or len(values) <= self.value:
+                continue
+            file = spec.grammar.lexer.unquote(values[self.value])
+            if file.startswith("$") or (base / file).is_file():
+                continue
+            found.append(code(key=self.key, file=file, document=Path(source).name,
+                              path=f"{path}/values/{self.value}",
+                              offset=_where(locate, path, "values", self.value)))
+        return _first(found, budget)
+
+
+@dataclass(frozen=True)
+class Form:
+    """Each `key` statement reads exactly `form`: per value a literal word, "$" for a
+    variable, or None for any value (Ogre `import <name> from <file>`, `set $var <value>`)."""
+
+    tree: str
+    key: str
+    form: tuple
+    usage: str
+    code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, E, "{key} must read {usage!r}: {problem}", "STRUCTURE",
+                     self.doc or "A statement of a fixed form that does not have it.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        code = self.codes()[0]
+        found = []
+        for path, node, _ in _tree(doc.data.get(self.tree, []), f"/{self.tree}"):
+            if node.get("key") != self.key:
+                continue
+            values = node.get("values") or ()
+            problem = None
+            if "body" in node:
+                problem = "it takes no { } body"
+            elif len(values) != len(self.form):
+                problem = f"it has {len(values)} value(s), not {len(self.form)}"
+            else:
+                for v, want in zip(values, self.form):
+                    if want == "$" and not (len(v) > 1 and v.startswith("$")):
+                        problem = f"{v!r} is not a $variable"
+                    elif want not in (None, "$") and v != want:
+                        problem = f"{v!r} where {want!r} belongs"
+                    if problem:
+                        break
+            if problem:
+                found.append(code(key=self.key, usage=self.usage, problem=problem, path=path,
+                                  offset=_where(locate, path)))
+        return _first(found, budget)

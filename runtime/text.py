@@ -5,7 +5,9 @@ A text grammar is a tree of declarative elements that reads like the format's sp
 `Keyword("numJoints")`, `Field("version", INT)`, `Count("num_joints", "joints")`,
 `Table("verts", "vert", Column("index", INT), Vec("st", 2), ...)`, `Repeat("meshes", ...)`.
 Tables (runs of records of one shape: md5 `vert` lines, joints, frame values) are converted
-column by column with numpy, never value by value in Python.
+column by column with numpy, never value by value in Python. A nested block language (Ogre
+scripts) is one `Statements` element: properties to the end of their line and sections in
+braces, to any depth.
 
 Lossless: parse records, for every element, the source text it came from; write emits that
 text again for every element whose value is unchanged, and renders the canonical style only
@@ -16,6 +18,7 @@ and is written canonically.
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -34,12 +37,40 @@ INT, FLOAT, STRING, NAME = "int", "float", "string", "name"
 
 @dataclass(frozen=True)
 class Lexer:
-    """Token rules of a format: comment markers, the string quote, punctuation characters."""
+    """Token rules of a format: comment markers, the string quote, punctuation characters.
+
+    The defaults are idLexer's (md5). A script language like Ogre's sets: `space` (the only
+    whitespace characters; other control bytes are parts of words), `quote_escape` (a quote
+    after it does not close the string, and strings may span lines), `quote_in_words` (a
+    quote inside a word is a character of it) and `newlines` (Tokens records which tokens
+    begin a line, for statements that end at the end of their line)."""
 
     line_comment: str | None = "//"
     block_comment: tuple[str, str] | None = ("/*", "*/")
     quote: str = '"'
     punctuation: str = "(){}"
+    space: str | None = None             # None: any Unicode whitespace
+    quote_escape: str | None = None
+    quote_in_words: bool = False
+    newlines: bool = False
+
+    def _space(self) -> str:
+        return "\\s" if self.space is None else "".join(re.escape(c) for c in self.space)
+
+    def _tokens(self) -> tuple[str, str, str]:
+        """The regular expressions of a quoted string, a punctuation mark and a word."""
+        q, sp = re.escape(self.quote), self._space()
+        punct = "".join(re.escape(c) for c in self.punctuation)
+        if self.quote_escape:
+            e = re.escape(self.quote_escape)
+            quoted = f"{q}(?:[^{q}{e}]|{e}+[^{e}])*{q}"      # OgreScriptLexer's QUOTE state
+        else:
+            quoted = f"{q}[^{q}\\n]*{q}"
+        if self.quote_in_words:
+            word = f"[^{sp}{punct}{q}][^{sp}{punct}]*"
+        else:
+            word = f"[^{sp}{punct}{q}]+"
+        return quoted, f"[{punct}]", word
 
     def pattern(self) -> re.Pattern:
         """Two groups, comments and tokens, so that `split` returns gap, comment, token,
@@ -50,10 +81,25 @@ class Lexer:
         if self.block_comment:
             a, b = map(re.escape, self.block_comment)
             comments.append(f"{a}.*?(?:{b}|\\Z)")
-        q = re.escape(self.quote)
-        punct = "".join(re.escape(c) for c in self.punctuation)
-        tokens = [f"{q}[^{q}\\n]*{q}", f"[{punct}]", f"[^\\s{punct}{q}]+"]
-        return re.compile(f"({'|'.join(comments) or '(?!)'})|({'|'.join(tokens)})", re.S)
+        return re.compile(f"({'|'.join(comments) or '(?!)'})|({'|'.join(self._tokens())})", re.S)
+
+    def unquote(self, token: str) -> str:
+        """A token's value: a quoted string without its quotes (and, with `quote_escape`,
+        an escaped quote as the quote, as OgreScriptLexer keeps it); a word as it is."""
+        q = self.quote
+        if len(token) < 2 or token[0] != q or token[-1] != q:
+            return token
+        inner = token[1:-1]
+        return inner.replace(self.quote_escape + q, q) if self.quote_escape else inner
+
+    @functools.lru_cache(maxsize=None)
+    def single_token(self) -> re.Pattern:
+        """What one value may be written as: a word or a quoted string, that is not a comment."""
+        quoted, _, word = self._tokens()
+        starts = [re.escape(c[0] if isinstance(c, tuple) else c)
+                  for c in (self.line_comment, self.block_comment) if c]
+        guard = f"(?!{'|'.join(starts)})" if starts else ""
+        return re.compile(f"{guard}(?:{quoted}|{word})", re.S)
 
 
 class Tokens:
@@ -68,14 +114,26 @@ class Tokens:
         lengths = np.fromiter(map(len, pieces), np.int64, len(pieces))
         offsets = np.concatenate([[0], np.cumsum(lengths)])
         gaps = pieces[0::3]
-        if not "".join(gaps).isspace() and any(gaps):
+        space = None if lexer.space is None else re.compile(f"[^{lexer._space()}]")
+        joined = "".join(gaps)
+        if joined and (not joined.isspace() if space is None else space.search(joined)):
             for i, gap in enumerate(gaps):          # only to name the bad character
-                if gap and not gap.isspace():
-                    at = int(offsets[3 * i]) + len(gap) - len(gap.lstrip())
+                bad = (gap and not gap.isspace()) if space is None else space.search(gap)
+                if bad:
+                    at = int(offsets[3 * i]) + (len(gap) - len(gap.lstrip()) if space is None
+                                                else bad.start())
                     line, col = self.line_col(at)
-                    raise ParseError(f"unexpected character {text[at]!r}", line=line,
-                                     column=col, offset=at, file=file)
+                    what = ("a quoted string that is never closed" if text[at] == lexer.quote
+                            else f"unexpected character {text[at]!r}")
+                    raise ParseError(what, line=line, column=col, offset=at, file=file)
         present = ~absent[2::3]
+        self.breaks = None
+        if lexer.newlines:              # a line break before token k: in a gap since token k-1
+            broken = np.fromiter(("\n" in g or "\r" in g for g in gaps), bool, len(gaps))
+            seen = np.cumsum(broken)
+            at = np.flatnonzero(present)             # match index of each token
+            since = seen[at] - np.concatenate([[0], seen[at[:-1]]]) if len(at) else seen[:0]
+            self.breaks = (since > 0).tolist()      # read token by token: a list is faster
         values = pieces[2::3][present].tolist()
         starts = offsets[2::3][present]
         quote, punct = lexer.quote, lexer.punctuation
@@ -166,10 +224,11 @@ class _Writer:
         self.text, self.tokens = text, tokens
         self.pieces: list[Piece] = []
         self.depth = 0
+        self.indent = "\t"              # per nesting level, in canonical text
 
     def sep(self, before: str) -> str:
         """Indent after the last newline only: blank lines stay empty."""
-        return before + "\t" * self.depth if before.endswith("\n") else before
+        return before + self.indent * self.depth if before.endswith("\n") else before
 
     def emit(self, text: str, before: str):
         self.pieces.append(Piece(text, self.sep(before), None))
@@ -187,20 +246,28 @@ class _Writer:
         return True
 
     def result(self) -> str:
+        """The pieces joined. Before a piece copied from the source, the source's own gap
+        before it (whitespace and comments only: no token lies in a gap, so nothing deleted
+        comes back); before a new piece, the canonical separator. A piece whose `source` is
+        set but whose text is new replaces those tokens in place (an edited statement keeps
+        the comments around it)."""
+        if self.text is not None and not self.pieces and not len(self.tokens):
+            return self.text                     # nothing but whitespace and comments
         out = []
         prev = None
         for i, piece in enumerate(self.pieces):
-            if prev is not None and prev.source and piece.source and prev.source[1] <= piece.source[0]:
-                out.append(self.text[int(self.tokens.ends[prev.source[1] - 1]):
+            if i == 0 and piece.source:         # what precedes the first token of the source
+                out.append(self.text[:int(self.tokens.starts[0])])
+            elif i and piece.source and piece.source[0] > 0:
+                # the source's gap before this piece: its comments belong to it
+                out.append(self.text[int(self.tokens.ends[piece.source[0] - 1]):
                                      int(self.tokens.starts[piece.source[0]])])
-            elif i == 0 and piece.source:
-                out.append(self.text[:int(self.tokens.starts[piece.source[0]])])
             elif i:
                 out.append(piece.before)
             out.append(piece.text)
             prev = piece
-        if prev is not None and prev.source:
-            out.append(self.text[int(self.tokens.ends[prev.source[1] - 1]):])
+        if prev is not None and prev.source:    # what follows the last token of the source
+            out.append(self.text[int(self.tokens.ends[len(self.tokens) - 1]):])
         elif out:
             out.append("\n")
         return "".join(out)
@@ -594,6 +661,255 @@ class Repeat(Element):
                 e.write(w, item, f"{path}/{self.name}/{i}")
 
 
+@dataclass
+class Statements(Element):
+    """A nested block language (Ogre scripts; ASCII FBX's `Key: values { ... }` next): the
+    statements up to the end of the file, each one of
+
+        key values...                          a property, up to the end of its line
+        key values... [: parents...] {         an object (section): the brace may open on
+            statements                         the same line or a later one, as Ogre's
+        }                                      ScriptParser allows
+
+    `modifiers` are words that may precede a key and flag its statement (Ogre `abstract`).
+    A statement is a dict: {"key", "values"} plus "parents" (after `inherit`), "body" (the
+    statements of an object) and "modifiers" when present. Keys, values and parents are the
+    tokens as written (a quoted value keeps its quotes: `"my file"` and `$var` differ in
+    meaning), so a parsed file writes back exactly; views unquote. A statement that did not
+    change is copied from the source with its comments; an edited one is rewritten in place;
+    a new one is written canonically: one statement a line, `indent` per level, the brace of
+    an object on a line of its own when `brace_own_line` (Ogre's MaterialSerializer), a blank
+    line between top-level objects. The lexer must say `newlines=True`."""
+
+    name: str
+    inherit: str | None = ":"
+    modifiers: tuple[str, ...] = ()
+    indent: str = "\t"
+    brace_own_line: bool = True
+    max_depth: int = 64          # deeper nesting is refused: no runaway recursion later
+    before: str = "\n"
+
+    # -- parse
+
+    def parse(self, p, data, path):
+        t = p.tokens
+        if t.breaks is None:
+            raise TypeError("Statements needs a Lexer(newlines=True)")
+        where = f"{path}/{self.name}"
+        items, frozen = self._body(p, where, 0, None)
+        data[self.name] = items
+        p.spans[where] = (0, t.pos, frozen)
+
+    def _body(self, p, where, depth, opened):
+        t = p.tokens
+        n = len(t)
+        items, frozen = [], []
+        while t.pos < n:
+            value, kind = t.values[t.pos], t.kinds[t.pos]
+            if kind == "punct" and value == "}":
+                if opened is None:
+                    raise t.error("'}' closes no section", where or "/")
+                return items, tuple(frozen)
+            if kind != "word":
+                raise t.error(f"a statement starts with a name, found {value!r}", where or "/")
+            node, f = self._statement(p, f"{where}/{len(items)}", depth)
+            items.append(node)
+            frozen.append(f)
+        if opened is not None:
+            raise t.error("this '{' is never closed (the file ends first)", where, opened)
+        return items, tuple(frozen)
+
+    def _line(self, t, n):
+        """Tokens up to the end of the line or a punctuation mark."""
+        start = t.pos
+        while t.pos < n and not t.breaks[t.pos] and t.kinds[t.pos] != "punct":
+            t.pos += 1
+        return t.values[start:t.pos]
+
+    def _statement(self, p, path, depth):
+        t = p.tokens
+        n = len(t)
+        first = t.pos
+        modifiers = []
+        while (t.values[t.pos] in self.modifiers and t.pos + 1 < n and not t.breaks[t.pos + 1]
+               and t.kinds[t.pos + 1] == "word"):
+            modifiers.append(t.values[t.pos])
+            t.pos += 1
+        key = t.values[t.pos]
+        t.pos += 1
+        at_values = t.pos
+        values = self._line(t, n)
+        node = {"modifiers": modifiers} if modifiers else {}
+        node["key"], node["values"] = key, values
+        if values:
+            p.spans[f"{path}/values"] = (at_values, t.pos, None)
+        parents = None
+        if (self.inherit and t.pos < n and not t.breaks[t.pos] and t.kinds[t.pos] == "punct"
+                and t.values[t.pos] == self.inherit):
+            mark = t.pos
+            t.pos += 1
+            if t.pos >= n or t.kinds[t.pos] == "punct":     # the first may be on a later line
+                raise t.error(f"expected a parent name after {self.inherit!r}", path, mark)
+            at_parents = t.pos
+            t.pos += 1
+            parents = [t.values[at_parents], *self._line(t, n)]
+            node["parents"] = parents
+            p.spans[f"{path}/parents"] = (at_parents, t.pos, None)
+        head = (tuple(modifiers), key, tuple(values), None if parents is None else tuple(parents))
+        p.spans[f"{path}#header"] = (first, t.pos, head)
+        body = None
+        if t.pos < n and t.kinds[t.pos] == "punct" and t.values[t.pos] == "{":
+            if depth >= self.max_depth:
+                raise t.error(f"sections nest deeper than {self.max_depth} levels", path)
+            opened = t.pos
+            t.pos += 1
+            node["body"], body = self._body(p, f"{path}/body", depth + 1, opened)
+            p.spans[f"{path}#open"] = (opened, opened + 1, None)
+            p.spans[f"{path}#close"] = (t.pos, t.pos + 1, None)
+            t.pos += 1
+        elif (t.pos < n and not t.breaks[t.pos] and t.kinds[t.pos] == "punct"
+              and t.values[t.pos] != "}"):
+            raise t.error(f"unexpected {t.values[t.pos]!r} in a statement", path)
+        frozen = (head, body)
+        p.spans[path] = (first, t.pos, frozen)
+        return node, frozen
+
+    # -- write
+
+    def _freeze(self, node, path, lexer, out: dict, depth: int = 0):
+        """The node as nested tuples (what spans compare with), checked to be writable;
+        every node's is kept in `out` by its path."""
+        token = lexer.single_token()
+        if depth > self.max_depth:
+            raise BuildError(f"sections nest deeper than {self.max_depth} levels", path=path)
+        if not isinstance(node, dict):
+            raise BuildError(f"{path[1:]} must be a statement (a dict), not "
+                             f"{type(node).__name__}", path=path)
+
+        def tokens(name, kinds_ok, default=()):
+            got = node.get(name, default)
+            if got is None and name == "parents":
+                return None
+            if isinstance(got, str) or not isinstance(got, (list, tuple)):
+                raise BuildError(f"{path[1:]}/{name} must be a list of tokens", path=f"{path}/{name}")
+            for i, v in enumerate(got):
+                self._check_token(v, f"{path}/{name}/{i}", token, kinds_ok, lexer.quote)
+            return tuple(got)
+
+        modifiers = tokens("modifiers", "word")
+        for i, m in enumerate(modifiers):
+            if m not in self.modifiers:
+                raise BuildError(f"{m!r} is not a modifier of this grammar "
+                                 f"({', '.join(self.modifiers) or 'it has none'})",
+                                 path=f"{path}/modifiers/{i}")
+        key = node.get("key")
+        self._check_token(key, f"{path}/key", token, "word", lexer.quote)
+        values = tokens("values", "any")
+        if key in self.modifiers and values and not values[0].startswith(lexer.quote):
+            raise BuildError(f"{path[1:]}: a statement keyed {key!r} followed by a value reads "
+                             "back as a modifier; put it in 'modifiers'", path=f"{path}/key")
+        parents = tokens("parents", "any", None)
+        if parents is not None and (not parents or not self.inherit):
+            raise BuildError(f"{path[1:]}/parents: " + ("at least one parent, or no 'parents'"
+                             if self.inherit else "this grammar has no inheritance"),
+                             path=f"{path}/parents")
+        head = (modifiers, key, values, parents)
+        body = None
+        if "body" in node:
+            items = node["body"]
+            if isinstance(items, (str, dict)) or not isinstance(items, (list, tuple)):
+                raise BuildError(f"{path[1:]}/body must be a list of statements", path=f"{path}/body")
+            body = tuple(self._freeze(c, f"{path}/body/{i}", lexer, out, depth + 1)
+                         for i, c in enumerate(items))
+        frozen = (head, body)
+        out[path] = frozen
+        return frozen
+
+    @staticmethod
+    def _check_token(value, path, token, kinds, quote):
+        if not isinstance(value, str):
+            raise BuildError(f"{path[1:]} must be a string (a token as written), not "
+                             f"{type(value).__name__}", path=path)
+        if not token.fullmatch(value) or (kinds == "word" and value.startswith(quote)):
+            raise BuildError(f"{path[1:]} = {value!r} is not one {'word' if kinds == 'word' else 'token'}"
+                             " (quote a value with spaces, braces or a colon)", path=path)
+
+    def write(self, w, data, path):
+        where = f"{path}/{self.name}"
+        items = data.get(self.name, [])
+        if isinstance(items, (str, dict)) or not isinstance(items, (list, tuple)):
+            raise BuildError(f"{where[1:]} must be a list of statements", path=where)
+        frozen: dict = {}
+        for i, node in enumerate(items):
+            self._freeze(node, f"{where}/{i}", w.lexer, frozen)
+        w.indent = self.indent
+        root = w.spans.get(where)
+        self._write_list(w, items, where, where if root else None, root[2] if root else (),
+                         frozen, top=True)
+
+    @staticmethod
+    def _align(current: list, source: tuple) -> list:
+        """For each current statement, the index of the source statement it stands for (its
+        text is reused, or rewritten in place), or None (a new one). Unchanged statements
+        match wherever they moved to; between them, edited ones pair with removed ones in
+        order. An insertion or deletion thus leaves the other statements' text alone."""
+        if len(current) == len(source) and all(a == b for a, b in zip(current, source)):
+            return list(range(len(current)))
+        import difflib
+        out: list = [None] * len(current)
+        matcher = difflib.SequenceMatcher(None, current, list(source), autojunk=False)
+        for op, i1, i2, j1, j2 in matcher.get_opcodes():
+            if op in ("equal", "replace"):
+                for k in range(min(i2 - i1, j2 - j1)):
+                    out[i1 + k] = j1 + k
+        return out
+
+    def _write_list(self, w, items, where, source_where, source, frozen, top=False):
+        pairs = self._align([frozen[f"{where}/{i}"] for i in range(len(items))], source)
+        previous = None
+        for i, node in enumerate(items):
+            before = "\n\n" if top and previous is not None and (
+                "body" in node or "body" in previous) else "\n"
+            j = pairs[i]
+            self._write(w, node, f"{where}/{i}", None if j is None else f"{source_where}/{j}",
+                        frozen, before)
+            previous = node
+
+    def _write(self, w, node, path, source, frozen, before):
+        mine = frozen[path]
+        span = w.spans.get(source) if source else None
+        if span is not None and span[2] == mine and span[1] > span[0]:
+            w.pieces.append(Piece(w.text[int(w.tokens.starts[span[0]]):int(w.tokens.ends[span[1] - 1])],
+                                  w.sep(before), (span[0], span[1])))
+            return
+        head = mine[0]
+        old = w.spans.get(f"{source}#header") if source else None
+        if old is not None and old[2] == head:
+            text = w.text[int(w.tokens.starts[old[0]]):int(w.tokens.ends[old[1] - 1])]
+        else:
+            words = [*head[0], head[1], *head[2]]
+            if head[3] is not None:
+                words += [self.inherit, *head[3]]
+            text = " ".join(words)
+        # an edited header takes the old one's place, keeping the comments around it
+        w.pieces.append(Piece(text, w.sep(before), (old[0], old[1]) if old else None))
+        if "body" not in node:
+            return
+        self._brace(w, f"{source}#open" if source else None, "{",
+                    "\n" if self.brace_own_line else " ")
+        w.depth += 1
+        old_body = span[2][1] if span is not None and span[2][1] is not None else ()
+        self._write_list(w, node["body"], f"{path}/body", f"{source}/body" if source else None,
+                         old_body, frozen)
+        w.depth -= 1
+        self._brace(w, f"{source}#close" if source else None, "}", "\n")
+
+    @staticmethod
+    def _brace(w, key, brace, before):
+        span = w.spans.get(key) if key else None
+        w.pieces.append(Piece(brace, w.sep(before), (span[0], span[1]) if span else None))
+
+
 @dataclass(frozen=True)
 class TextGrammar:
     name: str
@@ -608,7 +924,19 @@ class TextGrammar:
 # ---------------------------------------------------------------------------------------------
 # the engine's entry points (the registry calls these)
 
+def _lines():
+    from modelgram.runtime import lines
+    return lines
+
+
+def _is_lines(grammar) -> bool:
+    """Grammars of one statement per line (OBJ, MTL) are served by runtime/lines.py."""
+    return type(grammar).__name__ == "LineGrammar"
+
+
 def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
+    if _is_lines(grammar):
+        return _lines().parse(grammar, data, fmt_id)
     text = bytes(data).decode(grammar.encoding)
     tokens = Tokens(text, grammar.lexer)
     p = _Parse(tokens)
@@ -645,7 +973,10 @@ def _count_findings(elements, data, path, p: _Parse) -> None:
 
 
 def build(grammar: TextGrammar, doc: Document) -> bytes:
+    if _is_lines(grammar):
+        return _lines().build(grammar, doc)
     w = _Writer(doc.meta, doc.meta.get("text"), doc.meta.get("tokens"))
+    w.lexer = grammar.lexer
     for e in grammar.elements:
         e.write(w, doc.data, "")
     return w.result().encode(grammar.encoding)
@@ -654,6 +985,8 @@ def build(grammar: TextGrammar, doc: Document) -> bytes:
 def coerce(grammar: TextGrammar | tuple, data: dict) -> dict:
     """Plain data (from JSON) -> document data: tables as structured arrays of the dtypes a
     parse gives, values as arrays, repeats as lists of element dicts."""
+    if _is_lines(grammar):
+        return _lines().coerce(grammar, data)
     elements = grammar.elements if isinstance(grammar, TextGrammar) else grammar
     out = dict(data)
     for e in elements:
@@ -685,6 +1018,8 @@ def _table_from_columns(table: Table, columns: dict) -> np.ndarray:
 
 
 def content(grammar: TextGrammar, data: dict) -> dict:
+    if _is_lines(grammar):
+        return _lines().content(grammar, data)
     derived = grammar.derived_fields()
 
     def strip(value):
@@ -699,6 +1034,8 @@ def content(grammar: TextGrammar, data: dict) -> dict:
 
 def locator(grammar: TextGrammar, doc: Document) -> Callable:
     """locate(scope, block, record, inner) -> (line, column) of a table row or a field."""
+    if _is_lines(grammar):
+        return _lines().locator(grammar, doc)
     if "tokens" not in doc.meta:
         doc = parse(grammar, build(grammar, doc), doc.format)
     tokens, spans, cells = doc.meta["tokens"], doc.meta["spans"], doc.meta["cells"]
@@ -707,9 +1044,9 @@ def locator(grammar: TextGrammar, doc: Document) -> Callable:
         return tokens.line_col(int(tokens.starts[min(i, len(tokens))]))
 
     def locate(scope, block, record, inner):
-        if block is None:
+        if block is None:           # a field; `inner`: the how-many-th token of its span
             span = spans.get(f"{scope}/{record}")
-            return at_token(span[0]) if span else None
+            return at_token(span[0] + int(inner or 0)) if span else None
         cell = cells.get(f"{scope}/{block}")
         if cell is None:
             return None
@@ -721,6 +1058,8 @@ def locator(grammar: TextGrammar, doc: Document) -> Callable:
 
 
 def complete(grammar: TextGrammar, doc: Document) -> Document:
+    if _is_lines(grammar):
+        return _lines().complete(grammar, doc)
     if "tokens" in doc.meta:
         return doc
     return parse(grammar, build(grammar, doc), doc.format)

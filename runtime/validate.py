@@ -87,7 +87,9 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
 
     sev = {k: v if isinstance(v, Severity) else Severity.parse(v) for k, v in (severity or {}).items()}
     settings = Settings(profile, frozenset(ignore), frozenset(only), sev, max(1, max_findings))
+    origin = None           # the file a document came from: rules may look beside it
     if isinstance(source, Document):
+        origin = source.meta.get("source")
         # judged as the file it would write: derived fields and offsets are then real
         format = format or source.format
         try:
@@ -115,6 +117,10 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
         return _finish(Report(name, spec.id, profile or spec.default_profile),
                        [code("STRUCT_UNREADABLE")(reason=e.message, path=e.path, offset=e.offset,
                                                   line=e.line, column=e.column)], settings)
+    if name is not None:
+        doc.meta["source"] = name       # rules that check files beside it resolve from here
+    elif origin:
+        doc.meta["source"] = origin
     raw = list(doc.meta.get("findings", []))
     profile = profile or spec.default_profile
     if profile not in spec.profiles:

@@ -168,3 +168,15 @@ def test_a_lying_count_round_trips_until_its_records_change():
     assert SPEC.build(doc) == text
     fresh = modelgram.Document("md5mesh", doc.data)  # no source: counts are derived
     assert b"numJoints 1\n" in SPEC.build(fresh)
+
+
+def test_a_removed_mesh_or_optional_field_does_not_come_back(faerie_free_bob):
+    """Source gaps are copied only next to the piece they preceded: text of what was deleted
+    (the last mesh, an optional `name`) never reappears (it once did, with a lying count)."""
+    data = faerie_free_bob.read_bytes()
+    doc = SPEC.parse(data)
+    doc["meshes"] = doc["meshes"][:1]
+    out = SPEC.build(doc)
+    again = SPEC.parse(out)
+    assert len(again["meshes"]) == again["num_meshes"] == 1
+    assert again == doc

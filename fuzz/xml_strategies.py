@@ -1,0 +1,228 @@
+"""Hypothesis strategies for XML grammars (runtime/xml.py): valid Ogre mesh and skeleton
+documents, as the data a parse gives.
+
+Derived from the grammar: every record array comes from its `Records` declaration (the
+fields, in the grammar's order, their kinds, vector widths and repeats, a random subset of the
+optional child fields), and `normalise` adds what a parse always has (an empty array for each
+binding of an element). The element nesting and the semantic constraints (indices below the
+vertex count, one weight per vertex summing to 1, bones named uniquely with earlier parents,
+ascending keyframe times) follow the Ogre rules the formats declare.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import strategies as st
+
+from modelgram.runtime import registry
+from modelgram.runtime.document import Document
+from modelgram.runtime.xml import FLOAT, INT, STRING, Records, XmlGrammar
+
+FLOATS = st.floats(allow_nan=False, allow_infinity=False, width=64)
+SMALL = st.floats(-1e4, 1e4, allow_nan=False, width=32).map(float)
+# attribute text: any XML character but controls (lxml escapes tab, newline and return)
+NAMES = st.text(st.characters(blacklist_categories=("Cs", "Cc"),
+                              blacklist_characters="\ufffe\uffff"), min_size=1, max_size=10)
+
+
+def _dtype_of(b: Records, widths: dict[str, int]) -> np.dtype:
+    out = []
+    for name, width in widths.items():
+        f, _ = b.field(name)
+        base = {FLOAT: np.float64, INT: np.int64, STRING: "U16"}[f.kind]
+        out.append((name, base, (width,) if f.vector else ()))
+    return np.dtype(out)
+
+
+@st.composite
+def records(draw, b: Records, n: int, *, required=(), optional=None, ints=None,
+            widths=None, floats=SMALL):
+    """A structured array of `n` records of binding `b`: the record's own attributes always,
+    `required` child fields always, a drawn subset of `optional` ones (all other child
+    fields by default); `ints[name]` the strategy of an int field; `widths[name]` the
+    choice of widths of a vector field (default: all its attributes)."""
+    ints, widths = ints or {}, widths or {}
+    chosen = {}
+    for f in b.fields:
+        names = [f.name]
+        if f.repeat:
+            names = [f"{f.name}_{i}" for i in range(draw(st.integers(0, 2)))]
+        for name in names:
+            own = not f.child or f.repeat          # a repeat's count is drawn already
+            wanted = own or f.name in required or (
+                (optional is None or f.name in optional) and draw(st.booleans()))
+            if not wanted:
+                continue
+            width = draw(st.sampled_from(widths.get(f.name, (f.split or len(f.attrs),))))
+            chosen[name] = width
+    arr = np.zeros(n, _dtype_of(b, chosen))
+    for name, width in chosen.items():
+        f, _ = b.field(name)
+        shape = (n, width) if f.vector else (n,)
+        if f.kind == FLOAT:
+            values = draw(st.lists(floats, min_size=int(np.prod(shape)),
+                                   max_size=int(np.prod(shape))))
+            arr[name] = np.array(values, np.float64).reshape(shape)
+        elif f.kind == INT:
+            s = ints.get(name, st.integers(0, 1000))
+            arr[name] = np.array(draw(st.lists(s, min_size=int(np.prod(shape)),
+                                               max_size=int(np.prod(shape)))),
+                                 np.int64).reshape(shape)
+        else:
+            arr[name] = draw(st.lists(NAMES, min_size=n, max_size=n))
+    strings = [k for k in chosen if b.field(k)[0].kind == STRING]
+    if strings:                   # each string column as wide as its longest, as parsed
+        columns = {k: arr[k] for k in arr.dtype.names}
+        columns.update({k: _strings(arr[k].tolist()) for k in strings})
+        arr = _table(columns)
+    return arr
+
+
+def _strings(values) -> np.ndarray:
+    """Strings as a parse gives them: as wide as the longest (at least 1)."""
+    return np.array(list(values), f"U{max((len(v) for v in values), default=1) or 1}")
+
+
+def _table(columns: dict) -> np.ndarray:
+    n = len(next(iter(columns.values())))
+    out = np.zeros(n, [(k, v.dtype, v.shape[1:]) for k, v in columns.items()])
+    for k, v in columns.items():
+        out[k] = v
+    return out
+
+
+def normalise(grammar: XmlGrammar, tag: str, d: dict) -> dict:
+    """The element dict as a parse gives it: an (empty) array for every binding of the
+    element that it lacks, nested elements likewise."""
+    out = dict(d)
+    for key, value in d.items():
+        if isinstance(value, list):
+            out[key] = [normalise(grammar, key, item) for item in value]
+    for b in grammar.records:
+        if b.parent == tag and b.record not in out:
+            own = {f.name: len(f.attrs) for f in b.fields if not f.child}
+            out[b.record] = np.zeros(0, _dtype_of(b, own))
+    return out
+
+
+def _b(grammar, parent, record) -> Records:
+    return grammar.binding(parent, record)
+
+
+@st.composite
+def geometry(draw, g: XmlGrammar, tag: str, n: int) -> dict:
+    vb = _b(g, "vertexbuffer", "vertex")
+    buffers = []
+    for k in range(draw(st.integers(1, 2))):
+        required = ("position",) if k == 0 else ()
+        arr = draw(records(vb, n, required=required,
+                           widths={"texcoord": (1, 2, 3, 4), "tangent": (3, 4),
+                                   "colour_diffuse": (3, 4), "colour_specular": (3, 4)},
+                           floats=SMALL if k else FLOATS))
+        flags = {"@positions": "true"} if "position" in arr.dtype.names else {}
+        buffers.append({**flags, "vertex": arr})
+    return {"vertexbuffer": buffers}
+
+
+@st.composite
+def meshes(draw) -> Document:
+    g = registry.get("ogre_mesh").grammar
+    data: dict = {}
+    shared_n = draw(st.integers(0, 6))
+    if shared_n:
+        data["sharedgeometry"] = [draw(geometry(g, "sharedgeometry", shared_n))]
+    subs, bounds = [], []
+    for _ in range(draw(st.integers(1, 3))):
+        use_shared = bool(shared_n) and draw(st.booleans())
+        sub = {"@material": draw(NAMES), "@usesharedvertices": "true" if use_shared else "false"}
+        n = shared_n if use_shared else draw(st.integers(1, 6))
+        faces = draw(records(_b(g, "faces", "face"), draw(st.integers(1, 5)),
+                             ints={"v": st.integers(0, n - 1)}))
+        sub["faces"] = [{"face": faces}]
+        if not use_shared:
+            sub["geometry"] = [draw(geometry(g, "geometry", n))]
+            if draw(st.booleans()):
+                sub["boneassignments"] = [{"vertexboneassignment": draw(_assignments(g, n))}]
+        subs.append(sub)
+        bounds.append(n)
+    data["submeshes"] = [{"submesh": subs}]
+    if draw(st.booleans()):
+        data["skeletonlink"] = [{"@name": draw(NAMES)}]
+    if shared_n and draw(st.booleans()):
+        data["boneassignments"] = [{"vertexboneassignment": draw(_assignments(g, shared_n))}]
+    if draw(st.booleans()):
+        poses = []
+        for p in range(draw(st.integers(1, 3))):
+            index = draw(st.integers(0, len(subs) - 1))
+            offsets = draw(records(_b(g, "pose", "poseoffset"), draw(st.integers(1, 3)),
+                                   ints={"index": st.integers(0, bounds[index] - 1)}))
+            poses.append({"@target": "submesh", "@index": str(index), "@name": f"pose{p}",
+                          "poseoffset": offsets})
+        data["poses"] = [{"pose": poses}]
+        # one pose track per target the poses have, keyframes in time order
+        tracks = []
+        for index in sorted({int(p["@index"]) for p in poses}):
+            mine = [i for i, p in enumerate(poses) if int(p["@index"]) == index]
+            times = sorted(draw(st.lists(SMALL.filter(lambda t: t >= 0), min_size=1,
+                                         max_size=3)))
+            keyframes = []
+            for t in times:
+                refs = draw(records(_b(g, "keyframe", "poseref"), draw(st.integers(1, 2)),
+                                    ints={"poseindex": st.sampled_from(mine)}))
+                keyframes.append({"@time": repr(t), "poseref": refs})
+            tracks.append({"@target": "submesh", "@index": str(index), "@type": "pose",
+                           "keyframes": [{"keyframe": keyframes}]})
+        data["animations"] = [{"animation": [{"@name": "a", "@length": "1",
+                                              "tracks": [{"track": tracks}]}]}]
+    return Document("ogre_mesh", normalise(g, "mesh", data))
+
+
+@st.composite
+def _assignments(draw, g, n: int) -> np.ndarray:
+    """One or two bones per vertex, weights of exact binary fractions summing to 1."""
+    b = _b(g, "boneassignments", "vertexboneassignment")
+    rows = []
+    for v in range(n):
+        w = draw(st.sampled_from((1.0, 0.5, 0.25, 0.75)))
+        rows.append((v, draw(st.integers(0, 20)), w))
+        if w != 1.0:
+            rows.append((v, draw(st.integers(0, 20)), 1.0 - w))
+    arr = np.zeros(len(rows), _dtype_of(b, {"vertexindex": 1, "boneindex": 1, "weight": 1}))
+    for i, row in enumerate(rows):
+        arr[i] = row
+    return arr
+
+
+@st.composite
+def skeletons(draw) -> Document:
+    g = registry.get("ogre_skeleton").grammar
+    n = draw(st.integers(1, 6))
+    names = draw(st.lists(NAMES, min_size=n, max_size=n, unique=True))
+    bones = draw(records(_b(g, "bones", "bone"), n, required=("position", "rotation_angle",
+                                                              "rotation_axis"),
+                         optional=("scale_factor",)))
+    columns = {k: bones[k] for k in bones.dtype.names}
+    columns.update(id=np.arange(n, dtype=np.int64), name=_strings(names))
+    bones = _table(columns)
+    parents = [(names[i], names[draw(st.integers(0, i - 1))]) for i in range(1, n)
+               if draw(st.booleans())]
+    links = _table({"bone": _strings([c for c, _ in parents]),
+                    "parent": _strings([p for _, p in parents])})
+    data = {"@blendmode": "average", "bones": [{"bone": bones}],
+            "bonehierarchy": [{"boneparent": links}]}
+    if draw(st.booleans()):
+        tracks = []
+        for bone in draw(st.lists(st.sampled_from(names), min_size=1, max_size=3, unique=True)):
+            k = draw(st.integers(1, 3))
+            kf = draw(records(_b(g, "keyframes", "keyframe"), k,
+                              required=("translate", "rotate_angle", "rotate_axis"),
+                              optional=("scale",)))
+            kf["time"] = np.sort(np.abs(kf["time"]))
+            tracks.append({"@bone": bone, "keyframes": [{"keyframe": kf}]})
+        data["animations"] = [{"animation": [{"@name": "walk", "@length": "2",
+                                              "tracks": [{"track": tracks}]}]}]
+    return Document("ogre_skeleton", normalise(g, "skeleton", data))
+
+
+def documents(fmt: str):
+    return {"ogre_mesh": meshes, "ogre_skeleton": skeletons}[fmt]()

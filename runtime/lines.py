@@ -1,0 +1,1110 @@
+"""The text engine, part two: grammars of one statement per line (Wavefront OBJ and MTL).
+
+A line grammar lists its statements by keyword: `Numbers("v", arity=(3, 4, 6, 7))` for a
+line of numbers, `References("f", streams=("v", "vt", "vn"))` for a line of `v/vt/vn`
+corners, `Statement("usemtl", NAME)` for anything else. The document is the file's statements
+in order (`data["statements"]`); consecutive lines of one bulk statement with one shape become
+a single item holding a numpy array, so a million `v` lines are one (n, 3) array.
+
+Speed: bulk lines are never parsed one by one. The whole buffer is split into lines with
+numpy, each line's keyword is classified from its first bytes, the lines of one keyword are
+gathered into one buffer with their keywords blanked, and `np.fromstring` converts all their
+numbers in one C call; token counts, corner forms and slashes are counted with vectorised
+masks. Only lines of other statements (and bulk lines that hold something unexpected: a
+trailing comment, a malformed number) take the per-line path.
+
+Lossless: parse keeps the (normalised UTF-8) text, each item's span and a checksum of its
+values. Writing emits the source span of every unchanged item, re-renders changed rows only
+(when an item keeps its length), and renders new items canonically. A document built in Python
+is written canonically: numbers as Python's shortest round-trip repr, one space between fields.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+import zlib
+from dataclasses import dataclass, field
+from difflib import SequenceMatcher
+from typing import Any, Callable
+
+import numpy as np
+
+from modelgram.runtime.catalogue import Severity, code
+from modelgram.runtime.document import Document
+from modelgram.runtime.errors import BuildError, ParseError
+from modelgram.runtime.spelling import spell, spell_float
+
+E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
+
+# argument kinds of a Statement
+TEXT, NAME, NAMES, INT, SMOOTHING, FLOATS, COLOR, MAP, FILES = (
+    "text", "name", "names", "int", "smoothing", "floats", "color", "map", "files")
+
+FORMS = ("v", "v/vt", "v//vn", "v/vt/vn")          # index forms of a corner, by slots present
+FORM_SLOTS = {"v": (0,), "v/vt": (0, 1), "v//vn": (0, 2), "v/vt/vn": (0, 1, 2)}
+
+
+@dataclass(frozen=True)
+class Numbers:
+    """A line of numbers after the keyword (`v x y z [w]`); `arity` lists the counts allowed."""
+
+    keyword: str
+    arity: tuple[int, ...]
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class References:
+    """A line of corners, each `v`, `v/vt`, `v//vn` or `v/vt/vn`: 1-based indices into the
+    numbered `streams`, negative ones relative to the records defined so far."""
+
+    keyword: str
+    streams: tuple[str, ...]
+    min_corners: int
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class Statement:
+    """Any other statement: its arguments are kept as the text after the keyword; `args`
+    names their syntax, which validation checks (`arity` bounds FLOATS)."""
+
+    keyword: str
+    args: str = TEXT
+    arity: tuple[int, int] = (0, 0)
+    section: bool = False          # starts a section the following statements belong to
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class LineGrammar:
+    name: str
+    statements: tuple
+    comment: str = "#"
+    continuation: str = "\\"          # a line ending in it continues on the next line
+    map_options: dict = field(default_factory=dict)   # MAP arguments: option -> (min, max) values
+
+    def __post_init__(self):
+        object.__setattr__(self, "by_keyword", {s.keyword: s for s in self.statements})
+
+    @property
+    def bulk(self) -> tuple:
+        return tuple(s for s in self.statements if isinstance(s, (Numbers, References)))
+
+
+# ---------------------------------------------------------------------------------------------
+# bytes and lines
+
+_BOMS = ((b"\xef\xbb\xbf", "utf-8-sig"), (b"\xff\xfe", "utf-16-le"), (b"\xfe\xff", "utf-16-be"))
+
+
+def decode(data: bytes) -> tuple[bytes, str]:
+    """The text as UTF-8 bytes (other bytes passed through) and the encoding to write back."""
+    for bom, encoding in _BOMS:
+        if data.startswith(bom):
+            if encoding == "utf-8-sig":
+                return data[len(bom):], encoding
+            try:
+                text = data[len(bom):].decode(encoding)
+            except UnicodeDecodeError as e:
+                raise ParseError(f"not valid {encoding.upper()}: {e.reason}",
+                                 offset=len(bom) + e.start) from None
+            return text.encode("utf-8", "surrogateescape"), encoding
+    return data, "utf-8"
+
+
+def encode(text: bytes, encoding: str) -> bytes:
+    if encoding == "utf-8":
+        return text
+    if encoding == "utf-8-sig":
+        return b"\xef\xbb\xbf" + text
+    bom = b"\xff\xfe" if encoding == "utf-16-le" else b"\xfe\xff"
+    return bom + text.decode("utf-8", "surrogateescape").encode(encoding, "surrogatepass")
+
+
+def _lut(chars: bytes) -> np.ndarray:
+    table = np.zeros(256, bool)
+    table[list(chars)] = True
+    return table
+
+
+_BLANK = _lut(b" \t")
+_SPACE = _lut(b" \t\r\n\v\f")
+# bytes a bulk line may hold and still go through the vectorised path
+_NUMERIC = _lut(b"0123456789+-.eE \t\r\n/" + b"naifty" + b"NAIFTY")
+
+
+class Lines:
+    """Logical lines of a text (a `\\` continuation joins physical lines) with line:column."""
+
+    def __init__(self, text: bytes, continuation: str = "\\"):
+        self.text = text
+        buf = np.frombuffer(text, np.uint8)
+        self.buf = buf
+        step = 1 << 22          # in slices: a 100 MB mask would cost more than the search
+        offset = np.int32 if len(buf) < 2**31 - 1 else np.int64     # halves the line tables
+        self.newlines = np.concatenate(
+            [(np.flatnonzero(buf[i:i + step] == 10) + i).astype(offset)
+             for i in range(0, len(buf), step)] or [np.zeros(0, offset)])
+        breaks = self.newlines
+        c = continuation.encode()
+        self.continued = False
+        if c and text.find(c) >= 0:
+            before = buf[np.maximum(breaks - 1, 0)]
+            before2 = buf[np.maximum(breaks - 2, 0)]
+            joined = (breaks >= 1) & ((before == c[0]) | ((before == 13) & (breaks >= 2)
+                                                          & (before2 == c[0])))
+            if joined.any():
+                breaks = breaks[~joined]
+                self.continued = True
+        # line i spans starts[i] .. next[i] (after its newline): one table, two views
+        edges = np.concatenate((np.zeros(1, offset), (breaks + 1).astype(offset)))
+        final_newline = len(buf) > 0 and edges[-1] == len(buf)
+        if not final_newline:
+            edges = np.append(edges, offset(len(buf)))
+        if len(buf) == 0:
+            edges = np.zeros(1, offset)
+        self.starts, self.next = edges[:-1], edges[1:]
+        ends = self.next - 1
+        if len(ends) and not final_newline:
+            ends[-1] += 1
+        has_cr = (ends > self.starts) & (buf[np.maximum(ends - 1, 0)] == 13) if len(buf) else ends > 0
+        ends -= has_cr
+        self.ends = ends                                  # content end, before CR LF
+        self.crlf = bool(len(breaks)) and bool(has_cr[:len(breaks)].mean() > 0.5)
+
+    def __len__(self):
+        return len(self.starts)
+
+    def line_col(self, offset: int) -> tuple[int, int]:
+        line = int(np.searchsorted(self.newlines, offset, side="left"))
+        start = int(self.newlines[line - 1]) + 1 if line else 0
+        column = len(self.text[start:offset].decode("utf-8", "replace")) + 1
+        return line + 1, column
+
+    def content(self, i: int) -> bytes:
+        return self.text[self.starts[i]:self.ends[i]]
+
+
+def _line_text(raw: bytes, continuation: str) -> str:
+    text = raw.decode("utf-8", "surrogateescape")
+    if continuation and continuation in text:
+        text = re.sub(re.escape(continuation) + r"\r?\n", " ", text)
+    return text
+
+
+# ---------------------------------------------------------------------------------------------
+# numbers, one line at a time (the path for the few lines the vectorised one leaves)
+
+_FLOAT = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|nan|inf(?:inity)?)", re.I)
+_INT = re.compile(r"[+-]?\d+")
+_WS = " \t\r\n\v\f"            # ASCII blanks only: a name may hold a non-breaking space
+_TOKEN = re.compile(r"[^ \t\r\n\v\f]+")
+_SPLIT = re.compile(r"[ \t\r\n\v\f]+")
+
+
+def lenient_float(token: str) -> tuple[float, bool]:
+    """The value of a number token and whether it was well-formed; a malformed one takes its
+    longest valid prefix, as assimp's and tinyobjloader's parsers do ("3.1+e2" -> 3.1)."""
+    m = _FLOAT.match(token)
+    if m is None:
+        return float("nan"), False
+    return float(m.group()), m.end() == len(token)
+
+
+def _corner(token: str) -> tuple[str, tuple[int, ...]] | None:
+    parts = token.split("/")
+    if len(parts) > 3 or not all(_INT.fullmatch(p) and -2**31 <= int(p) < 2**31
+                                 for p in parts if p) or not parts[0]:
+        return None
+    if len(parts) == 1:
+        return "v", (int(parts[0]),)
+    if len(parts) == 2:
+        return ("v/vt", (int(parts[0]), int(parts[1]))) if parts[1] else None
+    if not parts[1]:
+        return ("v//vn", (int(parts[0]), int(parts[2]))) if parts[2] else None
+    return ("v/vt/vn", (int(parts[0]), int(parts[1]), int(parts[2]))) if parts[2] else None
+
+
+# ---------------------------------------------------------------------------------------------
+# parse
+
+class _Bulk:
+    """What the lines of one bulk statement hold, in line order."""
+
+    def __init__(self, stmt, lines: np.ndarray):
+        self.stmt, self.lines = stmt, lines
+        self.counts = np.zeros(len(lines), np.int32)   # numbers, or corners, per line
+        self.sub = np.zeros(len(lines), np.int16)      # arity, or form index (-1 mixed)
+        self.values = None                             # numbers, or (corners, 3) indices
+        self.forms: dict[int, tuple[str, ...]] = {}    # mixed-form lines: per-corner forms
+        self.bad: dict[int, list] = {}                 # line rank -> malformed token spans
+
+
+INDEX = np.int32                # element corners: OBJ indices are far below 2**31
+_INT32 = np.iinfo(np.int32)
+_CHUNK_BYTES = 1 << 22          # bulk lines are converted in chunks: temporaries stay small
+
+
+def _gather(lines: Lines, idx: np.ndarray, keyword: bytes, blank: bool = True) -> tuple[bytes, np.ndarray]:
+    """The lines `idx` (each to its newline) in one buffer, their keyword blanked, each line
+    after a newline; and where each line starts in it."""
+    text, starts, nexts = lines.text, lines.starts, lines.next
+    run_breaks = np.flatnonzero(np.diff(idx) != 1) + 1
+    run_first = np.concatenate(([0], run_breaks))
+    run_last = np.concatenate((run_breaks, [len(idx)])) - 1
+    view = memoryview(text)
+    a, z = starts[idx[run_first]], nexts[idx[run_last]]
+    pieces = [view[s:e] for s, e in zip(a.tolist(), z.tolist())]
+    region = b"\n".join([b"", *pieces])
+    run_len = z - a + 1
+    run_base = np.concatenate(([1], 1 + np.cumsum(run_len)[:-1]))
+    run_of = np.repeat(np.arange(len(run_first)), run_last - run_first + 1)
+    at = starts[idx] - a[run_of] + run_base[run_of]
+    if blank:
+        spaces = b" " * len(keyword)
+        for sep in (b" ", b"\t"):
+            if b"\n" + keyword + sep in region:
+                region = region.replace(b"\n" + keyword + sep, b"\n" + spaces + sep)
+    if lines.continued:
+        region = region.replace(b"\\", b" ")
+    return region, at
+
+
+def _tokens(arr: np.ndarray) -> np.ndarray:
+    word = arr > 32
+    first = word[1:] & ~word[:-1]          # arr[0] is the leading newline
+    return np.flatnonzero(first) + 1
+
+
+def _fromstring(region: bytes, dtype) -> np.ndarray | None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            return np.fromstring(region, dtype=dtype, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+
+
+def _odd_lines(arr: np.ndarray, at: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+    odd = np.flatnonzero(~allowed[arr])
+    return np.unique(np.searchsorted(at, odd, side="right") - 1) if len(odd) else odd
+
+
+def _blank_lines(region: bytes, at: np.ndarray, ranks) -> bytes:
+    out = bytearray(region)
+    ends = np.append(at[1:], len(region))
+    for r in ranks:
+        out[at[r]:ends[r] - 1] = b" " * int(ends[r] - 1 - at[r])
+    return bytes(out)
+
+
+_INDEX_CHARS = _lut(b"0123456789+- \t\r\n/")
+_FORM_NUMBERS = np.array([1, 2, 2, 3])
+
+
+def _numbers_chunk(region: bytes, at: np.ndarray):
+    arr = np.frombuffer(region, np.uint8)
+    tok = _tokens(arr)
+    counts = np.diff(np.append(np.searchsorted(tok, at), len(tok)))
+    values = _fromstring(region, np.float64) if len(tok) else np.zeros(0)
+    if values is None or len(values) != len(tok):
+        return None
+    return counts, counts, values, {}
+
+
+def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword: bytes):
+    """`translation` turns slashes and the `keyword`'s letters (left in place) into spaces."""
+    arr = np.frombuffer(region, np.uint8)
+    tok = _tokens(arr)
+    if keyword:                     # the keywords are still there: they are not corners
+        tok = tok[arr[tok] != keyword[0]]
+    ntok = len(tok)
+    first = np.searchsorted(tok, at)
+    corners = np.diff(np.append(first, ntok))
+    sp = np.flatnonzero(arr == 47)
+    uniform = None
+    if ntok and len(sp) % ntok == 0 and len(sp) // ntok <= 2:
+        k = len(sp) // ntok
+        if k == 0:
+            uniform = 0
+        else:
+            after = np.append(tok[1:], len(arr))
+            within = sp.reshape(ntok, k)
+            if ((within[:, 0] > tok) & (within[:, -1] < after)).all():
+                pairs = b"//" in region
+                if not pairs:
+                    uniform = 1 if k == 1 else 3
+                elif k == 2 and (sp[1::2] - sp[0::2] == 1).all():
+                    uniform = 2
+    if uniform is not None:
+        form = None
+    else:
+        owner = np.searchsorted(tok, sp, side="right") - 1
+        n_slash = np.bincount(owner, minlength=ntok)
+        adjacent = np.flatnonzero(np.diff(sp) == 1)
+        n_pair = np.bincount(owner[adjacent], minlength=ntok)
+        form = np.full(ntok, -1, np.int64)
+        form[n_slash == 0] = 0
+        form[(n_slash == 1) & (n_pair == 0)] = 1
+        form[(n_slash == 2) & (n_pair == 1)] = 2
+        form[(n_slash == 2) & (n_pair == 0)] = 3
+        if (form < 0).any():
+            return None
+    values = _fromstring(region.translate(translation), np.int64) if ntok else np.zeros(0, np.int64)
+    if values is None or (len(values) and (values.min() < _INT32.min or values.max() > _INT32.max)):
+        return None
+    index = np.zeros((ntok, 3), INDEX)
+    if uniform is not None:
+        slots = list(FORM_SLOTS[FORMS[uniform]])
+        if len(values) != ntok * len(slots):
+            return None
+        index[:, slots] = values.reshape(ntok, len(slots))
+        return corners, np.full(len(at), uniform, np.int64), index, {}
+    numbers = _FORM_NUMBERS[form]
+    if len(values) != int(numbers.sum()):
+        return None
+    ends = np.cumsum(numbers)
+    for f, slots in enumerate(FORM_SLOTS.values()):
+        sel = np.flatnonzero(form == f)
+        for j, slot in enumerate(slots):
+            index[sel, slot] = values[ends[sel] - len(slots) + j]
+    has = corners > 0
+    lo = np.zeros(len(at), np.int64)
+    hi = np.zeros(len(at), np.int64)
+    if has.any():
+        lo[has] = np.minimum.reduceat(form, first[has])
+        hi[has] = np.maximum.reduceat(form, first[has])
+    line_form = np.where(lo != hi, -1, lo)
+    forms = {int(r): tuple(FORMS[f] for f in form[first[r]:first[r] + corners[r]].tolist())
+             for r in np.flatnonzero(lo != hi).tolist()}
+    return corners, line_form, index, forms
+
+
+def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
+    """Convert the lines `idx` (ranks into bulk.lines) chunk by chunk; returns the ranks left
+    for the per-line path."""
+    numbers = isinstance(bulk.stmt, Numbers)
+    convert = _numbers_chunk if numbers else _references_chunk
+    allowed = _NUMERIC if numbers else _INDEX_CHARS
+    keyword = bulk.stmt.keyword.encode()
+    translation = bytes.maketrans(b"/" + keyword, b" " * (1 + len(keyword)))
+    sizes = lines.next[bulk.lines[idx]] - lines.starts[bulk.lines[idx]]
+    cuts = np.searchsorted(np.cumsum(sizes), np.arange(_CHUNK_BYTES, int(sizes.sum()), _CHUNK_BYTES))
+    slow, values = [], []
+    for part in np.split(idx, cuts) if len(idx) else ():
+        if not len(part):
+            continue
+        # an element's keyword letters never occur in its indices: one translate blanks them
+        region, at = _gather(lines, bulk.lines[part], keyword, blank=numbers)
+        got = convert(region, at) if numbers else convert(region, at, translation, keyword)
+        skipped = np.zeros(0, np.int64)
+        if got is None:                     # something unexpected: set its lines aside, retry
+            skipped = _odd_lines(np.frombuffer(region, np.uint8), at, allowed)
+            if len(skipped) < len(part):
+                region = _blank_lines(region, at, skipped.tolist())
+                got = convert(region, at) if numbers else convert(region, at, translation, keyword)
+        if got is None:
+            slow.append(part)
+            continue
+        counts, sub, vals, forms = got
+        counts[skipped] = 0
+        bulk.counts[part] = counts
+        bulk.sub[part] = sub
+        for r, f in forms.items():
+            bulk.forms[int(part[r])] = f
+        values.append(vals)
+        slow.append(part[skipped])
+    if values:
+        bulk.values = np.concatenate(values) if len(values) > 1 else values[0]
+    else:
+        bulk.values = np.zeros(0) if numbers else np.zeros((0, 3), INDEX)
+    return np.concatenate(slow) if slow else np.zeros(0, np.int64)
+
+
+def _slow_line(bulk: _Bulk, rank: int, text: str, base: int, col0: int):
+    """One bulk line by regex (`text`: after the keyword, `base`: its offset in the line)."""
+    tokens = [(m.group(), m.start() + base) for m in _TOKEN.finditer(text)]
+    cut = next((k for k, (t, _) in enumerate(tokens) if t.startswith("#")), len(tokens))
+    tokens = tokens[:cut]
+    if isinstance(bulk.stmt, Numbers):
+        out = []
+        for t, at in tokens:
+            value, ok = lenient_float(t)
+            out.append(value)
+            if not ok:
+                bulk.bad.setdefault(rank, []).append((at + col0, t))
+        bulk.counts[rank] = len(out)
+        bulk.sub[rank] = len(out)
+        return np.array(out, np.float64)
+    parsed = []
+    for t, at in tokens:
+        c = _corner(t)
+        if c is None:
+            bulk.bad.setdefault(rank, []).append((at + col0, t))
+            c = ("v", (0,))
+        parsed.append(c)
+    forms = [c[0] for c in parsed]
+    index = np.zeros((len(parsed), 3), INDEX)
+    for k, (f, vals) in enumerate(parsed):
+        index[k, list(FORM_SLOTS[f])] = vals
+    bulk.counts[rank] = len(parsed)
+    if len(set(forms)) > 1:
+        bulk.sub[rank] = -1
+        bulk.forms[rank] = tuple(forms)
+    else:
+        bulk.sub[rank] = FORMS.index(forms[0]) if forms else 0
+    return index
+
+
+def _merge_slow(bulk: _Bulk, slow: np.ndarray, pieces: dict[int, np.ndarray]) -> None:
+    """Put the slow lines' values among the vectorised ones, in line order."""
+    if not len(slow):
+        return
+    numbers = isinstance(bulk.stmt, Numbers)
+    width = 1 if numbers else 3
+    fast_values = bulk.values if bulk.values is not None else np.zeros((0,) * 1 if numbers else (0, 3))
+    counts = bulk.counts
+    offsets = np.concatenate(([0], np.cumsum(counts)))
+    shape = (int(offsets[-1]),) if numbers else (int(offsets[-1]), 3)
+    out = np.zeros(shape, np.float64 if numbers else INDEX)
+    is_slow = np.zeros(len(counts), bool)
+    is_slow[slow] = True
+    fast_pos = np.repeat(~is_slow, counts)
+    out[fast_pos] = fast_values.reshape((-1,) if numbers else (-1, width))[:int(fast_pos.sum())]
+    for r, v in pieces.items():
+        out[offsets[r]:offsets[r + 1]] = v
+    bulk.values = out
+
+
+def parse(grammar: LineGrammar, data: bytes, fmt_id: str) -> Document:
+    text, encoding = decode(bytes(data))
+    lines = Lines(text, grammar.continuation)
+    n = len(lines)
+    buf, starts, length = lines.buf, lines.starts, lines.ends - lines.starts
+    bulk_stmts = grammar.bulk
+    widest = max((len(s.keyword) for s in bulk_stmts), default=0)
+    first = [np.where(length > k, buf[np.minimum(starts + k, max(len(buf) - 1, 0))], 0)
+             if len(buf) else np.zeros(n, np.uint8) for k in range(widest + 1)]
+    SLOW, BLANK = -1, -2
+    kind = np.full(n, SLOW, np.int8)
+    kind[length == 0] = BLANK
+    for k, stmt in enumerate(bulk_stmts):
+        kw = stmt.keyword.encode()
+        m = length > len(kw)
+        for j, ch in enumerate(kw):
+            m &= first[j] == ch
+        m &= _BLANK[first[len(kw)]]
+        kind[m] = k
+    findings: list = []
+    located: list = []           # (code, fields, offset) resolved to line:column at the end
+    # per-line path: other statements, comments, indented or odd lines
+    other: dict[int, dict] = {}
+    slow_bulk: dict[int, list[int]] = {}
+    comment = grammar.comment
+    for i in np.flatnonzero(kind == SLOW).tolist():
+        raw = lines.content(i)
+        s = _line_text(raw, grammar.continuation)
+        stripped = s.strip(_WS)
+        if not stripped:
+            kind[i] = BLANK
+            continue
+        lead = len(s) - len(s.lstrip(_WS))
+        if stripped.startswith(comment):
+            other[i] = {"keyword": comment, "args": stripped[len(comment):].rstrip(_WS)}
+            continue
+        parts = _SPLIT.split(stripped, 1)
+        keyword = parts[0]
+        stmt = grammar.by_keyword.get(keyword)
+        if isinstance(stmt, (Numbers, References)):
+            k = bulk_stmts.index(stmt)
+            kind[i] = k
+            slow_bulk.setdefault(k, []).append(i)
+            continue
+        other[i] = {"keyword": keyword, "args": parts[1].rstrip(_WS) if len(parts) > 1 else ""}
+        if stmt is None:
+            located.append(("TEXT_UNKNOWN_STATEMENT", {"keyword": keyword},
+                            int(starts[i]) + lead))
+    bulks: list[_Bulk] = []
+    for k, stmt in enumerate(bulk_stmts):
+        idx = np.flatnonzero(kind == k).astype(lines.starts.dtype)
+        bulk = _Bulk(stmt, idx)
+        bulks.append(bulk)
+        if not len(idx):
+            continue
+        forced = np.searchsorted(idx, np.array(slow_bulk.get(k, []), np.int64))
+        candidates = np.ones(len(idx), bool)
+        candidates[forced] = False
+        left = _fast(bulk, lines, np.flatnonzero(candidates))
+        if len(forced):
+            candidates[:] = False
+            candidates[forced] = True
+            candidates[left] = True
+            slow_ranks = np.flatnonzero(candidates)
+        else:
+            slow_ranks = left
+        pieces = {}
+        for r in slow_ranks.tolist():
+            i = int(idx[r])
+            s = _line_text(lines.content(i), grammar.continuation)
+            lead = len(s) - len(s.lstrip(_WS))
+            body = s[lead + len(stmt.keyword):]
+            pieces[r] = _slow_line(bulk, r, body, lead + len(stmt.keyword), 0)
+        _merge_slow(bulk, slow_ranks, pieces)
+        for r, spans in bulk.bad.items():
+            i = int(idx[r])
+            for col, token in spans:
+                name = "TEXT_NUMBER" if isinstance(stmt, Numbers) else "TEXT_CORNER"
+                located.append((name, {"keyword": stmt.keyword, "token": token},
+                                int(starts[i]) + _byte_len(lines, i, col)))
+    statements, spans, rows = _items(grammar, lines, kind, bulks, other)
+    doc = Document(fmt_id, {"statements": statements})
+    for name, fields, offset in located:
+        line, col = lines.line_col(offset)
+        findings.append(code(name)(**fields, line=line, column=col, offset=offset,
+                                     path=_path_of(spans, rows, offset)))
+    doc.meta.update(source=None, lines=lines, text=text, encoding=encoding, spans=spans,
+                    rows=rows, fingerprints=[fingerprint(s) for s in statements],
+                    findings=findings, size=len(data), newline="\r\n" if lines.crlf else "\n")
+    return doc
+
+
+def _byte_len(lines: Lines, i: int, col: int) -> int:
+    """Bytes of the first `col` characters of line i (columns count characters)."""
+    raw = lines.content(i)
+    return len(_line_text(raw, "")[:col].encode("utf-8", "surrogateescape"))
+
+
+def _path_of(spans: np.ndarray, rows: list, offset: int) -> str:
+    item = int(np.searchsorted(spans[:, 0], offset, side="right")) - 1
+    return f"/statements/{max(item, 0)}"
+
+
+def _items(grammar, lines: Lines, kind: np.ndarray, bulks: list[_Bulk], other: dict):
+    """Group lines into statements: a run of bulk lines of one keyword and shape is one item."""
+    n = len(kind)
+    nonblank = np.flatnonzero(kind != -2).astype(lines.starts.dtype)
+    k = kind[nonblank]
+    sub = np.zeros(len(nonblank), np.int16)
+    rank = np.zeros(len(nonblank), np.int32)
+    for b, bulk in enumerate(bulks):
+        sel = k == b
+        rank[sel] = np.arange(int(sel.sum()))
+        sub[sel] = bulk.sub
+    single = (k < 0) | (sub < 0)
+    key = k.astype(np.int32) * 1000 + sub
+    new = np.ones(len(nonblank), bool)
+    new[1:] = (key[1:] != key[:-1]) | single[1:] | single[:-1]
+    first = np.flatnonzero(new)
+    last = np.append(first[1:], len(nonblank)) - 1
+    offsets = {id(b): np.concatenate(([0], np.cumsum(b.counts))) for b in bulks}
+    statements = []
+    row_lines = []
+    for a, z in zip(first.tolist(), last.tolist()):
+        i = int(nonblank[a])
+        kk = int(k[a])
+        if kk < 0:
+            statements.append(other[i])
+            row_lines.append(None)
+            continue
+        bulk = bulks[kk]
+        r0, r1 = int(rank[a]), int(rank[z]) + 1
+        off = offsets[id(bulk)]
+        vals = bulk.values[off[r0]:off[r1]]
+        if isinstance(bulk.stmt, Numbers):
+            arity = int(bulk.sub[r0])
+            statements.append({"keyword": bulk.stmt.keyword,
+                               "values": vals.reshape(r1 - r0, arity)})
+        else:
+            sub0 = int(bulk.sub[r0])
+            item = {"keyword": bulk.stmt.keyword,
+                    "form": FORMS[sub0] if sub0 >= 0 else "mixed",
+                    "sizes": bulk.counts[r0:r1].copy(), "index": vals}
+            if sub0 < 0:
+                item["forms"] = bulk.forms[r0]
+            statements.append(item)
+        row_lines.append(nonblank[a:z + 1] if z > a else None)
+    first_line = nonblank[first]
+    spans = np.zeros((len(statements), 2), np.int64)
+    if len(statements):
+        spans[:, 0] = lines.starts[first_line]
+        spans[:, 1] = lines.next[nonblank[last]]       # end of the item's last line
+    return statements, spans, row_lines
+
+
+def fingerprint(item: dict) -> int:
+    crc = zlib.crc32(repr(sorted((k, v) for k, v in item.items()
+                                 if not isinstance(v, np.ndarray))).encode())
+    for key, dtype in (("values", np.float64), ("sizes", np.int32), ("index", INDEX)):
+        if key in item:
+            a = np.ascontiguousarray(item[key], dtype)
+            crc = zlib.crc32(repr((key, a.shape, a.dtype.str)).encode(), crc)
+            crc = zlib.crc32(a.view(np.uint8).reshape(-1), crc) if a.size else crc
+    return crc
+
+
+# ---------------------------------------------------------------------------------------------
+# write
+
+
+def format_number(value: float) -> str:
+    """The canonical spelling of a number (see runtime/spelling.py): "1", "0.25", "-0", "1e-12"."""
+    return spell_float(float(value))
+
+
+def _render_numbers(keyword: str, values: np.ndarray, newline: str) -> bytes:
+    values = np.asarray(values, np.float64)
+    if values.ndim == 1:
+        values = values.reshape(-1, 1)
+    n, k = values.shape
+    prefix = np.ones((n, k), np.int8)
+    prefix[:, 0] = 0
+    last = np.zeros((n, k), bool)
+    last[:, -1] = True
+    return spell(values.reshape(-1), [f"{keyword} ".encode(), b" "], prefix.reshape(-1),
+                 newline.encode(), last.reshape(-1))
+
+
+_SLOT_PREFIX = {"v": (1,), "v/vt": (1, 2), "v//vn": (1, 3), "v/vt/vn": (1, 2, 2)}
+
+
+def _render_references(item: dict, newline: str) -> bytes:
+    keyword, form = item["keyword"], item.get("form", "v")
+    sizes = np.asarray(item["sizes"], np.int64).reshape(-1)
+    index = np.asarray(item["index"], np.int64).reshape(-1, 3)
+    prefixes = [f"{keyword} ".encode(), b" ", b"/", b"//"]
+    if form == "mixed":
+        forms = tuple(item["forms"])
+        if len(forms) != len(index):
+            raise BuildError(f"{keyword}: {len(forms)} forms for {len(index)} corners")
+        numbers = [int(index[c, s]) for c, f in enumerate(forms) for s in FORM_SLOTS[f]]
+        prefix = [p for f in forms for p in _SLOT_PREFIX[f]]
+        if prefix:
+            prefix[0] = 0
+        last = np.zeros(len(numbers), bool)
+        last[-1:] = True
+        return spell(np.array(numbers, np.int64), prefixes, np.array(prefix, np.int8),
+                     newline.encode(), last) if numbers else f"{keyword}{newline}".encode()
+    if form not in FORM_SLOTS:
+        raise BuildError(f"{keyword}: unknown index form {form!r} (one of {', '.join(FORMS)})")
+    if int(sizes.sum()) != len(index):
+        raise BuildError(f"{keyword}: the sizes add up to {int(sizes.sum())} corners, "
+                         f"the index has {len(index)}")
+    if (sizes < 0).any():
+        raise BuildError(f"{keyword}: a negative corner count")
+    empty = np.flatnonzero(sizes == 0)
+    if len(empty):                 # "f" alone (malformed, but a file may have it): its own line
+        pieces, at, prev = [], 0, 0
+        for e in empty.tolist():
+            n = int(sizes[prev:e].sum())
+            if e > prev:
+                pieces.append(_render_references(
+                    {**item, "sizes": sizes[prev:e], "index": index[at:at + n]}, newline))
+            pieces.append(f"{keyword}{newline}".encode())
+            at, prev = at + n, e + 1
+        if prev < len(sizes):
+            pieces.append(_render_references(
+                {**item, "sizes": sizes[prev:], "index": index[at:]}, newline))
+        return b"".join(pieces)
+    slots = list(FORM_SLOTS[form])
+    k = len(slots)
+    numbers = index[:, slots].reshape(-1)
+    prefix = np.tile(np.array(_SLOT_PREFIX[form], np.int8), len(index))
+    first_corner = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+    prefix[first_corner * k] = 0
+    last = np.zeros(len(numbers), bool)
+    last[np.cumsum(sizes) * k - 1] = True
+    return spell(numbers, prefixes, prefix, newline.encode(), last)
+
+
+def render_item(item: dict, newline: str = "\n", comment: str = "#") -> bytes:
+    """One statement item in the canonical style."""
+    keyword = item.get("keyword")
+    if not isinstance(keyword, str) or not keyword:
+        raise BuildError("a statement needs a keyword", path="/statements")
+    if "values" in item:
+        return _render_numbers(keyword, item["values"], newline)
+    if "index" in item:
+        return _render_references(item, newline)
+    args = str(item.get("args", ""))
+    line = comment + args if keyword == comment else keyword + (" " + args if args else "")
+    return (line + newline).encode("utf-8", "surrogateescape")
+
+
+def build(grammar: LineGrammar, doc: Document) -> bytes:
+    items = doc.data.get("statements", [])
+    meta = doc.meta
+    newline = meta.get("newline", "\n")
+    text = meta.get("text")
+    if text is None or "spans" not in meta:
+        body = b"".join(render_item(it, newline, grammar.comment) for it in items)
+        return encode(body, meta.get("encoding", "utf-8"))
+    spans, old = meta["spans"], meta["fingerprints"]
+    new = [fingerprint(it) for it in items]
+    out = [text[:int(spans[0, 0])] if len(spans) else text]
+    if len(spans) == 0:
+        out = [text]
+
+    def source(j):                 # item j of the source, with the gap after it
+        end = int(spans[j + 1, 0]) if j + 1 < len(spans) else len(text)
+        return text[int(spans[j, 0]):end]
+
+    def gap(j):
+        end = int(spans[j + 1, 0]) if j + 1 < len(spans) else len(text)
+        tail = text[int(spans[j, 1]):end]
+        return tail
+
+    if len(new) == len(old):
+        pairs = [("equal" if a == b else "replace", i, i + 1, i, i + 1)
+                 for i, (a, b) in enumerate(zip(old, new))]
+    else:
+        pairs = SequenceMatcher(None, old, new, autojunk=False).get_opcodes()
+    for op, a0, a1, b0, b1 in pairs:
+        if op == "equal":
+            out.extend(source(j) for j in range(a0, a1))
+            continue
+        for t, j in enumerate(range(b0, b1)):
+            src = a0 + t if a0 + t < a1 else None
+            rendered = None
+            if src is not None:
+                rendered = _rerender(grammar, meta, src, items[j], newline)
+            if rendered is None:
+                rendered = render_item(items[j], newline, grammar.comment)
+                if src is not None:
+                    rendered += gap(src)
+            out.append(rendered)
+        if a1 - a0 > b1 - b0 and b1 == b0 and a0 > 0:
+            pass                   # deleted items leave nothing behind
+    body = b"".join(x if isinstance(x, bytes) else x for x in out)
+    return encode(body, meta.get("encoding", "utf-8"))
+
+
+def _rerender(grammar, meta, j: int, item: dict, newline: str) -> bytes | None:
+    """An edited bulk item that kept its rows: unchanged rows keep their source text."""
+    rows = meta["rows"][j]
+    if rows is None or not ("values" in item or "index" in item):
+        return None
+    lines: Lines = meta["lines"]
+    text = meta["text"]
+    spans = meta["spans"]
+    end = int(spans[j + 1, 0]) if j + 1 < len(spans) else len(text)
+    original = parse(grammar, text[int(spans[j, 0]):int(spans[j, 1])], "").data["statements"]
+    if len(original) != 1 or original[0].keys() != item.keys():
+        return None
+    before = original[0]
+    if "values" in item:
+        new = np.asarray(item["values"], np.float64)
+        old = before["values"]
+        if new.shape != old.shape:
+            return None
+        changed = ~((new == old) | (np.isnan(new) & np.isnan(old))).all(axis=1)
+        row_text = lambda r: render_item({"keyword": item["keyword"], "values": new[r:r + 1]},
+                                         newline)
+    else:
+        if (item.get("form") != before.get("form") or item.get("form") == "mixed"
+                or not np.array_equal(np.asarray(item["sizes"]), before["sizes"])):
+            return None
+        new = np.asarray(item["index"], np.int64)
+        old = before["index"]
+        if new.shape != old.shape:
+            return None
+        offs = np.concatenate(([0], np.cumsum(before["sizes"])))
+        diff = (new != old).any(axis=1)
+        changed = np.add.reduceat(diff, offs[:-1], dtype=np.int64) > 0 if len(diff) else diff
+        row_text = lambda r: render_item({"keyword": item["keyword"], "form": item["form"],
+                                          "sizes": before["sizes"][r:r + 1],
+                                          "index": new[offs[r]:offs[r + 1]]}, newline)
+    out = []
+    row_starts = lines.starts[rows]
+    row_ends = np.append(row_starts[1:], spans[j, 1])
+    for r in range(len(rows)):
+        if changed[r]:
+            piece = text[int(lines.starts[rows[r]]):int(row_ends[r])]
+            tail = piece[len(text[int(lines.starts[rows[r]]):int(lines.next[rows[r]])]):]
+            out.append(row_text(r) + tail)
+        else:
+            out.append(text[int(row_starts[r]):int(row_ends[r])])
+    out.append(text[int(spans[j, 1]):end])
+    return b"".join(out)
+
+
+# ---------------------------------------------------------------------------------------------
+# the rest of the engine interface
+
+def coerce(grammar: LineGrammar, data: dict) -> dict:
+    items = []
+    for it in data.get("statements", []):
+        it = dict(it)
+        if "values" in it:
+            it["values"] = np.asarray(it["values"], np.float64)
+            if it["values"].ndim == 1:
+                it["values"] = it["values"].reshape(-1, 1)
+        if "index" in it:
+            it["index"] = np.asarray(it["index"], INDEX).reshape(-1, 3)
+            it["sizes"] = np.asarray(it["sizes"], np.int32)
+            if "forms" in it:
+                it["forms"] = tuple(it["forms"])
+        items.append(it)
+    return {"statements": items}
+
+
+def content(grammar: LineGrammar, data: dict) -> dict:
+    return data
+
+
+def complete(grammar: LineGrammar, doc: Document) -> Document:
+    if "lines" in doc.meta:
+        return doc
+    built = parse(grammar, build(grammar, doc), doc.format)
+    built.meta["source"] = doc.meta.get("source")
+    return built
+
+
+def locator(grammar: LineGrammar, doc: Document) -> Callable:
+    """locate(item, row, corner) -> (line, column) of a statement, a row of a bulk item, or
+    the corner of a face."""
+    doc = complete(grammar, doc)
+    lines: Lines = doc.meta["lines"]
+    spans, rows = doc.meta["spans"], doc.meta["rows"]
+
+    def locate(item: int, row: int | None = None, corner: int | None = None):
+        if item >= len(spans):
+            return None
+        offset = int(spans[item, 0])
+        if row and rows[item] is not None and row < len(rows[item]):
+            offset = int(lines.starts[rows[item][row]])
+        if corner is not None:
+            end = int(lines.ends[np.searchsorted(lines.starts, offset, side="right") - 1])
+            words = list(re.finditer(rb"\S+", lines.text[offset:end]))
+            if corner + 1 < len(words):
+                offset += words[corner + 1].start()
+        return lines.line_col(offset)
+
+    def at_args(item: int, column: int):
+        """The line:column of character `column` of a statement's arguments."""
+        if item >= len(spans):
+            return None
+        offset = int(spans[item, 0])
+        end = int(lines.ends[np.searchsorted(lines.starts, offset, side="right") - 1])
+        raw = _line_text(lines.text[offset:end], "")
+        m = re.match(r"\s*\S+\s*", raw)
+        start = len(raw[:m.end() if m else 0].encode("utf-8", "surrogateescape"))
+        return lines.line_col(offset + start + len(raw[m.end() if m else 0:][:column].encode(
+            "utf-8", "surrogateescape")))
+
+    locate.args = at_args
+    locate.doc = doc
+    return locate
+
+
+def row_counts(doc: Document, keyword: str) -> np.ndarray:
+    """Records of `keyword` defined before each statement (for relative indices)."""
+    n = [len(it["values"]) if it.get("keyword") == keyword and "values" in it else 0
+         for it in doc.data["statements"]]
+    return np.concatenate(([0], np.cumsum(n)))[:-1]
+
+
+
+
+# ---------------------------------------------------------------------------------------------
+# statement arguments: what a Statement's text means (views, validation and the scene use it)
+
+def _number(token: str) -> float | None:
+    return float(token) if _FLOAT.fullmatch(token) else None
+
+
+def _spread(text: str):
+    """Tokens of an argument text with their character offsets."""
+    return [(m.group(), m.start()) for m in _TOKEN.finditer(text)]
+
+
+def read_args(grammar: LineGrammar, stmt: Statement, args: str) -> tuple[Any, list[tuple[int, str]]]:
+    """The value of a statement's arguments and its problems as (column offset, message)."""
+    kind, tokens = stmt.args, _spread(args)
+    problems: list[tuple[int, str]] = []
+    if kind == TEXT:
+        return args, problems
+    if kind in (NAME, FILES):
+        if not tokens:
+            problems.append((0, f"{stmt.keyword} needs a {'name' if kind == NAME else 'file name'}"))
+        return args.strip(), problems
+    if kind == NAMES:
+        return [t for t, _ in tokens], problems
+    if kind in (INT, SMOOTHING):
+        if len(tokens) != 1:
+            problems.append((tokens[1][1] if len(tokens) > 1 else 0,
+                             f"{stmt.keyword} takes one {'integer' if kind == INT else 'group number or off'}"))
+        if not tokens:
+            return None, problems
+        t, at = tokens[0]
+        if kind == SMOOTHING and t.lower() == "off":
+            return 0, problems
+        if not _INT.fullmatch(t):
+            problems.append((at, f"{stmt.keyword}: {t!r} is not an integer"))
+            return None, problems
+        value = int(t)
+        low, high = stmt.arity if stmt.arity != (0, 0) else (None, None)
+        if low is not None and not low <= value <= high:
+            problems.append((at, f"{stmt.keyword} {value} is outside {low}..{high}"))
+        return value, problems
+    if kind == FLOATS:
+        values = []
+        for t, at in tokens:
+            v = _number(t)
+            if v is None:
+                problems.append((at, f"{stmt.keyword}: {t!r} is not a number"))
+            values.append(v)
+        low, high = stmt.arity
+        if not low <= len(tokens) <= high:
+            problems.append((0, f"{stmt.keyword} takes {low if low == high else f'{low} to {high}'}"
+                                f" numbers, not {len(tokens)}"))
+        return values, problems
+    if kind == COLOR:
+        return _color(stmt, tokens, problems), problems
+    if kind == MAP:
+        return _map(grammar, stmt, args, tokens, problems), problems
+    raise ValueError(f"unknown argument kind {kind!r}")
+
+
+def _color(stmt, tokens, problems):
+    """`r [g b]` (g, b default to r), `spectral file [factor]` or `xyz x [y z]`."""
+    if not tokens:
+        problems.append((0, f"{stmt.keyword} needs r g b, spectral or xyz values"))
+        return None
+    head, at = tokens[0]
+    if head == "spectral":
+        if not 2 <= len(tokens) <= 3 or (len(tokens) == 3 and _number(tokens[2][0]) is None):
+            problems.append((at, f"{stmt.keyword} spectral takes a file name and an optional factor"))
+        return {"spectral": tokens[1][0] if len(tokens) > 1 else None,
+                "factor": _number(tokens[2][0]) if len(tokens) > 2 else 1.0}
+    space = "rgb"
+    if head == "xyz":
+        space, tokens = "xyz", tokens[1:]
+    values = [_number(t) for t, _ in tokens]
+    for (t, a), v in zip(tokens, values):
+        if v is None:
+            problems.append((a, f"{stmt.keyword}: {t!r} is not a number"))
+    if len(values) not in (1, 3):
+        problems.append((0, f"{stmt.keyword} takes 1 or 3 numbers, not {len(values)}"))
+    if len(values) == 1:
+        values = values * 3
+    return {space: tuple(values[:3])}
+
+
+def _map(grammar, stmt, args, tokens, problems):
+    """Options (`-o u v w`, `-clamp on` ...) then the file name: the rest of the line, so that
+    paths may hold spaces (ufbx's reading); options after the name are taken too."""
+    options: dict[str, list[str]] = {}
+    known = grammar.map_options
+    k = 0
+
+    def take_option(k):
+        name, at = tokens[k]
+        low, high = known.get(name, (0, 0))
+        values = []
+        j = k + 1
+        while j < len(tokens) and len(values) < high and (
+                len(values) < low or _number(tokens[j][0]) is not None):
+            values.append(tokens[j][0])
+            j += 1
+        if name not in known:
+            # an unknown option: its values are the tokens up to the next option, but never
+            # the last token, the file name
+            while j < len(tokens) - 1 and not tokens[j][0].startswith("-"):
+                values.append(tokens[j][0])
+                j += 1
+            problems.append((at, f"{stmt.keyword}: unknown option {name}"))
+        elif len(values) < low:
+            problems.append((at, f"{stmt.keyword}: option {name} needs {low} value(s)"))
+        options[name] = values
+        return j
+
+    while k < len(tokens) - 1 and tokens[k][0].startswith("-") and _number(tokens[k][0]) is None:
+        k = take_option(k)
+    if k == len(tokens) - 1 and tokens[k][0] in known:     # "-s" alone: an option, no file
+        k = take_option(k)
+    if k >= len(tokens):
+        problems.append((tokens[-1][1] if tokens else 0, f"{stmt.keyword} names no file"))
+        return {"options": options, "file": None}
+    rest = tokens[k:]
+    end = len(rest)
+    for j in range(1, len(rest)):          # "file.jpg -bm 1.5": an option after the name
+        if rest[j][0] in known:
+            end = j
+            break
+    file_start = rest[0][1]
+    file_end = rest[end - 1][1] + len(rest[end - 1][0])
+    j = k + end
+    while j < len(tokens):
+        j = take_option(j)
+    return {"options": options, "file": args[file_start:file_end]}
+
+
+# ---------------------------------------------------------------------------------------------
+# files a document names (mtllib libraries, texture maps), resolved beside its source
+
+def library_names(args: str, folder) -> list[str]:
+    """The files of an `mtllib` line. Names may hold spaces: the whole text when such a file
+    exists, else names ending in .mtl (Blender's reading), else one name per token."""
+    from pathlib import Path
+    text = args.strip()
+    if not text:
+        return []
+    if folder is not None and (Path(folder) / text).is_file():
+        return [text]
+    if text.lower().count(".mtl") > 1 or (" " in text and text.lower().endswith(".mtl")
+                                          and folder is not None):
+        names = [n.strip() for n in re.findall(r".*?\.mtl(?=\s|$)", text, re.I)]
+        if names and all((Path(folder) / n).is_file() for n in names) if folder else False:
+            return names
+    return text.split()
+
+
+def _folder(doc: Document):
+    from pathlib import Path
+    source = doc.meta.get("source")
+    return Path(source).parent if source else None
+
+
+def referenced_files(doc: Document, grammar: LineGrammar, keywords):
+    """(statement, keyword, name, path) for each file the `keywords` statements name."""
+    folder = _folder(doc)
+    if folder is None:
+        return
+    for i, item in enumerate(doc.data.get("statements", [])):
+        keyword = item.get("keyword")
+        if keyword not in keywords:
+            continue
+        stmt = grammar.by_keyword.get(keyword)
+        if not isinstance(stmt, Statement):
+            continue
+        if stmt.args == FILES:
+            names = library_names(item.get("args", ""), folder)
+        elif stmt.args == MAP:
+            value, _ = read_args(grammar, stmt, item.get("args", ""))
+            names = [value["file"]] if value and value.get("file") else []
+        else:
+            names = [item.get("args", "").strip()]
+        for name in names:
+            yield i, keyword, name, folder / name.replace("\\", "/")
+
+
+def library_materials(doc: Document, grammar: LineGrammar, keyword: str):
+    """Material names the document's libraries define and the libraries read; None for the
+    libraries when they cannot be checked (no source file, or a library is unreadable)."""
+    from modelgram.runtime import api
+    from modelgram.runtime.errors import ModelgramError
+    folder = _folder(doc)
+    if folder is None:
+        return set(), None
+    names, libraries = set(), []
+    for _, _, name, path in referenced_files(doc, grammar, (keyword,)):
+        try:
+            library = api.read(path, format="mtl")
+        except ModelgramError:
+            return set(), None
+        libraries.append(name)
+        names.update(it.get("args", "").strip() for it in library.data["statements"]
+                     if it.get("keyword") == "newmtl")
+    return names, libraries

@@ -1,0 +1,483 @@
+"""OBJ (+ MTL) <-> scene.
+
+Reading: one mesh per (object, groups, material) and primitive, in order of first use, as
+assimp and ufbx split them. Corners are (v, vt, vn) triplets; equal triplets become one scene
+vertex, so a vertex is duplicated only where its corners disagree on vt or vn. Polygons are
+triangulated: convex ones as fans (vectorised), concave ones by ear clipping on the polygon's
+plane. Lines become 2-vertex segments, points 1-vertex faces. Without `vn`, normals are
+generated: smooth within a smoothing group (`s n`), flat for faces with `s off`.
+Writing: one `o`/`usemtl` run per mesh, shared streams of v/vt/vn, and an MTL library.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from modelgram.runtime.document import Document
+from modelgram.runtime.errors import ModelgramError
+from modelgram.runtime.lines import FORM_SLOTS, read_args
+from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
+from modelgram.runtime.scene.topology import first_seen_unique
+
+STREAMS = ("v", "vt", "vn")
+
+
+# ---------------------------------------------------------------------------------------------
+# views: the document's streams as arrays
+
+def _stream(doc: Document, keyword: str) -> np.ndarray:
+    parts = [np.asarray(it["values"], np.float64) for it in doc.data["statements"]
+             if it.get("keyword") == keyword and "values" in it]
+    if not parts:
+        return np.zeros((0, 0))
+    width = max(p.shape[1] for p in parts)
+    if all(p.shape[1] == width for p in parts):
+        return np.concatenate(parts) if len(parts) > 1 else parts[0]
+    out = np.full((sum(len(p) for p in parts), width), np.nan)
+    at = 0
+    for p in parts:
+        out[at:at + len(p), :p.shape[1]] = p
+        at += len(p)
+    return out
+
+
+def positions(doc):
+    v = _stream(doc, "v")
+    return v[:, :3] if v.size else np.zeros((0, 3))
+
+
+def colors(doc):
+    """(n, 4) RGBA for `v x y z r g b [a]`; NaN rows for vertices without; None when none has."""
+    v = _stream(doc, "v")
+    if v.shape[1] < 6:
+        return None
+    out = np.full((len(v), 4), np.nan)
+    out[:, :3] = v[:, 3:6]
+    out[:, 3] = v[:, 6] if v.shape[1] > 6 else 1.0
+    out[np.isnan(v[:, 3])] = np.nan
+    out[~np.isnan(v[:, 3]) & np.isnan(out[:, 3]), 3] = 1.0
+    return out
+
+
+def texcoords(doc):
+    vt = _stream(doc, "vt")
+    return np.nan_to_num(vt, nan=0.0) if vt.size else np.zeros((0, 2))
+
+
+def normals(doc):
+    vn = _stream(doc, "vn")
+    return vn if vn.size else np.zeros((0, 3))
+
+
+def resolved(doc: Document, keyword: str = "f"):
+    """Per element item: (statement index, sizes, (corners, 3) 0-based indices with -1 for an
+    absent or invalid slot, per-corner present mask)."""
+    items = doc.data["statements"]
+    counts = {s: 0 for s in STREAMS}
+    totals = {s: sum(len(it["values"]) for it in items if it.get("keyword") == s and "values" in it)
+              for s in STREAMS}
+    out = []
+    for i, it in enumerate(items):
+        kw = it.get("keyword")
+        if kw in counts and "values" in it:
+            counts[kw] += len(it["values"])
+            continue
+        if kw != keyword or "index" not in it:
+            continue
+        index = np.asarray(it["index"]).reshape(-1, 3)
+        present = np.zeros((len(index), 3), bool)
+        if it.get("form") == "mixed":
+            for c, f in enumerate(it["forms"]):
+                present[c, list(FORM_SLOTS[f])] = True
+        else:
+            present[:, list(FORM_SLOTS.get(it.get("form"), (0,)))] = True
+        absolute = index.astype(np.int32) - 1         # 1-based -> 0-based, one pass
+        for slot, stream in enumerate(STREAMS):
+            col = absolute[:, slot]
+            if not present[:, slot].any():
+                col[:] = -1
+                continue
+            if len(col) and col.min() < -1:           # relative indices: from the end so far
+                neg = col < -1
+                col[neg] += counts[stream] + 1
+                col[neg & (col < 0)] = -1
+            if len(col) and (col.max() >= totals[stream] or not present[:, slot].all()):
+                col[(col >= totals[stream]) | ~present[:, slot]] = -1
+        out.append((i, np.asarray(it["sizes"]), absolute, present))
+    return out
+
+
+def faces(doc, keyword="f"):
+    """(sizes, index): every `keyword` element's corner count and its corners' 0-based
+    (v, vt, vn) indices, -1 where a slot is absent or invalid."""
+    parts = resolved(doc, keyword)
+    if not parts:
+        return np.zeros(0, np.int64), np.zeros((0, 3), np.int64)
+    return (np.concatenate([p[1] for p in parts]), np.concatenate([p[2] for p in parts]))
+
+
+def groups(doc):
+    """The grouping statements in order: (statement index, keyword, arguments)."""
+    return [(i, it["keyword"], it.get("args", "")) for i, it in enumerate(doc.data["statements"])
+            if it.get("keyword") in ("g", "o", "s", "usemtl", "mtllib")]
+
+
+VIEWS = {"positions": positions, "texcoords": texcoords, "normals": normals, "colors": colors,
+         "faces": faces, "groups": groups}
+
+
+# ---------------------------------------------------------------------------------------------
+# triangulation
+
+def _plane_coords(points: np.ndarray) -> np.ndarray:
+    """(m, k, 2) coordinates of (m, k, 3) polygons in their own plane (Newell's normal, the
+    dominant axis dropped, the winding kept counter-clockwise about the normal)."""
+    nxt = np.roll(points, -1, axis=1)
+    normal = np.stack([
+        ((points[..., 1] - nxt[..., 1]) * (points[..., 2] + nxt[..., 2])).sum(1),
+        ((points[..., 2] - nxt[..., 2]) * (points[..., 0] + nxt[..., 0])).sum(1),
+        ((points[..., 0] - nxt[..., 0]) * (points[..., 1] + nxt[..., 1])).sum(1)], axis=1)
+    axis = np.argmax(np.abs(normal), axis=1)
+    keep = np.array([[1, 2], [2, 0], [0, 1]])[axis]
+    uv = np.take_along_axis(points, keep[:, None, :].repeat(points.shape[1], 1), axis=2)
+    flip = np.take_along_axis(normal, axis[:, None], 1)[:, 0] < 0
+    uv[flip] = uv[flip][..., ::-1]
+    return uv
+
+
+def _convex(uv: np.ndarray) -> np.ndarray:
+    a = uv
+    b = np.roll(uv, -1, axis=1)
+    c = np.roll(uv, -2, axis=1)
+    cross = (b[..., 0] - a[..., 0]) * (c[..., 1] - b[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - b[..., 0])
+    return (cross >= -1e-12 * np.abs(cross).max(axis=1, keepdims=True).clip(1e-300)).all(axis=1)
+
+
+def ear_clip(uv: np.ndarray) -> list[tuple[int, int, int]]:
+    """Triangles of one simple polygon (k, 2), counter-clockwise, by ear clipping."""
+    k = len(uv)
+    area = 0.5 * np.sum(uv[:, 0] * np.roll(uv[:, 1], -1) - np.roll(uv[:, 0], -1) * uv[:, 1])
+    order = list(range(k)) if area >= 0 else list(range(k))[::-1]
+    tris = []
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    guard = 0
+    while len(order) > 3 and guard < 2 * k * k:
+        guard += 1
+        n = len(order)
+        for j in range(n):
+            i0, i1, i2 = order[j - 1], order[j], order[(j + 1) % n]
+            a, b, c = uv[i0], uv[i1], uv[i2]
+            if cross(a, b, c) <= 0:
+                continue                              # reflex or degenerate corner
+            inside = False
+            for m in order:
+                if m in (i0, i1, i2):
+                    continue
+                p = uv[m]
+                if cross(a, b, p) >= 0 and cross(b, c, p) >= 0 and cross(c, a, p) >= 0:
+                    inside = True
+                    break
+            if not inside:
+                tris.append((i0, i1, i2))
+                order.pop(j)
+                break
+        else:                                         # no ear (self-intersecting): fan the rest
+            break
+    for j in range(1, len(order) - 1):
+        tris.append((order[0], order[j], order[j + 1]))
+    if area < 0:                                      # back to the polygon's own winding
+        tris = [(a, c, b) for a, b, c in tris]
+    return tris
+
+
+def triangulate(sizes: np.ndarray, corners: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles (t, 3) as corner numbers, and the polygon each came from. `points` are the
+    corners' positions (c, 3)."""
+    offsets = np.concatenate(([0], np.cumsum(sizes)))[:-1]
+    tris, owner = [], []
+    for k in np.unique(sizes[sizes >= 3]).tolist():
+        polys = np.flatnonzero(sizes == k)
+        first = offsets[polys]
+        if k == 3:
+            tris.append(first[:, None] + np.arange(3))
+            owner.append(polys)
+            continue
+        corner_ids = first[:, None] + np.arange(k)
+        uv = _plane_coords(points[corner_ids])
+        convex = _convex(uv)
+        fan = np.stack([np.zeros(k - 2, np.int64), np.arange(1, k - 1), np.arange(2, k)], axis=1)
+        cp = np.flatnonzero(convex)
+        tris.append(corner_ids[cp][:, fan].reshape(-1, 3))
+        owner.append(np.repeat(polys[cp], k - 2))
+        for p in np.flatnonzero(~convex).tolist():
+            local = np.array(ear_clip(uv[p]), np.int64).reshape(-1, 3)
+            tris.append(corner_ids[p][local])
+            owner.append(np.full(len(local), polys[p]))
+    if not tris:
+        return np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
+    t, o = np.concatenate(tris), np.concatenate(owner)
+    order = np.argsort(o, kind="stable")                # keep the file's polygon order
+    return t[order], o[order]
+
+
+# ---------------------------------------------------------------------------------------------
+# OBJ -> scene
+
+def _materials(doc: Document) -> dict[str, Material]:
+    from modelgram.runtime import api, registry
+    from modelgram.runtime.lines import library_names
+    from pathlib import Path
+    source = doc.meta.get("source")
+    if not source:
+        return {}
+    folder = Path(source).parent
+    mtl = registry.get("mtl")
+    out: dict[str, Material] = {}
+    for it in doc.data["statements"]:
+        if it.get("keyword") != "mtllib":
+            continue
+        for name in library_names(it.get("args", ""), folder):
+            try:
+                library = api.read(folder / name.replace("\\", "/"), format="mtl")
+            except ModelgramError:
+                continue                                  # validation reports it
+            for material in library_materials_of(library, mtl.grammar):
+                out.setdefault(material.name, material)
+    return out
+
+
+_TEXTURES = {"map_Kd": "diffuse", "map_Ks": "specular", "map_Ka": "ambient",
+             "map_Ke": "emissive", "map_Ns": "shininess", "map_d": "opacity",
+             "map_bump": "bump", "map_Bump": "bump", "bump": "bump", "norm": "normal",
+             "map_norm": "normal", "disp": "displacement", "map_disp": "displacement",
+             "refl": "reflection", "map_refl": "reflection", "decal": "decal",
+             "map_Pr": "roughness", "map_Pm": "metallic", "map_Ps": "sheen"}
+_COLOURS = {"Kd": "diffuse", "Ks": "specular", "Ka": "ambient", "Ke": "emissive"}
+
+
+def library_materials_of(library: Document, grammar) -> list[Material]:
+    """The materials of an MTL document, in order."""
+    out: list[Material] = []
+    current = None
+    for it in library.data["statements"]:
+        keyword, args = it.get("keyword"), it.get("args", "")
+        stmt = grammar.by_keyword.get(keyword)
+        if keyword == "newmtl":
+            current = Material(args.strip())
+            out.append(current)
+            continue
+        if current is None or stmt is None:
+            continue
+        value, problems = read_args(grammar, stmt, args)
+        if keyword in _COLOURS and isinstance(value, dict) and "rgb" in value and None not in value["rgb"]:
+            setattr(current, _COLOURS[keyword], (*value["rgb"], 1.0))
+        elif keyword in _TEXTURES and isinstance(value, dict) and value.get("file"):
+            current.textures.append(Texture(value["file"].replace("\\", "/"), _TEXTURES[keyword],
+                                            options=value["options"]))
+        elif keyword == "Ns" and value and value[0] is not None:
+            current.shininess = value[0]
+        elif keyword == "d":
+            numbers = [t for t in args.split() if t != "-halo"]
+            try:
+                current.opacity = float(numbers[-1])
+            except (ValueError, IndexError):
+                pass
+        elif keyword == "Tr" and value and value[0] is not None and current.opacity is None:
+            current.opacity = 1.0 - value[0]
+        else:
+            current.properties[keyword] = value if not problems else args
+    for m in out:
+        if m.diffuse is not None and m.opacity is not None:
+            m.diffuse = (*m.diffuse[:3], m.opacity)
+    return out
+
+
+def to_scene(doc: Document, triangulate_polygons: bool = True) -> Scene:
+    items = doc.data["statements"]
+    v, vt, vn = positions(doc), texcoords(doc), normals(doc)
+    rgba = colors(doc)
+    library = _materials(doc)
+    state = {"o": "", "g": "default", "usemtl": None, "s": 0}
+    pieces: dict[tuple, list] = {}
+    order: list[tuple] = []
+    elements = {kw: {i: (sizes, idx) for i, sizes, idx, _ in resolved(doc, kw)}
+                for kw in ("f", "l", "p")}
+    for i, it in enumerate(items):
+        kw = it.get("keyword")
+        if kw in ("o", "usemtl"):
+            state[kw] = it.get("args", "").strip()
+        elif kw == "g":
+            state["g"] = " ".join(it.get("args", "").split()) or "default"
+        elif kw == "s":
+            a = it.get("args", "").strip().lower()
+            state["s"] = 0 if a in ("off", "") else int(a) if a.lstrip("-").isdigit() else 0
+        elif kw in elements and i in elements[kw]:
+            primitive = {"f": "triangles", "l": "lines", "p": "points"}[kw]
+            key = (primitive, state["o"], state["g"], state["usemtl"])
+            if key not in pieces:
+                pieces[key] = []
+                order.append(key)
+            pieces[key].append((*elements[kw][i], state["s"]))
+    materials: list[Material] = []
+    material_index: dict[str, int] = {}
+    meshes, nodes = [], [Node("root")]
+    for key in order:
+        primitive, obj, group, mat = key
+        mesh = _mesh(key, pieces[key], v, vt, vn, rgba, triangulate_polygons)
+        if mesh is None:
+            continue
+        if mat is not None:
+            if mat not in material_index:
+                material_index[mat] = len(materials)
+                materials.append(library.get(mat) or Material(mat, properties={"undefined": True}))
+            mesh.material = material_index[mat]
+        nodes.append(Node(mesh.name, parent=0, meshes=[len(meshes)]))
+        meshes.append(mesh)
+    return Scene(meshes=meshes, materials=materials, nodes=nodes,
+                 metadata={"source_format": "obj"})
+
+
+def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
+    primitive, obj, group, mat = key
+    sizes = np.concatenate([p[0] for p in parts])
+    index = np.concatenate([p[1] for p in parts])
+    smooth = np.concatenate([np.full(len(p[0]), p[2]) for p in parts])
+    least = {"triangles": 3, "lines": 2, "points": 1}[primitive]
+    # an element with a missing position or too few corners is dropped, as assimp does
+    offsets = np.concatenate(([0], np.cumsum(sizes)))
+    bad_corner = index[:, 0] < 0
+    bad_face = (np.add.reduceat(bad_corner, offsets[:-1], dtype=np.int64) > 0
+                if len(index) and len(sizes) else np.zeros(len(sizes), bool))
+    bad_face[sizes == 0] = True
+    keep = ~bad_face & (sizes >= least)
+    dropped = int((~keep).sum())
+    corner_keep = np.repeat(keep, sizes)
+    sizes, index, smooth = sizes[keep], index[corner_keep], smooth[keep]
+    if not len(sizes):
+        return None
+    has_vt = (index[:, 1] >= 0).any()
+    has_vn = (index[:, 2] >= 0).all() and primitive == "triangles"
+    face_of_corner = np.repeat(np.arange(len(sizes)), sizes)
+    key_cols = [index[:, 0], index[:, 1] if has_vt else np.zeros(len(index), np.int64)]
+    generate = primitive == "triangles" and not has_vn
+    if has_vn:
+        key_cols.append(index[:, 2])
+    elif generate:          # a vertex is shared only within its smoothing group
+        corner_smooth = smooth[face_of_corner]
+        key_cols.append(np.where(corner_smooth > 0, corner_smooth, -1 - face_of_corner))
+    ids, first = first_seen_unique(np.stack(key_cols, axis=1))
+    src = index[first]
+    name = " ".join(x for x in (obj, group if group != "default" or not obj else "") if x) or group
+    mesh_positions = v[src[:, 0]]
+    if primitive == "triangles":
+        if triangulate_polygons or (sizes == 3).all():
+            tri, _ = triangulate(sizes, np.arange(len(index)), v[index[:, 0]])
+            faces_ = ids[tri]
+            face_sizes = None
+        else:
+            faces_, face_sizes = ids, sizes
+            primitive = "polygons"
+    elif primitive == "lines":
+        starts = np.concatenate(([0], np.cumsum(sizes)))[:-1]
+        seg_first = np.concatenate([s + np.arange(n - 1) for s, n in zip(starts.tolist(), sizes.tolist())])
+        faces_, face_sizes = np.stack([ids[seg_first], ids[seg_first + 1]], axis=1), None
+    else:
+        faces_, face_sizes = ids.reshape(-1, 1), None
+    mesh = Mesh(name=name or "default", positions=mesh_positions, faces=faces_,
+                primitive=primitive, face_sizes=face_sizes,
+                metadata={"obj_object": obj, "obj_group": group, "dropped_elements": dropped})
+    if has_vt:
+        uv = vt[np.maximum(src[:, 1], 0)] if len(vt) else np.zeros((len(src), 2))
+        uv[src[:, 1] < 0] = 0
+        mesh.texcoords = [uv[:, :2] if uv.shape[1] >= 2 else np.pad(uv, ((0, 0), (0, 1)))]
+    if has_vn:
+        mesh.normals = vn[src[:, 2]]
+    elif generate and primitive in ("triangles",):
+        from modelgram.runtime.scene.topology import vertex_normals
+        mesh.normals = vertex_normals(mesh.positions, mesh.faces)
+    if rgba is not None:
+        c = rgba[src[:, 0]]
+        c[np.isnan(c).any(axis=1)] = (0, 0, 0, 1)         # assimp's colour for uncoloured ones
+        mesh.colors = [c.astype(np.float32)]
+    return mesh
+
+
+# ---------------------------------------------------------------------------------------------
+# scene -> OBJ (+ MTL)
+
+def from_scene(scene: Scene, name: str = "model", **_) -> Document:
+    """An OBJ document with shared v/vt/vn streams, one `o` + `usemtl` run of faces per mesh,
+    and an MTL library beside it (doc.meta["companions"])."""
+    items: list[dict] = []
+    materials = scene.materials
+    library = f"{name}.mtl"
+    if materials:
+        items.append({"keyword": "mtllib", "args": library})
+    base = {"v": 0, "vt": 0, "vn": 0}
+    for m in scene.meshes:
+        n = len(m.positions)
+        vals = np.asarray(m.positions, np.float64)
+        if m.colors:
+            vals = np.concatenate([vals, np.asarray(m.colors[0], np.float64)[:, :3]], axis=1)
+        items.append({"keyword": "o", "args": m.name or "mesh"})
+        items.append({"keyword": "v", "values": vals})
+        uv = m.texcoords[0] if m.texcoords else None
+        if uv is not None:
+            items.append({"keyword": "vt", "values": np.asarray(uv, np.float64)})
+        if m.normals is not None and m.primitive in ("triangles", "polygons"):
+            items.append({"keyword": "vn", "values": np.asarray(m.normals, np.float64)})
+        if m.material is not None and m.material < len(materials):
+            items.append({"keyword": "usemtl", "args": materials[m.material].name})
+        faces_ = np.asarray(m.faces, np.int64)
+        if m.primitive == "polygons" and m.face_sizes is not None:
+            sizes, flat = np.asarray(m.face_sizes, np.int64), faces_.reshape(-1)
+        else:
+            faces_ = faces_.reshape(len(faces_), -1)
+            sizes, flat = np.full(len(faces_), faces_.shape[1]), faces_.reshape(-1)
+        keyword = {"triangles": "f", "polygons": "f", "lines": "l", "points": "p"}[m.primitive]
+        slots = [True, uv is not None and keyword != "p",
+                 m.normals is not None and keyword == "f"]
+        form = {(True, False, False): "v", (True, True, False): "v/vt",
+                (True, False, True): "v//vn", (True, True, True): "v/vt/vn"}[tuple(slots)]
+        index = np.zeros((len(flat), 3), np.int64)
+        index[:, 0] = flat + base["v"] + 1
+        if slots[1]:
+            index[:, 1] = flat + base["vt"] + 1
+        if slots[2]:
+            index[:, 2] = flat + base["vn"] + 1
+        items.append({"keyword": keyword, "form": form, "sizes": sizes, "index": index})
+        base["v"] += n
+        base["vt"] += n if uv is not None else 0
+        base["vn"] += n if m.normals is not None and m.primitive in ("triangles", "polygons") else 0
+    doc = Document("obj", {"statements": items})
+    if materials:
+        doc.meta["companions"] = {library: mtl_document(materials)}
+    return doc
+
+
+_SEMANTIC_MAP = {v: k for k, v in reversed(list(_TEXTURES.items()))}
+
+
+def mtl_document(materials: list[Material]) -> Document:
+    from modelgram.runtime.lines import format_number
+    items = []
+    for m in materials:
+        items.append({"keyword": "newmtl", "args": m.name})
+        for attr, keyword in (("ambient", "Ka"), ("diffuse", "Kd"), ("specular", "Ks"),
+                              ("emissive", "Ke")):
+            value = getattr(m, attr)
+            if value is not None:
+                items.append({"keyword": keyword, "args": " ".join(format_number(x) for x in value[:3])})
+        if m.shininess is not None:
+            items.append({"keyword": "Ns", "args": format_number(m.shininess)})
+        if m.opacity is not None:
+            items.append({"keyword": "d", "args": format_number(m.opacity)})
+        for t in m.textures:
+            keyword = _SEMANTIC_MAP.get(t.semantic, "map_Kd")
+            options = " ".join(f"{k} {' '.join(map(str, v))}".strip()
+                               for k, v in (t.options or {}).items())
+            items.append({"keyword": keyword, "args": f"{options} {t.path}".strip()})
+    return Document("mtl", {"statements": items})

@@ -1,0 +1,1205 @@
+"""The XML engine: parse, write and structural checks for every XML grammar in `schemas/`
+(Ogre .mesh.xml / .skeleton.xml now; COLLADA 1.4.1 / 1.5 to come).
+
+An XML grammar names the root element, the XSD that validates it (a file beside the format
+module in `schemas/`), and the bulk data bound to numpy arrays: `Records(parent, record,
+fields)` turns every run of `record` children of a `parent` element (Ogre's `<vertex>`s of a
+`<vertexbuffer>`) into one structured array, a `Field` per attribute group of the record or of
+a child of it (`position@x,y,z`). Attribute strings are gathered per field with one XPath and
+converted with numpy; Python touches single records only for irregular input.
+
+The document's data is the element tree as plain values: an element is a dict of its
+attributes (`"@name": "text"`), its non-blank text (`"#text"`) and its children by tag (always a
+list of element dicts), except that bound records are one array under their tag. Missing
+attributes in a bound record read as NaN (floats), ABSENT_INT (ints) or "" (strings) and are
+left out when written.
+
+Lossless: the document keeps the parsed lxml tree and the source bytes. An untouched document
+writes the source bytes back; edits that only change attribute values are spliced into the
+source (every other byte stays); other edits are applied to a copy of the tree (records and
+elements appended or dropped at the end of their run, whitespace copied from their siblings)
+and serialised with the source's prolog. Counts (`Count`) are derived when written.
+
+Parsing is secure: no DTD loading, no entity expansion, no network; libxml2's amplification
+limits stay on. Every well-formedness error is a ParseError with line:column.
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+from typing import Any, Callable
+
+import numpy as np
+from lxml import etree
+
+from modelgram.runtime.catalogue import Code, Severity, code
+from modelgram.runtime.document import Document, same_value
+from modelgram.runtime.errors import BuildError, ParseError
+
+FLOAT, INT, STRING = "float", "int", "string"
+ABSENT_INT = np.iinfo(np.int64).min       # an int attribute the record does not have
+
+
+# ---------------------------------------------------------------------------------------------
+# grammar vocabulary
+
+@dataclass(frozen=True)
+class Field:
+    """One field of a record array: the attributes `attrs` of the record element (`child` "")
+    or of its child element `child` ("rotate/axis" for a grandchild). One attribute gives a
+    scalar field, several a vector (trimmed to the attributes the file uses: texcoords u,v).
+    `split` > 0: one attribute holding up to that many numbers ("r g b a").
+    `repeat`: the child repeats (texcoord); fields `name_0`, `name_1`, ... one per occurrence."""
+
+    name: str
+    attrs: tuple[str, ...]
+    child: str = ""
+    kind: str = FLOAT
+    split: int = 0
+    repeat: bool = False
+
+    @property
+    def vector(self) -> bool:
+        return self.split > 0 or len(self.attrs) > 1
+
+
+@dataclass(frozen=True)
+class Records:
+    """The `record` children of every `parent` element, as one structured array under the
+    parent's `record` key."""
+
+    parent: str
+    record: str
+    fields: tuple[Field, ...]
+
+    def field(self, name: str) -> tuple[Field, int | None]:
+        """The Field behind an array field name, and the repeat index (texcoord_1 -> 1)."""
+        for f in self.fields:
+            if f.name == name:
+                return f, None
+            if f.repeat and name.startswith(f.name + "_") and name[len(f.name) + 1:].isdigit():
+                return f, int(name[len(f.name) + 1:])
+        raise KeyError(name)
+
+
+@dataclass(frozen=True)
+class Count:
+    """Attribute `attr` of every `element` counts the records at `of` below it ("face", or
+    "vertexbuffer/vertex": the first vertexbuffer's vertices). Derived when written; the
+    declared value is kept for validation (DeclaredCounts) while the records are untouched."""
+
+    element: str
+    attr: str
+    of: str
+
+
+@dataclass(frozen=True)
+class XmlGrammar:
+    name: str
+    root: str
+    schema: str                       # XSD file name in schemas/
+    records: tuple[Records, ...] = ()
+    counts: tuple[Count, ...] = ()
+    namespace: str | None = None
+    encoding: str = "latin-1"         # how the JSON dump carries the source bytes (all 256)
+    indent: str = "\t"                # a document built from nothing is indented so
+    declaration: str = '<?xml version="1.0"?>'
+    space_before_slash: bool = True   # <face v1="0" /> as OgreXMLConverter writes it
+
+    def binding(self, parent: str, record: str) -> Records | None:
+        return self.bindings().get((parent, record))
+
+    def bindings(self) -> dict:
+        found = self.__dict__.get("_bindings")      # kept on the instance: hashing a grammar
+        if found is None:                           # per element would cost more than parsing
+            found = {(r.parent, r.record): r for r in self.records}
+            object.__setattr__(self, "_bindings", found)
+        return found
+
+    def bound_under(self, parent: str) -> tuple[Records, ...]:
+        return tuple(r for r in self.records if r.parent == parent)
+
+
+# ---------------------------------------------------------------------------------------------
+# reading
+
+def _parser() -> etree.XMLParser:
+    return etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
+                           huge_tree=True, remove_blank_text=False, remove_comments=False,
+                           remove_pis=False, strip_cdata=False)
+
+
+def parse_tree(data: bytes) -> etree._ElementTree:
+    try:
+        root = etree.fromstring(bytes(data), _parser())
+    except etree.XMLSyntaxError as e:
+        line, column = e.position if e.position else (None, None)
+        raise ParseError(f"not well-formed XML: {e.msg.split(', line ')[0]}", line=line,
+                         column=column, path="/") from None
+    except (ValueError, TypeError) as e:          # lxml's own complaints about the input
+        raise ParseError(f"not XML: {e}", path="/") from None
+    return root.getroottree()
+
+
+def local(tag: str) -> str:
+    return tag.rpartition("}")[2] if tag[:1] == "{" else tag
+
+
+class _Reader:
+    def __init__(self, grammar: XmlGrammar, source: "Source"):
+        self.g = grammar
+        self.source = source
+        self.findings: list = []
+        self.ns = {"m": grammar.namespace} if grammar.namespace else None
+        self.xpaths: dict[str, etree.XPath] = {}
+
+    def step(self, tag: str) -> str:
+        return "/".join(f"m:{t}" if self.ns else t for t in tag.split("/"))
+
+    def xpath(self, el, expr: str):
+        fn = self.xpaths.get(expr)
+        if fn is None:
+            fn = self.xpaths[expr] = etree.XPath(expr, namespaces=self.ns, smart_strings=False)
+        return fn(el)
+
+    def element(self, el, ptr: str) -> dict:
+        tag = local(el.tag)
+        out: dict[str, Any] = {f"@{k}": v for k, v in el.attrib.items()}
+        if el.text and el.text.strip():
+            out["#text"] = el.text
+        bound = self.g.bound_under(tag)
+        if not bound:
+            children = el.iterchildren(etree.Element)
+        else:                   # the records are read by records(), never one by one here
+            skip = " or ".join(f"self::{self.step(b.record)}" for b in bound)
+            children = self.xpath(el, f"*[not({skip})]")
+            first = {}          # a run's key goes where its first record is
+            for b in bound:
+                if b.record not in first:
+                    first[b.record] = int(self.xpath(el, f"count({self.step(b.record)}[1]"
+                                                         "/preceding-sibling::*)")) \
+                        if self.xpath(el, f"boolean({self.step(b.record)})") else 1 << 62
+        keys_at = {}
+        for i, child in enumerate(children):
+            key = local(child.tag)
+            items = out.setdefault(key, [])
+            if len(items) == 0 and bound:
+                keys_at[key] = int(self.xpath(child, "count(preceding-sibling::*)"))
+            items.append(self.element(child, f"{ptr}/{key}/{len(items)}"))
+        if bound:
+            arrays = {b.record: self.records(el, b, f"{ptr}/{b.record}") for b in bound
+                      if b.record not in out}
+            order = sorted([*((at, k) for k, at in keys_at.items()),
+                            *((first[k], k) for k in arrays)], key=lambda p: p[0])
+            attrs = {k: v for k, v in out.items() if k.startswith(("@", "#"))}
+            out = {**attrs, **{k: out[k] if k in out else arrays[k] for _, k in order}}
+        return out
+
+    # -- bound records ------------------------------------------------------------------------
+
+    def records(self, parent, b: Records, ptr: str) -> np.ndarray:
+        rec = self.step(b.record)
+        elements = None                                  # fetched only for irregular records
+        n = int(self.xpath(parent, f"count({rec})"))
+        columns = []
+        if not n:
+            return np.zeros(0, [(f.name, _base(f), (len(f.attrs),) if f.vector else ())
+                                for f in b.fields if not f.child and not f.repeat])
+        for f in b.fields:
+            if f.repeat:
+                k = self._repeats(parent, rec, f, n)
+                occurrences = [(f"{f.name}_{i}", f"{f.child}[{i + 1}]") for i in range(k)]
+            else:
+                occurrences = [(f.name, f.child)]
+            for name, child in occurrences:
+                # the first such child of each record: at most one value per record, so n
+                # values mean every record has it (a second <position> is the XSD's business)
+                steps = [p if "[" in p else f"{p}[1]" for p in child.split("/")] if child else []
+                where = "/".join([rec, *(self.step(p) for p in steps)])
+                cells, present = [], []
+                for j, attr in enumerate(f.attrs):
+                    raw = self.xpath(parent, f"{where}/@{attr}")
+                    if j == 0 and not raw and child and not self.xpath(parent, f"boolean({where})"):
+                        break                            # no record has the child: no column
+                    if len(raw) == n:
+                        present.append(n > 0)
+                    elif not raw:                        # no record has this attribute
+                        raw = [None] * n
+                        present.append(False)
+                    else:                                # some record lacks it: one by one
+                        if elements is None:
+                            elements = list(parent.iterchildren(_qualified(self.g, b.record)))
+                        raw = [_attr_of(self, e, child, attr) for e in elements]
+                        present.append(True)
+                    cells.append(raw)
+                if not cells or (child and not any(present)):
+                    continue
+                columns.append((name, self._convert(parent, b, f, cells, present, n, ptr, name)))
+        dtype = np.dtype([(name, arr.dtype, arr.shape[1:]) for name, arr in columns])
+        out = np.zeros(n, dtype)
+        for name, arr in columns:
+            out[name] = arr
+        return out
+
+    def _repeats(self, parent, rec: str, f: Field, n: int) -> int:
+        """How many times the child repeats in the record that has it most: two counts when
+        every record has the same number, else a binary search on 'some record has an i-th
+        one' (log steps, not one per child)."""
+        base = self.step(f.child)
+        total = int(self.xpath(parent, f"count({rec}/{base})"))
+        if n and total % n == 0 and total and \
+                int(self.xpath(parent, f"count({rec}/{base}[{total // n}])")) == n:
+            return total // n
+        lo, hi = 0, total
+        while lo < hi:
+            mid = (lo + hi + 1) // 2
+            if self.xpath(parent, f"boolean({rec}/{base}[{mid}])"):
+                lo = mid
+            else:
+                hi = mid - 1
+        return lo
+
+    def _convert(self, parent, b: Records, f: Field, cells, present, n, ptr, name):
+        if f.split:
+            return self._split(parent, b, f, cells[0], n, ptr, name)
+        width = len(cells)
+        if f.vector and f.child:                        # trailing attributes no record uses
+            while width > 1 and not present[width - 1]:
+                width -= 1
+        cols = [self._numbers(parent, b, f, c, ptr, name, f.attrs[i]) for i, c in
+                enumerate(cells[:width])]
+        if not f.vector:
+            return cols[0]
+        return np.stack(cols, axis=1) if cols else np.zeros((n, 0))
+
+    def _numbers(self, parent, b, f, raw: list, ptr, name, attr) -> np.ndarray:
+        if f.kind == STRING:
+            values = ["" if v is None else v for v in raw]
+            width = max((len(v) for v in values), default=1)
+            return np.array(values, dtype=f"U{max(width, 1)}")
+        dtype = np.float64 if f.kind == FLOAT else np.int64
+        if raw.count(None) == len(raw):                  # no record has it
+            return np.full(len(raw), np.nan if f.kind == FLOAT else ABSENT_INT, dtype)
+        if None not in raw:
+            try:
+                return np.array(raw, dtype=dtype)
+            except (ValueError, OverflowError):
+                pass
+        out = np.empty(len(raw), dtype)
+        for i, v in enumerate(raw):                      # irregular input only
+            out[i] = self._number(v, f.kind, parent, b, ptr, i, name, attr)
+        return out
+
+    def _number(self, v, kind, parent, b, ptr, i, name, attr):
+        absent = np.nan if kind == FLOAT else ABSENT_INT
+        if v is None:
+            return absent
+        try:
+            x = float(v) if kind == FLOAT else int(v.strip())
+            if kind == INT and not -2 ** 63 < x < 2 ** 63:
+                raise OverflowError
+            if kind == FLOAT and "_" in v:              # Python's float() takes 1_0
+                raise ValueError
+            return x
+        except (ValueError, OverflowError):
+            el = _nth_child(parent, _qualified(self.g, b.record), i)
+            line, column = self.source.where(el) if el is not None else (None, None)
+            what = "an integer" if kind == INT else "a number"
+            self.findings.append(code("XML_NUMBER")(
+                element=b.record, attribute=attr, value=v[:40], expected=what,
+                path=f"{ptr}/{i}/{name}", line=line, column=column))
+            return absent
+
+    def _split(self, parent, b, f, raw: list, n, ptr, name) -> np.ndarray:
+        if None not in raw:
+            tokens = " ".join(raw).split()
+            if len(tokens) == n * f.split:
+                try:
+                    return np.array(tokens, np.float64).reshape(n, f.split)
+                except ValueError:
+                    pass
+        out = np.full((n, f.split), np.nan)
+        for i, v in enumerate(raw):                      # mixed widths or bad numbers only
+            for j, token in enumerate((v or "").split()[:f.split]):
+                out[i, j] = self._number(token, FLOAT, parent, b, ptr, i, name, f.attrs[0])
+        used = int(np.max(np.sum(~np.isnan(out), axis=1), initial=0)) if n else f.split
+        return out[:, :max(used, 1)] if n else out
+
+
+def _base(f: Field) -> np.dtype:
+    return np.dtype({FLOAT: np.float64, INT: np.int64, STRING: "U1"}[f.kind])
+
+
+def _qualified(grammar: XmlGrammar, tag: str) -> str:
+    return f"{{{grammar.namespace}}}{tag}" if grammar.namespace else tag
+
+
+def _attr_of(reader: _Reader, el, child: str, attr: str):
+    if child:
+        path = child.split("/")
+        for i, part in enumerate(path):
+            index = 0
+            if "[" in part:
+                part, index = part.split("[")[0], int(part.split("[")[1].rstrip("]")) - 1
+            el = _nth_child(el, _qualified(reader.g, part), index)
+            if el is None:
+                return None
+    return el.get(attr)
+
+
+def _nth_child(el, tag: str, i: int):
+    for j, child in enumerate(el.iterchildren(tag)):
+        if j == i:
+            return child
+    return None
+
+
+# ---------------------------------------------------------------------------------------------
+# the source: bytes, lines and the start tags (for columns and for splicing edits)
+
+_MARKUP = re.compile(rb"<!--.*?-->|<\?.*?\?>|<!\[CDATA\[.*?\]\]>|<!DOCTYPE(?:[^\[>]|\[.*?\])*>"
+                     rb"|</[^>]*>|<([^\s/>!?]+)((?:[^>\"']|\"[^\"]*\"|'[^']*')*)>", re.S)
+_ATTR = re.compile(rb"([^\s=/>]+)\s*=\s*(\"[^\"]*\"|'[^']*')")
+_SPLICEABLE = {"utf-8", "utf8", "ascii", "us-ascii", "iso-8859-1", "latin-1", "latin1",
+               "windows-1252", "cp1252"}
+
+
+class Source:
+    def __init__(self, data: bytes, tree: etree._ElementTree):
+        self.data = data
+        self.tree = tree
+        self.encoding = (tree.docinfo.encoding or "UTF-8").lower()
+        self._lines = None
+        self._tags = None
+
+    def line_start(self, line: int) -> int:
+        if self._lines is None:
+            buf = np.frombuffer(self.data, np.uint8)
+            self._lines = np.concatenate([[0], np.flatnonzero(buf == 10) + 1])
+        return int(self._lines[min(max(line, 1), len(self._lines)) - 1])
+
+    def where(self, el) -> tuple[int | None, int | None]:
+        """Line and column (1-based, in bytes of the line) of an element's start tag."""
+        line = el.sourceline
+        if not line:
+            return None, None
+        if self.encoding not in _SPLICEABLE:
+            return line, 1
+        start = self.line_start(line)
+        end = self.data.find(b"\n", start)
+        text = self.data[start:end if end >= 0 else len(self.data)]
+        starts = [m.start() for m in re.finditer(rb"<(?![/!?])", text)]
+        if len(starts) <= 1:
+            return line, (starts[0] + 1) if starts else 1
+        k, p = 0, el                 # how many start tags precede it on its line
+        for _ in range(10000):
+            p = _previous(p)
+            if p is None or p.sourceline != line:
+                break
+            k += 1
+        return line, starts[min(k, len(starts) - 1)] + 1
+
+    def tags(self) -> list[tuple[int, int]] | None:
+        """(start, end) of every element's start tag in document order, or None when the
+        bytes cannot be scanned reliably (then edits go through the serialiser)."""
+        if self._tags is None:
+            if self.encoding not in _SPLICEABLE:
+                self._tags = []
+            else:
+                self._tags = [(m.start(), m.end()) for m in _MARKUP.finditer(self.data)
+                              if m.group(1) is not None]
+                if len(self._tags) != int(self.tree.getroot().xpath("count(//*)")) + \
+                        int(self.tree.getroot().xpath("count(preceding::*)")):
+                    self._tags = []
+        return self._tags or None
+
+
+def _previous(el):
+    """The element before `el` in document order."""
+    prev = el.getprevious()
+    while prev is not None and not isinstance(prev.tag, str):
+        prev = prev.getprevious()
+    if prev is None:
+        return el.getparent()
+    while True:
+        last = None
+        for last in prev.iterchildren(etree.Element, reversed=True):
+            break
+        if last is None:
+            return prev
+        prev = last
+
+
+# ---------------------------------------------------------------------------------------------
+# the engine's entry points (the registry calls these)
+
+def parse(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document:
+    data = bytes(data)
+    tree = parse_tree(data)
+    root = tree.getroot()
+    if local(root.tag) != grammar.root or (grammar.namespace and
+                                           etree.QName(root).namespace != grammar.namespace):
+        raise ParseError(f"the root element is <{local(root.tag)}>, a {grammar.name} file has "
+                         f"<{grammar.root}>", line=root.sourceline, column=1, path="/")
+    source = Source(data, tree)
+    reader = _Reader(grammar, source)
+    values = reader.element(root, "")
+    doc = Document(fmt_id, values)
+    doc.meta.update(source=None, tree=tree, xml=source, snapshot=_snapshot(values),
+                    text=data.decode("latin-1"), findings=reader.findings, size=len(data))
+    return doc
+
+
+def _snapshot(value):
+    if isinstance(value, np.ndarray):
+        return value.copy()
+    if isinstance(value, dict):
+        return {k: _snapshot(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_snapshot(v) for v in value]
+    return value
+
+
+def pristine(doc: Document) -> bool:
+    """The document is what its tree says: nothing edited since parse."""
+    return "tree" in doc.meta and same_value(doc.data, doc.meta["snapshot"])
+
+
+def build(grammar: XmlGrammar, doc: Document) -> bytes:
+    if not isinstance(doc.data, dict):
+        raise BuildError(f"a {grammar.name} document's data is an element dict", path="/")
+    if "tree" not in doc.meta:
+        return _from_scratch(grammar, doc.data)
+    if pristine(doc):
+        return doc.meta["xml"].data
+    source: Source = doc.meta["xml"]
+    root = copy.deepcopy(source.tree.getroot())
+    w = _Writer(grammar, source)
+    w.update(root, grammar.root, doc.data, doc.meta["snapshot"], "")
+    if not w.structural:
+        spliced = w.splice(root)
+        if spliced is not None:
+            return spliced
+    return w.serialise(root)
+
+
+class _Writer:
+    def __init__(self, grammar: XmlGrammar, source: Source | None):
+        self.g = grammar
+        self.source = source
+        self.structural = False
+        self.touched: dict = {}       # element -> {attribute: new value or None}
+
+    # -- comparing the data with the snapshot, editing the copy of the tree -------------------
+
+    def set(self, el, attr: str, value: str | None):
+        if value is None:
+            if attr in el.attrib:
+                del el.attrib[attr]
+                self.touched.setdefault(el, {})[attr] = None
+        elif el.get(attr) != value:
+            el.set(attr, value)
+            self.touched.setdefault(el, {})[attr] = value
+
+    def update(self, el, tag: str, new: dict, old: dict, ptr: str):
+        if not isinstance(new, dict):
+            raise BuildError(f"{ptr or '/'} must be an element dict, not {type(new).__name__}",
+                             path=ptr or "/")
+        for key in list(old) + [k for k in new if k not in old]:
+            if key.startswith("@"):
+                value = new.get(key)
+                if key in new and not isinstance(value, str):
+                    value = _text(value, f"{ptr}/{key}")
+                if value != old.get(key):
+                    self.set(el, key[1:], value)
+            elif key == "#text":
+                if new.get(key) != old.get(key):
+                    el.text = new.get(key)
+                    self.structural = True
+            elif (b := self.g.binding(tag, key)) is not None:
+                self.update_records(el, b, new.get(key), old.get(key), f"{ptr}/{key}", list(new))
+            else:
+                self.update_children(el, key, new.get(key, []), old.get(key, []), f"{ptr}/{key}",
+                                     list(new))
+        for c in self.g.counts:
+            if c.element == tag:
+                self.derive_count(el, c, new, old)
+
+    def derive_count(self, el, c: Count, new: dict, old: dict):
+        actual, before = _count_of(new, c.of), _count_of(old, c.of)
+        declared = new.get(f"@{c.attr}")
+        if declared is not None and declared != old.get(f"@{c.attr}"):
+            return                                # set by the user: written as given
+        if actual == before and (declared is not None or f"@{c.attr}" not in old):
+            return                                # records untouched: the count as it was
+        self.set(el, c.attr, str(actual))
+
+    def update_children(self, el, key: str, new: list, old: list, ptr: str, order=()):
+        if not isinstance(new, list):
+            raise BuildError(f"{ptr} must be a list of elements", path=ptr)
+        existing = list(el.iterchildren(_qualified(self.g, key)))
+        for i, (n, o, e) in enumerate(zip(new, old, existing)):
+            self.update(e, key, n, o, f"{ptr}/{i}")
+        if len(new) != len(existing):
+            self.structural = True
+            made = [self.make(key, new[i], f"{ptr}/{i}") for i in range(len(existing), len(new))]
+            self.resize(el, key, existing, len(new), made, order)
+
+    def update_records(self, el, b: Records, new, old, ptr: str, order=()):
+        if new is None:
+            new = np.zeros(0, [])
+        if not isinstance(new, np.ndarray) or new.dtype.names is None:
+            raise BuildError(f"{ptr} must be a structured array", path=ptr)
+        old = old if isinstance(old, np.ndarray) and old.dtype.names is not None \
+            else np.zeros(0, [])
+        if same_value(new, old):
+            return
+        existing = list(el.iterchildren(_qualified(self.g, b.record)))
+        m = min(len(new), len(old), len(existing))
+        for name in new.dtype.names:
+            f, rep = _field(b, name, ptr)
+            now = new[name][:m]
+            before = old[name][:m] if name in (old.dtype.names or ()) else None
+            cells = _changed_cells(now, before)         # which attributes to write
+            rows = np.flatnonzero(cells.reshape(m, -1).any(axis=1)) if m else []
+            if not len(rows):
+                continue
+            values, masks = now[rows].tolist(), cells[rows].tolist()
+            for i, value, mask in zip(rows.tolist(), values, masks):
+                self.write_field(existing[i], f, rep, value, mask)
+        for name in old.dtype.names or ():
+            if name not in new.dtype.names:        # a field dropped: its attributes go
+                f, rep = _field(b, name, ptr)
+                for i in range(m):
+                    self.write_field(existing[i], f, rep, None)
+        if len(new) != len(existing):
+            self.structural = True
+            made = [self.make_record(b, new[i], f"{ptr}/{i}")
+                    for i in range(len(existing), len(new))]
+            self.resize(el, b.record, existing, len(new), made, order)
+
+    def resize(self, el, key, existing, n, made, order):
+        """Drop the elements past n, or add `made` after the last one; a run that did not
+        exist goes after the run of the key before it in the data (the schema's order)."""
+        for e in existing[n:]:
+            _remove(e)
+        after = existing[n - 1] if 0 < n <= len(existing) else (existing[-1] if existing else None)
+        if after is None:
+            keys = [k for k in order if not k.startswith(("@", "#"))]
+            for k in reversed(keys[:keys.index(key)] if key in keys else keys):
+                runs = list(el.iterchildren(_qualified(self.g, k)))
+                if runs:
+                    after = runs[-1]
+                    break
+            else:
+                after = False                      # first child
+        for e in made:
+            after = _insert(el, e, after)
+
+    def write_field(self, rec, f: Field, rep, value, mask=None):
+        """Set the attributes of one field of one record from Python values (None: remove
+        them); of a vector, only the components `mask` says changed."""
+        if isinstance(value, np.ndarray) or isinstance(value, np.generic):
+            value = value.tolist()
+        target = rec
+        if f.child:
+            create = value is not None and not _all_absent(value, f.kind)
+            target, made = _child_path(self.g, rec, f.child, rep, create)
+            if target is None:
+                return
+            self.structural |= made and rec.getparent() is not None
+        if f.split:
+            if value is None or _all_absent(value, FLOAT):
+                self.set(target, f.attrs[0], None)
+            else:
+                self.set(target, f.attrs[0], " ".join(_format(x, FLOAT) for x in value
+                                                      if x == x))
+            return
+        if not f.vector:
+            self.set(target, f.attrs[0], None if value is None or _absent(value, f.kind)
+                     else _format(value, f.kind))
+            return
+        values = value if value is not None else [None] * len(f.attrs)
+        for j, (attr, v) in enumerate(zip(f.attrs, values)):    # past the width: kept
+            if mask is not None and not mask[j]:
+                continue
+            self.set(target, attr, None if v is None or _absent(v, f.kind) else
+                     _format(v, f.kind))
+
+    # -- new elements -----------------------------------------------------------------------
+
+    def make(self, key: str, d: dict, ptr: str):
+        if not isinstance(d, dict):
+            raise BuildError(f"{ptr} must be an element dict", path=ptr)
+        el = etree.Element(_qualified(self.g, key),
+                           nsmap={None: self.g.namespace} if self.g.namespace and not ptr else None)
+        for k, v in d.items():
+            if k.startswith("@"):
+                el.set(k[1:], v if isinstance(v, str) else _text(v, f"{ptr}/{k}"))
+            elif k == "#text":
+                el.text = v
+            elif (b := self.g.binding(key, k)) is not None:
+                if not isinstance(v, np.ndarray) or v.dtype.names is None:
+                    raise BuildError(f"{ptr}/{k} must be a structured array", path=f"{ptr}/{k}")
+                for i in range(len(v)):
+                    el.append(self.make_record(b, v[i], f"{ptr}/{k}/{i}"))
+            else:
+                if not isinstance(v, list):
+                    raise BuildError(f"{ptr}/{k} must be a list of elements", path=f"{ptr}/{k}")
+                for i, item in enumerate(v):
+                    el.append(self.make(k, item, f"{ptr}/{k}/{i}"))
+        for c in self.g.counts:
+            if c.element == key:
+                el.set(c.attr, str(_count_of(d, c.of)))
+        return el
+
+    def make_record(self, b: Records, row, ptr: str):
+        rec = etree.Element(_qualified(self.g, b.record))
+        for name in row.dtype.names:
+            f, rep = _field(b, name, ptr)
+            if not f.child:
+                self.write_field(rec, f, rep, row[name])
+        for name in row.dtype.names:            # children in the grammar's (the DTD's) order
+            f, rep = _field(b, name, ptr)
+            if f.child:
+                self.write_field(rec, f, rep, row[name])
+        return rec
+
+    # -- output ---------------------------------------------------------------------------
+
+    def splice(self, root) -> bytes | None:
+        """The source bytes with the changed attribute values replaced in place."""
+        tags = self.source.tags()
+        if tags is None:
+            return None
+        wanted = self.touched
+        edits = []
+        for i, el in enumerate(root.iter(etree.Element)):
+            if el in wanted:
+                start, end = tags[i]
+                edits.append((start, end, wanted[el]))
+                if len(edits) == len(wanted):
+                    break
+        if len(edits) != len(wanted):
+            return None
+        data = self.source.data
+        out, at = [], 0
+        enc = self.source.encoding
+        for start, end, attrs in sorted(edits):
+            tag = bytearray(data[start:end])
+            for attr, value in attrs.items():
+                tag = _splice_attr(tag, attr, value, enc)
+                if tag is None:
+                    return None
+            out += [data[at:start], bytes(tag)]
+            at = end
+        out.append(data[at:])
+        return b"".join(out)
+
+    def serialise(self, root) -> bytes:
+        enc = self.source.tree.docinfo.encoding or "UTF-8"
+        tags = self.source.tags()
+        body = etree.tostring(root, encoding=enc, xml_declaration=False, with_tail=False)
+        if self.g.space_before_slash and b" />" in self.source.data:
+            body = _space_before_slash(body)
+        if tags is None:
+            tree = etree.ElementTree(root)
+            return etree.tostring(tree, encoding=enc, xml_declaration=True)
+        data = self.source.data
+        prolog = data[:tags[0][0]]
+        end = _root_end(data)
+        return prolog + body + (data[end:] if end is not None else b"\n")
+
+
+def _field(b: Records, name: str, ptr: str):
+    try:
+        return b.field(name)
+    except KeyError:
+        raise BuildError(f"{ptr}: {b.record} has no field {name!r} (it has "
+                         f"{', '.join(f.name for f in b.fields)})", path=f"{ptr}/{name}") from None
+
+
+def _changed_cells(new: np.ndarray, old: np.ndarray | None) -> np.ndarray:
+    """Per cell (a vector's components apart): differs from the parsed value."""
+    if old is None or old.shape != new.shape or old.dtype != new.dtype:
+        return np.ones(new.shape, bool)
+    if new.dtype.kind == "f":
+        same = ((new == old) & (np.signbit(new) == np.signbit(old))) | \
+            (np.isnan(new) & np.isnan(old))
+        return ~same
+    return new != old
+
+
+def _absent(v, kind) -> bool:
+    if kind == FLOAT:
+        return v != v
+    if kind == INT:
+        return v == ABSENT_INT
+    return False
+
+
+def _all_absent(value, kind) -> bool:
+    if kind == STRING:
+        return False
+    values = value if isinstance(value, (list, tuple)) else [value]
+    return all(_absent(v, kind) for v in values)
+
+
+def _format(v, kind) -> str:
+    if kind == INT:
+        return str(int(v))
+    if kind == STRING:
+        return str(v)
+    text = repr(float(v))           # shortest text that reads back the same float64
+    return text[:-2] if text.endswith(".0") else text
+
+
+def _text(value, ptr: str) -> str:
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return _format(value, FLOAT)
+    raise BuildError(f"{ptr} is an attribute: a string, not {type(value).__name__}", path=ptr)
+
+
+def _count_of(d: dict, of: str) -> int:
+    parts = of.split("/")
+    for part in parts[:-1]:
+        items = d.get(part) or [{}]
+        d = items[0] if isinstance(items, list) else {}
+    value = d.get(parts[-1]) if isinstance(d, dict) else None
+    return len(value) if value is not None else 0
+
+
+def _child_path(grammar, rec, child: str, rep, create: bool):
+    """The child element a field lives on, and whether it had to be made."""
+    el, made = rec, False
+    for depth, part in enumerate(child.split("/")):
+        index = rep if (depth == 0 and rep is not None) else 0
+        tag = _qualified(grammar, part)
+        found = _nth_child(el, tag, index)
+        if found is None:
+            if not create:
+                return None, False
+            while found is None:              # texcoord_2 needs texcoord_0 and _1 first
+                etree.SubElement(el, tag)
+                found = _nth_child(el, tag, index)
+            made = True
+        el = found
+    return el, made
+
+
+def _remove(el):
+    parent = el.getparent()
+    prev = el.getprevious()
+    if el.tail is not None and el.getnext() is None:
+        if prev is not None:
+            prev.tail = el.tail               # the closing indentation moves up
+        else:
+            parent.text = el.tail
+    parent.remove(el)
+
+
+def _insert(parent, made, after):
+    """Put `made` after `after` (None: last; False: first), indented like its siblings."""
+    if after is False:
+        first = next(parent.iterchildren(), None)
+        if first is not None:
+            first.addprevious(made)
+            made.tail = parent.text
+        else:
+            parent.append(made)
+            made.tail = parent.text
+    else:
+        sibling = after if after is not None else (parent[-1] if len(parent) else None)
+        if sibling is not None:
+            sibling.addnext(made)
+            made.tail = sibling.tail
+            prev = sibling.getprevious()
+            sibling.tail = prev.tail if prev is not None else parent.text
+        else:
+            parent.append(made)
+    unit, level = _indent_unit(parent)
+    if unit is not None and len(made):
+        etree.indent(made, space=unit, level=level)
+    return made
+
+
+def _indent_unit(el) -> tuple[str | None, int]:
+    level = sum(1 for _ in el.iterancestors()) + 1
+    text = el.text if el.text and not el.text.strip() else None
+    if text is None:
+        return None, level
+    indent = text.rpartition("\n")[2]
+    if not indent or len(indent) % level:
+        return None, level
+    return indent[:len(indent) // level], level
+
+
+def _splice_attr(tag: bytearray, attr: str, value: str | None, enc: str):
+    name = attr.encode(enc)
+    matches = [m for m in _ATTR.finditer(tag) if m.group(1) == name]
+    if len(matches) > 1:
+        return None
+    if matches:
+        m = matches[0]
+        if value is None:                         # drop it with the blank before it
+            start = m.start()
+            while start > 0 and tag[start - 1:start].isspace():
+                start -= 1
+            return tag[:start] + tag[m.end():]
+        quote = m.group(2)[:1]
+        return tag[:m.start(2)] + quote + _escape(value, quote, enc) + quote + tag[m.end(2):]
+    if value is None:
+        return tag
+    last = list(_ATTR.finditer(tag))
+    at = last[-1].end() if last else len(re.match(rb"<[^\s/>]+", bytes(tag)).group(0))
+    return tag[:at] + b" " + name + b'="' + _escape(value, b'"', enc) + b'"' + tag[at:]
+
+
+def _escape(value: str, quote: bytes, enc: str) -> bytes:
+    text = value.replace("&", "&amp;").replace("<", "&lt;").replace("\t", "&#9;") \
+        .replace("\n", "&#10;").replace("\r", "&#13;")
+    text = text.replace('"', "&quot;") if quote == b'"' else text.replace("'", "&apos;")
+    return text.encode(enc, "xmlcharrefreplace")
+
+
+def _space_before_slash(body: bytes) -> bytes:
+    # '/>' only ends empty elements: lxml escapes '>' in text and quotes in attributes
+    return re.sub(rb"(?<! )/>", b" />", body)
+
+
+def _root_end(data: bytes) -> int | None:
+    """Where the root element ends: after the last end tag or empty tag, before any trailing
+    comments or processing instructions."""
+    last = None
+    for m in _MARKUP.finditer(data):
+        text = m.group(0)
+        if text.startswith(b"</") or (m.group(1) is not None and text.endswith(b"/>")):
+            last = m.end()
+    return last
+
+
+def _from_scratch(grammar: XmlGrammar, data: dict) -> bytes:
+    w = _Writer(grammar, None)
+    root = w.make(grammar.root, data, "")
+    etree.indent(root, space=grammar.indent)
+    body = etree.tostring(root, encoding="UTF-8", xml_declaration=False)
+    if grammar.space_before_slash:
+        body = _space_before_slash(body)
+    head = (grammar.declaration + "\n").encode() if grammar.declaration else b""
+    return head + body + b"\n"
+
+
+# ---------------------------------------------------------------------------------------------
+# JSON, equality, locations
+
+def coerce(grammar: XmlGrammar, data: dict) -> dict:
+    """Plain data (from JSON) -> document data: record columns back into structured arrays of
+    the dtypes a parse gives."""
+    return _coerce(grammar, grammar.root, data, "")
+
+
+def _coerce(grammar, tag, d, ptr):
+    if not isinstance(d, dict):
+        raise BuildError(f"{ptr or '/'} must be an element (an object)", path=ptr or "/")
+    out = {}
+    for k, v in d.items():
+        b = grammar.binding(tag, k)
+        if b is not None and isinstance(v, dict):
+            out[k] = _records_from_columns(b, v, f"{ptr}/{k}")
+        elif b is not None and isinstance(v, list) and all(x in ([], ()) for x in v):
+            out[k] = np.zeros(len(v), [])           # records without fields (<vertex/>s)
+        elif isinstance(v, list) and not k.startswith(("@", "#")):
+            out[k] = [_coerce(grammar, k, item, f"{ptr}/{k}/{i}") for i, item in enumerate(v)]
+        else:
+            out[k] = v
+    return out
+
+
+def _records_from_columns(b: Records, columns: dict, ptr: str) -> np.ndarray:
+    arrays = {}
+    for name, values in columns.items():
+        f, _ = _field(b, name, ptr)
+        if f.kind == STRING:
+            flat = [str(v) for v in np.ravel(np.asarray(values, dtype=object))]
+            arrays[name] = np.array(flat, f"U{max((len(v) for v in flat), default=1) or 1}")
+        else:
+            try:
+                arrays[name] = np.asarray(values, np.float64 if f.kind == FLOAT else np.int64)
+                if f.vector and arrays[name].shape == (0,):      # JSON's [] has lost the width
+                    arrays[name] = arrays[name].reshape(0, f.split or len(f.attrs))
+            except (ValueError, TypeError, OverflowError):
+                raise BuildError(f"{ptr}/{name}: not an array of {f.kind}s",
+                                 path=f"{ptr}/{name}") from None
+    lengths = {len(a) for a in arrays.values()}
+    if len(lengths) > 1:
+        raise BuildError(f"{ptr}: columns of different lengths {sorted(lengths)}", path=ptr)
+    n = lengths.pop() if lengths else 0
+    out = np.zeros(n, [(name, a.dtype, a.shape[1:]) for name, a in arrays.items()])
+    for name, a in arrays.items():
+        out[name] = a
+    return out
+
+
+def content(grammar: XmlGrammar, data: dict) -> dict:
+    """The data without the derived count attributes."""
+    derived = {}
+    for c in grammar.counts:
+        derived.setdefault(c.element, set()).add(f"@{c.attr}")
+
+    def strip(tag, d):
+        if not isinstance(d, dict):
+            return d
+        drop = derived.get(tag, ())
+        return {k: [strip(k, x) for x in v] if isinstance(v, list) and not k.startswith("@")
+                else v for k, v in d.items() if k not in drop}
+
+    return strip(grammar.root, data)
+
+
+def element_at(grammar: XmlGrammar, root, ptr: str):
+    """The element a data pointer names (/submeshes/0/submesh/2), or the nearest one."""
+    el = root
+    parts = [p for p in ptr.split("/") if p]
+    i = 0
+    while i < len(parts):
+        key = parts[i]
+        if key.startswith("@") or key == "#text":
+            break
+        index = int(parts[i + 1]) if i + 1 < len(parts) and parts[i + 1].isdigit() else 0
+        found = _nth_child(el, _qualified(grammar, key), index)
+        if found is None:
+            break
+        el = found
+        i += 2
+    return el
+
+
+def pointer_of(el) -> str:
+    """The data pointer of an element: its tags from the root with their index among the
+    parent's children of that tag."""
+    parts = []
+    while el.getparent() is not None:
+        tag = el.tag
+        index = sum(1 for _ in el.itersiblings(tag, preceding=True))
+        parts.append(f"{local(tag)}/{index}")
+        el = el.getparent()
+    return "/" + "/".join(reversed(parts)) if parts else ""
+
+
+def locator(grammar: XmlGrammar, doc: Document) -> Callable:
+    """locate(scope, block, record, inner) -> (line, column) of a record (and of the child
+    holding the field at byte `inner` of the record's dtype) or of an element."""
+    doc = complete(grammar, doc)
+    root, source = doc.meta["tree"].getroot(), doc.meta["xml"]
+
+    def locate(scope, block, record, inner):
+        el = element_at(grammar, root, scope)
+        if block is None:
+            target = element_at(grammar, el, str(record)) if isinstance(record, str) else el
+            return source.where(target)
+        rec = _nth_child(el, _qualified(grammar, block), int(record))
+        if rec is None:
+            return source.where(el)
+        b = grammar.binding(local(el.tag), block)
+        if b is not None and inner:
+            arrays = _array_at(doc.data, scope, block)
+            name = _field_at(arrays.dtype, inner) if arrays is not None else None
+            if name:
+                try:
+                    f, rep = b.field(name)
+                except KeyError:
+                    f = None
+                if f is not None and f.child:
+                    child, _ = _child_path(grammar, rec, f.child, rep, create=False)
+                    if child is not None:
+                        return source.where(child)
+        return source.where(rec)
+
+    locate.dtype = lambda scope, block: None
+    locate.element = lambda ptr: source.where(element_at(grammar, root, ptr))
+    return locate
+
+
+def _array_at(data, scope: str, block: str):
+    d = data
+    parts = [p for p in scope.split("/") if p]
+    try:
+        for p in parts:
+            d = d[int(p)] if p.isdigit() else d[p]
+        return d[block]
+    except (KeyError, IndexError, TypeError):
+        return None
+
+
+def _field_at(dtype: np.dtype, offset: int) -> str | None:
+    best = None
+    for name, (sub, start) in (dtype.fields or {}).items():
+        if start <= offset < start + sub.itemsize:
+            best = name
+    return best
+
+
+def complete(grammar: XmlGrammar, doc: Document) -> Document:
+    """A document whose tree matches its data (parsed again from its bytes when edited)."""
+    if pristine(doc):
+        return doc
+    again = parse(grammar, build(grammar, doc), doc.format)
+    again.meta["source"] = doc.meta.get("source")
+    return again
+
+
+# ---------------------------------------------------------------------------------------------
+# checks: the schema, tolerated deviations, declared counts
+
+@lru_cache(maxsize=None)
+def load_schema(name: str, package: str = "modelgram.schemas") -> etree.XMLSchema:
+    with resources.as_file(resources.files(package) / name) as path:
+        return etree.XMLSchema(etree.parse(str(path), _parser()))
+
+
+@dataclass(frozen=True)
+class SchemaValid:
+    """The document against the grammar's XSD: every entry of lxml's error log is a finding,
+    at the element's line:column and data pointer."""
+
+    code: str = "XML_SCHEMA"
+
+    def codes(self):
+        from modelgram.runtime.catalogue import GENERIC
+        return [c for c in GENERIC if c.code == self.code]
+
+    def check(self, doc, spec, tiers, locate, budget):
+        grammar = spec.grammar
+        doc = complete(grammar, doc)
+        schema = load_schema(grammar.schema)
+        tree, source = doc.meta["tree"], doc.meta["xml"]
+        if schema.validate(tree):
+            return [], 0
+        log = schema.error_log
+        out = []
+        for entry in log:
+            if len(out) >= budget:
+                break
+            el = _entry_element(tree, entry)
+            line, column = source.where(el) if el is not None else (entry.line, None)
+            if el is not None and entry.line and line != entry.line:
+                line, column = entry.line, None
+            out.append(self.codes()[0](reason=_schema_message(entry.message), line=line,
+                                       column=column, path=pointer_of(el) if el is not None else "/"))
+        return out, len(log)
+
+
+def _entry_element(tree, entry):
+    try:
+        found = tree.xpath(entry.path) if entry.path else []
+    except etree.XPathError:
+        found = []
+    return found[0] if found and isinstance(found[0], etree._Element) else None
+
+
+def _schema_message(message: str) -> str:
+    return message.replace("{http://www.w3.org/2001/XMLSchema}", "xs:")
+
+
+@dataclass(frozen=True)
+class Tolerated:
+    """A deviation from the format's own schema that its reader accepts: every node `xpath`
+    selects (an element or an attribute) is a warning, an error under a profile with the
+    tier `strict`. The XSD allows what is tolerated; this names it."""
+
+    code: str
+    xpath: str
+    message: str
+    doc: str
+    strict_tier: str = "strict"
+
+    def codes(self):
+        return [Code(self.code, Severity.WARNING, self.message, "SCHEMA", self.doc)]
+
+    def check(self, doc, spec, tiers, locate, budget):
+        doc = complete(spec.grammar, doc)
+        tree, source = doc.meta["tree"], doc.meta["xml"]
+        nodes = tree.xpath(self.xpath)
+        c = self.codes()[0]
+        out = []
+        for node in nodes[:budget]:
+            if isinstance(node, etree._Element):
+                el, attr, value = node, "", ""
+            else:
+                el, attr, value = node.getparent(), node.attrname, str(node)
+            line, column = source.where(el)
+            ptr = pointer_of(el) + (f"/@{attr}" if attr else "")
+            f = c(element=local(el.tag), attribute=attr, value=value, path=ptr, line=line,
+                  column=column)
+            if self.strict_tier in tiers:
+                f.severity = Severity.ERROR
+            out.append(f)
+        return out, len(nodes)
+
+
+@dataclass(frozen=True)
+class DeclaredCounts:
+    """Each declared count (the grammar's Count) equals the records it counts."""
+
+    code: str
+    severity: Severity = Severity.WARNING
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, self.severity, "{field} is {value}, but there are {expected}",
+                     "COUNTS", self.doc or "A count attribute disagrees with the elements it "
+                     "counts.")]
+
+    def check(self, doc, spec, tiers, locate, budget):
+        c0 = self.codes()[0]
+        out, total = [], 0
+        for ptr, d, count in _walk_counts(spec.grammar, doc.data):
+            declared = d.get(f"@{count.attr}")
+            if declared is None:
+                continue
+            actual = _count_of(d, count.of)
+            try:
+                ok = int(declared.strip()) == actual
+            except (ValueError, AttributeError):
+                ok = False
+            if ok:
+                continue
+            total += 1
+            if len(out) < budget:
+                line, column = locate.element(ptr) if hasattr(locate, "element") else (None, None)
+                out.append(c0(field=f"{ptr}/@{count.attr}"[1:].replace("/", "."), value=declared,
+                              expected=actual, path=f"{ptr}/@{count.attr}", line=line,
+                              column=column))
+        return out, total
+
+
+def _walk_counts(grammar: XmlGrammar, data: dict):
+    counts = {}
+    for c in grammar.counts:
+        counts.setdefault(c.element, []).append(c)
+
+    def walk(tag, d, ptr):
+        for c in counts.get(tag, ()):
+            yield ptr, d, c
+        for k, v in d.items():
+            if isinstance(v, list) and not k.startswith("@"):
+                for i, item in enumerate(v):
+                    if isinstance(item, dict):
+                        yield from walk(k, item, f"{ptr}/{k}/{i}")
+
+    yield from walk(grammar.root, data, "")
+
+
+def sniff_root(name: str, namespace: str | None = None) -> Callable[[bytes], bool]:
+    """A sniffing rule: the first element of the head is <name> (after the prolog)."""
+    pattern = re.compile(rb"^(?:\xef\xbb\xbf)?\s*(?:<\?.*?\?>\s*|<!--.*?-->\s*|<!DOCTYPE[^>]*>\s*)*<"
+                         + re.escape(name.encode()) + rb"[\s/>]", re.S)
+    return lambda head: bool(pattern.match(head))

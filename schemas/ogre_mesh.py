@@ -1,0 +1,107 @@
+"""Ogre XML mesh, `.mesh.xml` (OgreXMLConverter's text form of a `.mesh`).
+
+Source: OGRECave/ogre `Tools/XMLConverter/docs/ogremeshxml.dtd` (the element tree, written out
+as `schemas/ogre_mesh.xsd`) and `OgreXMLMeshSerializer.cpp` (what the converter reads).
+Facts and decisions: spec_notes/ogre.md.
+"""
+
+from modelgram.runtime.ogre_rules import (
+    BoneWeights, FaceIndices, KeyframeOrder, LinkBeside, MaterialBeside, PoseTargets,
+    VertexAssignments,
+)
+from modelgram.runtime.registry import FormatSpec, register
+from modelgram.runtime.xml import (
+    INT, Count, DeclaredCounts, Field, Records, SchemaValid, Tolerated, XmlGrammar, sniff_root,
+)
+
+XYZ = ("x", "y", "z")
+
+vertex = (
+    Field("position", XYZ, child="position"),
+    Field("normal", XYZ, child="normal"),
+    Field("tangent", ("x", "y", "z", "w"), child="tangent"),
+    Field("binormal", XYZ, child="binormal"),
+    Field("colour_diffuse", ("value",), child="colour_diffuse", split=4),     # "r g b [a]"
+    Field("colour_specular", ("value",), child="colour_specular", split=4),
+    Field("texcoord", ("u", "v", "w", "x"), child="texcoord", repeat=True),   # texcoord_0 ...
+)
+face = (Field("v", ("v1", "v2", "v3"), kind=INT),)   # strips and fans: later faces v1 only
+assignment = (Field("vertexindex", ("vertexindex",), kind=INT),
+              Field("boneindex", ("boneindex",), kind=INT),
+              Field("weight", ("weight",)))                                    # absent: 1.0
+
+grammar = XmlGrammar(
+    name="ogre_mesh",
+    root="mesh",
+    schema="ogre_mesh.xsd",
+    records=(
+        Records("vertexbuffer", "vertex", vertex),
+        Records("faces", "face", face),
+        Records("lodfacelist", "face", face),
+        Records("boneassignments", "vertexboneassignment", assignment),
+        Records("pose", "poseoffset", (Field("index", ("index",), kind=INT),
+                                       Field("offset", XYZ),
+                                       Field("normal", ("nx", "ny", "nz")))),
+        Records("keyframe", "position", (Field("position", XYZ),)),          # morph
+        Records("keyframe", "normal", (Field("normal", XYZ),)),
+        Records("keyframe", "poseref", (Field("poseindex", ("poseindex",), kind=INT),
+                                        Field("influence", ("influence",)))),  # absent: 1.0
+        Records("submesh_extremes", "position", (Field("position", XYZ),)),
+    ),
+    counts=(
+        Count("sharedgeometry", "vertexcount", of="vertexbuffer/vertex"),
+        Count("geometry", "vertexcount", of="vertexbuffer/vertex"),
+        Count("faces", "count", of="face"),
+        Count("lodfacelist", "numfaces", of="face"),
+    ),
+)
+
+BOOLEANS = ("usesharedvertices", "use32bitindexes", "positions", "normals", "colours_diffuse",
+            "colours_specular", "tangents", "binormals", "manual")
+
+rules = (
+    SchemaValid(),
+    Tolerated("OGRE_BOOLEAN_SPELLING",
+              "//@*[(" + " or ".join(f"name()='{a}'" for a in BOOLEANS) + ")"
+              " and . != 'true' and . != 'false']",
+              "{element}/@{attribute} is {value!r}: the DTD allows only 'true' or 'false'",
+              "A boolean attribute spelt in another letter case ('False'). The DTD forbids it; "
+              "Ogre's StringConverter::parseBool lower-cases and reads it (assimp's "
+              "TheThing/Mesh.mesh.xml). A warning; an error under the strict profile."),
+    Tolerated("OGRE_POSE_EMPTY", "//pose[not(poseoffset)]",
+              "pose has no poseoffset: the DTD requires at least one",
+              "A pose without offsets. The DTD says poseoffset+, but OgreXMLConverter writes "
+              "such poses and reads them back (OGRE's facial.mesh). A warning; an error under "
+              "the strict profile."),
+    DeclaredCounts("OGRE_COUNT_MISMATCH",
+                   doc="vertexcount, faces/@count or lodfacelist/@numfaces differs from the "
+                       "elements there are. OgreXMLMeshSerializer only warns and reads the "
+                       "elements; modelgram writes the real count when the elements change."),
+    FaceIndices("OGRE_FACE_INDEX", "OGRE_FACE_INCOMPLETE"),
+    VertexAssignments("OGRE_BONE_ASSIGNMENT_VERTEX"),
+    BoneWeights("OGRE_BONE_WEIGHT_COUNT", "OGRE_BONE_WEIGHT_SUM", limit=4, tolerance=0.01),
+    PoseTargets("OGRE_POSE_TARGET", "OGRE_POSE_VERTEX", "OGRE_POSE_REF"),
+    KeyframeOrder("OGRE_KEYFRAME_ORDER"),
+    LinkBeside("OGRE_SKELETON_MISSING", "skeletonlink", "name", ("", ".xml")),
+    MaterialBeside("OGRE_MATERIAL_MISSING"),
+)
+
+
+def positions(doc, geometry: int | None = None):
+    """Positions of the shared geometry (geometry=None) or of submesh `geometry`'s own."""
+    from modelgram.runtime.ogre_rules import vertex_column
+    return vertex_column(doc.data, geometry, "position")
+
+
+register(FormatSpec(
+    id="ogre_mesh",
+    title="Ogre XML mesh (OgreXMLConverter .mesh.xml)",
+    extensions=(".mesh.xml",),
+    engine="xml",
+    grammar=grammar,
+    sniff=sniff_root("mesh"),
+    rules=rules,
+    profiles={"default": frozenset({"ogre"}), "strict": frozenset({"ogre", "strict"})},
+    views={"positions": positions},
+    spec_note="spec_notes/ogre.md",
+))

@@ -1,0 +1,68 @@
+"""Ogre XML skeleton, `.skeleton.xml` (OgreXMLConverter's text form of a `.skeleton`).
+
+Source: OGRECave/ogre `Tools/XMLConverter/docs/ogreskeletonxml.dtd` (written out as
+`schemas/ogre_skeleton.xsd`) and `OgreXMLSkeletonSerializer.cpp`. Facts and decisions:
+spec_notes/ogre.md.
+"""
+
+from modelgram.runtime.ogre_rules import BoneHierarchy, LinkBeside, ScaleForms, TrackBones
+from modelgram.runtime.registry import FormatSpec, register
+from modelgram.runtime.rules import Ascending
+from modelgram.runtime.xml import INT, STRING, Field, Records, SchemaValid, XmlGrammar, sniff_root
+
+XYZ = ("x", "y", "z")
+
+transform = (                              # a bone's binding pose, a keyframe's change of it
+    Field("rotation_angle", ("angle",), child="rotation"),                 # radians
+    Field("rotation_axis", XYZ, child="rotation/axis"),
+    Field("scale_factor", ("factor",), child="scale"),                     # uniform, or ...
+    Field("scale", XYZ, child="scale"),                                    # ... per axis
+)
+
+grammar = XmlGrammar(
+    name="ogre_skeleton",
+    root="skeleton",
+    schema="ogre_skeleton.xsd",
+    records=(
+        Records("bones", "bone", (Field("id", ("id",), kind=INT),
+                                  Field("name", ("name",), kind=STRING),
+                                  Field("position", XYZ, child="position"),
+                                  *transform)),
+        Records("bonehierarchy", "boneparent", (Field("bone", ("bone",), kind=STRING),
+                                                Field("parent", ("parent",), kind=STRING))),
+        Records("keyframes", "keyframe", (Field("time", ("time",)),
+                                          Field("translate", XYZ, child="translate"),
+                                          Field("rotate_angle", ("angle",), child="rotate"),
+                                          Field("rotate_axis", XYZ, child="rotate/axis"),
+                                          Field("scale_factor", ("factor",), child="scale"),
+                                          Field("scale", XYZ, child="scale"))),
+        Records("animationlinks", "animationlink", (Field("skeletonName", ("skeletonName",),
+                                                          kind=STRING),
+                                                    Field("scale", ("scale",)))),
+    ),
+)
+
+TRACKS = "animations/animation/tracks/track/keyframes"
+rules = (
+    SchemaValid(),
+    BoneHierarchy("OGRE_BONE_NAME_DUPLICATE", "OGRE_BONE_ID_DUPLICATE", "OGRE_BONE_UNKNOWN",
+                  "OGRE_BONE_TWO_PARENTS", "OGRE_BONE_CYCLE"),
+    TrackBones("OGRE_TRACK_BONE_UNKNOWN"),
+    Ascending("keyframe", "time", "OGRE_KEYFRAME_ORDER", strict=False, within=TRACKS,
+              doc="A track's keyframe times must not decrease: Ogre's "
+                  "AnimationTrack::getKeyFramesAtTime searches them in order."),
+    ScaleForms("OGRE_SCALE_BOTH"),
+    LinkBeside("OGRE_ANIMATION_LINK_MISSING", "animationlink", "skeletonName", ("", ".xml")),
+)
+
+register(FormatSpec(
+    id="ogre_skeleton",
+    title="Ogre XML skeleton (OgreXMLConverter .skeleton.xml)",
+    extensions=(".skeleton.xml",),
+    engine="xml",
+    grammar=grammar,
+    sniff=sniff_root("skeleton"),
+    rules=rules,
+    profiles={"default": frozenset({"ogre"}), "strict": frozenset({"ogre", "strict"})},
+    spec_note="spec_notes/ogre.md",
+))

@@ -1,0 +1,51 @@
+"""Property tests for the Ogre XML formats, from the grammar-derived strategies in
+fuzz/xml_strategies.py: a drawn document validates clean, writes and reads back equal,
+and its bytes read and write back identical; an edit of one value changes one attribute."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import modelgram
+from modelgram.fuzz.xml_strategies import meshes, skeletons
+from modelgram.runtime import api, jsonio
+
+SETTINGS = settings(max_examples=60, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+@SETTINGS
+@given(st.one_of(meshes(), skeletons()))
+def test_drawn_documents_validate_clean_and_round_trip(doc):
+    data = api.dumps(doc)
+    report = modelgram.validate(data, format=doc.format)
+    assert report.findings == [], report.to_text()
+    again = api.parse(data, doc.format)
+    assert again == doc                                  # parse(build(d)) == d
+    assert api.dumps(again) == data                      # build(parse(b)) == b
+    back = jsonio.loads(jsonio.dumps(again))
+    assert back == doc and api.dumps(back) == data
+
+
+@SETTINGS
+@given(meshes(), st.data())
+def test_one_edited_value_changes_one_attribute(doc, data):
+    text = api.dumps(doc)
+    parsed = api.parse(text, "ogre_mesh")
+    sub = parsed["submeshes"][0]["submesh"][0]
+    geometry = sub.get("geometry") or parsed["sharedgeometry"]
+    vertices = geometry[0]["vertexbuffer"][0]["vertex"]
+    i = data.draw(st.integers(0, len(vertices) - 1))
+    j = data.draw(st.integers(0, 2))
+    old = vertices["position"][i, j]
+    new = data.draw(st.floats(allow_nan=False, allow_infinity=False).filter(lambda x: x != old))
+    vertices["position"][i, j] = new
+    out = api.dumps(parsed)
+    before, after = text.decode().split("\n"), out.decode().split("\n")
+    changed = [(a, b) for a, b in zip(before, after) if a != b]
+    assert len(before) == len(after) and len(changed) == 1
+    assert api.parse(out, "ogre_mesh") == parsed
+    assert np.array_equal(api.parse(out, "ogre_mesh")["submeshes"][0]["submesh"][0]["faces"][0]
+                          ["face"], sub["faces"][0]["face"])
