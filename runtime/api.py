@@ -65,7 +65,7 @@ def load(path, format: str | None = None):
 
 def save(scene, path, format: str | None = None, **options) -> Document:
     """Encode a scene into a format (by name or by the path's extension) and write it."""
-    spec = registry.get(format) if format else registry.get(Path(path).suffix or str(path))
+    spec = registry.get(format) if format else _by_extension(path)
     encode = spec.scene_module().from_scene
     if "format" in inspect.signature(encode).parameters:    # one mapping serving several formats
         options.setdefault("format", spec.id)
@@ -77,6 +77,17 @@ def save(scene, path, format: str | None = None, **options) -> Document:
         write_atomic(Path(path).parent / name, companion.spec.build(companion))
     write_atomic(path, spec.build(doc))
     return doc
+
+
+def _by_extension(path):
+    """The format of a file name, the longest extension first (x.mesh.xml is ogre_mesh)."""
+    suffixes = Path(path).suffixes
+    for n in range(len(suffixes), 1, -1):
+        try:
+            return registry.get("".join(suffixes[-n:]))
+        except ModelgramError:
+            pass
+    return registry.get(Path(path).suffix or str(path))
 
 
 def write_atomic(path, data: bytes) -> None:

@@ -350,8 +350,8 @@ def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword
         form[(n_slash == 1) & (n_pair == 0)] = 1
         form[(n_slash == 2) & (n_pair == 1)] = 2
         form[(n_slash == 2) & (n_pair == 0)] = 3
-        if (form < 0).any():
-            return None
+        if (form < 0).any():        # "1/" or "1/2/3/4": those lines go one by one
+            return np.unique(np.searchsorted(at, tok[form < 0], side="right") - 1)
     values = _fromstring(region.translate(translation), np.int64) if ntok else np.zeros(0, np.int64)
     if values is None or (len(values) and (values.min() < _INT32.min or values.max() > _INT32.max)):
         return None
@@ -400,8 +400,11 @@ def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
         region, at = _gather(lines, bulk.lines[part], keyword, blank=numbers)
         got = convert(region, at) if numbers else convert(region, at, translation, keyword)
         skipped = np.zeros(0, np.int64)
-        if got is None:                     # something unexpected: set its lines aside, retry
+        if got is None or isinstance(got, np.ndarray):   # set the odd lines aside, retry
             skipped = _odd_lines(np.frombuffer(region, np.uint8), at, allowed)
+            if isinstance(got, np.ndarray):
+                skipped = np.union1d(skipped, got)
+            got = None
             if len(skipped) < len(part):
                 region = _blank_lines(region, at, skipped.tolist())
                 got = convert(region, at) if numbers else convert(region, at, translation, keyword)

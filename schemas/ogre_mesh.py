@@ -103,5 +103,6 @@ register(FormatSpec(
     rules=rules,
     profiles={"default": frozenset({"ogre"}), "strict": frozenset({"ogre", "strict"})},
     views={"positions": positions},
+    scene="modelgram.runtime.scene.ogre",
     spec_note="spec_notes/ogre.md",
 ))

@@ -64,5 +64,6 @@ register(FormatSpec(
     sniff=sniff_root("skeleton"),
     rules=rules,
     profiles={"default": frozenset({"ogre"}), "strict": frozenset({"ogre", "strict"})},
+    scene="modelgram.runtime.scene.ogre",
     spec_note="spec_notes/ogre.md",
 ))

@@ -324,6 +324,18 @@ def test_counts_are_derived_when_left_out():
     assert b'vertexcount="4"' in api.dumps(fresh) and b'<faces count="2">' in api.dumps(fresh)
 
 
+def test_absent_attributes_read_as_markers_and_stay_absent():
+    data = edit(MESH, {28: '\t\t<submesh material="quad" operationtype="triangle_strip">',
+                       31: '\t\t\t\t<face v1="3" />'})
+    doc = api.parse(data, "ogre_mesh")
+    faces = doc["submeshes"][0]["submesh"][0]["faces"][0]["face"]
+    assert faces["v"].tolist() == [[0, 1, 2], [3, ABSENT_INT, ABSENT_INT]]
+    faces["v"][1, 0] = 1
+    assert _diff(data, api.dumps(doc)) == ['-\t\t\t\t<face v1="3" />', '+\t\t\t\t<face v1="1" />']
+    weights = doc["boneassignments"][0]["vertexboneassignment"]["weight"]
+    assert np.isnan(weights[3]) and weights[:3].tolist() == [1, 0.5, 0.5]
+
+
 def test_a_lying_count_is_kept_while_its_records_are_untouched():
     data = edit(MESH, {29: '\t\t\t<faces count="7">'})
     doc = api.parse(data, "ogre_mesh")

@@ -17,7 +17,6 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.lines import FORM_SLOTS, read_args
 from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
-from modelgram.runtime.scene.topology import first_seen_unique
 
 STREAMS = ("v", "vt", "vn")
 
@@ -154,40 +153,49 @@ def _convex(uv: np.ndarray) -> np.ndarray:
 
 
 def ear_clip(uv: np.ndarray) -> list[tuple[int, int, int]]:
-    """Triangles of one simple polygon (k, 2), counter-clockwise, by ear clipping."""
+    """Triangles of one polygon (k, 2) by ear clipping, in the polygon's own winding. A corner
+    is an ear when it turns the polygon's way and no other corner lies in or on its triangle
+    (corners at the same place as the ear's, as a slit's two sides have, do not block it).
+    Should no ear exist (a self-intersecting polygon), the most convex corner is clipped."""
     k = len(uv)
-    area = 0.5 * np.sum(uv[:, 0] * np.roll(uv[:, 1], -1) - np.roll(uv[:, 0], -1) * uv[:, 1])
+    area = 0.5 * float(np.sum(uv[:, 0] * np.roll(uv[:, 1], -1) - np.roll(uv[:, 0], -1) * uv[:, 1]))
     order = list(range(k)) if area >= 0 else list(range(k))[::-1]
-    tris = []
+    span = float(np.ptp(uv, axis=0).max()) if k else 0.0
+    eps = 1e-12 * span * span
+    pts = [tuple(map(float, p)) for p in uv]
 
     def cross(o, a, b):
         return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
-    guard = 0
-    while len(order) > 3 and guard < 2 * k * k:
-        guard += 1
+    tris = []
+    while len(order) > 3:
         n = len(order)
+        best, best_turn, clipped = 0, -np.inf, False
         for j in range(n):
             i0, i1, i2 = order[j - 1], order[j], order[(j + 1) % n]
-            a, b, c = uv[i0], uv[i1], uv[i2]
-            if cross(a, b, c) <= 0:
-                continue                              # reflex or degenerate corner
-            inside = False
+            a, b, c = pts[i0], pts[i1], pts[i2]
+            turn = cross(a, b, c)
+            if turn > best_turn:
+                best, best_turn = j, turn
+            if turn <= eps:
+                continue                              # reflex or flat corner
+            blocked = False
             for m in order:
-                if m in (i0, i1, i2):
+                p = pts[m]
+                if m in (i0, i1, i2) or p == a or p == b or p == c:
                     continue
-                p = uv[m]
-                if cross(a, b, p) >= 0 and cross(b, c, p) >= 0 and cross(c, a, p) >= 0:
-                    inside = True
+                if cross(a, b, p) >= -eps and cross(b, c, p) >= -eps and cross(c, a, p) >= -eps:
+                    blocked = True
                     break
-            if not inside:
+            if not blocked:
                 tris.append((i0, i1, i2))
                 order.pop(j)
+                clipped = True
                 break
-        else:                                         # no ear (self-intersecting): fan the rest
-            break
-    for j in range(1, len(order) - 1):
-        tris.append((order[0], order[j], order[j + 1]))
+        if not clipped:
+            tris.append((order[best - 1], order[best], order[(best + 1) % n]))
+            order.pop(best)
+    tris.append(tuple(order))
     if area < 0:                                      # back to the polygon's own winding
         tris = [(a, c, b) for a, b, c in tris]
     return tris
@@ -195,7 +203,12 @@ def ear_clip(uv: np.ndarray) -> list[tuple[int, int, int]]:
 
 def triangulate(sizes: np.ndarray, corners: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Triangles (t, 3) as corner numbers, and the polygon each came from. `points` are the
-    corners' positions (c, 3)."""
+    corners' positions (c, 3); a polygon with NaN corners (which validation reports) is fanned."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        return _triangulate(sizes, corners, points)
+
+
+def _triangulate(sizes, corners, points):
     offsets = np.concatenate(([0], np.cumsum(sizes)))[:-1]
     tris, owner = [], []
     for k in np.unique(sizes[sizes >= 3]).tolist():
@@ -307,7 +320,9 @@ def to_scene(doc: Document, triangulate_polygons: bool = True) -> Scene:
                 for kw in ("f", "l", "p")}
     for i, it in enumerate(items):
         kw = it.get("keyword")
-        if kw in ("o", "usemtl"):
+        if kw == "o":                  # a new object starts in the default group
+            state["o"], state["g"] = it.get("args", "").strip(), "default"
+        elif kw == "usemtl":
             state[kw] = it.get("args", "").strip()
         elif kw == "g":
             state["g"] = " ".join(it.get("args", "").split()) or "default"
@@ -336,6 +351,16 @@ def to_scene(doc: Document, triangulate_polygons: bool = True) -> Scene:
             mesh.material = material_index[mat]
         nodes.append(Node(mesh.name, parent=0, meshes=[len(meshes)]))
         meshes.append(mesh)
+    if not pieces and len(v):          # vertices and no elements: a point cloud, as assimp reads it
+        n = len(v)
+        cloud = Mesh("points", positions=v, faces=np.arange(n).reshape(-1, 1), primitive="points",
+                     metadata={"obj_object": "", "obj_group": "", "dropped_elements": 0})
+        if rgba is not None:
+            c = rgba.copy()
+            c[np.isnan(c).any(axis=1)] = (0, 0, 0, 1)
+            cloud.colors = [c.astype(np.float32)]
+        nodes.append(Node("points", parent=0, meshes=[0]))
+        meshes.append(cloud)
     return Scene(meshes=meshes, materials=materials, nodes=nodes,
                  metadata={"source_format": "obj"})
 
@@ -368,7 +393,11 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
     elif generate:          # a vertex is shared only within its smoothing group
         corner_smooth = smooth[face_of_corner]
         key_cols.append(np.where(corner_smooth > 0, corner_smooth, -1 - face_of_corner))
-    ids, first = first_seen_unique(np.stack(key_cols, axis=1))
+    # scene vertices in (v, vt, vn) order: a file whose corners never split writes back as it was
+    rows, ids = np.unique(np.stack(key_cols, axis=1), axis=0, return_inverse=True)
+    ids = ids.reshape(-1)
+    first = np.zeros(len(rows), np.int64)
+    first[ids] = np.arange(len(ids))
     src = index[first]
     name = " ".join(x for x in (obj, group if group != "default" or not obj else "") if x) or group
     mesh_positions = v[src[:, 0]]

@@ -1,0 +1,638 @@
+"""Ogre XML mesh and skeleton <-> the scene model (read direction: to_scene).
+
+Mesh: one scene Mesh per submesh, with the vertex data of the geometry it uses (the shared
+geometry's, copied into each submesh that uses it: `metadata["shared_geometry"]`), every
+attribute the buffers hold (positions, normals, tangents (w kept), binormals, diffuse and
+specular colours as RGBA, every texcoord set with v flipped to the scene's bottom-left origin:
+Ogre's origin is top-left), faces as triangles, lines or points (strips and fans unrolled),
+bone assignments as a Skin, poses as relative MorphTargets, pose tracks as MorphChannels with
+per-pose weights, morph tracks as absolute MorphTargets played one per keyframe.
+Skeleton: bones in file order, parents from bonehierarchy (names), bind matrices in model
+space from the parent-relative position / axis-angle rotation (radians) / scale; animation
+tracks as bone NodeChannels whose keyframes are applied to the binding pose as Ogre does
+(translation added, rotation multiplied on the right, scale multiplied).
+A mesh read from a file brings its linked skeleton when the file is beside it (x.skeleton.xml):
+skin joints then index that skeleton's bones (Ogre's boneindex is the bone id).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from modelgram.runtime.decode import matrices_from_quaternions
+from modelgram.runtime.document import Document
+from modelgram.runtime.errors import BuildError, ModelgramError
+from modelgram.runtime.ogre_rules import first, flag, items, number, records, submeshes
+from modelgram.runtime.scene import (
+    Animation, Bone, Material, Mesh, MorphChannel, MorphTarget, NodeChannel, Node, Scene,
+    Skeleton, Skin,
+)
+from modelgram.runtime.xml import ABSENT_INT
+
+
+def to_scene(doc: Document) -> Scene:
+    if doc.format == "ogre_mesh":
+        return _mesh_to_scene(doc)
+    if doc.format == "ogre_skeleton":
+        return _skeleton_to_scene(doc.data, _name(doc, ".skeleton.xml"))
+    raise ModelgramError(f"modelgram.runtime.scene.ogre maps ogre_mesh and ogre_skeleton, "
+                         f"not {doc.format}")
+
+
+def _name(doc: Document, suffix: str) -> str:
+    source = doc.meta.get("source")
+    name = Path(source).name if source else doc.format
+    return name[:-len(suffix)] if name.endswith(suffix) else name
+
+
+# -- rotations ------------------------------------------------------------------------------------
+
+def axis_angle_quaternions(angle, axis) -> np.ndarray:
+    """Ogre's (angle in radians, axis) -> unit quaternions xyzw; a zero axis is no rotation."""
+    angle = np.nan_to_num(np.asarray(angle, np.float64))
+    axis = np.nan_to_num(np.asarray(axis, np.float64).reshape(-1, 3))
+    length = np.linalg.norm(axis, axis=-1, keepdims=True)
+    unit = np.divide(axis, length, out=np.zeros_like(axis), where=length > 0)
+    half = angle.reshape(-1, 1) / 2
+    q = np.concatenate([unit * np.sin(half), np.cos(half)], axis=-1)
+    q[length[:, 0] == 0] = (0, 0, 0, 1)
+    return q
+
+
+def quaternion_products(a, b) -> np.ndarray:
+    ax, ay, az, aw = np.moveaxis(np.asarray(a, np.float64), -1, 0)
+    bx, by, bz, bw = np.moveaxis(np.asarray(b, np.float64), -1, 0)
+    return np.stack([aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw,
+                     aw * bw - ax * bx - ay * by - az * bz], -1)
+
+
+def _scales(arr: np.ndarray) -> np.ndarray:
+    """Per-axis scales from `scale` (x y z) or `scale_factor`; absent is 1."""
+    s = np.ones((len(arr), 3))
+    names = arr.dtype.names or ()
+    if "scale" in names:
+        xyz = arr["scale"]
+        s[:, :xyz.shape[1]] = np.where(np.isnan(xyz), 1.0, xyz)
+    if "scale_factor" in names:
+        f = arr["scale_factor"]
+        s = np.where(np.isnan(f)[:, None], s, f[:, None])       # factor wins (Ogre)
+    return s
+
+
+def _column(arr, name, width, fill=0.0) -> np.ndarray:
+    if arr is None or name not in (arr.dtype.names or ()):
+        return np.full((0 if arr is None else len(arr), width), fill)
+    values = np.asarray(arr[name], np.float64).reshape(len(arr), -1)
+    return np.nan_to_num(values[:, :width], nan=fill)
+
+
+# -- skeleton -------------------------------------------------------------------------------------
+
+def _skeleton_to_scene(data: dict, name: str) -> Scene:
+    bones = records(first(data, "bones"), "bone")
+    if bones is None or not len(bones):
+        raise ModelgramError("the skeleton has no bones", path="/bones")
+    names = [str(n) for n in bones["name"].tolist()]
+    index = {n: i for i, n in enumerate(names)}
+    parents = [-1] * len(names)
+    links = records(first(data, "bonehierarchy"), "boneparent")
+    for child, parent in (zip(links["bone"].tolist(), links["parent"].tolist())
+                          if links is not None and len(links) else ()):
+        if child in index and parent in index and parents[index[child]] == -1:
+            parents[index[child]] = index[parent]
+    parents = _acyclic(parents)
+    t = _column(bones, "position", 3)
+    q = axis_angle_quaternions(_column(bones, "rotation_angle", 1)[:, 0],
+                               _column(bones, "rotation_axis", 3))
+    s = _scales(bones)
+    local = _matrices(t, q, s)
+    model = _model_space(parents, local)
+    skeleton = Skeleton(name, [Bone(n, p, m) for n, p, m in zip(names, parents, model)])
+    skeleton_meta = {"bone_ids": bones["id"].tolist() if "id" in bones.dtype.names else
+                     list(range(len(names))), "blendmode": data.get("@blendmode", "average")}
+    animations = []
+    for anim in items(first(data, "animations"), "animation"):
+        channels = []
+        for track in items(first(anim, "tracks"), "track"):
+            b = index.get(track.get("@bone"))
+            kf = records(first(track, "keyframes"), "keyframe")
+            if b is None or kf is None or not len(kf):
+                continue
+            dq = axis_angle_quaternions(_column(kf, "rotate_angle", 1)[:, 0],
+                                        _column(kf, "rotate_axis", 3))
+            channels.append(NodeChannel(
+                "bone", b, np.nan_to_num(kf["time"]).astype(np.float64),
+                translations=t[b] + _column(kf, "translate", 3),
+                rotations=quaternion_products(np.broadcast_to(q[b], dq.shape), dq),
+                scales=s[b] * _scales(kf)))
+        animations.append(Animation(anim.get("@name", ""), _float(anim.get("@length")), channels))
+    return Scene(skeletons=[skeleton], animations=animations, nodes=[Node(name)],
+                 metadata={"ogre_skeleton": skeleton_meta})
+
+
+def _float(text, default=0.0) -> float:
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return default
+
+
+def _acyclic(parents: list[int]) -> list[int]:
+    """Parents with every cycle cut (the bone that closes it becomes a root)."""
+    out = list(parents)
+    for start in range(len(out)):
+        seen, j = {start}, out[start]
+        while j >= 0:
+            if j in seen:
+                out[start] = -1
+                break
+            seen.add(j)
+            j = out[j]
+    return out
+
+
+def _matrices(t, q, s) -> np.ndarray:
+    m = np.zeros((len(t), 4, 4))
+    m[:, :3, :3] = matrices_from_quaternions(q) * s[:, None, :]
+    m[:, :3, 3] = t
+    m[:, 3, 3] = 1
+    return m
+
+
+def _model_space(parents: list[int], local: np.ndarray) -> np.ndarray:
+    out = np.empty_like(local)
+    done = [False] * len(parents)
+
+    def resolve(j):
+        stack = []
+        while j >= 0 and not done[j]:
+            stack.append(j)
+            j = parents[j]
+        for k in reversed(stack):
+            p = parents[k]
+            out[k] = local[k] if p < 0 else out[p] @ local[k]
+            done[k] = True
+
+    for j in range(len(parents)):
+        resolve(j)
+    return out
+
+
+# -- mesh -----------------------------------------------------------------------------------------
+
+def _vertex_data(geometry: dict | None) -> dict:
+    """The fields of every buffer of a geometry, merged (the first buffer with a field wins)."""
+    out: dict = {}
+    texcoords = []
+    n = None
+    for b in items(geometry, "vertexbuffer"):
+        v = records(b, "vertex")
+        if v is None:
+            continue
+        n = len(v) if n is None else min(n, len(v))
+        for name in v.dtype.names:
+            if name.startswith("texcoord_"):
+                texcoords.append(np.asarray(v[name], np.float64))
+            elif name not in out:
+                out[name] = np.asarray(v[name], np.float64)
+    n = n or 0
+    out = {k: a[:n] for k, a in out.items()}
+    out["texcoords"] = [a[:n] for a in texcoords]
+    out["n"] = n
+    return out
+
+
+def _uv(t: np.ndarray) -> np.ndarray:
+    t = np.nan_to_num(t.reshape(len(t), -1))
+    if t.shape[1] == 1:
+        t = np.concatenate([t, np.zeros((len(t), 1))], axis=1)
+    t = t[:, :3].copy()
+    t[:, 1] = 1 - t[:, 1]                    # Ogre's v grows downward
+    return t
+
+
+def _rgba(c: np.ndarray) -> np.ndarray:
+    out = np.ones((len(c), 4))
+    out[:, :c.shape[1]] = np.nan_to_num(c[:, :4], nan=1.0)
+    return out
+
+
+def _faces(v: np.ndarray, op: str) -> tuple[np.ndarray, str]:
+    if op in ("point_list",):
+        return v[:, :1], "points"
+    if op.startswith("line"):
+        if op.startswith("line_strip"):
+            idx = v[:, 0] if len(v) <= 1 else np.concatenate([v[0, :2], v[1:, 0]])
+            return np.stack([idx[:-1], idx[1:]], -1), "lines"
+        return v[:, :2], "lines"
+    if op.startswith("triangle_strip") or op == "triangle_fan":
+        idx = np.concatenate([v[0, :3], v[1:, 0]]) if len(v) else np.zeros(0, np.int64)
+        k = np.arange(max(len(idx) - 2, 0))
+        if op == "triangle_fan":
+            tris = np.stack([np.full(len(k), idx[0]), idx[k + 1], idx[k + 2]], -1)
+        else:                                # every other triangle flips to keep the winding
+            odd = k % 2 == 1
+            tris = np.stack([idx[k], np.where(odd, idx[k + 2], idx[k + 1]),
+                             np.where(odd, idx[k + 1], idx[k + 2])], -1)
+        return tris, "triangles"
+    return v[:, :3], "triangles"
+
+
+def _skin(assignments: np.ndarray | None, n: int, bone_index: dict | None) -> Skin | None:
+    if assignments is None or not len(assignments) or not n:
+        return None
+    vi = assignments["vertexindex"]
+    bi = assignments["boneindex"]
+    w = assignments["weight"] if "weight" in assignments.dtype.names else np.ones(len(vi))
+    w = np.where(np.isnan(w), 1.0, w)
+    ok = (vi >= 0) & (vi < n)
+    vi, bi, w = vi[ok], bi[ok], w[ok]
+    if bone_index is not None:               # bone ids -> the skeleton's bone order
+        bi = np.array([bone_index.get(int(b), -1) for b in bi], np.int64)
+    order = np.argsort(vi, kind="stable")
+    vi, bi, w = vi[order], bi[order], w[order]
+    counts = np.bincount(vi, minlength=n)
+    k = max(int(counts.max()), 1)
+    slot = np.arange(len(vi)) - np.repeat(np.cumsum(counts) - counts, counts)
+    joints = np.zeros((n, k), np.int32)
+    weights = np.zeros((n, k), np.float32)
+    joints[vi, slot] = np.maximum(bi, 0)
+    weights[vi, slot] = np.where(bi >= 0, w, 0)
+    return Skin(joints, weights)
+
+
+def _linked_skeleton(doc: Document):
+    link = first(doc.data, "skeletonlink")
+    source = doc.meta.get("source")
+    if link is None or not source or not isinstance(link.get("@name"), str):
+        return None
+    from modelgram.runtime import api
+    for candidate in (link["@name"] + ".xml", link["@name"]):
+        path = Path(source).parent / candidate
+        if path.is_file() and path.name.endswith(".skeleton.xml"):
+            try:
+                return _skeleton_to_scene(api.read(path, "ogre_skeleton").data,
+                                          path.name[:-len(".skeleton.xml")])
+            except ModelgramError:
+                return None
+    return None
+
+
+def _mesh_to_scene(doc: Document) -> Scene:
+    data = doc.data
+    skel = _linked_skeleton(doc)
+    bone_index = None
+    if skel is not None:
+        ids = skel.metadata["ogre_skeleton"]["bone_ids"]
+        bone_index = {int(i) if i != ABSENT_INT else k: k for k, i in enumerate(ids)}
+    shared_geometry = first(data, "sharedgeometry")
+    shared = _vertex_data(shared_geometry)
+    meshes, materials, names = [], [], {}
+    subnames = {number(s, "index"): s.get("@name") for s in
+                items(first(data, "submeshnames"), "submeshname")}
+    for i, sub in enumerate(submeshes(data)):
+        uses_shared = flag(sub, "usesharedvertices", True)
+        vd = shared if uses_shared else _vertex_data(first(sub, "geometry"))
+        n = vd["n"]
+        faces_arr = records(first(sub, "faces"), "face")
+        v = faces_arr["v"] if faces_arr is not None and "v" in faces_arr.dtype.names \
+            else np.zeros((0, 3), np.int64)
+        v = np.where(v == ABSENT_INT, 0, v).reshape(len(v), -1)
+        if v.shape[1] < 3:
+            v = np.concatenate([v, np.zeros((len(v), 3 - v.shape[1]), np.int64)], axis=1)
+        op = sub.get("@operationtype", "triangle_list")
+        faces, primitive = _faces(v, op)
+        material = sub.get("@material", "")
+        if material not in names:
+            names[material] = len(materials)
+            materials.append(Material(material))
+        ba = first(data, "boneassignments") if uses_shared else first(sub, "boneassignments")
+        mesh = Mesh(
+            name=subnames.get(i) or f"submesh{i}",
+            positions=_column_or(vd, "position", n, 3),
+            faces=faces, primitive=primitive,
+            normals=vd["normal"][:, :3] if "normal" in vd else None,
+            texcoords=[_uv(t) for t in vd["texcoords"]],
+            tangents=np.nan_to_num(vd["tangent"]) if "tangent" in vd else None,
+            bitangents=np.nan_to_num(vd["binormal"]) if "binormal" in vd else None,
+            colors=[_rgba(vd[k]) for k in ("colour_diffuse", "colour_specular") if k in vd],
+            material=names[material],
+            skin=_skin(records(ba, "vertexboneassignment"), n, bone_index),
+            metadata={"shared_geometry": uses_shared, "operationtype": op,
+                      "colour_sets": [k for k in ("colour_diffuse", "colour_specular")
+                                      if k in vd]})
+        meshes.append(mesh)
+    animations = _poses_and_animations(data, meshes)
+    scene = Scene(meshes=meshes, materials=materials, animations=animations,
+                  nodes=[Node(_name(doc, ".mesh.xml"), meshes=list(range(len(meshes))))])
+    if skel is not None:
+        scene.skeletons = skel.skeletons
+        scene.animations += skel.animations
+    link = first(data, "skeletonlink")
+    if link is not None:
+        scene.metadata["skeletonlink"] = link.get("@name")
+    return scene
+
+
+def _column_or(vd: dict, name: str, n: int, width: int) -> np.ndarray:
+    if name in vd:
+        return np.nan_to_num(vd[name][:, :width])
+    return np.zeros((n, width))
+
+
+def _targets(data: dict, target, index, meshes) -> list[int]:
+    """The scene meshes a pose or track target drives."""
+    if target == "mesh":
+        return [i for i, m in enumerate(meshes) if m.metadata["shared_geometry"]]
+    return [index] if index is not None and 0 <= index < len(meshes) else []
+
+
+def _poses_and_animations(data: dict, meshes: list[Mesh]) -> list[Animation]:
+    """Poses become relative morph targets of the meshes they drive; pose tracks weight
+    them per keyframe, morph tracks add one absolute target per keyframe."""
+    poses = items(first(data, "poses"), "pose")
+    animations = []
+    slot = {}                     # (pose, mesh) -> morph target index
+    for p, pose in enumerate(poses):
+        offsets = records(pose, "poseoffset")
+        for m in _targets(data, pose.get("@target"), number(pose, "index", 0), meshes):
+            mesh = meshes[m]
+            delta = np.zeros((mesh.num_vertices, 3))
+            normals = None
+            if offsets is not None and len(offsets):
+                idx = offsets["index"]
+                ok = (idx >= 0) & (idx < mesh.num_vertices)
+                delta[idx[ok]] = np.nan_to_num(offsets["offset"][ok])
+                if "normal" in offsets.dtype.names and not np.isnan(offsets["normal"]).all() \
+                        and mesh.normals is not None:
+                    normals = mesh.normals.astype(np.float64).copy()
+                    given = ok & ~np.isnan(offsets["normal"]).any(axis=1)
+                    normals[idx[given]] = offsets["normal"][given]
+            slot[(p, m)] = len(mesh.morph_targets)
+            mesh.morph_targets.append(MorphTarget(pose.get("@name") or f"pose{p}", delta,
+                                                  normals, relative=True))
+    for a, anim in enumerate(items(first(data, "animations"), "animation")):
+        channels = []
+        for track in items(first(anim, "tracks"), "track"):
+            keyframes = items(first(track, "keyframes"), "keyframe")
+            times = np.array([_float(k.get("@time")) for k in keyframes], np.float64)
+            for m in _targets(data, track.get("@target"), number(track, "index", 0), meshes):
+                mesh = meshes[m]
+                if track.get("@type") == "pose":
+                    weights = np.zeros((len(keyframes), len(mesh.morph_targets)), np.float32)
+                    for k, kf in enumerate(keyframes):
+                        refs = records(kf, "poseref")
+                        for pi, inf in zip(refs["poseindex"].tolist() if refs is not None else (),
+                                           refs["influence"].tolist() if refs is not None and
+                                           "influence" in refs.dtype.names else ()):
+                            if (pi, m) in slot:
+                                weights[k, slot[(pi, m)]] = 1.0 if inf != inf else inf
+                    channels.append(MorphChannel(m, times, weights=weights))
+                else:                       # morph: absolute positions per keyframe
+                    first_target = len(mesh.morph_targets)
+                    for k, kf in enumerate(keyframes):
+                        pos = records(kf, "position")
+                        p = np.nan_to_num(pos["position"]) if pos is not None and len(pos) \
+                            else mesh.positions.astype(np.float64)
+                        nrm = records(kf, "normal")
+                        mesh.morph_targets.append(MorphTarget(
+                            f"{anim.get('@name', a)}/{k}", p[:mesh.num_vertices],
+                            np.nan_to_num(nrm["normal"]) if nrm is not None and len(nrm)
+                            else None))
+                    channels.append(MorphChannel(m, times, targets=np.arange(
+                        first_target, first_target + len(keyframes))))
+        if channels:
+            animations.append(Animation(anim.get("@name", ""), _float(anim.get("@length")),
+                                        channels))
+    return animations
+
+
+# -- scene -> Ogre --------------------------------------------------------------------------------
+
+def axis_angles(quaternions) -> tuple[np.ndarray, np.ndarray]:
+    """Unit quaternions xyzw -> (angles in radians, unit axes); no rotation is angle 0 about x."""
+    q = np.asarray(quaternions, np.float64).reshape(-1, 4)
+    q = q / np.maximum(np.linalg.norm(q, axis=-1, keepdims=True), 1e-300)
+    q = np.where(q[:, 3:] < 0, -q, q)
+    s = np.linalg.norm(q[:, :3], axis=-1)
+    angle = 2 * np.arctan2(s, q[:, 3])
+    axis = np.divide(q[:, :3], s[:, None], out=np.tile([1.0, 0, 0], (len(q), 1)),
+                     where=s[:, None] > 1e-12)
+    return angle, axis
+
+
+def _inverse_quaternions(q):
+    q = np.asarray(q, np.float64)
+    return q * np.array([-1, -1, -1, 1])
+
+
+def _table(b, columns: dict) -> np.ndarray:
+    """A record array of the columns, in the grammar's field order."""
+    n = len(next(iter(columns.values()))) if columns else 0
+    order = []
+    for f in b.fields:
+        order += [k for k in columns if k == f.name or (f.repeat and k.startswith(f.name + "_"))]
+    out = np.zeros(n, [(k, np.asarray(columns[k]).dtype, np.asarray(columns[k]).shape[1:])
+                       for k in order])
+    for k in order:
+        out[k] = columns[k]
+    return out
+
+
+def _grammar(fmt):
+    from modelgram.runtime import registry
+    return registry.get(fmt).grammar
+
+
+def from_scene(scene: Scene, format: str = "ogre_mesh", name: str | None = None) -> Document:
+    if format == "ogre_skeleton":
+        return _skeleton_from_scene(scene)
+    if format != "ogre_mesh":
+        raise ModelgramError(f"modelgram.runtime.scene.ogre writes ogre_mesh and ogre_skeleton, "
+                             f"not {format}")
+    return _mesh_from_scene(scene, name)
+
+
+def _mesh_from_scene(scene: Scene, name: str | None) -> Document:
+    g = _grammar("ogre_mesh")
+    vb, fb = g.binding("vertexbuffer", "vertex"), g.binding("faces", "face")
+    ba = g.binding("boneassignments", "vertexboneassignment")
+    if not scene.meshes:                         # the DTD's submeshes needs a submesh
+        raise BuildError("the scene has no meshes to write as an Ogre mesh (save a skeleton "
+                         "as .skeleton.xml)", path="/meshes")
+    subs, poses, tracks_by_anim = [], [], {}
+    pose_of = {}                                 # (mesh, morph target) -> pose index
+    for i, mesh in enumerate(scene.meshes):
+        n = mesh.num_vertices
+        cols = {"position": np.asarray(mesh.positions, np.float64)}
+        flags = {"@positions": "true"}
+        if mesh.normals is not None:
+            cols["normal"] = np.asarray(mesh.normals, np.float64)
+            flags["@normals"] = "true"
+        if mesh.tangents is not None:
+            cols["tangent"] = np.asarray(mesh.tangents, np.float64)
+            flags["@tangents"] = "true"
+            if cols["tangent"].shape[1] == 4:
+                flags["@tangent_dimensions"] = "4"
+        if mesh.bitangents is not None:
+            cols["binormal"] = np.asarray(mesh.bitangents, np.float64)
+            flags["@binormals"] = "true"
+        sets = mesh.metadata.get("colour_sets") or ["colour_diffuse", "colour_specular"]
+        for key, colour in zip(sets, mesh.colors[:2]):
+            cols[key] = np.asarray(colour, np.float64)
+            flags["@colours_" + key[len("colour_"):]] = "true"   # colours_diffuse, as the DTD
+        for k, uv in enumerate(mesh.texcoords[:8]):
+            t = np.asarray(uv, np.float64).copy()
+            t[:, 1] = 1 - t[:, 1]               # back to Ogre's top-left origin
+            cols[f"texcoord_{k}"] = t
+            flags[f"@texture_coord_dimensions_{k}"] = f"float{t.shape[1]}"
+        if mesh.texcoords:
+            flags["@texture_coords"] = str(min(len(mesh.texcoords), 8))
+        faces, op = _scene_faces(mesh)
+        material = scene.materials[mesh.material].name if mesh.material is not None and \
+            mesh.material < len(scene.materials) else "BaseWhite"
+        sub = {"@material": material, "@usesharedvertices": "false",
+               "@use32bitindexes": "true" if n > 65535 else "false", "@operationtype": op,
+               "faces": [{"face": _table(fb, {"v": faces})}],
+               "geometry": [{"vertexbuffer": [{**flags, "vertex": _table(vb, cols)}]}]}
+        if mesh.skin is not None:
+            j, w = np.asarray(mesh.skin.joints), np.asarray(mesh.skin.weights, np.float64)
+            vi, slot = np.nonzero(w > 0)
+            sub["boneassignments"] = [{"vertexboneassignment": _table(ba, {
+                "vertexindex": vi.astype(np.int64), "boneindex": j[vi, slot].astype(np.int64),
+                "weight": w[vi, slot]})}]
+        subs.append(sub)
+        for t, target in enumerate(mesh.morph_targets):
+            if not target.relative:
+                continue
+            delta = np.asarray(target.positions, np.float64)
+            moved = np.flatnonzero(np.any(delta != 0, axis=1))
+            pb = g.binding("pose", "poseoffset")
+            normals = np.full((len(moved), 3), np.nan) if target.normals is None else \
+                np.asarray(target.normals, np.float64)[moved]
+            pose_of[(i, t)] = len(poses)
+            poses.append({"@target": "submesh", "@index": str(i), "@name": target.name,
+                          "poseoffset": _table(pb, {"index": moved.astype(np.int64),
+                                                    "offset": delta[moved], "normal": normals})})
+    data: dict = {"submeshes": [{"submesh": subs}]}
+    if scene.skeletons:
+        base = name[:-len(".mesh")] if name and name.endswith(".mesh") else (name or "model")
+        data["skeletonlink"] = [{"@name": f"{base}.skeleton"}]
+    named = [(i, m.name) for i, m in enumerate(scene.meshes) if m.name != f"submesh{i}"]
+    if named:
+        data["submeshnames"] = [{"submeshname": [{"@name": nm, "@index": str(i)}
+                                                 for i, nm in named]}]
+    if poses:
+        data["poses"] = [{"pose": poses}]
+    animations = _morph_animations(scene, g, pose_of)
+    if animations:
+        data["animations"] = [{"animation": animations}]
+    doc = Document("ogre_mesh", data)
+    if scene.skeletons:
+        doc.meta["companions"] = {f"{base}.skeleton.xml": _skeleton_from_scene(scene)}
+    return doc
+
+
+def _scene_faces(mesh: Mesh) -> tuple[np.ndarray, str]:
+    faces = np.asarray(mesh.faces, np.int64)
+    if mesh.primitive == "points":
+        return faces.reshape(-1, 1)[:, :1], "point_list"
+    if mesh.primitive == "lines":
+        return faces.reshape(-1, 2), "line_list"
+    if mesh.face_sizes is not None:             # polygons: fans of triangles
+        sizes = np.asarray(mesh.face_sizes, np.int64)
+        flat = faces.ravel()
+        fans = np.maximum(sizes - 2, 0)
+        first = np.repeat(np.cumsum(sizes) - sizes, fans)
+        step = np.arange(int(fans.sum())) - np.repeat(np.cumsum(fans) - fans, fans)
+        return np.stack([flat[first], flat[first + step + 1], flat[first + step + 2]], -1), \
+            "triangle_list"
+    if faces.ndim == 2 and faces.shape[1] > 3:   # k-gons: fans
+        tris = [faces[:, [0, j, j + 1]] for j in range(1, faces.shape[1] - 1)]
+        return np.stack(tris, 1).reshape(-1, 3), "triangle_list"
+    return faces.reshape(-1, 3), "triangle_list"
+
+
+def _morph_animations(scene: Scene, g, pose_of) -> list[dict]:
+    pr = g.binding("keyframe", "poseref")
+    out = []
+    for anim in scene.animations:
+        tracks = []
+        for ch in anim.channels:
+            if not isinstance(ch, MorphChannel) or ch.weights is None:
+                continue
+            keyframes = []
+            for k, t in enumerate(np.asarray(ch.times, np.float64).tolist()):
+                w = np.asarray(ch.weights[k], np.float64)
+                live = [j for j in np.flatnonzero(w != 0).tolist() if (ch.mesh, j) in pose_of]
+                keyframes.append({"@time": repr(t), "poseref": _table(pr, {
+                    "poseindex": np.array([pose_of[(ch.mesh, j)] for j in live], np.int64),
+                    "influence": w[live]})})
+            tracks.append({"@target": "submesh", "@index": str(ch.mesh), "@type": "pose",
+                           "keyframes": [{"keyframe": keyframes}]})
+        if tracks:
+            out.append({"@name": anim.name, "@length": repr(float(anim.duration)),
+                        "tracks": [{"track": tracks}]})
+    return out
+
+
+def _skeleton_from_scene(scene: Scene) -> Document:
+    from modelgram.runtime.decode import quaternions_from_matrices, rotations_and_scales
+    if not scene.skeletons:
+        raise ModelgramError("the scene has no skeleton to write as an Ogre skeleton")
+    g = _grammar("ogre_skeleton")
+    sk = scene.skeletons[0]
+    n = len(sk.bones)
+    parents = [b.parent for b in sk.bones]
+    model = np.array([b.bind_matrix for b in sk.bones], np.float64).reshape(n, 4, 4)
+    local = np.array([model[j] if p < 0 else np.linalg.inv(model[p]) @ model[j]
+                      for j, p in enumerate(parents)]).reshape(n, 4, 4)
+    rot, scl = rotations_and_scales(local[:, :3, :3])
+    q = quaternions_from_matrices(rot)
+    angle, axis = axis_angles(q)
+    names = [b.name for b in sk.bones]
+    columns = {"id": np.arange(n, dtype=np.int64), "name": _strings(names),
+               "position": local[:, :3, 3], "rotation_angle": angle, "rotation_axis": axis}
+    if not np.allclose(scl, 1, atol=1e-6):
+        columns["scale"] = scl
+    bones = _table(g.binding("bones", "bone"), columns)
+    pairs = [(names[j], names[p]) for j, p in enumerate(parents) if p >= 0]
+    links = _table(g.binding("bonehierarchy", "boneparent"),
+                   {"bone": _strings([c for c, _ in pairs]),
+                    "parent": _strings([p for _, p in pairs])})
+    data = {"@blendmode": "average", "bones": [{"bone": bones}],
+            "bonehierarchy": [{"boneparent": links}]}
+    kb = g.binding("keyframes", "keyframe")
+    animations = []
+    for anim in scene.animations:
+        tracks = []
+        for ch in anim.channels:
+            if not isinstance(ch, NodeChannel) or ch.target != "bone" or not 0 <= ch.index < n:
+                continue
+            j, times = ch.index, np.asarray(ch.times, np.float64)
+            cols = {"time": times}
+            tr = ch.translations if ch.translations is not None else \
+                np.broadcast_to(local[j, :3, 3], (len(times), 3))
+            cols["translate"] = np.asarray(tr, np.float64) - local[j, :3, 3]
+            rq = np.asarray(ch.rotations, np.float64) if ch.rotations is not None else \
+                np.broadcast_to(q[j], (len(times), 4))
+            a, ax = axis_angles(quaternion_products(
+                np.broadcast_to(_inverse_quaternions(q[j]), rq.shape), rq))
+            cols["rotate_angle"], cols["rotate_axis"] = a, ax
+            if ch.scales is not None:
+                cols["scale"] = np.asarray(ch.scales, np.float64) / np.where(scl[j] == 0, 1, scl[j])
+            tracks.append({"@bone": names[j], "keyframes": [{"keyframe": _table(kb, cols)}]})
+        if tracks:
+            animations.append({"@name": anim.name, "@length": repr(float(anim.duration)),
+                               "tracks": [{"track": tracks}]})
+    if animations:
+        data["animations"] = [{"animation": animations}]
+    return Document("ogre_skeleton", data)
+
+
+def _strings(values) -> np.ndarray:
+    return np.array(list(values), f"U{max((len(v) for v in values), default=1) or 1}")

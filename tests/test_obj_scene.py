@@ -1,0 +1,295 @@
+"""OBJ <-> scene: meshes per object/group/material, welded corners, triangulation of concave
+polygons, smoothing groups, lines and points, materials; and the differential checks against
+assimp (`assimp info -r`) and ufbx on every corpus file."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import modelgram
+from modelgram.runtime.scene import Material, Mesh, Scene, Texture
+from modelgram.runtime.scene import obj as obj_scene
+from tests.conftest import CORPUS, corpus_files
+
+OBJ_FILES = corpus_files("obj", "*.obj")
+
+
+def load_text(tmp_path: Path, text: str, name: str = "m.obj", **files) -> Scene:
+    for fname, body in files.items():
+        (tmp_path / fname.replace("_", ".")).write_text(body)
+    (tmp_path / name).write_text(text)
+    return modelgram.load(tmp_path / name)
+
+
+def plane_area(points: np.ndarray) -> np.ndarray:
+    """Twice-signed area vector of a 3D polygon (Newell), as a 3-vector."""
+    return np.cross(points, np.roll(points, -1, axis=0)).sum(axis=0) / 2
+
+
+# -- triangulation -----------------------------------------------------------------------------
+
+def check_triangulation(positions: np.ndarray, polygon: np.ndarray, triangles: np.ndarray):
+    """A triangulation of a simple polygon: every triangle turns the polygon's way and their
+    areas add up to the polygon's (overlaps or triangles outside would exceed it)."""
+    normal = plane_area(positions[polygon])
+    area = np.linalg.norm(normal)
+    unit = normal / area
+    a, b, c = (positions[triangles[:, k]] for k in range(3))
+    signed = np.cross(b - a, c - a) @ unit / 2
+    assert (signed > -1e-9 * area).all(), "a triangle turns against the polygon"
+    assert signed.sum() == pytest.approx(area, rel=1e-9)
+    assert len(triangles) == len(polygon) - 2
+
+
+def test_concave_corpus_polygon_is_triangulated_correctly():
+    path = CORPUS / "obj" / "assimp" / "concave_polygon.obj"
+    if not path.exists():
+        pytest.skip("corpus file missing")
+    doc = modelgram.read(path)
+    scene = modelgram.load(path)
+    mesh = scene.meshes[0]
+    sizes, index = doc.view("faces")
+    assert sizes.tolist() == [66]               # 64 vertices, two of them twice: a slit ring
+    assert mesh.num_vertices == 64              # one normal for all: scene vertex i is v i+1
+    polygon = index[:, 0]
+    check_triangulation(mesh.positions.astype(np.float64), polygon, mesh.faces)
+    # a fan from the first corner would not do here
+    fan = polygon[np.stack([np.zeros(64, int), np.arange(1, 65), np.arange(2, 66)], axis=1)]
+    with pytest.raises(AssertionError):
+        check_triangulation(mesh.positions.astype(np.float64), polygon, fan)
+
+
+@pytest.mark.parametrize("k", [5, 8, 13, 40])
+def test_star_and_comb_polygons(k):
+    t = np.linspace(0, 2 * np.pi, 2 * k, endpoint=False)
+    r = np.where(np.arange(2 * k) % 2, 0.3, 1.0)             # a star: every other corner reflex
+    star = np.stack([r * np.cos(t), r * np.sin(t), np.zeros_like(t)], axis=1)
+    x = np.repeat(np.arange(k + 1), 2)[1:-1].astype(float)   # a comb: teeth up, gaps down
+    comb = np.concatenate([np.stack([x, np.tile([0, 3.0], k), np.zeros(2 * k)], axis=1),
+                           [[k, -1, 0], [0, -1, 0]]])
+    for shape in (star, comb, star[::-1], star[:, [2, 0, 1]] + [0.5, 7, -3]):
+        tri = obj_scene.ear_clip(obj_scene._plane_coords(shape[None])[0])
+        check_triangulation(shape, np.arange(len(shape)), np.array(tri))
+
+
+def test_convex_polygons_are_fanned_and_mixed_sizes_keep_their_order(tmp_path):
+    scene = load_text(tmp_path, "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\n"
+                                "s 1\nf 1 2 3 4\nf 2 5 6\nf 2 5 6 3\n")
+    mesh = scene.meshes[0]
+    assert mesh.faces.tolist() == [[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 4, 5], [1, 5, 2]]
+    polys = modelgram.load(tmp_path / "m.obj").meshes[0]
+    assert polys.num_faces == 5
+    kept = obj_scene.to_scene(modelgram.read(tmp_path / "m.obj"), triangulate_polygons=False)
+    assert kept.meshes[0].primitive == "polygons" and kept.meshes[0].face_sizes.tolist() == [4, 3, 4]
+
+
+# -- vertices, normals, groups -----------------------------------------------------------------
+
+def test_corners_are_welded_only_where_they_agree(tmp_path):
+    cube = CORPUS / "obj" / "tinyobjloader" / "cube-vertex-w-component.obj"
+    doc = modelgram.read(cube)
+    scene = modelgram.load(cube)
+    sizes, index = doc.view("faces")
+    triplets = {tuple(r) for r in index.tolist()}
+    assert sum(m.num_vertices for m in scene.meshes) <= len(index)
+    for m in scene.meshes:                          # no two scene vertices share a triplet
+        rows = np.concatenate([m.positions, m.texcoords[0] if m.texcoords else
+                               np.zeros((m.num_vertices, 0))], axis=1)
+        assert len(np.unique(rows, axis=0)) == m.num_vertices or m.normals is not None
+    assert len(triplets) >= max(m.num_vertices for m in scene.meshes)
+
+
+def test_smoothing_groups_decide_generated_normals(tmp_path):
+    # two quads meeting at a right angle along x = 1
+    body = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 1 0 -1\nv 1 1 -1\n"
+    smooth = load_text(tmp_path, body + "s 1\nf 1 2 3 4\nf 2 5 6 3\n").meshes[0]
+    assert smooth.num_vertices == 6                  # shared edge vertices are shared
+    shared = smooth.normals[1]                  # between the two faces' normals
+    assert shared[0] > 0.1 and shared[2] > 0.1 and abs(shared[1]) < 1e-6
+    assert np.allclose(smooth.normals[[0, 3]], [0, 0, 1]) and np.allclose(smooth.normals[4:], [1, 0, 0])
+    flat = load_text(tmp_path, body + "s off\nf 1 2 3 4\nf 2 5 6 3\n").meshes[0]
+    assert flat.num_vertices == 8                    # each face its own vertices
+    first_quad, second_quad = flat.faces[:2].ravel(), flat.faces[2:].ravel()
+    assert np.allclose(flat.normals[first_quad], [0, 0, 1])
+    assert np.allclose(flat.normals[second_quad], [1, 0, 0])
+    split = load_text(tmp_path, body + "s 1\nf 1 2 3 4\ns 2\nf 2 5 6 3\n").meshes[0]
+    assert split.num_vertices == 8
+    given = load_text(tmp_path, body + "vn 0 1 0\ns off\nf 1//1 2//1 3//1 4//1\n").meshes[0]
+    assert np.allclose(given.normals, [0, 1, 0])     # vn wins over smoothing
+
+
+def test_meshes_per_object_group_material_and_primitive(tmp_path):
+    text = ("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n"
+            "o first\ng a\nusemtl red\nf 1 2 3\nusemtl blue\nf 1 2 3\ng b\nf 1 2 3\nl 1 2 3\np 1 2\n"
+            "o second\nusemtl red\nf 1/1 2/1 3/1\n")
+    scene = load_text(tmp_path, text, m_mtl="newmtl red\nKd 1 0 0\nd 0.5\nmap_Kd -s 2 2 red.png\n"
+                                            "newmtl blue\nKd 0 0 1\nNs 20\n")
+    summary = [(m.name, m.primitive, scene.materials[m.material].name, m.num_faces)
+               for m in scene.meshes]
+    assert summary == [("first a", "triangles", "red", 1), ("first a", "triangles", "blue", 1),
+                       ("first b", "triangles", "blue", 1), ("first b", "lines", "blue", 2),
+                       ("first b", "points", "blue", 2), ("second", "triangles", "red", 1)]
+    red = scene.materials[0]
+    assert red.diffuse == (1, 0, 0, 0.5) and red.opacity == 0.5
+    assert red.textures[0].path == "red.png" and red.textures[0].options == {"-s": ["2", "2"]}
+    assert scene.materials[1].shininess == 20
+    assert scene.meshes[-1].texcoords[0].tolist() == [[0, 0]] * 3
+
+
+def test_vertex_colours_and_point_clouds(tmp_path):
+    scene = load_text(tmp_path, "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nf 1 2 3\n")
+    assert scene.meshes[0].colors[0].tolist() == [[1, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 1]]
+    cloud = load_text(tmp_path, "v 0 0 0\nv 1 0 0\n")
+    assert [(m.primitive, m.num_vertices) for m in cloud.meshes] == [("points", 2)]
+
+
+def test_bad_elements_are_dropped_not_fatal(tmp_path):
+    scene = load_text(tmp_path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\nf 1 2\nf 1 2 3\nf 0 1 2\n")
+    assert scene.meshes[0].num_faces == 1
+    assert scene.meshes[0].metadata["dropped_elements"] == 3
+
+
+# -- scene -> OBJ + MTL ------------------------------------------------------------------------
+
+def test_scene_to_obj_and_mtl_and_back(tmp_path):
+    mesh = Mesh("quad", positions=[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]],
+                faces=[[0, 1, 2], [0, 2, 3]], normals=[[0, 0, 1]] * 4,
+                texcoords=[np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float32)], material=0)
+    lines = Mesh("edge", positions=[[0, 0, 1], [1, 0, 1]], faces=[[0, 1]], primitive="lines")
+    scene = Scene(meshes=[mesh, lines], materials=[Material(
+        "paint", diffuse=(0.5, 0.25, 1, 1), shininess=12.5,
+        textures=[Texture("tex/paint.png", "diffuse"), Texture("n.png", "normal")])])
+    modelgram.save(scene, tmp_path / "out.obj")
+    assert (tmp_path / "out.mtl").exists()
+    mtl = (tmp_path / "out.mtl").read_text()
+    assert mtl == "newmtl paint\nKd 0.5 0.25 1\nNs 12.5\nmap_Kd tex/paint.png\nnorm n.png\n"
+    back = modelgram.load(tmp_path / "out.obj")
+    assert [(m.name, m.primitive, m.num_faces, m.num_vertices) for m in back.meshes] == \
+        [("quad", "triangles", 2, 4), ("edge", "lines", 1, 2)]
+    assert np.allclose(back.meshes[0].positions, mesh.positions)
+    assert np.allclose(back.meshes[0].texcoords[0], mesh.texcoords[0])
+    assert back.materials[0].diffuse == (0.5, 0.25, 1, 1)
+    assert modelgram.validate(tmp_path / "out.obj").ok
+
+
+def test_corpus_scene_round_trip_keeps_geometry(tmp_path):
+    for path in OBJ_FILES:
+        if "broken" in path.parts:
+            continue
+        scene = modelgram.load(path)
+        out = tmp_path / (path.stem + ".obj")
+        modelgram.save(scene, out)
+        again = modelgram.load(out)
+        got = [(m.primitive, m.num_faces, m.num_vertices) for m in again.meshes]
+        assert got == [(m.primitive, m.num_faces, m.num_vertices) for m in scene.meshes], path
+        for a, b in zip(scene.meshes, again.meshes):
+            assert np.allclose(a.positions, b.positions, equal_nan=True), path
+
+
+# -- differential: assimp and ufbx -------------------------------------------------------------
+
+def assimp_counts(path: Path) -> dict | None:
+    if shutil.which("assimp") is None:
+        pytest.skip("the assimp command line tool (assimp-utils) is not installed")
+    out = subprocess.run(["assimp", "info", str(path), "-r"], capture_output=True, text=True,
+                         errors="replace", timeout=60).stdout
+    found = dict(re.findall(r"^(Meshes|Faces|Materials|Vertices):\s+(\d+)", out, re.MULTILINE))
+    return {k.lower(): int(v) for k, v in found.items()} if found else None
+
+
+# Where a reader disagrees with us, and why (spec_notes/obj.md, "Differential checks").
+ASSIMP_MESHES = {       # assimp keeps points, lines and faces of one group in one mesh
+    "testmixed.obj": 1, "blender_340_line_point_0_obj.obj": 1,
+    # ... reads 2-corner faces as lines, where we drop them
+    "invalid-face-definition.obj": 2,
+    # ... and makes a mesh for a usemtl run with no faces, or for a group's lone usemtl
+    "segment.obj": 3, "cube_usemtl.obj": 4,
+}
+ASSIMP_UNREADABLE = {"malformed.obj", "empty.obj", "invalid-relative-vertex-index.obj",
+                     "issue-140-zero-face-idx.obj", "leading-decimal-dot-issue-201.obj",
+                     "pbr-mat-ext.obj", "box_UTF16BE.obj"}
+ASSIMP_FACES = {        # assimp reads "f 1 2" (2 corners) as a line; we drop it (< 3)
+    "invalid-face-definition.obj": 2, "point_cloud.obj": 0}
+
+
+def ours(path: Path) -> dict:
+    doc = modelgram.read(path)
+    scene = obj_scene.to_scene(doc, triangulate_polygons=False)
+    undefined = {m.name for m in scene.materials if m.properties.get("undefined")}
+    return {"meshes": len(scene.meshes), "faces": sum(m.num_faces for m in scene.meshes),
+            "library": len(obj_scene._materials(doc)), "undefined": len(undefined),
+            "materials": len(scene.materials)}
+
+
+@pytest.mark.parametrize("path", OBJ_FILES, ids=lambda p: str(p).split("corpus/")[1])
+def test_counts_agree_with_assimp(path: Path):
+    theirs = assimp_counts(path)
+    if path.name in ASSIMP_UNREADABLE:
+        assert theirs is None or theirs.get("meshes", 0) == 0
+        return
+    assert theirs is not None, "assimp reads this file"
+    mine = ours(path)
+    assert theirs["meshes"] == ASSIMP_MESHES.get(path.name, mine["meshes"])
+    assert theirs["faces"] == ASSIMP_FACES.get(path.name, mine["faces"])
+    # assimp lists every library material, each undefined name used, and its default
+    # (and none at all when it found no mesh)
+    expected = mine["library"] + mine["undefined"] + 1 if theirs["meshes"] else 0
+    assert theirs["materials"] == expected
+
+
+# ufbx 0.0.5 segfaults when a freed or collected scene is touched again (pytest's failure
+# report walks the locals): it runs in a child process, one for all corpus files.
+UFBX_SCRIPT = """
+import json, sys
+import ufbx
+out = {}
+for path in sys.argv[1:]:
+    try:
+        scene = ufbx.load_file(path)
+    except Exception as e:
+        out[path] = None
+        continue
+    with scene:
+        out[path] = {"meshes": len(scene.meshes), "faces": sum(m.num_faces for m in scene.meshes)}
+print(json.dumps(out), flush=True)
+import os
+os._exit(0)                 # its interpreter teardown crashes too
+"""
+
+
+@pytest.fixture(scope="module")
+def ufbx_counts() -> dict:
+    import importlib.util
+    import json
+    import sys
+    if importlib.util.find_spec("ufbx") is None:
+        pytest.skip("ufbx (PyPI) is not installed")
+    run = subprocess.run([sys.executable, "-c", UFBX_SCRIPT, *map(str, OBJ_FILES)],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    return json.loads(run.stdout)
+
+
+UFBX_UNREADABLE = {"empty.obj", "number_formats.obj", "catmark_torus_creases0.obj",
+                   "invalid-relative-vertex-index.obj", "smoothing-group-two-squares.obj",
+                   "synthetic_missing_position_fail_0_obj.obj"}
+UFBX_FACES = {          # ufbx keeps faces we drop: index 0 read as absent, 2-corner faces
+    "malformed.obj": 6, "issue-140-zero-face-idx.obj": 2, "invalid-face-definition.obj": 2,
+    "box_UTF16BE.obj": 0,   # ufbx reads no UTF-16
+    "point_cloud.obj": 0}   # ufbx makes no point mesh of loose vertices
+
+
+@pytest.mark.parametrize("path", OBJ_FILES, ids=lambda p: str(p).split("corpus/")[1])
+def test_counts_agree_with_ufbx(path: Path, ufbx_counts):
+    theirs = ufbx_counts[str(path)]
+    if theirs is None:
+        assert path.name in UFBX_UNREADABLE, "ufbx reads this file"
+        return
+    assert path.name not in UFBX_UNREADABLE
+    assert theirs["faces"] == UFBX_FACES.get(path.name, ours(path)["faces"])
