@@ -14,7 +14,7 @@ import numpy as np
 from hypothesis import strategies as st
 
 from modelgram.runtime.lines import (
-    COLOR, FILES, FLOATS, FORM_SLOTS, FORMS, INT, MAP, NAME, NAMES, SMOOTHING, TEXT,
+    COLOR, FILES, FLOATS, FORM_SLOTS, FORMS, INDEX, INT, MAP, NAME, NAMES, SMOOTHING, TEXT,
     LineGrammar, Numbers, References, Statement, format_number,
 )
 
@@ -51,7 +51,8 @@ def _args(grammar: LineGrammar, stmt: Statement):
             lambda o: st.lists(_finite, min_size=grammar.map_options[o][0],
                                max_size=grammar.map_options[o][1]).map(
                 lambda xs, o=o: f"{o} " + " ".join(map(format_number, xs))))
-        return st.tuples(st.lists(options, max_size=2), _name).map(
+        # a file name that reads as a number would be an option's value: real ones have a suffix
+        return st.tuples(st.lists(options, max_size=2), _name.map(lambda n: n + ".png")).map(
             lambda t: " ".join([*t[0], t[1]]))
     raise ValueError(kind)
 
@@ -78,23 +79,39 @@ def documents(draw, grammar: LineGrammar, max_items: int = 12, max_rows: int = 6
             form = draw(st.sampled_from(forms))
             sizes = draw(st.lists(st.integers(stmt.min_corners, stmt.min_corners + 3),
                                   min_size=1, max_size=max_rows))
-            index = np.zeros((sum(sizes), 3), np.int64)
+            index = np.zeros((sum(sizes), 3), INDEX)
             for slot in FORM_SLOTS[form]:
                 n = counts[stmt.streams[slot]]
                 picks = draw(st.lists(st.integers(1, n), min_size=len(index), max_size=len(index)))
                 relative = draw(st.lists(st.booleans(), min_size=len(index), max_size=len(index)))
                 index[:, slot] = [p - n - 1 if r else p for p, r in zip(picks, relative)]
             items.append({"keyword": stmt.keyword, "form": form,
-                          "sizes": np.array(sizes, np.int64), "index": index})
+                          "sizes": np.array(sizes, np.int32), "index": index})
         else:
-            if stmt.section or not any(s.section for s in grammar.statements) or any(
-                    it["keyword"] in {s.keyword for s in grammar.statements if s.section}
-                    for it in items):
+            openers = {s.keyword for s in grammar.statements if getattr(s, "section", False)}
+            if stmt.section or not openers or any(it["keyword"] in openers for it in items):
                 items.append({"keyword": stmt.keyword, "args": draw(_args(grammar, stmt))})
     if draw(st.booleans()):
         items.insert(draw(st.integers(0, len(items))),
                      {"keyword": grammar.comment, "args": " " + draw(_name)})
-    return {"statements": items}
+    return {"statements": merge_runs(items)}
+
+
+def merge_runs(items: list[dict]) -> list[dict]:
+    """Adjacent bulk items of one keyword and shape, as a parse reads them: one item."""
+    out: list[dict] = []
+    for it in items:
+        prev = out[-1] if out else None
+        if prev and prev["keyword"] == it["keyword"] and "values" in it and "values" in prev \
+                and prev["values"].shape[1] == it["values"].shape[1]:
+            prev["values"] = np.vstack([prev["values"], it["values"]])
+        elif prev and prev["keyword"] == it["keyword"] and "index" in it and "index" in prev \
+                and prev["form"] == it["form"]:
+            prev["sizes"] = np.concatenate([prev["sizes"], it["sizes"]])
+            prev["index"] = np.concatenate([prev["index"], it["index"]])
+        else:
+            out.append(dict(it))
+    return out
 
 
 _gap = st.sampled_from([" ", "  ", "\t", " \t"])

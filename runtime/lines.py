@@ -318,8 +318,10 @@ def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword
     """`translation` turns slashes and the `keyword`'s letters (left in place) into spaces."""
     arr = np.frombuffer(region, np.uint8)
     tok = _tokens(arr)
-    if keyword:                     # the keywords are still there: they are not corners
-        tok = tok[arr[tok] != keyword[0]]
+    if keyword:                     # the keywords are still there (each line's first token)
+        heads = at + 1
+        j = np.minimum(np.searchsorted(heads, tok), max(len(heads) - 1, 0))
+        tok = tok[heads[j] != tok] if len(heads) else tok
     ntok = len(tok)
     first = np.searchsorted(tok, at)
     corners = np.diff(np.append(first, ntok))
@@ -814,7 +816,9 @@ def _rerender(grammar, meta, j: int, item: dict, newline: str) -> bytes | None:
             return None
         offs = np.concatenate(([0], np.cumsum(before["sizes"])))
         diff = (new != old).any(axis=1)
-        changed = np.add.reduceat(diff, offs[:-1], dtype=np.int64) > 0 if len(diff) else diff
+        sizes = np.asarray(before["sizes"], np.int64)
+        changed = np.bincount(np.repeat(np.arange(len(sizes)), sizes)[diff],
+                              minlength=len(sizes)) > 0
         row_text = lambda r: render_item({"keyword": item["keyword"], "form": item["form"],
                                           "sizes": before["sizes"][r:r + 1],
                                           "index": new[offs[r]:offs[r + 1]]}, newline)

@@ -24,48 +24,49 @@ STREAMS = ("v", "vt", "vn")
 # ---------------------------------------------------------------------------------------------
 # views: the document's streams as arrays
 
-def _stream(doc: Document, keyword: str) -> np.ndarray:
+def _stream(doc: Document, keyword: str, width: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """All records of `keyword` as one array, short ones padded with 0 (to `width` columns if
+    given), and each record's own count of numbers."""
     parts = [np.asarray(it["values"], np.float64) for it in doc.data["statements"]
              if it.get("keyword") == keyword and "values" in it]
-    if not parts:
-        return np.zeros((0, 0))
-    width = max(p.shape[1] for p in parts)
-    if all(p.shape[1] == width for p in parts):
-        return np.concatenate(parts) if len(parts) > 1 else parts[0]
-    out = np.full((sum(len(p) for p in parts), width), np.nan)
+    parts = [p.reshape(len(p), -1) for p in parts]
+    widest = max((p.shape[1] for p in parts), default=0)
+    width = widest if width is None else width
+    counts = np.concatenate([np.full(len(p), p.shape[1]) for p in parts]) if parts else np.zeros(0, int)
+    if len(parts) == 1 and widest == width:
+        return parts[0], counts
+    out = np.zeros((int(sum(len(p) for p in parts)), width))
     at = 0
     for p in parts:
-        out[at:at + len(p), :p.shape[1]] = p
+        k = min(width, p.shape[1])
+        out[at:at + len(p), :k] = p[:, :k]
         at += len(p)
-    return out
+    return out, counts
 
 
 def positions(doc):
-    v = _stream(doc, "v")
-    return v[:, :3] if v.size else np.zeros((0, 3))
+    return _stream(doc, "v", 3)[0]
 
 
 def colors(doc):
     """(n, 4) RGBA for `v x y z r g b [a]`; NaN rows for vertices without; None when none has."""
-    v = _stream(doc, "v")
-    if v.shape[1] < 6:
+    v, counts = _stream(doc, "v")
+    if not (counts >= 6).any():
         return None
     out = np.full((len(v), 4), np.nan)
-    out[:, :3] = v[:, 3:6]
-    out[:, 3] = v[:, 6] if v.shape[1] > 6 else 1.0
-    out[np.isnan(v[:, 3])] = np.nan
-    out[~np.isnan(v[:, 3]) & np.isnan(out[:, 3]), 3] = 1.0
+    has = counts >= 6
+    out[has, :3] = v[has, 3:6]
+    out[has, 3] = np.where(counts[has] >= 7, v[has, 6] if v.shape[1] > 6 else 1.0, 1.0)
     return out
 
 
 def texcoords(doc):
-    vt = _stream(doc, "vt")
-    return np.nan_to_num(vt, nan=0.0) if vt.size else np.zeros((0, 2))
+    vt, counts = _stream(doc, "vt")
+    return vt if len(vt) else np.zeros((0, 2))
 
 
 def normals(doc):
-    vn = _stream(doc, "vn")
-    return vn if vn.size else np.zeros((0, 3))
+    return _stream(doc, "vn", 3)[0]
 
 
 def resolved(doc: Document, keyword: str = "f"):
@@ -374,8 +375,8 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
     # an element with a missing position or too few corners is dropped, as assimp does
     offsets = np.concatenate(([0], np.cumsum(sizes)))
     bad_corner = index[:, 0] < 0
-    bad_face = (np.add.reduceat(bad_corner, offsets[:-1], dtype=np.int64) > 0
-                if len(index) and len(sizes) else np.zeros(len(sizes), bool))
+    bad_face = np.bincount(np.repeat(np.arange(len(sizes)), sizes)[bad_corner],
+                           minlength=len(sizes)) > 0
     bad_face[sizes == 0] = True
     keep = ~bad_face & (sizes >= least)
     dropped = int((~keep).sum())
@@ -430,7 +431,8 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
     if rgba is not None:
         c = rgba[src[:, 0]]
         c[np.isnan(c).any(axis=1)] = (0, 0, 0, 1)         # assimp's colour for uncoloured ones
-        mesh.colors = [c.astype(np.float32)]
+        with np.errstate(over="ignore"):
+            mesh.colors = [c.astype(np.float32)]
     return mesh
 
 

@@ -301,10 +301,13 @@ def _mesh_to_scene(doc: Document) -> Scene:
         faces_arr = records(first(sub, "faces"), "face")
         v = faces_arr["v"] if faces_arr is not None and "v" in faces_arr.dtype.names \
             else np.zeros((0, 3), np.int64)
-        v = np.where(v == ABSENT_INT, 0, v).reshape(len(v), -1)
+        v = np.where(v == ABSENT_INT, 0, v).reshape(len(v), -1) if len(v) else \
+            np.zeros((0, 3), np.int64)
         if v.shape[1] < 3:
             v = np.concatenate([v, np.zeros((len(v), 3 - v.shape[1]), np.int64)], axis=1)
         op = sub.get("@operationtype", "triangle_list")
+        if faces_arr is None and op in _UNINDEXED:
+            v = _in_order(op, n)
         faces, primitive = _faces(v, op)
         material = sub.get("@material", "")
         if material not in names:
@@ -336,6 +339,25 @@ def _mesh_to_scene(doc: Document) -> Scene:
     if link is not None:
         scene.metadata["skeletonlink"] = link.get("@name")
     return scene
+
+
+# Ogre 1.12 reads no faces for these (XMLMeshSerializer: readFaces = false) and draws the
+# vertices in order; its converter then writes no <faces> (OGRE_FACES_MISSING).
+_UNINDEXED = ("point_list", "line_list", "line_strip")
+
+
+def _in_order(op: str, n: int) -> np.ndarray:
+    """Face records of an unindexed submesh: the vertices in order."""
+    k = np.arange(n, dtype=np.int64)
+    if op == "line_list":
+        k = k[:n - n % 2].reshape(-1, 2)
+        return np.concatenate([k, np.zeros((len(k), 1), np.int64)], axis=1)
+    if op == "line_strip":                      # first record v1 v2, then one vertex each
+        if n < 2:
+            return np.zeros((0, 3), np.int64)
+        return np.stack([np.concatenate([[0], k[2:]]), np.concatenate([[1], np.zeros(n - 2, np.int64)]),
+                         np.zeros(n - 1, np.int64)], 1)
+    return np.stack([k, np.zeros(n, np.int64), np.zeros(n, np.int64)], 1)
 
 
 def _column_or(vd: dict, name: str, n: int, width: int) -> np.ndarray:
@@ -462,11 +484,14 @@ def _mesh_from_scene(scene: Scene, name: str | None) -> Document:
     vb, fb = g.binding("vertexbuffer", "vertex"), g.binding("faces", "face")
     ba = g.binding("boneassignments", "vertexboneassignment")
     if not scene.meshes:                         # the DTD's submeshes needs a submesh
-        raise BuildError("the scene has no meshes to write as an Ogre mesh (save a skeleton "
-                         "as .skeleton.xml)", path="/meshes")
+        raise BuildError("the scene has no meshes: an Ogre mesh needs at least one submesh",
+                         path="/meshes")
     subs, poses, tracks_by_anim = [], [], {}
     pose_of = {}                                 # (mesh, morph target) -> pose index
     for i, mesh in enumerate(scene.meshes):
+        if mesh.primitive in ("points", "lines"):
+            mesh = _unindexed(mesh)
+        _check_finite(mesh, i)
         n = mesh.num_vertices
         cols = {"position": np.asarray(mesh.positions, np.float64)}
         flags = {"@positions": "true"}
@@ -535,6 +560,45 @@ def _mesh_from_scene(scene: Scene, name: str | None) -> Document:
     if scene.skeletons:
         doc.meta["companions"] = {f"{base}.skeleton.xml": _skeleton_from_scene(scene)}
     return doc
+
+
+def _unindexed(mesh: Mesh) -> Mesh:
+    """Points and lines with one vertex per index, in order: Ogre 1.12 ignores their faces and
+    draws the vertices in order, older readers use the faces; written so, both agree."""
+    import dataclasses
+    order = np.asarray(mesh.faces, np.int64).ravel()
+
+    def take(a):
+        return None if a is None else np.asarray(a)[order]
+    skin = None if mesh.skin is None else dataclasses.replace(
+        mesh.skin, joints=take(mesh.skin.joints), weights=take(mesh.skin.weights))
+    targets = [dataclasses.replace(t, positions=take(t.positions), normals=take(t.normals))
+               for t in mesh.morph_targets]
+    width = 1 if mesh.primitive == "points" else 2
+    return dataclasses.replace(
+        mesh, positions=take(mesh.positions), normals=take(mesh.normals),
+        faces=np.arange(len(order)).reshape(-1, width), face_sizes=None,
+        texcoords=[take(t) for t in mesh.texcoords], tangents=take(mesh.tangents),
+        bitangents=take(mesh.bitangents), colors=[take(c) for c in mesh.colors],
+        attributes={k: take(a) for k, a in mesh.attributes.items()}, morph_targets=targets,
+        skin=skin)
+
+
+def _check_finite(mesh: Mesh, index: int) -> None:
+    """NaN in the document means an absent attribute: a NaN or infinite value would be
+    written as nothing or as text Ogre cannot read."""
+    arrays = [("positions", mesh.positions), ("normals", mesh.normals),
+              ("tangents", mesh.tangents), ("bitangents", mesh.bitangents)]
+    arrays += [(f"texcoords/{k}", t) for k, t in enumerate(mesh.texcoords)]
+    arrays += [(f"colors/{k}", c) for k, c in enumerate(mesh.colors)]
+    arrays += [(f"morph_targets/{k}/positions", t.positions)
+               for k, t in enumerate(mesh.morph_targets)]
+    if mesh.skin is not None:
+        arrays.append(("skin/weights", mesh.skin.weights))
+    for what, a in arrays:
+        if a is not None and not np.isfinite(np.asarray(a, np.float64)).all():
+            raise BuildError(f"mesh {index} ({mesh.name!r}) has {what} that are not finite; "
+                             "Ogre XML has no spelling for them", path=f"/meshes/{index}/{what}")
 
 
 def _scene_faces(mesh: Mesh) -> tuple[np.ndarray, str]:

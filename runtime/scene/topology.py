@@ -25,6 +25,11 @@ def first_seen_unique(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def vertex_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Area-weighted unit vertex normals of one shape (n, 3) or of a stack of shapes (f, n, 3)
     sharing `faces`; a vertex no face uses gets (0, 0, 0)."""
+    with np.errstate(invalid="ignore", over="ignore"):     # NaN or inf corners give NaN normals
+        return _vertex_normals(positions, faces)
+
+
+def _vertex_normals(positions, faces):
     p = np.asarray(positions, np.float64)
     stack = p.reshape(-1, p.shape[-2], 3)
     faces = np.asarray(faces).reshape(-1, 3)

@@ -1,0 +1,142 @@
+"""Properties of the line engine over OBJ and MTL: documents drawn from the grammar round-trip
+and validate clean; texts spelled any way round-trip byte for byte; any bytes at all either
+parse (and then write back identically) or raise modelgram's own error; the scene mapping and
+validation never raise anything else."""
+
+from __future__ import annotations
+
+import random
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import modelgram
+from modelgram.fuzz.line_strategies import documents, texts
+from modelgram.runtime.document import Document, same_value
+from modelgram.runtime.errors import ModelgramError
+from modelgram.schemas import mtl, obj
+from tests.conftest import corpus_files
+
+SETTINGS = settings(max_examples=150, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+@pytest.mark.parametrize("schema", [obj, mtl], ids=["obj", "mtl"])
+def test_drawn_documents_round_trip_and_validate_clean(schema):
+    @SETTINGS
+    @given(documents(schema.grammar))
+    def check(data):
+        doc = Document(schema.grammar.name, data)
+        raw = modelgram.dumps(doc)
+        again = modelgram.parse(raw, format=schema.grammar.name)
+        assert same_value(again.data, data)
+        assert modelgram.dumps(again) == raw
+        report = modelgram.validate(raw, format=schema.grammar.name)
+        assert report.errors == 0, [f.message for f in report.findings]
+    check()
+
+
+@pytest.mark.parametrize("schema", [obj, mtl], ids=["obj", "mtl"])
+def test_texts_in_any_spelling_round_trip_byte_for_byte(schema):
+    @SETTINGS
+    @given(texts(schema.grammar))
+    def check(raw):
+        doc = modelgram.parse(raw, format=schema.grammar.name)
+        assert modelgram.dumps(doc) == raw
+        canonical = modelgram.dumps(Document(doc.format, doc.data))
+        assert same_value(modelgram.parse(canonical, format=doc.format).data, doc.data)
+    check()
+
+
+@SETTINGS
+@given(documents(obj.grammar))
+def test_drawn_documents_map_to_scenes(data):
+    doc = Document("obj", data)
+    scene = obj_scene().to_scene(doc)
+    positions = doc.view("positions")
+    for mesh in scene.meshes:
+        assert len(mesh.faces) == 0 or mesh.faces.max() < mesh.num_vertices
+        assert np.isin(mesh.positions, positions.astype(np.float32)).all()
+
+
+def obj_scene():
+    from modelgram.runtime.scene import obj as module
+    return module
+
+
+@SETTINGS
+@given(st.binary(max_size=300))
+def test_any_bytes_parse_losslessly_or_fail_cleanly(raw):
+    try:
+        doc = modelgram.parse(raw, format="obj")
+    except ModelgramError as e:
+        assert e.offset is not None or e.line is not None
+        return
+    assert modelgram.dumps(doc) == raw
+    obj_scene().to_scene(doc)
+    modelgram.validate(raw, format="obj")
+
+
+LINES = [b"v 1 2 3", b"v 1 2 3 0.5 0.5 0.5", b"vt 0.5 0.5", b"vn 0 0 1", b"f 1 2 3",
+         b"f 1/1/1 2/2/1 3/3/1", b"f -1 -2 -3", b"f 1//1 2//1", b"l 1 2", b"p 1", b"g a b",
+         b"usemtl x", b"s 1", b"s off", b"o obj", b"# c", b"", b"  ", b"f 1/2/3/4", b"f a b c",
+         b"v 1e999 -nan 1.#IND", b"f 99999999999 1 2", b"v \\", b"vt", b"f 0 0 0", b"\xff\xfe"]
+
+
+@SETTINGS
+@given(st.lists(st.sampled_from(LINES), max_size=40), st.sampled_from([b"\n", b"\r\n"]))
+def test_line_soup_parses_losslessly_or_fails_cleanly(lines, newline):
+    raw = newline.join(lines)
+    try:
+        doc = modelgram.parse(raw, format="obj")
+    except ModelgramError:
+        return
+    assert modelgram.dumps(doc) == raw
+    obj_scene().to_scene(doc)
+    report = modelgram.validate(raw, format="obj")
+    for f in report.findings:
+        assert f.line is not None and f.path.startswith("/statements")
+
+
+@pytest.mark.parametrize("path", [p for p in corpus_files("obj", "*.obj") + corpus_files("obj", "*.mtl")
+                                  if p.stat().st_size < 120_000],
+                         ids=lambda p: str(p).split("corpus/")[1])
+def test_corpus_mutations_and_truncations(path):
+    raw = path.read_bytes()
+    rng = random.Random(path.name)
+    inputs = [raw[:rng.randrange(len(raw) + 1)] for _ in range(20)]
+    for _ in range(40):
+        b = bytearray(raw)
+        for _ in range(rng.randint(1, 8)):
+            if not b:
+                break
+            i = rng.randrange(len(b))
+            b[i] = rng.choice(b"0123456789 /-.\n\r\t#\\efnv" + bytes([rng.randrange(256)]))
+        inputs.append(bytes(b))
+    fmt = "mtl" if path.suffix == ".mtl" else "obj"
+    for data in inputs:
+        try:
+            doc = modelgram.parse(data, format=fmt)
+        except ModelgramError:
+            continue
+        assert modelgram.dumps(doc) == data
+        report = modelgram.validate(data, format=fmt)
+        assert all(f.line is not None for f in report.findings if f.code != "FORMAT_UNKNOWN")
+        if fmt == "obj":
+            obj_scene().to_scene(doc)
+
+
+def test_a_lying_file_costs_no_huge_allocation():
+    import tracemalloc
+    raw = b"v 1 2 3\n" + b"f " + b"2147483647/2147483647/2147483647 " * 3 + b"\n" + \
+        b"v " + b"9" * 100_000 + b" 1 2\n"
+    tracemalloc.start()
+    doc = modelgram.parse(raw, format="obj")
+    obj_scene().to_scene(doc)
+    report = modelgram.validate(raw, format="obj")
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 20 * len(raw) + (8 << 20)
+    assert {f.code for f in report.findings} >= {"OBJ_FACE_INDEX", "OBJ_NONFINITE"}
