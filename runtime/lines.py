@@ -319,9 +319,8 @@ def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword
     arr = np.frombuffer(region, np.uint8)
     tok = _tokens(arr)
     if keyword:                     # the keywords are still there (each line's first token)
-        heads = at + 1
-        j = np.minimum(np.searchsorted(heads, tok), max(len(heads) - 1, 0))
-        tok = tok[heads[j] != tok] if len(heads) else tok
+        j = np.minimum(np.searchsorted(at, tok), max(len(at) - 1, 0))
+        tok = tok[at[j] != tok] if len(at) else tok
     ntok = len(tok)
     first = np.searchsorted(tok, at)
     corners = np.diff(np.append(first, ntok))
@@ -352,6 +351,10 @@ def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword
         form[(n_slash == 1) & (n_pair == 0)] = 1
         form[(n_slash == 2) & (n_pair == 1)] = 2
         form[(n_slash == 2) & (n_pair == 0)] = 3
+        # an empty slot ("1/", "/2", "1///2") is no form either
+        empty = (arr[np.minimum(sp + 1, len(arr) - 1)] <= 32) | (sp + 1 >= len(arr))
+        form[owner[empty]] = -1
+        form[arr[tok] == 47] = -1
         if (form < 0).any():        # "1/" or "1/2/3/4": those lines go one by one
             return np.unique(np.searchsorted(at, tok[form < 0], side="right") - 1)
     values = _fromstring(region.translate(translation), np.int64) if ntok else np.zeros(0, np.int64)
@@ -389,8 +392,8 @@ def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
     for the per-line path."""
     numbers = isinstance(bulk.stmt, Numbers)
     convert = _numbers_chunk if numbers else _references_chunk
-    allowed = _NUMERIC if numbers else _INDEX_CHARS
     keyword = bulk.stmt.keyword.encode()
+    allowed = _NUMERIC if numbers else _INDEX_CHARS | _lut(keyword)   # keywords stay in place
     translation = bytes.maketrans(b"/" + keyword, b" " * (1 + len(keyword)))
     sizes = lines.next[bulk.lines[idx]] - lines.starts[bulk.lines[idx]]
     cuts = np.searchsorted(np.cumsum(sizes), np.arange(_CHUNK_BYTES, int(sizes.sum()), _CHUNK_BYTES))
@@ -402,15 +405,20 @@ def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
         region, at = _gather(lines, bulk.lines[part], keyword, blank=numbers)
         got = convert(region, at) if numbers else convert(region, at, translation, keyword)
         skipped = np.zeros(0, np.int64)
-        if got is None or isinstance(got, np.ndarray):   # set the odd lines aside, retry
-            skipped = _odd_lines(np.frombuffer(region, np.uint8), at, allowed)
-            if isinstance(got, np.ndarray):
-                skipped = np.union1d(skipped, got)
+        for attempt in range(3):          # set the odd lines aside, retry
+            if got is not None and not isinstance(got, np.ndarray):
+                break
+            odd = got if isinstance(got, np.ndarray) else np.zeros(0, np.int64)
+            if attempt == 0:
+                odd = np.union1d(odd, _odd_lines(np.frombuffer(region, np.uint8), at, allowed))
+            fresh = np.setdiff1d(odd, skipped)
+            skipped = np.union1d(skipped, odd)
             got = None
-            if len(skipped) < len(part):
-                region = _blank_lines(region, at, skipped.tolist())
-                got = convert(region, at) if numbers else convert(region, at, translation, keyword)
-        if got is None:
+            if not len(fresh) or len(skipped) >= len(part):
+                break
+            region = _blank_lines(region, at, fresh.tolist())
+            got = convert(region, at) if numbers else convert(region, at, translation, keyword)
+        if got is None or isinstance(got, np.ndarray):
             slow.append(part)
             continue
         counts, sub, vals, forms = got
@@ -532,6 +540,7 @@ def parse(grammar: LineGrammar, data: bytes, fmt_id: str) -> Document:
             located.append(("TEXT_UNKNOWN_STATEMENT", {"keyword": keyword},
                             int(starts[i]) + lead))
     bulks: list[_Bulk] = []
+    per_line = 0                 # bulk lines the vectorised path left to the per-line one
     for k, stmt in enumerate(bulk_stmts):
         idx = np.flatnonzero(kind == k).astype(lines.starts.dtype)
         bulk = _Bulk(stmt, idx)
@@ -557,6 +566,7 @@ def parse(grammar: LineGrammar, data: bytes, fmt_id: str) -> Document:
             body = s[lead + len(stmt.keyword):]
             pieces[r] = _slow_line(bulk, r, body, lead + len(stmt.keyword), 0)
         _merge_slow(bulk, slow_ranks, pieces)
+        per_line += len(slow_ranks)
         for r, spans in bulk.bad.items():
             i = int(idx[r])
             for col, token in spans:
@@ -571,7 +581,8 @@ def parse(grammar: LineGrammar, data: bytes, fmt_id: str) -> Document:
                                      path=_path_of(spans, rows, offset)))
     doc.meta.update(source=None, lines=lines, text=text, encoding=encoding, spans=spans,
                     rows=rows, fingerprints=[fingerprint(s) for s in statements],
-                    findings=findings, size=len(data), newline="\r\n" if lines.crlf else "\n")
+                    findings=findings, size=len(data), newline="\r\n" if lines.crlf else "\n",
+                    per_line=per_line)
     return doc
 
 

@@ -50,6 +50,16 @@ def test_corpus_written_canonically_reads_back_the_same(path: Path):
     assert canonical(again) == canonical(doc)          # canonical style is a fixed point
 
 
+def test_clean_bulk_lines_never_take_the_per_line_path():
+    """The vectorised path is the one a clean file takes (a fallback would be right, but slow)."""
+    for path in OBJ_FILES:
+        if path.name in ("spider.obj", "blender_282_suzanne.obj", "max2009_blob.obj",
+                         "cube_usemtl.obj", "cornell_box.obj", "segment.obj"):
+            assert modelgram.read(path).meta["per_line"] == 0, path
+    doc = parse("v 1 2 3\nv 1 2 3 # why\nf 1 2 3\nf 1/ 2 3\nf 1 2 3\n")
+    assert doc.meta["per_line"] == 2
+
+
 def test_corpus_is_detected_by_content():
     for path in OBJ_FILES:
         if path.stat().st_size > 40:
