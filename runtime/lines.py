@@ -272,9 +272,12 @@ def _gather(lines: Lines, idx: np.ndarray, keyword: bytes, blank: bool = True) -
     return region, at
 
 
-def _tokens(arr: np.ndarray) -> np.ndarray:
+def _tokens(arr: np.ndarray, skip: np.ndarray | None = None) -> np.ndarray:
+    """Where tokens start (a byte above space after one at or below it); not at `skip`."""
     word = arr > 32
     first = word[1:] & ~word[:-1]          # arr[0] is the leading newline
+    if skip is not None and len(skip):
+        first[skip - 1] = False
     return np.flatnonzero(first) + 1
 
 
@@ -317,10 +320,7 @@ def _numbers_chunk(region: bytes, at: np.ndarray):
 def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword: bytes):
     """`translation` turns slashes and the `keyword`'s letters (left in place) into spaces."""
     arr = np.frombuffer(region, np.uint8)
-    tok = _tokens(arr)
-    if keyword:                     # the keywords are still there (each line's first token)
-        j = np.minimum(np.searchsorted(at, tok), max(len(at) - 1, 0))
-        tok = tok[at[j] != tok] if len(at) else tok
+    tok = _tokens(arr, at if keyword else None)     # keywords, still in place, are no corners
     ntok = len(tok)
     first = np.searchsorted(tok, at)
     corners = np.diff(np.append(first, ntok))
@@ -498,8 +498,17 @@ def parse(grammar: LineGrammar, data: bytes, fmt_id: str) -> Document:
     buf, starts, length = lines.buf, lines.starts, lines.ends - lines.starts
     bulk_stmts = grammar.bulk
     widest = max((len(s.keyword) for s in bulk_stmts), default=0)
-    first = [np.where(length > k, buf[np.minimum(starts + k, max(len(buf) - 1, 0))], 0)
-             if len(buf) else np.zeros(n, np.uint8) for k in range(widest + 1)]
+    last_byte = max(len(buf) - 1, 0)
+    first = [np.where(length > k, buf[np.minimum(starts + k, last_byte)], 0)
+             if len(buf) else np.zeros(n, np.uint8) for k in range(min(widest, 1) + 1)]
+    if widest >= 1:                 # later bytes only matter where the first is a keyword's
+        head = np.isin(first[0], np.frombuffer(
+            bytes({s.keyword.encode()[0] for s in bulk_stmts}), np.uint8))
+        for k in range(2, widest + 1):
+            column = np.zeros(n, np.uint8)
+            sel = np.flatnonzero(head & (length > k))
+            column[sel] = buf[starts[sel] + k]
+            first.append(column)
     SLOW, BLANK = -1, -2
     kind = np.full(n, SLOW, np.int8)
     kind[length == 0] = BLANK

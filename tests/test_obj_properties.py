@@ -140,3 +140,25 @@ def test_a_lying_file_costs_no_huge_allocation():
     tracemalloc.stop()
     assert peak < 20 * len(raw) + (8 << 20)
     assert {f.code for f in report.findings} >= {"OBJ_FACE_INDEX", "OBJ_NONFINITE"}
+
+
+@SETTINGS
+@given(scene=__import__("modelgram.fuzz.scene_strategies", fromlist=["scenes"]).scenes())
+def test_scenes_survive_obj_and_mtl(scene, tmp_path_factory):
+    """scene -> OBJ + MTL -> scene keeps every mesh's geometry, attributes and material."""
+    folder = tmp_path_factory.mktemp("scene")
+    modelgram.save(scene, folder / "s.obj")
+    back = obj_scene().to_scene(modelgram.read(folder / "s.obj"), triangulate_polygons=False)
+    assert len(back.meshes) == len(scene.meshes)
+    for a, b in zip(scene.meshes, back.meshes):
+        all_triangles = a.primitive == "polygons" and (a.face_sizes == 3).all()
+        assert b.primitive == ("triangles" if all_triangles else a.primitive)
+        assert b.num_faces == a.num_faces
+        expect = a.positions[np.asarray(a.faces).reshape(-1)]
+        got = b.positions[np.asarray(b.faces).reshape(-1)]
+        assert np.array_equal(got, expect)                  # float32 survives the spelling
+        if a.texcoords:
+            assert np.array_equal(b.texcoords[0][np.asarray(b.faces).reshape(-1)],
+                                  a.texcoords[0][np.asarray(a.faces).reshape(-1)])
+        if a.material is not None:
+            assert back.materials[b.material].name == scene.materials[a.material].name

@@ -448,12 +448,17 @@ def from_scene(scene: Scene, name: str = "model", **_) -> Document:
     if materials:
         items.append({"keyword": "mtllib", "args": library})
     base = {"v": 0, "vt": 0, "vn": 0}
+    taken: set[str] = set()
     for m in scene.meshes:
         n = len(m.positions)
+        name = m.name or "mesh"
+        while name in taken:           # one object per mesh: a repeated name would merge them
+            name += "_"
+        taken.add(name)
         vals = np.asarray(m.positions, np.float64)
         if m.colors:
             vals = np.concatenate([vals, np.asarray(m.colors[0], np.float64)[:, :3]], axis=1)
-        items.append({"keyword": "o", "args": m.name or "mesh"})
+        items.append({"keyword": "o", "args": name})
         items.append({"keyword": "v", "values": vals})
         uv = m.texcoords[0] if m.texcoords else None
         if uv is not None:
