@@ -298,6 +298,10 @@ def test_files_beside_the_obj_are_checked(tmp_path):
     assert codes(modelgram.validate(tmp_path / "lib one.mtl")) == [("MTL_TEXTURE_FILE", 3, 1)]
     # from bytes there is no folder to look in: nothing to report
     assert validate((tmp_path / "m.obj").read_text()).ok
+    (tmp_path / "lib.mtl").mkdir()                   # there, but not a readable file
+    (tmp_path / "m.obj").write_text("mtllib lib.mtl\n" + VERTS + "f 1 2 3\n")
+    report = modelgram.validate(tmp_path / "m.obj")
+    assert codes(report) == [("OBJ_MTLLIB_FILE", 1, 1)] and "directory" in report.findings[0].message
 
 
 def test_findings_are_capped_and_counted():
