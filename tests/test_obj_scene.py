@@ -293,3 +293,24 @@ def test_counts_agree_with_ufbx(path: Path, ufbx_counts):
         return
     assert path.name not in UFBX_UNREADABLE
     assert theirs["faces"] == UFBX_FACES.get(path.name, ours(path)["faces"])
+
+
+@pytest.mark.parametrize("name", ["spider.obj", "cornell_box.obj", "testmixed.obj",
+                                  "concave_polygon.obj", "blender_282_suzanne.obj"])
+def test_files_we_write_load_in_assimp_and_ufbx_with_our_counts(name, tmp_path):
+    source = next((p for p in OBJ_FILES if p.name == name), None)
+    if source is None:
+        pytest.skip("corpus file missing")
+    scene = modelgram.load(source)
+    modelgram.save(scene, tmp_path / "out.obj")
+    mine = ours(tmp_path / "out.obj")
+    theirs = assimp_counts(tmp_path / "out.obj")
+    assert theirs["faces"] == mine["faces"] == sum(m.num_faces for m in scene.meshes)
+    assert theirs["materials"] == mine["library"] + mine["undefined"] + 1
+    import json
+    import sys
+    if __import__("importlib.util").util.find_spec("ufbx") is None:
+        pytest.skip("ufbx (PyPI) is not installed")
+    run = subprocess.run([sys.executable, "-c", UFBX_SCRIPT, str(tmp_path / "out.obj")],
+                         capture_output=True, text=True, timeout=120)
+    assert json.loads(run.stdout)[str(tmp_path / "out.obj")]["faces"] == mine["faces"]
