@@ -330,6 +330,9 @@ def _mesh_to_scene(doc: Document) -> Scene:
                                       if k in vd]})
         meshes.append(mesh)
     animations = _poses_and_animations(data, meshes)
+    from modelgram.runtime.scene.ogre_material import library_near
+    library = library_near(doc.meta.get("source"))          # scripts beside or in ../materials
+    materials = [library.get(m.name) or m for m in materials]
     scene = Scene(meshes=meshes, materials=materials, animations=animations,
                   nodes=[Node(_name(doc, ".mesh.xml"), meshes=list(range(len(meshes))))])
     if skel is not None:
@@ -493,26 +496,27 @@ def _mesh_from_scene(scene: Scene, name: str | None) -> Document:
             mesh = _unindexed(mesh)
         _check_finite(mesh, i)
         n = mesh.num_vertices
-        cols = {"position": np.asarray(mesh.positions, np.float64)}
+        cols = {"position": _short(mesh.positions)}
         flags = {"@positions": "true"}
         if mesh.normals is not None:
-            cols["normal"] = np.asarray(mesh.normals, np.float64)
+            cols["normal"] = _short(mesh.normals)
             flags["@normals"] = "true"
         if mesh.tangents is not None:
-            cols["tangent"] = np.asarray(mesh.tangents, np.float64)
+            cols["tangent"] = _short(mesh.tangents)
             flags["@tangents"] = "true"
             if cols["tangent"].shape[1] == 4:
                 flags["@tangent_dimensions"] = "4"
         if mesh.bitangents is not None:
-            cols["binormal"] = np.asarray(mesh.bitangents, np.float64)
+            cols["binormal"] = _short(mesh.bitangents)
             flags["@binormals"] = "true"
         sets = mesh.metadata.get("colour_sets") or ["colour_diffuse", "colour_specular"]
         for key, colour in zip(sets, mesh.colors[:2]):
-            cols[key] = np.asarray(colour, np.float64)
+            cols[key] = _short(colour)
             flags["@colours_" + key[len("colour_"):]] = "true"   # colours_diffuse, as the DTD
         for k, uv in enumerate(mesh.texcoords[:8]):
-            t = np.asarray(uv, np.float64).copy()
+            t = np.asarray(uv).copy()
             t[:, 1] = 1 - t[:, 1]               # back to Ogre's top-left origin
+            t = _short(t)
             cols[f"texcoord_{k}"] = t
             flags[f"@texture_coord_dimensions_{k}"] = f"float{t.shape[1]}"
         if mesh.texcoords:
@@ -525,7 +529,7 @@ def _mesh_from_scene(scene: Scene, name: str | None) -> Document:
                "faces": [{"face": _table(fb, {"v": faces})}],
                "geometry": [{"vertexbuffer": [{**flags, "vertex": _table(vb, cols)}]}]}
         if mesh.skin is not None:
-            j, w = np.asarray(mesh.skin.joints), np.asarray(mesh.skin.weights, np.float64)
+            j, w = np.asarray(mesh.skin.joints), _short(mesh.skin.weights)
             vi, slot = np.nonzero(w > 0)
             sub["boneassignments"] = [{"vertexboneassignment": _table(ba, {
                 "vertexindex": vi.astype(np.int64), "boneindex": j[vi, slot].astype(np.int64),
@@ -534,11 +538,11 @@ def _mesh_from_scene(scene: Scene, name: str | None) -> Document:
         for t, target in enumerate(mesh.morph_targets):
             if not target.relative:
                 continue
-            delta = np.asarray(target.positions, np.float64)
+            delta = _short(target.positions)
             moved = np.flatnonzero(np.any(delta != 0, axis=1))
             pb = g.binding("pose", "poseoffset")
             normals = np.full((len(moved), 3), np.nan) if target.normals is None else \
-                np.asarray(target.normals, np.float64)[moved]
+                _short(target.normals)[moved]
             pose_of[(i, t)] = len(poses)
             poses.append({"@target": "submesh", "@index": str(i), "@name": target.name,
                           "poseoffset": _table(pb, {"index": moved.astype(np.int64),
@@ -547,7 +551,8 @@ def _mesh_from_scene(scene: Scene, name: str | None) -> Document:
     if scene.skeletons:
         base = name[:-len(".mesh")] if name and name.endswith(".mesh") else (name or "model")
         data["skeletonlink"] = [{"@name": f"{base}.skeleton"}]
-    named = [(i, m.name) for i, m in enumerate(scene.meshes) if m.name != f"submesh{i}"]
+    named = _unique_names([(i, m.name) for i, m in enumerate(scene.meshes)
+                           if m.name and m.name != f"submesh{i}"])
     if named:
         data["submeshnames"] = [{"submeshname": [{"@name": nm, "@index": str(i)}
                                                  for i, nm in named]}]
@@ -557,9 +562,58 @@ def _mesh_from_scene(scene: Scene, name: str | None) -> Document:
     if animations:
         data["animations"] = [{"animation": animations}]
     doc = Document("ogre_mesh", data)
+    base = name[:-len(".mesh")] if name and name.endswith(".mesh") else (name or "model")
+    companions = {}
     if scene.skeletons:
-        doc.meta["companions"] = {f"{base}.skeleton.xml": _skeleton_from_scene(scene)}
+        companions[f"{base}.skeleton.xml"] = _skeleton_from_scene(scene)
+    if scene.materials:                      # the submeshes' materials, in a script beside
+        from modelgram.runtime.scene.ogre_material import script_document
+        companions[f"{base}.material"] = script_document(scene.materials)
+    if companions:
+        doc.meta["companions"] = companions
     return doc
+
+
+def _short(a) -> np.ndarray:
+    """A float32 array as float64s of the shortest decimals that read back the same float32,
+    so the file says 0.007262, not float64's 0.007261999882757664 (files ~1.7x smaller).
+    Rounding to d = 1..9 significant digits, vectorised; other dtypes are widened as they are."""
+    a = np.asarray(a)
+    x = a.astype(np.float64)
+    if a.dtype != np.float32 or not x.size:
+        return x
+    out = x.copy()
+    todo = np.isfinite(x) & (x != 0)
+    e = np.zeros_like(x)
+    e[todo] = np.floor(np.log10(np.abs(x[todo])))
+    with np.errstate(over="ignore", invalid="ignore"):
+        for d in range(1, 10):                   # 9 digits always read back a float32
+            m = d - 1 - e                         # decimal places
+            scale = 10.0 ** np.abs(m)
+            r = np.where(m >= 0, np.round(x * scale) / scale, np.round(x / scale) * scale)
+            hit = todo & (r.astype(np.float32) == a)
+            out[hit] = r[hit]
+            todo &= ~hit
+            if not todo.any():
+                break
+    return out
+
+
+def _unique_names(named: list[tuple[int, str]]) -> list[tuple[int, str]]:
+    """Ogre keeps submesh names in a map (Mesh::nameSubMesh): a name given twice names only
+    the last submesh. A repeated name gets ".1", ".2", ... so every submesh keeps one."""
+    used = {nm for _, nm in named}
+    seen, out = set(), []
+    for i, nm in named:
+        if nm in seen:
+            k = 1
+            while f"{nm}.{k}" in used:
+                k += 1
+            nm = f"{nm}.{k}"
+            used.add(nm)
+        seen.add(nm)
+        out.append((i, nm))
+    return out
 
 
 def _unindexed(mesh: Mesh) -> Mesh:
