@@ -608,7 +608,6 @@ def _path_of(spans: np.ndarray, rows: list, offset: int) -> str:
 
 def _items(grammar, lines: Lines, kind: np.ndarray, bulks: list[_Bulk], other: dict):
     """Group lines into statements: a run of bulk lines of one keyword and shape is one item."""
-    n = len(kind)
     nonblank = np.flatnonzero(kind != -2).astype(lines.starts.dtype)
     k = kind[nonblank]
     sub = np.zeros(len(nonblank), np.int16)

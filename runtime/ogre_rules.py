@@ -11,7 +11,6 @@ spec_notes/ogre.md.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -448,31 +447,25 @@ class LinkBeside:
         return out, total
 
 
-_MATERIAL = re.compile(r'^[ \t]*(?:abstract[ \t]+)?material[ \t]+("[^"\n]*"|[^\s{]+)', re.M)
-
-
 def materials_beside(path: Path) -> tuple[set[str], list[str]]:
-    names, files = set(), []
-    for f in sorted(path.parent.glob("*.material")):
-        try:
-            text = f.read_text("latin-1")
-        except OSError:
-            continue
-        files.append(f.name)
-        names |= {m.group(1).strip('"') for m in _MATERIAL.finditer(text)}
-    return names, files
+    """Material names the scripts a mesh can use define (beside it or in ../materials, read
+    with the .material grammar), and those scripts' names."""
+    from modelgram.runtime.scene.ogre_material import library_near, script_paths
+    return set(library_near(str(path))), [p.name for p in script_paths(path)]
 
 
 @dataclass(frozen=True)
 class MaterialBeside:
-    """A submesh's material is defined by a `.material` script beside the mesh."""
+    """A submesh's material is defined by a `.material` script beside the mesh (or in
+    ../materials, Ogre's sample media layout)."""
 
     code: str
 
     def codes(self):
         return [Code(self.code, W, "material {value!r} {problem}", "LINKS",
                      "submesh/@material should be defined in a .material script beside the "
-                     "mesh (Ogre looks in its resource groups, so this is a warning).")]
+                     "mesh or in ../materials (Ogre looks in its resource groups, so this is a "
+                     "warning).")]
 
     def check(self, doc, spec, tiers, locate, budget):
         source = doc.meta.get("source")

@@ -842,7 +842,7 @@ class StreamIndex:
                      self.doc or f"{self.keyword} indices must name defined records."),
                 Code(self.zero_code, E, "{keyword} corner has index 0 in its {stream} slot "
                      "(indices count from 1)", "INDEX_RANGE",
-                     f"OBJ indices are 1-based; 0 names nothing.")]
+                     "OBJ indices are 1-based; 0 names nothing.")]
 
     def evaluate(self, doc, spec, tiers, locate, budget):
         from modelgram.runtime.lines import FORM_SLOTS, row_counts

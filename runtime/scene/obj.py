@@ -373,7 +373,6 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
     smooth = np.concatenate([np.full(len(p[0]), p[2]) for p in parts])
     least = {"triangles": 3, "lines": 2, "points": 1}[primitive]
     # an element with a missing position or too few corners is dropped, as assimp does
-    offsets = np.concatenate(([0], np.cumsum(sizes)))
     bad_corner = index[:, 0] < 0
     bad_face = np.bincount(np.repeat(np.arange(len(sizes)), sizes)[bad_corner],
                            minlength=len(sizes)) > 0

@@ -80,24 +80,27 @@ def materials_of(doc: Document) -> dict[str, Material]:
     return found
 
 
+def script_paths(source: str | Path) -> list[Path]:
+    """The .material scripts a mesh file can use: beside it, then in ../materials and
+    ../materials/scripts."""
+    folder = Path(source).parent
+    places = [folder, folder.parent / "materials", folder.parent / "materials" / "scripts"]
+    return [s for place in places if place.is_dir() for s in sorted(place.glob("*.material"))]
+
+
 def library_near(source: str | None) -> dict[str, Material]:
-    """The materials of the scripts beside a mesh file and in ../materials (unreadable
-    scripts are skipped: validation of the script reports them)."""
+    """The materials of the scripts a mesh file can use (unreadable scripts are skipped:
+    validating the script reports them); the first definition of a name wins."""
     if not source:
         return {}
     from modelgram.runtime import api
-    folder = Path(source).parent
-    places = [folder, folder.parent / "materials", folder.parent / "materials" / "scripts"]
     out: dict[str, Material] = {}
-    for place in places:
-        if not place.is_dir():
+    for script in script_paths(source):
+        try:
+            found = materials_of(api.read(script, "ogre_material"))
+        except ModelgramError:
             continue
-        for script in sorted(place.glob("*.material")):
-            try:
-                out.update({k: v for k, v in materials_of(api.read(script, "ogre_material")).items()
-                            if k not in out})
-            except ModelgramError:
-                continue
+        out.update({k: v for k, v in found.items() if k not in out})
     return out
 
 
