@@ -334,10 +334,12 @@ def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword
             after = np.append(tok[1:], len(arr))
             within = sp.reshape(ntok, k)
             if ((within[:, 0] > tok) & (within[:, -1] < after)).all():
-                pairs = b"//" in region
-                if not pairs:
-                    uniform = 1 if k == 1 else 3
-                elif k == 2 and (sp[1::2] - sp[0::2] == 1).all():
+                adjacent = within[:, 1] - within[:, 0] == 1 if k == 2 else None
+                if k == 1:
+                    uniform = 1
+                elif not adjacent.any():
+                    uniform = 3
+                elif adjacent.all():
                     uniform = 2
     if uniform is not None:
         form = None
@@ -491,34 +493,43 @@ def _merge_slow(bulk: _Bulk, slow: np.ndarray, pieces: dict[int, np.ndarray]) ->
     bulk.values = out
 
 
+def _classify(buf, starts, length, bulk_stmts, slow: int) -> np.ndarray:
+    """Each line's bulk statement (its index in bulk_stmts), or `slow`: the first two bytes
+    looked up in a 64k table, a two-letter keyword's third byte checked to be a blank."""
+    n = len(starts)
+    if not len(buf):
+        return np.full(n, slow, np.int8)
+    last = len(buf) - 1
+    c0 = np.where(length > 0, buf[np.minimum(starts, last)], 0).astype(np.uint16)
+    c1 = np.where(length > 1, buf[np.minimum(starts + 1, last)], 0).astype(np.uint16)
+    table = np.full(1 << 16, slow, np.int8)
+    two = np.zeros(1 << 16, bool)
+    for k, stmt in enumerate(bulk_stmts):
+        kw = stmt.keyword.encode()
+        if len(kw) == 1:
+            table[[kw[0] << 8 | 32, kw[0] << 8 | 9]] = k
+        elif len(kw) == 2:
+            table[kw[0] << 8 | kw[1]] = k
+            two[kw[0] << 8 | kw[1]] = True
+        else:
+            raise ValueError(f"bulk keywords have one or two letters, not {stmt.keyword!r}")
+    key = c0 << 8 | c1
+    kind = table[key]
+    sel = np.flatnonzero(two[key])
+    if len(sel):
+        third = np.where(length[sel] > 2, buf[np.minimum(starts[sel] + 2, last)], 0)
+        kind[sel[~_BLANK[third]]] = slow
+    return kind
+
+
 def parse(grammar: LineGrammar, data: bytes, fmt_id: str) -> Document:
     text, encoding = decode(bytes(data))
     lines = Lines(text, grammar.continuation)
-    n = len(lines)
     buf, starts, length = lines.buf, lines.starts, lines.ends - lines.starts
     bulk_stmts = grammar.bulk
-    widest = max((len(s.keyword) for s in bulk_stmts), default=0)
-    last_byte = max(len(buf) - 1, 0)
-    first = [np.where(length > k, buf[np.minimum(starts + k, last_byte)], 0)
-             if len(buf) else np.zeros(n, np.uint8) for k in range(min(widest, 1) + 1)]
-    if widest >= 1:                 # later bytes only matter where the first is a keyword's
-        head = np.isin(first[0], np.frombuffer(
-            bytes({s.keyword.encode()[0] for s in bulk_stmts}), np.uint8))
-        for k in range(2, widest + 1):
-            column = np.zeros(n, np.uint8)
-            sel = np.flatnonzero(head & (length > k))
-            column[sel] = buf[starts[sel] + k]
-            first.append(column)
     SLOW, BLANK = -1, -2
-    kind = np.full(n, SLOW, np.int8)
+    kind = _classify(buf, starts, length, bulk_stmts, SLOW)
     kind[length == 0] = BLANK
-    for k, stmt in enumerate(bulk_stmts):
-        kw = stmt.keyword.encode()
-        m = length > len(kw)
-        for j, ch in enumerate(kw):
-            m &= first[j] == ch
-        m &= _BLANK[first[len(kw)]]
-        kind[m] = k
     findings: list = []
     located: list = []           # (code, fields, offset) resolved to line:column at the end
     # per-line path: other statements, comments, indented or odd lines
