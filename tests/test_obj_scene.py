@@ -216,6 +216,7 @@ ASSIMP_UNREADABLE = {"malformed.obj", "empty.obj", "invalid-relative-vertex-inde
                      "pbr-mat-ext.obj", "box_UTF16BE.obj"}
 ASSIMP_FACES = {        # assimp reads "f 1 2" (2 corners) as a line; we drop it (< 3)
     "invalid-face-definition.obj": 2, "point_cloud.obj": 0}
+ASSIMP_CORNERS = {"invalid-face-definition.obj": 3}
 
 
 def ours(path: Path) -> dict:
@@ -223,6 +224,7 @@ def ours(path: Path) -> dict:
     scene = obj_scene.to_scene(doc, triangulate_polygons=False)
     undefined = {m.name for m in scene.materials if m.properties.get("undefined")}
     return {"meshes": len(scene.meshes), "faces": sum(m.num_faces for m in scene.meshes),
+            "corners": sum(m.metadata["obj_corners"] for m in scene.meshes),
             "library": len(obj_scene._materials(doc)), "undefined": len(undefined),
             "materials": len(scene.materials)}
 
@@ -237,6 +239,8 @@ def test_counts_agree_with_assimp(path: Path):
     mine = ours(path)
     assert theirs["meshes"] == ASSIMP_MESHES.get(path.name, mine["meshes"])
     assert theirs["faces"] == ASSIMP_FACES.get(path.name, mine["faces"])
+    # assimp -r makes a vertex per corner: our corners, before welding
+    assert theirs["vertices"] == ASSIMP_CORNERS.get(path.name, mine["corners"])
     # assimp lists every library material, each undefined name used, and its default
     # (and none at all when it found no mesh)
     expected = mine["library"] + mine["undefined"] + 1 if theirs["meshes"] else 0
@@ -244,19 +248,23 @@ def test_counts_agree_with_assimp(path: Path):
 
 
 # ufbx 0.0.5 segfaults when a freed or collected scene is touched again (pytest's failure
-# report walks the locals): it runs in a child process, one for all corpus files.
+# report walks the locals), and on free and exit: it runs in a child process, one for all
+# corpus files, that frees nothing and leaves with os._exit.
 UFBX_SCRIPT = """
 import json, sys
 import ufbx
-out = {}
+out, keep = {}, []
 for path in sys.argv[1:]:
     try:
         scene = ufbx.load_file(path)
     except Exception as e:
         out[path] = None
         continue
-    with scene:
-        out[path] = {"meshes": len(scene.meshes), "faces": sum(m.num_faces for m in scene.meshes)}
+    keep.append(scene)          # never freed: its bindings crash on free and on exit
+    meshes = list(scene.meshes)
+    keep.append(meshes)
+    out[path] = {"meshes": len(meshes), "faces": sum(m.num_faces for m in meshes),
+                 "corners": sum(m.num_indices for m in meshes)}
 print(json.dumps(out), flush=True)
 import os
 os._exit(0)                 # its interpreter teardown crashes too
@@ -283,6 +291,8 @@ UFBX_FACES = {          # ufbx keeps faces we drop: index 0 read as absent, 2-co
     "malformed.obj": 6, "issue-140-zero-face-idx.obj": 2, "invalid-face-definition.obj": 2,
     "box_UTF16BE.obj": 0,   # ufbx reads no UTF-16
     "point_cloud.obj": 0}   # ufbx makes no point mesh of loose vertices
+UFBX_CORNERS = {"malformed.obj": 24, "issue-140-zero-face-idx.obj": 6,
+                "invalid-face-definition.obj": 3, "box_UTF16BE.obj": 0, "point_cloud.obj": 0}
 
 
 @pytest.mark.parametrize("path", OBJ_FILES, ids=lambda p: str(p).split("corpus/")[1])
@@ -292,7 +302,9 @@ def test_counts_agree_with_ufbx(path: Path, ufbx_counts):
         assert path.name in UFBX_UNREADABLE, "ufbx reads this file"
         return
     assert path.name not in UFBX_UNREADABLE
-    assert theirs["faces"] == UFBX_FACES.get(path.name, ours(path)["faces"])
+    mine = ours(path)
+    assert theirs["faces"] == UFBX_FACES.get(path.name, mine["faces"])
+    assert theirs["corners"] == UFBX_CORNERS.get(path.name, mine["corners"])
 
 
 @pytest.mark.parametrize("name", ["spider.obj", "cornell_box.obj", "testmixed.obj",

@@ -355,7 +355,8 @@ def to_scene(doc: Document, triangulate_polygons: bool = True) -> Scene:
     if not pieces and len(v):          # vertices and no elements: a point cloud, as assimp reads it
         n = len(v)
         cloud = Mesh("points", positions=v, faces=np.arange(n).reshape(-1, 1), primitive="points",
-                     metadata={"obj_object": "", "obj_group": "", "dropped_elements": 0})
+                     metadata={"obj_object": "", "obj_group": "", "dropped_elements": 0,
+                               "obj_corners": n})
         if rgba is not None:
             c = rgba.copy()
             c[np.isnan(c).any(axis=1)] = (0, 0, 0, 1)
@@ -417,7 +418,9 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
         faces_, face_sizes = ids.reshape(-1, 1), None
     mesh = Mesh(name=name or "default", positions=mesh_positions, faces=faces_,
                 primitive=primitive, face_sizes=face_sizes,
-                metadata={"obj_object": obj, "obj_group": group, "dropped_elements": dropped})
+                metadata={"obj_object": obj, "obj_group": group, "dropped_elements": dropped,
+                          # corners as assimp and ufbx count them: a polyline's per segment
+                          "obj_corners": int(faces_.size if primitive == "lines" else sizes.sum())})
     if has_vt:
         uv = vt[np.maximum(src[:, 1], 0)] if len(vt) else np.zeros((len(src), 2))
         uv[src[:, 1] < 0] = 0
