@@ -21,6 +21,9 @@ system-deps:
 	@command -v assimp >/dev/null && [ -e /usr/lib/x86_64-linux-gnu/libassimp.so.5 -o -e /usr/lib/aarch64-linux-gnu/libassimp.so.5 ] \
 	  || { [ "$$(id -u)" = 0 ] && apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq assimp-utils libassimp5 >/dev/null; } \
 	  || echo "note: assimp not installed (needs root); differential tests will be skipped"
+	@command -v OgreXMLConverter >/dev/null \
+	  || { [ "$$(id -u)" = 0 ] && apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq ogre-1.12-tools >/dev/null; } \
+	  || echo "note: OgreXMLConverter (ogre-1.12-tools) not installed (needs root); the Ogre oracle tests will be skipped"
 
 demo: setup
 	mkdir -p $(OUT)
@@ -45,6 +48,7 @@ bench: setup system-deps
 	$(PY) bench/md3.py
 	$(PY) bench/md5.py
 	$(PY) bench/obj.py
+	$(PY) bench/ogre.py
 
 codegen: setup
 	$(PY) -m modelgram.codegen.codes_doc

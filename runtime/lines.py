@@ -244,7 +244,7 @@ class _Bulk:
 
 INDEX = np.int32                # element corners: OBJ indices are far below 2**31
 _INT32 = np.iinfo(np.int32)
-_CHUNK_BYTES = 1 << 22          # bulk lines are converted in chunks: temporaries stay small
+_CHUNK_BYTES = 1 << 20          # bulk lines are converted in chunks: temporaries stay small
 
 
 def _gather(lines: Lines, idx: np.ndarray, keyword: bytes, blank: bool = True) -> tuple[bytes, np.ndarray]:

@@ -5,8 +5,9 @@ An XML grammar names the root element, the XSD that validates it (a file beside 
 module in `schemas/`), and the bulk data bound to numpy arrays: `Records(parent, record,
 fields)` turns every run of `record` children of a `parent` element (Ogre's `<vertex>`s of a
 `<vertexbuffer>`) into one structured array, a `Field` per attribute group of the record or of
-a child of it (`position@x,y,z`). Attribute strings are gathered per field with one XPath and
-converted with numpy; Python touches single records only for irregular input.
+a child of it (`position@x,y,z`). Records that are all alike are read from the source bytes
+with one regex a run (`_Scan`); otherwise attribute strings are gathered per field with one
+XPath. Either way numpy converts them; Python touches single records only for irregular input.
 
 The document's data is the element tree as plain values: an element is a dict of its
 attributes (`"@name": "text"`), its non-blank text (`"#text"`) and its children by tag (always a
@@ -27,6 +28,7 @@ limits stay on. Every well-formedness error is a ParseError with line:column.
 from __future__ import annotations
 
 import copy
+import gc
 import re
 from dataclasses import dataclass
 from functools import lru_cache
@@ -42,6 +44,7 @@ from modelgram.runtime.errors import BuildError, ParseError
 
 FLOAT, INT, STRING = "float", "int", "string"
 ABSENT_INT = np.iinfo(np.int64).min       # an int attribute the record does not have
+BYTE_SCAN = True        # regular records from the source bytes (_Scan); False: the tree only
 
 
 # ---------------------------------------------------------------------------------------------
@@ -182,7 +185,7 @@ class _Reader:
                 if b.record not in first:
                     first[b.record] = int(self.xpath(el, f"count({self.step(b.record)}[1]"
                                                          "/preceding-sibling::*)")) \
-                        if self.xpath(el, f"boolean({self.step(b.record)})") else 1 << 62
+                        if self.xpath(el, f"boolean({self.step(b.record)}[1])") else 1 << 62
         keys_at = {}
         for i, child in enumerate(children):
             key = local(child.tag)
@@ -209,13 +212,20 @@ class _Reader:
         if not n:
             return np.zeros(0, [(f.name, _base(f), (len(f.attrs),) if f.vector else ())
                                 for f in b.fields if not f.child and not f.repeat])
+        scan = _Scan(self, parent, b.record, n)
         for f in b.fields:
             if f.repeat:
-                k = self._repeats(parent, rec, f, n)
+                k = scan.repeats(f.child)
+                k = self._repeats(parent, rec, f, n) if k is None else k
                 occurrences = [(f"{f.name}_{i}", f"{f.child}[{i + 1}]") for i in range(k)]
             else:
                 occurrences = [(f.name, f.child)]
             for name, child in occurrences:
+                fast = scan.column(f, child)
+                if fast is not None:                     # read from the bytes, no XPath
+                    if len(fast):
+                        columns.append((name, fast))
+                    continue
                 # the first such child of each record: at most one value per record, so n
                 # values mean every record has it (a second <position> is the XSD's business)
                 steps = [p if "[" in p else f"{p}[1]" for p in child.split("/")] if child else []
@@ -330,6 +340,174 @@ class _Reader:
         return out[:, :max(used, 1)] if n else out
 
 
+_TAG_END = re.compile(rb'(?:[^>"]|"[^"]*")*>')
+
+
+class _Scan:
+    """Columns of regular records read from the source bytes instead of the tree: an XPath
+    gathering 200 000 attribute strings costs ~0.2 s, one regex over the bytes for whole
+    records ~0.1 s for all their attributes.
+
+    Only where the bytes cannot mislead: an ASCII-compatible encoding, no namespace, and the
+    parent's lines (a superset of the element: from its start line through the line of the
+    next element after it) hold no `&`, `'`, `<!` or `<?`, so every `<` there starts a tag and
+    every attribute value is the literal text between double quotes. The first record's text
+    becomes a pattern (its tags, attribute names and order; any whitespace); every record in
+    those lines must match it and they must be exactly the parent's n: then each group is one
+    (child path, attribute) of every record. Otherwise (or when a value is not a number) the
+    column is read from the tree as before."""
+
+    _TOKEN = re.compile(rb'"[^"]*"|\s+|=|</?[^\s=/>"]+|/>|>|[^\s="<>/]+')
+
+    def __init__(self, reader: "_Reader", parent, record: str, n: int):
+        self.r, self.parent, self.record, self.n = reader, parent, record, n
+        self._done = False
+        self.groups: dict | None = None          # (path, attribute) -> values
+        self.paths: set = set()
+
+    def _span(self) -> tuple[int, int] | None:
+        """(start, end) in the source: offsets, not a slice (no copy of a large buffer)."""
+        src, el = self.r.source, self.parent
+        if src.encoding not in _SPLICEABLE or self.r.ns or not el.sourceline or \
+                not re.fullmatch(r"[A-Za-z_][\w.-]*", self.record):
+            return None
+        nxt = el
+        while nxt is not None and nxt.getnext() is None:
+            nxt = nxt.getparent()
+        nxt = None if nxt is None else nxt.getnext()
+        line = (nxt.sourceline or 0) if nxt is not None else 0
+        end = src.line_start(line + 1) if line and line + 1 <= src.line_count() else len(src.data)
+        start = src.line_start(el.sourceline)
+        # references, single quotes, comments, CDATA, PIs (bytes.find: 10x a regex's speed)
+        if any(src.data.find(g, start, end) >= 0 for g in (b"&", b"'", b"<!", b"<?")):
+            return None
+        return start, end
+
+    def _template(self, text: bytes):
+        """The record's text as a pattern, and the (path, attribute) of each group: a path is
+        ((tag, occurrence among its siblings of that tag), ...) below the record. None when
+        the record has text other than whitespace (a quote there is no attribute)."""
+        pattern, keys, stack, counts, name, in_tag = [], [], [], [{}], None, False
+        for tok in self._TOKEN.findall(text):
+            if tok.isspace():
+                pattern.append(rb"\s*")
+            elif tok[:2] == b"</":
+                pattern.append(re.escape(tok))
+                stack.pop()
+                counts.pop()
+                in_tag = True                      # until its ">"
+            elif tok[:1] == b"<":
+                tag = tok[1:].decode("ascii", "replace")
+                k = counts[-1][tag] = counts[-1].get(tag, 0) + 1
+                stack.append((tag, k))
+                counts.append({})
+                pattern.append(re.escape(tok) + rb"(?=[\s/>])")
+                in_tag = True
+            elif not in_tag:
+                return None
+            elif tok[:1] == b'"':
+                pattern.append(rb'"([^"]*)"')
+                keys.append((tuple(stack[1:]), name))
+            elif tok == b"=":
+                pattern.append(rb"\s*=\s*")
+            elif tok == b"/>":
+                pattern.append(tok)
+                stack.pop()
+                counts.pop()
+                in_tag = False
+            elif tok == b">":
+                pattern.append(tok)
+                in_tag = False
+            else:
+                name = tok.decode("ascii", "replace")     # an attribute name
+                pattern.append(re.escape(tok))
+            if not stack and not in_tag:
+                break
+        return b"".join(pattern), keys
+
+    def scan(self) -> None:
+        self._done = True
+        bounds = self._span() if BYTE_SCAN else None
+        if bounds is None:
+            return
+        data, (lo, hi) = self.r.source.data, bounds
+        rec = self.record.encode()
+        start = re.compile(rb"<" + re.escape(rec) + rb"(?=[\s/>])")
+        starts = len(start.findall(data, lo, hi))
+        first = start.search(data, lo, hi)
+        if starts != self.n or first is None:
+            return
+        tag_end = _TAG_END.match(data, first.end(), hi)
+        if tag_end is None:
+            return
+        end = tag_end.end()
+        if not tag_end.group().endswith(b"/>"):
+            close = data.find(b"</" + rec + b">", end, hi)
+            if close < 0:
+                return
+            end = close + len(rec) + 3
+        try:
+            template = self._template(data[first.start():end])
+        except IndexError:                      # a close without its open: not a record's text
+            return
+        if template is None or not template[1]:
+            return
+        pattern, keys = template
+        enabled = gc.isenabled()
+        gc.disable()            # a tuple a record: the collector would walk them again and again
+        try:
+            found = re.compile(pattern).findall(data, lo, hi)
+            if len(found) != self.n:
+                return
+            columns = list(zip(*found)) if len(keys) > 1 else [found]
+            del found
+        finally:
+            if enabled:
+                gc.enable()
+        self.groups = {key: column for key, column in zip(keys, columns)}
+        self.paths = {path for path, _ in keys}
+        self.paths |= {path[:i] for path in self.paths for i in range(len(path))}
+
+    def column(self, f: Field, child: str) -> np.ndarray | None:
+        """The field's column; an empty array when no record has the child; None: not here."""
+        if not self._done:
+            self.scan()
+        if self.groups is None:
+            return None
+        path = tuple((step.partition("[")[0], int(step.partition("[")[2].rstrip("]") or 1))
+                     for step in child.split("/")) if child else ()
+        if path not in self.paths and path != ():
+            return np.zeros(0)                           # no record has the child
+        present = [(path, a) in self.groups for a in f.attrs]
+        if child and not any(present):
+            return np.zeros(0)
+        if f.kind == STRING or f.split:
+            return None
+        width = len(f.attrs)
+        if f.vector and f.child:                         # trailing attributes no record uses
+            while width > 1 and not present[width - 1]:
+                width -= 1
+        dtype = np.float64 if f.kind == FLOAT else np.int64
+        cols = []
+        for a, there in zip(f.attrs[:width], present):
+            if not there:
+                cols.append(np.full(self.n, np.nan if f.kind == FLOAT else ABSENT_INT, dtype))
+                continue
+            try:
+                cols.append(np.array(self.groups[(path, a)], dtype=dtype))
+            except (ValueError, OverflowError):          # not a number: the tree reports it
+                return None
+        return np.stack(cols, axis=1) if f.vector else cols[0]
+
+    def repeats(self, child: str) -> int | None:
+        """How many `child`s every record has (the records are alike), or None."""
+        if not self._done:
+            self.scan()
+        if self.groups is None or "/" in child:
+            return None
+        return sum(1 for path in self.paths if len(path) == 1 and path[0][0] == child)
+
+
 def _base(f: Field) -> np.dtype:
     return np.dtype({FLOAT: np.float64, INT: np.int64, STRING: "U1"}[f.kind])
 
@@ -381,6 +559,10 @@ class Source:
             buf = np.frombuffer(self.data, np.uint8)
             self._lines = np.concatenate([[0], np.flatnonzero(buf == 10) + 1])
         return int(self._lines[min(max(line, 1), len(self._lines)) - 1])
+
+    def line_count(self) -> int:
+        self.line_start(1)
+        return len(self._lines)
 
     def where(self, el) -> tuple[int | None, int | None]:
         """Line and column (1-based, in bytes of the line) of an element's start tag."""

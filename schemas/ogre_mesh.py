@@ -73,6 +73,12 @@ rules = (
               "A pose without offsets. The DTD says poseoffset+, but OgreXMLConverter writes "
               "such poses and reads them back (OGRE's facial.mesh). A warning; an error under "
               "the strict profile."),
+    Tolerated("OGRE_FACES_MISSING", "//submesh[not(faces)]",
+              "submesh has no faces: the DTD requires them",
+              "A submesh without faces. The DTD requires faces, but Ogre 1.12 reads none for "
+              "point_list, line_list and line_strip (it draws the vertices in order) and "
+              "OgreXMLConverter writes such submeshes without them. A warning; an error under "
+              "the strict profile."),
     DeclaredCounts("OGRE_COUNT_MISMATCH",
                    doc="vertexcount, faces/@count or lodfacelist/@numfaces differs from the "
                        "elements there are. OgreXMLMeshSerializer only warns and reads the "

@@ -34,7 +34,7 @@ def broken_md2() -> Path:
     return require_corpus("md2") / "assimp" / "broken" / "malformed_zero_numvertices.md2"
 
 
-PEERS = ("assimp", "impasse", "kaitai", "ufbx", "pycollada", "npm")
+PEERS = ("assimp", "impasse", "kaitai", "ufbx", "pycollada", "npm", "ogre")
 
 
 def pytest_runtest_makereport(item, call):

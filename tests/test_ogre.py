@@ -26,7 +26,7 @@ MESH_FILES = corpus_files("ogre", "*.mesh.xml")
 SKELETON_FILES = corpus_files("ogre", "*.skeleton.xml")
 XML_FILES = MESH_FILES + SKELETON_FILES
 PEERS = REPO.parent / "shared" / "peers" / "ogre"
-SCHEMA_CODES = {"XML_SCHEMA", "OGRE_BOOLEAN_SPELLING", "OGRE_POSE_EMPTY"}
+SCHEMA_CODES = {"XML_SCHEMA", "OGRE_BOOLEAN_SPELLING", "OGRE_POSE_EMPTY", "OGRE_FACES_MISSING"}
 
 MESH = """<?xml version="1.0"?>
 <mesh>
@@ -388,6 +388,7 @@ MESH_VARIANTS = {
     "numbers are CDATA in the DTD": {6: '\t\t\t\t<position x="left" y="0" z="0" />'},
     "a boolean in capitals": {28: '\t\t<submesh material="quad" usesharedvertices="TRUE">'},
     "an empty pose": {45: ""},
+    "a submesh without faces": {29: "", 30: "", 31: "", 32: ""},
     "levelofdetail mixing manual and generated": {
         42: '\t</boneassignments><levelofdetail numlevels="2"><lodmanual value="10" meshname="a.mesh" />'
             '<lodgenerated value="20" meshname="b"><lodfacelist submeshindex="0" numfaces="1">'
