@@ -21,7 +21,9 @@ is written canonically: numbers as Python's shortest round-trip repr, one space 
 
 from __future__ import annotations
 
+import os
 import re
+import threading
 import warnings
 import zlib
 from dataclasses import dataclass, field
@@ -244,6 +246,7 @@ class _Bulk:
 
 INDEX = np.int32                # element corners: OBJ indices are far below 2**31
 _INT32 = np.iinfo(np.int32)
+_WORKERS = min(2, os.cpu_count() or 1)      # threads converting element chunks
 _CHUNK_BYTES = 1 << 20          # bulk lines are converted in chunks: temporaries stay small
 
 
@@ -282,12 +285,17 @@ def _tokens(arr: np.ndarray, skip: np.ndarray | None = None) -> np.ndarray:
 
 
 def _fromstring(region: bytes, dtype) -> np.ndarray | None:
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        try:
+    """All numbers of a buffer, or None where one is malformed. numpy 2 raises for that;
+    numpy 1.26 warns and returns a prefix, which the callers' counts then reject (warning
+    filters are global state, so only the main thread turns that warning into an error)."""
+    try:
+        if threading.current_thread() is not threading.main_thread():
             return np.fromstring(region, dtype=dtype, sep=" ")
-        except (ValueError, DeprecationWarning):
-            return None
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", DeprecationWarning)
+            return np.fromstring(region, dtype=dtype, sep=" ")
+    except (ValueError, DeprecationWarning):
+        return None
 
 
 def _odd_lines(arr: np.ndarray, at: np.ndarray, allowed: np.ndarray) -> np.ndarray:
@@ -307,11 +315,49 @@ _INDEX_CHARS = _lut(b"0123456789+- \t\r\n/")
 _FORM_NUMBERS = np.array([1, 2, 2, 3])
 
 
+_FIXED = _lut(b"0123456789+-. \t\r\n")
+_DIGIT = _lut(b"0123456789")
+
+
+def _fixed_point(region: bytes, arr: np.ndarray, tok: np.ndarray) -> np.ndarray | None:
+    """Numbers all of the form [+-]digits.digits, read as two integers each: numpy's integer
+    parsing is three times its float parsing and lets other threads run. Exact: m / 10**k,
+    one correctly rounded division, is the double strtod gives. None for any other form."""
+    n = len(tok)
+    if not n or not _FIXED[arr].all():
+        return None
+    dots = np.flatnonzero(arr == 46)
+    if len(dots) != n:
+        return None
+    word = arr > 32
+    ends = np.flatnonzero(word[:-1] & ~word[1:]) + 1          # one past each token
+    if len(ends) != n or not ((dots > tok) & (dots < ends - 1)).all() \
+            or not (_DIGIT[arr[dots - 1]].all() and _DIGIT[arr[dots + 1]].all()):
+        return None
+    values = _fromstring(region.replace(b".", b" "), np.int64)
+    if values is None or len(values) != 2 * n:
+        return None
+    places = ends - dots - 1
+    whole = np.abs(values[0::2])
+    if places.max() > 15 or (whole >= 2**53 // 10 ** places).any():
+        return None
+    m = whole * _POW10[places] + values[1::2]
+    out = m / _FLOAT_POW10[places]
+    np.negative(out, out=out, where=arr[tok] == 45)
+    return out
+
+
+_POW10 = 10 ** np.arange(19, dtype=np.int64)
+_FLOAT_POW10 = 10.0 ** np.arange(19)
+
+
 def _numbers_chunk(region: bytes, at: np.ndarray):
     arr = np.frombuffer(region, np.uint8)
     tok = _tokens(arr)
     counts = np.diff(np.append(np.searchsorted(tok, at), len(tok)))
-    values = _fromstring(region, np.float64) if len(tok) else np.zeros(0)
+    values = _fixed_point(region, arr, tok)
+    if values is None:
+        values = _fromstring(region, np.float64) if len(tok) else np.zeros(0)
     if values is None or len(values) != len(tok):
         return None
     return counts, counts, values, {}
@@ -399,10 +445,7 @@ def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
     translation = bytes.maketrans(b"/" + keyword, b" " * (1 + len(keyword)))
     sizes = lines.next[bulk.lines[idx]] - lines.starts[bulk.lines[idx]]
     cuts = np.searchsorted(np.cumsum(sizes), np.arange(_CHUNK_BYTES, int(sizes.sum()), _CHUNK_BYTES))
-    slow, values = [], []
-    for part in np.split(idx, cuts) if len(idx) else ():
-        if not len(part):
-            continue
+    def one(part):
         # an element's keyword letters never occur in its indices: one translate blanks them
         region, at = _gather(lines, bulk.lines[part], keyword, blank=numbers)
         got = convert(region, at) if numbers else convert(region, at, translation, keyword)
@@ -420,6 +463,19 @@ def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
                 break
             region = _blank_lines(region, at, fresh.tolist())
             got = convert(region, at) if numbers else convert(region, at, translation, keyword)
+        return part, skipped, got
+
+    parts = [p for p in (np.split(idx, cuts) if len(idx) else ()) if len(p)]
+    if len(parts) >= 4 and _WORKERS > 1:
+        # numpy's integer fromstring and masks release the GIL (its float parsing does not,
+        # which is why fixed-point numbers are read as integer pairs)
+        from concurrent.futures import ThreadPoolExecutor
+        with ThreadPoolExecutor(_WORKERS) as pool:
+            results = list(pool.map(one, parts))
+    else:
+        results = map(one, parts)
+    slow, values = [], []
+    for part, skipped, got in results:
         if got is None or isinstance(got, np.ndarray):
             slow.append(part)
             continue

@@ -162,3 +162,33 @@ def test_scenes_survive_obj_and_mtl(scene, tmp_path_factory):
                                   a.texcoords[0][np.asarray(a.faces).reshape(-1)])
         if a.material is not None:
             assert back.materials[b.material].name == scene.materials[a.material].name
+
+
+@SETTINGS
+@given(st.lists(st.floats(-1e7, 1e7, allow_nan=False), min_size=1, max_size=50),
+       st.integers(0, 12))
+def test_fixed_point_numbers_read_exactly_as_strtod(xs, places):
+    """The integer-pair reading of fixed-point numbers gives the very doubles float() does."""
+    text = " ".join(f"{x:.{places}f}" for x in xs)
+    doc = modelgram.parse(("v " + text + "\n").encode(), format="obj")
+    got = doc["statements"][0]["values"][0]
+    want = np.array([float(t) for t in text.split()])
+    assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))
+
+
+def test_threads_and_one_thread_read_the_same(monkeypatch):
+    """Element chunks are converted in two threads when there are enough of them."""
+    from modelgram.runtime import lines
+    rng = np.random.default_rng(7)
+    n = 60_000                                   # > 4 chunks of 1 MB
+    v = rng.random((n, 3))
+    faces = rng.integers(1, n, (n, 9))
+    text = ("v %.6f %.6f %.6f\n" * n % tuple(v.ravel().tolist()) +
+            "f %d/%d/%d %d/%d/%d %d/%d/%d\n" * n % tuple(faces.ravel().tolist()) +
+            "f 1 2\nf 1/ 2 3\nv 1e5 2 3 # odd\n").encode()
+    threaded = modelgram.parse(text, format="obj")
+    monkeypatch.setattr(lines, "_WORKERS", 1)
+    single = modelgram.parse(text, format="obj")
+    assert same_value(threaded.data, single.data)
+    assert threaded.meta["per_line"] == single.meta["per_line"] == 2
+    assert modelgram.dumps(threaded) == text
