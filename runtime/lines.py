@@ -246,7 +246,8 @@ class _Bulk:
 
 INDEX = np.int32                # element corners: OBJ indices are far below 2**31
 _INT32 = np.iinfo(np.int32)
-_WORKERS = min(2, os.cpu_count() or 1)      # threads converting element chunks
+_WORKERS = min(2, os.cpu_count() or 1)      # threads converting bulk chunks
+_THREADED_CHUNKS = 16                        # ... from 16 MB of one statement's lines
 _CHUNK_BYTES = 1 << 20          # bulk lines are converted in chunks: temporaries stay small
 
 
@@ -466,31 +467,36 @@ def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
         return part, skipped, got
 
     parts = [p for p in (np.split(idx, cuts) if len(idx) else ()) if len(p)]
-    if len(parts) >= 4 and _WORKERS > 1:
+    # every number (corner) takes a byte and a blank at least: the output's size at most;
+    # np.empty touches no page, so only what is filled becomes memory, then it is cut to size
+    bound = int(sizes.sum()) // 2 + 1
+    out = np.empty(bound if numbers else (bound, 3), np.float64 if numbers else INDEX)
+    filled, slow = 0, []
+    pool = None
+    if len(parts) >= _THREADED_CHUNKS and _WORKERS > 1:
         # numpy's integer fromstring and masks release the GIL (its float parsing does not,
         # which is why fixed-point numbers are read as integer pairs)
         from concurrent.futures import ThreadPoolExecutor
-        with ThreadPoolExecutor(_WORKERS) as pool:
-            results = list(pool.map(one, parts))
-    else:
-        results = map(one, parts)
-    slow, values = [], []
-    for part, skipped, got in results:
-        if got is None or isinstance(got, np.ndarray):
-            slow.append(part)
-            continue
-        counts, sub, vals, forms = got
-        counts[skipped] = 0
-        bulk.counts[part] = counts
-        bulk.sub[part] = sub
-        for r, f in forms.items():
-            bulk.forms[int(part[r])] = f
-        values.append(vals)
-        slow.append(part[skipped])
-    if values:
-        bulk.values = np.concatenate(values) if len(values) > 1 else values[0]
-    else:
-        bulk.values = np.zeros(0) if numbers else np.zeros((0, 3), INDEX)
+        pool = ThreadPoolExecutor(_WORKERS)
+    try:
+        for part, skipped, got in (pool.map(one, parts) if pool else map(one, parts)):
+            if got is None or isinstance(got, np.ndarray):
+                slow.append(part)
+                continue
+            counts, sub, vals, forms = got
+            counts[skipped] = 0
+            bulk.counts[part] = counts
+            bulk.sub[part] = sub
+            for r, f in forms.items():
+                bulk.forms[int(part[r])] = f
+            out[filled:filled + len(vals)] = vals
+            filled += len(vals)
+            slow.append(part[skipped])
+    finally:
+        if pool:
+            pool.shutdown()
+    out.resize((filled,) if numbers else (filled, 3), refcheck=False)
+    bulk.values = out
     return np.concatenate(slow) if slow else np.zeros(0, np.int64)
 
 

@@ -177,7 +177,7 @@ def test_fixed_point_numbers_read_exactly_as_strtod(xs, places):
 
 
 def test_threads_and_one_thread_read_the_same(monkeypatch):
-    """Element chunks are converted in two threads when there are enough of them."""
+    """Bulk chunks are converted in two threads when there are enough of them."""
     from modelgram.runtime import lines
     rng = np.random.default_rng(7)
     n = 60_000                                   # > 4 chunks of 1 MB
@@ -186,6 +186,8 @@ def test_threads_and_one_thread_read_the_same(monkeypatch):
     text = ("v %.6f %.6f %.6f\n" * n % tuple(v.ravel().tolist()) +
             "f %d/%d/%d %d/%d/%d %d/%d/%d\n" * n % tuple(faces.ravel().tolist()) +
             "f 1 2\nf 1/ 2 3\nv 1e5 2 3 # odd\n").encode()
+    monkeypatch.setattr(lines, "_THREADED_CHUNKS", 2)
+    monkeypatch.setattr(lines, "_WORKERS", 2)
     threaded = modelgram.parse(text, format="obj")
     monkeypatch.setattr(lines, "_WORKERS", 1)
     single = modelgram.parse(text, format="obj")
