@@ -316,7 +316,6 @@ _INDEX_CHARS = _lut(b"0123456789+- \t\r\n/")
 _FORM_NUMBERS = np.array([1, 2, 2, 3])
 
 
-_FIXED = _lut(b"0123456789+-. \t\r\n")
 _DIGIT = _lut(b"0123456789")
 
 
@@ -325,8 +324,8 @@ def _fixed_point(region: bytes, arr: np.ndarray, tok: np.ndarray) -> np.ndarray 
     parsing is three times its float parsing and lets other threads run. Exact: m / 10**k,
     one correctly rounded division, is the double strtod gives. None for any other form."""
     n = len(tok)
-    if not n or not _FIXED[arr].all():
-        return None
+    if not n:
+        return None     # (anything but digits, signs and one inner point fails below)
     dots = np.flatnonzero(arr == 46)
     if len(dots) != n:
         return None
@@ -352,11 +351,12 @@ _POW10 = 10 ** np.arange(19, dtype=np.int64)
 _FLOAT_POW10 = 10.0 ** np.arange(19)
 
 
-def _numbers_chunk(region: bytes, at: np.ndarray):
+def _numbers_chunk(region: bytes, at: np.ndarray, fixed: bool = False):
+    """`fixed`: try the integer-pair reading first (worth it when other threads can run)."""
     arr = np.frombuffer(region, np.uint8)
     tok = _tokens(arr)
     counts = np.diff(np.append(np.searchsorted(tok, at), len(tok)))
-    values = _fixed_point(region, arr, tok)
+    values = _fixed_point(region, arr, tok) if fixed else None
     if values is None:
         values = _fromstring(region, np.float64) if len(tok) else np.zeros(0)
     if values is None or len(values) != len(tok):
@@ -446,10 +446,13 @@ def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
     translation = bytes.maketrans(b"/" + keyword, b" " * (1 + len(keyword)))
     sizes = lines.next[bulk.lines[idx]] - lines.starts[bulk.lines[idx]]
     cuts = np.searchsorted(np.cumsum(sizes), np.arange(_CHUNK_BYTES, int(sizes.sum()), _CHUNK_BYTES))
+    parts = [p for p in (np.split(idx, cuts) if len(idx) else ()) if len(p)]
+    threaded = len(parts) >= _THREADED_CHUNKS and _WORKERS > 1
+
     def one(part):
         # an element's keyword letters never occur in its indices: one translate blanks them
         region, at = _gather(lines, bulk.lines[part], keyword, blank=numbers)
-        got = convert(region, at) if numbers else convert(region, at, translation, keyword)
+        got = convert(region, at, threaded) if numbers else convert(region, at, translation, keyword)
         skipped = np.zeros(0, np.int64)
         for attempt in range(3):          # set the odd lines aside, retry
             if got is not None and not isinstance(got, np.ndarray):
@@ -463,17 +466,16 @@ def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
             if not len(fresh) or len(skipped) >= len(part):
                 break
             region = _blank_lines(region, at, fresh.tolist())
-            got = convert(region, at) if numbers else convert(region, at, translation, keyword)
+            got = convert(region, at, threaded) if numbers else convert(region, at, translation, keyword)
         return part, skipped, got
 
-    parts = [p for p in (np.split(idx, cuts) if len(idx) else ()) if len(p)]
     # every number (corner) takes a byte and a blank at least: the output's size at most;
     # np.empty touches no page, so only what is filled becomes memory, then it is cut to size
     bound = int(sizes.sum()) // 2 + 1
     out = np.empty(bound if numbers else (bound, 3), np.float64 if numbers else INDEX)
     filled, slow = 0, []
     pool = None
-    if len(parts) >= _THREADED_CHUNKS and _WORKERS > 1:
+    if threaded:
         # numpy's integer fromstring and masks release the GIL (its float parsing does not,
         # which is why fixed-point numbers are read as integer pairs)
         from concurrent.futures import ThreadPoolExecutor

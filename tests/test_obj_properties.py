@@ -169,11 +169,18 @@ def test_scenes_survive_obj_and_mtl(scene, tmp_path_factory):
        st.integers(0, 12))
 def test_fixed_point_numbers_read_exactly_as_strtod(xs, places):
     """The integer-pair reading of fixed-point numbers gives the very doubles float() does."""
+    from modelgram.runtime import lines
     text = " ".join(f"{x:.{places}f}" for x in xs)
-    doc = modelgram.parse(("v " + text + "\n").encode(), format="obj")
-    got = doc["statements"][0]["values"][0]
+    region = ("\n  " + text + "\n").encode()
+    arr = np.frombuffer(region, np.uint8)
+    got = lines._fixed_point(region, arr, lines._tokens(arr))
     want = np.array([float(t) for t in text.split()])
-    assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))
+    if places == 0:                  # no point: not this reading's form
+        assert got is None
+        return
+    assert got is None or (np.array_equal(got, want) and
+                           np.array_equal(np.signbit(got), np.signbit(want)))
+    assert got is not None or np.abs(want).max() * 10 ** places >= 2**52
 
 
 def test_threads_and_one_thread_read_the_same(monkeypatch):
