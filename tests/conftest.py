@@ -34,6 +34,17 @@ def broken_md2() -> Path:
     return require_corpus("md2") / "assimp" / "broken" / "malformed_zero_numvertices.md2"
 
 
+@pytest.fixture(scope="module")
+def impasse():
+    """assimp in process. importorskip, widened: without libassimp impasse fails to import
+    with its own error."""
+    try:
+        import impasse
+    except Exception as e:  # noqa: BLE001 - any failure to import means "not available"
+        pytest.skip(f"impasse or libassimp (assimp) not available: {e}")
+    return impasse
+
+
 PEERS = ("assimp", "impasse", "kaitai", "ufbx", "pycollada", "npm", "ogre")
 
 

@@ -33,15 +33,6 @@ def faerie() -> Path:
     return FAERIE
 
 
-@pytest.fixture(scope="module")
-def impasse():
-    # importorskip, widened: without libassimp impasse fails to import with its own error.
-    try:
-        import impasse
-    except Exception as e:  # noqa: BLE001 - any failure to import means "not available"
-        pytest.skip(f"impasse or libassimp not available: {e}")
-    return impasse
-
 
 # -- test scenes -------------------------------------------------------------------------------
 

@@ -47,15 +47,6 @@ def corpus(name: str) -> Path:
     return found[0]
 
 
-@pytest.fixture(scope="module")
-def impasse():
-    # importorskip, widened: without libassimp impasse fails to import with its own error.
-    try:
-        import impasse
-    except Exception as e:  # noqa: BLE001 - any failure to import means "not available"
-        pytest.skip(f"impasse or libassimp not available: {e}")
-    return impasse
-
 
 def assimp_info(path: Path) -> subprocess.CompletedProcess:
     if shutil.which("assimp") is None:

@@ -43,15 +43,6 @@ def corpus(*parts) -> Path:
     return path
 
 
-@pytest.fixture(scope="module")
-def impasse():
-    # importorskip, widened: without libassimp impasse fails to import with its own error.
-    try:
-        import impasse
-    except Exception as e:  # noqa: BLE001 - any failure to import means "not available"
-        pytest.skip(f"impasse or libassimp (assimp) not available: {e}")
-    return impasse
-
 
 # -- id's formulas, written out independently ----------------------------------------------------
 

@@ -15,14 +15,6 @@ from tests.conftest import CORPUS
 OGRE = CORPUS / "ogre"
 
 
-@pytest.fixture(scope="module")
-def impasse():
-    try:
-        import impasse
-    except Exception as e:  # noqa: BLE001 - any failure to import means "not available"
-        pytest.skip(f"impasse or libassimp not available: {e}")
-    return impasse
-
 
 def test_materials_come_from_the_scripts_beside_and_in_materials():
     if not OGRE.is_dir():
