@@ -1,5 +1,7 @@
 """The text engine: one implementation of parse, write and structural checks for every
-token-stream grammar in `schemas/` (md5 now; OBJ, ASCII FBX and Ogre .material to come).
+text grammar in `schemas/`: token-stream grammars here (md5, Ogre .material; ASCII FBX to
+come), one-statement-per-line grammars (OBJ, MTL) in runtime/lines.py, which the entry points
+below hand every `LineGrammar`.
 
 A text grammar is a tree of declarative elements that reads like the format's spec:
 `Keyword("numJoints")`, `Field("version", INT)`, `Count("num_joints", "joints")`,
