@@ -149,6 +149,13 @@ def test_vertex_colours_and_point_clouds(tmp_path):
     assert [(m.primitive, m.num_vertices) for m in cloud.meshes] == [("points", 2)]
 
 
+def test_zbrush_mrgb_comments_colour_the_vertices(tmp_path):
+    scene = load_text(tmp_path, "v 0 0 0\nv 1 0 0\nv 0 1 0\n#MRGB ff0000ff80ff0000\n#MRGB 7f00ff00\n"
+                                "f 1 2 3\n")
+    colours = scene.meshes[0].colors[0]
+    assert np.allclose(colours, [[0, 0, 1, 1], [1, 0, 0, 128 / 255], [0, 1, 0, 127 / 255]])
+
+
 def test_bad_elements_are_dropped_not_fatal(tmp_path):
     scene = load_text(tmp_path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\nf 1 2\nf 1 2 3\nf 0 1 2\n")
     assert scene.meshes[0].num_faces == 1

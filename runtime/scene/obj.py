@@ -49,14 +49,39 @@ def positions(doc):
 
 
 def colors(doc):
-    """(n, 4) RGBA for `v x y z r g b [a]`; NaN rows for vertices without; None when none has."""
+    """(n, 4) RGBA for `v x y z r g b [a]`, or ZBrush's `#MRGB` comments (AARRGGBB hex per
+    vertex, in order, replacing the others, as ufbx reads them); NaN rows for vertices
+    without; None when none has."""
     v, counts = _stream(doc, "v")
+    mrgb = _mrgb(doc, len(v))
+    if mrgb is not None:
+        return mrgb
     if not (counts >= 6).any():
         return None
     out = np.full((len(v), 4), np.nan)
     has = counts >= 6
     out[has, :3] = v[has, 3:6]
     out[has, 3] = np.where(counts[has] >= 7, v[has, 6] if v.shape[1] > 6 else 1.0, 1.0)
+    return out
+
+
+def _mrgb(doc, n: int) -> np.ndarray | None:
+    text = "".join(it.get("args", "")[5:].strip() for it in doc.data["statements"]
+                   if it.get("keyword") == "#" and it.get("args", "").startswith("MRGB "))
+    if not text or n == 0:
+        return None
+    digits = np.frombuffer(text[:len(text) // 8 * 8].encode("ascii", "replace"), np.uint8)
+    value = np.full(len(digits), 255, np.int64)          # a non-hex digit spoils its group
+    for lo, hi, base in ((48, 57, 0), (65, 70, 10), (97, 102, 10)):
+        sel = (digits >= lo) & (digits <= hi)
+        value[sel] = digits[sel] - lo + base
+    groups = value.reshape(-1, 8)
+    ok = (groups < 16).all(axis=1)
+    argb = (groups[:, 0::2] * 16 + groups[:, 1::2]) / 255.0
+    out = np.full((n, 4), np.nan)
+    k = min(n, len(argb))
+    rgba = argb[:k][:, [1, 2, 3, 0]]
+    out[:k][ok[:k]] = rgba[ok[:k]]
     return out
 
 
