@@ -25,6 +25,29 @@ NAMES = st.text(st.characters(blacklist_categories=("Cs", "Cc"),
                               blacklist_characters="\ufffe\uffff"), min_size=1, max_size=10)
 
 
+XS = "{http://www.w3.org/2001/XMLSchema}"
+
+
+def enumerations(grammar: XmlGrammar) -> dict[tuple[str, str], list[str]]:
+    """(element, attribute) -> the values the grammar's XSD enumerates for it (named simple
+    types resolved), so that strategies draw attribute values from the schema itself."""
+    from importlib import resources
+    from lxml import etree
+    text = resources.files("modelgram.schemas").joinpath(grammar.schema).read_bytes()
+    root = etree.fromstring(text, etree.XMLParser(resolve_entities=False, no_network=True))
+    named = {t.get("name"): [e.get("value") for e in t.iter(f"{XS}enumeration")]
+             for t in root.iter(f"{XS}simpleType") if t.get("name")}
+    out: dict[tuple[str, str], list[str]] = {}
+    for attr in root.iter(f"{XS}attribute"):
+        owner = next((a.get("name") for a in attr.iterancestors(f"{XS}element", f"{XS}complexType")
+                      if a.get("name")), None)
+        values = [e.get("value") for e in attr.iter(f"{XS}enumeration")] or \
+            named.get(attr.get("type"), [])
+        if owner and values:
+            out[(owner, attr.get("name"))] = values
+    return out
+
+
 def _dtype_of(b: Records, widths: dict[str, int]) -> np.dtype:
     out = []
     for name, width in widths.items():
@@ -127,6 +150,11 @@ def geometry(draw, g: XmlGrammar, tag: str, n: int) -> dict:
 @st.composite
 def meshes(draw) -> Document:
     g = registry.get("ogre_mesh").grammar
+    enums = enumerations(g)
+    # of the XSD's operation types, those whose faces are triangles (a face's three indices
+    # are then all meaningful: lists, and strips and fans, whose later faces add one corner)
+    operations = [o for o in enums[("submesh", "operationtype")] if o.startswith("triangle")
+                  and not o.endswith("_adj")]
     data: dict = {}
     shared_n = draw(st.integers(0, 6))
     if shared_n:
@@ -134,7 +162,8 @@ def meshes(draw) -> Document:
     subs, bounds = [], []
     for _ in range(draw(st.integers(1, 3))):
         use_shared = bool(shared_n) and draw(st.booleans())
-        sub = {"@material": draw(NAMES), "@usesharedvertices": "true" if use_shared else "false"}
+        sub = {"@material": draw(NAMES), "@usesharedvertices": "true" if use_shared else "false",
+               "@operationtype": draw(st.sampled_from(operations))}
         n = shared_n if use_shared else draw(st.integers(1, 6))
         faces = draw(records(_b(g, "faces", "face"), draw(st.integers(1, 5)),
                              ints={"v": st.integers(0, n - 1)}))
