@@ -112,6 +112,9 @@ class XmlGrammar:
     indent: str = "\t"                # a document built from nothing is indented so
     declaration: str = '<?xml version="1.0"?>'
     space_before_slash: bool = True   # <face v1="0" /> as OgreXMLConverter writes it
+    # record runs that alternate in the file ((position, normal)* in a morph keyframe): a
+    # document built from data writes their i-th records together
+    interleaved: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
     def binding(self, parent: str, record: str) -> Records | None:
         return self.bindings().get((parent, record))
@@ -819,6 +822,7 @@ class _Writer:
             raise BuildError(f"{ptr} must be an element dict", path=ptr)
         el = etree.Element(_qualified(self.g, key),
                            nsmap={None: self.g.namespace} if self.g.namespace and not ptr else None)
+        together = next((runs for parent, runs in self.g.interleaved if parent == key), ())
         for k, v in d.items():
             if k.startswith("@"):
                 el.set(k[1:], v if isinstance(v, str) else _text(v, f"{ptr}/{k}"))
@@ -827,8 +831,20 @@ class _Writer:
             elif (b := self.g.binding(key, k)) is not None:
                 if not isinstance(v, np.ndarray) or v.dtype.names is None:
                     raise BuildError(f"{ptr}/{k} must be a structured array", path=f"{ptr}/{k}")
-                for i in range(len(v)):
-                    el.append(self.make_record(b, v[i], f"{ptr}/{k}/{i}"))
+                if k in together[1:] and together[0] in d:
+                    continue                      # written with the first run's records
+                if together and k == together[0]:
+                    runs = [(r, self.g.binding(key, r), d[r]) for r in together if r in d]
+                    for name, _, rv in runs:
+                        if not isinstance(rv, np.ndarray) or rv.dtype.names is None:
+                            raise BuildError(f"{ptr}/{name} must be a structured array",
+                                             path=f"{ptr}/{name}")
+                else:
+                    runs = [(k, b, v)]
+                for i in range(max(len(r[2]) for r in runs)):
+                    for name, rb, rv in runs:
+                        if i < len(rv):
+                            el.append(self.make_record(rb, rv[i], f"{ptr}/{name}/{i}"))
             else:
                 if not isinstance(v, list):
                     raise BuildError(f"{ptr}/{k} must be a list of elements", path=f"{ptr}/{k}")

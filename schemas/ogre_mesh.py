@@ -48,6 +48,7 @@ grammar = XmlGrammar(
                                         Field("influence", ("influence",)))),  # absent: 1.0
         Records("submesh_extremes", "position", (Field("position", XYZ),)),
     ),
+    interleaved=(("keyframe", ("position", "normal")),),     # (position, normal)* per the DTD
     counts=(
         Count("sharedgeometry", "vertexcount", of="vertexbuffer/vertex"),
         Count("geometry", "vertexcount", of="vertexbuffer/vertex"),

@@ -713,3 +713,29 @@ def test_mutations_give_findings_or_modelgram_errors(fmt, text, tmp_path):
         checker.check(mutated, f"byte mutation {i}: {how}")
     assert result.ok, result.to_text()
     assert result.parsed and sum(result.refused.values())
+
+
+def test_a_built_morph_keyframe_alternates_positions_and_normals():
+    """(position, normal)* is the DTD's keyframe: a document without a tree writes each
+    position's normal right after it, and reads back the same."""
+    import numpy as np
+    from modelgram.runtime.document import Document, same_value
+    path = CORPUS / "ogre" / "ogre-media" / "models" / "facial.mesh.xml"
+    if not path.exists():
+        pytest.skip("corpus file missing")
+    doc = modelgram.read(path)
+    track = doc["animations"][0]["animation"][0]["tracks"][0]["track"][0]
+    key = track["keyframes"][0]["keyframe"][0]
+    track["@type"] = "morph"
+    key["position"] = np.array([((0.0, 1.0, 2.0),), ((3.0, 4.0, 5.0),)], key["position"].dtype)
+    key["normal"] = np.array([((0.0, 0.0, 1.0),), ((0.0, 1.0, 0.0),)], key["normal"].dtype)
+    key["poseref"] = key["poseref"][:0]
+    raw = modelgram.dumps(Document(doc.format, doc.data))
+    start = raw.index(b"<keyframe ")
+    block = raw[start:raw.index(b"</keyframe>", start)].decode()
+    tags = [t.split()[0] for t in block.split("<")[2:]]
+    assert tags == ["position", "normal", "position", "normal"]
+    assert "XML_SCHEMA" not in {f.code for f in modelgram.validate(raw, format="ogre_mesh").findings}
+    again = modelgram.parse(raw, format="ogre_mesh")
+    key2 = again["animations"][0]["animation"][0]["tracks"][0]["track"][0]["keyframes"][0]["keyframe"][0]
+    assert same_value(key2["position"], key["position"]) and same_value(key2["normal"], key["normal"])
