@@ -329,8 +329,11 @@ def _fixed_point(region: bytes, arr: np.ndarray, tok: np.ndarray) -> np.ndarray 
     dots = np.flatnonzero(arr == 46)
     if len(dots) != n:
         return None
-    word = arr > 32
-    ends = np.flatnonzero(word[:-1] & ~word[1:]) + 1          # one past each token
+    # one past each token: where the next one starts, less one blank, when blanks are single
+    ends = np.append(tok[1:], len(arr)) - 1
+    if not ((arr[ends] <= 32) & (arr[ends - 1] > 32)).all():
+        word = arr > 32
+        ends = np.flatnonzero(word[:-1] & ~word[1:]) + 1
     if len(ends) != n or not ((dots > tok) & (dots < ends - 1)).all() \
             or not (_DIGIT[arr[dots - 1]].all() and _DIGIT[arr[dots + 1]].all()):
         return None
@@ -357,11 +360,12 @@ def _numbers_chunk(region: bytes, at: np.ndarray, fixed: bool = False):
     tok = _tokens(arr)
     counts = np.diff(np.append(np.searchsorted(tok, at), len(tok)))
     values = _fixed_point(region, arr, tok) if fixed else None
+    read_fixed = values is not None
     if values is None:
         values = _fromstring(region, np.float64) if len(tok) else np.zeros(0)
     if values is None or len(values) != len(tok):
         return None
-    return counts, counts, values, {}
+    return counts, counts, values, {}, read_fixed
 
 
 def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword: bytes):
@@ -415,7 +419,7 @@ def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword
         if len(values) != ntok * len(slots):
             return None
         index[:, slots] = values.reshape(ntok, len(slots))
-        return corners, np.full(len(at), uniform, np.int64), index, {}
+        return corners, np.full(len(at), uniform, np.int64), index, {}, True
     numbers = _FORM_NUMBERS[form]
     if len(values) != int(numbers.sum()):
         return None
@@ -433,7 +437,7 @@ def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword
     line_form = np.where(lo != hi, -1, lo)
     forms = {int(r): tuple(FORMS[f] for f in form[first[r]:first[r] + corners[r]].tolist())
              for r in np.flatnonzero(lo != hi).tolist()}
-    return corners, line_form, index, forms
+    return corners, line_form, index, forms, True
 
 
 def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
@@ -449,10 +453,10 @@ def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
     parts = [p for p in (np.split(idx, cuts) if len(idx) else ()) if len(p)]
     threaded = len(parts) >= _THREADED_CHUNKS and _WORKERS > 1
 
-    def one(part):
+    def one(part, fixed=False):
         # an element's keyword letters never occur in its indices: one translate blanks them
         region, at = _gather(lines, bulk.lines[part], keyword, blank=numbers)
-        got = convert(region, at, threaded) if numbers else convert(region, at, translation, keyword)
+        got = convert(region, at, fixed) if numbers else convert(region, at, translation, keyword)
         skipped = np.zeros(0, np.int64)
         for attempt in range(3):          # set the odd lines aside, retry
             if got is not None and not isinstance(got, np.ndarray):
@@ -466,7 +470,7 @@ def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
             if not len(fresh) or len(skipped) >= len(part):
                 break
             region = _blank_lines(region, at, fresh.tolist())
-            got = convert(region, at, threaded) if numbers else convert(region, at, translation, keyword)
+            got = convert(region, at, fixed) if numbers else convert(region, at, translation, keyword)
         return part, skipped, got
 
     # every number (corner) takes a byte and a blank at least: the output's size at most;
@@ -474,18 +478,28 @@ def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
     bound = int(sizes.sum()) // 2 + 1
     out = np.empty(bound if numbers else (bound, 3), np.float64 if numbers else INDEX)
     filled, slow = 0, []
-    pool = None
+    pool, results = None, map(one, parts)
     if threaded:
-        # numpy's integer fromstring and masks release the GIL (its float parsing does not,
-        # which is why fixed-point numbers are read as integer pairs)
+        # numpy's integer fromstring and masks release the GIL; its float parsing does not,
+        # and is slower in threads than alone: numbers go to threads only when the first
+        # chunk reads as fixed-point (integer pairs), else stay in this one
         from concurrent.futures import ThreadPoolExecutor
-        pool = ThreadPoolExecutor(_WORKERS)
+        from functools import partial
+        from itertools import chain
+        head = one(parts[0], fixed=True) if numbers else None
+        if not numbers or (head[2] is not None and not isinstance(head[2], np.ndarray)
+                           and head[2][4]):
+            pool = ThreadPoolExecutor(_WORKERS)
+            rest = pool.map(partial(one, fixed=numbers), parts[1:] if numbers else parts)
+        else:
+            rest = map(one, parts[1:])
+        results = chain([head], rest) if numbers else rest
     try:
-        for part, skipped, got in (pool.map(one, parts) if pool else map(one, parts)):
+        for part, skipped, got in results:
             if got is None or isinstance(got, np.ndarray):
                 slow.append(part)
                 continue
-            counts, sub, vals, forms = got
+            counts, sub, vals, forms = got[:4]
             counts[skipped] = 0
             bulk.counts[part] = counts
             bulk.sub[part] = sub
@@ -564,8 +578,10 @@ def _classify(buf, starts, length, bulk_stmts, slow: int) -> np.ndarray:
     if not len(buf):
         return np.full(n, slow, np.int8)
     last = len(buf) - 1
-    c0 = np.where(length > 0, buf[np.minimum(starts, last)], 0).astype(np.uint16)
-    c1 = np.where(length > 1, buf[np.minimum(starts + 1, last)], 0).astype(np.uint16)
+    # a short line's next bytes are its line end (a newline or CR), which no keyword has
+    c0 = buf[starts].astype(np.uint16)
+    c1 = buf[np.minimum(starts + 1, last)].astype(np.uint16)
+    c1[length < 1] = 0
     table = np.full(1 << 16, slow, np.int8)
     two = np.zeros(1 << 16, bool)
     for k, stmt in enumerate(bulk_stmts):
@@ -683,14 +699,19 @@ def _path_of(spans: np.ndarray, rows: list, offset: int) -> str:
 
 def _items(grammar, lines: Lines, kind: np.ndarray, bulks: list[_Bulk], other: dict):
     """Group lines into statements: a run of bulk lines of one keyword and shape is one item."""
-    nonblank = np.flatnonzero(kind != -2).astype(lines.starts.dtype)
-    k = kind[nonblank]
+    blank = kind == -2
+    if blank.any():
+        nonblank = np.flatnonzero(~blank).astype(lines.starts.dtype)
+        k = kind[nonblank]
+    else:                                  # the common case: no blank line to step over
+        nonblank, k = np.arange(len(kind), dtype=lines.starts.dtype), kind
     sub = np.zeros(len(nonblank), np.int16)
     rank = np.zeros(len(nonblank), np.int32)
-    for b, bulk in enumerate(bulks):
-        sel = k == b
-        rank[sel] = np.arange(int(sel.sum()))
-        sub[sel] = bulk.sub
+    for bulk in bulks:                     # each bulk's lines, placed among the others
+        if len(bulk.lines):
+            at = bulk.lines if len(nonblank) == len(kind) else np.searchsorted(nonblank, bulk.lines)
+            rank[at] = np.arange(len(bulk.lines))
+            sub[at] = bulk.sub
     single = (k < 0) | (sub < 0)
     key = k.astype(np.int32) * 1000 + sub
     new = np.ones(len(nonblank), bool)
