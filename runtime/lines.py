@@ -247,7 +247,8 @@ class _Bulk:
 INDEX = np.int32                # element corners: OBJ indices are far below 2**31
 _INT32 = np.iinfo(np.int32)
 _WORKERS = min(2, os.cpu_count() or 1)      # threads converting bulk chunks
-_THREADED_CHUNKS = 16                        # ... from 16 MB of one statement's lines
+_THREADED_CHUNKS = 16                        # ... from 16 MB of one statement's lines (below,
+#                                              threads cost more memory than they save time)
 _CHUNK_BYTES = 1 << 20          # bulk lines are converted in chunks: temporaries stay small
 
 

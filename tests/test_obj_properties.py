@@ -201,3 +201,15 @@ def test_threads_and_one_thread_read_the_same(monkeypatch):
     assert same_value(threaded.data, single.data)
     assert threaded.meta["per_line"] == single.meta["per_line"] == 2
     assert modelgram.dumps(threaded) == text
+
+
+def test_numbers_that_are_not_fixed_point_stay_in_one_thread_and_read_right(monkeypatch):
+    from modelgram.runtime import lines
+    rng = np.random.default_rng(3)
+    v = rng.normal(size=(40_000, 3)) * 1e-3
+    text = ("v %.4e %.4e %.4e\n" * len(v) % tuple(v.ravel().tolist())).encode()
+    monkeypatch.setattr(lines, "_THREADED_CHUNKS", 2)
+    doc = modelgram.parse(text, format="obj")
+    want = np.array([float(t) for t in text.split() if t != b"v"]).reshape(-1, 3)
+    assert np.array_equal(doc["statements"][0]["values"], want)
+    assert modelgram.dumps(doc) == text
