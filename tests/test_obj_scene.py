@@ -270,8 +270,11 @@ for path in sys.argv[1:]:
     keep.append(scene)          # never freed: its bindings crash on free and on exit
     meshes = list(scene.meshes)
     keep.append(meshes)
+    materials = list(scene.materials)
+    keep.append(materials)
     out[path] = {"meshes": len(meshes), "faces": sum(m.num_faces for m in meshes),
-                 "corners": sum(m.num_indices for m in meshes)}
+                 "corners": sum(m.num_indices for m in meshes),
+                 "materials": sorted(m.name for m in materials)}
 print(json.dumps(out), flush=True)
 import os
 os._exit(0)                 # its interpreter teardown crashes too
@@ -312,6 +315,9 @@ def test_counts_agree_with_ufbx(path: Path, ufbx_counts):
     mine = ours(path)
     assert theirs["faces"] == UFBX_FACES.get(path.name, mine["faces"])
     assert theirs["corners"] == UFBX_CORNERS.get(path.name, mine["corners"])
+    # the materials usemtl names: the same names
+    names = sorted(m.name for m in obj_scene.to_scene(modelgram.read(path)).materials)
+    assert theirs["materials"] == ([] if path.name == "box_UTF16BE.obj" else names)
 
 
 @pytest.mark.parametrize("name", ["spider.obj", "cornell_box.obj", "testmixed.obj",

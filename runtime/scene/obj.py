@@ -344,12 +344,18 @@ def to_scene(doc: Document, triangulate_polygons: bool = True) -> Scene:
     order: list[tuple] = []
     elements = {kw: {i: (sizes, idx) for i, sizes, idx, _ in resolved(doc, kw)}
                 for kw in ("f", "l", "p")}
+    # every material a usemtl names, in order of first use, faces or not (as ufbx lists them)
+    materials: list[Material] = []
+    material_index: dict[str, int] = {}
     for i, it in enumerate(items):
         kw = it.get("keyword")
         if kw == "o":                  # a new object starts in the default group
             state["o"], state["g"] = it.get("args", "").strip(), "default"
         elif kw == "usemtl":
-            state[kw] = it.get("args", "").strip()
+            state[kw] = name = it.get("args", "").strip()
+            if name not in material_index:
+                material_index[name] = len(materials)
+                materials.append(library.get(name) or Material(name, properties={"undefined": True}))
         elif kw == "g":
             state["g"] = " ".join(it.get("args", "").split()) or "default"
         elif kw == "s":
@@ -362,8 +368,6 @@ def to_scene(doc: Document, triangulate_polygons: bool = True) -> Scene:
                 pieces[key] = []
                 order.append(key)
             pieces[key].append((*elements[kw][i], state["s"]))
-    materials: list[Material] = []
-    material_index: dict[str, int] = {}
     meshes, nodes = [], [Node("root")]
     for key in order:
         primitive, obj, group, mat = key
@@ -371,9 +375,6 @@ def to_scene(doc: Document, triangulate_polygons: bool = True) -> Scene:
         if mesh is None:
             continue
         if mat is not None:
-            if mat not in material_index:
-                material_index[mat] = len(materials)
-                materials.append(library.get(mat) or Material(mat, properties={"undefined": True}))
             mesh.material = material_index[mat]
         nodes.append(Node(mesh.name, parent=0, meshes=[len(meshes)]))
         meshes.append(mesh)
