@@ -455,6 +455,44 @@ def materials_beside(path: Path) -> tuple[set[str], list[str]]:
 
 
 @dataclass(frozen=True)
+class SubmeshNames:
+    """submeshnames name existing submeshes, each once and each with its own name: Ogre keeps a
+    name -> index map, so a repeated name loses all but the last submesh of that name."""
+
+    index_code: str
+    duplicate_code: str
+
+    def codes(self):
+        return [Code(self.index_code, E, "submeshname {name!r} has index {value}: {problem}",
+                     "INDEX_RANGE", "submeshname/@index must be the 0-based index of a submesh."),
+                Code(self.duplicate_code, W, "{what} {value!r} is given twice (first at "
+                     "submeshname {first}): Ogre keeps one of them", "LINKS",
+                     "Submesh names and the submeshes they name should be unique.")]
+
+    def check(self, doc, spec, tiers, locate, budget):
+        ic, dc = self.codes()
+        n = len(submeshes(doc.data))
+        out, total = [], 0
+        names: dict = {}
+        indices: dict = {}
+        for k, entry in enumerate(items(first(doc.data, "submeshnames"), "submeshname")):
+            ptr = f"/submeshnames/0/submeshname/{k}"
+            index, name = number(entry, "index"), entry.get("@name")
+            found = []
+            if index is None or not 0 <= index < n:
+                found.append(ic(name=name, value=entry.get("@index"), path=f"{ptr}/@index",
+                                problem=f"there are {n} submeshes", offset=locate.element(ptr)))
+            for what, key, seen in (("name", name, names), ("index", index, indices)):
+                if key in seen:
+                    found.append(dc(what=what, value=key, first=seen[key], path=ptr,
+                                    offset=locate.element(ptr)))
+                seen.setdefault(key, k)
+            total += len(found)
+            out += found[:max(0, budget - len(out))]
+        return out, total
+
+
+@dataclass(frozen=True)
 class MaterialBeside:
     """A submesh's material is defined by a `.material` script beside the mesh (or in
     ../materials, Ogre's sample media layout)."""

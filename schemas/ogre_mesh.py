@@ -7,7 +7,7 @@ Facts and decisions: spec_notes/ogre.md.
 
 from modelgram.runtime.ogre_rules import (
     BoneWeights, FaceIndices, KeyframeOrder, LinkBeside, MaterialBeside, PoseTargets,
-    VertexAssignments,
+    SubmeshNames, VertexAssignments,
 )
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.xml import (
@@ -91,6 +91,7 @@ rules = (
     KeyframeOrder("OGRE_KEYFRAME_ORDER"),
     LinkBeside("OGRE_SKELETON_MISSING", "skeletonlink", "name", ("", ".xml")),
     MaterialBeside("OGRE_MATERIAL_MISSING"),
+    SubmeshNames("OGRE_SUBMESH_NAME_INDEX", "OGRE_SUBMESH_NAME_DUPLICATE"),
 )
 
 

@@ -548,6 +548,11 @@ def test_the_empty_pose_is_a_warning_and_an_error_when_strict():
     ("ogre_mesh", {30: '\t\t\t\t<face v1="0" v2="1.0" v3="2" />'},
      {("XML_NUMBER", 30, "/submeshes/0/submesh/0/faces/0/face/0/v"),     # then v2 is absent
       ("OGRE_FACE_INCOMPLETE", 30, "/submeshes/0/submesh/0/faces/0/face/0/v/1")}),
+    ("ogre_mesh", {42: '\t</boneassignments>\n\t<submeshnames>\n'
+                       '\t\t<submeshname name="a" index="0" />\n'
+                       '\t\t<submeshname name="a" index="1" />\n\t</submeshnames>'},
+     {("OGRE_SUBMESH_NAME_INDEX", 45, "/submeshnames/0/submeshname/1/@index"),
+      ("OGRE_SUBMESH_NAME_DUPLICATE", 45, "/submeshnames/0/submeshname/1")}),
     ("ogre_skeleton", {10: '\t\t<bone id="1" name="root">'},
      {("OGRE_BONE_NAME_DUPLICATE", 10, "/bones/0/bone/1/name"),
       ("OGRE_BONE_UNKNOWN", 26, "/bonehierarchy/0/boneparent/1/parent"),
