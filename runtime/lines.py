@@ -557,8 +557,7 @@ def _merge_slow(bulk: _Bulk, slow: np.ndarray, pieces: dict[int, np.ndarray]) ->
     if not len(slow):
         return
     numbers = isinstance(bulk.stmt, Numbers)
-    width = 1 if numbers else 3
-    fast_values = bulk.values if bulk.values is not None else np.zeros((0,) * 1 if numbers else (0, 3))
+    fast_values = bulk.values                   # what _fast converted, in line order
     counts = bulk.counts
     offsets = np.concatenate(([0], np.cumsum(counts)))
     shape = (int(offsets[-1]),) if numbers else (int(offsets[-1]), 3)
@@ -566,7 +565,7 @@ def _merge_slow(bulk: _Bulk, slow: np.ndarray, pieces: dict[int, np.ndarray]) ->
     is_slow = np.zeros(len(counts), bool)
     is_slow[slow] = True
     fast_pos = np.repeat(~is_slow, counts)
-    out[fast_pos] = fast_values.reshape((-1,) if numbers else (-1, width))[:int(fast_pos.sum())]
+    out[fast_pos] = fast_values.reshape((-1,) if numbers else (-1, 3))[:int(fast_pos.sum())]
     for r, v in pieces.items():
         out[offsets[r]:offsets[r + 1]] = v
     bulk.values = out
@@ -679,7 +678,7 @@ def parse(grammar: LineGrammar, data: bytes, fmt_id: str) -> Document:
     for name, fields, offset in located:
         line, col = lines.line_col(offset)
         findings.append(code(name)(**fields, line=line, column=col, offset=offset,
-                                     path=_path_of(spans, rows, offset)))
+                                     path=_path_of(spans, offset)))
     doc.meta.update(source=None, lines=lines, text=text, encoding=encoding, spans=spans,
                     rows=rows, fingerprints=[fingerprint(s) for s in statements],
                     findings=findings, size=len(data), newline="\r\n" if lines.crlf else "\n",
@@ -693,7 +692,7 @@ def _byte_len(lines: Lines, i: int, col: int) -> int:
     return len(_line_text(raw, "")[:col].encode("utf-8", "surrogateescape"))
 
 
-def _path_of(spans: np.ndarray, rows: list, offset: int) -> str:
+def _path_of(spans: np.ndarray, offset: int) -> str:
     item = int(np.searchsorted(spans[:, 0], offset, side="right")) - 1
     return f"/statements/{max(item, 0)}"
 
@@ -863,18 +862,16 @@ def build(grammar: LineGrammar, doc: Document) -> bytes:
         return encode(body, meta.get("encoding", "utf-8"))
     spans, old = meta["spans"], meta["fingerprints"]
     new = [fingerprint(it) for it in items]
-    out = [text[:int(spans[0, 0])] if len(spans) else text]
-    if len(spans) == 0:
-        out = [text]
+    out = [text[:int(spans[0, 0])] if len(spans) else text]     # blank lines before the first
 
-    def source(j):                 # item j of the source, with the gap after it
-        end = int(spans[j + 1, 0]) if j + 1 < len(spans) else len(text)
-        return text[int(spans[j, 0]):end]
+    def end(j):                    # where the source's item j and the blank lines after it end
+        return int(spans[j + 1, 0]) if j + 1 < len(spans) else len(text)
+
+    def source(j):
+        return text[int(spans[j, 0]):end(j)]
 
     def gap(j):
-        end = int(spans[j + 1, 0]) if j + 1 < len(spans) else len(text)
-        tail = text[int(spans[j, 1]):end]
-        return tail
+        return text[int(spans[j, 1]):end(j)]
 
     if len(new) == len(old):
         pairs = [("equal" if a == b else "replace", i, i + 1, i, i + 1)
@@ -894,11 +891,8 @@ def build(grammar: LineGrammar, doc: Document) -> bytes:
                 rendered = render_item(items[j], newline, grammar.comment)
                 if src is not None:
                     rendered += gap(src)
-            out.append(rendered)
-        if a1 - a0 > b1 - b0 and b1 == b0 and a0 > 0:
-            pass                   # deleted items leave nothing behind
-    body = b"".join(x if isinstance(x, bytes) else x for x in out)
-    return encode(body, meta.get("encoding", "utf-8"))
+            out.append(rendered)   # (deleted items leave nothing behind)
+    return encode(b"".join(out), meta.get("encoding", "utf-8"))
 
 
 def _rerender(grammar, meta, j: int, item: dict, newline: str) -> bytes | None:
@@ -1022,10 +1016,22 @@ def locator(grammar: LineGrammar, doc: Document) -> Callable:
 
 
 def row_counts(doc: Document, keyword: str) -> np.ndarray:
-    """Records of `keyword` defined before each statement (for relative indices)."""
+    """Records of `keyword` defined before each statement (for relative indices), and after
+    the last one at the end: the file's count."""
     n = [len(it["values"]) if it.get("keyword") == keyword and "values" in it else 0
          for it in doc.data["statements"]]
-    return np.concatenate(([0], np.cumsum(n)))[:-1]
+    return np.concatenate(([0], np.cumsum(n, dtype=np.int64)))
+
+
+def present_slots(item: dict) -> np.ndarray:
+    """(corners, 3) bool: which of v, vt, vn each corner of an element item writes."""
+    present = np.zeros((len(np.asarray(item["index"]).reshape(-1, 3)), 3), bool)
+    if item.get("form") == "mixed":
+        for c, f in enumerate(item["forms"]):
+            present[c, list(FORM_SLOTS[f])] = True
+    else:
+        present[:, list(FORM_SLOTS.get(item.get("form"), (0,)))] = True
+    return present
 
 
 

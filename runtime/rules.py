@@ -845,26 +845,19 @@ class StreamIndex:
                      "OBJ indices are 1-based; 0 names nothing.")]
 
     def evaluate(self, doc, spec, tiers, locate, budget):
-        from modelgram.runtime.lines import FORM_SLOTS, row_counts
+        from modelgram.runtime.lines import present_slots, row_counts
         codes = {c.code: c for c in self.codes()}
         stmt = spec.grammar.by_keyword[self.keyword]
-        before = {s: row_counts(doc, s) for s in stmt.streams}
-        totals = {s: int(before[s][-1] + _rows_of(doc, s, -1)) if len(before[s]) else 0
-                  for s in stmt.streams}
+        counted = {s: row_counts(doc, s) for s in stmt.streams}   # before each; the total last
         out, total = [], 0
         for i, item in _statements(doc, self.keyword):
             index = np.asarray(item["index"], np.int64).reshape(-1, 3)
-            present = np.zeros(index.shape, bool)
-            if item.get("form") == "mixed":
-                for c, f in enumerate(item["forms"]):
-                    present[c, list(FORM_SLOTS[f])] = True
-            else:
-                present[:, list(FORM_SLOTS.get(item.get("form"), (0,)))] = True
+            present = present_slots(item)
             for slot, stream in enumerate(stmt.streams):
                 vals = index[:, slot]
-                here = int(before[stream][i])
+                here, n = int(counted[stream][i]), int(counted[stream][-1])
                 zero = np.flatnonzero(present[:, slot] & (vals == 0))
-                high = present[:, slot] & (vals > totals[stream])
+                high = present[:, slot] & (vals > n)
                 low = present[:, slot] & (vals < 0) & (-vals > here)
                 bad = np.flatnonzero(high | low)
                 total += len(zero) + len(bad)
@@ -875,19 +868,10 @@ class StreamIndex:
                 out += _corner_findings(
                     codes[self.code], locate, i, item, bad, room, keyword=self.keyword,
                     value=lambda c, vals=vals: int(vals[c]),
-                    what=lambda c, vals=vals, here=here, stream=stream, n=totals[stream]:
+                    what=lambda c, vals=vals, here=here, stream=stream, n=n:
                         f"{stream} {int(vals[c])} relative to the {here} {stream} records defined "
                         "so far" if vals[c] < 0 else f"the file has {n} {stream} records")
         return out, total
-
-
-def _rows_of(doc, keyword, item):
-    """Rows of statement `item` when it is a `keyword` numbers item, else 0."""
-    items = doc.data.get("statements", [])
-    if not items:
-        return 0
-    it = items[item]
-    return len(it["values"]) if it.get("keyword") == keyword and "values" in it else 0
 
 
 @dataclass(frozen=True)
@@ -1196,10 +1180,6 @@ def _tree(items, where: str):
         pending.extend((f"{prefix}/{i}", c, parent) for i, c in reversed(list(enumerate(nodes))))
 
 
-def _first(found: list, budget: int) -> tuple[list, int]:
-    return found[:budget], len(found)
-
-
 def _where(locate, path: str, part: str | None = None, k: int = 0):
     return locate("", None, path[1:] + (f"/{part}" if part else ""), k)
 
@@ -1279,7 +1259,7 @@ class Vocabulary:
                         else _hint(key, known.attributes))
                 found.append(codes[self.code](key=key, section=where, hint=hint, path=path,
                                               offset=_where(locate, path)))
-        return _first(found, budget)
+        return _capped(found, budget)
 
 
 @dataclass(frozen=True)
@@ -1313,7 +1293,7 @@ class UniqueName:
                                   path=f"{path}/values/0", offset=_where(locate, path, "values")))
             else:
                 first[ident] = path
-        return _first(found, budget)
+        return _capped(found, budget)
 
 
 @dataclass(frozen=True)
@@ -1417,7 +1397,7 @@ class Inherits:
                     found.append(codes[self.unresolved_code](why=why, **args))
                 else:
                     found.append(codes[self.code](**args))
-        return _first(found, budget)
+        return _capped(found, budget)
 
 
 @dataclass(frozen=True)
@@ -1455,7 +1435,7 @@ class FileReference:
             found.append(code(key=self.key, file=file, document=Path(source).name,
                               path=f"{path}/values/{self.value}",
                               offset=_where(locate, path, "values", self.value)))
-        return _first(found, budget)
+        return _capped(found, budget)
 
 
 @dataclass(frozen=True)
@@ -1497,4 +1477,4 @@ class Form:
             if problem:
                 found.append(code(key=self.key, usage=self.usage, problem=problem, path=path,
                                   offset=_where(locate, path)))
-        return _first(found, budget)
+        return _capped(found, budget)

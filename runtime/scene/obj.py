@@ -15,7 +15,7 @@ import numpy as np
 
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
-from modelgram.runtime.lines import FORM_SLOTS, read_args
+from modelgram.runtime.lines import present_slots, read_args, row_counts
 from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
 
 STREAMS = ("v", "vt", "vn")
@@ -97,25 +97,15 @@ def normals(doc):
 def resolved(doc: Document, keyword: str = "f"):
     """Per element item: (statement index, sizes, (corners, 3) 0-based indices with -1 for an
     absent or invalid slot, per-corner present mask)."""
-    items = doc.data["statements"]
-    counts = {s: 0 for s in STREAMS}
-    totals = {s: sum(len(it["values"]) for it in items if it.get("keyword") == s and "values" in it)
-              for s in STREAMS}
+    counted = {s: row_counts(doc, s) for s in STREAMS}   # before each statement; the total last
+    totals = {s: int(counted[s][-1]) for s in STREAMS}
     out = []
-    for i, it in enumerate(items):
-        kw = it.get("keyword")
-        if kw in counts and "values" in it:
-            counts[kw] += len(it["values"])
+    for i, it in enumerate(doc.data["statements"]):
+        if it.get("keyword") != keyword or "index" not in it:
             continue
-        if kw != keyword or "index" not in it:
-            continue
+        counts = {s: int(counted[s][i]) for s in STREAMS}
         index = np.asarray(it["index"]).reshape(-1, 3)
-        present = np.zeros((len(index), 3), bool)
-        if it.get("form") == "mixed":
-            for c, f in enumerate(it["forms"]):
-                present[c, list(FORM_SLOTS[f])] = True
-        else:
-            present[:, list(FORM_SLOTS.get(it.get("form"), (0,)))] = True
+        present = present_slots(it)
         absolute = index.astype(np.int32) - 1         # 1-based -> 0-based, one pass
         for slot, stream in enumerate(STREAMS):
             col = absolute[:, slot]
@@ -266,25 +256,18 @@ def _triangulate(sizes, corners, points):
 # OBJ -> scene
 
 def _materials(doc: Document) -> dict[str, Material]:
+    """The materials of the libraries the document's mtllib statements name, beside its file."""
     from modelgram.runtime import api, registry
-    from modelgram.runtime.lines import library_names
-    from pathlib import Path
-    source = doc.meta.get("source")
-    if not source:
-        return {}
-    folder = Path(source).parent
+    from modelgram.runtime.lines import referenced_files
     mtl = registry.get("mtl")
     out: dict[str, Material] = {}
-    for it in doc.data["statements"]:
-        if it.get("keyword") != "mtllib":
-            continue
-        for name in library_names(it.get("args", ""), folder):
-            try:
-                library = api.read(folder / name.replace("\\", "/"), format="mtl")
-            except ModelgramError:
-                continue                                  # validation reports it
-            for material in library_materials_of(library, mtl.grammar):
-                out.setdefault(material.name, material)
+    for _, _, _, path in referenced_files(doc, doc.spec.grammar, ("mtllib",)):
+        try:
+            library = api.read(path, format="mtl")
+        except ModelgramError:
+            continue                                      # validation reports it
+        for material in library_materials_of(library, mtl.grammar):
+            out.setdefault(material.name, material)
     return out
 
 
