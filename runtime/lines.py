@@ -26,6 +26,7 @@ import re
 import threading
 import warnings
 import zlib
+from collections import deque
 from dataclasses import dataclass, field
 from difflib import SequenceMatcher
 from typing import Any, Callable
@@ -137,18 +138,26 @@ _SPACE = _lut(b" \t\r\n\v\f")
 _NUMERIC = _lut(b"0123456789+-.eE \t\r\n/" + b"naifty" + b"NAIFTY")
 
 
+def _pieces(pool, fn: Callable, n: int, piece: int, dtype) -> np.ndarray:
+    """fn(a, b) over [0, n) in pieces, in the pool's threads if there is one; concatenated."""
+    bounds = [(a, min(a + piece, n)) for a in range(0, n, piece)]
+    parts = list(pool.map(lambda ab: fn(*ab), bounds) if pool else (fn(a, b) for a, b in bounds))
+    return np.concatenate(parts) if parts else np.zeros(0, dtype)
+
+
 class Lines:
     """Logical lines of a text (a `\\` continuation joins physical lines) with line:column."""
 
-    def __init__(self, text: bytes, continuation: str = "\\"):
+    def __init__(self, text: bytes, continuation: str = "\\", pool=None):
         self.text = text
         buf = np.frombuffer(text, np.uint8)
         self.buf = buf
-        step = 1 << 22          # in slices: a 100 MB mask would cost more than the search
         offset = np.int32 if len(buf) < 2**31 - 1 else np.int64     # halves the line tables
-        self.newlines = np.concatenate(
-            [(np.flatnonzero(buf[i:i + step] == 10) + i).astype(offset)
-             for i in range(0, len(buf), step)] or [np.zeros(0, offset)])
+
+        def newlines(a, b):
+            return (np.flatnonzero(buf[a:b] == 10) + a).astype(offset)
+        # in slices: a 100 MB mask would cost more than the search
+        self.newlines = _pieces(pool, newlines, len(buf), 1 << 22, offset)
         breaks = self.newlines
         c = continuation.encode()
         self.continued = False
@@ -171,7 +180,12 @@ class Lines:
         ends = self.next - 1
         if len(ends) and not final_newline:
             ends[-1] += 1
-        has_cr = (ends > self.starts) & (buf[np.maximum(ends - 1, 0)] == 13) if len(buf) else ends > 0
+        if len(buf):
+            def cr(a, b):
+                return (ends[a:b] > self.starts[a:b]) & (buf[np.maximum(ends[a:b] - 1, 0)] == 13)
+            has_cr = _pieces(pool, cr, len(ends), 1 << 20, bool)
+        else:
+            has_cr = ends > 0
         ends -= has_cr
         self.ends = ends                                  # content end, before CR LF
         self.crlf = bool(len(breaks)) and bool(has_cr[:len(breaks)].mean() > 0.5)
@@ -247,14 +261,14 @@ class _Bulk:
 INDEX = np.int32                # element corners: OBJ indices are far below 2**31
 _INT32 = np.iinfo(np.int32)
 _WORKERS = min(2, os.cpu_count() or 1)      # threads converting bulk chunks
-_THREADED_CHUNKS = 16                        # ... from 16 MB of one statement's lines (below,
-#                                              threads cost more memory than they save time)
+_THREADED_CHUNKS = 16                        # ... from 16 MB of bulk lines (below, threads
+#                                              cost more memory than they save time)
 _CHUNK_BYTES = 1 << 20          # bulk lines are converted in chunks: temporaries stay small
 
 
-def _gather(lines: Lines, idx: np.ndarray, keyword: bytes, blank: bool = True) -> tuple[bytes, np.ndarray]:
-    """The lines `idx` (each to its newline) in one buffer, their keyword blanked, each line
-    after a newline; and where each line starts in it."""
+def _gather(lines: Lines, idx: np.ndarray) -> tuple[bytes, np.ndarray]:
+    """The lines `idx` (each to its newline) in one buffer, each line after a newline; and
+    where each line starts in it."""
     text, starts, nexts = lines.text, lines.starts, lines.next
     run_breaks = np.flatnonzero(np.diff(idx) != 1) + 1
     run_first = np.concatenate(([0], run_breaks))
@@ -267,11 +281,6 @@ def _gather(lines: Lines, idx: np.ndarray, keyword: bytes, blank: bool = True) -
     run_base = np.concatenate(([1], 1 + np.cumsum(run_len)[:-1]))
     run_of = np.repeat(np.arange(len(run_first)), run_last - run_first + 1)
     at = starts[idx] - a[run_of] + run_base[run_of]
-    if blank:
-        spaces = b" " * len(keyword)
-        for sep in (b" ", b"\t"):
-            if b"\n" + keyword + sep in region:
-                region = region.replace(b"\n" + keyword + sep, b"\n" + spaces + sep)
     if lines.continued:
         region = region.replace(b"\\", b" ")
     return region, at
@@ -320,53 +329,96 @@ _FORM_NUMBERS = np.array([1, 2, 2, 3])
 _DIGIT = _lut(b"0123456789")
 
 
-def _fixed_point(region: bytes, arr: np.ndarray, tok: np.ndarray) -> np.ndarray | None:
-    """Numbers all of the form [+-]digits.digits, read as two integers each: numpy's integer
-    parsing is three times its float parsing and lets other threads run. Exact: m / 10**k,
-    one correctly rounded division, is the double strtod gives. None for any other form."""
-    n = len(tok)
-    if not n:
-        return None     # (anything but digits, signs and one inner point fails below)
+def _fixed_point(region: bytes, arr: np.ndarray, at: np.ndarray, keyword: bytes):
+    """Numbers of the forms [+-]digits[.digits] read as integers with their points deleted:
+    numpy's integer parsing is three times its float parsing and runs beside other threads.
+    Exact: m / 10**k, one correctly rounded division, is the double strtod gives. (numbers
+    per line, values), or None for any other form. The keywords are still in place."""
+    if not len(at):
+        return None
+    word = arr > 32
+    edges = np.flatnonzero(word[1:] != word[:-1]) + 1      # arr[0] is the leading newline
+    if len(edges) % 2:                                      # the file's last line, no newline
+        edges = np.append(edges, len(arr))
+    starts, ends = edges[0::2], edges[1::2]
+    # tokens: each line's keyword, then its numbers; most files give every line as many
+    per = len(starts) // len(at)
+    if per > 1 and len(starts) == per * len(at) and np.array_equal(starts[::per], at):
+        keywords = len(at)
+        counts = np.full(len(at), per - 1, np.int64)
+        starts, ends = (a.reshape(-1, per)[:, 1:].ravel() for a in (starts, ends))
+    else:                         # (a line set aside as odd is blank: no keyword, no numbers)
+        line_first = np.minimum(np.searchsorted(starts, at), max(len(starts) - 1, 0))
+        has = (starts[line_first] == at) if len(starts) else np.zeros(len(at), bool)
+        keyword_tokens = line_first[has]
+        keywords = len(keyword_tokens)
+        counts = np.zeros(len(at), np.int64)
+        counts[has] = np.diff(np.append(keyword_tokens, len(starts))) - 1
+        number = np.ones(len(starts), bool)
+        number[keyword_tokens] = False
+        starts, ends = starts[number], ends[number]
+    # the keyword's letters turn into blanks below: none may stand anywhere else
+    if any(region.count(c) != keywords for c in set(keyword)):
+        return None
+    if not len(starts) or (ends - starts).max() > 18:      # 18 digits stay inside int64
+        return None
     dots = np.flatnonzero(arr == 46)
-    if len(dots) != n:
+    if len(dots) == len(starts) and ((dots > starts) & (dots < ends)).all():
+        places = ends - dots - 1                            # one point in every number
+        pointed = 1
+    else:
+        owner = np.searchsorted(starts, dots, side="right") - 1
+        if len(dots) and (owner[0] < 0 or (np.diff(owner) == 0).any()
+                          or (dots >= ends[owner]).any()):
+            return None
+        places = np.zeros(len(starts), np.int64)
+        places[owner] = ends[owner] - dots - 1
+        pointed = np.zeros(len(starts), np.int64)
+        pointed[owner] = 1
+    # a digit at least besides sign and point: numpy reads a lone sign as 0
+    first = arr[starts]
+    if ((ends - starts - ((first == 45) | (first == 43)) - pointed) < 1).any():
         return None
-    # one past each token: where the next one starts, less one blank, when blanks are single
-    ends = np.append(tok[1:], len(arr)) - 1
-    if not ((arr[ends] <= 32) & (arr[ends - 1] > 32)).all():
-        word = arr > 32
-        ends = np.flatnonzero(word[:-1] & ~word[1:]) + 1
-    if len(ends) != n or not ((dots > tok) & (dots < ends - 1)).all() \
-            or not (_DIGIT[arr[dots - 1]].all() and _DIGIT[arr[dots + 1]].all()):
+    table = _KEYWORD_BLANKS.get(keyword) or _KEYWORD_BLANKS.setdefault(
+        keyword, bytes.maketrans(keyword, b" " * len(keyword)))
+    m = _fromstring(region.translate(table, b"."), np.int64)
+    if m is None or len(m) != len(starts) or (np.abs(m) >= 2**53).any():
         return None
-    values = _fromstring(region.replace(b".", b" "), np.int64)
-    if values is None or len(values) != 2 * n:
-        return None
-    places = ends - dots - 1
-    whole = np.abs(values[0::2])
-    if places.max() > 15 or (whole >= 2**53 // 10 ** places).any():
-        return None
-    m = whole * _POW10[places] + values[1::2]
     out = m / _FLOAT_POW10[places]
-    np.negative(out, out=out, where=arr[tok] == 45)
-    return out
+    zero = np.flatnonzero(m == 0)                         # "-0.0" is -0.0
+    if len(zero):
+        out[zero[arr[starts[zero]] == 45]] = -0.0
+    return counts, out
 
 
-_POW10 = 10 ** np.arange(19, dtype=np.int64)
+_KEYWORD_BLANKS: dict[bytes, bytes] = {}
 _FLOAT_POW10 = 10.0 ** np.arange(19)
 
 
-def _numbers_chunk(region: bytes, at: np.ndarray, fixed: bool = False):
-    """`fixed`: try the integer-pair reading first (worth it when other threads can run)."""
+def _numbers_chunk(region: bytes, at: np.ndarray, keyword: bytes, fixed: bool = False):
+    """`fixed`: try the integer reading first (it fails fast where it does not apply)."""
+    arr = np.frombuffer(region, np.uint8)
+    got = _fixed_point(region, arr, at, keyword) if fixed else None
+    if got is not None:
+        counts, values = got
+        return counts, counts, values, {}, True
+    spaces = b" " * len(keyword)
+    for sep in (b" ", b"\t"):
+        if b"\n" + keyword + sep in region:
+            region = region.replace(b"\n" + keyword + sep, b"\n" + spaces + sep)
     arr = np.frombuffer(region, np.uint8)
     tok = _tokens(arr)
     counts = np.diff(np.append(np.searchsorted(tok, at), len(tok)))
-    values = _fixed_point(region, arr, tok) if fixed else None
-    read_fixed = values is not None
-    if values is None:
+    with _FLOAT_PARSING:
         values = _fromstring(region, np.float64) if len(tok) else np.zeros(0)
     if values is None or len(values) != len(tok):
         return None
-    return counts, counts, values, {}, read_fixed
+    return counts, counts, values, {}, False
+
+
+# numpy's float parsing takes the GIL per number: two threads at it at once take longer than
+# one doing both in turn, so one at a time (the other thread meanwhile does integer work)
+_FLOAT_PARSING = threading.Lock()
 
 
 def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword: bytes):
@@ -411,6 +463,11 @@ def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword
         form[arr[tok] == 47] = -1
         if (form < 0).any():        # "1/" or "1/2/3/4": those lines go one by one
             return np.unique(np.searchsorted(at, tok[form < 0], side="right") - 1)
+    if b"-" in region or b"+" in region:    # numpy reads a lone sign as 0: those lines go one by one
+        signs = np.flatnonzero((arr == 45) | (arr == 43))
+        lone = signs[~_DIGIT[arr[np.minimum(signs + 1, len(arr) - 1)]]]
+        if len(lone):
+            return np.unique(np.searchsorted(at, lone, side="right") - 1)
     values = _fromstring(region.translate(translation), np.int64) if ntok else np.zeros(0, np.int64)
     if values is None or (len(values) and (values.min() < _INT32.min or values.max() > _INT32.max)):
         return None
@@ -441,61 +498,58 @@ def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword
     return corners, line_form, index, forms, True
 
 
-def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
-    """Convert the lines `idx` (ranks into bulk.lines) chunk by chunk; returns the ranks left
-    for the per-line path."""
-    numbers = isinstance(bulk.stmt, Numbers)
-    convert = _numbers_chunk if numbers else _references_chunk
-    keyword = bulk.stmt.keyword.encode()
-    allowed = _NUMERIC if numbers else _INDEX_CHARS | _lut(keyword)   # keywords stay in place
-    translation = bytes.maketrans(b"/" + keyword, b" " * (1 + len(keyword)))
-    sizes = lines.next[bulk.lines[idx]] - lines.starts[bulk.lines[idx]]
-    cuts = np.searchsorted(np.cumsum(sizes), np.arange(_CHUNK_BYTES, int(sizes.sum()), _CHUNK_BYTES))
-    parts = [p for p in (np.split(idx, cuts) if len(idx) else ()) if len(p)]
-    threaded = len(parts) >= _THREADED_CHUNKS and _WORKERS > 1
+class _Conversion:
+    """The vectorised conversion of one bulk statement's lines (ranks `idx` into bulk.lines),
+    chunk by chunk: `chunk` converts one (in any thread), `collect` puts them in line order."""
 
-    def one(part, fixed=False):
+    def __init__(self, bulk: _Bulk, lines: Lines, idx: np.ndarray):
+        self.bulk, self.lines = bulk, lines
+        self.numbers = isinstance(bulk.stmt, Numbers)
+        self.keyword = bulk.stmt.keyword.encode()
+        # keywords stay in place: their letters are allowed bytes
+        self.allowed = (_NUMERIC if self.numbers else _INDEX_CHARS) | _lut(self.keyword)
         # an element's keyword letters never occur in its indices: one translate blanks them
-        region, at = _gather(lines, bulk.lines[part], keyword, blank=numbers)
-        got = convert(region, at, fixed) if numbers else convert(region, at, translation, keyword)
+        self.translation = bytes.maketrans(b"/" + self.keyword, b" " * (1 + len(self.keyword)))
+        self.fixed = self.numbers          # integer reading first, until a chunk is not that form
+        sizes = lines.next[bulk.lines[idx]] - lines.starts[bulk.lines[idx]]
+        self.size = int(sizes.sum())
+        cuts = np.searchsorted(np.cumsum(sizes), np.arange(_CHUNK_BYTES, self.size, _CHUNK_BYTES))
+        self.parts = [p for p in (np.split(idx, cuts) if len(idx) else ()) if len(p)]
+
+    def _convert(self, region: bytes, at: np.ndarray):
+        if self.numbers:
+            return _numbers_chunk(region, at, self.keyword, self.fixed)
+        return _references_chunk(region, at, self.translation, self.keyword)
+
+    def chunk(self, part: np.ndarray):
+        region, at = _gather(self.lines, self.bulk.lines[part])
+        got = self._convert(region, at)
         skipped = np.zeros(0, np.int64)
         for attempt in range(3):          # set the odd lines aside, retry
             if got is not None and not isinstance(got, np.ndarray):
                 break
             odd = got if isinstance(got, np.ndarray) else np.zeros(0, np.int64)
             if attempt == 0:
-                odd = np.union1d(odd, _odd_lines(np.frombuffer(region, np.uint8), at, allowed))
+                odd = np.union1d(odd, _odd_lines(np.frombuffer(region, np.uint8), at, self.allowed))
             fresh = np.setdiff1d(odd, skipped)
             skipped = np.union1d(skipped, odd)
             got = None
             if not len(fresh) or len(skipped) >= len(part):
                 break
             region = _blank_lines(region, at, fresh.tolist())
-            got = convert(region, at, fixed) if numbers else convert(region, at, translation, keyword)
+            got = self._convert(region, at)
+        if got is not None and not isinstance(got, np.ndarray) and not got[4]:
+            self.fixed = False             # (a flag other threads may read late: harmless)
         return part, skipped, got
 
-    # every number (corner) takes a byte and a blank at least: the output's size at most;
-    # np.empty touches no page, so only what is filled becomes memory, then it is cut to size
-    bound = int(sizes.sum()) // 2 + 1
-    out = np.empty(bound if numbers else (bound, 3), np.float64 if numbers else INDEX)
-    filled, slow = 0, []
-    pool, results = None, map(one, parts)
-    if threaded:
-        # numpy's integer fromstring and masks release the GIL; its float parsing does not,
-        # and is slower in threads than alone: numbers go to threads only when the first
-        # chunk reads as fixed-point (integer pairs), else stay in this one
-        from concurrent.futures import ThreadPoolExecutor
-        from functools import partial
-        from itertools import chain
-        head = one(parts[0], fixed=True) if numbers else None
-        if not numbers or (head[2] is not None and not isinstance(head[2], np.ndarray)
-                           and head[2][4]):
-            pool = ThreadPoolExecutor(_WORKERS)
-            rest = pool.map(partial(one, fixed=numbers), parts[1:] if numbers else parts)
-        else:
-            rest = map(one, parts[1:])
-        results = chain([head], rest) if numbers else rest
-    try:
+    def collect(self, results) -> np.ndarray:
+        """Take the chunks' results in order; returns the ranks left for the per-line path."""
+        bulk, numbers = self.bulk, self.numbers
+        # every number (corner) takes a byte and a blank at least: the output's size at most;
+        # np.empty touches no page, so only what is filled becomes memory, then it is cut
+        bound = self.size // 2 + 1
+        out = np.empty(bound if numbers else (bound, 3), np.float64 if numbers else INDEX)
+        filled, slow = 0, []
         for part, skipped, got in results:
             if got is None or isinstance(got, np.ndarray):
                 slow.append(part)
@@ -509,12 +563,30 @@ def _fast(bulk: _Bulk, lines: Lines, idx: np.ndarray):
             out[filled:filled + len(vals)] = vals
             filled += len(vals)
             slow.append(part[skipped])
-    finally:
-        if pool:
-            pool.shutdown()
-    out.resize((filled,) if numbers else (filled, 3), refcheck=False)
-    bulk.values = out
-    return np.concatenate(slow) if slow else np.zeros(0, np.int64)
+        out.resize((filled,) if numbers else (filled, 3), refcheck=False)
+        bulk.values = out
+        return np.concatenate(slow) if slow else np.zeros(0, np.int64)
+
+
+def _convert_all(conversions: list[_Conversion], pool) -> list[np.ndarray]:
+    """Every bulk statement's chunks, in the pool's threads if there is one (numpy's integer
+    parsing and masks release the GIL); the first chunk of each statement first, so that the
+    rest know whether the integer reading applies. Returns each one's per-line ranks."""
+    if pool is None:
+        return [c.collect(map(c.chunk, c.parts)) for c in conversions]
+    heads = [pool.submit(c.chunk, c.parts[0]) if c.parts else None for c in conversions]
+    pending = []
+    for c, head in zip(conversions, heads):
+        if head is not None:
+            head.result()
+        pending.append(deque([head] + [pool.submit(c.chunk, p) for p in c.parts[1:]])
+                       if head else deque())
+    del heads
+
+    def results(futures: deque):        # each chunk's arrays freed once they are copied
+        while futures:
+            yield futures.popleft().result()
+    return [c.collect(results(fs)) for c, fs in zip(conversions, pending)]
 
 
 def _slow_line(bulk: _Bulk, rank: int, text: str, base: int, col0: int):
@@ -557,7 +629,7 @@ def _merge_slow(bulk: _Bulk, slow: np.ndarray, pieces: dict[int, np.ndarray]) ->
     if not len(slow):
         return
     numbers = isinstance(bulk.stmt, Numbers)
-    fast_values = bulk.values                   # what _fast converted, in line order
+    fast_values = bulk.values                   # what was vectorised, in line order
     counts = bulk.counts
     offsets = np.concatenate(([0], np.cumsum(counts)))
     shape = (int(offsets[-1]),) if numbers else (int(offsets[-1]), 3)
@@ -571,17 +643,13 @@ def _merge_slow(bulk: _Bulk, slow: np.ndarray, pieces: dict[int, np.ndarray]) ->
     bulk.values = out
 
 
-def _classify(buf, starts, length, bulk_stmts, slow: int) -> np.ndarray:
+def _classify(buf, starts, length, bulk_stmts, slow: int, pool=None) -> np.ndarray:
     """Each line's bulk statement (its index in bulk_stmts), or `slow`: the first two bytes
     looked up in a 64k table, a two-letter keyword's third byte checked to be a blank."""
     n = len(starts)
     if not len(buf):
         return np.full(n, slow, np.int8)
     last = len(buf) - 1
-    # a short line's next bytes are its line end (a newline or CR), which no keyword has
-    c0 = buf[starts].astype(np.uint16)
-    c1 = buf[np.minimum(starts + 1, last)].astype(np.uint16)
-    c1[length < 1] = 0
     table = np.full(1 << 16, slow, np.int8)
     two = np.zeros(1 << 16, bool)
     for k, stmt in enumerate(bulk_stmts):
@@ -593,22 +661,39 @@ def _classify(buf, starts, length, bulk_stmts, slow: int) -> np.ndarray:
             two[kw[0] << 8 | kw[1]] = True
         else:
             raise ValueError(f"bulk keywords have one or two letters, not {stmt.keyword!r}")
-    key = c0 << 8 | c1
-    kind = table[key]
-    sel = np.flatnonzero(two[key])
-    if len(sel):
-        third = np.where(length[sel] > 2, buf[np.minimum(starts[sel] + 2, last)], 0)
-        kind[sel[~_BLANK[third]]] = slow
-    return kind
+
+    def classify(a, b):
+        at, size = starts[a:b], length[a:b]
+        # a short line's next bytes are its line end (a newline or CR), which no keyword has
+        c0 = buf[at].astype(np.uint16)
+        c1 = buf[np.minimum(at + 1, last)].astype(np.uint16)
+        c1[size < 1] = 0
+        key = c0 << 8 | c1
+        kind = table[key]
+        sel = np.flatnonzero(two[key])
+        if len(sel):
+            third = np.where(size[sel] > 2, buf[np.minimum(at[sel] + 2, last)], 0)
+            kind[sel[~_BLANK[third]]] = slow
+        return kind
+    return _pieces(pool, classify, n, 1 << 20, np.int8)
 
 
 def parse(grammar: LineGrammar, data: bytes, fmt_id: str) -> Document:
     text, encoding = decode(bytes(data))
-    lines = Lines(text, grammar.continuation)
+    if len(text) < _THREADED_CHUNKS * _CHUNK_BYTES or _WORKERS < 2:
+        return _parse(grammar, text, encoding, fmt_id, len(data), None)
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(_WORKERS) as pool:
+        return _parse(grammar, text, encoding, fmt_id, len(data), pool)
+
+
+def _parse(grammar: LineGrammar, text: bytes, encoding: str, fmt_id: str, size: int,
+           pool) -> Document:
+    lines = Lines(text, grammar.continuation, pool)
     buf, starts, length = lines.buf, lines.starts, lines.ends - lines.starts
     bulk_stmts = grammar.bulk
     SLOW, BLANK = -1, -2
-    kind = _classify(buf, starts, length, bulk_stmts, SLOW)
+    kind = _classify(buf, starts, length, bulk_stmts, SLOW, pool)
     kind[length == 0] = BLANK
     findings: list = []
     located: list = []           # (code, fields, offset) resolved to line:column at the end
@@ -639,25 +724,20 @@ def parse(grammar: LineGrammar, data: bytes, fmt_id: str) -> Document:
         if stmt is None:
             located.append(("TEXT_UNKNOWN_STATEMENT", {"keyword": keyword},
                             int(starts[i]) + lead))
-    bulks: list[_Bulk] = []
+    bulks = [_Bulk(stmt, np.flatnonzero(kind == k).astype(lines.starts.dtype))
+             for k, stmt in enumerate(bulk_stmts)]
+    forced = [np.searchsorted(b.lines, np.array(slow_bulk.get(k, []), np.int64))
+              for k, b in enumerate(bulks)]
+    candidates = []
+    for b, f in zip(bulks, forced):
+        mask = np.ones(len(b.lines), bool)
+        mask[f] = False
+        candidates.append(np.flatnonzero(mask))
+    lefts = _convert_all([_Conversion(b, lines, c) for b, c in zip(bulks, candidates)], pool)
     per_line = 0                 # bulk lines the vectorised path left to the per-line one
-    for k, stmt in enumerate(bulk_stmts):
-        idx = np.flatnonzero(kind == k).astype(lines.starts.dtype)
-        bulk = _Bulk(stmt, idx)
-        bulks.append(bulk)
-        if not len(idx):
-            continue
-        forced = np.searchsorted(idx, np.array(slow_bulk.get(k, []), np.int64))
-        candidates = np.ones(len(idx), bool)
-        candidates[forced] = False
-        left = _fast(bulk, lines, np.flatnonzero(candidates))
-        if len(forced):
-            candidates[:] = False
-            candidates[forced] = True
-            candidates[left] = True
-            slow_ranks = np.flatnonzero(candidates)
-        else:
-            slow_ranks = left
+    for bulk, left, f in zip(bulks, lefts, forced):
+        stmt, idx = bulk.stmt, bulk.lines
+        slow_ranks = np.union1d(left, f) if len(f) else left
         pieces = {}
         for r in slow_ranks.tolist():
             i = int(idx[r])
@@ -680,8 +760,9 @@ def parse(grammar: LineGrammar, data: bytes, fmt_id: str) -> Document:
         findings.append(code(name)(**fields, line=line, column=col, offset=offset,
                                      path=_path_of(spans, offset)))
     doc.meta.update(source=None, lines=lines, text=text, encoding=encoding, spans=spans,
-                    rows=rows, fingerprints=[fingerprint(s) for s in statements],
-                    findings=findings, size=len(data), newline="\r\n" if lines.crlf else "\n",
+                    rows=rows, fingerprints=list(pool.map(fingerprint, statements) if pool
+                                                 else map(fingerprint, statements)),
+                    findings=findings, size=size, newline="\r\n" if lines.crlf else "\n",
                     per_line=per_line)
     return doc
 
@@ -706,41 +787,47 @@ def _items(grammar, lines: Lines, kind: np.ndarray, bulks: list[_Bulk], other: d
     else:                                  # the common case: no blank line to step over
         nonblank, k = np.arange(len(kind), dtype=lines.starts.dtype), kind
     sub = np.zeros(len(nonblank), np.int16)
-    rank = np.zeros(len(nonblank), np.int32)
     for bulk in bulks:                     # each bulk's lines, placed among the others
         if len(bulk.lines):
             at = bulk.lines if len(nonblank) == len(kind) else np.searchsorted(nonblank, bulk.lines)
-            rank[at] = np.arange(len(bulk.lines))
             sub[at] = bulk.sub
     single = (k < 0) | (sub < 0)
-    key = k.astype(np.int32) * 1000 + sub
     new = np.ones(len(nonblank), bool)
-    new[1:] = (key[1:] != key[:-1]) | single[1:] | single[:-1]
+    new[1:] = (k[1:] != k[:-1]) | (sub[1:] != sub[:-1]) | single[1:] | single[:-1]
     first = np.flatnonzero(new)
     last = np.append(first[1:], len(nonblank)) - 1
-    offsets = {id(b): np.concatenate(([0], np.cumsum(b.counts))) for b in bulks}
+    # where each item's first line stands among its bulk's lines, and its first value: the
+    # items of a bulk come in line order, so a running count of their values gives it
+    item_kind = k[first]
+    rank = np.zeros(len(first), np.int64)
+    for b, bulk in enumerate(bulks):
+        sel = np.flatnonzero(item_kind == b)
+        if len(sel):
+            rank[sel] = np.searchsorted(bulk.lines, nonblank[first[sel]])
+    value_at = [0] * len(bulks)
     statements = []
     row_lines = []
-    for a, z in zip(first.tolist(), last.tolist()):
-        i = int(nonblank[a])
-        kk = int(k[a])
+    for a, z, kk, r0 in zip(first.tolist(), last.tolist(), item_kind.tolist(), rank.tolist()):
         if kk < 0:
-            statements.append(other[i])
+            statements.append(other[int(nonblank[a])])
             row_lines.append(None)
             continue
         bulk = bulks[kk]
-        r0, r1 = int(rank[a]), int(rank[z]) + 1
-        off = offsets[id(bulk)]
-        vals = bulk.values[off[r0]:off[r1]]
+        r1 = r0 + z - a + 1
         if isinstance(bulk.stmt, Numbers):
             arity = int(bulk.sub[r0])
+            v0 = value_at[kk]
+            value_at[kk] = v1 = v0 + (r1 - r0) * arity
             statements.append({"keyword": bulk.stmt.keyword,
-                               "values": vals.reshape(r1 - r0, arity)})
+                               "values": bulk.values[v0:v1].reshape(r1 - r0, arity)})
         else:
             sub0 = int(bulk.sub[r0])
+            sizes = bulk.counts[r0:r1].copy()
+            v0 = value_at[kk]
+            value_at[kk] = v1 = v0 + int(sizes.sum())
             item = {"keyword": bulk.stmt.keyword,
                     "form": FORMS[sub0] if sub0 >= 0 else "mixed",
-                    "sizes": bulk.counts[r0:r1].copy(), "index": vals}
+                    "sizes": sizes, "index": bulk.values[v0:v1]}
             if sub0 < 0:
                 item["forms"] = bulk.forms[r0]
             statements.append(item)

@@ -239,6 +239,13 @@ VERTS = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
     ("v 0 0 0x\n", [("TEXT_NUMBER", 1, 7)]),
     ("v 0 0 3.1+e2\n", [("TEXT_NUMBER", 1, 7)]),
     (VERTS + "f 1/a 2 3\n", [("TEXT_CORNER", 4, 3), ("OBJ_FACE_INDEX_ZERO", 4, 3)]),
+    # a lone sign is no number (numpy's integer parsing reads it as 0)
+    ("v 0 0 -\n", [("TEXT_NUMBER", 1, 7), ("OBJ_NONFINITE", 1, 1)]),      # read as NaN
+    ("v 0 + 0\n", [("TEXT_NUMBER", 1, 5), ("OBJ_NONFINITE", 1, 1)]),
+    (VERTS + "f 1 2 -\n", [("TEXT_CORNER", 4, 7), ("OBJ_FACE_INDEX_ZERO", 4, 7)]),
+    (VERTS + "vt 0 0\nf 1/1 2/1 3/+\n", [("TEXT_CORNER", 5, 11), ("OBJ_FACE_INDEX_ZERO", 5, 11),
+                                         ("OBJ_FACE_MIXED_FORMS", 5, 1)]),
+    (VERTS + "f 1 2 +3\nf 1 2 -1\n", []),
     ("s one\n", [("OBJ_ARGUMENTS", 1, 3)]),
     ("lod x\n", [("OBJ_ARGUMENTS", 1, 5)]),
     ("usemtl\n", [("OBJ_ARGUMENTS", 1, 7)]),

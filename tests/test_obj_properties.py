@@ -166,40 +166,71 @@ def test_scenes_survive_obj_and_mtl(scene, tmp_path_factory):
 
 @SETTINGS
 @given(st.lists(st.floats(-1e7, 1e7, allow_nan=False), min_size=1, max_size=50),
-       st.integers(0, 12))
-def test_fixed_point_numbers_read_exactly_as_strtod(xs, places):
-    """The integer-pair reading of fixed-point numbers gives the very doubles float() does."""
+       st.integers(0, 12), st.sampled_from(["v", "vt", "vn"]))
+def test_fixed_point_numbers_read_exactly_as_strtod(xs, places, keyword):
+    """The integer reading of fixed-point numbers (points deleted) gives the very doubles
+    float() does, signed zeros included; integers (no point) too."""
     from modelgram.runtime import lines
     text = " ".join(f"{x:.{places}f}" for x in xs)
-    region = ("\n  " + text + "\n").encode()
-    arr = np.frombuffer(region, np.uint8)
-    got = lines._fixed_point(region, arr, lines._tokens(arr))
+    region = f"\n{keyword} {text}\n".encode()
+    got = lines._fixed_point(region, np.frombuffer(region, np.uint8), np.array([1]),
+                             keyword.encode())
     want = np.array([float(t) for t in text.split()])
-    if places == 0:                  # no point: not this reading's form
-        assert got is None
+    digits = max(len(t.lstrip("-").replace(".", "")) for t in text.split())
+    if got is None:                  # only where the integers would not be exact
+        assert np.abs(want).max() * 10 ** places >= 2**53 or digits > 17
         return
-    assert got is None or (np.array_equal(got, want) and
-                           np.array_equal(np.signbit(got), np.signbit(want)))
-    assert got is not None or np.abs(want).max() * 10 ** places >= 2**52
+    counts, values = got
+    assert counts.tolist() == [len(xs)]
+    assert np.array_equal(values, want) and np.array_equal(np.signbit(values), np.signbit(want))
+
+
+@pytest.mark.parametrize("line", [b"v 1 2 -", b"v 1 + 2", b"v 1.2.3 4 5", b"v 1 2 3v", b"v 1 2 3e1",
+                                  b"v .5 1 2", b"v 1. 2 3", b"v -.5 1 2", b"v 1 2 -."])
+def test_fixed_point_takes_only_its_form_and_the_line_reads_as_strtod(line):
+    """Lone signs (numpy reads them as 0), two points, stray letters, exponents: the integer
+    reading declines what it cannot read exactly, and the line reads as the slow path says."""
+    from modelgram.runtime import lines
+    region = b"\n" + line + b"\n"
+    got = lines._fixed_point(region, np.frombuffer(region, np.uint8), np.array([1]), b"v")
+    doc = modelgram.parse(line + b"\n", format="obj")
+    slow = [lines.lenient_float(t)[0] for t in line.decode().split()[1:]]
+    if got is not None:
+        assert np.array_equal(got[1], slow)
+    else:
+        assert line in (b"v 1 2 -", b"v 1 + 2", b"v 1.2.3 4 5", b"v 1 2 3v", b"v 1 2 3e1",
+                        b"v 1 2 -.")
+    assert np.array_equal(doc["statements"][0]["values"].ravel()[:len(slow)], slow,
+                          equal_nan=True) or doc.meta["findings"]
 
 
 def test_threads_and_one_thread_read_the_same(monkeypatch):
-    """Bulk chunks are converted in two threads when there are enough of them."""
+    """Bulk chunks are converted in two threads when there are enough of them: fixed-point,
+    integer and exponent numbers, an odd line in a statement's first chunk, odd lines later."""
     from modelgram.runtime import lines
     rng = np.random.default_rng(7)
     n = 60_000                                   # > 4 chunks of 1 MB
     v = rng.random((n, 3))
+    vt = rng.normal(size=(n, 2)) * 1e-3
+    vn = rng.integers(-1, 2, (n, 3))
     faces = rng.integers(1, n, (n, 9))
-    text = ("v %.6f %.6f %.6f\n" * n % tuple(v.ravel().tolist()) +
+    text = ("v 1.#IND 2 3\n" + "v %.6f %.6f %.6f\n" * n % tuple(v.ravel().tolist()) +
+            "vt %.4e %.4e\n" * n % tuple(vt.ravel().tolist()) +
+            "vn %d %d %d\n" * n % tuple(vn.ravel().tolist()) +
             "f %d/%d/%d %d/%d/%d %d/%d/%d\n" * n % tuple(faces.ravel().tolist()) +
-            "f 1 2\nf 1/ 2 3\nv 1e5 2 3 # odd\n").encode()
+            "f 1 2\nf 1/ 2 3\nv 1e5 2 3 # odd\nf 1 2 -\n").encode()
     monkeypatch.setattr(lines, "_THREADED_CHUNKS", 2)
     monkeypatch.setattr(lines, "_WORKERS", 2)
     threaded = modelgram.parse(text, format="obj")
     monkeypatch.setattr(lines, "_WORKERS", 1)
     single = modelgram.parse(text, format="obj")
     assert same_value(threaded.data, single.data)
-    assert threaded.meta["per_line"] == single.meta["per_line"] == 2
+    assert threaded.meta["per_line"] == single.meta["per_line"] == 4
+    assert [(f.code, f.line) for f in threaded.meta["findings"]] == \
+        [(f.code, f.line) for f in single.meta["findings"]]
+    values = {s["keyword"]: s["values"] for s in single["statements"] if "values" in s}
+    assert np.array_equal(values["vt"], [[float(f"{x:.4e}") for x in row] for row in vt])
+    assert np.array_equal(values["vn"], vn)
     assert modelgram.dumps(threaded) == text
 
 

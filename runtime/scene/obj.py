@@ -128,6 +128,8 @@ def faces(doc, keyword="f"):
     parts = resolved(doc, keyword)
     if not parts:
         return np.zeros(0, np.int64), np.zeros((0, 3), np.int64)
+    if len(parts) == 1:                  # (a fresh array already: no copy)
+        return parts[0][1], parts[0][2]
     return (np.concatenate([p[1] for p in parts]), np.concatenate([p[2] for p in parts]))
 
 
