@@ -21,12 +21,12 @@ is written canonically: numbers as Python's shortest round-trip repr, one space 
 
 from __future__ import annotations
 
+import itertools
 import os
 import re
 import threading
 import warnings
 import zlib
-from collections import deque
 from dataclasses import dataclass, field
 from difflib import SequenceMatcher
 from typing import Any, Callable
@@ -138,10 +138,50 @@ _SPACE = _lut(b" \t\r\n\v\f")
 _NUMERIC = _lut(b"0123456789+-.eE \t\r\n/" + b"naifty" + b"NAIFTY")
 
 
+def _shared(pool, fn: Callable, items: list):
+    """fn(item) for every item, yielded in order: with a pool, its threads and this one take
+    the next item not yet taken, this one whenever the result it is to yield is not ready, so
+    that no thread waits while there is work; each result is let go once yielded."""
+    if pool is None:
+        yield from map(fn, items)
+        return
+    n = len(items)
+    results: list = [None] * n
+    ready = [threading.Event() for _ in range(n)]
+    taken = itertools.count()            # next() on it is atomic: each item is taken once
+
+    def take() -> bool:
+        i = next(taken)
+        if i >= n:
+            return False
+        try:
+            results[i] = (True, fn(items[i]))
+        except BaseException as e:        # raised where the result is yielded
+            results[i] = (False, e)
+        ready[i].set()
+        return True
+
+    def work():
+        while take():
+            pass
+    helpers = [pool.submit(work) for _ in range(_WORKERS - 1)]
+    for i in range(n):
+        while not ready[i].is_set() and take():
+            pass
+        ready[i].wait()
+        ok, value = results[i]
+        results[i] = None
+        if not ok:
+            raise value
+        yield value
+    for h in helpers:
+        h.result()
+
+
 def _pieces(pool, fn: Callable, n: int, piece: int, dtype) -> np.ndarray:
-    """fn(a, b) over [0, n) in pieces, in the pool's threads if there is one; concatenated."""
+    """fn(a, b) over [0, n) in pieces (shared with the pool's threads); concatenated."""
     bounds = [(a, min(a + piece, n)) for a in range(0, n, piece)]
-    parts = list(pool.map(lambda ab: fn(*ab), bounds) if pool else (fn(a, b) for a, b in bounds))
+    parts = list(_shared(pool, lambda ab: fn(*ab), bounds))
     return np.concatenate(parts) if parts else np.zeros(0, dtype)
 
 
@@ -157,7 +197,7 @@ class Lines:
         def newlines(a, b):
             return (np.flatnonzero(buf[a:b] == 10) + a).astype(offset)
         # in slices: a 100 MB mask would cost more than the search
-        self.newlines = _pieces(pool, newlines, len(buf), 1 << 22, offset)
+        self.newlines = _pieces(pool, newlines, len(buf), 1 << 20, offset)
         breaks = self.newlines
         c = continuation.encode()
         self.continued = False
@@ -260,10 +300,12 @@ class _Bulk:
 
 INDEX = np.int32                # element corners: OBJ indices are far below 2**31
 _INT32 = np.iinfo(np.int32)
-_WORKERS = min(2, os.cpu_count() or 1)      # threads converting bulk chunks
-_THREADED_CHUNKS = 16                        # ... from 16 MB of bulk lines (below, threads
-#                                              cost more memory than they save time)
-_CHUNK_BYTES = 1 << 20          # bulk lines are converted in chunks: temporaries stay small
+_WORKERS = min(2, os.cpu_count() or 1)      # threads converting bulk chunks, this one too
+_THREADED_BYTES = 4 << 20                    # ... from 4 MB of text (below, threads cost
+#                                              more memory than they save time)
+# bulk lines are converted in chunks, temporaries stay small: 1 MB, or a 16th of a smaller
+# file (a thread's malloc arena keeps a chunk's temporaries: they stay small beside the file)
+_CHUNK_BYTES = 1 << 20
 
 
 def _gather(lines: Lines, idx: np.ndarray) -> tuple[bytes, np.ndarray]:
@@ -502,7 +544,7 @@ class _Conversion:
     """The vectorised conversion of one bulk statement's lines (ranks `idx` into bulk.lines),
     chunk by chunk: `chunk` converts one (in any thread), `collect` puts them in line order."""
 
-    def __init__(self, bulk: _Bulk, lines: Lines, idx: np.ndarray):
+    def __init__(self, bulk: _Bulk, lines: Lines, idx: np.ndarray, chunk: int):
         self.bulk, self.lines = bulk, lines
         self.numbers = isinstance(bulk.stmt, Numbers)
         self.keyword = bulk.stmt.keyword.encode()
@@ -511,9 +553,10 @@ class _Conversion:
         # an element's keyword letters never occur in its indices: one translate blanks them
         self.translation = bytes.maketrans(b"/" + self.keyword, b" " * (1 + len(self.keyword)))
         self.fixed = self.numbers          # integer reading first, until a chunk is not that form
-        sizes = lines.next[bulk.lines[idx]] - lines.starts[bulk.lines[idx]]
-        self.size = int(sizes.sum())
-        cuts = np.searchsorted(np.cumsum(sizes), np.arange(_CHUNK_BYTES, self.size, _CHUNK_BYTES))
+        # chunks cut by where the lines start: other lines between them make a chunk smaller
+        at = lines.starts[bulk.lines[idx]] if len(idx) else np.zeros(0, np.int64)
+        self.size = int(lines.next[bulk.lines[idx[-1]]] - at[0]) if len(idx) else 0  # at least their bytes
+        cuts = np.searchsorted(at, at[0] + np.arange(chunk, self.size, chunk)) if len(idx) else []
         self.parts = [p for p in (np.split(idx, cuts) if len(idx) else ()) if len(p)]
 
     def _convert(self, region: bytes, at: np.ndarray):
@@ -569,24 +612,9 @@ class _Conversion:
 
 
 def _convert_all(conversions: list[_Conversion], pool) -> list[np.ndarray]:
-    """Every bulk statement's chunks, in the pool's threads if there is one (numpy's integer
-    parsing and masks release the GIL); the first chunk of each statement first, so that the
-    rest know whether the integer reading applies. Returns each one's per-line ranks."""
-    if pool is None:
-        return [c.collect(map(c.chunk, c.parts)) for c in conversions]
-    heads = [pool.submit(c.chunk, c.parts[0]) if c.parts else None for c in conversions]
-    pending = []
-    for c, head in zip(conversions, heads):
-        if head is not None:
-            head.result()
-        pending.append(deque([head] + [pool.submit(c.chunk, p) for p in c.parts[1:]])
-                       if head else deque())
-    del heads
-
-    def results(futures: deque):        # each chunk's arrays freed once they are copied
-        while futures:
-            yield futures.popleft().result()
-    return [c.collect(results(fs)) for c, fs in zip(conversions, pending)]
+    """Every bulk statement's chunks, shared with the pool's threads if there is one (numpy's
+    integer parsing and masks release the GIL). Returns each one's per-line ranks."""
+    return [c.collect(_shared(pool, c.chunk, c.parts)) for c in conversions]
 
 
 def _slow_line(bulk: _Bulk, rank: int, text: str, base: int, col0: int):
@@ -680,10 +708,10 @@ def _classify(buf, starts, length, bulk_stmts, slow: int, pool=None) -> np.ndarr
 
 def parse(grammar: LineGrammar, data: bytes, fmt_id: str) -> Document:
     text, encoding = decode(bytes(data))
-    if len(text) < _THREADED_CHUNKS * _CHUNK_BYTES or _WORKERS < 2:
+    if len(text) < _THREADED_BYTES or _WORKERS < 2:
         return _parse(grammar, text, encoding, fmt_id, len(data), None)
     from concurrent.futures import ThreadPoolExecutor
-    with ThreadPoolExecutor(_WORKERS) as pool:
+    with ThreadPoolExecutor(_WORKERS - 1) as pool:      # and this thread
         return _parse(grammar, text, encoding, fmt_id, len(data), pool)
 
 
@@ -733,7 +761,8 @@ def _parse(grammar: LineGrammar, text: bytes, encoding: str, fmt_id: str, size: 
         mask = np.ones(len(b.lines), bool)
         mask[f] = False
         candidates.append(np.flatnonzero(mask))
-    lefts = _convert_all([_Conversion(b, lines, c) for b, c in zip(bulks, candidates)], pool)
+    chunk = min(_CHUNK_BYTES, max(_CHUNK_BYTES // 4, len(text) // 16))
+    lefts = _convert_all([_Conversion(b, lines, c, chunk) for b, c in zip(bulks, candidates)], pool)
     per_line = 0                 # bulk lines the vectorised path left to the per-line one
     for bulk, left, f in zip(bulks, lefts, forced):
         stmt, idx = bulk.stmt, bulk.lines
@@ -760,8 +789,7 @@ def _parse(grammar: LineGrammar, text: bytes, encoding: str, fmt_id: str, size: 
         findings.append(code(name)(**fields, line=line, column=col, offset=offset,
                                      path=_path_of(spans, offset)))
     doc.meta.update(source=None, lines=lines, text=text, encoding=encoding, spans=spans,
-                    rows=rows, fingerprints=list(pool.map(fingerprint, statements) if pool
-                                                 else map(fingerprint, statements)),
+                    rows=rows, fingerprints=list(_shared(pool, fingerprint, statements)),
                     findings=findings, size=size, newline="\r\n" if lines.crlf else "\n",
                     per_line=per_line)
     return doc

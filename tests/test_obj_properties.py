@@ -219,7 +219,7 @@ def test_threads_and_one_thread_read_the_same(monkeypatch):
             "vn %d %d %d\n" * n % tuple(vn.ravel().tolist()) +
             "f %d/%d/%d %d/%d/%d %d/%d/%d\n" * n % tuple(faces.ravel().tolist()) +
             "f 1 2\nf 1/ 2 3\nv 1e5 2 3 # odd\nf 1 2 -\n").encode()
-    monkeypatch.setattr(lines, "_THREADED_CHUNKS", 2)
+    monkeypatch.setattr(lines, "_THREADED_BYTES", 2 << 20)
     monkeypatch.setattr(lines, "_WORKERS", 2)
     threaded = modelgram.parse(text, format="obj")
     monkeypatch.setattr(lines, "_WORKERS", 1)
@@ -239,7 +239,7 @@ def test_numbers_that_are_not_fixed_point_stay_in_one_thread_and_read_right(monk
     rng = np.random.default_rng(3)
     v = rng.normal(size=(40_000, 3)) * 1e-3
     text = ("v %.4e %.4e %.4e\n" * len(v) % tuple(v.ravel().tolist())).encode()
-    monkeypatch.setattr(lines, "_THREADED_CHUNKS", 2)
+    monkeypatch.setattr(lines, "_THREADED_BYTES", 2 << 20)
     doc = modelgram.parse(text, format="obj")
     want = np.array([float(t) for t in text.split() if t != b"v"]).reshape(-1, 3)
     assert np.array_equal(doc["statements"][0]["values"], want)
