@@ -323,8 +323,8 @@ def _gather(lines: Lines, idx: np.ndarray) -> tuple[bytes, np.ndarray]:
     run_base = np.concatenate(([1], 1 + np.cumsum(run_len)[:-1]))
     run_of = np.repeat(np.arange(len(run_first)), run_last - run_first + 1)
     at = starts[idx] - a[run_of] + run_base[run_of]
-    if lines.continued:
-        region = region.replace(b"\\", b" ")
+    if lines.continued:             # a backslash joins lines only before the newline
+        region = region.replace(b"\\\n", b" \n").replace(b"\\\r\n", b" \r\n")
     return region, at
 
 
@@ -351,16 +351,27 @@ def _fromstring(region: bytes, dtype) -> np.ndarray | None:
         return None
 
 
+def _without_keywords(region: bytes, at: np.ndarray, length: int) -> np.ndarray:
+    """The region with each line's keyword blanked (only there: a continued line may hold the
+    keyword's letters again, which are then no number), read-only for np.fromstring."""
+    arr = np.frombuffer(region, np.uint8).copy()
+    for j in range(length):
+        arr[at + j] = 32
+    arr.flags.writeable = False
+    return arr
+
+
 def _odd_lines(arr: np.ndarray, at: np.ndarray, allowed: np.ndarray) -> np.ndarray:
     odd = np.flatnonzero(~allowed[arr])
     return np.unique(np.searchsorted(at, odd, side="right") - 1) if len(odd) else odd
 
 
 def _blank_lines(region: bytes, at: np.ndarray, ranks) -> bytes:
+    """The lines `ranks` blanked up to their newline (the file's last line may have none)."""
     out = bytearray(region)
-    ends = np.append(at[1:], len(region))
+    ends = np.append(at[1:] - 1, len(region) - region.endswith(b"\n"))
     for r in ranks:
-        out[at[r]:ends[r] - 1] = b" " * int(ends[r] - 1 - at[r])
+        out[at[r]:ends[r]] = b" " * int(ends[r] - at[r])
     return bytes(out)
 
 
@@ -444,15 +455,11 @@ def _numbers_chunk(region: bytes, at: np.ndarray, keyword: bytes, fixed: bool = 
     if got is not None:
         counts, values = got
         return counts, counts, values, {}, True
-    spaces = b" " * len(keyword)
-    for sep in (b" ", b"\t"):
-        if b"\n" + keyword + sep in region:
-            region = region.replace(b"\n" + keyword + sep, b"\n" + spaces + sep)
-    arr = np.frombuffer(region, np.uint8)
+    arr = _without_keywords(region, at, len(keyword))
     tok = _tokens(arr)
     counts = np.diff(np.append(np.searchsorted(tok, at), len(tok)))
     with _FLOAT_PARSING:
-        values = _fromstring(region, np.float64) if len(tok) else np.zeros(0)
+        values = _fromstring(arr, np.float64) if len(tok) else np.zeros(0)
     if values is None or len(values) != len(tok):
         return None
     return counts, counts, values, {}, False
@@ -548,8 +555,7 @@ class _Conversion:
         self.bulk, self.lines = bulk, lines
         self.numbers = isinstance(bulk.stmt, Numbers)
         self.keyword = bulk.stmt.keyword.encode()
-        # keywords stay in place: their letters are allowed bytes
-        self.allowed = (_NUMERIC if self.numbers else _INDEX_CHARS) | _lut(self.keyword)
+        self.allowed = _NUMERIC if self.numbers else _INDEX_CHARS
         # an element's keyword letters never occur in its indices: one translate blanks them
         self.translation = bytes.maketrans(b"/" + self.keyword, b" " * (1 + len(self.keyword)))
         self.fixed = self.numbers          # integer reading first, until a chunk is not that form
@@ -573,7 +579,8 @@ class _Conversion:
                 break
             odd = got if isinstance(got, np.ndarray) else np.zeros(0, np.int64)
             if attempt == 0:
-                odd = np.union1d(odd, _odd_lines(np.frombuffer(region, np.uint8), at, self.allowed))
+                odd = np.union1d(odd, _odd_lines(_without_keywords(region, at, len(self.keyword)),
+                                                 at, self.allowed))
             fresh = np.setdiff1d(odd, skipped)
             skipped = np.union1d(skipped, odd)
             got = None

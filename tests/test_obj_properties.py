@@ -100,6 +100,33 @@ def test_line_soup_parses_losslessly_or_fails_cleanly(lines, newline):
         assert f.line is not None and f.path.startswith("/statements")
 
 
+LINES_MORE = LINES + [b"v 1.5 -2.25 +3.0", b"v -0.0 .5 5.", b"v 1 2 -", b"f 1 2 -", b"vn 1.2.3 0 0",
+                     b"vt 0.5 0.5 # uv", b"v 1 2 3\\", b"f 1/1/1 2/2/1 3/3/+"]
+
+
+@SETTINGS
+@given(st.lists(st.sampled_from(LINES_MORE), max_size=60), st.sampled_from([b"\n", b"\r\n"]))
+def test_line_soup_reads_the_same_in_tiny_threaded_chunks(lines, newline):
+    """The threaded path with chunks of a few lines (every chunk boundary, odd lines in first
+    and later chunks, the integer reading declined midway) gives what one thread does."""
+    from modelgram.runtime import lines as engine
+    raw = newline.join(lines)
+    try:
+        single = modelgram.parse(raw, format="obj")
+    except ModelgramError:
+        return
+    saved = engine._THREADED_BYTES, engine._CHUNK_BYTES, engine._WORKERS
+    engine._THREADED_BYTES, engine._CHUNK_BYTES, engine._WORKERS = 1, 64, 2
+    try:
+        threaded = modelgram.parse(raw, format="obj")
+    finally:
+        engine._THREADED_BYTES, engine._CHUNK_BYTES, engine._WORKERS = saved
+    assert same_value(threaded.data, single.data)
+    assert [(f.code, f.line, f.column) for f in threaded.meta["findings"]] == \
+        [(f.code, f.line, f.column) for f in single.meta["findings"]]
+    assert modelgram.dumps(threaded) == raw
+
+
 @pytest.mark.parametrize("path", [p for p in corpus_files("obj", "*.obj") + corpus_files("obj", "*.mtl")
                                   if p.stat().st_size < 120_000],
                          ids=lambda p: str(p).split("corpus/")[1])
