@@ -8,10 +8,12 @@ a single item holding a numpy array, so a million `v` lines are one (n, 3) array
 
 Speed: bulk lines are never parsed one by one. The whole buffer is split into lines with
 numpy, each line's keyword is classified from its first bytes, the lines of one keyword are
-gathered into one buffer with their keywords blanked, and `np.fromstring` converts all their
-numbers in one C call; token counts, corner forms and slashes are counted with vectorised
-masks. Only lines of other statements (and bulk lines that hold something unexpected: a
-trailing comment, a malformed number) take the per-line path.
+gathered into chunks, and `np.fromstring` converts a chunk's numbers in one C call (decimals
+as integers with their points deleted, then one exact division: numpy's integer parsing is
+the fast one and runs beside other threads); token counts, corner forms and slashes are
+counted with vectorised masks. From 4 MB a pool thread shares the work with this one. Only
+lines of other statements (and bulk lines that hold something unexpected: a trailing comment,
+a malformed number) take the per-line path.
 
 Lossless: parse keeps the (normalised UTF-8) text, each item's span and a checksum of its
 values. Writing emits the source span of every unchanged item, re-renders changed rows only
