@@ -121,6 +121,23 @@ def modelgram_scene(data: bytes):
     return SPEC.scene_module().to_scene(SPEC.parse(data))
 
 
+def edited(data: bytes, every: bool):
+    """The parsed document with one position moved, or every position of every vertex buffer
+    (the writer's two cases: a value spliced in, whole runs rendered from their bytes)."""
+    doc = SPEC.parse(data)
+    shared = first(doc.data, "sharedgeometry")
+    buffers = [b for g in [shared] + [first(s, "geometry") for s in
+                                      items(first(doc.data, "submeshes"), "submesh")] if g
+               for b in items(g, "vertexbuffer") if "position" in records(b, "vertex").dtype.names]
+    for b in buffers if every else buffers[:1]:
+        position = records(b, "vertex")["position"]
+        if every:
+            position *= 2.0
+        else:
+            position[len(position) // 2, 1] += 1.0
+    return doc
+
+
 # -- assimp ---------------------------------------------------------------------------------------
 
 def assimp_arrays(impasse, ffi, data: bytes, faces: bool = False) -> list[dict]:
@@ -227,6 +244,15 @@ def run_case(name: str, path: Path, repeats: int, memory: bool, table: Table, no
     t_scene, _ = best_of(max(1, repeats // 2), modelgram_scene, data)
     table.add("", "modelgram, to_scene", seconds(t_scene),
               note="parse + the scene mapping (the document freed inside)")
+    for every, label in ((False, "one position moved"), (True, "every position moved")):
+        doc = edited(data, every)
+        t_write, out = best_of(max(1, repeats // 2), api.dumps, doc)
+        right = api.parse(out, "ogre_mesh") == doc
+        changed = sum(a != b for a, b in zip(out.splitlines(), data.splitlines()))
+        table.add("", f"modelgram, write: {label}", seconds(t_write),
+                  note=f"{changed:,} lines differ from the source"
+                       f"{'' if right else ', READS BACK DIFFERENT'}; {t_write / t_ours:.2g}x the parse")
+        del doc, out
     peers = attempt(load_assimp)
     if isinstance(peers, Unavailable):
         table.add("", "assimp", "skipped", VS_ASSIMP, note=str(peers))

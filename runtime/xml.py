@@ -45,6 +45,7 @@ from modelgram.runtime.errors import BuildError, ParseError
 FLOAT, INT, STRING = "float", "int", "string"
 ABSENT_INT = np.iinfo(np.int64).min       # an int attribute the record does not have
 BYTE_SCAN = True        # regular records from the source bytes (_Scan); False: the tree only
+_RUN_MIN = 4096         # changed values from which a run is rendered from its bytes at once
 
 
 # ---------------------------------------------------------------------------------------------
@@ -468,6 +469,7 @@ class _Scan:
             if enabled:
                 gc.enable()
         self.groups = {key: column for key, column in zip(keys, columns)}
+        self.r.source.runs[(self.parent, self.record)] = pattern, keys   # for the writer
         self.paths = {path for path, _ in keys}
         self.paths |= {path[:i] for path in self.paths for i in range(len(path))}
 
@@ -547,6 +549,9 @@ _MARKUP = re.compile(rb"<!--.*?-->|<\?.*?\?>|<!\[CDATA\[.*?\]\]>|<!DOCTYPE(?:[^\
 _ATTR = re.compile(rb"([^\s=/>]+)\s*=\s*(\"[^\"]*\"|'[^']*')")
 _SPLICEABLE = {"utf-8", "utf8", "ascii", "us-ascii", "iso-8859-1", "latin-1", "latin1",
                "windows-1252", "cp1252"}
+_QUOTED_TAG_END = re.compile(rb"(?:[^>\"']|\"[^\"]*\"|'[^']*')*>")
+_NAME_START = np.zeros(256, bool)                 # bytes an element name may start with
+_NAME_START[[*range(65, 91), *range(97, 123), ord("_"), ord(":"), *range(128, 256)]] = True
 
 
 class Source:
@@ -556,6 +561,7 @@ class Source:
         self.encoding = (tree.docinfo.encoding or "UTF-8").lower()
         self._lines = None
         self._tags = None
+        self.runs: dict = {}       # (parent, record tag) -> (pattern, keys): runs _Scan read
 
     def line_start(self, line: int) -> int:
         if self._lines is None:
@@ -588,19 +594,29 @@ class Source:
             k += 1
         return line, starts[min(k, len(starts) - 1)] + 1
 
-    def tags(self) -> list[tuple[int, int]] | None:
-        """(start, end) of every element's start tag in document order, or None when the
-        bytes cannot be scanned reliably (then edits go through the serialiser)."""
+    def tags(self) -> np.ndarray | None:
+        """Where every element's start tag starts, in document order, or None when the bytes
+        cannot be scanned reliably (then edits go through the serialiser). A `<` before a
+        name character starts a tag, except inside comments, CDATA, PIs or a DOCTYPE: those
+        only add, so a count equal to the tree's proves the list exact (else a full scan)."""
         if self._tags is None:
-            if self.encoding not in _SPLICEABLE:
-                self._tags = []
-            else:
-                self._tags = [(m.start(), m.end()) for m in _MARKUP.finditer(self.data)
-                              if m.group(1) is not None]
-                if len(self._tags) != int(self.tree.getroot().xpath("count(//*)")) + \
-                        int(self.tree.getroot().xpath("count(preceding::*)")):
-                    self._tags = []
-        return self._tags or None
+            self._tags = np.zeros(0, np.int64)
+            if self.encoding in _SPLICEABLE:
+                buf = np.frombuffer(self.data, np.uint8)
+                lt = np.flatnonzero(buf == 60)
+                after = buf[np.minimum(lt + 1, len(buf) - 1)]
+                starts = lt[_NAME_START[after] & (lt + 1 < len(buf))]
+                elements = int(self.tree.getroot().xpath("count(//*)"))
+                if len(starts) != elements:
+                    starts = np.array([m.start() for m in _MARKUP.finditer(self.data)
+                                       if m.group(1) is not None], np.int64)
+                if len(starts) == elements:
+                    self._tags = starts
+        return self._tags if len(self._tags) else None
+
+    def tag(self, start: int) -> tuple[int, int]:
+        """(start, end) of the start tag at `start`."""
+        return start, _QUOTED_TAG_END.match(self.data, start + 1).end()
 
 
 def _previous(el):
@@ -662,33 +678,58 @@ def build(grammar: XmlGrammar, doc: Document) -> bytes:
     if pristine(doc):
         return doc.meta["xml"].data
     source: Source = doc.meta["xml"]
+    # attribute values only: found on the source tree itself, left unchanged, and spliced
+    # into the source bytes (a copy of a large tree costs seconds)
+    w = _Writer(grammar, source, dry=True)
+    try:
+        w.update(source.tree.getroot(), grammar.root, doc.data, doc.meta["snapshot"], "")
+        spliced = w.splice(source.tree.getroot())
+        if spliced is not None:
+            return spliced
+    except _Structural:
+        pass
     root = copy.deepcopy(source.tree.getroot())
     w = _Writer(grammar, source)
     w.update(root, grammar.root, doc.data, doc.meta["snapshot"], "")
-    if not w.structural:
-        spliced = w.splice(root)
-        if spliced is not None:
-            return spliced
     return w.serialise(root)
 
 
+class _Structural(Exception):
+    """An edit the dry pass cannot splice: elements or text added, dropped or changed."""
+
+
 class _Writer:
-    def __init__(self, grammar: XmlGrammar, source: Source | None):
+    def __init__(self, grammar: XmlGrammar, source: Source | None, dry: bool = False):
         self.g = grammar
         self.source = source
-        self.structural = False
+        self.dry = dry                # only note attribute edits; anything else: _Structural
+        self._structural = False
         self.touched: dict = {}       # element -> {attribute: new value or None}
+        self.regions: list = []       # (start, end, bytes): record runs rendered whole (dry)
+
+    @property
+    def structural(self) -> bool:
+        return self._structural
+
+    @structural.setter
+    def structural(self, value: bool):
+        if value and self.dry:
+            raise _Structural()
+        self._structural = value
 
     # -- comparing the data with the snapshot, editing the copy of the tree -------------------
 
     def set(self, el, attr: str, value: str | None):
-        if value is None:
-            if attr in el.attrib:
+        edits = self.touched.get(el, {})
+        now = edits[attr] if attr in edits else el.get(attr)    # (dry: the tree is as read)
+        if now == value:
+            return
+        if not self.dry:
+            if value is None:
                 del el.attrib[attr]
-                self.touched.setdefault(el, {})[attr] = None
-        elif el.get(attr) != value:
-            el.set(attr, value)
-            self.touched.setdefault(el, {})[attr] = value
+            else:
+                el.set(attr, value)
+        self.touched.setdefault(el, {})[attr] = value
 
     def update(self, el, tag: str, new: dict, old: dict, ptr: str):
         if not isinstance(new, dict):
@@ -703,8 +744,8 @@ class _Writer:
                     self.set(el, key[1:], value)
             elif key == "#text":
                 if new.get(key) != old.get(key):
-                    el.text = new.get(key)
                     self.structural = True
+                    el.text = new.get(key)
             elif (b := self.g.binding(tag, key)) is not None:
                 self.update_records(el, b, new.get(key), old.get(key), f"{ptr}/{key}", list(new))
             else:
@@ -745,6 +786,9 @@ class _Writer:
             return
         existing = list(el.iterchildren(_qualified(self.g, b.record)))
         m = min(len(new), len(old), len(existing))
+        if self.dry and m == len(new) == len(old) == len(existing) \
+                and self.render_run(el, b, new, old, ptr):
+            return
         for name in new.dtype.names:
             f, rep = _field(b, name, ptr)
             now = new[name][:m]
@@ -766,6 +810,78 @@ class _Writer:
             made = [self.make_record(b, new[i], f"{ptr}/{i}")
                     for i in range(len(existing), len(new))]
             self.resize(el, b.record, existing, len(new), made, order)
+
+    def render_run(self, el, b: Records, new: np.ndarray, old: np.ndarray, ptr: str) -> bool:
+        """A run of records the reader took from the bytes (_Scan: every record matched one
+        pattern) whose values changed, and nothing else: the changed values' texts replaced in
+        the run's bytes at once, located by the run's double quotes (one pair a value, in the
+        pattern's order), not record by record in the tree. False where that does not hold
+        or an edit is more than a value (an attribute added or dropped)."""
+        known = self.source.runs.get((el, b.record))
+        if known is None or set(old.dtype.names) != set(new.dtype.names):
+            return False
+        changed = {name: _changed_cells(new[name], old[name]).reshape(len(new), -1)
+                   for name in new.dtype.names}
+        if sum(int(c.sum()) for c in changed.values()) < _RUN_MIN:
+            return False                          # a few values: one by one costs less
+        pattern, keys = known
+        scan = _Scan(_Reader(self.g, self.source), el, b.record, len(new))
+        bounds = scan._span()
+        if bounds is None:
+            return False
+        data, (lo, hi), n, width = self.source.data, bounds, len(new), len(keys)
+        rec = re.compile(rb"<" + re.escape(b.record.encode()) + rb"(?=[\s/>])")
+        starts = [m.start() for m in rec.finditer(data, lo, hi)]
+        ends = [re.compile(pattern).match(data, a) for a in (starts[0], starts[-1])] if starts else ()
+        if len(starts) != n or not all(ends):
+            return False
+        first, stop = starts[0], ends[1].end()
+        run = np.frombuffer(data, np.uint8)[first:stop]
+        quotes = np.flatnonzero(run == 34)
+        # nothing between the records: as many tags and quotes as n records of the first's
+        if len(quotes) != 2 * n * width or np.count_nonzero(run == 60) != \
+                n * data.count(b"<", first, ends[0].end()):
+            return False
+        value_start = (quotes[0::2] + 1 + first).reshape(n, width)
+        value_end = (quotes[1::2] + first).reshape(n, width)
+        group = {key: g for g, key in enumerate(keys)}
+        where, texts = [], []                 # (record, group) of each changed value; its text
+        for name in new.dtype.names:
+            f, rep = _field(b, name, ptr)
+            if f.split or f.kind == STRING:
+                return False
+            cells = changed[name]
+            if not cells.any():
+                continue
+            path = () if not f.child else tuple(
+                (part, (rep if depth == 0 and rep is not None else 0) + 1)
+                for depth, part in enumerate(f.child.split("/")))
+            values = new[name].reshape(n, -1)
+            for j, attr in enumerate(f.attrs[:values.shape[1]]):
+                rows = np.flatnonzero(cells[:, j])
+                if not len(rows):
+                    continue
+                if (path, attr) not in group:
+                    return False                  # an attribute the records do not have
+                column = values[rows, j]
+                if (column != column).any() if f.kind == FLOAT else (column == ABSENT_INT).any():
+                    return False                  # an attribute dropped
+                where.append(np.stack([rows, np.full(len(rows), group[(path, attr)])], 1))
+                texts.extend(_format(v, f.kind) for v in column.tolist())
+        if not where:
+            return True
+        at = np.concatenate(where)
+        order = np.lexsort((at[:, 1], at[:, 0]))  # in the bytes' order
+        cut_start = value_start[at[order, 0], at[order, 1]].tolist()
+        cut_end = value_end[at[order, 0], at[order, 1]].tolist()
+        enc = self.source.encoding
+        pieces, prev = [], first
+        for a, z, k in zip(cut_start, cut_end, order.tolist()):
+            pieces += [data[prev:a], texts[k].encode(enc)]
+            prev = z
+        pieces.append(data[prev:stop])
+        self.regions.append((first, stop, b"".join(pieces)))
+        return True
 
     def resize(self, el, key, existing, n, made, order):
         """Drop the elements past n, or add `made` after the last one; a run that did not
@@ -793,8 +909,10 @@ class _Writer:
         target = rec
         if f.child:
             create = value is not None and not _all_absent(value, f.kind)
-            target, made = _child_path(self.g, rec, f.child, rep, create)
+            target, made = _child_path(self.g, rec, f.child, rep, create and not self.dry)
             if target is None:
+                if create:              # (dry: the child that would have been made)
+                    self.structural = True
                 return
             self.structural |= made and rec.getparent() is not None
         if f.split:
@@ -875,19 +993,23 @@ class _Writer:
         if tags is None:
             return None
         wanted = self.touched
-        edits = []
-        for i, el in enumerate(root.iter(etree.Element)):
+        edits = [(start, end, text) for start, end, text in self.regions]
+        for i, el in enumerate(root.iter(etree.Element) if wanted else ()):
             if el in wanted:
-                start, end = tags[i]
+                start, end = self.source.tag(int(tags[i]))
                 edits.append((start, end, wanted[el]))
-                if len(edits) == len(wanted):
+                if len(edits) == len(wanted) + len(self.regions):
                     break
-        if len(edits) != len(wanted):
+        if len(edits) != len(wanted) + len(self.regions):
             return None
         data = self.source.data
         out, at = [], 0
         enc = self.source.encoding
-        for start, end, attrs in sorted(edits):
+        for start, end, attrs in sorted(edits, key=lambda e: e[0]):
+            if isinstance(attrs, bytes):          # a run rendered whole
+                out += [data[at:start], attrs]
+                at = end
+                continue
             tag = bytearray(data[start:end])
             for attr, value in attrs.items():
                 tag = _splice_attr(tag, attr, value, enc)
@@ -908,7 +1030,7 @@ class _Writer:
             tree = etree.ElementTree(root)
             return etree.tostring(tree, encoding=enc, xml_declaration=True)
         data = self.source.data
-        prolog = data[:tags[0][0]]
+        prolog = data[:int(tags[0])]
         end = _root_end(data)
         return prolog + body + (data[end:] if end is not None else b"\n")
 

@@ -506,3 +506,83 @@ def test_byte_scan_reads_the_corpus_as_the_tree(path, monkeypatch):
     fmt = "ogre_mesh" if path.name.endswith(".mesh.xml") else "ogre_skeleton"
     fast, slow = _both(path.read_bytes(), fmt, monkeypatch)
     assert fast == slow and _findings(fast) == _findings(slow)
+
+
+# -- the writer's whole-run rendering (runtime/xml.py _Writer.render_run) against record by record
+
+def _edit_every_value(data):
+    """Every record array's float columns moved (absent ones stay absent) and its integer
+    columns' rows reversed (an absent attribute moves to other records: an attribute added and
+    one dropped, which whole-run rendering declines)."""
+    if isinstance(data, dict):
+        for value in data.values():
+            _edit_every_value(value)
+    elif isinstance(data, list):
+        for value in data:
+            _edit_every_value(value)
+    elif isinstance(data, np.ndarray) and data.dtype.names:
+        for name in data.dtype.names:
+            column = data[name]
+            if column.dtype.kind == "f":
+                column *= -2.0
+                column += 0.125
+            elif column.dtype.kind == "i":
+                column[:] = column[::-1].copy()
+
+
+def _written_both_ways(doc, monkeypatch):
+    from modelgram.runtime import xml
+    taken = []
+    render = xml._Writer.render_run
+
+    def counted(self, *args):
+        taken.append(render(self, *args))
+        return taken[-1]
+    monkeypatch.setattr(xml._Writer, "render_run", counted)
+    monkeypatch.setattr(xml, "_RUN_MIN", 0)
+    whole = api.dumps(doc)
+    monkeypatch.setattr(xml, "_RUN_MIN", 10**9)
+    one_by_one = api.dumps(doc)
+    return whole, one_by_one, taken
+
+
+@pytest.mark.parametrize("variant", SCAN_VARIANTS)
+def test_runs_rendered_whole_write_what_records_one_by_one_write(variant, monkeypatch):
+    """Whole-run rendering finds each changed value by the run's quotes: on every regularity
+    the scan relies on, broken in one place each, the bytes equal the record-by-record edit's
+    (or the run is declined), and they read back as the edited document."""
+    from test_ogre import MESH
+    doc = api.parse(SCAN_VARIANTS[variant](MESH).encode(), "ogre_mesh")
+    _edit_every_value(doc.data)
+    whole, one_by_one, taken = _written_both_ways(doc, monkeypatch)
+    assert whole == one_by_one
+    assert api.parse(whole, "ogre_mesh") == doc
+    if variant == "as written":
+        assert True in taken
+
+
+@pytest.mark.parametrize("path", MESH_FILES + SKELETON_FILES, ids=lambda p: str(p.relative_to(CORPUS)))
+def test_corpus_runs_rendered_whole_write_what_records_one_by_one_write(path, monkeypatch):
+    fmt = "ogre_mesh" if path.name.endswith(".mesh.xml") else "ogre_skeleton"
+    doc = api.parse(path.read_bytes(), fmt)
+    _edit_every_value(doc.data)
+    whole, one_by_one, taken = _written_both_ways(doc, monkeypatch)
+    assert whole == one_by_one
+    assert api.parse(whole, fmt) == doc
+
+
+def test_a_structural_edit_beside_edited_runs_goes_through_the_tree(monkeypatch):
+    """Runs rendered whole by the first (dry) pass are dropped when another edit adds a record:
+    the second pass edits a copy of the tree and serialises it."""
+    from modelgram.runtime import xml
+    monkeypatch.setattr(xml, "_RUN_MIN", 0)
+    path = next(p for p in MESH_FILES if p.name == "facial.mesh.xml")
+    doc = api.parse(path.read_bytes(), "ogre_mesh")
+    _edit_every_value(doc.data)
+    faces = doc["submeshes"][0]["submesh"][0]["faces"][0]
+    faces["face"] = np.concatenate([faces["face"], faces["face"][:1]])
+    out = api.dumps(doc)
+    again = api.parse(out, "ogre_mesh")
+    assert again["submeshes"][0]["submesh"][0]["faces"][0]["@count"] == str(len(faces["face"]))
+    del faces["@count"], again["submeshes"][0]["submesh"][0]["faces"][0]["@count"]
+    assert again == doc
