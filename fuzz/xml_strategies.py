@@ -142,9 +142,30 @@ def geometry(draw, g: XmlGrammar, tag: str, n: int) -> dict:
                            widths={"texcoord": (1, 2, 3, 4), "tangent": (3, 4),
                                    "colour_diffuse": (3, 4), "colour_specular": (3, 4)},
                            floats=SMALL if k else FLOATS))
-        flags = {"@positions": "true"} if "position" in arr.dtype.names else {}
-        buffers.append({**flags, "vertex": arr})
+        buffers.append({**declarations(arr), "vertex": arr})
     return {"vertexbuffer": buffers}
+
+
+_DECLARES = {"position": "positions", "normal": "normals", "tangent": "tangents",
+             "binormal": "binormals", "colour_diffuse": "colours_diffuse",
+             "colour_specular": "colours_specular"}
+
+
+def declarations(vertices: np.ndarray) -> dict:
+    """The vertexbuffer attributes that declare what its vertices hold, as Ogre reads them
+    (OGRE_VERTEX_MISSING / _UNDECLARED otherwise)."""
+    names = vertices.dtype.names
+    out = {f"@{flag}": "true" for child, flag in _DECLARES.items() if child in names}
+    if "tangent" in names and vertices["tangent"].shape[1:] == (4,):
+        out["@tangent_dimensions"] = "4"
+    sets = sorted(n for n in names if n.startswith("texcoord_"))
+    if sets:
+        out["@texture_coords"] = str(len(sets))
+    for k, name in enumerate(sets):
+        width = vertices[name].shape[1] if vertices[name].ndim > 1 else 1
+        if width != 2:
+            out[f"@texture_coord_dimensions_{k}"] = str(width)
+    return out
 
 
 @st.composite

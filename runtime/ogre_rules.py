@@ -167,6 +167,113 @@ class FaceIndices:
         return out, total
 
 
+# a vertexbuffer's declarations: (flag, its default, the vertex child, the record field)
+_DECLARED = (("positions", "position"), ("normals", "normal"), ("tangents", "tangent"),
+             ("binormals", "binormal"), ("colours_diffuse", "colour_diffuse"),
+             ("colours_specular", "colour_specular"))
+_TEXCOORD_WIDTH = {"1": 1, "2": 2, "3": 3, "4": 4, "float1": 1, "float2": 2, "float3": 3,
+                   "float4": 4, "short1": 1, "short2": 2, "short3": 3, "short4": 4}
+
+
+def _geometries(data: dict):
+    """(pointer, geometry) of the shared geometry and every submesh's own."""
+    shared = first(data, "sharedgeometry")
+    if shared is not None:
+        yield "/sharedgeometry/0", shared
+    for i, sub in enumerate(submeshes(data)):
+        geometry = first(sub, "geometry")
+        if geometry is not None:
+            yield f"/submeshes/0/submesh/{i}/geometry/0", geometry
+
+
+@dataclass(frozen=True)
+class VertexBufferFlags:
+    """A vertexbuffer's attributes declare what each of its vertices holds (positions="true",
+    texture_coords="2", texture_coord_dimensions_0="float2" ...): OgreXMLConverter builds the
+    vertex declaration from them and then requires every declared child of every vertex
+    ("Missing <normal> element.", "Texcoord 'v' attribute not found."), and never reads a child
+    that is not declared. One finding per buffer and child, at the first vertex concerned."""
+
+    missing_code: str
+    undeclared_code: str
+
+    def codes(self):
+        return [Code(self.missing_code, E, "{declared} but {count} of {total} vertices have no "
+                     "{what} (the first: vertex {first})", "STRUCTURE",
+                     "Every vertex must hold what its vertexbuffer declares: OgreXMLConverter "
+                     "stops at the first vertex that does not."),
+                Code(self.undeclared_code, W, "{count} of {total} vertices have {what}, which "
+                     "the vertexbuffer does not declare ({declare}): Ogre never reads it (the "
+                     "first: vertex {first})", "STRUCTURE",
+                     "A vertex child (or texcoord component) its vertexbuffer does not declare "
+                     "is ignored by Ogre: the data is lost on conversion.")]
+
+    def check(self, doc, spec, tiers, locate, budget):
+        missing, undeclared = self.codes()
+        out, total = [], 0
+
+        def report(code, ptr, rows, n, **fields):
+            nonlocal total
+            total += 1
+            if len(out) < budget:
+                out.append(code(count=f"{len(rows):,}", total=f"{n:,}", first=int(rows[0]),
+                                path=f"{ptr}/vertex/{int(rows[0])}",
+                                offset=locate(ptr, "vertex", int(rows[0]), 0), **fields))
+
+        for gptr, geometry in _geometries(doc.data):
+            for k, buffer in enumerate(items(geometry, "vertexbuffer")):
+                v = records(buffer, "vertex")
+                if v is None or not len(v):
+                    continue
+                ptr, n = f"{gptr}/vertexbuffer/{k}", len(v)
+
+                def has(name):          # per vertex: the child with any attribute
+                    if name not in v.dtype.names:
+                        return np.zeros(n, bool)
+                    return ~np.isnan(v[name].reshape(n, -1)).all(axis=1)
+                for attr, child in _DECLARED:
+                    there = has(child)
+                    if flag(buffer, attr, False):
+                        if not there.all():
+                            report(missing, ptr, np.flatnonzero(~there), n,
+                                   declared=f'{attr}="true"', what=f"<{child}>")
+                    elif there.any():
+                        report(undeclared, ptr, np.flatnonzero(there), n, what=f"<{child}>",
+                               declare=f'{attr}="true" is not set')
+                sets = number(buffer, "texture_coords", 0) or 0
+                fields = [f for f in v.dtype.names if f.startswith("texcoord_")]
+                for t in range(max(sets, len(fields))):
+                    name = f"texcoord_{t}"
+                    there = has(name)
+                    if t >= sets:
+                        if there.any():
+                            report(undeclared, ptr, np.flatnonzero(there), n,
+                                   what=f"a texcoord #{t + 1}",
+                                   declare=f'texture_coords="{sets}"')
+                        continue
+                    if not there.all():
+                        report(missing, ptr, np.flatnonzero(~there), n,
+                               declared=f'texture_coords="{sets}"', what=f"texcoord #{t + 1}")
+                        continue
+                    dims = buffer.get(f"@texture_coord_dimensions_{t}", "2")
+                    width = _TEXCOORD_WIDTH.get(dims)
+                    if width is None:           # colours, ubyte4: not checked here
+                        continue
+                    uvwx = np.ones((n, 4), bool)        # components no record has: missing
+                    given = np.isnan(v[name].reshape(n, -1))
+                    uvwx[:, :given.shape[1]] = given
+                    for j, component in enumerate("uvwx"):
+                        if j < width and uvwx[:, j].any():
+                            report(missing, ptr, np.flatnonzero(uvwx[:, j]), n,
+                                   declared=f'texture_coord_dimensions_{t}="{dims}"',
+                                   what=f"texcoord #{t + 1} {component!r}")
+                        elif j >= width and not uvwx[:, j].all():
+                            report(undeclared, ptr, np.flatnonzero(~uvwx[:, j]), n,
+                                   what=f"texcoord #{t + 1} {component!r}",
+                                   declare=f'texture_coord_dimensions_{t}="{dims}"')
+        return out, total
+
+
 def _assignment_runs(data: dict):
     """(pointer, boneassignments dict, vertex count, what) of the mesh and each submesh."""
     shared = first(data, "boneassignments")

@@ -7,7 +7,7 @@ Facts and decisions: spec_notes/ogre.md.
 
 from modelgram.runtime.ogre_rules import (
     BoneWeights, FaceIndices, KeyframeOrder, LinkBeside, MaterialBeside, PoseTargets,
-    SubmeshNames, VertexAssignments,
+    SubmeshNames, VertexAssignments, VertexBufferFlags,
 )
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.xml import (
@@ -85,6 +85,7 @@ rules = (
                        "elements there are. OgreXMLMeshSerializer only warns and reads the "
                        "elements; modelgram writes the real count when the elements change."),
     FaceIndices("OGRE_FACE_INDEX", "OGRE_FACE_INCOMPLETE"),
+    VertexBufferFlags("OGRE_VERTEX_MISSING", "OGRE_VERTEX_UNDECLARED"),
     VertexAssignments("OGRE_BONE_ASSIGNMENT_VERTEX"),
     BoneWeights("OGRE_BONE_WEIGHT_COUNT", "OGRE_BONE_WEIGHT_SUM", limit=4, tolerance=0.01),
     PoseTargets("OGRE_POSE_TARGET", "OGRE_POSE_VERTEX", "OGRE_POSE_REF"),

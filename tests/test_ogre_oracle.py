@@ -586,3 +586,44 @@ def test_a_structural_edit_beside_edited_runs_goes_through_the_tree(monkeypatch)
     assert again["submeshes"][0]["submesh"][0]["faces"][0]["@count"] == str(len(faces["face"]))
     del faces["@count"], again["submeshes"][0]["submesh"][0]["faces"][0]["@count"]
     assert again == doc
+
+
+# -- a vertexbuffer's declarations against what its vertices hold (OGRE_VERTEX_*) -----------------
+
+def _vertexbuffer_variants():
+    from test_ogre import MESH
+    declare = lambda extra: MESH.replace('texture_coords="1"', f'texture_coords="1" {extra}')  # noqa: E731
+    return {
+        "as written": (MESH, []),
+        "a vertex without position": (MESH.replace('\t\t\t\t<position x="1" y="1" z="0" />\n', "", 1),
+                                      [("OGRE_VERTEX_MISSING", 15)]),
+        "a vertex without normal": (MESH.replace('\t\t\t\t<normal x="0" y="0" z="1" />\n', "", 1),
+                                    [("OGRE_VERTEX_MISSING", 5)]),
+        "a texcoord without v": (MESH.replace('<texcoord u="1" v="0" />', '<texcoord u="1" />', 1),
+                                 [("OGRE_VERTEX_MISSING", 10)]),
+        "two texcoord sets declared, one given": (
+            MESH.replace('texture_coords="1"', 'texture_coords="2"'), [("OGRE_VERTEX_MISSING", 5)]),
+        "float3 texcoords given as u v": (declare('texture_coord_dimensions_0="float3"'),
+                                          [("OGRE_VERTEX_MISSING", 5)]),
+        "normals not declared": (MESH.replace(' normals="true"', ""), [("OGRE_VERTEX_UNDECLARED", 5)]),
+        "texcoords not declared": (MESH.replace(' texture_coords="1"', ""),
+                                   [("OGRE_VERTEX_UNDECLARED", 5)]),
+        "1-d texcoords given as u v": (declare('texture_coord_dimensions_0="1"'),
+                                       [("OGRE_VERTEX_UNDECLARED", 5)]),
+    }
+
+
+@pytest.mark.parametrize("variant", list(_vertexbuffer_variants()))
+def test_vertexbuffer_declarations_as_the_converter_reads_them(variant, tmp_path):
+    """Our findings at the first vertex concerned, and the converter's verdict: it stops at a
+    declared child or component a vertex lacks (our errors), converts with the undeclared ones
+    dropped (our warnings)."""
+    text, expected = _vertexbuffer_variants()[variant]
+    report = modelgram.validate(text.encode(), format="ogre_mesh")
+    found = [(f.code, f.line) for f in report.findings if f.code.startswith("OGRE_VERTEX_")]
+    assert found == expected
+    source = tmp_path / "variant.mesh.xml"
+    source.write_text(text)
+    run = convert(source, tmp_path / "variant.mesh")
+    refused = any(code == "OGRE_VERTEX_MISSING" for code, _ in expected)
+    assert (run.returncode != 0) == refused, run.stdout[-400:]
