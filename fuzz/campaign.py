@@ -319,7 +319,7 @@ NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 def text_tokens(grammar: TextGrammar, text: str) -> list[tuple[int, int, str, str]]:
     """(start, end, kind, value) of every token of `text`; [] when it does not lex."""
     try:
-        t = Tokens(text, grammar.lexer)
+        t = Tokens(text, grammar.lexer, blocks=False)      # every number a token of its own
     except ModelgramError:
         return []
     return [(int(t.starts[i]), int(t.ends[i]), t.kinds[i], t.values[i]) for i in range(len(t))]

@@ -385,10 +385,8 @@ _DIGIT = _lut(b"0123456789")
 
 
 def _fixed_point(region: bytes, arr: np.ndarray, at: np.ndarray, keyword: bytes):
-    """Numbers of the forms [+-]digits[.digits] read as integers with their points deleted:
-    numpy's integer parsing is three times its float parsing and runs beside other threads.
-    Exact: m / 10**k, one correctly rounded division, is the double strtod gives. (numbers
-    per line, values), or None for any other form. The keywords are still in place."""
+    """The lines' numbers by `read_decimals`: (numbers per line, values), or None where one
+    is of another form. The keywords are still in place."""
     if not len(at):
         return None
     word = arr > 32
@@ -415,6 +413,19 @@ def _fixed_point(region: bytes, arr: np.ndarray, at: np.ndarray, keyword: bytes)
     # the keyword's letters turn into blanks below: none may stand anywhere else
     if any(region.count(c) != keywords for c in set(keyword)):
         return None
+    table = _KEYWORD_BLANKS.get(keyword) or _KEYWORD_BLANKS.setdefault(
+        keyword, bytes.maketrans(keyword, b" " * len(keyword)))
+    values = read_decimals(region, arr, starts, ends, table)
+    return None if values is None else (counts, values)
+
+
+def read_decimals(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.ndarray,
+                  table: bytes = bytes(range(256))) -> np.ndarray | None:
+    """The numbers of `region` (its tokens [starts, ends); `table` blanks all else, the
+    points aside), when every one is [+-]digits[.digits]: read as integers with the points
+    deleted (numpy's integer parsing is three times its float parsing and runs beside other
+    threads), then m / 10**k, one correctly rounded division of exact integers: the very
+    double strtod gives. None for any other form."""
     if not len(starts) or (ends - starts).max() > 18:      # 18 digits stay inside int64
         return None
     dots = np.flatnonzero(arr == 46)
@@ -434,8 +445,6 @@ def _fixed_point(region: bytes, arr: np.ndarray, at: np.ndarray, keyword: bytes)
     first = arr[starts]
     if ((ends - starts - ((first == 45) | (first == 43)) - pointed) < 1).any():
         return None
-    table = _KEYWORD_BLANKS.get(keyword) or _KEYWORD_BLANKS.setdefault(
-        keyword, bytes.maketrans(keyword, b" " * len(keyword)))
     m = _fromstring(region.translate(table, b"."), np.int64)
     if m is None or len(m) != len(starts) or (np.abs(m) >= 2**53).any():
         return None
@@ -443,7 +452,7 @@ def _fixed_point(region: bytes, arr: np.ndarray, at: np.ndarray, keyword: bytes)
     zero = np.flatnonzero(m == 0)                         # "-0.0" is -0.0
     if len(zero):
         out[zero[arr[starts[zero]] == 45]] = -0.0
-    return counts, out
+    return out
 
 
 _KEYWORD_BLANKS: dict[bytes, bytes] = {}

@@ -45,7 +45,9 @@ class Lexer:
     whitespace characters; other control bytes are parts of words), `quote_escape` (a quote
     after it does not close the string, and strings may span lines), `quote_in_words` (a
     quote inside a word is a character of it) and `newlines` (Tokens records which tokens
-    begin a line, for statements that end at the end of their line)."""
+    begin a line, for statements that end at the end of their line) and `number_blocks` (the
+    numbers between a pair of braces that hold nothing else are one token, converted by numpy
+    at once: md5anim's frames)."""
 
     line_comment: str | None = "//"
     block_comment: tuple[str, str] | None = ("/*", "*/")
@@ -55,6 +57,7 @@ class Lexer:
     quote_escape: str | None = None
     quote_in_words: bool = False
     newlines: bool = False
+    number_blocks: bool = False          # a { } holding only numbers is one token (Values)
 
     def _space(self) -> str:
         return "\\s" if self.space is None else "".join(re.escape(c) for c in self.space)
@@ -104,13 +107,65 @@ class Lexer:
         return re.compile(f"{guard}(?:{quoted}|{word})", re.S)
 
 
+_BRACED = re.compile(r"\{([^{}]*)\}")
+_NUMBER_CHARS = re.compile(r"[-+.0-9eE\s]+")
+_BLOCK_MIN = 64         # characters: smaller blocks are cheaper as tokens
+
+
+def _number_blocks(text: str) -> list[tuple[int, int, np.ndarray]]:
+    """(start, end, values) of the numbers between braces that hold nothing else: all read
+    at once as decimals (lines.read_decimals: exact), else block by block by np.fromstring,
+    which must give as many values as there are tokens (a malformed one raises or splits in
+    two), so that strtod reads each token whole, as float() does."""
+    spans = []
+    for m in _BRACED.finditer(text):
+        a, z = m.span(1)
+        if z - a < _BLOCK_MIN or not _NUMBER_CHARS.fullmatch(text, a, z):
+            continue
+        inner = text[a:z]
+        spans.append((a + len(inner) - len(inner.lstrip()), z - len(inner) + len(inner.rstrip())))
+    if not spans:
+        return []
+    from modelgram.runtime.lines import read_decimals
+    region = ("\n" + "\n".join(text[a:z] for a, z in spans) + "\n").encode("latin-1")
+    arr = np.frombuffer(region, np.uint8)
+    word = arr > 32
+    edges = np.flatnonzero(word[1:] != word[:-1]) + 1
+    starts, ends = edges[0::2], edges[1::2]
+    lengths = np.array([z - a for a, z in spans])
+    first = np.concatenate(([1], 1 + np.cumsum(lengths + 1)[:-1]))    # each block in region
+    tokens = np.diff(np.searchsorted(starts, np.append(first, len(region))))
+    values = read_decimals(region, arr, starts, ends)
+    if values is not None:
+        return [(a, z, v) for (a, z), v in zip(spans, np.split(values, np.cumsum(tokens)[:-1]))]
+    out = []
+    for (a, z), n in zip(spans, tokens.tolist()):
+        try:
+            values = np.fromstring(text[a:z], np.float64, sep=" ")
+        except ValueError:
+            continue
+        if len(values) == n:
+            out.append((a, z, values))
+    return out
+
+
 class Tokens:
     """The token stream of a text, with source offsets; line:column computed on demand."""
 
-    def __init__(self, text: str, lexer: Lexer, file: str | None = None):
+    def __init__(self, text: str, lexer: Lexer, file: str | None = None, blocks: bool = True):
         self.text, self.file = text, file
         self._line_starts = None
-        pieces = np.array(lexer.pattern().split(text), dtype=object)
+        self.blocks: dict[int, np.ndarray] = {}      # token index -> the numbers it stands for
+        found = _number_blocks(text) if blocks and lexer.number_blocks else []
+        if found:           # each block's numbers become one word of the same length
+            parts, at = [], 0
+            for a, z, _ in found:
+                parts += [text[at:a], "~" * (z - a)]
+                at = z
+            lexed = "".join(parts + [text[at:]])
+        else:
+            lexed = text
+        pieces = np.array(lexer.pattern().split(lexed), dtype=object)
         absent = pieces == None                      # noqa: E711 (elementwise)
         pieces[absent] = ""
         lengths = np.fromiter(map(len, pieces), np.int64, len(pieces))
@@ -145,6 +200,19 @@ class Tokens:
         self.starts = np.append(starts, len(text))
         self.ends = np.append(starts + lengths[2::3][present], len(text))
         self.pos = 0
+        if found:
+            at = np.searchsorted(self.starts, [a for a, _, _ in found])
+            for i, (_, _, numbers) in zip(at.tolist(), found):
+                self.blocks[i] = numbers
+                self.kinds[i] = "numbers"
+
+    def offset_of(self, i: int, inner: int = 0) -> int:
+        """Where token i starts; in a number block, where its inner-th number starts."""
+        if i in self.blocks and inner:
+            words = list(re.finditer(r"\S+", self.text[int(self.starts[i]):int(self.ends[i])]))
+            return int(self.starts[i]) + words[min(inner, len(words) - 1)].start()
+        return int(self.starts[min(i, len(self.values))]) if i < len(self.values) or not inner \
+            else int(self.starts[len(self.values)])
 
     def __len__(self):
         return len(self.values)
@@ -615,13 +683,16 @@ class Values(Element):
             end = t.values.index("}", start)
         except ValueError:
             raise t.error(f"{self.name}: no closing '}}'", where, len(t)) from None
-        raw = np.array(t.values[start:end], dtype=object)
-        try:
-            arr = raw.astype(_dtype(self.kind))
-        except (ValueError, TypeError):
-            for i, token in enumerate(raw):
-                parse_number(token, self.kind, t, f"{where}/{i}", start + i)
-            raise
+        if end == start + 1 and start in t.blocks and self.kind == FLOAT:
+            arr = t.blocks[start]               # read by the lexer, with numpy
+        else:
+            raw = np.array(t.values[start:end], dtype=object)
+            try:
+                arr = raw.astype(_dtype(self.kind))
+            except (ValueError, TypeError):
+                for i, token in enumerate(raw):
+                    parse_number(token, self.kind, t, f"{where}/{i}", start + i)
+                raise
         t.pos = end
         data[self.name] = arr
         p.spans[where] = (start, end, arr.copy())
@@ -1048,6 +1119,8 @@ def locator(grammar: TextGrammar, doc: Document) -> Callable:
     def locate(scope, block, record, inner):
         if block is None:           # a field; `inner`: the how-many-th token of its span
             span = spans.get(f"{scope}/{record}")
+            if span and span[0] in tokens.blocks:       # the inner-th number of a block
+                return tokens.line_col(tokens.offset_of(span[0], int(inner or 0)))
             return at_token(span[0] + int(inner or 0)) if span else None
         cell = cells.get(f"{scope}/{block}")
         if cell is None:

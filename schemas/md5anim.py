@@ -12,7 +12,7 @@ from modelgram.runtime.rules import (
     UnitLength,
 )
 from modelgram.runtime.text import (
-    FLOAT, INT, STRING, Column, Count, Field, Keyword, Punct, Repeat, Table, TextGrammar,
+    FLOAT, INT, STRING, Column, Count, Field, Keyword, Lexer, Punct, Repeat, Table, TextGrammar,
     Values, Vec,
 )
 from modelgram.schemas.md5mesh import QUATERNION_TOLERANCE, header
@@ -41,6 +41,7 @@ grammar = TextGrammar(
             Punct("}", before="\n"),
         )),
     ),
+    lexer=Lexer(number_blocks=True),        # idLexer's rules; a frame's numbers read at once
 )
 
 rules = (

@@ -10,6 +10,7 @@ import pytest
 import modelgram
 from modelgram.runtime import registry
 from modelgram.runtime.catalogue import Severity, all_codes, code
+from modelgram.runtime.document import same_value
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.scene.md5 import check_anim_against_mesh, to_scene
 
@@ -348,3 +349,64 @@ def test_every_md5_code_is_in_the_catalogue():
     assert code("MD5ANIM_MESH_JOINT_COUNT").severity == Severity.ERROR
     assert {"MD5_VERTEX_WEIGHT_RANGE", "MD5_WEIGHT_BIAS_SUM", "MD5ANIM_COMPONENT_RANGE",
             "MD5CAMERA_CUT_ORDER"} <= set(codes)
+
+
+# -- frames read as number blocks (runtime/text.py `Lexer.number_blocks`) -------------------------
+
+LONG = "\t" + " ".join(f"{x:.6f}" for x in [0.25, -1.5, 2.0, 0.125] * 4)    # 16 numbers, one line
+
+
+def _both_ways(data: bytes, monkeypatch):
+    """The md5anim read with its frames as number blocks, and token by token."""
+    from modelgram.runtime import text
+    blocks = modelgram.parse(data, format="md5anim")
+    monkeypatch.setattr(text, "_BLOCK_MIN", 10**9)
+    tokens = modelgram.parse(data, format="md5anim")
+    report = modelgram.validate(data, format="md5anim")
+    monkeypatch.undo()
+    return blocks, tokens, report, modelgram.validate(data, format="md5anim")
+
+
+def _located(report):
+    return [(f.code, f.line, f.column, f.path) for f in report.findings]
+
+
+@pytest.mark.parametrize("path", corpus_files("md5", "*.md5anim"), ids=lambda p: p.name)
+def test_number_blocks_read_what_tokens_read(path, monkeypatch):
+    """Same values to the bit, same findings, the same bytes written, unedited and with every
+    frame value changed."""
+    data = path.read_bytes()
+    blocks, tokens, by_tokens, by_blocks = _both_ways(data, monkeypatch)
+    assert blocks.meta["tokens"].blocks                # the frames were blocks
+    assert not tokens.meta["tokens"].blocks
+    assert same_value(blocks.data, tokens.data)
+    assert _located(by_blocks) == _located(by_tokens)
+    assert modelgram.dumps(blocks) == data
+    for doc in (blocks, tokens):
+        for frame in doc["frames"]:
+            frame["values"] = frame["values"] * 2 + 1
+    assert modelgram.dumps(blocks) == modelgram.dumps(tokens)
+
+
+@pytest.mark.parametrize("lines", [
+    {25: LONG, 29: LONG},                                 # both frames 16 values: too long
+    {25: LONG, 29: "\t1 2 3 0.5"},
+    {25: LONG.replace("2.000000", "2.0.0"), 29: LONG},    # malformed: no block, the token's error
+    {25: LONG.replace("2.000000", "1e"), 29: LONG},
+    {25: LONG.replace("2.000000", "-"), 29: LONG},
+    {25: LONG + " // a comment", 29: LONG},
+])
+def test_number_blocks_find_and_locate_as_tokens_do(lines, monkeypatch):
+    data = edit(ANIM_TEXT, lines)
+    try:
+        blocks, tokens, by_tokens, by_blocks = _both_ways(data, monkeypatch)
+    except ModelgramError as e:                          # the same error both ways
+        from modelgram.runtime import text
+        monkeypatch.setattr(text, "_BLOCK_MIN", 10**9)
+        with pytest.raises(ModelgramError) as again:
+            modelgram.parse(data, format="md5anim")
+        assert (again.value.line, again.value.column, str(again.value)) == (e.line, e.column, str(e))
+        return
+    assert same_value(blocks.data, tokens.data)
+    assert _located(by_blocks) == _located(by_tokens)
+    assert modelgram.dumps(blocks) == data
