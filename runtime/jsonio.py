@@ -2,7 +2,8 @@
 
 Blocks of records become columns ({field: nested lists}), fixed-width byte strings become
 latin-1 text (one character per byte, so nothing is lost), floats are written with repr
-(exact for float32 and float64). The parsed layout (pinned offsets, unreferenced bytes) goes
+(exact for float32 and float64); an array holding a NaN JSON cannot spell (signed, with a
+payload, signalling) goes as its bytes ({"$bits": hex, "dtype", "shape"}). The parsed layout (pinned offsets, unreferenced bytes) goes
 in "layout", so dump -> build reproduces the original bytes of an odd file too.
 """
 
@@ -23,9 +24,12 @@ def to_plain(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         if value.dtype.names:
             return {name: to_plain(value[name]) for name in value.dtype.names}
-        if value.dtype.kind == "S":
+        if value.dtype.kind == "f" and _odd_nans(value):
+            return {"$bits": np.ascontiguousarray(value).tobytes().hex(),
+                    "dtype": value.dtype.str, "shape": list(value.shape)}
+        if value.dtype.kind == "S":       # (an empty block keeps its shape: [[]] for (1, 0))
             return np.vectorize(lambda b: b.decode("latin-1"), otypes=[object])(value).tolist() \
-                if value.size else [[]] * 0
+                if value.size else np.empty(value.shape, object).tolist()
         return value.tolist()
     if isinstance(value, bytes):
         return {"$bytes": value.decode("latin-1")}
@@ -38,10 +42,22 @@ def to_plain(value: Any) -> Any:
     return value
 
 
+def _odd_nans(values: np.ndarray) -> bool:
+    """NaNs JSON cannot keep: a sign, a payload or a signalling one (JSON has one NaN)."""
+    nan = np.isnan(values)
+    if not nan.any():
+        return False
+    bits = values[nan].view(f"u{values.itemsize}")
+    return bool((bits != np.array(np.nan, values.dtype).view(f"u{values.itemsize}")).any())
+
+
 def from_plain(value: Any) -> Any:
     if isinstance(value, dict):
         if set(value) == {"$bytes"}:
             return value["$bytes"].encode("latin-1")
+        if set(value) == {"$bits", "dtype", "shape"}:    # floats with NaNs of their own
+            return np.frombuffer(bytes.fromhex(value["$bits"]),
+                                 np.dtype(value["dtype"])).reshape(value["shape"]).copy()
         return {k: from_plain(v) for k, v in value.items()}
     if isinstance(value, list):
         return [from_plain(v) for v in value]
