@@ -570,11 +570,14 @@ class _Conversion:
         # an element's keyword letters never occur in its indices: one translate blanks them
         self.translation = bytes.maketrans(b"/" + self.keyword, b" " * (1 + len(self.keyword)))
         self.fixed = self.numbers          # integer reading first, until a chunk is not that form
-        # chunks cut by where the lines start: other lines between them make a chunk smaller
-        at = lines.starts[bulk.lines[idx]] if len(idx) else np.zeros(0, np.int64)
-        self.size = int(lines.next[bulk.lines[idx[-1]]] - at[0]) if len(idx) else 0  # at least their bytes
-        cuts = np.searchsorted(at, at[0] + np.arange(chunk, self.size, chunk)) if len(idx) else []
-        self.parts = [p for p in (np.split(idx, cuts) if len(idx) else ()) if len(p)]
+        self.size, self.parts = 0, []
+        if len(idx):
+            # chunks cut by where the lines start (other lines between them make one smaller);
+            # size: from the first line to the end of the last, at least their bytes
+            at = lines.starts[bulk.lines[idx]]
+            self.size = int(lines.next[bulk.lines[idx[-1]]] - at[0])
+            cuts = np.searchsorted(at, at[0] + np.arange(chunk, self.size, chunk))
+            self.parts = [p for p in np.split(idx, cuts) if len(p)]
 
     def _convert(self, region: bytes, at: np.ndarray):
         if self.numbers:

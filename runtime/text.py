@@ -208,11 +208,11 @@ class Tokens:
 
     def offset_of(self, i: int, inner: int = 0) -> int:
         """Where token i starts; in a number block, where its inner-th number starts."""
+        start = int(self.starts[min(i, len(self.values))])
         if i in self.blocks and inner:
-            words = list(re.finditer(r"\S+", self.text[int(self.starts[i]):int(self.ends[i])]))
-            return int(self.starts[i]) + words[min(inner, len(words) - 1)].start()
-        return int(self.starts[min(i, len(self.values))]) if i < len(self.values) or not inner \
-            else int(self.starts[len(self.values)])
+            words = list(re.finditer(r"\S+", self.text[start:int(self.ends[i])]))
+            return start + words[min(inner, len(words) - 1)].start()
+        return start
 
     def __len__(self):
         return len(self.values)

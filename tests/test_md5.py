@@ -410,3 +410,20 @@ def test_number_blocks_find_and_locate_as_tokens_do(lines, monkeypatch):
     assert same_value(blocks.data, tokens.data)
     assert _located(by_blocks) == _located(by_tokens)
     assert modelgram.dumps(blocks) == data
+
+
+def test_a_number_in_a_block_is_located_where_its_token_is(monkeypatch):
+    """The locator's inner-th value of a frame: in a block, found in the block's text."""
+    from modelgram.runtime import text
+    data = edit(ANIM_TEXT, {25: LONG, 29: LONG + "\n\t" + LONG[1:]})
+    spec = registry.get("md5anim")
+
+    def located(doc):
+        locate = text.locator(spec.grammar, doc)
+        return [locate("/frames/1", None, "values", k) for k in (0, 1, 7, 15, 16, 31)]
+    blocks = modelgram.parse(data, format="md5anim")
+    assert blocks.meta["tokens"].blocks
+    monkeypatch.setattr(text, "_BLOCK_MIN", 10**9)
+    tokens = modelgram.parse(data, format="md5anim")
+    assert located(blocks) == located(tokens)
+    assert located(blocks)[4] == (30, 2)                # value 16: the second line's first
