@@ -110,6 +110,7 @@ class Lexer:
 _BRACED = re.compile(r"\{([^{}]*)\}")
 _NUMBER_CHARS = re.compile(r"[-+.0-9eE\s]+")
 _BLOCK_MIN = 64         # characters: smaller blocks are cheaper as tokens
+_ROWS_MIN = 8           # rows: a shorter run is cheaper as tokens
 
 
 def _number_blocks(text: str) -> list[tuple[int, int, np.ndarray]]:
@@ -149,14 +150,126 @@ def _number_blocks(text: str) -> list[tuple[int, int, np.ndarray]]:
     return out
 
 
+@dataclass
+class RowBlock:
+    """A run of one keyword table's rows read at once: their values and where each row's
+    text starts and ends."""
+
+    keyword: str
+    width: int                  # tokens a row has
+    values: np.ndarray
+    row_starts: np.ndarray
+    row_ends: np.ndarray
+
+
+_INT_TEXT = r"[-+]?\d{1,15}"          # 15 digits: exact through a float64
+_FLOAT_TEXT = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+
+
+def _row_pattern(table: "Table") -> re.Pattern | None:
+    """A run of `table`'s rows, each exactly the row's tokens (a comment, a short or a
+    malformed row ends the run), as one regular expression; None for a table with strings."""
+    number = {INT: _INT_TEXT, FLOAT: _FLOAT_TEXT}
+    parts = [re.escape(table.keyword)]
+    for c in table.columns:
+        if c.kind not in number:
+            return None
+        value = number[c.kind]
+        if isinstance(c, Vec):
+            parts.append(r"\s*\(\s*" + r"\s+".join([value] * c.n) + r"\s*\)")
+        else:
+            parts.append(r"\s+" + r"\s+".join([value] * getattr(c, "n", 1)))
+    row = "".join(parts)
+    return re.compile(f'(?<![^\\s(){{}}"])(?:{row})(?:\\s+(?:{row}))*(?![^\\s(){{}}"])')
+
+
+def _row_blocks(text: str, table: "Table") -> list[tuple[int, int, RowBlock]]:
+    """(start, end, rows) of every run of `table`'s rows (8 or more): the keywords and
+    parentheses blanked, the numbers read at once (exact decimals, else np.fromstring), the
+    columns cut from each row's numbers as a token by token read makes them."""
+    pattern = _row_pattern(table)
+    if pattern is None or not set(table.keyword) - set("0123456789+-.eE"):
+        return []
+    out = []
+    keyword = table.keyword.encode("latin-1")
+    for m in _runs(pattern, text, table.keyword):
+        a, z = m.span()
+        raw = text[a:z].encode("latin-1")
+        arr = np.frombuffer(raw, np.uint8)
+        # the run holds its keyword only where rows start (numbers have no letter but e)
+        hit = np.ones(len(arr) - len(keyword) + 1, bool)
+        for k, byte in enumerate(keyword):
+            hit &= arr[k:len(arr) - len(keyword) + 1 + k] == byte
+        row_starts = np.flatnonzero(hit)
+        if len(row_starts) < _ROWS_MIN:
+            continue
+        numbers = raw.replace(keyword, b" " * len(keyword)).translate(_PARENS)
+        values = np.fromstring(numbers, np.float64, sep=" ")
+        per = sum(getattr(c, "n", 1) for c in table.columns)
+        if len(values) != per * len(row_starts):
+            continue
+        nonspace = np.flatnonzero(arr > 32)
+        # a row ends at its last character before the next row's keyword
+        row_ends = np.append(nonspace[np.searchsorted(nonspace, row_starts[1:]) - 1] + 1, len(raw))
+        grid = values.reshape(len(row_starts), per)
+        columns, j = {}, 0
+        for c in table.columns:
+            n = getattr(c, "n", 1)
+            cell = grid[:, j:j + n].astype(_dtype(c.kind))
+            columns[c.name] = (cell if isinstance(c, (Vec, Several)) else cell[:, 0],
+                               (n,) if isinstance(c, (Vec, Several)) else ())
+            j += n
+        rows = np.zeros(len(row_starts), [(k, v.dtype, shape) for k, (v, shape) in columns.items()])
+        for k, (v, _) in columns.items():
+            rows[k] = v
+        out.append((a, z, RowBlock(table.keyword, table.width, rows, row_starts + a,
+                                   row_ends + a)))
+    return out
+
+
+_PARENS = bytes.maketrans(b"()", b"  ")
+
+
+def _runs(pattern: re.Pattern, text: str, keyword: str):
+    """The pattern's matches, tried only where the keyword stands (str.find, not the regex,
+    walks the text between them)."""
+    at = text.find(keyword)
+    while at >= 0:
+        m = pattern.match(text, at)
+        if m is None:
+            at = text.find(keyword, at + 1)
+            continue
+        yield m
+        at = text.find(keyword, m.end())
+
+
 class Tokens:
     """The token stream of a text, with source offsets; line:column computed on demand."""
 
-    def __init__(self, text: str, lexer: Lexer, file: str | None = None, blocks: bool = True):
+    def __init__(self, text: str, lexer: Lexer, file: str | None = None, blocks: bool = True,
+                 tables: tuple = ()):
         self.text, self.file = text, file
         self._line_starts = None
         self.blocks: dict[int, np.ndarray] = {}      # token index -> the numbers it stands for
+        self.rows: dict[int, RowBlock] = {}         # token index -> the table rows it stands for
         found = _number_blocks(text) if blocks and lexer.number_blocks else []
+        found += [(a, z, rows) for table in (tables if blocks else ())
+                  for a, z, rows in _row_blocks(text, table)]
+        found.sort(key=lambda f: f[0])
+        self._lex(text, lexer, found)
+        # a run of rows is a whole table or nothing: next to a row the run refused (a malformed
+        # one), its rows are read as tokens, to fail where a token by token read fails
+        partial = {i for i, rows in self.rows.items()
+                   if rows.keyword in self.values[max(0, i - rows.width):i]
+                   or (i + 1 < len(self.values) and self.values[i + 1] == rows.keyword)}
+        if partial:
+            self.blocks, self.rows = {}, {}
+            self._lex(text, lexer, [f for f in found if not (
+                isinstance(f[2], RowBlock) and int(np.searchsorted(
+                    self.starts, f[0])) in partial)])
+
+    def _lex(self, text: str, lexer: Lexer, found: list):
+        file = self.file
         if found:           # each block's numbers become one word of the same length
             parts, at = [], 0
             for a, z, _ in found:
@@ -202,9 +315,13 @@ class Tokens:
         self.pos = 0
         if found:
             at = np.searchsorted(self.starts, [a for a, _, _ in found])
-            for i, (_, _, numbers) in zip(at.tolist(), found):
-                self.blocks[i] = numbers
-                self.kinds[i] = "numbers"
+            for i, (_, _, content) in zip(at.tolist(), found):
+                if isinstance(content, RowBlock):
+                    self.rows[i] = content
+                    self.kinds[i] = "rows"
+                else:
+                    self.blocks[i] = content
+                    self.kinds[i] = "numbers"
 
     def offset_of(self, i: int, inner: int = 0) -> int:
         """Where token i starts; in a number block, where its inner-th number starts."""
@@ -278,7 +395,7 @@ class _Parse:
         self.tokens = tokens
         self.spans: dict[str, tuple[int, int, Any]] = {}   # path -> (first token, end token, value)
         self.findings: list = []
-        self.cells: dict[str, tuple[int, int, tuple[int, ...]]] = {}  # table path -> (first token, row width, column token index)
+        self.cells: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # table path -> rows' text starts, ends
 
 
 @dataclass
@@ -286,11 +403,13 @@ class Piece:
     text: str
     before: str                      # the canonical separator before it
     source: tuple[int, int] | None   # token range it was copied from
+    gap: str | None = None           # the source's text before it, where no token range says
 
 
 class _Writer:
     def __init__(self, doc_meta: dict, text: str | None, tokens: Tokens | None):
         self.spans = doc_meta.get("spans", {}) if text is not None else {}
+        self.rows = doc_meta.get("cells", {}) if text is not None else {}
         self.text, self.tokens = text, tokens
         self.pieces: list[Piece] = []
         self.depth = 0
@@ -328,6 +447,8 @@ class _Writer:
         for i, piece in enumerate(self.pieces):
             if i == 0 and piece.source:         # what precedes the first token of the source
                 out.append(self.text[:int(self.tokens.starts[0])])
+            elif i and piece.gap is not None:
+                out.append(piece.gap)
             elif i and piece.source and piece.source[0] > 0:
                 # the source's gap before this piece: its comments belong to it
                 out.append(self.text[int(self.tokens.ends[piece.source[0] - 1]):
@@ -557,11 +678,22 @@ class Table(Element):
     def parse(self, p, data, path):
         t, w = p.tokens, self.width
         where = f"{path}/{self.name}"
-        start = t.pos
+        start = pos = t.pos
+        parts = []                   # (rows, row starts, row ends): token runs and row blocks
         if self.keyword:
-            n = 0
-            while start + n * w < len(t) and t.values[start + n * w] == self.keyword:
-                n += 1
+            while pos < len(t):
+                block = t.rows.get(pos)
+                if block is not None and block.keyword == self.keyword:
+                    parts.append((block.values, block.row_starts, block.row_ends))
+                    pos += 1
+                    continue
+                n = 0
+                while pos + n * w < len(t) and t.values[pos + n * w] == self.keyword:
+                    n += 1
+                if not n:
+                    break
+                parts.append(self._from_tokens(t, pos, n, where, sum(len(q[0]) for q in parts)))
+                pos += n * w
         else:
             try:
                 end = t.values.index("}", start)
@@ -570,54 +702,63 @@ class Table(Element):
             n, rest = divmod(end - start, w)
             if rest:
                 n += 1        # a short row: the structure check below names it
+            parts.append(self._from_tokens(t, start, n, where, 0))
+            pos = start + n * w
+        if parts:
+            out = np.concatenate([q[0] for q in parts]) if len(parts) > 1 else parts[0][0]
+        else:
+            out = self._from_tokens(t, start, 0, where, 0)[0]
+        t.pos = pos
+        data[self.name] = out
+        p.spans[where] = (start, t.pos, out.copy())
+        p.cells[where] = tuple(np.concatenate([q[k] for q in parts]) if parts
+                               else np.zeros(0, np.int64) for k in (1, 2))
+
+    def _from_tokens(self, t, start, n, where, row0):
+        """n rows from token `start`: (rows, row starts, row ends); `row0` rows come before."""
+        w = self.width
         if start + n * w > len(t):
-            raise t.error(f"{self.name}: row {n - 1} is cut short by the end of the file",
-                          f"{where}/{n - 1}", len(t))
+            raise t.error(f"{self.name}: row {row0 + n - 1} is cut short by the end of the file",
+                          f"{where}/{row0 + n - 1}", len(t))
         cells = np.array(t.values[start:start + n * w], dtype=object).reshape(n, w)
         kinds = np.array(t.kinds[start:start + n * w], dtype=object).reshape(n, w)
         j = 1 if self.keyword else 0
         columns = {}
         for c in self.columns:
             if isinstance(c, Vec):
-                self._expect(t, cells, j, "(", where, start)
-                self._expect(t, cells, j + c.n + 1, ")", where, start)
+                self._expect(t, cells, j, "(", where, start, row0)
+                self._expect(t, cells, j + c.n + 1, ")", where, start, row0)
                 raw = cells[:, j + 1:j + 1 + c.n]
-                columns[c.name] = (self._convert(t, raw, c.kind, kinds[:, j + 1:j + 1 + c.n], where, start, j + 1), (c.n,))
+                columns[c.name] = (self._convert(t, raw, c.kind, kinds[:, j + 1:j + 1 + c.n],
+                                                 where, start, j + 1, row0), (c.n,))
             elif isinstance(c, Several):
                 raw = cells[:, j:j + c.n]
-                columns[c.name] = (self._convert(t, raw, c.kind, kinds[:, j:j + c.n], where, start, j), (c.n,))
+                columns[c.name] = (self._convert(t, raw, c.kind, kinds[:, j:j + c.n], where,
+                                                 start, j, row0), (c.n,))
             else:
-                columns[c.name] = (self._convert(t, cells[:, j:j + 1], c.kind, kinds[:, j:j + 1], where, start, j)[:, 0], ())
+                columns[c.name] = (self._convert(t, cells[:, j:j + 1], c.kind, kinds[:, j:j + 1],
+                                                 where, start, j, row0)[:, 0], ())
             j += c.width
         dtype = np.dtype([(name, arr.dtype, shape) for name, (arr, shape) in columns.items()])
         out = np.zeros(n, dtype)
         for name, (arr, _) in columns.items():
             out[name] = arr
-        t.pos = start + n * w
-        data[self.name] = out
-        p.spans[where] = (start, t.pos, out.copy())
-        p.cells[where] = (start, w, tuple(self._column_tokens()))
+        return out, t.starts[start:start + n * w:w], t.ends[start + w - 1:start + n * w:w]
 
-    def _column_tokens(self):
-        j = 1 if self.keyword else 0
-        for c in self.columns:
-            yield j + (1 if isinstance(c, Vec) else 0)       # first value token
-            j += c.width
-
-    def _expect(self, t, cells, j, text, where, start):
+    def _expect(self, t, cells, j, text, where, start, row0=0):
         bad = np.flatnonzero(cells[:, j] != text)
         if len(bad):
             r = int(bad[0])
-            raise t.error(f"{self.name} row {r}: expected {text!r}, found {cells[r, j]!r}",
-                          f"{where}/{r}", start + r * self.width + j)
+            raise t.error(f"{self.name} row {row0 + r}: expected {text!r}, found "
+                          f"{cells[r, j]!r}", f"{where}/{row0 + r}", start + r * self.width + j)
 
-    def _convert(self, t, raw, kind, kinds, where, start, j):
+    def _convert(self, t, raw, kind, kinds, where, start, j, row0=0):
         if kind == STRING:
             bad = np.argwhere(kinds != "string")
             if len(bad):
                 r, c = map(int, bad[0])
-                raise t.error(f"{self.name} row {r}: expected a quoted string, found {raw[r, c]!r}",
-                              f"{where}/{r}", start + r * self.width + j + c)
+                raise t.error(f"{self.name} row {row0 + r}: expected a quoted string, found "
+                              f"{raw[r, c]!r}", f"{where}/{row0 + r}", start + r * self.width + j + c)
             flat = [s[1:-1] for s in raw.ravel()]
             return np.array(flat, _dtype(STRING, flat)).reshape(raw.shape)
         try:
@@ -627,12 +768,12 @@ class Table(Element):
                 try:
                     value = parse_number(token, kind, t, where, 0)
                 except ParseError:
-                    raise t.error(f"{self.name} row {r}: expected "
+                    raise t.error(f"{self.name} row {row0 + r}: expected "
                                   f"{'an integer' if kind == INT else 'a number'}, found {token!r}",
-                                  f"{where}/{r}", start + r * self.width + j + c) from None
+                                  f"{where}/{row0 + r}", start + r * self.width + j + c) from None
                 if kind == INT and not -2**63 <= value < 2**63:      # numpy's OverflowError
-                    raise t.error(f"{self.name} row {r}: {token} is out of the 64-bit integer "
-                                  "range", f"{where}/{r}", start + r * self.width + j + c)
+                    raise t.error(f"{self.name} row {row0 + r}: {token} is out of the 64-bit "
+                                  "integer range", f"{where}/{row0 + r}", start + r * self.width + j + c)
             raise
 
     def write(self, w, data, path):
@@ -646,13 +787,14 @@ class Table(Element):
         unchanged = np.zeros(len(rows), bool)
         if span is not None and len(span[2]) == len(rows) and span[2].dtype == rows.dtype:
             unchanged = rows == span[2]          # row by row: edits touch only their rows
-        width = self.width
+        if unchanged.any():          # where each row's text starts and ends in the source
+            row_starts, row_ends = w.rows[where]
+            before_table = int(w.tokens.ends[span[0] - 1]) if span[0] else 0
         for r in range(len(rows)):
             if unchanged[r]:
-                first = span[0] + r * width
-                w.pieces.append(Piece(w.text[int(w.tokens.starts[first]):
-                                             int(w.tokens.ends[first + width - 1])],
-                                      w.sep(self.before), (first, first + width)))
+                a, z = int(row_starts[r]), int(row_ends[r])
+                gap = w.text[int(row_ends[r - 1]) if r else before_table:a]
+                w.pieces.append(Piece(w.text[a:z], w.sep(self.before), (span[0], span[1]), gap))
                 continue
             parts = [self.keyword] if self.keyword else []
             for c in self.columns:
@@ -993,6 +1135,16 @@ class TextGrammar:
     def derived_fields(self) -> set[str]:
         return set().union(*(e.derived() for e in self.elements))
 
+    def row_tables(self) -> tuple:
+        """The tables whose rows start with a keyword and hold only numbers: Tokens reads
+        runs of their rows at once."""
+        def walk(elements):
+            for e in elements:
+                if isinstance(e, Table) and e.keyword and _row_pattern(e) is not None:
+                    yield e
+                yield from walk(getattr(e, "elements", ()))
+        return tuple(walk(self.elements))
+
 
 # ---------------------------------------------------------------------------------------------
 # the engine's entry points (the registry calls these)
@@ -1011,7 +1163,7 @@ def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
     if _is_lines(grammar):
         return _lines().parse(grammar, data, fmt_id)
     text = bytes(data).decode(grammar.encoding)
-    tokens = Tokens(text, grammar.lexer)
+    tokens = Tokens(text, grammar.lexer, tables=grammar.row_tables())
     p = _Parse(tokens)
     values: dict = {}
     for e in grammar.elements:
@@ -1125,8 +1277,10 @@ def locator(grammar: TextGrammar, doc: Document) -> Callable:
         cell = cells.get(f"{scope}/{block}")
         if cell is None:
             return None
-        start, width, _ = cell
-        return at_token(start + record * width)
+        row_starts = cell[0]
+        if record < len(row_starts):
+            return tokens.line_col(int(row_starts[record]))
+        return at_token(spans[f"{scope}/{block}"][1])       # past the last row: what follows
 
     locate.dtype = lambda scope, block: None
     return locate

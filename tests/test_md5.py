@@ -427,3 +427,70 @@ def test_a_number_in_a_block_is_located_where_its_token_is(monkeypatch):
     tokens = modelgram.parse(data, format="md5anim")
     assert located(blocks) == located(tokens)
     assert located(blocks)[4] == (30, 2)                # value 16: the second line's first
+
+
+# -- table rows read as row blocks (runtime/text.py `_row_blocks`) --------------------------------
+
+def _rows_both_ways(data: bytes, fmt: str, monkeypatch, least: int = 1):
+    """The document, its findings and its bytes read with runs of rows as blocks (runs of
+    `least` rows or more), and token by token."""
+    from modelgram.runtime import text
+    out = []
+    for rows_min in (least, 10**9):
+        monkeypatch.setattr(text, "_ROWS_MIN", rows_min)
+        try:
+            doc = modelgram.parse(data, format=fmt)
+        except ModelgramError as e:
+            out.append(("error", str(e), e.line, e.column))
+            continue
+        out.append((doc, _located(modelgram.validate(data, format=fmt))))
+    monkeypatch.undo()
+    return out
+
+
+@pytest.mark.parametrize("path", corpus_files("md5", "*.md5mesh"), ids=lambda p: p.name)
+def test_row_blocks_read_what_tokens_read(path, monkeypatch):
+    """Same values to the bit, same findings, the same bytes, unedited, with one vertex moved
+    and with every row of every table edited."""
+    data = path.read_bytes()
+    both = _rows_both_ways(data, "md5mesh", monkeypatch, 8)
+    if "error" in (both[0][0], both[1][0]):           # a broken file: refused alike
+        assert both[0] == both[1]
+        return
+    (rows, found_rows), (tokens, found_tokens) = both
+    if path.name == "Bob.md5mesh":
+        assert rows.meta["tokens"].rows and not tokens.meta["tokens"].rows
+    assert same_value(rows.data, tokens.data)
+    assert found_rows == found_tokens
+    assert modelgram.dumps(rows) == modelgram.dumps(tokens) == data
+    for doc in (rows, tokens):
+        verts = doc["meshes"][0]["verts"]
+        verts["st"][len(verts) // 2] += 0.5
+    assert modelgram.dumps(rows) == modelgram.dumps(tokens)
+    for doc in (rows, tokens):
+        for mesh in doc["meshes"]:
+            mesh["weights"]["bias"] = mesh["weights"]["bias"] * 0.5
+            mesh["tris"]["indexes"] = mesh["tris"]["indexes"][:, ::-1].copy()
+    assert modelgram.dumps(rows) == modelgram.dumps(tokens)
+
+
+@pytest.mark.parametrize("lines", [
+    {},
+    {17: "\tvert 1 (1 0) 1 2"},                            # parentheses against numbers
+    {17: "\tvert 1 ( 1e-1 -0 ) +1 2\t\t"},
+    {17: "\tvert 1 ( 1 0 ) 1 2 // a comment"},             # a run broken in two
+    {17: "\tvert 1 ( 1 0 ) 1.5 2"},                        # malformed: tokens, their error
+    {17: "\tvert 1 ( 1 0 ) 1"},
+    {17: "\tvert 1 ( 1 0 ) x 2"},
+    {18: "\tvert 2 ( 0 1 ) 3 1 vert 3 ( 0 1 ) 3 1"},      # two rows on a line
+    {24: "\tweight 0 0 1 ( 0 0 0 ) weight"},
+])
+def test_row_blocks_find_locate_and_refuse_as_tokens_do(lines, monkeypatch):
+    data = edit(MESH_TEXT, lines)
+    rows, tokens = _rows_both_ways(data, "md5mesh", monkeypatch)
+    if rows[0] == "error" or tokens[0] == "error":
+        assert rows == tokens
+        return
+    assert same_value(rows[0].data, tokens[0].data)
+    assert rows[1] == tokens[1]
+    assert modelgram.dumps(rows[0]) == data
