@@ -113,18 +113,31 @@ _BLOCK_MIN = 64         # characters: smaller blocks are cheaper as tokens
 _ROWS_MIN = 8           # rows: a shorter run is cheaper as tokens
 
 
-def _number_blocks(text: str) -> list[tuple[int, int, np.ndarray]]:
+class _Braces:
+    """The contents of every innermost pair of braces, blanks stripped: found once, when a
+    block reader first asks."""
+
+    def __init__(self, text: str):
+        self.text, self._spans = text, None
+
+    def __iter__(self):
+        if self._spans is None:
+            self._spans = []
+            for m in _BRACED.finditer(self.text):
+                a, z = m.span(1)
+                inner = self.text[a:z]
+                self._spans.append((a + len(inner) - len(inner.lstrip()),
+                                    z - len(inner) + len(inner.rstrip())))
+        return iter(self._spans)
+
+
+def _number_blocks(text: str, braces: _Braces) -> list[tuple[int, int, np.ndarray]]:
     """(start, end, values) of the numbers between braces that hold nothing else: all read
     at once as decimals (lines.read_decimals: exact), else block by block by np.fromstring,
     which must give as many values as there are tokens (a malformed one raises or splits in
     two), so that strtod reads each token whole, as float() does."""
-    spans = []
-    for m in _BRACED.finditer(text):
-        a, z = m.span(1)
-        if z - a < _BLOCK_MIN or not _NUMBER_CHARS.fullmatch(text, a, z):
-            continue
-        inner = text[a:z]
-        spans.append((a + len(inner) - len(inner.lstrip()), z - len(inner) + len(inner.rstrip())))
+    spans = [(a, z) for a, z in braces
+             if z - a >= _BLOCK_MIN and _NUMBER_CHARS.fullmatch(text, a, z)]
     if not spans:
         return []
     from modelgram.runtime.lines import read_decimals
@@ -155,7 +168,7 @@ class RowBlock:
     """A run of one keyword table's rows read at once: their values and where each row's
     text starts and ends."""
 
-    keyword: str
+    keyword: str | None         # None: a table without one, all of a pair of braces
     width: int                  # tokens a row has
     values: np.ndarray
     row_starts: np.ndarray
@@ -166,11 +179,11 @@ _INT_TEXT = r"[-+]?\d{1,15}"          # 15 digits: exact through a float64
 _FLOAT_TEXT = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 
-def _row_pattern(table: "Table") -> re.Pattern | None:
-    """A run of `table`'s rows, each exactly the row's tokens (a comment, a short or a
-    malformed row ends the run), as one regular expression; None for a table with strings."""
+def _row_text(table: "Table") -> str | None:
+    """One row of `table` as a regular expression, exactly the row's tokens (integers of at
+    most 15 digits, decimals, parentheses); None for a table with strings."""
     number = {INT: _INT_TEXT, FLOAT: _FLOAT_TEXT}
-    parts = [re.escape(table.keyword)]
+    parts = [re.escape(table.keyword)] if table.keyword else []
     for c in table.columns:
         if c.kind not in number:
             return None
@@ -180,37 +193,36 @@ def _row_pattern(table: "Table") -> re.Pattern | None:
         else:
             parts.append(r"\s+" + r"\s+".join([value] * getattr(c, "n", 1)))
     row = "".join(parts)
+    return row if table.keyword else row[3:]            # no blank before a first column
+
+
+def _row_pattern(table: "Table") -> re.Pattern | None:
+    """A run of `table`'s rows (a comment, a short or a malformed row ends it), from and to
+    token boundaries."""
+    row = _row_text(table)
+    if row is None:
+        return None
     return re.compile(f'(?<![^\\s(){{}}"])(?:{row})(?:\\s+(?:{row}))*(?![^\\s(){{}}"])')
 
 
-def _row_blocks(text: str, table: "Table") -> list[tuple[int, int, RowBlock]]:
-    """(start, end, rows) of every run of `table`'s rows (8 or more): the keywords and
-    parentheses blanked, the numbers read at once (exact decimals, else np.fromstring), the
-    columns cut from each row's numbers as a token by token read makes them."""
+def _row_blocks(text: str, table: "Table", braces: _Braces) -> list[tuple[int, int, RowBlock]]:
+    """(start, end, rows) of every run of `table`'s rows (8 or more; of a table without a
+    keyword, all of a pair of braces): the keywords and parentheses blanked, the numbers read
+    at once, the columns cut from each row's numbers as a token by token read makes them."""
     pattern = _row_pattern(table)
-    if pattern is None or not set(table.keyword) - set("0123456789+-.eE"):
+    if pattern is None:
         return []
     out = []
-    keyword = table.keyword.encode("latin-1")
-    for m in _runs(pattern, text, table.keyword):
-        a, z = m.span()
-        raw = text[a:z].encode("latin-1")
-        arr = np.frombuffer(raw, np.uint8)
-        # the run holds its keyword only where rows start (numbers have no letter but e)
-        hit = np.ones(len(arr) - len(keyword) + 1, bool)
-        for k, byte in enumerate(keyword):
-            hit &= arr[k:len(arr) - len(keyword) + 1 + k] == byte
-        row_starts = np.flatnonzero(hit)
+    for a, z, row_starts, row_ends in _row_runs(text, table, pattern, braces):
         if len(row_starts) < _ROWS_MIN:
             continue
-        numbers = raw.replace(keyword, b" " * len(keyword)).translate(_PARENS)
-        values = np.fromstring(numbers, np.float64, sep=" ")
+        raw = text[a:z].encode("latin-1")
+        if table.keyword:
+            raw = raw.replace(table.keyword.encode("latin-1"), b" " * len(table.keyword))
+        values = np.fromstring(raw.translate(_PARENS), np.float64, sep=" ")
         per = sum(getattr(c, "n", 1) for c in table.columns)
         if len(values) != per * len(row_starts):
             continue
-        nonspace = np.flatnonzero(arr > 32)
-        # a row ends at its last character before the next row's keyword
-        row_ends = np.append(nonspace[np.searchsorted(nonspace, row_starts[1:]) - 1] + 1, len(raw))
         grid = values.reshape(len(row_starts), per)
         columns, j = {}, 0
         for c in table.columns:
@@ -222,9 +234,34 @@ def _row_blocks(text: str, table: "Table") -> list[tuple[int, int, RowBlock]]:
         rows = np.zeros(len(row_starts), [(k, v.dtype, shape) for k, (v, shape) in columns.items()])
         for k, (v, _) in columns.items():
             rows[k] = v
-        out.append((a, z, RowBlock(table.keyword, table.width, rows, row_starts + a,
-                                   row_ends + a)))
+        out.append((a, z, RowBlock(table.keyword, table.width, rows, row_starts, row_ends)))
     return out
+
+
+def _row_runs(text: str, table: "Table", pattern: re.Pattern, braces: _Braces):
+    """(start, end, row starts, row ends) of each run of the table's rows."""
+    if not table.keyword:          # all between a pair of braces, its rows found one by one
+        row = re.compile(_row_text(table))
+        for a, z in braces:
+            if z > a and pattern.fullmatch(text, a, z):
+                spans = np.array([r.span() for r in row.finditer(text, a, z)], np.int64)
+                yield a, z, spans[:, 0], spans[:, 1]
+        return
+    if not set(table.keyword) - set("0123456789+-.eE"):
+        return                     # a keyword that numbers could hold: not found by position
+    keyword = table.keyword.encode("latin-1")
+    for m in _runs(pattern, text, table.keyword):
+        a, z = m.span()
+        arr = np.frombuffer(text[a:z].encode("latin-1"), np.uint8)
+        # the run holds its keyword only where rows start (numbers have no letter but e)
+        hit = np.ones(len(arr) - len(keyword) + 1, bool)
+        for k, byte in enumerate(keyword):
+            hit &= arr[k:len(arr) - len(keyword) + 1 + k] == byte
+        row_starts = np.flatnonzero(hit)
+        nonspace = np.flatnonzero(arr > 32)
+        # a row ends at its last character before the next row's keyword
+        row_ends = np.append(nonspace[np.searchsorted(nonspace, row_starts[1:]) - 1] + 1, len(arr))
+        yield a, z, row_starts + a, row_ends + a
 
 
 _PARENS = bytes.maketrans(b"()", b"  ")
@@ -252,11 +289,12 @@ class Tokens:
         self._line_starts = None
         self.blocks: dict[int, np.ndarray] = {}      # token index -> the numbers it stands for
         self.rows: dict[int, RowBlock] = {}         # token index -> the table rows it stands for
-        found = _number_blocks(text) if blocks and lexer.number_blocks else []
+        braces = _Braces(text)
+        found = _number_blocks(text, braces) if blocks and lexer.number_blocks else []
         found += [(a, z, rows) for table in (tables if blocks else ())
-                  for a, z, rows in _row_blocks(text, table)]
-        found.sort(key=lambda f: f[0])
-        self._lex(text, lexer, found)
+                  for a, z, rows in _row_blocks(text, table, braces)]
+        found = sorted({f[0]: f for f in reversed(found)}.values(), key=lambda f: f[0])
+        self._lex(text, lexer, found)      # (two tables of one layout find the same braces)
         # a run of rows is a whole table or nothing: next to a row the run refused (a malformed
         # one), its rows are read as tokens, to fail where a token by token read fails
         partial = {i for i, rows in self.rows.items()
@@ -694,6 +732,10 @@ class Table(Element):
                     break
                 parts.append(self._from_tokens(t, pos, n, where, sum(len(q[0]) for q in parts)))
                 pos += n * w
+        elif (block := t.rows.get(start)) is not None and block.keyword is None and \
+                t.values[start + 1:start + 2] == ["}"] and (rows := self._as_mine(block.values)) is not None:
+            parts.append((rows, block.row_starts, block.row_ends))
+            pos = start + 1
         else:
             try:
                 end = t.values.index("}", start)
@@ -713,6 +755,20 @@ class Table(Element):
         p.spans[where] = (start, t.pos, out.copy())
         p.cells[where] = tuple(np.concatenate([q[k] for q in parts]) if parts
                                else np.zeros(0, np.int64) for k in (1, 2))
+
+    def _as_mine(self, rows: np.ndarray) -> np.ndarray | None:
+        """A row block found for a table of this one's layout, with this table's column names
+        (bounds and baseframe look alike); None when the layout differs."""
+        if len(rows.dtype.names) != len(self.columns):
+            return None
+        mine = np.dtype([(c.name, rows.dtype[i]) for i, c in enumerate(self.columns)])
+        if [np.dtype((_dtype(c.kind), (c.n,) if isinstance(c, (Vec, Several)) else ()))
+                for c in self.columns] != [rows.dtype[i] for i in range(len(self.columns))]:
+            return None
+        out = np.empty(len(rows), mine)
+        for name, c in zip(rows.dtype.names, self.columns):
+            out[c.name] = rows[name]
+        return out
 
     def _from_tokens(self, t, start, n, where, row0):
         """n rows from token `start`: (rows, row starts, row ends); `row0` rows come before."""
@@ -1136,11 +1192,10 @@ class TextGrammar:
         return set().union(*(e.derived() for e in self.elements))
 
     def row_tables(self) -> tuple:
-        """The tables whose rows start with a keyword and hold only numbers: Tokens reads
-        runs of their rows at once."""
+        """The tables whose rows hold only numbers: Tokens reads runs of their rows at once."""
         def walk(elements):
             for e in elements:
-                if isinstance(e, Table) and e.keyword and _row_pattern(e) is not None:
+                if isinstance(e, Table) and _row_pattern(e) is not None:
                     yield e
                 yield from walk(getattr(e, "elements", ()))
         return tuple(walk(self.elements))

@@ -361,6 +361,7 @@ def _both_ways(data: bytes, monkeypatch):
     from modelgram.runtime import text
     blocks = modelgram.parse(data, format="md5anim")
     monkeypatch.setattr(text, "_BLOCK_MIN", 10**9)
+    monkeypatch.setattr(text, "_ROWS_MIN", 10**9)
     tokens = modelgram.parse(data, format="md5anim")
     report = modelgram.validate(data, format="md5anim")
     monkeypatch.undo()
@@ -378,7 +379,7 @@ def test_number_blocks_read_what_tokens_read(path, monkeypatch):
     data = path.read_bytes()
     blocks, tokens, by_tokens, by_blocks = _both_ways(data, monkeypatch)
     assert blocks.meta["tokens"].blocks                # the frames were blocks
-    assert not tokens.meta["tokens"].blocks
+    assert not tokens.meta["tokens"].blocks and not tokens.meta["tokens"].rows
     assert same_value(blocks.data, tokens.data)
     assert _located(by_blocks) == _located(by_tokens)
     assert modelgram.dumps(blocks) == data
@@ -494,3 +495,24 @@ def test_row_blocks_find_locate_and_refuse_as_tokens_do(lines, monkeypatch):
     assert same_value(rows[0].data, tokens[0].data)
     assert rows[1] == tokens[1]
     assert modelgram.dumps(rows[0]) == data
+
+
+@pytest.mark.parametrize("path", corpus_files("md5", "*.md5anim") + corpus_files("md5", "*.md5camera"),
+                         ids=lambda p: p.name)
+def test_tables_without_keywords_read_as_row_blocks_as_tokens(path, monkeypatch):
+    """bounds, baseframe (md5anim) and camera (md5camera) rows, a pair of braces each: the
+    block found for one table of a layout is read by the other with its own names."""
+    fmt = path.suffix[1:]
+    data = path.read_bytes()
+    both = _rows_both_ways(data, fmt, monkeypatch)
+    (rows, found_rows), (tokens, found_tokens) = both
+    if fmt == "md5anim":
+        assert len(rows.meta["tokens"].rows) == 2          # bounds and baseframe
+        assert rows["baseframe"].dtype.names == tokens["baseframe"].dtype.names
+    assert same_value(rows.data, tokens.data)
+    assert found_rows == found_tokens
+    assert modelgram.dumps(rows) == modelgram.dumps(tokens) == data
+    table = "baseframe" if fmt == "md5anim" else "camera"
+    for doc in (rows, tokens):
+        doc[table]["position"][1::2] += 1.0
+    assert modelgram.dumps(rows) == modelgram.dumps(tokens)
