@@ -7,6 +7,7 @@ vectorised, and turns each violation into a Finding with a JSON pointer and a by
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Iterator
 
@@ -1435,6 +1436,62 @@ class FileReference:
             found.append(code(key=self.key, file=file, document=Path(source).name,
                               path=f"{path}/values/{self.value}",
                               offset=_where(locate, path, "values", self.value)))
+        return _capped(found, budget)
+
+
+NUMBER, UINT = "a number", "a whole number"      # slots of ValueForms besides word sets
+_NUMBER_TOKEN = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def _slot_takes(slot, value: str) -> bool:
+    if slot == NUMBER:
+        return _NUMBER_TOKEN.fullmatch(value) is not None
+    if slot == UINT:
+        return value.isdigit()
+    return value.lower() in slot
+
+
+@dataclass(frozen=True)
+class ValueForms:
+    """The values of an attribute read one of its forms (`forms`: (section key, attribute key)
+    -> (usage, alternatives), an alternative a tuple of slots: a set of words, NUMBER or
+    UINT). A statement with a $variable among its values is not checked (its value is known
+    only once substituted)."""
+
+    tree: str
+    forms: dict
+    code: str
+    doc: str = ""
+
+    def codes(self):
+        return [Code(self.code, W, "{key} {problem}: it reads {usage!r}", "VALUES",
+                     self.doc or "An attribute whose values are none of its forms.")]
+
+    def evaluate(self, doc, spec, tiers, locate, budget):
+        code = self.codes()[0]
+        found = []
+        for path, node, parent in _tree(doc.data.get(self.tree, []), f"/{self.tree}"):
+            form = self.forms.get((parent, node.get("key")))
+            values = list(node.get("values") or ())
+            if form is None or "body" in node or any(v.startswith("$") for v in values):
+                continue
+            usage, alternatives = form
+            fitting = [a for a in alternatives if len(a) == len(values)]
+            if any(all(_slot_takes(s, v) for s, v in zip(a, values)) for a in fitting):
+                continue
+            k = 0
+            if not fitting:
+                counts = sorted({len(a) for a in alternatives})
+                problem = f"has {len(values)} value(s), not {' or '.join(map(str, counts))}"
+            else:              # the first value no alternative of this length takes
+                k = next((j for j in range(len(values))
+                          if not any(_slot_takes(a[j], values[j]) for a in fitting)), 0)
+                wanted = sorted({w for a in fitting for w in
+                                 ([a[k]] if isinstance(a[k], str) else sorted(a[k]))})
+                problem = f"value {k + 1} is {values[k]!r}, not {', '.join(wanted)}"
+            found.append(code(key=node.get("key"), problem=problem, usage=usage, path=path,
+                              offset=_where(locate, path, "values", k) if fitting
+                              else _where(locate, path)))     # a count: at the statement
         return _capped(found, budget)
 
 

@@ -14,7 +14,9 @@ to a section. What each section may hold is the table SECTIONS, used by validati
 import re
 
 from modelgram.runtime.registry import FormatSpec, register
-from modelgram.runtime.rules import FileReference, Form, Inherits, Section, UniqueName, Vocabulary
+from modelgram.runtime.rules import (
+    NUMBER, UINT, FileReference, Form, Inherits, Section, UniqueName, ValueForms, Vocabulary,
+)
 from modelgram.runtime.text import Lexer, Statements, TextGrammar
 
 # OgreScriptLexer: whitespace is space, tab and CR/LF only; `{`, `}` and `:` end a word; a
@@ -101,6 +103,52 @@ SECTIONS = {
 
 ANYWHERE = frozenset({"set"})        # `set $var value`: the parser takes it at any level
 
+# What ScriptTranslator's MaterialTranslator and PassTranslator accept (OgreScriptTranslator.cpp;
+# getBoolean, getColour, getSceneBlendFactor, getCompareFunction), for the attributes whose
+# values are fixed: (usage, alternatives), an alternative a slot per value.
+BOOLEAN = frozenset({"true", "false", "yes", "no", "on", "off"})
+COMPARE = frozenset({"always_fail", "always_pass", "less", "less_equal", "equal", "not_equal",
+                     "greater_equal", "greater"})
+BLEND = frozenset({"add", "modulate", "colour_blend", "alpha_blend"})
+FACTOR = frozenset({"one", "zero", "dest_colour", "src_colour", "one_minus_dest_colour",
+                    "one_minus_src_colour", "dest_alpha", "src_alpha", "one_minus_dest_alpha",
+                    "one_minus_src_alpha"})
+VERTEXCOLOUR = frozenset({"vertexcolour"})
+COLOUR = ("<r> <g> <b> [<a>] | vertexcolour",
+          ((VERTEXCOLOUR,), (NUMBER,) * 3, (NUMBER,) * 4))
+SWITCH = ("on | off", ((BOOLEAN,),))
+
+
+def _one_of(*words: str):
+    return " | ".join(words), ((frozenset(words),),)
+
+
+VALUES = {
+    **{("material", key): SWITCH for key in ("receive_shadows", "transparency_casts_shadows")},
+    **{("pass", key): COLOUR for key in ("ambient", "diffuse", "emissive")},
+    ("pass", "specular"): ("<r> <g> <b> [<a>] <shininess> | vertexcolour [<shininess>]",
+                           ((VERTEXCOLOUR,), (VERTEXCOLOUR, NUMBER), (NUMBER,) * 4, (NUMBER,) * 5)),
+    ("pass", "scene_blend"): ("add | modulate | colour_blend | alpha_blend | <src> <dest>",
+                              ((BLEND,), (FACTOR, FACTOR))),
+    ("pass", "separate_scene_blend"): ("<colour blend> <alpha blend> | <4 blend factors>",
+                                       ((BLEND, BLEND), (FACTOR,) * 4)),
+    **{("pass", key): SWITCH for key in (
+        "depth_check", "depth_write", "light_scissor", "light_clip_planes", "normalise_normals",
+        "lighting", "polygon_mode_overrideable")},
+    ("pass", "transparent_sorting"): ("on | off | force", ((BOOLEAN | {"force"},),)),
+    ("pass", "depth_func"): (" | ".join(sorted(COMPARE)), ((COMPARE,),)),
+    ("pass", "depth_bias"): ("<constant> [<slope scale>]", ((NUMBER,), (NUMBER, NUMBER))),
+    ("pass", "iteration_depth_bias"): ("<bias>", ((NUMBER,),)),
+    ("pass", "alpha_rejection"): ("<function> [<value>]", ((COMPARE,), (COMPARE, UINT))),
+    ("pass", "illumination_stage"): _one_of("ambient", "per_light", "decal"),
+    ("pass", "cull_hardware"): _one_of("clockwise", "anticlockwise", "none"),
+    ("pass", "cull_software"): _one_of("back", "front", "none"),
+    ("pass", "shading"): _one_of("flat", "gouraud", "phong"),
+    ("pass", "polygon_mode"): _one_of("solid", "wireframe", "points"),
+    ("pass", "max_lights"): ("<count>", ((UINT,),)),
+    ("pass", "start_light"): ("<index>", ((UINT,),)),
+}
+
 T = "statements"
 rules = (
     Form(T, "import", (None, "from", None), "import <name|*> from <file>",
@@ -116,6 +164,11 @@ rules = (
                    "section). Ogre logs 'token is not recognized' and ignores the line.",
                section_doc="A nested section its parent cannot hold (a pass outside a "
                            "technique, a misspelt texture_unit). Ogre ignores it."),
+    ValueForms(T, VALUES, "OGRE_MATERIAL_VALUE",
+               doc="An attribute whose values are none of its forms (ambient needs 3 or 4 "
+                   "numbers or vertexcolour, cull_hardware clockwise, anticlockwise or none "
+                   "...). Ogre's ScriptTranslator reports CE_INVALIDPARAMETERS or "
+                   "CE_FEWERPARAMETERSEXPECTED and ignores the attribute."),
     UniqueName(T, (("material",), tuple(sorted(PROGRAMS)), ("sampler",), ("shared_params",)),
                "OGRE_MATERIAL_DUPLICATE_NAME",
                doc="Two materials (or GPU programs, samplers, shared parameter sets) of one "

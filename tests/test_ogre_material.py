@@ -81,8 +81,56 @@ def test_corpus_materials_are_found_by_content_and_extension(path):
 def test_corpus_materials_have_no_errors_and_know_every_attribute(path):
     r = modelgram.validate(path)
     assert r.format == "ogre_material" and r.errors == 0, r.to_text()
-    # only textures that were not copied beside the scripts are reported
-    assert set(r.codes()) <= {"OGRE_MATERIAL_TEXTURE_NOT_FOUND"}, r.to_text()
+    # textures that were not copied beside the scripts, and Blender's exporter's empty
+    # `illumination_stage` (Ogre: CE_STRINGEXPECTED, the attribute ignored)
+    values = [f for f in r.findings if f.code == "OGRE_MATERIAL_VALUE"]
+    assert [(f.line, f.column, f.message.split(":")[0]) for f in values] == (
+        [(20, 13, "illumination_stage has 0 value(s), not 1")] if path.name == "BlockMat.material"
+        else [])
+    assert set(r.codes()) <= {"OGRE_MATERIAL_TEXTURE_NOT_FOUND", "OGRE_MATERIAL_VALUE"}, r.to_text()
+
+
+@pytest.mark.parametrize("line, problem, at", [
+    ("ambient 0.5 0.5 0.5", None, None),
+    ("ambient 0.5 0.5 0.5 1", None, None),
+    ("ambient vertexcolour", None, None),
+    ("ambient $colour", None, None),                   # a variable: known once substituted
+    ("ambient 0.5 0.5", "ambient has 2 value(s), not 1 or 3 or 4", "ambient"),
+    ("diffuse 1 1 1 1 1", "diffuse has 5 value(s), not 1 or 3 or 4", "diffuse"),
+    ("diffuse 1 one 1", "diffuse value 2 is 'one', not a number", "one"),
+    ("specular 1 1 1 12.5", None, None),
+    ("specular 1 1 1 1 12.5", None, None),
+    ("specular vertexcolour 10", None, None),
+    ("specular 1 1 1", "specular has 3 value(s), not 1 or 2 or 4 or 5", "specular"),
+    ("scene_blend alpha_blend", None, None),
+    ("scene_blend src_alpha one_minus_src_alpha", None, None),
+    ("scene_blend transparent", "scene_blend value 1 is 'transparent', not add, alpha_blend, "
+                                "colour_blend, modulate", "transparent"),
+    ("scene_blend one two", "scene_blend value 2 is 'two', not dest_alpha, dest_colour, one, "
+                            "one_minus_dest_alpha, one_minus_dest_colour, one_minus_src_alpha, "
+                            "one_minus_src_colour, src_alpha, src_colour, zero", "two"),
+    ("depth_check off", None, None),
+    ("depth_write yes", None, None),
+    ("depth_write maybe", "depth_write value 1 is 'maybe', not false, no, off, on, true, yes",
+     "maybe"),
+    ("lighting", "lighting has 0 value(s), not 1", "lighting"),
+    ("cull_hardware back", "cull_hardware value 1 is 'back', not anticlockwise, clockwise, none",
+     "back"),
+    ("cull_software back", None, None),
+    ("alpha_rejection greater_equal 128", None, None),
+    ("alpha_rejection greater 0.5", "alpha_rejection value 2 is '0.5', not a whole number", "0.5"),
+    ("transparent_sorting force", None, None),
+    ("max_lights -1", "max_lights value 1 is '-1', not a whole number", "-1"),
+])
+def test_each_pass_value_form_with_its_location(line, problem, at):
+    """ScriptTranslator's forms, each found at the value it fails on (at the attribute, for
+    a wrong count of values)."""
+    text = "material m\n{\n\ttechnique\n\t{\n\t\tpass\n\t\t{\n\t\t\t" + line + "\n\t\t}\n\t}\n}\n"
+    r = modelgram.validate(text.encode("latin-1"), format="ogre_material")
+    values = [(f.message.split(": it reads")[0], f.line, f.column)
+              for f in r.findings if f.code == "OGRE_MATERIAL_VALUE"]
+    column = 4 + (line.rindex(at) if at and at != line.split()[0] else 0)
+    assert values == ([] if problem is None else [(problem, 7, column)])
 
 
 def test_a_missing_texture_is_reported_at_its_name():
