@@ -103,7 +103,7 @@ SECTIONS = {
 
 ANYWHERE = frozenset({"set"})        # `set $var value`: the parser takes it at any level
 
-# What ScriptTranslator's MaterialTranslator and PassTranslator accept (OgreScriptTranslator.cpp;
+# What ScriptTranslator's Material, Pass and TextureUnit translators accept (OgreScriptTranslator.cpp;
 # getBoolean, getColour, getSceneBlendFactor, getCompareFunction), for the attributes whose
 # values are fixed: (usage, alternatives), an alternative a slot per value.
 BOOLEAN = frozenset({"true", "false", "yes", "no", "on", "off"})
@@ -114,6 +114,8 @@ FACTOR = frozenset({"one", "zero", "dest_colour", "src_colour", "one_minus_dest_
                     "one_minus_src_colour", "dest_alpha", "src_alpha", "one_minus_dest_alpha",
                     "one_minus_src_alpha"})
 VERTEXCOLOUR = frozenset({"vertexcolour"})
+ADDRESS = frozenset({"wrap", "clamp", "mirror", "border"})
+FILTER = frozenset({"none", "point", "linear", "anisotropic"})
 COLOUR = ("<r> <g> <b> [<a>] | vertexcolour",
           ((VERTEXCOLOUR,), (NUMBER,) * 3, (NUMBER,) * 4))
 SWITCH = ("on | off", ((BOOLEAN,),))
@@ -147,6 +149,17 @@ VALUES = {
     ("pass", "polygon_mode"): _one_of("solid", "wireframe", "points"),
     ("pass", "max_lights"): ("<count>", ((UINT,),)),
     ("pass", "start_light"): ("<index>", ((UINT,),)),
+    ("texture_unit", "tex_coord_set"): ("<index>", ((UINT,),)),
+    **{(section, key): form for section in ("texture_unit", "sampler") for key, form in {
+        "tex_address_mode": ("<uvw> | <u> <v> [<w>], each wrap, clamp, mirror or border",
+                             ((ADDRESS,), (ADDRESS,) * 2, (ADDRESS,) * 3)),
+        "filtering": ("none | bilinear | trilinear | anisotropic | <min> <mag> <mip>",
+                      ((frozenset({"none", "bilinear", "trilinear", "anisotropic"}),),
+                       (FILTER,) * 3)),
+        "max_anisotropy": ("<count>", ((UINT,),)),
+        "mipmap_bias": ("<bias>", ((NUMBER,),)),
+        "tex_border_colour": ("<r> <g> <b> [<a>]", ((NUMBER,) * 3, (NUMBER,) * 4)),
+    }.items()},
 }
 
 T = "statements"

@@ -586,3 +586,27 @@ def test_drawn_documents_have_no_error_findings(doc):
     assert [f.message for f in r.findings if f.severity == Severity.ERROR] == []
     assert "OGRE_MATERIAL_UNKNOWN_ATTRIBUTE" not in r.codes()
     assert "OGRE_MATERIAL_UNKNOWN_SECTION" not in r.codes()
+
+
+@pytest.mark.parametrize("line, problem", [
+    ("tex_coord_set 1", None),
+    ("tex_coord_set one", "tex_coord_set value 1 is 'one', not a whole number"),
+    ("tex_address_mode clamp", None),
+    ("tex_address_mode wrap clamp", None),
+    ("tex_address_mode wrap clamp border", None),
+    ("tex_address_mode repeat", "tex_address_mode value 1 is 'repeat', not border, clamp, "
+                                "mirror, wrap"),
+    ("filtering trilinear", None),
+    ("filtering linear linear point", None),
+    ("filtering linear", "filtering value 1 is 'linear', not anisotropic, bilinear, none, "
+                         "trilinear"),
+    ("filtering linear linear", "filtering has 2 value(s), not 1 or 3"),
+    ("max_anisotropy 8", None),
+    ("tex_border_colour 0 0 0 1", None),
+])
+def test_each_texture_unit_value_form(line, problem):
+    text = ("material m\n{\n\ttechnique\n\t{\n\t\tpass\n\t\t{\n\t\t\ttexture_unit\n"
+            "\t\t\t{\n\t\t\t\t" + line + "\n\t\t\t}\n\t\t}\n\t}\n}\n")
+    r = modelgram.validate(text.encode("latin-1"), format="ogre_material")
+    values = [f.message.split(": it reads")[0] for f in r.findings if f.code == "OGRE_MATERIAL_VALUE"]
+    assert values == ([] if problem is None else [problem])
