@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 
 from modelgram.runtime import registry
 from modelgram.runtime.document import Document
+from modelgram.runtime.ogre_rules import declarations_of
 from modelgram.runtime.xml import FLOAT, INT, STRING, Records, XmlGrammar
 
 FLOATS = st.floats(allow_nan=False, allow_infinity=False, width=64)
@@ -142,30 +143,8 @@ def geometry(draw, g: XmlGrammar, tag: str, n: int) -> dict:
                            widths={"texcoord": (1, 2, 3, 4), "tangent": (3, 4),
                                    "colour_diffuse": (3, 4), "colour_specular": (3, 4)},
                            floats=SMALL if k else FLOATS))
-        buffers.append({**declarations(arr), "vertex": arr})
+        buffers.append({**declarations_of(arr), "vertex": arr})
     return {"vertexbuffer": buffers}
-
-
-_DECLARES = {"position": "positions", "normal": "normals", "tangent": "tangents",
-             "binormal": "binormals", "colour_diffuse": "colours_diffuse",
-             "colour_specular": "colours_specular"}
-
-
-def declarations(vertices: np.ndarray) -> dict:
-    """The vertexbuffer attributes that declare what its vertices hold, as Ogre reads them
-    (OGRE_VERTEX_MISSING / _UNDECLARED otherwise)."""
-    names = vertices.dtype.names
-    out = {f"@{flag}": "true" for child, flag in _DECLARES.items() if child in names}
-    if "tangent" in names and vertices["tangent"].shape[1:] == (4,):
-        out["@tangent_dimensions"] = "4"
-    sets = sorted(n for n in names if n.startswith("texcoord_"))
-    if sets:
-        out["@texture_coords"] = str(len(sets))
-    for k, name in enumerate(sets):
-        width = vertices[name].shape[1] if vertices[name].ndim > 1 else 1
-        if width != 2:
-            out[f"@texture_coord_dimensions_{k}"] = str(width)
-    return out
 
 
 @st.composite

@@ -167,10 +167,27 @@ class FaceIndices:
         return out, total
 
 
-# a vertexbuffer's declarations: (flag, its default, the vertex child, the record field)
+# a vertexbuffer's declarations: (its boolean attribute, the vertex child it declares)
 _DECLARED = (("positions", "position"), ("normals", "normal"), ("tangents", "tangent"),
              ("binormals", "binormal"), ("colours_diffuse", "colour_diffuse"),
              ("colours_specular", "colour_specular"))
+
+
+def declarations_of(vertices: np.ndarray) -> dict:
+    """The vertexbuffer attributes that declare what its vertices hold (a record array with
+    every row holding each of its fields), as VertexBufferFlags wants them."""
+    names = vertices.dtype.names
+    out = {f"@{flag}": "true" for flag, child in _DECLARED if child in names}
+    if "tangent" in names and vertices["tangent"].shape[1:] == (4,):
+        out["@tangent_dimensions"] = "4"
+    sets = sorted(n for n in names if n.startswith("texcoord_"))
+    if sets:
+        out["@texture_coords"] = str(len(sets))
+    for k, name in enumerate(sets):
+        width = vertices[name].shape[1] if vertices[name].ndim > 1 else 1
+        if width != 2:
+            out[f"@texture_coord_dimensions_{k}"] = str(width)
+    return out
 _TEXCOORD_WIDTH = {"1": 1, "2": 2, "3": 3, "4": 4, "float1": 1, "float2": 2, "float3": 3,
                    "float4": 4, "short1": 1, "short2": 2, "short3": 3, "short4": 4}
 

@@ -832,7 +832,8 @@ class _Writer:
         data, (lo, hi), n, width = self.source.data, bounds, len(new), len(keys)
         rec = re.compile(rb"<" + re.escape(b.record.encode()) + rb"(?=[\s/>])")
         starts = [m.start() for m in rec.finditer(data, lo, hi)]
-        ends = [re.compile(pattern).match(data, a) for a in (starts[0], starts[-1])] if starts else ()
+        record = re.compile(pattern)
+        ends = [record.match(data, a) for a in (starts[0], starts[-1])] if starts else ()
         if len(starts) != n or not all(ends):
             return False
         first, stop = starts[0], ends[1].end()

@@ -93,5 +93,5 @@ register(FormatSpec(
     sniff=_sniff,
     rules=rules,
     profiles={"default": frozenset()},
-    spec_note="obj.md",
+    spec_note="spec_notes/obj.md",
 ))

@@ -129,5 +129,5 @@ register(FormatSpec(
            "faces": lambda d, keyword="f": _views()["faces"](d, keyword),
            "groups": lambda d: _views()["groups"](d)},
     scene="modelgram.runtime.scene.obj",
-    spec_note="obj.md",
+    spec_note="spec_notes/obj.md",
 ))
