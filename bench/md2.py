@@ -28,7 +28,7 @@ from modelgram.runtime import registry
 from modelgram.runtime.binary import dtype_of, encode_runs
 from modelgram.runtime.document import Document
 from modelgram.runtime.validate import validate
-from modelgram.schemas import md2
+from modelgram.schemas.md2 import md2
 
 from _common import (Table, Target, attempt, best_of, distinct_triples,
                      load_assimp, max_diff, peak_memory, print_report, seconds)

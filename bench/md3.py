@@ -28,7 +28,7 @@ from modelgram.runtime import registry
 from modelgram.runtime.binary import dtype_of
 from modelgram.runtime.document import Document
 from modelgram.runtime.validate import validate
-from modelgram.schemas import md3
+from modelgram.schemas.md3 import md3
 
 from _kaitai import Unavailable
 from _common import (Table, Target, attempt, best_of, distinct_triples, load_assimp,

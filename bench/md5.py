@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from modelgram.runtime import registry
-from modelgram.runtime.scene import md5
+from modelgram.schemas.md5 import scene as md5
 
 from _kaitai import Unavailable
 from _common import Table, Target, attempt, best_of, load_assimp, max_diff, print_report, seconds

@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from modelgram.runtime import api, registry
-from modelgram.runtime.ogre_rules import first, items, records
+from modelgram.schemas.ogre.rules import first, items, records
 from modelgram.runtime.scene import Mesh, Scene
 from modelgram.runtime import xml
 from modelgram.runtime.xml import parse_tree

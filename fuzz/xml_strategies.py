@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from modelgram.runtime import registry
 from modelgram.runtime.document import Document
-from modelgram.runtime.ogre_rules import declarations_of
+from modelgram.schemas.ogre.rules import declarations_of
 from modelgram.runtime.xml import FLOAT, INT, STRING, Records, XmlGrammar
 
 FLOATS = st.floats(allow_nan=False, allow_infinity=False, width=64)
@@ -34,7 +34,7 @@ def enumerations(grammar: XmlGrammar) -> dict[tuple[str, str], list[str]]:
     types resolved), so that strategies draw attribute values from the schema itself."""
     from importlib import resources
     from lxml import etree
-    text = resources.files("modelgram.schemas").joinpath(grammar.schema).read_bytes()
+    text = resources.files("modelgram.schemas").joinpath(*grammar.schema.split("/")).read_bytes()
     root = etree.fromstring(text, etree.XMLParser(resolve_entities=False, no_network=True))
     named = {t.get("name"): [e.get("value") for e in t.iter(f"{XS}enumeration")]
              for t in root.iter(f"{XS}simpleType") if t.get("name")}

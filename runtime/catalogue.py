@@ -110,7 +110,7 @@ GENERIC: tuple[Code, ...] = (
     Code("TEXT_CORNER", E, "{keyword}: {token!r} is not a corner of the form v, v/vt, v//vn or "
          "v/vt/vn", "SYNTAX", "An element corner that is not one of the four index forms."),
     Code("XML_SCHEMA", E, "{reason}", "SCHEMA",
-         "The XML breaks the format's XSD (schemas/<format>.xsd): one finding per entry of "
+         "The XML breaks the format's XSD (schemas/<format>/<id>.xsd): one finding per entry of "
          "libxml2's validation log, at the element's line:column and data pointer."),
     Code("XML_NUMBER", E, "{element}/@{attribute} is {value!r}, not {expected}", "STRUCTURE",
          "An attribute the grammar binds to a numeric array does not hold a number of its "

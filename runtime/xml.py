@@ -1382,7 +1382,8 @@ def complete(grammar: XmlGrammar, doc: Document) -> Document:
 
 @lru_cache(maxsize=None)
 def load_schema(name: str, package: str = "modelgram.schemas") -> etree.XMLSchema:
-    with resources.as_file(resources.files(package) / name) as path:
+    """An XSD by its path below `package` ("ogre/ogre_mesh.xsd")."""
+    with resources.as_file(resources.files(package).joinpath(*name.split("/"))) as path:
         return etree.XMLSchema(etree.parse(str(path), _parser()))
 
 

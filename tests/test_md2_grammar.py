@@ -10,7 +10,7 @@ import pytest
 import modelgram
 from modelgram.runtime import binary, registry
 from modelgram.runtime.errors import BuildError, ParseError
-from modelgram.schemas import md2
+from modelgram.schemas.md2 import md2
 
 from conftest import corpus_files
 

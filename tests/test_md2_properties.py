@@ -19,7 +19,7 @@ from modelgram.fuzz.strategies import (
     documents, invalid_variants, minimal_document, scenes,
 )
 from modelgram.runtime import registry
-from modelgram.runtime.scene.md2 import from_scene
+from modelgram.schemas.md2.scene import from_scene
 
 SPEC = registry.get("md2")
 GRAMMAR = SPEC.grammar

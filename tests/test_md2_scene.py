@@ -17,9 +17,9 @@ from modelgram.runtime import registry
 from modelgram.runtime.binary import decode_runs
 from modelgram.runtime.errors import LimitError, ModelgramError, UnsupportedOperation
 from modelgram.runtime.scene import Material, Mesh, MorphTarget, Scene, Texture
-from modelgram.runtime.scene.md2 import from_scene, to_scene
+from modelgram.schemas.md2.scene import from_scene, to_scene
 from modelgram.runtime.scene.topology import run_triangles, strips_and_fans, vertex_normals
-from modelgram.schemas import md2
+from modelgram.schemas.md2 import md2
 
 SPEC = registry.get("md2")
 CORPUS = Path(__file__).parents[2] / "shared" / "corpus"

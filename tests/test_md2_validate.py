@@ -11,7 +11,7 @@ import pytest
 
 import modelgram
 from modelgram.runtime import binary, registry
-from modelgram.schemas import md2
+from modelgram.schemas.md2 import md2
 
 from conftest import GOLDEN, UPDATE_GOLDEN
 

@@ -15,7 +15,7 @@ import modelgram
 from modelgram.runtime import registry
 from modelgram.runtime.binary import dtype_of
 from modelgram.runtime.decode import latlong_normals
-from modelgram.schemas import md3
+from modelgram.schemas.md3 import md3
 
 from conftest import GOLDEN, UPDATE_GOLDEN
 

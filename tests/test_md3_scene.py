@@ -22,7 +22,7 @@ from modelgram.runtime.errors import BuildError, LimitError, ModelgramError, Uns
 from modelgram.runtime.scene import (
     Animation, Material, Mesh, MorphTarget, Node, NodeChannel, Scene, Texture,
 )
-from modelgram.runtime.scene.md3 import FRAME_RATE, from_scene, to_scene
+from modelgram.schemas.md3.scene import FRAME_RATE, from_scene, to_scene
 from modelgram.runtime.scene.quantize import latlong_codes
 from modelgram.runtime.scene.topology import vertex_normals
 

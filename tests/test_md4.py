@@ -17,7 +17,8 @@ from modelgram.runtime import binary, registry
 from modelgram.runtime.decode import MC_SCALE_ROTATION, MC_SCALE_TRANSLATION
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ParseError
-from modelgram.schemas import md4, mdr
+from modelgram.schemas.md4 import md4
+from modelgram.schemas.md4 import mdr
 
 MD4, MDR = registry.get("md4"), registry.get("mdr")
 

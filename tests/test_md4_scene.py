@@ -19,7 +19,7 @@ from modelgram.runtime.errors import (
 from modelgram.runtime.scene import (
     Animation, Bone, Material, Mesh, Node, NodeChannel, Scene, Skeleton, Skin, Texture,
 )
-from modelgram.runtime.scene.md4 import FRAME_RATE, from_scene, to_scene
+from modelgram.schemas.md4.scene import FRAME_RATE, from_scene, to_scene
 
 from hypothesis import given
 

@@ -23,8 +23,8 @@ from modelgram.runtime.errors import (
 from modelgram.runtime.scene import (
     Animation, Bone, Material, Mesh, NodeChannel, Scene, Skeleton, Skin, Texture,
 )
-from modelgram.runtime.scene import md5
-from modelgram.runtime.scene.md5 import (
+from modelgram.schemas.md5 import scene as md5
+from modelgram.schemas.md5.scene import (
     CAMERA_BASIS, STORED, camera_times, frame_components, from_scene, md5_xyz, mesh_positions,
     model_space, quaternion_w, quaternions_from_matrices, rotations, scene_quaternions, to_scene,
 )

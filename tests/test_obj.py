@@ -282,7 +282,7 @@ def test_each_mtl_finding_with_its_location(text, expected):
 
 def test_map_arguments_are_read_like_ufbx():
     from modelgram.runtime.lines import read_args
-    from modelgram.schemas import mtl
+    from modelgram.schemas.obj import mtl
     stmt = mtl.grammar.by_keyword["map_Kd"]
     value, problems = read_args(mtl.grammar, stmt, "-o 0.1 0.2 -clamp on -bm 2 my texture.png")
     assert value == {"options": {"-o": ["0.1", "0.2"], "-clamp": ["on"], "-bm": ["2"]},

@@ -16,7 +16,8 @@ import modelgram
 from modelgram.fuzz.line_strategies import documents, texts
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import ModelgramError
-from modelgram.schemas import mtl, obj
+from modelgram.schemas.obj import mtl
+from modelgram.schemas.obj import obj
 from tests.conftest import corpus_files
 
 SETTINGS = settings(max_examples=150, deadline=None,
@@ -62,7 +63,7 @@ def test_drawn_documents_map_to_scenes(data):
 
 
 def obj_scene():
-    from modelgram.runtime.scene import obj as module
+    from modelgram.schemas.obj import scene as module
     return module
 
 

@@ -14,7 +14,7 @@ import pytest
 
 import modelgram
 from modelgram.runtime.scene import Material, Mesh, Scene, Texture
-from modelgram.runtime.scene import obj as obj_scene
+from modelgram.schemas.obj import scene as obj_scene
 from tests.conftest import CORPUS, corpus_files
 
 OBJ_FILES = corpus_files("obj", "*.obj")

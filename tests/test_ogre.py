@@ -457,7 +457,7 @@ def test_every_dtd_element_and_attribute_is_in_the_xsd():
         dtd = etree.DTD(str(PEERS / dtd_name)) if "skeleton" in dtd_name else \
             etree.DTD(_bytes_io((PEERS / dtd_name).read_text().replace(
                 "((position|(position,normal))*, poseref*)", "((position,normal?)*, poseref*)")))
-        xsd = (REPO / "schemas" / xsd_name).read_text()
+        xsd = (REPO / "schemas" / "ogre" / xsd_name).read_text()
         for el in dtd.iterelements():
             assert f'name="{el.name}"' in xsd, el.name
             for attr in el.iterattributes():
@@ -473,7 +473,7 @@ def test_every_dtd_element_and_attribute_is_in_the_xsd():
 def test_xmlschema_agrees_that_the_xsds_are_valid_xsd_1_0():
     xmlschema = pytest.importorskip("xmlschema")
     for name in ("ogre_mesh.xsd", "ogre_skeleton.xsd"):
-        schema = xmlschema.XMLSchema10(str(REPO / "schemas" / name))
+        schema = xmlschema.XMLSchema10(str(REPO / "schemas" / "ogre" / name))
         sample = MESH if "mesh" in name else SKELETON
         assert schema.is_valid(sample)
 

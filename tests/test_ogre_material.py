@@ -1,4 +1,4 @@
-"""Ogre .material scripts (schemas/ogre_material.py) on the text engine's statement trees:
+"""Ogre .material scripts (schemas/ogre/ogre_material.py) on the text engine's statement trees:
 lossless round trips of the corpus, canonical writing, edits in place, every finding code
 with its line:column, located errors, robustness, and properties drawn from the grammar."""
 

@@ -9,7 +9,7 @@ import pytest
 
 import modelgram
 from modelgram.runtime.scene import Material, Mesh, Scene, Texture
-from modelgram.runtime.scene.ogre_material import materials_of
+from modelgram.schemas.ogre.material_scene import materials_of
 from tests.conftest import CORPUS
 
 OGRE = CORPUS / "ogre"

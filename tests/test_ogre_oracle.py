@@ -24,9 +24,9 @@ import modelgram
 from modelgram.runtime import api
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError
-from modelgram.runtime.ogre_rules import first, items, records
+from modelgram.schemas.ogre.rules import first, items, records
 from modelgram.runtime.scene import Mesh, Scene
-from modelgram.runtime.scene.ogre import axis_angle_quaternions
+from modelgram.schemas.ogre.scene import axis_angle_quaternions
 
 from conftest import CORPUS, corpus_files
 from test_md3_scene import assimp_counts, assimp_info

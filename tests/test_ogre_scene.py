@@ -9,7 +9,7 @@ import pytest
 
 import modelgram
 from modelgram.runtime import api
-from modelgram.runtime.scene.ogre import axis_angle_quaternions, axis_angles
+from modelgram.schemas.ogre.scene import axis_angle_quaternions, axis_angles
 
 from conftest import CORPUS, corpus_files
 
@@ -78,7 +78,7 @@ def test_bind_pose_and_keyframes_on_top_of_it():
 
 
 def test_strips_and_fans_unroll_into_triangles():
-    from modelgram.runtime.scene.ogre import _faces
+    from modelgram.schemas.ogre.scene import _faces
     v = np.array([[0, 1, 2], [3, 0, 0], [4, 0, 0]])
     tris, kind = _faces(v, "triangle_strip")
     assert kind == "triangles" and tris.tolist() == [[0, 1, 2], [1, 3, 2], [2, 3, 4]]
@@ -154,7 +154,7 @@ def test_assimp_agrees_on_positions_and_uvs(path):
 
 def test_polygons_are_written_as_fans():
     from modelgram.runtime.scene import Mesh
-    from modelgram.runtime.scene.ogre import _scene_faces
+    from modelgram.schemas.ogre.scene import _scene_faces
     mesh = Mesh("p", np.zeros((6, 3)), np.array([0, 1, 2, 3, 3, 4, 5]), primitive="polygons",
                 face_sizes=np.array([4, 3]))
     faces, op = _scene_faces(mesh)

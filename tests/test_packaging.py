@@ -13,11 +13,11 @@ def test_wheel_contents(tmp_path):
                    timeout=300)
     [wheel] = tmp_path.glob("modelgram-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    for required in ("modelgram/__init__.py", "modelgram/schemas/md2.py",
+    for required in ("modelgram/__init__.py", "modelgram/schemas/md2/md2.py", "modelgram/schemas/md2/scene.py",
                      "modelgram/runtime/binary.py", "modelgram/runtime/cli.py",
                      "modelgram/runtime/scene/__init__.py", "modelgram/codegen/codes_doc.py",
                      "modelgram/fuzz/__init__.py",
-                     "modelgram/schemas/ogre_mesh.xsd", "modelgram/schemas/ogre_skeleton.xsd"):
+                     "modelgram/schemas/ogre/ogre_mesh.xsd", "modelgram/schemas/ogre/ogre_skeleton.xsd"):
         assert required in names
     assert not any(n.startswith(("modelgram/tests", "tests/", "modelgram/bench")) for n in names)
     entry = [n for n in names if n.endswith("entry_points.txt")]

@@ -24,7 +24,7 @@ import numpy as np
 from modelgram.runtime.decode import matrices_from_quaternions
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, ModelgramError
-from modelgram.runtime.ogre_rules import first, flag, items, number, records, submeshes
+from modelgram.schemas.ogre.rules import first, flag, items, number, records, submeshes
 from modelgram.runtime.scene import (
     Animation, Bone, Material, Mesh, MorphChannel, MorphTarget, NodeChannel, Node, Scene,
     Skeleton, Skin,
@@ -37,7 +37,7 @@ def to_scene(doc: Document) -> Scene:
         return _mesh_to_scene(doc)
     if doc.format == "ogre_skeleton":
         return _skeleton_to_scene(doc.data, _name(doc, ".skeleton.xml"))
-    raise ModelgramError(f"modelgram.runtime.scene.ogre maps ogre_mesh and ogre_skeleton, "
+    raise ModelgramError(f"modelgram.schemas.ogre.scene maps ogre_mesh and ogre_skeleton, "
                          f"not {doc.format}")
 
 
@@ -330,7 +330,7 @@ def _mesh_to_scene(doc: Document) -> Scene:
                                       if k in vd]})
         meshes.append(mesh)
     animations = _poses_and_animations(data, meshes)
-    from modelgram.runtime.scene.ogre_material import library_near
+    from modelgram.schemas.ogre.material_scene import library_near
     library = library_near(doc.meta.get("source"))          # scripts beside or in ../materials
     materials = [library.get(m.name) or m for m in materials]
     scene = Scene(meshes=meshes, materials=materials, animations=animations,
@@ -477,7 +477,7 @@ def from_scene(scene: Scene, format: str = "ogre_mesh", name: str | None = None)
     if format == "ogre_skeleton":
         return _skeleton_from_scene(scene)
     if format != "ogre_mesh":
-        raise ModelgramError(f"modelgram.runtime.scene.ogre writes ogre_mesh and ogre_skeleton, "
+        raise ModelgramError(f"modelgram.schemas.ogre.scene writes ogre_mesh and ogre_skeleton, "
                              f"not {format}")
     return _mesh_from_scene(scene, name)
 
@@ -567,7 +567,7 @@ def _mesh_from_scene(scene: Scene, name: str | None) -> Document:
     if scene.skeletons:
         companions[f"{base}.skeleton.xml"] = _skeleton_from_scene(scene)
     if scene.materials:                      # the submeshes' materials, in a script beside
-        from modelgram.runtime.scene.ogre_material import script_document
+        from modelgram.schemas.ogre.material_scene import script_document
         companions[f"{base}.material"] = script_document(scene.materials)
     if companions:
         doc.meta["companions"] = companions

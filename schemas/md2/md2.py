@@ -203,6 +203,6 @@ register(FormatSpec(
               "engine": frozenset({"engine"}),
               "strict": frozenset({"format", "engine", "tool"})},
     views=views,
-    scene="modelgram.runtime.scene.md2",
+    scene="modelgram.schemas.md2.scene",
     spec_note="spec_notes/md2.md",
 ))

@@ -109,7 +109,7 @@ def _sniff(head: bytes) -> bool:
 
 
 def _views():
-    from modelgram.runtime.scene import obj
+    from modelgram.schemas.obj import scene as obj
     return obj.VIEWS
 
 
@@ -128,6 +128,6 @@ register(FormatSpec(
            "colors": lambda d: _views()["colors"](d),
            "faces": lambda d, keyword="f": _views()["faces"](d, keyword),
            "groups": lambda d: _views()["groups"](d)},
-    scene="modelgram.runtime.scene.obj",
+    scene="modelgram.schemas.obj.scene",
     spec_note="spec_notes/obj.md",
 ))

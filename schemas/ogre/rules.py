@@ -574,7 +574,7 @@ class LinkBeside:
 def materials_beside(path: Path) -> tuple[set[str], list[str]]:
     """Material names the scripts a mesh can use define (beside it or in ../materials, read
     with the .material grammar), and those scripts' names."""
-    from modelgram.runtime.scene.ogre_material import library_near, script_paths
+    from modelgram.schemas.ogre.material_scene import library_near, script_paths
     return set(library_near(str(path))), [p.name for p in script_paths(path)]
 
 

@@ -1,11 +1,11 @@
 """Ogre XML skeleton, `.skeleton.xml` (OgreXMLConverter's text form of a `.skeleton`).
 
 Source: OGRECave/ogre `Tools/XMLConverter/docs/ogreskeletonxml.dtd` (written out as
-`schemas/ogre_skeleton.xsd`) and `OgreXMLSkeletonSerializer.cpp`. Facts and decisions:
+`schemas/ogre/ogre_skeleton.xsd`) and `OgreXMLSkeletonSerializer.cpp`. Facts and decisions:
 spec_notes/ogre.md.
 """
 
-from modelgram.runtime.ogre_rules import BoneHierarchy, LinkBeside, ScaleForms, TrackBones
+from modelgram.schemas.ogre.rules import BoneHierarchy, LinkBeside, ScaleForms, TrackBones
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import Ascending
 from modelgram.runtime.xml import INT, STRING, Field, Records, SchemaValid, XmlGrammar, sniff_root
@@ -22,7 +22,7 @@ transform = (                              # a bone's binding pose, a keyframe's
 grammar = XmlGrammar(
     name="ogre_skeleton",
     root="skeleton",
-    schema="ogre_skeleton.xsd",
+    schema="ogre/ogre_skeleton.xsd",
     records=(
         Records("bones", "bone", (Field("id", ("id",), kind=INT),
                                   Field("name", ("name",), kind=STRING),
@@ -64,6 +64,6 @@ register(FormatSpec(
     sniff=sniff_root("skeleton"),
     rules=rules,
     profiles={"default": frozenset({"ogre"}), "strict": frozenset({"ogre", "strict"})},
-    scene="modelgram.runtime.scene.ogre",
+    scene="modelgram.schemas.ogre.scene",
     spec_note="spec_notes/ogre.md",
 ))

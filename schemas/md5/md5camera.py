@@ -9,7 +9,7 @@ from modelgram.runtime.rules import Ascending, Between, Positive, UnitLength
 from modelgram.runtime.text import (
     FLOAT, INT, Column, Count, Field, Keyword, Punct, Table, TextGrammar, Vec,
 )
-from modelgram.schemas.md5mesh import QUATERNION_TOLERANCE, header
+from modelgram.schemas.md5.md5mesh import QUATERNION_TOLERANCE, header
 
 grammar = TextGrammar(
     name="md5camera",
@@ -49,6 +49,6 @@ register(FormatSpec(
     sniff=lambda head: head.lstrip().startswith(b"MD5Version") and b"numCuts" in head,
     rules=rules,
     profiles={"default": frozenset({"engine"}), "strict": frozenset({"engine"})},
-    scene="modelgram.runtime.scene.md5",
+    scene="modelgram.schemas.md5.scene",
     spec_note="spec_notes/md5.md",
 ))

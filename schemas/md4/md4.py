@@ -154,6 +154,6 @@ register(FormatSpec(
               "engine": frozenset({"engine"}),
               "strict": frozenset({"format", "engine"})},
     views=views,
-    scene="modelgram.runtime.scene.md4",
+    scene="modelgram.schemas.md4.scene",
     spec_note="spec_notes/md4.md",
 ))

@@ -83,6 +83,6 @@ register(FormatSpec(
     sniff=lambda head: head.lstrip().startswith(b"MD5Version") and b"numMeshes" in head,
     rules=rules,
     profiles={"default": frozenset({"engine"}), "strict": frozenset({"engine"})},
-    scene="modelgram.runtime.scene.md5",
+    scene="modelgram.schemas.md5.scene",
     spec_note="spec_notes/md5.md",
 ))

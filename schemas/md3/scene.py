@@ -52,7 +52,7 @@ from modelgram.runtime.scene import (
 from modelgram.runtime.scene.quantize import latlong_codes
 from modelgram.runtime.scene.topology import first_seen_unique, vertex_normals
 from modelgram.runtime.validate import run_rules
-from modelgram.schemas import md3
+from modelgram.schemas.md3 import md3
 
 # md3 stores no rate. Quake III plays player and weapon-hand frames at the rate each model's
 # animation.cfg gives per animation; 15 frames per second is our default (stated in the note).

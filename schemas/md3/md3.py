@@ -178,6 +178,6 @@ register(FormatSpec(
               "ioq3": frozenset({"ioq3"}),
               "strict": frozenset({"format", "engine", "ioq3"})},
     views=views,
-    scene="modelgram.runtime.scene.md3",
+    scene="modelgram.schemas.md3.scene",
     spec_note="spec_notes/md3.md",
 ))

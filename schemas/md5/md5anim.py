@@ -15,7 +15,7 @@ from modelgram.runtime.text import (
     FLOAT, INT, STRING, Column, Count, Field, Keyword, Lexer, Punct, Repeat, Table, TextGrammar,
     Values, Vec,
 )
-from modelgram.schemas.md5mesh import QUATERNION_TOLERANCE, header
+from modelgram.schemas.md5.md5mesh import QUATERNION_TOLERANCE, header
 
 grammar = TextGrammar(
     name="md5anim",
@@ -77,7 +77,7 @@ rules = (
                "many, then expects '}')."),
 )
 
-# The cross-file check (check_anim_against_mesh in runtime/scene/md5.py): Doom 3's
+# The cross-file check (check_anim_against_mesh in schemas/md5/scene.py): Doom 3's
 # idMD5Anim::CheckModelHierarchy refuses an animation whose joints are not the mesh's.
 E = Severity.ERROR
 MESH_CODES = (
@@ -102,6 +102,6 @@ register(FormatSpec(
     rules=rules,
     codes=tuple(c for r in rules for c in r.codes()) + MESH_CODES,
     profiles={"default": frozenset({"engine"}), "strict": frozenset({"engine"})},
-    scene="modelgram.runtime.scene.md5",
+    scene="modelgram.schemas.md5.scene",
     spec_note="spec_notes/md5.md",
 ))

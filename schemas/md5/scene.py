@@ -297,7 +297,7 @@ def to_scene(doc: Document) -> Scene:
     md5camera: a Camera on a Node with an Animation. See the module's docstring."""
     mapping = {"md5mesh": _mesh_to_scene, "md5anim": _anim_to_scene, "md5camera": _camera_to_scene}
     if doc.format not in mapping:
-        raise ModelgramError(f"modelgram.runtime.scene.md5 maps md5mesh, md5anim and md5camera, "
+        raise ModelgramError(f"modelgram.schemas.md5.scene maps md5mesh, md5anim and md5camera, "
                              f"not {doc.format}")
     return mapping[doc.format](doc)
 

@@ -12,7 +12,7 @@ from modelgram.runtime.binary import BinaryGrammar, Block, Chain, Expect
 from modelgram.runtime.decode import uncompress_bones
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import Finite, IndexRange, Limit, Positive, Terminated, WeightSum
-from modelgram.schemas import md4
+from modelgram.schemas.md4 import md4
 
 # -- records ----------------------------------------------------------------------------------
 
@@ -126,6 +126,6 @@ register(FormatSpec(
               "engine": frozenset({"engine"}),
               "strict": frozenset({"format", "engine"})},
     views=views,
-    scene="modelgram.runtime.scene.md4",
+    scene="modelgram.schemas.md4.scene",
     spec_note="spec_notes/md4.md",
 ))

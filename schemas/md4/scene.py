@@ -40,8 +40,8 @@ from modelgram.runtime.scene import (
 )
 from modelgram.runtime.scene.topology import vertex_normals
 from modelgram.runtime.validate import run_rules
-from modelgram.schemas import md4 as md4_schema
-from modelgram.schemas import mdr as mdr_schema
+from modelgram.schemas.md4 import md4 as md4_schema
+from modelgram.schemas.md4 import mdr as mdr_schema
 
 FRAME_RATE = 20.0
 DEFAULT_MATERIAL = "DefaultMaterial"
@@ -68,7 +68,7 @@ def to_scene(doc: Document, frame_rate: float = FRAME_RATE) -> Scene:
     Material per distinct shader name, and MDR tags as Nodes on their bones' frame-0 matrices."""
     fmt = doc.format
     if fmt not in MAGIC:
-        raise ModelgramError(f"modelgram.runtime.scene.md4 maps md4 and mdr, not {fmt}")
+        raise ModelgramError(f"modelgram.schemas.md4.scene maps md4 and mdr, not {fmt}")
     doc = complete(doc.spec.grammar, doc)      # a document typed in Python: counts filled in
     _check_mappable(doc)
     stored = np.asarray(doc.view("bone_matrices"), np.float32)           # (F, B, 3, 4)
@@ -232,7 +232,7 @@ def from_scene(scene: Scene, format: str = "md4", compressed: bool = False,
     without skeleton gets one identity bone "root"). MDR frames are compressed when
     `compressed` (MC_UnCompress's 16-bit codes; translations within -512 .. 511.98)."""
     if format not in MAGIC:
-        raise ModelgramError(f"modelgram.runtime.scene.md4 writes md4 and mdr, not {format!r}")
+        raise ModelgramError(f"modelgram.schemas.md4.scene writes md4 and mdr, not {format!r}")
     spec = registry.get(format)
     if profile not in spec.profiles:
         raise ModelgramError(f"{format} has no profile {profile!r} (it has {', '.join(spec.profiles)})")

@@ -32,7 +32,7 @@ from modelgram.runtime.scene import (
 from modelgram.runtime.scene.quantize import nearest_direction, pack_in_bounds
 from modelgram.runtime.scene.topology import first_seen_unique, strips_and_fans, vertex_normals
 from modelgram.runtime.validate import run_rules
-from modelgram.schemas import md2
+from modelgram.schemas.md2 import md2
 
 FRAME_RATE = 10.0               # Quake II's server runs at 10 Hz and steps one frame a tick
 DEFAULT_SKIN_SIZE = (256, 256)  # when neither the caller nor the scene gives one

@@ -1,11 +1,11 @@
 """Ogre XML mesh, `.mesh.xml` (OgreXMLConverter's text form of a `.mesh`).
 
 Source: OGRECave/ogre `Tools/XMLConverter/docs/ogremeshxml.dtd` (the element tree, written out
-as `schemas/ogre_mesh.xsd`) and `OgreXMLMeshSerializer.cpp` (what the converter reads).
+as `schemas/ogre/ogre_mesh.xsd`) and `OgreXMLMeshSerializer.cpp` (what the converter reads).
 Facts and decisions: spec_notes/ogre.md.
 """
 
-from modelgram.runtime.ogre_rules import (
+from modelgram.schemas.ogre.rules import (
     BoneWeights, FaceIndices, KeyframeOrder, LinkBeside, MaterialBeside, PoseTargets,
     SubmeshNames, VertexAssignments, VertexBufferFlags,
 )
@@ -33,7 +33,7 @@ assignment = (Field("vertexindex", ("vertexindex",), kind=INT),
 grammar = XmlGrammar(
     name="ogre_mesh",
     root="mesh",
-    schema="ogre_mesh.xsd",
+    schema="ogre/ogre_mesh.xsd",
     records=(
         Records("vertexbuffer", "vertex", vertex),
         Records("faces", "face", face),
@@ -98,7 +98,7 @@ rules = (
 
 def positions(doc, geometry: int | None = None):
     """Positions of the shared geometry (geometry=None) or of submesh `geometry`'s own."""
-    from modelgram.runtime.ogre_rules import vertex_column
+    from modelgram.schemas.ogre.rules import vertex_column
     return vertex_column(doc.data, geometry, "position")
 
 
@@ -112,6 +112,6 @@ register(FormatSpec(
     rules=rules,
     profiles={"default": frozenset({"ogre"}), "strict": frozenset({"ogre", "strict"})},
     views={"positions": positions},
-    scene="modelgram.runtime.scene.ogre",
+    scene="modelgram.schemas.ogre.scene",
     spec_note="spec_notes/ogre.md",
 ))

@@ -1,0 +1,5 @@
+"""Quake III md4 and Raven's MDR skeletal models: the grammars (`md4.py`, `mdr.py`) and
+their scene mapping (`scene.py`)."""
+
+# Importing the package registers its formats.
+from . import md4, mdr  # noqa: F401
