@@ -109,6 +109,12 @@ def peak_rss(fn, *args):
     return (high - before) * 1024, result
 
 
+def decoded_memory_note(decoded: int, data: bytes) -> str:
+    return (f"memory: tracemalloc peak during one parse + decode of all frames, against the "
+            f"decoded positions + normals ({decoded / 2**20:.1f} MiB); the input bytes "
+            f"({len(data) / 2**20:.1f} MiB) were allocated before and are not counted")
+
+
 def peak_memory(fn, *args):
     """Peak bytes allocated while fn runs. tracemalloc sees Python objects and numpy's
     buffers; the input, allocated before, is not counted."""

@@ -30,7 +30,7 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.validate import validate
 from modelgram.schemas.md2 import md2
 
-from _common import (Table, Target, attempt, best_of, distinct_triples,
+from _common import (Table, Target, attempt, best_of, decoded_memory_note, distinct_triples,
                      load_assimp, max_diff, peak_memory, print_report, seconds)
 from _kaitai import Unavailable, compile_ksy
 
@@ -245,9 +245,7 @@ def main(argv=None) -> int:
         checks.append(("assimp frame 0 by triangle corner", diff))
     table.add("peak memory, parse + all frames", "modelgram", f"{peak / 2**20:.1f} MiB",
               MEMORY, peak / decoded)
-    notes.append(f"memory: tracemalloc peak during one parse + decode of all frames, against the "
-                 f"decoded positions + normals ({decoded / 2**20:.1f} MiB); the input bytes "
-                 f"({len(data) / 2**20:.1f} MiB) were allocated before and are not counted")
+    notes.append(decoded_memory_note(decoded, data))
 
     # float32 v*scale+translate against Kaitai's doubles differs by rounding only
     print_report(table, notes, checks)

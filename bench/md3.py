@@ -32,7 +32,7 @@ from modelgram.schemas.md3 import md3
 
 from _kaitai import Unavailable
 from _common import (Table, Target, attempt, best_of, distinct_triples, load_assimp,
-                     max_diff, peak_memory, print_report, seconds)
+                     decoded_memory_note, max_diff, peak_memory, print_report, seconds)
 
 SPEC = registry.get("md3")
 # qfiles.h MD3_MAX_VERTS, MD3_MAX_FRAMES, MD3_MAX_TRIANGLES (about 2 triangles a vertex, as
@@ -262,9 +262,7 @@ def main(argv=None) -> int:
     notes.append(f"bare numpy: np.frombuffer at the header's offsets (no copy), xyz x 1/64 in one "
                  f"multiply, normals by np.take from its own 65536-entry lat/long table, "
                  f"{CHUNK} frames a take")
-    notes.append(f"memory: tracemalloc peak during one parse + decode of all frames, against the "
-                 f"decoded positions + normals ({decoded / 2**20:.1f} MiB); the input bytes "
-                 f"({len(data) / 2**20:.1f} MiB) were allocated before and are not counted")
+    notes.append(decoded_memory_note(decoded, data))
 
     print_report(table, notes, checks)
     return 0

@@ -28,7 +28,6 @@ import io
 import os
 import platform
 import sys
-import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +36,8 @@ from modelgram.runtime import registry
 from modelgram.schemas.md5 import scene as md5
 
 from _kaitai import Unavailable
-from _common import Table, Target, attempt, best_of, load_assimp, max_diff, print_report, seconds
+from _common import (Table, Target, attempt, best_of, load_assimp, max_diff, peak_memory, print_report,
+                     seconds)
 
 MESH, ANIM = registry.get("md5mesh"), registry.get("md5anim")
 BOB = Path(__file__).resolve().parents[2] / "shared" / "corpus" / "md5" / "katsbits_bob"
@@ -108,15 +108,6 @@ def assimp_frames(impasse, ffi, data: bytes, names: list[str], parents: list[int
 
 # -- the run ------------------------------------------------------------------------------------
 
-def peak_bytes(fn, *args):
-    tracemalloc.start()
-    try:
-        result = fn(*args)
-        return tracemalloc.get_traced_memory()[1], result
-    finally:
-        tracemalloc.stop()
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="smoke run: fewer repeats")
@@ -144,14 +135,14 @@ def main(argv=None) -> int:
     print(f"  a time is the best of {repeats} repeats, each after a gc.collect()\n")
 
     modelgram_skin(mesh_data)                           # warm up imports and caches
-    peak, (_, skinned) = peak_bytes(modelgram_skin, mesh_data)
+    peak, (_, skinned) = peak_memory(modelgram_skin, mesh_data)
     t_skin, _ = best_of(repeats, modelgram_skin, mesh_data)
     t_mesh_parse, _ = best_of(repeats, modelgram_parse, MESH, mesh_data)
     t_scene, _ = best_of(repeats, modelgram_scene, mesh_data)
     t_frames, frames = best_of(repeats, modelgram_frames, anim_data)
     t_anim_parse, _ = best_of(repeats, modelgram_parse, ANIM, anim_data)
     decoded = frames.nbytes
-    anim_peak, _ = peak_bytes(modelgram_frames, anim_data)
+    anim_peak, _ = peak_memory(modelgram_frames, anim_data)
 
     table, notes, checks = Table(), [], []
     table.add("Bob.md5mesh: parse + skin", "modelgram", seconds(t_skin),

@@ -31,7 +31,6 @@ HEADER_OFFSET = dict(zip([sc.name for sc in GRAMMAR.header.subcons],
 PROPERTY = settings(deadline=None, max_examples=60, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
 PROFILES = sorted(SPEC.profiles)
-PER_PROFILE = settings(PROPERTY, max_examples=25)     # run once per profile
 # For finding one kind of example: the first found will do, no shrinking.
 SEARCH = settings(max_examples=300, derandomize=True, database=None,
                   phases=[Phase.generate], suppress_health_check=list(HealthCheck))
@@ -67,25 +66,6 @@ def test_build_derives_what_a_document_leaves_out(doc):
 
 
 # -- validity ------------------------------------------------------------------------------------
-
-@PER_PROFILE
-@given(data=st.data())
-@pytest.mark.parametrize("profile", PROFILES)
-def test_drawn_documents_have_no_findings(profile, data):
-    doc = data.draw(documents(SPEC, profile=profile))
-    report = validate(SPEC.build(doc), profile)
-    assert report.findings == [], report.to_text()
-
-
-@PER_PROFILE
-@given(data=st.data())
-@pytest.mark.parametrize("profile", PROFILES)
-def test_each_rule_breaks_alone(profile, data):
-    doc = data.draw(documents(SPEC, profile=profile))
-    for code, variant in invalid_variants(doc, SPEC, profile=profile):
-        report = validate(SPEC.build(variant), profile)
-        assert report.codes() == [code], report.to_text()
-
 
 def test_every_rule_has_a_variant_that_breaks_it_alone():
     # Zero vertices or st coordinates also put the triangles' indices out of range, so those

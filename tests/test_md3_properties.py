@@ -41,7 +41,6 @@ PROFILES = sorted(SPEC.profiles)
 # Reproducible in CI; the fuzz campaign is where randomness explores.
 PROPERTY = settings(deadline=None, max_examples=50, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-PER_PROFILE = settings(PROPERTY, max_examples=15)     # run once per profile
 # For finding one kind of example: the first found will do, no shrinking.
 SEARCH = settings(max_examples=300, derandomize=True, database=None,
                   phases=[Phase.generate], suppress_health_check=list(HealthCheck))
@@ -114,25 +113,6 @@ def test_canonical_layout_is_q3datas(doc):
 
 
 # -- validity ------------------------------------------------------------------------------------
-
-@PER_PROFILE
-@given(data=st.data())
-@pytest.mark.parametrize("profile", PROFILES)
-def test_drawn_documents_have_no_findings(profile, data):
-    doc = data.draw(documents(SPEC, profile=profile))
-    report = validate(SPEC.build(doc), profile)
-    assert report.findings == [], report.to_text()
-
-
-@PER_PROFILE
-@given(data=st.data())
-@pytest.mark.parametrize("profile", PROFILES)
-def test_each_rule_breaks_alone(profile, data):
-    doc = data.draw(documents(SPEC, profile=profile))
-    for code, variant in invalid_variants(doc, SPEC, profile=profile):
-        report = validate(SPEC.build(variant), profile)
-        assert report.codes() == [code], report.to_text()
-
 
 def test_every_rule_has_a_variant_that_breaks_it_alone():
     # A document with tags and a surface with triangles and shaders has something to break

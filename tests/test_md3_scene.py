@@ -4,9 +4,6 @@ nodes, load-then-save of the corpus, and limits refused before anything is writt
 
 from __future__ import annotations
 
-import re
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +22,7 @@ from modelgram.runtime.scene import (
 from modelgram.schemas.md3.scene import FRAME_RATE, from_scene, to_scene
 from modelgram.runtime.scene.quantize import latlong_codes
 from modelgram.runtime.scene.topology import vertex_normals
+from peers import assimp_counts, assimp_info
 
 SPEC = registry.get("md3")
 CORPUS = Path(__file__).parents[2] / "shared" / "corpus" / "md3"
@@ -46,22 +44,6 @@ def corpus(name: str) -> Path:
         pytest.skip(f"shared corpus file {name} not found under {CORPUS}")
     return found[0]
 
-
-
-def assimp_info(path: Path) -> subprocess.CompletedProcess:
-    if shutil.which("assimp") is None:
-        pytest.skip("the assimp command line tool (assimp-utils) is not installed")
-    # assimp 5.2's tool takes the file first: `assimp info -r FILE` reads "-r" as the file.
-    return subprocess.run(["assimp", "info", str(path), "-r"], capture_output=True, text=True,
-                          timeout=60)
-
-
-def assimp_counts(out: str) -> dict:
-    totals = {k: int(v) for k, v in re.findall(r"^(Meshes|Vertices|Faces|Nodes|Materials):\s+(\d+)",
-                                               out, re.MULTILINE)}
-    rows = re.findall(r"^\s+\d+ \(.*\): \[(\d+) / \d+ / (\d+) \|", out, re.MULTILINE)
-    totals["per_mesh"] = [(int(v), int(f)) for v, f in rows]
-    return totals
 
 
 # -- test scenes -------------------------------------------------------------------------------

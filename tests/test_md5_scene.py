@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import math
 import re
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +28,7 @@ from modelgram.schemas.md5.scene import (
 )
 
 from conftest import corpus_files, require_corpus
+from peers import assimp_counts, assimp_info
 
 MESH, ANIM, CAMERA = (registry.get(k) for k in ("md5mesh", "md5anim", "md5camera"))
 MESHES = [p for p in corpus_files("md5", "*.md5mesh") if "broken" not in p.parts]
@@ -283,30 +282,20 @@ def test_meshes_agree_with_assimp_in_process(path, impasse):
         walk(top, np.eye(4))
 
 
-def assimp_info(path: Path) -> str:
-    if shutil.which("assimp") is None:
-        pytest.skip("the assimp command line tool (assimp-utils) is not installed")
-    # assimp 5.2's tool takes the file first: `assimp info -r FILE` reads "-r" as the file.
-    out = subprocess.run(["assimp", "info", str(path), "-r"], capture_output=True, text=True,
-                         timeout=60)
-    assert out.returncode == 0, out.stderr
-    return out.stdout
-
-
 @pytest.mark.parametrize("path", MESHES, ids=lambda p: p.name)
 def test_meshes_agree_with_the_assimp_command_line(path):
-    out = assimp_info(path)
+    run = assimp_info(path)
+    assert run.returncode == 0, run.stderr
+    out, counts = run.stdout, assimp_counts(run.stdout)
     doc = modelgram.read(path)
     scene = to_scene(doc)
-    totals = {k: int(v) for k, v in re.findall(r"^(Meshes|Vertices|Faces|Nodes|Materials):\s+(\d+)",
-                                               out, re.MULTILINE)}
+    totals = {k: counts[k] for k in ("Meshes", "Vertices", "Faces", "Materials", "Nodes")}
     faces = scene.counts()["faces"]
     assert totals == {"Meshes": len(scene.meshes), "Vertices": 3 * faces, "Faces": faces,
                       "Materials": len(scene.materials),
                       # <MD5_Root>, <MD5_Mesh>, <MD5_Hierarchy> and one node per joint
                       "Nodes": 3 + len(scene.skeletons[0].bones)}
-    rows = [tuple(map(int, r)) for r in
-            re.findall(r"^\s+\d+ \(.*\): \[(\d+) / (\d+) / (\d+) \|", out, re.MULTILINE)]
+    rows = [(v, bones, f) for (v, f), bones in zip(counts["per_mesh"], counts["bones_per_mesh"])]
     ours = []
     for m in scene.meshes:
         used = np.unique(m.skin.joints[m.skin.weights > 1e-5])      # assimp drops |bias| < 1e-5

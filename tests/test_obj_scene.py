@@ -4,8 +4,6 @@ assimp (`assimp info -r`) and ufbx on every corpus file."""
 
 from __future__ import annotations
 
-import re
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -15,7 +13,8 @@ import pytest
 import modelgram
 from modelgram.runtime.scene import Material, Mesh, Scene, Texture
 from modelgram.schemas.obj import scene as obj_scene
-from tests.conftest import CORPUS, corpus_files
+from conftest import CORPUS, corpus_files
+from peers import assimp_counts, assimp_info
 
 OBJ_FILES = corpus_files("obj", "*.obj")
 
@@ -201,13 +200,8 @@ def test_corpus_scene_round_trip_keeps_geometry(tmp_path):
 
 # -- differential: assimp and ufbx -------------------------------------------------------------
 
-def assimp_counts(path: Path) -> dict | None:
-    if shutil.which("assimp") is None:
-        pytest.skip("the assimp command line tool (assimp-utils) is not installed")
-    out = subprocess.run(["assimp", "info", str(path), "-r"], capture_output=True, text=True,
-                         errors="replace", timeout=60).stdout
-    found = dict(re.findall(r"^(Meshes|Faces|Materials|Vertices):\s+(\d+)", out, re.MULTILINE))
-    return {k.lower(): int(v) for k, v in found.items()} if found else None
+def assimp_totals(path: Path) -> dict:
+    return assimp_counts(assimp_info(path).stdout)
 
 
 # Where a reader disagrees with us, and why (spec_notes/obj.md, "Differential checks").
@@ -238,20 +232,20 @@ def ours(path: Path) -> dict:
 
 @pytest.mark.parametrize("path", OBJ_FILES, ids=lambda p: str(p).split("corpus/")[1])
 def test_counts_agree_with_assimp(path: Path):
-    theirs = assimp_counts(path)
+    theirs = assimp_totals(path)
     if path.name in ASSIMP_UNREADABLE:
-        assert theirs is None or theirs.get("meshes", 0) == 0
+        assert theirs.get("Meshes", 0) == 0
         return
-    assert theirs is not None, "assimp reads this file"
+    assert "Meshes" in theirs, "assimp reads this file"
     mine = ours(path)
-    assert theirs["meshes"] == ASSIMP_MESHES.get(path.name, mine["meshes"])
-    assert theirs["faces"] == ASSIMP_FACES.get(path.name, mine["faces"])
+    assert theirs["Meshes"] == ASSIMP_MESHES.get(path.name, mine["meshes"])
+    assert theirs["Faces"] == ASSIMP_FACES.get(path.name, mine["faces"])
     # assimp -r makes a vertex per corner: our corners, before welding
-    assert theirs["vertices"] == ASSIMP_CORNERS.get(path.name, mine["corners"])
+    assert theirs["Vertices"] == ASSIMP_CORNERS.get(path.name, mine["corners"])
     # assimp lists every library material, each undefined name used, and its default
     # (and none at all when it found no mesh)
-    expected = mine["library"] + mine["undefined"] + 1 if theirs["meshes"] else 0
-    assert theirs["materials"] == expected
+    expected = mine["library"] + mine["undefined"] + 1 if theirs["Meshes"] else 0
+    assert theirs["Materials"] == expected
 
 
 # ufbx 0.0.5 segfaults when a freed or collected scene is touched again (pytest's failure
@@ -329,9 +323,9 @@ def test_files_we_write_load_in_assimp_and_ufbx_with_our_counts(name, tmp_path):
     scene = modelgram.load(source)
     modelgram.save(scene, tmp_path / "out.obj")
     mine = ours(tmp_path / "out.obj")
-    theirs = assimp_counts(tmp_path / "out.obj")
-    assert theirs["faces"] == mine["faces"] == sum(m.num_faces for m in scene.meshes)
-    assert theirs["materials"] == mine["library"] + mine["undefined"] + 1
+    theirs = assimp_totals(tmp_path / "out.obj")
+    assert theirs["Faces"] == mine["faces"] == sum(m.num_faces for m in scene.meshes)
+    assert theirs["Materials"] == mine["library"] + mine["undefined"] + 1
     import json
     import sys
     if __import__("importlib.util").util.find_spec("ufbx") is None:

@@ -29,7 +29,7 @@ from modelgram.runtime.scene import Mesh, Scene
 from modelgram.schemas.ogre.scene import axis_angle_quaternions
 
 from conftest import CORPUS, corpus_files
-from test_md3_scene import assimp_counts, assimp_info
+from peers import assimp_counts, assimp_info
 
 MESH_FILES = corpus_files("ogre", "*.mesh.xml")
 SKELETON_FILES = corpus_files("ogre", "*.skeleton.xml")
@@ -415,7 +415,6 @@ def _assimp_report(path: Path) -> dict:
     out = assimp_info(path)
     assert out.returncode == 0, out.stdout[-400:] + out.stderr[-400:]
     counts = assimp_counts(out.stdout)
-    counts["Bones"] = int(re.search(r"^Bones:\s+(\d+)", out.stdout, re.MULTILINE).group(1))
     return {k: counts[k] for k in ("Meshes", "Vertices", "Faces", "Bones", "per_mesh")}
 
 

@@ -181,16 +181,20 @@ HOSTILE = [
 ]
 
 
-@pytest.mark.parametrize("field, value, path", HOSTILE, ids=[f"{f}={v}" for f, v, _ in HOSTILE])
-def test_hostile_header_is_refused_without_allocating(field, value, path):
-    data = patched(SMALL_MD2, **{field: value})
+def refused_without_allocating(spec, data: bytes, path: str) -> None:
+    """A lying header: parse raises at `path`, validate reports only that, both cheaply."""
     with allocation_peak() as peak:
         with pytest.raises(ParseError) as raised:
-            SPEC.parse(data)
+            spec.parse(data)
         report = modelgram.validate(data)
     assert peak.bytes < 16 * MiB
     assert raised.value.path == path and 0 <= raised.value.offset <= len(data)
     assert [(f.code, f.path) for f in report.findings] == [("STRUCT_UNREADABLE", path)]
+
+
+@pytest.mark.parametrize("field, value, path", HOSTILE, ids=[f"{f}={v}" for f, v, _ in HOSTILE])
+def test_hostile_header_is_refused_without_allocating(field, value, path):
+    refused_without_allocating(SPEC, patched(SMALL_MD2, **{field: value}), path)
 
 
 def test_largest_frame_record_without_frames_reads_and_validates_cheaply():
@@ -244,14 +248,7 @@ def md3_patched(**fields) -> bytes:
 @pytest.mark.parametrize("field, value, path", MD3_HOSTILE,
                          ids=[f"{f[1:]}={v}" for f, v, _ in MD3_HOSTILE])
 def test_hostile_md3_header_is_refused_without_allocating(field, value, path):
-    data = md3_patched(**{field: value})
-    with allocation_peak() as peak:
-        with pytest.raises(ParseError) as raised:
-            MD3.parse(data)
-        report = modelgram.validate(data)
-    assert peak.bytes < 16 * MiB
-    assert raised.value.path == path and 0 <= raised.value.offset <= len(data)
-    assert [(f.code, f.path) for f in report.findings] == [("STRUCT_UNREADABLE", path)]
+    refused_without_allocating(MD3, md3_patched(**{field: value}), path)
 
 
 def test_md3_surface_frames_that_lie_without_vertices_read_cheaply():
