@@ -133,19 +133,20 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
 def run_rules(spec, doc, tiers, settings: Settings | None = None) -> tuple[list[Finding], int]:
     """The rules' findings, each rule listing at most the cap; and how many it left unlisted
     (counted, never materialised: a file with a million bad indices stays cheap)."""
-    from modelgram.runtime import rules
+    from modelgram.runtime.rules import Context
 
     settings = settings or Settings()
     engine = spec.engine_module()
     if hasattr(engine, "complete"):
         doc = engine.complete(spec.grammar, doc)
     locate = engine.locator(spec.grammar, doc)
+    context = Context(doc, spec, tiers, locate, settings.max_findings)
     out: list[Finding] = []
     unlisted = 0
     for rule in (*spec.limits, *spec.rules):
         if not any(settings.keeps(_probe(c.code)) for c in rule.codes()):
             continue
-        found, total = rules.check(rule, doc, spec, tiers, locate, settings.max_findings)
+        found, total = rule.findings(context)
         out += found
         if found and settings.keeps(found[-1]):
             unlisted += total - len(found)

@@ -38,7 +38,7 @@ from typing import Any, Callable
 import numpy as np
 from lxml import etree
 
-from modelgram.runtime.catalogue import Code, Severity, code
+from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
 
@@ -1385,139 +1385,6 @@ def load_schema(name: str, package: str = "modelgram.schemas") -> etree.XMLSchem
     """An XSD by its path below `package` ("ogre/ogre_mesh.xsd")."""
     with resources.as_file(resources.files(package).joinpath(*name.split("/"))) as path:
         return etree.XMLSchema(etree.parse(str(path), _parser()))
-
-
-@dataclass(frozen=True)
-class SchemaValid:
-    """The document against the grammar's XSD: every entry of lxml's error log is a finding,
-    at the element's line:column and data pointer."""
-
-    code: str = "XML_SCHEMA"
-
-    def codes(self):
-        from modelgram.runtime.catalogue import GENERIC
-        return [c for c in GENERIC if c.code == self.code]
-
-    def check(self, doc, spec, tiers, locate, budget):
-        grammar = spec.grammar
-        doc = complete(grammar, doc)
-        schema = load_schema(grammar.schema)
-        tree, source = doc.meta["tree"], doc.meta["xml"]
-        if schema.validate(tree):
-            return [], 0
-        log = schema.error_log
-        out = []
-        for entry in log:
-            if len(out) >= budget:
-                break
-            el = _entry_element(tree, entry)
-            line, column = source.where(el) if el is not None else (entry.line, None)
-            if el is not None and entry.line and line != entry.line:
-                line, column = entry.line, None
-            out.append(self.codes()[0](reason=_schema_message(entry.message), line=line,
-                                       column=column, path=pointer_of(el) if el is not None else "/"))
-        return out, len(log)
-
-
-def _entry_element(tree, entry):
-    try:
-        found = tree.xpath(entry.path) if entry.path else []
-    except etree.XPathError:
-        found = []
-    return found[0] if found and isinstance(found[0], etree._Element) else None
-
-
-def _schema_message(message: str) -> str:
-    return message.replace("{http://www.w3.org/2001/XMLSchema}", "xs:")
-
-
-@dataclass(frozen=True)
-class Tolerated:
-    """A deviation from the format's own schema that its reader accepts: every node `xpath`
-    selects (an element or an attribute) is a warning, an error under a profile with the
-    tier `strict`. The XSD allows what is tolerated; this names it."""
-
-    code: str
-    xpath: str
-    message: str
-    doc: str
-    strict_tier: str = "strict"
-
-    def codes(self):
-        return [Code(self.code, Severity.WARNING, self.message, "SCHEMA", self.doc)]
-
-    def check(self, doc, spec, tiers, locate, budget):
-        doc = complete(spec.grammar, doc)
-        tree, source = doc.meta["tree"], doc.meta["xml"]
-        nodes = tree.xpath(self.xpath)
-        c = self.codes()[0]
-        out = []
-        for node in nodes[:budget]:
-            if isinstance(node, etree._Element):
-                el, attr, value = node, "", ""
-            else:
-                el, attr, value = node.getparent(), node.attrname, str(node)
-            line, column = source.where(el)
-            ptr = pointer_of(el) + (f"/@{attr}" if attr else "")
-            f = c(element=local(el.tag), attribute=attr, value=value, path=ptr, line=line,
-                  column=column)
-            if self.strict_tier in tiers:
-                f.severity = Severity.ERROR
-            out.append(f)
-        return out, len(nodes)
-
-
-@dataclass(frozen=True)
-class DeclaredCounts:
-    """Each declared count (the grammar's Count) equals the records it counts."""
-
-    code: str
-    severity: Severity = Severity.WARNING
-    doc: str = ""
-
-    def codes(self):
-        return [Code(self.code, self.severity, "{field} is {value}, but there are {expected}",
-                     "COUNTS", self.doc or "A count attribute disagrees with the elements it "
-                     "counts.")]
-
-    def check(self, doc, spec, tiers, locate, budget):
-        c0 = self.codes()[0]
-        out, total = [], 0
-        for ptr, d, count in _walk_counts(spec.grammar, doc.data):
-            declared = d.get(f"@{count.attr}")
-            if declared is None:
-                continue
-            actual = _count_of(d, count.of)
-            try:
-                ok = int(declared.strip()) == actual
-            except (ValueError, AttributeError):
-                ok = False
-            if ok:
-                continue
-            total += 1
-            if len(out) < budget:
-                line, column = locate.element(ptr) if hasattr(locate, "element") else (None, None)
-                out.append(c0(field=f"{ptr}/@{count.attr}"[1:].replace("/", "."), value=declared,
-                              expected=actual, path=f"{ptr}/@{count.attr}", line=line,
-                              column=column))
-        return out, total
-
-
-def _walk_counts(grammar: XmlGrammar, data: dict):
-    counts = {}
-    for c in grammar.counts:
-        counts.setdefault(c.element, []).append(c)
-
-    def walk(tag, d, ptr):
-        for c in counts.get(tag, ()):
-            yield ptr, d, c
-        for k, v in d.items():
-            if isinstance(v, list) and not k.startswith("@"):
-                for i, item in enumerate(v):
-                    if isinstance(item, dict):
-                        yield from walk(k, item, f"{ptr}/{k}/{i}")
-
-    yield from walk(grammar.root, data, "")
 
 
 def sniff_root(name: str, namespace: str | None = None) -> Callable[[bytes], bool]:

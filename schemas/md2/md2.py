@@ -9,11 +9,10 @@ import numpy as np
 from construct import Bytes, Const, Float32l, Int8ub, Int16sl, Int32sl, Struct, this
 
 from modelgram.runtime.binary import BinaryGrammar, Block, Expect, RunList
+from modelgram.runtime.catalogue import Severity
 from modelgram.runtime.decode import dequantize, lookup, normalise_pixels
 from modelgram.runtime.registry import FormatSpec, register
-from modelgram.runtime.rules import (
-    W, Finite, IndexRange, Limit, Positive, RunListWalk, Terminated,
-)
+from modelgram.runtime.rules import Finite, IndexRange, Limit, Positive, RunListWalk, Terminated
 
 # -- records ----------------------------------------------------------------------------------
 
@@ -154,7 +153,8 @@ limits = (
           "qfiles.h MAX_MD2SKINS; the renderer's skins[32]"),
     Limit("skinheight", 480, ("engine",), "MD2_MAX_SKIN_HEIGHT",
           "gl_local.h MAX_LBM_HEIGHT; gl_model.c rejects more"),
-    Limit("num_st", 2048, ("tool",), "MD2_MAX_ST", "qdata's st buffer (MAX_VERTS)", severity=W),
+    Limit("num_st", 2048, ("tool",), "MD2_MAX_ST", "qdata's st buffer (MAX_VERTS)",
+          severity=Severity.WARNING),
 )
 
 rules = (

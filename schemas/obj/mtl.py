@@ -8,7 +8,8 @@ Facts and decisions: spec_notes/obj.md.
 
 from modelgram.runtime.lines import COLOR, FLOATS, INT, MAP, NAME, TEXT, LineGrammar, Statement
 from modelgram.runtime.registry import FormatSpec, register
-from modelgram.runtime.rules import Arguments, FileReferences, InSection
+from modelgram.runtime.rules import Arguments, InSection
+from modelgram.schemas.obj.rules import FileReferences
 
 ONE = (1, 1)
 

@@ -10,9 +10,9 @@ from modelgram.runtime.lines import (
     FILES, INT, NAME, NAMES, SMOOTHING, TEXT, LineGrammar, Numbers, References, Statement,
 )
 from modelgram.runtime.registry import FormatSpec, register
-from modelgram.runtime.rules import (
-    Arguments, Arity, CornerForms, Corners, FileReferences, FiniteNumbers, MaterialReferences,
-    SomeColored, StreamIndex,
+from modelgram.runtime.rules import Arguments, Arity, Corners, FiniteNumbers
+from modelgram.schemas.obj.rules import (
+    CornerForms, FileReferences, MaterialReferences, SomeColored, StreamIndex,
 )
 
 grammar = LineGrammar(

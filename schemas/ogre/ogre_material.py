@@ -15,7 +15,7 @@ import re
 
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import (
-    NUMBER, UINT, FileReference, Form, Inherits, Section, UniqueName, ValueForms, Vocabulary,
+    NUMBER, UINT, Contents, FileReference, Form, Inherits, UniqueName, ValueForms, Vocabulary,
 )
 from modelgram.runtime.text import Lexer, Statements, TextGrammar
 
@@ -55,21 +55,21 @@ PROGRAM = {"source", "syntax", "entry_point", "profiles", "target", "delegate", 
            "use_optimiser", "backwards_compatibility", "shader_reflection_pair_hint"}
 
 SECTIONS = {
-    "": Section(attributes=frozenset({"import"}),
+    "": Contents(attributes=frozenset({"import"}),
                 sections=frozenset({"material", "sampler", "shared_params", *PROGRAMS,
                                     # abstract templates, and the other script objects one
                                     # compiler serves in any script file
                                     "technique", "pass", "texture_unit", "compositor",
                                     "particle_system"})),
-    "material": Section(
+    "material": Contents(
         attributes=frozenset({"lod_strategy", "lod_values", "lod_distances", "receive_shadows",
                               "transparency_casts_shadows", "set_texture_alias"}),
         sections=frozenset({"technique"})),
-    "technique": Section(
+    "technique": Contents(
         attributes=frozenset({"scheme", "lod_index", "shadow_caster_material",
                               "shadow_receiver_material", "gpu_vendor_rule", "gpu_device_rule"}),
         sections=frozenset({"pass"})),
-    "pass": Section(
+    "pass": Contents(
         attributes=frozenset({
             "ambient", "diffuse", "specular", "emissive", "scene_blend", "separate_scene_blend",
             "scene_blend_op", "separate_scene_blend_op", "depth_check", "depth_write",
@@ -81,24 +81,24 @@ SECTIONS = {
             "point_size", "point_sprites", "point_size_attenuation", "point_size_min",
             "point_size_max", "line_width"}),
         sections=frozenset({"texture_unit", "rtshader_system", *PROGRAM_REFS})),
-    "texture_unit": Section(
+    "texture_unit": Contents(
         attributes=frozenset({
             "texture_alias", "texture", "anim_texture", "cubic_texture", "tex_coord_set",
             "colour_op", "colour_op_ex", "colour_op_multipass_fallback", "alpha_op_ex",
             "env_map", "scroll", "scroll_anim", "rotate", "rotate_anim", "scale", "wave_xform",
             "transform", "binding_type", "content_type", "sampler_ref", *SAMPLER}),
         sections=frozenset({"texture_source", "rtshader_system"})),
-    "sampler": Section(attributes=frozenset(SAMPLER)),
-    "shared_params": Section(attributes=frozenset({"shared_param_named"})),
-    "default_params": Section(attributes=frozenset(PARAMS)),
-    **{ref: Section(attributes=frozenset(PARAMS)) for ref in PROGRAM_REFS},
-    **{program: Section(attributes=frozenset(PROGRAM), sections=frozenset({"default_params"}))
+    "sampler": Contents(attributes=frozenset(SAMPLER)),
+    "shared_params": Contents(attributes=frozenset({"shared_param_named"})),
+    "default_params": Contents(attributes=frozenset(PARAMS)),
+    **{ref: Contents(attributes=frozenset(PARAMS)) for ref in PROGRAM_REFS},
+    **{program: Contents(attributes=frozenset(PROGRAM), sections=frozenset({"default_params"}))
        for program in PROGRAMS},
     # extension points: the RTSS's sub-render states, texture source plugins, other scripts
-    "rtshader_system": Section(open=True),
-    "texture_source": Section(open=True),
-    "compositor": Section(open=True),
-    "particle_system": Section(open=True),
+    "rtshader_system": Contents(open=True),
+    "texture_source": Contents(open=True),
+    "compositor": Contents(open=True),
+    "particle_system": Contents(open=True),
 }
 
 ANYWHERE = frozenset({"set"})        # `set $var value`: the parser takes it at any level
@@ -163,12 +163,14 @@ VALUES = {
 }
 
 T = "statements"
+VARIABLE = "$"          # `set $name value`; a value naming a variable is known once substituted
 rules = (
     Form(T, "import", (None, "from", None), "import <name|*> from <file>",
          "OGRE_MATERIAL_IMPORT_FORM",
          doc="`import` reads `import <name|*> from <file>`; Ogre's ScriptParser throws "
              "('expected import target/source') and the whole file fails to load."),
-    Form(T, "set", ("$", None), "set $<variable> <value>", "OGRE_MATERIAL_SET_FORM",
+    Form(T, "set", (VARIABLE, None), "set $<variable> <value>", "OGRE_MATERIAL_SET_FORM",
+         variable=VARIABLE,
          doc="`set` reads `set $<variable> <value>`; Ogre's ScriptParser throws ('expected "
              "variable name/value') and the whole file fails to load."),
     Vocabulary(T, SECTIONS, "OGRE_MATERIAL_UNKNOWN_ATTRIBUTE", "OGRE_MATERIAL_UNKNOWN_SECTION",
@@ -177,7 +179,7 @@ rules = (
                    "section). Ogre logs 'token is not recognized' and ignores the line.",
                section_doc="A nested section its parent cannot hold (a pass outside a "
                            "technique, a misspelt texture_unit). Ogre ignores it."),
-    ValueForms(T, VALUES, "OGRE_MATERIAL_VALUE",
+    ValueForms(T, VALUES, "OGRE_MATERIAL_VALUE", variable=VARIABLE,
                doc="An attribute whose values are none of its forms (ambient needs 3 or 4 "
                    "numbers or vertexcolour, cull_hardware clockwise, anticlockwise or none "
                    "...). Ogre's ScriptTranslator reports CE_INVALIDPARAMETERS or "
@@ -193,6 +195,7 @@ rules = (
                  "an import (ScriptCompiler::locateTarget looks by name only). Otherwise Ogre "
                  "reports CE_OBJECTBASENOTFOUND and A loses everything B would have given it."),
     FileReference(T, "texture_unit", "texture", "OGRE_MATERIAL_TEXTURE_NOT_FOUND",
+                  variable=VARIABLE,
                   doc="The image a texture_unit's `texture` names is not beside the material "
                       "file. Ogre searches its resource locations, so it may be elsewhere; "
                       "checked only for a file read from disk."),

@@ -10,9 +10,8 @@ from modelgram.schemas.ogre.rules import (
     SubmeshNames, VertexAssignments, VertexBufferFlags,
 )
 from modelgram.runtime.registry import FormatSpec, register
-from modelgram.runtime.xml import (
-    INT, Count, DeclaredCounts, Field, Records, SchemaValid, Tolerated, XmlGrammar, sniff_root,
-)
+from modelgram.runtime.rules import DeclaredCounts, SchemaValid, Tolerated
+from modelgram.runtime.xml import INT, Count, Field, Records, XmlGrammar, sniff_root
 
 XYZ = ("x", "y", "z")
 

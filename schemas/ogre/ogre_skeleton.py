@@ -7,8 +7,8 @@ spec_notes/ogre.md.
 
 from modelgram.schemas.ogre.rules import BoneHierarchy, LinkBeside, ScaleForms, TrackBones
 from modelgram.runtime.registry import FormatSpec, register
-from modelgram.runtime.rules import Ascending
-from modelgram.runtime.xml import INT, STRING, Field, Records, SchemaValid, XmlGrammar, sniff_root
+from modelgram.runtime.rules import Ascending, SchemaValid
+from modelgram.runtime.xml import INT, STRING, Field, Records, XmlGrammar, sniff_root
 
 XYZ = ("x", "y", "z")
 

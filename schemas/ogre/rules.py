@@ -2,7 +2,8 @@
 `usesharedvertices`, bone weights grouped by vertex, the skeleton's name-linked hierarchy,
 pose references and the files a mesh names. The schemas declare them
 (`FaceIndices("OGRE_FACE_INDEX", ...)`); each evaluates itself over a document's data with
-numpy, one finding per bad record at the record's line:column (rules.check calls `check`).
+numpy, one finding per bad record at the record's line:column (`findings(context)`, the
+rule protocol of runtime/rules).
 
 Sources: OgreXMLMeshSerializer.cpp / OgreXMLSkeletonSerializer.cpp (what the converter reads),
 OgreMesh.cpp `_rationaliseBoneAssignments` (at most 4 weights per vertex, normalised),
@@ -17,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from modelgram.runtime.catalogue import Code, Severity
-from modelgram.runtime.rules import Scope, _elementwise
+from modelgram.runtime.rules import Scope, elementwise
 from modelgram.runtime.xml import ABSENT_INT
 
 E, W = Severity.ERROR, Severity.WARNING
@@ -119,7 +120,8 @@ class FaceIndices:
                      "v2 and v3 are optional in the DTD only for strips and fans, whose faces "
                      "after the first add one vertex each.")]
 
-    def check(self, doc, spec, tiers, locate, budget):
+    def findings(self, context):
+        doc, locate, budget = context.doc, context.locate, context.budget
         data = doc.data
         c, inc = self.codes()
         out, total = [], 0
@@ -144,7 +146,7 @@ class FaceIndices:
             scope = _scope(data, ptr, faces)
             present = v != ABSENT_INT
             bad = present & ((v < 0) | (v >= bound))
-            found, n = _elementwise(c, scope, "face", arr, "v", v, bad, locate,
+            found, n = elementwise(c, scope, "face", arr, "v", v, bad, locate,
                                     max(0, budget - len(out)), bound=bound, what=what)
             out, total = out + found, total + n
             op = sub.get("@operationtype", "triangle_list")
@@ -225,7 +227,8 @@ class VertexBufferFlags:
                      "A vertex child (or texcoord component) its vertexbuffer does not declare "
                      "is ignored by Ogre: the data is lost on conversion.")]
 
-    def check(self, doc, spec, tiers, locate, budget):
+    def findings(self, context):
+        doc, locate, budget = context.doc, context.locate, context.budget
         missing, undeclared = self.codes()
         out, total = [], 0
 
@@ -315,7 +318,8 @@ class VertexAssignments:
                      "shared geometry for the mesh's assignments, of the submesh's geometry "
                      "for a submesh's.")]
 
-    def check(self, doc, spec, tiers, locate, budget):
+    def findings(self, context):
+        doc, locate, budget = context.doc, context.locate, context.budget
         c = self.codes()[0]
         out, total = [], 0
         for ptr, ba, bound, what in _assignment_runs(doc.data):
@@ -324,7 +328,7 @@ class VertexAssignments:
                 continue
             vi = arr["vertexindex"]
             bad = (vi < 0) | (vi >= bound)
-            found, n = _elementwise(c, _scope(doc.data, ptr, ba), "vertexboneassignment", arr,
+            found, n = elementwise(c, _scope(doc.data, ptr, ba), "vertexboneassignment", arr,
                                     "vertexindex", vi, bad, locate, max(0, budget - len(out)),
                                     bound=bound, what=what)
             out, total = out + found, total + n
@@ -350,7 +354,8 @@ class BoneWeights:
                      "The weights of a vertex's assignments should sum to 1 (an absent weight "
                      "is 1.0); Ogre normalises them.")]
 
-    def check(self, doc, spec, tiers, locate, budget):
+    def findings(self, context):
+        doc, locate, budget = context.doc, context.locate, context.budget
         cc, sc = self.codes()
         out, total = [], 0
         for ptr, ba, bound, _ in _assignment_runs(doc.data):
@@ -372,7 +377,7 @@ class BoneWeights:
             safe = np.where(ok, vi, 0)
             scope = _scope(doc.data, ptr, ba)
             per = counts[safe]
-            found, n = _elementwise(cc, scope, "vertexboneassignment", arr, "vertexindex", per,
+            found, n = elementwise(cc, scope, "vertexboneassignment", arr, "vertexindex", per,
                                     firsts & (per > self.limit), locate,
                                     max(0, budget - len(out)), limit=self.limit,
                                     per_element=lambda pos: {"vertex": int(vi[pos[0]])})
@@ -380,7 +385,7 @@ class BoneWeights:
             s = sums[safe]
             with np.errstate(invalid="ignore"):
                 bad = firsts & ~(np.abs(s - 1) <= self.tolerance)
-            found, n = _elementwise(sc, scope, "vertexboneassignment", arr, "weight" if "weight"
+            found, n = elementwise(sc, scope, "vertexboneassignment", arr, "weight" if "weight"
                                     in arr.dtype.names else "vertexindex", s, bad, locate,
                                     max(0, budget - len(out)), tolerance=self.tolerance,
                                     per_element=lambda pos: {"vertex": int(vi[pos[0]])})
@@ -409,7 +414,8 @@ class PoseTargets:
                      "poseref/@poseindex must name a pose (0-based, in file order) whose target "
                      "is the track's (DTD comment).")]
 
-    def check(self, doc, spec, tiers, locate, budget):
+    def findings(self, context):
+        doc, locate, budget = context.doc, context.locate, context.budget
         tc, vc, rc = self.codes()
         data = doc.data
         out, total = [], 0
@@ -436,7 +442,7 @@ class PoseTargets:
             if count is None or arr is None or "index" not in arr.dtype.names:
                 continue
             idx = arr["index"]
-            found, n = _elementwise(vc, _scope(data, ptr, pose), "poseoffset", arr, "index", idx,
+            found, n = elementwise(vc, _scope(data, ptr, pose), "poseoffset", arr, "index", idx,
                                     (idx < 0) | (idx >= count), locate,
                                     max(0, budget - len(out)), bound=count)
             out, total = out + found, total + n
@@ -453,7 +459,7 @@ class PoseTargets:
                     where = f"{ptr}/keyframes/0/keyframe/{k}"
                     pi = arr["poseindex"]
                     missing = (pi < 0) | (pi >= len(poses))
-                    found, n = _elementwise(rc, _scope(data, where, kf), "poseref", arr,
+                    found, n = elementwise(rc, _scope(data, where, kf), "poseref", arr,
                                             "poseindex", pi, missing, locate,
                                             max(0, budget - len(out)),
                                             problem=f"no such pose (there are {len(poses)})")
@@ -462,7 +468,7 @@ class PoseTargets:
                                 if pz.get("@target") == "submesh" else 0) for pz in poses]
                     other = np.array([not missing[i] and targets[int(pi[i])] != key
                                       for i in range(len(pi))], bool)
-                    found, n = _elementwise(rc, _scope(data, where, kf), "poseref", arr,
+                    found, n = elementwise(rc, _scope(data, where, kf), "poseref", arr,
                                             "poseindex", pi, other, locate,
                                             max(0, budget - len(out)),
                                             problem="the pose's target is not the track's")
@@ -488,7 +494,8 @@ class KeyframeOrder:
                      "ORDER", "A track's keyframe times must not decrease (Ogre looks keyframes "
                      "up by time, in order).")]
 
-    def check(self, doc, spec, tiers, locate, budget):
+    def findings(self, context):
+        doc, locate, budget = context.doc, context.locate, context.budget
         c = self.codes()[0]
         out, total = [], 0
         for a, anim in enumerate(items(first(doc.data, "animations"), "animation")):
@@ -546,7 +553,8 @@ class LinkBeside:
                      "document (Ogre finds it through its resource paths, so this is a "
                      "warning).")]
 
-    def check(self, doc, spec, tiers, locate, budget):
+    def findings(self, context):
+        doc, locate, budget = context.doc, context.locate, context.budget
         source = doc.meta.get("source")
         if not source:
             return [], 0
@@ -593,7 +601,8 @@ class SubmeshNames:
                      "submeshname {first}): Ogre keeps one of them", "LINKS",
                      "Submesh names and the submeshes they name should be unique.")]
 
-    def check(self, doc, spec, tiers, locate, budget):
+    def findings(self, context):
+        doc, locate, budget = context.doc, context.locate, context.budget
         ic, dc = self.codes()
         n = len(submeshes(doc.data))
         out, total = [], 0
@@ -629,7 +638,8 @@ class MaterialBeside:
                      "mesh or in ../materials (Ogre looks in its resource groups, so this is a "
                      "warning).")]
 
-    def check(self, doc, spec, tiers, locate, budget):
+    def findings(self, context):
+        doc, locate, budget = context.doc, context.locate, context.budget
         source = doc.meta.get("source")
         if not source:
             return [], 0
@@ -690,7 +700,8 @@ class BoneHierarchy:
                      "(a cycle)", "LINKS", "The hierarchy must be a forest: following parents "
                      "from any bone ends at a root.")]
 
-    def check(self, doc, spec, tiers, locate, budget):
+    def findings(self, context):
+        doc, locate, budget = context.doc, context.locate, context.budget
         nc, ic, uc, pc, cc = self.codes()
         data = doc.data
         out, total = [], 0
@@ -706,11 +717,11 @@ class BoneHierarchy:
             scope = _scope(data, "/bones/0", bones_d)
             if "name" in bones.dtype.names:
                 names = bones["name"]
-                add(_elementwise(nc, scope, "bone", bones, "name", names, _duplicates(names),
+                add(elementwise(nc, scope, "bone", bones, "name", names, _duplicates(names),
                                  locate, max(0, budget - len(out))))
             if "id" in bones.dtype.names:
                 ids = bones["id"]
-                add(_elementwise(ic, scope, "bone", bones, "id", ids,
+                add(elementwise(ic, scope, "bone", bones, "id", ids,
                                  _duplicates(ids, ABSENT_INT), locate, max(0, budget - len(out))))
         hier_d = first(data, "bonehierarchy")
         links = records(hier_d, "boneparent")
@@ -719,10 +730,10 @@ class BoneHierarchy:
         scope = _scope(data, "/bonehierarchy/0", hier_d)
         child, parent = links["bone"], links["parent"]
         for fname, values in (("bone", child), ("parent", parent)):
-            add(_elementwise(uc, scope, "boneparent", links, fname, values,
+            add(elementwise(uc, scope, "boneparent", links, fname, values,
                              ~np.isin(values, names), locate, max(0, budget - len(out))))
         twice = _duplicates(child)
-        add(_elementwise(pc, scope, "boneparent", links, "bone", child, twice, locate,
+        add(elementwise(pc, scope, "boneparent", links, "bone", child, twice, locate,
                          max(0, budget - len(out))))
         # parent index per bone (first boneparent wins), then pointer doubling: a bone still
         # not at a root after n steps is in, or under, a cycle
@@ -744,7 +755,7 @@ class BoneHierarchy:
             reach = np.where(reach >= 0, reach[np.maximum(reach, 0)], -1)
             steps *= 2
         looped = keep & (reach[np.maximum(ci, 0)] >= 0)
-        add(_elementwise(cc, scope, "boneparent", links, "bone", child, looped, locate,
+        add(elementwise(cc, scope, "boneparent", links, "bone", child, looped, locate,
                          max(0, budget - len(out))))
         return out, total
 
@@ -759,7 +770,8 @@ class TrackBones:
         return [Code(self.code, E, "{field} is {value!r}: no bone has that name", "LINKS",
                      "track/@bone names the bone the track animates.")]
 
-    def check(self, doc, spec, tiers, locate, budget):
+    def findings(self, context):
+        doc, locate, budget = context.doc, context.locate, context.budget
         bones = records(first(doc.data, "bones"), "bone")
         names = set(bones["name"].tolist()) if bones is not None and \
             "name" in bones.dtype.names else set()
@@ -789,7 +801,8 @@ class ScaleForms:
                      "<scale> is uniform (factor) or per axis (x, y, z), not both (DTD comment); "
                      "Ogre then uses factor.")]
 
-    def check(self, doc, spec, tiers, locate, budget):
+    def findings(self, context):
+        doc, locate, budget = context.doc, context.locate, context.budget
         c = self.codes()[0]
         out, total = [], 0
         runs = [("/bones/0", first(doc.data, "bones"), "bone")]
@@ -799,7 +812,7 @@ class ScaleForms:
             if arr is None or not {"scale", "scale_factor"} <= set(arr.dtype.names):
                 continue
             both = ~np.isnan(arr["scale_factor"]) & ~np.isnan(arr["scale"]).all(axis=-1)
-            found, n = _elementwise(c, _scope(doc.data, ptr, d), block, arr, "scale_factor",
+            found, n = elementwise(c, _scope(doc.data, ptr, d), block, arr, "scale_factor",
                                     arr["scale_factor"], both, locate, max(0, budget - len(out)))
             out, total = out + found, total + n
         return out, total
