@@ -1,5 +1,5 @@
-"""Wavefront OBJ and its MTL material library: the grammars (`obj.py`, `mtl.py`) and the
-scene mapping (`scene.py`)."""
+"""Wavefront OBJ and its MTL material library: the grammars (`obj.py`, `mtl.py`), their own
+rules (`rules.py`) and the scene mapping (`scene.py`)."""
 
 # Importing the package registers its formats.
 from . import obj, mtl  # noqa: F401
