@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import dataclasses
 import io
 import re
 import tokenize
@@ -35,6 +36,15 @@ def test_every_registered_rule_implements_the_protocol(spec, rule):
     assert codes and all(isinstance(c, Code) for c in codes)
     for legacy in ("check", "evaluate"):
         assert not hasattr(rule, legacy), f"{type(rule).__name__} still has {legacy}()"
+
+
+def test_every_rule_of_the_package_is_registered_by_a_format():
+    """So the formats' own tests (their golden reports) run each rule's findings()."""
+    used = {type(rule) for spec in registry.formats() for rule in (*spec.limits, *spec.rules)}
+    kinds = [getattr(rules, name) for name in rules.__all__]
+    unused = [k.__name__ for k in kinds if dataclasses.is_dataclass(k) and hasattr(k, "codes")
+              and hasattr(k, "findings") and k not in used]
+    assert not unused
 
 
 def test_a_limit_checks_its_own_tiers():
