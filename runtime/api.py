@@ -11,6 +11,7 @@ from modelgram.runtime import registry
 from modelgram.runtime.registry import HEAD
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
+from modelgram.runtime.scene import conditioners
 
 
 def read_bytes(path) -> bytes:
@@ -64,9 +65,13 @@ def load(path, format: str | None = None):
 
 
 def save(scene, path, format: str | None = None, **options) -> Document:
-    """Encode a scene into a format (by name or by the path's extension) and write it."""
+    """Encode a scene into a format (by name or by the path's extension) and write it. The
+    scene is first conditioned to what the writer declares it needs (its module's NEEDS, see
+    runtime/scene/conditioners.py): e.g. polygons triangulated for a triangle format."""
     spec = registry.get(format) if format else _by_extension(path)
-    encode = spec.scene_module().from_scene
+    module = spec.scene_module()
+    scene = conditioners.condition(scene, module.NEEDS.get(spec.id, ()))
+    encode = module.from_scene
     if "format" in inspect.signature(encode).parameters:    # one mapping serving several formats
         options.setdefault("format", spec.id)
     if "name" in inspect.signature(encode).parameters:      # files that name their companions

@@ -14,7 +14,7 @@ import pytest
 import modelgram
 from modelgram.runtime import registry
 from modelgram.runtime.binary import dtype_of
-from modelgram.runtime.decode import latlong_normals
+from modelgram.runtime.scene.quantize import latlong_normals
 from modelgram.schemas.md3 import md3
 
 from conftest import GOLDEN, UPDATE_GOLDEN

@@ -15,8 +15,9 @@ import pytest
 import modelgram
 import shapes
 from modelgram.runtime import registry
-from modelgram.runtime.decode import (
-    latlong_normals, matrices_from_quaternions, quaternions_from_matrices, rotations_and_scales,
+from modelgram.runtime.scene.quantize import latlong_normals
+from modelgram.runtime.scene.transforms import (
+    matrices_from_quaternions, quaternions_from_matrices, rotations_and_scales,
 )
 from modelgram.runtime.errors import BuildError, LimitError, ModelgramError, UnsupportedOperation
 from modelgram.runtime.scene import (

@@ -14,7 +14,7 @@ import pytest
 
 import modelgram
 from modelgram.runtime import binary, registry
-from modelgram.runtime.decode import MC_SCALE_ROTATION, MC_SCALE_TRANSLATION
+from modelgram.schemas.md4.frames import MC_SCALE_ROTATION, MC_SCALE_TRANSLATION
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ParseError
 from modelgram.schemas.md4 import md4
@@ -621,7 +621,8 @@ def test_end_offset_and_detection():
 from hypothesis import HealthCheck, given, settings                      # noqa: E402
 from hypothesis import strategies as st                                   # noqa: E402
 
-from modelgram.runtime.decode import compress_bones, matrices_from_quaternions  # noqa: E402
+from modelgram.runtime.scene.transforms import matrices_from_quaternions  # noqa: E402
+from modelgram.schemas.md4.frames import compress_bones  # noqa: E402
 
 PROPERTY = settings(deadline=None, max_examples=40, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])

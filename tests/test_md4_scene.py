@@ -10,9 +10,8 @@ import pytest
 
 import modelgram
 from modelgram.runtime import registry
-from modelgram.runtime.decode import (
-    MC_SCALE_ROTATION, MC_SCALE_TRANSLATION, matrices_from_quaternions, quaternions_from_matrices,
-)
+from modelgram.runtime.scene.transforms import matrices_from_quaternions, quaternions_from_matrices
+from modelgram.schemas.md4.frames import MC_SCALE_ROTATION, MC_SCALE_TRANSLATION
 from modelgram.runtime.errors import (
     BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
 )

@@ -12,7 +12,8 @@ from modelgram.runtime import registry
 from modelgram.runtime.catalogue import Severity, all_codes, code
 from modelgram.runtime.document import same_value
 from modelgram.runtime.errors import ModelgramError
-from modelgram.schemas.md5.scene import check_anim_against_mesh, to_scene
+from modelgram.schemas.md5.links import check_anim_against_mesh
+from modelgram.schemas.md5.scene import to_scene
 
 from conftest import corpus_files, require_corpus
 

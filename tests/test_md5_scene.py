@@ -23,10 +23,15 @@ from modelgram.runtime.errors import (
 from modelgram.runtime.scene import (
     Animation, Bone, Material, Mesh, NodeChannel, Scene, Skeleton, Skin, Texture,
 )
+from modelgram.runtime.scene.topology import welded_normals
+from modelgram.runtime.scene.transforms import (
+    homogeneous, matrices_from_quaternions, quaternions_from_matrices,
+)
 from modelgram.schemas.md5 import scene as md5
+from modelgram.schemas.md5.links import check_anim_against_mesh
 from modelgram.schemas.md5.scene import (
     CAMERA_BASIS, STORED, camera_times, frame_components, from_scene, md5_xyz, mesh_positions,
-    model_space, quaternion_w, quaternions_from_matrices, rotations, scene_quaternions, to_scene,
+    model_space, quaternion_w, rotations, scene_quaternions, to_scene,
 )
 
 from conftest import corpus_files, require_corpus
@@ -95,7 +100,7 @@ def test_md5_rotations_are_idjointmat_and_the_conjugate_quaternion():
     # the scene quaternion (column vectors, xyzw) of md5 (x, y, z) is (-x, -y, -z, w)
     sq = scene_quaternions(xyz)
     np.testing.assert_allclose(sq, np.concatenate([-xyz, np.abs(q[:, 3:])], 1), atol=1e-12)
-    np.testing.assert_allclose(md5.matrices_from_quaternions(sq), r, atol=1e-12)
+    np.testing.assert_allclose(matrices_from_quaternions(sq), r, atol=1e-12)
     np.testing.assert_allclose(md5_xyz(sq), xyz, atol=1e-12)
     np.testing.assert_allclose(md5_xyz(-sq), xyz, atol=1e-12)          # written with w >= 0
     np.testing.assert_allclose(quaternions_from_matrices(r), sq, atol=1e-9)
@@ -188,7 +193,7 @@ def test_normals_are_welded_area_weighted_and_tangents_follow_u():
 def test_welding_joins_seam_copies_only():
     positions = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 0], [0, -1, 0.5]], np.float32)
     faces = np.array([[0, 1, 2], [3, 4, 1]])
-    n = md5.welded_normals(positions, faces)
+    n = welded_normals(positions, faces)
     np.testing.assert_array_equal(n[0], n[3])
     assert not np.allclose(n[0], [0, 0, 1])
 
@@ -269,7 +274,7 @@ def test_meshes_agree_with_assimp_in_process(path, impasse):
     nodes = hierarchy_nodes(hierarchy)
     assert sorted(n.name for n in nodes) == sorted(b.name for b in scene.skeletons[0].bones)
     bind = {b.name: b.bind_matrix for b in scene.skeletons[0].bones}
-    clamp_bind = md5._homogeneous(rotations(doc["joints"]["orientation"], "clamp"),
+    clamp_bind = homogeneous(rotations(doc["joints"]["orientation"], "clamp"),
                                   doc["joints"]["position"])
     index = {n: i for i, n in enumerate(doc["joints"]["name"].tolist())}
 
@@ -478,7 +483,7 @@ def test_camera_times_skip_a_frame_per_cut():
 
 def test_the_scene_camera_looks_down_minus_z_with_y_up():
     scene = to_scene(CAMERA.parse(CAMERA_TEXT))
-    r = md5.matrices_from_quaternions(scene.animations[0].channels[0].rotations)
+    r = matrices_from_quaternions(scene.animations[0].channels[0].rotations)
     # frame 0: id's view axis is the identity, looking down world +x with +z up
     np.testing.assert_allclose(r[0] @ [0, 0, -1], [1, 0, 0], atol=1e-12)
     np.testing.assert_allclose(r[0] @ [0, 1, 0], [0, 0, 1], atol=1e-12)
@@ -618,7 +623,7 @@ def test_a_synthetic_skinned_scene_survives_both_files():
 
 
 def check_fits(anim_doc, mesh_doc) -> bool:
-    return md5.check_anim_against_mesh(anim_doc, mesh_doc) == []
+    return check_anim_against_mesh(anim_doc, mesh_doc) == []
 
 
 def test_precision_leaves_small_motions_unanimated():

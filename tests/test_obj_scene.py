@@ -14,6 +14,7 @@ import pytest
 
 import modelgram
 from modelgram.runtime.scene import Material, Mesh, Scene, Texture
+from modelgram.runtime.scene import topology
 from modelgram.schemas.obj import scene as obj_scene
 from tests.conftest import CORPUS, corpus_files
 
@@ -74,7 +75,7 @@ def test_star_and_comb_polygons(k):
     comb = np.concatenate([np.stack([x, np.tile([0, 3.0], k), np.zeros(2 * k)], axis=1),
                            [[k, -1, 0], [0, -1, 0]]])
     for shape in (star, comb, star[::-1], star[:, [2, 0, 1]] + [0.5, 7, -3]):
-        tri = obj_scene.ear_clip(obj_scene._plane_coords(shape[None])[0])
+        tri = topology.ear_clip(topology._plane_coords(shape[None])[0])
         check_triangulation(shape, np.arange(len(shape)), np.array(tri))
 
 

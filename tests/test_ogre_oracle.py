@@ -26,7 +26,7 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError
 from modelgram.schemas.ogre.rules import first, items, records
 from modelgram.runtime.scene import Mesh, Scene
-from modelgram.schemas.ogre.scene import axis_angle_quaternions
+from modelgram.runtime.scene.transforms import quaternions_from_axis_angles
 
 from conftest import CORPUS, corpus_files
 from test_md3_scene import assimp_counts, assimp_info
@@ -209,7 +209,7 @@ def mesh_summary(doc: Document, materials: bool = True) -> dict:
 def _quaternions(angle, axis) -> np.ndarray:
     """Axis-angle as unit quaternions with w >= 0 (the converter renormalises the axis and may
     write the opposite angle and axis)."""
-    q = axis_angle_quaternions(np.nan_to_num(angle), np.nan_to_num(axis))
+    q = quaternions_from_axis_angles(np.nan_to_num(angle), np.nan_to_num(axis))
     q = q / np.linalg.norm(q, axis=1, keepdims=True)
     return np.where(q[:, 3:] < 0, -q, q)
 

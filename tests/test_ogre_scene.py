@@ -9,7 +9,9 @@ import pytest
 
 import modelgram
 from modelgram.runtime import api
-from modelgram.schemas.ogre.scene import axis_angle_quaternions, axis_angles
+from modelgram.runtime.scene.transforms import (
+    axis_angles_from_quaternions, quaternions_from_axis_angles,
+)
 
 from conftest import CORPUS, corpus_files
 
@@ -91,9 +93,9 @@ def test_axis_angle_conversions_invert():
     q = rng.normal(size=(50, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     q[q[:, 3] < 0] *= -1
-    angle, axis = axis_angles(q)
-    np.testing.assert_allclose(axis_angle_quaternions(angle, axis), q, atol=1e-12)
-    assert axis_angle_quaternions([0.0], [[0, 0, 0]]).tolist() == [[0, 0, 0, 1]]
+    angle, axis = axis_angles_from_quaternions(q)
+    np.testing.assert_allclose(quaternions_from_axis_angles(angle, axis), q, atol=1e-12)
+    assert quaternions_from_axis_angles([0.0], [[0, 0, 0]]).tolist() == [[0, 0, 0, 1]]
 
 
 @pytest.mark.parametrize("parts", [("ogre-media", "models", "robot.mesh.xml"),

@@ -14,9 +14,14 @@ Plain dataclasses holding numpy arrays. Conventions, the same for every format:
 * Morph (vertex) animation: a mesh's `morph_targets` hold whole alternative position/normal
   sets (md2/md3 frames, Ogre poses, COLLADA morph targets); a `MorphChannel` plays them.
 * Skinning: `Skin` gives each vertex up to k (joint, weight) pairs into a `Skeleton`;
-  `BoneChannel`s animate joints in their parent's space.
+  `NodeChannel`s with target "bone" animate joints in their parent's space.
 * `metadata` keeps what a format has beyond this model (source format, names, flags), so that
   a writer of the same format can use it.
+
+The tools every format's mapping shares live beside the model, one home each: `transforms`
+(quaternions, 4x4 transforms, joint hierarchies, axes and units), `topology` (triangulation,
+welding, normals, tangents, flip V, strips and fans), `sampling` (keyframes), `quantize`
+(vertex codes both ways), `names` (C strings) and `conditioners` (what writers need).
 """
 
 from __future__ import annotations
@@ -25,6 +30,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
+DEFAULT_MATERIAL = "DefaultMaterial"   # assimp's name for the material of a model without one
 
 
 def _f32(a, cols=None):
@@ -207,6 +214,12 @@ class Scene:
     cameras: list[Camera] = field(default_factory=list)
     lights: list[Light] = field(default_factory=list)
     metadata: dict[str, Any] = field(default_factory=dict)
+
+    def material_of(self, mesh: Mesh) -> Material | None:
+        """The mesh's material, or None when it has none or names one the scene lacks."""
+        if mesh.material is None or not 0 <= mesh.material < len(self.materials):
+            return None
+        return self.materials[mesh.material]
 
     def counts(self) -> dict[str, int]:
         """Counts under the names `assimp info` prints, faces as stored (like `-r`)."""

@@ -1,10 +1,106 @@
-"""Format-independent quantisation: vertices packed into a per-shape box, directions snapped to
-a table of unit vectors (Quake's alias models and their descendants)."""
+"""Vertex quantisation in both directions, format-independent: integer codes to float32
+(dequantize, scale, lookup in a table of directions, latitude/longitude normals) and back
+(packing into a per-shape box, snapping directions to a table, latitude/longitude codes), as
+Quake's alias models and their descendants store vertices.
+
+The decoders are written for speed: one pass per output component with `out=`, so numpy's
+inner loop runs over whole columns and no full-size temporaries are made; `take` rather than
+fancy indexing.
+"""
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 
+
+# -- codes -> float32 -----------------------------------------------------------------------------
+
+PARALLEL_MIN = 1 << 20      # elements; below this a thread hand-off costs more than it saves
+CHUNK = 1 << 18             # indices per take: a 2 MB temporary
+_POOL = None
+
+
+def _in_parallel(work, rows: int, size: int) -> None:
+    """Run work(slice) over row ranges, on every core for large arrays: numpy releases the
+    GIL inside ufuncs and take, so the parts really run at once."""
+    global _POOL
+    workers = os.cpu_count() or 1
+    if size < PARALLEL_MIN or workers == 1 or rows < 2:
+        work(slice(None))
+        return
+    if _POOL is None:
+        _POOL = ThreadPoolExecutor(workers, thread_name_prefix="modelgram-quantize")
+    bounds = np.linspace(0, rows, min(workers, rows) + 1).astype(int)
+    list(_POOL.map(work, [slice(a, b) for a, b in zip(bounds, bounds[1:])]))
+
+
+def dequantize(codes: np.ndarray, scale: np.ndarray, translate: np.ndarray) -> np.ndarray:
+    """codes (frames, n, k) integers -> float32 `codes * scale + translate`, where scale and
+    translate are per frame and component, (frames, k)."""
+    out = np.empty(codes.shape, np.float32)
+    if codes.ndim < 3:          # one frame: (n, k) with (k,) scale
+        codes, scale, translate, view = codes[None], scale[None], translate[None], out[None]
+    else:
+        view = out
+
+    def work(rows):
+        for axis in range(codes.shape[-1]):
+            column = view[rows, ..., axis]
+            np.multiply(codes[rows, ..., axis], scale[rows, axis, None], out=column,
+                        dtype=np.float32)
+            np.add(column, translate[rows, axis, None], out=column)
+
+    _in_parallel(work, len(codes), codes.size)
+    return out
+
+
+def lookup(table: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """table[index] for each index (any shape), indices past the table clamped to its last
+    row (a validator reports them; a decoder must still return something)."""
+    out = np.empty(index.shape + table.shape[1:], table.dtype)
+    flat_index, flat_out = index.reshape(-1), out.reshape((-1,) + table.shape[1:])
+
+    def work(rows):
+        # in chunks: take converts indices to intp, a full-size temporary otherwise
+        start, stop, _ = rows.indices(len(flat_index))
+        for a in range(start, stop, CHUNK):
+            b = min(a + CHUNK, stop)
+            np.take(table, flat_index[a:b], axis=0, out=flat_out[a:b], mode="clip")
+
+    _in_parallel(work, len(flat_index), flat_index.size)
+    return out
+
+
+def normalise_pixels(pixels: np.ndarray, size: int) -> np.ndarray:
+    """Pixel coordinates -> 0..1 texture coordinates (float32)."""
+    return np.divide(pixels, np.float32(size or 1), dtype=np.float32)
+
+
+def scale(values: np.ndarray, factor: float) -> np.ndarray:
+    """Fixed-point integers -> float32 (md3's xyz x 1/64)."""
+    return np.multiply(values, np.float32(factor), dtype=np.float32)
+
+
+_LATLONG: np.ndarray | None = None
+
+
+def latlong_normals(packed: np.ndarray) -> np.ndarray:
+    """md3/MDS packed normals -> unit float32 vectors. The low byte is the zenith, the high
+    byte the azimuth, each in steps of 2*pi/256 (Quake III's tr_surface.c decode)."""
+    global _LATLONG
+    if _LATLONG is None:       # all 65536 codes, once: a decode is then one take
+        step = 2 * np.pi / 256
+        codes = np.arange(65536)
+        azimuth, zenith = (codes >> 8 & 0xFF) * step, (codes & 0xFF) * step
+        _LATLONG = np.stack([np.cos(azimuth) * np.sin(zenith), np.sin(azimuth) * np.sin(zenith),
+                             np.cos(zenith)], axis=-1).astype(np.float32)
+    return lookup(_LATLONG, packed.astype(np.uint16, copy=False))
+
+
+# -- float32 -> codes -----------------------------------------------------------------------------
 
 def pack_in_bounds(points: np.ndarray, levels: int = 255):
     """Pack (..., n, k) points into integer codes 0..levels within each shape's bounding box,
@@ -43,7 +139,7 @@ def latlong_codes(normals: np.ndarray) -> np.ndarray:
     in the low byte, in double precision with C's truncation toward zero (a negative azimuth
     wraps: -90 degrees is 193). x == y == 0 is a pole: 0 when z > 0, else 0x0080.
 
-    The encode scale is 255/360 but the decode step (`runtime.decode.latlong_normals`) is
+    The encode scale is 255/360 but the decode step (`latlong_normals`) is
     360/256, so codes drift on a round trip: for zenith bytes 1..127, encode(decode(c)) has
     the zenith one lower and the azimuth one lower (azimuth 1..128) or one higher (129..255,
     where atan2 is negative and truncation rounds up). The function does not normalise

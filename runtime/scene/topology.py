@@ -1,6 +1,8 @@
-"""Format-independent mesh topology: welding, vertex normals, triangle strips and fans.
+"""Format-independent mesh topology: triangulation, welding, normals, tangents, texture
+coordinates, triangle strips and fans.
 
 Triangles are (m, 3) vertex ids; a triangle's front is where its corners run counter-clockwise.
+Polygons are given as `sizes` (corners per polygon) and their corners in order, flat.
 """
 
 from __future__ import annotations
@@ -8,6 +10,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+
+from modelgram.runtime.scene.transforms import normalised
 
 
 def first_seen_unique(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -20,6 +24,143 @@ def first_seen_unique(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
     return rank[inverse.reshape(-1)], first[order]
+
+
+def unweld(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Give every corner its own vertex: (the vertex each corner read, to index every
+    per-vertex array with; the new faces, numbering the corners in order)."""
+    faces = np.asarray(faces)
+    return faces.reshape(-1), np.arange(faces.size).reshape(faces.shape)
+
+
+def welded_normals(positions: np.ndarray, faces: np.ndarray, weld_by: np.ndarray | None = None
+                   ) -> np.ndarray:
+    """Area-weighted unit normals over the faces of the welded vertices, so that a seam's
+    copies of a vertex get one normal. positions (n, 3) or a stack of shapes (f, n, 3) sharing
+    `faces`; vertices weld when their `weld_by` rows (n, ...) are equal (by default their
+    positions as float32, in every shape of a stack)."""
+    p = np.asarray(positions)
+    if not p.shape[-2]:
+        return np.zeros(p.shape, np.float32)
+    if weld_by is None:
+        weld_by = np.asarray(p, np.float32)
+        weld_by = weld_by if weld_by.ndim == 2 else weld_by.transpose(1, 0, 2)
+    welded, first = first_seen_unique(weld_by)
+    return vertex_normals(p[..., first, :], welded[faces])[..., welded, :]
+
+
+def flat_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(m, 3) float32 unit normals of the triangles (zero for a degenerate one)."""
+    p = np.asarray(positions, np.float64)
+    faces = np.asarray(faces).reshape(-1, 3)
+    a, b, c = (p[faces[:, k]] for k in range(3))
+    return normalised(np.cross(b - a, c - a)).astype(np.float32)
+
+
+def angle_normals(positions: np.ndarray, faces: np.ndarray, max_angle: float) -> np.ndarray:
+    """(m, 3, 3) float32 corner normals: each corner's is the area-weighted sum of the normals
+    of the faces at its vertex that turn less than `max_angle` (radians) from its own face,
+    so edges sharper than that stay creased. Vectorised over (corner, face at its vertex)
+    pairs."""
+    p = np.asarray(positions, np.float64)
+    faces = np.asarray(faces).reshape(-1, 3)
+    a, b, c = (p[faces[:, k]] for k in range(3))
+    weighted = np.cross(b - a, c - a)                  # twice the area long: the weighting
+    unit = normalised(weighted)
+    corner_vertex = faces.reshape(-1)
+    corner_face = np.repeat(np.arange(len(faces)), 3)
+    # every (corner, face sharing its vertex) pair, through the corners sorted by vertex
+    order = np.argsort(corner_vertex, kind="stable")
+    counts = np.bincount(corner_vertex, minlength=len(p))
+    starts = np.cumsum(counts) - counts
+    per_corner = counts[corner_vertex]
+    corner = np.repeat(np.arange(len(corner_vertex)), per_corner)
+    within = np.arange(len(corner)) - np.repeat(np.cumsum(per_corner) - per_corner, per_corner)
+    other = corner_face[order[starts[corner_vertex[corner]] + within]]
+    cosine = np.einsum("ij,ij->i", unit[corner_face[corner]], unit[other])
+    keep = cosine >= np.cos(max_angle) - 1e-12
+    sums = np.zeros((len(corner_vertex), 3))
+    np.add.at(sums, corner[keep], weighted[other[keep]])
+    return normalised(sums).reshape(-1, 3, 3).astype(np.float32)
+
+
+def smoothing_group_normals(positions: np.ndarray, faces: np.ndarray, groups: np.ndarray
+                            ) -> np.ndarray:
+    """(m, 3, 3) float32 corner normals by smoothing group: a corner's normal is area-weighted
+    over the faces at its vertex in the same group; a face in group 0 (none) is flat."""
+    faces = np.asarray(faces).reshape(-1, 3)
+    groups = np.asarray(groups, np.int64)
+    corner_vertex, _ = unweld(faces)
+    face = np.repeat(np.arange(len(faces)), 3)
+    key = np.stack([corner_vertex, np.where(groups[face] > 0, groups[face], -1 - face)], axis=1)
+    shared, first = first_seen_unique(key)
+    points = np.asarray(positions)[corner_vertex[first]]
+    return vertex_normals(points, shared.reshape(-1, 3))[shared].reshape(-1, 3, 3)
+
+
+def flip_v(uv: np.ndarray) -> np.ndarray:
+    """Texture coordinates with v turned upside down (v -> 1 - v, in the array's own dtype):
+    between a bottom-left origin (the scene's) and a top-left one (t growing downward)."""
+    out = np.array(uv)
+    out[:, 1] = 1 - out[:, 1]
+    return out
+
+
+def _corner_sums(n: int, faces: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """(n, 3): per vertex, the sum of its faces' (m, 3) values."""
+    out = np.zeros((n, 3))
+    for corner in range(3):
+        for k in range(3):
+            out[:, k] += np.bincount(faces[:, corner], values[:, k], minlength=n)
+    return out
+
+
+def tangents(positions: np.ndarray, uv: np.ndarray, faces: np.ndarray,
+             normals: np.ndarray) -> np.ndarray:
+    """(n, 4) unit tangents (the direction of growing u) with the bitangent's handedness in w,
+    as MikkTSpace defines them.
+
+    Per triangle, dp/du and dp/dv from its UV derivatives (Lengyel's formulas), weighted by its
+    texture-space area (the determinant's magnitude); summed per vertex (not welded: UV seams
+    keep their own), made orthogonal to the vertex normal (Gram-Schmidt). w = +1 when
+    (normal x tangent) points along dp/dv, else -1. A vertex without usable UVs gets a tangent
+    perpendicular to its normal and w = +1."""
+    p = np.asarray(positions, np.float64)
+    t = np.asarray(uv, np.float64)[:, :2]
+    n = np.asarray(normals, np.float64)
+    count = len(p)
+    if not len(faces):
+        return _fallback_tangents(n)
+    e1, e2 = p[faces[:, 1]] - p[faces[:, 0]], p[faces[:, 2]] - p[faces[:, 0]]
+    d1, d2 = t[faces[:, 1]] - t[faces[:, 0]], t[faces[:, 2]] - t[faces[:, 0]]
+    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
+    sign = np.sign(det)[:, None]                   # |det| weighting: (... / det) * |det|
+    du = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * sign
+    dv = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * sign
+    tan, bit = _corner_sums(count, faces, du), _corner_sums(count, faces, dv)
+    tan -= n * np.einsum("ij,ij->i", n, tan)[:, None]
+    length = np.linalg.norm(tan, axis=1, keepdims=True)
+    ok = length[:, 0] > 1e-12
+    out = _fallback_tangents(n)
+    out[ok, :3] = tan[ok] / length[ok]
+    hand = np.einsum("ij,ij->i", np.cross(n, out[:, :3]), bit)
+    out[:, 3] = np.where(hand < 0, -1.0, 1.0)
+    return out.astype(np.float32)
+
+
+def _fallback_tangents(n: np.ndarray) -> np.ndarray:
+    """Unit vectors perpendicular to each normal (x axis for a zero normal), w = 1."""
+    axis = np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    t = axis - n * np.einsum("ij,ij->i", n, axis)[:, None]
+    length = np.linalg.norm(t, axis=1, keepdims=True)
+    t = np.divide(t, length, out=np.tile([1.0, 0.0, 0.0], (len(n), 1)), where=length > 1e-12)
+    return np.concatenate([t, np.ones((len(n), 1))], axis=1)
+
+
+def bitangents(normals: np.ndarray, tangents: np.ndarray) -> np.ndarray:
+    """(n, 3) float32 bitangents of (n, 4) tangents: w * (normal x tangent)."""
+    t = np.asarray(tangents, np.float64)
+    return (t[:, 3:] * np.cross(np.asarray(normals, np.float64), t[:, :3])).astype(np.float32)
 
 
 def vertex_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -41,6 +182,126 @@ def _vertex_normals(positions, faces):
     length = np.linalg.norm(sums, axis=-1, keepdims=True)
     unit = np.divide(sums, length, out=np.zeros_like(sums), where=length > 0)
     return unit.reshape(p.shape).astype(np.float32)
+
+
+def fan_triangles(sizes: np.ndarray) -> np.ndarray:
+    """(t, 3) corner numbers of every polygon fanned from its first corner: polygon i with k
+    corners gives (0, j, j + 1), j = 1 .. k - 2, offset by its first corner; polygons of fewer
+    than 3 corners give none."""
+    sizes = np.asarray(sizes, np.int64)
+    fans = np.maximum(sizes - 2, 0)
+    first = np.repeat(np.cumsum(sizes) - sizes, fans)
+    step = np.arange(int(fans.sum())) - np.repeat(np.cumsum(fans) - fans, fans)
+    return np.stack([first, first + step + 1, first + step + 2], -1)
+
+
+def _plane_coords(points: np.ndarray) -> np.ndarray:
+    """(m, k, 2) coordinates of (m, k, 3) polygons in their own plane (Newell's normal, the
+    dominant axis dropped, the winding kept counter-clockwise about the normal)."""
+    nxt = np.roll(points, -1, axis=1)
+    normal = np.stack([
+        ((points[..., 1] - nxt[..., 1]) * (points[..., 2] + nxt[..., 2])).sum(1),
+        ((points[..., 2] - nxt[..., 2]) * (points[..., 0] + nxt[..., 0])).sum(1),
+        ((points[..., 0] - nxt[..., 0]) * (points[..., 1] + nxt[..., 1])).sum(1)], axis=1)
+    axis = np.argmax(np.abs(normal), axis=1)
+    keep = np.array([[1, 2], [2, 0], [0, 1]])[axis]
+    uv = np.take_along_axis(points, keep[:, None, :].repeat(points.shape[1], 1), axis=2)
+    flip = np.take_along_axis(normal, axis[:, None], 1)[:, 0] < 0
+    uv[flip] = uv[flip][..., ::-1]
+    return uv
+
+
+def _convex(uv: np.ndarray) -> np.ndarray:
+    a = uv
+    b = np.roll(uv, -1, axis=1)
+    c = np.roll(uv, -2, axis=1)
+    cross = (b[..., 0] - a[..., 0]) * (c[..., 1] - b[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - b[..., 0])
+    return (cross >= -1e-12 * np.abs(cross).max(axis=1, keepdims=True).clip(1e-300)).all(axis=1)
+
+
+def ear_clip(uv: np.ndarray) -> list[tuple[int, int, int]]:
+    """Triangles of one polygon (k, 2) by ear clipping, in the polygon's own winding. A corner
+    is an ear when it turns the polygon's way and no other corner lies in or on its triangle
+    (corners at the same place as the ear's, as a slit's two sides have, do not block it).
+    Should no ear exist (a self-intersecting polygon), the most convex corner is clipped."""
+    k = len(uv)
+    area = 0.5 * float(np.sum(uv[:, 0] * np.roll(uv[:, 1], -1) - np.roll(uv[:, 0], -1) * uv[:, 1]))
+    order = list(range(k)) if area >= 0 else list(range(k))[::-1]
+    span = float(np.ptp(uv, axis=0).max()) if k else 0.0
+    eps = 1e-12 * span * span
+    pts = [tuple(map(float, p)) for p in uv]
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    tris = []
+    while len(order) > 3:
+        n = len(order)
+        best, best_turn, clipped = 0, -np.inf, False
+        for j in range(n):
+            i0, i1, i2 = order[j - 1], order[j], order[(j + 1) % n]
+            a, b, c = pts[i0], pts[i1], pts[i2]
+            turn = cross(a, b, c)
+            if turn > best_turn:
+                best, best_turn = j, turn
+            if turn <= eps:
+                continue                              # reflex or flat corner
+            blocked = False
+            for m in order:
+                p = pts[m]
+                if m in (i0, i1, i2) or p == a or p == b or p == c:
+                    continue
+                if cross(a, b, p) >= -eps and cross(b, c, p) >= -eps and cross(c, a, p) >= -eps:
+                    blocked = True
+                    break
+            if not blocked:
+                tris.append((i0, i1, i2))
+                order.pop(j)
+                clipped = True
+                break
+        if not clipped:
+            tris.append((order[best - 1], order[best], order[(best + 1) % n]))
+            order.pop(best)
+    tris.append(tuple(order))
+    if area < 0:                                      # back to the polygon's own winding
+        tris = [(a, c, b) for a, b, c in tris]
+    return tris
+
+
+def triangulate(sizes: np.ndarray, corners: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles (t, 3) as corner numbers, and the polygon each came from. `points` are the
+    corners' positions (c, 3); a polygon with NaN corners (which validation reports) is fanned."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        return _triangulate(sizes, corners, points)
+
+
+def _triangulate(sizes, corners, points):
+    offsets = np.concatenate(([0], np.cumsum(sizes)))[:-1]
+    tris, owner = [], []
+    for k in np.unique(sizes[sizes >= 3]).tolist():
+        polys = np.flatnonzero(sizes == k)
+        first = offsets[polys]
+        if k == 3:
+            tris.append(first[:, None] + np.arange(3))
+            owner.append(polys)
+            continue
+        corner_ids = first[:, None] + np.arange(k)
+        uv = _plane_coords(points[corner_ids])
+        convex = _convex(uv)
+        fan = np.stack([np.zeros(k - 2, np.int64), np.arange(1, k - 1), np.arange(2, k)], axis=1)
+        cp = np.flatnonzero(convex)
+        tris.append(corner_ids[cp][:, fan].reshape(-1, 3))
+        owner.append(np.repeat(polys[cp], k - 2))
+        for p in np.flatnonzero(~convex).tolist():
+            local = np.array(ear_clip(uv[p]), np.int64).reshape(-1, 3)
+            tris.append(corner_ids[p][local])
+            owner.append(np.full(len(local), polys[p]))
+    if not tris:
+        return np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
+    t, o = np.concatenate(tris), np.concatenate(owner)
+    order = np.argsort(o, kind="stable")                # keep the file's polygon order
+    return t[order], o[order]
+
 
 
 class TriangleRun(NamedTuple):

@@ -9,7 +9,7 @@ import numpy as np
 from construct import Bytes, Const, Float32l, Int8ub, Int16sl, Int32sl, Struct, this
 
 from modelgram.runtime.binary import BinaryGrammar, Block, Expect, RunList
-from modelgram.runtime.decode import dequantize, lookup, normalise_pixels
+from modelgram.runtime.scene.quantize import dequantize, lookup, normalise_pixels
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import (
     W, Finite, IndexRange, Limit, Positive, RunListWalk, Terminated,

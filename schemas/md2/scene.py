@@ -23,20 +23,22 @@ from modelgram.runtime import registry
 from modelgram.runtime.binary import dtype_of, encode_runs
 from modelgram.runtime.catalogue import Severity
 from modelgram.runtime.document import Document
-from modelgram.runtime.errors import (
-    BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
-)
+from modelgram.runtime.errors import BuildError, LimitError, ModelgramError, ParseError
 from modelgram.runtime.scene import (
-    Animation, Material, Mesh, MorphChannel, MorphTarget, Node, Scene, Texture,
+    DEFAULT_MATERIAL, Animation, Material, Mesh, MorphChannel, MorphTarget, Node, Scene, Texture,
 )
+from modelgram.runtime.scene.conditioners import TRIANGLES, refuse_unmet
+from modelgram.runtime.scene.names import c_string
 from modelgram.runtime.scene.quantize import nearest_direction, pack_in_bounds
-from modelgram.runtime.scene.topology import first_seen_unique, strips_and_fans, vertex_normals
+from modelgram.runtime.scene.topology import (
+    first_seen_unique, flip_v, strips_and_fans, vertex_normals,
+)
 from modelgram.runtime.validate import run_rules
 from modelgram.schemas.md2 import md2
 
 FRAME_RATE = 10.0               # Quake II's server runs at 10 Hz and steps one frame a tick
 DEFAULT_SKIN_SIZE = (256, 256)  # when neither the caller nor the scene gives one
-DEFAULT_MATERIAL = "DefaultMaterial"   # assimp's name for a model without skins
+NEEDS = {"md2": (TRIANGLES,)}
 
 
 # -- md2 -> scene --------------------------------------------------------------------------------
@@ -60,10 +62,10 @@ def to_scene(doc: Document) -> Scene:
     normals = doc.view("normals")[:, xyz]
     # A zero skin size divides by 1, as assimp does.
     width, height = (np.float32(doc[k] or 1) for k in ("skinwidth", "skinheight"))
-    uv = np.stack([doc["st"]["s"][st] / width, 1 - doc["st"]["t"][st] / height], axis=1)
+    uv = flip_v(np.stack([doc["st"]["s"][st] / width, doc["st"]["t"][st] / height], axis=1))
 
-    frame_names = [_c_string(n) for n in doc["frames"]["name"].tolist()]
-    skin_names = [_c_string(n) for n in doc["skins"].tolist()]
+    frame_names = [c_string(n) for n in doc["frames"]["name"].tolist()]
+    skin_names = [c_string(n) for n in doc["skins"].tolist()]
     name = Path(doc.meta["source"]).stem if "source" in doc.meta else "md2"
     mesh = Mesh(name, positions[0], faces, normals=normals[0], texcoords=[uv], material=0,
                 morph_targets=[MorphTarget(n, p, v) for n, p, v in
@@ -88,10 +90,6 @@ def _check_mappable(doc: Document) -> None:
             t, c = bad[0]
             raise ParseError(f"triangle {t} corner {c}: {field} is {tris[field][t, c]}, "
                              f"not below {bound}", path=f"/tris/{t}/{field}/{c}")
-
-
-def _c_string(raw: bytes) -> str:
-    return raw.split(b"\0", 1)[0].decode("latin-1")
 
 
 def _animations(frame_names: list[str]) -> list[Animation]:
@@ -163,12 +161,8 @@ def from_scene(scene: Scene, mesh: int = 0, skin_size: tuple[int, int] | None = 
 def _triangle_mesh(scene: Scene, index: int) -> Mesh:
     if not 0 <= index < len(scene.meshes):
         raise ModelgramError(f"the scene has {len(scene.meshes)} meshes, no mesh {index}")
+    refuse_unmet(scene, NEEDS["md2"], "md2", [index])
     m = scene.meshes[index]
-    if m.primitive != "triangles" or m.face_sizes is not None or m.faces.ndim != 2 \
-            or m.faces.shape[1] != 3:
-        raise UnsupportedOperation(f"md2 holds triangles only; mesh {index} ({m.name!r}) has "
-                                   f"{m.primitive}: triangulate it first",
-                                   path=f"/meshes/{index}/faces")
     if not m.num_faces:
         raise BuildError(f"mesh {index} ({m.name!r}) has no triangles; md2 needs at least one",
                          path=f"/meshes/{index}/faces")
@@ -223,8 +217,8 @@ def _st_pixels(m: Mesh, width: int, height: int) -> np.ndarray:
     """(n, 2) pixel st: rounded to the nearest pixel like qdata's Q_rint, t grown downward."""
     if not m.texcoords:
         return np.zeros((m.num_vertices, 2), np.int64)
-    uv = m.texcoords[0][:, :2].astype(np.float64)
-    pixels = np.floor(np.stack([uv[:, 0] * width, (1 - uv[:, 1]) * height], axis=1) + 0.5)
+    st = flip_v(m.texcoords[0][:, :2].astype(np.float64))
+    pixels = np.floor(st * (width, height) + 0.5)
     if not np.all(np.isfinite(pixels)) or np.any(np.abs(pixels) > np.iinfo(np.int16).max):
         raise BuildError("texcoords[0] must be finite and within the int16 range of md2's pixel "
                          f"st (skin {width} x {height})", path="/texcoords/0")
@@ -232,8 +226,7 @@ def _st_pixels(m: Mesh, width: int, height: int) -> np.ndarray:
 
 
 def _skins(scene: Scene, m: Mesh) -> np.ndarray:
-    material = scene.materials[m.material] if m.material is not None \
-        and 0 <= m.material < len(scene.materials) else None
+    material = scene.material_of(m)
     names = [t.path.encode("latin-1", "replace") for t in (material.textures if material else ())
              if t.semantic == "diffuse"]
     for n in names:

@@ -10,7 +10,7 @@ Facts and decisions: spec_notes/md3.md.
 from construct import Bytes, Const, Float32l, Int16sl, Int16ul, Int32sl, Struct
 
 from modelgram.runtime.binary import BinaryGrammar, Block, Chain, Expect, Section
-from modelgram.runtime.decode import latlong_normals, scale
+from modelgram.runtime.scene.quantize import latlong_normals, scale
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import Equals, Finite, IndexRange, Limit, Positive, Terminated
 

@@ -39,18 +39,20 @@ import numpy as np
 from modelgram.runtime import registry
 from modelgram.runtime.binary import dtype_of
 from modelgram.runtime.catalogue import Severity
-from modelgram.runtime.decode import (
-    latlong_normals, matrices_from_quaternions, quaternions_from_matrices, rotations_and_scales,
-)
 from modelgram.runtime.document import Document
-from modelgram.runtime.errors import (
-    BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
-)
+from modelgram.runtime.errors import BuildError, LimitError, ModelgramError, ParseError
 from modelgram.runtime.scene import (
     Animation, Material, Mesh, MorphChannel, MorphTarget, Node, NodeChannel, Scene, Texture,
 )
-from modelgram.runtime.scene.quantize import latlong_codes
-from modelgram.runtime.scene.topology import first_seen_unique, vertex_normals
+from modelgram.runtime.scene.conditioners import TRIANGLES, refuse_unmet
+from modelgram.runtime.scene.names import c_string
+from modelgram.runtime.scene.quantize import latlong_codes, latlong_normals
+from modelgram.runtime.scene.sampling import step_indices
+from modelgram.runtime.scene.topology import flip_v, welded_normals
+from modelgram.runtime.scene.transforms import (
+    decompose_transforms, homogeneous, matrices_from_quaternions, normalised,
+    rotations_and_scales,
+)
 from modelgram.runtime.validate import run_rules
 from modelgram.schemas.md3 import md3
 
@@ -60,6 +62,7 @@ FRAME_RATE = 15.0
 SCENE_TO_MD3 = [0, 2, 1]   # scene face (c0, c2, c1) <-> md3 triangle (c0, c1, c2); self-inverse
 XYZ_RANGE = (np.iinfo(np.int16).min, np.iinfo(np.int16).max)
 MAX_QPATH = 64
+NEEDS = {"md3": (TRIANGLES,)}
 
 
 # -- md3 -> scene --------------------------------------------------------------------------------
@@ -86,9 +89,9 @@ def to_scene(doc: Document) -> Scene:
     for i, surface in enumerate(doc["surfaces"]):
         positions, normals = doc.view("positions", i), doc.view("normals", i)
         st = surface["st"]["st"]
-        uv = np.stack([st[:, 0], np.float32(1) - st[:, 1]], axis=1)     # as assimp: 1.0f - v
-        name = _c_string(surface["name"])
-        shaders = [_c_string(n) for n in surface["shaders"]["name"].tolist()]
+        uv = flip_v(st)                                                 # as assimp: 1.0f - v
+        name = c_string(surface["name"])
+        shaders = [c_string(n) for n in surface["shaders"]["name"].tolist()]
         codes = np.ascontiguousarray(surface["xyznormals"]["normal"].T)       # (n, frames)
         materials.append(Material(shaders[0] if shaders else name,
                                   textures=[Texture(path) for path in shaders],
@@ -100,7 +103,7 @@ def to_scene(doc: Document) -> Scene:
                                           zip(frame_names, positions, normals)],
                            metadata={"flags": int(surface.get("flags", 0))}))
 
-    model = _c_string(doc.data.get("name", b""))
+    model = c_string(doc.data.get("name", b""))
     node_name = model or (Path(doc.meta["source"]).stem if "source" in doc.meta else "md3")
     nodes = [Node(node_name, meshes=list(range(len(meshes))))]
     tags = doc["tags"]
@@ -112,8 +115,7 @@ def to_scene(doc: Document) -> Scene:
     if num_frames > 1:
         times = np.arange(num_frames) / FRAME_RATE
         channels = [MorphChannel(i, times, np.arange(num_frames)) for i in range(len(meshes))]
-        rotations, scales = rotations_and_scales(transforms[..., :3, :3])
-        quaternions = quaternions_from_matrices(rotations)
+        _, quaternions, scales = decompose_transforms(transforms)
         for t in range(tags.shape[1]):
             unit = np.allclose(scales[:, t], 1, rtol=0, atol=1e-6)
             channels.append(NodeChannel("node", 1 + t, times, translations=transforms[:, t, :3, 3],
@@ -158,15 +160,7 @@ def _check_mappable(doc: Document) -> int:
 
 def _tag_transforms(tags: np.ndarray) -> np.ndarray:
     """(frames, tags) md3 tags -> (frames, tags, 4, 4) float64 transforms: axis[k] is column k."""
-    out = np.zeros(tags.shape + (4, 4))
-    out[..., :3, :3] = np.swapaxes(tags["axis"], -1, -2)
-    out[..., :3, 3] = tags["origin"]
-    out[..., 3, 3] = 1
-    return out
-
-
-def _c_string(raw: bytes) -> str:
-    return bytes(raw).split(b"\0", 1)[0].decode("latin-1")
+    return homogeneous(np.swapaxes(tags["axis"], -1, -2), tags["origin"])
 
 
 # -- scene -> md3 --------------------------------------------------------------------------------
@@ -200,7 +194,8 @@ def from_scene(scene: Scene, profile: str = "default") -> Document:
     spec = registry.get("md3")
     if profile not in spec.profiles:
         raise ModelgramError(f"md3 has no profile {profile!r} (it has {', '.join(spec.profiles)})")
-    meshes = [_triangle_mesh(scene, i) for i in range(len(scene.meshes))]
+    refuse_unmet(scene, NEEDS["md3"], "md3")
+    meshes = [_checked_faces(scene, i) for i in range(len(scene.meshes))]
     shapes = [_frames(m, i) for i, m in enumerate(meshes)]
     counts = sorted({len(positions) for positions, _ in shapes})
     if len(counts) > 1:
@@ -237,13 +232,8 @@ def from_scene(scene: Scene, profile: str = "default") -> Document:
     return doc
 
 
-def _triangle_mesh(scene: Scene, index: int) -> Mesh:
+def _checked_faces(scene: Scene, index: int) -> Mesh:
     m = scene.meshes[index]
-    if m.primitive != "triangles" or m.face_sizes is not None or m.faces.ndim != 2 \
-            or m.faces.shape[1] != 3:
-        raise UnsupportedOperation(f"md3 holds triangles only; mesh {index} ({m.name!r}) has "
-                                   f"{m.primitive}: triangulate it first",
-                                   path=f"/meshes/{index}/faces")
     if m.faces.size and (m.faces.min() < 0 or m.faces.max() >= m.num_vertices):
         raise BuildError(f"mesh {index} faces index vertices outside 0..{m.num_vertices - 1}",
                          path=f"/meshes/{index}/faces")
@@ -283,9 +273,7 @@ def _surface(scene: Scene, m: Mesh, index: int, positions: np.ndarray, normals: 
     triangles["indexes"] = m.faces[:, SCENE_TO_MD3]
     st = np.zeros(m.num_vertices, dtype_of(md3.md3St_t))
     if m.texcoords:
-        uv = m.texcoords[0][:, :2].astype(np.float32)
-        st["st"][:, 0] = uv[:, 0]
-        st["st"][:, 1] = np.float32(1) - uv[:, 1]
+        st["st"] = flip_v(m.texcoords[0][:, :2].astype(np.float32))
     names = _shader_names(scene, m, index)
     shaders = np.zeros(len(names), dtype_of(md3.md3Shader_t))
     shaders["name"] = names
@@ -337,18 +325,16 @@ def _unit_normals(positions: np.ndarray, normals: list, faces: np.ndarray) -> np
     out = np.zeros(positions.shape, np.float64)
     missing = [f for f, n in enumerate(normals) if n is None]
     if missing and positions.shape[1]:
-        welded, first = first_seen_unique(positions.transpose(1, 0, 2))
-        out[missing] = vertex_normals(positions[missing][:, first], welded[faces])[:, welded]
+        out[missing] = welded_normals(positions[missing], faces,
+                                      weld_by=positions.transpose(1, 0, 2))
     for f, n in enumerate(normals):
         if n is not None:
             out[f] = n
-    length = np.linalg.norm(out, axis=-1, keepdims=True)
-    return np.divide(out, length, out=np.zeros_like(out), where=length > 0)
+    return normalised(out)
 
 
 def _shader_names(scene: Scene, m: Mesh, index: int) -> list[bytes]:
-    material = scene.materials[m.material] if m.material is not None \
-        and 0 <= m.material < len(scene.materials) else None
+    material = scene.material_of(m)
     if material is None:
         return []
     names = [t.path for t in material.textures if t.semantic == "diffuse"]
@@ -465,5 +451,4 @@ def _key_of_frame(times: np.ndarray, num_frames: int, rate: float) -> np.ndarray
     """Key f for frame f when there is a key per frame; else the last key at or before f / rate."""
     if len(times) == num_frames:
         return np.arange(num_frames)
-    at = np.searchsorted(times, np.arange(num_frames) / rate + 1e-9, side="right") - 1
-    return np.clip(at, 0, len(times) - 1)
+    return step_indices(times, np.arange(num_frames) / rate)

@@ -9,7 +9,7 @@ Facts and decisions: spec_notes/md4.md.
 from construct import Bytes, Const, Float32l, Int16ul, Int32sl, Struct, this
 
 from modelgram.runtime.binary import BinaryGrammar, Block, Chain, Expect
-from modelgram.runtime.decode import uncompress_bones
+from modelgram.schemas.md4.frames import uncompress_bones
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import Finite, IndexRange, Limit, Positive, Terminated, WeightSum
 from modelgram.schemas.md4 import md4

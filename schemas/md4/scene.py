@@ -27,25 +27,30 @@ import numpy as np
 from modelgram.runtime import registry
 from modelgram.runtime.binary import complete, dtype_of
 from modelgram.runtime.catalogue import Severity
-from modelgram.runtime.decode import (
-    MC_SCALE_ROTATION, MC_SCALE_TRANSLATION, matrices_from_quaternions, quaternions_from_matrices,
-    rotations_and_scales,
-)
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import (
     BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
 )
 from modelgram.runtime.scene import (
-    Animation, Bone, Material, Mesh, Node, NodeChannel, Scene, Skeleton, Skin, Texture,
+    DEFAULT_MATERIAL, Animation, Bone, Material, Mesh, Node, NodeChannel, Scene, Skeleton, Skin,
+    Texture,
 )
-from modelgram.runtime.scene.topology import vertex_normals
+from modelgram.runtime.scene.conditioners import ONE_SKELETON, TRIANGLES, refuse_unmet
+from modelgram.runtime.scene.names import c_string
+from modelgram.runtime.scene.sampling import sample_linear, sample_rotations
+from modelgram.runtime.scene.topology import flip_v, vertex_normals
+from modelgram.runtime.scene.transforms import (
+    compose_transforms, decompose_transforms, global_transforms, homogeneous, local_transforms,
+    normalised,
+)
 from modelgram.runtime.validate import run_rules
 from modelgram.schemas.md4 import md4 as md4_schema
 from modelgram.schemas.md4 import mdr as mdr_schema
+from modelgram.schemas.md4.frames import compress_bones
 
 FRAME_RATE = 20.0
-DEFAULT_MATERIAL = "DefaultMaterial"
 MAGIC = {"md4": b"IDP4", "mdr": b"RDM5"}
+NEEDS = {"md4": (TRIANGLES, ONE_SKELETON), "mdr": (TRIANGLES, ONE_SKELETON)}
 # Per-vertex attributes that keep what a scene cannot say, so that a file read and written back
 # keeps its per-weight offsets (each weight has its own point, not one bind position) and its
 # normals as stored (in bone space).
@@ -74,13 +79,13 @@ def to_scene(doc: Document, frame_rate: float = FRAME_RATE) -> Scene:
     stored = np.asarray(doc.view("bone_matrices"), np.float32)           # (F, B, 3, 4)
     matrices = stored.astype(np.float64)
     num_frames, num_bones = matrices.shape[:2]
-    stored_name = _c_string(doc["name"])
+    stored_name = c_string(doc["name"])
     name = stored_name or fmt
     bone_names = doc.view("bone_names") if fmt == "md4" else [f"bone_{b}" for b in range(num_bones)]
-    bind = _homogeneous(matrices[0])
+    bind = homogeneous(matrices[0][..., :3], matrices[0][..., 3])
     skeleton = Skeleton(name, [Bone(n, -1, bind[b]) for b, n in enumerate(bone_names)])
 
-    rotations, scales = _decompose(matrices[..., :3])
+    _, rotations, scales = decompose_transforms(matrices)
     times = np.arange(num_frames) / frame_rate
     unit = np.all(np.abs(scales - 1) <= 1e-5, axis=(0, 2))                 # per bone
     channels = [NodeChannel("bone", b, times, matrices[:, b, :, 3].copy(), rotations[:, b],
@@ -91,7 +96,7 @@ def to_scene(doc: Document, frame_rate: float = FRAME_RATE) -> Scene:
     for l, lod in enumerate(doc["lods"]):
         first = len(meshes)
         for s, surf in enumerate(lod["surfaces"]):
-            shader = _c_string(surf["shader"])
+            shader = c_string(surf["shader"])
             if shader not in shader_index:
                 shader_index[shader] = len(materials)
                 materials.append(Material(shader or DEFAULT_MATERIAL,
@@ -106,7 +111,7 @@ def to_scene(doc: Document, frame_rate: float = FRAME_RATE) -> Scene:
         nodes.append(Node(name, metadata={"lod": 0}))
     for tag in doc["tags"] if fmt == "mdr" else ():
         b = int(tag["bone_index"])
-        nodes.append(Node(_c_string(tag["name"]), parent=0, transform=bind[b].copy(),
+        nodes.append(Node(c_string(tag["name"]), parent=0, transform=bind[b].copy(),
                           metadata={"tag": True, "bone": b}))
 
     frames = doc["comp_frames"] if fmt == "mdr" and len(doc["comp_frames"]) else doc["frames"]
@@ -161,17 +166,17 @@ def _surface_mesh(surf: dict, bind: np.ndarray) -> Mesh:
     points = np.einsum("nkij,nkj->nki", m[..., :3], offsets) + m[..., 3]
     positions = np.einsum("nk,nki->ni", weights, points)
     blend = np.einsum("nk,nkij->nij", weights, m[..., :3])
-    normals = _unit(np.einsum("nij,nj->ni", blend, verts["normal"].astype(np.float64)))
+    normals = normalised(np.einsum("nij,nj->ni", blend, verts["normal"].astype(np.float64)))
     st = verts["tex_coords"].astype(np.float32)
-    uv = np.stack([st[:, 0], 1 - st[:, 1]], axis=1)
+    uv = flip_v(st)
     faces = surf["triangles"]["indexes"][:, ::-1]                        # clockwise -> ccw
     flat_offsets = offsets.reshape(len(counts), 3 * joints.shape[1]).astype(np.float32)
-    return Mesh(_c_string(surf["name"]), positions, faces, normals=normals, texcoords=[uv],
+    return Mesh(c_string(surf["name"]), positions, faces, normals=normals, texcoords=[uv],
                 skin=Skin(joints, weights.astype(np.float32)),
                 attributes={OFFSETS_ATTRIBUTE: flat_offsets,
                             NORMALS_ATTRIBUTE: verts["normal"].astype(np.float32),
                             TEXCOORDS_ATTRIBUTE: st.copy()},
-                metadata={"shader": _c_string(surf["shader"]), "ident": bytes(surf["ident"]),
+                metadata={"shader": c_string(surf["shader"]), "ident": bytes(surf["ident"]),
                           "bone_references": surf["bone_references"].astype(np.int32)})
 
 
@@ -189,30 +194,6 @@ def _padded(counts, bone_index, bone_weight, offset):
     weights[owner, slot] = bone_weight
     offsets[owner, slot] = offset
     return joints, weights, offsets
-
-
-def _decompose(linear: np.ndarray):
-    """(..., 3, 3) -> rotations (..., 4) xyzw and per-axis scales (..., 3), with
-    linear = R @ diag(scale) (a mirror is one negative scale); shear is not representable."""
-    rotation, scales = rotations_and_scales(linear)
-    return quaternions_from_matrices(rotation), scales
-
-
-def _homogeneous(m34: np.ndarray) -> np.ndarray:
-    out = np.zeros(m34.shape[:-2] + (4, 4))
-    out[..., :3, :] = m34
-    out[..., 3, 3] = 1
-    return out
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    length = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
-
-
-def _c_string(raw) -> str:
-    raw = bytes(raw)
-    return raw.split(b"\0", 1)[0].decode("latin-1")
 
 
 # -- scene -> md4 / MDR ------------------------------------------------------------------------
@@ -239,6 +220,7 @@ def from_scene(scene: Scene, format: str = "md4", compressed: bool = False,
     if compressed and format != "mdr":
         raise UnsupportedOperation("only MDR has compressed frames")
     lods = _lods(scene, all_lods)
+    refuse_unmet(scene, NEEDS[format], format, [i for _, group in lods for i, _ in group])
     skeleton, sk = _skeleton(scene, [m for _, group in lods for _, m in group])
     bind = np.stack([np.asarray(b.bind_matrix, np.float64) for b in skeleton.bones])   # (B, 4, 4)
     frames = _frames(scene, skeleton, sk, bind)                                        # (F, B, 4, 4)
@@ -284,7 +266,7 @@ def from_scene(scene: Scene, format: str = "md4", compressed: bool = False,
     else:
         records["bounds"], records["local_origin"], records["radius"] = _bounds(frames, skinned)
     if compressed:
-        records["bones"]["comp"] = _compress(m34)
+        records["bones"]["comp"] = compress_bones(m34)
         data["comp_frames"] = records
     else:
         records["bones"]["matrix"] = m34
@@ -330,9 +312,6 @@ def _skeleton(scene: Scene, meshes: list[Mesh]) -> tuple[Skeleton, int]:
     """The skeleton the meshes' skins use; one identity bone "root" (index -1) when no mesh
     has a skin. Meshes without a skin ride on bone 0."""
     used = {m.skin.skeleton for m in meshes if m.skin is not None}
-    if len(used) > 1:
-        raise UnsupportedOperation(f"md4 and MDR have one skeleton; the meshes use skeletons "
-                                   f"{sorted(used)}")
     if not used:
         name = scene.metadata.get("name")
         return Skeleton(name if isinstance(name, str) else "", [Bone("root", -1, np.eye(4))]), -1
@@ -358,68 +337,19 @@ def _frames(scene: Scene, skeleton: Skeleton, sk: int, bind: np.ndarray) -> np.n
         return bind[None].copy()
     times = np.unique(np.concatenate([np.asarray(c.times, np.float64) for c in channels.values()]))
     parents = [b.parent for b in bones]
-    local_bind = np.empty_like(bind)
-    for b, p in enumerate(parents):
-        local_bind[b] = bind[b] if p < 0 else np.linalg.solve(bind[p], bind[b])
-    model = np.empty((len(times), len(bones), 4, 4))
-    for b in _parents_first(parents):
-        local = np.broadcast_to(local_bind[b], (len(times), 4, 4)).copy()
-        c = channels.get(b)
-        if c is not None:
-            t0, r0, s0 = _trs(local_bind[b])
-            t = _sample(c.times, c.translations, times, t0)
-            r = _sample_rotation(c.times, c.rotations, times, r0)
-            s = _sample(c.times, c.scales, times, s0)
-            local[:, :3, :3] = matrices_from_quaternions(r) * s[:, None, :]
-            local[:, :3, 3] = t
-        p = parents[b]
-        model[:, b] = local if p < 0 else model[:, p] @ local
-    return model
-
-
-def _parents_first(parents: list[int]) -> list[int]:
-    order, placed = [], set()
-    pending = list(range(len(parents)))
-    while pending:
-        rest = [b for b in pending if parents[b] >= 0 and parents[b] not in placed]
-        ready = [b for b in pending if b not in rest]
-        if not ready:
-            raise BuildError(f"the skeleton's parents form a cycle or point outside it (bones {rest})",
-                             path="/skeletons")
-        order += ready
-        placed.update(ready)
-        pending = rest
-    return order
-
-
-def _trs(m: np.ndarray):
-    rotation, scale = _decompose(m[:3, :3])
-    return m[:3, 3], rotation, scale
-
-
-def _sample(key_times, values, times, default) -> np.ndarray:
-    if values is None or len(values) == 0:
-        return np.broadcast_to(default, (len(times), 3)).astype(np.float64)
-    values = np.asarray(values, np.float64)
-    kt = np.asarray(key_times, np.float64)
-    return np.stack([np.interp(times, kt, values[:, i]) for i in range(3)], axis=1)
-
-
-def _sample_rotation(key_times, values, times, default) -> np.ndarray:
-    """Normalised linear interpolation between neighbouring keys (on the shorter arc)."""
-    if values is None or len(values) == 0:
-        return np.broadcast_to(default, (len(times), 4)).astype(np.float64)
-    q = np.asarray(values, np.float64)
-    kt = np.asarray(key_times, np.float64)
-    hi = np.clip(np.searchsorted(kt, times, side="right"), 1, max(len(kt) - 1, 1))
-    lo = hi - 1
-    if len(kt) == 1:
-        return np.broadcast_to(q[0], (len(times), 4)).copy()
-    span = kt[hi] - kt[lo]
-    f = np.clip(np.divide(times - kt[lo], span, out=np.zeros_like(times), where=span > 0), 0, 1)
-    a, b = q[lo], q[hi]
-    b = np.where(np.sum(a * b, axis=1, keepdims=True) < 0, -b, b)
-    return _unit(a * (1 - f)[:, None] + b * f[:, None])
+    local_bind = local_transforms(parents, bind)
+    local = np.broadcast_to(local_bind, (len(times),) + local_bind.shape).copy()
+    for b, c in channels.items():
+        if not 0 <= b < len(bones):
+            continue
+        t0, r0, s0 = decompose_transforms(local_bind[b])
+        local[:, b, :3] = compose_transforms(sample_linear(c.times, c.translations, times, t0),
+                                             sample_rotations(c.times, c.rotations, times, r0),
+                                             sample_linear(c.times, c.scales, times, s0))[:, :3]
+    try:
+        return global_transforms(parents, local)
+    except ValueError as e:
+        raise BuildError(str(e), path="/skeletons") from None
 
 
 def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int):
@@ -427,10 +357,6 @@ def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int
     joints, weights, offsets and vertices, the vertex count, and whether the offsets were the
     stored ones."""
     where = f"/meshes/{index}"
-    if m.primitive != "triangles" or m.face_sizes is not None or m.faces.ndim != 2 \
-            or m.faces.shape[1] != 3:
-        raise UnsupportedOperation(f"md4 and MDR hold triangles only; mesh {index} ({m.name!r}) "
-                                   f"has {m.primitive}: triangulate it first", path=f"{where}/faces")
     n = m.num_vertices
     if len(m.faces) and (m.faces.min() < 0 or m.faces.max() >= n):
         raise BuildError(f"mesh {index} faces index vertices outside 0..{n - 1}", path=f"{where}/faces")
@@ -504,10 +430,10 @@ def _file_normals(m, joints, weights, m_bind, positions) -> np.ndarray:
     stored = m.attributes.get(NORMALS_ATTRIBUTE)
     if stored is not None and np.shape(stored) == (len(positions), 3):
         stored = np.asarray(stored, np.float64)
-        again = _unit(np.einsum("nij,nj->ni", blend, stored))
-        if np.allclose(again, _unit(wanted), rtol=0, atol=1e-5):
+        again = normalised(np.einsum("nij,nj->ni", blend, stored))
+        if np.allclose(again, normalised(wanted), rtol=0, atol=1e-5):
             return stored
-    return _unit(np.einsum("nij,nj->ni", np.linalg.pinv(blend), wanted))
+    return normalised(np.einsum("nij,nj->ni", np.linalg.pinv(blend), wanted))
 
 
 def _file_tex_coords(m: Mesh, n: int) -> np.ndarray:
@@ -537,9 +463,9 @@ def _bone_references(m: Mesh, used: np.ndarray, num_bones: int) -> np.ndarray:
 
 
 def _shader(scene: Scene, m: Mesh) -> str:
-    if m.material is None or not 0 <= m.material < len(scene.materials):
+    material = scene.material_of(m)
+    if material is None:
         return ""
-    material = scene.materials[m.material]
     for t in material.textures:
         if t.semantic == "diffuse":
             return t.path
@@ -573,19 +499,6 @@ def _tags(scene: Scene, num_bones: int) -> np.ndarray:
     for row, (i, node) in enumerate(tags):
         out[row] = (node.metadata["bone"], _fixed(node.name, 32, f"/nodes/{i}/name"))
     return out
-
-
-def _compress(m34: np.ndarray) -> np.ndarray:
-    """MC_UnCompress's codes, rounded to the nearest; a value outside the 16-bit range is a
-    LimitError, not a silent clamp."""
-    t = m34[..., :, 3] / MC_SCALE_TRANSLATION
-    r = m34[..., :, :3].reshape(m34.shape[:-2] + (9,)) / MC_SCALE_ROTATION
-    codes = np.rint(np.concatenate([t, r], axis=-1)) + 32768
-    if np.any(codes < 0) or np.any(codes > 65535) or not np.all(np.isfinite(codes)):
-        raise LimitError("MDR compressed frames hold translations in -512 .. 511.98 and rotation "
-                         "entries in -1.00006 .. 1.00003; a bone matrix is outside",
-                         path="/comp_frames")
-    return codes.astype(np.uint16)
 
 
 def _fixed(text, width: int, path: str) -> bytes:

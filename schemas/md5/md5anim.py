@@ -77,7 +77,7 @@ rules = (
                "many, then expects '}')."),
 )
 
-# The cross-file check (check_anim_against_mesh in schemas/md5/scene.py): Doom 3's
+# The cross-file check (check_anim_against_mesh in schemas/md5/links.py): Doom 3's
 # idMD5Anim::CheckModelHierarchy refuses an animation whose joints are not the mesh's.
 E = Severity.ERROR
 MESH_CODES = (

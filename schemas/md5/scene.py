@@ -35,20 +35,26 @@ from pathlib import Path
 import numpy as np
 
 from modelgram.runtime import registry
-from modelgram.runtime.catalogue import Finding, Severity, code
-from modelgram.runtime.decode import matrices_from_quaternions, quaternions_from_matrices
+from modelgram.runtime.catalogue import Severity
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import (
     BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
 )
 from modelgram.runtime.scene import (
-    Animation, Bone, Camera, Material, Mesh, Node, NodeChannel, Scene, Skeleton, Skin, Texture,
+    DEFAULT_MATERIAL, Animation, Bone, Camera, Material, Mesh, Node, NodeChannel, Scene, Skeleton,
+    Skin, Texture,
 )
-from modelgram.runtime.scene.topology import vertex_normals
+from modelgram.runtime.scene.conditioners import ONE_SKELETON, TRIANGLES, refuse_unmet
+from modelgram.runtime.scene.sampling import sample_linear, sample_rotations
+from modelgram.runtime.scene.topology import flip_v, tangents, welded_normals
+from modelgram.runtime.scene.transforms import (
+    global_transforms, homogeneous, local_transforms, matrices_from_quaternions,
+    quaternions_from_matrices,
+)
 from modelgram.runtime.validate import run_rules
 
 MD5_VERSION = 10
-DEFAULT_MATERIAL = "DefaultMaterial"
+NEEDS = {"md5mesh": (TRIANGLES, ONE_SKELETON)}
 DEFAULT_FRAME_RATE = 24              # idMD5Anim's default, and what the exporters write
 # Doom 3's CalcFov: md5camera's fov is horizontal on a 640 x 480 screen; the vertical one it
 # derives from that is what every aspect ratio keeps.
@@ -111,14 +117,6 @@ def md5_xyz(quaternions) -> np.ndarray:
     return -q[..., :3] + 0.0                    # + 0.0: a zero is written 0, not -0
 
 
-def _homogeneous(r: np.ndarray, t: np.ndarray) -> np.ndarray:
-    out = np.zeros(r.shape[:-2] + (4, 4))
-    out[..., :3, :3] = r
-    out[..., :3, 3] = t
-    out[..., 3, 3] = 1
-    return out
-
-
 # -- md5mesh: skinning -----------------------------------------------------------------------------
 
 def weight_runs(starts, counts) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -168,69 +166,7 @@ def _padded_skin(mesh: dict) -> tuple[np.ndarray, np.ndarray]:
 
 def _texcoords(mesh: dict) -> np.ndarray:
     st = mesh["verts"]["st"]
-    return np.stack([st[:, 0], 1 - st[:, 1]], axis=1).astype(np.float32)
-
-
-def welded_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Area-weighted unit normals over the triangles of the welded positions: vertices at equal
-    float32 positions (a UV seam's copies) get the same normal."""
-    if not len(positions):
-        return np.zeros((0, 3), np.float32)
-    _, first, welded = np.unique(np.asarray(positions, np.float32), axis=0, return_index=True,
-                                 return_inverse=True)
-    welded = welded.reshape(-1)
-    normals = vertex_normals(np.asarray(positions, np.float64)[first], welded[faces])
-    return normals[welded]
-
-
-def _corner_sums(n: int, faces: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """(n, 3): per vertex, the sum of its faces' (m, 3) values."""
-    out = np.zeros((n, 3))
-    for corner in range(3):
-        for k in range(3):
-            out[:, k] += np.bincount(faces[:, corner], values[:, k], minlength=n)
-    return out
-
-
-def tangents(positions: np.ndarray, uv: np.ndarray, faces: np.ndarray,
-             normals: np.ndarray) -> np.ndarray:
-    """(n, 4) unit tangents (the direction of growing u) with the bitangent's handedness in w.
-
-    Per triangle, dp/du and dp/dv from its UV derivatives (Lengyel's formulas), weighted by its
-    texture-space area (the determinant's magnitude); summed per vertex (not welded: UV seams
-    keep their own), made orthogonal to the vertex normal (Gram-Schmidt). w = +1 when
-    (normal x tangent) points along dp/dv, else -1. A vertex without usable UVs gets a tangent
-    perpendicular to its normal and w = +1."""
-    p = np.asarray(positions, np.float64)
-    t = np.asarray(uv, np.float64)[:, :2]
-    n = np.asarray(normals, np.float64)
-    count = len(p)
-    if not len(faces):
-        return _fallback_tangents(n)
-    e1, e2 = p[faces[:, 1]] - p[faces[:, 0]], p[faces[:, 2]] - p[faces[:, 0]]
-    d1, d2 = t[faces[:, 1]] - t[faces[:, 0]], t[faces[:, 2]] - t[faces[:, 0]]
-    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
-    sign = np.sign(det)[:, None]                   # |det| weighting: (... / det) * |det|
-    du = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * sign
-    dv = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * sign
-    tan, bit = _corner_sums(count, faces, du), _corner_sums(count, faces, dv)
-    tan -= n * np.einsum("ij,ij->i", n, tan)[:, None]
-    length = np.linalg.norm(tan, axis=1, keepdims=True)
-    ok = length[:, 0] > 1e-12
-    out = _fallback_tangents(n)
-    out[ok, :3] = tan[ok] / length[ok]
-    hand = np.einsum("ij,ij->i", np.cross(n, out[:, :3]), bit)
-    out[:, 3] = np.where(hand < 0, -1.0, 1.0)
-    return out.astype(np.float32)
-
-
-def _fallback_tangents(n: np.ndarray) -> np.ndarray:
-    """Unit vectors perpendicular to each normal (x axis for a zero normal), w = 1."""
-    axis = np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    t = axis - n * np.einsum("ij,ij->i", n, axis)[:, None]
-    length = np.linalg.norm(t, axis=1, keepdims=True)
-    t = np.divide(t, length, out=np.tile([1.0, 0.0, 0.0], (len(n), 1)), where=length > 1e-12)
-    return np.concatenate([t, np.ones((len(n), 1))], axis=1)
+    return flip_v(st).astype(np.float32)
 
 
 def material(shader: str) -> Material:
@@ -268,15 +204,7 @@ def compose(parents, local_rotations: np.ndarray, local_translations: np.ndarray
     """(..., J, 4, 4) model-space transforms from parent-relative (..., J, 3, 3) rotations and
     (..., J, 3) translations; parents come before their children. One step per joint,
     vectorised over the leading axes (frames)."""
-    r, t = np.asarray(local_rotations, np.float64), np.asarray(local_translations, np.float64)
-    mr, mt = np.empty_like(r), np.empty_like(t)
-    for j, p in enumerate(parents):
-        if p < 0:
-            mr[..., j, :, :], mt[..., j, :] = r[..., j, :, :], t[..., j, :]
-        else:
-            mr[..., j, :, :] = mr[..., p, :, :] @ r[..., j, :, :]
-            mt[..., j, :] = np.einsum("...ij,...j->...i", mr[..., p, :, :], t[..., j, :]) + mt[..., p, :]
-    return _homogeneous(mr, mt)
+    return global_transforms(parents, homogeneous(local_rotations, local_translations), rigid=True)
 
 
 def model_space(doc: Document, rule: str = "engine") -> np.ndarray:
@@ -340,7 +268,7 @@ def _mesh_to_scene(doc: Document) -> Scene:
     _check_mesh_mappable(doc)
     joints = doc["joints"]
     r = rotations(joints["orientation"])
-    bind = _homogeneous(r, joints["position"])
+    bind = homogeneous(r, joints["position"])
     name = _name(doc)
     parents = _parents(joints["parent"])
     skeleton = Skeleton(name, [Bone(str(n), p, bind[j]) for j, (n, p) in
@@ -450,7 +378,7 @@ def _camera_to_scene(doc: Document) -> Scene:
     times = camera_times(len(cam), cuts, rate)
     fov_y = horizontal_to_vertical(cam["fov"])
     name = _name(doc)
-    first = _homogeneous(r[0], cam["position"][0]) if len(cam) else np.eye(4)
+    first = homogeneous(r[0], cam["position"][0]) if len(cam) else np.eye(4)
     channel = NodeChannel("node", 0, times, cam["position"].copy(), quats)
     return Scene(cameras=[Camera(name, fov_y=float(fov_y[0]) if len(cam) else None,
                                  aspect=FOV_ASPECT)],
@@ -461,52 +389,6 @@ def _camera_to_scene(doc: Document) -> Scene:
                            "cuts": cuts.tolist(), "fov_x_degrees": cam["fov"].copy(),
                            "fov_y": fov_y, "fov_aspect": FOV_ASPECT,
                            STORED: {"camera": cam.copy()}})
-
-
-# -- the animation against its mesh ----------------------------------------------------------------
-
-def _document(source, fmt: str) -> Document:
-    if isinstance(source, Document):
-        doc = source
-    else:
-        from modelgram.runtime.api import read
-        doc = read(source, fmt)
-    if doc.format != fmt:
-        raise ModelgramError(f"expected an {fmt} document, got {doc.format}")
-    return doc
-
-
-def check_anim_against_mesh(anim, mesh) -> list[Finding]:
-    """Findings where an md5anim cannot play on an md5mesh, as Doom 3's
-    idMD5Anim::CheckModelHierarchy refuses it: a different number of joints
-    (MD5ANIM_MESH_JOINT_COUNT), and joint by joint a different name (MD5ANIM_MESH_JOINT_NAME)
-    or parent (MD5ANIM_MESH_JOINT_PARENT). Each at the animation's line:column. `anim` and
-    `mesh` are Documents or paths."""
-    anim, mesh = _document(anim, "md5anim"), _document(mesh, "md5mesh")
-    spec = anim.spec
-    engine = spec.engine_module()
-    anim = engine.complete(spec.grammar, anim)
-    locate = engine.locator(spec.grammar, anim)
-    h, j = anim["hierarchy"], mesh["joints"]
-    out = []
-    if len(h) != len(j):
-        out.append(code("MD5ANIM_MESH_JOINT_COUNT")(value=len(h), expected=len(j), path="/num_joints",
-                                                    offset=locate("", None, "num_joints", 0)))
-    n = min(len(h), len(j))
-    names_h, names_j = h["name"][:n].tolist(), j["name"][:n].tolist()
-    for i in np.flatnonzero(np.array(names_h, object) != np.array(names_j, object)):
-        i = int(i)
-        out.append(code("MD5ANIM_MESH_JOINT_NAME")(
-            field=f"hierarchy.{i}.name", value=names_h[i], expected=names_j[i], index=i,
-            path=f"/hierarchy/{i}/name", offset=locate("", "hierarchy", i, 0)))
-    ph = np.where(h["parent"][:n] < 0, -1, h["parent"][:n])
-    pj = np.where(j["parent"][:n] < 0, -1, j["parent"][:n])
-    for i in np.flatnonzero(ph != pj):
-        i = int(i)
-        out.append(code("MD5ANIM_MESH_JOINT_PARENT")(
-            field=f"hierarchy.{i}.parent", value=int(ph[i]), expected=int(pj[i]), index=i,
-            path=f"/hierarchy/{i}/parent", offset=locate("", "hierarchy", i, 0)))
-    return out
 
 
 # -- scene -> md5 ----------------------------------------------------------------------------------
@@ -602,8 +484,6 @@ def _string(value, path: str) -> str:
 
 def _skeleton_of(scene: Scene, meshes: list[Mesh]) -> tuple[Skeleton, int]:
     used = {m.skin.skeleton for m in meshes if m.skin is not None}
-    if len(used) > 1:
-        raise UnsupportedOperation(f"an md5mesh has one skeleton; the meshes use {sorted(used)}")
     index = used.pop() if used else 0
     if index < len(scene.skeletons) and scene.skeletons[index].bones:
         return scene.skeletons[index], index
@@ -638,7 +518,7 @@ def _joints(scene: Scene, skeleton: Skeleton, bind: np.ndarray) -> np.ndarray:
     if isinstance(stored, np.ndarray) and len(stored) == len(names) \
             and stored["name"].tolist() == names \
             and _parents(stored["parent"]) == parents:
-        again = _homogeneous(rotations(stored["orientation"]), stored["position"])
+        again = homogeneous(rotations(stored["orientation"]), stored["position"])
         scale = max(1.0, float(np.abs(bind[:, :3, 3]).max(initial=0)))
         if np.allclose(again, bind, rtol=0, atol=1e-9 * scale):
             return stored.copy()
@@ -650,14 +530,8 @@ def _joints(scene: Scene, skeleton: Skeleton, bind: np.ndarray) -> np.ndarray:
 
 
 def _mesh_document(scene: Scene) -> dict:
-    meshes = []
-    for i, m in enumerate(scene.meshes):
-        if m.primitive != "triangles" or m.face_sizes is not None or m.faces.ndim != 2 \
-                or (m.faces.size and m.faces.shape[1] != 3):
-            raise UnsupportedOperation(f"md5 holds triangles only; mesh {i} ({m.name!r}) has "
-                                       f"{m.primitive}: triangulate it first",
-                                       path=f"/meshes/{i}/faces")
-        meshes.append(m)
+    refuse_unmet(scene, NEEDS["md5mesh"], "md5mesh")
+    meshes = scene.meshes
     if not meshes:
         raise BuildError("the scene has no mesh to write as md5mesh", path="/meshes")
     skeleton, sk = _skeleton_of(scene, meshes)
@@ -677,9 +551,9 @@ def _mesh_document(scene: Scene) -> dict:
 
 def _shader(scene: Scene, m: Mesh, where: str) -> str:
     stored = m.metadata.get(STORED, {}) if isinstance(m.metadata.get(STORED), dict) else {}
-    if m.material is None or not 0 <= m.material < len(scene.materials):
+    mat = scene.material_of(m)
+    if mat is None:
         return _string(stored.get("shader", ""), where)
-    mat = scene.materials[m.material]
     shader = mat.properties.get("md5_shader")
     if isinstance(shader, str) and [(t.path, t.semantic) for t in mat.textures] == \
             [(t.path, t.semantic) for t in material(shader).textures]:
@@ -781,37 +655,6 @@ def _stored_mesh(m: Mesh, stored, faces, positions, r, joint_positions) -> dict 
 
 # -- scene -> md5anim --------------------------------------------------------------------------
 
-def _sample(key_times, values, times, default) -> np.ndarray:
-    if values is None or len(values) == 0:
-        return np.broadcast_to(default, (len(times), len(default))).astype(np.float64)
-    v = np.asarray(values, np.float64).reshape(len(values), -1)
-    kt = np.asarray(key_times, np.float64)
-    return np.stack([np.interp(times, kt, v[:, i]) for i in range(v.shape[1])], axis=1)
-
-
-def _sample_rotations(key_times, values, times, default) -> np.ndarray:
-    """Keys where the time is a key's, else normalised linear interpolation between the
-    neighbouring keys on the shorter arc."""
-    if values is None or len(values) == 0:
-        return np.broadcast_to(default, (len(times), 4)).astype(np.float64)
-    q = np.asarray(values, np.float64).reshape(len(values), 4)
-    kt = np.asarray(key_times, np.float64)
-    if len(kt) == 1:
-        return np.broadcast_to(q[0], (len(times), 4)).copy()
-    hi = np.clip(np.searchsorted(kt, times, side="right"), 1, len(kt) - 1)
-    lo = hi - 1
-    span = kt[hi] - kt[lo]
-    f = np.clip(np.divide(times - kt[lo], span, out=np.zeros_like(times), where=span > 0), 0, 1)
-    a, b = q[lo], q[hi]
-    b = np.where(np.sum(a * b, axis=1, keepdims=True) < 0, -b, b)
-    out = a * (1 - f)[:, None] + b * f[:, None]
-    out /= np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-300)
-    exact = np.searchsorted(kt, times)
-    at_key = (exact < len(kt)) & (kt[np.minimum(exact, len(kt) - 1)] == times)
-    out[at_key] = q[exact[at_key]]
-    return out
-
-
 def _integral_rate(rate, where: str) -> int:
     if rate is None or not np.isfinite(rate) or rate <= 0:
         raise BuildError(f"the frame rate is {rate}; md5 needs a positive integral one", path=where)
@@ -855,10 +698,7 @@ def _anim_document(scene: Scene, xyz_precision: float = 0.0, quat_precision: flo
     times = np.arange(count) / rate
 
     # the bind pose, parent-relative: what a joint without a channel keeps
-    local_bind = bind.copy()
-    for j, p in enumerate(parents):
-        if p >= 0:
-            local_bind[j] = np.linalg.solve(bind[p], bind[j])
+    local_bind = local_transforms(parents, bind)
     base_q = quaternions_from_matrices(local_bind[:, :3, :3])
     translations = np.empty((count, len(names), 3))
     quats = np.empty((count, len(names), 4))
@@ -868,10 +708,10 @@ def _anim_document(scene: Scene, xyz_precision: float = 0.0, quat_precision: flo
                 not np.allclose(np.asarray(c.scales, np.float64), 1, rtol=0, atol=1e-5):
             raise BuildError(f"bone {j} ({names[j]!r}) is scaled: md5anim joints hold a rotation "
                              "and a translation only", path=f"/animations/{a_index}")
-        translations[:, j] = _sample(c.times if c else (), c.translations if c else None, times,
-                                     local_bind[j, :3, 3])
-        quats[:, j] = _sample_rotations(c.times if c else (), c.rotations if c else None, times,
-                                        base_q[j])
+        translations[:, j] = sample_linear(c.times if c else (), c.translations if c else None,
+                                           times, local_bind[j, :3, 3])
+        quats[:, j] = sample_rotations(c.times if c else (), c.rotations if c else None, times,
+                                       base_q[j], keys_as_given=True)
     components = np.concatenate([translations, md5_xyz(quats)], axis=2)       # (F, J, 6)
     if not np.all(np.isfinite(components)):
         raise BuildError("the animation's keys must be finite", path=f"/animations/{a_index}")

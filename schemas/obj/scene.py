@@ -17,8 +17,10 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.lines import present_slots, read_args, row_counts
 from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
+from modelgram.runtime.scene.topology import triangulate, vertex_normals
 
 STREAMS = ("v", "vt", "vn")
+NEEDS: dict[str, tuple[str, ...]] = {}       # OBJ holds polygons, lines and points as they are
 
 
 # ---------------------------------------------------------------------------------------------
@@ -141,117 +143,6 @@ def groups(doc):
 
 VIEWS = {"positions": positions, "texcoords": texcoords, "normals": normals, "colors": colors,
          "faces": faces, "groups": groups}
-
-
-# ---------------------------------------------------------------------------------------------
-# triangulation
-
-def _plane_coords(points: np.ndarray) -> np.ndarray:
-    """(m, k, 2) coordinates of (m, k, 3) polygons in their own plane (Newell's normal, the
-    dominant axis dropped, the winding kept counter-clockwise about the normal)."""
-    nxt = np.roll(points, -1, axis=1)
-    normal = np.stack([
-        ((points[..., 1] - nxt[..., 1]) * (points[..., 2] + nxt[..., 2])).sum(1),
-        ((points[..., 2] - nxt[..., 2]) * (points[..., 0] + nxt[..., 0])).sum(1),
-        ((points[..., 0] - nxt[..., 0]) * (points[..., 1] + nxt[..., 1])).sum(1)], axis=1)
-    axis = np.argmax(np.abs(normal), axis=1)
-    keep = np.array([[1, 2], [2, 0], [0, 1]])[axis]
-    uv = np.take_along_axis(points, keep[:, None, :].repeat(points.shape[1], 1), axis=2)
-    flip = np.take_along_axis(normal, axis[:, None], 1)[:, 0] < 0
-    uv[flip] = uv[flip][..., ::-1]
-    return uv
-
-
-def _convex(uv: np.ndarray) -> np.ndarray:
-    a = uv
-    b = np.roll(uv, -1, axis=1)
-    c = np.roll(uv, -2, axis=1)
-    cross = (b[..., 0] - a[..., 0]) * (c[..., 1] - b[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - b[..., 0])
-    return (cross >= -1e-12 * np.abs(cross).max(axis=1, keepdims=True).clip(1e-300)).all(axis=1)
-
-
-def ear_clip(uv: np.ndarray) -> list[tuple[int, int, int]]:
-    """Triangles of one polygon (k, 2) by ear clipping, in the polygon's own winding. A corner
-    is an ear when it turns the polygon's way and no other corner lies in or on its triangle
-    (corners at the same place as the ear's, as a slit's two sides have, do not block it).
-    Should no ear exist (a self-intersecting polygon), the most convex corner is clipped."""
-    k = len(uv)
-    area = 0.5 * float(np.sum(uv[:, 0] * np.roll(uv[:, 1], -1) - np.roll(uv[:, 0], -1) * uv[:, 1]))
-    order = list(range(k)) if area >= 0 else list(range(k))[::-1]
-    span = float(np.ptp(uv, axis=0).max()) if k else 0.0
-    eps = 1e-12 * span * span
-    pts = [tuple(map(float, p)) for p in uv]
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    tris = []
-    while len(order) > 3:
-        n = len(order)
-        best, best_turn, clipped = 0, -np.inf, False
-        for j in range(n):
-            i0, i1, i2 = order[j - 1], order[j], order[(j + 1) % n]
-            a, b, c = pts[i0], pts[i1], pts[i2]
-            turn = cross(a, b, c)
-            if turn > best_turn:
-                best, best_turn = j, turn
-            if turn <= eps:
-                continue                              # reflex or flat corner
-            blocked = False
-            for m in order:
-                p = pts[m]
-                if m in (i0, i1, i2) or p == a or p == b or p == c:
-                    continue
-                if cross(a, b, p) >= -eps and cross(b, c, p) >= -eps and cross(c, a, p) >= -eps:
-                    blocked = True
-                    break
-            if not blocked:
-                tris.append((i0, i1, i2))
-                order.pop(j)
-                clipped = True
-                break
-        if not clipped:
-            tris.append((order[best - 1], order[best], order[(best + 1) % n]))
-            order.pop(best)
-    tris.append(tuple(order))
-    if area < 0:                                      # back to the polygon's own winding
-        tris = [(a, c, b) for a, b, c in tris]
-    return tris
-
-
-def triangulate(sizes: np.ndarray, corners: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Triangles (t, 3) as corner numbers, and the polygon each came from. `points` are the
-    corners' positions (c, 3); a polygon with NaN corners (which validation reports) is fanned."""
-    with np.errstate(invalid="ignore", over="ignore"):
-        return _triangulate(sizes, corners, points)
-
-
-def _triangulate(sizes, corners, points):
-    offsets = np.concatenate(([0], np.cumsum(sizes)))[:-1]
-    tris, owner = [], []
-    for k in np.unique(sizes[sizes >= 3]).tolist():
-        polys = np.flatnonzero(sizes == k)
-        first = offsets[polys]
-        if k == 3:
-            tris.append(first[:, None] + np.arange(3))
-            owner.append(polys)
-            continue
-        corner_ids = first[:, None] + np.arange(k)
-        uv = _plane_coords(points[corner_ids])
-        convex = _convex(uv)
-        fan = np.stack([np.zeros(k - 2, np.int64), np.arange(1, k - 1), np.arange(2, k)], axis=1)
-        cp = np.flatnonzero(convex)
-        tris.append(corner_ids[cp][:, fan].reshape(-1, 3))
-        owner.append(np.repeat(polys[cp], k - 2))
-        for p in np.flatnonzero(~convex).tolist():
-            local = np.array(ear_clip(uv[p]), np.int64).reshape(-1, 3)
-            tris.append(corner_ids[p][local])
-            owner.append(np.full(len(local), polys[p]))
-    if not tris:
-        return np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
-    t, o = np.concatenate(tris), np.concatenate(owner)
-    order = np.argsort(o, kind="stable")                # keep the file's polygon order
-    return t[order], o[order]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -439,7 +330,6 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
     if has_vn:
         mesh.normals = vn[src[:, 2]]
     elif generate and primitive in ("triangles",):
-        from modelgram.runtime.scene.topology import vertex_normals
         mesh.normals = vertex_normals(mesh.positions, mesh.faces)
     if rgba is not None:
         c = rgba[src[:, 0]]

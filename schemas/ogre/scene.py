@@ -21,7 +21,6 @@ from pathlib import Path
 
 import numpy as np
 
-from modelgram.runtime.decode import matrices_from_quaternions
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, ModelgramError
 from modelgram.schemas.ogre.rules import first, flag, items, number, records, submeshes
@@ -29,7 +28,16 @@ from modelgram.runtime.scene import (
     Animation, Bone, Material, Mesh, MorphChannel, MorphTarget, NodeChannel, Node, Scene,
     Skeleton, Skin,
 )
+from modelgram.runtime.scene.topology import fan_triangles, flip_v
+from modelgram.runtime.scene.transforms import (
+    axis_angles_from_quaternions, compose_transforms, conjugate_quaternions,
+    decompose_transforms, global_transforms, local_transforms, multiply_quaternions,
+    quaternions_from_axis_angles,
+)
 from modelgram.runtime.xml import ABSENT_INT
+
+# Ogre holds polygons (written as triangle fans), lines and points: nothing to condition.
+NEEDS: dict[str, tuple[str, ...]] = {}
 
 
 def to_scene(doc: Document) -> Scene:
@@ -45,29 +53,6 @@ def _name(doc: Document, suffix: str) -> str:
     source = doc.meta.get("source")
     name = Path(source).name if source else doc.format
     return name[:-len(suffix)] if name.endswith(suffix) else name
-
-
-# -- rotations ------------------------------------------------------------------------------------
-
-def axis_angle_quaternions(angle, axis) -> np.ndarray:
-    """Ogre's (angle in radians, axis) -> unit quaternions xyzw; a zero axis is no rotation."""
-    angle = np.nan_to_num(np.asarray(angle, np.float64))
-    axis = np.nan_to_num(np.asarray(axis, np.float64).reshape(-1, 3))
-    length = np.linalg.norm(axis, axis=-1, keepdims=True)
-    unit = np.divide(axis, length, out=np.zeros_like(axis), where=length > 0)
-    half = angle.reshape(-1, 1) / 2
-    q = np.concatenate([unit * np.sin(half), np.cos(half)], axis=-1)
-    q[length[:, 0] == 0] = (0, 0, 0, 1)
-    return q
-
-
-def quaternion_products(a, b) -> np.ndarray:
-    ax, ay, az, aw = np.moveaxis(np.asarray(a, np.float64), -1, 0)
-    bx, by, bz, bw = np.moveaxis(np.asarray(b, np.float64), -1, 0)
-    return np.stack([aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw,
-                     aw * bw - ax * bx - ay * by - az * bz], -1)
 
 
 def _scales(arr: np.ndarray) -> np.ndarray:
@@ -106,11 +91,10 @@ def _skeleton_to_scene(data: dict, name: str) -> Scene:
             parents[index[child]] = index[parent]
     parents = _acyclic(parents)
     t = _column(bones, "position", 3)
-    q = axis_angle_quaternions(_column(bones, "rotation_angle", 1)[:, 0],
-                               _column(bones, "rotation_axis", 3))
+    q = quaternions_from_axis_angles(_column(bones, "rotation_angle", 1)[:, 0],
+                                     _column(bones, "rotation_axis", 3))
     s = _scales(bones)
-    local = _matrices(t, q, s)
-    model = _model_space(parents, local)
+    model = global_transforms(parents, compose_transforms(t, q, s))
     skeleton = Skeleton(name, [Bone(n, p, m) for n, p, m in zip(names, parents, model)])
     skeleton_meta = {"bone_ids": bones["id"].tolist() if "id" in bones.dtype.names else
                      list(range(len(names))), "blendmode": data.get("@blendmode", "average")}
@@ -122,12 +106,12 @@ def _skeleton_to_scene(data: dict, name: str) -> Scene:
             kf = records(first(track, "keyframes"), "keyframe")
             if b is None or kf is None or not len(kf):
                 continue
-            dq = axis_angle_quaternions(_column(kf, "rotate_angle", 1)[:, 0],
-                                        _column(kf, "rotate_axis", 3))
+            dq = quaternions_from_axis_angles(_column(kf, "rotate_angle", 1)[:, 0],
+                                              _column(kf, "rotate_axis", 3))
             channels.append(NodeChannel(
                 "bone", b, np.nan_to_num(kf["time"]).astype(np.float64),
                 translations=t[b] + _column(kf, "translate", 3),
-                rotations=quaternion_products(np.broadcast_to(q[b], dq.shape), dq),
+                rotations=multiply_quaternions(np.broadcast_to(q[b], dq.shape), dq),
                 scales=s[b] * _scales(kf)))
         animations.append(Animation(anim.get("@name", ""), _float(anim.get("@length")), channels))
     return Scene(skeletons=[skeleton], animations=animations, nodes=[Node(name)],
@@ -152,33 +136,6 @@ def _acyclic(parents: list[int]) -> list[int]:
                 break
             seen.add(j)
             j = out[j]
-    return out
-
-
-def _matrices(t, q, s) -> np.ndarray:
-    m = np.zeros((len(t), 4, 4))
-    m[:, :3, :3] = matrices_from_quaternions(q) * s[:, None, :]
-    m[:, :3, 3] = t
-    m[:, 3, 3] = 1
-    return m
-
-
-def _model_space(parents: list[int], local: np.ndarray) -> np.ndarray:
-    out = np.empty_like(local)
-    done = [False] * len(parents)
-
-    def resolve(j):
-        stack = []
-        while j >= 0 and not done[j]:
-            stack.append(j)
-            j = parents[j]
-        for k in reversed(stack):
-            p = parents[k]
-            out[k] = local[k] if p < 0 else out[p] @ local[k]
-            done[k] = True
-
-    for j in range(len(parents)):
-        resolve(j)
     return out
 
 
@@ -210,9 +167,7 @@ def _uv(t: np.ndarray) -> np.ndarray:
     t = np.nan_to_num(t.reshape(len(t), -1))
     if t.shape[1] == 1:
         t = np.concatenate([t, np.zeros((len(t), 1))], axis=1)
-    t = t[:, :3].copy()
-    t[:, 1] = 1 - t[:, 1]                    # Ogre's v grows downward
-    return t
+    return flip_v(t[:, :3])                  # Ogre's v grows downward
 
 
 def _rgba(c: np.ndarray) -> np.ndarray:
@@ -438,23 +393,6 @@ def _poses_and_animations(data: dict, meshes: list[Mesh]) -> list[Animation]:
 
 # -- scene -> Ogre --------------------------------------------------------------------------------
 
-def axis_angles(quaternions) -> tuple[np.ndarray, np.ndarray]:
-    """Unit quaternions xyzw -> (angles in radians, unit axes); no rotation is angle 0 about x."""
-    q = np.asarray(quaternions, np.float64).reshape(-1, 4)
-    q = q / np.maximum(np.linalg.norm(q, axis=-1, keepdims=True), 1e-300)
-    q = np.where(q[:, 3:] < 0, -q, q)
-    s = np.linalg.norm(q[:, :3], axis=-1)
-    angle = 2 * np.arctan2(s, q[:, 3])
-    axis = np.divide(q[:, :3], s[:, None], out=np.tile([1.0, 0, 0], (len(q), 1)),
-                     where=s[:, None] > 1e-12)
-    return angle, axis
-
-
-def _inverse_quaternions(q):
-    q = np.asarray(q, np.float64)
-    return q * np.array([-1, -1, -1, 1])
-
-
 def _table(b, columns: dict) -> np.ndarray:
     """A record array of the columns, in the grammar's field order."""
     n = len(next(iter(columns.values()))) if columns else 0
@@ -489,7 +427,7 @@ def _mesh_from_scene(scene: Scene, name: str | None) -> Document:
     if not scene.meshes:                         # the DTD's submeshes needs a submesh
         raise BuildError("the scene has no meshes: an Ogre mesh needs at least one submesh",
                          path="/meshes")
-    subs, poses, tracks_by_anim = [], [], {}
+    subs, poses = [], []
     pose_of = {}                                 # (mesh, morph target) -> pose index
     for i, mesh in enumerate(scene.meshes):
         if mesh.primitive in ("points", "lines"):
@@ -514,9 +452,7 @@ def _mesh_from_scene(scene: Scene, name: str | None) -> Document:
             cols[key] = _short(colour)
             flags["@colours_" + key[len("colour_"):]] = "true"   # colours_diffuse, as the DTD
         for k, uv in enumerate(mesh.texcoords[:8]):
-            t = np.asarray(uv).copy()
-            t[:, 1] = 1 - t[:, 1]               # back to Ogre's top-left origin
-            t = _short(t)
+            t = _short(flip_v(uv))              # back to Ogre's top-left origin
             cols[f"texcoord_{k}"] = t
             flags[f"@texture_coord_dimensions_{k}"] = f"float{t.shape[1]}"
         if mesh.texcoords:
@@ -662,16 +598,9 @@ def _scene_faces(mesh: Mesh) -> tuple[np.ndarray, str]:
     if mesh.primitive == "lines":
         return faces.reshape(-1, 2), "line_list"
     if mesh.face_sizes is not None:             # polygons: fans of triangles
-        sizes = np.asarray(mesh.face_sizes, np.int64)
-        flat = faces.ravel()
-        fans = np.maximum(sizes - 2, 0)
-        first = np.repeat(np.cumsum(sizes) - sizes, fans)
-        step = np.arange(int(fans.sum())) - np.repeat(np.cumsum(fans) - fans, fans)
-        return np.stack([flat[first], flat[first + step + 1], flat[first + step + 2]], -1), \
-            "triangle_list"
+        return faces.ravel()[fan_triangles(mesh.face_sizes)], "triangle_list"
     if faces.ndim == 2 and faces.shape[1] > 3:   # k-gons: fans
-        tris = [faces[:, [0, j, j + 1]] for j in range(1, faces.shape[1] - 1)]
-        return np.stack(tris, 1).reshape(-1, 3), "triangle_list"
+        return faces.ravel()[fan_triangles(np.full(len(faces), faces.shape[1]))], "triangle_list"
     return faces.reshape(-1, 3), "triangle_list"
 
 
@@ -699,7 +628,6 @@ def _morph_animations(scene: Scene, g, pose_of) -> list[dict]:
 
 
 def _skeleton_from_scene(scene: Scene) -> Document:
-    from modelgram.runtime.decode import quaternions_from_matrices, rotations_and_scales
     if not scene.skeletons:
         raise ModelgramError("the scene has no skeleton to write as an Ogre skeleton")
     g = _grammar("ogre_skeleton")
@@ -707,11 +635,9 @@ def _skeleton_from_scene(scene: Scene) -> Document:
     n = len(sk.bones)
     parents = [b.parent for b in sk.bones]
     model = np.array([b.bind_matrix for b in sk.bones], np.float64).reshape(n, 4, 4)
-    local = np.array([model[j] if p < 0 else np.linalg.inv(model[p]) @ model[j]
-                      for j, p in enumerate(parents)]).reshape(n, 4, 4)
-    rot, scl = rotations_and_scales(local[:, :3, :3])
-    q = quaternions_from_matrices(rot)
-    angle, axis = axis_angles(q)
+    local = local_transforms(parents, model, inverse=True)
+    _, q, scl = decompose_transforms(local)
+    angle, axis = axis_angles_from_quaternions(q)
     names = [b.name for b in sk.bones]
     columns = {"id": np.arange(n, dtype=np.int64), "name": _strings(names),
                "position": local[:, :3, 3], "rotation_angle": angle, "rotation_axis": axis}
@@ -738,8 +664,8 @@ def _skeleton_from_scene(scene: Scene) -> Document:
             cols["translate"] = np.asarray(tr, np.float64) - local[j, :3, 3]
             rq = np.asarray(ch.rotations, np.float64) if ch.rotations is not None else \
                 np.broadcast_to(q[j], (len(times), 4))
-            a, ax = axis_angles(quaternion_products(
-                np.broadcast_to(_inverse_quaternions(q[j]), rq.shape), rq))
+            a, ax = axis_angles_from_quaternions(multiply_quaternions(
+                np.broadcast_to(conjugate_quaternions(q[j]), rq.shape), rq))
             cols["rotate_angle"], cols["rotate_axis"] = a, ax
             if ch.scales is not None:
                 cols["scale"] = np.asarray(ch.scales, np.float64) / np.where(scl[j] == 0, 1, scl[j])

@@ -1,0 +1,78 @@
+"""What writers need of a scene, met or refused in one place.
+
+A writer's scene module declares, per format it writes, the needs it has as data:
+`NEEDS = {"md2": (TRIANGLES,)}`. The save path (`runtime.api.save`) calls `condition`, which
+changes a copy of the scene to meet the needs it can meet without changing what the scene
+shows (polygons become triangles); each writer calls `refuse_unmet` on the meshes it writes,
+which raises, naming the need, for what no conditioning can give (lines for a triangle format).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from modelgram.runtime.errors import UnsupportedOperation
+from modelgram.runtime.scene import Mesh, Scene
+from modelgram.runtime.scene.topology import triangulate
+
+TRIANGLES = "triangles"          # faces are (m, 3) triangles: polygons are triangulated
+ONE_SKELETON = "one skeleton"    # the written meshes' skins all bind the same skeleton
+KNOWN = (TRIANGLES, ONE_SKELETON)
+
+
+def condition(scene: Scene, needs) -> Scene:
+    """The scene with what `needs` asks for and a scene can be given: for TRIANGLES, every
+    polygon mesh triangulated (convex polygons fanned, concave ones ear-clipped, in face
+    order). The scene passed in is not changed; it is returned itself when nothing is to do."""
+    _check_known(needs)
+    if TRIANGLES not in needs or not any(m.primitive == "polygons" for m in scene.meshes):
+        return scene
+    meshes = [triangulated(m) if m.primitive == "polygons" else m for m in scene.meshes]
+    return dataclasses.replace(scene, meshes=meshes)
+
+
+def triangulated(mesh: Mesh) -> Mesh:
+    """A polygon mesh as triangles over the same vertices, each polygon's triangles in its
+    place and winding."""
+    faces = np.asarray(mesh.faces, np.int64)
+    if mesh.face_sizes is not None:
+        sizes, flat = np.asarray(mesh.face_sizes, np.int64), faces.reshape(-1)
+    else:
+        faces = faces.reshape(len(faces), -1)
+        sizes, flat = np.full(len(faces), faces.shape[1]), faces.reshape(-1)
+    corners, _ = triangulate(sizes, np.arange(len(flat)), mesh.positions[flat])
+    return dataclasses.replace(mesh, faces=flat[corners], primitive="triangles", face_sizes=None)
+
+
+def refuse_unmet(scene: Scene, needs, format: str, meshes=None) -> None:
+    """Raise UnsupportedOperation, naming the need, when one of the meshes (indices into
+    scene.meshes; all by default) does not meet `needs`."""
+    _check_known(needs)
+    chosen = range(len(scene.meshes)) if meshes is None else meshes
+    if TRIANGLES in needs:
+        for i in chosen:
+            m = scene.meshes[i]
+            if not _is_triangles(m):
+                raise UnsupportedOperation(
+                    f"{format} needs triangles (it holds triangles only): mesh {i} ({m.name!r}) "
+                    f"has {m.primitive}; triangulate it first (save does, for polygons)",
+                    path=f"/meshes/{i}/faces")
+    if ONE_SKELETON in needs:
+        used = sorted({scene.meshes[i].skin.skeleton for i in chosen
+                       if scene.meshes[i].skin is not None})
+        if len(used) > 1:
+            raise UnsupportedOperation(f"{format} needs one skeleton: the meshes' skins use "
+                                       f"skeletons {used}", path="/skeletons")
+
+
+def _is_triangles(m: Mesh) -> bool:
+    return m.primitive == "triangles" and m.face_sizes is None and m.faces.ndim == 2 \
+        and (m.faces.shape[1] == 3 or not m.faces.size)
+
+
+def _check_known(needs) -> None:
+    unknown = [n for n in needs if n not in KNOWN]
+    if unknown:
+        raise ValueError(f"unknown writer needs {unknown} (known: {', '.join(KNOWN)})")
