@@ -202,8 +202,7 @@ def frame_components(doc: Document) -> np.ndarray:
 
 def compose(parents, local_rotations: np.ndarray, local_translations: np.ndarray) -> np.ndarray:
     """(..., J, 4, 4) model-space transforms from parent-relative (..., J, 3, 3) rotations and
-    (..., J, 3) translations; parents come before their children. One step per joint,
-    vectorised over the leading axes (frames)."""
+    (..., J, 3) translations (md5's joints), composed as Doom 3's idJointMat does."""
     return global_transforms(parents, homogeneous(local_rotations, local_translations), rigid=True)
 
 
