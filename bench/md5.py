@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from modelgram.runtime import registry
+from modelgram.runtime.scene.transforms import global_rigid_transforms
 from modelgram.schemas.md5 import scene as md5
 
 from _kaitai import Unavailable
@@ -103,7 +104,7 @@ def assimp_frames(impasse, ffi, data: bytes, names: list[str], parents: list[int
     keys = assimp_keys(impasse, ffi, data)
     t = np.stack([keys[n][0] for n in names], axis=1)
     q = np.stack([keys[n][1] for n in names], axis=1)
-    return md5.compose(parents, md5.matrices_from_quaternions(q), t)
+    return global_rigid_transforms(parents, md5.matrices_from_quaternions(q), t)
 
 
 # -- the run ------------------------------------------------------------------------------------
@@ -188,14 +189,15 @@ def main(argv=None) -> int:
         table.add("", label + " keys + numpy compose", seconds(t_composed), VS_ASSIMP,
                   t_frames / t_composed)
         components = md5.frame_components(anim)
-        exact = md5.compose(parents, md5.rotations(components[..., 3:], "clamp"), components[..., :3])
+        exact = global_rigid_transforms(parents, md5.rotations(components[..., 3:], "clamp"),
+                                        components[..., :3])
         # assimp reads float32 and takes w = sqrt(1 - |xyz|^2) in float32, which loses digits
         # when w is small; our components through the same float32 steps:
         c32 = components.astype(np.float32)
         x, y, z = c32[..., 3], c32[..., 4], c32[..., 5]
         w32 = np.sqrt(np.maximum(np.float32(1) - x * x - y * y - z * z, np.float32(0)))
         q32 = np.concatenate([-c32[..., 3:], w32[..., None]], -1).astype(np.float64)
-        as_assimp = md5.compose(parents, md5.matrices_from_quaternions(q32), c32[..., :3])
+        as_assimp = global_rigid_transforms(parents, md5.matrices_from_quaternions(q32), c32[..., :3])
         checks.append(("assimp model-space joints, float32 as assimp", max_diff(their_frames, as_assimp)))
         notes.append(f"assimp: the md5anim from memory gives parent-relative keys only (float32); "
                      f"'+ numpy compose' adds modelgram's composition of them, so that the row does "

@@ -130,7 +130,8 @@ def test_global_and_local_transforms_invert_each_other(seed, joints, frames):
     for j, p in enumerate(parents):
         expected = local[:, j] if p < 0 else model[:, p] @ local[:, j]
         assert np.allclose(model[:, j], expected)
-    assert np.allclose(transforms.global_transforms(parents, local, rigid=True), model)
+    rigid = transforms.global_rigid_transforms(parents, local[..., :3, :3], local[..., :3, 3])
+    assert np.allclose(rigid, model)
     for inverse in (False, True):
         assert np.allclose(transforms.local_transforms(parents, model, inverse), local)
 

@@ -192,33 +192,35 @@ def parents_first(parents) -> list[int]:
     return order
 
 
-def global_transforms(parents, local: np.ndarray, rigid: bool = False) -> np.ndarray:
+def global_transforms(parents, local: np.ndarray) -> np.ndarray:
     """(..., J, 4, 4) joint transforms in model space from parent-relative ones: a root keeps
     its own, a child is parent @ local. One step per joint (parents first, any listing order),
-    vectorised over the leading axes (frames).
-
-    rigid: compose the 3x3 part and the translation apart (R = Rp @ R, t = Rp @ t + tp), as
-    Doom 3's idJointMat does; the last bit of a translation can differ from the 4x4 product."""
+    vectorised over the leading axes (frames)."""
     local = np.asarray(local, np.float64)
-    order = parents_first(parents)
-    if rigid:
-        r = np.ascontiguousarray(local[..., :3, :3])
-        t = np.ascontiguousarray(local[..., :3, 3])
-        mr, mt = np.empty_like(r), np.empty_like(t)
-        for j in order:
-            p = parents[j]
-            if p < 0:
-                mr[..., j, :, :], mt[..., j, :] = r[..., j, :, :], t[..., j, :]
-            else:
-                mr[..., j, :, :] = mr[..., p, :, :] @ r[..., j, :, :]
-                mt[..., j, :] = np.einsum("...ij,...j->...i", mr[..., p, :, :], t[..., j, :]) \
-                    + mt[..., p, :]
-        return homogeneous(mr, mt)
     out = np.empty_like(local)
-    for j in order:
+    for j in parents_first(parents):
         p = parents[j]
-        out[..., j, :, :] = local[..., j, :, :] if p < 0 else out[..., p, :, :] @ local[..., j, :, :]
+        out[..., j, :, :] = local[..., j, :, :] if p < 0 else \
+            out[..., p, :, :] @ local[..., j, :, :]
     return out
+
+
+def global_rigid_transforms(parents, rotations: np.ndarray, translations: np.ndarray
+                            ) -> np.ndarray:
+    """global_transforms for joints given as (..., J, 3, 3) rotations and (..., J, 3)
+    translations, composed apart as Doom 3's idJointMat does (R = Rp @ R, t = Rp @ t + tp;
+    the last bit of a translation can differ from the 4x4 product's)."""
+    r, t = np.asarray(rotations, np.float64), np.asarray(translations, np.float64)
+    mr, mt = np.empty_like(r), np.empty_like(t)
+    for j in parents_first(parents):
+        p = parents[j]
+        if p < 0:
+            mr[..., j, :, :], mt[..., j, :] = r[..., j, :, :], t[..., j, :]
+        else:
+            mr[..., j, :, :] = mr[..., p, :, :] @ r[..., j, :, :]
+            mt[..., j, :] = np.einsum("...ij,...j->...i", mr[..., p, :, :], t[..., j, :]) \
+                + mt[..., p, :]
+    return homogeneous(mr, mt)
 
 
 def local_transforms(parents, model: np.ndarray, inverse: bool = False) -> np.ndarray:

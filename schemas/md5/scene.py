@@ -48,7 +48,7 @@ from modelgram.runtime.scene.conditioners import ONE_SKELETON, TRIANGLES, refuse
 from modelgram.runtime.scene.sampling import sample_linear, sample_rotations
 from modelgram.runtime.scene.topology import flip_v, tangents, welded_normals
 from modelgram.runtime.scene.transforms import (
-    global_transforms, homogeneous, local_transforms, matrices_from_quaternions,
+    global_rigid_transforms, homogeneous, local_transforms, matrices_from_quaternions,
     quaternions_from_matrices,
 )
 from modelgram.runtime.validate import run_rules
@@ -200,16 +200,11 @@ def frame_components(doc: Document) -> np.ndarray:
     return out
 
 
-def compose(parents, local_rotations: np.ndarray, local_translations: np.ndarray) -> np.ndarray:
-    """(..., J, 4, 4) model-space transforms from parent-relative (..., J, 3, 3) rotations and
-    (..., J, 3) translations (md5's joints), composed as Doom 3's idJointMat does."""
-    return global_transforms(parents, homogeneous(local_rotations, local_translations), rigid=True)
-
-
 def model_space(doc: Document, rule: str = "engine") -> np.ndarray:
     """(frames, joints, 4, 4) model-space joint transforms of every frame of an md5anim."""
     c = frame_components(doc)
-    return compose(_parents(doc["hierarchy"]["parent"]), rotations(c[..., 3:], rule), c[..., :3])
+    parents = _parents(doc["hierarchy"]["parent"])
+    return global_rigid_transforms(parents, rotations(c[..., 3:], rule), c[..., :3])
 
 
 def _parents(raw) -> list[int]:
@@ -331,7 +326,7 @@ def _anim_to_scene(doc: Document) -> Scene:
     h = doc["hierarchy"]
     parents = _parents(h["parent"])
     base = np.concatenate([doc["baseframe"]["position"], doc["baseframe"]["orientation"]], axis=1)
-    bind = compose(parents, rotations(base[:, 3:]), base[:, :3])
+    bind = global_rigid_transforms(parents, rotations(base[:, 3:]), base[:, :3])
     name = _name(doc)
     skeleton = Skeleton(name, [Bone(str(n), p, bind[j]) for j, (n, p) in
                                enumerate(zip(h["name"].tolist(), parents))])
@@ -766,7 +761,8 @@ def _stored_anim(stored: dict, names, parents, components):
 def _anim_bounds(scene: Scene, sk: int, parents, components) -> np.ndarray:
     """Per frame, the box of the meshes skinned on this skeleton (each weight's offset from its
     bind position, as an md5mesh of the scene would hold it), else of the joints."""
-    model = compose(parents, rotations(components[..., 3:]), components[..., :3])   # (F, J, 4, 4)
+    model = global_rigid_transforms(parents, rotations(components[..., 3:]),
+                                    components[..., :3])                        # (F, J, 4, 4)
     out = np.zeros(len(components), BOUNDS_DTYPE)
     points = []
     for m in scene.meshes:
