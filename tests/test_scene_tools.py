@@ -159,7 +159,7 @@ def test_z_up_to_y_up_and_units():
     assert (m @ [0, 0, 1, 1]).tolist() == [0, 1, 0, 1]
     assert (m @ [0, 1, 0, 1]).tolist() == [0, 0, -1, 1]
     assert transforms.unit_scale("cm", "m") == 0.01
-    assert transforms.unit_scale("quake", "in") == 1
+    assert transforms.unit_scale("ft", "in") == pytest.approx(12)
 
 
 # -- topology -------------------------------------------------------------------------------------

@@ -254,8 +254,7 @@ def axis_conversion(from_up: str = "z", to_up: str = "y", mirror: str | None = N
     return m
 
 
-UNITS_IN_METRES = {"mm": 0.001, "cm": 0.01, "m": 1.0, "km": 1000.0, "in": 0.0254,
-                   "ft": 0.3048, "quake": 0.0254}     # a Quake unit is an inch by convention
+UNITS_IN_METRES = {"mm": 0.001, "cm": 0.01, "m": 1.0, "km": 1000.0, "in": 0.0254, "ft": 0.3048}
 
 
 def unit_scale(from_unit: str, to_unit: str) -> float:
