@@ -10,7 +10,7 @@ from construct import Bytes, Const, Float32l, Int8ub, Int16sl, Int32sl, Struct, 
 
 from modelgram.runtime.binary import BinaryGrammar, Block, Expect, RunList
 from modelgram.runtime.catalogue import Severity
-from modelgram.runtime.decode import dequantize, lookup, normalise_pixels
+from modelgram.runtime.scene.quantize import dequantize, lookup, normalise_pixels
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import Finite, IndexRange, Limit, Positive, RunListWalk, Terminated
 
