@@ -22,7 +22,7 @@ from modelgram.schemas.md4.scene import FRAME_RATE, from_scene, to_scene
 
 from hypothesis import given
 
-from test_md4 import (
+from md4_samples import (
     BONE_NAMES, FRAME_BONES, FRAME_NAMES, GOLDEN, PROPERTY, SKINNED, SURF0, TAGS, golden_md4,
     golden_mdr, golden_mdr_compressed, md4_documents, patched, spec_of,
 )

@@ -11,7 +11,7 @@ import pytest
 import modelgram
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import ModelgramError
-from tests.conftest import corpus_files
+from conftest import corpus_files
 
 OBJ_FILES = corpus_files("obj", "*.obj")
 MTL_FILES = corpus_files("obj", "*.mtl")

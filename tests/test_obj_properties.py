@@ -18,7 +18,7 @@ from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import ModelgramError
 from modelgram.schemas.obj import mtl
 from modelgram.schemas.obj import obj
-from tests.conftest import corpus_files
+from conftest import corpus_files
 
 SETTINGS = settings(max_examples=150, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])

@@ -10,7 +10,7 @@ import pytest
 import modelgram
 from modelgram.runtime.scene import Material, Mesh, Scene, Texture
 from modelgram.schemas.ogre.material_scene import materials_of
-from tests.conftest import CORPUS
+from conftest import CORPUS
 
 OGRE = CORPUS / "ogre"
 

@@ -29,6 +29,7 @@ from modelgram.runtime.scene import Mesh, Scene
 from modelgram.runtime.scene.transforms import quaternions_from_axis_angles
 
 from conftest import CORPUS, corpus_files
+from ogre_samples import MESH
 from peers import assimp_counts, assimp_info
 
 MESH_FILES = corpus_files("ogre", "*.mesh.xml")
@@ -494,7 +495,6 @@ SCAN_VARIANTS = {
 def test_byte_scan_reads_what_the_tree_reads(variant, monkeypatch):
     """The same document and findings with the scan as without; the variants break the
     regularity it relies on in one place each."""
-    from test_ogre import MESH
     text = SCAN_VARIANTS[variant](MESH)
     fast, slow = _both(text.encode(), "ogre_mesh", monkeypatch)
     assert fast == slow and _findings(fast) == _findings(slow)
@@ -550,7 +550,6 @@ def test_runs_rendered_whole_write_what_records_one_by_one_write(variant, monkey
     """Whole-run rendering finds each changed value by the run's quotes: on every regularity
     the scan relies on, broken in one place each, the bytes equal the record-by-record edit's
     (or the run is declined), and they read back as the edited document."""
-    from test_ogre import MESH
     doc = api.parse(SCAN_VARIANTS[variant](MESH).encode(), "ogre_mesh")
     _edit_every_value(doc.data)
     whole, one_by_one, taken = _written_both_ways(doc, monkeypatch)
@@ -590,7 +589,6 @@ def test_a_structural_edit_beside_edited_runs_goes_through_the_tree(monkeypatch)
 # -- a vertexbuffer's declarations against what its vertices hold (OGRE_VERTEX_*) -----------------
 
 def _vertexbuffer_variants():
-    from test_ogre import MESH
     declare = lambda extra: MESH.replace('texture_coords="1"', f'texture_coords="1" {extra}')  # noqa: E731
     return {
         "as written": (MESH, []),

@@ -25,6 +25,8 @@ from modelgram.fuzz.strategies import minimal_document
 from modelgram.runtime import binary, registry
 from modelgram.runtime.errors import ParseError
 
+import md4_samples
+
 SPEC = registry.get("md2")
 MD3 = registry.get("md3")
 CORPUS = Path(__file__).parents[2] / "shared" / "corpus"
@@ -298,9 +300,8 @@ def test_fuzz_regression(path):
 @pytest.mark.parametrize("golden", ["golden_md4", "golden_mdr", "golden_mdr_compressed"])
 def test_campaign_sample_of_the_spec_built_md4_and_mdr_files(golden):
     """No md4 or MDR file exists with a usable licence: the campaign runs on the golden files
-    tests/test_md4.py packs from the spec (the full campaign: 10,000 mutations each)."""
-    import test_md4
-    data = getattr(test_md4, golden)()
+    tests/md4_samples.py packs from the spec (the full campaign: 10,000 mutations each)."""
+    data = getattr(md4_samples, golden)()
     result = campaign.run(data, mutations=150, truncations=60, seed=7,
                           format="md4" if golden == "golden_md4" else "mdr")
     assert result.ok, result.to_text()
