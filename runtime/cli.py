@@ -23,7 +23,7 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="modelgram", description="Read, write and validate classic 3D model "
-                "formats losslessly (md2 and the formats registered in modelgram.schemas).")
+                "formats losslessly (`modelgram formats` lists them).")
     p.add_argument("--version", action="version", version="modelgram 0.1.0")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 

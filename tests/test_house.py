@@ -26,9 +26,9 @@ PYTHON_NAMES = {"obj"}        # Python's customary name for "an object", not the
 # Words some grammar alone spells that name no format: the engines' document keys that
 # grammars' views and rules address (the text engine's "statements" and "body", the line
 # engine's "keyword", "args" and "form", a spec's "profiles"), difflib's "equal" opcode,
-# numpy's "stable" sort and the triangle "strip" of the scene's topology.
+# numpy's "stable" sort, the triangle "strip" of the scene's topology, XML Schema's "true".
 SHARED_WORDS = {"statements", "body", "keyword", "args", "form", "count", "profiles", "equal",
-                "stable", "strip"}
+                "stable", "strip", "true"}
 
 
 def words(text: str) -> set[str]:
@@ -100,8 +100,10 @@ WORDS = format_words()
 def code_text(source: str) -> list[tuple[int, int, str]]:
     """(line, token type, text) of a module's names and string literals, without docstrings
     and comments."""
-    docstrings = set()
+    docstrings, exports = set(), set()       # an `__all__` lists the module's own names
     for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", "") == "__all__" for t in node.targets):
+            exports |= set(range(node.lineno, node.end_lineno + 1))
         if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
             body = node.body
             if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
@@ -109,7 +111,7 @@ def code_text(source: str) -> list[tuple[int, int, str]]:
                 docstrings.add(body[0].value.lineno)
     out = []
     for tok in tokenize.generate_tokens(io.StringIO(source).readline):
-        if tok.type == tokenize.STRING and tok.start[0] in docstrings:
+        if tok.type == tokenize.STRING and (tok.start[0] in docstrings or tok.start[0] in exports):
             continue
         if tok.type in (tokenize.NAME, tokenize.STRING):
             out.append((tok.start[0], tok.type, tok.string))
