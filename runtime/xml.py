@@ -4,8 +4,8 @@
 An XML grammar names the root element, the XSD that validates it (a file beside the format
 module in `schemas/`), and the bulk data bound to numpy arrays: `Records(parent, record,
 fields)` turns every run of `record` children of a `parent` element (Ogre's `<vertex>`s of a
-`<vertexbuffer>`) into one structured array, a `Field` per attribute group of the record or of
-a child of it (`position@x,y,z`). Records that are all alike are read from the source bytes
+`<vertexbuffer>`) into one structured array, an `AttrField` per attribute group of the record
+or of a child of it (`position@x,y,z`). Records that are all alike are read from the source bytes
 with one regex a run (`_Scan`); otherwise attribute strings are gathered per field with one
 XPath. Either way numpy converts them; Python touches single records only for irregular input.
 
@@ -19,7 +19,7 @@ Lossless: the document keeps the parsed lxml tree and the source bytes. An untou
 writes the source bytes back; edits that only change attribute values are spliced into the
 source (every other byte stays); other edits are applied to a copy of the tree (records and
 elements appended or dropped at the end of their run, whitespace copied from their siblings)
-and serialised with the source's prolog. Counts (`Count`) are derived when written.
+and serialised with the source's prolog. Counts (`ChildCount`) are derived when written.
 
 Parsing is secure: no DTD loading, no entity expansion, no network; libxml2's amplification
 limits stay on. Every well-formedness error is a ParseError with line:column.
@@ -52,7 +52,7 @@ _RUN_MIN = 4096         # changed values from which a run is rendered from its b
 # grammar vocabulary
 
 @dataclass(frozen=True)
-class Field:
+class AttrField:
     """One field of a record array: the attributes `attrs` of the record element (`child` "")
     or of its child element `child` ("rotate/axis" for a grandchild). One attribute gives a
     scalar field, several a vector (trimmed to the attributes the file uses: texcoords u,v).
@@ -78,10 +78,10 @@ class Records:
 
     parent: str
     record: str
-    fields: tuple[Field, ...]
+    fields: tuple[AttrField, ...]
 
-    def field(self, name: str) -> tuple[Field, int | None]:
-        """The Field behind an array field name, and the repeat index (texcoord_1 -> 1)."""
+    def field(self, name: str) -> tuple[AttrField, int | None]:
+        """The AttrField behind an array field name, and the repeat index (texcoord_1 -> 1)."""
         for f in self.fields:
             if f.name == name:
                 return f, None
@@ -91,7 +91,7 @@ class Records:
 
 
 @dataclass(frozen=True)
-class Count:
+class ChildCount:
     """Attribute `attr` of every `element` counts the records at `of` below it ("face", or
     "vertexbuffer/vertex": the first vertexbuffer's vertices). Derived when written; the
     declared value is kept for validation (DeclaredCounts) while the records are untouched."""
@@ -107,14 +107,14 @@ class XmlGrammar:
     root: str
     schema: str                       # XSD file name in schemas/
     records: tuple[Records, ...] = ()
-    counts: tuple[Count, ...] = ()
+    counts: tuple[ChildCount, ...] = ()
     namespace: str | None = None
     encoding: str = "latin-1"         # how the JSON dump carries the source bytes (all 256)
-    indent: str = "\t"                # a document built from nothing is indented so
-    declaration: str = '<?xml version="1.0"?>'
-    space_before_slash: bool = True   # <face v1="0" /> as OgreXMLConverter writes it
-    # record runs that alternate in the file ((position, normal)* in a morph keyframe): a
-    # document built from data writes their i-th records together
+    indent: str = "  "                # a document built from nothing is indented so
+    declaration: str = '<?xml version="1.0" encoding="UTF-8"?>'
+    space_before_slash: bool = False  # True: empty elements end in " />", not "/>"
+    # record runs that alternate in the file ((a, b)* below one parent): a document built
+    # from data writes their i-th records together
     interleaved: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
     def binding(self, parent: str, record: str) -> Records | None:
@@ -231,7 +231,7 @@ class _Reader:
                         columns.append((name, fast))
                     continue
                 # the first such child of each record: at most one value per record, so n
-                # values mean every record has it (a second <position> is the XSD's business)
+                # values mean every record has it (a second such child is the XSD's business)
                 steps = [p if "[" in p else f"{p}[1]" for p in child.split("/")] if child else []
                 where = "/".join([rec, *(self.step(p) for p in steps)])
                 cells, present = [], []
@@ -259,7 +259,7 @@ class _Reader:
             out[name] = arr
         return out
 
-    def _repeats(self, parent, rec: str, f: Field, n: int) -> int:
+    def _repeats(self, parent, rec: str, f: AttrField, n: int) -> int:
         """How many times the child repeats in the record that has it most: two counts when
         every record has the same number, else a binary search on 'some record has an i-th
         one' (log steps, not one per child)."""
@@ -277,7 +277,7 @@ class _Reader:
                 hi = mid - 1
         return lo
 
-    def _convert(self, parent, b: Records, f: Field, cells, present, n, ptr, name):
+    def _convert(self, parent, b: Records, f: AttrField, cells, present, n, ptr, name):
         if f.split:
             return self._split(parent, b, f, cells[0], n, ptr, name)
         width = len(cells)
@@ -473,7 +473,7 @@ class _Scan:
         self.paths = {path for path, _ in keys}
         self.paths |= {path[:i] for path in self.paths for i in range(len(path))}
 
-    def column(self, f: Field, child: str) -> np.ndarray | None:
+    def column(self, f: AttrField, child: str) -> np.ndarray | None:
         """The field's column; an empty array when no record has the child; None: not here."""
         if not self._done:
             self.scan()
@@ -513,7 +513,7 @@ class _Scan:
         return sum(1 for path in self.paths if len(path) == 1 and path[0][0] == child)
 
 
-def _base(f: Field) -> np.dtype:
+def _base(f: AttrField) -> np.dtype:
     return np.dtype({FLOAT: np.float64, INT: np.int64, STRING: "U1"}[f.kind])
 
 
@@ -755,7 +755,7 @@ class _Writer:
             if c.element == tag:
                 self.derive_count(el, c, new, old)
 
-    def derive_count(self, el, c: Count, new: dict, old: dict):
+    def derive_count(self, el, c: ChildCount, new: dict, old: dict):
         actual, before = _count_of(new, c.of), _count_of(old, c.of)
         declared = new.get(f"@{c.attr}")
         if declared is not None and declared != old.get(f"@{c.attr}"):
@@ -902,7 +902,7 @@ class _Writer:
         for e in made:
             after = _insert(el, e, after)
 
-    def write_field(self, rec, f: Field, rep, value, mask=None):
+    def write_field(self, rec, f: AttrField, rep, value, mask=None):
         """Set the attributes of one field of one record from Python values (None: remove
         them); of a vector, only the components `mask` says changed."""
         if isinstance(value, np.ndarray) or isinstance(value, np.generic):
@@ -980,7 +980,7 @@ class _Writer:
             f, rep = _field(b, name, ptr)
             if not f.child:
                 self.write_field(rec, f, rep, row[name])
-        for name in row.dtype.names:            # children in the grammar's (the DTD's) order
+        for name in row.dtype.names:            # children in the grammar's order
             f, rep = _field(b, name, ptr)
             if f.child:
                 self.write_field(rec, f, rep, row[name])
@@ -1108,7 +1108,7 @@ def _child_path(grammar, rec, child: str, rep, create: bool):
         if found is None:
             if not create:
                 return None, False
-            while found is None:              # texcoord_2 needs texcoord_0 and _1 first
+            while found is None:              # the third child needs the first two
                 etree.SubElement(el, tag)
                 found = _nth_child(el, tag, index)
             made = True
@@ -1236,7 +1236,7 @@ def _coerce(grammar, tag, d, ptr):
         if b is not None and isinstance(v, dict):
             out[k] = _records_from_columns(b, v, f"{ptr}/{k}")
         elif b is not None and isinstance(v, list) and all(x in ([], ()) for x in v):
-            out[k] = np.zeros(len(v), [])           # records without fields (<vertex/>s)
+            out[k] = np.zeros(len(v), [])           # records without fields (empty elements)
         elif isinstance(v, list) and not k.startswith(("@", "#")):
             out[k] = [_coerce(grammar, k, item, f"{ptr}/{k}/{i}") for i, item in enumerate(v)]
         else:

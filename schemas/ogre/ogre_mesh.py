@@ -11,49 +11,54 @@ from modelgram.schemas.ogre.rules import (
 )
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.xml import (
-    INT, Count, DeclaredCounts, Field, Records, SchemaValid, Tolerated, XmlGrammar, sniff_root,
+    INT, AttrField, ChildCount, DeclaredCounts, Records, SchemaValid, Tolerated, XmlGrammar,
+    sniff_root,
 )
 
 XYZ = ("x", "y", "z")
 
 vertex = (
-    Field("position", XYZ, child="position"),
-    Field("normal", XYZ, child="normal"),
-    Field("tangent", ("x", "y", "z", "w"), child="tangent"),
-    Field("binormal", XYZ, child="binormal"),
-    Field("colour_diffuse", ("value",), child="colour_diffuse", split=4),     # "r g b [a]"
-    Field("colour_specular", ("value",), child="colour_specular", split=4),
-    Field("texcoord", ("u", "v", "w", "x"), child="texcoord", repeat=True),   # texcoord_0 ...
+    AttrField("position", XYZ, child="position"),
+    AttrField("normal", XYZ, child="normal"),
+    AttrField("tangent", ("x", "y", "z", "w"), child="tangent"),
+    AttrField("binormal", XYZ, child="binormal"),
+    AttrField("colour_diffuse", ("value",), child="colour_diffuse", split=4),     # "r g b [a]"
+    AttrField("colour_specular", ("value",), child="colour_specular", split=4),
+    AttrField("texcoord", ("u", "v", "w", "x"), child="texcoord", repeat=True),   # texcoord_0 ...
 )
-face = (Field("v", ("v1", "v2", "v3"), kind=INT),)   # strips and fans: later faces v1 only
-assignment = (Field("vertexindex", ("vertexindex",), kind=INT),
-              Field("boneindex", ("boneindex",), kind=INT),
-              Field("weight", ("weight",)))                                    # absent: 1.0
+face = (AttrField("v", ("v1", "v2", "v3"), kind=INT),)   # strips and fans: later faces v1 only
+assignment = (AttrField("vertexindex", ("vertexindex",), kind=INT),
+              AttrField("boneindex", ("boneindex",), kind=INT),
+              AttrField("weight", ("weight",)))                                    # absent: 1.0
 
 grammar = XmlGrammar(
     name="ogre_mesh",
     root="mesh",
     schema="ogre/ogre_mesh.xsd",
+    # written as OgreXMLConverter writes: tabs, no encoding declared, <face v1="0" />
+    indent="\t",
+    declaration='<?xml version="1.0"?>',
+    space_before_slash=True,
     records=(
         Records("vertexbuffer", "vertex", vertex),
         Records("faces", "face", face),
         Records("lodfacelist", "face", face),
         Records("boneassignments", "vertexboneassignment", assignment),
-        Records("pose", "poseoffset", (Field("index", ("index",), kind=INT),
-                                       Field("offset", XYZ),
-                                       Field("normal", ("nx", "ny", "nz")))),
-        Records("keyframe", "position", (Field("position", XYZ),)),          # morph
-        Records("keyframe", "normal", (Field("normal", XYZ),)),
-        Records("keyframe", "poseref", (Field("poseindex", ("poseindex",), kind=INT),
-                                        Field("influence", ("influence",)))),  # absent: 1.0
-        Records("submesh_extremes", "position", (Field("position", XYZ),)),
+        Records("pose", "poseoffset", (AttrField("index", ("index",), kind=INT),
+                                       AttrField("offset", XYZ),
+                                       AttrField("normal", ("nx", "ny", "nz")))),
+        Records("keyframe", "position", (AttrField("position", XYZ),)),          # morph
+        Records("keyframe", "normal", (AttrField("normal", XYZ),)),
+        Records("keyframe", "poseref", (AttrField("poseindex", ("poseindex",), kind=INT),
+                                        AttrField("influence", ("influence",)))),  # absent: 1.0
+        Records("submesh_extremes", "position", (AttrField("position", XYZ),)),
     ),
     interleaved=(("keyframe", ("position", "normal")),),     # (position, normal)* per the DTD
     counts=(
-        Count("sharedgeometry", "vertexcount", of="vertexbuffer/vertex"),
-        Count("geometry", "vertexcount", of="vertexbuffer/vertex"),
-        Count("faces", "count", of="face"),
-        Count("lodfacelist", "numfaces", of="face"),
+        ChildCount("sharedgeometry", "vertexcount", of="vertexbuffer/vertex"),
+        ChildCount("geometry", "vertexcount", of="vertexbuffer/vertex"),
+        ChildCount("faces", "count", of="face"),
+        ChildCount("lodfacelist", "numfaces", of="face"),
     ),
 )
 

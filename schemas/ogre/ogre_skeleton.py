@@ -8,37 +8,43 @@ spec_notes/ogre.md.
 from modelgram.schemas.ogre.rules import BoneHierarchy, LinkBeside, ScaleForms, TrackBones
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import Ascending
-from modelgram.runtime.xml import INT, STRING, Field, Records, SchemaValid, XmlGrammar, sniff_root
+from modelgram.runtime.xml import (
+    INT, STRING, AttrField, Records, SchemaValid, XmlGrammar, sniff_root,
+)
 
 XYZ = ("x", "y", "z")
 
 transform = (                              # a bone's binding pose, a keyframe's change of it
-    Field("rotation_angle", ("angle",), child="rotation"),                 # radians
-    Field("rotation_axis", XYZ, child="rotation/axis"),
-    Field("scale_factor", ("factor",), child="scale"),                     # uniform, or ...
-    Field("scale", XYZ, child="scale"),                                    # ... per axis
+    AttrField("rotation_angle", ("angle",), child="rotation"),                 # radians
+    AttrField("rotation_axis", XYZ, child="rotation/axis"),
+    AttrField("scale_factor", ("factor",), child="scale"),                     # uniform, or ...
+    AttrField("scale", XYZ, child="scale"),                                    # ... per axis
 )
 
 grammar = XmlGrammar(
     name="ogre_skeleton",
     root="skeleton",
     schema="ogre/ogre_skeleton.xsd",
+    # written as OgreXMLConverter writes: tabs, no encoding declared, <face v1="0" />
+    indent="\t",
+    declaration='<?xml version="1.0"?>',
+    space_before_slash=True,
     records=(
-        Records("bones", "bone", (Field("id", ("id",), kind=INT),
-                                  Field("name", ("name",), kind=STRING),
-                                  Field("position", XYZ, child="position"),
+        Records("bones", "bone", (AttrField("id", ("id",), kind=INT),
+                                  AttrField("name", ("name",), kind=STRING),
+                                  AttrField("position", XYZ, child="position"),
                                   *transform)),
-        Records("bonehierarchy", "boneparent", (Field("bone", ("bone",), kind=STRING),
-                                                Field("parent", ("parent",), kind=STRING))),
-        Records("keyframes", "keyframe", (Field("time", ("time",)),
-                                          Field("translate", XYZ, child="translate"),
-                                          Field("rotate_angle", ("angle",), child="rotate"),
-                                          Field("rotate_axis", XYZ, child="rotate/axis"),
-                                          Field("scale_factor", ("factor",), child="scale"),
-                                          Field("scale", XYZ, child="scale"))),
-        Records("animationlinks", "animationlink", (Field("skeletonName", ("skeletonName",),
+        Records("bonehierarchy", "boneparent", (AttrField("bone", ("bone",), kind=STRING),
+                                                AttrField("parent", ("parent",), kind=STRING))),
+        Records("keyframes", "keyframe", (AttrField("time", ("time",)),
+                                          AttrField("translate", XYZ, child="translate"),
+                                          AttrField("rotate_angle", ("angle",), child="rotate"),
+                                          AttrField("rotate_axis", XYZ, child="rotate/axis"),
+                                          AttrField("scale_factor", ("factor",), child="scale"),
+                                          AttrField("scale", XYZ, child="scale"))),
+        Records("animationlinks", "animationlink", (AttrField("skeletonName", ("skeletonName",),
                                                           kind=STRING),
-                                                    Field("scale", ("scale",)))),
+                                                    AttrField("scale", ("scale",)))),
     ),
 )
 
