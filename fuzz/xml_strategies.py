@@ -1,10 +1,11 @@
 """Hypothesis strategies for XML grammars (runtime/xml.py): valid Ogre mesh and skeleton
-documents, as the data a parse gives.
+documents, as the data a parse gives, and the values of any text array.
 
 Derived from the grammar: every record array comes from its `Records` declaration (the
 fields, in the grammar's order, their kinds, vector widths and repeats, a random subset of the
-optional child fields), and `normalise` adds what a parse always has (an empty array for each
-binding of an element). The element nesting and the semantic constraints (indices below the
+optional child fields), a text array's values from its `TextArray` declaration (its kind), and
+`normalise` adds what a parse always has (an empty array for each binding of an element). The
+element nesting and the semantic constraints (indices below the
 vertex count, one weight per vertex summing to 1, bones named uniquely with earlier parents,
 ascending keyframe times) follow the Ogre rules the formats declare.
 """
@@ -17,7 +18,7 @@ from hypothesis import strategies as st
 from modelgram.runtime import registry
 from modelgram.runtime.document import Document
 from modelgram.schemas.ogre.rules import declarations_of
-from modelgram.runtime.xml import FLOAT, INT, STRING, Records, XmlGrammar
+from modelgram.runtime.xml import BOOL, FLOAT, INT, NAME, STRING, Records, TextArray, XmlGrammar
 
 FLOATS = st.floats(allow_nan=False, allow_infinity=False, width=64)
 SMALL = st.floats(-1e4, 1e4, allow_nan=False, width=32).map(float)
@@ -25,6 +26,10 @@ SMALL = st.floats(-1e4, 1e4, allow_nan=False, width=32).map(float)
 NAMES = st.text(st.characters(blacklist_categories=("Cs", "Cc"),
                               blacklist_characters="\ufffe\uffff"), min_size=1, max_size=10)
 
+# a text array's word: any XML character but controls and the whitespace that separates words
+WORDS = st.text(st.characters(blacklist_categories=("Cs", "Cc"),
+                              blacklist_characters="\ufffe\uffff "), min_size=1, max_size=10)
+INT64 = st.integers(-2 ** 63 + 1, 2 ** 63 - 1)      # the least int64 is ABSENT_INT
 
 XS = "{http://www.w3.org/2001/XMLSchema}"
 
@@ -100,6 +105,15 @@ def records(draw, b: Records, n: int, *, required=(), optional=None, ints=None,
         columns.update({k: _strings(arr[k].tolist()) for k in strings})
         arr = _table(columns)
     return arr
+
+
+def text_array(a: TextArray, max_size: int = 40):
+    """The values of text array `a` as a parse gives them: float64 (finite or infinite; a
+    NaN is spelt "nan" and loses its sign and payload), int64, bool or words."""
+    values = {FLOAT: st.floats(allow_nan=False, width=64), INT: INT64, BOOL: st.booleans(),
+              NAME: WORDS}[a.kind]
+    lists = st.lists(values, max_size=max_size)
+    return lists.map(_strings) if a.kind == NAME else lists.map(lambda v: np.array(v, a.dtype))
 
 
 def _strings(values) -> np.ndarray:

@@ -115,6 +115,19 @@ GENERIC: tuple[Code, ...] = (
     Code("XML_NUMBER", E, "{element}/@{attribute} is {value!r}, not {expected}", "STRUCTURE",
          "An attribute the grammar binds to a numeric array does not hold a number of its "
          "kind; the cell reads as absent (NaN, or the engine's ABSENT_INT)."),
+    Code("XML_ARRAY_VALUE", E, "{element}: {token!r} (value {index}) is not {expected}",
+         "STRUCTURE", "A token of an element's text the grammar reads as an array of numbers "
+         "or booleans is not one; it reads as absent (NaN, ABSENT_INT or false)."),
+    Code("XML_ARRAY_COUNT", E, "{element}/@{attribute} is {value!r}, but its text holds "
+         "{actual} values", "COUNTS", "An array element's count attribute disagrees with the "
+         "values in its text. modelgram writes the real count when the values change."),
+    Code("XML_ID_DUPLICATE", E, "id {value!r} is declared {count} times (first at line {first})",
+         "LINKS", "Two elements share an id: a URI fragment naming it is ambiguous."),
+    Code("XML_URI_UNRESOLVED", E, "{holder} is {value!r}: no element has that id",
+         "LINKS", "A URI fragment (#id) that names no element of the document."),
+    Code("XML_SID_UNRESOLVED", W, "{holder} is {value!r}: {reason}", "LINKS",
+         "A scoped-identifier path (id/sid/sid.member) whose id or one of whose sids is not "
+         "found below the element before it, searched breadth-first."),
 )
 
 

@@ -1,25 +1,32 @@
 """The XML engine: parse, write and structural checks for every XML grammar in `schemas/`
-(Ogre .mesh.xml / .skeleton.xml now; COLLADA 1.4.1 / 1.5 to come).
+(Ogre .mesh.xml / .skeleton.xml, for example; COLLADA's arrays and references are in its
+vocabulary too).
 
 An XML grammar names the root element, the XSD that validates it (a file beside the format
-module in `schemas/`), and the bulk data bound to numpy arrays: `Records(parent, record,
-fields)` turns every run of `record` children of a `parent` element (Ogre's `<vertex>`s of a
-`<vertexbuffer>`) into one structured array, an `AttrField` per attribute group of the record
-or of a child of it (`position@x,y,z`). Records that are all alike are read from the source bytes
-with one regex a run (`_Scan`); otherwise attribute strings are gathered per field with one
-XPath. Either way numpy converts them; Python touches single records only for irregular input.
+module in `schemas/`), and the bulk data bound to numpy arrays:
+
+* `Records(parent, record, fields)` turns every run of `record` children of a `parent` element
+  (Ogre's `<vertex>`s of a `<vertexbuffer>`) into one structured array, an `AttrField` per
+  attribute group of the record or of a child of it (`position@x,y,z`). Records that are all
+  alike are read from the source bytes with one regex a run (`_Scan`); otherwise attribute
+  strings are gathered per field with one XPath. Either way numpy converts them; Python
+  touches single records only for irregular input.
+* `TextArray(tag, kind, count_attr)` reads an element's text of whitespace-separated values
+  (COLLADA's `<float_array count="6">1 2 3 4 5 6</float_array>`, `<p>`, `<vcount>`) as one
+  array, in one numpy call.
 
 The document's data is the element tree as plain values: an element is a dict of its
-attributes (`"@name": "text"`), its non-blank text (`"#text"`) and its children by tag (always a
-list of element dicts), except that bound records are one array under their tag. Missing
-attributes in a bound record read as NaN (floats), ABSENT_INT (ints) or "" (strings) and are
-left out when written.
+attributes (`"@name": "text"`), its non-blank text (`"#text"`; a text array's is its array) and
+its children by tag (always a list of element dicts), except that bound records are one array
+under their tag. Missing attributes in a bound record read as NaN (floats), ABSENT_INT (ints)
+or "" (strings) and are left out when written.
 
 Lossless: the document keeps the parsed lxml tree and the source bytes. An untouched document
-writes the source bytes back; edits that only change attribute values are spliced into the
-source (every other byte stays); other edits are applied to a copy of the tree (records and
-elements appended or dropped at the end of their run, whitespace copied from their siblings)
-and serialised with the source's prolog. Counts (`ChildCount`) are derived when written.
+writes the source bytes back; edits that only change attribute values or text arrays are
+spliced into the source (every other byte stays); other edits are applied to a copy of the tree
+(records and elements appended or dropped at the end of their run, whitespace copied from their
+siblings) and serialised with the source's prolog. Counts (`ChildCount`, a text array's
+`count_attr`) are derived when written.
 
 Parsing is secure: no DTD loading, no entity expansion, no network; libxml2's amplification
 limits stay on. Every well-formedness error is a ParseError with line:column.
@@ -41,8 +48,11 @@ from lxml import etree
 from modelgram.runtime.catalogue import Code, Severity, code
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
+from modelgram.runtime.lines import _fromstring, read_decimals
+from modelgram.runtime.spelling import spell
 
 FLOAT, INT, STRING = "float", "int", "string"
+BOOL, NAME = "bool", "name"              # text array values: true/false/1/0, whitespace-free words
 ABSENT_INT = np.iinfo(np.int64).min       # an int attribute the record does not have
 BYTE_SCAN = True        # regular records from the source bytes (_Scan); False: the tree only
 _RUN_MIN = 4096         # changed values from which a run is rendered from its bytes at once
@@ -102,12 +112,31 @@ class ChildCount:
 
 
 @dataclass(frozen=True)
+class TextArray:
+    """The text of every `tag` element as one array of whitespace-separated values of `kind`:
+    FLOAT (float64), INT (int64), BOOL (true/false/1/0) or NAME (str), under the element's
+    "#text". Attribute `count_attr` (None: the element has none) holds the number of values:
+    derived when written, and an XML_ARRAY_COUNT finding where the text disagrees. A token
+    that is no value of the kind is an XML_ARRAY_VALUE finding at its line:column; it reads
+    as NaN, ABSENT_INT or false."""
+
+    tag: str
+    kind: str = FLOAT
+    count_attr: str | None = None
+
+    @property
+    def dtype(self) -> np.dtype:
+        return np.dtype({FLOAT: np.float64, INT: np.int64, BOOL: np.bool_, NAME: "U1"}[self.kind])
+
+
+@dataclass(frozen=True)
 class XmlGrammar:
     name: str
     root: str
     schema: str                       # XSD file name in schemas/
     records: tuple[Records, ...] = ()
     counts: tuple[ChildCount, ...] = ()
+    text_arrays: tuple[TextArray, ...] = ()
     namespace: str | None = None
     encoding: str = "latin-1"         # how the JSON dump carries the source bytes (all 256)
     indent: str = "  "                # a document built from nothing is indented so
@@ -129,6 +158,13 @@ class XmlGrammar:
 
     def bound_under(self, parent: str) -> tuple[Records, ...]:
         return tuple(r for r in self.records if r.parent == parent)
+
+    def text_array(self, tag: str) -> TextArray | None:
+        found = self.__dict__.get("_text_arrays")
+        if found is None:
+            found = {a.tag: a for a in self.text_arrays}
+            object.__setattr__(self, "_text_arrays", found)
+        return found.get(tag)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -176,7 +212,10 @@ class _Reader:
     def element(self, el, ptr: str) -> dict:
         tag = local(el.tag)
         out: dict[str, Any] = {f"@{k}": v for k, v in el.attrib.items()}
-        if el.text and el.text.strip():
+        text_array = self.g.text_array(tag)
+        if text_array is not None:
+            out["#text"] = self.array(el, text_array, ptr)
+        elif el.text and el.text.strip():
             out["#text"] = el.text
         bound = self.g.bound_under(tag)
         if not bound:
@@ -312,14 +351,8 @@ class _Reader:
         absent = np.nan if kind == FLOAT else ABSENT_INT
         if v is None:
             return absent
-        try:
-            x = float(v) if kind == FLOAT else int(v.strip())
-            if kind == INT and not -2 ** 63 < x < 2 ** 63:
-                raise OverflowError
-            if kind == FLOAT and "_" in v:              # Python's float() takes 1_0
-                raise ValueError
-            return x
-        except (ValueError, OverflowError):
+        x = _number_of(v, kind)
+        if x is None:
             el = _nth_child(parent, _qualified(self.g, b.record), i)
             line, column = self.source.where(el) if el is not None else (None, None)
             what = "an integer" if kind == INT else "a number"
@@ -327,6 +360,7 @@ class _Reader:
                 element=b.record, attribute=attr, value=v[:40], expected=what,
                 path=f"{ptr}/{i}/{name}", line=line, column=column))
             return absent
+        return x
 
     def _split(self, parent, b, f, raw: list, n, ptr, name) -> np.ndarray:
         if None not in raw:
@@ -342,6 +376,88 @@ class _Reader:
                 out[i, j] = self._number(token, FLOAT, parent, b, ptr, i, name, f.attrs[0])
         used = int(np.max(np.sum(~np.isnan(out), axis=1), initial=0)) if n else f.split
         return out[:, :max(used, 1)] if n else out
+
+    # -- text arrays ----------------------------------------------------------------------
+
+    def array(self, el, a: TextArray, ptr: str) -> np.ndarray:
+        """The element's text as an array: decimals by read_decimals (exact, and faster than
+        strtod), other numbers by one np.fromstring over the text (its token count must
+        match: strtod then read every token whole), true/false and names by one split.
+        Malformed tokens are found token by token, only when there are some."""
+        text = el.text or ""
+        if a.kind in (FLOAT, INT):
+            raw = text.encode("utf-8")
+            buf = np.frombuffer(raw, np.uint8)
+            starts, ends = _token_bounds(buf)
+            values = read_decimals(raw, buf, starts, ends) if a.kind == FLOAT else None
+            if values is None:
+                values = _fromstring(raw, a.dtype) if len(starts) else np.zeros(0, a.dtype)
+            if values is None or len(values) != len(starts) or (
+                    a.kind == INT and len(values) and (values.min() == _INT_MIN or
+                                                       values.max() == _INT_MAX)):
+                values = self._array_tokens(el, a, text, ptr)    # (numpy clamps ints)
+        else:
+            values = tokens = np.array(_XML_TOKEN.findall(text), dtype=str)
+            if a.kind == BOOL:
+                values = (tokens == "true") | (tokens == "1")
+                if (~values & (tokens != "false") & (tokens != "0")).any():
+                    values = self._array_tokens(el, a, text, ptr)
+        self._array_count(el, a, len(values), ptr)
+        return values
+
+    def _array_tokens(self, el, a: TextArray, text: str, ptr: str) -> np.ndarray:
+        tokens = list(_XML_TOKEN.finditer(text))
+        out = np.zeros(len(tokens), a.dtype)
+        absent = {FLOAT: np.nan, INT: ABSENT_INT, BOOL: False}[a.kind]
+        for i, m in enumerate(tokens):               # malformed input only
+            x = _number_of(m.group(), a.kind) if a.kind != BOOL else \
+                {"true": True, "1": True, "false": False, "0": False}.get(m.group())
+            if x is None:
+                line, column = self.source.text_position(el, m.start())
+                self.findings.append(code("XML_ARRAY_VALUE")(
+                    element=local(el.tag), token=m.group()[:40], index=i,
+                    expected=_EXPECTED[a.kind], path=f"{ptr}/#text/{i}", line=line,
+                    column=column))
+                x = absent
+            out[i] = x
+        return out
+
+    def _array_count(self, el, a: TextArray, n: int, ptr: str) -> None:
+        declared = el.get(a.count_attr) if a.count_attr else None
+        if declared is None or _number_of(declared, INT) == n:
+            return
+        line, column = self.source.where(el)
+        self.findings.append(code("XML_ARRAY_COUNT")(
+            element=local(el.tag), attribute=a.count_attr, value=declared[:40], actual=n,
+            path=f"{ptr}/@{a.count_attr}", line=line, column=column))
+
+
+def _number_of(v: str, kind: str):
+    """The number a token or attribute spells, or None where it is malformed."""
+    try:
+        x = float(v) if kind == FLOAT else int(v.strip())
+    except (ValueError, OverflowError):
+        return None
+    if kind == INT and not -2 ** 63 < x < 2 ** 63:
+        return None
+    if kind == FLOAT and "_" in v:              # Python's float() takes 1_0
+        return None
+    return x
+
+
+_XML_TOKEN = re.compile(r"[^ \t\r\n]+")          # XML's whitespace separates list items
+_XML_SPACE = np.zeros(256, bool)
+_XML_SPACE[[32, 9, 10, 13]] = True
+_INT_MIN, _INT_MAX = np.iinfo(np.int64).min, np.iinfo(np.int64).max
+_EXPECTED = {FLOAT: "a number", INT: "an integer", BOOL: "true, false, 1 or 0"}
+
+
+def _token_bounds(buf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where the whitespace-separated tokens of a buffer start and end."""
+    word = np.zeros(len(buf) + 2, np.int8)
+    word[1:-1] = ~_XML_SPACE[buf]
+    edges = np.flatnonzero(np.diff(word))
+    return edges[0::2], edges[1::2]
 
 
 _TAG_END = re.compile(rb'(?:[^>"]|"[^"]*")*>')
@@ -618,6 +734,36 @@ class Source:
         """(start, end) of the start tag at `start`."""
         return start, _QUOTED_TAG_END.match(self.data, start + 1).end()
 
+    def text_span(self, el, start: int | None = None) -> tuple[int, int] | None:
+        """(start, end) in the source of the text of an element that holds only text (and
+        whose start tag is at `start`, when known), or None: it holds elements, comments,
+        CDATA or processing instructions, or it is empty (`<p/>`), or the bytes cannot be
+        scanned."""
+        if len(el) or self.encoding not in _SPLICEABLE:
+            return None
+        if start is None:
+            tags = self.tags()
+            if tags is None:
+                return None
+            start = int(tags[int(el.xpath("count(preceding::*) + count(ancestor::*)"))])
+        _, begin = self.tag(start)
+        end = self.data.find(b"<", begin)
+        if self.data[begin - 2:begin] == b"/>" or self.data[end:end + 2] != b"</":
+            return None
+        return begin, end
+
+    def text_position(self, el, at: int) -> tuple[int | None, int | None]:
+        """Line and column of character `at` of an element's text; the element's own where
+        the text is not its source bytes one for one (references, CDATA, non-ASCII)."""
+        text = el.text or ""
+        span = self.text_span(el) if text.isascii() else None
+        if span is None or self.data[span[0]:span[1]] != text.encode("ascii"):
+            return self.where(el)
+        offset = span[0] + at
+        self.line_start(1)
+        line = int(np.searchsorted(self._lines, offset, side="right"))
+        return line, offset - int(self._lines[line - 1]) + 1
+
 
 def _previous(el):
     """The element before `el` in document order."""
@@ -706,6 +852,7 @@ class _Writer:
         self._structural = False
         self.touched: dict = {}       # element -> {attribute: new value or None}
         self.regions: list = []       # (start, end, bytes): record runs rendered whole (dry)
+        self.texts: dict = {}         # element -> its new text: text arrays changed (dry)
 
     @property
     def structural(self) -> bool:
@@ -742,6 +889,8 @@ class _Writer:
                     value = _text(value, f"{ptr}/{key}")
                 if value != old.get(key):
                     self.set(el, key[1:], value)
+            elif key == "#text" and (a := self.g.text_array(tag)) is not None:
+                self.update_array(el, a, new.get(key), old.get(key), f"{ptr}/#text")
             elif key == "#text":
                 if new.get(key) != old.get(key):
                     self.structural = True
@@ -753,16 +902,30 @@ class _Writer:
                                      list(new))
         for c in self.g.counts:
             if c.element == tag:
-                self.derive_count(el, c, new, old)
+                self.derive_count(el, c.attr, _count_of(new, c.of), _count_of(old, c.of), new,
+                                  old)
+        a = self.g.text_array(tag)
+        if a is not None and a.count_attr:
+            self.derive_count(el, a.count_attr, len(_array_values(a, new.get("#text"), ptr)),
+                              len(_array_values(a, old.get("#text"), ptr)), new, old)
 
-    def derive_count(self, el, c: ChildCount, new: dict, old: dict):
-        actual, before = _count_of(new, c.of), _count_of(old, c.of)
-        declared = new.get(f"@{c.attr}")
-        if declared is not None and declared != old.get(f"@{c.attr}"):
+    def derive_count(self, el, attr: str, actual: int, before: int, new: dict, old: dict):
+        declared = new.get(f"@{attr}")
+        if declared is not None and declared != old.get(f"@{attr}"):
             return                                # set by the user: written as given
-        if actual == before and (declared is not None or f"@{c.attr}" not in old):
-            return                                # records untouched: the count as it was
-        self.set(el, c.attr, str(actual))
+        if actual == before and (declared is not None or f"@{attr}" not in old):
+            return                                # what it counts untouched: as it was
+        self.set(el, attr, str(actual))
+
+    def update_array(self, el, a: TextArray, new, old, ptr: str):
+        values = _array_values(a, new, ptr)
+        if _same_array(values, _array_values(a, old, ptr)):
+            return
+        text = _array_text(a, values, ptr)
+        if self.dry:
+            self.texts[el] = text
+        else:
+            el.text = text or None
 
     def update_children(self, el, key: str, new: list, old: list, ptr: str, order=()):
         if not isinstance(new, list):
@@ -945,6 +1108,9 @@ class _Writer:
         for k, v in d.items():
             if k.startswith("@"):
                 el.set(k[1:], v if isinstance(v, str) else _text(v, f"{ptr}/{k}"))
+            elif k == "#text" and (a := self.g.text_array(key)) is not None:
+                el.text = _array_text(a, _array_values(a, v, f"{ptr}/#text"), f"{ptr}/#text") \
+                    or None
             elif k == "#text":
                 el.text = v
             elif (b := self.g.binding(key, k)) is not None:
@@ -972,6 +1138,9 @@ class _Writer:
         for c in self.g.counts:
             if c.element == key:
                 el.set(c.attr, str(_count_of(d, c.of)))
+        a = self.g.text_array(key)
+        if a is not None and a.count_attr:
+            el.set(a.count_attr, str(len(_array_values(a, d.get("#text"), ptr))))
         return el
 
     def make_record(self, b: Records, row, ptr: str):
@@ -989,25 +1158,32 @@ class _Writer:
     # -- output ---------------------------------------------------------------------------
 
     def splice(self, root) -> bytes | None:
-        """The source bytes with the changed attribute values replaced in place."""
+        """The source bytes with the changed attribute values and text arrays replaced in
+        place."""
         tags = self.source.tags()
         if tags is None:
             return None
-        wanted = self.touched
+        wanted, texts = self.touched, self.texts
+        enc = self.source.encoding
         edits = [(start, end, text) for start, end, text in self.regions]
-        for i, el in enumerate(root.iter(etree.Element) if wanted else ()):
+        expected = len(wanted) + len(texts) + len(self.regions)
+        for i, el in enumerate(root.iter(etree.Element) if wanted or texts else ()):
             if el in wanted:
                 start, end = self.source.tag(int(tags[i]))
                 edits.append((start, end, wanted[el]))
-                if len(edits) == len(wanted) + len(self.regions):
-                    break
-        if len(edits) != len(wanted) + len(self.regions):
+            if el in texts:
+                span = self.source.text_span(el, int(tags[i]))
+                if span is None:
+                    return None
+                edits.append((*span, _escape_text(texts[el], enc)))
+            if len(edits) == expected:
+                break
+        if len(edits) != expected:
             return None
         data = self.source.data
         out, at = [], 0
-        enc = self.source.encoding
         for start, end, attrs in sorted(edits, key=lambda e: e[0]):
-            if isinstance(attrs, bytes):          # a run rendered whole
+            if isinstance(attrs, bytes):          # a run rendered whole, or a text
                 out += [data[at:start], attrs]
                 at = end
                 continue
@@ -1087,6 +1263,48 @@ def _text(value, ptr: str) -> str:
     if isinstance(value, (float, np.floating)):
         return _format(value, FLOAT)
     raise BuildError(f"{ptr} is an attribute: a string, not {type(value).__name__}", path=ptr)
+
+
+def _array_values(a: TextArray, value, ptr: str) -> np.ndarray:
+    """A text array's values in its kind's dtype (None: no values)."""
+    if isinstance(value, np.ndarray) and value.ndim == 1 and (
+            value.dtype == a.dtype or (a.kind == NAME and value.dtype.kind == "U")):
+        return value
+    arr = np.asarray([] if value is None else value)
+    if arr.size == 0:
+        return np.zeros(0, a.dtype)
+    allowed = {FLOAT: "fiu", INT: "iuf", BOOL: "b", NAME: "U"}[a.kind]
+    if arr.ndim != 1 or arr.dtype.kind not in allowed or (
+            a.kind == INT and arr.dtype.kind == "f" and (arr != np.round(arr)).any()):
+        raise BuildError(f"{ptr} must be a one-dimensional array of {a.kind} values", path=ptr)
+    return arr if a.kind == NAME else arr.astype(a.dtype)
+
+
+def _same_array(a: np.ndarray, b: np.ndarray) -> bool:
+    if a.dtype.kind == "U":
+        return a.shape == b.shape and bool((a == b).all())
+    return same_value(a, b)
+
+
+def _array_text(a: TextArray, values: np.ndarray, ptr: str) -> str:
+    """A text array's canonical text: its values separated by single spaces, numbers spelled
+    shortest-round-trip (runtime/spelling)."""
+    if not len(values):
+        return ""
+    if a.kind == BOOL:
+        return " ".join(np.where(values, "true", "false").tolist())
+    if a.kind == NAME:
+        text = " ".join(values.tolist())
+        if len(_XML_TOKEN.findall(text)) != len(values):
+            raise BuildError(f"{ptr}: a name is empty or holds whitespace", path=ptr)
+        return text
+    if a.kind == INT and (values == ABSENT_INT).any():
+        i = int(np.flatnonzero(values == ABSENT_INT)[0])
+        raise BuildError(f"{ptr}/{i} is absent (a malformed integer): give it a value",
+                         path=f"{ptr}/{i}")
+    prefix = np.ones(len(values), np.int8)
+    prefix[0] = 0
+    return spell(values, [b"", b" "], prefix).decode("ascii")
 
 
 def _count_of(d: dict, of: str) -> int:
@@ -1191,6 +1409,11 @@ def _escape(value: str, quote: bytes, enc: str) -> bytes:
     return text.encode(enc, "xmlcharrefreplace")
 
 
+def _escape_text(text: str, enc: str) -> bytes:
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;") \
+        .replace("\r", "&#13;").encode(enc, "xmlcharrefreplace")
+
+
 def _space_before_slash(body: bytes) -> bytes:
     # '/>' only ends empty elements: lxml escapes '>' in text and quotes in attributes
     return re.sub(rb"(?<! )/>", b" />", body)
@@ -1233,7 +1456,9 @@ def _coerce(grammar, tag, d, ptr):
     out = {}
     for k, v in d.items():
         b = grammar.binding(tag, k)
-        if b is not None and isinstance(v, dict):
+        if k == "#text" and (a := grammar.text_array(tag)) is not None:
+            out[k] = _array_values(a, v, f"{ptr}/#text")
+        elif b is not None and isinstance(v, dict):
             out[k] = _records_from_columns(b, v, f"{ptr}/{k}")
         elif b is not None and isinstance(v, list) and all(x in ([], ()) for x in v):
             out[k] = np.zeros(len(v), [])           # records without fields (empty elements)
@@ -1274,6 +1499,9 @@ def content(grammar: XmlGrammar, data: dict) -> dict:
     derived = {}
     for c in grammar.counts:
         derived.setdefault(c.element, set()).add(f"@{c.attr}")
+    for a in grammar.text_arrays:
+        if a.count_attr:
+            derived.setdefault(a.tag, set()).add(f"@{a.count_attr}")
 
     def strip(tag, d):
         if not isinstance(d, dict):
