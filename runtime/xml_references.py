@@ -2,10 +2,10 @@
 fragments (`#id`) and scoped-identifier paths (COLLADA 1.4.1, chapter 3, "Address Syntax":
 `nodeid/sid1/sid2.member`, `id/sid(2)(3)`, `./sid`).
 
-A path's first part is an element's id, or "." for the element that holds the path's parent;
-each further part is a sid, found among the elements below the one before it (that one
+A path's first part is an element's id, or "." for the parent of the element holding the
+path; each further part is a sid, found among the elements below the one before it (that one
 included) breadth-first: the nearest, the first in document order among equally near ones,
-as COLLADA DOM's daeSidRef resolves it. A trailing member selection (`.X`, `.ANGLE`, `(3)`,
+as COLLADA DOM's daeSidRef searches top-down. A trailing member selection (`.X`, `.ANGLE`, `(3)`,
 `(1)(2)`) names a part of the value and is not looked up. A URI that is not a bare fragment
 (`file.dae#id`, `image.png`) points outside the document and is not checked.
 
@@ -52,13 +52,16 @@ class References:
                 dataclasses.replace(sid, severity=self.sid_severity)]
 
     def findings(self, context) -> list:
-        """The first `context.budget` findings: duplicate ids, then unresolved URIs, then
-        unresolved sid paths, each in document order."""
-        return self.check(context.doc, context.spec, context.tiers, context.locate,
-                          context.budget)[0]
+        """The first `context.budget` findings (the context's `doc`, `spec` and `budget` are
+        what it reads): duplicate ids, then unresolved URIs, then unresolved sid paths, each
+        in document order."""
+        return self._run(context.doc, context.spec, context.budget)[0]
 
     def check(self, doc, spec, tiers, locate, budget):
-        """(findings, how many in all): the form runtime/rules.py runs an engine's rule by."""
+        """(findings, how many in all): the call runtime/rules.py runs an engine's rule by."""
+        return self._run(doc, spec, budget)
+
+    def _run(self, doc, spec, budget: int) -> tuple[list, int]:
         doc = complete(spec.grammar, doc)
         problems = self._problems(doc.meta["tree"])
         return self._located(doc.meta["xml"], problems[:budget]), len(problems)
