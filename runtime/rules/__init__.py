@@ -1,7 +1,7 @@
 """Declarative checks that schemas list. Every rule has `codes()` and `findings(context)`
 (base.py); the modules group them by what they look at: records.py fields and record arrays,
 statements.py a line grammar's statement stream, trees.py a statement tree, links.py other
-files, schema.py an XML document against its grammar."""
+files, schema.py an XML document against its grammar, references.py its ids and paths."""
 
 from modelgram.runtime.rules.base import (
     Context, Found, PerScope, Rule, Scope, capped, code_table, column, element, elementwise,
@@ -21,6 +21,7 @@ from modelgram.runtime.rules.trees import (
 )
 from modelgram.runtime.rules.links import FileReference, Inherits, unreadable
 from modelgram.runtime.rules.schema import DeclaredCounts, SchemaValid, Tolerated
+from modelgram.runtime.rules.references import References
 
 __all__ = [
     "Context", "Found", "PerScope", "Rule", "Scope", "capped", "code_table", "column", "element",
@@ -32,5 +33,5 @@ __all__ = [
     "NUMBER", "UINT", "Contents", "Form", "UniqueName", "ValueForms", "Vocabulary",
     "is_variable", "located", "section_name", "statement_tree",
     "FileReference", "Inherits", "unreadable",
-    "DeclaredCounts", "SchemaValid", "Tolerated",
+    "DeclaredCounts", "SchemaValid", "Tolerated", "References",
 ]

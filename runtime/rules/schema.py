@@ -93,7 +93,7 @@ class Tolerated:
 
 @dataclass(frozen=True)
 class DeclaredCounts:
-    """Each declared count (the grammar's Count) equals the records it counts."""
+    """Each declared count (the grammar's ChildCount) equals the records it counts."""
 
     code: str
     severity: Severity = Severity.WARNING
