@@ -15,8 +15,9 @@ from hypothesis import strategies as st
 
 from modelgram.runtime.lines import (
     COLOR, FILES, FLOATS, FORM_SLOTS, FORMS, INDEX, INT, MAP, NAME, NAMES, SMOOTHING, TEXT,
-    LineGrammar, Numbers, References, Statement, format_number,
+    LineGrammar, Numbers, References, Statement,
 )
+from modelgram.runtime.textual import format_number
 
 _finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False, width=32).map(float)
 _word = st.text(st.characters(min_codepoint=33, max_codepoint=0x2FF,

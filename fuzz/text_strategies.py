@@ -49,8 +49,8 @@ from modelgram.runtime.rules import (
     Parent, Positive, RowCount, SingleRoot, Span, SpanSum, UniqueName, UnitLength, Vocabulary,
 )
 from modelgram.runtime.text import (
-    FLOAT, INT, STRING, Count, Field, Optional_, Repeat, Several, Statements, Table,
-    TextGrammar, Values, Vec, _dtype,
+    FLOAT, INT, STRING, Count, Field, IfPresent as Optional_, Repeat, Several, Statements,
+    Table, TextGrammar, Values, Vec, _dtype,
 )
 
 INT_RANGE = (-1000, 1000)

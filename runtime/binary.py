@@ -889,7 +889,8 @@ def locator(grammar: BinaryGrammar, doc: Document) -> Callable:
             data = data[name][int(index)]
         return section, data
 
-    def locate(scope, block, record, inner):
+    def locate(scope, block, record, inner=None):
+        inner = inner or 0
         section, data = section_at(scope)
         base = bases.get(scope)
         if base is None:

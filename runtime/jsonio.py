@@ -69,7 +69,7 @@ def dump(doc: Document) -> dict:
     if "text" in doc.meta:          # a text format keeps its source, to write it back as it was
         text = doc.meta["text"]
         if isinstance(text, bytes):     # a line grammar's text: kept as the file's own bytes
-            from modelgram.runtime.lines import encode
+            from modelgram.runtime.textual import encode
             text = {"$bytes": encode(text, doc.meta.get("encoding", "utf-8")).decode("latin-1")}
         layout["source"] = text
     if "gaps" in layout:

@@ -1,4 +1,4 @@
-"""The text engine, part two: grammars of one statement per line (Wavefront OBJ and MTL).
+"""The lines engine: grammars of one statement per line (Wavefront OBJ and MTL).
 
 A line grammar lists its statements by keyword: `Numbers("v", arity=(3, 4, 6, 7))` for a
 line of numbers, `References("f", streams=("v", "vt", "vn"))` for a line of `v/vt/vn`
@@ -30,7 +30,6 @@ import threading
 import warnings
 import zlib
 from dataclasses import dataclass, field
-from difflib import SequenceMatcher
 from typing import Any, Callable
 
 import numpy as np
@@ -38,7 +37,10 @@ import numpy as np
 from modelgram.runtime.catalogue import Severity, code
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, ParseError
-from modelgram.runtime.spelling import spell, spell_float
+from modelgram.runtime.textual import (
+    INTEGER, align, decode, encode, fromstring, lenient_float, number, read_decimals, spell,
+    token_bounds,
+)
 
 E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
 
@@ -100,33 +102,6 @@ class LineGrammar:
 
 # ---------------------------------------------------------------------------------------------
 # bytes and lines
-
-_BOMS = ((b"\xef\xbb\xbf", "utf-8-sig"), (b"\xff\xfe", "utf-16-le"), (b"\xfe\xff", "utf-16-be"))
-
-
-def decode(data: bytes) -> tuple[bytes, str]:
-    """The text as UTF-8 bytes (other bytes passed through) and the encoding to write back."""
-    for bom, encoding in _BOMS:
-        if data.startswith(bom):
-            if encoding == "utf-8-sig":
-                return data[len(bom):], encoding
-            try:
-                text = data[len(bom):].decode(encoding)
-            except UnicodeDecodeError as e:
-                raise ParseError(f"not valid {encoding.upper()}: {e.reason}",
-                                 offset=len(bom) + e.start) from None
-            return text.encode("utf-8", "surrogateescape"), encoding
-    return data, "utf-8"
-
-
-def encode(text: bytes, encoding: str) -> bytes:
-    if encoding == "utf-8":
-        return text
-    if encoding == "utf-8-sig":
-        return b"\xef\xbb\xbf" + text
-    bom = b"\xff\xfe" if encoding == "utf-16-le" else b"\xfe\xff"
-    return bom + text.decode("utf-8", "surrogateescape").encode(encoding, "surrogatepass")
-
 
 def _lut(chars: bytes) -> np.ndarray:
     table = np.zeros(256, bool)
@@ -255,25 +230,14 @@ def _line_text(raw: bytes, continuation: str) -> str:
 # ---------------------------------------------------------------------------------------------
 # numbers, one line at a time (the path for the few lines the vectorised one leaves)
 
-_FLOAT = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|nan|inf(?:inity)?)", re.I)
-_INT = re.compile(r"[+-]?\d+")
 _WS = " \t\r\n\v\f"            # ASCII blanks only: a name may hold a non-breaking space
 _TOKEN = re.compile(r"[^ \t\r\n\v\f]+")
 _SPLIT = re.compile(r"[ \t\r\n\v\f]+")
 
 
-def lenient_float(token: str) -> tuple[float, bool]:
-    """The value of a number token and whether it was well-formed; a malformed one takes its
-    longest valid prefix, as assimp's and tinyobjloader's parsers do ("3.1+e2" -> 3.1)."""
-    m = _FLOAT.match(token)
-    if m is None:
-        return float("nan"), False
-    return float(m.group()), m.end() == len(token)
-
-
 def _corner(token: str) -> tuple[str, tuple[int, ...]] | None:
     parts = token.split("/")
-    if len(parts) > 3 or not all(_INT.fullmatch(p) and -2**31 <= int(p) < 2**31
+    if len(parts) > 3 or not all(INTEGER.fullmatch(p) and -2**31 <= int(p) < 2**31
                                  for p in parts if p) or not parts[0]:
         return None
     if len(parts) == 1:
@@ -339,20 +303,6 @@ def _tokens(arr: np.ndarray, skip: np.ndarray | None = None) -> np.ndarray:
     return np.flatnonzero(first) + 1
 
 
-def _fromstring(region: bytes, dtype) -> np.ndarray | None:
-    """All numbers of a buffer, or None where one is malformed. numpy 2 raises for that;
-    numpy 1.26 warns and returns a prefix, which the callers' counts then reject (warning
-    filters are global state, so only the main thread turns that warning into an error)."""
-    try:
-        if threading.current_thread() is not threading.main_thread():
-            return np.fromstring(region, dtype=dtype, sep=" ")
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", DeprecationWarning)
-            return np.fromstring(region, dtype=dtype, sep=" ")
-    except (ValueError, DeprecationWarning):
-        return None
-
-
 def _without_keywords(region: bytes, at: np.ndarray, length: int) -> np.ndarray:
     """The region with each line's keyword blanked (only there: a continued line may hold the
     keyword's letters again, which are then no number), read-only for np.fromstring."""
@@ -389,11 +339,7 @@ def _fixed_point(region: bytes, arr: np.ndarray, at: np.ndarray, keyword: bytes)
     is of another form. The keywords are still in place."""
     if not len(at):
         return None
-    word = arr > 32
-    edges = np.flatnonzero(word[1:] != word[:-1]) + 1      # arr[0] is the leading newline
-    if len(edges) % 2:                                      # the file's last line, no newline
-        edges = np.append(edges, len(arr))
-    starts, ends = edges[0::2], edges[1::2]
+    starts, ends = token_bounds(arr)                       # arr[0] is the leading newline
     # tokens: each line's keyword, then its numbers; most files give every line as many
     per = len(starts) // len(at)
     if per > 1 and len(starts) == per * len(at) and np.array_equal(starts[::per], at):
@@ -419,44 +365,7 @@ def _fixed_point(region: bytes, arr: np.ndarray, at: np.ndarray, keyword: bytes)
     return None if values is None else (counts, values)
 
 
-def read_decimals(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.ndarray,
-                  table: bytes = bytes(range(256))) -> np.ndarray | None:
-    """The numbers of `region` (its tokens [starts, ends); `table` blanks all else, the
-    points aside), when every one is [+-]digits[.digits]: read as integers with the points
-    deleted (numpy's integer parsing is three times its float parsing and runs beside other
-    threads), then m / 10**k, one correctly rounded division of exact integers: the very
-    double strtod gives. None for any other form."""
-    if not len(starts) or (ends - starts).max() > 18:      # 18 digits stay inside int64
-        return None
-    dots = np.flatnonzero(arr == 46)
-    if len(dots) == len(starts) and ((dots > starts) & (dots < ends)).all():
-        places = ends - dots - 1                            # one point in every number
-        pointed = 1
-    else:
-        owner = np.searchsorted(starts, dots, side="right") - 1
-        if len(dots) and (owner[0] < 0 or (np.diff(owner) == 0).any()
-                          or (dots >= ends[owner]).any()):
-            return None
-        places = np.zeros(len(starts), np.int64)
-        places[owner] = ends[owner] - dots - 1
-        pointed = np.zeros(len(starts), np.int64)
-        pointed[owner] = 1
-    # a digit at least besides sign and point: numpy reads a lone sign as 0
-    first = arr[starts]
-    if ((ends - starts - ((first == 45) | (first == 43)) - pointed) < 1).any():
-        return None
-    m = _fromstring(region.translate(table, b"."), np.int64)
-    if m is None or len(m) != len(starts) or (np.abs(m) >= 2**53).any():
-        return None
-    out = m / _FLOAT_POW10[places]
-    zero = np.flatnonzero(m == 0)                         # "-0.0" is -0.0
-    if len(zero):
-        out[zero[arr[starts[zero]] == 45]] = -0.0
-    return out
-
-
 _KEYWORD_BLANKS: dict[bytes, bytes] = {}
-_FLOAT_POW10 = 10.0 ** np.arange(19)
 
 
 def _numbers_chunk(region: bytes, at: np.ndarray, keyword: bytes, fixed: bool = False):
@@ -470,7 +379,7 @@ def _numbers_chunk(region: bytes, at: np.ndarray, keyword: bytes, fixed: bool = 
     tok = _tokens(arr)
     counts = np.diff(np.append(np.searchsorted(tok, at), len(tok)))
     with _FLOAT_PARSING:
-        values = _fromstring(arr, np.float64) if len(tok) else np.zeros(0)
+        values = fromstring(arr, np.float64) if len(tok) else np.zeros(0)
     if values is None or len(values) != len(tok):
         return None
     return counts, counts, values, {}, False
@@ -528,7 +437,7 @@ def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword
         lone = signs[~_DIGIT[arr[np.minimum(signs + 1, len(arr) - 1)]]]
         if len(lone):
             return np.unique(np.searchsorted(at, lone, side="right") - 1)
-    values = _fromstring(region.translate(translation), np.int64) if ntok else np.zeros(0, np.int64)
+    values = fromstring(region.translate(translation), np.int64) if ntok else np.zeros(0, np.int64)
     if values is None or (len(values) and (values.min() < _INT32.min or values.max() > _INT32.max)):
         return None
     index = np.zeros((ntok, 3), INDEX)
@@ -904,11 +813,6 @@ def fingerprint(item: dict) -> int:
 # write
 
 
-def format_number(value: float) -> str:
-    """The canonical spelling of a number (see runtime/spelling.py): "1", "0.25", "-0", "1e-12"."""
-    return spell_float(float(value))
-
-
 def _render_numbers(keyword: str, values: np.ndarray, newline: str) -> bytes:
     values = np.asarray(values, np.float64)
     if values.ndim == 1:
@@ -1009,25 +913,20 @@ def build(grammar: LineGrammar, doc: Document) -> bytes:
     def gap(j):
         return text[int(spans[j, 1]):end(j)]
 
-    if len(new) == len(old):
-        pairs = [("equal" if a == b else "replace", i, i + 1, i, i + 1)
-                 for i, (a, b) in enumerate(zip(old, new))]
-    else:
-        pairs = SequenceMatcher(None, old, new, autojunk=False).get_opcodes()
-    for op, a0, a1, b0, b1 in pairs:
-        if op == "equal":
-            out.extend(source(j) for j in range(a0, a1))
+    # an edit that keeps the number of items rewrites them in place
+    pairs = list(range(len(new))) if len(new) == len(old) else align(new, old)
+    for j, src in enumerate(pairs):
+        if src is not None and old[src] == new[j]:
+            out.append(source(src))
             continue
-        for t, j in enumerate(range(b0, b1)):
-            src = a0 + t if a0 + t < a1 else None
-            rendered = None
+        rendered = None
+        if src is not None:
+            rendered = _rerender(grammar, meta, src, items[j], newline)
+        if rendered is None:
+            rendered = render_item(items[j], newline, grammar.comment)
             if src is not None:
-                rendered = _rerender(grammar, meta, src, items[j], newline)
-            if rendered is None:
-                rendered = render_item(items[j], newline, grammar.comment)
-                if src is not None:
-                    rendered += gap(src)
-            out.append(rendered)   # (deleted items leave nothing behind)
+                rendered += gap(src)
+        out.append(rendered)   # (deleted items leave nothing behind)
     return encode(b"".join(out), meta.get("encoding", "utf-8"))
 
 
@@ -1115,23 +1014,26 @@ def complete(grammar: LineGrammar, doc: Document) -> Document:
 
 
 def locator(grammar: LineGrammar, doc: Document) -> Callable:
-    """locate(item, row, corner) -> (line, column) of a statement, a row of a bulk item, or
-    the corner of a face."""
+    """locate(scope, block, record, inner) -> (line, column), as runtime/engine.py describes
+    it, or in the statement-stream form locate(item, row, corner): a statement, a row of a bulk
+    item, or the corner of a face."""
     doc = complete(grammar, doc)
     lines: Lines = doc.meta["lines"]
     spans, rows = doc.meta["spans"], doc.meta["rows"]
+    statements = doc.data["statements"]
 
-    def locate(item: int, row: int | None = None, corner: int | None = None):
+    def at(item: int, row: int | None, token: int | None):
+        """Token `token` (0: the keyword) of row `row` of statement `item`."""
         if item >= len(spans):
             return None
         offset = int(spans[item, 0])
         if row and rows[item] is not None and row < len(rows[item]):
             offset = int(lines.starts[rows[item][row]])
-        if corner is not None:
+        if token:
             end = int(lines.ends[np.searchsorted(lines.starts, offset, side="right") - 1])
             words = list(re.finditer(rb"\S+", lines.text[offset:end]))
-            if corner + 1 < len(words):
-                offset += words[corner + 1].start()
+            if token < len(words):
+                offset += words[token].start()
         return lines.line_col(offset)
 
     def at_args(item: int, column: int):
@@ -1146,7 +1048,22 @@ def locator(grammar: LineGrammar, doc: Document) -> Callable:
         return lines.line_col(offset + start + len(raw[m.end() if m else 0:][:column].encode(
             "utf-8", "surrogateescape")))
 
+    def locate(scope, block=None, record=None, inner=None):
+        if not isinstance(scope, str):              # locate(item, row, corner)
+            return at(scope, block, None if record is None else record + 1)
+        if not scope:
+            return at(int(record), None, inner) if block == "statements" else None
+        item = int(scope.rsplit("/", 1)[-1])
+        if block is None:
+            return at_args(item, int(inner or 0)) if record == "args" else at(item, None, None)
+        if block == "index" and item < len(statements) and "sizes" in statements[item]:
+            offsets = np.cumsum(statements[item]["sizes"])
+            row = int(np.searchsorted(offsets, record, side="right"))
+            return at(item, row, int(record) - int(offsets[row - 1] if row else 0) + 1)
+        return at(item, int(record), inner)
+
     locate.args = at_args
+    locate.dtype = lambda scope, block: None
     locate.doc = doc
     return locate
 
@@ -1175,10 +1092,6 @@ def present_slots(item: dict) -> np.ndarray:
 # ---------------------------------------------------------------------------------------------
 # statement arguments: what a Statement's text means (views, validation and the scene use it)
 
-def _number(token: str) -> float | None:
-    return float(token) if _FLOAT.fullmatch(token) else None
-
-
 def _spread(text: str):
     """Tokens of an argument text with their character offsets."""
     return [(m.group(), m.start()) for m in _TOKEN.finditer(text)]
@@ -1205,7 +1118,7 @@ def read_args(grammar: LineGrammar, stmt: Statement, args: str) -> tuple[Any, li
         t, at = tokens[0]
         if kind == SMOOTHING and t.lower() == "off":
             return 0, problems
-        if not _INT.fullmatch(t):
+        if not INTEGER.fullmatch(t):
             problems.append((at, f"{stmt.keyword}: {t!r} is not an integer"))
             return None, problems
         value = int(t)
@@ -1216,7 +1129,7 @@ def read_args(grammar: LineGrammar, stmt: Statement, args: str) -> tuple[Any, li
     if kind == FLOATS:
         values = []
         for t, at in tokens:
-            v = _number(t)
+            v = number(t)
             if v is None:
                 problems.append((at, f"{stmt.keyword}: {t!r} is not a number"))
             values.append(v)
@@ -1239,14 +1152,14 @@ def _color(stmt, tokens, problems):
         return None
     head, at = tokens[0]
     if head == "spectral":
-        if not 2 <= len(tokens) <= 3 or (len(tokens) == 3 and _number(tokens[2][0]) is None):
+        if not 2 <= len(tokens) <= 3 or (len(tokens) == 3 and number(tokens[2][0]) is None):
             problems.append((at, f"{stmt.keyword} spectral takes a file name and an optional factor"))
         return {"spectral": tokens[1][0] if len(tokens) > 1 else None,
-                "factor": _number(tokens[2][0]) if len(tokens) > 2 else 1.0}
+                "factor": number(tokens[2][0]) if len(tokens) > 2 else 1.0}
     space = "rgb"
     if head == "xyz":
         space, tokens = "xyz", tokens[1:]
-    values = [_number(t) for t, _ in tokens]
+    values = [number(t) for t, _ in tokens]
     for (t, a), v in zip(tokens, values):
         if v is None:
             problems.append((a, f"{stmt.keyword}: {t!r} is not a number"))
@@ -1270,7 +1183,7 @@ def _map(grammar, stmt, args, tokens, problems):
         values = []
         j = k + 1
         while j < len(tokens) and len(values) < high and (
-                len(values) < low or _number(tokens[j][0]) is not None):
+                len(values) < low or number(tokens[j][0]) is not None):
             values.append(tokens[j][0])
             j += 1
         if name not in known:
@@ -1285,7 +1198,7 @@ def _map(grammar, stmt, args, tokens, problems):
         options[name] = values
         return j
 
-    while k < len(tokens) - 1 and tokens[k][0].startswith("-") and _number(tokens[k][0]) is None:
+    while k < len(tokens) - 1 and tokens[k][0].startswith("-") and number(tokens[k][0]) is None:
         k = take_option(k)
     if k == len(tokens) - 1 and tokens[k][0] in known:     # "-s" alone: an option, no file
         k = take_option(k)

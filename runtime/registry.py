@@ -14,8 +14,9 @@ from modelgram.runtime.errors import FormatNotFound
 
 HEAD = 4096          # bytes of a file that content detection looks at
 
+# engine name -> the module implementing runtime.engine.Engine
 ENGINES = {"binary": "modelgram.runtime.binary", "text": "modelgram.runtime.text",
-           "xml": "modelgram.runtime.xml"}
+           "lines": "modelgram.runtime.lines", "xml": "modelgram.runtime.xml"}
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,6 @@
 """The text engine: one implementation of parse, write and structural checks for every
-text grammar in `schemas/`: token-stream grammars here (md5, Ogre .material; ASCII FBX to
-come), one-statement-per-line grammars (OBJ, MTL) in runtime/lines.py, which the entry points
-below hand every `LineGrammar`.
+token-stream grammar in `schemas/` (md5, Ogre .material; ASCII FBX to come). Grammars of one
+statement per line (OBJ, MTL) have their own engine, runtime/lines.py.
 
 A text grammar is a tree of declarative elements that reads like the format's spec:
 `Keyword("numJoints")`, `Field("version", INT)`, `Count("num_joints", "joints")`,
@@ -30,6 +29,7 @@ import numpy as np
 from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
+from modelgram.runtime.textual import DECIMAL, align, format_ten_places, read_decimals, token_bounds
 
 INT, FLOAT, STRING, NAME = "int", "float", "string", "name"
 
@@ -133,19 +133,16 @@ class _Braces:
 
 def _number_blocks(text: str, braces: _Braces) -> list[tuple[int, int, np.ndarray]]:
     """(start, end, values) of the numbers between braces that hold nothing else: all read
-    at once as decimals (lines.read_decimals: exact), else block by block by np.fromstring,
+    at once as decimals (read_decimals: exact), else block by block by np.fromstring,
     which must give as many values as there are tokens (a malformed one raises or splits in
     two), so that strtod reads each token whole, as float() does."""
     spans = [(a, z) for a, z in braces
              if z - a >= _BLOCK_MIN and _NUMBER_CHARS.fullmatch(text, a, z)]
     if not spans:
         return []
-    from modelgram.runtime.lines import read_decimals
     region = ("\n" + "\n".join(text[a:z] for a, z in spans) + "\n").encode("latin-1")
     arr = np.frombuffer(region, np.uint8)
-    word = arr > 32
-    edges = np.flatnonzero(word[1:] != word[:-1]) + 1
-    starts, ends = edges[0::2], edges[1::2]
+    starts, ends = token_bounds(arr)
     lengths = np.array([z - a for a, z in spans])
     first = np.concatenate(([1], 1 + np.cumsum(lengths + 1)[:-1]))    # each block in region
     tokens = np.diff(np.searchsorted(starts, np.append(first, len(region))))
@@ -176,13 +173,12 @@ class RowBlock:
 
 
 _INT_TEXT = r"[-+]?\d{1,15}"          # 15 digits: exact through a float64
-_FLOAT_TEXT = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 
 def _row_text(table: "Table") -> str | None:
     """One row of `table` as a regular expression, exactly the row's tokens (integers of at
     most 15 digits, decimals, parentheses); None for a table with strings."""
-    number = {INT: _INT_TEXT, FLOAT: _FLOAT_TEXT}
+    number = {INT: _INT_TEXT, FLOAT: DECIMAL}
     parts = [re.escape(table.keyword)] if table.keyword else []
     for c in table.columns:
         if c.kind not in number:
@@ -409,19 +405,13 @@ def parse_number(token: str, kind: str, tokens: Tokens, path: str, at: int):
                            f"found {token!r}", path, at) from None
 
 
-def format_float(value: float) -> str:
-    """id's FS_WriteFloatString: %1.10f with trailing zeros and a trailing point removed."""
-    text = f"{value:.10f}".rstrip("0").rstrip(".")
-    return text or "0"           # "-0" stays: it keeps the value's sign, as id's writer does
-
-
 def render(value, kind: str) -> str:
     if kind == STRING:
         return f'"{value}"'
     if kind == INT:
         return str(int(value))
     if kind == FLOAT:
-        return format_float(float(value))
+        return format_ten_places(float(value))
     return str(value)
 
 
@@ -628,12 +618,16 @@ class Count(Element):
             w.emit(str(value), self.before)
 
 
-@dataclass
-class Optional_(Element):
-    """Elements present only when the next token is their first keyword."""
+@dataclass(init=False)
+class IfPresent(Element):
+    """Elements present only when the next token is their first keyword; written when the
+    data has the key `present`."""
 
     elements: tuple
-    present: str            # data key whose presence means the elements are written
+    present: str
+
+    def __init__(self, *elements, present: str):
+        self.elements, self.present = tuple(elements), present
 
     def starts_with(self):
         return self.elements[0].starts_with()
@@ -647,10 +641,6 @@ class Optional_(Element):
         if data.get(self.present) is not None:
             for e in self.elements:
                 e.write(w, data, path)
-
-
-def Optional(*elements, present: str):
-    return Optional_(tuple(elements), present)
 
 
 @dataclass
@@ -1118,25 +1108,8 @@ class Statements(Element):
         self._write_list(w, items, where, where if root else None, root[2] if root else (),
                          frozen, top=True)
 
-    @staticmethod
-    def _align(current: list, source: tuple) -> list:
-        """For each current statement, the index of the source statement it stands for (its
-        text is reused, or rewritten in place), or None (a new one). Unchanged statements
-        match wherever they moved to; between them, edited ones pair with removed ones in
-        order. An insertion or deletion thus leaves the other statements' text alone."""
-        if len(current) == len(source) and all(a == b for a, b in zip(current, source)):
-            return list(range(len(current)))
-        import difflib
-        out: list = [None] * len(current)
-        matcher = difflib.SequenceMatcher(None, current, list(source), autojunk=False)
-        for op, i1, i2, j1, j2 in matcher.get_opcodes():
-            if op in ("equal", "replace"):
-                for k in range(min(i2 - i1, j2 - j1)):
-                    out[i1 + k] = j1 + k
-        return out
-
     def _write_list(self, w, items, where, source_where, source, frozen, top=False):
-        pairs = self._align([frozen[f"{where}/{i}"] for i in range(len(items))], source)
+        pairs = align([frozen[f"{where}/{i}"] for i in range(len(items))], list(source))
         previous = None
         for i, node in enumerate(items):
             before = "\n\n" if top and previous is not None and (
@@ -1204,19 +1177,7 @@ class TextGrammar:
 # ---------------------------------------------------------------------------------------------
 # the engine's entry points (the registry calls these)
 
-def _lines():
-    from modelgram.runtime import lines
-    return lines
-
-
-def _is_lines(grammar) -> bool:
-    """Grammars of one statement per line (OBJ, MTL) are served by runtime/lines.py."""
-    return type(grammar).__name__ == "LineGrammar"
-
-
 def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
-    if _is_lines(grammar):
-        return _lines().parse(grammar, data, fmt_id)
     text = bytes(data).decode(grammar.encoding)
     tokens = Tokens(text, grammar.lexer, tables=grammar.row_tables())
     p = _Parse(tokens)
@@ -1248,13 +1209,11 @@ def _count_findings(elements, data, path, p: _Parse) -> None:
         elif isinstance(e, Repeat):
             for i, item in enumerate(data.get(e.name, [])):
                 _count_findings(e.elements, item, f"{path}/{e.name}/{i}", p)
-        elif isinstance(e, Optional_):
+        elif isinstance(e, IfPresent):
             _count_findings(e.elements, data, path, p)
 
 
 def build(grammar: TextGrammar, doc: Document) -> bytes:
-    if _is_lines(grammar):
-        return _lines().build(grammar, doc)
     w = _Writer(doc.meta, doc.meta.get("text"), doc.meta.get("tokens"))
     w.lexer = grammar.lexer
     for e in grammar.elements:
@@ -1265,8 +1224,6 @@ def build(grammar: TextGrammar, doc: Document) -> bytes:
 def coerce(grammar: TextGrammar | tuple, data: dict) -> dict:
     """Plain data (from JSON) -> document data: tables as structured arrays of the dtypes a
     parse gives, values as arrays, repeats as lists of element dicts."""
-    if _is_lines(grammar):
-        return _lines().coerce(grammar, data)
     elements = grammar.elements if isinstance(grammar, TextGrammar) else grammar
     out = dict(data)
     for e in elements:
@@ -1276,7 +1233,7 @@ def coerce(grammar: TextGrammar | tuple, data: dict) -> dict:
             out[e.name] = np.asarray(data[e.name], _dtype(e.kind))
         elif isinstance(e, Repeat):
             out[e.name] = [coerce(e.elements, item) for item in data.get(e.name, [])]
-        elif isinstance(e, Optional_):
+        elif isinstance(e, IfPresent):
             out = coerce(e.elements, out)
     return out
 
@@ -1298,8 +1255,6 @@ def _table_from_columns(table: Table, columns: dict) -> np.ndarray:
 
 
 def content(grammar: TextGrammar, data: dict) -> dict:
-    if _is_lines(grammar):
-        return _lines().content(grammar, data)
     derived = grammar.derived_fields()
 
     def strip(value):
@@ -1314,8 +1269,6 @@ def content(grammar: TextGrammar, data: dict) -> dict:
 
 def locator(grammar: TextGrammar, doc: Document) -> Callable:
     """locate(scope, block, record, inner) -> (line, column) of a table row or a field."""
-    if _is_lines(grammar):
-        return _lines().locator(grammar, doc)
     if "tokens" not in doc.meta:
         doc = parse(grammar, build(grammar, doc), doc.format)
     tokens, spans, cells = doc.meta["tokens"], doc.meta["spans"], doc.meta["cells"]
@@ -1323,7 +1276,7 @@ def locator(grammar: TextGrammar, doc: Document) -> Callable:
     def at_token(i: int):
         return tokens.line_col(int(tokens.starts[min(i, len(tokens))]))
 
-    def locate(scope, block, record, inner):
+    def locate(scope, block, record, inner=None):
         if block is None:           # a field; `inner`: the how-many-th token of its span
             span = spans.get(f"{scope}/{record}")
             if span and span[0] in tokens.blocks:       # the inner-th number of a block
@@ -1342,8 +1295,6 @@ def locator(grammar: TextGrammar, doc: Document) -> Callable:
 
 
 def complete(grammar: TextGrammar, doc: Document) -> Document:
-    if _is_lines(grammar):
-        return _lines().complete(grammar, doc)
     if "tokens" in doc.meta:
         return doc
     return parse(grammar, build(grammar, doc), doc.format)

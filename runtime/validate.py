@@ -137,8 +137,7 @@ def run_rules(spec, doc, tiers, settings: Settings | None = None) -> tuple[list[
 
     settings = settings or Settings()
     engine = spec.engine_module()
-    if hasattr(engine, "complete"):
-        doc = engine.complete(spec.grammar, doc)
+    doc = engine.complete(spec.grammar, doc)
     locate = engine.locator(spec.grammar, doc)
     out: list[Finding] = []
     unlisted = 0

@@ -1321,7 +1321,7 @@ def locator(grammar: XmlGrammar, doc: Document) -> Callable:
     doc = complete(grammar, doc)
     root, source = doc.meta["tree"].getroot(), doc.meta["xml"]
 
-    def locate(scope, block, record, inner):
+    def locate(scope, block, record, inner=None):
         el = element_at(grammar, root, scope)
         if block is None:
             target = element_at(grammar, el, str(record)) if isinstance(record, str) else el

@@ -58,11 +58,11 @@ def test_documents_dispatches_text_formats(doc):
 
 def _tables(grammar_elements, data, path=""):
     """(pointer, Table, rows) of every table in document data, Repeats' included."""
-    from modelgram.runtime.text import Optional_, Repeat
+    from modelgram.runtime.text import IfPresent, Repeat
     for e in grammar_elements:
         if isinstance(e, Table):
             yield f"{path}/{e.name}", e, data[e.name]
-        elif isinstance(e, Optional_):
+        elif isinstance(e, IfPresent):
             yield from _tables(e.elements, data, path)
         elif isinstance(e, Repeat):
             for i, item in enumerate(data.get(e.name, [])):

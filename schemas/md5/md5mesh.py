@@ -8,7 +8,7 @@ Source: dhewm/dhewm3 `neo/renderer/Model_md5.cpp` (`idRenderModelMD5::LoadModel`
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import IndexRange, Ordinal, Parent, Span, SpanSum, UnitLength
 from modelgram.runtime.text import (
-    FLOAT, INT, STRING, Column, Count, Field, Keyword, Optional, Punct, Repeat, Several,
+    FLOAT, INT, STRING, Column, Count, Field, IfPresent, Keyword, Punct, Repeat, Several,
     Table, TextGrammar, Vec,
 )
 
@@ -29,7 +29,7 @@ grammar = TextGrammar(
         Punct("}", before="\n"),
         Repeat("meshes", (
             Keyword("mesh", before="\n\n"), Punct("{"),
-            Optional(Keyword("name"), Field("name", STRING), present="name"),
+            IfPresent(Keyword("name"), Field("name", STRING), present="name"),
             Keyword("shader"), Field("shader", STRING),
             Keyword("numverts", before="\n\n"), Count("num_verts", of="verts"),
             Table("verts", "vert", (Column("index", INT), Vec("st", 2),

@@ -88,7 +88,7 @@ register(FormatSpec(
     id="mtl",
     title="Wavefront material library",
     extensions=(".mtl",),
-    engine="text",
+    engine="lines",
     grammar=grammar,
     sniff=_sniff,
     rules=rules,

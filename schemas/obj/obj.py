@@ -117,7 +117,7 @@ register(FormatSpec(
     id="obj",
     title="Wavefront OBJ",
     extensions=(".obj",),
-    engine="text",
+    engine="lines",
     grammar=grammar,
     sniff=_sniff,
     rules=rules,

@@ -511,7 +511,7 @@ _SEMANTIC_MAP = {v: k for k, v in reversed(list(_TEXTURES.items()))}
 
 
 def mtl_document(materials: list[Material]) -> Document:
-    from modelgram.runtime.lines import format_number
+    from modelgram.runtime.textual import format_number
     items = []
     for m in materials:
         items.append({"keyword": "newmtl", "args": m.name})

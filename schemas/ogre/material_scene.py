@@ -105,7 +105,7 @@ def library_near(source: str | None) -> dict[str, Material]:
 
 
 def _spell(values) -> list[str]:
-    from modelgram.runtime.lines import format_number
+    from modelgram.runtime.textual import format_number
     return [format_number(v) for v in values]
 
 

@@ -1,0 +1,285 @@
+"""What the text engines share (runtime/text.py, runtime/lines.py): how numbers are read and
+spelled, how a text's encoding is told and kept, and which source items an edited document's
+items stand for.
+
+Reading: `DECIMAL` is the pattern of a decimal number, `NUMBER` one that may also be nan or
+inf; `read_decimals` reads a buffer of decimals exactly, in bulk.
+
+Spelling, a whole array at a time: Python's `%` formatting costs ~0.2 us a number, two seconds
+for a 1M-triangle OBJ. Here the digits of every number are computed with numpy (repeated
+division by ten), laid out in a byte matrix together with the separators that go before them,
+and the used cells are taken with one boolean index. Floats are spelled in the shortest
+fixed-point form with at most `MAX_DECIMALS` decimals that reads back as the same double: x is
+written as m / 10**d for the smallest d with float(m / 10**d) == x (IEEE division and strtod
+both round correctly, so the check is exact). Other values (nan, inf, magnitudes beyond 4e6 or
+needing more decimals) take Python's repr.
+"""
+
+from __future__ import annotations
+
+import re
+import threading
+import warnings
+from difflib import SequenceMatcher
+
+import numpy as np
+
+from modelgram.runtime.errors import ParseError
+
+# ---------------------------------------------------------------------------------------------
+# reading numbers
+
+UNSIGNED = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+DECIMAL = rf"[-+]?{UNSIGNED}"                 # what strtod reads, without nan and inf
+NUMBER = re.compile(rf"[-+]?(?:{UNSIGNED}|nan|inf(?:inity)?)", re.I)
+INTEGER = re.compile(r"[-+]?\d+")
+
+
+def lenient_float(token: str) -> tuple[float, bool]:
+    """The value of a number token and whether it was well-formed; a malformed one takes its
+    longest valid prefix, as assimp's and tinyobjloader's parsers do ("3.1+e2" -> 3.1)."""
+    m = NUMBER.match(token)
+    if m is None:
+        return float("nan"), False
+    return float(m.group()), m.end() == len(token)
+
+
+def number(token: str) -> float | None:
+    """The value of a whole token that is a number, else None."""
+    return float(token) if NUMBER.fullmatch(token) else None
+
+
+def token_bounds(arr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where the tokens of a buffer (bytes above space) start and end; arr[0] is a blank."""
+    word = arr > 32
+    edges = np.flatnonzero(word[1:] != word[:-1]) + 1
+    if len(edges) % 2:                  # a token up to the end of the buffer
+        edges = np.append(edges, len(arr))
+    return edges[0::2], edges[1::2]
+
+
+_POW10_FLOAT = 10.0 ** np.arange(19)
+_SAME = bytes(range(256))
+
+
+def read_decimals(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.ndarray,
+                  table: bytes = _SAME) -> np.ndarray | None:
+    """The numbers of `region` (its tokens [starts, ends); `table` blanks all else, the
+    points aside), when every one is [+-]digits[.digits]: read as integers with the points
+    deleted (numpy's integer parsing is three times its float parsing and runs beside other
+    threads), then m / 10**k, one correctly rounded division of exact integers: the very
+    double strtod gives. None for any other form."""
+    if not len(starts) or (ends - starts).max() > 18:      # 18 digits stay inside int64
+        return None
+    dots = np.flatnonzero(arr == 46)
+    if len(dots) == len(starts) and ((dots > starts) & (dots < ends)).all():
+        places = ends - dots - 1                            # one point in every number
+        pointed = 1
+    else:
+        owner = np.searchsorted(starts, dots, side="right") - 1
+        if len(dots) and (owner[0] < 0 or (np.diff(owner) == 0).any()
+                          or (dots >= ends[owner]).any()):
+            return None
+        places = np.zeros(len(starts), np.int64)
+        places[owner] = ends[owner] - dots - 1
+        pointed = np.zeros(len(starts), np.int64)
+        pointed[owner] = 1
+    # a digit at least besides sign and point: numpy reads a lone sign as 0
+    first = arr[starts]
+    if ((ends - starts - ((first == 45) | (first == 43)) - pointed) < 1).any():
+        return None
+    m = fromstring(region.translate(table, b"."), np.int64)
+    if m is None or len(m) != len(starts) or (np.abs(m) >= 2**53).any():
+        return None
+    out = m / _POW10_FLOAT[places]
+    zero = np.flatnonzero(m == 0)                         # "-0.0" is -0.0
+    if len(zero):
+        out[zero[arr[starts[zero]] == 45]] = -0.0
+    return out
+
+
+def fromstring(region, dtype) -> np.ndarray | None:
+    """All numbers of a buffer, or None where one is malformed. numpy 2 raises for that;
+    numpy 1.26 warns and returns a prefix, which the callers' counts then reject (warning
+    filters are global state, so only the main thread turns that warning into an error)."""
+    try:
+        if threading.current_thread() is not threading.main_thread():
+            return np.fromstring(region, dtype=dtype, sep=" ")
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", DeprecationWarning)
+            return np.fromstring(region, dtype=dtype, sep=" ")
+    except (ValueError, DeprecationWarning):
+        return None
+
+
+# ---------------------------------------------------------------------------------------------
+# spelling numbers
+
+MAX_DECIMALS = 9
+_EXACT_BELOW = 4e6                   # |x| * 10**9 stays below 2**52: rint is exact there
+_ROWS = 1 << 19                      # numbers per block: the byte matrix stays ~10 MB
+_POW10 = 10 ** np.arange(19, dtype=np.int64)
+
+
+def format_number(value: float) -> str:
+    """One number in the spelling `spell` gives floats in bulk: "1", "0.25", "-0", "1e-12"."""
+    return spell(np.array([float(value)], np.float64), [b""], np.zeros(1, np.int8)).decode()
+
+
+def format_ten_places(value: float) -> str:
+    """%1.10f with trailing zeros and a trailing point removed (id's FS_WriteFloatString)."""
+    text = f"{value:.10f}".rstrip("0").rstrip(".")
+    return text or "0"           # "-0" stays: it keeps the value's sign, as id's writer does
+
+
+def spell(values: np.ndarray, prefixes: list[bytes], prefix: np.ndarray,
+          newline: bytes = b"", last: np.ndarray | None = None) -> bytes:
+    """`prefixes[prefix[i]]` then number i, for each i; `newline` after number i where `last`
+    is set. Integer arrays are spelled as integers, floats as described above."""
+    out = []
+    for a in range(0, len(values), _ROWS):
+        sl = slice(a, a + _ROWS)
+        out.append(_block(values[sl], prefixes, prefix[sl], newline,
+                          None if last is None else last[sl]))
+    return b"".join(out)
+
+
+def _decimals(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(m, d, ok): |x| = m / 10**d exactly as doubles go, for the smallest d; ok is false where
+    no d <= MAX_DECIMALS does (those take repr)."""
+    ax = np.abs(x)
+    ok = ax < _EXACT_BELOW                       # false for nan and inf too
+    scaled = np.rint(np.where(ok, ax, 0) * 10.0 ** MAX_DECIMALS)
+    ok &= scaled / 10.0 ** MAX_DECIMALS == ax
+    m = np.where(ok, scaled, 0).astype(np.int64)
+    d = np.where(ok, MAX_DECIMALS, 0).astype(np.int64)
+    for step in (8, 4, 2, 1):                    # strip trailing zeros, binary search
+        z = (d >= step) & (m % _POW10[step] == 0)
+        m[z] //= _POW10[step]
+        d[z] -= step
+    return m, d, ok
+
+
+def _digit_columns(q: np.ndarray, width: int, keep: np.ndarray) -> np.ndarray:
+    """(width, n) ASCII decimal digits of q >= 0, most significant first; 0 (a hole, removed
+    later) where `keep` (width, n) is false."""
+    q = q.astype(np.uint32) if len(q) and int(q.max()) < 2**32 else q    # 32-bit division is 3x faster
+    out = np.empty((width, len(q)), np.uint8)
+    for c in range(width - 1, -1, -1):
+        nxt = q // 10
+        out[c] = q - nxt * 10
+        q = nxt
+    out += ord("0")
+    out *= keep
+    return out
+
+
+def _block(values, prefixes, prefix, newline, last) -> bytes:
+    n = len(values)
+    if n == 0:
+        return b""
+    if values.dtype.kind == "f":
+        m, d, ok = _decimals(values)
+        negative = np.signbit(values) & ok
+    else:
+        v = values.astype(np.int64)
+        m, d, ok = np.abs(v), np.zeros(n, np.int64), np.ones(n, bool)
+        negative = v < 0
+    whole = m // _POW10[d]
+    frac_width = int(d.max())
+    nint = np.maximum(np.searchsorted(_POW10, whole, side="right"), 1)   # digits, at least one
+    nint[~ok] = 0
+    int_width = int(nint.max()) or 1
+    pw = max(len(p) for p in prefixes)
+    nl = len(newline)
+    # column groups: prefix | sign | whole digits | point | fraction digits | newline; unused
+    # cells hold NUL, which no spelling contains, and are deleted in one bytes.translate
+    cols = pw + 1 + int_width + (1 + frac_width if frac_width else 0) + nl
+    cells = np.empty((cols, n), np.uint8)       # column by column: each write contiguous
+    table = np.zeros((pw, len(prefixes)), np.uint8)
+    for i, p in enumerate(prefixes):
+        if p:
+            table[pw - len(p):, i] = np.frombuffer(p, np.uint8)
+    cells[:pw] = table[:, prefix]
+    c = pw
+    cells[c] = negative * np.uint8(ord("-"))
+    c += 1
+    cells[c:c + int_width] = _digit_columns(
+        whole, int_width, np.arange(int_width)[:, None] >= (int_width - nint)[None, :])
+    c += int_width
+    if frac_width:
+        cells[c] = (d > 0) * np.uint8(ord("."))
+        c += 1
+        left_aligned = (m - whole * _POW10[d]) * _POW10[frac_width - d]
+        cells[c:c + frac_width] = _digit_columns(
+            left_aligned, frac_width, np.arange(frac_width)[:, None] < d[None, :])
+        c += frac_width
+    if nl:
+        keep = last[None, :] if last is not None else np.zeros((1, n), bool)
+        cells[c:] = np.frombuffer(newline, np.uint8)[:, None] * keep
+    rows = np.ascontiguousarray(cells.T)
+    body = rows.tobytes().translate(None, b"\0")
+    bad = np.flatnonzero(~ok)
+    if not len(bad):
+        return body
+    # splice repr spellings where the digits are missing
+    ends = np.cumsum((rows != 0).sum(axis=1))
+    tail = nl * (last[bad] if last is not None else 0)
+    pieces, prev = [], 0
+    for i, pos in zip(bad.tolist(), (ends[bad] - tail).tolist()):
+        pieces.append(body[prev:pos])
+        x = float(values[i])
+        pieces.append((repr(x) if x == x else "nan").encode())
+        prev = pos
+    pieces.append(body[prev:])
+    return b"".join(pieces)
+
+
+# ---------------------------------------------------------------------------------------------
+# encodings
+
+_BOMS = ((b"\xef\xbb\xbf", "utf-8-sig"), (b"\xff\xfe", "utf-16-le"), (b"\xfe\xff", "utf-16-be"))
+
+
+def decode(data: bytes) -> tuple[bytes, str]:
+    """The text as UTF-8 bytes (other bytes passed through) and the encoding to write back."""
+    for bom, encoding in _BOMS:
+        if data.startswith(bom):
+            if encoding == "utf-8-sig":
+                return data[len(bom):], encoding
+            try:
+                text = data[len(bom):].decode(encoding)
+            except UnicodeDecodeError as e:
+                raise ParseError(f"not valid {encoding.upper()}: {e.reason}",
+                                 offset=len(bom) + e.start) from None
+            return text.encode("utf-8", "surrogateescape"), encoding
+    return data, "utf-8"
+
+
+def encode(text: bytes, encoding: str) -> bytes:
+    """`decode`'s inverse: the UTF-8 text in the encoding it was read in, with its BOM."""
+    if encoding == "utf-8":
+        return text
+    if encoding == "utf-8-sig":
+        return b"\xef\xbb\xbf" + text
+    bom = b"\xff\xfe" if encoding == "utf-16-le" else b"\xfe\xff"
+    return bom + text.decode("utf-8", "surrogateescape").encode(encoding, "surrogatepass")
+
+
+# ---------------------------------------------------------------------------------------------
+# rewriting unchanged source text
+
+def align(current: list, source: list) -> list:
+    """For each current item (compared by value: a frozen form or a fingerprint), the index
+    of the source item it stands for, or None (a new one). Unchanged items match wherever they
+    moved to; between them, edited ones pair with removed ones in order, so an insertion or a
+    deletion leaves the other items' text alone."""
+    if len(current) == len(source) and all(a == b for a, b in zip(current, source)):
+        return list(range(len(current)))
+    out: list = [None] * len(current)
+    matcher = SequenceMatcher(None, current, list(source), autojunk=False)
+    for op, i1, i2, j1, j2 in matcher.get_opcodes():
+        if op in ("equal", "replace"):
+            for k in range(min(i2 - i1, j2 - j1)):
+                out[i1 + k] = j1 + k
+    return out

@@ -1,0 +1,83 @@
+"""Every engine implements runtime.engine.Engine, every format names a registered engine, and
+every locator takes the one shape locate(scope, block, record, inner)."""
+
+import importlib
+import inspect
+
+import pytest
+
+from modelgram.runtime import registry
+from modelgram.runtime.engine import Engine, Locate
+
+
+def _methods(protocol) -> dict[str, inspect.Signature]:
+    """The protocol's methods and their signatures without `self`."""
+    out = {}
+    for name, member in vars(protocol).items():
+        if callable(member) and not name.startswith("_"):
+            sig = inspect.signature(member)
+            out[name] = sig.replace(parameters=list(sig.parameters.values())[1:])
+    return out
+
+
+def _takes(fn, sig: inspect.Signature) -> bool:
+    """fn can be called with the protocol's positional arguments, and with no more required."""
+    params = inspect.signature(fn).parameters.values()
+    positional = [p for p in params if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+    required = [p for p in positional if p.default is p.empty]
+    wanted = len(sig.parameters)
+    keyword_only = [p for p in params if p.kind == p.KEYWORD_ONLY and p.default is p.empty]
+    return len(required) <= wanted <= len(positional) and not keyword_only
+
+
+@pytest.mark.parametrize("name", sorted(registry.ENGINES))
+def test_every_engine_implements_the_protocol(name):
+    module = importlib.import_module(registry.ENGINES[name])
+    methods = _methods(Engine)
+    assert set(methods) == {"parse", "build", "coerce", "content", "complete", "locator"}
+    for method, sig in methods.items():
+        fn = getattr(module, method, None)
+        assert callable(fn), f"{name} has no {method}"
+        assert _takes(fn, sig), f"{name}.{method}{inspect.signature(fn)} does not take {sig}"
+
+
+def test_every_format_names_a_registered_engine():
+    for spec in registry.formats():
+        assert spec.engine in registry.ENGINES, spec.id
+        assert spec.engine_module() is importlib.import_module(registry.ENGINES[spec.engine])
+
+
+def test_lines_is_an_engine_of_its_own():
+    assert registry.get("obj").engine == registry.get("mtl").engine == "lines"
+    text = importlib.import_module(registry.ENGINES["text"])
+    assert not any(name.startswith("_is_") for name in vars(text))
+
+
+@pytest.mark.parametrize("fmt, pattern", [("md2", "*.md2"), ("md5", "*.md5mesh"),
+                                          ("obj", "*.obj"), ("ogre", "*.mesh.xml")])
+def test_every_locator_takes_the_one_shape(fmt, pattern):
+    from conftest import corpus_files
+    files = corpus_files(fmt, pattern)
+    if not files:
+        pytest.skip(f"no {fmt} corpus")
+    spec = registry.detect(files[0].read_bytes()[:registry.HEAD], files[0].name)
+    engine = spec.engine_module()
+    locate = engine.locator(spec.grammar, engine.complete(spec.grammar, spec.parse(
+        files[0].read_bytes())))
+    shape = inspect.signature(Locate.__call__)
+    inspect.signature(locate).bind(*[None] * (len(shape.parameters) - 1))
+    inspect.signature(locate).bind("", None, "field")          # inner is optional
+    assert callable(locate.dtype)
+
+
+def test_lines_locator_forms_agree():
+    spec = registry.get("obj")
+    doc = spec.parse(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n  f 1 2 3\nf 1  3 4\nusemtl  red\n")
+    locate = spec.engine_module().locator(spec.grammar, doc)
+    assert locate(1) == locate("", "statements", 1, 0) == (5, 1)
+    assert locate(1, 1) == locate("/statements/1", "sizes", 1, 0) == (6, 1)
+    assert locate(1, 1, 1) == locate("/statements/1", "sizes", 1, 2) == (6, 6)
+    assert locate("/statements/1", "index", 4) == locate(1, 1, 1)       # flat corner 4
+    assert locate("/statements/1", "index", 0) == (5, 5)
+    assert locate.args(2, 1) == locate("/statements/2", None, "args", 1) == (7, 10)
+    assert locate(9) is None and locate("", "statements", 9, 0) is None
