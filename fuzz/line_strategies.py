@@ -14,10 +14,11 @@ import numpy as np
 from hypothesis import strategies as st
 
 from modelgram.runtime.lines import (
-    COLOR, FILES, FLOATS, FORM_SLOTS, FORMS, INDEX, INT, MAP, NAME, NAMES, SMOOTHING, TEXT,
-    LineGrammar, Numbers, References, Statement,
+    FILES, FLOATS, INDEX, INT, NAME, NAMES, SMOOTHING, TEXT, LineGrammar, Numbers, References,
+    Statement,
 )
 from modelgram.runtime.textual import format_number
+from modelgram.schemas.obj.forms import FORM_SLOTS, FORMS, color as COLOR, texture_map as MAP
 
 _finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False, width=32).map(float)
 _word = st.text(st.characters(min_codepoint=33, max_codepoint=0x2FF,
@@ -126,7 +127,7 @@ def texts(draw, grammar: LineGrammar) -> bytes:
     newline = draw(st.sampled_from(["\n", "\r\n"]))
     out = []
     for item in data["statements"]:
-        for line in render_item(item, "\n", grammar.comment).decode("utf-8", "surrogateescape").splitlines():
+        for line in render_item(grammar, item, "\n").decode("utf-8", "surrogateescape").splitlines():
             words = line.split(" ")
             if item["keyword"] == grammar.comment:
                 spelled = line

@@ -1,8 +1,10 @@
 """The lines engine: grammars of one statement per line (Wavefront OBJ and MTL).
 
 A line grammar lists its statements by keyword: `Numbers("v", arity=(3, 4, 6, 7))` for a
-line of numbers, `References("f", streams=("v", "vt", "vn"))` for a line of `v/vt/vn`
-corners, `Statement("usemtl", NAME)` for anything else. The document is the file's statements
+line of numbers, `References("f", streams=("v", "vt", "vn"))` for a line of corners (written
+as the grammar's `CornerSyntax` says: OBJ's is in schemas/obj/forms.py), `Statement("usemtl",
+NAME)` for anything else (its arguments' kind: one of this module's, or a reader the grammar
+names, such as MTL's colours). The document is the file's statements
 in order (`data["statements"]`); consecutive lines of one bulk statement with one shape become
 a single item holding a numpy array, so a million `v` lines are one (n, 3) array.
 
@@ -10,7 +12,7 @@ Speed: bulk lines are never parsed one by one. The whole buffer is split into li
 numpy, each line's keyword is classified from its first bytes, the lines of one keyword are
 gathered into chunks, and `np.fromstring` converts a chunk's numbers in one C call (decimals
 as integers with their points deleted, then one exact division: numpy's integer parsing is
-the fast one and runs beside other threads); token counts, corner forms and slashes are
+the fast one and runs beside other threads); token counts, corner forms and separators are
 counted with vectorised masks. From 4 MB a pool thread shares the work with this one. Only
 lines of other statements (and bulk lines that hold something unexpected: a trailing comment,
 a malformed number) take the per-line path.
@@ -44,12 +46,10 @@ from modelgram.runtime.textual import (
 
 E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
 
-# argument kinds of a Statement
-TEXT, NAME, NAMES, INT, SMOOTHING, FLOATS, COLOR, MAP, FILES = (
-    "text", "name", "names", "int", "smoothing", "floats", "color", "map", "files")
-
-FORMS = ("v", "v/vt", "v//vn", "v/vt/vn")          # index forms of a corner, by slots present
-FORM_SLOTS = {"v": (0,), "v/vt": (0, 1), "v//vn": (0, 2), "v/vt/vn": (0, 1, 2)}
+# argument kinds of a Statement; a grammar may name its own: a callable
+# (grammar, stmt, args, tokens) -> (value, problems), tokens as (text, column)
+TEXT, NAME, NAMES, INT, SMOOTHING, FLOATS, FILES = (
+    "text", "name", "names", "int", "smoothing", "floats", "files")
 
 
 @dataclass(frozen=True)
@@ -63,8 +63,8 @@ class Numbers:
 
 @dataclass(frozen=True)
 class References:
-    """A line of corners, each `v`, `v/vt`, `v//vn` or `v/vt/vn`: 1-based indices into the
-    numbered `streams`, negative ones relative to the records defined so far."""
+    """A line of corners, written as the grammar's `CornerSyntax` says: 1-based indices into
+    the numbered `streams`, negative ones relative to the records defined so far."""
 
     keyword: str
     streams: tuple[str, ...]
@@ -78,10 +78,56 @@ class Statement:
     names their syntax, which validation checks (`arity` bounds FLOATS)."""
 
     keyword: str
-    args: str = TEXT
+    args: Any = TEXT               # a kind above, or a reader the grammar names
     arity: tuple[int, int] = (0, 0)
     section: bool = False          # starts a section the following statements belong to
     doc: str = ""
+
+
+@dataclass(frozen=True)
+class CornerSyntax:
+    """How the corners of References statements are written: the indices of a corner's
+    slots joined by `separator` (one byte), an absent slot left empty between two ("1//3"),
+    the first slot always present. `forms` names each allowed set of present slots: an
+    element item's "form". The vectorised reader tells forms apart by their count of
+    separators and of empty slots, so no two forms may share both."""
+
+    separator: str
+    forms: dict                    # form name -> the slots present, ascending
+
+    def __post_init__(self):
+        slots = tuple(tuple(s) for s in self.forms.values())
+        shapes = {(s[-1], s[-1] + 1 - len(s)): k for k, s in enumerate(slots)}
+        if len(shapes) != len(slots) or len(self.separator.encode()) != 1 \
+                or any(s[0] != 0 for s in slots) or (0,) not in slots:
+            raise ValueError("corner forms need one-byte separators, a first slot always "
+                             "present, a first-slot-only form, and separator counts and empty "
+                             "slots that tell them apart")
+        width = max(s[-1] for s in slots) + 1
+        # rows: separators written, columns: empty slots among them; -1: no form
+        by_shape = np.full((width, width), -1, np.int64)
+        for (seps, empty), k in shapes.items():
+            by_shape[seps, empty] = k
+        set_ = object.__setattr__
+        set_(self, "names", tuple(self.forms))
+        set_(self, "slots", slots)
+        set_(self, "width", width)
+        set_(self, "by_slots", {s: k for k, s in enumerate(slots)})
+        set_(self, "by_shape", by_shape)
+        set_(self, "numbers", np.array([len(s) for s in slots]))
+        # what precedes each slot's index when spelled: 1 a blank, 1 + n: n separators
+        set_(self, "prefixes", tuple((1, *(1 + b - a for a, b in zip(s, s[1:]))) for s in slots))
+
+    def present(self, item: dict) -> np.ndarray:
+        """(corners, width) bool: which slots each corner of an element item writes."""
+        present = np.zeros((len(np.asarray(item["index"]).reshape(-1, self.width)), self.width),
+                           bool)
+        if item.get("form") == "mixed":
+            for c, f in enumerate(item["forms"]):
+                present[c, list(self.forms[f])] = True
+        else:
+            present[:, list(self.forms.get(item.get("form"), (0,)))] = True
+        return present
 
 
 @dataclass(frozen=True)
@@ -90,10 +136,13 @@ class LineGrammar:
     statements: tuple
     comment: str = "#"
     continuation: str = "\\"          # a line ending in it continues on the next line
-    map_options: dict = field(default_factory=dict)   # MAP arguments: option -> (min, max) values
+    corners: CornerSyntax | None = None       # how References statements write their corners
+    map_options: dict = field(default_factory=dict)   # arguments with options: option -> (min, max) values
 
     def __post_init__(self):
         object.__setattr__(self, "by_keyword", {s.keyword: s for s in self.statements})
+        if self.corners is None and any(isinstance(s, References) for s in self.statements):
+            raise ValueError(f"{self.name}: References statements need the grammar's corners")
 
     @property
     def bulk(self) -> tuple:
@@ -235,18 +284,14 @@ _TOKEN = re.compile(r"[^ \t\r\n\v\f]+")
 _SPLIT = re.compile(r"[ \t\r\n\v\f]+")
 
 
-def _corner(token: str) -> tuple[str, tuple[int, ...]] | None:
-    parts = token.split("/")
-    if len(parts) > 3 or not all(INTEGER.fullmatch(p) and -2**31 <= int(p) < 2**31
-                                 for p in parts if p) or not parts[0]:
+def _corner(token: str, syntax: CornerSyntax) -> tuple[int, tuple[int, ...]] | None:
+    """A corner token's form (its index in syntax.forms) and indices; None if malformed."""
+    parts = token.split(syntax.separator)
+    if len(parts) > syntax.width or not parts[0] or not parts[-1] or not all(
+            INTEGER.fullmatch(p) and -2**31 <= int(p) < 2**31 for p in parts if p):
         return None
-    if len(parts) == 1:
-        return "v", (int(parts[0]),)
-    if len(parts) == 2:
-        return ("v/vt", (int(parts[0]), int(parts[1]))) if parts[1] else None
-    if not parts[1]:
-        return ("v//vn", (int(parts[0]), int(parts[2]))) if parts[2] else None
-    return ("v/vt/vn", (int(parts[0]), int(parts[1]), int(parts[2]))) if parts[2] else None
+    form = syntax.by_slots.get(tuple(i for i, p in enumerate(parts) if p))
+    return None if form is None else (form, tuple(int(p) for p in parts if p))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -255,16 +300,16 @@ def _corner(token: str) -> tuple[str, tuple[int, ...]] | None:
 class _Bulk:
     """What the lines of one bulk statement hold, in line order."""
 
-    def __init__(self, stmt, lines: np.ndarray):
-        self.stmt, self.lines = stmt, lines
+    def __init__(self, stmt, lines: np.ndarray, corners: CornerSyntax | None):
+        self.stmt, self.lines, self.corners = stmt, lines, corners
         self.counts = np.zeros(len(lines), np.int32)   # numbers, or corners, per line
         self.sub = np.zeros(len(lines), np.int16)      # arity, or form index (-1 mixed)
-        self.values = None                             # numbers, or (corners, 3) indices
+        self.values = None                             # numbers, or (corners, width) indices
         self.forms: dict[int, tuple[str, ...]] = {}    # mixed-form lines: per-corner forms
         self.bad: dict[int, list] = {}                 # line rank -> malformed token spans
 
 
-INDEX = np.int32                # element corners: OBJ indices are far below 2**31
+INDEX = np.int32                # element corners: indices far below 2**31
 _INT32 = np.iinfo(np.int32)
 _WORKERS = min(2, os.cpu_count() or 1)      # threads converting bulk chunks, this one too
 _THREADED_BYTES = 4 << 20                    # ... from 4 MB of text (below, threads cost
@@ -327,8 +372,6 @@ def _blank_lines(region: bytes, at: np.ndarray, ranks) -> bytes:
     return bytes(out)
 
 
-_INDEX_CHARS = _lut(b"0123456789+- \t\r\n/")
-_FORM_NUMBERS = np.array([1, 2, 2, 3])
 
 
 _DIGIT = _lut(b"0123456789")
@@ -390,46 +433,50 @@ def _numbers_chunk(region: bytes, at: np.ndarray, keyword: bytes, fixed: bool = 
 _FLOAT_PARSING = threading.Lock()
 
 
-def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword: bytes):
-    """`translation` turns slashes and the `keyword`'s letters (left in place) into spaces."""
+def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword: bytes,
+                      syntax: CornerSyntax):
+    """`translation` turns separators and the `keyword`'s letters (left in place) into spaces."""
     arr = np.frombuffer(region, np.uint8)
     tok = _tokens(arr, at if keyword else None)     # keywords, still in place, are no corners
     ntok = len(tok)
     first = np.searchsorted(tok, at)
     corners = np.diff(np.append(first, ntok))
-    sp = np.flatnonzero(arr == 47)
+    separator = ord(syntax.separator)
+    sp = np.flatnonzero(arr == separator)
     uniform = None
-    if ntok and len(sp) % ntok == 0 and len(sp) // ntok <= 2:
+    # every corner with as many separators (up to two), inside it: one form, or two told
+    # apart by whether the separators are adjacent
+    if ntok and len(sp) % ntok == 0 and len(sp) // ntok <= min(2, syntax.width - 1):
         k = len(sp) // ntok
         if k == 0:
-            uniform = 0
+            uniform = syntax.by_shape[0, 0]
         else:
             after = np.append(tok[1:], len(arr))
             within = sp.reshape(ntok, k)
             if ((within[:, 0] > tok) & (within[:, -1] < after)).all():
                 adjacent = within[:, 1] - within[:, 0] == 1 if k == 2 else None
                 if k == 1:
-                    uniform = 1
+                    uniform = syntax.by_shape[1, 0]
                 elif not adjacent.any():
-                    uniform = 3
+                    uniform = syntax.by_shape[2, 0]
                 elif adjacent.all():
-                    uniform = 2
-    if uniform is not None:
+                    uniform = syntax.by_shape[2, 1]
+    if uniform is not None and uniform >= 0:
+        uniform = int(uniform)
         form = None
     else:
+        uniform = None
         owner = np.searchsorted(tok, sp, side="right") - 1
         n_slash = np.bincount(owner, minlength=ntok)
         adjacent = np.flatnonzero(np.diff(sp) == 1)
         n_pair = np.bincount(owner[adjacent], minlength=ntok)
+        fits = n_slash < syntax.width
         form = np.full(ntok, -1, np.int64)
-        form[n_slash == 0] = 0
-        form[(n_slash == 1) & (n_pair == 0)] = 1
-        form[(n_slash == 2) & (n_pair == 1)] = 2
-        form[(n_slash == 2) & (n_pair == 0)] = 3
+        form[fits] = syntax.by_shape[n_slash[fits], np.minimum(n_pair[fits], syntax.width - 1)]
         # an empty slot ("1/", "/2", "1///2") is no form either
         empty = (arr[np.minimum(sp + 1, len(arr) - 1)] <= 32) | (sp + 1 >= len(arr))
         form[owner[empty]] = -1
-        form[arr[tok] == 47] = -1
+        form[arr[tok] == separator] = -1
         if (form < 0).any():        # "1/" or "1/2/3/4": those lines go one by one
             return np.unique(np.searchsorted(at, tok[form < 0], side="right") - 1)
     if b"-" in region or b"+" in region:    # numpy reads a lone sign as 0: those lines go one by one
@@ -440,18 +487,18 @@ def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword
     values = fromstring(region.translate(translation), np.int64) if ntok else np.zeros(0, np.int64)
     if values is None or (len(values) and (values.min() < _INT32.min or values.max() > _INT32.max)):
         return None
-    index = np.zeros((ntok, 3), INDEX)
+    index = np.zeros((ntok, syntax.width), INDEX)
     if uniform is not None:
-        slots = list(FORM_SLOTS[FORMS[uniform]])
+        slots = list(syntax.slots[uniform])
         if len(values) != ntok * len(slots):
             return None
         index[:, slots] = values.reshape(ntok, len(slots))
         return corners, np.full(len(at), uniform, np.int64), index, {}, True
-    numbers = _FORM_NUMBERS[form]
+    numbers = syntax.numbers[form]
     if len(values) != int(numbers.sum()):
         return None
     ends = np.cumsum(numbers)
-    for f, slots in enumerate(FORM_SLOTS.values()):
+    for f, slots in enumerate(syntax.slots):
         sel = np.flatnonzero(form == f)
         for j, slot in enumerate(slots):
             index[sel, slot] = values[ends[sel] - len(slots) + j]
@@ -462,7 +509,7 @@ def _references_chunk(region: bytes, at: np.ndarray, translation: bytes, keyword
         lo[has] = np.minimum.reduceat(form, first[has])
         hi[has] = np.maximum.reduceat(form, first[has])
     line_form = np.where(lo != hi, -1, lo)
-    forms = {int(r): tuple(FORMS[f] for f in form[first[r]:first[r] + corners[r]].tolist())
+    forms = {int(r): tuple(syntax.names[f] for f in form[first[r]:first[r] + corners[r]].tolist())
              for r in np.flatnonzero(lo != hi).tolist()}
     return corners, line_form, index, forms, True
 
@@ -475,9 +522,15 @@ class _Conversion:
         self.bulk, self.lines = bulk, lines
         self.numbers = isinstance(bulk.stmt, Numbers)
         self.keyword = bulk.stmt.keyword.encode()
-        self.allowed = _NUMERIC if self.numbers else _INDEX_CHARS
-        # an element's keyword letters never occur in its indices: one translate blanks them
-        self.translation = bytes.maketrans(b"/" + self.keyword, b" " * (1 + len(self.keyword)))
+        self.syntax = bulk.corners
+        if self.numbers:
+            self.allowed = _NUMERIC
+        else:
+            separator = self.syntax.separator.encode()
+            self.allowed = _lut(b"0123456789+- \t\r\n" + separator)
+            # an element's keyword letters never occur in its indices: one translate blanks them
+            self.translation = bytes.maketrans(separator + self.keyword,
+                                               b" " * (1 + len(self.keyword)))
         self.fixed = self.numbers          # integer reading first, until a chunk is not that form
         self.size, self.parts = 0, []
         if len(idx):
@@ -491,7 +544,7 @@ class _Conversion:
     def _convert(self, region: bytes, at: np.ndarray):
         if self.numbers:
             return _numbers_chunk(region, at, self.keyword, self.fixed)
-        return _references_chunk(region, at, self.translation, self.keyword)
+        return _references_chunk(region, at, self.translation, self.keyword, self.syntax)
 
     def chunk(self, part: np.ndarray):
         region, at = _gather(self.lines, self.bulk.lines[part])
@@ -521,7 +574,8 @@ class _Conversion:
         # every number (corner) takes a byte and a blank at least: the output's size at most;
         # np.empty touches no page, so only what is filled becomes memory, then it is cut
         bound = self.size // 2 + 1
-        out = np.empty(bound if numbers else (bound, 3), np.float64 if numbers else INDEX)
+        shape = bound if numbers else (bound, self.syntax.width)
+        out = np.empty(shape, np.float64 if numbers else INDEX)
         filled, slow = 0, []
         for part, skipped, got in results:
             if got is None or isinstance(got, np.ndarray):
@@ -536,7 +590,7 @@ class _Conversion:
             out[filled:filled + len(vals)] = vals
             filled += len(vals)
             slow.append(part[skipped])
-        out.resize((filled,) if numbers else (filled, 3), refcheck=False)
+        out.resize((filled,) if numbers else (filled, self.syntax.width), refcheck=False)
         bulk.values = out
         return np.concatenate(slow) if slow else np.zeros(0, np.int64)
 
@@ -562,23 +616,24 @@ def _slow_line(bulk: _Bulk, rank: int, text: str, base: int, col0: int):
         bulk.counts[rank] = len(out)
         bulk.sub[rank] = len(out)
         return np.array(out, np.float64)
+    syntax = bulk.corners
     parsed = []
     for t, at in tokens:
-        c = _corner(t)
+        c = _corner(t, syntax)
         if c is None:
             bulk.bad.setdefault(rank, []).append((at + col0, t))
-            c = ("v", (0,))
+            c = (syntax.by_slots[(0,)], (0,))
         parsed.append(c)
     forms = [c[0] for c in parsed]
-    index = np.zeros((len(parsed), 3), INDEX)
+    index = np.zeros((len(parsed), syntax.width), INDEX)
     for k, (f, vals) in enumerate(parsed):
-        index[k, list(FORM_SLOTS[f])] = vals
+        index[k, list(syntax.slots[f])] = vals
     bulk.counts[rank] = len(parsed)
     if len(set(forms)) > 1:
         bulk.sub[rank] = -1
-        bulk.forms[rank] = tuple(forms)
+        bulk.forms[rank] = tuple(syntax.names[f] for f in forms)
     else:
-        bulk.sub[rank] = FORMS.index(forms[0]) if forms else 0
+        bulk.sub[rank] = forms[0] if forms else 0
     return index
 
 
@@ -590,12 +645,13 @@ def _merge_slow(bulk: _Bulk, slow: np.ndarray, pieces: dict[int, np.ndarray]) ->
     fast_values = bulk.values                   # what was vectorised, in line order
     counts = bulk.counts
     offsets = np.concatenate(([0], np.cumsum(counts)))
-    shape = (int(offsets[-1]),) if numbers else (int(offsets[-1]), 3)
+    shape = (int(offsets[-1]),) if numbers else (int(offsets[-1]), bulk.corners.width)
     out = np.zeros(shape, np.float64 if numbers else INDEX)
     is_slow = np.zeros(len(counts), bool)
     is_slow[slow] = True
     fast_pos = np.repeat(~is_slow, counts)
-    out[fast_pos] = fast_values.reshape((-1,) if numbers else (-1, 3))[:int(fast_pos.sum())]
+    out[fast_pos] = fast_values.reshape((-1,) if numbers else (-1, bulk.corners.width))[
+        :int(fast_pos.sum())]
     for r, v in pieces.items():
         out[offsets[r]:offsets[r + 1]] = v
     bulk.values = out
@@ -682,7 +738,7 @@ def _parse(grammar: LineGrammar, text: bytes, encoding: str, fmt_id: str, size: 
         if stmt is None:
             located.append(("TEXT_UNKNOWN_STATEMENT", {"keyword": keyword},
                             int(starts[i]) + lead))
-    bulks = [_Bulk(stmt, np.flatnonzero(kind == k).astype(lines.starts.dtype))
+    bulks = [_Bulk(stmt, np.flatnonzero(kind == k).astype(lines.starts.dtype), grammar.corners)
              for k, stmt in enumerate(bulk_stmts)]
     forced = [np.searchsorted(b.lines, np.array(slow_bulk.get(k, []), np.int64))
               for k, b in enumerate(bulks)]
@@ -784,7 +840,7 @@ def _items(grammar, lines: Lines, kind: np.ndarray, bulks: list[_Bulk], other: d
             v0 = value_at[kk]
             value_at[kk] = v1 = v0 + int(sizes.sum())
             item = {"keyword": bulk.stmt.keyword,
-                    "form": FORMS[sub0] if sub0 >= 0 else "mixed",
+                    "form": grammar.corners.names[sub0] if sub0 >= 0 else "mixed",
                     "sizes": sizes, "index": bulk.values[v0:v1]}
             if sub0 < 0:
                 item["forms"] = bulk.forms[r0]
@@ -826,51 +882,53 @@ def _render_numbers(keyword: str, values: np.ndarray, newline: str) -> bytes:
                  newline.encode(), last.reshape(-1))
 
 
-_SLOT_PREFIX = {"v": (1,), "v/vt": (1, 2), "v//vn": (1, 3), "v/vt/vn": (1, 2, 2)}
-
-
-def _render_references(item: dict, newline: str) -> bytes:
-    keyword, form = item["keyword"], item.get("form", "v")
+def _render_references(syntax: CornerSyntax, item: dict, newline: str) -> bytes:
+    keyword, form = item["keyword"], item.get("form", syntax.names[syntax.by_slots[(0,)]])
     sizes = np.asarray(item["sizes"], np.int64).reshape(-1)
-    index = np.asarray(item["index"], np.int64).reshape(-1, 3)
-    prefixes = [f"{keyword} ".encode(), b" ", b"/", b"//"]
+    index = np.asarray(item["index"], np.int64).reshape(-1, syntax.width)
+    prefixes = [f"{keyword} ".encode(), b" ",
+                *(syntax.separator.encode() * n for n in range(1, syntax.width))]
     if form == "mixed":
         forms = tuple(item["forms"])
         if len(forms) != len(index):
             raise BuildError(f"{keyword}: {len(forms)} forms for {len(index)} corners")
-        numbers = [int(index[c, s]) for c, f in enumerate(forms) for s in FORM_SLOTS[f]]
-        prefix = [p for f in forms for p in _SLOT_PREFIX[f]]
+        unknown = set(forms) - set(syntax.forms)
+        if unknown:
+            raise BuildError(f"{keyword}: unknown index form {sorted(unknown)[0]!r} "
+                             f"(one of {', '.join(syntax.names)})")
+        numbers = [int(index[c, s]) for c, f in enumerate(forms) for s in syntax.forms[f]]
+        prefix = [p for f in forms for p in syntax.prefixes[syntax.names.index(f)]]
         if prefix:
             prefix[0] = 0
         last = np.zeros(len(numbers), bool)
         last[-1:] = True
         return spell(np.array(numbers, np.int64), prefixes, np.array(prefix, np.int8),
                      newline.encode(), last) if numbers else f"{keyword}{newline}".encode()
-    if form not in FORM_SLOTS:
-        raise BuildError(f"{keyword}: unknown index form {form!r} (one of {', '.join(FORMS)})")
+    if form not in syntax.forms:
+        raise BuildError(f"{keyword}: unknown index form {form!r} (one of {', '.join(syntax.names)})")
     if int(sizes.sum()) != len(index):
         raise BuildError(f"{keyword}: the sizes add up to {int(sizes.sum())} corners, "
                          f"the index has {len(index)}")
     if (sizes < 0).any():
         raise BuildError(f"{keyword}: a negative corner count")
     empty = np.flatnonzero(sizes == 0)
-    if len(empty):                 # "f" alone (malformed, but a file may have it): its own line
+    if len(empty):                 # a keyword alone (malformed, but a file may have it): its own line
         pieces, at, prev = [], 0, 0
         for e in empty.tolist():
             n = int(sizes[prev:e].sum())
             if e > prev:
                 pieces.append(_render_references(
-                    {**item, "sizes": sizes[prev:e], "index": index[at:at + n]}, newline))
+                    syntax, {**item, "sizes": sizes[prev:e], "index": index[at:at + n]}, newline))
             pieces.append(f"{keyword}{newline}".encode())
             at, prev = at + n, e + 1
         if prev < len(sizes):
             pieces.append(_render_references(
-                {**item, "sizes": sizes[prev:], "index": index[at:]}, newline))
+                syntax, {**item, "sizes": sizes[prev:], "index": index[at:]}, newline))
         return b"".join(pieces)
-    slots = list(FORM_SLOTS[form])
+    slots = list(syntax.forms[form])
     k = len(slots)
     numbers = index[:, slots].reshape(-1)
-    prefix = np.tile(np.array(_SLOT_PREFIX[form], np.int8), len(index))
+    prefix = np.tile(np.array(syntax.prefixes[syntax.names.index(form)], np.int8), len(index))
     first_corner = np.concatenate(([0], np.cumsum(sizes)[:-1]))
     prefix[first_corner * k] = 0
     last = np.zeros(len(numbers), bool)
@@ -878,7 +936,7 @@ def _render_references(item: dict, newline: str) -> bytes:
     return spell(numbers, prefixes, prefix, newline.encode(), last)
 
 
-def render_item(item: dict, newline: str = "\n", comment: str = "#") -> bytes:
+def render_item(grammar: LineGrammar, item: dict, newline: str = "\n") -> bytes:
     """One statement item in the canonical style."""
     keyword = item.get("keyword")
     if not isinstance(keyword, str) or not keyword:
@@ -886,8 +944,9 @@ def render_item(item: dict, newline: str = "\n", comment: str = "#") -> bytes:
     if "values" in item:
         return _render_numbers(keyword, item["values"], newline)
     if "index" in item:
-        return _render_references(item, newline)
+        return _render_references(grammar.corners, item, newline)
     args = str(item.get("args", ""))
+    comment = grammar.comment
     line = comment + args if keyword == comment else keyword + (" " + args if args else "")
     return (line + newline).encode("utf-8", "surrogateescape")
 
@@ -898,7 +957,7 @@ def build(grammar: LineGrammar, doc: Document) -> bytes:
     newline = meta.get("newline", "\n")
     text = meta.get("text")
     if text is None or "spans" not in meta:
-        body = b"".join(render_item(it, newline, grammar.comment) for it in items)
+        body = b"".join(render_item(grammar, it, newline) for it in items)
         return encode(body, meta.get("encoding", "utf-8"))
     spans, old = meta["spans"], meta["fingerprints"]
     new = [fingerprint(it) for it in items]
@@ -923,7 +982,7 @@ def build(grammar: LineGrammar, doc: Document) -> bytes:
         if src is not None:
             rendered = _rerender(grammar, meta, src, items[j], newline)
         if rendered is None:
-            rendered = render_item(items[j], newline, grammar.comment)
+            rendered = render_item(grammar, items[j], newline)
             if src is not None:
                 rendered += gap(src)
         out.append(rendered)   # (deleted items leave nothing behind)
@@ -949,8 +1008,8 @@ def _rerender(grammar, meta, j: int, item: dict, newline: str) -> bytes | None:
         if new.shape != old.shape:
             return None
         changed = ~((new == old) | (np.isnan(new) & np.isnan(old))).all(axis=1)
-        row_text = lambda r: render_item({"keyword": item["keyword"], "values": new[r:r + 1]},
-                                         newline)
+        row_text = lambda r: render_item(grammar, {"keyword": item["keyword"],
+                                                   "values": new[r:r + 1]}, newline)
     else:
         if (item.get("form") != before.get("form") or item.get("form") == "mixed"
                 or not np.array_equal(np.asarray(item["sizes"]), before["sizes"])):
@@ -964,7 +1023,7 @@ def _rerender(grammar, meta, j: int, item: dict, newline: str) -> bytes | None:
         sizes = np.asarray(before["sizes"], np.int64)
         changed = np.bincount(np.repeat(np.arange(len(sizes)), sizes)[diff],
                               minlength=len(sizes)) > 0
-        row_text = lambda r: render_item({"keyword": item["keyword"], "form": item["form"],
+        row_text = lambda r: render_item(grammar, {"keyword": item["keyword"], "form": item["form"],
                                           "sizes": before["sizes"][r:r + 1],
                                           "index": new[offs[r]:offs[r + 1]]}, newline)
     out = []
@@ -993,7 +1052,7 @@ def coerce(grammar: LineGrammar, data: dict) -> dict:
             if it["values"].ndim == 1:
                 it["values"] = it["values"].reshape(-1, 1)
         if "index" in it:
-            it["index"] = np.asarray(it["index"], INDEX).reshape(-1, 3)
+            it["index"] = np.asarray(it["index"], INDEX).reshape(-1, grammar.corners.width)
             it["sizes"] = np.asarray(it["sizes"], np.int32)
             if "forms" in it:
                 it["forms"] = tuple(it["forms"])
@@ -1076,19 +1135,6 @@ def row_counts(doc: Document, keyword: str) -> np.ndarray:
     return np.concatenate(([0], np.cumsum(n, dtype=np.int64)))
 
 
-def present_slots(item: dict) -> np.ndarray:
-    """(corners, 3) bool: which of v, vt, vn each corner of an element item writes."""
-    present = np.zeros((len(np.asarray(item["index"]).reshape(-1, 3)), 3), bool)
-    if item.get("form") == "mixed":
-        for c, f in enumerate(item["forms"]):
-            present[c, list(FORM_SLOTS[f])] = True
-    else:
-        present[:, list(FORM_SLOTS.get(item.get("form"), (0,)))] = True
-    return present
-
-
-
-
 # ---------------------------------------------------------------------------------------------
 # statement arguments: what a Statement's text means (views, validation and the scene use it)
 
@@ -1138,151 +1184,6 @@ def read_args(grammar: LineGrammar, stmt: Statement, args: str) -> tuple[Any, li
             problems.append((0, f"{stmt.keyword} takes {low if low == high else f'{low} to {high}'}"
                                 f" numbers, not {len(tokens)}"))
         return values, problems
-    if kind == COLOR:
-        return _color(stmt, tokens, problems), problems
-    if kind == MAP:
-        return _map(grammar, stmt, args, tokens, problems), problems
+    if callable(kind):
+        return kind(grammar, stmt, args, tokens)
     raise ValueError(f"unknown argument kind {kind!r}")
-
-
-def _color(stmt, tokens, problems):
-    """`r [g b]` (g, b default to r), `spectral file [factor]` or `xyz x [y z]`."""
-    if not tokens:
-        problems.append((0, f"{stmt.keyword} needs r g b, spectral or xyz values"))
-        return None
-    head, at = tokens[0]
-    if head == "spectral":
-        if not 2 <= len(tokens) <= 3 or (len(tokens) == 3 and number(tokens[2][0]) is None):
-            problems.append((at, f"{stmt.keyword} spectral takes a file name and an optional factor"))
-        return {"spectral": tokens[1][0] if len(tokens) > 1 else None,
-                "factor": number(tokens[2][0]) if len(tokens) > 2 else 1.0}
-    space = "rgb"
-    if head == "xyz":
-        space, tokens = "xyz", tokens[1:]
-    values = [number(t) for t, _ in tokens]
-    for (t, a), v in zip(tokens, values):
-        if v is None:
-            problems.append((a, f"{stmt.keyword}: {t!r} is not a number"))
-    if len(values) not in (1, 3):
-        problems.append((0, f"{stmt.keyword} takes 1 or 3 numbers, not {len(values)}"))
-    if len(values) == 1:
-        values = values * 3
-    return {space: tuple(values[:3])}
-
-
-def _map(grammar, stmt, args, tokens, problems):
-    """Options (`-o u v w`, `-clamp on` ...) then the file name: the rest of the line, so that
-    paths may hold spaces (ufbx's reading); options after the name are taken too."""
-    options: dict[str, list[str]] = {}
-    known = grammar.map_options
-    k = 0
-
-    def take_option(k):
-        name, at = tokens[k]
-        low, high = known.get(name, (0, 0))
-        values = []
-        j = k + 1
-        while j < len(tokens) and len(values) < high and (
-                len(values) < low or number(tokens[j][0]) is not None):
-            values.append(tokens[j][0])
-            j += 1
-        if name not in known:
-            # an unknown option: its values are the tokens up to the next option, but never
-            # the last token, the file name
-            while j < len(tokens) - 1 and not tokens[j][0].startswith("-"):
-                values.append(tokens[j][0])
-                j += 1
-            problems.append((at, f"{stmt.keyword}: unknown option {name}"))
-        elif len(values) < low:
-            problems.append((at, f"{stmt.keyword}: option {name} needs {low} value(s)"))
-        options[name] = values
-        return j
-
-    while k < len(tokens) - 1 and tokens[k][0].startswith("-") and number(tokens[k][0]) is None:
-        k = take_option(k)
-    if k == len(tokens) - 1 and tokens[k][0] in known:     # "-s" alone: an option, no file
-        k = take_option(k)
-    if k >= len(tokens):
-        problems.append((tokens[-1][1] if tokens else 0, f"{stmt.keyword} names no file"))
-        return {"options": options, "file": None}
-    rest = tokens[k:]
-    end = len(rest)
-    for j in range(1, len(rest)):          # "file.jpg -bm 1.5": an option after the name
-        if rest[j][0] in known:
-            end = j
-            break
-    file_start = rest[0][1]
-    file_end = rest[end - 1][1] + len(rest[end - 1][0])
-    j = k + end
-    while j < len(tokens):
-        j = take_option(j)
-    return {"options": options, "file": args[file_start:file_end]}
-
-
-# ---------------------------------------------------------------------------------------------
-# files a document names (mtllib libraries, texture maps), resolved beside its source
-
-def library_names(args: str, folder) -> list[str]:
-    """The files of an `mtllib` line. Names may hold spaces: the whole text when such a file
-    exists, else names ending in .mtl (Blender's reading), else one name per token."""
-    from pathlib import Path
-    text = args.strip()
-    if not text:
-        return []
-    if folder is not None and (Path(folder) / text).is_file():
-        return [text]
-    if text.lower().count(".mtl") > 1 or (" " in text and text.lower().endswith(".mtl")
-                                          and folder is not None):
-        names = [n.strip() for n in re.findall(r".*?\.mtl(?=\s|$)", text, re.I)]
-        if names and all((Path(folder) / n).is_file() for n in names) if folder else False:
-            return names
-    return text.split()
-
-
-def _folder(doc: Document):
-    from pathlib import Path
-    source = doc.meta.get("source")
-    return Path(source).parent if source else None
-
-
-def referenced_files(doc: Document, grammar: LineGrammar, keywords):
-    """(statement, keyword, name, path) for each file the `keywords` statements name."""
-    folder = _folder(doc)
-    if folder is None:
-        return
-    for i, item in enumerate(doc.data.get("statements", [])):
-        keyword = item.get("keyword")
-        if keyword not in keywords:
-            continue
-        stmt = grammar.by_keyword.get(keyword)
-        if not isinstance(stmt, Statement):
-            continue
-        if stmt.args == FILES:
-            names = library_names(item.get("args", ""), folder)
-        elif stmt.args == MAP:
-            value, _ = read_args(grammar, stmt, item.get("args", ""))
-            names = [value["file"]] if value and value.get("file") else []
-        else:
-            names = [item.get("args", "").strip()]
-        for name in names:
-            yield i, keyword, name, folder / name.replace("\\", "/")
-
-
-def library_materials(doc: Document, grammar: LineGrammar, keyword: str):
-    """Material names the document's libraries define and the libraries read; None for the
-    libraries when they cannot be checked (no source file, or a library is unreadable)."""
-    from modelgram.runtime import api
-    from modelgram.runtime.errors import ModelgramError
-    folder = _folder(doc)
-    if folder is None:
-        return set(), None
-    names, libraries = set(), []
-    for _, _, name, path in referenced_files(doc, grammar, (keyword,)):
-        try:
-            library = api.read(path, format="mtl")
-        except ModelgramError:
-            return set(), None
-        libraries.append(name)
-        names.update(it.get("args", "").strip() for it in library.data["statements"]
-                     if it.get("keyword") == "newmtl")
-    return names, libraries

@@ -846,7 +846,8 @@ class StreamIndex:
                      "OBJ indices are 1-based; 0 names nothing.")]
 
     def evaluate(self, doc, spec, tiers, locate, budget):
-        from modelgram.runtime.lines import present_slots, row_counts
+        from modelgram.runtime.lines import row_counts
+        from modelgram.schemas.obj.forms import present_slots
         codes = {c.code: c for c in self.codes()}
         stmt = spec.grammar.by_keyword[self.keyword]
         counted = {s: row_counts(doc, s) for s in stmt.streams}   # before each; the total last
@@ -917,7 +918,7 @@ class CornerForms:
                      f"{self.keyword} corners may only reference its own streams.")]
 
     def evaluate(self, doc, spec, tiers, locate, budget):
-        from modelgram.runtime.lines import FORM_SLOTS
+        from modelgram.schemas.obj.forms import FORM_SLOTS
         codes = {c.code: c for c in self.codes()}
         streams = spec.grammar.by_keyword[self.keyword].streams
         found = []
@@ -1101,7 +1102,7 @@ class FileReferences:
                      self.doc or "Referenced files must exist beside the file.")]
 
     def evaluate(self, doc, spec, tiers, locate, budget):
-        from modelgram.runtime.lines import referenced_files
+        from modelgram.schemas.obj.libraries import referenced_files
         code = self.codes()[0]
         found = []
         for i, keyword, name, path in referenced_files(doc, spec.grammar, self.keywords):
@@ -1142,7 +1143,7 @@ class MaterialReferences:
                      "LINKS", self.doc or "usemtl must name a material of the mtllib files.")]
 
     def evaluate(self, doc, spec, tiers, locate, budget):
-        from modelgram.runtime.lines import library_materials
+        from modelgram.schemas.obj.libraries import library_materials
         names, libraries = library_materials(doc, spec.grammar, self.library)
         if libraries is None:
             return [], 0

@@ -6,9 +6,10 @@ paulbourke.net/dataformats/mtl/); ufbx `ufbxi_obj_parse_mtl` / `ufbxi_obj_parse_
 Facts and decisions: spec_notes/obj.md.
 """
 
-from modelgram.runtime.lines import COLOR, FLOATS, INT, MAP, NAME, TEXT, LineGrammar, Statement
+from modelgram.runtime.lines import FLOATS, INT, NAME, TEXT, LineGrammar, Statement
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import Arguments, FileReferences, InSection
+from modelgram.schemas.obj.forms import color, texture_map
 
 ONE = (1, 1)
 
@@ -18,12 +19,12 @@ grammar = LineGrammar(
     statements=(
         Statement("newmtl", NAME, section=True),
         # colours: r [g b], spectral file.rfl [factor], or xyz x [y z]
-        Statement("Ka", COLOR),
-        Statement("Kd", COLOR),
-        Statement("Ks", COLOR),
-        Statement("Ke", COLOR, doc="emissive (extension)"),
-        Statement("Tf", COLOR, doc="transmission filter"),
-        Statement("Kt", COLOR, doc="transmittance (tinyobjloader's name for Tf)"),
+        Statement("Ka", color),
+        Statement("Kd", color),
+        Statement("Ks", color),
+        Statement("Ke", color, doc="emissive (extension)"),
+        Statement("Tf", color, doc="transmission filter"),
+        Statement("Kt", color, doc="transmittance (tinyobjloader's name for Tf)"),
         Statement("illum", INT, arity=(0, 10)),
         Statement("d", TEXT, doc="[-halo] factor: dissolve, 1 is opaque"),
         Statement("Tr", FLOATS, arity=ONE, doc="1 - d (exporters disagree on its polarity)"),
@@ -31,22 +32,22 @@ grammar = LineGrammar(
         Statement("Ni", FLOATS, arity=ONE),
         Statement("sharpness", FLOATS, arity=ONE),
         # texture maps: options, then the file name (the rest of the line)
-        Statement("map_Ka", MAP),
-        Statement("map_Kd", MAP),
-        Statement("map_Ks", MAP),
-        Statement("map_Ke", MAP),
-        Statement("map_Ns", MAP),
-        Statement("map_d", MAP),
-        Statement("map_Tr", MAP),
-        Statement("map_bump", MAP),
-        Statement("map_Bump", MAP),
-        Statement("bump", MAP),
-        Statement("disp", MAP),
-        Statement("map_disp", MAP),
-        Statement("decal", MAP),
-        Statement("map_decal", MAP),
-        Statement("refl", MAP),
-        Statement("map_refl", MAP),
+        Statement("map_Ka", texture_map),
+        Statement("map_Kd", texture_map),
+        Statement("map_Ks", texture_map),
+        Statement("map_Ke", texture_map),
+        Statement("map_Ns", texture_map),
+        Statement("map_d", texture_map),
+        Statement("map_Tr", texture_map),
+        Statement("map_bump", texture_map),
+        Statement("map_Bump", texture_map),
+        Statement("bump", texture_map),
+        Statement("disp", texture_map),
+        Statement("map_disp", texture_map),
+        Statement("decal", texture_map),
+        Statement("map_decal", texture_map),
+        Statement("refl", texture_map),
+        Statement("map_refl", texture_map),
         Statement("map_aat", TEXT),
         # PBR extension (tinyobjloader, Blender 2.8+)
         Statement("Pr", FLOATS, arity=ONE),
@@ -56,11 +57,11 @@ grammar = LineGrammar(
         Statement("Pcr", FLOATS, arity=ONE),
         Statement("aniso", FLOATS, arity=ONE),
         Statement("anisor", FLOATS, arity=ONE),
-        Statement("map_Pr", MAP),
-        Statement("map_Pm", MAP),
-        Statement("map_Ps", MAP),
-        Statement("norm", MAP),
-        Statement("map_norm", MAP),
+        Statement("map_Pr", texture_map),
+        Statement("map_Pm", texture_map),
+        Statement("map_Ps", texture_map),
+        Statement("norm", texture_map),
+        Statement("map_norm", texture_map),
     ),
     map_options={
         "-blendu": (1, 1), "-blendv": (1, 1), "-bm": (1, 1), "-boost": (1, 1),
@@ -69,7 +70,7 @@ grammar = LineGrammar(
     },
 )
 
-MAPS = tuple(s.keyword for s in grammar.statements if s.args == MAP)
+MAPS = tuple(s.keyword for s in grammar.statements if s.args == texture_map)
 
 rules = (
     InSection("newmtl", "MTL_OUTSIDE_MATERIAL", "MTL_DUPLICATE_MATERIAL"),

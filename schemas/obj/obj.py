@@ -14,10 +14,12 @@ from modelgram.runtime.rules import (
     Arguments, Arity, CornerForms, Corners, FileReferences, FiniteNumbers, MaterialReferences,
     SomeColored, StreamIndex,
 )
+from modelgram.schemas.obj.forms import CORNERS
 
 grammar = LineGrammar(
     name="obj",
     comment="#",
+    corners=CORNERS,
     statements=(
         # vertex data: each kind numbered from 1 in file order, across the whole file
         Numbers("v", arity=(3, 4, 6, 7), doc="x y z [w]; x y z r g b [a] is the vertex-colour "

@@ -15,7 +15,8 @@ import numpy as np
 
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
-from modelgram.runtime.lines import present_slots, read_args, row_counts
+from modelgram.runtime.lines import read_args, row_counts
+from modelgram.schemas.obj.forms import present_slots
 from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
 
 STREAMS = ("v", "vt", "vn")
@@ -260,7 +261,7 @@ def _triangulate(sizes, corners, points):
 def _materials(doc: Document) -> dict[str, Material]:
     """The materials of the libraries the document's mtllib statements name, beside its file."""
     from modelgram.runtime import api, registry
-    from modelgram.runtime.lines import referenced_files
+    from modelgram.schemas.obj.libraries import referenced_files
     mtl = registry.get("mtl")
     out: dict[str, Material] = {}
     for _, _, _, path in referenced_files(doc, doc.spec.grammar, ("mtllib",)):
