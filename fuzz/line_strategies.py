@@ -14,11 +14,12 @@ import numpy as np
 from hypothesis import strategies as st
 
 from modelgram.runtime.lines import (
-    FILES, FLOATS, INDEX, INT, NAME, NAMES, SMOOTHING, TEXT, LineGrammar, Numbers, References,
-    Statement,
+    FILES, FLOATS, INDEX, INT, NAME, NAMES, TEXT, LineGrammar, Numbers, References, Statement,
 )
 from modelgram.runtime.textual import format_number
-from modelgram.schemas.obj.forms import FORM_SLOTS, FORMS, color as COLOR, texture_map as MAP
+from modelgram.schemas.obj.forms import (
+    FORM_SLOTS, FORMS, color as COLOR, smoothing_group as SMOOTHING, texture_map as MAP,
+)
 
 _finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False, width=32).map(float)
 _word = st.text(st.characters(min_codepoint=33, max_codepoint=0x2FF,

@@ -48,8 +48,7 @@ E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
 
 # argument kinds of a Statement; a grammar may name its own: a callable
 # (grammar, stmt, args, tokens) -> (value, problems), tokens as (text, column)
-TEXT, NAME, NAMES, INT, SMOOTHING, FLOATS, FILES = (
-    "text", "name", "names", "int", "smoothing", "floats", "files")
+TEXT, NAME, NAMES, INT, FLOATS, FILES = "text", "name", "names", "int", "floats", "files"
 
 
 @dataclass(frozen=True)
@@ -137,7 +136,7 @@ class LineGrammar:
     comment: str = "#"
     continuation: str = "\\"          # a line ending in it continues on the next line
     corners: CornerSyntax | None = None       # how References statements write their corners
-    map_options: dict = field(default_factory=dict)   # arguments with options: option -> (min, max) values
+    map_options: dict = field(default_factory=dict)   # option -> (min, max) values, for readers of options
 
     def __post_init__(self):
         object.__setattr__(self, "by_keyword", {s.keyword: s for s in self.statements})
@@ -1143,6 +1142,29 @@ def _spread(text: str):
     return [(m.group(), m.start()) for m in _TOKEN.finditer(text)]
 
 
+def read_integer(stmt: Statement, tokens: list, what: str = "integer",
+                 words: dict | None = None) -> tuple[int | None, list[tuple[int, str]]]:
+    """One integer (within `stmt.arity` if it has one), or one of `words` (any case), which
+    stand for values: (value, problems)."""
+    problems: list[tuple[int, str]] = []
+    if len(tokens) != 1:
+        problems.append((tokens[1][1] if len(tokens) > 1 else 0,
+                         f"{stmt.keyword} takes one {what}"))
+    if not tokens:
+        return None, problems
+    t, at = tokens[0]
+    if words and t.lower() in words:
+        return words[t.lower()], problems
+    if not INTEGER.fullmatch(t):
+        problems.append((at, f"{stmt.keyword}: {t!r} is not an integer"))
+        return None, problems
+    value = int(t)
+    low, high = stmt.arity if stmt.arity != (0, 0) else (None, None)
+    if low is not None and not low <= value <= high:
+        problems.append((at, f"{stmt.keyword} {value} is outside {low}..{high}"))
+    return value, problems
+
+
 def read_args(grammar: LineGrammar, stmt: Statement, args: str) -> tuple[Any, list[tuple[int, str]]]:
     """The value of a statement's arguments and its problems as (column offset, message)."""
     kind, tokens = stmt.args, _spread(args)
@@ -1155,23 +1177,8 @@ def read_args(grammar: LineGrammar, stmt: Statement, args: str) -> tuple[Any, li
         return args.strip(), problems
     if kind == NAMES:
         return [t for t, _ in tokens], problems
-    if kind in (INT, SMOOTHING):
-        if len(tokens) != 1:
-            problems.append((tokens[1][1] if len(tokens) > 1 else 0,
-                             f"{stmt.keyword} takes one {'integer' if kind == INT else 'group number or off'}"))
-        if not tokens:
-            return None, problems
-        t, at = tokens[0]
-        if kind == SMOOTHING and t.lower() == "off":
-            return 0, problems
-        if not INTEGER.fullmatch(t):
-            problems.append((at, f"{stmt.keyword}: {t!r} is not an integer"))
-            return None, problems
-        value = int(t)
-        low, high = stmt.arity if stmt.arity != (0, 0) else (None, None)
-        if low is not None and not low <= value <= high:
-            problems.append((at, f"{stmt.keyword} {value} is outside {low}..{high}"))
-        return value, problems
+    if kind == INT:
+        return read_integer(stmt, tokens)
     if kind == FLOATS:
         values = []
         for t, at in tokens:

@@ -81,3 +81,30 @@ def test_lines_locator_forms_agree():
     assert locate("/statements/1", "index", 0) == (5, 5)
     assert locate.args(2, 1) == locate("/statements/2", None, "args", 1) == (7, 10)
     assert locate(9) is None and locate("", "statements", 9, 0) is None
+
+
+def test_the_lines_engine_reads_any_corner_syntax():
+    """Nothing of OBJ's corners is in the engine: another separator and other slot sets read,
+    write and locate the same way, in bulk and line by line."""
+    from modelgram.runtime.document import Document
+    from modelgram.runtime import lines
+    syntax = lines.CornerSyntax(":", {"p": (0,), "p:q": (0, 1), "p::r": (0, 2)})
+    grammar = lines.LineGrammar(name="toy", corners=syntax, statements=(
+        lines.Numbers("p", arity=(2,)), lines.Numbers("q", arity=(1,)),
+        lines.Numbers("r", arity=(1,)),
+        lines.References("e", streams=("p", "q", "r"), min_corners=2)))
+    rows = "".join(f"e {i}:1 {i + 1}:1\n" for i in range(1, 40))
+    text = ("p 1 2\np 3 4\nq 5\nr 6\n" + rows + "e 1::1  2::1\ne 1 2:1\ne 1/2\n").encode()
+    doc = lines.parse(grammar, text, "toy")
+    items = doc.data["statements"]
+    bulk = next(it for it in items if it.get("form") == "p:q")
+    assert len(bulk["sizes"]) == 39 and bulk["index"][0].tolist() == [1, 1, 0]
+    assert [it.get("form") for it in items[-3:]] == ["p::r", "mixed", "p"]
+    assert items[-2]["forms"] == ("p", "p:q")
+    assert [f.code for f in doc.meta["findings"]] == ["TEXT_CORNER"]
+    assert lines.build(grammar, doc) == text
+    canonical = lines.build(grammar, Document("toy", {"statements": items[:-1]}))
+    assert canonical.endswith(b"e 1::1 2::1\ne 1 2:1\n")
+    with pytest.raises(ValueError):
+        # "1:2::4" and "1::3:4": as many separators and empty slots
+        lines.CornerSyntax(":", {"p": (0,), "p:q::s": (0, 1, 3), "p::r:s": (0, 2, 3)})

@@ -1,6 +1,6 @@
 """The forms of OBJ and MTL statements, as the lines engine reads them: how an element's
-corners are written (`v`, `v/vt`, `v//vn`, `v/vt/vn`), and MTL's colour and texture-map
-arguments (readers a Statement names as its `args`).
+corners are written (`v`, `v/vt`, `v//vn`, `v/vt/vn`), and the argument readers a Statement
+names as its `args`: OBJ's smoothing group, MTL's colours and texture maps.
 Sources: the OBJ spec, "B1. Object Files (.obj)"; "Material Library File (.mtl)"; ufbx
 `ufbxi_obj_parse_mtl_map` (file names with spaces). Facts and decisions: spec_notes/obj.md.
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from modelgram.runtime.lines import CornerSyntax
+from modelgram.runtime.lines import CornerSyntax, read_integer
 from modelgram.runtime.textual import number
 
 # a corner's slots: v (position), vt (texture), vn (normal); the form names the slots present
@@ -17,6 +17,11 @@ CORNERS = CornerSyntax("/", {"v": (0,), "v/vt": (0, 1), "v//vn": (0, 2), "v/vt/v
 FORM_SLOTS = CORNERS.forms
 FORMS = CORNERS.names
 present_slots = CORNERS.present
+
+
+def smoothing_group(grammar, stmt, args: str, tokens) -> tuple[Any, list]:
+    """`s n` or `s off` (0: no smoothing group)."""
+    return read_integer(stmt, tokens, "group number or off", {"off": 0})
 
 
 def color(grammar, stmt, args: str, tokens) -> tuple[Any, list]:

@@ -7,14 +7,14 @@ Facts, quirks and decisions: spec_notes/obj.md.
 """
 
 from modelgram.runtime.lines import (
-    FILES, INT, NAME, NAMES, SMOOTHING, TEXT, LineGrammar, Numbers, References, Statement,
+    FILES, INT, NAME, NAMES, TEXT, LineGrammar, Numbers, References, Statement,
 )
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import (
     Arguments, Arity, CornerForms, Corners, FileReferences, FiniteNumbers, MaterialReferences,
     SomeColored, StreamIndex,
 )
-from modelgram.schemas.obj.forms import CORNERS
+from modelgram.schemas.obj.forms import CORNERS, smoothing_group
 
 grammar = LineGrammar(
     name="obj",
@@ -33,7 +33,7 @@ grammar = LineGrammar(
         References("f", streams=("v", "vt", "vn"), min_corners=3),
         # grouping
         Statement("g", NAMES),
-        Statement("s", SMOOTHING),
+        Statement("s", smoothing_group),
         Statement("mg", TEXT),
         Statement("o", NAME),
         # display and render attributes
