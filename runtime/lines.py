@@ -29,22 +29,19 @@ import itertools
 import os
 import re
 import threading
-import warnings
 import zlib
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import numpy as np
 
-from modelgram.runtime.catalogue import Severity, code
+from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document
-from modelgram.runtime.errors import BuildError, ParseError
+from modelgram.runtime.errors import BuildError
 from modelgram.runtime.textual import (
     INTEGER, align, decode, encode, fromstring, lenient_float, number, read_decimals, spell,
     token_bounds,
 )
-
-E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
 
 # argument kinds of a Statement; a grammar may name its own: a callable
 # (grammar, stmt, args, tokens) -> (value, problems), tokens as (text, column)
@@ -369,8 +366,6 @@ def _blank_lines(region: bytes, at: np.ndarray, ranks) -> bytes:
     for r in ranks:
         out[at[r]:ends[r]] = b" " * int(ends[r] - at[r])
     return bytes(out)
-
-
 
 
 _DIGIT = _lut(b"0123456789")
