@@ -48,8 +48,7 @@ from lxml import etree
 from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
-from modelgram.runtime.lines import _fromstring, read_decimals
-from modelgram.runtime.spelling import spell
+from modelgram.runtime.textual import fromstring, read_decimals, spell, token_bounds
 
 FLOAT, INT, STRING = "float", "int", "string"
 BOOL, NAME = "bool", "name"              # text array values: true/false/1/0, whitespace-free words
@@ -386,12 +385,12 @@ class _Reader:
         Malformed tokens are found token by token, only when there are some."""
         text = el.text or ""
         if a.kind in (FLOAT, INT):
-            raw = text.encode("utf-8")
+            raw = b" " + text.encode("utf-8")     # token_bounds wants a blank first
             buf = np.frombuffer(raw, np.uint8)
-            starts, ends = _token_bounds(buf)
+            starts, ends = token_bounds(buf)       # blanks: bytes to space, as XML's are
             values = read_decimals(raw, buf, starts, ends) if a.kind == FLOAT else None
             if values is None:
-                values = _fromstring(raw, a.dtype) if len(starts) else np.zeros(0, a.dtype)
+                values = fromstring(raw, a.dtype) if len(starts) else np.zeros(0, a.dtype)
             if values is None or len(values) != len(starts) or (
                     a.kind == INT and len(values) and (values.min() == _INT_MIN or
                                                        values.max() == _INT_MAX)):
@@ -446,18 +445,8 @@ def _number_of(v: str, kind: str):
 
 
 _XML_TOKEN = re.compile(r"[^ \t\r\n]+")          # XML's whitespace separates list items
-_XML_SPACE = np.zeros(256, bool)
-_XML_SPACE[[32, 9, 10, 13]] = True
 _INT_MIN, _INT_MAX = np.iinfo(np.int64).min, np.iinfo(np.int64).max
 _EXPECTED = {FLOAT: "a number", INT: "an integer", BOOL: "true, false, 1 or 0"}
-
-
-def _token_bounds(buf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Where the whitespace-separated tokens of a buffer start and end."""
-    word = np.zeros(len(buf) + 2, np.int8)
-    word[1:-1] = ~_XML_SPACE[buf]
-    edges = np.flatnonzero(np.diff(word))
-    return edges[0::2], edges[1::2]
 
 
 _TAG_END = re.compile(rb'(?:[^>"]|"[^"]*")*>')
@@ -1288,7 +1277,7 @@ def _same_array(a: np.ndarray, b: np.ndarray) -> bool:
 
 def _array_text(a: TextArray, values: np.ndarray, ptr: str) -> str:
     """A text array's canonical text: its values separated by single spaces, numbers spelled
-    shortest-round-trip (runtime/spelling)."""
+    shortest-round-trip (runtime/textual.spell)."""
     if not len(values):
         return ""
     if a.kind == BOOL:
@@ -1549,7 +1538,7 @@ def locator(grammar: XmlGrammar, doc: Document) -> Callable:
     doc = complete(grammar, doc)
     root, source = doc.meta["tree"].getroot(), doc.meta["xml"]
 
-    def locate(scope, block, record, inner):
+    def locate(scope, block, record, inner=None):
         el = element_at(grammar, root, scope)
         if block is None:
             target = element_at(grammar, el, str(record)) if isinstance(record, str) else el

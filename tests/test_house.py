@@ -57,10 +57,14 @@ def grammar_words(family: Path) -> set[str]:
 
 def document_keys(tree: ast.AST):
     """String keys a module looks up or builds (`item["keyword"]`, `.get("args")`,
-    `{"body": ...}`): an engine's document vocabulary, or names the grammar declares elsewhere."""
+    `{"body": ...}`, `getattr(s, "section")`): an engine's document and grammar vocabulary,
+    or names the grammar declares elsewhere."""
     for node in ast.walk(tree):
         if isinstance(node, ast.Subscript) and isinstance(node.slice, ast.Constant):
             yield node.slice
+        elif isinstance(node, ast.Call) and getattr(node.func, "id", "") in ("getattr", "hasattr") \
+                and len(node.args) > 1 and isinstance(node.args[1], ast.Constant):
+            yield node.args[1]
         elif isinstance(node, ast.Dict):
             yield from (k for k in node.keys if isinstance(k, ast.Constant))
         elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) \
@@ -146,3 +150,11 @@ def test_runtime_names_no_format(module: Path):
                    for w in named(kind, text, owner)})
     assert not hits, "\n".join(f"{module.relative_to(REPO)}:{line}: {w!r} ({family})"
                                for line, w, family in hits)
+
+
+def test_the_scan_sees_a_format_in_code_and_not_in_docstrings():
+    source = ('"""Reads usemtl and <submesh>."""\n'
+              'KEYWORDS = ("usemtl", "count")    # submesh\n'
+              'ogre_defaults = f"{MD5Version} is read"\n')
+    found = {w for line, kind, text in code_text(source) for w in named(kind, text, WORDS)}
+    assert found == {"usemtl", "ogre", "md5version"}

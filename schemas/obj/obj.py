@@ -7,17 +7,19 @@ Facts, quirks and decisions: spec_notes/obj.md.
 """
 
 from modelgram.runtime.lines import (
-    FILES, INT, NAME, NAMES, SMOOTHING, TEXT, LineGrammar, Numbers, References, Statement,
+    FILES, INT, NAME, NAMES, TEXT, LineGrammar, Numbers, References, Statement,
 )
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import Arguments, Arity, Corners, FiniteNumbers
 from modelgram.schemas.obj.rules import (
     CornerForms, FileReferences, MaterialReferences, SomeColored, StreamIndex,
 )
+from modelgram.schemas.obj.forms import CORNERS, smoothing_group
 
 grammar = LineGrammar(
     name="obj",
     comment="#",
+    corners=CORNERS,
     statements=(
         # vertex data: each kind numbered from 1 in file order, across the whole file
         Numbers("v", arity=(3, 4, 6, 7), doc="x y z [w]; x y z r g b [a] is the vertex-colour "
@@ -31,7 +33,7 @@ grammar = LineGrammar(
         References("f", streams=("v", "vt", "vn"), min_corners=3),
         # grouping
         Statement("g", NAMES),
-        Statement("s", SMOOTHING),
+        Statement("s", smoothing_group),
         Statement("mg", TEXT),
         Statement("o", NAME),
         # display and render attributes
@@ -117,7 +119,7 @@ register(FormatSpec(
     id="obj",
     title="Wavefront OBJ",
     extensions=(".obj",),
-    engine="text",
+    engine="lines",
     grammar=grammar,
     sniff=_sniff,
     rules=rules,

@@ -11,7 +11,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from modelgram.runtime.catalogue import Code, Severity
+from modelgram.runtime.lines import row_counts
 from modelgram.runtime.rules import capped, code_table, statements_of, unreadable
+from modelgram.schemas.obj.forms import FORM_SLOTS, present_slots
+from modelgram.schemas.obj.libraries import library_materials, referenced_files
 
 E, W = Severity.ERROR, Severity.WARNING
 
@@ -48,7 +51,6 @@ class StreamIndex:
                      "OBJ indices are 1-based; 0 names nothing.")]
 
     def findings(self, context):
-        from modelgram.runtime.lines import present_slots, row_counts
         codes = code_table(self)
         doc, locate, budget = context.doc, context.locate, context.budget
         stmt = context.spec.grammar.by_keyword[self.keyword]
@@ -96,7 +98,6 @@ class CornerForms:
                      f"{self.keyword} corners may only reference its own streams.")]
 
     def findings(self, context):
-        from modelgram.runtime.lines import FORM_SLOTS
         codes = code_table(self)
         locate = context.locate
         streams = context.spec.grammar.by_keyword[self.keyword].streams
@@ -159,7 +160,6 @@ class FileReferences:
                      self.doc or "Referenced files must exist beside the file.")]
 
     def findings(self, context):
-        from modelgram.runtime.lines import referenced_files
         code = self.codes()[0]
         found = []
         for i, keyword, name, path in referenced_files(context.doc, context.spec.grammar,
@@ -186,7 +186,6 @@ class MaterialReferences:
                      "LINKS", self.doc or "usemtl must name a material of the mtllib files.")]
 
     def findings(self, context):
-        from modelgram.runtime.lines import library_materials
         names, libraries = library_materials(context.doc, context.spec.grammar, self.library)
         if libraries is None:
             return [], 0

@@ -15,7 +15,8 @@ import numpy as np
 
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
-from modelgram.runtime.lines import present_slots, read_args, row_counts
+from modelgram.runtime.lines import read_args, row_counts
+from modelgram.schemas.obj.forms import present_slots
 from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
 from modelgram.runtime.scene.topology import triangulate, vertex_normals
 
@@ -151,7 +152,7 @@ VIEWS = {"positions": positions, "texcoords": texcoords, "normals": normals, "co
 def _materials(doc: Document) -> dict[str, Material]:
     """The materials of the libraries the document's mtllib statements name, beside its file."""
     from modelgram.runtime import api, registry
-    from modelgram.runtime.lines import referenced_files
+    from modelgram.schemas.obj.libraries import referenced_files
     mtl = registry.get("mtl")
     out: dict[str, Material] = {}
     for _, _, _, path in referenced_files(doc, doc.spec.grammar, ("mtllib",)):
@@ -401,7 +402,7 @@ _SEMANTIC_MAP = {v: k for k, v in reversed(list(_TEXTURES.items()))}
 
 
 def mtl_document(materials: list[Material]) -> Document:
-    from modelgram.runtime.lines import format_number
+    from modelgram.runtime.textual import format_number
     items = []
     for m in materials:
         items.append({"keyword": "newmtl", "args": m.name})
