@@ -454,7 +454,7 @@ class _Checker:
         self.save_dir = Path(save_dir) if save_dir else None
         self.slow_seconds, self.hang_seconds = slow_seconds, hang_seconds
         self.memory_limit, self.memory_sample = memory_limit, max(1, memory_sample)
-        self.text = isinstance(spec.grammar, TextGrammar)
+        self.text = spec.engine == "text"
 
     def check(self, data: bytes, label: str) -> None:
         r = self.result

@@ -49,7 +49,7 @@ from modelgram.runtime.rules import (
     Parent, Positive, RowCount, SingleRoot, Span, SpanSum, UniqueName, UnitLength, Vocabulary,
 )
 from modelgram.runtime.text import (
-    FLOAT, INT, STRING, Count, Field, IfPresent as Optional_, Repeat, Several, Statements,
+    FLOAT, INT, STRING, Count, Field, IfPresent, Repeat, Several, Statements,
     Table, TextGrammar, Values, Vec, _dtype,
 )
 
@@ -60,7 +60,7 @@ FLOAT_MAX = 10_000
 
 def is_text(fmt) -> bool:
     spec = registry.get(fmt) if isinstance(fmt, str) else fmt
-    return isinstance(spec.grammar, TextGrammar)
+    return spec.engine == "text"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -69,7 +69,7 @@ def is_text(fmt) -> bool:
 @dataclass
 class ScopeModel:
     path: str                                   # "" the file, "meshes" each mesh
-    elements: list = field(default_factory=list)        # flattened (Optional_ kept as is)
+    elements: list = field(default_factory=list)        # flattened (IfPresent kept as is)
     counts: dict = field(default_factory=dict)  # Count name -> what it counts
     sized: dict = field(default_factory=dict)   # Table / Repeat / Values name -> element
     fields: dict = field(default_factory=dict)  # Field name -> Field
@@ -98,7 +98,7 @@ class TextModel:
 
         def walk(es):
             for e in es:
-                if isinstance(e, Optional_):
+                if isinstance(e, IfPresent):
                     walk(e.elements)
                 elif isinstance(e, Count):
                     sm.counts[e.name] = e.of
@@ -262,7 +262,7 @@ def _scope(draw, tm: TextModel, sm: ScopeModel, parent, cap: int, index: int = 0
 
     def walk(es):
         for e in es:
-            if isinstance(e, Optional_):
+            if isinstance(e, IfPresent):
                 if draw(st.booleans()):
                     walk(e.elements)
             elif isinstance(e, Statements):

@@ -45,10 +45,7 @@ class Document:
         """The data without the fields the engine derives (counts, offsets, sizes, magic; a
         version left out counts as the expected one): what two documents must share to
         describe the same file."""
-        engine = self.spec.engine_module()
-        if hasattr(engine, "content"):
-            return engine.content(self.spec.grammar, self.data)
-        return self.data
+        return self.spec.engine_module().content(self.spec.grammar, self.data)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Document):

@@ -21,11 +21,10 @@ The location is what the engine's findings carry: a file offset for binary, (lin
 the others. A `Locate` also has `dtype(scope, block)`: the record dtype of a block (binary)
 or None.
 
-The lines engine's locate also takes a statement-stream form, `locate(item, row, corner)`:
-statement `item`, row `row` of a bulk statement, corner `corner` of that row; and
-`locate.args(item, column)`, a character of a statement's arguments. Its blocks: "statements"
-(in scope ""), and in scope "/statements/<i>" the item's rows ("values", "sizes") and its
-corners ("index", by flat corner number).
+The lines engine's blocks: "statements" (in scope ""), and in scope "/statements/<i>" the
+item's rows ("values", "sizes"), its corners ("index", by flat corner number) and the field
+"args" (inner: a character of the arguments). So a rule locates a finding by the parts of the
+path it reports.
 """
 
 from __future__ import annotations

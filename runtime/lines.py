@@ -1068,8 +1068,7 @@ def complete(grammar: LineGrammar, doc: Document) -> Document:
 
 def locator(grammar: LineGrammar, doc: Document) -> Callable:
     """locate(scope, block, record, inner) -> (line, column), as runtime/engine.py describes
-    it, or in the statement-stream form locate(item, row, corner): a statement, a row of a bulk
-    item, or the corner of a face."""
+    it: a statement, a row of a bulk item, a corner of a face, a character of the arguments."""
     doc = complete(grammar, doc)
     lines: Lines = doc.meta["lines"]
     spans, rows = doc.meta["spans"], doc.meta["rows"]
@@ -1102,8 +1101,6 @@ def locator(grammar: LineGrammar, doc: Document) -> Callable:
             "utf-8", "surrogateescape")))
 
     def locate(scope, block=None, record=None, inner=None):
-        if not isinstance(scope, str):              # locate(item, row, corner)
-            return at(scope, block, None if record is None else record + 1)
         if not scope:
             return at(int(record), None, inner) if block == "statements" else None
         item = int(scope.rsplit("/", 1)[-1])
@@ -1115,7 +1112,6 @@ def locator(grammar: LineGrammar, doc: Document) -> Callable:
             return at(item, row, int(record) - int(offsets[row - 1] if row else 0) + 1)
         return at(item, int(record), inner)
 
-    locate.args = at_args
     locate.dtype = lambda scope, block: None
     locate.doc = doc
     return locate

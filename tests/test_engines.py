@@ -70,17 +70,17 @@ def test_every_locator_takes_the_one_shape(fmt, pattern):
     assert callable(locate.dtype)
 
 
-def test_lines_locator_forms_agree():
+def test_the_lines_locator_finds_each_part_a_path_names():
     spec = registry.get("obj")
     doc = spec.parse(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n  f 1 2 3\nf 1  3 4\nusemtl  red\n")
     locate = spec.engine_module().locator(spec.grammar, doc)
-    assert locate(1) == locate("", "statements", 1, 0) == (5, 1)
-    assert locate(1, 1) == locate("/statements/1", "sizes", 1, 0) == (6, 1)
-    assert locate(1, 1, 1) == locate("/statements/1", "sizes", 1, 2) == (6, 6)
-    assert locate("/statements/1", "index", 4) == locate(1, 1, 1)       # flat corner 4
+    assert locate("", "statements", 1, 0) == (5, 1)
+    assert locate("/statements/1", "sizes", 1, 0) == (6, 1)
+    assert locate("/statements/1", "sizes", 1, 2) == (6, 6)
+    assert locate("/statements/1", "index", 4) == (6, 6)        # flat corner 4: row 1's second
     assert locate("/statements/1", "index", 0) == (5, 5)
-    assert locate.args(2, 1) == locate("/statements/2", None, "args", 1) == (7, 10)
-    assert locate(9) is None and locate("", "statements", 9, 0) is None
+    assert locate("/statements/2", None, "args", 1) == (7, 10)
+    assert locate("", "statements", 9, 0) is None
 
 
 def test_the_lines_engine_reads_any_corner_syntax():

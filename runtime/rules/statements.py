@@ -1,7 +1,7 @@
 """Rules over a line grammar's statement stream (`doc.data["statements"]`, one item per line,
 each with its `keyword`): corner counts, number counts, finite numbers, argument syntax and
 statements that belong to a section. What each keyword takes comes from its grammar
-statement; a statement is located by `locate(statement, row, corner)`."""
+statement; each finding is located by the part its path names (runtime/engine.py)."""
 
 from __future__ import annotations
 
@@ -43,7 +43,7 @@ class Corners:
             for row in np.flatnonzero(sizes < least)[:context.budget].tolist():
                 found.append(code(keyword=self.keyword, value=int(sizes[row]), least=least,
                                   path=f"/statements/{i}/sizes/{row}",
-                                  offset=context.locate(i, row)))
+                                  offset=context.locate(f"/statements/{i}", "sizes", row)))
         return capped(found, context.budget)
 
 
@@ -68,7 +68,8 @@ class Arity:
             if n not in allowed:
                 found.append(code(keyword=self.keyword, value=n,
                                   allowed=", ".join(map(str, allowed)),
-                                  path=f"/statements/{i}/values", offset=context.locate(i)))
+                                  path=f"/statements/{i}/values",
+                                  offset=context.locate("", "statements", i)))
         return capped(found, context.budget)
 
 
@@ -96,7 +97,7 @@ class FiniteNumbers:
             for r, c in zip(rows[:context.room(len(found))].tolist(), cols.tolist()):
                 found.append(code(keyword=item["keyword"], value=float(values[r, c]),
                                   path=f"/statements/{i}/values/{r}/{c}",
-                                  offset=context.locate(i, r)))
+                                  offset=context.locate(f"/statements/{i}", "values", r)))
         return found, total
 
 
@@ -130,8 +131,8 @@ class Arguments:
             for column, problem in problems:
                 name = (self.option_code if self.option_code and "unknown option" in problem
                         else self.code)
-                found.append(codes[name](problem=problem, path=f"/statements/{i}/args",
-                                         offset=context.locate.args(i, column)))
+                found.append(codes[name](problem=problem, path=f"/statements/{i}/args", offset=(
+                    context.locate(f"/statements/{i}", None, "args", column))))
         return capped(found, context.budget)
 
 
@@ -163,9 +164,10 @@ class InSection:
                 if name in seen:
                     found.append(codes[self.duplicate_code](
                         opener=self.opener, name=name, first=seen[name],
-                        path=f"/statements/{i}", offset=locate(i)))
+                        path=f"/statements/{i}", offset=locate("", "statements", i)))
                 seen.setdefault(name, i)
             elif not opened and keyword != context.spec.grammar.comment:
                 found.append(codes[self.code](keyword=keyword, opener=self.opener,
-                                              path=f"/statements/{i}", offset=locate(i)))
+                                              path=f"/statements/{i}",
+                                              offset=locate("", "statements", i)))
         return capped(found, context.budget)

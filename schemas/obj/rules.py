@@ -21,13 +21,10 @@ E, W = Severity.ERROR, Severity.WARNING
 
 def _corner_findings(code, locate, i, item, corners, budget, **fields):
     """Findings for the corners `corners` (flat indices) of a References item."""
-    sizes = np.asarray(item["sizes"], np.int64)
-    offsets = np.concatenate(([0], np.cumsum(sizes)))
     out = []
     for c in corners[:budget].tolist():
-        row = int(np.searchsorted(offsets, c, side="right")) - 1
         out.append(code(path=f"/statements/{i}/index/{c}",
-                        offset=locate(i, row, c - int(offsets[row])),
+                        offset=locate(f"/statements/{i}", "index", c),
                         **{k: (v(c) if callable(v) else v) for k, v in fields.items()}))
     return out
 
@@ -107,12 +104,14 @@ class CornerForms:
             if item.get("form") == "mixed":
                 found.append(codes[self.mixed_code](keyword=self.keyword,
                                                     forms=", ".join(sorted(set(forms))),
-                                                    path=f"/statements/{i}", offset=locate(i)))
+                                                    path=f"/statements/{i}",
+                                                    offset=locate("", "statements", i)))
             for f in sorted(set(forms)):
                 if f in FORM_SLOTS and max(FORM_SLOTS[f]) >= len(streams):
                     found.append(codes[self.form_code](keyword=self.keyword, form=f,
                                                        streams="/".join(streams),
-                                                       path=f"/statements/{i}", offset=locate(i)))
+                                                       path=f"/statements/{i}",
+                                                    offset=locate("", "statements", i)))
         return capped(found, context.budget)
 
 
@@ -143,7 +142,7 @@ class SomeColored:
         before = sum(n for i, _, n in widths if i < first_item)
         return [self.codes()[0](keyword=self.keyword, colored=colored, total=total,
                                 first=before + 1, path=f"/statements/{first_item}",
-                                offset=context.locate(first_item))], 1
+                                offset=context.locate("", "statements", first_item))], 1
 
 
 @dataclass(frozen=True)
@@ -167,7 +166,8 @@ class FileReferences:
             problem = unreadable(path)
             if problem:
                 found.append(code(keyword=keyword, file=name, problem=problem,
-                                  path=f"/statements/{i}/args", offset=context.locate(i)))
+                                  path=f"/statements/{i}/args",
+                                  offset=context.locate("", "statements", i)))
         return capped(found, context.budget)
 
 
@@ -196,5 +196,6 @@ class MaterialReferences:
             if name not in names:
                 found.append(code(keyword=self.keyword, name=name,
                                   libraries=", ".join(libraries) or "no library",
-                                  path=f"/statements/{i}/args", offset=context.locate(i)))
+                                  path=f"/statements/{i}/args",
+                                  offset=context.locate("", "statements", i)))
         return capped(found, context.budget)
