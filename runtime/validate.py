@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Iterable, Mapping
 
 from modelgram.runtime.catalogue import Finding, Severity, code
-from modelgram.runtime.errors import FormatNotFound, ModelgramError
+from modelgram.runtime.errors import FormatNotFound, LimitError, ModelgramError
 
 
 @dataclass
@@ -128,6 +128,21 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
                              f"(it has {', '.join(spec.profiles)})")
     found, unlisted = run_rules(spec, doc, spec.profiles[profile], settings)
     return _finish(Report(name, spec.id, profile), raw + found, settings, unlisted)
+
+
+def as_written(spec, doc, profile: str, subject: str = "the scene"):
+    """The document as its file will hold it (built and read again: counts and offsets
+    included), which is what rules check; LimitError with the findings, naming the first
+    errors, when the profile's rules find any. Writers call it before anything is written."""
+    doc = spec.parse(spec.build(doc))
+    findings, _ = run_rules(spec, doc, spec.profiles[profile])
+    errors = [f for f in findings if f.severity == Severity.ERROR]
+    if errors:
+        more = f"; and {len(errors) - 3} more" if len(errors) > 3 else ""
+        raise LimitError(f"{subject} does not fit {spec.id} (profile {profile}): "
+                         + "; ".join(f.message for f in errors[:3]) + more, findings=findings,
+                         path=errors[0].path)
+    return doc
 
 
 def run_rules(spec, doc, tiers, settings: Settings | None = None) -> tuple[list[Finding], int]:

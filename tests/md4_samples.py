@@ -15,7 +15,7 @@ from modelgram.runtime import binary, registry
 from modelgram.runtime.document import Document
 from modelgram.runtime.scene.transforms import matrices_from_quaternions
 from modelgram.schemas.md4 import md4, mdr
-from modelgram.schemas.md4.frames import MC_SCALE_ROTATION, MC_SCALE_TRANSLATION, compress_bones
+from modelgram.schemas.md4.frames import compress_bones
 
 MD4, MDR = registry.get("md4"), registry.get("mdr")
 

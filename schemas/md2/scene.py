@@ -21,7 +21,6 @@ import numpy as np
 
 from modelgram.runtime import registry
 from modelgram.runtime.binary import dtype_of, encode_runs
-from modelgram.runtime.catalogue import Severity
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, LimitError, ModelgramError, ParseError
 from modelgram.runtime.scene import (
@@ -33,7 +32,7 @@ from modelgram.runtime.scene.quantize import nearest_direction, pack_in_bounds
 from modelgram.runtime.scene.topology import (
     first_seen_unique, flip_v, strips_and_fans, vertex_normals,
 )
-from modelgram.runtime.validate import run_rules
+from modelgram.runtime.validate import as_written
 from modelgram.schemas.md2 import md2
 
 FRAME_RATE = 10.0               # Quake II's server runs at 10 Hz and steps one frame a tick
@@ -146,16 +145,7 @@ def from_scene(scene: Scene, mesh: int = 0, skin_size: tuple[int, int] | None = 
     doc = Document("md2", {"skinwidth": width, "skinheight": height,
                            "skins": _skins(scene, m), "st": st, "tris": tris, "frames": frames,
                            "glcmds": _gl_commands(index_xyz, index_st, st_px, width, height)})
-    # The document as the file will hold it, counts and offsets included, is what rules check.
-    doc = spec.parse(spec.build(doc))
-    findings, _ = run_rules(spec, doc, spec.profiles[profile])
-    errors = [f for f in findings if f.severity == Severity.ERROR]
-    if errors:
-        more = f"; and {len(errors) - 3} more" if len(errors) > 3 else ""
-        raise LimitError(f"mesh {mesh} does not fit md2 (profile {profile}): "
-                         + "; ".join(f.message for f in errors[:3]) + more, findings=findings,
-                         path=errors[0].path)
-    return doc
+    return as_written(spec, doc, profile, f"mesh {mesh}")
 
 
 def _triangle_mesh(scene: Scene, index: int) -> Mesh:

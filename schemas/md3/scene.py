@@ -38,7 +38,6 @@ import numpy as np
 
 from modelgram.runtime import registry
 from modelgram.runtime.binary import dtype_of
-from modelgram.runtime.catalogue import Severity
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, LimitError, ModelgramError, ParseError
 from modelgram.runtime.scene import (
@@ -53,7 +52,7 @@ from modelgram.runtime.scene.transforms import (
     decompose_transforms, homogeneous, matrices_from_quaternions, normalised,
     rotations_and_scales,
 )
-from modelgram.runtime.validate import run_rules
+from modelgram.runtime.validate import as_written
 from modelgram.schemas.md3 import md3
 
 # md3 stores no rate. Quake III plays player and weapon-hand frames at the rate each model's
@@ -220,16 +219,7 @@ def from_scene(scene: Scene, profile: str = "default") -> Document:
         "tags": _tag_records(scene, tag_nodes, num_frames),
         "surfaces": surfaces,
     })
-    # The document as the file will hold it, counts and offsets included, is what rules check.
-    doc = spec.parse(spec.build(doc))
-    findings, _ = run_rules(spec, doc, spec.profiles[profile])
-    errors = [f for f in findings if f.severity == Severity.ERROR]
-    if errors:
-        more = f"; and {len(errors) - 3} more" if len(errors) > 3 else ""
-        raise LimitError(f"the scene does not fit md3 (profile {profile}): "
-                         + "; ".join(f.message for f in errors[:3]) + more, findings=findings,
-                         path=errors[0].path)
-    return doc
+    return as_written(spec, doc, profile)
 
 
 def _checked_faces(scene: Scene, index: int) -> Mesh:

@@ -26,7 +26,6 @@ import numpy as np
 
 from modelgram.runtime import registry
 from modelgram.runtime.binary import complete, dtype_of
-from modelgram.runtime.catalogue import Severity
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import (
     BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
@@ -43,7 +42,7 @@ from modelgram.runtime.scene.transforms import (
     compose_transforms, decompose_transforms, global_transforms, homogeneous, local_transforms,
     normalised,
 )
-from modelgram.runtime.validate import run_rules
+from modelgram.runtime.validate import as_written
 from modelgram.schemas.md4 import md4 as md4_schema
 from modelgram.schemas.md4 import mdr as mdr_schema
 from modelgram.schemas.md4.frames import compress_bones
@@ -284,16 +283,7 @@ def from_scene(scene: Scene, format: str = "md4", compressed: bool = False,
     data["lods"] = lod_data
     doc = Document(format, data)
 
-    # The document as the file will hold it, counts and offsets included, is what rules check.
-    doc = spec.parse(spec.build(doc))
-    findings, _ = run_rules(spec, doc, spec.profiles[profile])
-    errors = [f for f in findings if f.severity == Severity.ERROR]
-    if errors:
-        more = f"; and {len(errors) - 3} more" if len(errors) > 3 else ""
-        raise LimitError(f"the scene does not fit {format} (profile {profile}): "
-                         + "; ".join(f.message for f in errors[:3]) + more, findings=findings,
-                         path=errors[0].path)
-    return doc
+    return as_written(spec, doc, profile)
 
 
 def _lods(scene: Scene, all_lods: bool) -> list[tuple[int, list[tuple[int, Mesh]]]]:

@@ -35,11 +35,8 @@ from pathlib import Path
 import numpy as np
 
 from modelgram.runtime import registry
-from modelgram.runtime.catalogue import Severity
 from modelgram.runtime.document import Document
-from modelgram.runtime.errors import (
-    BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
-)
+from modelgram.runtime.errors import BuildError, ModelgramError, ParseError, UnsupportedOperation
 from modelgram.runtime.scene import (
     DEFAULT_MATERIAL, Animation, Bone, Camera, Material, Mesh, Node, NodeChannel, Scene, Skeleton,
     Skin, Texture,
@@ -51,7 +48,7 @@ from modelgram.runtime.scene.transforms import (
     global_rigid_transforms, homogeneous, local_transforms, matrices_from_quaternions,
     quaternions_from_matrices,
 )
-from modelgram.runtime.validate import run_rules
+from modelgram.runtime.validate import as_written
 
 MD5_VERSION = 10
 NEEDS = {"md5mesh": (TRIANGLES, ONE_SKELETON)}
@@ -433,15 +430,7 @@ def from_scene(scene: Scene, kind: str | None = None, profile: str = "default",
         data = _anim_document(scene, xyz_precision, quat_precision)
     else:
         data = writers[kind](scene)
-    doc = spec.parse(spec.build(Document(kind, data)))
-    findings, _ = run_rules(spec, doc, spec.profiles[profile])
-    errors = [f for f in findings if f.severity == Severity.ERROR]
-    if errors:
-        more = f"; and {len(errors) - 3} more" if len(errors) > 3 else ""
-        raise LimitError(f"the scene does not fit {kind} (profile {profile}): "
-                         + "; ".join(f.message for f in errors[:3]) + more, findings=findings,
-                         path=errors[0].path)
-    return doc
+    return as_written(spec, Document(kind, data), profile)
 
 
 def _bone_animations(scene: Scene) -> list[Animation]:
