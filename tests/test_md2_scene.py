@@ -15,7 +15,7 @@ import modelgram
 import shapes
 from modelgram.runtime import registry
 from modelgram.runtime.binary import decode_runs
-from modelgram.runtime.errors import LimitError, ModelgramError, UnsupportedOperation
+from modelgram.runtime.errors import LimitError, ModelgramError
 from modelgram.runtime.scene import Material, Mesh, MorphTarget, Scene, Texture
 from modelgram.schemas.md2.scene import from_scene, to_scene
 from modelgram.runtime.scene.topology import run_triangles, strips_and_fans, vertex_normals
@@ -298,14 +298,6 @@ def test_save_reports_a_limit_before_any_file_exists(tmp_path):
     with pytest.raises(LimitError):
         modelgram.save(ribbon(2049), target)
     assert list(tmp_path.iterdir()) == []
-
-
-@pytest.mark.parametrize("primitive, faces", [("lines", [[0, 1], [1, 2]]),
-                                              ("polygons", [[0, 1, 2, 3]])])
-def test_non_triangle_meshes_are_refused(primitive, faces):
-    mesh = Mesh("m", np.eye(4, 3), faces, primitive=primitive)
-    with pytest.raises(UnsupportedOperation, match="triangles only"):
-        from_scene(Scene(meshes=[mesh]))
 
 
 # -- generic topology --------------------------------------------------------------------------

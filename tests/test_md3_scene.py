@@ -16,7 +16,7 @@ from modelgram.runtime.scene.quantize import latlong_normals
 from modelgram.runtime.scene.transforms import (
     matrices_from_quaternions, quaternions_from_matrices, rotations_and_scales,
 )
-from modelgram.runtime.errors import BuildError, LimitError, ModelgramError, UnsupportedOperation
+from modelgram.runtime.errors import BuildError, LimitError, ModelgramError
 from modelgram.runtime.scene import (
     Animation, Material, Mesh, MorphTarget, Node, NodeChannel, Scene, Texture,
 )
@@ -506,11 +506,3 @@ def test_long_names_are_refused():
     scene.nodes[1].name = "tag_" + "x" * 60
     with pytest.raises(LimitError, match="tag name .* is 64 bytes; md3 holds 63"):
         from_scene(scene)
-
-
-@pytest.mark.parametrize("primitive, faces", [("lines", [[0, 1], [1, 2]]),
-                                              ("polygons", [[0, 1, 2, 3]])])
-def test_non_triangle_meshes_are_refused(primitive, faces):
-    mesh = Mesh("m", np.eye(4, 3), faces, primitive=primitive)
-    with pytest.raises(UnsupportedOperation, match="triangles only"):
-        from_scene(Scene(meshes=[mesh]))

@@ -354,3 +354,12 @@ def test_save_meets_a_triangle_writers_need_and_its_encoder_refuses_it_unmet(tmp
     module = registry.get(suffix).scene_module()
     with pytest.raises(UnsupportedOperation, match="triangles only"):
         module.from_scene(scene)
+
+
+@pytest.mark.parametrize("fmt", ["md2", "md3"])
+@pytest.mark.parametrize("primitive, faces", [("lines", [[0, 1], [1, 2]]),
+                                              ("polygons", [[0, 1, 2, 3]])])
+def test_a_triangle_encoder_refuses_other_meshes(fmt, primitive, faces):
+    mesh = Mesh("m", np.eye(4, 3), faces, primitive=primitive)
+    with pytest.raises(UnsupportedOperation, match="triangles only"):
+        registry.get(fmt).scene_module().from_scene(Scene(meshes=[mesh]))
