@@ -22,7 +22,7 @@ def per_profile(fmt: str):
 
 
 @pytest.mark.parametrize("fmt, profile", CASES)
-def test_drawn_documents_have_no_findings(fmt, profile):
+def test_drawn_documents_have_no_findings_and_each_rule_breaks_alone(fmt, profile):
     spec = registry.get(fmt)
 
     @per_profile(fmt)
@@ -30,17 +30,6 @@ def test_drawn_documents_have_no_findings(fmt, profile):
     def check(doc):
         report = modelgram.validate(spec.build(doc), format=fmt, profile=profile)
         assert report.findings == [], report.to_text()
-
-    check()
-
-
-@pytest.mark.parametrize("fmt, profile", CASES)
-def test_each_rule_breaks_alone(fmt, profile):
-    spec = registry.get(fmt)
-
-    @per_profile(fmt)
-    @given(documents(spec, profile=profile))
-    def check(doc):
         for code, variant in invalid_variants(doc, spec, profile=profile):
             report = modelgram.validate(spec.build(variant), format=fmt, profile=profile)
             assert report.codes() == [code], report.to_text()
