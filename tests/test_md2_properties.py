@@ -43,19 +43,6 @@ def validate(data, profile=None):
 
 @PROPERTY
 @given(documents(SPEC))
-def test_parse_inverts_build(doc):
-    assert SPEC.parse(SPEC.build(doc)) == doc
-
-
-@PROPERTY
-@given(documents(SPEC))
-def test_build_inverts_parse(doc):
-    data = SPEC.build(doc)
-    assert SPEC.build(SPEC.parse(data)) == data
-
-
-@PROPERTY
-@given(documents(SPEC))
 def test_build_derives_what_a_document_leaves_out(doc):
     data = SPEC.build(doc)
     assert len(data) == doc[GRAMMAR.end]

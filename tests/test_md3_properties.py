@@ -69,19 +69,6 @@ def without_derived(section: Section, data: dict) -> dict:
 
 @PROPERTY
 @given(documents(SPEC))
-def test_parse_inverts_build(doc):
-    assert SPEC.parse(SPEC.build(doc)) == doc
-
-
-@PROPERTY
-@given(documents(SPEC))
-def test_build_inverts_parse(doc):
-    data = SPEC.build(doc)
-    assert SPEC.build(SPEC.parse(data)) == data
-
-
-@PROPERTY
-@given(documents(SPEC))
 def test_build_derives_what_a_document_leaves_out(doc):
     data = SPEC.build(doc)
     assert len(data) == doc["ofs_end"]

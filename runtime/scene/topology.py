@@ -117,8 +117,10 @@ def _corner_sums(n: int, faces: np.ndarray, values: np.ndarray) -> np.ndarray:
 
 def tangents(positions: np.ndarray, uv: np.ndarray, faces: np.ndarray,
              normals: np.ndarray) -> np.ndarray:
-    """(n, 4) unit tangents (the direction of growing u) with the bitangent's handedness in w,
-    as MikkTSpace defines them.
+    """(n, 4) unit tangents (the direction of growing u) with the bitangent's handedness in w:
+    MikkTSpace's convention (bitangent = w * normal x tangent), not yet its weighting (it
+    weights each triangle's basis by its corner angle and splits vertices where bases
+    disagree), so the two differ slightly where triangles meet unevenly.
 
     Per triangle, dp/du and dp/dv from its UV derivatives (Lengyel's formulas), weighted by its
     texture-space area (the determinant's magnitude); summed per vertex (not welded: UV seams

@@ -14,6 +14,7 @@ from modelgram.runtime.rules import Arguments, Arity, Corners, FiniteNumbers
 from modelgram.schemas.obj.rules import (
     CornerForms, FileReferences, MaterialReferences, SomeColored, StreamIndex,
 )
+from modelgram.schemas.obj import views
 from modelgram.schemas.obj.forms import CORNERS, smoothing_group
 
 grammar = LineGrammar(
@@ -110,11 +111,6 @@ def _sniff(head: bytes) -> bool:
     return bool(re.search(rb"(?m)^(v|vt|vn|f|mtllib|usemtl) [^\n]*\d", text))
 
 
-def _views():
-    from modelgram.schemas.obj import scene as obj
-    return obj.VIEWS
-
-
 register(FormatSpec(
     id="obj",
     title="Wavefront OBJ",
@@ -124,12 +120,7 @@ register(FormatSpec(
     sniff=_sniff,
     rules=rules,
     profiles={"default": frozenset()},
-    views={"positions": lambda d: _views()["positions"](d),
-           "texcoords": lambda d: _views()["texcoords"](d),
-           "normals": lambda d: _views()["normals"](d),
-           "colors": lambda d: _views()["colors"](d),
-           "faces": lambda d, keyword="f": _views()["faces"](d, keyword),
-           "groups": lambda d: _views()["groups"](d)},
+    views=views.VIEWS,
     scene="modelgram.schemas.obj.scene",
     spec_note="spec_notes/obj.md",
 ))
