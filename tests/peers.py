@@ -8,6 +8,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 _TOTAL = re.compile(r"^(Meshes|Vertices|Faces|Nodes|Materials|Bones):\s+(\d+)", re.MULTILINE)
@@ -31,3 +32,38 @@ def assimp_counts(out: str) -> dict:
     totals["per_mesh"] = [(v, f) for v, _, f in rows]
     totals["bones_per_mesh"] = [b for _, b, _ in rows]
     return totals
+
+
+MIKKTSPACE = "mikktspace@1.1.1"       # Don McCurdy's WebAssembly build of MikkTSpace (npm)
+_MIKKTSPACE_JS = """
+const fs = require("fs");
+const { generateTangents } = require("mikktspace");
+const [dir] = process.argv.slice(2);
+const read = (name) => { const b = fs.readFileSync(`${dir}/${name}`);
+  return new Float32Array(b.buffer, b.byteOffset, b.length / 4); };
+const t = generateTangents(read("position"), read("normal"), read("texcoord"));
+fs.writeFileSync(`${dir}/tangent`, Buffer.from(t.buffer, t.byteOffset, t.byteLength));
+"""
+
+
+def mikktspace(positions: np.ndarray, normals: np.ndarray, texcoords: np.ndarray,
+               workdir: Path) -> np.ndarray:
+    """MikkTSpace's (k, 4) tangents of unindexed triangles (3 corners a triangle, in order),
+    from the npm package run by node; installed into `workdir` on first use."""
+    for tool in ("node", "npm"):
+        if shutil.which(tool) is None:
+            pytest.skip(f"{tool} (for npm's {MIKKTSPACE}) is not installed")
+    package = workdir / "node_modules" / "mikktspace"
+    if not package.exists():
+        workdir.mkdir(parents=True, exist_ok=True)
+        (workdir / "package.json").write_text('{"private": true}\n')
+        done = subprocess.run(["npm", "install", "--no-audit", "--no-fund", "--loglevel=error",
+                               MIKKTSPACE], cwd=workdir, capture_output=True, text=True,
+                              timeout=300)
+        if done.returncode:
+            pytest.skip(f"npm install {MIKKTSPACE} failed: {done.stderr.strip()[-200:]}")
+    (workdir / "tangents.js").write_text(_MIKKTSPACE_JS)
+    for name, values in (("position", positions), ("normal", normals), ("texcoord", texcoords)):
+        (workdir / name).write_bytes(np.ascontiguousarray(values, np.float32).tobytes())
+    subprocess.run(["node", "tangents.js", str(workdir)], cwd=workdir, check=True, timeout=120)
+    return np.frombuffer((workdir / "tangent").read_bytes(), np.float32).reshape(-1, 4)

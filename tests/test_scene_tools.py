@@ -15,6 +15,10 @@ from modelgram.runtime.scene import (
 )
 from modelgram.runtime.scene.names import c_string
 
+import shapes
+from conftest import REPO
+from peers import mikktspace
+
 PROPERTY = settings(deadline=None, max_examples=60, derandomize=True)
 seeds = st.integers(0, 2 ** 32 - 1)
 
@@ -223,6 +227,33 @@ def test_tangents_are_unit_orthogonal_to_normals_and_handed(seed):
     b = topology.bitangents(normals, t)
     assert np.allclose(np.einsum("ij,ij->i", b, t[:, :3]), 0, atol=1e-6)
     assert np.all(b[:, 1] > 0)                       # v grows along +y
+
+
+@pytest.mark.parametrize("shape", ["torus", "torus, jittered, one half mirrored in u"])
+def test_tangents_agree_with_mikktspace(shape, tmp_path):
+    """Against MikkTSpace itself (npm's WebAssembly build): every corner's tangent and sign."""
+    torus = shapes.torus(12, 24)
+    p = torus.positions.astype(np.float32)
+    n = torus.normals.astype(np.float32)
+    uv = torus.uvs.astype(np.float32)
+    faces = torus.faces
+    if shape != "torus":
+        rng = np.random.default_rng(5)
+        p = (p + rng.normal(scale=0.05, size=p.shape)).astype(np.float32)
+        n = topology.vertex_normals(p, faces).astype(np.float32)
+        uv = np.where(uv[:, :1] < 0.5, uv, [[1.5, 0.0]] - uv * [[1, -1]]).astype(np.float32)
+    ours = topology.tangents(p, uv, faces, n)[faces.reshape(-1)]
+    theirs = mikktspace(p[faces.reshape(-1)], n[faces.reshape(-1)], uv[faces.reshape(-1)],
+                        REPO / "build" / "peers" / "mikktspace")
+    # MikkTSpace gives a corner on a vertex whose triangles disagree in uv winding the tangent
+    # of its own triangle's side; a vertex here has one: the larger side's
+    winding = triangle_areas(uv.astype(np.float64), faces) > 0
+    vertices = np.arange(len(p))
+    mixed = np.isin(vertices, faces[winding]) & np.isin(vertices, faces[~winding])
+    single = ~mixed[faces.reshape(-1)]
+    assert single.mean() > 0.9 and (shape == "torus") == single.all()
+    np.testing.assert_array_equal(ours[single, 3], theirs[single, 3])
+    np.testing.assert_allclose(ours[single, :3], theirs[single, :3], atol=1e-5)
 
 
 def test_welded_normals_ignore_seams():

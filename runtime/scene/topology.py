@@ -106,48 +106,76 @@ def flip_v(uv: np.ndarray) -> np.ndarray:
     return out
 
 
-def _corner_sums(n: int, faces: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """(n, 3): per vertex, the sum of its faces' (m, 3) values."""
-    out = np.zeros((n, 3))
-    for corner in range(3):
-        for k in range(3):
-            out[:, k] += np.bincount(faces[:, corner], values[:, k], minlength=n)
-    return out
-
-
 def tangents(positions: np.ndarray, uv: np.ndarray, faces: np.ndarray,
              normals: np.ndarray) -> np.ndarray:
-    """(n, 4) unit tangents (the direction of growing u) with the bitangent's handedness in w:
-    MikkTSpace's convention (bitangent = w * normal x tangent), not yet its weighting (it
-    weights each triangle's basis by its corner angle and splits vertices where bases
-    disagree), so the two differ slightly where triangles meet unevenly.
+    """(n, 4) unit tangents (the direction of growing u) with the bitangent's sign in w
+    (bitangent = w * normal x tangent), as MikkTSpace computes them (mikktspace.c, Morten
+    Mikkelsen; the glTF 2.0 reference):
 
-    Per triangle, dp/du and dp/dv from its UV derivatives (Lengyel's formulas), weighted by its
-    texture-space area (the determinant's magnitude); summed per vertex (not welded: UV seams
-    keep their own), made orthogonal to the vertex normal (Gram-Schmidt). w = +1 when
-    (normal x tangent) points along dp/dv, else -1. A vertex without usable UVs gets a tangent
-    perpendicular to its normal and w = +1."""
+    - vertices equal in position, normal and uv are one vertex (MikkTSpace welds them);
+      triangles with two corners on one vertex are left out;
+    - each triangle's tangent is its dp/du, unit length, negated where its uv winding is
+      mirrored (w -1 there, +1 where the uv area is positive);
+    - a vertex's tangent is the sum of its triangles' tangents, each projected onto the plane
+      of the vertex normal, made unit and weighted by the triangle's angle at the vertex,
+      also projected; then made unit.
+
+    MikkTSpace gives each corner a tangent; here a vertex has one, so where the triangles at a
+    vertex disagree in uv winding (a mirrored seam on a welded vertex), the winding with the
+    larger angle wins. A vertex whose triangles have no uv area gets a unit tangent
+    perpendicular to its normal (MikkTSpace leaves it zero) and w = +1."""
     p = np.asarray(positions, np.float64)
     t = np.asarray(uv, np.float64)[:, :2]
     n = np.asarray(normals, np.float64)
-    count = len(p)
-    if not len(faces):
-        return _fallback_tangents(n)
-    e1, e2 = p[faces[:, 1]] - p[faces[:, 0]], p[faces[:, 2]] - p[faces[:, 0]]
-    d1, d2 = t[faces[:, 1]] - t[faces[:, 0]], t[faces[:, 2]] - t[faces[:, 0]]
-    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
-    sign = np.sign(det)[:, None]                   # |det| weighting: (... / det) * |det|
-    du = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * sign
-    dv = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * sign
-    tan, bit = _corner_sums(count, faces, du), _corner_sums(count, faces, dv)
-    tan -= n * np.einsum("ij,ij->i", n, tan)[:, None]
-    length = np.linalg.norm(tan, axis=1, keepdims=True)
-    ok = length[:, 0] > 1e-12
-    out = _fallback_tangents(n)
-    out[ok, :3] = tan[ok] / length[ok]
-    hand = np.einsum("ij,ij->i", np.cross(n, out[:, :3]), bit)
-    out[:, 3] = np.where(hand < 0, -1.0, 1.0)
+    faces = np.asarray(faces, np.int64).reshape(-1, 3)
+    if not len(faces) or not len(p):
+        return _fallback_tangents(n).astype(np.float32)
+    key = np.ascontiguousarray(np.concatenate([p, n, t], axis=1), np.float32)
+    _, vertex = np.unique(key.view(np.dtype((np.void, key.itemsize * 8))).reshape(-1),
+                          return_inverse=True)            # equal rows: one vertex
+    vertex = vertex.reshape(-1)
+    count = int(vertex.max()) + 1
+    welded = vertex[faces]
+    kept = (welded[:, 0] != welded[:, 1]) & (welded[:, 1] != welded[:, 2]) \
+        & (welded[:, 0] != welded[:, 2])
+    faces, welded = faces[kept], welded[kept]
+    d1, d2 = p[faces[:, 1]] - p[faces[:, 0]], p[faces[:, 2]] - p[faces[:, 0]]
+    t21, t31 = t[faces[:, 1]] - t[faces[:, 0]], t[faces[:, 2]] - t[faces[:, 0]]
+    area = t21[:, 0] * t31[:, 1] - t21[:, 1] * t31[:, 0]
+    preserving = area > 0
+    os_ = d1 * t31[:, 1:2] - d2 * t21[:, 1:2]               # dp/du, unscaled
+    good = np.abs(area) > np.finfo(np.float32).tiny
+    os_ = np.where(good[:, None], _unit(os_) * np.where(preserving, 1.0, -1.0)[:, None], 0.0)
+    # every corner of every triangle at once: corner k of triangle f is row k * m + f
+    here, prev, after = faces.T.reshape(-1), faces[:, [2, 0, 1]].T.reshape(-1), \
+        faces[:, [1, 2, 0]].T.reshape(-1)
+    normal = n[here]
+    edge1 = _unit(_on_plane(p[prev] - p[here], normal))
+    edge2 = _unit(_on_plane(p[after] - p[here], normal))
+    angle = np.arccos(np.clip(np.einsum("ij,ij->i", edge1, edge2), -1.0, 1.0))
+    tangent = _unit(_on_plane(np.tile(os_, (3, 1)), normal)) * angle[:, None]
+    slot = 2 * welded.T.reshape(-1) + np.tile(preserving, 3)
+    sums = np.stack([np.bincount(slot, tangent[:, c], minlength=2 * count) for c in range(3)], 1)
+    weights = np.bincount(slot, angle * np.tile(good, 3), minlength=2 * count)
+    winding = weights[1::2] >= weights[0::2]              # per welded vertex: preserving wins
+    chosen = _unit(sums.reshape(count, 2, 3)[np.arange(count), winding.astype(int)][vertex])
+    out = np.concatenate([chosen, np.where(winding[vertex], 1.0, -1.0)[:, None]], axis=1)
+    lost = ~chosen.any(axis=1)
+    if lost.any():
+        out[lost] = _fallback_tangents(n[lost])
     return out.astype(np.float32)
+
+
+def _on_plane(v: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """v without its component along (unit) `normal`."""
+    return v - normal * np.einsum("ij,ij->i", normal, v)[:, None]
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    """v made unit length; a zero vector stays zero (MikkTSpace's Normalize where NotZero)."""
+    v = np.asarray(v, np.float64)
+    length = np.sqrt(np.einsum("ij,ij->i", v, v))[:, None]
+    return np.divide(v, length, out=np.zeros_like(v), where=length > np.finfo(np.float32).tiny)
 
 
 def _fallback_tangents(n: np.ndarray) -> np.ndarray:
