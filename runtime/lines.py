@@ -31,7 +31,7 @@ import re
 import threading
 import zlib
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
@@ -46,6 +46,14 @@ from modelgram.runtime.textual import (
 # argument kinds of a Statement; a grammar may name its own: a callable
 # (grammar, stmt, args, tokens) -> (value, problems), tokens as (text, column)
 TEXT, NAME, NAMES, INT, FLOATS, FILES = "text", "name", "names", "int", "floats", "files"
+
+
+class Problem(NamedTuple):
+    """What is wrong with a statement's arguments, at a character of them."""
+
+    column: int
+    message: str
+    unknown_option: bool = False     # an option the statement does not take
 
 
 @dataclass(frozen=True)
@@ -1137,9 +1145,9 @@ def read_integer(stmt: Statement, tokens: list, what: str = "integer",
                  words: dict | None = None) -> tuple[int | None, list[tuple[int, str]]]:
     """One integer (within `stmt.arity` if it has one), or one of `words` (any case), which
     stand for values: (value, problems)."""
-    problems: list[tuple[int, str]] = []
+    problems: list[Problem] = []
     if len(tokens) != 1:
-        problems.append((tokens[1][1] if len(tokens) > 1 else 0,
+        problems.append(Problem(tokens[1][1] if len(tokens) > 1 else 0,
                          f"{stmt.keyword} takes one {what}"))
     if not tokens:
         return None, problems
@@ -1147,24 +1155,24 @@ def read_integer(stmt: Statement, tokens: list, what: str = "integer",
     if words and t.lower() in words:
         return words[t.lower()], problems
     if not INTEGER.fullmatch(t):
-        problems.append((at, f"{stmt.keyword}: {t!r} is not an integer"))
+        problems.append(Problem(at, f"{stmt.keyword}: {t!r} is not an integer"))
         return None, problems
     value = int(t)
     low, high = stmt.arity if stmt.arity != (0, 0) else (None, None)
     if low is not None and not low <= value <= high:
-        problems.append((at, f"{stmt.keyword} {value} is outside {low}..{high}"))
+        problems.append(Problem(at, f"{stmt.keyword} {value} is outside {low}..{high}"))
     return value, problems
 
 
-def read_args(grammar: LineGrammar, stmt: Statement, args: str) -> tuple[Any, list[tuple[int, str]]]:
-    """The value of a statement's arguments and its problems as (column offset, message)."""
+def read_args(grammar: LineGrammar, stmt: Statement, args: str) -> tuple[Any, list[Problem]]:
+    """The value of a statement's arguments and its Problems."""
     kind, tokens = stmt.args, _spread(args)
-    problems: list[tuple[int, str]] = []
+    problems: list[Problem] = []
     if kind == TEXT:
         return args, problems
     if kind in (NAME, FILES):
         if not tokens:
-            problems.append((0, f"{stmt.keyword} needs a {'name' if kind == NAME else 'file name'}"))
+            problems.append(Problem(0, f"{stmt.keyword} needs a {'name' if kind == NAME else 'file name'}"))
         return args.strip(), problems
     if kind == NAMES:
         return [t for t, _ in tokens], problems
@@ -1175,11 +1183,11 @@ def read_args(grammar: LineGrammar, stmt: Statement, args: str) -> tuple[Any, li
         for t, at in tokens:
             v = number(t)
             if v is None:
-                problems.append((at, f"{stmt.keyword}: {t!r} is not a number"))
+                problems.append(Problem(at, f"{stmt.keyword}: {t!r} is not a number"))
             values.append(v)
         low, high = stmt.arity
         if not low <= len(tokens) <= high:
-            problems.append((0, f"{stmt.keyword} takes {low if low == high else f'{low} to {high}'}"
+            problems.append(Problem(0, f"{stmt.keyword} takes {low if low == high else f'{low} to {high}'}"
                                 f" numbers, not {len(tokens)}"))
         return values, problems
     if callable(kind):

@@ -128,11 +128,12 @@ class Arguments:
             if not isinstance(stmt, Statement):
                 continue
             _, problems = read_args(grammar, stmt, item.get("args", ""))
-            for column, problem in problems:
-                name = (self.option_code if self.option_code and "unknown option" in problem
-                        else self.code)
-                found.append(codes[name](problem=problem, path=f"/statements/{i}/args", offset=(
-                    context.locate(f"/statements/{i}", None, "args", column))))
+            for problem in problems:
+                name = self.option_code if self.option_code and problem.unknown_option \
+                    else self.code
+                found.append(codes[name](problem=problem.message, path=f"/statements/{i}/args",
+                                         offset=context.locate(f"/statements/{i}", None, "args",
+                                                               problem.column)))
         return capped(found, context.budget)
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from modelgram.runtime.lines import CornerSyntax, read_integer
+from modelgram.runtime.lines import CornerSyntax, Problem, read_integer
 from modelgram.runtime.textual import number
 
 # a corner's slots: v (position), vt (texture), vn (normal); the form names the slots present
@@ -28,12 +28,13 @@ def color(grammar, stmt, args: str, tokens) -> tuple[Any, list]:
     """`r [g b]` (g, b default to r), `spectral file [factor]` or `xyz x [y z]`."""
     problems: list = []
     if not tokens:
-        problems.append((0, f"{stmt.keyword} needs r g b, spectral or xyz values"))
+        problems.append(Problem(0, f"{stmt.keyword} needs r g b, spectral or xyz values"))
         return None, problems
     head, at = tokens[0]
     if head == "spectral":
         if not 2 <= len(tokens) <= 3 or (len(tokens) == 3 and number(tokens[2][0]) is None):
-            problems.append((at, f"{stmt.keyword} spectral takes a file name and an optional factor"))
+            problems.append(Problem(at, f"{stmt.keyword} spectral takes a file name and an "
+                                        "optional factor"))
         return {"spectral": tokens[1][0] if len(tokens) > 1 else None,
                 "factor": number(tokens[2][0]) if len(tokens) > 2 else 1.0}, problems
     space = "rgb"
@@ -42,9 +43,9 @@ def color(grammar, stmt, args: str, tokens) -> tuple[Any, list]:
     values = [number(t) for t, _ in tokens]
     for (t, a), v in zip(tokens, values):
         if v is None:
-            problems.append((a, f"{stmt.keyword}: {t!r} is not a number"))
+            problems.append(Problem(a, f"{stmt.keyword}: {t!r} is not a number"))
     if len(values) not in (1, 3):
-        problems.append((0, f"{stmt.keyword} takes 1 or 3 numbers, not {len(values)}"))
+        problems.append(Problem(0, f"{stmt.keyword} takes 1 or 3 numbers, not {len(values)}"))
     if len(values) == 1:
         values = values * 3
     return {space: tuple(values[:3])}, problems
@@ -73,9 +74,10 @@ def texture_map(grammar, stmt, args: str, tokens) -> tuple[Any, list]:
             while j < len(tokens) - 1 and not tokens[j][0].startswith("-"):
                 values.append(tokens[j][0])
                 j += 1
-            problems.append((at, f"{stmt.keyword}: unknown option {name}"))
+            problems.append(Problem(at, f"{stmt.keyword}: unknown option {name}",
+                                    unknown_option=True))
         elif len(values) < low:
-            problems.append((at, f"{stmt.keyword}: option {name} needs {low} value(s)"))
+            problems.append(Problem(at, f"{stmt.keyword}: option {name} needs {low} value(s)"))
         options[name] = values
         return j
 
@@ -84,7 +86,7 @@ def texture_map(grammar, stmt, args: str, tokens) -> tuple[Any, list]:
     if k == len(tokens) - 1 and tokens[k][0] in known:     # "-s" alone: an option, no file
         k = take_option(k)
     if k >= len(tokens):
-        problems.append((tokens[-1][1] if tokens else 0, f"{stmt.keyword} names no file"))
+        problems.append(Problem(tokens[-1][1] if tokens else 0, f"{stmt.keyword} names no file"))
         return {"options": options, "file": None}, problems
     rest = tokens[k:]
     end = len(rest)
