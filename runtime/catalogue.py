@@ -107,8 +107,8 @@ GENERIC: tuple[Code, ...] = (
     Code("TEXT_NUMBER", E, "{keyword}: {token!r} is not a number (its valid prefix is used, as "
          "assimp and tinyobjloader do)", "SYNTAX",
          "A number field that is not a well-formed decimal float."),
-    Code("TEXT_CORNER", E, "{keyword}: {token!r} is not a corner of the form v, v/vt, v//vn or "
-         "v/vt/vn", "SYNTAX", "An element corner that is not one of the four index forms."),
+    Code("TEXT_CORNER", E, "{keyword}: {token!r} is not a corner of the form {forms}", "SYNTAX",
+         "An element corner that is not one of the forms the grammar's corner syntax names."),
     Code("XML_SCHEMA", E, "{reason}", "SCHEMA",
          "The XML breaks the format's XSD (schemas/<format>/<id>.xsd): one finding per entry of "
          "libxml2's validation log, at the element's line:column and data pointer."),

@@ -114,6 +114,8 @@ class CornerSyntax:
             by_shape[seps, empty] = k
         set_ = object.__setattr__
         set_(self, "names", tuple(self.forms))
+        set_(self, "spelled", " or ".join(filter(None, (", ".join(self.names[:-1]),
+                                                           self.names[-1]))))
         set_(self, "slots", slots)
         set_(self, "width", width)
         set_(self, "by_slots", {s: k for k, s in enumerate(slots)})
@@ -767,8 +769,11 @@ def _parse(grammar: LineGrammar, text: bytes, encoding: str, fmt_id: str, size: 
         for r, spans in bulk.bad.items():
             i = int(idx[r])
             for col, token in spans:
-                name = "TEXT_NUMBER" if isinstance(stmt, Numbers) else "TEXT_CORNER"
-                located.append((name, {"keyword": stmt.keyword, "token": token},
+                if isinstance(stmt, Numbers):
+                    name, fields = "TEXT_NUMBER", {}
+                else:
+                    name, fields = "TEXT_CORNER", {"forms": grammar.corners.spelled}
+                located.append((name, {"keyword": stmt.keyword, "token": token, **fields},
                                 int(starts[i]) + _byte_len(lines, i, col)))
     statements, spans, rows = _items(grammar, lines, kind, bulks, other)
     doc = Document(fmt_id, {"statements": statements})
