@@ -50,9 +50,9 @@ def _args(grammar: LineGrammar, stmt: Statement):
             st.lists(_finite, min_size=3, max_size=3).map(
                 lambda xs: "xyz " + " ".join(map(format_number, xs))))
     if kind == MAP:
-        options = st.sampled_from(sorted(grammar.map_options)).flatmap(
-            lambda o: st.lists(_finite, min_size=grammar.map_options[o][0],
-                               max_size=grammar.map_options[o][1]).map(
+        options = st.sampled_from(sorted(grammar.options)).flatmap(
+            lambda o: st.lists(_finite, min_size=grammar.options[o][0],
+                               max_size=grammar.options[o][1]).map(
                 lambda xs, o=o: f"{o} " + " ".join(map(format_number, xs))))
         # a file name that reads as a number would be an option's value: real ones have a suffix
         return st.tuples(st.lists(options, max_size=2), _name.map(lambda n: n + ".png")).map(

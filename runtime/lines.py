@@ -143,7 +143,7 @@ class LineGrammar:
     comment: str = "#"
     continuation: str = "\\"          # a line ending in it continues on the next line
     corners: CornerSyntax | None = None       # how References statements write their corners
-    map_options: dict = field(default_factory=dict)   # option -> (min, max) values, for readers of options
+    options: dict = field(default_factory=dict)   # option -> (min, max) values, for readers of options
 
     def __post_init__(self):
         object.__setattr__(self, "by_keyword", {s.keyword: s for s in self.statements})

@@ -56,7 +56,7 @@ def texture_map(grammar, stmt, args: str, tokens) -> tuple[Any, list]:
     paths may hold spaces (ufbx's reading); options after the name are taken too."""
     problems: list = []
     options: dict[str, list[str]] = {}
-    known = grammar.map_options
+    known = grammar.options
     k = 0
 
     def take_option(k):

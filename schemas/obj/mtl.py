@@ -64,7 +64,7 @@ grammar = LineGrammar(
         Statement("norm", texture_map),
         Statement("map_norm", texture_map),
     ),
-    map_options={
+    options={
         "-blendu": (1, 1), "-blendv": (1, 1), "-bm": (1, 1), "-boost": (1, 1),
         "-cc": (1, 1), "-clamp": (1, 1), "-imfchan": (1, 1), "-mm": (1, 2),
         "-o": (1, 3), "-s": (1, 3), "-t": (1, 3), "-texres": (1, 1), "-type": (1, 1),
