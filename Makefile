@@ -6,7 +6,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 OUT    ?= build/demo
 
-.PHONY: setup system-deps demo test fuzz bench codegen clean
+.PHONY: setup system-deps demo test fuzz fuzz-hostile bench codegen clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -42,6 +42,12 @@ test: setup system-deps
 fuzz: setup
 	$(VENV)/bin/modelgram fuzz $$(find ../shared/corpus/md2 ../shared/corpus/md3 -name '*.md[23]' | sort) \
 	  --mutations 10000
+
+# The hostile-input campaign: every corpus file of a registered format mutated 10,000 times,
+# each input through validate --json and load in a worker with a 20 s timeout and 1 GiB of
+# address space; failures are minimised into fuzz/regressions/.
+fuzz-hostile: setup
+	$(PY) -m modelgram.fuzz.hostile $$(find ../shared/corpus -type f | sort) --inputs 10000
 
 bench: setup system-deps
 	$(PY) bench/md2.py

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import inspect
 import os
+import stat
 import tempfile
 from pathlib import Path
 
@@ -96,7 +97,8 @@ def _by_extension(path):
 
 
 def write_atomic(path, data: bytes) -> None:
-    """Never leaves a half-written file: write beside the target, fsync, rename over it."""
+    """Never leaves a half-written file: write beside the target, fsync, rename over it. The
+    file gets the mode it had, or a new file's mode under the umask (mkstemp's is 0600)."""
     path = Path(path)
     directory = path.parent if str(path.parent) else Path(".")
     try:
@@ -105,6 +107,7 @@ def write_atomic(path, data: bytes) -> None:
         raise ModelgramError(f"cannot write file: {e.strerror or e}", file=str(path)) from None
     try:
         with os.fdopen(fd, "wb") as f:
+            os.fchmod(f.fileno(), _mode_for(path))
             f.write(data)
             f.flush()
             os.fsync(f.fileno())
@@ -115,3 +118,12 @@ def write_atomic(path, data: bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _mode_for(path: Path) -> int:
+    try:
+        return stat.S_IMODE(path.stat().st_mode)
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
