@@ -112,6 +112,13 @@ GENERIC: tuple[Code, ...] = (
     Code("XML_SCHEMA", E, "{reason}", "SCHEMA",
          "The XML breaks the format's XSD (schemas/<format>/<id>.xsd): one finding per entry of "
          "libxml2's validation log, at the element's line:column and data pointer."),
+    Code("XML_TOO_DEEP", E, "{reason}", "STRUCTURE",
+         "The elements nest deeper than the grammar's max_depth (256 unless the format "
+         "declares another): the file is refused before any walk over its elements."),
+    Code("XML_DOCTYPE_ENTITY", E, "the DOCTYPE declares {declaration}: kept as written, "
+         "never expanded or fetched", "STRUCTURE",
+         "A DOCTYPE with an entity declaration or an external DTD. modelgram never expands "
+         "or fetches it, so what the file means depends on the reader: an error."),
     Code("XML_NUMBER", E, "{element}/@{attribute} is {value!r}, not {expected}", "STRUCTURE",
          "An attribute the grammar binds to a numeric array does not hold a number of its "
          "kind; the cell reads as absent (NaN, or the engine's ABSENT_INT)."),

@@ -70,14 +70,24 @@ class Document:
 
 
 def same_value(a: Any, b: Any) -> bool:
-    """Deep equality where arrays compare by dtype, shape and bytes (so NaN == NaN, -0 != 0)."""
-    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        if not (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)):
+    """Deep equality where arrays compare by dtype, shape and bytes (so NaN == NaN, -0 != 0).
+    An explicit stack, not recursion: a document nests as deep as its file."""
+    pending = [(a, b)]
+    while pending:
+        a, b = pending.pop()
+        if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+            if not (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)) or \
+                    a.dtype != b.dtype or a.shape != b.shape or \
+                    np.ascontiguousarray(a).tobytes() != np.ascontiguousarray(b).tobytes():
+                return False
+        elif isinstance(a, dict) and isinstance(b, dict):
+            if a.keys() != b.keys():
+                return False
+            pending.extend((a[k], b[k]) for k in a)
+        elif isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+            if len(a) != len(b):
+                return False
+            pending.extend(zip(a, b))
+        elif not (type(a) is type(b) and a == b):
             return False
-        return a.dtype == b.dtype and a.shape == b.shape and \
-            np.ascontiguousarray(a).tobytes() == np.ascontiguousarray(b).tobytes()
-    if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(same_value(a[k], b[k]) for k in a)
-    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        return len(a) == len(b) and all(same_value(x, y) for x, y in zip(a, b))
-    return type(a) is type(b) and a == b
+    return True

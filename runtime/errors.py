@@ -34,7 +34,12 @@ class ModelgramError(Exception):
 
 
 class ParseError(ModelgramError):
-    """The bytes or text cannot be read as the format claims."""
+    """The bytes or text cannot be read as the format claims. `code`: the finding validate
+    reports it as."""
+
+    def __init__(self, message: str, *, code: str = "STRUCT_UNREADABLE", **where):
+        super().__init__(message, **where)
+        self.code = code
 
 
 class BuildError(ModelgramError):

@@ -115,7 +115,8 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
         doc = spec.parse(data)
     except ModelgramError as e:
         return _finish(Report(name, spec.id, profile or spec.default_profile),
-                       [code("STRUCT_UNREADABLE")(reason=e.message, path=e.path, offset=e.offset,
+                       [code(getattr(e, "code", "STRUCT_UNREADABLE"))(
+                           reason=e.message, path=e.path, offset=e.offset,
                                                   line=e.line, column=e.column)], settings)
     if name is not None:
         doc.meta["source"] = name       # rules that check files beside it resolve from here

@@ -144,6 +144,9 @@ class XmlGrammar:
     # record runs that alternate in the file ((a, b)* below one parent): a document built
     # from data writes their i-th records together
     interleaved: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    # deeper nesting is XML_TOO_DEEP before any walk; past libxml2's own limit (256) the
+    # parser runs with huge_tree (deep node hierarchies are real in some formats)
+    max_depth: int = 256
 
     def binding(self, parent: str, record: str) -> Records | None:
         return self.bindings().get((parent, record))
@@ -169,22 +172,59 @@ class XmlGrammar:
 # ---------------------------------------------------------------------------------------------
 # reading
 
-def _parser() -> etree.XMLParser:
+_LIBXML_DEPTH = 256          # libxml2's nesting limit without XML_PARSE_HUGE
+
+
+def _parser(max_depth: int = _LIBXML_DEPTH) -> etree.XMLParser:
+    # never a DTD, an entity's expansion or the network: what a file names is not fetched
     return etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
-                           huge_tree=True, remove_blank_text=False, remove_comments=False,
-                           remove_pis=False, strip_cdata=False)
+                           huge_tree=max_depth > _LIBXML_DEPTH, remove_blank_text=False,
+                           remove_comments=False, remove_pis=False, strip_cdata=False)
 
 
-def parse_tree(data: bytes) -> etree._ElementTree:
+def parse_tree(data: bytes, max_depth: int = _LIBXML_DEPTH) -> etree._ElementTree:
+    """The element tree; ParseError (XML_TOO_DEEP when the elements nest deeper than
+    `max_depth`) with line:column when the bytes are not a well-formed document."""
     try:
-        root = etree.fromstring(bytes(data), _parser())
+        root = etree.fromstring(bytes(data), _parser(max_depth))
     except etree.XMLSyntaxError as e:
         line, column = e.position if e.position else (None, None)
+        if e.code == etree.ErrorTypes.ERR_RESOURCE_LIMIT and "depth" in e.msg:
+            raise _too_deep(max_depth, line, column) from None
         raise ParseError(f"not well-formed XML: {e.msg.split(', line ')[0]}", line=line,
                          column=column, path="/") from None
     except (ValueError, TypeError) as e:          # lxml's own complaints about the input
         raise ParseError(f"not XML: {e}", path="/") from None
+    deeper = _below_depth(max_depth)(root)
+    if deeper:
+        raise _too_deep(max_depth, deeper[0].sourceline, None)
     return root.getroottree()
+
+
+@lru_cache(maxsize=None)
+def _below_depth(depth: int) -> etree.XPath:
+    """The first element below `depth` levels: one XPath step a level, all in libxml2."""
+    return etree.XPath("(/*" + "/*" * depth + ")[1]")
+
+
+def _too_deep(max_depth: int, line: int | None, column: int | None) -> ParseError:
+    return ParseError(f"the elements nest deeper than {max_depth} levels", code="XML_TOO_DEEP",
+                      line=line, column=column, path="/")
+
+
+def doctype_findings(tree: etree._ElementTree, data: bytes) -> list:
+    """XML_DOCTYPE_ENTITY for each entity the DOCTYPE declares and for an external DTD it
+    names: kept as written, never expanded or fetched."""
+    info = tree.docinfo
+    dtd = info.internalDTD
+    named = [f"an external DTD {info.system_url!r}"] if info.system_url else []
+    named += [f"entity {e.name!r} ({f'SYSTEM {e.system_url!r}' if e.system_url else repr(e.orig)})"
+              for e in (dtd.iterentities() if dtd is not None else ())]
+    if not named:
+        return []
+    at = data.find(b"<!DOCTYPE")
+    line = data.count(b"\n", 0, at) + 1 if at >= 0 else None
+    return [code("XML_DOCTYPE_ENTITY")(declaration=d, line=line, path="/") for d in named]
 
 
 def local(tag: str) -> str:
@@ -775,7 +815,7 @@ def _previous(el):
 
 def parse(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document:
     data = bytes(data)
-    tree = parse_tree(data)
+    tree = parse_tree(data, grammar.max_depth)
     root = tree.getroot()
     if local(root.tag) != grammar.root or (grammar.namespace and
                                            etree.QName(root).namespace != grammar.namespace):
@@ -786,18 +826,30 @@ def parse(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document:
     values = reader.element(root, "")
     doc = Document(fmt_id, values)
     doc.meta.update(source=None, tree=tree, xml=source, snapshot=_snapshot(values),
-                    text=data.decode("latin-1"), findings=reader.findings, size=len(data))
+                    text=data.decode("latin-1"), findings=doctype_findings(tree, data) + reader.findings,
+                    size=len(data))
     return doc
 
 
 def _snapshot(value):
-    if isinstance(value, np.ndarray):
-        return value.copy()
-    if isinstance(value, dict):
-        return {k: _snapshot(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_snapshot(v) for v in value]
-    return value
+    """A copy of the data: new dicts and lists, arrays copied. An explicit stack, not
+    recursion: the nesting is the file's."""
+    def copy_of(v):
+        if isinstance(v, np.ndarray):
+            return v.copy()
+        if isinstance(v, (dict, list)):
+            new = {} if isinstance(v, dict) else [None] * len(v)
+            pending.append((v, new))
+            return new
+        return v
+
+    pending: list = []
+    top = copy_of(value)
+    while pending:
+        old, new = pending.pop()
+        for k, v in old.items() if isinstance(old, dict) else enumerate(old):
+            new[k] = copy_of(v)
+    return top
 
 
 def pristine(doc: Document) -> bool:
@@ -1492,14 +1544,21 @@ def content(grammar: XmlGrammar, data: dict) -> dict:
         if a.count_attr:
             derived.setdefault(a.tag, set()).add(f"@{a.count_attr}")
 
-    def strip(tag, d):
+    def stripped(tag, d):
         if not isinstance(d, dict):
             return d
         drop = derived.get(tag, ())
-        return {k: [strip(k, x) for x in v] if isinstance(v, list) and not k.startswith("@")
-                else v for k, v in d.items() if k not in drop}
+        new = {k: v for k, v in d.items() if k not in drop}
+        pending.extend((k, v, new) for k, v in new.items()
+                       if isinstance(v, list) and not k.startswith("@"))
+        return new
 
-    return strip(grammar.root, data)
+    pending: list = []          # an explicit stack: the nesting is the file's
+    top = stripped(grammar.root, data)
+    while pending:
+        tag, items, holder = pending.pop()
+        holder[tag] = [stripped(tag, x) for x in items]
+    return top
 
 
 def element_at(grammar: XmlGrammar, root, ptr: str):

@@ -4,6 +4,7 @@ element's line:column and data pointer."""
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 from lxml import etree
@@ -26,9 +27,12 @@ class SchemaValid:
         grammar = context.spec.grammar
         doc = complete(grammar, context.doc)
         schema = load_schema(grammar.schema)
-        tree, source = doc.meta["tree"], doc.meta["xml"]
-        if schema.validate(tree):
-            return [], 0
+        tree, source = _without_entities(doc.meta["tree"]), doc.meta["xml"]
+        try:
+            if schema.validate(tree):
+                return [], 0
+        except etree.XMLSchemaValidateError as e:     # libxml2 gave up: one finding, not a crash
+            return [self.codes()[0](reason=f"the XSD validation stopped: {e}", path="/")], 1
         log = schema.error_log
         out = []
         for entry in log:
@@ -41,6 +45,23 @@ class SchemaValid:
             out.append(self.codes()[0](reason=_schema_message(entry.message), line=line,
                                        column=column, path=pointer_of(el) if el is not None else "/"))
         return out, len(log)
+
+
+def _without_entities(tree):
+    """The tree, or a copy without its entity references (libxml2's XSD validator stops at
+    one; XML_DOCTYPE_ENTITY reports their declarations). The text after one stays."""
+    if next(tree.getroot().iter(etree.Entity), None) is None:
+        return tree
+    tree = copy.deepcopy(tree)
+    for entity in list(tree.getroot().iter(etree.Entity)):
+        parent, before = entity.getparent(), entity.getprevious()
+        if entity.tail:
+            if before is not None:
+                before.tail = (before.tail or "") + entity.tail
+            else:
+                parent.text = (parent.text or "") + entity.tail
+        parent.remove(entity)
+    return tree
 
 
 def _entry_element(tree, entry):
@@ -132,13 +153,11 @@ def _walk_counts(grammar: XmlGrammar, data: dict):
     for c in grammar.counts:
         counts.setdefault(c.element, []).append(c)
 
-    def walk(tag, d, ptr):
+    pending = [(grammar.root, data, "")]     # an explicit stack: the nesting is the file's
+    while pending:
+        tag, d, ptr = pending.pop()
         for c in counts.get(tag, ()):
             yield ptr, d, c
-        for k, v in d.items():
-            if isinstance(v, list) and not k.startswith("@"):
-                for i, item in enumerate(v):
-                    if isinstance(item, dict):
-                        yield from walk(k, item, f"{ptr}/{k}/{i}")
-
-    yield from walk(grammar.root, data, "")
+        pending.extend((k, item, f"{ptr}/{k}/{i}") for k, v in reversed(d.items())
+                       if isinstance(v, list) and not k.startswith("@")
+                       for i, item in reversed(list(enumerate(v))) if isinstance(item, dict))

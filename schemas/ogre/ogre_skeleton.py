@@ -27,6 +27,7 @@ grammar = XmlGrammar(
     indent="\t",
     declaration='<?xml version="1.0"?>',
     space_before_slash=True,
+    max_depth=32,           # OgreXMLConverter's documents nest 9 levels at most
     records=(
         Records("bones", "bone", (AttrField("id", ("id",), kind=INT),
                                   AttrField("name", ("name",), kind=STRING),
