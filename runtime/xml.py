@@ -38,7 +38,7 @@ import copy
 import gc
 import re
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 from importlib import resources
 from typing import Any, Callable
 
@@ -248,7 +248,18 @@ class _Reader:
             fn = self.xpaths[expr] = etree.XPath(expr, namespaces=self.ns, smart_strings=False)
         return fn(el)
 
-    def element(self, el, ptr: str) -> dict:
+    def element(self, root, ptr: str) -> dict:
+        """The element's data. Each element is a task on an explicit stack, not a recursive
+        call: the nesting is the file's. Tasks run in document order (findings keep it)."""
+        top = [None]
+        pending = [lambda: self._element(root, ptr, top, 0, pending)]
+        while pending:
+            pending.pop()()
+        return top[0]
+
+    def _element(self, el, ptr: str, holder: list, at: int, pending: list) -> None:
+        """Puts the element's data at holder[at]; its children's, then its records, are
+        tasks on `pending` that fill it."""
         tag = local(el.tag)
         out: dict[str, Any] = {f"@{k}": v for k, v in el.attrib.items()}
         text_array = self.g.text_array(tag)
@@ -269,20 +280,28 @@ class _Reader:
                                                          "/preceding-sibling::*)")) \
                         if self.xpath(el, f"boolean({self.step(b.record)}[1])") else 1 << 62
         keys_at = {}
-        for i, child in enumerate(children):
+        tasks = []
+        for child in children:
             key = local(child.tag)
             items = out.setdefault(key, [])
             if len(items) == 0 and bound:
                 keys_at[key] = int(self.xpath(child, "count(preceding-sibling::*)"))
-            items.append(self.element(child, f"{ptr}/{key}/{len(items)}"))
-        if bound:
+            tasks.append(partial(self._element, child, f"{ptr}/{key}/{len(items)}", items,
+                                 len(items), pending))
+            items.append(None)
+        holder[at] = out
+
+        def with_records():
             arrays = {b.record: self.records(el, b, f"{ptr}/{b.record}") for b in bound
                       if b.record not in out}
-            order = sorted([*((at, k) for k, at in keys_at.items()),
+            order = sorted([*((i, k) for k, i in keys_at.items()),
                             *((first[k], k) for k in arrays)], key=lambda p: p[0])
             attrs = {k: v for k, v in out.items() if k.startswith(("@", "#"))}
-            out = {**attrs, **{k: out[k] if k in out else arrays[k] for _, k in order}}
-        return out
+            holder[at] = {**attrs, **{k: out[k] if k in out else arrays[k] for _, k in order}}
+
+        if bound:
+            pending.append(with_records)
+        pending.extend(reversed(tasks))
 
     # -- bound records ------------------------------------------------------------------------
 
