@@ -939,9 +939,18 @@ class _Writer:
         self.touched.setdefault(el, {})[attr] = value
 
     def update(self, el, tag: str, new: dict, old: dict, ptr: str):
+        """Edits el (and below) from old data to new. Each element is a step on an explicit
+        stack, not a recursive call: the nesting is the file's."""
+        pending = [partial(self._update, el, tag, new, old, ptr)]
+        while pending:
+            pending.extend(reversed(pending.pop()()))
+
+    def _update(self, el, tag: str, new: dict, old: dict, ptr: str) -> list:
+        """Edits el itself; the steps that edit its children."""
         if not isinstance(new, dict):
             raise BuildError(f"{ptr or '/'} must be an element dict, not {type(new).__name__}",
                              path=ptr or "/")
+        steps: list = []
         for key in list(old) + [k for k in new if k not in old]:
             if key.startswith("@"):
                 value = new.get(key)
@@ -958,8 +967,8 @@ class _Writer:
             elif (b := self.g.binding(tag, key)) is not None:
                 self.update_records(el, b, new.get(key), old.get(key), f"{ptr}/{key}", list(new))
             else:
-                self.update_children(el, key, new.get(key, []), old.get(key, []), f"{ptr}/{key}",
-                                     list(new))
+                steps += self.update_children(el, key, new.get(key, []), old.get(key, []),
+                                              f"{ptr}/{key}", list(new))
         for c in self.g.counts:
             if c.element == tag:
                 self.derive_count(el, c.attr, _count_of(new, c.of), _count_of(old, c.of), new,
@@ -968,6 +977,7 @@ class _Writer:
         if a is not None and a.count_attr:
             self.derive_count(el, a.count_attr, len(_array_values(a, new.get("#text"), ptr)),
                               len(_array_values(a, old.get("#text"), ptr)), new, old)
+        return steps
 
     def derive_count(self, el, attr: str, actual: int, before: int, new: dict, old: dict):
         declared = new.get(f"@{attr}")
@@ -987,16 +997,21 @@ class _Writer:
         else:
             el.text = text or None
 
-    def update_children(self, el, key: str, new: list, old: list, ptr: str, order=()):
+    def update_children(self, el, key: str, new: list, old: list, ptr: str, order=()) -> list:
+        """The steps that edit the run of `key` children: each child, then the run's length."""
         if not isinstance(new, list):
             raise BuildError(f"{ptr} must be a list of elements", path=ptr)
         existing = list(el.iterchildren(_qualified(self.g, key)))
-        for i, (n, o, e) in enumerate(zip(new, old, existing)):
-            self.update(e, key, n, o, f"{ptr}/{i}")
-        if len(new) != len(existing):
+        steps = [partial(self._update, e, key, n, o, f"{ptr}/{i}")
+                 for i, (n, o, e) in enumerate(zip(new, old, existing))]
+
+        def resized() -> list:
             self.structural = True
             made = [self.make(key, new[i], f"{ptr}/{i}") for i in range(len(existing), len(new))]
             self.resize(el, key, existing, len(new), made, order)
+            return []
+
+        return steps + [resized] if len(new) != len(existing) else steps
 
     def update_records(self, el, b: Records, new, old, ptr: str, order=()):
         if new is None:
@@ -1160,10 +1175,21 @@ class _Writer:
     # -- new elements -----------------------------------------------------------------------
 
     def make(self, key: str, d: dict, ptr: str):
-        if not isinstance(d, dict):
-            raise BuildError(f"{ptr} must be an element dict", path=ptr)
+        """A new element from its data. Each element below is a step on an explicit stack
+        that fills an element made in its place, not a recursive call."""
         el = etree.Element(_qualified(self.g, key),
                            nsmap={None: self.g.namespace} if self.g.namespace and not ptr else None)
+        pending = [(el, key, d, ptr)]
+        while pending:
+            pending.extend(reversed(self._fill(*pending.pop())))
+        return el
+
+    def _fill(self, el, key: str, d: dict, ptr: str) -> list:
+        """Writes d's attributes, text and records into el, which the grammar names `key`;
+        its child elements are made empty, and the steps that fill them returned."""
+        if not isinstance(d, dict):
+            raise BuildError(f"{ptr} must be an element dict", path=ptr)
+        steps = []
         together = next((runs for parent, runs in self.g.interleaved if parent == key), ())
         for k, v in d.items():
             if k.startswith("@"):
@@ -1193,15 +1219,15 @@ class _Writer:
             else:
                 if not isinstance(v, list):
                     raise BuildError(f"{ptr}/{k} must be a list of elements", path=f"{ptr}/{k}")
-                for i, item in enumerate(v):
-                    el.append(self.make(k, item, f"{ptr}/{k}/{i}"))
+                steps += [(etree.SubElement(el, _qualified(self.g, k)), k, item,
+                           f"{ptr}/{k}/{i}") for i, item in enumerate(v)]
         for c in self.g.counts:
             if c.element == key:
                 el.set(c.attr, str(_count_of(d, c.of)))
         a = self.g.text_array(key)
         if a is not None and a.count_attr:
             el.set(a.count_attr, str(len(_array_values(a, d.get("#text"), ptr))))
-        return el
+        return steps
 
     def make_record(self, b: Records, row, ptr: str):
         rec = etree.Element(_qualified(self.g, b.record))
@@ -1506,14 +1532,21 @@ def _from_scratch(grammar: XmlGrammar, data: dict) -> bytes:
 
 def coerce(grammar: XmlGrammar, data: dict) -> dict:
     """Plain data (from JSON) -> document data: record columns back into structured arrays of
-    the dtypes a parse gives."""
-    return _coerce(grammar, grammar.root, data, "")
+    the dtypes a parse gives. An explicit stack of elements, not recursion."""
+    top = [None]
+    pending = [(grammar, grammar.root, data, "", top, 0)]
+    while pending:
+        pending.extend(reversed(_coerce(*pending.pop())))
+    return top[0]
 
 
-def _coerce(grammar, tag, d, ptr):
+def _coerce(grammar, tag, d, ptr, holder: list, at: int) -> list:
+    """Puts the element's document data at holder[at]; its children are returned as the
+    same calls' arguments, to fill the lists they go in."""
     if not isinstance(d, dict):
         raise BuildError(f"{ptr or '/'} must be an element (an object)", path=ptr or "/")
-    out = {}
+    out = holder[at] = {}
+    children = []
     for k, v in d.items():
         b = grammar.binding(tag, k)
         if k == "#text" and (a := grammar.text_array(tag)) is not None:
@@ -1523,10 +1556,12 @@ def _coerce(grammar, tag, d, ptr):
         elif b is not None and isinstance(v, list) and all(x in ([], ()) for x in v):
             out[k] = np.zeros(len(v), [])           # records without fields (empty elements)
         elif isinstance(v, list) and not k.startswith(("@", "#")):
-            out[k] = [_coerce(grammar, k, item, f"{ptr}/{k}/{i}") for i, item in enumerate(v)]
+            items = out[k] = [None] * len(v)
+            children += [(grammar, k, item, f"{ptr}/{k}/{i}", items, i)
+                         for i, item in enumerate(v)]
         else:
             out[k] = v
-    return out
+    return children
 
 
 def _records_from_columns(b: Records, columns: dict, ptr: str) -> np.ndarray:

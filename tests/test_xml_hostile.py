@@ -17,7 +17,7 @@ import pytest
 
 import modelgram
 from modelgram.runtime import xml
-from modelgram.runtime.document import same_value
+from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import ModelgramError, ParseError
 
 from ogre_samples import MESH, SKELETON
@@ -211,9 +211,19 @@ def test_the_engine_walks_any_depth_it_accepts_without_recursion():
 
 
 def test_a_grammar_may_nest_deeper_than_libxml2s_default():
-    deep = xml.XmlGrammar(name="deep", root="r", schema="", max_depth=600)
-    doc = xml.parse(deep, nested("r", 599).encode(), "deep")
+    deep = xml.XmlGrammar(name="deep", root="r", schema="", max_depth=2000)
+    data = nested("r", 1999).encode()
+    doc = xml.parse(deep, data, "deep")
     assert same_value(doc.data, xml._snapshot(doc.data))
+    innermost = doc.data
+    while "x" in innermost:
+        innermost = innermost["x"][0]
+    innermost["@a"] = "1"
+    assert xml.build(deep, doc) == data.replace(b"<x></x>", b'<x a="1"></x>')
+    innermost["y"] = [{}]                                       # a structural edit
+    assert b"<y/>" in xml.build(deep, doc)
+    fresh = Document("deep", xml.coerce(deep, doc.data))
+    assert b"<y/>" in xml.build(deep, fresh)                    # made from data alone
     with pytest.raises(ParseError) as raised:
         xml.parse(deep, nested("r", 3000).encode(), "deep")
     assert (raised.value.code, raised.value.line) == ("XML_TOO_DEEP", 3)
