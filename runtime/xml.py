@@ -38,7 +38,7 @@ import copy
 import gc
 import re
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 from importlib import resources
 from typing import Any, Callable
 
@@ -144,6 +144,9 @@ class XmlGrammar:
     # record runs that alternate in the file ((a, b)* below one parent): a document built
     # from data writes their i-th records together
     interleaved: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    # deeper nesting is XML_TOO_DEEP before any walk; past libxml2's own limit (256) the
+    # parser runs with huge_tree (deep node hierarchies are real in some formats)
+    max_depth: int = 256
 
     def binding(self, parent: str, record: str) -> Records | None:
         return self.bindings().get((parent, record))
@@ -169,22 +172,59 @@ class XmlGrammar:
 # ---------------------------------------------------------------------------------------------
 # reading
 
-def _parser() -> etree.XMLParser:
+_LIBXML_DEPTH = 256          # libxml2's nesting limit without XML_PARSE_HUGE
+
+
+def _parser(max_depth: int = _LIBXML_DEPTH) -> etree.XMLParser:
+    # never a DTD, an entity's expansion or the network: what a file names is not fetched
     return etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
-                           huge_tree=True, remove_blank_text=False, remove_comments=False,
-                           remove_pis=False, strip_cdata=False)
+                           huge_tree=max_depth > _LIBXML_DEPTH, remove_blank_text=False,
+                           remove_comments=False, remove_pis=False, strip_cdata=False)
 
 
-def parse_tree(data: bytes) -> etree._ElementTree:
+def parse_tree(data: bytes, max_depth: int = _LIBXML_DEPTH) -> etree._ElementTree:
+    """The element tree; ParseError (XML_TOO_DEEP when the elements nest deeper than
+    `max_depth`) with line:column when the bytes are not a well-formed document."""
     try:
-        root = etree.fromstring(bytes(data), _parser())
+        root = etree.fromstring(bytes(data), _parser(max_depth))
     except etree.XMLSyntaxError as e:
         line, column = e.position if e.position else (None, None)
+        if e.code == etree.ErrorTypes.ERR_RESOURCE_LIMIT and "depth" in e.msg:
+            raise _too_deep(max_depth, line, column) from None
         raise ParseError(f"not well-formed XML: {e.msg.split(', line ')[0]}", line=line,
                          column=column, path="/") from None
     except (ValueError, TypeError) as e:          # lxml's own complaints about the input
         raise ParseError(f"not XML: {e}", path="/") from None
+    deeper = _below_depth(max_depth)(root)
+    if deeper:
+        raise _too_deep(max_depth, deeper[0].sourceline, None)
     return root.getroottree()
+
+
+@lru_cache(maxsize=None)
+def _below_depth(depth: int) -> etree.XPath:
+    """The first element below `depth` levels: one XPath step a level, all in libxml2."""
+    return etree.XPath("(/*" + "/*" * depth + ")[1]")
+
+
+def _too_deep(max_depth: int, line: int | None, column: int | None) -> ParseError:
+    return ParseError(f"the elements nest deeper than {max_depth} levels", code="XML_TOO_DEEP",
+                      line=line, column=column, path="/")
+
+
+def doctype_findings(tree: etree._ElementTree, data: bytes) -> list:
+    """XML_DOCTYPE_ENTITY for each entity the DOCTYPE declares and for an external DTD it
+    names: kept as written, never expanded or fetched."""
+    info = tree.docinfo
+    dtd = info.internalDTD
+    named = [f"an external DTD {info.system_url!r}"] if info.system_url else []
+    named += [f"entity {e.name!r} ({f'SYSTEM {e.system_url!r}' if e.system_url else repr(e.orig)})"
+              for e in (dtd.iterentities() if dtd is not None else ())]
+    if not named:
+        return []
+    at = data.find(b"<!DOCTYPE")
+    line = data.count(b"\n", 0, at) + 1 if at >= 0 else None
+    return [code("XML_DOCTYPE_ENTITY")(declaration=d, line=line, path="/") for d in named]
 
 
 def local(tag: str) -> str:
@@ -208,7 +248,18 @@ class _Reader:
             fn = self.xpaths[expr] = etree.XPath(expr, namespaces=self.ns, smart_strings=False)
         return fn(el)
 
-    def element(self, el, ptr: str) -> dict:
+    def element(self, root, ptr: str) -> dict:
+        """The element's data. Each element is a task on an explicit stack, not a recursive
+        call: the nesting is the file's. Tasks run in document order (findings keep it)."""
+        top = [None]
+        pending = [lambda: self._element(root, ptr, top, 0, pending)]
+        while pending:
+            pending.pop()()
+        return top[0]
+
+    def _element(self, el, ptr: str, holder: list, at: int, pending: list) -> None:
+        """Puts the element's data at holder[at]; its children's, then its records, are
+        tasks on `pending` that fill it."""
         tag = local(el.tag)
         out: dict[str, Any] = {f"@{k}": v for k, v in el.attrib.items()}
         text_array = self.g.text_array(tag)
@@ -229,20 +280,28 @@ class _Reader:
                                                          "/preceding-sibling::*)")) \
                         if self.xpath(el, f"boolean({self.step(b.record)}[1])") else 1 << 62
         keys_at = {}
-        for i, child in enumerate(children):
+        tasks = []
+        for child in children:
             key = local(child.tag)
             items = out.setdefault(key, [])
             if len(items) == 0 and bound:
                 keys_at[key] = int(self.xpath(child, "count(preceding-sibling::*)"))
-            items.append(self.element(child, f"{ptr}/{key}/{len(items)}"))
-        if bound:
+            tasks.append(partial(self._element, child, f"{ptr}/{key}/{len(items)}", items,
+                                 len(items), pending))
+            items.append(None)
+        holder[at] = out
+
+        def with_records():
             arrays = {b.record: self.records(el, b, f"{ptr}/{b.record}") for b in bound
                       if b.record not in out}
-            order = sorted([*((at, k) for k, at in keys_at.items()),
+            order = sorted([*((i, k) for k, i in keys_at.items()),
                             *((first[k], k) for k in arrays)], key=lambda p: p[0])
             attrs = {k: v for k, v in out.items() if k.startswith(("@", "#"))}
-            out = {**attrs, **{k: out[k] if k in out else arrays[k] for _, k in order}}
-        return out
+            holder[at] = {**attrs, **{k: out[k] if k in out else arrays[k] for _, k in order}}
+
+        if bound:
+            pending.append(with_records)
+        pending.extend(reversed(tasks))
 
     # -- bound records ------------------------------------------------------------------------
 
@@ -775,7 +834,7 @@ def _previous(el):
 
 def parse(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document:
     data = bytes(data)
-    tree = parse_tree(data)
+    tree = parse_tree(data, grammar.max_depth)
     root = tree.getroot()
     if local(root.tag) != grammar.root or (grammar.namespace and
                                            etree.QName(root).namespace != grammar.namespace):
@@ -786,18 +845,30 @@ def parse(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document:
     values = reader.element(root, "")
     doc = Document(fmt_id, values)
     doc.meta.update(source=None, tree=tree, xml=source, snapshot=_snapshot(values),
-                    text=data.decode("latin-1"), findings=reader.findings, size=len(data))
+                    text=data.decode("latin-1"), findings=doctype_findings(tree, data) + reader.findings,
+                    size=len(data))
     return doc
 
 
 def _snapshot(value):
-    if isinstance(value, np.ndarray):
-        return value.copy()
-    if isinstance(value, dict):
-        return {k: _snapshot(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_snapshot(v) for v in value]
-    return value
+    """A copy of the data: new dicts and lists, arrays copied. An explicit stack, not
+    recursion: the nesting is the file's."""
+    def copy_of(v):
+        if isinstance(v, np.ndarray):
+            return v.copy()
+        if isinstance(v, (dict, list)):
+            new = {} if isinstance(v, dict) else [None] * len(v)
+            pending.append((v, new))
+            return new
+        return v
+
+    pending: list = []
+    top = copy_of(value)
+    while pending:
+        old, new = pending.pop()
+        for k, v in old.items() if isinstance(old, dict) else enumerate(old):
+            new[k] = copy_of(v)
+    return top
 
 
 def pristine(doc: Document) -> bool:
@@ -868,9 +939,18 @@ class _Writer:
         self.touched.setdefault(el, {})[attr] = value
 
     def update(self, el, tag: str, new: dict, old: dict, ptr: str):
+        """Edits el (and below) from old data to new. Each element is a step on an explicit
+        stack, not a recursive call: the nesting is the file's."""
+        pending = [partial(self._update, el, tag, new, old, ptr)]
+        while pending:
+            pending.extend(reversed(pending.pop()()))
+
+    def _update(self, el, tag: str, new: dict, old: dict, ptr: str) -> list:
+        """Edits el itself; the steps that edit its children."""
         if not isinstance(new, dict):
             raise BuildError(f"{ptr or '/'} must be an element dict, not {type(new).__name__}",
                              path=ptr or "/")
+        steps: list = []
         for key in list(old) + [k for k in new if k not in old]:
             if key.startswith("@"):
                 value = new.get(key)
@@ -887,8 +967,8 @@ class _Writer:
             elif (b := self.g.binding(tag, key)) is not None:
                 self.update_records(el, b, new.get(key), old.get(key), f"{ptr}/{key}", list(new))
             else:
-                self.update_children(el, key, new.get(key, []), old.get(key, []), f"{ptr}/{key}",
-                                     list(new))
+                steps += self.update_children(el, key, new.get(key, []), old.get(key, []),
+                                              f"{ptr}/{key}", list(new))
         for c in self.g.counts:
             if c.element == tag:
                 self.derive_count(el, c.attr, _count_of(new, c.of), _count_of(old, c.of), new,
@@ -897,6 +977,7 @@ class _Writer:
         if a is not None and a.count_attr:
             self.derive_count(el, a.count_attr, len(_array_values(a, new.get("#text"), ptr)),
                               len(_array_values(a, old.get("#text"), ptr)), new, old)
+        return steps
 
     def derive_count(self, el, attr: str, actual: int, before: int, new: dict, old: dict):
         declared = new.get(f"@{attr}")
@@ -916,16 +997,21 @@ class _Writer:
         else:
             el.text = text or None
 
-    def update_children(self, el, key: str, new: list, old: list, ptr: str, order=()):
+    def update_children(self, el, key: str, new: list, old: list, ptr: str, order=()) -> list:
+        """The steps that edit the run of `key` children: each child, then the run's length."""
         if not isinstance(new, list):
             raise BuildError(f"{ptr} must be a list of elements", path=ptr)
         existing = list(el.iterchildren(_qualified(self.g, key)))
-        for i, (n, o, e) in enumerate(zip(new, old, existing)):
-            self.update(e, key, n, o, f"{ptr}/{i}")
-        if len(new) != len(existing):
+        steps = [partial(self._update, e, key, n, o, f"{ptr}/{i}")
+                 for i, (n, o, e) in enumerate(zip(new, old, existing))]
+
+        def resized() -> list:
             self.structural = True
             made = [self.make(key, new[i], f"{ptr}/{i}") for i in range(len(existing), len(new))]
             self.resize(el, key, existing, len(new), made, order)
+            return []
+
+        return steps + [resized] if len(new) != len(existing) else steps
 
     def update_records(self, el, b: Records, new, old, ptr: str, order=()):
         if new is None:
@@ -1089,10 +1175,21 @@ class _Writer:
     # -- new elements -----------------------------------------------------------------------
 
     def make(self, key: str, d: dict, ptr: str):
-        if not isinstance(d, dict):
-            raise BuildError(f"{ptr} must be an element dict", path=ptr)
+        """A new element from its data. Each element below is a step on an explicit stack
+        that fills an element made in its place, not a recursive call."""
         el = etree.Element(_qualified(self.g, key),
                            nsmap={None: self.g.namespace} if self.g.namespace and not ptr else None)
+        pending = [(el, key, d, ptr)]
+        while pending:
+            pending.extend(reversed(self._fill(*pending.pop())))
+        return el
+
+    def _fill(self, el, key: str, d: dict, ptr: str) -> list:
+        """Writes d's attributes, text and records into el, which the grammar names `key`;
+        its child elements are made empty, and the steps that fill them returned."""
+        if not isinstance(d, dict):
+            raise BuildError(f"{ptr} must be an element dict", path=ptr)
+        steps = []
         together = next((runs for parent, runs in self.g.interleaved if parent == key), ())
         for k, v in d.items():
             if k.startswith("@"):
@@ -1122,15 +1219,15 @@ class _Writer:
             else:
                 if not isinstance(v, list):
                     raise BuildError(f"{ptr}/{k} must be a list of elements", path=f"{ptr}/{k}")
-                for i, item in enumerate(v):
-                    el.append(self.make(k, item, f"{ptr}/{k}/{i}"))
+                steps += [(etree.SubElement(el, _qualified(self.g, k)), k, item,
+                           f"{ptr}/{k}/{i}") for i, item in enumerate(v)]
         for c in self.g.counts:
             if c.element == key:
                 el.set(c.attr, str(_count_of(d, c.of)))
         a = self.g.text_array(key)
         if a is not None and a.count_attr:
             el.set(a.count_attr, str(len(_array_values(a, d.get("#text"), ptr))))
-        return el
+        return steps
 
     def make_record(self, b: Records, row, ptr: str):
         rec = etree.Element(_qualified(self.g, b.record))
@@ -1435,14 +1532,21 @@ def _from_scratch(grammar: XmlGrammar, data: dict) -> bytes:
 
 def coerce(grammar: XmlGrammar, data: dict) -> dict:
     """Plain data (from JSON) -> document data: record columns back into structured arrays of
-    the dtypes a parse gives."""
-    return _coerce(grammar, grammar.root, data, "")
+    the dtypes a parse gives. An explicit stack of elements, not recursion."""
+    top = [None]
+    pending = [(grammar, grammar.root, data, "", top, 0)]
+    while pending:
+        pending.extend(reversed(_coerce(*pending.pop())))
+    return top[0]
 
 
-def _coerce(grammar, tag, d, ptr):
+def _coerce(grammar, tag, d, ptr, holder: list, at: int) -> list:
+    """Puts the element's document data at holder[at]; its children are returned as the
+    same calls' arguments, to fill the lists they go in."""
     if not isinstance(d, dict):
         raise BuildError(f"{ptr or '/'} must be an element (an object)", path=ptr or "/")
-    out = {}
+    out = holder[at] = {}
+    children = []
     for k, v in d.items():
         b = grammar.binding(tag, k)
         if k == "#text" and (a := grammar.text_array(tag)) is not None:
@@ -1452,10 +1556,12 @@ def _coerce(grammar, tag, d, ptr):
         elif b is not None and isinstance(v, list) and all(x in ([], ()) for x in v):
             out[k] = np.zeros(len(v), [])           # records without fields (empty elements)
         elif isinstance(v, list) and not k.startswith(("@", "#")):
-            out[k] = [_coerce(grammar, k, item, f"{ptr}/{k}/{i}") for i, item in enumerate(v)]
+            items = out[k] = [None] * len(v)
+            children += [(grammar, k, item, f"{ptr}/{k}/{i}", items, i)
+                         for i, item in enumerate(v)]
         else:
             out[k] = v
-    return out
+    return children
 
 
 def _records_from_columns(b: Records, columns: dict, ptr: str) -> np.ndarray:
@@ -1492,14 +1598,21 @@ def content(grammar: XmlGrammar, data: dict) -> dict:
         if a.count_attr:
             derived.setdefault(a.tag, set()).add(f"@{a.count_attr}")
 
-    def strip(tag, d):
+    def stripped(tag, d):
         if not isinstance(d, dict):
             return d
         drop = derived.get(tag, ())
-        return {k: [strip(k, x) for x in v] if isinstance(v, list) and not k.startswith("@")
-                else v for k, v in d.items() if k not in drop}
+        new = {k: v for k, v in d.items() if k not in drop}
+        pending.extend((k, v, new) for k, v in new.items()
+                       if isinstance(v, list) and not k.startswith("@"))
+        return new
 
-    return strip(grammar.root, data)
+    pending: list = []          # an explicit stack: the nesting is the file's
+    top = stripped(grammar.root, data)
+    while pending:
+        tag, items, holder = pending.pop()
+        holder[tag] = [stripped(tag, x) for x in items]
+    return top
 
 
 def element_at(grammar: XmlGrammar, root, ptr: str):
