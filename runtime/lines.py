@@ -39,8 +39,8 @@ from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError
 from modelgram.runtime.textual import (
-    INTEGER, align, decode, encode, fromstring, lenient_float, number, read_decimals, spell,
-    token_bounds,
+    INTEGER, align, decode, encode, fromstring, integer, lenient_float, number, read_decimals,
+    shown, spell, token_bounds,
 )
 
 # argument kinds of a Statement; a grammar may name its own: a callable
@@ -293,11 +293,13 @@ _SPLIT = re.compile(r"[ \t\r\n\v\f]+")
 def _corner(token: str, syntax: CornerSyntax) -> tuple[int, tuple[int, ...]] | None:
     """A corner token's form (its index in syntax.forms) and indices; None if malformed."""
     parts = token.split(syntax.separator)
-    if len(parts) > syntax.width or not parts[0] or not parts[-1] or not all(
-            INTEGER.fullmatch(p) and -2**31 <= int(p) < 2**31 for p in parts if p):
+    if len(parts) > syntax.width or not parts[0] or not parts[-1]:
+        return None
+    values = [integer(p) for p in parts if p]
+    if not all(v is not None and -2**31 <= v < 2**31 for v in values):
         return None
     form = syntax.by_slots.get(tuple(i for i, p in enumerate(parts) if p))
-    return None if form is None else (form, tuple(int(p) for p in parts if p))
+    return None if form is None else (form, tuple(values))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -309,7 +311,7 @@ class _Bulk:
     def __init__(self, stmt, lines: np.ndarray, corners: CornerSyntax | None):
         self.stmt, self.lines, self.corners = stmt, lines, corners
         self.counts = np.zeros(len(lines), np.int32)   # numbers, or corners, per line
-        self.sub = np.zeros(len(lines), np.int16)      # arity, or form index (-1 mixed)
+        self.sub = np.zeros(len(lines), np.int32)      # arity, or form index (-1 mixed)
         self.values = None                             # numbers, or (corners, width) indices
         self.forms: dict[int, tuple[str, ...]] = {}    # mixed-form lines: per-corner forms
         self.bad: dict[int, list] = {}                 # line rank -> malformed token spans
@@ -807,7 +809,7 @@ def _items(grammar, lines: Lines, kind: np.ndarray, bulks: list[_Bulk], other: d
         k = kind[nonblank]
     else:                                  # the common case: no blank line to step over
         nonblank, k = np.arange(len(kind), dtype=lines.starts.dtype), kind
-    sub = np.zeros(len(nonblank), np.int16)
+    sub = np.zeros(len(nonblank), np.int32)
     for bulk in bulks:                     # each bulk's lines, placed among the others
         if len(bulk.lines):
             at = bulk.lines if len(nonblank) == len(kind) else np.searchsorted(nonblank, bulk.lines)
@@ -1159,10 +1161,11 @@ def read_integer(stmt: Statement, tokens: list, what: str = "integer",
     t, at = tokens[0]
     if words and t.lower() in words:
         return words[t.lower()], problems
-    if not INTEGER.fullmatch(t):
-        problems.append(Problem(at, f"{stmt.keyword}: {t!r} is not an integer"))
+    value = integer(t)
+    if value is None:
+        problems.append(Problem(at, f"{stmt.keyword}: {shown(t)} is not an integer"
+                                    + (" of at most 4000 digits" if INTEGER.fullmatch(t) else "")))
         return None, problems
-    value = int(t)
     low, high = stmt.arity if stmt.arity != (0, 0) else (None, None)
     if low is not None and not low <= value <= high:
         problems.append(Problem(at, f"{stmt.keyword} {value} is outside {low}..{high}"))

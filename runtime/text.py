@@ -29,7 +29,9 @@ import numpy as np
 from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
-from modelgram.runtime.textual import DECIMAL, align, format_ten_places, read_decimals, token_bounds
+from modelgram.runtime.textual import (
+    DECIMAL, align, format_ten_places, read_decimals, shown, token_bounds,
+)
 
 INT, FLOAT, STRING, NAME = "int", "float", "string", "name"
 
@@ -349,6 +351,13 @@ class Tokens:
         self.pos = 0
         if found:
             at = np.searchsorted(self.starts, [a for a, _, _ in found])
+            # a block inside a comment or a quoted string (one never closed) is not a token:
+            # the text is lexed again with it as it is
+            whole = (self.starts[at] == [a for a, _, _ in found]) & (
+                self.ends[at] == [z for _, z, _ in found])
+            if not whole.all():
+                self._lex(text, lexer, [f for f, ok in zip(found, whole.tolist()) if ok])
+                return
             for i, (_, _, content) in zip(at.tolist(), found):
                 if isinstance(content, RowBlock):
                     self.rows[i] = content
@@ -402,7 +411,7 @@ def parse_number(token: str, kind: str, tokens: Tokens, path: str, at: int):
         return float(token)
     except ValueError:
         raise tokens.error(f"expected {'an integer' if kind == INT else 'a number'}, "
-                           f"found {token!r}", path, at) from None
+                           f"found {shown(token)}", path, at) from None
 
 
 def render(value, kind: str) -> str:
@@ -526,7 +535,7 @@ class Keyword(Element):
         t = p.tokens
         got = t.take(path, repr(self.text))
         if got != self.text:
-            raise t.error(f"expected {self.text!r}, found {got!r}", path or "/", t.pos - 1)
+            raise t.error(f"expected {self.text!r}, found {shown(got)}", path or "/", t.pos - 1)
         p.spans[self.key(path)] = (t.pos - 1, t.pos, None)
 
     def write(self, w, data, path):
@@ -552,7 +561,7 @@ def _read_value(p: _Parse, kind: str, path: str):
     token = t.take(path, f"a {kind}")
     if kind == STRING:
         if t.kinds[at] != "string":
-            raise t.error(f"expected a quoted string, found {token!r}", path, at)
+            raise t.error(f"expected a quoted string, found {shown(token)}", path, at)
         return token[1:-1]
     if kind == NAME:
         return token
@@ -815,10 +824,10 @@ class Table(Element):
                     value = parse_number(token, kind, t, where, 0)
                 except ParseError:
                     raise t.error(f"{self.name} row {row0 + r}: expected "
-                                  f"{'an integer' if kind == INT else 'a number'}, found {token!r}",
+                                  f"{'an integer' if kind == INT else 'a number'}, found {shown(token)}",
                                   f"{where}/{row0 + r}", start + r * self.width + j + c) from None
                 if kind == INT and not -2**63 <= value < 2**63:      # numpy's OverflowError
-                    raise t.error(f"{self.name} row {row0 + r}: {token} is out of the 64-bit "
+                    raise t.error(f"{self.name} row {row0 + r}: {shown(token)} is out of the 64-bit "
                                   "integer range", f"{where}/{row0 + r}", start + r * self.width + j + c)
             raise
 
@@ -972,7 +981,7 @@ class Statements(Element):
                     raise t.error("'}' closes no section", where or "/")
                 return items, tuple(frozen)
             if kind != "word":
-                raise t.error(f"a statement starts with a name, found {value!r}", where or "/")
+                raise t.error(f"a statement starts with a name, found {shown(value)}", where or "/")
             node, f = self._statement(p, f"{where}/{len(items)}", depth)
             items.append(node)
             frozen.append(f)

@@ -29,10 +29,11 @@ from modelgram.runtime.errors import ParseError
 # ---------------------------------------------------------------------------------------------
 # reading numbers
 
-UNSIGNED = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+UNSIGNED = r"(?:\d++(?:\.\d*+)?|\.\d++)(?:[eE][-+]?\d++)?"    # possessive: linear on long digit runs
 DECIMAL = rf"[-+]?{UNSIGNED}"                 # what strtod reads, without nan and inf
 NUMBER = re.compile(rf"[-+]?(?:{UNSIGNED}|nan|inf(?:inity)?)", re.I)
 INTEGER = re.compile(r"[-+]?\d+")
+_INT_DIGITS = 4000          # int() refuses 4300 digits (and is quadratic): no count needs more
 
 
 def lenient_float(token: str) -> tuple[float, bool]:
@@ -47,6 +48,18 @@ def lenient_float(token: str) -> tuple[float, bool]:
 def number(token: str) -> float | None:
     """The value of a whole token that is a number, else None."""
     return float(token) if NUMBER.fullmatch(token) else None
+
+
+def integer(token: str) -> int | None:
+    """The value of a whole token that is an integer of at most 4000 digits, else None."""
+    if not INTEGER.fullmatch(token) or len(token.lstrip("+-0")) > _INT_DIGITS:
+        return None
+    return int(token)
+
+
+def shown(token: str, limit: int = 40) -> str:
+    """A token as a message quotes it: a long one cut, with its length."""
+    return repr(token) if len(token) <= limit else f"{token[:limit]!r}... ({len(token)} characters)"
 
 
 def token_bounds(arr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -298,9 +298,13 @@ def ear_clip(uv: np.ndarray) -> list[tuple[int, int, int]]:
     return tris
 
 
+EAR_CLIP_CORNERS = 256      # ear clipping is cubic at worst: a larger polygon is fanned
+
+
 def triangulate(sizes: np.ndarray, corners: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Triangles (t, 3) as corner numbers, and the polygon each came from. `points` are the
-    corners' positions (c, 3); a polygon with NaN corners (which validation reports) is fanned."""
+    corners' positions (c, 3); a polygon with NaN corners (which validation reports), or with
+    more than EAR_CLIP_CORNERS, is fanned."""
     with np.errstate(invalid="ignore", over="ignore"):
         return _triangulate(sizes, corners, points)
 
@@ -316,6 +320,10 @@ def _triangulate(sizes, corners, points):
             owner.append(polys)
             continue
         corner_ids = first[:, None] + np.arange(k)
+        if k > EAR_CLIP_CORNERS:
+            tris.append(corner_ids[:, fan_triangles([k])].reshape(-1, 3))
+            owner.append(np.repeat(polys, k - 2))
+            continue
         uv = _plane_coords(points[corner_ids])
         convex = _convex(uv)
         fan = np.stack([np.zeros(k - 2, np.int64), np.arange(1, k - 1), np.arange(2, k)], axis=1)

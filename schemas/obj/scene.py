@@ -17,7 +17,8 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.lines import read_args
 from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
-from modelgram.runtime.scene.topology import triangulate, vertex_normals
+from modelgram.runtime.scene.topology import EAR_CLIP_CORNERS, triangulate, vertex_normals
+from modelgram.runtime.textual import integer
 from modelgram.schemas.obj.views import colors, normals, positions, resolved, texcoords
 
 NEEDS: dict[str, tuple[str, ...]] = {}       # OBJ holds polygons, lines and points as they are
@@ -114,7 +115,7 @@ def to_scene(doc: Document, triangulate_polygons: bool = True) -> Scene:
             state["g"] = " ".join(it.get("args", "").split()) or "default"
         elif kw == "s":
             a = it.get("args", "").strip().lower()
-            state["s"] = 0 if a in ("off", "") else int(a) if a.lstrip("-").isdigit() else 0
+            state["s"] = integer(a) or 0          # off, none and malformed groups are 0
         elif kw in elements and i in elements[kw]:
             primitive = {"f": "triangles", "l": "lines", "p": "points"}[kw]
             key = (primitive, state["o"], state["g"], state["usemtl"])
@@ -201,6 +202,8 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
                 metadata={"obj_object": obj, "obj_group": group, "dropped_elements": dropped,
                           # corners as assimp and ufbx count them: a polyline's per segment
                           "obj_corners": int(faces_.size if primitive == "lines" else sizes.sum())})
+    if primitive == "triangles" and (sizes > EAR_CLIP_CORNERS).any():
+        mesh.metadata["fanned_polygons"] = int((sizes > EAR_CLIP_CORNERS).sum())
     if has_vt:
         uv = vt[np.maximum(src[:, 1], 0)] if len(vt) else np.zeros((len(src), 2))
         uv[src[:, 1] < 0] = 0
