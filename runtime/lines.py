@@ -39,8 +39,8 @@ from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError
 from modelgram.runtime.textual import (
-    INTEGER, align, decode, encode, fromstring, integer, lenient_float, number, read_decimals,
-    shown, spell, token_bounds,
+    INTEGER, align, cut, decode, encode, fromstring, integer, lenient_float, number,
+    read_decimals, spell, token_bounds,
 )
 
 # argument kinds of a Statement; a grammar may name its own: a callable
@@ -610,8 +610,8 @@ def _convert_all(conversions: list[_Conversion], pool) -> list[np.ndarray]:
 def _slow_line(bulk: _Bulk, rank: int, text: str, base: int, col0: int):
     """One bulk line by regex (`text`: after the keyword, `base`: its offset in the line)."""
     tokens = [(m.group(), m.start() + base) for m in _TOKEN.finditer(text)]
-    cut = next((k for k, (t, _) in enumerate(tokens) if t.startswith("#")), len(tokens))
-    tokens = tokens[:cut]
+    comment = next((k for k, (t, _) in enumerate(tokens) if t.startswith("#")), len(tokens))
+    tokens = tokens[:comment]
     if isinstance(bulk.stmt, Numbers):
         out = []
         for t, at in tokens:
@@ -775,7 +775,7 @@ def _parse(grammar: LineGrammar, text: bytes, encoding: str, fmt_id: str, size: 
                     name, fields = "TEXT_NUMBER", {}
                 else:
                     name, fields = "TEXT_CORNER", {"forms": grammar.corners.spelled}
-                located.append((name, {"keyword": stmt.keyword, "token": token, **fields},
+                located.append((name, {"keyword": stmt.keyword, "token": cut(token), **fields},
                                 int(starts[i]) + _byte_len(lines, i, col)))
     statements, spans, rows = _items(grammar, lines, kind, bulks, other)
     doc = Document(fmt_id, {"statements": statements})
@@ -1163,7 +1163,7 @@ def read_integer(stmt: Statement, tokens: list, what: str = "integer",
         return words[t.lower()], problems
     value = integer(t)
     if value is None:
-        problems.append(Problem(at, f"{stmt.keyword}: {shown(t)} is not an integer"
+        problems.append(Problem(at, f"{stmt.keyword}: {cut(t)!r} is not an integer"
                                     + (" of at most 4000 digits" if INTEGER.fullmatch(t) else "")))
         return None, problems
     low, high = stmt.arity if stmt.arity != (0, 0) else (None, None)
@@ -1191,7 +1191,7 @@ def read_args(grammar: LineGrammar, stmt: Statement, args: str) -> tuple[Any, li
         for t, at in tokens:
             v = number(t)
             if v is None:
-                problems.append(Problem(at, f"{stmt.keyword}: {t!r} is not a number"))
+                problems.append(Problem(at, f"{stmt.keyword}: {cut(t)!r} is not a number"))
             values.append(v)
         low, high = stmt.arity
         if not low <= len(tokens) <= high:

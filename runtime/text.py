@@ -30,7 +30,7 @@ from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
 from modelgram.runtime.textual import (
-    DECIMAL, align, format_ten_places, read_decimals, shown, token_bounds,
+    DECIMAL, align, cut, format_ten_places, fromstring, read_decimals, token_bounds,
 )
 
 INT, FLOAT, STRING, NAME = "int", "float", "string", "name"
@@ -110,7 +110,7 @@ class Lexer:
 
 
 _BRACED = re.compile(r"\{([^{}]*)\}")
-_NUMBER_CHARS = re.compile(r"[-+.0-9eE\s]+")
+_NUMBER_CHARS = re.compile(r"[-+.0-9eE\s]+", re.ASCII)     # blanks as strtod has them
 _BLOCK_MIN = 64         # characters: smaller blocks are cheaper as tokens
 _ROWS_MIN = 8           # rows: a shorter run is cheaper as tokens
 
@@ -200,7 +200,7 @@ def _row_pattern(table: "Table") -> re.Pattern | None:
     row = _row_text(table)
     if row is None:
         return None
-    return re.compile(f'(?<![^\\s(){{}}"])(?:{row})(?:\\s+(?:{row}))*(?![^\\s(){{}}"])')
+    return re.compile(f'(?<![^\\s(){{}}"])(?:{row})(?:\\s+(?:{row}))*(?![^\\s(){{}}"])', re.ASCII)
 
 
 def _row_blocks(text: str, table: "Table", braces: _Braces) -> list[tuple[int, int, RowBlock]]:
@@ -217,9 +217,9 @@ def _row_blocks(text: str, table: "Table", braces: _Braces) -> list[tuple[int, i
         raw = text[a:z].encode("latin-1")
         if table.keyword:
             raw = raw.replace(table.keyword.encode("latin-1"), b" " * len(table.keyword))
-        values = np.fromstring(raw.translate(_PARENS), np.float64, sep=" ")
+        values = fromstring(raw.translate(_PARENS), np.float64)
         per = sum(getattr(c, "n", 1) for c in table.columns)
-        if len(values) != per * len(row_starts):
+        if values is None or len(values) != per * len(row_starts):
             continue
         grid = values.reshape(len(row_starts), per)
         columns, j = {}, 0
@@ -239,7 +239,7 @@ def _row_blocks(text: str, table: "Table", braces: _Braces) -> list[tuple[int, i
 def _row_runs(text: str, table: "Table", pattern: re.Pattern, braces: _Braces):
     """(start, end, row starts, row ends) of each run of the table's rows."""
     if not table.keyword:          # all between a pair of braces, its rows found one by one
-        row = re.compile(_row_text(table))
+        row = re.compile(_row_text(table), re.ASCII)
         for a, z in braces:
             if z > a and pattern.fullmatch(text, a, z):
                 spans = np.array([r.span() for r in row.finditer(text, a, z)], np.int64)
@@ -411,7 +411,7 @@ def parse_number(token: str, kind: str, tokens: Tokens, path: str, at: int):
         return float(token)
     except ValueError:
         raise tokens.error(f"expected {'an integer' if kind == INT else 'a number'}, "
-                           f"found {shown(token)}", path, at) from None
+                           f"found {cut(token)!r}", path, at) from None
 
 
 def render(value, kind: str) -> str:
@@ -535,7 +535,7 @@ class Keyword(Element):
         t = p.tokens
         got = t.take(path, repr(self.text))
         if got != self.text:
-            raise t.error(f"expected {self.text!r}, found {shown(got)}", path or "/", t.pos - 1)
+            raise t.error(f"expected {self.text!r}, found {cut(got)!r}", path or "/", t.pos - 1)
         p.spans[self.key(path)] = (t.pos - 1, t.pos, None)
 
     def write(self, w, data, path):
@@ -561,7 +561,7 @@ def _read_value(p: _Parse, kind: str, path: str):
     token = t.take(path, f"a {kind}")
     if kind == STRING:
         if t.kinds[at] != "string":
-            raise t.error(f"expected a quoted string, found {shown(token)}", path, at)
+            raise t.error(f"expected a quoted string, found {cut(token)!r}", path, at)
         return token[1:-1]
     if kind == NAME:
         return token
@@ -805,7 +805,7 @@ class Table(Element):
         if len(bad):
             r = int(bad[0])
             raise t.error(f"{self.name} row {row0 + r}: expected {text!r}, found "
-                          f"{cells[r, j]!r}", f"{where}/{row0 + r}", start + r * self.width + j)
+                          f"{cut(cells[r, j])!r}", f"{where}/{row0 + r}", start + r * self.width + j)
 
     def _convert(self, t, raw, kind, kinds, where, start, j, row0=0):
         if kind == STRING:
@@ -813,7 +813,7 @@ class Table(Element):
             if len(bad):
                 r, c = map(int, bad[0])
                 raise t.error(f"{self.name} row {row0 + r}: expected a quoted string, found "
-                              f"{raw[r, c]!r}", f"{where}/{row0 + r}", start + r * self.width + j + c)
+                              f"{cut(raw[r, c])!r}", f"{where}/{row0 + r}", start + r * self.width + j + c)
             flat = [s[1:-1] for s in raw.ravel()]
             return np.array(flat, _dtype(STRING, flat)).reshape(raw.shape)
         try:
@@ -824,10 +824,10 @@ class Table(Element):
                     value = parse_number(token, kind, t, where, 0)
                 except ParseError:
                     raise t.error(f"{self.name} row {row0 + r}: expected "
-                                  f"{'an integer' if kind == INT else 'a number'}, found {shown(token)}",
+                                  f"{'an integer' if kind == INT else 'a number'}, found {cut(token)!r}",
                                   f"{where}/{row0 + r}", start + r * self.width + j + c) from None
                 if kind == INT and not -2**63 <= value < 2**63:      # numpy's OverflowError
-                    raise t.error(f"{self.name} row {row0 + r}: {shown(token)} is out of the 64-bit "
+                    raise t.error(f"{self.name} row {row0 + r}: {cut(token)} is out of the 64-bit "
                                   "integer range", f"{where}/{row0 + r}", start + r * self.width + j + c)
             raise
 
@@ -981,7 +981,7 @@ class Statements(Element):
                     raise t.error("'}' closes no section", where or "/")
                 return items, tuple(frozen)
             if kind != "word":
-                raise t.error(f"a statement starts with a name, found {shown(value)}", where or "/")
+                raise t.error(f"a statement starts with a name, found {cut(value)!r}", where or "/")
             node, f = self._statement(p, f"{where}/{len(items)}", depth)
             items.append(node)
             frozen.append(f)
@@ -1039,7 +1039,7 @@ class Statements(Element):
             t.pos += 1
         elif (t.pos < n and not t.breaks[t.pos] and t.kinds[t.pos] == "punct"
               and t.values[t.pos] != "}"):
-            raise t.error(f"unexpected {t.values[t.pos]!r} in a statement", path)
+            raise t.error(f"unexpected {cut(t.values[t.pos])!r} in a statement", path)
         frozen = (head, body)
         p.spans[path] = (first, t.pos, frozen)
         return node, frozen
@@ -1194,7 +1194,7 @@ def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
     for e in grammar.elements:
         e.parse(p, values, "")
     if tokens.pos < len(tokens):
-        raise tokens.error(f"unexpected {tokens.peek()!r} after the end of the {grammar.name} "
+        raise tokens.error(f"unexpected {cut(tokens.peek())!r} after the end of the {grammar.name} "
                            "grammar", "/")
     _count_findings(grammar.elements, values, "", p)
     doc = Document(fmt_id, values)

@@ -57,9 +57,9 @@ def integer(token: str) -> int | None:
     return int(token)
 
 
-def shown(token: str, limit: int = 40) -> str:
+def cut(token: str, limit: int = 40) -> str:
     """A token as a message quotes it: a long one cut, with its length."""
-    return repr(token) if len(token) <= limit else f"{token[:limit]!r}... ({len(token)} characters)"
+    return token if len(token) <= limit else f"{token[:limit]}... ({len(token)} characters)"
 
 
 def token_bounds(arr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
