@@ -128,6 +128,19 @@ GENERIC: tuple[Code, ...] = (
     Code("XML_SID_UNRESOLVED", W, "{holder} is {value!r}: {reason}", "LINKS",
          "A scoped-identifier path (id/sid/sid.member) whose id or one of whose sids is not "
          "found below the element before it, searched breadth-first."),
+    Code("LINK_OUTSIDE", W, "{keyword} names {file!r}: {reason}; reported, not read "
+         "(allow_outside=True or --allow-outside reads it)", "LINKS",
+         "A companion file (a library, texture, skeleton or import) named by an absolute path, "
+         "or by one that leaves the model's folder tree; it is not read."),
+    Code("LINK_NOT_REGULAR", W, "{keyword} names {file!r}: {reason}; not read", "LINKS",
+         "A companion file that is a FIFO, a device or a socket: reading it could block or "
+         "never end, so it is not opened."),
+    Code("LINK_TOO_LARGE", W, "{keyword} names {file!r}: {reason}; not read", "LINKS",
+         "A companion file larger than the cap (64 MiB unless max_companion_bytes says "
+         "otherwise); it is not read."),
+    Code("LINK_NAME", W, "{keyword} names {file!r}: {reason}", "LINKS",
+         "A companion file name no file can have: a NUL byte, or longer than the system's "
+         "limit."),
 )
 
 

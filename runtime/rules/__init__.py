@@ -19,7 +19,7 @@ from modelgram.runtime.rules.trees import (
     NUMBER, UINT, Contents, Form, UniqueName, ValueForms, Vocabulary, is_variable, located,
     section_name, statement_tree,
 )
-from modelgram.runtime.rules.links import FileReference, Inherits, unreadable
+from modelgram.runtime.rules.links import FileReference, Inherits, refusal
 from modelgram.runtime.rules.schema import DeclaredCounts, SchemaValid, Tolerated
 from modelgram.runtime.rules.references import References
 
@@ -32,6 +32,6 @@ __all__ = [
     "Arguments", "Arity", "Corners", "FiniteNumbers", "InSection", "statements_of",
     "NUMBER", "UINT", "Contents", "Form", "UniqueName", "ValueForms", "Vocabulary",
     "is_variable", "located", "section_name", "statement_tree",
-    "FileReference", "Inherits", "unreadable",
+    "FileReference", "Inherits", "refusal",
     "DeclaredCounts", "SchemaValid", "Tolerated", "References",
 ]

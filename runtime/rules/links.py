@@ -1,13 +1,16 @@
 """Rules across files: the files a statement tree names beside the document, and sections
 inherited from the file or from the files it imports. Other files are only looked at for a
-document read from disk (`doc.meta["source"]`)."""
+document read from disk (`doc.meta["source"]`), through runtime/companions.py."""
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from modelgram.runtime.catalogue import Code, Severity
+from modelgram.runtime import companions
+from modelgram.runtime.catalogue import Code, Severity, code
+from modelgram.runtime.companions import Refused
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.rules.base import capped, code_table
 from modelgram.runtime.rules.trees import is_variable, located, section_name, statement_tree
@@ -15,20 +18,14 @@ from modelgram.runtime.rules.trees import is_variable, located, section_name, st
 E, W = Severity.ERROR, Severity.WARNING
 
 
-def unreadable(path) -> str:
-    """Why the file at `path` cannot be read ("" when it can, or when there is no path)."""
-    if path is None:
-        return ""
-    try:
-        with open(path, "rb") as f:
-            f.read(1)
-    except FileNotFoundError:
-        return "does not exist"
-    except IsADirectoryError:
-        return "is a directory"
-    except OSError as e:
-        return f"cannot be read ({e.strerror or e})"
-    return ""
+def refusal(refused: Refused, keyword: str, **where):
+    """The finding of a companion file not read for a LINK_* reason (outside the model's
+    tree, not a regular file, too large, an impossible name); None for a missing or
+    unreadable file, which the rule reports with its own code."""
+    if not refused.code:
+        return None
+    return code(refused.code)(keyword=keyword, file=refused.file, reason=refused.message,
+                              **where)
 
 
 @dataclass(frozen=True)
@@ -54,7 +51,7 @@ class FileReference:
         source = context.doc.meta.get("source")
         if not source:
             return [], 0
-        base, code = Path(source).parent, self.codes()[0]
+        missing = self.codes()[0]
         found = []
         for path, node, parent in statement_tree(context.doc.data.get(self.tree, []),
                                                  f"/{self.tree}"):
@@ -63,11 +60,16 @@ class FileReference:
                     or len(values) <= self.value:
                 continue
             file = context.spec.grammar.lexer.unquote(values[self.value])
-            if is_variable(file, self.variable) or (base / file).is_file():
+            if is_variable(file, self.variable):
                 continue
-            found.append(code(key=self.key, file=file, document=Path(source).name,
-                              path=f"{path}/values/{self.value}",
-                              offset=located(context.locate, path, "values", self.value)))
+            try:
+                companions.check(context.doc, file)
+            except Refused as refused:
+                where = dict(path=f"{path}/values/{self.value}",
+                             offset=located(context.locate, path, "values", self.value))
+                found.append(refusal(refused, self.key, **where)
+                             or missing(key=self.key, file=file, document=Path(source).name,
+                                        **where))
         return capped(found, context.budget)
 
 
@@ -107,25 +109,25 @@ class Inherits:
             if node.get("key") == self.import_key and "body" not in node and len(values) >= 3:
                 yield i, unquote(values[0]), unquote(values[-1])
 
-    def _names(self, spec, items, base, seen: set):
+    def _names(self, spec, items, base, access, seen: set):
         """Top-level section names of `items` and of what they import (read from `base`);
         and whether some import could not be read."""
         names = {section_name(spec, n) for n in items if "body" in n and n.get("values")}
         blind = False
         for _, target, file in self._imports(spec, items):
-            path = (base / file).resolve() if base is not None else None
-            if path is None or not path.is_file() or len(seen) >= self.max_files:
+            if base is None or len(seen) >= self.max_files:
                 blind = True
                 continue
-            if path in seen:
-                continue
-            seen.add(path)
             try:
-                other = spec.parse(path.read_bytes()).data.get(self.tree, [])
-            except (ModelgramError, OSError):
+                path = companions.locate(base, file, access)
+                if path in seen:
+                    continue
+                seen.add(path)
+                other = spec.parse(companions.read(base, file, access)).data.get(self.tree, [])
+            except ModelgramError:
                 blind = True
                 continue
-            theirs, unread = self._names(spec, other, path.parent, seen)
+            theirs, unread = self._names(spec, other, path.parent, access, seen)
             blind |= unread
             names |= theirs if target == self.wildcard else theirs & {target}
         return names, blind
@@ -136,24 +138,26 @@ class Inherits:
         items = context.doc.data.get(self.tree, [])
         source = context.doc.meta.get("source")
         base = Path(source).parent if source else None
+        access = companions.access_of(context.doc)
         found = []
         if base is not None:            # each import's own file, named where it is imported
             for i, target, file in self._imports(spec, items):
                 path = f"/{self.tree}/{i}"
-                values = items[i]["values"]
-                reason = None
-                if not (base / file).is_file():
-                    reason = f"no such file beside {Path(source).name}"
-                else:
-                    try:
-                        spec.parse((base / file).read_bytes())
-                    except (ModelgramError, OSError) as e:
-                        reason = f"cannot be read ({getattr(e, 'message', e)})"
-                if reason:
+                last = len(items[i]["values"]) - 1
+                where = dict(path=f"{path}/values/{last}",
+                             offset=located(locate, path, "values", last))
+                try:
+                    spec.parse(companions.read(base, file, access))
+                except Refused as refused:
+                    reason = f"no such file beside {Path(source).name}" \
+                        if refused.message == companions.ABSENT else refused.message
+                    found.append(refusal(refused, self.import_key, **where)
+                                 or codes[self.import_code](file=file, reason=reason, **where))
+                except ModelgramError as e:
                     found.append(codes[self.import_code](
-                        file=file, reason=reason, path=f"{path}/values/{len(values) - 1}",
-                        offset=located(locate, path, "values", len(values) - 1)))
-        names, blind = self._names(spec, items, base, {Path(source).resolve()} if source else set())
+                        file=file, reason=f"cannot be read ({e.message})", **where))
+        seen = {Path(os.path.realpath(source))} if source else set()
+        names, blind = self._names(spec, items, base, access, seen)
         if base is None and any(True for _ in self._imports(spec, items)):
             why = "this file imports others, which are only read when it is read from disk"
         else:

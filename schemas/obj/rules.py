@@ -10,9 +10,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from modelgram.runtime import companions
 from modelgram.runtime.catalogue import Code, Severity
 from modelgram.runtime.lines import row_counts
-from modelgram.runtime.rules import capped, code_table, statements_of, unreadable
+from modelgram.runtime.rules import capped, code_table, refusal, statements_of
 from modelgram.schemas.obj.forms import FORM_SLOTS, present_slots
 from modelgram.schemas.obj.libraries import library_materials, referenced_files
 
@@ -159,15 +160,18 @@ class FileReferences:
                      self.doc or "Referenced files must exist beside the file.")]
 
     def findings(self, context):
-        code = self.codes()[0]
+        codes = code_table(self)
         found = []
-        for i, keyword, name, path in referenced_files(context.doc, context.spec.grammar,
-                                                       self.keywords):
-            problem = unreadable(path)
-            if problem:
-                found.append(code(keyword=keyword, file=name, problem=problem,
-                                  path=f"/statements/{i}/args",
-                                  offset=context.locate("", "statements", i)))
+        for i, keyword, name, spelled in referenced_files(context.doc, context.spec.grammar,
+                                                          self.keywords):
+            try:
+                companions.check(context.doc, spelled)
+            except companions.Refused as refused:
+                where = dict(path=f"/statements/{i}/args",
+                             offset=context.locate("", "statements", i))
+                found.append(refusal(refused, keyword, **where)
+                             or codes[self.code](keyword=keyword, file=name,
+                                                 problem=refused.message, **where))
         return capped(found, context.budget)
 
 

@@ -28,14 +28,12 @@ NEEDS: dict[str, tuple[str, ...]] = {}       # OBJ holds polygons, lines and poi
 
 def _materials(doc: Document) -> dict[str, Material]:
     """The materials of the libraries the document's mtllib statements name, beside its file."""
-    from modelgram.runtime import api, registry
-    from modelgram.schemas.obj.libraries import referenced_files
+    from modelgram.runtime import registry
+    from modelgram.schemas.obj.libraries import libraries
     mtl = registry.get("mtl")
     out: dict[str, Material] = {}
-    for _, _, _, path in referenced_files(doc, doc.spec.grammar, ("mtllib",)):
-        try:
-            library = api.read(path, format="mtl")
-        except ModelgramError:
+    for _, _, library in libraries(doc, doc.spec.grammar, "mtllib"):
+        if isinstance(library, ModelgramError):
             continue                                      # validation reports it
         for material in library_materials_of(library, mtl.grammar):
             out.setdefault(material.name, material)

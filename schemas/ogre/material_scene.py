@@ -93,11 +93,14 @@ def library_near(source: str | None) -> dict[str, Material]:
     validating the script reports them); the first definition of a name wins."""
     if not source:
         return {}
-    from modelgram.runtime import api
+    from modelgram.runtime import companions, registry
+    spec = registry.get("ogre_material")
+    searched = companions.Access()      # Ogre's own places, not names from a file: no tree
     out: dict[str, Material] = {}
     for script in script_paths(source):
         try:
-            found = materials_of(api.read(script, "ogre_material"))
+            found = materials_of(spec.parse(companions.read(script.parent, script.name,
+                                                            searched)))
         except ModelgramError:
             continue
         out.update({k: v for k, v in found.items() if k not in out})

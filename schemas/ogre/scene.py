@@ -225,15 +225,19 @@ def _linked_skeleton(doc: Document):
     source = doc.meta.get("source")
     if link is None or not source or not isinstance(link.get("@name"), str):
         return None
-    from modelgram.runtime import api
+    from modelgram.runtime import companions
     for candidate in (link["@name"] + ".xml", link["@name"]):
-        path = Path(source).parent / candidate
-        if path.is_file() and path.name.endswith(".skeleton.xml"):
-            try:
-                return _skeleton_to_scene(api.read(path, "ogre_skeleton").data,
-                                          path.name[:-len(".skeleton.xml")])
-            except ModelgramError:
+        if not candidate.endswith(".skeleton.xml"):
+            continue
+        try:
+            skeleton = companions.read_document(doc, candidate, "ogre_skeleton")
+        except companions.Refused as refused:
+            if refused.code:
                 return None
+            continue
+        except ModelgramError:
+            return None
+        return _skeleton_to_scene(skeleton.data, Path(candidate).name[:-len(".skeleton.xml")])
     return None
 
 
