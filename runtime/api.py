@@ -7,7 +7,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from modelgram.runtime import registry
+from modelgram.runtime import companions, registry
 from modelgram.runtime.registry import HEAD
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
@@ -19,10 +19,15 @@ def read_bytes(path) -> bytes:
         return Path(path).read_bytes()
     except OSError as e:
         raise ModelgramError(f"cannot read file: {e.strerror or e}", file=str(path)) from None
+    except ValueError as e:                     # a name the system cannot hold (a NUL byte)
+        raise ModelgramError(f"cannot read file: {e}", file=str(path)) from None
 
 
-def read(path, format: str | None = None) -> Document:
-    """Parse a file into its format-level document (lossless)."""
+def read(path, format: str | None = None, *, allow_outside: bool = False,
+         max_companion_bytes: int = companions.DEFAULT_MAX_BYTES) -> Document:
+    """Parse a file into its format-level document (lossless). The files it names (see
+    runtime/companions.py) are read only inside its folder tree unless `allow_outside`, and
+    only up to `max_companion_bytes` each."""
     data = read_bytes(path)
     spec = registry.get(format) if format else registry.detect(data[:HEAD], str(path))
     try:
@@ -31,6 +36,7 @@ def read(path, format: str | None = None) -> Document:
         e.file = e.file or str(path)
         raise
     doc.meta["source"] = str(path)
+    doc.meta[companions.META] = companions.granted(path, allow_outside, max_companion_bytes)
     return doc
 
 
@@ -52,9 +58,10 @@ def write(doc: Document, path, format: str | None = None) -> None:
     write_atomic(path, spec.build(doc))
 
 
-def load(path, format: str | None = None):
-    """Read a file and map it into the scene model."""
-    doc = read(path, format)
+def load(path, format: str | None = None, *, allow_outside: bool = False,
+         max_companion_bytes: int = companions.DEFAULT_MAX_BYTES):
+    """Read a file and map it into the scene model (companion files as `read` reads them)."""
+    doc = read(path, format, allow_outside=allow_outside, max_companion_bytes=max_companion_bytes)
     try:
         scene = doc.spec.scene_module().to_scene(doc)
     except ModelgramError as e:

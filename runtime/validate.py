@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Iterable, Mapping
 
 from modelgram.runtime.catalogue import Finding, Severity, code
+from modelgram.runtime.companions import DEFAULT_MAX_BYTES, META, granted
 from modelgram.runtime.errors import FormatNotFound, LimitError, ModelgramError
 
 
@@ -69,6 +70,8 @@ class Settings:
     only: frozenset[str] = frozenset()
     severity: Mapping[str, Severity] = field(default_factory=dict)
     max_findings: int = 1000
+    allow_outside: bool = False                     # companion files outside the model's tree
+    max_companion_bytes: int = DEFAULT_MAX_BYTES
 
     def keeps(self, f: Finding) -> bool:
         if self.only and f.code not in self.only:
@@ -79,14 +82,17 @@ class Settings:
 def validate(source, *, format: str | None = None, profile: str | None = None,
              ignore: Iterable[str] = (), only: Iterable[str] = (),
              severity: Mapping[str, str | Severity] | None = None,
-             max_findings: int = 1000) -> Report:
-    """Validate a file path, bytes, or a Document. Never raises for bad content."""
+             max_findings: int = 1000, allow_outside: bool = False,
+             max_companion_bytes: int = DEFAULT_MAX_BYTES) -> Report:
+    """Validate a file path, bytes, or a Document. Never raises for bad content. Companion
+    files are read as api.read reads them (`allow_outside`, `max_companion_bytes`)."""
     from modelgram.runtime import registry
     from modelgram.runtime.document import Document
     from modelgram.runtime.registry import HEAD
 
     sev = {k: v if isinstance(v, Severity) else Severity.parse(v) for k, v in (severity or {}).items()}
-    settings = Settings(profile, frozenset(ignore), frozenset(only), sev, max(1, max_findings))
+    settings = Settings(profile, frozenset(ignore), frozenset(only), sev, max(1, max_findings),
+                        allow_outside, max_companion_bytes)
     origin = None           # the file a document came from: rules may look beside it
     if isinstance(source, Document):
         origin = source.meta.get("source")
@@ -104,9 +110,10 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
         name = str(source)
         try:
             data = Path(source).read_bytes()
-        except OSError as e:
+        except (OSError, ValueError) as e:
             return _finish(Report(name, None, profile),
-                           [code("IO_UNREADABLE")(reason=e.strerror or str(e))], settings)
+                           [code("IO_UNREADABLE")(reason=getattr(e, "strerror", None) or str(e))],
+                           settings)
     try:
         spec = registry.get(format) if format else registry.detect(data[:HEAD], name)
     except FormatNotFound:
@@ -117,10 +124,10 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
         return _finish(Report(name, spec.id, profile or spec.default_profile),
                        [code("STRUCT_UNREADABLE")(reason=e.message, path=e.path, offset=e.offset,
                                                   line=e.line, column=e.column)], settings)
-    if name is not None:
-        doc.meta["source"] = name       # rules that check files beside it resolve from here
-    elif origin:
-        doc.meta["source"] = origin
+    if name is not None or origin:      # rules that check files beside it resolve from here
+        doc.meta["source"] = name if name is not None else origin
+        doc.meta[META] = granted(doc.meta["source"], settings.allow_outside,
+                                 settings.max_companion_bytes)
     raw = list(doc.meta.get("findings", []))
     profile = profile or spec.default_profile
     if profile not in spec.profiles:
