@@ -46,8 +46,11 @@ fuzz: setup
 # The hostile-input campaign: every corpus file of a registered format mutated 10,000 times,
 # each input through validate --json and load in a worker with a 20 s timeout and 1 GiB of
 # address space; failures are minimised into fuzz/regressions/.
+# The independent hostile-input campaign: 10,000 inputs per format over every corpus file and
+# the spec-built md4/MDR files (no public ones exist).
 fuzz-hostile: setup
-	$(PY) -m modelgram.fuzz.hostile $$(find ../shared/corpus -type f | sort) --inputs 10000
+	$(PY) tests/md4_samples.py build/hostile-samples
+	$(PY) -m modelgram.fuzz.hostile $$(find ../shared/corpus build/hostile-samples -type f | sort) --inputs 10000
 
 bench: setup system-deps
 	$(PY) bench/md2.py

@@ -8,7 +8,7 @@ ModelgramError with a location. Anything else is a failure: another exception, a
 (a signal), a timeout or the memory cap. Each failure is minimised and saved under
 `fuzz/regressions/` (`tests/test_hostile.py` runs every saved input).
 
-    python -m modelgram.fuzz.hostile FILE... [--inputs 10000] [--seed 0] [--save fuzz/regressions]
+    python -m modelgram.fuzz.hostile FILE... [--inputs 10000] [--jobs N] [--seed 0] [--save fuzz/regressions]
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ import select
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -273,52 +274,96 @@ class Tally:
     failures: Counter = field(default_factory=Counter)
 
 
-def run(files, inputs: int = 10_000, seed: int = 0, save: Path | None = None,
-        progress=None, timeout: float = TIMEOUT) -> tuple[dict[str, Tally], list[Failure]]:
-    """Mutate each file `inputs` times; (tally by format, failures)."""
+def shares(files, inputs: int) -> list[tuple[Path, str, int]]:
+    """(file, format, its share of `inputs`): each format's inputs spread over its files."""
     from modelgram.runtime import registry
     from modelgram.runtime.errors import ModelgramError
-    tallies: dict[str, Tally] = {}
+    by_format: dict[str, list[Path]] = {}
+    for source in map(Path, files):
+        try:
+            fmt = registry.detect(source.read_bytes()[:4096], source.name).id
+        except (ModelgramError, OSError):
+            continue
+        by_format.setdefault(fmt, []).append(source)
+    out = []
+    for fmt, sources in sorted(by_format.items()):
+        each, extra = divmod(inputs, len(sources))
+        out += [(s, fmt, each + (k < extra)) for k, s in enumerate(sources) if each + (k < extra)]
+    return out
+
+
+CHUNK = 250          # inputs a task: small enough to spread a format over the workers
+
+
+def run(files, inputs: int = 10_000, seed: int = 0, save: Path | None = None,
+        progress=None, timeout: float = TIMEOUT, jobs: int = 1
+        ) -> tuple[dict[str, Tally], list[Failure]]:
+    """`inputs` mutations per format, spread over its files, on `jobs` workers;
+    (tally by format, failures). Seeded per file and chunk: the same inputs for any `jobs`."""
+    tasks = [(source, fmt, start, min(CHUNK, share - start))
+             for source, fmt, share in shares(files, inputs) for start in range(0, share, CHUNK)]
+    planned = Counter()
+    for _, fmt, _, n in tasks:
+        planned[fmt] += n
+    tallies = {fmt: Tally() for fmt in planned}
     failures: list[Failure] = []
-    worker = Worker()
-    try:
-        with tempfile.TemporaryDirectory(prefix="modelgram-hostile-") as tmp:
-            for source in map(Path, files):
-                data = source.read_bytes()
-                try:
-                    fmt = registry.detect(data[:4096], source.name).id
-                except ModelgramError:
-                    continue
-                tally = tallies.setdefault(fmt, Tally())
-                rng = random.Random(f"{seed}:{source.name}")
-                # the input keeps its name: companions beside the source still resolve
-                target = Path(tmp) / source.name
-                for link in source.parent.iterdir():
-                    if link != source and not (Path(tmp) / link.name).exists():
-                        (Path(tmp) / link.name).symlink_to(link.resolve())
-                for i in range(inputs):
-                    how, mutated = mutate(rng, data)
-                    target.write_bytes(mutated)
-                    answer = worker.check(target, fmt, timeout)
-                    tally.inputs += 1
-                    if answer["outcome"] == GOOD:
-                        tally.good += 1
-                    else:
-                        tally.failures[answer["outcome"]] += 1
-                        failure = Failure(str(source), how, answer["outcome"],
-                                          answer.get("detail", "") + (
-                                              f" at {answer['where']}" if "where" in answer else ""))
-                        if save is not None:
-                            small = minimise(worker, target, mutated, fmt, answer["outcome"], timeout)
-                            failure.saved = str(_save(save, source, small, failure))
-                        failures.append(failure)
-                    if progress and (i + 1) % 250 == 0:
-                        progress(f"{source.name}: {i + 1}/{inputs}, {len(failures)} failures")
-                target.unlink(missing_ok=True)
-                for link in Path(tmp).iterdir():
-                    link.unlink()
-    finally:
-        worker.close()
+    lock = threading.Lock()
+    pending = iter(tasks)
+
+    def work():
+        worker = Worker()
+        try:
+            with tempfile.TemporaryDirectory(prefix="modelgram-hostile-") as tmp:
+                while True:
+                    with lock:
+                        task = next(pending, None)
+                    if task is None:
+                        return
+                    _run_task(worker, Path(tmp), *task)
+        finally:
+            worker.close()
+
+    def _run_task(worker, tmp: Path, source: Path, fmt: str, start: int, count: int):
+        data = source.read_bytes()
+        rng = random.Random(f"{seed}:{source.name}:{start}")
+        for old in tmp.iterdir():
+            old.unlink()
+        # the input keeps its name: companions beside the source still resolve
+        target = tmp / source.name
+        for link in source.parent.iterdir():
+            if link != source and not (tmp / link.name).exists():
+                (tmp / link.name).symlink_to(link.resolve())
+        for _ in range(count):
+            how, mutated = mutate(rng, data)
+            target.write_bytes(mutated)
+            answer = worker.check(target, fmt, timeout)
+            failure = None
+            if answer["outcome"] != GOOD:
+                failure = Failure(str(source), how, answer["outcome"], answer.get("detail", "") + (
+                    f" at {answer['where']}" if "where" in answer else ""))
+                if save is not None:
+                    small = minimise(worker, target, mutated, fmt, answer["outcome"], timeout)
+                    with lock:
+                        failure.saved = str(_save(save, source, small, failure))
+            with lock:
+                tally = tallies[fmt]
+                tally.inputs += 1
+                if failure is None:
+                    tally.good += 1
+                else:
+                    tally.failures[failure.outcome] += 1
+                    failures.append(failure)
+        if progress:
+            with lock:
+                done = sum(t.inputs for t in tallies.values())
+                progress(f"{fmt} {tallies[fmt].inputs}/{planned[fmt]}; all {done}/{planned.total()}, "
+                         f"{len(failures)} failures")
+
+    threads = [threading.Thread(target=work, daemon=True) for _ in range(max(1, jobs))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
     return tallies, failures
 
 
@@ -365,7 +410,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m modelgram.fuzz.hostile",
                                  description=__doc__.split("\n\n")[0])
     ap.add_argument("files", nargs="*", metavar="FILE")
-    ap.add_argument("--inputs", type=int, default=10_000, help="mutations a file (%(default)s)")
+    ap.add_argument("--inputs", type=int, default=10_000,
+                    help="mutations per format, spread over its files (%(default)s)")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="workers (one a core)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--save", type=Path, default=Path("fuzz/regressions"), metavar="DIR",
                     help="where minimised failures go (default: %(default)s)")
@@ -379,7 +426,7 @@ def main(argv=None) -> int:
     started = time.monotonic()
     tallies, failures = run(args.files, args.inputs, args.seed, args.save,
                             progress=lambda s: print(f"  {s}", file=sys.stderr, flush=True),
-                            timeout=args.timeout)
+                            timeout=args.timeout, jobs=args.jobs)
     print(table(tallies))
     for f in failures[:50]:
         print(f"FAIL {f.outcome}: {Path(f.source).name}: {f.how}: {f.detail}"

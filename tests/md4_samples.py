@@ -279,3 +279,13 @@ def md4_documents(draw, fmt=None, rigid=False):
     return Document(fmt, data)
 
 
+
+
+if __name__ == "__main__":          # the golden files, for campaigns outside the suite
+    import sys
+    from pathlib import Path
+    folder = Path(sys.argv[1])
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, make in {"golden.md4": golden_md4, "golden.mdr": golden_mdr,
+                       "golden-compressed.mdr": golden_mdr_compressed}.items():
+        (folder / name).write_bytes(make())

@@ -73,6 +73,15 @@ def test_a_seeded_sample_of_the_corpus_gets_findings_or_located_errors(tmp_path)
                                    for f in failures)
 
 
+def test_a_formats_inputs_are_spread_over_its_files_and_the_same_for_any_number_of_workers():
+    files = sorted((CORPUS / "md2").rglob("*.md2"))[:2] + [CORPUS / "md5" / "katsbits_bob" / "Bob.md5anim"]
+    assert [(p.name, f, n) for p, f, n in hostile.shares(files, 5)] == [
+        (files[0].name, "md2", 3), (files[1].name, "md2", 2), ("Bob.md5anim", "md5anim", 5)]
+    runs = [hostile.run(files[:1], inputs=4, seed=3, jobs=j) for j in (1, 2)]
+    assert [{f: (t.inputs, t.good) for f, t in tallies.items()} for tallies, _ in runs] == [
+        {"md2": (4, 4)}] * 2
+
+
 def test_a_write_keeps_the_mode_and_a_failed_one_leaves_the_file_and_no_temporary(tmp_path):
     import os
     from modelgram.runtime import api
