@@ -118,7 +118,7 @@ def test_a_40000_item_continued_line_reads(keyword):
 
 # -- 3. polygons of any corner count ---------------------------------------------------------
 
-def test_a_40000_corner_concave_face_loads_fanned_with_a_note():
+def test_a_40000_corner_concave_face_loads_fanned_with_a_note_and_a_finding():
     n = 40_000
     angle = [2 * math.pi * i / n for i in range(n)]
     radius = [1.0 if i % 2 else 0.5 for i in range(n)]             # a star: not convex
@@ -128,6 +128,10 @@ def test_a_40000_corner_concave_face_loads_fanned_with_a_note():
     scene = timed(load, data, "obj")
     (mesh,) = scene.meshes
     assert mesh.faces.shape == (n - 2, 3) and mesh.metadata["fanned_polygons"] == 1
+    report = timed(modelgram.validate, data, format="obj")
+    (fanned,) = [f for f in report.findings if f.code == "OBJ_FACE_FANNED"]
+    assert fanned.path == "/statements/1/sizes/0" and f"has {n} corners" in fanned.message
+    assert fanned.line == n + 1
 
 
 # -- 4. one long token, an unclosed quote, bytes strtod does not take as blanks ---------------

@@ -14,6 +14,7 @@ from modelgram.runtime import companions
 from modelgram.runtime.catalogue import Code, Severity
 from modelgram.runtime.lines import row_counts
 from modelgram.runtime.rules import capped, code_table, refusal, statements_of
+from modelgram.runtime.scene.topology import EAR_CLIP_CORNERS
 from modelgram.schemas.obj.forms import FORM_SLOTS, present_slots
 from modelgram.schemas.obj.libraries import library_materials, referenced_files
 
@@ -76,6 +77,34 @@ class StreamIndex:
                         f"{stream} {int(vals[c])} relative to the {here} {stream} records defined "
                         "so far" if vals[c] < 0 else f"the file has {n} {stream} records")
         return out, total
+
+
+@dataclass(frozen=True)
+class FannedFaces:
+    """A face of more than EAR_CLIP_CORNERS corners is fanned by `load`, not ear-clipped
+    (ear clipping is cubic at worst): right for a convex face, overlapping for a concave one."""
+
+    keyword: str
+    code: str
+
+    def codes(self):
+        return [Code(self.code, W, "{keyword} has {value} corners, over {most}: load fans it "
+                     "from its first corner (wrong if it is concave)", "LIMITS",
+                     f"load ear-clips faces of up to {EAR_CLIP_CORNERS} corners and fans larger "
+                     "ones, to bound the work a file can ask for.")]
+
+    def findings(self, context):
+        code = self.codes()[0]
+        found, total = [], 0
+        for i, item in statements_of(context.doc, self.keyword):
+            sizes = np.asarray(item["sizes"])
+            large = np.flatnonzero(sizes > EAR_CLIP_CORNERS)
+            total += len(large)
+            for row in large[:max(0, context.budget - len(found))].tolist():
+                found.append(code(keyword=self.keyword, value=int(sizes[row]), most=EAR_CLIP_CORNERS,
+                                  path=f"/statements/{i}/sizes/{row}",
+                                  offset=context.locate(f"/statements/{i}", "sizes", row)))
+        return found, total
 
 
 @dataclass(frozen=True)
