@@ -293,6 +293,7 @@ def shares(files, inputs: int) -> list[tuple[Path, str, int]]:
 
 
 CHUNK = 250          # inputs a task: small enough to spread a format over the workers
+SAVED_A_KIND = 3     # failures minimised and saved per (outcome, where): the rest are counted
 
 
 def run(files, inputs: int = 10_000, seed: int = 0, save: Path | None = None,
@@ -307,6 +308,7 @@ def run(files, inputs: int = 10_000, seed: int = 0, save: Path | None = None,
         planned[fmt] += n
     tallies = {fmt: Tally() for fmt in planned}
     failures: list[Failure] = []
+    seen: Counter = Counter()
     lock = threading.Lock()
     pending = iter(tasks)
 
@@ -341,7 +343,11 @@ def run(files, inputs: int = 10_000, seed: int = 0, save: Path | None = None,
             if answer["outcome"] != GOOD:
                 failure = Failure(str(source), how, answer["outcome"], answer.get("detail", "") + (
                     f" at {answer['where']}" if "where" in answer else ""))
-                if save is not None:
+                kind = (answer["outcome"], answer.get("where", answer.get("detail", "")[:60]))
+                with lock:
+                    seen[kind] += 1
+                    fresh = seen[kind] <= SAVED_A_KIND
+                if save is not None and fresh:
                     small = minimise(worker, target, mutated, fmt, answer["outcome"], timeout)
                     with lock:
                         failure.saved = str(_save(save, source, small, failure))
