@@ -272,6 +272,8 @@ class Tally:
     inputs: int = 0
     good: int = 0
     failures: Counter = field(default_factory=Counter)
+    seconds: float = 0.0         # all inputs' validate and load
+    slowest: float = 0.0         # one input's
 
 
 def shares(files, inputs: int) -> list[tuple[Path, str, int]]:
@@ -338,7 +340,9 @@ def run(files, inputs: int = 10_000, seed: int = 0, save: Path | None = None,
         for _ in range(count):
             how, mutated = mutate(rng, data)
             target.write_bytes(mutated)
+            started = time.monotonic()
             answer = worker.check(target, fmt, timeout)
+            took = time.monotonic() - started
             failure = None
             if answer["outcome"] != GOOD:
                 failure = Failure(str(source), how, answer["outcome"], answer.get("detail", "") + (
@@ -354,6 +358,8 @@ def run(files, inputs: int = 10_000, seed: int = 0, save: Path | None = None,
             with lock:
                 tally = tallies[fmt]
                 tally.inputs += 1
+                tally.seconds += took
+                tally.slowest = max(tally.slowest, took)
                 if failure is None:
                     tally.good += 1
                 else:
@@ -405,9 +411,9 @@ def _save(folder: Path, source: Path, data: bytes, failure: Failure) -> Path:
 
 def table(tallies: dict[str, Tally]) -> str:
     kinds = sorted({k for t in tallies.values() for k in t.failures})
-    head = ["format", "inputs", "good", *kinds] if kinds else ["format", "inputs", "good", "failures"]
-    rows = [[fmt, str(t.inputs), str(t.good), *([str(t.failures[k]) for k in kinds] or ["0"])]
-            for fmt, t in sorted(tallies.items())]
+    head = ["format", "inputs", "good", *(kinds or ["failures"]), "mean ms", "slowest s"]
+    rows = [[fmt, str(t.inputs), str(t.good), *([str(t.failures[k]) for k in kinds] or ["0"]),
+             f"{1000 * t.seconds / max(1, t.inputs):.0f}", f"{t.slowest:.2f}"] for fmt, t in sorted(tallies.items())]
     widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
     return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths)) for r in [head, *rows])
 

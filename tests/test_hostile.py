@@ -101,3 +101,12 @@ def test_a_write_keeps_the_mode_and_a_failed_one_leaves_the_file_and_no_temporar
     with pytest.raises(ModelgramError):
         api.save(scene, new)
     assert new.read_bytes() == b"abcd" and sorted(p.name for p in tmp_path.iterdir()) == ["new.md2"]
+
+
+def test_the_summary_table_has_a_row_a_format_and_a_column_a_failure_kind():
+    tallies = {"obj": hostile.Tally(10, 9, hostile.Counter(timeout=1), 2.0, 1.5),
+               "md2": hostile.Tally(4, 4)}
+    lines = hostile.table(tallies).splitlines()
+    assert lines[0].split() == ["format", "inputs", "good", "timeout", "mean", "ms", "slowest", "s"]
+    assert lines[1].split() == ["md2", "4", "4", "0", "0", "0.00"]
+    assert lines[2].split() == ["obj", "10", "9", "1", "200", "1.50"]
