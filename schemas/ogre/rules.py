@@ -190,6 +190,9 @@ def declarations_of(vertices: np.ndarray) -> dict:
         if width != 2:
             out[f"@texture_coord_dimensions_{k}"] = str(width)
     return out
+
+
+MAX_TEXTURE_COORD_SETS = 8      # OGRE_MAX_TEXTURE_COORD_SETS; the XSD's texture_coords enumeration
 _TEXCOORD_WIDTH = {"1": 1, "2": 2, "3": 3, "4": 4, "float1": 1, "float2": 2, "float3": 3,
                    "float4": 4, "short1": 1, "short2": 2, "short3": 3, "short4": 4}
 
@@ -262,7 +265,8 @@ class VertexBufferFlags:
                                declare=f'{attr}="true" is not set')
                 sets = number(buffer, "texture_coords", 0) or 0
                 fields = [f for f in v.dtype.names if f.startswith("texcoord_")]
-                for t in range(max(sets, len(fields))):
+                # sets past Ogre's 8 are the schema's finding, not 2^31 loops here
+                for t in range(max(min(sets, MAX_TEXTURE_COORD_SETS), len(fields))):
                     name = f"texcoord_{t}"
                     there = has(name)
                     if t >= sets:

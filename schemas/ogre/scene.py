@@ -23,7 +23,9 @@ import numpy as np
 
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, ModelgramError
-from modelgram.schemas.ogre.rules import first, flag, items, number, records, submeshes
+from modelgram.schemas.ogre.rules import (
+    MAX_TEXTURE_COORD_SETS, first, flag, items, number, records, submeshes,
+)
 from modelgram.runtime.scene import (
     Animation, Bone, Material, Mesh, MorphChannel, MorphTarget, NodeChannel, Node, Scene,
     Skeleton, Skin,
@@ -455,12 +457,12 @@ def _mesh_from_scene(scene: Scene, name: str | None) -> Document:
         for key, colour in zip(sets, mesh.colors[:2]):
             cols[key] = _short(colour)
             flags["@colours_" + key[len("colour_"):]] = "true"   # colours_diffuse, as the DTD
-        for k, uv in enumerate(mesh.texcoords[:8]):
+        for k, uv in enumerate(mesh.texcoords[:MAX_TEXTURE_COORD_SETS]):
             t = _short(flip_v(uv))              # back to Ogre's top-left origin
             cols[f"texcoord_{k}"] = t
             flags[f"@texture_coord_dimensions_{k}"] = f"float{t.shape[1]}"
         if mesh.texcoords:
-            flags["@texture_coords"] = str(min(len(mesh.texcoords), 8))
+            flags["@texture_coords"] = str(min(len(mesh.texcoords), MAX_TEXTURE_COORD_SETS))
         faces, op = _scene_faces(mesh)
         material = scene.materials[mesh.material].name if mesh.material is not None and \
             mesh.material < len(scene.materials) else "BaseWhite"
