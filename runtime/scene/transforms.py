@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from modelgram.runtime.errors import BuildError
+
 
 # -- quaternions ----------------------------------------------------------------------------------
 
@@ -123,6 +125,16 @@ def matrices_from_quaternions(quaternions: np.ndarray) -> np.ndarray:
         np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], -2)
 
 
+def singular(matrices) -> np.ndarray:
+    """Which of the (..., n, n) matrices inv and solve cannot invert: not finite, or with a
+    zero pivot (det 0, underflow included: such an inverse is garbage)."""
+    m = np.asarray(matrices, np.float64)
+    finite = np.isfinite(m).all(axis=(-2, -1))
+    with np.errstate(all="ignore"):
+        det = np.linalg.det(np.where(finite[..., None, None], m, np.eye(m.shape[-1])))
+    return ~finite | (det == 0) | ~np.isfinite(det)
+
+
 def rotations_and_scales(linear: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(..., 3, 3) linear parts L -> (rotations R, scales s) with L = R @ diag(s): R a proper
     rotation, s per axis (one negative for a mirror; 0 for a collapsed axis). Exact up to
@@ -130,12 +142,14 @@ def rotations_and_scales(linear: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     axes included); otherwise R is the nearest rotation (polar decomposition) and the shear is
     dropped."""
     m = np.asarray(linear, np.float64)[..., :3, :3]
-    u, _, vt = np.linalg.svd(m)
+    # LAPACK's SVD fails on NaN and never returns on inf: a non-finite L gives NaN R and s
+    finite = np.isfinite(m).all(axis=(-2, -1))[..., None, None]
+    u, _, vt = np.linalg.svd(np.where(finite, m, np.eye(3)))
     # A proper rotation: flip the direction of the smallest singular value if needed.
     sign = np.where(np.linalg.det(u @ vt) < 0, -1.0, 1.0)
     u = u.copy()
     u[..., :, 2] *= sign[..., None]
-    r = u @ vt
+    r = np.where(finite, u @ vt, np.nan)
     return r, np.einsum("...ji,...ji->...i", r, m)
 
 
@@ -223,15 +237,22 @@ def global_rigid_transforms(parents, rotations: np.ndarray, translations: np.nda
     return homogeneous(mr, mt)
 
 
-def local_transforms(parents, model: np.ndarray, inverse: bool = False) -> np.ndarray:
+def local_transforms(parents, model: np.ndarray, inverse: bool = False,
+                     bones: str = "/skeletons/0/bones") -> np.ndarray:
     """(..., J, 4, 4) parent-relative transforms of model-space ones: solve(parent, joint), or
-    inv(parent) @ joint when `inverse` (the two differ in the last bits)."""
+    inv(parent) @ joint when `inverse` (the two differ in the last bits). A singular parent is
+    a BuildError at its pointer under `bones` (the skeleton's bone list)."""
     model = np.asarray(model, np.float64)
     out = model.copy()
     for j, p in enumerate(parents):
-        if p >= 0:
+        if p < 0:
+            continue
+        try:
             out[..., j, :, :] = np.linalg.inv(model[..., p, :, :]) @ model[..., j, :, :] \
                 if inverse else np.linalg.solve(model[..., p, :, :], model[..., j, :, :])
+        except np.linalg.LinAlgError:
+            raise BuildError(f"bone {p}'s bind matrix is singular: bone {j}, its child, has no "
+                             "transform relative to it", path=f"{bones}/{p}/bind_matrix") from None
     return out
 
 

@@ -40,7 +40,7 @@ from modelgram.runtime.scene.sampling import sample_linear, sample_rotations
 from modelgram.runtime.scene.topology import flip_v, vertex_normals
 from modelgram.runtime.scene.transforms import (
     compose_transforms, decompose_transforms, global_transforms, homogeneous, local_transforms,
-    normalised,
+    normalised, singular,
 )
 from modelgram.runtime.validate import as_written
 from modelgram.schemas.md4 import md4 as md4_schema
@@ -222,6 +222,11 @@ def from_scene(scene: Scene, format: str = "md4", compressed: bool = False,
     refuse_unmet(scene, NEEDS[format], format, [i for _, group in lods for i, _ in group])
     skeleton, sk = _skeleton(scene, [m for _, group in lods for _, m in group])
     bind = np.stack([np.asarray(b.bind_matrix, np.float64) for b in skeleton.bones])   # (B, 4, 4)
+    bones = f"/skeletons/{sk}/bones"
+    bad = np.flatnonzero(~np.isfinite(bind).all(axis=(1, 2)))
+    if len(bad):          # frame 0 holds them: the validator would refuse them there anyway
+        raise BuildError(f"bone {bad[0]}'s bind matrix is not finite",
+                         path=f"{bones}/{bad[0]}/bind_matrix")
     frames = _frames(scene, skeleton, sk, bind)                                        # (F, B, 4, 4)
     num_bones = len(skeleton.bones)
 
@@ -238,7 +243,7 @@ def from_scene(scene: Scene, format: str = "md4", compressed: bool = False,
     for lod, group in lods:
         surfaces = []
         for index, m in group:
-            surface, parts = _surface(scene, index, m, bind, num_bones)
+            surface, parts = _surface(scene, index, m, bind, num_bones, bones)
             # the engines overwrite it (SF_MD4, SF_MDR); we write the file's magic, or keep
             # what a file of the same format had
             ident = m.metadata.get("ident")
@@ -327,7 +332,7 @@ def _frames(scene: Scene, skeleton: Skeleton, sk: int, bind: np.ndarray) -> np.n
         return bind[None].copy()
     times = np.unique(np.concatenate([np.asarray(c.times, np.float64) for c in channels.values()]))
     parents = [b.parent for b in bones]
-    local_bind = local_transforms(parents, bind)
+    local_bind = local_transforms(parents, bind, bones=f"/skeletons/{sk}/bones")
     local = np.broadcast_to(local_bind, (len(times),) + local_bind.shape).copy()
     for b, c in channels.items():
         if not 0 <= b < len(bones):
@@ -342,10 +347,10 @@ def _frames(scene: Scene, skeleton: Skeleton, sk: int, bind: np.ndarray) -> np.n
         raise BuildError(str(e), path="/skeletons") from None
 
 
-def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int):
+def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int, bones: str):
     """The surface dict of one mesh, and what the frame bounds need: the written weights'
     joints, weights, offsets and vertices, the vertex count, and whether the offsets were the
-    stored ones."""
+    stored ones. `bones` is the skeleton's bone list, for the path of a bone that fails."""
     where = f"/meshes/{index}"
     n = m.num_vertices
     if len(m.faces) and (m.faces.min() < 0 or m.faces.max() >= n):
@@ -366,6 +371,9 @@ def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int
                              path=f"{where}/skin/joints")
     if m.skin is None or joints.shape[1] == 0:
         joints, weights = np.zeros((n, 1), np.int64), np.ones((n, 1))
+    if not np.all(np.isfinite(weights)):      # NaN would reach LAPACK's SVD (pinv) below
+        raise BuildError(f"mesh {index} ({m.name!r}) has skin weights that are not finite",
+                         path=f"{where}/skin/weights")
     used = weights != 0
     lonely = ~used.any(axis=1)              # no weight at all: all on its first slot's bone
     used[lonely, 0] = True
@@ -375,9 +383,13 @@ def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int
     offsets = _stored_offsets(m, joints, weights, m_bind, positions)
     kept = offsets is not None
     if offsets is None:
+        bad = np.unique(joints[used & singular(m_bind)])
+        if len(bad):          # a weight's offset is the vertex in its bone's space
+            raise BuildError(f"bone {bad[0]}'s bind matrix is singular: mesh {index}'s vertices "
+                             "have no offset in its space", path=f"{bones}/{bad[0]}/bind_matrix")
         homogeneous = np.concatenate([positions, np.ones((n, 1))], axis=1)
         offsets = np.einsum("nkij,nj->nki", np.linalg.inv(m_bind), homogeneous)[..., :3]
-    normals = _file_normals(m, joints, weights, m_bind, positions)
+    normals = _file_normals(m, joints, weights, m_bind, positions, where)
 
     verts = np.zeros(n, [("normal", "<f4", (3,)), ("tex_coords", "<f4", (2,)),
                          ("num_weights", "<i4")])
@@ -410,7 +422,7 @@ def _stored_offsets(m, joints, weights, m_bind, positions):
     return offsets if np.allclose(skinned, positions, rtol=0, atol=1e-5 * scale) else None
 
 
-def _file_normals(m, joints, weights, m_bind, positions) -> np.ndarray:
+def _file_normals(m, joints, weights, m_bind, positions, where: str) -> np.ndarray:
     """Normals as the file stores them: n with sum(weight * bone rotation) @ n along the scene
     normal (the inverse of to_scene's skinning), unit length; the stored ones when they still
     give the mesh's normals."""
@@ -423,6 +435,8 @@ def _file_normals(m, joints, weights, m_bind, positions) -> np.ndarray:
         again = normalised(np.einsum("nij,nj->ni", blend, stored))
         if np.allclose(again, normalised(wanted), rtol=0, atol=1e-5):
             return stored
+    if not np.all(np.isfinite(blend)):        # LAPACK's SVD never returns on inf
+        raise BuildError("the skin's weighted bone rotations overflow", path=f"{where}/skin/weights")
     return normalised(np.einsum("nij,nj->ni", np.linalg.pinv(blend), wanted))
 
 
