@@ -63,6 +63,7 @@ CAMERA_BASIS = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 GUESSED_TEXTURES = (("_d.tga", "diffuse"), ("_local.tga", "normal"), ("_s.tga", "specular"),
                     ("_h.tga", "height"))
 STORED = "md5"                       # Mesh/Scene metadata key: what the file held, for writing
+MAX_SAMPLED_POSES = 1 << 22          # md5anim frames x joints a scene samples to (~160 B each)
 
 
 # -- quaternions ---------------------------------------------------------------------------------
@@ -676,12 +677,21 @@ def _anim_document(scene: Scene, xyz_precision: float = 0.0, quat_precision: flo
             raise BuildError(f"a channel animates bone {c.index}, outside the skeleton",
                              path=f"/animations/{a_index}")
         by_joint[c.index] = c
-    ends = [float(np.max(c.times)) for c in channels if len(c.times)]
-    count = int(round(max(ends, default=0.0) * rate)) + 1
+    for k, c in enumerate(animation.channels):
+        if isinstance(c, NodeChannel) and c.target == "bone" \
+                and not np.all(np.isfinite(np.asarray(c.times, np.float64))):
+            raise BuildError("the animation's key times must be finite",
+                             path=f"/animations/{a_index}/channels/{k}/times")
+    end = max([float(np.max(c.times)) for c in channels if len(c.times)], default=0.0)
+    if abs(end * rate + 1) * len(names) > MAX_SAMPLED_POSES:    # one stray key time, not work
+        raise BuildError(f"the animation lasts {end:g} s: {rate} frames a second of {len(names)} "
+                         f"joints make more than {MAX_SAMPLED_POSES} poses",
+                         path=f"/animations/{a_index}")
+    count = int(round(end * rate)) + 1
     times = np.arange(count) / rate
 
     # the bind pose, parent-relative: what a joint without a channel keeps
-    local_bind = local_transforms(parents, bind)
+    local_bind = local_transforms(parents, bind, bones=f"/skeletons/{sk}/bones")
     base_q = quaternions_from_matrices(local_bind[:, :3, :3])
     translations = np.empty((count, len(names), 3))
     quats = np.empty((count, len(names), 4))
