@@ -150,7 +150,8 @@ def from_scene(scene: Scene, mesh: int = 0, skin_size: tuple[int, int] | None = 
 
 def _triangle_mesh(scene: Scene, index: int) -> Mesh:
     if not 0 <= index < len(scene.meshes):
-        raise ModelgramError(f"the scene has {len(scene.meshes)} meshes, no mesh {index}")
+        raise ModelgramError(f"the scene has {len(scene.meshes)} meshes, no mesh {index}",
+                             path="/meshes")
     refuse_unmet(scene, NEEDS["md2"], "md2", [index])
     m = scene.meshes[index]
     if not m.num_faces:

@@ -635,7 +635,8 @@ def _morph_animations(scene: Scene, g, pose_of) -> list[dict]:
 
 def _skeleton_from_scene(scene: Scene) -> Document:
     if not scene.skeletons:
-        raise ModelgramError("the scene has no skeleton to write as an Ogre skeleton")
+        raise ModelgramError("the scene has no skeleton to write as an Ogre skeleton",
+                             path="/skeletons")
     g = _grammar("ogre_skeleton")
     sk = scene.skeletons[0]
     n = len(sk.bones)
