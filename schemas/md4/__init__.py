@@ -2,4 +2,6 @@
 their scene mapping (`scene.py`)."""
 
 # Importing the package registers its formats.
-from . import md4, mdr  # noqa: F401
+from . import md4, mdr
+
+__all__ = ["md4", "mdr"]

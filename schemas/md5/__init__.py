@@ -2,4 +2,6 @@
 their scene mapping (`scene.py`)."""
 
 # Importing the package registers its formats.
-from . import md5mesh, md5anim, md5camera  # noqa: F401
+from . import md5mesh, md5anim, md5camera
+
+__all__ = ["md5mesh", "md5anim", "md5camera"]

@@ -2,4 +2,6 @@
 rules (`rules.py`) and the scene mapping (`scene.py`)."""
 
 # Importing the package registers its formats.
-from . import obj, mtl  # noqa: F401
+from . import obj, mtl
+
+__all__ = ["obj", "mtl"]

@@ -3,4 +3,6 @@
 scene mappings (`scene.py`, `material_scene.py`)."""
 
 # Importing the package registers its formats.
-from . import ogre_mesh, ogre_skeleton, ogre_material  # noqa: F401
+from . import ogre_mesh, ogre_skeleton, ogre_material
+
+__all__ = ["ogre_mesh", "ogre_skeleton", "ogre_material"]
