@@ -195,6 +195,19 @@ def _check(path: str, format: str | None) -> dict:
                 "where": _where()}
 
 
+def _measured(path: str, format: str | None) -> dict:
+    """_check with the time it took and tracemalloc's peak (numpy's buffers included)."""
+    import tracemalloc
+    tracemalloc.start()
+    started = time.perf_counter()
+    try:
+        answer = _check(path, format)
+    finally:
+        seconds, peak = time.perf_counter() - started, tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    return {**answer, "seconds": seconds, "peak": peak}
+
+
 def _where() -> str:
     import traceback
     frames = traceback.extract_tb(sys.exc_info()[2])
@@ -205,15 +218,17 @@ def _where() -> str:
 
 def _worker() -> int:
     """Read one JSON request a line ({"path", "format"}), answer one JSON line each."""
+    import importlib
     import resource
 
-    import modelgram.runtime.cli  # noqa: F401  (imported before the cap: what loads is counted)
+    importlib.import_module("modelgram.runtime.cli")    # before the cap: what loads is counted
     from modelgram.runtime import registry
     registry.formats()
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY, resource.getrlimit(resource.RLIMIT_AS)[1]))
     for line in sys.stdin:
         request = json.loads(line)
-        answer = _check(request["path"], request.get("format"))
+        answer = (_measured if request.get("measure") else _check)(request["path"],
+                                                                   request.get("format"))
         sys.stdout.write(json.dumps(answer) + "\n")
         sys.stdout.flush()
     return 0
@@ -231,10 +246,13 @@ class Worker:
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                      stderr=subprocess.DEVNULL, text=True, bufsize=1, env=env)
 
-    def check(self, path: Path, format: str | None, timeout: float = TIMEOUT) -> dict:
+    def check(self, path: Path, format: str | None, timeout: float = TIMEOUT,
+              measure: bool = False) -> dict:
+        """The worker's verdict; `measure` adds "seconds" and tracemalloc's "peak" bytes."""
         if self.proc is None or self.proc.poll() is not None:
             self._start()
-        self.proc.stdin.write(json.dumps({"path": str(path), "format": format}) + "\n")
+        request = {"path": str(path), "format": format, **({"measure": True} if measure else {})}
+        self.proc.stdin.write(json.dumps(request) + "\n")
         self.proc.stdin.flush()
         ready, _, _ = select.select([self.proc.stdout], [], [], timeout)
         if not ready:
