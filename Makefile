@@ -5,6 +5,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 OUT    ?= build/demo
+JOBS   ?= $(shell nproc 2>/dev/null || echo 1)
 
 .PHONY: setup system-deps demo test fuzz fuzz-hostile bench codegen clean
 
@@ -43,14 +44,14 @@ fuzz: setup
 	$(VENV)/bin/modelgram fuzz $$(find ../shared/corpus/md2 ../shared/corpus/md3 -name '*.md[23]' | sort) \
 	  --mutations 10000
 
-# The hostile-input campaign: every corpus file of a registered format mutated 10,000 times,
-# each input through validate --json and load in a worker with a 20 s timeout and 1 GiB of
-# address space; failures are minimised into fuzz/regressions/.
-# The independent hostile-input campaign: 10,000 inputs per format over every corpus file and
-# the spec-built md4/MDR files (no public ones exist).
+# The independent hostile-input campaign: 10,000 inputs per format, spread over every corpus
+# file and the spec-built md4/MDR files (no public ones exist); each input through validate
+# --json and load in a worker with a 20 s timeout and 1 GiB of address space; failures are
+# minimised into fuzz/regressions/. JOBS workers (default: every core).
 fuzz-hostile: setup
 	$(PY) tests/md4_samples.py build/hostile-samples
-	$(PY) -m modelgram.fuzz.hostile $$(find ../shared/corpus build/hostile-samples -type f | sort) --inputs 10000
+	$(PY) -m modelgram.fuzz.hostile $$(find ../shared/corpus build/hostile-samples -type f | sort) --inputs 10000 \
+	  --jobs $(JOBS)
 
 bench: setup system-deps
 	$(PY) bench/md2.py

@@ -392,7 +392,7 @@ def line_truncations(data: bytes, truncations, rng: random.Random,
 # checking one input
 
 @contextmanager
-def _deadline(seconds: float):
+def deadline(seconds: float):
     """Interrupt the block with Hang after `seconds` (main thread on POSIX; else no guard)."""
     try:
         previous = signal.signal(signal.SIGALRM, _raise_hang)
@@ -464,7 +464,7 @@ class _Checker:
         with allocation_peak(enabled=traced) as peak:
             start = time.perf_counter()
             try:
-                with _deadline(self.hang_seconds), warnings.catch_warnings(record=True) as caught:
+                with deadline(self.hang_seconds), warnings.catch_warnings(record=True) as caught:
                     warnings.simplefilter("always")
                     self._exercise(data, label)
                 # A warning reaches the user as noise, and as an exception under -W error.

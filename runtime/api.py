@@ -25,19 +25,22 @@ def read_bytes(path) -> bytes:
 
 
 def read(path, format: str | None = None, *, allow_outside: bool = False,
-         max_companion_bytes: int = companions.DEFAULT_MAX_BYTES) -> Document:
+         max_companion_bytes: int = companions.DEFAULT_MAX_BYTES,
+         max_depth: int | None = None) -> Document:
     """Parse a file into its format-level document (lossless). The files it names (see
     runtime/companions.py) are read only inside its folder tree unless `allow_outside`, and
-    only up to `max_companion_bytes` each."""
+    only up to `max_companion_bytes` each. `max_depth`: how deep XML elements may nest, in it
+    and in its companions (None: the format's own limit; deeper is XML_TOO_DEEP)."""
     data = read_bytes(path)
     spec = registry.get(format) if format else registry.detect(data[:HEAD], str(path))
     try:
-        doc = spec.parse(data)
+        doc = spec.parse(data, max_depth=max_depth)
     except ModelgramError as e:
         e.file = e.file or str(path)
         raise
     doc.meta["source"] = str(path)
-    doc.meta[companions.META] = companions.granted(path, allow_outside, max_companion_bytes)
+    doc.meta[companions.META] = companions.granted(path, allow_outside, max_companion_bytes,
+                                                   max_depth)
     return doc
 
 
@@ -60,9 +63,11 @@ def write(doc: Document, path, format: str | None = None) -> None:
 
 
 def load(path, format: str | None = None, *, allow_outside: bool = False,
-         max_companion_bytes: int = companions.DEFAULT_MAX_BYTES):
-    """Read a file and map it into the scene model (companion files as `read` reads them)."""
-    doc = read(path, format, allow_outside=allow_outside, max_companion_bytes=max_companion_bytes)
+         max_companion_bytes: int = companions.DEFAULT_MAX_BYTES, max_depth: int | None = None):
+    """Read a file and map it into the scene model (companion files and nesting as `read`
+    reads them)."""
+    doc = read(path, format, allow_outside=allow_outside, max_companion_bytes=max_companion_bytes,
+               max_depth=max_depth)
     try:
         scene = doc.spec.scene_module().to_scene(doc)
     except ModelgramError as e:

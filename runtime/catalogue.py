@@ -113,8 +113,9 @@ GENERIC: tuple[Code, ...] = (
          "The XML breaks the format's XSD (schemas/<format>/<id>.xsd): one finding per entry of "
          "libxml2's validation log, at the element's line:column and data pointer."),
     Code("XML_TOO_DEEP", E, "{reason}", "STRUCTURE",
-         "The elements nest deeper than the grammar's max_depth (256 unless the format "
-         "declares another): the file is refused before any walk over its elements."),
+         "The elements nest deeper than the limit (the format's own, 256 unless it declares "
+         "another; max_depth= or --max-depth sets it): the file is refused before any walk "
+         "over its elements."),
     Code("XML_DOCTYPE_ENTITY", E, "the DOCTYPE declares {declaration}: kept as written, "
          "never expanded or fetched", "STRUCTURE",
          "A DOCTYPE with an entity declaration or an external DTD. modelgram never expands "

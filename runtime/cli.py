@@ -34,7 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("file")
     s.add_argument("--format", help="format id or extension, instead of detection")
     s.add_argument("--json", action="store_true")
-    _companion_options(s)
+    _input_options(s)
 
     s = sub.add_parser("validate", help="check files; exit 1 when an error remains")
     s.add_argument("files", nargs="+", metavar="FILE")
@@ -46,7 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--severity", action="append", default=[], metavar="CODE=LEVEL",
                    help="re-rate a code: error, warning or info")
     s.add_argument("--max", type=int, default=1000, metavar="N", help="keep at most N findings")
-    _companion_options(s)
+    _input_options(s)
 
     s = sub.add_parser("codes", help="the catalogue of finding codes")
     s.add_argument("--format", help="only this format's codes (and the generic ones)")
@@ -72,7 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("output")
     s.add_argument("--to", metavar="FORMAT", help="format id or extension (default: by OUTPUT's extension)")
     s.add_argument("--from", dest="from_", metavar="FORMAT")
-    _companion_options(s)
+    _input_options(s)
 
     s = sub.add_parser("fuzz", help="robustness campaign: truncations and random mutations")
     s.add_argument("files", nargs="+", metavar="FILE")
@@ -120,24 +120,27 @@ def cmd_formats(args) -> int:
     return EXIT_OK
 
 
-def _companion_options(parser) -> None:
+def _input_options(parser) -> None:
     from modelgram.runtime.companions import DEFAULT_MAX_BYTES
     parser.add_argument("--allow-outside", action="store_true",
                         help="read files the model names outside its folder tree")
     parser.add_argument("--max-companion-bytes", type=int, default=DEFAULT_MAX_BYTES,
                         metavar="N", help="read no file the model names that is larger")
+    parser.add_argument("--max-depth", type=int, default=None, metavar="N",
+                        help="how deep XML elements may nest (default: the format's limit; "
+                             "deeper is XML_TOO_DEEP)")
 
 
-def _companions(args) -> dict:
+def _input_limits(args) -> dict:
     return {"allow_outside": args.allow_outside,
-            "max_companion_bytes": args.max_companion_bytes}
+            "max_companion_bytes": args.max_companion_bytes, "max_depth": args.max_depth}
 
 
 def cmd_info(args) -> int:
     from modelgram.runtime import api
     from modelgram.runtime.errors import ModelgramError
 
-    doc = api.read(args.file, args.format, **_companions(args))
+    doc = api.read(args.file, args.format, **_input_limits(args))
     spec = doc.spec
     info = {"file": args.file, "format": spec.id, "title": spec.title}
     if "version" in doc:
@@ -176,7 +179,7 @@ def cmd_validate(args) -> int:
         raise _usage("--max must be at least 1")
     reports = [validate(f, format=args.format, profile=args.profile, ignore=args.ignore,
                         only=args.only, severity=overrides, max_findings=args.max,
-                        **_companions(args))
+                        **_input_limits(args))
                for f in args.files]
     if args.json:
         print(json.dumps([r.to_json() for r in reports], indent=2))
@@ -236,7 +239,7 @@ def cmd_convert(args) -> int:
     from modelgram.runtime.errors import LimitError
 
     target = registry.get(args.to) if args.to else None
-    scene = api.load(args.input, args.from_, **_companions(args))
+    scene = api.load(args.input, args.from_, **_input_limits(args))
     try:
         api.save(scene, args.output, target.id if target else None)
     except LimitError as e:

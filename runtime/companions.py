@@ -33,11 +33,12 @@ _KINDS = ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
 @dataclass(frozen=True)
 class Access:
     """Where a model's companions may be read from: inside `root` (the model's folder) unless
-    `allow_outside`, and at most `max_bytes` each."""
+    `allow_outside`, and at most `max_bytes` each; parsed with the model's `max_depth`."""
 
     root: Path | None = None
     allow_outside: bool = False
     max_bytes: int = DEFAULT_MAX_BYTES
+    max_depth: int | None = None
 
 
 class Refused(ModelgramError):
@@ -53,9 +54,10 @@ def shown(name: str) -> str:
     return name if len(name) <= SHOWN else f"{name[:SHOWN]}... ({len(name)} characters)"
 
 
-def granted(path, allow_outside: bool = False, max_bytes: int = DEFAULT_MAX_BYTES) -> Access:
+def granted(path, allow_outside: bool = False, max_bytes: int = DEFAULT_MAX_BYTES,
+            max_depth: int | None = None) -> Access:
     """The access of a model read from `path`: its own folder tree."""
-    return Access(Path(os.path.realpath(Path(path).parent)), allow_outside, max_bytes)
+    return Access(Path(os.path.realpath(Path(path).parent)), allow_outside, max_bytes, max_depth)
 
 
 def access_of(doc) -> Access | None:
@@ -142,7 +144,7 @@ def read_document(doc, name: str, format: str, folder=None):
     data = read(folder, name, access)
     path = Path(folder) / name
     try:
-        companion = registry.get(format).parse(data)
+        companion = registry.get(format).parse(data, max_depth=access.max_depth)
     except ModelgramError as e:
         e.file = e.file or str(path)
         raise

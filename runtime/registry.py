@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -58,8 +58,13 @@ class FormatSpec:
             from modelgram.runtime.errors import UnsupportedOperation
             raise UnsupportedOperation(f"{self.id}: scene mapping {self.scene} is missing ({e})") from None
 
-    def parse(self, data: bytes):
-        return self.engine_module().parse(self.grammar, data, self.id)
+    def parse(self, data: bytes, *, max_depth: int | None = None):
+        """The document of `data`. `max_depth` overrides how deep the grammar lets elements
+        nest (the XML formats: deep node hierarchies are real), None keeps its own limit."""
+        grammar = self.grammar
+        if max_depth is not None and hasattr(grammar, "max_depth"):
+            grammar = replace(grammar, max_depth=max_depth)
+        return self.engine_module().parse(grammar, data, self.id)
 
     def build(self, doc) -> bytes:
         return self.engine_module().build(self.grammar, doc)

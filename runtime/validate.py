@@ -72,6 +72,7 @@ class Settings:
     max_findings: int = 1000
     allow_outside: bool = False                     # companion files outside the model's tree
     max_companion_bytes: int = DEFAULT_MAX_BYTES
+    max_depth: int | None = None                    # XML nesting; None: the format's own
 
     def keeps(self, f: Finding) -> bool:
         if self.only and f.code not in self.only:
@@ -83,16 +84,18 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
              ignore: Iterable[str] = (), only: Iterable[str] = (),
              severity: Mapping[str, str | Severity] | None = None,
              max_findings: int = 1000, allow_outside: bool = False,
-             max_companion_bytes: int = DEFAULT_MAX_BYTES) -> Report:
+             max_companion_bytes: int = DEFAULT_MAX_BYTES,
+             max_depth: int | None = None) -> Report:
     """Validate a file path, bytes, or a Document. Never raises for bad content. Companion
-    files are read as api.read reads them (`allow_outside`, `max_companion_bytes`)."""
+    files and nesting are read as api.read reads them (`allow_outside`, `max_companion_bytes`,
+    `max_depth`)."""
     from modelgram.runtime import registry
     from modelgram.runtime.document import Document
     from modelgram.runtime.registry import HEAD
 
     sev = {k: v if isinstance(v, Severity) else Severity.parse(v) for k, v in (severity or {}).items()}
     settings = Settings(profile, frozenset(ignore), frozenset(only), sev, max(1, max_findings),
-                        allow_outside, max_companion_bytes)
+                        allow_outside, max_companion_bytes, max_depth)
     origin = None           # the file a document came from: rules may look beside it
     if isinstance(source, Document):
         origin = source.meta.get("source")
@@ -119,7 +122,7 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
     except FormatNotFound:
         return _finish(Report(name, None, profile), [code("FORMAT_UNKNOWN")()], settings)
     try:
-        doc = spec.parse(data)
+        doc = spec.parse(data, max_depth=settings.max_depth)
     except ModelgramError as e:
         return _finish(Report(name, spec.id, profile or spec.default_profile),
                        [code(getattr(e, "code", "STRUCT_UNREADABLE"))(
@@ -128,7 +131,7 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
     if name is not None or origin:      # rules that check files beside it resolve from here
         doc.meta["source"] = name if name is not None else origin
         doc.meta[META] = granted(doc.meta["source"], settings.allow_outside,
-                                 settings.max_companion_bytes)
+                                 settings.max_companion_bytes, settings.max_depth)
     raw = list(doc.meta.get("findings", []))
     profile = profile or spec.default_profile
     if profile not in spec.profiles:

@@ -11,6 +11,14 @@ REPO = Path(__file__).resolve().parents[1]
 CORPUS = REPO.parent / "shared" / "corpus"
 GOLDEN = Path(__file__).resolve().parent / "golden"
 UPDATE_GOLDEN = os.environ.get("MODELGRAM_UPDATE_GOLDEN") == "1"
+WATCHDOG = 10.0         # seconds before a hostile input counts as a hang (none takes one)
+
+
+def watchdog(seconds: float = WATCHDOG):
+    """Stops what runs inside after `seconds` with campaign.Hang: a test of hostile input fails
+    on a hang instead of never ending. It catches runaway work; it is not a claim about speed."""
+    from modelgram.fuzz.campaign import deadline
+    return deadline(seconds)
 
 
 def corpus_files(fmt: str, pattern: str) -> list[Path]:

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -16,6 +15,8 @@ import pytest
 from modelgram.runtime import api
 from modelgram.runtime.validate import validate
 
+from conftest import watchdog
+
 TRIANGLE = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
 SECRET = "secret_texture_marker_5f3a.png"       # in a library outside the tree only
 
@@ -23,13 +24,8 @@ SECRET = "secret_texture_marker_5f3a.png"       # in a library outside the tree 
 @pytest.fixture(autouse=True)
 def no_hang():
     """A read that blocks (a FIFO) fails the test instead of hanging the suite."""
-    def expire(*_):
-        raise TimeoutError("a companion read blocked")
-    previous = signal.signal(signal.SIGALRM, expire)
-    signal.alarm(20)
-    yield
-    signal.alarm(0)
-    signal.signal(signal.SIGALRM, previous)
+    with watchdog(20):
+        yield
 
 
 def model(folder: Path, mtllib: str, usemtl: str = "m") -> Path:
@@ -184,3 +180,16 @@ def test_ogre_skeleton_link_stays_in_the_tree(tmp_path):
     assert api.load(mesh).skeletons == []
     assert len(api.load(mesh, allow_outside=True).skeletons) == 1
     assert cli("info", "--json", mesh).returncode == 0
+    assert "LINK_OUTSIDE" in codes(mesh) and "LINK_OUTSIDE" in cli_codes(mesh)
+    assert "OGRE_SKELETON_MISSING" not in codes(mesh, allow_outside=True)
+
+
+def test_ogre_skeleton_link_to_a_fifo_is_not_regular(tmp_path):
+    from conftest import CORPUS
+    models = CORPUS / "ogre" / "ogre-media" / "models"
+    if not models.is_dir():
+        pytest.skip("shared corpus not found")
+    mesh = tmp_path / "penguin.mesh.xml"
+    mesh.write_bytes((models / "penguin.mesh.xml").read_bytes())
+    os.mkfifo(tmp_path / "penguin.skeleton.xml")
+    assert "LINK_NOT_REGULAR" in codes(mesh) and api.load(mesh).skeletons == []

@@ -34,11 +34,10 @@ from modelgram.runtime.scene import NodeChannel
 
 import md4_samples
 import ogre_samples
-from conftest import CORPUS
+from conftest import CORPUS, WATCHDOG
 from test_md5 import ANIM_TEXT, CAMERA_TEXT
 
 PEAK = 64 << 20              # bytes: what one hostile count may cost
-WATCHDOG = 10.0              # seconds: a hang, not a slow machine
 VALUES = {"2^31-1": 2 ** 31 - 1, "2^32-1": 2 ** 32 - 1, "-1": -1}
 WIDE = ("2147483647", "4294967295", "-1")
 

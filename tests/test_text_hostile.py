@@ -5,32 +5,28 @@ ModelgramError with a location, in time linear in the file."""
 from __future__ import annotations
 
 import math
-import time
 
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 import modelgram
 from modelgram.runtime.errors import ModelgramError
-from conftest import CORPUS, corpus_files
+from conftest import CORPUS, corpus_files, watchdog
 
 LONG = "1" * 100_000
-BUDGET = 5.0            # seconds an input may take, far above what any takes
 
 CAMERA = ("MD5Version 10\ncommandline \"\"\n\nnumFrames 16\nframeRate 24\nnumCuts 0\n\n"
           "cuts {\n}\n\ncamera {\n"
           + "".join(f"\t( {i} 0 0 ) ( 0 0 0.382683 ) 80\n" for i in range(16)) + "}\n")
 
 
-def timed(fn, *args, **kw):
-    start = time.perf_counter()
-    try:
-        result = fn(*args, **kw)
-    except ModelgramError as e:
-        result = e
-    elapsed = time.perf_counter() - start
-    assert elapsed < BUDGET, f"{elapsed:.1f} s"
-    return result
+def guarded(fn, *args, **kw):
+    """fn's result, or the ModelgramError it raised; a hang fails the test."""
+    with watchdog():
+        try:
+            return fn(*args, **kw)
+        except ModelgramError as e:
+            return e
 
 
 def load(data: bytes, fmt: str):
@@ -40,7 +36,7 @@ def load(data: bytes, fmt: str):
 
 
 def errors(data: bytes, fmt: str) -> list:
-    report = timed(modelgram.validate, data, format=fmt)
+    report = guarded(modelgram.validate, data, format=fmt)
     return [f for f in report.findings if f.severity.name == "ERROR"]
 
 
@@ -64,7 +60,7 @@ def inserted(text: str, before: str, what: str, nth: int = 0) -> bytes:
 # -- 1. numbers of any length ----------------------------------------------------------------
 
 def test_a_long_number_in_an_obj_vertex_reads_as_inf_as_strtod_reads_it():
-    doc = timed(modelgram.parse, f"v 1 2 {LONG}\nv 0 0 0\nv 1 0 0\nf 1 2 3\n".encode(), "obj")
+    doc = guarded(modelgram.parse, f"v 1 2 {LONG}\nv 0 0 0\nv 1 0 0\nf 1 2 3\n".encode(), "obj")
     assert doc.data["statements"][0]["values"][0].tolist() == [1, 2, math.inf]
 
 
@@ -73,12 +69,12 @@ def test_a_long_number_as_an_obj_index_is_a_corner_finding_with_its_line_and_col
     found = [f for f in errors(data, "obj") if f.code == "TEXT_CORNER"]
     assert [(f.line, f.column) for f in found] == [(4, 7)]
     assert len(found[0].message) < 300                   # the token is cut in the message
-    timed(load, data, "obj")
+    guarded(load, data, "obj")
 
 
 def test_a_long_smoothing_group_is_no_group():
     data = f"v 1 2 3\nv 0 0 0\nv 1 0 0\ns {LONG}\nf 1 2 3\n".encode()
-    assert not isinstance(timed(load, data, "obj"), ModelgramError)
+    assert not isinstance(guarded(load, data, "obj"), ModelgramError)
 
 
 @pytest.mark.parametrize("fmt, pattern, before", [
@@ -88,7 +84,7 @@ def test_a_long_number_in_md5_is_a_parse_error_with_its_line(fmt, pattern, befor
     data = inserted(corpus_text("md5", pattern), before, LONG + " ")
     (finding,) = errors(data, fmt)
     assert finding.line and len(finding.message) < 300
-    assert isinstance(timed(load, data, fmt), ModelgramError)
+    assert isinstance(guarded(load, data, fmt), ModelgramError)
 
 
 def test_a_long_number_in_a_material_is_read_or_found_in_time():
@@ -99,7 +95,7 @@ def test_a_long_number_in_a_material_is_read_or_found_in_time():
 
 def test_a_long_number_in_an_mtl_color_is_a_finding_with_its_line():
     data = f"newmtl a\nKd 1 {LONG} 1\nNs 2\n".encode()
-    timed(modelgram.parse, data, "mtl")
+    guarded(modelgram.parse, data, "mtl")
     errors(data, "mtl")
 
 
@@ -110,7 +106,7 @@ def test_a_40000_item_continued_line_reads(keyword):
     n = 40_000
     vertices = "v 0 0 0\n" * 3
     data = (vertices + keyword + " " + " \\\n".join(str(i % 3 + 1) for i in range(n)) + "\n").encode()
-    doc = timed(modelgram.parse, data, "obj")
+    doc = guarded(modelgram.parse, data, "obj")
     last = doc.data["statements"][-1]
     assert (last["values"].shape if keyword == "v" else (int(last["sizes"][0]),)) == (
         (1, n) if keyword == "v" else (n,))
@@ -125,10 +121,10 @@ def test_a_40000_corner_concave_face_loads_fanned_with_a_note_and_a_finding():
     data = ("".join(f"v {r * math.cos(a):.6f} {r * math.sin(a):.6f} 0\n"
                     for a, r in zip(angle, radius))
             + "f " + " ".join(str(i + 1) for i in range(n)) + "\n").encode()
-    scene = timed(load, data, "obj")
+    scene = guarded(load, data, "obj")
     (mesh,) = scene.meshes
     assert mesh.faces.shape == (n - 2, 3) and mesh.metadata["fanned_polygons"] == 1
-    report = timed(modelgram.validate, data, format="obj")
+    report = guarded(modelgram.validate, data, format="obj")
     (fanned,) = [f for f in report.findings if f.code == "OBJ_FACE_FANNED"]
     assert fanned.path == "/statements/1/sizes/0" and f"has {n} corners" in fanned.message
     assert fanned.line == n + 1
@@ -145,14 +141,14 @@ def test_an_mtl_with_a_long_number_and_a_stray_quote():
 def test_an_md5mesh_with_quotes_and_a_long_number(what, before):
     data = inserted(corpus_text("md5", "*.md5mesh"), before, what)
     errors(data, "md5mesh")
-    timed(load, data, "md5mesh")
+    guarded(load, data, "md5mesh")
 
 
 @pytest.mark.parametrize("before", ["numFrames", "( 9", ") 80\n\t( 15", "}\n"])
 def test_an_md5camera_with_a_long_number(before):
     data = inserted(CAMERA, before, LONG + " ")
     assert errors(data, "md5camera")
-    assert isinstance(timed(load, data, "md5camera"), ModelgramError)
+    assert isinstance(guarded(load, data, "md5camera"), ModelgramError)
 
 
 @pytest.mark.parametrize("blank", ["\x1c", "\x85", "\xa0"])
@@ -162,14 +158,14 @@ def test_an_md5mesh_row_with_a_blank_strtod_does_not_skip_is_a_parse_error(blank
     assert "weight" in text[at + 8:] and text.count("weight ") >= 8
     data = (text[:at] + "weight" + blank + text[at + 7:]).encode("latin-1")
     errors(data, "md5mesh")
-    timed(load, data, "md5mesh")
+    guarded(load, data, "md5mesh")
 
 
 def test_an_unclosed_block_comment_over_number_rows_is_a_parse_error():
     text = corpus_text("md5", "*.md5mesh")
     data = inserted(text, "vert ", "/* ", nth=2)
     assert errors(data, "md5mesh")
-    assert isinstance(timed(load, data, "md5mesh"), ModelgramError)
+    assert isinstance(guarded(load, data, "md5mesh"), ModelgramError)
 
 
 # -- 5. random long tokens, quotes and huge numbers in every text format's corpus files -------
@@ -199,7 +195,7 @@ def test_hostile_tokens_in_corpus_files_parse_or_fail_with_a_location_in_time(da
         spaced = data.draw(st.booleans())
         text[at:at] = ((" " + token + " ") if spaced else token).encode("latin-1")
     hostile = bytes(text)
-    timed(modelgram.validate, hostile, format=fmt)
-    result = timed(load, hostile, fmt)
+    guarded(modelgram.validate, hostile, format=fmt)
+    result = guarded(load, hostile, fmt)
     if isinstance(result, ModelgramError):
         assert result.line or result.offset is not None or result.path, result

@@ -20,6 +20,7 @@ from modelgram.runtime import xml
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import ModelgramError, ParseError
 
+from conftest import watchdog
 from ogre_samples import MESH, SKELETON
 
 CLI = Path(sys.executable).with_name("modelgram")
@@ -175,13 +176,12 @@ def nested(root: str, depth: int) -> str:
 def test_a_deep_document_is_xml_too_deep_with_its_line(tmp_path, root, suffix, depth):
     path = tmp_path / f"deep{suffix}"
     path.write_text(nested(root, depth))
-    started = time.perf_counter()
-    report = modelgram.validate(path)
+    with watchdog():
+        report = modelgram.validate(path)
+        with pytest.raises(ParseError) as raised:
+            modelgram.load(path)
     assert [(f.code, f.line) for f in report.findings] == [("XML_TOO_DEEP", 3)]
-    with pytest.raises(ParseError) as raised:
-        modelgram.load(path)
     assert raised.value.line == 3 and raised.value.code == "XML_TOO_DEEP"
-    assert time.perf_counter() - started < 1
     for args in (["rewrite", path.name, "o.xml"], ["dump", path.name], ["info", path.name]):
         result = run(*args, cwd=tmp_path)
         assert result.returncode == 2 and "Traceback" not in result.stderr, (args, result.stderr)
@@ -190,6 +190,35 @@ def test_a_deep_document_is_xml_too_deep_with_its_line(tmp_path, root, suffix, d
     assert result.returncode == 1 and "Traceback" not in result.stderr
     found = json.loads(result.stdout)[0]["findings"]
     assert [(f["code"], f["line"]) for f in found] == [("XML_TOO_DEEP", 3)]
+
+
+def test_the_depth_limit_is_the_users_to_set(tmp_path):
+    """max_depth= (--max-depth) replaces the format's own limit, for the file and the files it
+    names: deeper than the user's limit is XML_TOO_DEEP, within it the file reads (past
+    libxml2's 256 too)."""
+    path = tmp_path / "deep.mesh.xml"
+    path.write_text(nested("mesh", 300))
+    assert [f.code for f in modelgram.validate(path).findings] == ["XML_TOO_DEEP"]
+    with watchdog():
+        report = modelgram.validate(path, max_depth=400)
+    assert report.findings and "XML_TOO_DEEP" not in [f.code for f in report.findings]
+    result = run("validate", "--json", "--max-depth", "400", path.name, cwd=tmp_path)
+    assert "Traceback" not in result.stderr
+    assert "XML_TOO_DEEP" not in codes(json.loads(result.stdout)[0])
+    result = run("validate", "--json", "--max-depth", "100", path.name, cwd=tmp_path)
+    assert codes(json.loads(result.stdout)[0]) == ["XML_TOO_DEEP"]
+    assert "nest deeper than 100 levels" in json.loads(result.stdout)[0]["findings"][0]["message"]
+
+    from conftest import CORPUS
+    mesh = CORPUS / "ogre" / "ogre-media" / "models" / "robot.mesh.xml"
+    if not mesh.is_file():
+        pytest.skip("shared corpus not found")
+    # the mesh nests 7 deep and its skeleton 9: the skeleton is read under the same limit
+    assert len(modelgram.load(mesh, max_depth=9).skeletons) == 1
+    assert modelgram.load(mesh, max_depth=8).skeletons == []     # skipped as an unread link
+    with pytest.raises(ParseError) as raised:
+        modelgram.load(mesh, max_depth=6)
+    assert raised.value.code == "XML_TOO_DEEP"
 
 
 GENERIC = xml.XmlGrammar(name="nest", root="r", schema="")

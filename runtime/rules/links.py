@@ -123,7 +123,8 @@ class Inherits:
                 if path in seen:
                     continue
                 seen.add(path)
-                other = spec.parse(companions.read(base, file, access)).data.get(self.tree, [])
+                data = companions.read(base, file, access)
+                other = spec.parse(data, max_depth=access.max_depth).data.get(self.tree, [])
             except ModelgramError:
                 blind = True
                 continue
@@ -147,7 +148,7 @@ class Inherits:
                 where = dict(path=f"{path}/values/{last}",
                              offset=located(locate, path, "values", last))
                 try:
-                    spec.parse(companions.read(base, file, access))
+                    spec.parse(companions.read(base, file, access), max_depth=access.max_depth)
                 except Refused as refused:
                     reason = f"no such file beside {Path(source).name}" \
                         if refused.message == companions.ABSENT else refused.message

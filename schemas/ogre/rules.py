@@ -19,6 +19,7 @@ import numpy as np
 
 from modelgram.runtime.catalogue import Code, Severity
 from modelgram.runtime.rules import Scope, elementwise
+from modelgram.runtime.rules.links import refusal
 from modelgram.runtime.xml import ABSENT_INT
 
 E, W = Severity.ERROR, Severity.WARNING
@@ -542,8 +543,9 @@ def _walk(data, key):
 @dataclass(frozen=True)
 class LinkBeside:
     """The file an element's attribute names (skeletonlink/@name) lies beside the document,
-    as itself or with one of `suffixes` (OgreXMLConverter's x.skeleton.xml). Checked only
-    for a document read from a file."""
+    as itself or with one of `suffixes` (OgreXMLConverter's x.skeleton.xml), where a
+    companion may be read (runtime/companions.py: a LINK_* finding says why not). Checked
+    only for a document read from a file."""
 
     code: str
     element: str
@@ -559,10 +561,8 @@ class LinkBeside:
 
     def findings(self, context):
         doc, locate, budget = context.doc, context.locate, context.budget
-        source = doc.meta.get("source")
-        if not source:
+        if not doc.meta.get("source"):
             return [], 0
-        here = Path(source).parent
         c = self.codes()[0]
         out, total = [], 0
         for ptr, found in _walk(doc.data, self.element):
@@ -573,14 +573,30 @@ class LinkBeside:
                 if not isinstance(name, str) or not name:
                     continue
                 tried = [name + s for s in self.suffixes]
-                if any((here / t).is_file() for t in tried):
+                refused = _first_refusal(doc, tried)
+                if refused is False:
                     continue
                 total += 1
                 if len(out) < budget:
-                    out.append(c(element=self.element, attr=self.attr, value=name,
-                                 looked=", ".join(tried), path=f"{where}/@{self.attr}",
-                                 offset=locate.element(where)))
+                    at = dict(path=f"{where}/@{self.attr}", offset=locate.element(where))
+                    out.append(refused and refusal(refused, self.element, **at)
+                               or c(element=self.element, attr=self.attr, value=name,
+                                    looked=", ".join(tried), **at))
         return out, total
+
+
+def _first_refusal(doc, names):
+    """False when one of `names` is a companion `doc` may read; else the first refusal with
+    a LINK_* reason, or None when none is there."""
+    from modelgram.runtime import companions
+    first = None
+    for name in names:
+        try:
+            companions.check(doc, name)
+            return False
+        except companions.Refused as refused:
+            first = first or (refused if refused.code else None)
+    return first
 
 
 def materials_beside(path: Path) -> tuple[set[str], list[str]]:
