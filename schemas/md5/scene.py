@@ -193,6 +193,8 @@ def frame_components(doc: Document) -> np.ndarray:
     bits = (h["flags"][:, None].astype(np.int64) >> np.arange(6)) & 1         # (J, 6)
     columns = h["start_index"][:, None] + np.cumsum(bits, axis=1) - bits
     out = np.broadcast_to(base, (len(values),) + base.shape).copy()
+    if not len(values):                 # no frame holds a column the flags could index
+        return out
     joint, component = np.nonzero(bits)
     out[:, joint, component] = values[:, columns[joint, component]]
     return out
