@@ -169,6 +169,25 @@ def test_z_up_to_y_up_and_units():
 # -- topology -------------------------------------------------------------------------------------
 
 @PROPERTY
+@given(seeds, st.integers(0, 400), st.lists(st.integers(1, 50), min_size=1, max_size=3),
+       st.booleans(), st.sampled_from([0, -7, 2 ** 40]))
+def test_index_rows_weld_as_numpys_unique_rows_does(seed, n, ranges, functional, shift):
+    """Same entries, numbered in the same order, as np.unique(axis=0): on both paths (columns
+    a function of the first, or not) and past the mixed-radix key's range."""
+    rng = np.random.default_rng(seed)
+    lead = rng.integers(0, ranges[0], n)
+    cols = [lead + shift] + [(lead * 7 + k) % r if functional else rng.integers(0, r, n)
+                             for k, r in enumerate(ranges[1:])]
+    if shift == 2 ** 40 and len(cols) > 1:
+        cols[-1] = cols[-1] * 2 ** 55                   # spans whose product passes 2^62
+    ids, first = topology.weld_index_rows(cols)
+    rows = np.stack(cols, axis=1).reshape(n, len(cols))
+    unique, inverse = np.unique(rows, axis=0, return_inverse=True)
+    assert np.array_equal(ids, inverse.reshape(-1))
+    assert np.array_equal(rows[first], unique)
+
+
+@PROPERTY
 @given(seeds, st.integers(3, 24))
 def test_a_convex_polygon_becomes_a_fan_of_n_minus_2_triangles_covering_it(seed, n):
     rng = np.random.default_rng(seed)

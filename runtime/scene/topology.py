@@ -26,6 +26,47 @@ def first_seen_unique(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return rank[inverse.reshape(-1)], first[order]
 
 
+def weld_index_rows(columns) -> tuple[np.ndarray, np.ndarray]:
+    """Weld corners given as integer index columns (position, uv, normal ... of each corner):
+    (ids, first) with the entries in the rows' lexicographic order, as np.unique(axis=0)
+    numbers them, and `first` a row of each entry. Without a sort of rows: when every column
+    is a function of the first (most files: a position always with the same uv and normal) the
+    entries are the distinct first-column values, found by a scatter; otherwise the columns are
+    one mixed-radix int64 key, sorted once."""
+    cols = [np.asarray(c, np.int64).reshape(-1) for c in columns]
+    n = len(cols[0])
+    if not n:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    lows = [int(c.min()) for c in cols]
+    spans = [int(c.max()) - lo + 1 for c, lo in zip(cols, lows)]
+    lead = cols[0] - lows[0]
+    if spans[0] <= 4 * n + 1024:        # a scatter table no larger than the corners
+        table = np.empty(spans[0], np.int64)
+        functional = True
+        for c in cols[1:]:
+            table[lead] = c
+            if not np.array_equal(table[lead], c):
+                functional = False
+                break
+        if functional:
+            used = np.zeros(spans[0], bool)
+            used[lead] = True
+            ids = (np.cumsum(used) - 1)[lead]
+            first = np.empty(int(used.sum()), np.int64)
+            first[ids] = np.arange(n)
+            return ids, first
+    if float(np.prod([float(s) for s in spans])) < 2.0 ** 62:
+        key = lead.copy()
+        for c, lo, span in zip(cols[1:], lows[1:], spans[1:]):
+            key *= span
+            key += c - lo
+        _, first, ids = np.unique(key, return_index=True, return_inverse=True)
+    else:
+        _, first, ids = np.unique(np.stack(cols, axis=1), axis=0, return_index=True,
+                                  return_inverse=True)
+    return ids.reshape(-1), first
+
+
 def unweld(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Give every corner its own vertex: (the vertex each corner read, to index every
     per-vertex array with; the new faces, numbering the corners in order)."""

@@ -30,7 +30,7 @@ from modelgram.runtime.scene.conditioners import TRIANGLES, refuse_unmet
 from modelgram.runtime.scene.names import c_string
 from modelgram.runtime.scene.quantize import nearest_direction, pack_in_bounds
 from modelgram.runtime.scene.topology import (
-    first_seen_unique, flip_v, strips_and_fans, vertex_normals,
+    first_seen_unique, flip_v, strips_and_fans, vertex_normals, weld_index_rows,
 )
 from modelgram.runtime.validate import as_written
 from modelgram.schemas.md2 import md2
@@ -53,8 +53,8 @@ def to_scene(doc: Document) -> Scene:
     _check_mappable(doc)
     tris = doc["tris"]
     corners = np.stack([tris["index_xyz"], tris["index_st"]], axis=-1).reshape(-1, 2)
-    pairs, corner_vertex = np.unique(corners, axis=0, return_inverse=True)
-    xyz, st = pairs[:, 0], pairs[:, 1]
+    corner_vertex, first = weld_index_rows(corners.T)
+    xyz, st = corners[first, 0], corners[first, 1]
     faces = corner_vertex.reshape(-1, 3)[:, ::-1]       # clockwise md2 -> counter-clockwise
 
     positions = doc.view("positions")[:, xyz]

@@ -17,7 +17,9 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.lines import read_args
 from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
-from modelgram.runtime.scene.topology import EAR_CLIP_CORNERS, triangulate, vertex_normals
+from modelgram.runtime.scene.topology import (
+    EAR_CLIP_CORNERS, triangulate, vertex_normals, weld_index_rows,
+)
 from modelgram.runtime.textual import integer
 from modelgram.schemas.obj.views import colors, normals, positions, resolved, texcoords
 
@@ -174,10 +176,7 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
         corner_smooth = smooth[face_of_corner]
         key_cols.append(np.where(corner_smooth > 0, corner_smooth, -1 - face_of_corner))
     # scene vertices in (v, vt, vn) order: a file whose corners never split writes back as it was
-    rows, ids = np.unique(np.stack(key_cols, axis=1), axis=0, return_inverse=True)
-    ids = ids.reshape(-1)
-    first = np.zeros(len(rows), np.int64)
-    first[ids] = np.arange(len(ids))
+    ids, first = weld_index_rows(key_cols)
     src = index[first]
     name = " ".join(x for x in (obj, group if group != "default" or not obj else "") if x) or group
     mesh_positions = v[src[:, 0]]
