@@ -170,14 +170,14 @@ def test_z_up_to_y_up_and_units():
 
 @PROPERTY
 @given(seeds, st.integers(0, 400), st.lists(st.integers(1, 50), min_size=1, max_size=3),
-       st.booleans(), st.sampled_from([0, -7, 2 ** 40]))
-def test_index_rows_weld_as_numpys_unique_rows_does(seed, n, ranges, functional, shift):
-    """Same entries, numbered in the same order, as np.unique(axis=0): on both paths (columns
-    a function of the first, or not) and past the mixed-radix key's range."""
+       st.sampled_from([0.0, 0.05, 1.0]), st.sampled_from([0, -7, 2 ** 40]))
+def test_index_rows_weld_as_numpys_unique_rows_does(seed, n, ranges, seams, shift):
+    """Same entries, numbered in the same order, as np.unique(axis=0): columns a function of
+    the first, with a few seams or all random, and past the mixed-radix key's range."""
     rng = np.random.default_rng(seed)
     lead = rng.integers(0, ranges[0], n)
-    cols = [lead + shift] + [(lead * 7 + k) % r if functional else rng.integers(0, r, n)
-                             for k, r in enumerate(ranges[1:])]
+    cols = [lead + shift] + [np.where(rng.random(n) < seams, rng.integers(0, r, n),
+                                      (lead * 7 + k) % r) for k, r in enumerate(ranges[1:])]
     if shift == 2 ** 40 and len(cols) > 1:
         cols[-1] = cols[-1] * 2 ** 55                   # spans whose product passes 2^62
     ids, first = topology.weld_index_rows(cols)

@@ -29,42 +29,55 @@ def first_seen_unique(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def weld_index_rows(columns) -> tuple[np.ndarray, np.ndarray]:
     """Weld corners given as integer index columns (position, uv, normal ... of each corner):
     (ids, first) with the entries in the rows' lexicographic order, as np.unique(axis=0)
-    numbers them, and `first` a row of each entry. Without a sort of rows: when every column
-    is a function of the first (most files: a position always with the same uv and normal) the
-    entries are the distinct first-column values, found by a scatter; otherwise the columns are
-    one mixed-radix int64 key, sorted once."""
-    cols = [np.asarray(c, np.int64).reshape(-1) for c in columns]
+    numbers them, and `first` a row of each entry. Without sorting the rows: each first-column
+    value has a representative row (found by a scatter); rows equal to their representative
+    (all of them when a position always comes with the same uv and normal, as in most files)
+    are numbered through it, and only the others (seams) are sorted, as one mixed-radix int64
+    key, then merged in."""
+    cols = [np.asarray(c).reshape(-1) for c in columns]      # integers, any width
     n = len(cols[0])
     if not n:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     lows = [int(c.min()) for c in cols]
     spans = [int(c.max()) - lo + 1 for c, lo in zip(cols, lows)]
-    lead = cols[0] - lows[0]
-    if spans[0] <= 4 * n + 1024:        # a scatter table no larger than the corners
-        table = np.empty(spans[0], np.int64)
-        functional = True
-        for c in cols[1:]:
-            table[lead] = c
-            if not np.array_equal(table[lead], c):
-                functional = False
-                break
-        if functional:
-            used = np.zeros(spans[0], bool)
-            used[lead] = True
-            ids = (np.cumsum(used) - 1)[lead]
-            first = np.empty(int(used.sum()), np.int64)
-            first[ids] = np.arange(n)
-            return ids, first
-    if float(np.prod([float(s) for s in spans])) < 2.0 ** 62:
-        key = lead.copy()
-        for c, lo, span in zip(cols[1:], lows[1:], spans[1:]):
-            key *= span
-            key += c - lo
-        _, first, ids = np.unique(key, return_index=True, return_inverse=True)
-    else:
-        _, first, ids = np.unique(np.stack(cols, axis=1), axis=0, return_index=True,
+    if spans[0] > 4 * n + 1024 or float(np.prod([float(s) for s in spans])) >= 2.0 ** 62:
+        _, first, ids = np.unique(np.stack(cols, axis=1).astype(np.int64), axis=0, return_index=True,
                                   return_inverse=True)
-    return ids.reshape(-1), first
+        return ids.reshape(-1), first
+    lead = cols[0] - lows[0] if lows[0] else cols[0]
+    representative = np.empty(spans[0], np.int64)
+    representative[lead] = np.arange(n)          # any one row of each value wins
+    used = np.zeros(spans[0], bool)
+    used[lead] = True
+    leads = np.flatnonzero(used)                 # ascending: the entries' order of lead values
+    rank_of_lead = np.cumsum(used) - 1
+    rep = representative[lead]
+    seam = np.zeros(n, bool)
+    for c in cols[1:]:
+        seam |= c[rep] != c
+    if not seam.any():
+        return rank_of_lead[lead], representative[leads]
+
+    def key(rows):
+        k = lead[rows].astype(np.int64)
+        for c, lo, span in zip(cols[1:], lows[1:], spans[1:]):
+            k *= span
+            k += c[rows].astype(np.int64) - lo
+        return k
+
+    seams = np.flatnonzero(seam)
+    seam_keys, seam_first, seam_ids = np.unique(key(seams), return_index=True,
+                                                return_inverse=True)
+    # a seam row differs from its lead's representative, so the two key sets are disjoint
+    order = np.argsort(np.concatenate([key(representative[leads]), seam_keys]), kind="stable")
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    ids = rank[rank_of_lead[lead]]
+    ids[seams] = rank[len(leads) + seam_ids.reshape(-1)]
+    first = np.empty(len(order), np.int64)
+    first[rank[:len(leads)]] = representative[leads]
+    first[rank[len(leads):]] = seams[seam_first]
+    return ids, first
 
 
 def unweld(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

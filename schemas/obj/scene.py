@@ -156,13 +156,14 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
     least = {"triangles": 3, "lines": 2, "points": 1}[primitive]
     # an element with a missing position or too few corners is dropped, as assimp does
     bad_corner = index[:, 0] < 0
-    bad_face = np.bincount(np.repeat(np.arange(len(sizes)), sizes)[bad_corner],
-                           minlength=len(sizes)) > 0
-    bad_face[sizes == 0] = True
-    keep = ~bad_face & (sizes >= least)
-    dropped = int((~keep).sum())
-    corner_keep = np.repeat(keep, sizes)
-    sizes, index, smooth = sizes[keep], index[corner_keep], smooth[keep]
+    keep = sizes >= max(least, 1)
+    if bad_corner.any():
+        keep &= np.bincount(np.repeat(np.arange(len(sizes)), sizes)[bad_corner],
+                            minlength=len(sizes)) == 0
+    dropped = int(len(sizes) - np.count_nonzero(keep))
+    if dropped:
+        corner_keep = np.repeat(keep, sizes)
+        sizes, index, smooth = sizes[keep], index[corner_keep], smooth[keep]
     if not len(sizes):
         return None
     has_vt = (index[:, 1] >= 0).any()
@@ -181,7 +182,9 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
     name = " ".join(x for x in (obj, group if group != "default" or not obj else "") if x) or group
     mesh_positions = v[src[:, 0]]
     if primitive == "triangles":
-        if triangulate_polygons or (sizes == 3).all():
+        if (sizes == 3).all():
+            faces_, face_sizes = ids.reshape(-1, 3), None
+        elif triangulate_polygons:
             tri, _ = triangulate(sizes, np.arange(len(index)), v[index[:, 0]])
             faces_ = ids[tri]
             face_sizes = None
