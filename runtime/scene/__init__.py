@@ -37,8 +37,9 @@ DEFAULT_MATERIAL = "DefaultMaterial"   # assimp's name for the material of a mod
 def _f32(a, cols=None):
     if a is None:
         return None
-    with np.errstate(over="ignore"):       # beyond float32: inf, as validation reports
-        a = np.asarray(a, np.float32)
+    if not (isinstance(a, np.ndarray) and a.dtype == np.float32):     # most arrive as float32
+        with np.errstate(over="ignore"):   # beyond float32: inf, as validation reports
+            a = np.asarray(a, np.float32)
     if cols is not None and (a.ndim != 2 or a.shape[1] != cols):
         raise ValueError(f"expected an (n, {cols}) array, got shape {a.shape}")
     return a

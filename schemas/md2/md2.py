@@ -176,13 +176,14 @@ rules = (
 
 # -- decoded views ------------------------------------------------------------------------------
 
-# `frames` selects frames (an index, a slice or an index array) before decoding.
+# `frames` selects frames (an index, a slice or an index array) before decoding, and
+# `vertices` (an index array, repeats allowed) the normals' vertices: one byte each to pick.
 views = dict(
     positions=lambda d, frames=slice(None): dequantize(
         d["frames"]["verts"]["v"][frames], d["frames"]["scale"][frames],
         d["frames"]["translate"][frames]),
-    normals=lambda d, frames=slice(None): lookup(
-        NORMALS, d["frames"]["verts"]["lightnormalindex"][frames]),
+    normals=lambda d, frames=slice(None), vertices=slice(None): lookup(
+        NORMALS, d["frames"]["verts"]["lightnormalindex"][frames][..., vertices]),
     uvs=lambda d: np.stack([normalise_pixels(d["st"]["s"], d["skinwidth"]),
                             normalise_pixels(d["st"]["t"], d["skinheight"])], axis=-1),
     frame_names=lambda d: [n.decode("latin-1") for n in d["frames"]["name"].tolist()],

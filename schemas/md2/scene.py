@@ -57,8 +57,8 @@ def to_scene(doc: Document) -> Scene:
     xyz, st = corners[first, 0], corners[first, 1]
     faces = corner_vertex.reshape(-1, 3)[:, ::-1]       # clockwise md2 -> counter-clockwise
 
-    positions = doc.view("positions")[:, xyz]
-    normals = doc.view("normals")[:, xyz]
+    positions = doc.view("positions")[:, xyz]       # floats pick faster than 3-byte codes
+    normals = doc.view("normals", vertices=xyz)
     # A zero skin size divides by 1, as assimp does.
     width, height = (np.float32(doc[k] or 1) for k in ("skinwidth", "skinheight"))
     uv = flip_v(np.stack([doc["st"]["s"][st] / width, doc["st"]["t"][st] / height], axis=1))
