@@ -54,11 +54,13 @@ fuzz-hostile: setup
 	  --jobs $(JOBS)
 
 bench: setup system-deps
+	rm -f build/bench/calls.jsonl
 	$(PY) bench/md2.py
 	$(PY) bench/md3.py
 	$(PY) bench/md5.py
 	$(PY) bench/obj.py
 	$(PY) bench/ogre.py
+	$(PY) bench/summary.py
 
 codegen: setup
 	$(PY) -m modelgram.codegen.codes_doc

@@ -33,6 +33,7 @@ from modelgram.schemas.md2 import md2
 from _common import (Table, Target, attempt, best_of, decoded_memory_note, distinct_triples,
                      load_assimp, max_diff, peak_memory, print_report, seconds)
 from _kaitai import Unavailable, compile_ksy
+import _calls as calls
 
 SPEC = registry.get("md2")
 NUM_XYZ, NUM_TRIS, NUM_FRAMES = 2048, 4096, 512    # qfiles.h MAX_VERTS, MAX_TRIANGLES, MAX_FRAMES
@@ -186,6 +187,8 @@ def main(argv=None) -> int:
     ap.add_argument("--kaitai-frames", type=int,
                     help=f"frames Kaitai decodes, scaled to {NUM_FRAMES} (default 32, quick 8)")
     ap.add_argument("--ksy", type=Path, default=KSY, help="Kaitai grammar (default: %(default)s)")
+    ap.add_argument("--no-calls", action="store_true",
+                    help="skip the user-call rows (read, load, save, convert, validate)")
     args = ap.parse_args(argv)
     repeats = args.repeats or (3 if args.quick else 20)
     kaitai_repeats = 2 if args.quick else 3
@@ -221,6 +224,15 @@ def main(argv=None) -> int:
         assimp = attempt(run_assimp, data, repeats, frame0)
         kaitai = attempt(run_kaitai, args.ksy, tmp / "kaitai", data, kaitai_frames,
                          kaitai_repeats, (positions, normals))
+        if not args.no_calls:
+            bare = calls.Peer("bare numpy decode", lambda p, _: numpy_all(p.read_bytes()))
+            faerie = calls.corpus_file("md2", "assimp", "faerie.md2")
+            calls.section("md2", [path, faerie],
+                          convert_to="obj", peers={"load": [bare, calls.assimp_load()]},
+                          targets={"load": [(VS_NUMPY, "bare numpy decode")]},
+                          memory={"assimp (impasse)": "assimp"}, repeats=repeats)
+            if faerie.is_file():
+                calls.print_rows([calls.info_row("md2", faerie)])
 
     table, notes = Table(), []
     table.add(f"all {NUM_FRAMES} frames, positions + normals", "modelgram", seconds(t_all),

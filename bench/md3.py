@@ -31,6 +31,7 @@ from modelgram.runtime.validate import validate
 from modelgram.schemas.md3 import md3
 
 from _kaitai import Unavailable
+import _calls as calls
 from _common import (Table, Target, attempt, best_of, distinct_triples, load_assimp,
                      decoded_memory_note, max_diff, peak_memory, print_report, seconds)
 
@@ -184,6 +185,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="smoke run: fewer repeats")
     ap.add_argument("--repeats", type=int, help="repeats per timing (default 20, quick 3)")
+    ap.add_argument("--no-calls", action="store_true",
+                    help="skip the user-call rows (read, load, save, convert, validate)")
     args = ap.parse_args(argv)
     repeats = args.repeats or (3 if args.quick else 20)
 
@@ -231,6 +234,13 @@ def main(argv=None) -> int:
         checks.append(("modelgram frame 0 against all frames",
                        max(max_diff(f, a[0]) for f, a in zip(frame0, (positions, normals))), 0))
         assimp = attempt(run_assimp, data, repeats, frame0)
+        if not args.no_calls:
+            bare = calls.Peer("bare numpy decode", lambda p, _: numpy_all(p.read_bytes()))
+            calls.section("md3", [path, calls.corpus_file("md3", "unvanquished", "lgun",
+                                                          "tplgun.md3")],
+                          convert_to="obj", peers={"load": [bare, calls.assimp_load()]},
+                          targets={"load": [(VS_NUMPY, "bare numpy decode")]},
+                          memory={"assimp (impasse)": "assimp"}, repeats=repeats)
 
     table, notes = Table(), []
     table.add(f"all {NUM_FRAMES} frames, positions + normals", "modelgram", seconds(t_all),

@@ -32,10 +32,12 @@ from pathlib import Path
 
 import numpy as np
 
+import modelgram
 from modelgram.runtime import registry
 from modelgram.runtime.scene.transforms import global_rigid_transforms
 from modelgram.schemas.md5 import scene as md5
 
+import _calls as calls
 from _kaitai import Unavailable
 from _common import (Table, Target, attempt, best_of, load_assimp, max_diff, peak_memory, print_report,
                      seconds)
@@ -114,6 +116,8 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="smoke run: fewer repeats")
     ap.add_argument("--repeats", type=int, help="repeats per timing (default 20, quick 3)")
     ap.add_argument("--bob", type=Path, default=BOB, help="folder of Bob.md5mesh and Bob.md5anim")
+    ap.add_argument("--no-calls", action="store_true",
+                    help="skip the user-call rows (read, load, save, convert, validate)")
     args = ap.parse_args(argv)
     repeats = args.repeats or (3 if args.quick else 20)
     mesh_path, anim_path = args.bob / "Bob.md5mesh", args.bob / "Bob.md5anim"
@@ -209,7 +213,24 @@ def main(argv=None) -> int:
                  f"{decoded / 2**10:.0f} KiB)")
 
     print_report(table, notes, checks)
+    if not args.no_calls:
+        measure_calls(mesh_path, anim_path, repeats)
     return 0
+
+
+def measure_calls(mesh_path: Path, anim_path: Path, repeats: int) -> None:
+    """A mesh with its animation, as assimp loads it (it reads the md5anim beside the
+    md5mesh of the same name), and the corpus's largest md5mesh alone."""
+    def with_anim(path):
+        return modelgram.load(path), modelgram.load(anim_path)
+
+    options = dict(convert_to="obj", peers={"load": [calls.assimp_load()]},
+                   targets={"load": [(Target("modelgram / assimp", at_most=1.5), None)]},
+                   memory={"assimp (impasse)": "assimp"}, repeats=repeats)
+    calls.section("md5mesh + md5anim", [mesh_path], load=with_anim,
+                  loader="modelgram with anim", **options)
+    calls.section("md5mesh", [calls.corpus_file("md5", "unvanquished", "rifle",
+                                                "rifle_view.md5mesh")], **options)
 
 
 if __name__ == "__main__":

@@ -36,6 +36,7 @@ from typing import Callable
 
 import numpy as np
 
+import _calls as calls
 from _kaitai import Unavailable
 from _common import (Table, Target, mib, peak_rss, print_columns, seconds, timed)
 
@@ -661,6 +662,8 @@ def main(argv=None) -> int:
     ap.add_argument("--budget", type=float, default=10.0,
                     help="seconds after which a timing stops repeating (default %(default)s)")
     ap.add_argument("--no-memory", action="store_true", help="skip the memory subprocesses")
+    ap.add_argument("--no-calls", action="store_true",
+                    help="skip the user-call rows (read, load, save, convert, validate)")
     ap.add_argument("--tolerance", type=float, default=1e-6,
                     help="max |difference| from the generator's arrays (default %(default)s: "
                          "%%.6f rounding plus float32)")
@@ -693,7 +696,38 @@ def main(argv=None) -> int:
     print()
     for note in notes:
         print(note)
+    if not args.no_calls:
+        measure_calls([cached_obj(n)[0] for n in sizes] + [LARGEST_CORPUS_FILE], args)
     return 0
+
+
+LARGEST_CORPUS_FILE = calls.corpus_file("obj", "assimp", "spider.obj")
+
+
+def measure_calls(files: list[Path], args) -> list:
+    """modelgram's read, load, save, convert and validate of each file against trimesh,
+    tinyobjloader and assimp; the targets are issue 13's."""
+    exported = {}
+
+    def tinyobj(path, scratch):
+        calls.needs("tinyobjloader")
+        return tinyobj_lists(path)
+
+    def trimesh_save(path, scratch):
+        if path not in exported:        # one mesh: what trimesh's OBJ exporter takes
+            exported[path] = trimesh_exportable(
+                calls.needs("trimesh").load(str(path), process=False, force="mesh"))
+        trimesh_export(exported[path], scratch / "trimesh.obj")
+
+    peers = {"load": [calls.trimesh_load(), calls.Peer("tinyobjloader (lists)", tinyobj),
+                      calls.assimp_load()],
+             "save": [calls.Peer("trimesh export", trimesh_save)]}
+    targets = {"load": [(Target("trimesh / modelgram", at_least=5), "trimesh.load"),
+                        (Target("modelgram / tinyobjloader", at_most=1), "tinyobjloader (lists)")],
+               "save": [(Target("trimesh / modelgram", at_least=3), "trimesh export")]}
+    memory = {} if args.no_memory else {"trimesh.load": "trimesh", "assimp (impasse)": "assimp"}
+    return calls.section("obj", files, convert_to="md5mesh", peers=peers, targets=targets,
+                         memory=memory, repeats=args.repeats, budget=args.budget)
 
 
 if __name__ == "__main__":

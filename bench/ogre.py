@@ -46,6 +46,7 @@ from modelgram.runtime import xml
 from modelgram.runtime.xml import parse_tree
 
 from _kaitai import Unavailable
+import _calls as calls
 from _common import Table, Target, attempt, best_of, load_assimp, max_diff, mib, peak_rss, \
     print_report, seconds
 
@@ -288,6 +289,8 @@ def main(argv=None) -> int:
     ap.add_argument("--vertices", type=int, action="append", help="synthetic sizes (repeatable)")
     ap.add_argument("--repeats", type=int, help="repeats per timing (default 5, quick 2)")
     ap.add_argument("--no-memory", action="store_true", help="skip the memory subprocesses")
+    ap.add_argument("--no-calls", action="store_true",
+                    help="skip the user-call rows (read, load, save, convert, validate)")
     ap.add_argument("--memory-child", nargs=2, metavar=("PEER", "PATH"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.memory_child:
@@ -311,6 +314,13 @@ def main(argv=None) -> int:
     notes.append("memory: RSS high-water above the RSS before, one parse + bind in a fresh "
                  "process after a warm-up load (bench/README.md)")
     print_report(table, notes, checks, tolerance=1e-5)
+    if not args.no_calls:
+        calls.section("ogre_mesh", [path for _, path in cases], convert_to="obj",
+                      peers={"load": [calls.assimp_load()]},
+                      targets={"load": [(VS_ASSIMP, None)],
+                               "peak": [(Target("modelgram / assimp", at_most=1.5), None)]},
+                      memory={} if args.no_memory else {"assimp (impasse)": "assimp"},
+                      repeats=repeats)
     return 0
 
 
