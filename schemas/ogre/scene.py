@@ -73,8 +73,17 @@ def _scales(arr: np.ndarray) -> np.ndarray:
 def _column(arr, name, width, fill=0.0) -> np.ndarray:
     if arr is None or name not in (arr.dtype.names or ()):
         return np.full((0 if arr is None else len(arr), width), fill)
-    values = np.asarray(arr[name], np.float64).reshape(len(arr), -1)
-    return np.nan_to_num(values[:, :width], nan=fill)
+    return _width(np.asarray(arr[name], np.float64).reshape(len(arr), -1), width, fill)
+
+
+def _width(values: np.ndarray, width: int, fill=0.0) -> np.ndarray:
+    """`width` columns of (n, k) values: absent ones (NaN, or an attribute no record has,
+    which the schema reports) are `fill`."""
+    values = np.nan_to_num(values[:, :width], nan=fill)
+    if values.shape[1] < width:
+        values = np.concatenate([values, np.full((len(values), width - values.shape[1]), fill)],
+                                axis=1)
+    return values
 
 
 # -- skeleton -------------------------------------------------------------------------------------
@@ -326,7 +335,7 @@ def _in_order(op: str, n: int) -> np.ndarray:
 
 def _column_or(vd: dict, name: str, n: int, width: int) -> np.ndarray:
     if name in vd:
-        return np.nan_to_num(vd[name][:, :width])
+        return _width(vd[name], width)
     return np.zeros((n, width))
 
 
