@@ -188,6 +188,17 @@ def test_index_rows_weld_as_numpys_unique_rows_does(seed, n, ranges, seams, shif
 
 
 @PROPERTY
+@given(seeds, st.integers(0, 60), st.integers(1, 20), st.integers(0, 3))
+def test_group_sums_are_np_add_at_to_the_bit(seed, m, n, frames):
+    rng = np.random.default_rng(seed)
+    values = rng.standard_normal((frames, m, 3)) * 10.0 ** rng.integers(-8, 8, (frames, m, 1))
+    index = rng.integers(0, n, m)
+    expected = np.zeros((frames, n, 3))
+    np.add.at(expected, (slice(None), index), values)
+    assert np.array_equal(topology.group_sums(values, index, n), expected)
+
+
+@PROPERTY
 @given(seeds, st.integers(3, 24))
 def test_a_convex_polygon_becomes_a_fan_of_n_minus_2_triangles_covering_it(seed, n):
     rng = np.random.default_rng(seed)

@@ -254,15 +254,29 @@ def vertex_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
         return _vertex_normals(positions, faces)
 
 
+def group_sums(values: np.ndarray, index: np.ndarray, n: int) -> np.ndarray:
+    """(..., n, k) float64 sums of the rows of `values` (..., m, k) by their `index` (m,),
+    over every leading axis at once: np.add.at's float64 result to the bit (bincount adds
+    each bin's rows in their order, from zero, as add.at does), without add.at's slow loop."""
+    values = np.asarray(values, np.float64)
+    index = np.asarray(index, np.int64).reshape(-1)
+    lead, (m, k) = values.shape[:-2], values.shape[-2:]
+    stack = values.reshape((int(np.prod(lead)), m, k))
+    bins = (np.arange(len(stack))[:, None] * n + index).reshape(-1)
+    out = np.empty((len(stack) * n, k))
+    for c in range(k):
+        out[:, c] = np.bincount(bins, weights=stack[..., c].reshape(-1), minlength=len(out))
+    return out.reshape(lead + (n, k))
+
+
 def _vertex_normals(positions, faces):
     p = np.asarray(positions, np.float64)
     stack = p.reshape(-1, p.shape[-2], 3)
     faces = np.asarray(faces).reshape(-1, 3)
     a, b, c = (stack[:, faces[:, k]] for k in range(3))
     face_normals = np.cross(b - a, c - a)          # twice the area long: the weighting
-    sums = np.zeros_like(stack)
-    for k in range(3):
-        np.add.at(sums, (slice(None), faces[:, k]), face_normals)
+    # every corner's face normal into its vertex: first corners, then second, then third
+    sums = group_sums(np.concatenate([face_normals] * 3, axis=-2), faces.T, stack.shape[-2])
     length = np.linalg.norm(sums, axis=-1, keepdims=True)
     unit = np.divide(sums, length, out=np.zeros_like(sums), where=length > 0)
     return unit.reshape(p.shape).astype(np.float32)

@@ -30,7 +30,7 @@ from modelgram.runtime.scene.conditioners import TRIANGLES, refuse_unmet
 from modelgram.runtime.scene.names import c_string
 from modelgram.runtime.scene.quantize import nearest_direction, pack_in_bounds
 from modelgram.runtime.scene.topology import (
-    first_seen_unique, flip_v, strips_and_fans, vertex_normals, weld_index_rows,
+    first_seen_unique, flip_v, group_sums, strips_and_fans, vertex_normals, weld_index_rows,
 )
 from modelgram.runtime.validate import as_written
 from modelgram.schemas.md2 import md2
@@ -198,9 +198,10 @@ def _xyz_normals(normals, xyz_positions, xyz_of_vertex, xyz_faces) -> np.ndarray
     missing = [i for i, n in enumerate(normals) if n is None]
     if missing:
         out[missing] = vertex_normals(xyz_positions[missing], xyz_faces)
-    for i, n in enumerate(normals):
-        if n is not None:
-            np.add.at(out[i], xyz_of_vertex, n)
+    given = [i for i, n in enumerate(normals) if n is not None]
+    if given:
+        out[given] = group_sums(np.stack([normals[i] for i in given]).astype(np.float64),
+                                xyz_of_vertex, out.shape[-2])
     return out
 
 
