@@ -16,6 +16,7 @@ A row compares modelgram with the best peer that ran; its target is what the iss
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -137,13 +138,17 @@ INFO_BUDGET = 0.3                   # seconds `modelgram info` may take on a sma
 
 
 def info_row(fmt: str, path: Path, repeats: int = 5, results: Path = RESULTS) -> Row:
-    """`modelgram info FILE` in a fresh process, import cost included, against 0.3 s."""
+    """`modelgram info FILE` in a fresh process, import cost included, against 0.3 s. With
+    bytecode caches, as an installed package has them (an untimed first run writes them,
+    whatever PYTHONDONTWRITEBYTECODE says here)."""
     cli = Path(sys.executable).with_name("modelgram")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     best = float("inf")
-    for _ in range(repeats):
+    for run in range(repeats + 1):
         start = time.perf_counter()
-        subprocess.run([str(cli), "info", str(path)], capture_output=True, check=True)
-        best = min(best, time.perf_counter() - start)
+        subprocess.run([str(cli), "info", str(path)], capture_output=True, check=True, env=env)
+        if run:
+            best = min(best, time.perf_counter() - start)
     row = Row(fmt, Path(path).name, "cli info", best, "a budget", INFO_BUDGET,
               target="<= 1x", ratio_of="wall / 0.3 s", at_most=1.0)
     _append([row], results)
