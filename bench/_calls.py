@@ -85,14 +85,15 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
             targets: dict[str, list[tuple[Target, str | None]]] = (),
             memory: dict[str, str] = (), repeats: int = 10, budget: float = 5.0,
             load: Callable[[Path], object] | None = None, loader: str = "modelgram",
-            results: Path = RESULTS) -> list[Row]:
+            save_options: dict | None = None, results: Path = RESULTS) -> list[Row]:
     """Time modelgram's calls on `path` and the peers' (by operation), append the rows to
     `results` and return them. `targets`: by operation, (target, peer) pairs: the ratio
     modelgram must meet against that peer (None: the fastest that ran); an operation without
     one gets a row against the fastest peer. `memory`: peer name -> loader key of `LOADERS`
     for the peak row (modelgram's own, `loader`, is always measured). `load`: what a user calls
     to load the file when it is more than `modelgram.load(path)` (an md5mesh with its md5anim;
-    `loader` then names its twin in LOADERS)."""
+    `loader` then names its twin in LOADERS). `save_options` go to the same-format save (a
+    profile for a file past the default one's limits)."""
     peers, targets, memory = dict(peers), dict(targets), dict(memory)
     load = load or modelgram.load
     name = Path(path).name
@@ -104,7 +105,7 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
         scene = _first(load(path))                      # warm: imports and caches
         ours, refused = {}, {}
         for op, call in (("read", lambda: modelgram.read(path)), ("load", lambda: load(path)),
-                         ("save", lambda: modelgram.save(scene, same)),
+                         ("save", lambda: modelgram.save(scene, same, **(save_options or {}))),
                          ("convert", lambda: modelgram.save(_first(load(path)), other)),
                          ("validate", lambda: modelgram.validate(path))):
             try:

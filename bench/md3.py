@@ -240,7 +240,8 @@ def main(argv=None) -> int:
                                                           "tplgun.md3")],
                           convert_to="obj", peers={"load": [bare, calls.assimp_load()]},
                           targets={"load": [(VS_NUMPY, "bare numpy decode")]},
-                          memory={"assimp (impasse)": "assimp"}, repeats=repeats)
+                          memory={"assimp (impasse)": "assimp"}, repeats=repeats,
+                          save_options={"profile": "format"})   # the file is past the engine's
 
     table, notes = Table(), []
     table.add(f"all {NUM_FRAMES} frames, positions + normals", "modelgram", seconds(t_all),
