@@ -15,6 +15,7 @@ A row compares modelgram with the best peer that ran; its target is what the iss
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import subprocess
@@ -206,53 +207,41 @@ def _row(fmt, name, op, ours, theirs: dict, skipped, want) -> Row:
 
 def needs(module: str):
     """The module, or Unavailable naming the package to install."""
-    import importlib
     try:
         return importlib.import_module(module)
     except ImportError:
         raise Unavailable(f"the PyPI package {module} is not installed") from None
 
 
-def assimp_load() -> Peer:
+def _assimp(path, scratch=None):
     """impasse.load without post-processing: the scene assimp gives a user."""
-    def call(path: Path, scratch: Path):
-        from _common import load_assimp
-        impasse, _ = load_assimp()
-        return impasse.load(str(path), processing=0)
-    return Peer("assimp (impasse)", call)
+    from _common import load_assimp
+    impasse, _ = load_assimp()
+    return impasse.load(str(path), processing=0)
+
+
+def _trimesh(path, scratch=None):
+    return needs("trimesh").load(str(path), process=False)
+
+
+def assimp_load() -> Peer:
+    return Peer("assimp (impasse)", _assimp)
 
 
 def trimesh_load() -> Peer:
-    def call(path: Path, scratch: Path):
-        return needs("trimesh").load(str(path), process=False)
-    return Peer("trimesh.load", call)
+    return Peer("trimesh.load", _trimesh)
 
 
 # -- peak memory in a fresh process ------------------------------------------------------------
 
-def _load_modelgram(path: str):
-    return modelgram.load(path)
-
-
-def _load_modelgram_with_anim(path: str):
+def modelgram_with_anim(path):
     """A mesh and the animation of the same name beside it, as assimp's md5 importer reads."""
     anim = Path(path).with_suffix(".md5anim")
     return modelgram.load(path), modelgram.load(anim) if anim.is_file() else None
 
 
-def _load_assimp(path: str):
-    from _common import load_assimp
-    impasse, _ = load_assimp()
-    return impasse.load(path, processing=0)
-
-
-def _load_trimesh(path: str):
-    import trimesh
-    return trimesh.load(path, process=False)
-
-
-LOADERS = {"modelgram": _load_modelgram, "modelgram with anim": _load_modelgram_with_anim,
-           "assimp": _load_assimp, "trimesh": _load_trimesh}
+LOADERS = {"modelgram": modelgram.load, "modelgram with anim": modelgram_with_anim,
+           "assimp": _assimp, "trimesh": _trimesh}
 
 
 def _peak_in_child(key: str, path: Path) -> float | str:

@@ -32,7 +32,6 @@ from pathlib import Path
 
 import numpy as np
 
-import modelgram
 from modelgram.runtime import registry
 from modelgram.runtime.scene.transforms import global_rigid_transforms
 from modelgram.schemas.md5 import scene as md5
@@ -214,20 +213,17 @@ def main(argv=None) -> int:
 
     print_report(table, notes, checks)
     if not args.no_calls:
-        measure_calls(mesh_path, anim_path, repeats)
+        measure_calls(mesh_path, repeats)
     return 0
 
 
-def measure_calls(mesh_path: Path, anim_path: Path, repeats: int) -> None:
+def measure_calls(mesh_path: Path, repeats: int) -> None:
     """A mesh with its animation, as assimp loads it (it reads the md5anim beside the
     md5mesh of the same name), and the corpus's largest md5mesh alone."""
-    def with_anim(path):
-        return modelgram.load(path), modelgram.load(anim_path)
-
     options = dict(convert_to="obj", peers={"load": [calls.assimp_load()]},
                    targets={"load": [(Target("modelgram / assimp", at_most=1.5), None)]},
                    memory={"assimp (impasse)": "assimp"}, repeats=repeats)
-    calls.section("md5mesh + md5anim", [mesh_path], load=with_anim,
+    calls.section("md5mesh + md5anim", [mesh_path], load=calls.modelgram_with_anim,
                   loader="modelgram with anim", **options)
     calls.section("md5mesh", [calls.corpus_file("md5", "unvanquished", "rifle",
                                                 "rifle_view.md5mesh")], **options)
