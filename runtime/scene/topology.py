@@ -133,8 +133,7 @@ def angle_normals(positions: np.ndarray, faces: np.ndarray, max_angle: float) ->
     other = corner_face[order[starts[corner_vertex[corner]] + within]]
     cosine = np.einsum("ij,ij->i", unit[corner_face[corner]], unit[other])
     keep = cosine >= np.cos(max_angle) - 1e-12
-    sums = np.zeros((len(corner_vertex), 3))
-    np.add.at(sums, corner[keep], weighted[other[keep]])
+    sums = group_sums(weighted[other[keep]], corner[keep], len(corner_vertex))
     return normalised(sums).reshape(-1, 3, 3).astype(np.float32)
 
 
