@@ -156,7 +156,7 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
     least = {"triangles": 3, "lines": 2, "points": 1}[primitive]
     # an element with a missing position or too few corners is dropped, as assimp does
     bad_corner = index[:, 0] < 0
-    keep = sizes >= max(least, 1)
+    keep = sizes >= least                   # least >= 1: an empty element is dropped too
     if bad_corner.any():
         keep &= np.bincount(np.repeat(np.arange(len(sizes)), sizes)[bad_corner],
                             minlength=len(sizes)) == 0
