@@ -117,20 +117,60 @@ _ROWS_MIN = 8           # rows: a shorter run is cheaper as tokens
 
 class _Braces:
     """The contents of every innermost pair of braces, blanks stripped: found once, when a
-    block reader first asks."""
+    block reader first asks, by numpy over the text's character codes."""
 
     def __init__(self, text: str):
-        self.text, self._spans = text, None
+        self.text, self._spans, self._codes = text, None, None
+
+    def codes(self) -> np.ndarray | None:
+        """The text's characters as uint8 codes (None past latin-1: the regex path then)."""
+        if self._codes is None:
+            try:
+                self._codes = np.frombuffer(self.text.encode("latin-1"), np.uint8)
+            except UnicodeEncodeError:
+                self._codes = False
+        return None if self._codes is False else self._codes
 
     def __iter__(self):
         if self._spans is None:
-            self._spans = []
+            self._spans = self._find()
+        return iter(self._spans)
+
+    def _find(self) -> list[tuple[int, int]]:
+        c = self.codes()
+        if c is None:
+            spans = []
             for m in _BRACED.finditer(self.text):
                 a, z = m.span(1)
                 inner = self.text[a:z]
-                self._spans.append((a + len(inner) - len(inner.lstrip()),
-                                    z - len(inner) + len(inner.rstrip())))
-        return iter(self._spans)
+                start, end = a + len(inner) - len(inner.lstrip()), z - len(inner) + len(inner.rstrip())
+                spans.append((start, end) if end > start else (a, a))    # only blanks: empty
+            return spans
+        marks = np.flatnonzero((c == 123) | (c == 125))
+        # an innermost pair: an opening brace whose next brace closes
+        pair = np.flatnonzero((c[marks[:-1]] == 123) & (c[marks[1:]] == 125))
+        a, z = marks[pair] + 1, marks[pair + 1]
+        solid = np.flatnonzero(~_LATIN1_SPACE.take(c))     # str.strip's blanks, as before
+        first = solid[np.minimum(np.searchsorted(solid, a), len(solid) - 1)] if len(solid) else a
+        last = solid[np.maximum(np.searchsorted(solid, z) - 1, 0)] + 1 if len(solid) else z
+        empty = (first >= z) | (last <= a)
+        a, z = np.where(empty, a, first), np.where(empty, a, last)
+        return list(zip(a.tolist(), z.tolist()))
+
+    def clean(self, spans: list[tuple[int, int]], allowed: np.ndarray) -> list[bool] | None:
+        """Whether each span holds only characters `allowed` (a 256 bool table); None past
+        latin-1."""
+        c = self.codes()
+        if c is None:
+            return None
+        bad = np.flatnonzero(~allowed.take(c))
+        edges = np.searchsorted(bad, np.array(spans, np.int64).reshape(-1, 2))
+        return (edges[:, 0] == edges[:, 1]).tolist()
+
+
+_LATIN1_SPACE = np.array([chr(i).isspace() for i in range(256)])
+_NUMBER_TABLE = np.array([bool(re.fullmatch(r"[-+.0-9eE\s]", chr(i), re.ASCII))
+                          for i in range(256)])
 
 
 def _number_blocks(text: str, braces: _Braces) -> list[tuple[int, int, np.ndarray]]:
@@ -138,8 +178,10 @@ def _number_blocks(text: str, braces: _Braces) -> list[tuple[int, int, np.ndarra
     at once as decimals (read_decimals: exact), else block by block by np.fromstring,
     which must give as many values as there are tokens (a malformed one raises or splits in
     two), so that strtod reads each token whole, as float() does."""
-    spans = [(a, z) for a, z in braces
-             if z - a >= _BLOCK_MIN and _NUMBER_CHARS.fullmatch(text, a, z)]
+    spans = [(a, z) for a, z in braces if z - a >= _BLOCK_MIN]
+    clean = braces.clean(spans, _NUMBER_TABLE)
+    spans = [(a, z) for k, (a, z) in enumerate(spans)
+             if (_NUMBER_CHARS.fullmatch(text, a, z) if clean is None else clean[k])]
     if not spans:
         return []
     region = ("\n" + "\n".join(text[a:z] for a, z in spans) + "\n").encode("latin-1")
@@ -214,10 +256,14 @@ def _row_blocks(text: str, table: "Table", braces: _Braces) -> list[tuple[int, i
     for a, z, row_starts, row_ends in _row_runs(text, table, pattern, braces):
         if len(row_starts) < _ROWS_MIN:
             continue
-        raw = text[a:z].encode("latin-1")
+        raw = b" " + text[a:z].encode("latin-1")
         if table.keyword:
             raw = raw.replace(table.keyword.encode("latin-1"), b" " * len(table.keyword))
-        values = fromstring(raw.translate(_PARENS), np.float64)
+        raw = raw.translate(_PARENS)
+        arr = np.frombuffer(raw, np.uint8)
+        values = read_decimals(raw, arr, *token_bounds(arr))
+        if values is None:
+            values = fromstring(raw, np.float64)
         per = sum(getattr(c, "n", 1) for c in table.columns)
         if values is None or len(values) != per * len(row_starts):
             continue
@@ -306,10 +352,10 @@ class Tokens:
 
     def _lex(self, text: str, lexer: Lexer, found: list):
         file = self.file
-        if found:           # each block's numbers become one word of the same length
+        if found:           # each block's numbers become one word, "~", its length restored after
             parts, at = [], 0
             for a, z, _ in found:
-                parts += [text[at:a], "~" * (z - a)]
+                parts += [text[at:a], "~"]
                 at = z
             lexed = "".join(parts + [text[at:]])
         else:
@@ -318,6 +364,18 @@ class Tokens:
         absent = pieces == None                      # noqa: E711 (elementwise)
         pieces[absent] = ""
         lengths = np.fromiter(map(len, pieces), np.int64, len(pieces))
+        if found:
+            shrunk = np.array([z - a - 1 for a, z, _ in found], np.int64)
+            lexed_at = np.array([a for a, _, _ in found], np.int64) - np.concatenate(
+                [[0], np.cumsum(shrunk)[:-1]])
+            token_at = (np.cumsum(lengths) - lengths)[2::3]
+            k = np.minimum(np.searchsorted(token_at, lexed_at), max(len(token_at) - 1, 0))
+            alone = (token_at[k] == lexed_at) & (pieces[2::3][k] == "~") if len(token_at) \
+                else np.zeros(len(found), bool)
+            if not alone.all():         # a block inside a comment, a string or a longer word
+                self._lex(text, lexer, [f for f, ok in zip(found, alone.tolist()) if ok])
+                return
+            lengths[3 * k + 2] += shrunk
         offsets = np.concatenate([[0], np.cumsum(lengths)])
         gaps = pieces[0::3]
         space = None if lexer.space is None else re.compile(f"[^{lexer._space()}]")

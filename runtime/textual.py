@@ -111,6 +111,36 @@ def read_decimals(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.n
     return out
 
 
+def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.ndarray
+                 ) -> np.ndarray | None:
+    """read_decimals, where a few tokens may be spelled otherwise (exponents, inf, nan, more
+    than 18 characters): those are read by np.array(tokens, float64), as a list of attribute
+    values is, the rest at once. None where a token is malformed."""
+    other = ends - starts > 18
+    letters = np.flatnonzero(arr > 57)      # e, E, inf, nan; other odd bytes fail read_decimals
+    other[np.searchsorted(starts, letters, side="right") - 1] = True
+    if not other.any():
+        return read_decimals(region, arr, starts, ends)
+    out = np.empty(len(starts), np.float64)
+    plain = ~other
+    if plain.any():
+        blanked = arr.copy()
+        a, z = starts[other], ends[other]
+        lengths = z - a
+        at = np.repeat(a - np.cumsum(lengths) + lengths, lengths) + np.arange(int(lengths.sum()))
+        blanked[at] = 32
+        values = read_decimals(blanked.tobytes(), blanked, starts[plain], ends[plain])
+        if values is None:
+            return None
+        out[plain] = values
+    try:
+        out[other] = np.array([region[a:z] for a, z in zip(starts[other].tolist(),
+                                                           ends[other].tolist())], np.float64)
+    except (ValueError, OverflowError):
+        return None
+    return out
+
+
 def fromstring(region, dtype) -> np.ndarray | None:
     """All numbers of a buffer, or None where one is malformed. numpy 2 raises for that;
     numpy 1.26 warns and returns a prefix, which the callers' counts then reject (warning

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import copy
 import gc
+import itertools
 import re
 from dataclasses import dataclass
 from functools import lru_cache, partial
@@ -48,7 +49,7 @@ from lxml import etree
 from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
-from modelgram.runtime.textual import fromstring, read_decimals, spell, token_bounds
+from modelgram.runtime.textual import fromstring, read_decimals, read_numbers, spell, token_bounds
 
 FLOAT, INT, STRING = "float", "int", "string"
 BOOL, NAME = "bool", "name"              # text array values: true/false/1/0, whitespace-free words
@@ -195,10 +196,28 @@ def parse_tree(data: bytes, max_depth: int = _LIBXML_DEPTH) -> etree._ElementTre
                          column=column, path="/") from None
     except (ValueError, TypeError) as e:          # lxml's own complaints about the input
         raise ParseError(f"not XML: {e}", path="/") from None
-    deeper = _below_depth(max_depth)(root)
+    deeper = None if max_depth == _LIBXML_DEPTH and _libxml_limits_depth() else \
+        _below_depth(max_depth)(root)
     if deeper:
         raise _too_deep(max_depth, deeper[0].sourceline, None)
     return root.getroottree()
+
+
+@lru_cache(maxsize=None)
+def _libxml_limits_depth() -> bool:
+    """Whether this libxml2 refuses elements nested deeper than _LIBXML_DEPTH itself (then
+    the XPath below, a tenth of a large file's parse, is not needed for that depth)."""
+    def nested(n):
+        return b"<a>" * n + b"</a>" * n
+    try:
+        etree.fromstring(nested(_LIBXML_DEPTH), _parser())
+    except etree.XMLSyntaxError:
+        return False
+    try:
+        etree.fromstring(nested(_LIBXML_DEPTH + 1), _parser())
+    except etree.XMLSyntaxError as e:
+        return e.code == etree.ErrorTypes.ERR_RESOURCE_LIMIT and "depth" in e.msg
+    return False
 
 
 @lru_cache(maxsize=None)
@@ -313,16 +332,16 @@ class _Reader:
         if not n:
             return np.zeros(0, [(f.name, _base(f), (len(f.attrs),) if f.vector else ())
                                 for f in b.fields if not f.child and not f.repeat])
-        scan = _Scan(self, parent, b.record, n)
+        scan = _Scan(self, parent, b.record, n) if n >= _SCAN_MIN else None
         for f in b.fields:
             if f.repeat:
-                k = scan.repeats(f.child)
+                k = scan.repeats(f.child) if scan else None
                 k = self._repeats(parent, rec, f, n) if k is None else k
                 occurrences = [(f"{f.name}_{i}", f"{f.child}[{i + 1}]") for i in range(k)]
             else:
                 occurrences = [(f.name, f.child)]
             for name, child in occurrences:
-                fast = scan.column(f, child)
+                fast = scan.column(f, child) if scan else None
                 if fast is not None:                     # read from the bytes, no XPath
                     if len(fast):
                         columns.append((name, fast))
@@ -508,7 +527,10 @@ _INT_MIN, _INT_MAX = np.iinfo(np.int64).min, np.iinfo(np.int64).max
 _EXPECTED = {FLOAT: "a number", INT: "an integer", BOOL: "true, false, 1 or 0"}
 
 
+_SCAN_MIN = 16          # records: a shorter run is read from the tree at once
 _TAG_END = re.compile(rb'(?:[^>"]|"[^"]*")*>')
+_VALUES = re.compile(rb'"[^"]*"')
+_BLANKS = re.compile(rb"\s+")
 
 
 class _Scan:
@@ -530,7 +552,8 @@ class _Scan:
     def __init__(self, reader: "_Reader", parent, record: str, n: int):
         self.r, self.parent, self.record, self.n = reader, parent, record, n
         self._done = False
-        self.groups: dict | None = None          # (path, attribute) -> values
+        self.groups: dict | None = None          # (path, attribute) -> values (or column)
+        self.numbers = None                      # (values, pointed) of records alike
         self.paths: set = set()
 
     def _span(self) -> tuple[int, int] | None:
@@ -551,12 +574,19 @@ class _Scan:
             return None
         return start, end
 
-    def _template(self, text: bytes):
+    @staticmethod
+    def _template(text: bytes):
         """The record's text as a pattern, and the (path, attribute) of each group: a path is
         ((tag, occurrence among its siblings of that tag), ...) below the record. None when
-        the record has text other than whitespace (a quote there is no attribute)."""
+        the record has text other than whitespace (a quote there is no attribute). Records
+        alike but for their values and blanks share one (cached)."""
+        return _Scan._shape_template(_BLANKS.sub(b" ", _VALUES.sub(b'""', text)))
+
+    @staticmethod
+    @lru_cache(maxsize=256)
+    def _shape_template(text: bytes):
         pattern, keys, stack, counts, name, in_tag = [], [], [], [{}], None, False
-        for tok in self._TOKEN.findall(text):
+        for tok in _Scan._TOKEN.findall(text):
             if tok.isspace():
                 pattern.append(rb"\s*")
             elif tok[:2] == b"</":
@@ -621,21 +651,99 @@ class _Scan:
         if template is None or not template[1]:
             return
         pattern, keys = template
-        enabled = gc.isenabled()
-        gc.disable()            # a tuple a record: the collector would walk them again and again
-        try:
-            found = re.compile(pattern).findall(data, lo, hi)
-            if len(found) != self.n:
-                return
-            columns = list(zip(*found)) if len(keys) > 1 else [found]
-            del found
-        finally:
-            if enabled:
-                gc.enable()
+        self.numbers = self._alike_numbers(data, first.start(), end, hi, len(keys))
+        columns = None if self.numbers is not None else \
+            self._alike(data, first.start(), end, hi, len(keys))
+        if self.numbers is not None:
+            columns = range(len(keys))          # each key's column of the numbers
+        elif columns is None:
+            enabled = gc.isenabled()
+            gc.disable()        # a tuple a record: the collector would walk them again and again
+            try:
+                found = re.compile(pattern).findall(data, lo, hi)
+                if len(found) != self.n:
+                    return
+                columns = list(zip(*found)) if len(keys) > 1 else [found]
+                del found
+            finally:
+                if enabled:
+                    gc.enable()
         self.groups = {key: column for key, column in zip(keys, columns)}
         self.r.source.runs[(self.parent, self.record)] = pattern, keys   # for the writer
         self.paths = {path for path, _ in keys}
         self.paths |= {path[:i] for path in self.paths for i in range(len(path))}
+
+    def _alike_numbers(self, data: bytes, first: int, end: int, hi: int, k: int):
+        """(n, k) float64 values and (n, k) which are no [+-]digits integer, of n records spelled alike
+        (as `_alike` checks, by comparing bytes instead of pieces), when every value is one
+        decimal (read_decimals: exact); None otherwise. No Python object per value."""
+        n = self.n
+        whole = np.frombuffer(data, np.uint8)
+        own = whole[first:end]
+        q = np.flatnonzero(own == 34)
+        if len(q) != 2 * k:
+            return None
+        region = whole[first:hi]
+        quotes = np.flatnonzero(region == 34)[:2 * n * k]
+        if len(quotes) != 2 * n * k:
+            return None
+        template = bytes(np.delete(own, _inside(q, len(own))))       # the record, values empty
+        if n > 1:
+            second = int(quotes[2 * k]) - int(q[0])          # where the second record starts
+            sep = data[end:first + second]
+            if second < end - first or sep.strip():
+                return None
+        else:
+            sep = b""
+        stop = int(quotes[-1]) + 1 + (len(own) - 1 - int(q[-1]))   # the last record's end
+        if stop > len(region):
+            return None
+        region = region[:stop]
+        inside = _inside(quotes, stop)
+        if region[~inside].tobytes() != sep.join([template] * n):
+            return None
+        buf = np.where(inside, region, np.uint8(32))
+        buf[0] = 32
+        raw = buf.tobytes()
+        starts, ends = token_bounds(buf)
+        if len(starts) != n * k:
+            return None
+        values = read_numbers(raw, buf, starts, ends)
+        if values is None:
+            return None
+        odd = np.flatnonzero((buf == 46) | (buf > 57))      # a point, an e, inf: no integer
+        pointed = np.zeros(n * k, bool)
+        pointed[np.searchsorted(starts, odd, side="right") - 1] = True
+        return values.reshape(n, k), pointed.reshape(n, k)
+
+    def _alike(self, data: bytes, first: int, end: int, hi: int, k: int) -> list | None:
+        """The k value columns of the n records from `first` on, by one split at the quotes,
+        when the records follow one another, each spelled as the first [first, end) is but for
+        its values, with blanks alone between them: what the template's regex would find, at
+        a fraction of its time. None otherwise (the regex then decides)."""
+        n = self.n
+        own = data[first:end].split(b'"')
+        if len(own) != 2 * k + 1:
+            return None
+        parts = data[first:hi].split(b'"', 2 * n * k)
+        if len(parts) != 2 * n * k + 1:
+            return None
+        head, tail = own[0], own[-1]
+        between = parts[0:2 * n * k:2]          # before each value
+        if between[0] != head or not parts[-1].startswith(tail):
+            return None
+        for j in range(1, k):                   # inside a record: as in the first
+            if set(between[j::k]) != {own[2 * j]}:
+                return None
+        if n > 1:                               # from one record to the next
+            joins = set(between[k::k])
+            join = joins.pop()
+            if joins or not (join.startswith(tail) and join.endswith(head)) or \
+                    len(join) < len(tail) + len(head) or \
+                    join[len(tail):len(join) - len(head)].strip():
+                return None
+        values = parts[1::2]
+        return [values[j::k] for j in range(k)]
 
     def column(self, f: AttrField, child: str) -> np.ndarray | None:
         """The field's column; an empty array when no record has the child; None: not here."""
@@ -657,15 +765,25 @@ class _Scan:
             while width > 1 and not present[width - 1]:
                 width -= 1
         dtype = np.float64 if f.kind == FLOAT else np.int64
-        cols = []
-        for a, there in zip(f.attrs[:width], present):
-            if not there:
+        there = [(path, a) in self.groups for a in f.attrs[:width]]
+        chosen = [self.groups[(path, a)] for a, ok in zip(f.attrs, there) if ok]
+        if self.numbers is not None:
+            numbers, pointed = self.numbers
+            if f.kind == INT and pointed[:, chosen].any():
+                return None                              # "1.5" is no integer: the tree says so
+            values = [numbers[:, j] if f.kind == FLOAT else numbers[:, j].astype(np.int64)
+                      for j in chosen]
+        else:
+            values = _numbers_of(chosen, f.kind)
+        if values is None:                               # not a number: the tree reports it
+            return None
+        cols, k = [], 0
+        for ok in there:
+            if ok:
+                cols.append(values[k])
+                k += 1
+            else:
                 cols.append(np.full(self.n, np.nan if f.kind == FLOAT else ABSENT_INT, dtype))
-                continue
-            try:
-                cols.append(np.array(self.groups[(path, a)], dtype=dtype))
-            except (ValueError, OverflowError):          # not a number: the tree reports it
-                return None
         return np.stack(cols, axis=1) if f.vector else cols[0]
 
     def repeats(self, child: str) -> int | None:
@@ -675,6 +793,49 @@ class _Scan:
         if self.groups is None or "/" in child:
             return None
         return sum(1 for path in self.paths if len(path) == 1 and path[0][0] == child)
+
+
+def _inside(quotes: np.ndarray, length: int) -> np.ndarray:
+    """(length,) bool: the bytes between each pair of quotes (the quotes themselves out)."""
+    marks = np.zeros(length + 1, np.int8)
+    marks[quotes[0::2] + 1] += 1
+    marks[quotes[1::2]] -= 1
+    return np.cumsum(marks[:length], dtype=np.int8).view(bool)
+
+
+def _numbers_of(columns: list, kind: str) -> list[np.ndarray] | None:
+    """Columns of attribute values (bytes) as numbers, all at once: decimals by read_decimals
+    (exact: strtod's double), integers by one np.fromstring where every value is [+-]digits;
+    any other spelling value by value, as np.array reads them. None where one is no number."""
+    if not columns:
+        return []
+    n = len(columns[0])
+    out = None
+    if n * len(columns) >= _BULK:
+        joined = b" " + b" ".join(itertools.chain.from_iterable(columns))
+        buf = np.frombuffer(joined, np.uint8)
+        starts, ends = token_bounds(buf)
+    if n * len(columns) >= _BULK and len(starts) == n * len(columns):    # a token a value
+        if kind == FLOAT:
+            out = read_numbers(joined, buf, starts, ends)
+        elif (ends - starts).max() <= 18 and _INT_BYTES.take(buf).all():
+            sign = (buf[starts] == 43) | (buf[starts] == 45)
+            signs = (buf == 43) | (buf == 45)
+            if int(signs.sum()) == int(sign.sum()) and not (sign & (ends - starts == 1)).any():
+                out = fromstring(joined, np.int64)
+                out = out if out is not None and len(out) == len(starts) else None
+    if out is not None:
+        return list(out.reshape(len(columns), n))
+    dtype = np.float64 if kind == FLOAT else np.int64
+    try:
+        return [np.array(column, dtype=dtype) for column in columns]
+    except (ValueError, OverflowError):
+        return None
+
+
+_BULK = 256                                         # values: fewer are quicker one by one
+_INT_BYTES = np.zeros(256, bool)                    # digits, signs and blanks
+_INT_BYTES[[*b"0123456789+- \t\r\n"]] = True
 
 
 def _base(f: AttrField) -> np.dtype:

@@ -1,10 +1,13 @@
 """Every engine implements runtime.engine.Engine, every format names a registered engine, and
-every locator takes the one shape locate(scope, block, record, inner)."""
+every locator takes the one shape locate(scope, block, record, inner); the text engine's
+numpy brace finder agrees with its regular expressions."""
 
 import importlib
 import inspect
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from modelgram.runtime import registry
 from modelgram.runtime.engine import Engine, Locate
@@ -108,3 +111,27 @@ def test_the_lines_engine_reads_any_corner_syntax():
     with pytest.raises(ValueError):
         # "1:2::4" and "1::3:4": as many separators and empty slots
         lines.CornerSyntax(":", {"p": (0,), "p:q::s": (0, 1, 3), "p::r:s": (0, 2, 3)})
+
+
+_BRACE_TEXTS = st.text(alphabet="{} \t\n\xa0\x85\x1fa1.-e\u20ac", max_size=60)
+
+
+@settings(deadline=None, max_examples=300, derandomize=True)
+@given(_BRACE_TEXTS)
+def test_innermost_braces_found_by_numpy_are_the_regex_ones(text):
+    """The text engine finds innermost brace pairs and whether they hold only number
+    characters over the text's codes: the same spans (blanks stripped as str.strip does) and
+    verdicts as the regular expressions, which stay the way past latin-1."""
+    from modelgram.runtime import text as engine
+    spans = list(engine._Braces(text))
+    expected = []
+    for m in engine._BRACED.finditer(text):
+        a, z = m.span(1)
+        inner = text[a:z]
+        a, z = a + len(inner) - len(inner.lstrip()), z - len(inner) + len(inner.rstrip())
+        expected.append((a, z) if z > a else (m.start(1), m.start(1)))
+    assert spans == expected
+    clean = engine._Braces(text).clean(spans, engine._NUMBER_TABLE)
+    if clean is not None:
+        assert clean == [z > a and bool(engine._NUMBER_CHARS.fullmatch(text, a, z)) or z == a
+                         for a, z in spans]

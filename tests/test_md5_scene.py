@@ -711,3 +711,19 @@ def test_nothing_to_write():
         from_scene(Scene())
     with pytest.raises(ModelgramError, match="no profile"):
         from_scene(two_bone_tube(), kind="md5mesh", profile="lenient")
+
+
+@pytest.mark.parametrize("path", MESHES, ids=lambda p: p.name)
+def test_each_mesh_maps_as_it_would_alone(path):
+    """to_scene maps every mesh at once (one skinning, weld and tangent pass): each comes out
+    bit for bit as a document holding only that mesh gives it."""
+    doc = modelgram.read(path)
+    together = to_scene(doc)
+    for i, m in enumerate(doc["meshes"]):
+        alone = to_scene(modelgram.Document("md5mesh", {**doc.data, "meshes": [m]}))
+        a, b = together.meshes[i], alone.meshes[0]
+        for attr in ("positions", "faces", "normals", "tangents"):
+            assert getattr(a, attr).tobytes() == getattr(b, attr).tobytes(), attr
+        assert a.texcoords[0].tobytes() == b.texcoords[0].tobytes()
+        assert a.skin.joints.tobytes() == b.skin.joints.tobytes()
+        assert a.skin.weights.tobytes() == b.skin.weights.tobytes()

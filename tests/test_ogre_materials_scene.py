@@ -9,7 +9,7 @@ import pytest
 
 import modelgram
 from modelgram.runtime.scene import Material, Mesh, Scene, Texture
-from modelgram.schemas.ogre.material_scene import materials_of
+from modelgram.schemas.ogre.material_scene import library_near, materials_of
 from conftest import CORPUS
 
 OGRE = CORPUS / "ogre"
@@ -26,6 +26,28 @@ def test_materials_come_from_the_scripts_beside_and_in_materials():
     facial = modelgram.load(OGRE / "ogre-media" / "models" / "facial.mesh.xml")
     head = next(m for m in facial.materials if m.name == "drbunsen_head")
     assert [t.path for t in head.textures] == ["Dr_Bunsen_Head.jpg"]   # from ../materials
+
+
+def test_a_search_for_some_names_finds_what_the_whole_library_has(tmp_path):
+    """library_near(wanted=) skips the scripts that spell none of the names still missing: the
+    materials it finds are the whole library's, the first definition winning, inheritance
+    within a script (corpus scripts, then a name defined twice and one by inheritance)."""
+    for mesh in sorted(OGRE.rglob("*.mesh.xml")):
+        library = library_near(str(mesh))
+        names = {m.name for m in modelgram.load(mesh).materials} | {"nowhere"}
+        found = library_near(str(mesh), wanted=names)
+        assert {k: v for k, v in library.items() if k in names} == \
+            {k: v for k, v in found.items() if k in names}
+    (tmp_path / "a.material").write_text("material base { technique { pass { diffuse 1 0 0 } } }\n"
+                                         "material twice { technique { pass { diffuse 0 1 0 } } }\n")
+    (tmp_path / "b.material").write_text("material twice { technique { pass { diffuse 0 0 1 } } }\n"
+                                         "material child : base { }\n"
+                                         "material base { technique { pass { diffuse 0 0 0 } } }\n")
+    mesh = str(tmp_path / "m.mesh.xml")
+    whole = library_near(mesh)
+    some = library_near(mesh, wanted={"twice", "child"})
+    assert {k: some[k] for k in ("twice", "child")} == {k: whole[k] for k in ("twice", "child")}
+    assert whole["twice"].diffuse[:3] == (0, 1, 0)
 
 
 @pytest.mark.parametrize("mesh", ["assimp-ogresdk/fish.mesh.xml", "assimp-ogresdk/razor.mesh.xml",

@@ -458,6 +458,8 @@ def test_assimp_refuses_points_and_lines(rel, tmp_path):
 
 def _both(data: bytes, fmt: str, monkeypatch):
     from modelgram.runtime import xml
+    monkeypatch.setattr(xml, "_SCAN_MIN", 0)        # the samples' runs are short: scan them
+    monkeypatch.setattr(xml, "_BULK", 0)            # and read their values in bulk
     fast = api.parse(data, fmt)
     monkeypatch.setattr(xml, "BYTE_SCAN", False)
     slow = api.parse(data, fmt)
@@ -488,6 +490,18 @@ SCAN_VARIANTS = {
     "two texcoord sets in every record": lambda t: re.sub(r"(<texcoord [^>]*/>)", r"\1\1", t),
     "text with quotes in a record": lambda t: t.replace('<face v1="0" v2="1" v3="2" />',
                                                         '<face v1="0" v2="1" v3="2">v1"5"</face>'),
+    "an exponent": lambda t: t.replace('<position x="1" y="1"', '<position x="1e0" y="1.5E-3"', 1),
+    "inf and nan": lambda t: t.replace('<normal x="0" y="0" z="1" />',
+                                       '<normal x="inf" y="-nan" z="1" />', 1),
+    "an integer with a point": lambda t: t.replace('<face v1="0" v2="2"', '<face v1="0.0" v2="2"'),
+    "an integer with an exponent": lambda t: t.replace('<face v1="0" v2="2"', '<face v1="0e0" v2="2"'),
+    "a signed integer": lambda t: t.replace('<face v1="0" v2="2"', '<face v1="+0" v2="-2"'),
+    "a value with blanks": lambda t: t.replace('<texcoord u="1" v="1" />', '<texcoord u=" 1 " v="1" />'),
+    "two numbers in a value": lambda t: t.replace('<texcoord u="1" v="1" />', '<texcoord u="1 2" v="1" />'),
+    "an empty value": lambda t: t.replace('<texcoord u="1" v="1" />', '<texcoord u="" v="1" />'),
+    "a long number": lambda t: t.replace('<position x="1" y="1"', '<position x="1.00000000000000000001" y="1"'),
+    "one record indented otherwise": lambda t: t.replace("\t\t\t\t<normal", "  <normal", 1),
+    "records apart": lambda t: t.replace("\t\t\t</vertex>\n\t\t\t<vertex>", "</vertex>\n\n<vertex>", 1),
 }
 
 
@@ -495,9 +509,16 @@ SCAN_VARIANTS = {
 def test_byte_scan_reads_what_the_tree_reads(variant, monkeypatch):
     """The same document and findings with the scan as without; the variants break the
     regularity it relies on in one place each."""
+    from modelgram.runtime import xml
     text = SCAN_VARIANTS[variant](MESH)
+    alike, scan = [], xml._Scan._alike_numbers
+    monkeypatch.setattr(xml._Scan, "_alike_numbers",
+                        lambda *a: alike.append(scan(*a)) or alike[-1])
     fast, slow = _both(text.encode(), "ogre_mesh", monkeypatch)
     assert fast == slow and _findings(fast) == _findings(slow)
+    if variant == "as written":          # the runs alike (all but the bone assignments, one
+        declined = [c is None for c in alike]    # of which has no weight) read the quick way
+        assert len(alike) >= 4 and sum(declined) == 1
 
 
 @pytest.mark.parametrize("path", MESH_FILES + SKELETON_FILES, ids=lambda p: str(p.relative_to(CORPUS)))
@@ -550,6 +571,8 @@ def test_runs_rendered_whole_write_what_records_one_by_one_write(variant, monkey
     """Whole-run rendering finds each changed value by the run's quotes: on every regularity
     the scan relies on, broken in one place each, the bytes equal the record-by-record edit's
     (or the run is declined), and they read back as the edited document."""
+    from modelgram.runtime import xml
+    monkeypatch.setattr(xml, "_SCAN_MIN", 0)        # the sample's runs are short: scan them
     doc = api.parse(SCAN_VARIANTS[variant](MESH).encode(), "ogre_mesh")
     _edit_every_value(doc.data)
     whole, one_by_one, taken = _written_both_ways(doc, monkeypatch)

@@ -259,6 +259,24 @@ def test_tangents_are_unit_orthogonal_to_normals_and_handed(seed):
     assert np.all(b[:, 1] > 0)                       # v grows along +y
 
 
+@PROPERTY
+@given(seeds)
+def test_tangents_of_meshes_together_are_each_ones_alone_to_the_bit(seed):
+    """groups= runs several meshes in one call: a copy of a mesh, lying on it (every vertex
+    equal in position, normal and uv, which would weld), changes nothing."""
+    rng = np.random.default_rng(seed)
+    positions, uv, faces = grid(rng)
+    normals = topology.vertex_normals(positions, faces)
+    alone = topology.tangents(positions, uv, faces, normals)
+    mirrored = uv * [-1, 1]
+    n = len(positions)
+    both = topology.tangents(np.concatenate([positions, positions]),
+                             np.concatenate([uv, mirrored]), np.concatenate([faces, faces + n]),
+                             np.concatenate([normals, normals]), groups=np.repeat([0, 1], n))
+    assert both[:n].tobytes() == alone.tobytes()
+    assert both[n:].tobytes() == topology.tangents(positions, mirrored, faces, normals).tobytes()
+
+
 @pytest.mark.parametrize("shape", ["torus", "torus, jittered, one half mirrored in u"])
 def test_tangents_agree_with_mikktspace(shape, tmp_path):
     """Against MikkTSpace itself (npm's WebAssembly build): every corner's tangent and sign."""

@@ -160,7 +160,7 @@ def flip_v(uv: np.ndarray) -> np.ndarray:
 
 
 def tangents(positions: np.ndarray, uv: np.ndarray, faces: np.ndarray,
-             normals: np.ndarray) -> np.ndarray:
+             normals: np.ndarray, groups: np.ndarray | None = None) -> np.ndarray:
     """(n, 4) unit tangents (the direction of growing u) with the bitangent's sign in w
     (bitangent = w * normal x tangent), as MikkTSpace computes them (mikktspace.c, Morten
     Mikkelsen; the glTF 2.0 reference):
@@ -176,16 +176,20 @@ def tangents(positions: np.ndarray, uv: np.ndarray, faces: np.ndarray,
     MikkTSpace gives each corner a tangent; here a vertex has one, so where the triangles at a
     vertex disagree in uv winding (a mirrored seam on a welded vertex), the winding with the
     larger angle wins. A vertex whose triangles have no uv area gets a unit tangent
-    perpendicular to its normal (MikkTSpace leaves it zero) and w = +1."""
+    perpendicular to its normal (MikkTSpace leaves it zero) and w = +1.
+
+    `groups` (n,): several meshes in one call (their faces offset into one vertex list), which
+    gives each the tangents it gets alone: vertices of different groups never weld."""
     p = np.asarray(positions, np.float64)
     t = np.asarray(uv, np.float64)[:, :2]
     n = np.asarray(normals, np.float64)
     faces = np.asarray(faces, np.int64).reshape(-1, 3)
     if not len(faces) or not len(p):
         return _fallback_tangents(n).astype(np.float32)
-    key = np.ascontiguousarray(np.concatenate([p, n, t], axis=1), np.float32)
-    _, vertex = np.unique(key.view(np.dtype((np.void, key.itemsize * 8))).reshape(-1),
-                          return_inverse=True)            # equal rows: one vertex
+    columns = [p, n, t] if groups is None else [p, n, t, np.asarray(groups).reshape(-1, 1)]
+    key = np.ascontiguousarray(np.concatenate(columns, axis=1), np.float32)
+    row = np.dtype((np.void, key.itemsize * key.shape[1]))
+    _, vertex = np.unique(key.view(row).reshape(-1), return_inverse=True)   # equal rows: one vertex
     vertex = vertex.reshape(-1)
     count = int(vertex.max()) + 1
     welded = vertex[faces]

@@ -162,6 +162,21 @@ def _padded_skin(mesh: dict) -> tuple[np.ndarray, np.ndarray]:
     return joints, biases
 
 
+def _joined(meshes: list[dict]) -> tuple[dict, np.ndarray, np.ndarray]:
+    """The meshes as one (verts, weights and tris, their indices offset) and where each one's
+    vertices and triangles start and end in it."""
+    def cuts(key):
+        return np.concatenate([[0], np.cumsum([len(m[key]) for m in meshes])]).astype(np.int64)
+    vertex_cuts, weight_cuts, tri_cuts = cuts("verts"), cuts("weights"), cuts("tris")
+    verts, weights, tris = (np.concatenate([m[key] for m in meshes])
+                            for key in ("verts", "weights", "tris"))
+    verts["start_weight"] += np.repeat(weight_cuts[:-1], np.diff(vertex_cuts)).astype(
+        verts["start_weight"].dtype)
+    tris["indexes"] += np.repeat(vertex_cuts[:-1], np.diff(tri_cuts))[:, None].astype(
+        tris["indexes"].dtype)
+    return {"verts": verts, "weights": weights, "tris": tris}, vertex_cuts, tri_cuts
+
+
 def _texcoords(mesh: dict) -> np.ndarray:
     st = mesh["verts"]["st"]
     return flip_v(st).astype(np.float32)
@@ -267,27 +282,42 @@ def _mesh_to_scene(doc: Document) -> Scene:
     parents = _parents(joints["parent"])
     skeleton = Skeleton(name, [Bone(str(n), p, bind[j]) for j, (n, p) in
                                enumerate(zip(joints["name"].tolist(), parents))])
+    parts = doc["meshes"]
+    if not parts:
+        return Scene(skeletons=[skeleton], nodes=[Node(name)], metadata=_mesh_metadata(doc))
+    # every mesh at once (one skinning, one weld, one tangent pass), then cut apart: a mesh
+    # gets what it gets alone, as no vertex welds across meshes
+    every, vertex_cuts, tri_cuts = _joined(parts)
+    group = np.repeat(np.arange(len(parts)), np.diff(vertex_cuts))
+    positions = skin_positions(every, r, joints["position"])
+    faces = every["tris"]["indexes"][:, ::-1].astype(np.int32)
+    uv = _texcoords(every)
+    weld = np.concatenate([positions.astype(np.float32), group[:, None].astype(np.float32)], 1)
+    normals = welded_normals(positions, faces, weld_by=weld)
+    tangent = tangents(positions, uv, faces, normals, groups=group)
+    joint_slots, biases = _padded_skin(every)
     meshes, materials = [], []
-    for i, m in enumerate(doc["meshes"]):
-        positions = skin_positions(m, r, joints["position"])
-        faces = m["tris"]["indexes"][:, ::-1].astype(np.int32)
-        uv = _texcoords(m)
-        normals = welded_normals(positions, faces)
-        joint_slots, biases = _padded_skin(m)
+    for i, m in enumerate(parts):
+        v, t = slice(*vertex_cuts[i:i + 2]), slice(*tri_cuts[i:i + 2])
+        k = max(int(m["verts"]["count_weight"].max(initial=0)), 1)
         shader = m["shader"]
-        meshes.append(Mesh(m.get("name") or shader or f"mesh{i}", positions, faces,
-                           normals=normals, texcoords=[uv],
-                           tangents=tangents(positions, uv, faces, normals),
-                           material=len(materials), skin=Skin(joint_slots, biases),
+        meshes.append(Mesh(m.get("name") or shader or f"mesh{i}", positions[v],
+                           faces[t] - np.int32(vertex_cuts[i]),
+                           normals=normals[v], texcoords=[uv[v]], tangents=tangent[v],
+                           material=len(materials),
+                           skin=Skin(joint_slots[v, :k].copy(), biases[v, :k].copy()),
                            metadata={STORED: {"name": m.get("name"), "shader": shader,
                                               "verts": m["verts"].copy(), "tris": m["tris"].copy(),
                                               "weights": m["weights"].copy()}}))
         materials.append(material(shader))
     return Scene(meshes=meshes, materials=materials, skeletons=[skeleton],
                  nodes=[Node(name, meshes=list(range(len(meshes))))],
-                 metadata={"source_format": "md5mesh", "up_axis": "z",
-                           "commandline": doc["commandline"],
-                           STORED: {"joints": joints.copy()}})
+                 metadata=_mesh_metadata(doc))
+
+
+def _mesh_metadata(doc: Document) -> dict:
+    return {"source_format": "md5mesh", "up_axis": "z", "commandline": doc["commandline"],
+            STORED: {"joints": doc["joints"].copy()}}
 
 
 def _check_anim_mappable(doc: Document) -> None:

@@ -88,23 +88,44 @@ def script_paths(source: str | Path) -> list[Path]:
     return [s for place in places if place.is_dir() for s in sorted(place.glob("*.material"))]
 
 
-def library_near(source: str | None) -> dict[str, Material]:
+def library_near(source: str | None, wanted: set[str] | None = None) -> dict[str, Material]:
     """The materials of the scripts a mesh file can use (unreadable scripts are skipped:
-    validating the script reports them); the first definition of a name wins."""
+    validating the script reports them); the first definition of a name wins. With `wanted`,
+    only those names matter: a script that spells none of the ones still missing is not
+    parsed (a script resolves inheritance within itself), and the search stops once all are
+    found."""
     if not source:
         return {}
     from modelgram.runtime import companions, registry
     spec = registry.get("ogre_material")
     searched = companions.Access()      # Ogre's own places, not names from a file: no tree
     out: dict[str, Material] = {}
+    missing = None if wanted is None else set(wanted)
     for script in script_paths(source):
+        if missing is not None and not missing:
+            break
         try:
-            found = materials_of(spec.parse(companions.read(script.parent, script.name,
-                                                            searched)))
+            data = companions.read(script.parent, script.name, searched)
+            if missing is not None and not any(_spelled(name, data) for name in missing):
+                continue
+            found = materials_of(spec.parse(data))
         except ModelgramError:
             continue
         out.update({k: v for k, v in found.items() if k not in out})
+        if missing is not None:
+            missing -= set(found)
     return out
+
+
+def _spelled(name: str, data: bytes) -> bool:
+    """Whether a script may define `name`: its text is there (a name a script could only
+    spell escaped, or in no encoding a script uses, is assumed there)."""
+    if not name or '"' in name or "\\" in name:
+        return True
+    try:
+        return name.encode("utf-8") in data or name.encode("latin-1") in data
+    except UnicodeEncodeError:
+        return name.encode("utf-8") in data
 
 
 def _spell(values) -> list[str]:

@@ -301,7 +301,8 @@ def _mesh_to_scene(doc: Document) -> Scene:
         meshes.append(mesh)
     animations = _poses_and_animations(data, meshes)
     from modelgram.schemas.ogre.material_scene import library_near
-    library = library_near(doc.meta.get("source"))          # scripts beside or in ../materials
+    library = library_near(doc.meta.get("source"),          # scripts beside or in ../materials
+                           wanted={m.name for m in materials})
     materials = [library.get(m.name) or m for m in materials]
     scene = Scene(meshes=meshes, materials=materials, animations=animations,
                   nodes=[Node(_name(doc, ".mesh.xml"), meshes=list(range(len(meshes))))])
