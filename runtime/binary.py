@@ -824,33 +824,42 @@ class Run:
     word: int            # index of the count word in the block
 
 
-def decode_runs(runlist: RunList, words: np.ndarray) -> tuple[list[Run], list[tuple[str, int]]]:
-    """Walk the words. Returns the runs and problems as (kind, word index): 'unterminated'
-    (the words end before a 0 count), 'overrun' (a run needs more words than remain),
-    'trailing' (words after the terminating 0)."""
-    dt = dtype_of(runlist.item)
-    per = dt.itemsize // 4
-    words = np.ascontiguousarray(words, "<i4")
-    raw = words.tobytes()
-    n = len(words)
-    runs, problems = [], []
+def run_spans(runlist: RunList, words: np.ndarray) -> tuple[np.ndarray, np.ndarray, list]:
+    """Walk the words: (the count word of each run, its stored count) and problems as (kind,
+    word index): 'unterminated' (the words end before a 0 count), 'overrun' (a run needs more
+    words than remain), 'trailing' (words after the terminating 0). The walk is sequential
+    (each count says where the next is), so it steps over Python ints, not numpy scalars."""
+    per = dtype_of(runlist.item).itemsize // 4
+    values = np.asarray(words).astype("<i4", copy=False).tolist()
+    n = len(values)
+    at, counts, problems = [], [], []
     i = 0
     while True:
         if i >= n:
             problems.append(("unterminated", n))
             break
-        c = int(words[i])
+        c = values[i]
         if c == 0:
             if i + 1 != n:
                 problems.append(("trailing", i + 1))
             break
-        k = abs(c)
-        if i + 1 + k * per > n:
+        if i + 1 + abs(c) * per > n:
             problems.append(("overrun", i))
             break
-        items = np.frombuffer(raw, dt, k, (i + 1) * 4)
-        runs.append(Run(c, runlist.positive if c > 0 else runlist.negative, items, i))
-        i += 1 + k * per
+        at.append(i)
+        counts.append(c)
+        i += 1 + abs(c) * per
+    return np.array(at, np.int64), np.array(counts, np.int64), problems
+
+
+def decode_runs(runlist: RunList, words: np.ndarray) -> tuple[list[Run], list[tuple[str, int]]]:
+    """The runs of the words (see run_spans for the walk and its problems)."""
+    dt = dtype_of(runlist.item)
+    raw = np.ascontiguousarray(words, "<i4").tobytes()
+    at, counts, problems = run_spans(runlist, words)
+    runs = [Run(c, runlist.positive if c > 0 else runlist.negative,
+                np.frombuffer(raw, dt, abs(c), (i + 1) * 4), i)
+            for i, c in zip(at.tolist(), counts.tolist())]
     return runs, problems
 
 

@@ -337,10 +337,11 @@ class RunListWalk(PerScope):
                      "INDEX_RANGE", f"{self.runlist.block} vertex {self.index} must be < {self.bound}.")]
 
     def in_scope(self, scope, codes, context, budget):
-        from modelgram.runtime.binary import decode_runs
+        from modelgram.runtime.binary import dtype_of, run_spans
 
         block, here, locate = self.runlist.block, scope.prefix, context.locate
-        runs, problems = decode_runs(self.runlist, scope.data[block])
+        words = np.ascontiguousarray(scope.data[block], "<i4")
+        at, counts, problems = run_spans(self.runlist, words)
         out, total = [], 0
         for kind, word in problems:
             text = {"unterminated": "the list has no terminating 0 count",
@@ -351,21 +352,21 @@ class RunListWalk(PerScope):
                                              offset=locate(here, block, word, 0)))
             total += 1
         bound = scope.value(self.bound)
-        for run in runs:
-            values = run.items[self.index]
-            bad = (values < 0) | (values >= bound)
-            n = int(np.count_nonzero(bad))
-            if not n:
-                continue
-            total += n
-            per = run.items.dtype.itemsize // 4
-            fo = run.items.dtype.fields[self.index][1] // 4
-            for j in np.flatnonzero(bad)[:max(0, budget - len(out))]:
-                word = run.word + 1 + int(j) * per + fo
-                out.append(codes[self.code_index](
-                    field=f"{block}[{word}]", value=int(values[j]), bound=bound,
-                    bound_name=self.bound, what=self.what, path=f"{here}/{block}/{word}",
-                    offset=locate(here, block, word, 0)))
+        dt = dtype_of(self.runlist.item)
+        per, fo = dt.itemsize // 4, dt.fields[self.index][1] // 4
+        sizes = np.abs(counts)
+        # the word of every item's index, in run order: all runs checked at once
+        first = np.repeat(at + 1 + fo - (np.cumsum(sizes) - sizes) * per, sizes)
+        where = first + np.arange(int(sizes.sum()), dtype=np.int64) * per
+        values = words[where]
+        bad = np.flatnonzero((values < 0) | (values >= bound))
+        total += len(bad)
+        for k in bad[:max(0, budget - len(out))].tolist():
+            word = int(where[k])
+            out.append(codes[self.code_index](
+                field=f"{block}[{word}]", value=int(values[k]), bound=bound,
+                bound_name=self.bound, what=self.what, path=f"{here}/{block}/{word}",
+                offset=locate(here, block, word, 0)))
         return out, total
 
 

@@ -27,7 +27,8 @@ class SchemaValid:
         grammar = context.spec.grammar
         doc = complete(grammar, context.doc)
         schema = load_schema(grammar.schema)
-        tree, source = _without_entities(doc.meta["tree"]), doc.meta["xml"]
+        source = doc.meta["xml"]
+        tree = _without_entities(doc.meta["tree"], source.data)
         try:
             if schema.validate(tree):
                 return [], 0
@@ -47,10 +48,11 @@ class SchemaValid:
         return out, len(log)
 
 
-def _without_entities(tree):
+def _without_entities(tree, data: bytes = b"&"):
     """The tree, or a copy without its entity references (libxml2's XSD validator stops at
-    one; XML_DOCTYPE_ENTITY reports their declarations). The text after one stays."""
-    if next(tree.getroot().iter(etree.Entity), None) is None:
+    one; XML_DOCTYPE_ENTITY reports their declarations). The text after one stays. Source
+    bytes without an "&" have none (a walk over a large tree is not free)."""
+    if b"&" not in data or next(tree.getroot().iter(etree.Entity), None) is None:
         return tree
     tree = copy.deepcopy(tree)
     for entity in list(tree.getroot().iter(etree.Entity)):

@@ -55,7 +55,7 @@ class StreamIndex:
         stmt = context.spec.grammar.by_keyword[self.keyword]
         counted = {s: row_counts(doc, s) for s in stmt.streams}   # before each; the total last
         out, total = [], 0
-        for i, item in statements_of(doc, self.keyword):
+        for i, item in self._suspects(doc, stmt, counted):
             index = np.asarray(item["index"], np.int64).reshape(-1, 3)
             present = present_slots(item)
             for slot, stream in enumerate(stmt.streams):
@@ -77,6 +77,26 @@ class StreamIndex:
                         f"{stream} {int(vals[c])} relative to the {here} {stream} records defined "
                         "so far" if vals[c] < 0 else f"the file has {n} {stream} records")
         return out, total
+
+    def _suspects(self, doc, stmt, counted) -> list:
+        """The (index, item) of the statements with a corner out of range, found over every
+        corner of every statement at once: the loop above then looks at those alone."""
+        items = list(statements_of(doc, self.keyword))
+        if not items:
+            return []
+        index = [np.asarray(item["index"], np.int64).reshape(-1, 3) for _, item in items]
+        sizes = np.array([len(a) for a in index], np.int64)
+        index = np.concatenate(index)
+        present = np.concatenate([np.asarray(present_slots(item), bool).reshape(-1, 3)
+                                  for _, item in items])
+        at = np.repeat(np.array([i for i, _ in items], np.int64), sizes)
+        wrong = np.zeros(len(index), bool)
+        for slot, stream in enumerate(stmt.streams):
+            vals, here = index[:, slot], counted[stream][at]
+            wrong |= present[:, slot] & ((vals == 0) | (vals > counted[stream][-1])
+                                         | ((vals < 0) & (-vals > here)))
+        owner = np.repeat(np.arange(len(items)), sizes)
+        return [items[k] for k in np.unique(owner[wrong]).tolist()]
 
 
 @dataclass(frozen=True)

@@ -63,22 +63,26 @@ grammar = XmlGrammar(
 
 BOOLEANS = ("usesharedvertices", "use32bitindexes", "positions", "normals", "colours_diffuse",
             "colours_specular", "tangents", "binormals", "manual")
+# where the schema has elements with boolean attributes (paths, not //: a whole-tree walk
+# costs more than the file's read); elsewhere such an attribute is a schema error already
+BOOLEAN_HOLDERS = ("/mesh/sharedgeometry/vertexbuffer", "/mesh/submeshes/submesh",
+                   "/mesh/submeshes/submesh/geometry/vertexbuffer", "/mesh/levelofdetail")
 
 rules = (
     SchemaValid(),
     Tolerated("OGRE_BOOLEAN_SPELLING",
-              "//@*[(" + " or ".join(f"name()='{a}'" for a in BOOLEANS) + ")"
-              " and . != 'true' and . != 'false']",
+              " | ".join(f"{holder}/@*[(" + " or ".join(f"name()='{a}'" for a in BOOLEANS) + ")"
+                         " and . != 'true' and . != 'false']" for holder in BOOLEAN_HOLDERS),
               "{element}/@{attribute} is {value!r}: the DTD allows only 'true' or 'false'",
               "A boolean attribute spelt in another letter case ('False'). The DTD forbids it; "
               "Ogre's StringConverter::parseBool lower-cases and reads it (assimp's "
               "TheThing/Mesh.mesh.xml). A warning; an error under the strict profile."),
-    Tolerated("OGRE_POSE_EMPTY", "//pose[not(poseoffset)]",
+    Tolerated("OGRE_POSE_EMPTY", "/mesh/poses/pose[not(poseoffset)]",
               "pose has no poseoffset: the DTD requires at least one",
               "A pose without offsets. The DTD says poseoffset+, but OgreXMLConverter writes "
               "such poses and reads them back (OGRE's facial.mesh). A warning; an error under "
               "the strict profile."),
-    Tolerated("OGRE_FACES_MISSING", "//submesh[not(faces)]",
+    Tolerated("OGRE_FACES_MISSING", "/mesh/submeshes/submesh[not(faces)]",
               "submesh has no faces: the DTD requires them",
               "A submesh without faces. The DTD requires faces, but Ogre 1.12 reads none for "
               "point_list, line_list and line_strip (it draws the vertices in order) and "

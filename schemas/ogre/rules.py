@@ -599,11 +599,12 @@ def _first_refusal(doc, names):
     return first
 
 
-def materials_beside(path: Path) -> tuple[set[str], list[str]]:
+def materials_beside(path: Path, wanted: set[str] | None = None) -> tuple[set[str], list[str]]:
     """Material names the scripts a mesh can use define (beside it or in ../materials, read
-    with the .material grammar), and those scripts' names."""
+    with the .material grammar; with `wanted`, at least those of them defined), and those
+    scripts' names."""
     from modelgram.schemas.ogre.material_scene import library_near, script_paths
-    return set(library_near(str(path))), [p.name for p in script_paths(path)]
+    return set(library_near(str(path), wanted)), [p.name for p in script_paths(path)]
 
 
 @dataclass(frozen=True)
@@ -663,7 +664,8 @@ class MaterialBeside:
         source = doc.meta.get("source")
         if not source:
             return [], 0
-        names, files = materials_beside(Path(source))
+        wanted = {sub.get("@material") for sub in submeshes(doc.data)}
+        names, files = materials_beside(Path(source), {w for w in wanted if isinstance(w, str)})
         c = self.codes()[0]
         out, total = [], 0
         for i, sub in enumerate(submeshes(doc.data)):
