@@ -86,7 +86,8 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
             targets: dict[str, list[tuple[Target, str | None]]] = (),
             memory: dict[str, str] = (), repeats: int = 10, budget: float = 5.0,
             load: Callable[[Path], object] | None = None, loader: str = "modelgram",
-            save_options: dict | None = None, results: Path = RESULTS) -> list[Row]:
+            save_options: dict | None = None, aimed: bool = True,
+            results: Path = RESULTS) -> list[Row]:
     """Time modelgram's calls on `path` and the peers' (by operation), append the rows to
     `results` and return them. `targets`: by operation, (target, peer) pairs: the ratio
     modelgram must meet against that peer (None: the fastest that ran); an operation without
@@ -94,8 +95,9 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
     for the peak row (modelgram's own, `loader`, is always measured). `load`: what a user calls
     to load the file when it is more than `modelgram.load(path)` (an md5mesh with its md5anim;
     `loader` then names its twin in LOADERS). `save_options` go to the same-format save (a
-    profile for a file past the default one's limits)."""
-    peers, targets, memory = dict(peers), dict(targets), dict(memory)
+    profile for a file past the default one's limits). `aimed` False: the file is measured
+    against the same peers, but the targets are not its (they name other files)."""
+    peers, targets, memory = dict(peers), dict(targets) if aimed else {}, dict(memory)
     load = load or modelgram.load
     name = Path(path).name
     rows: list[Row] = []
@@ -116,7 +118,7 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
         for op in OPERATIONS[:-1]:
             if op == "validate":
                 rows.append(_row(fmt, name, op, ours[op], {"modelgram read": ours["read"]},
-                                 [], (VALIDATE, "modelgram read")))
+                                 [], (VALIDATE if aimed else None, "modelgram read")))
                 continue
             theirs, skipped = _peers(peers.get(op, []), scratch, path, repeats, budget)
             for want in targets.get(op) or [(None, None)]:
@@ -162,12 +164,14 @@ def _first(loaded):
     return loaded[0] if isinstance(loaded, tuple) else loaded
 
 
-def section(fmt: str, files, **options) -> list[Row]:
-    """`measure` over `files` (those that exist), the rows printed as one table."""
+def section(fmt: str, files, targeted=None, **options) -> list[Row]:
+    """`measure` over `files` (those that exist), the rows printed as one table. The targets
+    are the files' in `targeted` (default: all of them); the others get ratios only."""
     print(f"\nwhat users call, {fmt} (bench/_calls.py; python bench/summary.py shows every "
           "format's):")
+    aimed = {Path(p) for p in (files if targeted is None else targeted)}
     rows = [row for path in files if Path(path).is_file()
-            for row in measure(fmt, Path(path), **options)]
+            for row in measure(fmt, Path(path), aimed=Path(path) in aimed, **options)]
     print_rows(rows)
     return rows
 

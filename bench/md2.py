@@ -227,7 +227,7 @@ def main(argv=None) -> int:
         if not args.no_calls:
             bare = calls.Peer("bare numpy decode", lambda p, _: numpy_all(p.read_bytes()))
             faerie = calls.corpus_file("md2", "assimp", "faerie.md2")
-            calls.section("md2", [path, faerie],
+            calls.section("md2", [path, faerie], targeted=[path],       # issue 13's: the limits
                           convert_to="obj", peers={"load": [bare, calls.assimp_load()]},
                           targets={"load": [(VS_NUMPY, "bare numpy decode")]},
                           memory={"assimp (impasse)": "assimp"}, repeats=repeats)

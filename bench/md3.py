@@ -238,7 +238,7 @@ def main(argv=None) -> int:
             bare = calls.Peer("bare numpy decode", lambda p, _: numpy_all(p.read_bytes()))
             calls.section("md3", [path, calls.corpus_file("md3", "unvanquished", "lgun",
                                                           "tplgun.md3")],
-                          convert_to="obj", peers={"load": [bare, calls.assimp_load()]},
+                          targeted=[path], convert_to="obj", peers={"load": [bare, calls.assimp_load()]},
                           targets={"load": [(VS_NUMPY, "bare numpy decode")]},
                           memory={"assimp (impasse)": "assimp"}, repeats=repeats,
                           save_options={"profile": "format"})   # the file is past the engine's

@@ -226,7 +226,7 @@ def measure_calls(mesh_path: Path, repeats: int) -> None:
     calls.section("md5mesh + md5anim", [mesh_path], load=calls.modelgram_with_anim,
                   loader="modelgram with anim", **options)
     calls.section("md5mesh", [calls.corpus_file("md5", "unvanquished", "rifle",
-                                                "rifle_view.md5mesh")], **options)
+                                                "rifle_view.md5mesh")], targeted=[], **options)
 
 
 if __name__ == "__main__":

@@ -726,7 +726,9 @@ def measure_calls(files: list[Path], args) -> list:
                         (Target("modelgram / tinyobjloader", at_most=1), "tinyobjloader (lists)")],
                "save": [(Target("trimesh / modelgram", at_least=3), "trimesh export")]}
     memory = {} if args.no_memory else {"trimesh.load": "trimesh", "assimp (impasse)": "assimp"}
-    return calls.section("obj", files, convert_to="md5mesh", peers=peers, targets=targets,
+    aimed = [f for f in files if f.name.startswith("torus-1000000-")]    # issue 13's: 1M
+    return calls.section("obj", files, targeted=aimed, convert_to="md5mesh", peers=peers,
+                         targets=targets,
                          memory=memory, repeats=args.repeats, budget=args.budget)
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+import sys
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable
@@ -79,11 +80,37 @@ _FORMATS: dict[str, FormatSpec] = {}
 _loaded = False
 
 
+_ORIGINS: dict[str, str] = {}             # format id -> the module that registered it
+
+
 def register(spec: FormatSpec) -> FormatSpec:
     if spec.id in _FORMATS and _FORMATS[spec.id] is not spec:
         raise ValueError(f"format {spec.id!r} registered twice")
     _FORMATS[spec.id] = spec
+    _ORIGINS[spec.id] = sys._getframe(1).f_globals.get("__name__", "")
     return spec
+
+
+def origin(format_id: str) -> str:
+    """The module whose import registered the format."""
+    _load_all()
+    return _ORIGINS[format_id]
+
+
+def _index() -> tuple:
+    """(id, package, extensions, magic) of the built-in formats (codegen/format_index.py,
+    generated from the registrations): which package to import for a name or a magic, without
+    importing the others."""
+    try:
+        from modelgram.codegen.format_index import FORMATS
+    except ImportError:            # pragma: no cover - the generated file is committed
+        return ()
+    return FORMATS
+
+
+def _load_one(package: str, format_id: str) -> FormatSpec | None:
+    importlib.import_module(package)
+    return _FORMATS.get(format_id)
 
 
 def _load_all() -> None:
@@ -103,12 +130,20 @@ def formats() -> list[FormatSpec]:
 
 
 def get(name: str) -> FormatSpec:
-    """A format by id or extension ('md2', '.md2', 'MD2')."""
-    _load_all()
+    """A format by id or extension ('md2', '.md2', 'MD2'), importing only its package when
+    the index knows it."""
     key = name.lower().strip()
     if key in _FORMATS:
         return _FORMATS[key]
     ext = key if key.startswith(".") else "." + key
+    for fmt, package, extensions, _ in _index():
+        if key == fmt or ext in extensions:
+            spec = _load_one(package, fmt)
+            if spec is not None:
+                return spec
+    _load_all()
+    if key in _FORMATS:
+        return _FORMATS[key]
     for spec in _FORMATS.values():
         if ext in spec.extensions:
             return spec
@@ -117,9 +152,16 @@ def get(name: str) -> FormatSpec:
 
 
 def detect(head: bytes, filename: str | None = None) -> FormatSpec:
-    """Content first (magic or sniffing rule), the file name's extension second."""
+    """Content first (a magic number, then the sniffing rules), the file name's extension
+    second. A magic number is found in the index: only that format's package is imported."""
+    for fmt, package, _, magic in _index():
+        if magic is not None and head.startswith(magic):
+            spec = _load_one(package, fmt)
+            if spec is not None and spec.matches(head):
+                return spec
     _load_all()
-    for spec in formats():
+    specs = formats()
+    for spec in [s for s in specs if s.magic is not None] + [s for s in specs if s.magic is None]:
         if spec.matches(head):
             return spec
     if filename:

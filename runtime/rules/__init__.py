@@ -3,6 +3,8 @@
 statements.py a line grammar's statement stream, trees.py a statement tree, links.py other
 files, schema.py an XML document against its grammar, references.py its ids and paths."""
 
+import importlib
+
 from modelgram.runtime.rules.base import (
     Context, Found, PerScope, Rule, Scope, capped, code_table, column, element, elementwise,
     scopes,
@@ -12,16 +14,32 @@ from modelgram.runtime.rules.records import (
     Parent, Positive, RowCount, RunListWalk, SingleRoot, Span, SpanSum, Terminated, UnitLength,
     WeightSum,
 )
-from modelgram.runtime.rules.statements import (
-    Arguments, Arity, Corners, FiniteNumbers, InSection, statements_of,
-)
-from modelgram.runtime.rules.trees import (
-    NUMBER, UINT, Contents, Form, UniqueName, ValueForms, Vocabulary, is_variable, located,
-    section_name, statement_tree,
-)
-from modelgram.runtime.rules.links import FileReference, Inherits, refusal
-from modelgram.runtime.rules.schema import DeclaredCounts, SchemaValid, Tolerated
-from modelgram.runtime.rules.references import References
+
+# the other kinds, by module: imported on first use (a binary format needs none of them, and
+# `modelgram info` should not pay for the XML and text engines they bring)
+_WHERE = {
+    "statements": ("Arguments", "Arity", "Corners", "FiniteNumbers", "InSection", "statements_of"),
+    "trees": ("NUMBER", "UINT", "Contents", "Form", "UniqueName", "ValueForms", "Vocabulary",
+              "is_variable", "located", "section_name", "statement_tree"),
+    "links": ("FileReference", "Inherits", "refusal"),
+    "schema": ("DeclaredCounts", "SchemaValid", "Tolerated"),
+    "references": ("References",),
+}
+_MODULE_OF = {name: module for module, names in _WHERE.items() for name in names}
+
+
+def __getattr__(name: str):
+    module = _MODULE_OF.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_MODULE_OF))
+
 
 __all__ = [
     "Context", "Found", "PerScope", "Rule", "Scope", "capped", "code_table", "column", "element",
