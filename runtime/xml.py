@@ -528,6 +528,8 @@ _EXPECTED = {FLOAT: "a number", INT: "an integer", BOOL: "true, false, 1 or 0"}
 
 
 _SCAN_MIN = 16          # records: a shorter run is read from the tree at once
+_ALIKE_MIN = 1024       # records: a shorter run's values are pieces of one split (numpy's
+                        # fixed costs would outweigh it)
 _TAG_END = re.compile(rb'(?:[^>"]|"[^"]*")*>')
 _VALUES = re.compile(rb'"[^"]*"')
 _BLANKS = re.compile(rb"\s+")
@@ -651,7 +653,8 @@ class _Scan:
         if template is None or not template[1]:
             return
         pattern, keys = template
-        self.numbers = self._alike_numbers(data, first.start(), end, hi, len(keys))
+        self.numbers = self._alike_numbers(data, first.start(), end, hi, len(keys)) \
+            if self.n >= _ALIKE_MIN else None
         columns = None if self.numbers is not None else \
             self._alike(data, first.start(), end, hi, len(keys))
         if self.numbers is not None:
@@ -1074,6 +1077,7 @@ class _Writer:
         self.touched: dict = {}       # element -> {attribute: new value or None}
         self.regions: list = []       # (start, end, bytes): record runs rendered whole (dry)
         self.texts: dict = {}         # element -> its new text: text arrays changed (dry)
+        self.rendered: dict | None = None   # from scratch: placeholder -> a run's records' text
 
     @property
     def structural(self) -> bool:
@@ -1373,6 +1377,8 @@ class _Writer:
                                              path=f"{ptr}/{name}")
                 else:
                     runs = [(k, b, v)]
+                    if self.rendered is not None and self._render_run(el, b, v, f"{ptr}/{k}"):
+                        continue
                 for i in range(max(len(r[2]) for r in runs)):
                     for name, rb, rv in runs:
                         if i < len(rv):
@@ -1389,6 +1395,59 @@ class _Writer:
         if a is not None and a.count_attr:
             el.set(a.count_attr, str(len(_array_values(a, d.get("#text"), ptr))))
         return steps
+
+    def _render_run(self, parent, b: Records, rows: np.ndarray, ptr: str) -> bool:
+        """From scratch, a run of records alike (every field present in all of them or in
+        none, numbers only) is rendered as text at once, in the very bytes the records made
+        one by one would serialise to: the first record is made the usual way and its text
+        must equal the template's. A placeholder element stands for the run until then."""
+        n = len(rows)
+        if n < _RENDER_MIN:
+            return False
+        slots = []                            # (child path, attribute, field, component)
+        for name in sorted(rows.dtype.names, key=lambda k: bool(_field(b, k, ptr)[0].child)):
+            f, rep = _field(b, name, ptr)
+            if f.kind == STRING or f.split:
+                return False
+            column = rows[name].reshape(n, -1)
+            for j, attr in enumerate(f.attrs[:column.shape[1]]):
+                absent = np.isnan(column[:, j]) if f.kind == FLOAT else column[:, j] == ABSENT_INT
+                if absent.all():
+                    continue
+                if absent.any():
+                    return False
+                path = () if not f.child else tuple(
+                    (part, rep if (depth == 0 and rep is not None) else 0)
+                    for depth, part in enumerate(f.child.split("/")))
+                slots.append((path, attr, name, j, f.kind))
+        template = _record_template(b.record, slots)
+        if template is None:
+            return False
+        depth = sum(1 for _ in parent.iterancestors()) + 1
+        unit = self.g.indent
+        text, order = template
+        lead = "\n" + unit * depth
+        fmt = text.replace("\n", lead).replace("\0", unit)
+        first = self._first_record_text(b, rows[0], ptr, depth)
+        columns = [_spelled(rows[name].reshape(n, -1)[:, j], kind)
+                   for _, _, name, j, kind in (slots[k] for k in order)]
+        if fmt % tuple(c[0] for c in columns) != first:
+            return False
+        body = lead.join((fmt % row for row in zip(*columns)) if columns else [fmt] * n)
+        if self.g.space_before_slash:
+            body = body.replace("/>", " />")
+        key = f"{len(self.rendered)}"
+        etree.SubElement(parent, _qualified(self.g, b.record), {_PLACEHOLDER: key})
+        self.rendered[key] = body.encode("utf-8")
+        return True
+
+    def _first_record_text(self, b: Records, row, ptr: str, depth: int) -> str:
+        """The text a record made as an element serialises to at `depth` (no space before
+        "/>": the caller adds it for the whole run)."""
+        rec = self.make_record(b, row, f"{ptr}/0")
+        etree.indent(rec, space=self.g.indent, level=depth)
+        rec.tail = None
+        return etree.tostring(rec, encoding="unicode")
 
     def make_record(self, b: Records, row, ptr: str):
         rec = etree.Element(_qualified(self.g, b.record))
@@ -1679,13 +1738,69 @@ def _root_end(data: bytes) -> int | None:
 
 def _from_scratch(grammar: XmlGrammar, data: dict) -> bytes:
     w = _Writer(grammar, None)
+    w.rendered = {} if RENDER_RUNS else None
     root = w.make(grammar.root, data, "")
     etree.indent(root, space=grammar.indent)
     body = etree.tostring(root, encoding="UTF-8", xml_declaration=False)
     if grammar.space_before_slash:
         body = _space_before_slash(body)
+    if w.rendered:                      # each placeholder element becomes its run's text
+        marks = re.compile(rb'<[^<>]*? ' + _PLACEHOLDER.encode() + rb'="(\d+)" ?/>')
+        body = marks.sub(lambda m: w.rendered[m.group(1).decode()], body)
     head = (grammar.declaration + "\n").encode() if grammar.declaration else b""
     return head + body + b"\n"
+
+
+RENDER_RUNS = True          # False: every record made as an element (tests compare both)
+_RENDER_MIN = 32            # records: shorter runs are made one by one
+_PLACEHOLDER = "modelgram-run"
+
+
+def _record_template(record: str, slots: list) -> tuple[str, list[int]] | None:
+    """A record's text as a %-format with one %s per slot, and the slots in the order their
+    %s come; children on lines of their own ("\n" and one "\0" per level below the record,
+    for the caller to make indentation of), as make_record builds the element and
+    etree.indent lays it out: the record's own attributes first, then each child where a
+    field first names it (an n-th child after n - 1 siblings of its tag)."""
+    tree = {"attrs": [], "children": []}       # children: [(tag, node)]
+    names = [record]
+    for k, (path, attr, *_) in enumerate(slots):
+        node = tree
+        for tag, index in path:
+            names.append(tag)
+            alike = [c for t, c in node["children"] if t == tag]
+            while len(alike) <= index:
+                made = {"attrs": [], "children": []}
+                node["children"].append((tag, made))
+                alike.append(made)
+            node = alike[index]
+        node["attrs"].append((attr, k))
+        names.append(attr)
+    if any(c in name for name in names for c in '<>&"%\0\n \t'):
+        return None
+    lines, order = [], []
+
+    def render(tag, node, level):
+        order.extend(k for _, k in node["attrs"])
+        attrs = "".join(f' {a}="%s"' for a, _ in node["attrs"])
+        pad = "\n" + "\0" * level if level else ""
+        if not node["children"]:
+            lines.append(f"{pad}<{tag}{attrs}/>")
+            return
+        lines.append(f"{pad}<{tag}{attrs}>")
+        for child_tag, child in node["children"]:
+            render(child_tag, child, level + 1)
+        lines.append(f"\n{chr(0) * level}</{tag}>")
+
+    render(record, tree, 0)
+    return "".join(lines), order
+
+
+def _spelled(values: np.ndarray, kind: str) -> list[str]:
+    """Each value as write_field spells it (_format), in bulk."""
+    if kind == INT:
+        return list(map(str, values.astype(np.int64).tolist()))
+    return [t[:-2] if t.endswith(".0") else t for t in map(repr, values.astype(np.float64).tolist())]
 
 
 # ---------------------------------------------------------------------------------------------

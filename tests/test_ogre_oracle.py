@@ -456,10 +456,11 @@ def test_assimp_refuses_points_and_lines(rel, tmp_path):
 
 # -- the engine's byte scan (runtime/xml.py _Scan) against its tree read --------------------------
 
-def _both(data: bytes, fmt: str, monkeypatch):
+def _both(data: bytes, fmt: str, monkeypatch, alike_min: int = 0):
     from modelgram.runtime import xml
     monkeypatch.setattr(xml, "_SCAN_MIN", 0)        # the samples' runs are short: scan them
     monkeypatch.setattr(xml, "_BULK", 0)            # and read their values in bulk
+    monkeypatch.setattr(xml, "_ALIKE_MIN", alike_min)   # 0: by the quotes' positions
     fast = api.parse(data, fmt)
     monkeypatch.setattr(xml, "BYTE_SCAN", False)
     slow = api.parse(data, fmt)
@@ -505,18 +506,21 @@ SCAN_VARIANTS = {
 }
 
 
+@pytest.mark.parametrize("quick", ["numbers", "pieces"])
 @pytest.mark.parametrize("variant", SCAN_VARIANTS)
-def test_byte_scan_reads_what_the_tree_reads(variant, monkeypatch):
+def test_byte_scan_reads_what_the_tree_reads(variant, quick, monkeypatch):
     """The same document and findings with the scan as without; the variants break the
-    regularity it relies on in one place each."""
+    regularity it relies on in one place each. Runs alike are read by the quotes' positions
+    (numbers) or, shorter ones, by one split into pieces."""
     from modelgram.runtime import xml
     text = SCAN_VARIANTS[variant](MESH)
     alike, scan = [], xml._Scan._alike_numbers
     monkeypatch.setattr(xml._Scan, "_alike_numbers",
                         lambda *a: alike.append(scan(*a)) or alike[-1])
-    fast, slow = _both(text.encode(), "ogre_mesh", monkeypatch)
+    fast, slow = _both(text.encode(), "ogre_mesh", monkeypatch,
+                       alike_min=0 if quick == "numbers" else 10**9)
     assert fast == slow and _findings(fast) == _findings(slow)
-    if variant == "as written":          # the runs alike (all but the bone assignments, one
+    if variant == "as written" and quick == "numbers":          # the runs alike (all but the bone assignments, one
         declined = [c is None for c in alike]    # of which has no weight) read the quick way
         assert len(alike) >= 4 and sum(declined) == 1
 
@@ -564,6 +568,23 @@ def _written_both_ways(doc, monkeypatch):
     monkeypatch.setattr(xml, "_RUN_MIN", 10**9)
     one_by_one = api.dumps(doc)
     return whole, one_by_one, taken
+
+
+@pytest.mark.parametrize("path", MESH_FILES + SKELETON_FILES, ids=lambda p: str(p.relative_to(CORPUS)))
+def test_from_scratch_runs_rendered_as_text_write_what_elements_write(path, monkeypatch):
+    """A corpus document written from scratch (its data alone): the runs rendered as text at
+    once give the bytes their records made one by one give."""
+    from modelgram.runtime import xml
+    doc = api.read(path)
+    fresh = Document(doc.format, doc.data)
+    rendered, render = [], xml._Writer._render_run
+    monkeypatch.setattr(xml._Writer, "_render_run",
+                        lambda *a: rendered.append(render(*a)) or rendered[-1])
+    whole = api.dumps(fresh)
+    monkeypatch.setattr(xml, "RENDER_RUNS", False)
+    assert whole == api.dumps(fresh)
+    if path.name == "facial.mesh.xml":         # its vertices, faces and pose offsets
+        assert sum(rendered) >= 20
 
 
 @pytest.mark.parametrize("variant", SCAN_VARIANTS)

@@ -49,3 +49,21 @@ def test_one_edited_value_changes_one_attribute(doc, data):
     assert api.parse(out, "ogre_mesh") == parsed
     assert np.array_equal(api.parse(out, "ogre_mesh")["submeshes"][0]["submesh"][0]["faces"][0]
                           ["face"], sub["faces"][0]["face"])
+
+
+@SETTINGS
+@given(st.one_of(meshes(), skeletons()))
+def test_runs_rendered_as_text_are_the_bytes_of_records_made_one_by_one(doc):
+    """Written from scratch, a run of records alike is rendered as text at once: the bytes
+    are those of its records made as elements one by one (every run rendered here, however
+    short: the drawn documents are small)."""
+    from modelgram.runtime import xml
+    saved = xml._RENDER_MIN, xml.RENDER_RUNS
+    try:
+        xml._RENDER_MIN = 1
+        whole = api.dumps(doc)
+        xml.RENDER_RUNS = False
+        one_by_one = api.dumps(doc)
+    finally:
+        xml._RENDER_MIN, xml.RENDER_RUNS = saved
+    assert whole == one_by_one

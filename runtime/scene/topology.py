@@ -429,23 +429,20 @@ def strips_and_fans(triangles: np.ndarray) -> list[TriangleRun]:
     draws its triangles with their input winding (strips alternating the way OpenGL does,
     see `run_triangles`)."""
     corners = np.asarray(triangles, np.int64).reshape(-1, 3)
-    span = int(corners.max(initial=-1)) + 1
-    # Edge k of a triangle runs from corner k to corner k+1; sorted by key, then triangle.
-    edge_keys = (corners * span + np.roll(corners, -1, axis=1)).ravel()
-    order = np.argsort(edge_keys, kind="stable")
-    sorted_keys = edge_keys[order]
     tris = corners.tolist()
     used = [False] * len(tris)
+    # Edge k of a triangle runs from corner k to corner k+1: (a, b) -> its (triangle, k), in
+    # triangle order (a dict of Python ints: the greedy walk below asks once a step)
+    edges: dict[tuple[int, int], list[tuple[int, int]]] = {}
+    for t, (a, b, c) in enumerate(tris):
+        for k, edge in enumerate(((a, b), (b, c), (c, a))):
+            edges.setdefault(edge, []).append((t, k))
 
     def holder(a, b, after):
         """The first triangle after `after` with the edge a -> b, and the corner holding a."""
-        key = a * span + b
-        i = int(np.searchsorted(sorted_keys, key))
-        while i < len(sorted_keys) and sorted_keys[i] == key:
-            t, k = divmod(int(order[i]), 3)
+        for t, k in edges.get((a, b), ()):
             if t > after:
                 return t, k
-            i += 1
         return None
 
     def grow(start, first, fan):

@@ -285,10 +285,11 @@ def _normal_codes(m: Mesh, positions: np.ndarray, normals: list) -> np.ndarray:
         return codes
     read = np.asarray(read, np.uint16).T
     decoded = latlong_normals(read)
-    for f, given in enumerate(normals):
-        if given is not None:
-            same = np.all(decoded[f] == given, axis=-1)
-            codes[f] = np.where(same, read[f], codes[f])
+    frames = [f for f, given in enumerate(normals) if given is not None]
+    if frames:                       # every frame at once
+        given = np.stack([normals[f] for f in frames])
+        same = np.all(decoded[frames] == given, axis=-1)
+        codes[frames] = np.where(same, read[frames], codes[frames])
     return codes
 
 

@@ -217,8 +217,12 @@ def _skin(assignments: np.ndarray | None, n: int, bone_index: dict | None) -> Sk
     w = np.where(np.isnan(w), 1.0, w)
     ok = (vi >= 0) & (vi < n)
     vi, bi, w = vi[ok], bi[ok], w[ok]
-    if bone_index is not None:               # bone ids -> the skeleton's bone order
-        bi = np.array([bone_index.get(int(b), -1) for b in bi], np.int64)
+    if bone_index is not None:               # bone ids -> the skeleton's bone order (-1: none)
+        ids = np.array(sorted(bone_index), np.int64)
+        order_of = np.array([bone_index[i] for i in ids.tolist()], np.int64)
+        at = np.minimum(np.searchsorted(ids, bi), max(len(ids) - 1, 0))
+        bi = np.where((ids[at] == bi) if len(ids) else np.zeros(len(bi), bool),
+                      order_of[at] if len(ids) else -1, -1)
     order = np.argsort(vi, kind="stable")
     vi, bi, w = vi[order], bi[order], w[order]
     counts = np.bincount(vi, minlength=n)
