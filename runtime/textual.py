@@ -164,6 +164,26 @@ _ROWS = 1 << 19                      # numbers per block: the byte matrix stays 
 _POW10 = 10 ** np.arange(19, dtype=np.int64)
 
 
+def shortest_decimals(values) -> np.ndarray:
+    """float64 values to spell: a float32 value becomes the decimal of fewest places (up to
+    MAX_DECIMALS) that reads back as the same float32 ("1.352135", not the float64 expansion
+    "1.3521349430084229"), as a double; others, and float64 input, are kept as they are."""
+    a = np.asarray(values)
+    x = a.astype(np.float64)
+    if a.dtype != np.float32:
+        return x
+    flat, out = a.reshape(-1), x.reshape(-1).copy()
+    todo = np.flatnonzero(np.isfinite(out) & (np.abs(out) < _EXACT_BELOW))
+    for places in range(MAX_DECIMALS + 1):
+        if not len(todo):
+            break
+        y = np.round(out[todo], places)
+        hit = y.astype(np.float32) == flat[todo]
+        out[todo[hit]] = y[hit]
+        todo = todo[~hit]
+    return out.reshape(a.shape)
+
+
 def format_number(value: float) -> str:
     """One number in the spelling `spell` gives floats in bulk: "1", "0.25", "-0", "1e-12"."""
     return spell(np.array([float(value)], np.float64), [b""], np.zeros(1, np.int8)).decode()

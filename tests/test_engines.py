@@ -135,3 +135,22 @@ def test_innermost_braces_found_by_numpy_are_the_regex_ones(text):
     if clean is not None:
         assert clean == [z > a and bool(engine._NUMBER_CHARS.fullmatch(text, a, z)) or z == a
                          for a, z in spans]
+
+
+@settings(deadline=None, max_examples=200, derandomize=True)
+@given(st.lists(st.floats(width=32, allow_nan=False, allow_infinity=True), min_size=1,
+                max_size=50))
+def test_float32_values_are_spelled_with_their_own_digits(values):
+    """shortest_decimals: each float32 becomes the decimal of fewest places that reads back as
+    the same float32 (what the writers then spell), never a value that reads back otherwise."""
+    import numpy as np
+    from modelgram.runtime.textual import MAX_DECIMALS, shortest_decimals
+    x = np.array(values, np.float32)
+    y = shortest_decimals(x)
+    assert y.dtype == np.float64 and np.array_equal(y.astype(np.float32), x)
+    assert np.array_equal(np.signbit(y), np.signbit(x))
+    short = np.isfinite(x) & (np.abs(x) < 4e6) & (      # a decimal of few places has it
+        np.round(x.astype(np.float64), MAX_DECIMALS).astype(np.float32) == x)
+    assert np.array_equal(np.round(y[short], MAX_DECIMALS), y[short])
+    assert shortest_decimals(np.array([1.3521349430084229], np.float32)).tolist() == [1.352135]
+    assert shortest_decimals(np.array([0.1], np.float64)).tolist() == [0.1]     # float64 kept

@@ -20,7 +20,7 @@ from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
 from modelgram.runtime.scene.topology import (
     EAR_CLIP_CORNERS, triangulate, vertex_normals, weld_index_rows,
 )
-from modelgram.runtime.textual import integer
+from modelgram.runtime.textual import integer, shortest_decimals
 from modelgram.schemas.obj.views import colors, normals, positions, resolved, texcoords
 
 NEEDS: dict[str, tuple[str, ...]] = {}       # OBJ holds polygons, lines and points as they are
@@ -239,9 +239,12 @@ def from_scene(scene: Scene, name: str = "model", **_) -> Document:
         while name in taken:           # one object per mesh: a repeated name would merge them
             name += "_"
         taken.add(name)
-        vals = np.asarray(m.positions, np.float64)
+        # a float32's own digits, not float64's: to_scene reads positions and colours back as
+        # float32 (uv and normals as float64, so those keep every digit of what they hold)
+        vals = shortest_decimals(m.positions)
         if m.colors:
-            vals = np.concatenate([vals, np.asarray(m.colors[0], np.float64)[:, :3]], axis=1)
+            vals = np.concatenate([vals, shortest_decimals(np.asarray(m.colors[0])[:, :3])],
+                                  axis=1)
         items.append({"keyword": "o", "args": name})
         items.append({"keyword": "v", "values": vals})
         uv = m.texcoords[0] if m.texcoords else None
