@@ -64,6 +64,7 @@ bench: setup system-deps
 
 codegen: setup
 	$(PY) -m modelgram.codegen.codes_doc
+	$(PY) -m modelgram.codegen.format_index_render
 
 clean:
 	rm -rf build $(VENV) .pytest_cache .hypothesis
