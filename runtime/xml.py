@@ -528,8 +528,8 @@ _EXPECTED = {FLOAT: "a number", INT: "an integer", BOOL: "true, false, 1 or 0"}
 
 
 _SCAN_MIN = 16          # records: a shorter run is read from the tree at once
-_ALIKE_MIN = 1024       # records: a shorter run's values are pieces of one split (numpy's
-                        # fixed costs would outweigh it)
+_ALIKE_MIN = 1024       # records: a shorter run is read by its template's regex (numpy's
+                        # fixed costs would outweigh the quotes' positions)
 _TAG_END = re.compile(rb'(?:[^>"]|"[^"]*")*>')
 _VALUES = re.compile(rb'"[^"]*"')
 _BLANKS = re.compile(rb"\s+")
@@ -655,11 +655,9 @@ class _Scan:
         pattern, keys = template
         self.numbers = self._alike_numbers(data, first.start(), end, hi, len(keys)) \
             if self.n >= _ALIKE_MIN else None
-        columns = None if self.numbers is not None else \
-            self._alike(data, first.start(), end, hi, len(keys))
         if self.numbers is not None:
             columns = range(len(keys))          # each key's column of the numbers
-        elif columns is None:
+        else:
             enabled = gc.isenabled()
             gc.disable()        # a tuple a record: the collector would walk them again and again
             try:
@@ -677,9 +675,11 @@ class _Scan:
         self.paths |= {path[:i] for path in self.paths for i in range(len(path))}
 
     def _alike_numbers(self, data: bytes, first: int, end: int, hi: int, k: int):
-        """(n, k) float64 values and (n, k) which are no [+-]digits integer, of n records spelled alike
-        (as `_alike` checks, by comparing bytes instead of pieces), when every value is one
-        decimal (read_decimals: exact); None otherwise. No Python object per value."""
+        """(n, k) float64 values and (n, k) which are no [+-]digits integer, of n records
+        that follow one another, each spelled as the first [first, end) is but for its values,
+        with the same blanks alone between them (what the template's regex would find), when
+        every value is one number (read_numbers); None otherwise (the regex then decides). No
+        Python object per value."""
         n = self.n
         whole = np.frombuffer(data, np.uint8)
         own = whole[first:end]
@@ -719,35 +719,6 @@ class _Scan:
         pointed[np.searchsorted(starts, odd, side="right") - 1] = True
         return values.reshape(n, k), pointed.reshape(n, k)
 
-    def _alike(self, data: bytes, first: int, end: int, hi: int, k: int) -> list | None:
-        """The k value columns of the n records from `first` on, by one split at the quotes,
-        when the records follow one another, each spelled as the first [first, end) is but for
-        its values, with blanks alone between them: what the template's regex would find, at
-        a fraction of its time. None otherwise (the regex then decides)."""
-        n = self.n
-        own = data[first:end].split(b'"')
-        if len(own) != 2 * k + 1:
-            return None
-        parts = data[first:hi].split(b'"', 2 * n * k)
-        if len(parts) != 2 * n * k + 1:
-            return None
-        head, tail = own[0], own[-1]
-        between = parts[0:2 * n * k:2]          # before each value
-        if between[0] != head or not parts[-1].startswith(tail):
-            return None
-        for j in range(1, k):                   # inside a record: as in the first
-            if set(between[j::k]) != {own[2 * j]}:
-                return None
-        if n > 1:                               # from one record to the next
-            joins = set(between[k::k])
-            join = joins.pop()
-            if joins or not (join.startswith(tail) and join.endswith(head)) or \
-                    len(join) < len(tail) + len(head) or \
-                    join[len(tail):len(join) - len(head)].strip():
-                return None
-        values = parts[1::2]
-        return [values[j::k] for j in range(k)]
-
     def column(self, f: AttrField, child: str) -> np.ndarray | None:
         """The field's column; an empty array when no record has the child; None: not here."""
         if not self._done:
@@ -768,7 +739,7 @@ class _Scan:
             while width > 1 and not present[width - 1]:
                 width -= 1
         dtype = np.float64 if f.kind == FLOAT else np.int64
-        there = [(path, a) in self.groups for a in f.attrs[:width]]
+        there = present[:width]
         chosen = [self.groups[(path, a)] for a, ok in zip(f.attrs, there) if ok]
         if self.numbers is not None:
             numbers, pointed = self.numbers
@@ -818,10 +789,10 @@ def _numbers_of(columns: list, kind: str) -> list[np.ndarray] | None:
         joined = b" " + b" ".join(itertools.chain.from_iterable(columns))
         buf = np.frombuffer(joined, np.uint8)
         starts, ends = token_bounds(buf)
-    if n * len(columns) >= _BULK and len(starts) == n * len(columns):    # a token a value
-        if kind == FLOAT:
+        each = len(starts) == n * len(columns)              # a token a value
+        if each and kind == FLOAT:
             out = read_numbers(joined, buf, starts, ends)
-        elif (ends - starts).max() <= 18 and _INT_BYTES.take(buf).all():
+        elif each and (ends - starts).max() <= 18 and _INT_BYTES.take(buf).all():
             sign = (buf[starts] == 43) | (buf[starts] == 45)
             signs = (buf == 43) | (buf == 45)
             if int(signs.sum()) == int(sign.sum()) and not (sign & (ends - starts == 1)).any():

@@ -506,12 +506,12 @@ SCAN_VARIANTS = {
 }
 
 
-@pytest.mark.parametrize("quick", ["numbers", "pieces"])
+@pytest.mark.parametrize("quick", ["numbers", "regex"])
 @pytest.mark.parametrize("variant", SCAN_VARIANTS)
 def test_byte_scan_reads_what_the_tree_reads(variant, quick, monkeypatch):
     """The same document and findings with the scan as without; the variants break the
     regularity it relies on in one place each. Runs alike are read by the quotes' positions
-    (numbers) or, shorter ones, by one split into pieces."""
+    (numbers) or, shorter ones, by the first record's regex."""
     from modelgram.runtime import xml
     text = SCAN_VARIANTS[variant](MESH)
     alike, scan = [], xml._Scan._alike_numbers

@@ -48,7 +48,7 @@ class SchemaValid:
         return out, len(log)
 
 
-def _without_entities(tree, data: bytes = b"&"):
+def _without_entities(tree, data: bytes):
     """The tree, or a copy without its entity references (libxml2's XSD validator stops at
     one; XML_DOCTYPE_ENTITY reports their declarations). The text after one stays. Source
     bytes without an "&" have none (a walk over a large tree is not free)."""
