@@ -31,10 +31,14 @@ def read(path, format: str | None = None, *, allow_outside: bool = False,
     runtime/companions.py) are read only inside its folder tree unless `allow_outside`, and
     only up to `max_companion_bytes` each. `max_depth`: how deep XML elements may nest, in it
     and in its companions (None: the format's own limit; deeper is XML_TOO_DEEP)."""
+    return _read(path, format, allow_outside, max_companion_bytes, max_depth, False)
+
+
+def _read(path, format, allow_outside, max_companion_bytes, max_depth, scene_only) -> Document:
     data = read_bytes(path)
     spec = registry.get(format) if format else registry.detect(data[:HEAD], str(path))
     try:
-        doc = spec.parse(data, max_depth=max_depth)
+        doc = spec.parse(data, max_depth=max_depth, scene_only=scene_only)
     except ModelgramError as e:
         e.file = e.file or str(path)
         raise
@@ -65,9 +69,8 @@ def write(doc: Document, path, format: str | None = None) -> None:
 def load(path, format: str | None = None, *, allow_outside: bool = False,
          max_companion_bytes: int = companions.DEFAULT_MAX_BYTES, max_depth: int | None = None):
     """Read a file and map it into the scene model (companion files and nesting as `read`
-    reads them)."""
-    doc = read(path, format, allow_outside=allow_outside, max_companion_bytes=max_companion_bytes,
-               max_depth=max_depth)
+    reads them). The document is read for the scene alone (the engines' `parse_for_scene`)."""
+    doc = _read(path, format, allow_outside, max_companion_bytes, max_depth, True)
     try:
         scene = doc.spec.scene_module().to_scene(doc)
     except ModelgramError as e:

@@ -138,13 +138,15 @@ def check(doc, name: str, folder=None) -> Path:
 
 def read_document(doc, name: str, format: str, folder=None):
     """Companion `name` of `doc` parsed as `format`, read under `doc`'s access from `folder`
-    (default: beside `doc`'s file); it keeps that access for the files it names in turn."""
+    (default: beside `doc`'s file); it keeps that access for the files it names in turn, and
+    is read for a scene alone when `doc` was."""
     from modelgram.runtime import registry
     folder, access = _beside(doc, name, folder)
     data = read(folder, name, access)
     path = Path(folder) / name
     try:
-        companion = registry.get(format).parse(data, max_depth=access.max_depth)
+        companion = registry.get(format).parse(data, max_depth=access.max_depth,
+                                               scene_only=doc.meta.get("scene_only", False))
     except ModelgramError as e:
         e.file = e.file or str(path)
         raise

@@ -59,13 +59,17 @@ class FormatSpec:
             from modelgram.runtime.errors import UnsupportedOperation
             raise UnsupportedOperation(f"{self.id}: scene mapping {self.scene} is missing ({e})") from None
 
-    def parse(self, data: bytes, *, max_depth: int | None = None):
+    def parse(self, data: bytes, *, max_depth: int | None = None, scene_only: bool = False):
         """The document of `data`. `max_depth` overrides how deep the grammar lets elements
-        nest (the XML formats: deep node hierarchies are real), None keeps its own limit."""
+        nest (the XML formats: deep node hierarchies are real), None keeps its own limit.
+        `scene_only`: the data alone, for a scene mapping, where the engine reads that
+        faster (`parse_for_scene`); such a document is not written back byte for byte."""
         grammar = self.grammar
         if max_depth is not None and hasattr(grammar, "max_depth"):
             grammar = replace(grammar, max_depth=max_depth)
-        return self.engine_module().parse(grammar, data, self.id)
+        engine = self.engine_module()
+        read = getattr(engine, "parse_for_scene", engine.parse) if scene_only else engine.parse
+        return read(grammar, data, self.id)
 
     def build(self, doc) -> bytes:
         return self.engine_module().build(self.grammar, doc)

@@ -38,6 +38,7 @@ import copy
 import gc
 import itertools
 import re
+import secrets
 from dataclasses import dataclass
 from functools import lru_cache, partial
 from importlib import resources
@@ -327,15 +328,20 @@ class _Reader:
     def records(self, parent, b: Records, ptr: str) -> np.ndarray:
         rec = self.step(b.record)
         elements = None                                  # fetched only for irregular records
-        n = int(self.xpath(parent, f"count({rec})"))
+        cut = self.source.cuts.get((parent, b.record)) if self.source.cuts else None
+        n = cut.n if cut else int(self.xpath(parent, f"count({rec})"))
         columns = []
         if not n:
             return np.zeros(0, [(f.name, _base(f), (len(f.attrs),) if f.vector else ())
                                 for f in b.fields if not f.child and not f.repeat])
-        scan = _Scan(self, parent, b.record, n) if n >= _SCAN_MIN else None
+        scan = _Scan(self, parent, b.record, n) if n >= _SCAN_MIN or cut else None
+        if cut:
+            scan.adopt(cut.keys, range(len(cut.keys)), cut.numbers)
         for f in b.fields:
             if f.repeat:
                 k = scan.repeats(f.child) if scan else None
+                if k is None and cut:
+                    raise _NeedsTree
                 k = self._repeats(parent, rec, f, n) if k is None else k
                 occurrences = [(f"{f.name}_{i}", f"{f.child}[{i + 1}]") for i in range(k)]
             else:
@@ -346,6 +352,8 @@ class _Reader:
                     if len(fast):
                         columns.append((name, fast))
                     continue
+                if cut:                                  # the tree holds one of the records
+                    raise _NeedsTree
                 # the first such child of each record: at most one value per record, so n
                 # values mean every record has it (a second such child is the XSD's business)
                 steps = [p if "[" in p else f"{p}[1]" for p in child.split("/")] if child else []
@@ -531,6 +539,19 @@ _SCAN_MIN = 16          # records: a shorter run is read from the tree at once
 _ALIKE_MIN = 1024       # records: a shorter run is read by its template's regex (numpy's
                         # fixed costs would outweigh the quotes' positions)
 _TAG_END = re.compile(rb'(?:[^>"]|"[^"]*")*>')
+
+
+def _record_end(data: bytes, start: int, rec: bytes, hi: int) -> int | None:
+    """The end of the record whose start tag opens at `start`: its `/>`, or the first close
+    tag of its name (a record holds no element of its own name)."""
+    tag_end = _TAG_END.match(data, start + 1 + len(rec), hi)
+    if tag_end is None:
+        return None
+    end = tag_end.end()
+    if tag_end.group().endswith(b"/>"):
+        return end
+    close = data.find(b"</" + rec + b">", end, hi)
+    return None if close < 0 else close + len(rec) + 3
 _VALUES = re.compile(rb'"[^"]*"')
 _BLANKS = re.compile(rb"\s+")
 
@@ -637,15 +658,9 @@ class _Scan:
         first = start.search(data, lo, hi)
         if starts != self.n or first is None:
             return
-        tag_end = _TAG_END.match(data, first.end(), hi)
-        if tag_end is None:
+        end = _record_end(data, first.start(), rec, hi)
+        if end is None:
             return
-        end = tag_end.end()
-        if not tag_end.group().endswith(b"/>"):
-            close = data.find(b"</" + rec + b">", end, hi)
-            if close < 0:
-                return
-            end = close + len(rec) + 3
         try:
             template = self._template(data[first.start():end])
         except IndexError:                      # a close without its open: not a record's text
@@ -653,7 +668,7 @@ class _Scan:
         if template is None or not template[1]:
             return
         pattern, keys = template
-        self.numbers = self._alike_numbers(data, first.start(), end, hi, len(keys)) \
+        self.numbers = _alike(data, first.start(), end, hi, len(keys), self.n) \
             if self.n >= _ALIKE_MIN else None
         if self.numbers is not None:
             columns = range(len(keys))          # each key's column of the numbers
@@ -669,55 +684,17 @@ class _Scan:
             finally:
                 if enabled:
                     gc.enable()
-        self.groups = {key: column for key, column in zip(keys, columns)}
+        self.adopt(keys, columns, self.numbers)
         self.r.source.runs[(self.parent, self.record)] = pattern, keys   # for the writer
+
+    def adopt(self, keys: list, columns, numbers) -> None:
+        """Takes the run's values: `columns` (one per key), or `numbers` (values, pointed)
+        whose columns are the keys in order."""
+        self._done = True
+        self.numbers = numbers
+        self.groups = {key: column for key, column in zip(keys, columns)}
         self.paths = {path for path, _ in keys}
         self.paths |= {path[:i] for path in self.paths for i in range(len(path))}
-
-    def _alike_numbers(self, data: bytes, first: int, end: int, hi: int, k: int):
-        """(n, k) float64 values and (n, k) which are no [+-]digits integer, of n records
-        that follow one another, each spelled as the first [first, end) is but for its values,
-        with the same blanks alone between them (what the template's regex would find), when
-        every value is one number (read_numbers); None otherwise (the regex then decides). No
-        Python object per value."""
-        n = self.n
-        whole = np.frombuffer(data, np.uint8)
-        own = whole[first:end]
-        q = np.flatnonzero(own == 34)
-        if len(q) != 2 * k:
-            return None
-        region = whole[first:hi]
-        quotes = np.flatnonzero(region == 34)[:2 * n * k]
-        if len(quotes) != 2 * n * k:
-            return None
-        template = bytes(np.delete(own, _inside(q, len(own))))       # the record, values empty
-        if n > 1:
-            second = int(quotes[2 * k]) - int(q[0])          # where the second record starts
-            sep = data[end:first + second]
-            if second < end - first or sep.strip():
-                return None
-        else:
-            sep = b""
-        stop = int(quotes[-1]) + 1 + (len(own) - 1 - int(q[-1]))   # the last record's end
-        if stop > len(region):
-            return None
-        region = region[:stop]
-        inside = _inside(quotes, stop)
-        if region[~inside].tobytes() != sep.join([template] * n):
-            return None
-        buf = np.where(inside, region, np.uint8(32))
-        buf[0] = 32
-        raw = buf.tobytes()
-        starts, ends = token_bounds(buf)
-        if len(starts) != n * k:
-            return None
-        values = read_numbers(raw, buf, starts, ends)
-        if values is None:
-            return None
-        odd = np.flatnonzero((buf == 46) | (buf > 57))      # a point, an e, inf: no integer
-        pointed = np.zeros(n * k, bool)
-        pointed[np.searchsorted(starts, odd, side="right") - 1] = True
-        return values.reshape(n, k), pointed.reshape(n, k)
 
     def column(self, f: AttrField, child: str) -> np.ndarray | None:
         """The field's column; an empty array when no record has the child; None: not here."""
@@ -767,6 +744,51 @@ class _Scan:
         if self.groups is None or "/" in child:
             return None
         return sum(1 for path in self.paths if len(path) == 1 and path[0][0] == child)
+
+
+def _alike(data: bytes, first: int, end: int, hi: int, k: int, n: int):
+    """(n, k) float64 values and (n, k) which are no [+-]digits integer, of n records
+    that follow one another, each spelled as the first [first, end) is but for its values,
+    with the same blanks alone between them (what the template's regex would find), when
+    every value is one number (read_numbers); None otherwise (the regex then decides). No
+    Python object per value."""
+    whole = np.frombuffer(data, np.uint8)
+    own = whole[first:end]
+    q = np.flatnonzero(own == 34)
+    if len(q) != 2 * k:
+        return None
+    region = whole[first:hi]
+    quotes = np.flatnonzero(region == 34)[:2 * n * k]
+    if len(quotes) != 2 * n * k:
+        return None
+    template = bytes(np.delete(own, _inside(q, len(own))))       # the record, values empty
+    if n > 1:
+        second = int(quotes[2 * k]) - int(q[0])          # where the second record starts
+        sep = data[end:first + second]
+        if second < end - first or sep.strip():
+            return None
+    else:
+        sep = b""
+    stop = int(quotes[-1]) + 1 + (len(own) - 1 - int(q[-1]))   # the last record's end
+    if stop > len(region):
+        return None
+    region = region[:stop]
+    inside = _inside(quotes, stop)
+    if region[~inside].tobytes() != sep.join([template] * n):
+        return None
+    buf = np.where(inside, region, np.uint8(32))
+    buf[0] = 32
+    raw = buf.tobytes()
+    starts, ends = token_bounds(buf)
+    if len(starts) != n * k:
+        return None
+    values = read_numbers(raw, buf, starts, ends)
+    if values is None:
+        return None
+    odd = np.flatnonzero((buf == 46) | (buf > 57))      # a point, an e, inf: no integer
+    pointed = np.zeros(n * k, bool)
+    pointed[np.searchsorted(starts, odd, side="right") - 1] = True
+    return values.reshape(n, k), pointed.reshape(n, k)
 
 
 def _inside(quotes: np.ndarray, length: int) -> np.ndarray:
@@ -861,6 +883,7 @@ class Source:
         self._lines = None
         self._tags = None
         self.runs: dict = {}       # (parent, record tag) -> (pattern, keys): runs _Scan read
+        self.cuts: dict = {}       # (parent, record tag) -> _Cut: runs cut out before the parse
 
     def line_start(self, line: int) -> int:
         if self._lines is None:
@@ -983,6 +1006,265 @@ def parse(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document:
                     text=data.decode("latin-1"), findings=doctype_findings(tree, data) + reader.findings,
                     size=len(data))
     return doc
+
+
+def parse_for_scene(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document:
+    """The document's data as `parse` gives it, for a scene mapping only: no tree, source or
+    snapshot is kept, so it cannot be written back as it was. Long runs of records alike are
+    cut out of the bytes before lxml parses the rest (`_cut_runs`): neither lxml nor Python
+    makes an object per record. Anything the cut read cannot vouch for (a parse error, a
+    finding, a field the tree must read) is read by `parse` instead, whose errors and
+    positions are the file's own."""
+    data = bytes(data)
+    doc = _read_cut(grammar, data, fmt_id)
+    if doc is None:
+        doc = parse(grammar, data, fmt_id)
+        for key in ("tree", "xml", "snapshot", "text"):
+            doc.meta.pop(key, None)
+    doc.meta["scene_only"] = True
+    return doc
+
+
+class _NeedsTree(Exception):
+    """A cut run holds what only the tree can read (strings, a malformed integer)."""
+
+
+@dataclass(frozen=True)
+class _Cut:
+    record: str
+    n: int                  # records, the one left in the tree included
+    keys: list              # (path, attribute) of each value of a record
+    numbers: tuple          # (values, pointed): (n, len(keys)) arrays
+
+
+_CUT_MIN = 16               # records: a shorter run is left to the parse
+_DECIMAL = re.compile(rb"[-+]?[0-9.]+(?:[eE][-+]?[0-9]+)?")
+_AFTER_NAME = np.zeros(256, bool)
+_AFTER_NAME[[*b" \t\r\n/>"]] = True
+
+
+def _read_cut(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document | None:
+    cut = _cut_runs(grammar, data)
+    if cut is None:
+        return None
+    rest, marker, cuts = cut
+    try:
+        tree = parse_tree(rest, grammar.max_depth)
+    except ParseError:
+        return None
+    root = tree.getroot()
+    if local(root.tag) != grammar.root or \
+            (tree.docinfo.encoding or "UTF-8").lower() not in _SPLICEABLE:
+        return None
+    source = Source(rest, tree)
+    found = [pi for pi in tree.xpath("//processing-instruction()") if pi.target == marker]
+    if len(found) != len(cuts) or {pi.text for pi in found} != set(cuts):
+        return None                 # a marker inside a comment or CDATA: cut where no run is
+    for pi in found:
+        c, parent, kept = cuts[pi.text], pi.getparent(), pi.getnext()
+        if parent is None or kept is None or not isinstance(kept.tag, str) or \
+                local(kept.tag) != c.record or (pi.tail or "").strip() or \
+                grammar.binding(local(parent.tag), c.record) is None or \
+                (parent, c.record) in source.cuts or \
+                len(parent.findall(_qualified(grammar, c.record))) != 1:
+            return None
+        source.cuts[(parent, c.record)] = c
+    reader = _Reader(grammar, source)
+    try:
+        values = reader.element(root, "")
+    except (_NeedsTree, ParseError):
+        return None
+    if reader.findings:
+        return None                 # reported at the file's own lines by parse
+    doc = Document(fmt_id, values)
+    doc.meta.update(findings=[], size=len(data))
+    return doc
+
+
+def _cut_runs(grammar: XmlGrammar, data: bytes):
+    """(rest, marker, cuts): the bytes with every long run of records alike cut out but
+    its last record, a processing instruction `<?marker i?>` (then the run's newlines) in its
+    place, and cuts[i] its values. A run is cut only where the bytes prove it: records that
+    follow one another in one parent, spelled as the first is but for their values (numbers
+    between double quotes) and the same blanks between them, the first holding no reference,
+    comment, CDATA, PI or single quote and its tags balanced. lxml still parses the run's last
+    record, in its place, and the reader checks each marker sits where such a run may
+    (`_read_cut`). Every run's values are read at once, in one pass over the file: no numpy
+    call per run. None when nothing is cut."""
+    if grammar.namespace or not grammar.records or b"<!DOCTYPE" in data:
+        return None
+    f = _Quoted(data)
+    runs = []
+    for record in sorted({b.record for b in grammar.records}):
+        if re.fullmatch(r"[A-Za-z_][\w.-]*", record):
+            runs += _record_runs(f, record.encode())
+    runs.sort(key=lambda r: r.first)
+    kept, at = [], 0
+    for run in runs:
+        if run.first >= at:                             # not inside a run already taken
+            kept.append(run)
+            at = run.stop
+    numbers = _run_numbers(f, kept)
+    if numbers is None:                              # one malformed value: find its run
+        each = [_run_numbers(f, [run]) for run in kept]
+        kept = [run for run, got in zip(kept, each) if got is not None]
+        numbers = [got[0] for got in each if got is not None]
+    if not kept:
+        return None
+    marker = f"modelgram-cut-{secrets.token_hex(8)}"
+    pieces, cuts, at = [], {}, 0
+    for run, (values, pointed) in zip(kept, numbers):
+        key = str(len(cuts))
+        pieces += [data[at:run.first], f"<?{marker} {key}?>".encode(),
+                   b"\n" * data.count(b"\n", run.first, run.last)]
+        cuts[key] = _Cut(run.record, run.n, run.keys, (values, pointed))
+        at = run.last
+    pieces.append(data[at:])
+    return b"".join(pieces), marker, cuts
+
+
+class _Quoted:
+    """A file's bytes, its `<`s and its double quotes, paired in order: pair j is quotes 2j
+    and 2j + 1; `inside[m]` counts the bytes within the first m pairs."""
+
+    def __init__(self, data: bytes):
+        self.data = data
+        self.buf = np.frombuffer(data, np.uint8)
+        self.lt = np.flatnonzero(self.buf == 60)
+        self.quotes = np.flatnonzero(self.buf == 34)
+        q = self.quotes
+        pairs = q[1::2] - q[0:len(q) - 1:2] - 1
+        self.inside = np.concatenate([[0], np.cumsum(pairs)])
+        self._outside = None
+
+    def outside(self, start: int, stop: int, pairs_before: tuple[int, int]) -> bytes:
+        """The bytes of [start, stop) outside the quotes' pairs (their quotes kept), given the
+        pairs that end before each."""
+        if self._outside is None:
+            q = self.quotes[:len(self.quotes) & ~1]
+            self._outside = self.buf[~_between(q[0::2], q[1::2], len(self.buf))].tobytes()
+        a, b = (x - int(self.inside[m]) for x, m in zip((start, stop), pairs_before))
+        return self._outside[a:b]
+
+
+@dataclass(frozen=True)
+class _Run:
+    record: str
+    first: int              # where its first record starts
+    last: int               # where its last record starts
+    stop: int               # where it ends
+    n: int
+    keys: list
+    pair: int               # the pair of its first value
+
+
+def _record_runs(f: _Quoted, rec: bytes) -> list:
+    """Each run of `rec` records alike (see _cut_runs)."""
+    buf, lt, quotes = f.buf, f.lt, f.quotes
+    at = lt[lt + len(rec) + 1 < len(buf)]
+    for j, c in enumerate(rec):
+        at = at[buf[at + 1 + j] == c]
+    starts = at[_AFTER_NAME[buf[at + 1 + len(rec)]]]
+    if len(starts) < _CUT_MIN:
+        return []
+    # a record and what follows it up to the next: its quotes and the bytes outside values
+    first_quote = np.searchsorted(quotes, starts)
+    held = np.diff(first_quote)
+    even = first_quote % 2 == 0
+    outside = np.diff(starts) - (f.inside[first_quote[1:] // 2] - f.inside[first_quote[:-1] // 2])
+    shape = np.where(even[:-1] & even[1:], held * (1 << 32) + outside,
+                     -1 - np.arange(len(held)))
+    bounds = np.concatenate([[0], np.flatnonzero(shape[1:] != shape[:-1]) + 1, [len(shape)]])
+    runs, used = [], -1
+    for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
+        a = max(a, used + 1)                   # the last record of a run starts no other
+        if b - a + 1 < _CUT_MIN or shape[a] < 0:
+            continue
+        hi = int(starts[b + 1]) if b + 1 < len(starts) else len(f.data)
+        run = _alike_run(f, rec, int(starts[a]), int(starts[b]), hi, b - a + 1,
+                         int(first_quote[a]), int(held[a]))
+        if run is not None:
+            runs.append(run)
+            used = b
+    return runs
+
+
+def _alike_run(f: _Quoted, rec: bytes, first: int, last: int, hi: int, n: int, quote: int,
+               held: int) -> _Run | None:
+    """The run of n records from `first` to the one at `last`, when every one is spelled as
+    the first is but for its values, with the first's blanks between them."""
+    data = f.data
+    end = _record_end(data, first, rec, hi)
+    if end is None:
+        return None
+    own = data[first:end]
+    if any(g in own for g in (b"&", b"'", b"<!", b"<?")) or \
+            own.count(b"<") - 2 * own.count(b"</") != own.count(b"/>"):
+        return None                              # not one element, every tag closed inside
+    try:
+        template = _Scan._template(own)
+    except IndexError:
+        return None
+    if template is None or not template[1] or held != 2 * len(template[1]) or \
+            not all(_DECIMAL.fullmatch(v) for v in own.split(b'"')[1::2]):
+        return None                              # strings are the tree's to read
+    k = len(template[1])
+    last_quote = quote + n * held - 1
+    if last_quote >= len(f.quotes):
+        return None
+    second = int(f.quotes[quote + held]) - own.find(b'"')     # where the second record starts
+    sep = data[end:second]
+    if second < end or sep.strip():
+        return None
+    stop = int(f.quotes[last_quote]) + len(own) - own.rfind(b'"')
+    if stop > hi:
+        return None
+    blank = bytes(np.delete(np.frombuffer(own, np.uint8), _inside(
+        np.flatnonzero(np.frombuffer(own, np.uint8) == 34), len(own))))
+    pairs = quote // 2
+    if f.outside(first, stop, (pairs, pairs + n * k)) != sep.join([blank] * n):
+        return None
+    return _Run(rec.decode(), first, last, stop, n, template[1], pairs)
+
+
+def _run_numbers(f: _Quoted, runs: list) -> list | None:
+    """Each run's (values, pointed) as _alike gives them, read all at once: the runs' values
+    alone over the file, one read_numbers. None where a value is no one number."""
+    if not runs:
+        return None
+    q = f.quotes
+    sizes = np.array([r.n * len(r.keys) for r in runs])
+    firsts = np.array([r.pair for r in runs])
+    pairs = np.repeat(firsts - np.cumsum(sizes) + sizes, sizes) + np.arange(int(sizes.sum()))
+    starts, ends = q[2 * pairs] + 1, q[2 * pairs + 1]
+    inside = _between(starts - 1, ends, len(f.buf))
+    buf = (f.buf - np.uint8(32)) * inside + np.uint8(32)       # blanks but for the values
+    del inside
+    buf[0] = 32
+    if (ends <= starts).any() or np.count_nonzero(buf > 32) != int((ends - starts).sum()):
+        return None                              # a value of no token, or of several
+    values = read_numbers(buf.tobytes(), buf, starts, ends)
+    if values is None:
+        return None
+    odd = np.flatnonzero((buf == 46) | (buf > 57))      # a point, an e, inf: no integer
+    pointed = np.zeros(len(starts), bool)
+    pointed[np.searchsorted(starts, odd, side="right") - 1] = True
+    out, at = [], 0
+    for r, size in zip(runs, sizes.tolist()):
+        out.append((values[at:at + size].reshape(r.n, -1), pointed[at:at + size].reshape(r.n, -1)))
+        at += size
+    return out
+
+
+def _between(opens: np.ndarray, closes: np.ndarray, length: int) -> np.ndarray:
+    """(length,) bool: the bytes strictly between each open quote and its close (sorted
+    pairs), by one repeat of alternating runs (an accumulate costs five times as much)."""
+    edges = np.empty(2 * len(opens) + 2, np.int64)
+    edges[0], edges[-1] = 0, length
+    edges[1:-1:2], edges[2:-1:2] = opens + 1, closes
+    pattern = np.zeros(len(edges) - 1, bool)
+    pattern[1::2] = True
+    return np.repeat(pattern, np.diff(edges))
 
 
 def _snapshot(value):

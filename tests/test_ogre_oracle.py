@@ -22,8 +22,8 @@ import pytest
 
 import modelgram
 from modelgram.runtime import api
-from modelgram.runtime.document import Document
-from modelgram.runtime.errors import BuildError
+from modelgram.runtime.document import Document, same_value
+from modelgram.runtime.errors import BuildError, ModelgramError
 from modelgram.schemas.ogre.rules import first, items, records
 from modelgram.runtime.scene import Mesh, Scene
 from modelgram.runtime.scene.transforms import quaternions_from_axis_angles
@@ -514,9 +514,8 @@ def test_byte_scan_reads_what_the_tree_reads(variant, quick, monkeypatch):
     (numbers) or, shorter ones, by the first record's regex."""
     from modelgram.runtime import xml
     text = SCAN_VARIANTS[variant](MESH)
-    alike, scan = [], xml._Scan._alike_numbers
-    monkeypatch.setattr(xml._Scan, "_alike_numbers",
-                        lambda *a: alike.append(scan(*a)) or alike[-1])
+    alike, scan = [], xml._alike
+    monkeypatch.setattr(xml, "_alike", lambda *a: alike.append(scan(*a)) or alike[-1])
     fast, slow = _both(text.encode(), "ogre_mesh", monkeypatch,
                        alike_min=0 if quick == "numbers" else 10**9)
     assert fast == slow and _findings(fast) == _findings(slow)
@@ -530,6 +529,68 @@ def test_byte_scan_reads_the_corpus_as_the_tree(path, monkeypatch):
     fmt = "ogre_mesh" if path.name.endswith(".mesh.xml") else "ogre_skeleton"
     fast, slow = _both(path.read_bytes(), fmt, monkeypatch)
     assert fast == slow and _findings(fast) == _findings(slow)
+
+
+# -- reading for a scene (runtime/xml.py parse_for_scene: runs cut out before the parse) --------
+
+def _for_scene(data: bytes, fmt: str, monkeypatch):
+    """The scene read and the document read of `data`, and whether runs were cut (the
+    samples' runs are short: every run of two records or more is a candidate)."""
+    from modelgram.runtime import registry, xml
+    monkeypatch.setattr(xml, "_CUT_MIN", 2)
+    spec = registry.get(fmt)
+    cut = xml._read_cut(spec.grammar, data, fmt) is not None
+    return spec.parse(data, scene_only=True), api.parse(data, fmt), cut
+
+
+CUT_VARIANTS = {
+    **SCAN_VARIANTS,
+    "a run in a comment": lambda t: t.replace("<submeshes>", "<!--" + t[t.index("\t\t\t<vertex>"):
+                                              t.index("\t\t</vertexbuffer>")] + "-->\n<submeshes>"),
+    "a run in CDATA": lambda t: t.replace("\t<submeshes>", "<![CDATA[" + t[t.index("\t\t\t<face "):
+                                          t.index("\t\t\t</faces>")] + "]]>\n\t<submeshes>"),
+    "records under another parent": lambda t: t.replace("\t\t\t<vertex>", "\t\t\t<extra><vertex>", 1)
+    .replace("\t\t</vertexbuffer>", "\t\t</extra></vertexbuffer>"),
+    "a processing instruction in a run": lambda t: t.replace("\t\t\t\t<face v1=\"0\" v2=\"2\"",
+                                                             "<?modelgram-cut 0?><face v1=\"0\" v2=\"2\""),
+    "a DOCTYPE": lambda t: t.replace("<mesh>", "<!DOCTYPE mesh>\n<mesh>"),
+    "nested records of one name": lambda t: t.replace("<texcoord u=\"0\" v=\"0\" />",
+                                                      "<vertex><texcoord u=\"0\" v=\"0\" /></vertex>"),
+}
+
+
+@pytest.mark.parametrize("variant", CUT_VARIANTS)
+def test_a_scene_read_gives_the_documents_data(variant, monkeypatch):
+    """What `load` reads (runs cut out of the bytes, no tree kept) is the document's data
+    and findings, whatever breaks the runs; the file as written is read by the cut."""
+    text = CUT_VARIANTS[variant](MESH)
+    scene, full, cut = _for_scene(text.encode(), "ogre_mesh", monkeypatch)
+    assert same_value(scene.data, full.data)
+    assert _findings(scene) == _findings(full)
+    assert "tree" not in scene.meta and scene.meta["scene_only"]
+    if variant in ("as written", "an exponent", "all on one line"):
+        assert cut
+
+
+@pytest.mark.parametrize("path", MESH_FILES + SKELETON_FILES, ids=lambda p: str(p.relative_to(CORPUS)))
+def test_a_scene_read_gives_the_corpus_documents_data(path, monkeypatch):
+    fmt = "ogre_mesh" if path.name.endswith(".mesh.xml") else "ogre_skeleton"
+    scene, full, cut = _for_scene(path.read_bytes(), fmt, monkeypatch)
+    assert same_value(scene.data, full.data) and _findings(scene) == _findings(full)
+    assert cut or fmt == "ogre_skeleton"
+
+
+def test_a_scene_read_keeps_the_files_error_and_position(monkeypatch):
+    """A malformed file read for a scene fails as its document read does: the same message
+    at the same line and column, though the runs before the error were cut."""
+    text = MESH.replace('<face v1="0" v2="2" v3="3" />', '<face v1="0" v2="2" v3="3" >')
+    with pytest.raises(ModelgramError) as full:
+        api.parse(text.encode(), "ogre_mesh")
+    from modelgram.runtime import registry, xml
+    monkeypatch.setattr(xml, "_CUT_MIN", 2)
+    with pytest.raises(ModelgramError) as scene:
+        registry.get("ogre_mesh").parse(text.encode(), scene_only=True)
+    assert str(scene.value) == str(full.value) and full.value.line
 
 
 # -- the writer's whole-run rendering (runtime/xml.py _Writer.render_run) against record by record

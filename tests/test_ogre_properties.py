@@ -67,3 +67,20 @@ def test_runs_rendered_as_text_are_the_bytes_of_records_made_one_by_one(doc):
     finally:
         xml._RENDER_MIN, xml.RENDER_RUNS = saved
     assert whole == one_by_one
+
+
+@SETTINGS
+@given(st.one_of(meshes(), skeletons()))
+def test_a_scene_read_of_drawn_documents_gives_their_data(doc):
+    """Runs cut out of the bytes before the parse (every run of two records or more here)
+    read as the document's records do."""
+    from modelgram.runtime import registry, xml
+    from modelgram.runtime.document import same_value
+    data = api.dumps(doc)
+    saved = xml._CUT_MIN
+    try:
+        xml._CUT_MIN = 2
+        scene = registry.get(doc.format).parse(data, scene_only=True)
+    finally:
+        xml._CUT_MIN = saved
+    assert same_value(scene.data, api.parse(data, doc.format).data)
