@@ -71,7 +71,7 @@ def token_bounds(arr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return edges[0::2], edges[1::2]
 
 
-_POW10_FLOAT = 10.0 ** np.arange(19)
+_POW10_FLOAT = 10.0 ** np.arange(23)         # exact doubles, every one
 _SAME = bytes(range(256))
 
 
@@ -82,6 +82,15 @@ def read_decimals(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.n
     deleted (numpy's integer parsing is three times its float parsing and runs beside other
     threads), then m / 10**k, one correctly rounded division of exact integers: the very
     double strtod gives. None for any other form."""
+    parts = _decimal_parts(region, arr, starts, ends, table)
+    if parts is None or (np.abs(parts[0]) >= 2**53).any():
+        return None
+    return _scaled(parts[0], -parts[1], arr[starts] == 45)
+
+
+def _decimal_parts(region, arr, starts, ends, table=_SAME):
+    """(m, places): each token [+-]digits[.digits] as the integer of its digits and the
+    digits after its point; None for any other form."""
     if not len(starts) or (ends - starts).max() > 18:      # 18 digits stay inside int64
         return None
     dots = np.flatnonzero(arr == 46)
@@ -102,25 +111,45 @@ def read_decimals(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.n
     if ((ends - starts - ((first == 45) | (first == 43)) - pointed) < 1).any():
         return None
     m = fromstring(region.translate(table, b"."), np.int64)
-    if m is None or len(m) != len(starts) or (np.abs(m) >= 2**53).any():
+    if m is None or len(m) != len(starts):
         return None
-    out = m / _POW10_FLOAT[places]
+    return m, places
+
+
+def _scaled(m: np.ndarray, exponent: np.ndarray, negative: np.ndarray) -> np.ndarray:
+    """m * 10**exponent, exponents within [-22, 22]: one correctly rounded multiplication or
+    division of exact doubles (m < 2**53, 10**22 at most), as strtod rounds; -0 kept."""
+    out = np.where(exponent < 0, m / _POW10_FLOAT[np.maximum(-exponent, 0)],
+                   m * _POW10_FLOAT[np.maximum(exponent, 0)])
     zero = np.flatnonzero(m == 0)                         # "-0.0" is -0.0
     if len(zero):
-        out[zero[arr[starts[zero]] == 45]] = -0.0
+        out[zero[negative[zero]]] = -0.0
     return out
 
 
 def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.ndarray
                  ) -> np.ndarray | None:
-    """read_decimals, where a few tokens may be spelled otherwise (exponents, inf, nan, more
-    than 18 characters): those are read by np.array(tokens, float64), as a list of attribute
-    values is, the rest at once. None where a token is malformed."""
+    """read_decimals, where tokens may also carry an exponent ([eE][+-]digits: mantissa and
+    exponent read as integers, then one rounding, as read_decimals does), and a few may be
+    spelled otherwise (inf, nan, more than 18 characters, an exponent past 22 places): those
+    are read by np.array(tokens, float64), as a list of attribute values is, the rest at
+    once. None where a token is malformed."""
     other = ends - starts > 18
     letters = np.flatnonzero(arr > 57)      # e, E, inf, nan; other odd bytes fail read_decimals
-    other[np.searchsorted(starts, letters, side="right") - 1] = True
-    if not other.any():
-        return read_decimals(region, arr, starts, ends)
+    if not len(letters) and not other.any():
+        parts = _decimal_parts(region, arr, starts, ends)
+        if parts is None:
+            return None
+        if (np.abs(parts[0]) < 2**53).all():
+            return _scaled(parts[0], -parts[1], arr[starts] == 45)
+    owner = np.searchsorted(starts, letters, side="right") - 1
+    held = np.bincount(owner, minlength=len(starts))
+    e = ((arr[letters] | 32) == 101) & (held[owner] == 1) & (letters > starts[owner]) & \
+        (letters < ends[owner] - 1)
+    other[owner[~e]] = True
+    e_at, e_token = letters[e], owner[e]
+    keep = ~other[e_token]
+    e_at, e_token = e_at[keep], e_token[keep]
     out = np.empty(len(starts), np.float64)
     plain = ~other
     if plain.any():
@@ -129,10 +158,32 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
         lengths = z - a
         at = np.repeat(a - np.cumsum(lengths) + lengths, lengths) + np.arange(int(lengths.sum()))
         blanked[at] = 32
-        values = read_decimals(blanked.tobytes(), blanked, starts[plain], ends[plain])
-        if values is None:
+        blanked[e_at] = 32                  # mantissa and exponent: two tokens
+        kept = np.flatnonzero(plain)
+        token_starts = np.concatenate([starts[kept], e_at + 1])
+        token_ends = np.concatenate([ends[kept], ends[e_token]])
+        ends_of = np.searchsorted(kept, e_token)        # each exponent's mantissa, in kept
+        token_ends[ends_of] = e_at
+        order = np.argsort(token_starts, kind="stable")
+        parts = _decimal_parts(blanked.tobytes(), blanked, token_starts[order], token_ends[order])
+        if parts is None:
             return None
-        out[plain] = values
+        m, places = np.empty_like(parts[0]), np.empty_like(parts[1])
+        m[order], places[order] = parts
+        exponent = -places[:len(kept)]
+        if len(e_token):
+            dots = np.flatnonzero(arr == 46)
+            e_of = np.full(len(starts), len(arr))
+            e_of[e_token] = e_at
+            if (dots > e_of[np.searchsorted(starts, dots, side="right") - 1]).any():
+                return None                             # a point in an exponent
+            exponent[ends_of] += m[len(kept):]
+        far = (np.abs(exponent) > 22) | (np.abs(m[:len(kept)]) >= 2**53)
+        if far.any():                                   # beyond exact doubles
+            other[kept[far]] = True
+        near = ~other[kept]
+        values = _scaled(m[:len(kept)][near], exponent[near], arr[starts[kept[near]]] == 45)
+        out[kept[near]] = values
     try:
         out[other] = np.array([region[a:z] for a, z in zip(starts[other].tolist(),
                                                            ends[other].tolist())], np.float64)

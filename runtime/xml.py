@@ -288,8 +288,16 @@ class _Reader:
         elif el.text and el.text.strip():
             out["#text"] = el.text
         bound = self.g.bound_under(tag)
+        members = None          # a few children: their records, listed here
         if not bound:
             children = el.iterchildren(etree.Element)
+        elif len(el) <= _FEW:   # Python over a few children costs less than XPaths
+            kids = [c for c in el if isinstance(c.tag, str)]
+            records = {_qualified(self.g, b.record): b.record for b in bound}
+            members = {r: [c for c in kids if c.tag == q] for q, r in records.items()}
+            children = [c for c in kids if c.tag not in records]
+            first = {r: kids.index(m[0]) if m else 1 << 62 for r, m in members.items()}
+            where = {c: i for i, c in enumerate(kids)}
         else:                   # the records are read by records(), never one by one here
             skip = " or ".join(f"self::{self.step(b.record)}" for b in bound)
             children = self.xpath(el, f"*[not({skip})]")
@@ -305,15 +313,17 @@ class _Reader:
             key = local(child.tag)
             items = out.setdefault(key, [])
             if len(items) == 0 and bound:
-                keys_at[key] = int(self.xpath(child, "count(preceding-sibling::*)"))
+                keys_at[key] = where[child] if members is not None else \
+                    int(self.xpath(child, "count(preceding-sibling::*)"))
             tasks.append(partial(self._element, child, f"{ptr}/{key}/{len(items)}", items,
                                  len(items), pending))
             items.append(None)
         holder[at] = out
 
         def with_records():
-            arrays = {b.record: self.records(el, b, f"{ptr}/{b.record}") for b in bound
-                      if b.record not in out}
+            arrays = {b.record: self.records(el, b, f"{ptr}/{b.record}",
+                                             members[b.record] if members else None)
+                      for b in bound if b.record not in out}
             order = sorted([*((i, k) for k, i in keys_at.items()),
                             *((first[k], k) for k in arrays)], key=lambda p: p[0])
             attrs = {k: v for k, v in out.items() if k.startswith(("@", "#"))}
@@ -325,11 +335,16 @@ class _Reader:
 
     # -- bound records ------------------------------------------------------------------------
 
-    def records(self, parent, b: Records, ptr: str) -> np.ndarray:
+    def records(self, parent, b: Records, ptr: str, members: list | None = None) -> np.ndarray:
+        """The parent's `b.record` children as one array; `members`: those children, when
+        the caller has listed them (a parent of a few children: read without XPath)."""
         rec = self.step(b.record)
-        elements = None                                  # fetched only for irregular records
+        elements = members                               # fetched only for irregular records
         cut = self.source.cuts.get((parent, b.record)) if self.source.cuts else None
-        n = cut.n if cut else int(self.xpath(parent, f"count({rec})"))
+        if cut:
+            n = cut.n
+        else:
+            n = len(members) if members is not None else int(self.xpath(parent, f"count({rec})"))
         columns = []
         if not n:
             return np.zeros(0, [(f.name, _base(f), (len(f.attrs),) if f.vector else ())
@@ -342,6 +357,9 @@ class _Reader:
                 k = scan.repeats(f.child) if scan else None
                 if k is None and cut:
                     raise _NeedsTree
+                if k is None and members is not None:
+                    q = _qualified(self.g, f.child)
+                    k = max((sum(1 for _ in e.iterchildren(q)) for e in members), default=0)
                 k = self._repeats(parent, rec, f, n) if k is None else k
                 occurrences = [(f"{f.name}_{i}", f"{f.child}[{i + 1}]") for i in range(k)]
             else:
@@ -360,8 +378,14 @@ class _Reader:
                 where = "/".join([rec, *(self.step(p) for p in steps)])
                 cells, present = [], []
                 for j, attr in enumerate(f.attrs):
-                    raw = self.xpath(parent, f"{where}/@{attr}")
-                    if j == 0 and not raw and child and not self.xpath(parent, f"boolean({where})"):
+                    if members is not None:              # as the XPath below finds them
+                        raw = [_attr_of(self, e, child, attr) for e in members]
+                        raw = raw if raw.count(None) < n else []
+                    else:
+                        raw = self.xpath(parent, f"{where}/@{attr}")
+                    if j == 0 and not raw and child and not (
+                            any(_child_at(self, e, child) is not None for e in members)
+                            if members is not None else self.xpath(parent, f"boolean({where})")):
                         break                            # no record has the child: no column
                     if len(raw) == n:
                         present.append(n > 0)
@@ -536,6 +560,7 @@ _EXPECTED = {FLOAT: "a number", INT: "an integer", BOOL: "true, false, 1 or 0"}
 
 
 _SCAN_MIN = 16          # records: a shorter run is read from the tree at once
+_FEW = 32               # children: a parent with no more is read by Python, not XPath
 _ALIKE_MIN = 1024       # records: a shorter run is read by its template's regex (numpy's
                         # fixed costs would outweigh the quotes' positions)
 _TAG_END = re.compile(rb'(?:[^>"]|"[^"]*")*>')
@@ -843,16 +868,22 @@ def _qualified(grammar: XmlGrammar, tag: str) -> str:
 
 
 def _attr_of(reader: _Reader, el, child: str, attr: str):
+    el = _child_at(reader, el, child)
+    return None if el is None else el.get(attr)
+
+
+def _child_at(reader: _Reader, el, child: str):
+    """The record's element at path `child` ("rotate/axis", "texcoord[2]"; "" the record):
+    the first (or the given) such child at each step, or None."""
     if child:
-        path = child.split("/")
-        for i, part in enumerate(path):
+        for part in child.split("/"):
             index = 0
             if "[" in part:
                 part, index = part.split("[")[0], int(part.split("[")[1].rstrip("]")) - 1
             el = _nth_child(el, _qualified(reader.g, part), index)
             if el is None:
                 return None
-    return el.get(attr)
+    return el
 
 
 def _nth_child(el, tag: str, i: int):
@@ -1052,9 +1083,9 @@ def _read_cut(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document | None:
         tree = parse_tree(rest, grammar.max_depth)
     except ParseError:
         return None
-    root = tree.getroot()
-    if local(root.tag) != grammar.root or \
-            (tree.docinfo.encoding or "UTF-8").lower() not in _SPLICEABLE:
+    root, info = tree.getroot(), tree.docinfo
+    if local(root.tag) != grammar.root or (info.encoding or "UTF-8").lower() not in _SPLICEABLE \
+            or info.internalDTD is not None or info.system_url:
         return None
     source = Source(rest, tree)
     found = [pi for pi in tree.xpath("//processing-instruction()") if pi.target == marker]
@@ -1091,9 +1122,12 @@ def _cut_runs(grammar: XmlGrammar, data: bytes):
     record, in its place, and the reader checks each marker sits where such a run may
     (`_read_cut`). Every run's values are read at once, in one pass over the file: no numpy
     call per run. None when nothing is cut."""
-    if grammar.namespace or not grammar.records or b"<!DOCTYPE" in data:
+    if grammar.namespace or not grammar.records:
         return None
     f = _Quoted(data)
+    root = f.lt[_NAME_START[f.buf[np.minimum(f.lt + 1, len(f.buf) - 1)]]]
+    if not len(root) or data.find(b"<!DOCTYPE", 0, int(root[0])) >= 0:
+        return None                                  # a DTD: entities are parse's to report
     runs = []
     for record in sorted({b.record for b in grammar.records}):
         if re.fullmatch(r"[A-Za-z_][\w.-]*", record):
@@ -1219,8 +1253,7 @@ def _alike_run(f: _Quoted, rec: bytes, first: int, last: int, hi: int, n: int, q
     stop = int(f.quotes[last_quote]) + len(own) - own.rfind(b'"')
     if stop > hi:
         return None
-    blank = bytes(np.delete(np.frombuffer(own, np.uint8), _inside(
-        np.flatnonzero(np.frombuffer(own, np.uint8) == 34), len(own))))
+    blank = _VALUES.sub(b'""', own)                 # the record, values empty
     pairs = quote // 2
     if f.outside(first, stop, (pairs, pairs + n * k)) != sep.join([blank] * n):
         return None

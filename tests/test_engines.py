@@ -154,3 +154,43 @@ def test_float32_values_are_spelled_with_their_own_digits(values):
     assert np.array_equal(np.round(y[short], MAX_DECIMALS), y[short])
     assert shortest_decimals(np.array([1.3521349430084229], np.float32)).tolist() == [1.352135]
     assert shortest_decimals(np.array([0.1], np.float64)).tolist() == [0.1]     # float64 kept
+
+
+_MANTISSAS = st.from_regex(r"\A[-+]?(?:[0-9]{1,9}(?:\.[0-9]{0,8})?|\.[0-9]{1,8})\Z", fullmatch=True)
+_SPELLED = st.one_of(
+    _MANTISSAS,
+    st.tuples(_MANTISSAS, st.sampled_from("eE"), st.from_regex(r"\A[-+]?[0-9]{1,3}\Z",
+                                                                fullmatch=True)).map("".join),
+    st.sampled_from(["inf", "-inf", "nan", "1.000000000000000000001", "1e400", "-0.0", "-0e5",
+                     "123456789012345678", "4.9e-324"]),
+    st.floats(allow_nan=False).map(repr),
+)
+
+
+@settings(deadline=None, max_examples=300, derandomize=True)
+@given(st.lists(_SPELLED, min_size=1, max_size=40), st.sampled_from([" ", "  \n\t"]))
+def test_numbers_read_at_once_are_the_doubles_strtod_gives(tokens, blank):
+    """read_numbers (decimals, exponents, inf, nan, long spellings: most at once) gives each
+    token's very double, as float() reads it, sign of zero included; a malformed token makes
+    it None."""
+    import numpy as np
+    from modelgram.runtime.textual import read_numbers, token_bounds
+    text = (" " + blank.join(tokens)).encode()
+    buf = np.frombuffer(text, np.uint8)
+    starts, ends = token_bounds(buf)
+    got = read_numbers(text, buf, starts, ends)
+    try:
+        want = np.array([float(t) for t in tokens])
+    except ValueError:
+        assert got is None
+        return
+    assert got is not None and got.tobytes() == want.tobytes(), (tokens, got, want)
+
+
+def test_numbers_with_malformed_exponents_are_refused():
+    import numpy as np
+    from modelgram.runtime.textual import read_numbers, token_bounds
+    for bad in ["1e", "1e+", "1e5.5", "1e5.", "1ee5", "e5", "1.5e-", "--1", "1.2.3", "1e-5-"]:
+        text = f" 1 {bad} 2".encode()
+        buf = np.frombuffer(text, np.uint8)
+        assert read_numbers(text, buf, *token_bounds(buf)) is None, bad

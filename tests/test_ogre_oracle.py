@@ -531,6 +531,29 @@ def test_byte_scan_reads_the_corpus_as_the_tree(path, monkeypatch):
     assert fast == slow and _findings(fast) == _findings(slow)
 
 
+def _few_and_xpath(data: bytes, fmt: str, monkeypatch):
+    """The document read with a parent's few children listed in Python, and by XPath."""
+    from modelgram.runtime import xml
+    monkeypatch.setattr(xml, "BYTE_SCAN", False)
+    monkeypatch.setattr(xml, "_FEW", 10**9)
+    few = api.parse(data, fmt)
+    monkeypatch.setattr(xml, "_FEW", -1)
+    return few, api.parse(data, fmt)
+
+
+@pytest.mark.parametrize("variant", SCAN_VARIANTS)
+def test_a_few_children_read_as_their_xpaths_do(variant, monkeypatch):
+    few, xpath = _few_and_xpath(SCAN_VARIANTS[variant](MESH).encode(), "ogre_mesh", monkeypatch)
+    assert few == xpath and _findings(few) == _findings(xpath)
+
+
+@pytest.mark.parametrize("path", MESH_FILES + SKELETON_FILES, ids=lambda p: str(p.relative_to(CORPUS)))
+def test_a_few_children_read_the_corpus_as_xpaths_do(path, monkeypatch):
+    fmt = "ogre_mesh" if path.name.endswith(".mesh.xml") else "ogre_skeleton"
+    few, xpath = _few_and_xpath(path.read_bytes(), fmt, monkeypatch)
+    assert same_value(few.data, xpath.data) and _findings(few) == _findings(xpath)
+
+
 # -- reading for a scene (runtime/xml.py parse_for_scene: runs cut out before the parse) --------
 
 def _for_scene(data: bytes, fmt: str, monkeypatch):
@@ -554,6 +577,8 @@ CUT_VARIANTS = {
     "a processing instruction in a run": lambda t: t.replace("\t\t\t\t<face v1=\"0\" v2=\"2\"",
                                                              "<?modelgram-cut 0?><face v1=\"0\" v2=\"2\""),
     "a DOCTYPE": lambda t: t.replace("<mesh>", "<!DOCTYPE mesh>\n<mesh>"),
+    "a DOCTYPE after a comment": lambda t: t.replace(
+        "<mesh>", "<!-- <mesh> -->\n<!DOCTYPE mesh [<!ENTITY e 'x'>]>\n<mesh>"),
     "nested records of one name": lambda t: t.replace("<texcoord u=\"0\" v=\"0\" />",
                                                       "<vertex><texcoord u=\"0\" v=\"0\" /></vertex>"),
 }

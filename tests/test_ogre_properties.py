@@ -84,3 +84,21 @@ def test_a_scene_read_of_drawn_documents_gives_their_data(doc):
     finally:
         xml._CUT_MIN = saved
     assert same_value(scene.data, api.parse(data, doc.format).data)
+
+
+@SETTINGS
+@given(st.one_of(meshes(), skeletons()))
+def test_a_few_children_read_as_their_xpaths_do(doc):
+    """A parent's few children listed in Python read as the XPaths over them do."""
+    from modelgram.runtime import xml
+    data = api.dumps(doc)
+    saved = xml._FEW, xml.BYTE_SCAN
+    try:
+        xml.BYTE_SCAN = False
+        xml._FEW = 10**9
+        few = api.parse(data, doc.format)
+        xml._FEW = -1
+        xpath = api.parse(data, doc.format)
+    finally:
+        xml._FEW, xml.BYTE_SCAN = saved
+    assert few == xpath
