@@ -119,8 +119,8 @@ def _decimal_parts(region, arr, starts, ends, table=_SAME):
 def _scaled(m: np.ndarray, exponent: np.ndarray, negative: np.ndarray) -> np.ndarray:
     """m * 10**exponent, exponents within [-22, 22]: one correctly rounded multiplication or
     division of exact doubles (m < 2**53, 10**22 at most), as strtod rounds; -0 kept."""
-    out = np.where(exponent < 0, m / _POW10_FLOAT[np.maximum(-exponent, 0)],
-                   m * _POW10_FLOAT[np.maximum(exponent, 0)])
+    out = m / _POW10_FLOAT[np.maximum(-exponent, 0)]      # one of the two powers is 1:
+    out *= _POW10_FLOAT[np.maximum(exponent, 0)]          # one rounding either way
     zero = np.flatnonzero(m == 0)                         # "-0.0" is -0.0
     if len(zero):
         out[zero[negative[zero]]] = -0.0

@@ -1069,6 +1069,7 @@ class _Cut:
 
 
 _CUT_MIN = 16               # records: a shorter run is left to the parse
+_CHUNK = 1 << 22            # bytes of values read at once
 _DECIMAL = re.compile(rb"[-+]?[0-9.]+(?:[eE][-+]?[0-9]+)?")
 _AFTER_NAME = np.zeros(256, bool)
 _AFTER_NAME[[*b" \t\r\n/>"]] = True
@@ -1138,6 +1139,7 @@ def _cut_runs(grammar: XmlGrammar, data: bytes):
         if run.first >= at:                             # not inside a run already taken
             kept.append(run)
             at = run.stop
+    f.lt = f.inside = f._outside = None              # what the values' read needs not
     numbers = _run_numbers(f, kept)
     if numbers is None:                              # one malformed value: find its run
         each = [_run_numbers(f, [run]) for run in kept]
@@ -1262,7 +1264,8 @@ def _alike_run(f: _Quoted, rec: bytes, first: int, last: int, hi: int, n: int, q
 
 def _run_numbers(f: _Quoted, runs: list) -> list | None:
     """Each run's (values, pointed) as _alike gives them, read all at once: the runs' values
-    alone over the file, one read_numbers. None where a value is no one number."""
+    alone over the file, one read_numbers a _CHUNK of it (its temporaries stay that size).
+    None where a value is no one number."""
     if not runs:
         return None
     q = f.quotes
@@ -1270,18 +1273,29 @@ def _run_numbers(f: _Quoted, runs: list) -> list | None:
     firsts = np.array([r.pair for r in runs])
     pairs = np.repeat(firsts - np.cumsum(sizes) + sizes, sizes) + np.arange(int(sizes.sum()))
     starts, ends = q[2 * pairs] + 1, q[2 * pairs + 1]
+    del pairs
     inside = _between(starts - 1, ends, len(f.buf))
-    buf = (f.buf - np.uint8(32)) * inside + np.uint8(32)       # blanks but for the values
+    buf = np.full(len(f.buf), 32, np.uint8)                     # blanks but for the values
+    np.copyto(buf, f.buf, where=inside)
     del inside
     buf[0] = 32
     if (ends <= starts).any() or np.count_nonzero(buf > 32) != int((ends - starts).sum()):
         return None                              # a value of no token, or of several
-    values = read_numbers(buf.tobytes(), buf, starts, ends)
-    if values is None:
-        return None
-    odd = np.flatnonzero((buf == 46) | (buf > 57))      # a point, an e, inf: no integer
-    pointed = np.zeros(len(starts), bool)
-    pointed[np.searchsorted(starts, odd, side="right") - 1] = True
+    values, pointed = np.empty(len(starts)), np.zeros(len(starts), bool)
+    cuts = np.searchsorted(starts, np.arange(_CHUNK, int(ends[-1]), _CHUNK))
+    for a, b in zip([0, *cuts.tolist()], [*cuts.tolist(), len(starts)]):
+        if a == b:
+            continue
+        lo, hi = int(starts[a]) - 1, int(ends[b - 1])           # a blank before the first
+        part = buf[lo:hi]
+        got = read_numbers(part.tobytes(), part, starts[a:b] - lo, ends[a:b] - lo)
+        if got is None:
+            return None
+        values[a:b] = got
+        odd = part == 46
+        odd |= part > 57
+        odd = np.flatnonzero(odd)                       # a point, an e, inf: no integer
+        pointed[a + np.searchsorted(starts[a:b] - lo, odd, side="right") - 1] = True
     out, at = [], 0
     for r, size in zip(runs, sizes.tolist()):
         out.append((values[at:at + size].reshape(r.n, -1), pointed[at:at + size].reshape(r.n, -1)))

@@ -558,9 +558,11 @@ def test_a_few_children_read_the_corpus_as_xpaths_do(path, monkeypatch):
 
 def _for_scene(data: bytes, fmt: str, monkeypatch):
     """The scene read and the document read of `data`, and whether runs were cut (the
-    samples' runs are short: every run of two records or more is a candidate)."""
+    samples' runs are short: every run of two records or more is a candidate; the values
+    are read in several chunks)."""
     from modelgram.runtime import registry, xml
     monkeypatch.setattr(xml, "_CUT_MIN", 2)
+    monkeypatch.setattr(xml, "_CHUNK", 4096 if len(data) > 1 << 16 else 64)   # several reads
     spec = registry.get(fmt)
     cut = xml._read_cut(spec.grammar, data, fmt) is not None
     return spec.parse(data, scene_only=True), api.parse(data, fmt), cut

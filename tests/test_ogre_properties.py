@@ -77,12 +77,12 @@ def test_a_scene_read_of_drawn_documents_gives_their_data(doc):
     from modelgram.runtime import registry, xml
     from modelgram.runtime.document import same_value
     data = api.dumps(doc)
-    saved = xml._CUT_MIN
+    saved = xml._CUT_MIN, xml._CHUNK
     try:
-        xml._CUT_MIN = 2
+        xml._CUT_MIN, xml._CHUNK = 2, 32
         scene = registry.get(doc.format).parse(data, scene_only=True)
     finally:
-        xml._CUT_MIN = saved
+        xml._CUT_MIN, xml._CHUNK = saved
     assert same_value(scene.data, api.parse(data, doc.format).data)
 
 
