@@ -4,6 +4,7 @@
     modelgram.write(doc, "copy.md2")          # byte-identical when untouched
     scene = modelgram.load("tris.md2")        # the shared scene model
     modelgram.save(scene, "out.md2")          # encode a scene into any writable format
+    plan = modelgram.convert("a.md3", "b.md2")  # load, say what changes, then save
     report = modelgram.validate("tris.md2")   # every finding, with codes and locations
 
 Heavy modules (numpy, construct, lxml, hypothesis) load on first use, not on import.
@@ -11,12 +12,12 @@ Heavy modules (numpy, construct, lxml, hypothesis) load on first use, not on imp
 
 __version__ = "0.1.0"
 
-__all__ = ["read", "write", "load", "save", "validate", "parse", "dumps", "formats",
+__all__ = ["read", "write", "load", "save", "convert", "validate", "parse", "dumps", "formats",
            "Document", "Scene", "Report", "ModelgramError"]
 
 
 def __getattr__(name):
-    if name in ("read", "write", "load", "save", "parse", "dumps"):
+    if name in ("read", "write", "load", "save", "convert", "parse", "dumps"):
         from modelgram.runtime import api
         return getattr(api, name)
     if name == "validate":

@@ -83,14 +83,23 @@ def load(path, format: str | None = None, *, allow_outside: bool = False,
 def save(scene, path, format: str | None = None, **options) -> Document:
     """Encode a scene into a format (by name or by the path's extension) and write it. The
     scene is first conditioned to what the writer declares it needs (its module's NEEDS, see
-    runtime/scene/conditioners.py): e.g. polygons triangulated for a triangle format."""
+    runtime/scene/conditioners.py): e.g. polygons triangulated for a triangle format.
+
+    Options, where the format has them: `profile` (the limits checked before writing, e.g.
+    md3's "format" for the 4096-vertex format limit rather than the engine's 1000), `mesh`
+    (md2: which mesh, it holds one), `compressed` (MDR frames), `all_lods` (md4 / MDR).
+    `save` writes what the format holds and drops the rest without a word: `convert` says
+    what, before writing."""
     spec = registry.get(format) if format else _by_extension(path)
     module = spec.scene_module()
     scene = conditioners.condition(scene, module.NEEDS.get(spec.id, ()))
     encode = module.from_scene
-    if "format" in inspect.signature(encode).parameters:    # one mapping serving several formats
+    parameters = inspect.signature(encode).parameters
+    if "format" in parameters:                              # one mapping serving several formats
         options.setdefault("format", spec.id)
-    if "name" in inspect.signature(encode).parameters:      # files that name their companions
+    if "kind" in parameters:                                # md5: the file kind is the format
+        options.setdefault("kind", spec.id)
+    if "name" in parameters:                                # files that name their companions
         options.setdefault("name", Path(path).stem)
     doc = encode(scene, **options)
     companions = doc.meta.get("companions", {})
@@ -98,6 +107,39 @@ def save(scene, path, format: str | None = None, **options) -> Document:
         write_atomic(Path(path).parent / name, companion.spec.build(companion))
     write_atomic(path, spec.build(doc))
     return doc
+
+
+def convert(source, target, format: str | None = None, *, from_format: str | None = None,
+            profile: str | None = None, mesh: int = 0, report=None, warn=None,
+            allow_outside: bool = False, max_companion_bytes: int = companions.DEFAULT_MAX_BYTES,
+            max_depth: int | None = None):
+    """Convert file `source` into file `target` (format `format`, else by its extension)
+    through the scene, and return the plan (runtime/convert.py). Before anything is written
+    the plan says, feature by feature, what the target keeps, converts (the step named) and
+    drops; `warn(line)` is called with each conversion and drop, and `report` (a path) gets
+    the plan as JSON. An error in the plan (the target holds none of the scene, or lines a
+    triangle format cannot hold) raises ConversionError and writes nothing; so does a limit
+    the writer checks (LimitError). `profile` and `mesh` are save's options; the reading
+    options are load's."""
+    from modelgram.runtime import convert as planning
+    scene = load(source, from_format, allow_outside=allow_outside,
+                 max_companion_bytes=max_companion_bytes, max_depth=max_depth)
+    spec = registry.get(format) if format else _by_extension(target)
+    module = spec.scene_module()
+    plan = planning.plan(scene, planning.holds_of(spec), spec.id,
+                         source=Path(source).name, mesh=mesh)
+    if report is not None:
+        write_atomic(report, (plan.to_json() + "\n").encode())
+    for item in plan.items:
+        if warn is not None and item.action in (planning.CONVERT, planning.DROP):
+            warn(plan.line(item))
+    if plan.errors:
+        raise planning.ConversionError(plan)
+    parameters = inspect.signature(module.from_scene).parameters
+    options = {k: v for k, v in (("profile", profile), ("mesh", mesh if mesh else None))
+               if v is not None and k in parameters}
+    save(scene, target, spec.id, **options)
+    return plan
 
 
 def _by_extension(path):

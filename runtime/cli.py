@@ -72,6 +72,13 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("output")
     s.add_argument("--to", metavar="FORMAT", help="format id or extension (default: by OUTPUT's extension)")
     s.add_argument("--from", dest="from_", metavar="FORMAT")
+    s.add_argument("--profile", help="the limits the target is checked against before "
+                   "writing ('format': the format's own, not an engine's; see `formats`)")
+    s.add_argument("--mesh", type=int, default=0, metavar="N",
+                   help="the mesh a target of one mesh writes (default: 0)")
+    s.add_argument("--report", metavar="FILE.json", help="write the plan as JSON")
+    s.add_argument("-q", "--quiet", action="store_true",
+                   help="no line for each feature converted or dropped")
     _input_options(s)
 
     s = sub.add_parser("fuzz", help="robustness campaign: truncations and random mutations")
@@ -235,13 +242,22 @@ def cmd_rewrite(args) -> int:
 
 
 def cmd_convert(args) -> int:
+    """Plan, say what changes (stderr), then write; an error in the plan or a limit the
+    writer checks writes nothing and exits 1."""
     from modelgram.runtime import api, registry
+    from modelgram.runtime.convert import ConversionError
     from modelgram.runtime.errors import LimitError
 
-    target = registry.get(args.to) if args.to else None
-    scene = api.load(args.input, args.from_, **_input_limits(args))
+    target = registry.get(args.to).id if args.to else None
+    warn = None if args.quiet else (lambda line: print(f"modelgram: {line}", file=sys.stderr))
     try:
-        api.save(scene, args.output, target.id if target else None)
+        api.convert(args.input, args.output, target, from_format=args.from_,
+                    profile=args.profile, mesh=args.mesh, report=args.report, warn=warn,
+                    **_input_limits(args))
+    except ConversionError as e:
+        for item in e.plan.errors:
+            print(f"modelgram: error: {item.message}", file=sys.stderr)
+        return EXIT_FINDINGS
     except LimitError as e:
         print(f"modelgram: error: {e}", file=sys.stderr)
         for f in e.findings:

@@ -25,13 +25,19 @@ class Report:
     findings: list[Finding] = field(default_factory=list)
     truncated: bool = False
     total: int = 0          # findings before the cap
+    # errors and warnings before the cap: the verdict is the file's, not the listing's
+    counted: tuple[int, int] | None = None
 
     @property
     def errors(self) -> int:
+        if self.counted is not None:
+            return self.counted[0]
         return sum(f.severity == Severity.ERROR for f in self.findings)
 
     @property
     def warnings(self) -> int:
+        if self.counted is not None:
+            return self.counted[1]
         return sum(f.severity == Severity.WARNING for f in self.findings)
 
     @property
@@ -192,6 +198,8 @@ def _finish(report: Report, raw: list[Finding], settings: Settings, unlisted: in
         kept.append(f)
     report.total = sum(f.count for f in kept) + unlisted
     report.truncated = unlisted > 0
+    report.counted = (sum(f.severity == Severity.ERROR for f in kept),
+                      sum(f.severity == Severity.WARNING for f in kept))
     if len(kept) > settings.max_findings:
         report.truncated = True
         kept = kept[:settings.max_findings]

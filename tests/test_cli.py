@@ -154,3 +154,12 @@ def test_dump_and_build_of_a_text_format_keeps_the_source(tmp_path):
     assert len(before) == len(after)
     assert [(a, b) for a, b in zip(before, after) if a != b] == [
         ('\tshader "guard1_face.png"', '\tshader "new.png"')]
+
+
+def test_max_limits_what_is_printed_never_the_verdict(tmp_path):
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\nv 1 1 1\nf 1 2 3 4 7\n")
+    proc = run("validate", "--json", "--max", "1", bad)
+    (report,) = json.loads(proc.stdout)
+    assert proc.returncode == 1 and not report["ok"] and report["errors"] >= 1 and report["truncated"]
+    assert len(report["findings"]) == 1

@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from modelgram.runtime import catalogue, registry
+from modelgram.runtime.convert import Holds
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMAS, RUNTIME = REPO / "schemas", REPO / "runtime"
@@ -82,6 +83,7 @@ def format_words() -> dict[str, str]:
     # ... and so do the catalogue's pass names, a finding's fields and the profiles
     shared |= SHARED_WORDS | {code.pass_name.lower() for code in catalogue.all_codes().values()}
     shared |= {f.name for f in dataclasses.fields(catalogue.Finding)}
+    shared |= {f.name for f in dataclasses.fields(Holds)}      # the plan's features
     shared |= {word for spec in registry.formats() for name, tiers in spec.profiles.items()
                for word in (name, *tiers)}
     owner = {}

@@ -13,6 +13,7 @@ import pytest
 import modelgram
 from modelgram.runtime.scene import Material, Mesh, Scene, Texture
 from modelgram.runtime.scene import topology
+from modelgram.runtime.scene import conditioners
 from modelgram.schemas.obj import scene as obj_scene
 from conftest import CORPUS, corpus_files
 from peers import assimp_counts, assimp_info
@@ -20,10 +21,14 @@ from peers import assimp_counts, assimp_info
 OBJ_FILES = corpus_files("obj", "*.obj")
 
 
-def load_text(tmp_path: Path, text: str, name: str = "m.obj", **files) -> Scene:
+def load_text(tmp_path: Path, text: str, name: str = "m.obj", triangulated: bool = False,
+              **files) -> Scene:
+    """The scene `load` gives (polygons kept), or `to_scene`'s with polygons triangulated."""
     for fname, body in files.items():
         (tmp_path / fname.replace("_", ".")).write_text(body)
     (tmp_path / name).write_text(text)
+    if triangulated:
+        return obj_scene.to_scene(modelgram.read(tmp_path / name), triangulate_polygons=True)
     return modelgram.load(tmp_path / name)
 
 
@@ -52,7 +57,8 @@ def test_concave_corpus_polygon_is_triangulated_correctly():
     if not path.exists():
         pytest.skip("corpus file missing")
     doc = modelgram.read(path)
-    scene = modelgram.load(path)
+    assert modelgram.load(path).meshes[0].face_sizes.tolist() == [66]     # kept as stored
+    scene = obj_scene.to_scene(doc, triangulate_polygons=True)
     mesh = scene.meshes[0]
     sizes, index = doc.view("faces")
     assert sizes.tolist() == [66]               # 64 vertices, two of them twice: a slit ring
@@ -80,13 +86,12 @@ def test_star_and_comb_polygons(k):
 
 def test_convex_polygons_are_fanned_and_mixed_sizes_keep_their_order(tmp_path):
     scene = load_text(tmp_path, "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\n"
-                                "s 1\nf 1 2 3 4\nf 2 5 6\nf 2 5 6 3\n")
+                                "s 1\nf 1 2 3 4\nf 2 5 6\nf 2 5 6 3\n", triangulated=True)
     mesh = scene.meshes[0]
     assert mesh.faces.tolist() == [[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 4, 5], [1, 5, 2]]
-    polys = modelgram.load(tmp_path / "m.obj").meshes[0]
-    assert polys.num_faces == 5
-    kept = obj_scene.to_scene(modelgram.read(tmp_path / "m.obj"), triangulate_polygons=False)
-    assert kept.meshes[0].primitive == "polygons" and kept.meshes[0].face_sizes.tolist() == [4, 3, 4]
+    kept = modelgram.load(tmp_path / "m.obj").meshes[0]            # load keeps the polygons
+    assert kept.primitive == "polygons" and kept.face_sizes.tolist() == [4, 3, 4]
+    assert conditioners.triangulated(kept).faces.tolist() == mesh.faces.tolist()
 
 
 # -- vertices, normals, groups -----------------------------------------------------------------
@@ -108,12 +113,14 @@ def test_corners_are_welded_only_where_they_agree(tmp_path):
 def test_smoothing_groups_decide_generated_normals(tmp_path):
     # two quads meeting at a right angle along x = 1
     body = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 1 0 -1\nv 1 1 -1\n"
-    smooth = load_text(tmp_path, body + "s 1\nf 1 2 3 4\nf 2 5 6 3\n").meshes[0]
+    smooth = load_text(tmp_path, body + "s 1\nf 1 2 3 4\nf 2 5 6 3\n", triangulated=True).meshes[0]
     assert smooth.num_vertices == 6                  # shared edge vertices are shared
     shared = smooth.normals[1]                  # between the two faces' normals
     assert shared[0] > 0.1 and shared[2] > 0.1 and abs(shared[1]) < 1e-6
     assert np.allclose(smooth.normals[[0, 3]], [0, 0, 1]) and np.allclose(smooth.normals[4:], [1, 0, 0])
-    flat = load_text(tmp_path, body + "s off\nf 1 2 3 4\nf 2 5 6 3\n").meshes[0]
+    flat = load_text(tmp_path, body + "s off\nf 1 2 3 4\nf 2 5 6 3\n", triangulated=True).meshes[0]
+    kept = load_text(tmp_path, body + "s off\nf 1 2 3 4\nf 2 5 6 3\n").meshes[0]
+    assert np.array_equal(kept.normals, flat.normals)      # polygons kept get the same normals
     assert flat.num_vertices == 8                    # each face its own vertices
     first_quad, second_quad = flat.faces[:2].ravel(), flat.faces[2:].ravel()
     assert np.allclose(flat.normals[first_quad], [0, 0, 1])

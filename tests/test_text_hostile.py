@@ -122,7 +122,10 @@ def test_a_40000_corner_concave_face_loads_fanned_with_a_note_and_a_finding():
                     for a, r in zip(angle, radius))
             + "f " + " ".join(str(i + 1) for i in range(n)) + "\n").encode()
     scene = guarded(load, data, "obj")
-    (mesh,) = scene.meshes
+    (kept,) = scene.meshes                                   # load keeps the polygon
+    assert kept.face_sizes.tolist() == [n] and kept.normals.shape == (n, 3)
+    doc = modelgram.parse(data, format="obj")
+    (mesh,) = guarded(doc.spec.scene_module().to_scene, doc, triangulate_polygons=True).meshes
     assert mesh.faces.shape == (n - 2, 3) and mesh.metadata["fanned_polygons"] == 1
     report = guarded(modelgram.validate, data, format="obj")
     (fanned,) = [f for f in report.findings if f.code == "OBJ_FACE_FANNED"]

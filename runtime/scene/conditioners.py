@@ -5,6 +5,7 @@ A writer's scene module declares, per format it writes, the needs it has as data
 changes a copy of the scene to meet the needs it can meet without changing what the scene
 shows (polygons become triangles); each writer calls `refuse_unmet` on the meshes it writes,
 which raises, naming the need, for what no conditioning can give (lines for a triangle format).
+What conditioning leaves out (NO_EMPTY) the format's HOLDS says, so convert's plan names it.
 """
 
 from __future__ import annotations
@@ -19,7 +20,8 @@ from modelgram.runtime.scene.topology import triangulate
 
 TRIANGLES = "triangles"          # faces are (m, 3) triangles: polygons are triangulated
 ONE_SKELETON = "one skeleton"    # the written meshes' skins all bind the same skeleton
-KNOWN = (TRIANGLES, ONE_SKELETON)
+NO_EMPTY = "no empty meshes"     # meshes without vertices or faces are left out
+KNOWN = (TRIANGLES, ONE_SKELETON, NO_EMPTY)
 
 
 def condition(scene: Scene, needs) -> Scene:
@@ -27,10 +29,29 @@ def condition(scene: Scene, needs) -> Scene:
     polygon mesh triangulated (convex polygons fanned, concave ones ear-clipped, in face
     order). The scene passed in is not changed; it is returned itself when nothing is to do."""
     _check_known(needs)
+    if NO_EMPTY in needs:
+        scene = without_empty_meshes(scene)
     if TRIANGLES not in needs or not any(m.primitive == "polygons" for m in scene.meshes):
         return scene
     meshes = [triangulated(m) if m.primitive == "polygons" else m for m in scene.meshes]
     return dataclasses.replace(scene, meshes=meshes)
+
+
+def without_empty_meshes(scene: Scene) -> Scene:
+    """The scene without its meshes of no vertex or no face, the nodes' mesh lists and the
+    morph channels renumbered to the meshes that stay (a channel of a mesh left out goes
+    with it). The scene itself when it has none."""
+    keep = [i for i, m in enumerate(scene.meshes) if len(m.positions) and len(m.faces)]
+    if len(keep) == len(scene.meshes):
+        return scene
+    new = {old: i for i, old in enumerate(keep)}
+    nodes = [dataclasses.replace(n, meshes=[new[i] for i in n.meshes if i in new])
+             for n in scene.nodes]
+    animations = [dataclasses.replace(a, channels=[
+        dataclasses.replace(c, mesh=new[c.mesh]) if hasattr(c, "mesh") else c
+        for c in a.channels if not hasattr(c, "mesh") or c.mesh in new]) for a in scene.animations]
+    return dataclasses.replace(scene, meshes=[scene.meshes[i] for i in keep], nodes=nodes,
+                               animations=animations)
 
 
 def triangulated(mesh: Mesh) -> Mesh:

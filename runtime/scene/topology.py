@@ -274,6 +274,8 @@ def group_sums(values: np.ndarray, index: np.ndarray, n: int) -> np.ndarray:
 
 def _vertex_normals(positions, faces):
     p = np.asarray(positions, np.float64)
+    if not p.size or not np.asarray(faces).size:       # nothing to weigh: no normal
+        return np.zeros(p.shape, np.float32)
     stack = p.reshape(-1, p.shape[-2], 3)
     faces = np.asarray(faces).reshape(-1, 3)
     a, b, c = (stack[:, faces[:, k]] for k in range(3))

@@ -23,6 +23,7 @@ from modelgram.runtime import registry
 from modelgram.runtime.binary import dtype_of, encode_runs
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, LimitError, ModelgramError, ParseError
+from modelgram.runtime.convert import QUANTISED, Holds
 from modelgram.runtime.scene import (
     DEFAULT_MATERIAL, Animation, Material, Mesh, MorphChannel, MorphTarget, Node, Scene, Texture,
 )
@@ -38,6 +39,15 @@ from modelgram.schemas.md2 import md2
 FRAME_RATE = 10.0               # Quake II's server runs at 10 Hz and steps one frame a tick
 DEFAULT_SKIN_SIZE = (256, 256)  # when neither the caller nor the scene gives one
 NEEDS = {"md2": (TRIANGLES,)}
+# what md2 holds of a scene, for convert's plan (runtime/convert.py)
+HOLDS = {"md2": Holds(
+    meshes=1, empty_meshes=False, normals=QUANTISED, uv_sets=1, morph_frames=True,
+    frame_animations=None,
+    notes={"normals": "the nearest of Quake II's 162 directions, one a position",
+           "materials": "as skin paths (the mesh's material's diffuse textures); names and "
+                        "colours are not kept",
+           "frame_animations": "as frame names (name + number); their times are not kept",
+           "uv_sets": "rounded to whole pixels of the skin"})}
 
 
 # -- md2 -> scene --------------------------------------------------------------------------------

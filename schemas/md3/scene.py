@@ -40,6 +40,7 @@ from modelgram.runtime import registry
 from modelgram.runtime.binary import dtype_of
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, LimitError, ModelgramError, ParseError
+from modelgram.runtime.convert import QUANTISED, Holds
 from modelgram.runtime.scene import (
     Animation, Material, Mesh, MorphChannel, MorphTarget, Node, NodeChannel, Scene, Texture,
 )
@@ -62,6 +63,14 @@ SCENE_TO_MD3 = [0, 2, 1]   # scene face (c0, c2, c1) <-> md3 triangle (c0, c1, c
 XYZ_RANGE = (np.iinfo(np.int16).min, np.iinfo(np.int16).max)
 MAX_QPATH = 64
 NEEDS = {"md3": (TRIANGLES,)}
+# what md3 holds of a scene, for convert's plan (runtime/convert.py)
+HOLDS = {"md3": Holds(
+    normals=QUANTISED, uv_sets=1, morph_frames=True, frame_animations=None, node_animations=None,
+    notes={"normals": "latitude / longitude codes of 8 bits each",
+           "materials": "as shader names (the diffuse texture's path, else the name); "
+                        "colours are not kept",
+           "frame_animations": "as one run of frames at the file's rate",
+           "node_animations": "as tag frames"})}
 
 
 # -- md3 -> scene --------------------------------------------------------------------------------

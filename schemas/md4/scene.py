@@ -30,6 +30,7 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.errors import (
     BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
 )
+from modelgram.runtime.convert import Holds
 from modelgram.runtime.scene import (
     DEFAULT_MATERIAL, Animation, Bone, Material, Mesh, Node, NodeChannel, Scene, Skeleton, Skin,
     Texture,
@@ -50,6 +51,12 @@ from modelgram.schemas.md4.frames import compress_bones
 FRAME_RATE = 20.0
 MAGIC = {"md4": b"IDP4", "mdr": b"RDM5"}
 NEEDS = {"md4": (TRIANGLES, ONE_SKELETON), "mdr": (TRIANGLES, ONE_SKELETON)}
+# what md4 and MDR hold of a scene, for convert's plan (runtime/convert.py)
+_MD4 = Holds(uv_sets=1, skeletons=1, bone_parents=False, skinned=True, skeleton_animations=1,
+             notes={"materials": "as one shader name a mesh (the diffuse texture's path, "
+                                 "else the name)",
+                    "skeleton_animations": "sampled into frames at 20 fps (md4 keeps no rate)"})
+HOLDS = {"md4": _MD4, "mdr": _MD4}
 # Per-vertex attributes that keep what a scene cannot say, so that a file read and written back
 # keeps its per-weight offsets (each weight has its own point, not one bind position) and its
 # normals as stored (in bone space).

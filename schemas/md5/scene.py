@@ -37,6 +37,7 @@ import numpy as np
 from modelgram.runtime import registry
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, ModelgramError, ParseError, UnsupportedOperation
+from modelgram.runtime.convert import RECOMPUTED, Holds
 from modelgram.runtime.scene import (
     DEFAULT_MATERIAL, Animation, Bone, Camera, Material, Mesh, Node, NodeChannel, Scene, Skeleton,
     Skin, Texture,
@@ -52,6 +53,16 @@ from modelgram.runtime.validate import as_written
 
 MD5_VERSION = 10
 NEEDS = {"md5mesh": (TRIANGLES, ONE_SKELETON)}
+# what each md5 file holds of a scene, for convert's plan (runtime/convert.py)
+HOLDS = {
+    "md5mesh": Holds(normals=RECOMPUTED, uv_sets=1, skeletons=1, skinned=True,
+                     notes={"materials": "as shader names"}),
+    "md5anim": Holds(meshes=0, materials=False, textures=False, skeletons=1,
+                     skeleton_animations=1, needs=("skeleton_animations",),
+                     notes={"skeleton_animations": "sampled at a whole frame rate"}),
+    "md5camera": Holds(meshes=0, materials=False, textures=False, cameras=1, node_animations=1,
+                       needs=("cameras",)),
+}
 DEFAULT_FRAME_RATE = 24              # idMD5Anim's default, and what the exporters write
 # Doom 3's CalcFov: md5camera's fov is horizontal on a 640 x 480 screen; the vertical one it
 # derives from that is what every aspect ratio keeps.
@@ -466,13 +477,13 @@ def from_scene(scene: Scene, kind: str | None = None, profile: str = "default",
     return as_written(spec, Document(kind, data), profile)
 
 
-def _bone_animations(scene: Scene) -> list[Animation]:
+def _skeleton_animations(scene: Scene) -> list[Animation]:
     return [a for a in scene.animations
             if any(isinstance(c, NodeChannel) and c.target == "bone" for c in a.channels)]
 
 
 def _kind(scene: Scene) -> str:
-    meshes, animated = bool(scene.meshes), bool(_bone_animations(scene))
+    meshes, animated = bool(scene.meshes), bool(_skeleton_animations(scene))
     if meshes and animated:
         raise ModelgramError("the scene holds meshes and a skeletal animation: say which to "
                              "write, kind='md5mesh' or kind='md5anim'")
@@ -680,7 +691,7 @@ def _integral_rate(rate, where: str) -> int:
 
 
 def _anim_document(scene: Scene, xyz_precision: float = 0.0, quat_precision: float = 0.0) -> dict:
-    animations = _bone_animations(scene)
+    animations = _skeleton_animations(scene)
     if not animations:
         raise BuildError("the scene has no skeletal animation to write as md5anim", path="/animations")
     animation = animations[0]

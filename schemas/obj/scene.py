@@ -16,6 +16,8 @@ import numpy as np
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.lines import read_args
+from modelgram.runtime.convert import Holds
+from modelgram.runtime.scene.conditioners import NO_EMPTY
 from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
 from modelgram.runtime.scene.topology import (
     EAR_CLIP_CORNERS, triangulate, vertex_normals, weld_index_rows,
@@ -23,7 +25,11 @@ from modelgram.runtime.scene.topology import (
 from modelgram.runtime.textual import integer, shortest_decimals
 from modelgram.schemas.obj.views import colors, normals, positions, resolved, texcoords
 
-NEEDS: dict[str, tuple[str, ...]] = {}       # OBJ holds polygons, lines and points as they are
+NEEDS = {"obj": (NO_EMPTY,)}        # OBJ holds polygons, lines and points as they are
+# what OBJ holds of a scene, for convert's plan (runtime/convert.py)
+HOLDS = {"obj": Holds(empty_meshes=False, primitives=("triangles", "polygons", "lines", "points"),
+                      uv_sets=1, colours=1,
+                      notes={"colours": "as RGB after the position (alpha is not kept)"})}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -89,7 +95,7 @@ def library_materials_of(library: Document, grammar) -> list[Material]:
     return out
 
 
-def to_scene(doc: Document, triangulate_polygons: bool = True) -> Scene:
+def to_scene(doc: Document, triangulate_polygons: bool = False) -> Scene:
     items = doc.data["statements"]
     v, vt, vn = positions(doc), texcoords(doc), normals(doc)
     rgba = colors(doc)
@@ -210,8 +216,10 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
         mesh.texcoords = [uv[:, :2] if uv.shape[1] >= 2 else np.pad(uv, ((0, 0), (0, 1)))]
     if has_vn:
         mesh.normals = vn[src[:, 2]]
-    elif generate and primitive in ("triangles",):
-        mesh.normals = vertex_normals(mesh.positions, mesh.faces)
+    elif generate and primitive in ("triangles", "polygons"):
+        weighed = mesh.faces if primitive == "triangles" else \
+            ids[triangulate(sizes, np.arange(len(index)), v[index[:, 0]])[0]]
+        mesh.normals = vertex_normals(mesh.positions, weighed)
     if rgba is not None:
         c = rgba[src[:, 0]]
         c[np.isnan(c).any(axis=1)] = (0, 0, 0, 1)         # assimp's colour for uncoloured ones
@@ -300,7 +308,8 @@ def mtl_document(materials: list[Material]) -> Document:
             items.append({"keyword": "d", "args": format_number(m.opacity)})
         for t in m.textures:
             keyword = _SEMANTIC_MAP.get(t.semantic, "map_Kd")
-            options = " ".join(f"{k} {' '.join(map(str, v))}".strip()
-                               for k, v in (t.options or {}).items())
+            options = " ".join(f"{k} {v if isinstance(v, str) else ' '.join(map(str, v))}"
+                               .strip() for k, v in (t.options or {}).items()
+                               if k.startswith("-"))       # MTL's own options: -s, -bm, ...
             items.append({"keyword": keyword, "args": f"{options} {t.path}".strip()})
     return Document("mtl", {"statements": items})

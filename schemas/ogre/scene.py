@@ -26,10 +26,12 @@ from modelgram.runtime.errors import BuildError, ModelgramError
 from modelgram.schemas.ogre.rules import (
     MAX_TEXTURE_COORD_SETS, first, flag, items, number, records, submeshes,
 )
+from modelgram.runtime.convert import Holds
 from modelgram.runtime.scene import (
     Animation, Bone, Material, Mesh, MorphChannel, MorphTarget, NodeChannel, Node, Scene,
     Skeleton, Skin,
 )
+from modelgram.runtime.scene.conditioners import NO_EMPTY, TRIANGLES
 from modelgram.runtime.scene.topology import fan_triangles, flip_v
 from modelgram.runtime.scene.transforms import (
     axis_angles_from_quaternions, compose_transforms, conjugate_quaternions,
@@ -39,7 +41,18 @@ from modelgram.runtime.scene.transforms import (
 from modelgram.runtime.xml import ABSENT_INT
 
 # Ogre holds polygons (written as triangle fans), lines and points: nothing to condition.
-NEEDS: dict[str, tuple[str, ...]] = {}
+NEEDS = {"ogre_mesh": (TRIANGLES, NO_EMPTY)}     # polygons ear-clipped; lines, points kept
+# what the Ogre XML formats hold of a scene, for convert's plan (runtime/convert.py)
+HOLDS = {
+    "ogre_mesh": Holds(empty_meshes=False, primitives=("triangles", "lines", "points"),
+                       uv_sets=8, colours=2,
+                       tangents=True, skeletons=1, skinned=True, skeleton_animations=None,
+                       poses=True, pose_animations=None,
+                       notes={"skeletons": "in the .skeleton.xml written beside the mesh",
+                              "skeleton_animations": "in the .skeleton.xml"}),
+    "ogre_skeleton": Holds(meshes=0, materials=False, textures=False, skeletons=1,
+                           skeleton_animations=None, needs=("skeletons",)),
+}
 
 
 def to_scene(doc: Document) -> Scene:

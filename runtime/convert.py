@@ -1,0 +1,288 @@
+"""Conversion through the scene, said before anything is written.
+
+A format's scene module declares, as data, what each format it writes holds of a scene:
+`HOLDS = {"md2": Holds(meshes=1, normals=QUANTISED, ...)}`. `plan` compares what a scene
+has (`inventory`: meshes, polygons, normals, UV sets, skeletons, animations, ...) with that
+declaration and says, feature by feature, what the target keeps, converts (naming the step)
+or drops. A target that can hold nothing the scene has, or primitives it cannot hold, is an
+error. `convert` loads, plans, reports, and only then writes: nothing is dropped without a
+line saying so.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from modelgram.runtime.errors import ModelgramError
+
+KEEP, CONVERT, DROP, ERROR = "keep", "convert", "drop", "error"
+KEPT, QUANTISED, RECOMPUTED = "kept", "quantised", "recomputed"     # Holds.normals
+
+
+@dataclass(frozen=True)
+class Holds:
+    """What a format holds of a scene. A count: at most that many (None: any); the first
+    ones are written. `notes`: how the format converts a feature it keeps otherwise, in the
+    plan's words ({"materials": "as skin paths: the diffuse texture's"})."""
+
+    meshes: int | None = None
+    empty_meshes: bool = True             # a mesh without vertices or faces is written
+    primitives: tuple[str, ...] = ("triangles",)    # polygons are triangulated if absent
+    normals: str = KEPT                   # KEPT, QUANTISED, RECOMPUTED (on load), "" none
+    uv_sets: int | None = 1
+    colours: int = 0
+    tangents: bool = False
+    materials: bool = True
+    textures: bool = True
+    skeletons: int = 0
+    bone_parents: bool = True             # the bones' hierarchy (else every bone a root)
+    skinned: bool = False
+    skeleton_animations: int | None = 0
+    morph_frames: bool = False            # absolute morph targets (md2 / md3 frames)
+    poses: bool = False                   # relative morph targets (Ogre poses, blend shapes)
+    frame_animations: int | None = 0      # morph channels stepping through frames
+    pose_animations: int | None = 0       # morph channels blending poses by weights
+    node_animations: int | None = 0       # animations of nodes (md3 tags, md5 cameras)
+    cameras: int = 0
+    lights: int = 0
+    node_transforms: bool = False         # nodes' transforms (else ignored, not applied)
+    needs: tuple[str, ...] = ("meshes",)  # the features of which the scene must have one
+    notes: dict = field(default_factory=dict)
+
+
+# (feature, one, many): what it counts, in the order a plan lists them
+FEATURES = (
+    ("meshes", "mesh", "meshes"), ("empty_meshes", "empty mesh", "empty meshes"),
+    ("polygons", "polygon", "polygons"), ("lines", "line", "lines"),
+    ("points", "point", "points"), ("normals", "mesh with normals", "meshes with normals"),
+    ("uv_sets", "UV set", "UV sets"), ("colours", "colour set", "colour sets"),
+    ("tangents", "mesh with tangents", "meshes with tangents"),
+    ("materials", "material", "materials"), ("textures", "texture", "textures"),
+    ("skeletons", "skeleton", "skeletons"), ("bone_parents", "bone with a parent", "bones with a parent"),
+    ("skinned", "skinned mesh", "skinned meshes"),
+    ("skeleton_animations", "skeletal animation", "skeletal animations"),
+    ("morph_frames", "morph frame", "morph frames"), ("poses", "pose", "poses"),
+    ("frame_animations", "frame animation", "frame animations"),
+    ("pose_animations", "pose animation", "pose animations"),
+    ("node_animations", "node animation", "node animations"), ("cameras", "camera", "cameras"),
+    ("lights", "light", "lights"), ("node_transforms", "node transform", "node transforms"),
+)
+_WORDS = {f: (one, many) for f, one, many in FEATURES}
+_COVERS = {"empty_meshes": ("meshes",)}       # an empty mesh left out is a mesh less
+
+
+def _count(n: int, feature: str) -> str:
+    one, many = _WORDS[feature]
+    return f"{n} {one if n == 1 else many}"
+
+
+def inventory(scene) -> dict[str, int]:
+    """How much of each feature the scene has (0: none)."""
+    meshes = scene.meshes
+    sizes = [_face_sizes(m) for m in meshes]
+    out = dict.fromkeys(_WORDS, 0)
+    out.update(
+        meshes=len(meshes),
+        empty_meshes=sum(len(m.positions) == 0 or len(s) == 0 for m, s in zip(meshes, sizes)),
+        polygons=sum(int((s > 3).sum()) for m, s in zip(meshes, sizes)
+                     if m.primitive in ("triangles", "polygons")),
+        lines=sum(len(s) for m, s in zip(meshes, sizes) if m.primitive == "lines"),
+        points=sum(len(s) for m, s in zip(meshes, sizes) if m.primitive == "points"),
+        normals=sum(m.normals is not None and len(m.normals) > 0 for m in meshes),
+        uv_sets=max((len(m.texcoords) for m in meshes), default=0),
+        colours=max((len(m.colors) for m in meshes), default=0),
+        tangents=sum(m.tangents is not None for m in meshes),
+        materials=len(scene.materials),
+        textures=sum(len(mat.textures) for mat in scene.materials),
+        skeletons=len(scene.skeletons),
+        bone_parents=sum(b.parent >= 0 for k in scene.skeletons for b in k.bones),
+        skinned=sum(m.skin is not None for m in meshes),
+        morph_frames=sum(not t.relative for m in meshes for t in m.morph_targets),
+        poses=sum(t.relative for m in meshes for t in m.morph_targets),
+        cameras=len(scene.cameras),
+        lights=len(scene.lights),
+        node_transforms=sum(not np.allclose(n.transform, np.eye(4)) for n in scene.nodes),
+    )
+    for a in scene.animations:
+        kinds = {_channel_kind(c) for c in a.channels}
+        for kind in kinds:
+            out[kind] += 1
+    return out
+
+
+def _with_meshes(scene, chosen: list[int]):
+    """The scene as a writer of those meshes sees it: their materials; skeletons as they are
+    (a skeleton is written without meshes too)."""
+    import dataclasses
+    meshes = [scene.meshes[i] for i in chosen]
+    used = sorted({m.material for m in meshes if m.material is not None
+                   and 0 <= m.material < len(scene.materials)})
+    return dataclasses.replace(scene, meshes=meshes,
+                               materials=[scene.materials[i] for i in used])
+
+
+def _face_sizes(mesh) -> np.ndarray:
+    if mesh.face_sizes is not None:
+        return np.asarray(mesh.face_sizes)
+    faces = np.asarray(mesh.faces)
+    return np.full(len(faces), faces.shape[1] if faces.ndim == 2 else 3)
+
+
+def _channel_kind(channel) -> str:
+    if getattr(channel, "target", None) == "bone":
+        return "skeleton_animations"
+    if getattr(channel, "target", None) == "node":
+        return "node_animations"
+    return "pose_animations" if channel.weights is not None else "frame_animations"
+
+
+class ConversionError(ModelgramError):
+    """The plan has an error: nothing was written. `plan` is the whole plan."""
+
+    def __init__(self, plan: "Plan"):
+        super().__init__("; ".join(i.message for i in plan.errors))
+        self.plan = plan
+
+
+def holds_of(spec) -> Holds:
+    """What format `spec` holds of a scene (its scene module's HOLDS)."""
+    held = getattr(spec.scene_module(), "HOLDS", {}).get(spec.id)
+    if held is None:
+        raise ModelgramError(f"{spec.id} declares no feature table (HOLDS): cannot plan a "
+                             "conversion into it")
+    return held
+
+
+@dataclass(frozen=True)
+class Item:
+    feature: str
+    action: str              # KEEP, CONVERT, DROP, ERROR
+    message: str
+
+    def to_dict(self) -> dict:
+        return {"feature": self.feature, "action": self.action, "message": self.message}
+
+
+@dataclass
+class Plan:
+    source: str
+    target: str
+    items: list[Item]
+
+    @property
+    def errors(self) -> list[Item]:
+        return [i for i in self.items if i.action == ERROR]
+
+    def changes(self, feature: str) -> bool:
+        """Whether the plan says the feature is converted, dropped or refused."""
+        return any(i.action != KEEP and feature in (i.feature, *_COVERS.get(i.feature, ()))
+                   for i in self.items)
+
+    def line(self, item: Item) -> str:
+        return f"{item.action}: {item.message}"
+
+    def lines(self) -> list[str]:
+        return [self.line(i) for i in self.items]
+
+    def to_dict(self) -> dict:
+        return {"source": self.source, "target": self.target, "ok": not self.errors,
+                "items": [i.to_dict() for i in self.items]}
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)
+
+
+def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int = 0) -> Plan:
+    """What `target` (holding `holds`) keeps, converts and drops of the scene; `mesh`: the
+    mesh a one-mesh target writes."""
+    have = inventory(scene)
+    items: list[Item] = []
+    if holds.meshes is not None and holds.meshes < have["meshes"] and \
+            (holds.meshes == 0 or 0 <= mesh < have["meshes"]):
+        kept = inventory(_with_meshes(scene, [] if holds.meshes == 0 else [mesh]))
+        for feature, *_ in FEATURES:                      # what goes with the other meshes
+            if feature != "meshes" and kept[feature] < have[feature]:
+                items.append(Item(feature, DROP, f"{_count(have[feature] - kept[feature], feature)}"
+                                                 " with the meshes not written"))
+                have[feature] = kept[feature]
+    seen, twins = set(), []
+    for material in scene.materials:
+        (twins.append(material) if material.name in seen else seen.add(material.name))
+    if holds.materials and twins:
+        items.append(Item("materials", CONVERT, f"{_count(len(twins), 'materials')} merged "
+                                                "with one of the same name before it"))
+        if sum(len(m.textures) for m in twins):
+            items.append(Item("textures", DROP, f"{_count(sum(len(m.textures) for m in twins), 'textures')}"
+                                                " of the merged materials"))
+
+    def say(feature, action, message):
+        items.append(Item(feature, action, message))
+
+    def count(feature, held):
+        """A feature the target holds `held` of (None: any, 0 / False: none)."""
+        n = have[feature]
+        note = holds.notes.get(feature)
+        if held is None or held is True or (held is not False and n <= held):
+            say(feature, CONVERT if note else KEEP, _count(n, feature) + (f", {note}" if note else ""))
+        elif not held:
+            say(feature, DROP, f"{_count(n, feature)}: {target} holds none")
+        else:
+            say(feature, DROP, f"{n - held} of {_count(n, feature)}: {target} holds {held}; "
+                               f"the first {'is' if held == 1 else f'{held} are'} written")
+
+    if not any(have[f] for f in holds.needs):
+        say(holds.needs[0], ERROR, f"{target} holds {' or '.join(_WORDS[f][1] for f in holds.needs)}"
+                                   f"; {source} has none")
+    for feature, *_ in FEATURES:
+        n = have[feature]
+        if not n:
+            continue
+        if feature == "meshes":
+            if holds.meshes == 0:
+                say(feature, DROP, f"{_count(n, feature)}: {target} holds none")
+            elif holds.meshes is not None and n > holds.meshes:
+                chosen = scene.meshes[mesh] if 0 <= mesh < n else None
+                if chosen is None:
+                    say(feature, ERROR, f"no mesh {mesh}: {source} has {n}")
+                else:
+                    say(feature, DROP, f"{n - 1} of {n} meshes: {target} holds one; mesh {mesh} "
+                                       f"({chosen.name!r}) is written (--mesh chooses)")
+            else:
+                count(feature, None)
+        elif feature == "empty_meshes":
+            if not holds.empty_meshes:
+                say(feature, DROP, f"{_count(n, feature)}: {target} cannot hold a mesh "
+                                   "without vertices or faces")
+        elif feature in ("polygons", "lines", "points"):
+            if feature in holds.primitives:
+                count(feature, None)
+            elif feature == "polygons":                   # save's conditioner ear-clips them
+                say(feature, CONVERT, f"{_count(n, feature)} triangulated: {target} holds "
+                                      "triangles")
+            else:
+                say(feature, ERROR, f"{_count(n, feature)}: {target} holds "
+                                    f"{', '.join(holds.primitives)} only")
+        elif feature == "bone_parents":
+            if not holds.skeletons:
+                say(feature, DROP, f"the parents of {n} bones, with the skeletons")
+            elif not holds.bone_parents:
+                say(feature, DROP, f"the parents of {n} bones: {target} makes every bone a root")
+            else:
+                count(feature, None)
+        elif feature == "normals":
+            if holds.normals == KEPT:
+                count(feature, None)
+            elif holds.normals == QUANTISED:
+                say(feature, CONVERT, f"normals of {_count(n, 'meshes')} quantised: "
+                                      f"{holds.notes.get('normals', 'the format stores codes')}")
+            elif holds.normals == RECOMPUTED:
+                say(feature, CONVERT, f"normals of {_count(n, 'meshes')} not stored: "
+                                      "recomputed when read")
+            else:
+                say(feature, DROP, f"normals of {_count(n, 'meshes')}: {target} holds none")
+        else:
+            count(feature, getattr(holds, feature))
+    return Plan(source, target, items)
