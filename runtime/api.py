@@ -58,11 +58,21 @@ def dumps(doc: Document) -> bytes:
 
 
 def write(doc: Document, path, format: str | None = None) -> None:
-    """Write a document; the file appears atomically (temporary file, then rename)."""
+    """Write a document; the file appears atomically (temporary file, then rename). A name
+    whose extension is another format's is refused (an md2 document into x.obj)."""
     spec = registry.get(format) if format else doc.spec
     if spec.id != doc.format:
         raise ModelgramError(f"a {doc.format} document cannot be written as {spec.id}; "
                              "use save(load(...)) to convert through the scene")
+    if format is None and Path(path).suffix and not Path(path).is_dir():
+        try:
+            named = _by_extension(path)
+        except ModelgramError:
+            named = None                         # an extension of no format: as asked
+        if named is not None and named.id != doc.format:
+            raise ModelgramError(f"{Path(path).name} names {named.id}; the document is "
+                                 f"{doc.format}: convert through the scene (modelgram "
+                                 "convert, or save(load(...)))", file=str(path))
     write_atomic(path, spec.build(doc))
 
 
@@ -110,7 +120,8 @@ def save(scene, path, format: str | None = None, **options) -> Document:
 
 
 def convert(source, target, format: str | None = None, *, from_format: str | None = None,
-            profile: str | None = None, mesh: int = 0, report=None, warn=None,
+            anims=(), profile: str | None = None, mesh: int = 0, rate: float | None = None,
+            report=None, warn=None,
             allow_outside: bool = False, max_companion_bytes: int = companions.DEFAULT_MAX_BYTES,
             max_depth: int | None = None):
     """Convert file `source` into file `target` (format `format`, else by its extension)
@@ -119,15 +130,23 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     drops; `warn(line)` is called with each conversion and drop, and `report` (a path) gets
     the plan as JSON. An error in the plan (the target holds none of the scene, or lines a
     triangle format cannot hold) raises ConversionError and writes nothing; so does a limit
-    the writer checks (LimitError). `profile` and `mesh` are save's options; the reading
-    options are load's."""
+    the writer checks (LimitError). Where the target holds frames but no skeleton (md2, md3),
+    skeletal animations are baked into frames at `rate` frames a second (default: each
+    animation's own; runtime/scene/posing.py). `anims`: files whose skeletal animations play
+    on the source's skeleton (an md5anim beside its md5mesh; bones matched by name).
+    `profile` and `mesh` are save's options; the reading options are load's."""
     from modelgram.runtime import convert as planning
     scene = load(source, from_format, allow_outside=allow_outside,
                  max_companion_bytes=max_companion_bytes, max_depth=max_depth)
+    for anim in anims:                          # skeletal animations of the scene's skeleton
+        from modelgram.runtime.scene.posing import attach
+        scene = attach(scene, load(anim, allow_outside=allow_outside,
+                                   max_companion_bytes=max_companion_bytes,
+                                   max_depth=max_depth), Path(anim).name)
     spec = registry.get(format) if format else _by_extension(target)
     module = spec.scene_module()
-    plan = planning.plan(scene, planning.holds_of(spec), spec.id,
-                         source=Path(source).name, mesh=mesh)
+    holds = planning.holds_of(spec)
+    plan = planning.plan(scene, holds, spec.id, source=Path(source).name, mesh=mesh, rate=rate)
     if report is not None:
         write_atomic(report, (plan.to_json() + "\n").encode())
     for item in plan.items:
@@ -135,6 +154,9 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
             warn(plan.line(item))
     if plan.errors:
         raise planning.ConversionError(plan)
+    if holds.bakes:
+        from modelgram.runtime.scene.posing import bake
+        scene = bake(scene, rate)
     parameters = inspect.signature(module.from_scene).parameters
     options = {k: v for k, v in (("profile", profile), ("mesh", mesh if mesh else None))
                if v is not None and k in parameters}
@@ -144,13 +166,22 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
 
 def _by_extension(path):
     """The format of a file name, the longest extension first (x.mesh.xml is ogre_mesh)."""
+    if Path(path).is_dir() or not Path(path).suffix:
+        what = "a folder" if Path(path).is_dir() else "a name without an extension"
+        raise ModelgramError(f"cannot tell the format from {str(path)!r} ({what}): give it "
+                             "(--to FORMAT, or format=)")
     suffixes = Path(path).suffixes
     for n in range(len(suffixes), 1, -1):
         try:
             return registry.get("".join(suffixes[-n:]))
         except ModelgramError:
             pass
-    return registry.get(Path(path).suffix or str(path))
+    try:
+        return registry.get(Path(path).suffix)
+    except ModelgramError:
+        raise ModelgramError(f"cannot tell the format from {str(path)!r}: no format has the "
+                             f"extension {Path(path).suffix!r} (give it: --to FORMAT, or "
+                             "format=)") from None
 
 
 def write_atomic(path, data: bytes) -> None:

@@ -1,8 +1,10 @@
 """The `modelgram` command line.
 
-Exit codes: 0 success (for validate: no error finding remains), 1 validation errors or fuzz
-failures, 2 a file that cannot be read, an unknown format, or wrong usage. Heavy modules are
-imported by the command that needs them, so `modelgram --help` stays fast.
+Exit codes: 0 success (for validate: no error finding remains), 1 validation errors, a
+refused conversion or fuzz failures, 2 a file that cannot be read, an unknown format or code,
+or wrong usage, 3 a bug in modelgram (a Python exception it did not turn into its own error:
+"please report", the traceback with --debug). Heavy modules are imported by the command that
+needs them, so `modelgram --help` stays fast.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import argparse
 import json
 import sys
 
-EXIT_OK, EXIT_FINDINGS, EXIT_USAGE = 0, 1, 2
+EXIT_OK, EXIT_FINDINGS, EXIT_USAGE, EXIT_BUG = 0, 1, 2, 3
 
 
 class _Parser(argparse.ArgumentParser):
@@ -25,6 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="modelgram", description="Read, write and validate classic 3D model "
                 "formats losslessly (`modelgram formats` lists them).")
     p.add_argument("--version", action="version", version="modelgram 0.1.0")
+    p.add_argument("--debug", action="store_true", help="print the traceback of a bug")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     s = sub.add_parser("formats", help="list the registered formats")
@@ -76,6 +79,11 @@ def build_parser() -> argparse.ArgumentParser:
                    "writing ('format': the format's own, not an engine's; see `formats`)")
     s.add_argument("--mesh", type=int, default=0, metavar="N",
                    help="the mesh a target of one mesh writes (default: 0)")
+    s.add_argument("--anim", action="append", default=[], metavar="FILE",
+                   help="a file of skeletal animation to play on the input's skeleton "
+                        "(bones matched by name); repeatable")
+    s.add_argument("--fps", type=float, metavar="RATE", help="frames a second to bake "
+                   "skeletal animations at, for targets of frames (default: each animation's)")
     s.add_argument("--report", metavar="FILE.json", help="write the plan as JSON")
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no line for each feature converted or dropped")
@@ -107,6 +115,14 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return EXIT_OK
+    except Exception as e:                      # a bug: said as one, never a bare traceback
+        if args.debug:
+            import traceback
+            traceback.print_exc()
+        print(f"modelgram: internal error, please report it with the file: "
+              f"{type(e).__name__}: {e}" + ("" if args.debug else " (--debug shows where)"),
+              file=sys.stderr)
+        return EXIT_BUG
 
 
 # ---------------------------------------------------------------------------------------------
@@ -160,12 +176,21 @@ def cmd_info(args) -> int:
     # the format's own counts: every num_* header field, without the prefix
     info.update({k[4:]: int(v) for k, v in doc.data.items() if k.startswith("num_")})
     info["bytes"] = doc.meta.get("size")
+    errors = [f for f in doc.meta.get("findings", ()) if str(f.severity) == "error"]
+    if errors:                      # what the read itself found; `validate` checks the rest
+        info["errors"] = len(errors)
     if args.json:
         print(json.dumps(info, indent=2))
     else:
         width = max(len(k) for k in info)
         for k, v in info.items():
             print(f"{k + ':':<{width + 1}} {v}")
+    if errors or "scene_error" in info:
+        first = errors[0].message if errors else info["scene_error"]
+        print(f"modelgram: {args.file} is broken: {first}"
+              + (f" (and {len(errors) - 1} more errors; `modelgram validate` lists them)"
+                 if len(errors) > 1 else ""), file=sys.stderr)
+        return EXIT_FINDINGS
     return EXIT_OK
 
 
@@ -184,6 +209,11 @@ def cmd_validate(args) -> int:
             raise _usage(str(e)) from None
     if args.max < 1:
         raise _usage("--max must be at least 1")
+    from modelgram.runtime.catalogue import all_codes
+    known = all_codes()
+    unknown = [c for c in (*args.only, *args.ignore, *overrides) if c not in known]
+    if unknown:
+        raise _usage(f"no such code: {', '.join(unknown)} (`modelgram codes` lists them)")
     reports = [validate(f, format=args.format, profile=args.profile, ignore=args.ignore,
                         only=args.only, severity=overrides, max_findings=args.max,
                         **_input_limits(args))
@@ -251,8 +281,9 @@ def cmd_convert(args) -> int:
     target = registry.get(args.to).id if args.to else None
     warn = None if args.quiet else (lambda line: print(f"modelgram: {line}", file=sys.stderr))
     try:
-        api.convert(args.input, args.output, target, from_format=args.from_,
-                    profile=args.profile, mesh=args.mesh, report=args.report, warn=warn,
+        api.convert(args.input, args.output, target, from_format=args.from_, anims=args.anim,
+                    profile=args.profile, mesh=args.mesh, rate=args.fps, report=args.report,
+                    warn=warn,
                     **_input_limits(args))
     except ConversionError as e:
         for item in e.plan.errors:

@@ -49,6 +49,8 @@ class Holds:
     cameras: int = 0
     lights: int = 0
     node_transforms: bool = False         # nodes' transforms (else ignored, not applied)
+    bakes: bool = False                   # skeletal animations baked into morph frames
+    unplayed_frames: bool = True          # morph frames no frame animation plays
     needs: tuple[str, ...] = ("meshes",)  # the features of which the scene must have one
     notes: dict = field(default_factory=dict)
 
@@ -71,7 +73,8 @@ FEATURES = (
     ("lights", "light", "lights"), ("node_transforms", "node transform", "node transforms"),
 )
 _WORDS = {f: (one, many) for f, one, many in FEATURES}
-_COVERS = {"empty_meshes": ("meshes",)}       # an empty mesh left out is a mesh less
+_COVERS = {"empty_meshes": ("meshes",),       # an empty mesh left out is a mesh less
+           "skeletons": ("skinned", "bone_parents")}
 
 
 def _count(n: int, feature: str) -> str:
@@ -111,6 +114,15 @@ def inventory(scene) -> dict[str, int]:
         for kind in kinds:
             out[kind] += 1
     return out
+
+
+def _unplayed_frames(scene) -> int:
+    """Absolute morph targets no frame animation's channel steps through."""
+    played = {(c.mesh, int(t)) for a in scene.animations for c in a.channels
+              if getattr(c, "targets", None) is not None and getattr(c, "weights", None) is None
+              for t in np.asarray(c.targets).reshape(-1).tolist()}
+    return sum(not t.relative and (i, k) not in played
+               for i, m in enumerate(scene.meshes) for k, t in enumerate(m.morph_targets))
 
 
 def _with_meshes(scene, chosen: list[int]):
@@ -195,11 +207,24 @@ class Plan:
         return json.dumps(self.to_dict(), indent=2)
 
 
-def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int = 0) -> Plan:
+def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int = 0,
+         rate: float | None = None) -> Plan:
     """What `target` (holding `holds`) keeps, converts and drops of the scene; `mesh`: the
-    mesh a one-mesh target writes."""
+    mesh a one-mesh target writes; `rate`: the frames a second skeletal animations are baked
+    at, where the target bakes them (default: each animation's own)."""
+    from modelgram.runtime.scene.posing import bake_plan
     have = inventory(scene)
     items: list[Item] = []
+    baked = bake_plan(scene, rate) if holds.bakes else []
+    for b in baked:
+        items.append(Item("skeleton_animations", CONVERT, f"baked {b.frames} frames of "
+                                                         f"{b.name!r} at {b.rate:g} fps"))
+    if baked:
+        items.append(Item("skeletons", CONVERT, f"{_count(have['skeletons'], 'skeletons')} and "
+                                                f"{_count(have['skinned'], 'skinned')}: posed into "
+                                                "the baked frames"))
+        have["skeleton_animations"] -= len(baked)
+        have["skinned"] = have["skeletons"] = have["bone_parents"] = 0
     if holds.meshes is not None and holds.meshes < have["meshes"] and \
             (holds.meshes == 0 or 0 <= mesh < have["meshes"]):
         kept = inventory(_with_meshes(scene, [] if holds.meshes == 0 else [mesh]))
@@ -208,6 +233,12 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
                 items.append(Item(feature, DROP, f"{_count(have[feature] - kept[feature], feature)}"
                                                  " with the meshes not written"))
                 have[feature] = kept[feature]
+    unplayed = _unplayed_frames(scene)
+    if unplayed and holds.morph_frames and not holds.unplayed_frames:
+        items.append(Item("morph_frames", DROP, f"{_count(unplayed, 'morph_frames')} no "
+                                                f"animation plays: {target} holds frames as "
+                                                "animations' keyframes only"))
+        have["morph_frames"] -= unplayed
     seen, twins = set(), []
     for material in scene.materials:
         (twins.append(material) if material.name in seen else seen.add(material.name))

@@ -163,3 +163,46 @@ def test_max_limits_what_is_printed_never_the_verdict(tmp_path):
     (report,) = json.loads(proc.stdout)
     assert proc.returncode == 1 and not report["ok"] and report["errors"] >= 1 and report["truncated"]
     assert len(report["findings"]) == 1
+
+
+def test_an_unknown_code_is_a_usage_error(tmp_path):
+    box = tmp_path / "b.obj"
+    box.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    for option in (["--only", "OBJ_NO_SUCH"], ["--ignore", "NOPE"], ["--severity", "NOPE=info"]):
+        proc = run("validate", *option, box)
+        assert proc.returncode == 2 and "no such code: " in proc.stderr, option
+
+
+def test_a_bug_exits_3_with_please_report(monkeypatch, capsys):
+    from modelgram.runtime import cli
+    monkeypatch.setitem(cli.COMMANDS, "formats", lambda args: 1 / 0)
+    assert cli.main(["formats"]) == 3
+    err = capsys.readouterr().err
+    assert "internal error, please report it" in err and "ZeroDivisionError" in err
+    assert "Traceback" not in err
+    assert cli.main(["--debug", "formats"]) == 3
+    assert "Traceback" in capsys.readouterr().err
+
+
+def test_an_output_name_must_say_its_format(tmp_path):
+    src = tmp_path / "t.obj"
+    src.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    for name, why in (("out", "a name without an extension"), (".", "a folder"),
+                      ("x.xyz", "no format has the extension '.xyz'")):
+        proc = run("convert", src, tmp_path / name)
+        assert proc.returncode == 2 and why in proc.stderr, (name, proc.stderr)
+    assert run("convert", "-q", src, tmp_path / "out", "--to", "md3").returncode == 0
+    dump = tmp_path / "t.json"
+    assert run("dump", src, "-o", dump).returncode == 0
+    proc = run("build", dump, "-o", tmp_path / "t.md2")
+    assert proc.returncode == 2 and "t.md2 names md2; the document is obj" in proc.stderr
+    assert not (tmp_path / "t.md2").exists()
+
+
+def test_info_on_a_broken_file_says_so_and_exits_1():
+    from conftest import CORPUS
+    broken = CORPUS / "md5/assimp/broken/InvalidBoneIndex.md5mesh"
+    if not broken.exists():
+        pytest.skip("corpus file missing")
+    proc = run("info", broken)
+    assert proc.returncode == 1 and "is broken: mesh 0 weight 0: joint 999" in proc.stderr

@@ -153,3 +153,121 @@ def test_saving_by_extension_writes_that_md5_kind(tmp_path):
     assert not (tmp_path / "b.md5mesh").exists()
     api.save(anim, tmp_path / "b.md5anim")
     assert modelgram.validate(tmp_path / "b.md5anim").ok
+
+
+def _turning_arm():
+    """Bone 1 one unit along x from the root bone 0; it turns 90 degrees about z over a
+    second (keys at 0 and 1, 2 frames a second). Vertex 0 rides the root, 1 and 2 bone 1,
+    3 both halves."""
+    import numpy as np
+    from modelgram.runtime.scene import (
+        Animation, Bone, Mesh, NodeChannel, Scene, Skeleton, Skin,
+    )
+    at = np.eye(4)
+    at[0, 3] = 1
+    skeleton = Skeleton("arm", [Bone("root", -1, np.eye(4)), Bone("hand", 0, at)])
+    positions = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0], [2, 0, 0]], np.float32)
+    skin = Skin(np.array([[0, 0], [1, 0], [1, 0], [0, 1]], np.int32),
+                np.array([[1, 0], [1, 0], [1, 0], [0.5, 0.5]], np.float32))
+    mesh = Mesh("arm", positions, np.array([[0, 1, 2], [0, 2, 3]], np.int32), skin=skin)
+    s = np.sqrt(0.5)
+    turn = NodeChannel("bone", 1, np.array([0.0, 1.0]),
+                       translations=np.array([[1, 0, 0], [1, 0, 0]], np.float64),
+                       rotations=np.array([[0, 0, 0, 1], [0, 0, s, s]], np.float64))
+    return Scene(meshes=[mesh], skeletons=[skeleton],
+                 animations=[Animation("turn", 1.0, [turn], frame_rate=2.0)])
+
+
+def test_baking_poses_the_skinned_vertices_at_each_frame():
+    import numpy as np
+    from modelgram.runtime.scene.posing import bake, bake_plan
+    scene = _turning_arm()
+    assert [(b.name, b.frames, b.rate) for b in bake_plan(scene)] == [("turn", 3, 2.0)]
+    baked = bake(scene)
+    (mesh,) = baked.meshes
+    assert [t.name for t in mesh.morph_targets] == ["turn000", "turn001", "turn002"]
+    assert baked.skeletons == [] and mesh.skin is None
+    first, last = mesh.morph_targets[0].positions, mesh.morph_targets[2].positions
+    assert np.allclose(first, scene.meshes[0].positions, atol=1e-6)
+    # turned about the hand bone's origin (1, 0, 0): (2, 0) -> (1, 1), (2, 1) -> (0, 1);
+    # the vertex on both bones half way between (2, 0) and (1, 1)
+    assert np.allclose(last, [[0, 0, 0], [1, 1, 0], [0, 1, 0], [1.5, 0.5, 0]], atol=1e-6)
+    (animation,) = baked.animations
+    (channel,) = animation.channels
+    assert channel.targets.tolist() == [0, 1, 2] and np.allclose(channel.times, [0, 0.5, 1])
+    assert baked.animations[0].frame_rate == 2.0
+    assert bake_plan(scene, rate=10)[0].frames == 11
+
+
+def test_a_skeletal_animation_converts_to_md2_frames(tmp_path):
+    """robot.mesh.xml's five skeletal animations become md2 frames, said in the plan; the
+    file reads back with those animations, frame for frame."""
+    robot = CORPUS / "ogre/ogre-media/models/robot.mesh.xml"
+    said = []
+    api.convert(robot, tmp_path / "r.md2", warn=said.append)
+    assert "convert: baked 68 frames of 'Idle' at 24 fps" in said
+    back = api.load(tmp_path / "r.md2")
+    assert modelgram.validate(tmp_path / "r.md2").ok
+    assert len(back.meshes[0].morph_targets) == 14 + 68 + 14 + 19 + 29
+    assert sorted(a.name for a in back.animations) == ["Die", "Idle", "Shoot", "Slump", "Walk"]
+
+
+def test_baked_md5_frames_are_doom3s_own_skinning():
+    """Bob.md5mesh with Bob.md5anim attached and baked: each frame of each mesh is what
+    Doom 3's TransformVerts gives for that frame's joints (the md5 documents' own path,
+    schemas/md5/scene.py model_space and skin_positions). Not to the last bit: the scene's
+    skin blends each bone's move of the bind position (linear blend skinning), where md5
+    moves each weight's own offset; on Bob (70 units tall) they differ by 0.0021 at most, a
+    seventh of md3's quantisation step (1/64) and far below md2's."""
+    import numpy as np
+    from modelgram.runtime.scene.posing import attach, bake
+    from modelgram.schemas.md5 import scene as md5_scene
+    folder = CORPUS / "md5/katsbits_bob"
+    mesh_doc, anim_doc = modelgram.read(folder / "Bob.md5mesh"), modelgram.read(folder / "Bob.md5anim")
+    scene = attach(api.load(folder / "Bob.md5mesh"), api.load(folder / "Bob.md5anim"))
+    baked = bake(scene)
+    joints = md5_scene.model_space(anim_doc)                      # (frames, joints, 4, 4)
+    assert len(baked.meshes[0].morph_targets) == len(joints) == 140
+    worst = 0.0
+    for m, raw in zip(baked.meshes, mesh_doc["meshes"]):
+        for f in (0, 1, 70, 139):
+            want = md5_scene.skin_positions(raw, joints[f, :, :3, :3], joints[f, :, :3, 3])
+            worst = max(worst, float(np.abs(m.morph_targets[f].positions - want).max()))
+    assert worst < 1 / 256, worst
+
+
+def test_an_animation_of_other_bones_is_refused():
+    from modelgram.runtime.errors import ModelgramError
+    from modelgram.runtime.scene.posing import attach
+    folder = CORPUS / "md5/katsbits_bob"
+    robot = api.load(CORPUS / "ogre/ogre-media/models/robot.mesh.xml")
+    with pytest.raises(ModelgramError, match="bones the scene's skeletons do not have"):
+        attach(robot, api.load(folder / "Bob.md5anim"), "Bob.md5anim")
+
+
+def test_convert_attaches_an_md5anim_to_its_md5mesh(tmp_path):
+    folder = CORPUS / "md5/katsbits_bob"
+    run = _cli("convert", folder / "Bob.md5mesh", tmp_path / "b.md3", "--anim",
+               folder / "Bob.md5anim", "--profile", "format")
+    assert run.returncode == 0, run.stderr
+    assert "convert: baked 140 frames of 'Bob' at 24 fps" in run.stderr
+    back = api.load(tmp_path / "b.md3")
+    assert [len(m.morph_targets) for m in back.meshes] == [140] * 6
+
+
+def test_md2_frames_become_ogre_morph_tracks_ogre_reads(tmp_path):
+    """faerie.md2's 198 frames in 16 animations: 16 morph tracks of 198 keyframes in all,
+    which OgreXMLConverter takes to a binary .mesh and back."""
+    import shutil
+    out = tmp_path / "f.mesh.xml"
+    api.convert(CORPUS / "md2/assimp/faerie.md2", out)
+    back = api.load(out)
+    assert len(back.animations) == 16
+    assert sum(len(m.morph_targets) for m in back.meshes) == 198
+    if shutil.which("OgreXMLConverter") is None:
+        pytest.skip("OgreXMLConverter not installed")
+    for a, b in ((out, tmp_path / "f.mesh"), (tmp_path / "f.mesh", tmp_path / "again.mesh.xml")):
+        subprocess.run(["OgreXMLConverter", str(a), str(b)], capture_output=True, check=True,
+                       timeout=300, cwd=tmp_path)
+    again = (tmp_path / "again.mesh.xml").read_text()
+    assert again.count('type="morph"') == 16 and again.count("<keyframe ") == 198

@@ -203,7 +203,9 @@ def mesh_summary(doc: Document, materials: bool = True) -> dict:
              for n in items(first(data, "submeshnames"), "submeshname")}
     link = first(data, "skeletonlink")
     return {"sharedgeometry": _geometry(shared), "submeshes": subs,
-            "boneassignments": _assignments(data), "poses": poses, "animations": animations,
+            "boneassignments": _assignments(data), "poses": poses,
+            # Ogre keeps a mesh's animations by name, as a skeleton's: it writes them sorted
+            "animations": sorted(animations, key=lambda a: a["name"]),
             "submeshnames": names, "skeletonlink": None if link is None else link.get("@name")}
 
 

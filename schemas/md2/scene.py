@@ -41,7 +41,7 @@ DEFAULT_SKIN_SIZE = (256, 256)  # when neither the caller nor the scene gives on
 NEEDS = {"md2": (TRIANGLES,)}
 # what md2 holds of a scene, for convert's plan (runtime/convert.py)
 HOLDS = {"md2": Holds(
-    meshes=1, empty_meshes=False, normals=QUANTISED, uv_sets=1, morph_frames=True,
+    meshes=1, empty_meshes=False, normals=QUANTISED, uv_sets=1, morph_frames=True, bakes=True,
     frame_animations=None,
     notes={"normals": "the nearest of Quake II's 162 directions, one a position",
            "materials": "as skin paths (the mesh's material's diffuse textures); names and "

@@ -31,18 +31,15 @@ from modelgram.runtime.errors import (
     BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
 )
 from modelgram.runtime.convert import Holds
+from modelgram.runtime.scene.posing import bone_channels, bone_matrices
 from modelgram.runtime.scene import (
     DEFAULT_MATERIAL, Animation, Bone, Material, Mesh, Node, NodeChannel, Scene, Skeleton, Skin,
     Texture,
 )
 from modelgram.runtime.scene.conditioners import ONE_SKELETON, TRIANGLES, refuse_unmet
 from modelgram.runtime.scene.names import c_string
-from modelgram.runtime.scene.sampling import sample_linear, sample_rotations
 from modelgram.runtime.scene.topology import flip_v, vertex_normals
-from modelgram.runtime.scene.transforms import (
-    compose_transforms, decompose_transforms, global_transforms, homogeneous, local_transforms,
-    normalised, singular,
-)
+from modelgram.runtime.scene.transforms import decompose_transforms, homogeneous, normalised, singular
 from modelgram.runtime.validate import as_written
 from modelgram.schemas.md4 import md4 as md4_schema
 from modelgram.schemas.md4 import mdr as mdr_schema
@@ -327,31 +324,15 @@ def _skeleton(scene: Scene, meshes: list[Mesh]) -> tuple[Skeleton, int]:
 def _frames(scene: Scene, skeleton: Skeleton, sk: int, bind: np.ndarray) -> np.ndarray:
     """(F, B, 4, 4) model-space bone matrices at the key times of the first animation with bone
     channels for this skeleton (the bind pose when there is none)."""
-    bones = skeleton.bones
     channels = {}
     for animation in scene.animations if sk >= 0 else ():
-        found = {c.index: c for c in animation.channels
-                 if isinstance(c, NodeChannel) and c.target == "bone" and c.skeleton == sk}
-        if found:
-            channels = found
+        channels = bone_channels(animation, sk)
+        if channels:
             break
     if not channels:
         return bind[None].copy()
     times = np.unique(np.concatenate([np.asarray(c.times, np.float64) for c in channels.values()]))
-    parents = [b.parent for b in bones]
-    local_bind = local_transforms(parents, bind, bones=f"/skeletons/{sk}/bones")
-    local = np.broadcast_to(local_bind, (len(times),) + local_bind.shape).copy()
-    for b, c in channels.items():
-        if not 0 <= b < len(bones):
-            continue
-        t0, r0, s0 = decompose_transforms(local_bind[b])
-        local[:, b, :3] = compose_transforms(sample_linear(c.times, c.translations, times, t0),
-                                             sample_rotations(c.times, c.rotations, times, r0),
-                                             sample_linear(c.times, c.scales, times, s0))[:, :3]
-    try:
-        return global_transforms(parents, local)
-    except ValueError as e:
-        raise BuildError(str(e), path="/skeletons") from None
+    return bone_matrices(scene, sk, channels, times)
 
 
 def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int, bones: str):

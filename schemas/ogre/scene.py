@@ -47,8 +47,10 @@ HOLDS = {
     "ogre_mesh": Holds(empty_meshes=False, primitives=("triangles", "lines", "points"),
                        uv_sets=8, colours=2,
                        tangents=True, skeletons=1, skinned=True, skeleton_animations=None,
-                       poses=True, pose_animations=None,
+                       poses=True, pose_animations=None, morph_frames=True,
+                       unplayed_frames=False, frame_animations=None,
                        notes={"skeletons": "in the .skeleton.xml written beside the mesh",
+                              "frame_animations": "as morph tracks, a keyframe a frame",
                               "skeleton_animations": "in the .skeleton.xml"}),
     "ogre_skeleton": Holds(meshes=0, materials=False, textures=False, skeletons=1,
                            skeleton_animations=None, needs=("skeletons",)),
@@ -638,12 +640,19 @@ def _scene_faces(mesh: Mesh) -> tuple[np.ndarray, str]:
 
 
 def _morph_animations(scene: Scene, g, pose_of) -> list[dict]:
+    """Pose tracks for the channels that weigh poses, morph tracks (a keyframe of absolute
+    positions, and normals, a frame) for the channels that step through frames."""
     pr = g.binding("keyframe", "poseref")
     out = []
     for anim in scene.animations:
         tracks = []
         for ch in anim.channels:
-            if not isinstance(ch, MorphChannel) or ch.weights is None:
+            if not isinstance(ch, MorphChannel):
+                continue
+            if ch.weights is None and ch.targets is not None:
+                tracks.append(_morph_track(scene, g, ch))
+                continue
+            if ch.weights is None:
                 continue
             keyframes = []
             for k, t in enumerate(np.asarray(ch.times, np.float64).tolist()):
@@ -658,6 +667,21 @@ def _morph_animations(scene: Scene, g, pose_of) -> list[dict]:
             out.append({"@name": anim.name, "@length": repr(float(anim.duration)),
                         "tracks": [{"track": tracks}]})
     return out
+
+
+def _morph_track(scene: Scene, g, ch: MorphChannel) -> dict:
+    mesh = scene.meshes[ch.mesh]
+    pb, nb = g.binding("keyframe", "position"), g.binding("keyframe", "normal")
+    keyframes = []
+    for t, target in zip(np.asarray(ch.times, np.float64).tolist(),
+                         np.asarray(ch.targets, np.int64).tolist()):
+        frame = mesh.morph_targets[target]
+        keyframe = {"@time": repr(t), "position": _table(pb, {"position": _short(frame.positions)})}
+        if frame.normals is not None:
+            keyframe["normal"] = _table(nb, {"normal": _short(frame.normals)})
+        keyframes.append(keyframe)
+    return {"@target": "submesh", "@index": str(ch.mesh), "@type": "morph",
+            "keyframes": [{"keyframe": keyframes}]}
 
 
 def _skeleton_from_scene(scene: Scene) -> Document:

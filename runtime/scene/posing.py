@@ -1,0 +1,163 @@
+"""Skeletal poses: bones sampled from an animation's channels, meshes skinned by them, and a
+skeletal animation baked into morph frames for the formats that hold frames only.
+
+All vectorised over frames and vertices: one matrix product per frame and skin slot, no
+Python loop over vertices.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from modelgram.runtime.errors import BuildError
+from modelgram.runtime.scene import Animation, MorphChannel, MorphTarget, NodeChannel, Scene
+from modelgram.runtime.scene.sampling import sample_linear, sample_rotations
+from modelgram.runtime.scene.transforms import (
+    compose_transforms, decompose_transforms, global_transforms, local_transforms,
+)
+
+DEFAULT_RATE = 24.0          # frames a second, for an animation that names none
+
+
+def bone_channels(animation: Animation, skeleton: int) -> dict[int, NodeChannel]:
+    """The animation's channels of the skeleton's bones, by bone index."""
+    return {c.index: c for c in animation.channels
+            if isinstance(c, NodeChannel) and c.target == "bone" and c.skeleton == skeleton}
+
+
+def bone_matrices(scene: Scene, skeleton: int, channels: dict, times) -> np.ndarray:
+    """(F, B, 4, 4) model-space bone matrices at `times`: each channel sampled over its
+    bone's bind-relative pose (a bone without a channel keeps its bind pose)."""
+    bones = scene.skeletons[skeleton].bones
+    bind = np.stack([np.asarray(b.bind_matrix, np.float64) for b in bones])
+    times = np.asarray(times, np.float64)
+    parents = [b.parent for b in bones]
+    local_bind = local_transforms(parents, bind, bones=f"/skeletons/{skeleton}/bones")
+    local = np.broadcast_to(local_bind, (len(times),) + local_bind.shape).copy()
+    for b, c in channels.items():
+        if not 0 <= b < len(bones):
+            continue
+        t0, r0, s0 = decompose_transforms(local_bind[b])
+        local[:, b, :3] = compose_transforms(sample_linear(c.times, c.translations, times, t0),
+                                             sample_rotations(c.times, c.rotations, times, r0),
+                                             sample_linear(c.times, c.scales, times, s0))[:, :3]
+    try:
+        return global_transforms(parents, local)
+    except ValueError as e:
+        raise BuildError(str(e), path=f"/skeletons/{skeleton}") from None
+
+
+def skinned(mesh, bind: np.ndarray, posed: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """(F, n, 3) positions and normals of a skinned mesh at the (F, B, 4, 4) posed bones
+    (linear blend: each slot's weight times its bone's posed @ inverse(bind) applied)."""
+    joints = np.asarray(mesh.skin.joints, np.int64).reshape(len(mesh.positions), -1)
+    weights = np.asarray(mesh.skin.weights, np.float64).reshape(len(mesh.positions), -1)
+    moves = posed @ np.linalg.inv(bind)                          # (F, B, 4, 4)
+    p = np.asarray(mesh.positions, np.float64)
+    positions = np.zeros((len(posed), len(p), 3))
+    normals = None if mesh.normals is None else np.zeros((len(posed), len(p), 3))
+    for k in range(joints.shape[1]):                             # a skin slot at a time
+        m = moves[:, joints[:, k]]                               # (F, n, 4, 4)
+        w = weights[:, k][None, :, None]
+        positions += w * (np.einsum("fnij,nj->fni", m[..., :3, :3], p) + m[..., :3, 3])
+        if normals is not None:
+            normals += w * np.einsum("fnij,nj->fni", m[..., :3, :3], mesh.normals)
+    if normals is not None:
+        length = np.linalg.norm(normals, axis=-1, keepdims=True)
+        normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
+    return positions, normals
+
+
+@dataclasses.dataclass(frozen=True)
+class Baked:
+    name: str
+    frames: int
+    rate: float
+
+
+def bake_plan(scene: Scene, rate: float | None = None) -> list[Baked]:
+    """What `bake` makes: each skeletal animation of a skeleton a skinned mesh binds, its
+    frames sampled from 0 to its duration at `rate` (else its own, else DEFAULT_RATE)."""
+    used = {m.skin.skeleton for m in scene.meshes if m.skin is not None}
+    out = []
+    for a in scene.animations:
+        if any(bone_channels(a, s) for s in used):
+            fps = float(rate or a.frame_rate or DEFAULT_RATE)
+            out.append(Baked(a.name, int(np.floor(max(a.duration, 0.0) * fps + 1e-6)) + 1, fps))
+    return out
+
+
+def bake(scene: Scene, rate: float | None = None, name_length: int = 15) -> Scene:
+    """The scene with its skeletal animations baked into morph frames: every mesh gets one
+    absolute morph target a frame (a skinned mesh its skinned pose, another its own
+    positions), named `<animation><frame number>` in at most `name_length` characters, and
+    one frame animation a skeletal one (a MorphChannel a mesh stepping through its frames).
+    Skeletons, skins and the baked animations are left out; other animations stay."""
+    baked = bake_plan(scene, rate)
+    if not baked:
+        return scene
+    names = {b.name for b in baked}
+    meshes = [dataclasses.replace(m, morph_targets=list(m.morph_targets), skin=None)
+              for m in scene.meshes]
+    animations = [a for a in scene.animations if a.name not in names]
+    for plan in baked:
+        animation = next(a for a in scene.animations if a.name == plan.name)
+        times = np.arange(plan.frames) / plan.rate
+        digits = max(3, len(str(plan.frames - 1)))
+        prefix = "".join(ch for ch in plan.name if ch.isalnum())[:max(1, name_length - digits)] \
+            or "frame"
+        channels = []
+        posed = {}
+        for i, (old, new) in enumerate(zip(scene.meshes, meshes)):
+            first = len(new.morph_targets)
+            if old.skin is not None:
+                sk = old.skin.skeleton
+                if sk not in posed:
+                    bones = scene.skeletons[sk].bones
+                    posed[sk] = (np.stack([np.asarray(b.bind_matrix, np.float64) for b in bones]),
+                                 bone_matrices(scene, sk, bone_channels(animation, sk), times))
+                positions, normals = skinned(old, *posed[sk])
+            else:
+                positions = np.broadcast_to(old.positions, (plan.frames,) + old.positions.shape)
+                normals = None if old.normals is None else \
+                    np.broadcast_to(old.normals, (plan.frames,) + old.normals.shape)
+            for f in range(plan.frames):
+                new.morph_targets.append(MorphTarget(
+                    f"{prefix}{f:0{digits}d}", positions[f].astype(np.float32),
+                    None if normals is None else normals[f].astype(np.float32)))
+            channels.append(MorphChannel(i, times, targets=np.arange(first, first + plan.frames)))
+        animations.append(Animation(plan.name, float(times[-1]), channels, plan.rate))
+    return dataclasses.replace(scene, meshes=meshes, skeletons=[], animations=animations)
+
+
+def attach(scene: Scene, other: Scene, source: str = "the animation") -> Scene:
+    """The scene with `other`'s skeletal animations (an md5anim beside its md5mesh, say)
+    playing on the scene's skeleton whose bones have the same names, their channels
+    renumbered to its bones. A ModelgramError names the bones that do not match."""
+    from modelgram.runtime.errors import ModelgramError
+    animations = list(scene.animations)
+    for a in other.animations:
+        used = sorted({c.skeleton for c in a.channels if isinstance(c, NodeChannel)
+                       and c.target == "bone"})
+        if not used:
+            continue
+        if len(used) > 1:
+            raise ModelgramError(f"{source}: animation {a.name!r} plays {len(used)} skeletons; "
+                                 "one can be attached")
+        theirs = [b.name for b in other.skeletons[used[0]].bones]
+        mine = next((k for k, s in enumerate(scene.skeletons)
+                     if set(theirs) <= {b.name for b in s.bones}), None)
+        if mine is None:
+            names = {b.name for s in scene.skeletons for b in s.bones}
+            missing = [n for n in theirs if n not in names]
+            raise ModelgramError(f"{source}: animation {a.name!r} moves bones the scene's "
+                                 f"skeletons do not have: {', '.join(missing[:5]) or 'none'}"
+                                 f"{' ...' if len(missing) > 5 else ''}")
+        index = {b.name: i for i, b in enumerate(scene.skeletons[mine].bones)}
+        channels = [dataclasses.replace(c, index=index[theirs[c.index]], skeleton=mine)
+                    if isinstance(c, NodeChannel) and c.target == "bone" else c
+                    for c in a.channels]
+        animations.append(dataclasses.replace(a, channels=channels))
+    return dataclasses.replace(scene, animations=animations)
