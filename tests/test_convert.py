@@ -271,3 +271,21 @@ def test_md2_frames_become_ogre_morph_tracks_ogre_reads(tmp_path):
                        timeout=300, cwd=tmp_path)
     again = (tmp_path / "again.mesh.xml").read_text()
     assert again.count('type="morph"') == 16 and again.count("<keyframe ") == 198
+
+
+@pytest.mark.parametrize("target", ["ogre_mesh", "md5mesh", "md3", "obj"])
+def test_a_latin1_material_name_converts_as_text(target, tmp_path):
+    """An OBJ whose material name is latin-1, not UTF-8 (exporters of the nineties): the
+    scene names it as text ('café'), every writer encodes it, and Ogre's script spells it in
+    the UTF-8 bytes its mesh.xml does."""
+    (tmp_path / "m.mtl").write_bytes(b"newmtl caf\xe9\nKd 1 0 0\n")
+    (tmp_path / "lat.obj").write_bytes(b"mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                       b"usemtl caf\xe9\nf 1 2 3\n")
+    scene = api.load(tmp_path / "lat.obj")
+    assert [m.name for m in scene.materials] == ["café"]
+    out = tmp_path / f"out{EXTENSIONS[target]}"
+    api.convert(tmp_path / "lat.obj", out, profile=_profile(target))
+    assert modelgram.validate(out, profile=_profile(target) or "default").ok
+    assert "café" in [m.name for m in api.load(out).materials] or target == "md3"
+    if target == "ogre_mesh":
+        assert b"material caf\xc3\xa9\n" in (tmp_path / "out.material").read_bytes()

@@ -11,12 +11,15 @@ Writing: one `o`/`usemtl` run per mesh, shared streams of v/vt/vn, and an MTL li
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.lines import read_args
 from modelgram.runtime.convert import Holds
+from modelgram.runtime.scene.names import readable
 from modelgram.runtime.scene.conditioners import NO_EMPTY
 from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
 from modelgram.runtime.scene.topology import (
@@ -150,6 +153,9 @@ def to_scene(doc: Document, triangulate_polygons: bool = False) -> Scene:
             cloud.colors = [c.astype(np.float32)]
         nodes.append(Node("points", parent=0, meshes=[0]))
         meshes.append(cloud)
+    for named in (*meshes, *nodes):                # text every writer can encode
+        named.name = readable(named.name)
+    materials = [dataclasses.replace(m, name=readable(m.name)) for m in materials]
     return Scene(meshes=meshes, materials=materials, nodes=nodes,
                  metadata={"source_format": "obj"})
 

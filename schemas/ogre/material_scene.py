@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
+from modelgram.runtime.scene.names import from_latin1, utf8_via_latin1
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.scene import Material, Texture
@@ -33,7 +34,9 @@ def _colour(values: list[str]) -> tuple[float, float, float, float] | None:
 
 
 def _unquote(value: str) -> str:
-    return value[1:-1] if len(value) >= 2 and value[0] == value[-1] == '"' else value
+    """A script's word as text: unquoted, its bytes read as UTF-8 where they are (the XML
+    naming it is UTF-8), else as latin-1."""
+    return from_latin1(value[1:-1] if len(value) >= 2 and value[0] == value[-1] == '"' else value)
 
 
 def _first(body: list[dict], key: str) -> dict | None:
@@ -146,10 +149,10 @@ def script_document(materials: list[Material]) -> Document:
             body.append({"key": "specular", "values": _spell(
                 (*m.specular, m.shininess if m.shininess is not None else 0))})
         for t in m.textures:
-            path = t.path if " " not in t.path else f'"{t.path}"'
+            path = utf8_via_latin1(t.path if " " not in t.path else f'"{t.path}"')
             body.append({"key": "texture_unit", "values": [], "body": [
                 {"key": "texture", "values": [path]}]})
-        name = m.name if m.name and " " not in m.name else f'"{m.name}"'
+        name = utf8_via_latin1(m.name if m.name and " " not in m.name else f'"{m.name}"')
         statements.append({"key": "material", "values": [name], "body": [
             {"key": "technique", "values": [], "body": [
                 {"key": "pass", "values": [], "body": body}]}]})
