@@ -215,14 +215,19 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
     from modelgram.runtime.scene.posing import bake_plan
     have = inventory(scene)
     items: list[Item] = []
+
+    def say(feature, action, message):
+        items.append(Item(feature, action, message))
+
+    # steps first: what they turn into other features is not dropped below
     baked = bake_plan(scene, rate) if holds.bakes else []
     for b in baked:
-        items.append(Item("skeleton_animations", CONVERT, f"baked {b.frames} frames of "
-                                                         f"{b.name!r} at {b.rate:g} fps"))
+        say("skeleton_animations", CONVERT, f"baked {b.frames} frames of {b.name!r} at "
+                                            f"{b.rate:g} fps")
     if baked:
-        items.append(Item("skeletons", CONVERT, f"{_count(have['skeletons'], 'skeletons')} and "
-                                                f"{_count(have['skinned'], 'skinned')}: posed into "
-                                                "the baked frames"))
+        say("skeletons", CONVERT, f"{_count(have['skeletons'], 'skeletons')} and "
+                                  f"{_count(have['skinned'], 'skinned')}: posed into the baked "
+                                  "frames")
         have["skeleton_animations"] -= len(baked)
         have["skinned"] = have["skeletons"] = have["bone_parents"] = 0
     if holds.meshes is not None and holds.meshes < have["meshes"] and \
@@ -230,27 +235,22 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
         kept = inventory(_with_meshes(scene, [] if holds.meshes == 0 else [mesh]))
         for feature, *_ in FEATURES:                      # what goes with the other meshes
             if feature != "meshes" and kept[feature] < have[feature]:
-                items.append(Item(feature, DROP, f"{_count(have[feature] - kept[feature], feature)}"
-                                                 " with the meshes not written"))
+                say(feature, DROP, f"{_count(have[feature] - kept[feature], feature)} with the "
+                                   "meshes not written")
                 have[feature] = kept[feature]
     unplayed = _unplayed_frames(scene)
     if unplayed and holds.morph_frames and not holds.unplayed_frames:
-        items.append(Item("morph_frames", DROP, f"{_count(unplayed, 'morph_frames')} no "
-                                                f"animation plays: {target} holds frames as "
-                                                "animations' keyframes only"))
+        say("morph_frames", DROP, f"{_count(unplayed, 'morph_frames')} no animation plays: "
+                                  f"{target} holds frames as animations' keyframes only")
         have["morph_frames"] -= unplayed
-    seen, twins = set(), []
-    for material in scene.materials:
-        (twins.append(material) if material.name in seen else seen.add(material.name))
+    names = [m.name for m in scene.materials]
+    twins = [m for i, m in enumerate(scene.materials) if m.name in names[:i]]
     if holds.materials and twins:
-        items.append(Item("materials", CONVERT, f"{_count(len(twins), 'materials')} merged "
-                                                "with one of the same name before it"))
-        if sum(len(m.textures) for m in twins):
-            items.append(Item("textures", DROP, f"{_count(sum(len(m.textures) for m in twins), 'textures')}"
-                                                " of the merged materials"))
-
-    def say(feature, action, message):
-        items.append(Item(feature, action, message))
+        say("materials", CONVERT, f"{_count(len(twins), 'materials')} merged with one of the "
+                                  "same name before it")
+        lost = sum(len(m.textures) for m in twins)
+        if lost:
+            say("textures", DROP, f"{_count(lost, 'textures')} of the merged materials")
 
     def count(feature, held):
         """A feature the target holds `held` of (None: any, 0 / False: none)."""
