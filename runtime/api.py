@@ -120,7 +120,8 @@ def save(scene, path, format: str | None = None, **options) -> Document:
 
 
 def convert(source, target, format: str | None = None, *, from_format: str | None = None,
-            anims=(), profile: str | None = None, mesh: int = 0, rate: float | None = None,
+            anims=(), profile: str | None = None, mesh: int | None = None,
+            rate: float | None = None,
             report=None, warn=None,
             allow_outside: bool = False, max_companion_bytes: int = companions.DEFAULT_MAX_BYTES,
             max_depth: int | None = None):
@@ -132,7 +133,9 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     triangle format cannot hold) raises ConversionError and writes nothing; so does a limit
     the writer checks (LimitError). Where the target holds frames but no skeleton (md2, md3),
     skeletal animations are baked into frames at `rate` frames a second (default: each
-    animation's own; runtime/scene/posing.py). `anims`: files whose skeletal animations play
+    animation's own; runtime/scene/posing.py). A target of one mesh (md2) gets every mesh
+    merged into one unless `mesh` picks one (runtime/scene/merging.py). `anims`: files whose
+    skeletal animations play
     on the source's skeleton (an md5anim beside its md5mesh; bones matched by name).
     `profile` and `mesh` are save's options; the reading options are load's."""
     from modelgram.runtime import convert as planning
@@ -146,7 +149,16 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     spec = registry.get(format) if format else _by_extension(target)
     module = spec.scene_module()
     holds = planning.holds_of(spec)
-    plan = planning.plan(scene, holds, spec.id, source=Path(source).name, mesh=mesh, rate=rate)
+    merged = None
+    if holds.merges and mesh is None:           # a one-mesh target: every mesh, merged
+        from modelgram.runtime.scene.merging import merge_meshes, mergeable
+        taken = mergeable(scene)
+        if len(taken) > 1:
+            materials = {scene.meshes[i].material for i in taken} - {None}
+            merged = (len(taken), len(materials), planning.inventory(scene))
+            scene = merge_meshes(scene)
+    plan = planning.plan(scene, holds, spec.id, source=Path(source).name, mesh=mesh or 0,
+                         rate=rate, merged=merged)
     if report is not None:
         write_atomic(report, (plan.to_json() + "\n").encode())
     for item in plan.items:

@@ -77,8 +77,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--from", dest="from_", metavar="FORMAT")
     s.add_argument("--profile", help="the limits the target is checked against before "
                    "writing ('format': the format's own, not an engine's; see `formats`)")
-    s.add_argument("--mesh", type=int, default=0, metavar="N",
-                   help="the mesh a target of one mesh writes (default: 0)")
+    s.add_argument("--mesh", type=int, default=None, metavar="N",
+                   help="the mesh a target of one mesh writes alone (default: every mesh, "
+                        "merged into one)")
     s.add_argument("--anim", action="append", default=[], metavar="FILE",
                    help="a file of skeletal animation to play on the input's skeleton "
                         "(bones matched by name); repeatable")

@@ -50,6 +50,7 @@ class Holds:
     lights: int = 0
     node_transforms: bool = False         # nodes' transforms (else ignored, not applied)
     bakes: bool = False                   # skeletal animations baked into morph frames
+    merges: bool = False                  # a one-mesh format's meshes merged into one
     unplayed_frames: bool = True          # morph frames no frame animation plays
     needs: tuple[str, ...] = ("meshes",)  # the features of which the scene must have one
     notes: dict = field(default_factory=dict)
@@ -208,10 +209,12 @@ class Plan:
 
 
 def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int = 0,
-         rate: float | None = None) -> Plan:
+         rate: float | None = None, merged: tuple[int, int, dict] | None = None) -> Plan:
     """What `target` (holding `holds`) keeps, converts and drops of the scene; `mesh`: the
     mesh a one-mesh target writes; `rate`: the frames a second skeletal animations are baked
-    at, where the target bakes them (default: each animation's own)."""
+    at, where the target bakes them (default: each animation's own); `merged`: (meshes,
+    materials, the inventory before) of a scene whose mesh 0 was merged from those meshes
+    (runtime/scene/merging.py)."""
     from modelgram.runtime.scene.posing import bake_plan
     have = inventory(scene)
     items: list[Item] = []
@@ -220,6 +223,20 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
         items.append(Item(feature, action, message))
 
     # steps first: what they turn into other features is not dropped below
+    if merged:
+        say("meshes", CONVERT, f"{merged[0]} meshes merged into one: {target} holds one "
+                               f"(--mesh N writes mesh N alone)" + (
+                                   f"; the {merged[1]} materials' textures are its skins, shown "
+                                   "one at a time" if merged[1] > 1 else ""))
+        for feature, *_ in FEATURES:                      # what the merge itself changes
+            before = merged[2][feature]
+            if feature != "meshes" and have[feature] < before:
+                what = _count(before - have[feature], feature)
+                say(feature, CONVERT if feature in ("morph_frames", "materials") else DROP,
+                    f"{what} merged, frame by frame" if feature == "morph_frames" else
+                    f"{what} merged into one" if feature == "materials" else
+                    f"{what}: dropped by the merge (kept only where every merged mesh has "
+                    "them)")
     baked = bake_plan(scene, rate) if holds.bakes else []
     for b in baked:
         say("skeleton_animations", CONVERT, f"baked {b.frames} frames of {b.name!r} at "

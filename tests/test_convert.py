@@ -120,7 +120,7 @@ def test_a_plan_error_writes_nothing_and_exits_1(tmp_path):
 def test_the_command_line_says_each_drop_and_reports_the_plan(tmp_path):
     spider = CORPUS / "obj/assimp/spider.obj"
     report = tmp_path / "plan.json"
-    run = _cli("convert", spider, tmp_path / "s.md2", "--report", report)
+    run = _cli("convert", spider, tmp_path / "s.md2", "--report", report, "--mesh", "0")
     assert run.returncode == 0, run.stderr
     assert "modelgram: drop: 18 of 19 meshes: md2 holds one; mesh 0 ('HLeib01') is written" \
         in run.stderr
@@ -130,6 +130,19 @@ def test_the_command_line_says_each_drop_and_reports_the_plan(tmp_path):
     quiet = _cli("convert", "-q", "--mesh", "3", spider, tmp_path / "t.md2")
     assert quiet.returncode == 0 and quiet.stderr == ""
     assert len(api.load(tmp_path / "t.md2").meshes) == 1
+
+
+@pytest.mark.parametrize("rel, faces, frames", [("obj/assimp/spider.obj", 1368, 1),
+                                                 ("md3/unvanquished/lgun/tplgun.md3", 2663, 1)])
+def test_a_one_mesh_target_gets_every_mesh_merged(rel, faces, frames, tmp_path):
+    """md2 holds one mesh: by default every mesh is merged into it (spider.obj's 19, with
+    their materials' textures as skins; tplgun.md3's two surfaces), said in the plan."""
+    said = []
+    api.convert(CORPUS / rel, tmp_path / "m.md2", warn=said.append)
+    assert any(line.startswith("convert: ") and "meshes merged into one" in line for line in said)
+    (mesh,) = api.load(tmp_path / "m.md2").meshes
+    assert mesh.num_faces == faces and len(mesh.morph_targets) == frames
+    assert modelgram.validate(tmp_path / "m.md2").ok
 
 
 def _cli(*args):

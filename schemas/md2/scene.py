@@ -42,6 +42,7 @@ NEEDS = {"md2": (TRIANGLES,)}
 # what md2 holds of a scene, for convert's plan (runtime/convert.py)
 HOLDS = {"md2": Holds(
     meshes=1, empty_meshes=False, normals=QUANTISED, uv_sets=1, morph_frames=True, bakes=True,
+    merges=True,
     frame_animations=None,
     notes={"normals": "the nearest of Quake II's 162 directions, one a position",
            "materials": "as skin paths (the mesh's material's diffuse textures); names and "
