@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import os
 import stat
@@ -157,8 +158,14 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
             materials = {scene.meshes[i].material for i in taken} - {None}
             merged = (len(taken), len(materials), planning.inventory(scene))
             scene = merge_meshes(scene)
+    each = "{animation}" in str(target)         # one file a skeletal animation
+    if each and holds.skeleton_animations != 1:
+        raise ModelgramError(f"{{animation}} in the output name: {spec.id} holds "
+                             + ("no skeletal animation" if holds.skeleton_animations == 0
+                                else "every skeletal animation in one file"),
+                             file=str(target))
     plan = planning.plan(scene, holds, spec.id, source=Path(source).name, mesh=mesh or 0,
-                         rate=rate, merged=merged)
+                         rate=rate, merged=merged, each=each)
     if report is not None:
         write_atomic(report, (plan.to_json() + "\n").encode())
     for item in plan.items:
@@ -172,8 +179,24 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     parameters = inspect.signature(module.from_scene).parameters
     options = {k: v for k, v in (("profile", profile), ("mesh", mesh if mesh else None))
                if v is not None and k in parameters}
-    save(scene, target, spec.id, **options)
+    if not each:
+        save(scene, target, spec.id, **options)
+        return plan
+    skeletal = [a for a in scene.animations if "skeleton_animations" in planning.animation_kinds(a)]
+    names = [_file_part(a.name) or f"animation{i}" for i, a in enumerate(skeletal)]
+    if len(set(names)) < len(names):
+        names = [f"{i}_{n}" for i, n in enumerate(names)]
+    others = [a for a in scene.animations if a not in skeletal]
+    for animation, part in zip(skeletal or [None], names or [""]):
+        alone = scene if animation is None else \
+            dataclasses.replace(scene, animations=[animation, *others])
+        save(alone, str(target).replace("{animation}", part), spec.id, **options)
     return plan
+
+
+def _file_part(name: str) -> str:
+    """An animation's name as part of a file name: letters, digits, - and _ only."""
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in name).strip("_")
 
 
 def _by_extension(path):

@@ -72,7 +72,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("convert", help="convert through the scene model")
     s.add_argument("input")
-    s.add_argument("output")
+    s.add_argument("output", help="the file to write; with {animation} in it, one file a "
+                   "skeletal animation, {animation} replaced by its name")
     s.add_argument("--to", metavar="FORMAT", help="format id or extension (default: by OUTPUT's extension)")
     s.add_argument("--from", dest="from_", metavar="FORMAT")
     s.add_argument("--profile", help="the limits the target is checked against before "

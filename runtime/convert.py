@@ -111,10 +111,14 @@ def inventory(scene) -> dict[str, int]:
         node_transforms=sum(not np.allclose(n.transform, np.eye(4)) for n in scene.nodes),
     )
     for a in scene.animations:
-        kinds = {_channel_kind(c) for c in a.channels}
-        for kind in kinds:
+        for kind in animation_kinds(a):
             out[kind] += 1
     return out
+
+
+def animation_kinds(animation) -> set[str]:
+    """The features an animation's channels are (skeletal, frame, pose, node)."""
+    return {_channel_kind(c) for c in animation.channels}
 
 
 def _unplayed_frames(scene) -> int:
@@ -209,12 +213,14 @@ class Plan:
 
 
 def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int = 0,
-         rate: float | None = None, merged: tuple[int, int, dict] | None = None) -> Plan:
+         rate: float | None = None, merged: tuple[int, int, dict] | None = None,
+         each: bool = False) -> Plan:
     """What `target` (holding `holds`) keeps, converts and drops of the scene; `mesh`: the
     mesh a one-mesh target writes; `rate`: the frames a second skeletal animations are baked
     at, where the target bakes them (default: each animation's own); `merged`: (meshes,
     materials, the inventory before) of a scene whose mesh 0 was merged from those meshes
-    (runtime/scene/merging.py)."""
+    (runtime/scene/merging.py); `each`: one file a skeletal animation is written (the
+    output names `{animation}`), so a target of one holds them all."""
     from modelgram.runtime.scene.posing import bake_plan
     have = inventory(scene)
     items: list[Item] = []
@@ -313,6 +319,15 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
             else:
                 say(feature, ERROR, f"{_count(n, feature)}: {target} holds "
                                     f"{', '.join(holds.primitives)} only")
+        elif feature == "skeleton_animations" and holds.skeleton_animations == 1 and n > 1:
+            names = [a.name for a in scene.animations if animation_kinds(a) & {feature}]
+            if each:
+                say(feature, CONVERT, f"{_count(n, feature)}, one file each: "
+                                      f"{', '.join(repr(x) for x in names)}")
+            else:
+                say(feature, DROP, f"{n - 1} of {_count(n, feature)}: {target} holds one; "
+                                   f"{names[0]!r} is written (an output name with {{animation}} "
+                                   "writes one file each)")
         elif feature == "bone_parents":
             if not holds.skeletons:
                 say(feature, DROP, f"the parents of {n} bones, with the skeletons")

@@ -302,3 +302,25 @@ def test_a_latin1_material_name_converts_as_text(target, tmp_path):
     assert "café" in [m.name for m in api.load(out).materials] or target == "md3"
     if target == "ogre_mesh":
         assert b"material caf\xc3\xa9\n" in (tmp_path / "out.material").read_bytes()
+
+
+@pytest.mark.parametrize("target", ["md5anim", "md4"])
+def test_an_output_name_with_animation_writes_one_file_each(target, tmp_path):
+    """robot.mesh.xml's five animations into targets that hold one: one file each, said in
+    the plan; without {animation}, one is written and the plan says which and how."""
+    robot = CORPUS / "ogre/ogre-media/models/robot.mesh.xml"
+    ext = EXTENSIONS[target]
+    said = []
+    api.convert(robot, tmp_path / f"r_{{animation}}{ext}", warn=said.append)
+    assert "convert: 5 skeletal animations, one file each: 'Die', 'Idle', 'Shoot', 'Slump', " \
+           "'Walk'" in said
+    names = sorted(p.name for p in tmp_path.glob(f"r_*{ext}"))
+    assert names == [f"r_{n}{ext}" for n in ("Die", "Idle", "Shoot", "Slump", "Walk")]
+    for name in names:
+        assert modelgram.validate(tmp_path / name).ok
+        assert len(api.load(tmp_path / name).animations) == 1
+    said.clear()
+    api.convert(robot, tmp_path / f"one{ext}", warn=said.append)
+    assert any("4 of 5 skeletal animations" in line and "{animation}" in line for line in said)
+    with pytest.raises(modelgram.ModelgramError, match="holds every skeletal animation"):
+        api.convert(robot, tmp_path / "r_{animation}.mesh.xml")
