@@ -136,17 +136,17 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     skeletal animations are baked into frames at `rate` frames a second (default: each
     animation's own; runtime/scene/posing.py). A target of one mesh (md2) gets every mesh
     merged into one unless `mesh` picks one (runtime/scene/merging.py). `anims`: files whose
-    skeletal animations play
-    on the source's skeleton (an md5anim beside its md5mesh; bones matched by name).
-    `profile` and `mesh` are save's options; the reading options are load's."""
+    skeletal animations play on the source's skeleton (an md5anim beside its md5mesh; bones
+    matched by name). An output name with `{animation}` writes one file a skeletal animation,
+    for a target that holds one. `profile` and `mesh` are save's options; the reading
+    options are load's."""
     from modelgram.runtime import convert as planning
-    scene = load(source, from_format, allow_outside=allow_outside,
-                 max_companion_bytes=max_companion_bytes, max_depth=max_depth)
+    from modelgram.runtime.scene.posing import attach, bake
+    reading = dict(allow_outside=allow_outside, max_companion_bytes=max_companion_bytes,
+                   max_depth=max_depth)
+    scene = load(source, from_format, **reading)
     for anim in anims:                          # skeletal animations of the scene's skeleton
-        from modelgram.runtime.scene.posing import attach
-        scene = attach(scene, load(anim, allow_outside=allow_outside,
-                                   max_companion_bytes=max_companion_bytes,
-                                   max_depth=max_depth), Path(anim).name)
+        scene = attach(scene, load(anim, **reading), Path(anim).name)
     spec = registry.get(format) if format else _by_extension(target)
     module = spec.scene_module()
     holds = planning.holds_of(spec)
@@ -174,7 +174,6 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     if plan.errors:
         raise planning.ConversionError(plan)
     if holds.bakes:
-        from modelgram.runtime.scene.posing import bake
         scene = bake(scene, rate)
     parameters = inspect.signature(module.from_scene).parameters
     options = {k: v for k, v in (("profile", profile), ("mesh", mesh if mesh else None))

@@ -163,6 +163,7 @@ def _input_limits(args) -> dict:
 
 def cmd_info(args) -> int:
     from modelgram.runtime import api
+    from modelgram.runtime.catalogue import Severity
     from modelgram.runtime.errors import ModelgramError
 
     doc = api.read(args.file, args.format, **_input_limits(args))
@@ -178,7 +179,7 @@ def cmd_info(args) -> int:
     # the format's own counts: every num_* header field, without the prefix
     info.update({k[4:]: int(v) for k, v in doc.data.items() if k.startswith("num_")})
     info["bytes"] = doc.meta.get("size")
-    errors = [f for f in doc.meta.get("findings", ()) if str(f.severity) == "error"]
+    errors = [f for f in doc.meta.get("findings", ()) if f.severity == Severity.ERROR]
     if errors:                      # what the read itself found; `validate` checks the rest
         info["errors"] = len(errors)
     if args.json:

@@ -86,7 +86,7 @@ def _count(n: int, feature: str) -> str:
 def inventory(scene) -> dict[str, int]:
     """How much of each feature the scene has (0: none)."""
     meshes = scene.meshes
-    sizes = [_face_sizes(m) for m in meshes]
+    sizes = [m.corners()[0] for m in meshes]
     out = dict.fromkeys(_WORDS, 0)
     out.update(
         meshes=len(meshes),
@@ -139,13 +139,6 @@ def _with_meshes(scene, chosen: list[int]):
                    and 0 <= m.material < len(scene.materials)})
     return dataclasses.replace(scene, meshes=meshes,
                                materials=[scene.materials[i] for i in used])
-
-
-def _face_sizes(mesh) -> np.ndarray:
-    if mesh.face_sizes is not None:
-        return np.asarray(mesh.face_sizes)
-    faces = np.asarray(mesh.faces)
-    return np.full(len(faces), faces.shape[1] if faces.ndim == 2 else 3)
 
 
 def _channel_kind(channel) -> str:

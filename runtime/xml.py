@@ -786,7 +786,7 @@ def _alike(data: bytes, first: int, end: int, hi: int, k: int, n: int):
     quotes = np.flatnonzero(region == 34)[:2 * n * k]
     if len(quotes) != 2 * n * k:
         return None
-    template = bytes(np.delete(own, _inside(q, len(own))))       # the record, values empty
+    template = _VALUES.sub(b'""', data[first:end])                # the record, values empty
     if n > 1:
         second = int(quotes[2 * k]) - int(q[0])          # where the second record starts
         sep = data[end:first + second]
@@ -810,18 +810,22 @@ def _alike(data: bytes, first: int, end: int, hi: int, k: int, n: int):
     values = read_numbers(raw, buf, starts, ends)
     if values is None:
         return None
-    odd = np.flatnonzero((buf == 46) | (buf > 57))      # a point, an e, inf: no integer
-    pointed = np.zeros(n * k, bool)
-    pointed[np.searchsorted(starts, odd, side="right") - 1] = True
-    return values.reshape(n, k), pointed.reshape(n, k)
+    return values.reshape(n, k), _pointed(buf, starts).reshape(n, k)
+
+
+def _pointed(buf: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    """Which tokens (starting at `starts` in a buffer of them and blanks) hold a point, an
+    e or an inf: no [+-]digits integer."""
+    odd = buf == 46
+    odd |= buf > 57
+    pointed = np.zeros(len(starts), bool)
+    pointed[np.searchsorted(starts, np.flatnonzero(odd), side="right") - 1] = True
+    return pointed
 
 
 def _inside(quotes: np.ndarray, length: int) -> np.ndarray:
     """(length,) bool: the bytes between each pair of quotes (the quotes themselves out)."""
-    marks = np.zeros(length + 1, np.int8)
-    marks[quotes[0::2] + 1] += 1
-    marks[quotes[1::2]] -= 1
-    return np.cumsum(marks[:length], dtype=np.int8).view(bool)
+    return _between(quotes[0::2], quotes[1::2], length)
 
 
 def _numbers_of(columns: list, kind: str) -> list[np.ndarray] | None:
@@ -1022,6 +1026,11 @@ def _previous(el):
 # the engine's entry points (the registry calls these)
 
 def parse(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document:
+    return _parse(grammar, data, fmt_id, lossless=True)
+
+
+def _parse(grammar: XmlGrammar, data: bytes, fmt_id: str, lossless: bool) -> Document:
+    """The document; `lossless`: with the tree, source and snapshot it is written back by."""
     data = bytes(data)
     tree = parse_tree(data, grammar.max_depth)
     root = tree.getroot()
@@ -1033,9 +1042,11 @@ def parse(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document:
     reader = _Reader(grammar, source)
     values = reader.element(root, "")
     doc = Document(fmt_id, values)
-    doc.meta.update(source=None, tree=tree, xml=source, snapshot=_snapshot(values),
-                    text=data.decode("latin-1"), findings=doctype_findings(tree, data) + reader.findings,
+    doc.meta.update(source=None, findings=doctype_findings(tree, data) + reader.findings,
                     size=len(data))
+    if lossless:
+        doc.meta.update(tree=tree, xml=source, snapshot=_snapshot(values),
+                        text=data.decode("latin-1"))
     return doc
 
 
@@ -1049,9 +1060,7 @@ def parse_for_scene(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document:
     data = bytes(data)
     doc = _read_cut(grammar, data, fmt_id)
     if doc is None:
-        doc = parse(grammar, data, fmt_id)
-        for key in ("tree", "xml", "snapshot", "text"):
-            doc.meta.pop(key, None)
+        doc = _parse(grammar, data, fmt_id, lossless=False)
     doc.meta["scene_only"] = True
     return doc
 
@@ -1109,7 +1118,7 @@ def _read_cut(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document | None:
     if reader.findings:
         return None                 # reported at the file's own lines by parse
     doc = Document(fmt_id, values)
-    doc.meta.update(findings=[], size=len(data))
+    doc.meta.update(source=None, findings=[], size=len(data))
     return doc
 
 
@@ -1177,8 +1186,8 @@ class _Quoted:
         """The bytes of [start, stop) outside the quotes' pairs (their quotes kept), given the
         pairs that end before each."""
         if self._outside is None:
-            q = self.quotes[:len(self.quotes) & ~1]
-            self._outside = self.buf[~_between(q[0::2], q[1::2], len(self.buf))].tobytes()
+            self._outside = self.buf[~_inside(self.quotes[:len(self.quotes) & ~1],
+                                              len(self.buf))].tobytes()
         a, b = (x - int(self.inside[m]) for x, m in zip((start, stop), pairs_before))
         return self._outside[a:b]
 
@@ -1292,10 +1301,7 @@ def _run_numbers(f: _Quoted, runs: list) -> list | None:
         if got is None:
             return None
         values[a:b] = got
-        odd = part == 46
-        odd |= part > 57
-        odd = np.flatnonzero(odd)                       # a point, an e, inf: no integer
-        pointed[a + np.searchsorted(starts[a:b] - lo, odd, side="right") - 1] = True
+        pointed[a:b] = _pointed(part, starts[a:b] - lo)
     out, at = [], 0
     for r, size in zip(runs, sizes.tolist()):
         out.append((values[at:at + size].reshape(r.n, -1), pointed[at:at + size].reshape(r.n, -1)))

@@ -119,6 +119,16 @@ class Mesh:
     def num_faces(self) -> int:
         return len(self.face_sizes) if self.face_sizes is not None else len(self.faces)
 
+    def corners(self) -> tuple[np.ndarray, np.ndarray]:
+        """(sizes, flat): every face's corner count, and all faces' corners in one row."""
+        faces = np.asarray(self.faces, np.int64)
+        if self.face_sizes is not None:
+            return np.asarray(self.face_sizes, np.int64), faces.reshape(-1)
+        if not faces.size:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        faces = faces.reshape(len(faces), -1)
+        return np.full(len(faces), faces.shape[1], np.int64), faces.reshape(-1)
+
 
 @dataclass
 class Bone:

@@ -57,12 +57,7 @@ def without_empty_meshes(scene: Scene) -> Scene:
 def triangulated(mesh: Mesh) -> Mesh:
     """A polygon mesh as triangles over the same vertices, each polygon's triangles in its
     place and winding."""
-    faces = np.asarray(mesh.faces, np.int64)
-    if mesh.face_sizes is not None:
-        sizes, flat = np.asarray(mesh.face_sizes, np.int64), faces.reshape(-1)
-    else:
-        faces = faces.reshape(len(faces), -1)
-        sizes, flat = np.full(len(faces), faces.shape[1]), faces.reshape(-1)
+    sizes, flat = mesh.corners()
     corners, _ = triangulate(sizes, np.arange(len(flat)), mesh.positions[flat])
     return dataclasses.replace(mesh, faces=flat[corners], primitive="triangles", face_sizes=None)
 

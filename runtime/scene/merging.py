@@ -35,20 +35,13 @@ def merge_meshes(scene: Scene) -> Scene:
     meshes = [scene.meshes[i] for i in chosen]
     starts = np.cumsum([0] + [len(m.positions) for m in meshes])
     polygons = any(m.primitive == "polygons" for m in meshes)
-    faces, sizes = [], []
-    for m, start in zip(meshes, starts):
-        f = np.asarray(m.faces, np.int64)
-        if m.face_sizes is not None:
-            sizes.append(np.asarray(m.face_sizes, np.int64))
-            faces.append(f.reshape(-1) + start)
-        else:
-            f = f.reshape(len(f), -1)
-            sizes.append(np.full(len(f), f.shape[1], np.int64))
-            faces.append((f + start).reshape(-1) if polygons else f + start)
+    corners = [m.corners() for m in meshes]
+    sizes = [s for s, _ in corners]
+    faces = np.concatenate([flat + start for (_, flat), start in zip(corners, starts)])
     merged = dataclasses.replace(
         meshes[0], name=meshes[0].name,
         positions=np.concatenate([m.positions for m in meshes]).astype(np.float32),
-        faces=np.concatenate(faces).astype(np.int32),
+        faces=(faces if polygons else faces.reshape(-1, 3)).astype(np.int32),
         primitive="polygons" if polygons else "triangles",
         face_sizes=np.concatenate(sizes).astype(np.int32) if polygons else None,
         normals=_normals(meshes), texcoords=_texcoords(meshes), tangents=None, bitangents=None,
