@@ -141,7 +141,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     for a target that holds one. `profile` and `mesh` are save's options; the reading
     options are load's."""
     from modelgram.runtime import convert as planning
-    from modelgram.runtime.scene.posing import attach, bake
+    from modelgram.runtime.scene.posing import attach, bake, bake_plan, without_poses
     reading = dict(allow_outside=allow_outside, max_companion_bytes=max_companion_bytes,
                    max_depth=max_depth)
     scene = load(source, from_format, **reading)
@@ -150,6 +150,18 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     spec = registry.get(format) if format else _by_extension(target)
     module = spec.scene_module()
     holds = planning.holds_of(spec)
+    limits = planning.mesh_limits(spec, holds, profile)
+    split = []
+    if limits.vertices is not None or limits.faces is not None:   # meshes over them: parts
+        from modelgram.runtime.scene.splitting import split_meshes, split_plan
+        split = split_plan(scene, limits.vertices, limits.faces)
+        scene = split_meshes(scene, limits.vertices, limits.faces)
+    baked = None
+    if holds.bakes:                             # frames, not skeletons or poses: baked
+        steps = bake_plan(scene, rate)
+        if steps:
+            baked = (steps, planning.inventory(scene))
+            scene = bake(scene, rate)
     merged = None
     if holds.merges and mesh is None:           # a one-mesh target: every mesh, merged
         from modelgram.runtime.scene.merging import merge_meshes, mergeable
@@ -165,7 +177,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
                                 else "every skeletal animation in one file"),
                              file=str(target))
     plan = planning.plan(scene, holds, spec.id, source=Path(source).name, mesh=mesh or 0,
-                         rate=rate, merged=merged, each=each)
+                         merged=merged, each=each, split=split, limits=limits, baked=baked)
     if report is not None:
         write_atomic(report, (plan.to_json() + "\n").encode())
     for item in plan.items:
@@ -173,8 +185,8 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
             warn(plan.line(item))
     if plan.errors:
         raise planning.ConversionError(plan)
-    if holds.bakes:
-        scene = bake(scene, rate)
+    if not holds.poses:                         # as the plan says: dropped
+        scene = without_poses(scene)
     parameters = inspect.signature(module.from_scene).parameters
     options = {k: v for k, v in (("profile", profile), ("mesh", mesh if mesh else None))
                if v is not None and k in parameters}

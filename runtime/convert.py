@@ -52,6 +52,8 @@ class Holds:
     bakes: bool = False                   # skeletal animations baked into morph frames
     merges: bool = False                  # a one-mesh format's meshes merged into one
     unplayed_frames: bool = True          # morph frames no frame animation plays
+    split_by: tuple[str, str] = ()        # the limits' fields of a mesh's vertices and faces:
+                                          # a mesh over them is split (runtime/scene/splitting.py)
     needs: tuple[str, ...] = ("meshes",)  # the features of which the scene must have one
     notes: dict = field(default_factory=dict)
 
@@ -74,6 +76,7 @@ FEATURES = (
     ("lights", "light", "lights"), ("node_transforms", "node transform", "node transforms"),
 )
 _WORDS = {f: (one, many) for f, one, many in FEATURES}
+_PER_MESH = ("normals", "tangents", "skinned")     # counted in meshes that have it
 _COVERS = {"empty_meshes": ("meshes",),       # an empty mesh left out is a mesh less
            "skeletons": ("skinned", "bone_parents")}
 
@@ -167,6 +170,32 @@ def holds_of(spec) -> Holds:
 
 
 @dataclass(frozen=True)
+class MeshLimits:
+    """The most vertices and faces a mesh may have in a format under a profile (None: no
+    limit), and the limits' sources, for the plan's words."""
+
+    vertices: int | None
+    faces: int | None
+    sources: tuple[str, ...] = ()
+
+
+def mesh_limits(spec, holds: Holds, profile: str | None = None) -> MeshLimits:
+    """The lowest of the format's per-mesh limits on the fields `holds.split_by` names, of
+    the tiers `profile` selects (the format's default profile when None)."""
+    if not holds.split_by:
+        return MeshLimits(None, None)
+    tiers = spec.profiles.get(profile or spec.default_profile, frozenset())
+    found = []
+    for field_name in holds.split_by:
+        held = [(lim.limit - 1 if lim.inclusive else lim.limit, lim.source)
+                for lim in spec.limits if lim.field == field_name and lim.within
+                and set(lim.tiers) & tiers]
+        found.append(min(held) if held else (None, None))
+    (vertices, one), (faces, other) = found
+    return MeshLimits(vertices, faces, tuple(s for s in (one, other) if s))
+
+
+@dataclass(frozen=True)
 class Item:
     feature: str
     action: str              # KEEP, CONVERT, DROP, ERROR
@@ -206,15 +235,17 @@ class Plan:
 
 
 def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int = 0,
-         rate: float | None = None, merged: tuple[int, int, dict] | None = None,
-         each: bool = False) -> Plan:
+         merged: tuple[int, int, dict] | None = None, each: bool = False, split=(),
+         limits: MeshLimits | None = None, baked: tuple[list, dict] | None = None) -> Plan:
     """What `target` (holding `holds`) keeps, converts and drops of the scene; `mesh`: the
-    mesh a one-mesh target writes; `rate`: the frames a second skeletal animations are baked
-    at, where the target bakes them (default: each animation's own); `merged`: (meshes,
+    mesh a one-mesh target writes; `baked`: (what `bake_plan` said, the inventory before) of
+    a scene whose skeletal and pose animations were baked into frames
+    (runtime/scene/posing.py); `merged`: (meshes,
     materials, the inventory before) of a scene whose mesh 0 was merged from those meshes
     (runtime/scene/merging.py); `each`: one file a skeletal animation is written (the
-    output names `{animation}`), so a target of one holds them all."""
-    from modelgram.runtime.scene.posing import bake_plan
+    output names `{animation}`), so a target of one holds them all; `split`: the meshes a
+    split to `limits` makes parts of (runtime/scene/splitting.py `split_plan`), in the
+    scene before the split; `scene` is the one written."""
     have = inventory(scene)
     items: list[Item] = []
 
@@ -227,8 +258,11 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
                                f"(--mesh N writes mesh N alone)" + (
                                    f"; the {merged[1]} materials' textures are its skins, shown "
                                    "one at a time" if merged[1] > 1 else ""))
+        one = inventory(_with_meshes(scene, [0]))         # the merged mesh
         for feature, *_ in FEATURES:                      # what the merge itself changes
             before = merged[2][feature]
+            if feature in _PER_MESH and one[feature]:
+                continue                                  # fewer meshes, each still has it
             if feature != "meshes" and have[feature] < before:
                 what = _count(before - have[feature], feature)
                 say(feature, CONVERT if feature in ("morph_frames", "materials") else DROP,
@@ -236,16 +270,31 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
                     f"{what} merged into one" if feature == "materials" else
                     f"{what}: dropped by the merge (kept only where every merged mesh has "
                     "them)")
-    baked = bake_plan(scene, rate) if holds.bakes else []
-    for b in baked:
-        say("skeleton_animations", CONVERT, f"baked {b.frames} frames of {b.name!r} at "
-                                            f"{b.rate:g} fps")
+    for s in split:
+        over = [f"{s.vertices} vertices" if limits.vertices is not None and
+                s.vertices > limits.vertices else "",
+                f"{s.faces} triangles" if limits.faces is not None and s.faces > limits.faces
+                else ""]
+        say("meshes", CONVERT, f"mesh {s.mesh} ({s.name!r}) split into {s.parts} at "
+                               f"{limits.vertices} vertices and {limits.faces} triangles a mesh"
+                               f" ({' and '.join(o for o in over if o)}; "
+                               f"{'; '.join(limits.sources)})")
+        if s.polygons:
+            say("polygons", CONVERT, f"{_count(s.polygons, 'polygons')} of mesh {s.mesh} "
+                                     "triangulated, to split it")
     if baked:
-        say("skeletons", CONVERT, f"{_count(have['skeletons'], 'skeletons')} and "
-                                  f"{_count(have['skinned'], 'skinned')}: posed into the baked "
-                                  "frames")
-        have["skeleton_animations"] -= len(baked)
-        have["skinned"] = have["skeletons"] = have["bone_parents"] = 0
+        steps, before = baked
+        for b in steps:
+            say(b.kinds[0], CONVERT, f"baked {b.frames} frames of {b.name!r} at {b.rate:g} fps")
+            for kind in b.kinds[1:]:
+                say(kind, CONVERT, f"the {_WORDS[kind][0]} of {b.name!r}, baked with it")
+        if before["skeletons"]:
+            say("skeletons", CONVERT, f"{_count(before['skeletons'], 'skeletons')} and "
+                                      f"{_count(before['skinned'], 'skinned')}: posed into the "
+                                      "baked frames")
+        if before["poses"]:
+            say("poses", CONVERT, f"{_count(before['poses'], 'poses')}: blended into the baked "
+                                  "frames, by the pose animations' weights")
     if holds.meshes is not None and holds.meshes < have["meshes"] and \
             (holds.meshes == 0 or 0 <= mesh < have["meshes"]):
         kept = inventory(_with_meshes(scene, [] if holds.meshes == 0 else [mesh]))

@@ -14,6 +14,8 @@ import subprocess
 import sys
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import modelgram
 from modelgram.runtime import api, registry
@@ -256,6 +258,106 @@ def test_an_animation_of_other_bones_is_refused():
     robot = api.load(CORPUS / "ogre/ogre-media/models/robot.mesh.xml")
     with pytest.raises(ModelgramError, match="bones the scene's skeletons do not have"):
         attach(robot, api.load(folder / "Bob.md5anim"), "Bob.md5anim")
+
+
+_FACES = st.integers(1, 60).flatmap(lambda n: st.lists(
+    st.lists(st.integers(0, 40), min_size=3, max_size=3, unique=True), min_size=1, max_size=n))
+
+
+@settings(max_examples=200, deadline=None)
+@given(_FACES, st.one_of(st.none(), st.integers(3, 30)), st.one_of(st.none(), st.integers(1, 20)))
+def test_split_parts_are_in_order_within_the_limits_and_each_as_large_as_fits(faces, vertices, most):
+    import numpy as np
+    from modelgram.runtime.scene.splitting import part_ranges
+    faces = np.array(faces)
+    ranges = part_ranges(faces, vertices, most)
+    assert ranges[0][0] == 0 and ranges[-1][1] == len(faces)
+    assert all(a[1] == b[0] for a, b in zip(ranges, ranges[1:]))
+    for start, end in ranges:
+        assert end > start
+        assert most is None or end - start <= most
+        assert vertices is None or len(np.unique(faces[start:end])) <= vertices
+        if end < len(faces):               # one face more would break a limit
+            assert (most is not None and end + 1 - start > most) or \
+                len(np.unique(faces[start:end + 1])) > vertices
+
+
+def test_a_split_mesh_keeps_every_face_where_it_was_and_its_frames_follow():
+    import numpy as np
+    from modelgram.runtime.scene.posing import attach, bake
+    from modelgram.runtime.scene.splitting import split_meshes
+    folder = CORPUS / "md5/katsbits_bob"
+    scene = bake(attach(api.load(folder / "Bob.md5mesh"), api.load(folder / "Bob.md5anim")))
+    split = split_meshes(scene, 300, 500)
+    groups, i = [], 0                      # each mesh's parts, in order
+    while i < len(split.meshes):
+        k, of = split.meshes[i].metadata.get("split_part", (0, 1))
+        assert k == 0
+        groups.append(split.meshes[i:i + of])
+        i += of
+    assert len(groups) == len(scene.meshes) and len(split.meshes) > len(scene.meshes)
+    for old, parts in zip(scene.meshes, groups):
+        assert [p.name for p in parts] == [old.name] + [f"{old.name}_{k}" for k in range(1, len(parts))]
+        assert all(p.num_vertices <= 300 and len(p.faces) <= 500 for p in parts)
+        corners = np.concatenate([p.positions[p.faces] for p in parts])
+        assert np.array_equal(corners, old.positions[old.faces])
+        for f in range(len(old.morph_targets)):
+            frame = np.concatenate([p.morph_targets[f].positions[p.faces] for p in parts])
+            assert np.array_equal(frame, old.morph_targets[f].positions[old.faces])
+    played = sorted(c.mesh for a in split.animations for c in a.channels)
+    assert played == list(range(len(split.meshes)))
+    assert all(len(p.morph_targets) == 140 for p in split.meshes)
+    assert sorted(j for n in split.nodes for j in n.meshes) == list(range(len(split.meshes)))
+
+
+def test_an_md3_over_the_engines_limits_is_split_into_surfaces_assimp_reads(tmp_path):
+    from peers import assimp_counts, assimp_info
+    source = CORPUS / "md3/unvanquished/lgun/tplgun.md3"
+    out = tmp_path / "t.md3"
+    lines = []
+    api.convert(source, out, warn=lines.append)
+    assert any("split into" in line and "1000 vertices and 2000 triangles a mesh" in line
+               for line in lines), lines
+    assert modelgram.validate(out).ok
+    back = api.load(out)
+    assert all(m.num_vertices <= 1000 and len(m.faces) <= 2000 for m in back.meshes)
+    assert sum(len(m.faces) for m in back.meshes) == 2663
+    counts = assimp_counts(assimp_info(out).stdout)
+    assert counts["Meshes"] == len(back.meshes) and counts["Faces"] == 2663
+
+
+def test_ogre_poses_bake_into_md3_frames_as_their_weighted_offsets(tmp_path):
+    """Each baked frame is the mesh plus its poses' offsets weighted by the animation's
+    keys sampled at the frame's time (the weights interpolated linearly, as Ogre blends)."""
+    import numpy as np
+    from modelgram.runtime.scene.posing import bake, pose_channels
+    from modelgram.runtime.scene.sampling import sample_linear
+    source = CORPUS / "ogre/ogre-media/models/facial.mesh.xml"
+    scene = api.load(source)
+    animation = next(a for a in scene.animations if pose_channels(a))
+    index = pose_channels(animation)[0].mesh
+    mesh, baked = scene.meshes[index], bake(scene)
+    frames = next(c for a in baked.animations if a.name == animation.name
+                  for c in a.channels if c.mesh == index)
+    base = np.asarray(mesh.positions, np.float64)
+    offsets = np.stack([np.asarray(t.positions, np.float64) - (0 if t.relative else base)
+                        for t in mesh.morph_targets])
+    moved = 0.0
+    for f in range(0, len(frames.targets), 7):
+        want = base.copy()
+        for c in pose_channels(animation):
+            if c.mesh == index:
+                w = np.asarray(c.weights, np.float64).reshape(len(c.times), -1)
+                s = sample_linear(c.times, w, frames.times[f:f + 1], np.zeros(w.shape[1]))[0]
+                want += np.einsum("t,tnk->nk", s, offsets[:len(s)])
+        got = baked.meshes[index].morph_targets[frames.targets[f]].positions
+        assert np.abs(got - want).max() < 1e-4
+        moved = max(moved, float(np.abs(want - base).max()))
+    assert moved > 0.01                    # the poses do move the face
+    out = tmp_path / "f.md3"
+    api.convert(source, out)
+    assert modelgram.validate(out).ok
+    assert len(api.load(out).meshes[0].morph_targets) == len(frames.targets)
 
 
 def test_convert_attaches_an_md5anim_to_its_md5mesh(tmp_path):

@@ -75,33 +75,46 @@ class Baked:
     name: str
     frames: int
     rate: float
+    kinds: tuple[str, ...] = ("skeleton_animations",)   # the plan's features it bakes
+
+
+def pose_channels(animation: Animation) -> list[MorphChannel]:
+    """The animation's channels blending morph targets by weights (pose animation)."""
+    return [c for c in animation.channels
+            if isinstance(c, MorphChannel) and c.weights is not None]
 
 
 def bake_plan(scene: Scene, rate: float | None = None) -> list[Baked]:
-    """What `bake` makes: each skeletal animation of a skeleton a skinned mesh binds, its
-    frames sampled from 0 to its duration at `rate` (else its own, else DEFAULT_RATE)."""
+    """What `bake` makes: each skeletal animation of a skeleton a skinned mesh binds, and
+    each pose animation, its frames sampled from 0 to its duration at `rate` (else its own,
+    else DEFAULT_RATE)."""
     used = {m.skin.skeleton for m in scene.meshes if m.skin is not None}
     out = []
     for a in scene.animations:
-        if any(bone_channels(a, s) for s in used):
+        kinds = (("skeleton_animations",) if any(bone_channels(a, s) for s in used) else ()) + \
+            (("pose_animations",) if pose_channels(a) else ())
+        if kinds:
             fps = float(rate or a.frame_rate or DEFAULT_RATE)
-            out.append(Baked(a.name, int(np.floor(max(a.duration, 0.0) * fps + 1e-6)) + 1, fps))
+            out.append(Baked(a.name, int(np.floor(max(a.duration, 0.0) * fps + 1e-6)) + 1, fps,
+                             kinds))
     return out
 
 
 def bake(scene: Scene, rate: float | None = None, name_length: int = 15) -> Scene:
-    """The scene with its skeletal animations baked into morph frames: every mesh gets one
-    absolute morph target a frame (a skinned mesh its skinned pose, another its own
-    positions), named `<animation><frame number>` in at most `name_length` characters, and
-    one frame animation a skeletal one (a MorphChannel a mesh stepping through its frames).
-    Skeletons, skins and the baked animations are left out; other animations stay."""
+    """The scene with its skeletal and pose animations baked into morph frames: every mesh
+    gets one absolute morph target a frame (a skinned mesh its skinned pose, its poses'
+    offsets blended by the frame's weights added; another its own positions), named
+    `<animation><frame number>` in at most `name_length` characters, and one frame animation
+    a baked one (a MorphChannel a mesh stepping through its frames). Skeletons, skins, poses
+    (relative targets) and the baked animations are left out; other animations stay."""
     baked = bake_plan(scene, rate)
     if not baked:
         return scene
     names = {b.name for b in baked}
+    stripped = without_poses(scene)
     meshes = [dataclasses.replace(m, morph_targets=list(m.morph_targets), skin=None)
-              for m in scene.meshes]
-    animations = [a for a in scene.animations if a.name not in names]
+              for m in stripped.meshes]
+    animations = [a for a in stripped.animations if a.name not in names]
     for plan in baked:
         animation = next(a for a in scene.animations if a.name == plan.name)
         times = np.arange(plan.frames) / plan.rate
@@ -123,13 +136,67 @@ def bake(scene: Scene, rate: float | None = None, name_length: int = 15) -> Scen
                 positions = np.broadcast_to(old.positions, (plan.frames,) + old.positions.shape)
                 normals = None if old.normals is None else \
                     np.broadcast_to(old.normals, (plan.frames,) + old.normals.shape)
+            blend = _pose_offsets(old, i, animation, times)
+            if blend is not None:            # poses move the vertices: normals recomputed
+                positions, normals = positions + blend, None
             for f in range(plan.frames):
                 new.morph_targets.append(MorphTarget(
                     f"{prefix}{f:0{digits}d}", positions[f].astype(np.float32),
                     None if normals is None else normals[f].astype(np.float32)))
             channels.append(MorphChannel(i, times, targets=np.arange(first, first + plan.frames)))
         animations.append(Animation(plan.name, float(times[-1]), channels, plan.rate))
-    return dataclasses.replace(scene, meshes=meshes, skeletons=[], animations=animations)
+    return dataclasses.replace(stripped, meshes=meshes, skeletons=[], animations=animations)
+
+
+def _pose_offsets(mesh, index: int, animation: Animation, times) -> np.ndarray | None:
+    """(F, n, 3) offsets of the mesh's morph targets blended by the animation's weights at
+    `times` (an absolute target counts as its offset from the mesh), None when no channel of
+    the animation blends this mesh."""
+    channels = [c for c in pose_channels(animation) if c.mesh == index]
+    if not channels or not mesh.morph_targets:
+        return None
+    base = np.asarray(mesh.positions, np.float64)
+    offsets = np.stack([np.asarray(t.positions, np.float64) - (0 if t.relative else base)
+                        for t in mesh.morph_targets])                     # (T, n, 3)
+    blend = np.zeros((len(times),) + base.shape)
+    for c in channels:
+        weights = np.asarray(c.weights, np.float64).reshape(len(c.times), -1)
+        weights = weights[:, :len(offsets)]
+        sampled = sample_linear(c.times, weights, times, np.zeros(weights.shape[1]))
+        blend += np.einsum("ft,tnk->fnk", sampled, offsets[:weights.shape[1]])
+    return blend
+
+
+def without_poses(scene: Scene) -> Scene:
+    """The scene without relative morph targets (poses) and the channels blending them:
+    frame channels' targets renumbered to the targets that stay, an animation left without
+    channels left out. The scene itself when it has no pose."""
+    if not any(t.relative for m in scene.meshes for t in m.morph_targets):
+        return scene
+    # each absolute target's index among the absolute ones
+    renumber = [np.cumsum([not t.relative for t in m.morph_targets]) - 1 for m in scene.meshes]
+    meshes = [dataclasses.replace(m, morph_targets=[t for t in m.morph_targets if not t.relative])
+              for m in scene.meshes]
+    animations = []
+    for a in scene.animations:
+        channels = [_renumbered(c, renumber) for c in a.channels
+                    if not (isinstance(c, MorphChannel) and c.weights is not None)]
+        if channels or not a.channels:
+            animations.append(dataclasses.replace(a, channels=channels))
+    return dataclasses.replace(scene, meshes=meshes, animations=animations)
+
+
+def _renumbered(channel, renumber):
+    """A frame channel's targets as indices among its mesh's absolute targets (an index out
+    of range stays, for validation to report)."""
+    if not isinstance(channel, MorphChannel) or channel.targets is None \
+            or not 0 <= channel.mesh < len(renumber) or not len(renumber[channel.mesh]):
+        return channel
+    index = renumber[channel.mesh]
+    targets = np.asarray(channel.targets, np.int64)
+    inside = (targets >= 0) & (targets < len(index))
+    return dataclasses.replace(channel, targets=np.where(
+        inside, index[np.clip(targets, 0, len(index) - 1)], targets))
 
 
 def attach(scene: Scene, other: Scene, source: str = "the animation") -> Scene:

@@ -50,6 +50,7 @@ MAGIC = {"md4": b"IDP4", "mdr": b"RDM5"}
 NEEDS = {"md4": (TRIANGLES, ONE_SKELETON), "mdr": (TRIANGLES, ONE_SKELETON)}
 # what md4 and MDR hold of a scene, for convert's plan (runtime/convert.py)
 _MD4 = Holds(uv_sets=1, skeletons=1, bone_parents=False, skinned=True, skeleton_animations=1,
+             split_by=("num_verts", "num_triangles"),
              notes={"materials": "as one shader name a mesh (the diffuse texture's path, "
                                  "else the name)",
                     "skeleton_animations": "sampled into frames at 20 fps (md4 keeps no rate)"})
