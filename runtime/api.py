@@ -122,8 +122,8 @@ def save(scene, path, format: str | None = None, **options) -> Document:
 
 def convert(source, target, format: str | None = None, *, from_format: str | None = None,
             anims=(), profile: str | None = None, mesh: int | None = None,
-            rate: float | None = None,
-            report=None, warn=None,
+            rate: float | None = None, apply=(), up: str | None = None,
+            scale: float | None = None, report=None, warn=None,
             allow_outside: bool = False, max_companion_bytes: int = companions.DEFAULT_MAX_BYTES,
             max_depth: int | None = None):
     """Convert file `source` into file `target` (format `format`, else by its extension)
@@ -138,8 +138,11 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     merged into one unless `mesh` picks one (runtime/scene/merging.py). `anims`: files whose
     skeletal animations play on the source's skeleton (an md5anim beside its md5mesh; bones
     matched by name). An output name with `{animation}` writes one file a skeletal animation,
-    for a target that holds one. `profile` and `mesh` are save's options; the reading
-    options are load's."""
+    for a target that holds one. `apply`: steps run on the scene first, in order
+    ("triangulate", "weld", "normals", "tangents", "flip-v"; runtime/scene/steps.py), then
+    `up` ("z", or "y:z" from one axis to the other; the source's own, where the file says,
+    else y) turns it and `scale` multiplies its lengths. `profile` and `mesh` are save's
+    options; the reading options are load's."""
     from modelgram.runtime import convert as planning
     from modelgram.runtime.scene.posing import attach, bake, bake_plan, without_poses
     reading = dict(allow_outside=allow_outside, max_companion_bytes=max_companion_bytes,
@@ -148,6 +151,10 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     for anim in anims:                          # skeletal animations of the scene's skeleton
         scene = attach(scene, load(anim, **reading), Path(anim).name)
     spec = registry.get(format) if format else _by_extension(target)
+    applied = []
+    if apply or up or scale is not None:
+        from modelgram.runtime.scene.steps import apply as run_steps
+        scene, applied = run_steps(scene, apply, up, scale)
     module = spec.scene_module()
     holds = planning.holds_of(spec)
     limits = planning.mesh_limits(spec, holds, profile)
@@ -177,7 +184,8 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
                                 else "every skeletal animation in one file"),
                              file=str(target))
     plan = planning.plan(scene, holds, spec.id, source=Path(source).name, mesh=mesh or 0,
-                         merged=merged, each=each, split=split, limits=limits, baked=baked)
+                         merged=merged, each=each, split=split, limits=limits, baked=baked,
+                         applied=applied)
     if report is not None:
         write_atomic(report, (plan.to_json() + "\n").encode())
     for item in plan.items:

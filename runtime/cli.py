@@ -86,6 +86,13 @@ def build_parser() -> argparse.ArgumentParser:
                         "(bones matched by name); repeatable")
     s.add_argument("--fps", type=float, metavar="RATE", help="frames a second to bake "
                    "skeletal animations at, for targets of frames (default: each animation's)")
+    s.add_argument("--apply", metavar="STEP,...", default="",
+                   help="steps run on the scene first, in order: triangulate, weld, normals, "
+                        "tangents, flip-v")
+    s.add_argument("--up", metavar="[FROM:]AXIS", help="turn the scene so AXIS (x, y or z) is "
+                   "up; FROM defaults to the file's own up axis where it says, else y")
+    s.add_argument("--scale", type=float, metavar="K",
+                   help="multiply every length (positions, bones, nodes, keyframes) by K")
     s.add_argument("--report", metavar="FILE.json", help="write the plan as JSON")
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no line for each feature converted or dropped")
@@ -286,6 +293,8 @@ def cmd_convert(args) -> int:
     try:
         api.convert(args.input, args.output, target, from_format=args.from_, anims=args.anim,
                     profile=args.profile, mesh=args.mesh, rate=args.fps, report=args.report,
+                    apply=[p.strip() for p in args.apply.split(",") if p.strip()],
+                    up=args.up, scale=args.scale,
                     warn=warn,
                     **_input_limits(args))
     except ConversionError as e:

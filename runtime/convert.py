@@ -236,7 +236,8 @@ class Plan:
 
 def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int = 0,
          merged: tuple[int, int, dict] | None = None, each: bool = False, split=(),
-         limits: MeshLimits | None = None, baked: tuple[list, dict] | None = None) -> Plan:
+         limits: MeshLimits | None = None, baked: tuple[list, dict] | None = None,
+         applied=()) -> Plan:
     """What `target` (holding `holds`) keeps, converts and drops of the scene; `mesh`: the
     mesh a one-mesh target writes; `baked`: (what `bake_plan` said, the inventory before) of
     a scene whose skeletal and pose animations were baked into frames
@@ -245,7 +246,8 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
     (runtime/scene/merging.py); `each`: one file a skeletal animation is written (the
     output names `{animation}`), so a target of one holds them all; `split`: the meshes a
     split to `limits` makes parts of (runtime/scene/splitting.py `split_plan`), in the
-    scene before the split; `scene` is the one written."""
+    scene before the split; `applied`: (feature, line) of each step the user asked for
+    (runtime/scene/steps.py); `scene` is the one written."""
     have = inventory(scene)
     items: list[Item] = []
 
@@ -253,6 +255,8 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
         items.append(Item(feature, action, message))
 
     # steps first: what they turn into other features is not dropped below
+    for feature, line in applied:
+        say(feature, CONVERT, line)
     if merged:
         say("meshes", CONVERT, f"{merged[0]} meshes merged into one: {target} holds one "
                                f"(--mesh N writes mesh N alone)" + (
