@@ -121,7 +121,8 @@ def save(scene, path, format: str | None = None, **options) -> Document:
 
 
 def convert(source, target, format: str | None = None, *, from_format: str | None = None,
-            anims=(), profile: str | None = None, mesh: int | None = None,
+            anims=(), profile: str | None = None, mesh: int | str | None = None,
+            animation: str | int | None = None,
             rate: float | None = None, apply=(), up: str | None = None,
             scale: float | None = None, report=None, warn=None,
             allow_outside: bool = False, max_companion_bytes: int = companions.DEFAULT_MAX_BYTES,
@@ -135,7 +136,10 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     the writer checks (LimitError). Where the target holds frames but no skeleton (md2, md3),
     skeletal animations are baked into frames at `rate` frames a second (default: each
     animation's own; runtime/scene/posing.py). A target of one mesh (md2) gets every mesh
-    merged into one unless `mesh` picks one (runtime/scene/merging.py). `anims`: files whose
+    merged into one unless `mesh` picks one (its number or name; "merge" is the default).
+    `animation` (a name or number) keeps that animation alone, "all" (the default) every one:
+    a target of one skeletal animation a file then needs `{animation}` in the output name,
+    or a folder as `target` (a file each in it, named by the animation). `anims`: files whose
     skeletal animations play on the source's skeleton (an md5anim beside its md5mesh; bones
     matched by name). An output name with `{animation}` writes one file a skeletal animation,
     for a target that holds one. `apply`: steps run on the scene first, in order
@@ -150,8 +154,16 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     scene = load(source, from_format, **reading)
     for anim in anims:                          # skeletal animations of the scene's skeleton
         scene = attach(scene, load(anim, **reading), Path(anim).name)
+    folder = Path(target).is_dir() or str(target).endswith(("/", "\\"))
+    if folder and format:                       # OUT a folder: a file each, or one named so
+        target = Path(target) / ("{animation}" if _animated(scene) else Path(source).stem)
+        target = Path(f"{target}{registry.get(format).extensions[0]}")
     spec = registry.get(format) if format else _by_extension(target)
+    mesh = _mesh_index(scene, mesh)
     applied = []
+    if animation not in (None, "all"):          # pick one
+        scene, line = _picked(scene, animation)
+        applied.append(line)
     if apply or up or scale is not None:
         from modelgram.runtime.scene.steps import apply as run_steps
         scene, applied = run_steps(scene, apply, up, scale)
@@ -178,14 +190,14 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
             merged = (len(taken), len(materials), planning.inventory(scene))
             scene = merge_meshes(scene)
     each = "{animation}" in str(target)         # one file a skeletal animation
-    if each and holds.skeleton_animations != 1:
+    if each and holds.skeleton_animations != 1 and not holds.frame_ranges:
         raise ModelgramError(f"{{animation}} in the output name: {spec.id} holds "
                              + ("no skeletal animation" if holds.skeleton_animations == 0
                                 else "every skeletal animation in one file"),
                              file=str(target))
     plan = planning.plan(scene, holds, spec.id, source=Path(source).name, mesh=mesh or 0,
                          merged=merged, each=each, split=split, limits=limits, baked=baked,
-                         applied=applied)
+                         applied=applied, every=animation == "all")
     if report is not None:
         write_atomic(report, (plan.to_json() + "\n").encode())
     for item in plan.items:
@@ -211,6 +223,42 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
             dataclasses.replace(scene, animations=[animation, *others])
         save(alone, str(target).replace("{animation}", part), spec.id, **options)
     return plan
+
+
+def _animated(scene) -> bool:
+    from modelgram.runtime.convert import animation_kinds
+    return any("skeleton_animations" in animation_kinds(a) for a in scene.animations)
+
+
+def _mesh_index(scene, mesh) -> int | None:
+    """A mesh named by number or name as its index; None (and "merge") for every mesh."""
+    if mesh is None or mesh == "merge":
+        return None
+    if isinstance(mesh, int) or str(mesh).lstrip("-").isdigit():
+        return int(mesh)
+    names = [m.name for m in scene.meshes]
+    if mesh not in names:
+        raise ModelgramError(f"no mesh named {mesh!r} (meshes: {', '.join(map(repr, names))}; "
+                             "or a number, or 'merge')")
+    return names.index(mesh)
+
+
+def _picked(scene, animation):
+    """The scene with one animation (by name or number) and the plan's line for the rest."""
+    names = [a.name for a in scene.animations]
+    if isinstance(animation, int) or str(animation).isdigit():
+        index = int(animation)
+        if not 0 <= index < len(names):
+            raise ModelgramError(f"no animation {index}: the scene has {len(names)}")
+    elif animation in names:
+        index = names.index(animation)
+    else:
+        raise ModelgramError(f"no animation named {animation!r} (animations: "
+                             f"{', '.join(map(repr, names)) or 'none'}; or a number, or 'all')")
+    rest = len(names) - 1
+    line = ("animations", f"{rest} other animation{'s' if rest != 1 else ''} left out: "
+                          f"--animation picks {names[index]!r}", "drop")
+    return dataclasses.replace(scene, animations=[scene.animations[index]]), line
 
 
 def _file_part(name: str) -> str:

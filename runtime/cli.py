@@ -78,9 +78,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--from", dest="from_", metavar="FORMAT")
     s.add_argument("--profile", help="the limits the target is checked against before "
                    "writing ('format': the format's own, not an engine's; see `formats`)")
-    s.add_argument("--mesh", type=int, default=None, metavar="N",
-                   help="the mesh a target of one mesh writes alone (default: every mesh, "
-                        "merged into one)")
+    s.add_argument("--mesh", default=None, metavar="merge|N|NAME",
+                   help="the mesh (number or name) a target of one mesh writes alone "
+                        "(default: merge, every mesh merged into one)")
+    s.add_argument("--animation", default=None, metavar="NAME|N|all",
+                   help="keep this animation alone (default: all; a target of one skeletal "
+                        "animation a file then needs {animation} in OUTPUT, or a folder)")
     s.add_argument("--anim", action="append", default=[], metavar="FILE",
                    help="a file of skeletal animation to play on the input's skeleton "
                         "(bones matched by name); repeatable")
@@ -292,7 +295,8 @@ def cmd_convert(args) -> int:
     warn = None if args.quiet else (lambda line: print(f"modelgram: {line}", file=sys.stderr))
     try:
         api.convert(args.input, args.output, target, from_format=args.from_, anims=args.anim,
-                    profile=args.profile, mesh=args.mesh, rate=args.fps, report=args.report,
+                    profile=args.profile, mesh=args.mesh, animation=args.animation,
+                    rate=args.fps, report=args.report,
                     apply=[p.strip() for p in args.apply.split(",") if p.strip()],
                     up=args.up, scale=args.scale,
                     warn=warn,

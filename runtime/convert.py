@@ -51,6 +51,9 @@ class Holds:
     node_transforms: bool = False         # nodes' transforms (else ignored, not applied)
     bakes: bool = False                   # skeletal animations baked into morph frames
     merges: bool = False                  # a one-mesh format's meshes merged into one
+    frame_ranges: float | None = None     # the rate skeletal animations are sampled at,
+                                          # one after another in one frame list
+                                          # (posing.frame_ranges)
     unplayed_frames: bool = True          # morph frames no frame animation plays
     split_by: tuple[str, str] = ()        # the limits' fields of a mesh's vertices and faces:
                                           # a mesh over them is split (runtime/scene/splitting.py)
@@ -237,7 +240,7 @@ class Plan:
 def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int = 0,
          merged: tuple[int, int, dict] | None = None, each: bool = False, split=(),
          limits: MeshLimits | None = None, baked: tuple[list, dict] | None = None,
-         applied=()) -> Plan:
+         applied=(), every: bool = False) -> Plan:
     """What `target` (holding `holds`) keeps, converts and drops of the scene; `mesh`: the
     mesh a one-mesh target writes; `baked`: (what `bake_plan` said, the inventory before) of
     a scene whose skeletal and pose animations were baked into frames
@@ -247,7 +250,9 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
     output names `{animation}`), so a target of one holds them all; `split`: the meshes a
     split to `limits` makes parts of (runtime/scene/splitting.py `split_plan`), in the
     scene before the split; `applied`: (feature, line) of each step the user asked for
-    (runtime/scene/steps.py); `scene` is the one written."""
+    (runtime/scene/steps.py), or (feature, line, action) of a pick; `every`: the user asked
+    for every animation, so one the target cannot hold is an error; `scene` is the one
+    written."""
     have = inventory(scene)
     items: list[Item] = []
 
@@ -255,8 +260,8 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
         items.append(Item(feature, action, message))
 
     # steps first: what they turn into other features is not dropped below
-    for feature, line in applied:
-        say(feature, CONVERT, line)
+    for feature, line, *action in applied:
+        say(feature, action[0] if action else CONVERT, line)
     if merged:
         say("meshes", CONVERT, f"{merged[0]} meshes merged into one: {target} holds one "
                                f"(--mesh N writes mesh N alone)" + (
@@ -365,15 +370,25 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
             else:
                 say(feature, ERROR, f"{_count(n, feature)}: {target} holds "
                                     f"{', '.join(holds.primitives)} only")
-        elif feature == "skeleton_animations" and holds.skeleton_animations == 1 and n > 1:
+        elif feature == "skeleton_animations" and holds.frame_ranges and n > 1 and not each:
+            from modelgram.runtime.scene.posing import frame_ranges
+            ranges = [f"{r.name!r} frames {r.first}-{r.first + r.count - 1}"
+                      for s in range(len(scene.skeletons))
+                      for r in frame_ranges(scene, s, holds.frame_ranges)]
+            say(feature, CONVERT, f"{_count(n, feature)}, {holds.notes.get(feature, 'as frame ranges')}"
+                                  f": {', '.join(ranges)}")
+        elif feature == "skeleton_animations" and n > 1 and \
+                (holds.skeleton_animations == 1 or holds.frame_ranges and each):
             names = [a.name for a in scene.animations if animation_kinds(a) & {feature}]
             if each:
                 say(feature, CONVERT, f"{_count(n, feature)}, one file each: "
                                       f"{', '.join(repr(x) for x in names)}")
             else:
-                say(feature, DROP, f"{n - 1} of {_count(n, feature)}: {target} holds one; "
-                                   f"{names[0]!r} is written (an output name with {{animation}} "
-                                   "writes one file each)")
+                say(feature, ERROR if every else DROP,
+                    f"{n - 1} of {_count(n, feature)}: {target} holds one; "
+                    + ("--animation all needs " if every else f"{names[0]!r} is written (")
+                    + "an output name with {animation}, or a folder, for one file each"
+                    + ("" if every else "; --animation NAME picks one)"))
         elif feature == "bone_parents":
             if not holds.skeletons:
                 say(feature, DROP, f"the parents of {n} bones, with the skeletons")

@@ -406,7 +406,7 @@ def test_a_latin1_material_name_converts_as_text(target, tmp_path):
         assert b"material caf\xc3\xa9\n" in (tmp_path / "out.material").read_bytes()
 
 
-@pytest.mark.parametrize("target", ["md5anim", "md4"])
+@pytest.mark.parametrize("target", ["md5anim", "md4", "mdr"])
 def test_an_output_name_with_animation_writes_one_file_each(target, tmp_path):
     """robot.mesh.xml's five animations into targets that hold one: one file each, said in
     the plan; without {animation}, one is written and the plan says which and how."""
@@ -423,6 +423,55 @@ def test_an_output_name_with_animation_writes_one_file_each(target, tmp_path):
         assert len(api.load(tmp_path / name).animations) == 1
     said.clear()
     api.convert(robot, tmp_path / f"one{ext}", warn=said.append)
-    assert any("4 of 5 skeletal animations" in line and "{animation}" in line for line in said)
+    if holds_of(registry.get(target)).frame_ranges:       # md4 / MDR: all, one after another
+        assert any(line.startswith("convert: 5 skeletal animations, sampled at 20 fps")
+                   and "'Die' frames 0-11, 'Idle' frames 12-69" in line
+                   and line.endswith("'Walk' frames 90-115") for line in said), said
+        assert modelgram.validate(tmp_path / f"one{ext}").ok
+        doc = modelgram.read(tmp_path / f"one{ext}")
+        assert doc["num_frames"] == 116
+        if target == "mdr":                               # its frame names say the ranges
+            names = doc.view("frame_names")
+            assert names[0] == "Die000" and names[12] == "Idle000" and names[115] == "Walk025"
+    else:
+        assert any("4 of 5 skeletal animations" in line and "{animation}" in line
+                   for line in said)
     with pytest.raises(modelgram.ModelgramError, match="holds every skeletal animation"):
         api.convert(robot, tmp_path / "r_{animation}.mesh.xml")
+
+
+def test_animation_picks_one_or_insists_on_all(tmp_path):
+    """--animation NAME keeps that one (said as a drop of the others); --animation all into
+    a target of one skeletal animation a file is an error without {animation} or a folder;
+    an unknown name is an error naming the animations there are."""
+    robot = CORPUS / "ogre/ogre-media/models/robot.mesh.xml"
+    said = []
+    api.convert(robot, tmp_path / "w.md5anim", animation="Walk", warn=said.append)
+    assert said[0] == "drop: 4 other animations left out: --animation picks 'Walk'"
+    assert len(api.load(tmp_path / "w.md5anim").animations) == 1
+    assert modelgram.validate(tmp_path / "w.md5anim").ok
+    with pytest.raises(ConversionError) as e:
+        api.convert(robot, tmp_path / "a.md5anim", animation="all")
+    assert "--animation all needs an output name with {animation}, or a folder" in \
+        e.value.plan.errors[0].message
+    assert not (tmp_path / "a.md5anim").exists()
+    with pytest.raises(modelgram.ModelgramError, match="animations: 'Die', 'Idle'"):
+        api.convert(robot, tmp_path / "r.md5anim", animation="Run")
+    folder = tmp_path / "anims"
+    folder.mkdir()
+    run = _cli("convert", robot, folder, "--to", "md5anim", "--animation", "all")
+    assert run.returncode == 0, run.stderr
+    assert sorted(p.name for p in folder.iterdir()) == \
+        [f"{n}.md5anim" for n in ("Die", "Idle", "Shoot", "Slump", "Walk")]
+    assert (folder / "Walk.md5anim").read_bytes() == (tmp_path / "w.md5anim").read_bytes()
+
+
+def test_mesh_by_name_or_merge(tmp_path):
+    spider = CORPUS / "obj/assimp/spider.obj"
+    api.convert(spider, tmp_path / "k.md2", mesh="Kopf")
+    kopf = next(m for m in api.load(spider).meshes if m.name == "Kopf")
+    assert len(api.load(tmp_path / "k.md2").meshes[0].faces) == len(kopf.faces)
+    api.convert(spider, tmp_path / "m.md2", mesh="merge")
+    assert len(api.load(tmp_path / "m.md2").meshes[0].faces) == 1368
+    run = _cli("convert", spider, tmp_path / "n.md2", "--mesh", "nope")
+    assert run.returncode == 2 and "no mesh named 'nope' (meshes: 'HLeib01'" in run.stderr

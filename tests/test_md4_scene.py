@@ -5,6 +5,7 @@ and plain frames agree within the compression step; limits raise before writing.
 
 from __future__ import annotations
 
+import dataclasses
 import numpy as np
 import pytest
 
@@ -258,10 +259,16 @@ def test_round_trip_of_a_skinned_scene(fmt, compressed):
     step = MC_SCALE_TRANSLATION / 2 + MC_SCALE_ROTATION * 8 if compressed else 1e-5
     fk = forward_kinematics(scene)
 
-    # frames are the keys in order; the file keeps no times, so they come back at 20 Hz
+    # the animation sampled at md4's 20 Hz up to its last key (the file keeps no times):
+    # keys at 0, 0.5 and 1 s are frames 0, 10 and 20
     [animation] = back.animations
-    np.testing.assert_allclose(animation.channels[0].times, np.arange(3) / FRAME_RATE)
-    np.testing.assert_allclose(channel_matrices(animation, 3), fk, atol=step)
+    np.testing.assert_allclose(animation.channels[0].times, np.arange(21) / FRAME_RATE)
+    played = channel_matrices(animation, 3)
+    np.testing.assert_allclose(played[[0, 10, 20]], fk, atol=step)
+    animation = dataclasses.replace(animation, channels=[dataclasses.replace(
+        c, times=c.times[[0, 10, 20]], translations=c.translations[[0, 10, 20]],
+        rotations=c.rotations[[0, 10, 20]],
+        scales=None if c.scales is None else c.scales[[0, 10, 20]]) for c in animation.channels])
     np.testing.assert_allclose(np.stack([b.bind_matrix for b in back.skeletons[0].bones]), fk[0],
                                atol=step)
     assert [b.name for b in back.skeletons[0].bones] == \
@@ -293,8 +300,8 @@ def test_round_trip_of_a_skinned_scene(fmt, compressed):
 def test_frame_bounds_enclose_every_vertex_of_every_frame():
     scene = tube()
     doc = MD4.parse(MD4.build(from_scene(scene)))
-    positions = lbs(scene, forward_kinematics(scene))                      # (frames, n, 3)
-    frames = doc["frames"]
+    positions = lbs(scene, forward_kinematics(scene))                      # (keys, n, 3)
+    frames = doc["frames"][[0, 10, 20]]                  # the keys' frames, at 20 Hz
     np.testing.assert_allclose(frames["bounds"][:, 0], positions.min(axis=1), atol=1e-5)
     np.testing.assert_allclose(frames["bounds"][:, 1], positions.max(axis=1), atol=1e-5)
     np.testing.assert_allclose(frames["local_origin"], positions.min(1) / 2 + positions.max(1) / 2,

@@ -27,6 +27,56 @@ def bone_channels(animation: Animation, skeleton: int) -> dict[int, NodeChannel]
             if isinstance(c, NodeChannel) and c.target == "bone" and c.skeleton == skeleton}
 
 
+def key_times(animation: Animation, skeleton: int) -> np.ndarray:
+    """The union of the key times of the animation's channels of the skeleton's bones."""
+    channels = bone_channels(animation, skeleton)
+    if not channels:
+        return np.zeros(0)
+    return np.unique(np.concatenate([np.asarray(c.times, np.float64) for c in channels.values()]))
+
+
+@dataclasses.dataclass(frozen=True)
+class FrameRange:
+    name: str              # the animation's
+    first: int
+    count: int
+
+
+def frame_times(animation: Animation, skeleton: int, rate: float) -> np.ndarray:
+    """The times a format playing frames at `rate` samples the animation at: 0, 1/rate, ...
+    up to its last key (the animation's own key times where they already lie on that grid,
+    as a file of frames read back has them)."""
+    keys = key_times(animation, skeleton)
+    if not len(keys):
+        return keys
+    n = int(np.ceil(float(keys[-1]) * rate - 1e-6)) + 1
+    return np.arange(max(n, 1)) / rate
+
+
+def frame_ranges(scene: Scene, skeleton: int, rate: float) -> list[FrameRange]:
+    """Every skeletal animation of the skeleton, one after another, each sampled at `rate`
+    (a format of one frame list at a fixed rate, md4 / MDR, holds them so)."""
+    out, first = [], 0
+    for a in scene.animations:
+        n = len(frame_times(a, skeleton, rate))
+        if n:
+            out.append(FrameRange(a.name, first, n))
+            first += n
+    return out
+
+
+def frame_names(ranges: list[FrameRange], length: int = 15) -> list[str]:
+    """`<animation><number>` for every frame of the ranges, in at most `length` characters
+    (the name cut, never the number), as `bake` names its frames and md2's reader groups
+    them back."""
+    out = []
+    for r in ranges:
+        digits = max(3, len(str(r.count - 1)))
+        prefix = "".join(ch for ch in r.name if ch.isalnum())[:max(1, length - digits)] or "frame"
+        out += [f"{prefix}{f:0{digits}d}" for f in range(r.count)]
+    return out
+
+
 def bone_matrices(scene: Scene, skeleton: int, channels: dict, times) -> np.ndarray:
     """(F, B, 4, 4) model-space bone matrices at `times`: each channel sampled over its
     bone's bind-relative pose (a bone without a channel keeps its bind pose)."""
@@ -118,9 +168,7 @@ def bake(scene: Scene, rate: float | None = None, name_length: int = 15) -> Scen
     for plan in baked:
         animation = next(a for a in scene.animations if a.name == plan.name)
         times = np.arange(plan.frames) / plan.rate
-        digits = max(3, len(str(plan.frames - 1)))
-        prefix = "".join(ch for ch in plan.name if ch.isalnum())[:max(1, name_length - digits)] \
-            or "frame"
+        names = frame_names([FrameRange(plan.name, 0, plan.frames)], name_length)
         channels = []
         posed = {}
         for i, (old, new) in enumerate(zip(scene.meshes, meshes)):
@@ -141,7 +189,7 @@ def bake(scene: Scene, rate: float | None = None, name_length: int = 15) -> Scen
                 positions, normals = positions + blend, None
             for f in range(plan.frames):
                 new.morph_targets.append(MorphTarget(
-                    f"{prefix}{f:0{digits}d}", positions[f].astype(np.float32),
+                    names[f], positions[f].astype(np.float32),
                     None if normals is None else normals[f].astype(np.float32)))
             channels.append(MorphChannel(i, times, targets=np.arange(first, first + plan.frames)))
         animations.append(Animation(plan.name, float(times[-1]), channels, plan.rate))

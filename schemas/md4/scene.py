@@ -31,7 +31,7 @@ from modelgram.runtime.errors import (
     BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
 )
 from modelgram.runtime.convert import Holds
-from modelgram.runtime.scene.posing import bone_channels, bone_matrices
+from modelgram.runtime.scene.posing import bone_channels, bone_matrices, frame_names, frame_ranges, frame_times
 from modelgram.runtime.scene import (
     DEFAULT_MATERIAL, Animation, Bone, Material, Mesh, Node, NodeChannel, Scene, Skeleton, Skin,
     Texture,
@@ -49,11 +49,14 @@ FRAME_RATE = 20.0
 MAGIC = {"md4": b"IDP4", "mdr": b"RDM5"}
 NEEDS = {"md4": (TRIANGLES, ONE_SKELETON), "mdr": (TRIANGLES, ONE_SKELETON)}
 # what md4 and MDR hold of a scene, for convert's plan (runtime/convert.py)
-_MD4 = Holds(uv_sets=1, skeletons=1, bone_parents=False, skinned=True, skeleton_animations=1,
+_MD4 = Holds(uv_sets=1, skeletons=1, bone_parents=False, skinned=True, skeleton_animations=None,
+             frame_ranges=FRAME_RATE,
              split_by=("num_verts", "num_triangles"),
              notes={"materials": "as one shader name a mesh (the diffuse texture's path, "
                                  "else the name)",
-                    "skeleton_animations": "sampled into frames at 20 fps (md4 keeps no rate)"})
+                    "skeleton_animations": "sampled at 20 fps (md4 keeps no rate) one after "
+                                           "another, as frame ranges (MDR's frame names "
+                                           "name them)"})
 HOLDS = {"md4": _MD4, "mdr": _MD4}
 # Per-vertex attributes that keep what a scene cannot say, so that a file read and written back
 # keeps its per-weight offsets (each weight has its own point, not one bind position) and its
@@ -209,8 +212,9 @@ def from_scene(scene: Scene, format: str = "md4", compressed: bool = False,
     format's limits and rules under `profile`, raising LimitError before anything is written.
 
     Bones are the skeleton of the meshes' skins (every bone a root, its model-space matrix
-    per frame); frames are the keys of the first animation with bone channels (their times'
-    union, channels interpolated), else the bind pose alone. Each weight's offset is the
+    per frame); frames are every skeletal animation of that skeleton sampled at 20 fps up to
+    its last key, one after another (MDR's frame names `<animation><number>` say where each
+    starts), else the bind pose alone. Each weight's offset is the
     vertex's bind position in its bone's space (the inverse of the bone's bind matrix, which is
     frame 0 for a scene read from md4/MDR); a file read with to_scene gets its own offsets and
     normals back when the geometry is unchanged. Meshes without a skin ride on bone 0 (a scene
@@ -285,8 +289,11 @@ def from_scene(scene: Scene, format: str = "md4", compressed: bool = False,
                                        for i, b in enumerate(skeleton.bones)], "S64")
     elif not compressed:
         names = scene.metadata.get("frame_names")
-        if not (isinstance(names, list) and len(names) == len(frames)):
-            names = [f"frame{i}" for i in range(len(frames))]
+        ranges = frame_ranges(scene, sk, FRAME_RATE)
+        if not (isinstance(names, list) and len(names) == len(frames) and len(ranges) <= 1):
+            names = frame_names(ranges) if len(ranges) > 1 and \
+                sum(r.count for r in ranges) == len(frames) else \
+                [f"frame{i}" for i in range(len(frames))]      # one range: nothing to tell
         records["name"] = [_fixed(n, 16, f"/metadata/frame_names/{i}") for i, n in enumerate(names)]
     if format == "mdr":
         data["tags"] = _tags(scene, num_bones)
@@ -323,17 +330,15 @@ def _skeleton(scene: Scene, meshes: list[Mesh]) -> tuple[Skeleton, int]:
 
 
 def _frames(scene: Scene, skeleton: Skeleton, sk: int, bind: np.ndarray) -> np.ndarray:
-    """(F, B, 4, 4) model-space bone matrices at the key times of the first animation with bone
-    channels for this skeleton (the bind pose when there is none)."""
-    channels = {}
-    for animation in scene.animations if sk >= 0 else ():
-        channels = bone_channels(animation, sk)
-        if channels:
-            break
-    if not channels:
+    """(F, B, 4, 4) model-space bone matrices: every skeletal animation of this skeleton, one
+    after another (`frame_ranges`), each at its key times (the bind pose when there is
+    none)."""
+    ranges = frame_ranges(scene, sk, FRAME_RATE) if sk >= 0 else []
+    if not ranges:
         return bind[None].copy()
-    times = np.unique(np.concatenate([np.asarray(c.times, np.float64) for c in channels.values()]))
-    return bone_matrices(scene, sk, channels, times)
+    return np.concatenate([bone_matrices(scene, sk, bone_channels(a, sk), times)
+                           for a in scene.animations
+                           if len(times := frame_times(a, sk, FRAME_RATE))])
 
 
 def _surface(scene: Scene, index: int, m: Mesh, bind: np.ndarray, num_bones: int, bones: str):
