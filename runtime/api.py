@@ -39,7 +39,7 @@ def _read(path, format, allow_outside, max_companion_bytes, max_depth, scene_onl
     data = read_bytes(path)
     spec = registry.get(format) if format else registry.detect(data[:HEAD], str(path))
     try:
-        doc = spec.parse(data, max_depth=max_depth, scene_only=scene_only)
+        doc = spec.parse(data, max_depth=max_depth, scene_only=scene_only, name=str(path))
     except ModelgramError as e:
         e.file = e.file or str(path)
         raise
@@ -51,7 +51,7 @@ def _read(path, format, allow_outside, max_companion_bytes, max_depth, scene_onl
 
 def parse(data: bytes, format: str | None = None, filename: str | None = None) -> Document:
     spec = registry.get(format) if format else registry.detect(bytes(data[:HEAD]), filename)
-    return spec.parse(data)
+    return spec.parse(data, name=filename)
 
 
 def dumps(doc: Document) -> bytes:
@@ -80,7 +80,9 @@ def write(doc: Document, path, format: str | None = None) -> None:
 def load(path, format: str | None = None, *, allow_outside: bool = False,
          max_companion_bytes: int = companions.DEFAULT_MAX_BYTES, max_depth: int | None = None):
     """Read a file and map it into the scene model (companion files and nesting as `read`
-    reads them). The document is read for the scene alone (the engines' `parse_for_scene`)."""
+    reads them). The document is read for the scene alone (the engines' `parse_for_scene`).
+    A companion the mapping could not use (missing, refused, or in a form modelgram does
+    not read) is a line in `scene.metadata["unread"]`."""
     doc = _read(path, format, allow_outside, max_companion_bytes, max_depth, True)
     try:
         scene = doc.spec.scene_module().to_scene(doc)
@@ -144,9 +146,16 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     from modelgram.runtime.scene.posing import attach, bake
     reading = dict(allow_outside=allow_outside, max_companion_bytes=max_companion_bytes,
                    max_depth=max_depth)
-    scene = load(source, from_format, **reading)
+
+    def loaded(path, format=None):
+        scene = load(path, format, **reading)
+        for line in scene.metadata.get(companions.UNREAD, ()) if warn is not None else ():
+            warn(f"warning: {line}")            # a companion the read could not use
+        return scene
+
+    scene = loaded(source, from_format)
     for anim in anims:                          # skeletal animations of the scene's skeleton
-        scene = attach(scene, load(anim, **reading), Path(anim).name)
+        scene = attach(scene, loaded(anim), Path(anim).name)
     spec = registry.get(format) if format else _by_extension(target)
     module = spec.scene_module()
     holds = planning.holds_of(spec)
@@ -213,6 +222,10 @@ def _by_extension(path):
     try:
         return registry.get(Path(path).suffix)
     except ModelgramError:
+        found = registry.other_form(b"", str(path))
+        if found:                               # a form a tool makes from one modelgram writes
+            raise ModelgramError(registry.unwritten_message(*found, str(path)),
+                                 file=str(path)) from None
         raise ModelgramError(f"cannot tell the format from {str(path)!r}: no format has the "
                              f"extension {Path(path).suffix!r} (give it: --to FORMAT, or "
                              "format=)") from None

@@ -75,8 +75,10 @@ E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
 GENERIC: tuple[Code, ...] = (
     Code("IO_UNREADABLE", E, "cannot read file: {reason}", "IO",
          "The file could not be opened or read."),
-    Code("FORMAT_UNKNOWN", E, "no registered format matches this file", "IO",
-         "Neither the content nor the extension identify a known format."),
+    Code("FORMAT_UNKNOWN", E, "{reason}", "IO",
+         "Neither the content nor the extension identify a known format (or they name a "
+         "form of one that modelgram does not read, such as a binary form that a tool "
+         "converts: the message names the command)."),
     Code("DOCUMENT_UNBUILDABLE", E, "the document cannot be written: {reason}", "STRUCTURE",
          "A document given to validate cannot be built into bytes (wrong types or shapes)."),
     Code("STRUCT_UNREADABLE", E, "{reason}", "STRUCTURE",

@@ -174,6 +174,7 @@ def cmd_info(args) -> int:
     try:
         scene = spec.scene_module().to_scene(doc)
         info.update(scene.counts())
+        _say_unread(scene)
     except ModelgramError as e:
         info["scene_error"] = str(e)
     # the format's own counts: every num_* header field, without the prefix
@@ -195,6 +196,12 @@ def cmd_info(args) -> int:
                  if len(errors) > 1 else ""), file=sys.stderr)
         return EXIT_FINDINGS
     return EXIT_OK
+
+
+def _say_unread(scene) -> None:
+    from modelgram.runtime.companions import UNREAD
+    for line in scene.metadata.get(UNREAD, ()):
+        print(f"modelgram: warning: {line}", file=sys.stderr)
 
 
 def cmd_validate(args) -> int:

@@ -19,6 +19,10 @@ from modelgram.runtime.errors import ModelgramError
 
 DEFAULT_MAX_BYTES = 64 << 20
 META = "companion_access"       # doc.meta key: the Access the document was read under
+# scene.metadata key: one line for each companion a scene mapping could not use (missing,
+# refused, broken, or in a form modelgram does not read) and what the scene lacks for it;
+# `load` callers say them (convert warns, info prints them on stderr)
+UNREAD = "unread"
 SHOWN = 80                      # characters of a name a message quotes
 ABSENT = "does not exist"
 
@@ -146,7 +150,8 @@ def read_document(doc, name: str, format: str, folder=None):
     path = Path(folder) / name
     try:
         companion = registry.get(format).parse(data, max_depth=access.max_depth,
-                                               scene_only=doc.meta.get("scene_only", False))
+                                               scene_only=doc.meta.get("scene_only", False),
+                                               name=str(path))
     except ModelgramError as e:
         e.file = e.file or str(path)
         raise

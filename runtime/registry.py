@@ -15,6 +15,30 @@ from modelgram.runtime.errors import FormatNotFound
 
 HEAD = 4096          # bytes of a file that content detection looks at
 
+
+@dataclass(frozen=True)
+class OtherForm:
+    """Another encoding of a format that modelgram neither reads nor writes, and the tool
+    that turns one into the other. A file in it, given or named by a model, gets a message
+    saying what it is and the command that makes the form modelgram reads, not a parse error."""
+
+    title: str                        # what it is, as a message names it
+    extension: str                    # lower case, with the dot
+    magic: tuple[bytes, ...] = ()     # its first bytes, any of these
+    tool: str = ""                    # the command turning file {source} into file {target}
+
+    def holds(self, head: bytes) -> bool:
+        return any(head.startswith(m) for m in self.magic)
+
+    def named(self, name: str | None) -> bool:
+        return bool(name) and str(name).lower().endswith(self.extension)
+
+
+class OtherFormError(FormatNotFound):
+    """A file in a format's other form (OtherForm); validate reports it as FORMAT_UNKNOWN."""
+
+    code = "FORMAT_UNKNOWN"
+
 # engine name -> the module implementing runtime.engine.Engine
 ENGINES = {"binary": "modelgram.runtime.binary", "text": "modelgram.runtime.text",
            "lines": "modelgram.runtime.lines", "xml": "modelgram.runtime.xml"}
@@ -40,6 +64,7 @@ class FormatSpec:
     can_write: bool = True
     can_validate: bool = True
     spec_note: str = ""                   # spec_notes/<file>
+    other_forms: tuple[OtherForm, ...] = ()   # encodings of it modelgram does not read
 
     def __post_init__(self):
         if not self.codes:     # every code the format's limits and rules can emit
@@ -59,11 +84,17 @@ class FormatSpec:
             from modelgram.runtime.errors import UnsupportedOperation
             raise UnsupportedOperation(f"{self.id}: scene mapping {self.scene} is missing ({e})") from None
 
-    def parse(self, data: bytes, *, max_depth: int | None = None, scene_only: bool = False):
+    def parse(self, data: bytes, *, max_depth: int | None = None, scene_only: bool = False,
+              name: str | None = None):
         """The document of `data`. `max_depth` overrides how deep the grammar lets elements
         nest (the XML formats: deep node hierarchies are real), None keeps its own limit.
         `scene_only`: the data alone, for a scene mapping, where the engine reads that
-        faster (`parse_for_scene`); such a document is not written back byte for byte."""
+        faster (`parse_for_scene`); such a document is not written back byte for byte.
+        Data in one of the format's other forms is an OtherFormError saying how to convert
+        it (`name`: the file's, for the command)."""
+        for form in self.other_forms:
+            if form.holds(bytes(data[:64])):
+                raise OtherFormError(unread_message(self, form, name), file=name)
         grammar = self.grammar
         if max_depth is not None and hasattr(grammar, "max_depth"):
             grammar = replace(grammar, max_depth=max_depth)
@@ -152,6 +183,11 @@ def get(name: str) -> FormatSpec:
         if ext in spec.extensions:
             return spec
     known = ", ".join(sorted(_FORMATS))
+    for spec, form in _other_forms():
+        if ext == form.extension:
+            raise OtherFormError(f"{form.extension} is {form.title}, which modelgram neither "
+                                 f"reads nor writes; {spec.id} ({spec.extensions[0]}) is the "
+                                 f"form it reads and writes (known: {known})")
     raise FormatNotFound(f"unknown format {name!r} (known: {known})")
 
 
@@ -175,4 +211,40 @@ def detect(head: bytes, filename: str | None = None) -> FormatSpec:
             for spec in formats():
                 if ext in spec.extensions:
                     return spec
+    found = other_form(head, filename)
+    if found:
+        raise OtherFormError(unread_message(*found, filename), file=filename)
     raise FormatNotFound("no registered format matches this file", file=filename)
+
+
+def _other_forms():
+    _load_all()
+    return [(spec, form) for spec in formats() for form in spec.other_forms]
+
+
+def other_form(head: bytes, name: str | None = None) -> tuple[FormatSpec, OtherForm] | None:
+    """The format and other form a file is in, by its first bytes, else by its name."""
+    forms = _other_forms()
+    return next(((s, f) for s, f in forms if f.holds(head)), None) or \
+        next(((s, f) for s, f in forms if f.named(name)), None)
+
+
+def readable_name(spec: FormatSpec, form: OtherForm, name: str) -> str:
+    """The name of the file in the form modelgram reads (robot.x -> robot.x.xml)."""
+    stem = name[:-len(form.extension)] if form.named(name) else name
+    return stem + spec.extensions[0]
+
+
+def unread_message(spec: FormatSpec, form: OtherForm, name: str | None) -> str:
+    shown = Path(name).name if name else "the file"
+    readable = readable_name(spec, form, shown) if name else f"x{spec.extensions[0]}"
+    how = form.tool.format(source=shown if name else f"x{form.extension}", target=readable)
+    return (f"{shown} is {form.title}, which modelgram does not read; convert it to {spec.id} "
+            f"({spec.extensions[0]}) first: {how}")
+
+
+def unwritten_message(spec: FormatSpec, form: OtherForm, name: str) -> str:
+    shown = Path(name).name
+    readable = readable_name(spec, form, shown)
+    return (f"{shown} would be {form.title}, which modelgram does not write; write "
+            f"{readable} ({spec.id}), then {form.tool.format(source=readable, target=shown)}")

@@ -125,10 +125,11 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
                            settings)
     try:
         spec = registry.get(format) if format else registry.detect(data[:HEAD], name)
-    except FormatNotFound:
-        return _finish(Report(name, None, profile), [code("FORMAT_UNKNOWN")()], settings)
+    except FormatNotFound as e:
+        return _finish(Report(name, None, profile), [code("FORMAT_UNKNOWN")(reason=e.message)],
+                       settings)
     try:
-        doc = spec.parse(data, max_depth=settings.max_depth)
+        doc = spec.parse(data, max_depth=settings.max_depth, name=name)
     except ModelgramError as e:
         return _finish(Report(name, spec.id, profile or spec.default_profile),
                        [code(getattr(e, "code", "STRUCT_UNREADABLE"))(

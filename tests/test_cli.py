@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -206,3 +208,72 @@ def test_info_on_a_broken_file_says_so_and_exits_1():
         pytest.skip("corpus file missing")
     proc = run("info", broken)
     assert proc.returncode == 1 and "is broken: mesh 0 weight 0: joint 999" in proc.stderr
+
+
+def _ogre_binary(xml: Path, binary: Path) -> Path:
+    """`binary` made by OgreXMLConverter from `xml` (a real Ogre binary file)."""
+    if shutil.which("OgreXMLConverter") is None:
+        pytest.skip("OgreXMLConverter not installed")
+    subprocess.run(["OgreXMLConverter", str(xml), str(binary)], capture_output=True, check=True,
+                   cwd=binary.parent, timeout=120)
+    assert binary.read_bytes()[:2] == b"\x00\x10"
+    return binary
+
+
+@pytest.fixture
+def robot(tmp_path):
+    """robot.mesh.xml and robot.skeleton.xml copied beside each other, and their binary forms."""
+    from conftest import require_corpus
+    models = require_corpus("ogre") / "ogre-media" / "models"
+    for name in ("robot.mesh.xml", "robot.skeleton.xml"):
+        (tmp_path / name).write_bytes((models / name).read_bytes())
+    _ogre_binary(tmp_path / "robot.mesh.xml", tmp_path / "robot.mesh")
+    _ogre_binary(tmp_path / "robot.skeleton.xml", tmp_path / "robot.skeleton")
+    return tmp_path
+
+
+def test_a_binary_ogre_file_alone_says_how_to_convert_it(robot):
+    for name, xml, format in (("robot.mesh", "robot.mesh.xml", "ogre_mesh"),
+                              ("robot.skeleton", "robot.skeleton.xml", "ogre_skeleton")):
+        for args in (["info", robot / name], ["convert", robot / name, robot / "r.obj"],
+                     ["info", "--format", format, robot / name], ["validate", robot / name],
+                     ["validate", "--format", format, robot / name]):
+            proc = run(*args)
+            out = proc.stderr + proc.stdout
+            assert proc.returncode == 2, (args, out)
+            assert f"{name} is Ogre's binary" in out and f"OgreXMLConverter {name} {xml}" in out
+    assert not (robot / "r.obj").exists()
+    proc = run("info", "--format", ".mesh", robot / "robot.mesh.xml")
+    assert proc.returncode == 2 and ".mesh is Ogre's binary mesh" in proc.stderr
+    assert "ogre_mesh (.mesh.xml) is the form it reads" in proc.stderr
+    proc = run("convert", robot / "robot.mesh.xml", robot / "out.mesh")
+    assert proc.returncode == 2 and "OgreXMLConverter out.mesh.xml out.mesh" in proc.stderr
+    assert not (robot / "out.mesh").exists()
+
+
+def test_the_xml_skeleton_is_used_beside_a_binary_one(robot):
+    from modelgram.runtime import api
+    scene = api.load(robot / "robot.mesh.xml")       # skeletonlink names robot.skeleton
+    assert len(scene.skeletons[0].bones) == 18 and len(scene.animations) == 5
+    assert "unread" not in scene.metadata
+    assert run("validate", robot / "robot.mesh.xml").returncode == 0
+    assert "OGRE_SKELETON" not in run("validate", robot / "robot.mesh.xml").stdout
+
+
+def test_a_binary_skeleton_alone_is_said_never_dropped_silently(robot):
+    from modelgram.runtime import api
+    (robot / "robot.skeleton.xml").unlink()
+    scene = api.load(robot / "robot.mesh.xml")
+    assert not scene.skeletons
+    (line,) = scene.metadata["unread"]
+    assert "OgreXMLConverter robot.skeleton robot.skeleton.xml" in line
+    proc = run("validate", robot / "robot.mesh.xml")
+    assert "warning: OGRE_SKELETON_BINARY" in proc.stdout and "OgreXMLConverter" in proc.stdout
+    for args in (["info", robot / "robot.mesh.xml"],
+                 ["convert", robot / "robot.mesh.xml", robot / "r.obj"]):
+        proc = run(*args)
+        assert proc.returncode == 0 and "robot.skeleton is Ogre's binary skeleton" in proc.stderr
+    (robot / "robot.skeleton").unlink()
+    proc = run("validate", robot / "robot.mesh.xml")
+    assert "OGRE_SKELETON_MISSING" in proc.stdout
+    assert "not found beside the file" in api.load(robot / "robot.mesh.xml").metadata["unread"][0]

@@ -9,7 +9,7 @@ from modelgram.schemas.ogre.rules import (
     BoneWeights, FaceIndices, KeyframeOrder, LinkBeside, MaterialBeside, PoseTargets,
     SubmeshNames, VertexAssignments, VertexBufferFlags,
 )
-from modelgram.runtime.registry import FormatSpec, register
+from modelgram.runtime.registry import FormatSpec, OtherForm, register
 from modelgram.runtime.rules import DeclaredCounts, SchemaValid, Tolerated
 from modelgram.runtime.xml import INT, AttrField, ChildCount, Records, XmlGrammar, sniff_root
 
@@ -98,7 +98,8 @@ rules = (
     BoneWeights("OGRE_BONE_WEIGHT_COUNT", "OGRE_BONE_WEIGHT_SUM", limit=4, tolerance=0.01),
     PoseTargets("OGRE_POSE_TARGET", "OGRE_POSE_VERTEX", "OGRE_POSE_REF"),
     KeyframeOrder("OGRE_KEYFRAME_ORDER"),
-    LinkBeside("OGRE_SKELETON_MISSING", "skeletonlink", "name", ("", ".xml")),
+    LinkBeside("OGRE_SKELETON_MISSING", "skeletonlink", "name", ("", ".xml"), "ogre_skeleton",
+               "OGRE_SKELETON_BINARY"),
     MaterialBeside("OGRE_MATERIAL_MISSING"),
     SubmeshNames("OGRE_SUBMESH_NAME_INDEX", "OGRE_SUBMESH_NAME_DUPLICATE"),
 )
@@ -122,4 +123,9 @@ register(FormatSpec(
     views={"positions": positions},
     scene="modelgram.schemas.ogre.scene",
     spec_note="spec_notes/ogre.md",
+    # Ogre's own binary .mesh: chunk M_HEADER (0x1000, in the writer's byte order), then
+    # its version string (OgreMeshSerializerImpl.cpp); the converter turns either way
+    other_forms=(OtherForm("Ogre's binary mesh", ".mesh",
+                           (b"\x00\x10[MeshSerializer_v", b"\x10\x00[MeshSerializer_v"),
+                           "OgreXMLConverter {source} {target}"),),
 ))

@@ -6,7 +6,7 @@ spec_notes/ogre.md.
 """
 
 from modelgram.schemas.ogre.rules import BoneHierarchy, LinkBeside, ScaleForms, TrackBones
-from modelgram.runtime.registry import FormatSpec, register
+from modelgram.runtime.registry import FormatSpec, OtherForm, register
 from modelgram.runtime.rules import Ascending, SchemaValid
 from modelgram.runtime.xml import INT, STRING, AttrField, Records, XmlGrammar, sniff_root
 
@@ -57,7 +57,8 @@ rules = (
               doc="A track's keyframe times must not decrease: Ogre's "
                   "AnimationTrack::getKeyFramesAtTime searches them in order."),
     ScaleForms("OGRE_SCALE_BOTH"),
-    LinkBeside("OGRE_ANIMATION_LINK_MISSING", "animationlink", "skeletonName", ("", ".xml")),
+    LinkBeside("OGRE_ANIMATION_LINK_MISSING", "animationlink", "skeletonName", ("", ".xml"),
+               "ogre_skeleton", "OGRE_ANIMATION_LINK_BINARY"),
 )
 
 register(FormatSpec(
@@ -71,4 +72,8 @@ register(FormatSpec(
     profiles={"default": frozenset({"ogre"}), "strict": frozenset({"ogre", "strict"})},
     scene="modelgram.schemas.ogre.scene",
     spec_note="spec_notes/ogre.md",
+    # Ogre's own binary .skeleton: chunk 0x1000 then "[Serializer_v1.10]" (OgreSkeletonSerializer.cpp)
+    other_forms=(OtherForm("Ogre's binary skeleton", ".skeleton",
+                           (b"\x00\x10[Serializer_v", b"\x10\x00[Serializer_v"),
+                           "OgreXMLConverter {source} {target}"),),
 ))

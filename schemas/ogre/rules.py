@@ -545,19 +545,30 @@ class LinkBeside:
     """The file an element's attribute names (skeletonlink/@name) lies beside the document,
     as itself or with one of `suffixes` (OgreXMLConverter's x.skeleton.xml), where a
     companion may be read (runtime/companions.py: a LINK_* finding says why not). Checked
-    only for a document read from a file."""
+    only for a document read from a file. A file there in one of `format`'s other forms
+    (Ogre's binary skeleton), with no readable one beside it, is `other_code`."""
 
     code: str
     element: str
     attr: str
     suffixes: tuple[str, ...] = ("",)
+    format: str = ""
+    other_code: str = ""
 
     def codes(self):
-        return [Code(self.code, W, "{element}/@{attr} names {value!r}, not found beside the file "
-                     "(looked for {looked})", "LINKS",
-                     f"{self.element}/@{self.attr} names a file that should be beside the "
-                     "document (Ogre finds it through its resource paths, so this is a "
-                     "warning).")]
+        missing = Code(self.code, W, "{element}/@{attr} names {value!r}, not found beside the "
+                       "file (looked for {looked})", "LINKS",
+                       f"{self.element}/@{self.attr} names a file that should be beside the "
+                       "document (Ogre finds it through its resource paths, so this is a "
+                       "warning).")
+        if not self.other_code:
+            return [missing]
+        return [missing, Code(
+            self.other_code, W, "{element}/@{attr} names {value!r}: {reason}; the scene is "
+            "read without it", "LINKS",
+            f"{self.element}/@{self.attr} names a file that is there only in a form modelgram "
+            f"does not read (a binary {self.format} beside no XML one): the message names the "
+            "OgreXMLConverter command that writes the XML form.")]
 
     def findings(self, context):
         doc, locate, budget = context.doc, context.locate, context.budget
@@ -573,30 +584,48 @@ class LinkBeside:
                 if not isinstance(name, str) or not name:
                     continue
                 tried = [name + s for s in self.suffixes]
-                refused = _first_refusal(doc, tried)
+                refused, other = _first_refusal(doc, tried, self.format)
                 if refused is False:
                     continue
                 total += 1
                 if len(out) < budget:
                     at = dict(path=f"{where}/@{self.attr}", offset=locate.element(where))
+                    if other and self.other_code:
+                        out.append(self.codes()[1](element=self.element, attr=self.attr,
+                                                   value=name, reason=other, **at))
+                        continue
                     out.append(refused and refusal(refused, self.element, **at)
                                or c(element=self.element, attr=self.attr, value=name,
                                     looked=", ".join(tried), **at))
         return out, total
 
 
-def _first_refusal(doc, names):
-    """False when one of `names` is a companion `doc` may read; else the first refusal with
-    a LINK_* reason, or None when none is there."""
-    from modelgram.runtime import companions
-    first = None
+def _first_refusal(doc, names, format=""):
+    """(False, "") when one of `names` is a companion `doc` may read as `format`; else the
+    first refusal with a LINK_* reason (or None when none is there), and the message of the
+    first one in another form of `format` ("" when none is)."""
+    from modelgram.runtime import companions, registry
+    forms = registry.get(format).other_forms if format else ()
+    first, other = None, ""
     for name in names:
         try:
-            companions.check(doc, name)
-            return False
+            path = companions.check(doc, name)
         except companions.Refused as refused:
             first = first or (refused if refused.code else None)
-    return first
+            continue
+        form = next((f for f in forms if f.holds(_head(path))), None)
+        if form is None:
+            return False, ""
+        other = other or registry.unread_message(registry.get(format), form, name)
+    return first, other
+
+
+def _head(path, size: int = 64) -> bytes:
+    try:
+        with open(path, "rb") as f:
+            return f.read(size)
+    except OSError:
+        return b""
 
 
 def materials_beside(path: Path, wanted: set[str] | None = None) -> tuple[set[str], list[str]]:

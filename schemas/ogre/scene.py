@@ -23,6 +23,7 @@ import numpy as np
 
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, ModelgramError
+from modelgram.runtime.registry import OtherFormError
 from modelgram.schemas.ogre.rules import (
     MAX_TEXTURE_COORD_SETS, first, flag, items, number, records, submeshes,
 )
@@ -250,30 +251,44 @@ def _skin(assignments: np.ndarray | None, n: int, bone_index: dict | None) -> Sk
     return Skin(joints, weights)
 
 
-def _linked_skeleton(doc: Document):
+def _linked_skeleton(doc: Document, unread: list[str]):
+    """The skeleton skeletonlink names, its XML form first (robot.skeleton -> robot.skeleton.xml,
+    as OgreXMLConverter names it; the binary one is not read); None, with a line in `unread`
+    saying why, when no candidate can be read."""
     link = first(doc.data, "skeletonlink")
     source = doc.meta.get("source")
     if link is None or not source or not isinstance(link.get("@name"), str):
         return None
     from modelgram.runtime import companions
-    for candidate in (link["@name"] + ".xml", link["@name"]):
-        if not candidate.endswith(".skeleton.xml"):
-            continue
+    name = link["@name"]
+    why = []
+    for candidate in dict.fromkeys((name + ".xml", name)):
         try:
             skeleton = companions.read_document(doc, candidate, "ogre_skeleton")
         except companions.Refused as refused:
-            if refused.code:
-                return None
+            if not refused.code and refused.message == companions.ABSENT:
+                continue
+            why.append(f"{candidate}: {refused.message}")
+            if refused.code:                # outside the tree, too large, ...: not read at all
+                break
             continue
-        except ModelgramError:
-            return None
-        return _skeleton_to_scene(skeleton.data, Path(candidate).name[:-len(".skeleton.xml")])
+        except ModelgramError as e:
+            why.append(e.message if isinstance(e, OtherFormError) else f"{candidate}: {e}")
+            continue
+        stem = Path(candidate).name
+        return _skeleton_to_scene(skeleton.data, stem[:-len(".skeleton.xml")]
+                                  if stem.endswith(".skeleton.xml") else stem)
+    unread.append(f"skeletonlink names {name!r}: "
+                  + ("; ".join(why) if why else f"not found beside the file (looked for "
+                                                f"{name}.xml and {name})")
+                  + "; the mesh is read without its skeleton")
     return None
 
 
 def _mesh_to_scene(doc: Document) -> Scene:
     data = doc.data
-    skel = _linked_skeleton(doc)
+    unread: list[str] = []
+    skel = _linked_skeleton(doc, unread)
     bone_index = None
     if skel is not None:
         ids = skel.metadata["ogre_skeleton"]["bone_ids"]
@@ -331,6 +346,9 @@ def _mesh_to_scene(doc: Document) -> Scene:
     link = first(data, "skeletonlink")
     if link is not None:
         scene.metadata["skeletonlink"] = link.get("@name")
+    if unread:
+        from modelgram.runtime.companions import UNREAD
+        scene.metadata[UNREAD] = unread
     return scene
 
 
