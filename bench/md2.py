@@ -28,6 +28,7 @@ from modelgram.runtime import registry
 from modelgram.runtime.binary import dtype_of, encode_runs
 from modelgram.runtime.document import Document
 from modelgram.runtime.validate import validate
+from modelgram.runtime.wording import counted
 from modelgram.schemas.md2 import md2
 
 from _common import (Table, Target, attempt, best_of, decoded_memory_note, distinct_triples,
@@ -203,7 +204,7 @@ def main(argv=None) -> int:
         print(f"md2 benchmark{' (quick)' if args.quick else ''}: {NUM_XYZ} vertices, {NUM_TRIS} "
               f"triangles, {NUM_FRAMES} frames, seed {SEED}: {len(data):,} bytes written to {path}")
         print(f"  modelgram validate (strict): {'ok' if report.ok else 'FAILED'}, "
-              f"{len(report.findings)} findings")
+              f"{counted(len(report.findings), 'finding')}")
         if not report.ok:
             print(report.to_text())
             return 1

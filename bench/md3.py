@@ -28,6 +28,7 @@ from modelgram.runtime import registry
 from modelgram.runtime.binary import dtype_of
 from modelgram.runtime.document import Document
 from modelgram.runtime.validate import validate
+from modelgram.runtime.wording import counted
 from modelgram.schemas.md3 import md3
 
 from _kaitai import Unavailable
@@ -200,7 +201,7 @@ def main(argv=None) -> int:
               f"{NUM_TRIS} triangles, {NUM_FRAMES} frames, seed {SEED}: {len(data):,} bytes "
               f"written to {path}")
         print(f"  modelgram validate (format limits): {'ok' if report.ok else 'FAILED'}, "
-              f"{len(report.findings)} findings; over the renderer's limits on purpose "
+              f"{counted(len(report.findings), 'finding')}; over the renderer's limits on purpose "
               f"(strict: {', '.join(sorted(set(engine.codes())))})")
         if not report.ok:
             print(report.to_text())

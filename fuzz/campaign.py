@@ -51,6 +51,7 @@ from modelgram.runtime.binary import Section
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.text import TextGrammar, Tokens
 from modelgram.runtime.validate import validate
+from modelgram.runtime.wording import counted
 
 try:
     import resource
@@ -124,8 +125,8 @@ class CampaignResult:
 
     def to_text(self) -> str:
         refused = sum(self.refused.values())
-        lines = [f"{self.source} ({self.format}, {self.size} bytes, seed {self.seed}): "
-                 f"{self.inputs} inputs in {self.seconds:.1f} s",
+        lines = [f"{self.source} ({self.format}, {counted(self.size, 'byte')}, seed {self.seed}): "
+                 f"{counted(self.inputs, 'input')} in {self.seconds:.1f} s",
                  f"  parsed           {self.parsed}",
                  f"  refused          {refused}  "
                  + ", ".join(f"{k} {v}" for k, v in self.refused.most_common()),
@@ -134,7 +135,7 @@ class CampaignResult:
                                          or "none"),
                  f"  slowest input    {self.slowest * 1000:.1f} ms ({self.slowest_input})",
                  f"  peak memory      {self.peak_traced / MiB:.1f} MiB traced over "
-                 f"{self.traced_inputs} sampled inputs ({self.peak_traced_input})"]
+                 f"{counted(self.traced_inputs, 'sampled input')} ({self.peak_traced_input})"]
         if self.ok:
             lines.append("  failures         none")
         else:

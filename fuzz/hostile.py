@@ -31,6 +31,8 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from modelgram.runtime.wording import counted
+
 TIMEOUT = 20.0                   # seconds an input may take (validate and load together)
 MEMORY = 1 << 30                 # the worker's address space: 1 GiB
 GOOD = "good"
@@ -387,7 +389,7 @@ def run(files, inputs: int = 10_000, seed: int = 0, save: Path | None = None,
             with lock:
                 done = sum(t.inputs for t in tallies.values())
                 progress(f"{fmt} {tallies[fmt].inputs}/{planned[fmt]}; all {done}/{planned.total()}, "
-                         f"{len(failures)} failures")
+                         f"{counted(len(failures), 'failure')}")
 
     threads = [threading.Thread(target=work, daemon=True) for _ in range(max(1, jobs))]
     for t in threads:
@@ -461,7 +463,8 @@ def main(argv=None) -> int:
     for f in failures[:50]:
         print(f"FAIL {f.outcome}: {Path(f.source).name}: {f.how}: {f.detail}"
               + (f" -> {f.saved}" if f.saved else ""))
-    print(f"{sum(t.inputs for t in tallies.values())} inputs, {len(failures)} failures, "
+    print(f"{counted(sum(t.inputs for t in tallies.values()), 'input')}, "
+          f"{counted(len(failures), 'failure')}, "
           f"{time.monotonic() - started:.0f} s")
     return 1 if failures else 0
 

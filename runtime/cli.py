@@ -165,6 +165,7 @@ def cmd_info(args) -> int:
     from modelgram.runtime import api
     from modelgram.runtime.catalogue import Severity
     from modelgram.runtime.errors import ModelgramError
+    from modelgram.runtime.wording import counted
 
     doc = api.read(args.file, args.format, **_input_limits(args))
     spec = doc.spec
@@ -192,7 +193,7 @@ def cmd_info(args) -> int:
     if errors or "scene_error" in info:
         first = errors[0].message if errors else info["scene_error"]
         print(f"modelgram: {args.file} is broken: {first}"
-              + (f" (and {len(errors) - 1} more errors; `modelgram validate` lists them)"
+              + (f" (and {counted(len(errors) - 1, 'more error')}; `modelgram validate` lists them)"
                  if len(errors) > 1 else ""), file=sys.stderr)
         return EXIT_FINDINGS
     return EXIT_OK

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from modelgram.runtime.errors import ModelgramError
+from modelgram.runtime.wording import counted
 
 KEEP, CONVERT, DROP, ERROR = "keep", "convert", "drop", "error"
 KEPT, QUANTISED, RECOMPUTED = "kept", "quantised", "recomputed"     # Holds.normals
@@ -79,8 +80,7 @@ _COVERS = {"empty_meshes": ("meshes",),       # an empty mesh left out is a mesh
 
 
 def _count(n: int, feature: str) -> str:
-    one, many = _WORDS[feature]
-    return f"{n} {one if n == 1 else many}"
+    return counted(n, *_WORDS[feature])
 
 
 def inventory(scene) -> dict[str, int]:
@@ -238,7 +238,7 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
                     "them)")
     baked = bake_plan(scene, rate) if holds.bakes else []
     for b in baked:
-        say("skeleton_animations", CONVERT, f"baked {b.frames} frames of {b.name!r} at "
+        say("skeleton_animations", CONVERT, f"baked {counted(b.frames, 'frame')} of {b.name!r} at "
                                             f"{b.rate:g} fps")
     if baked:
         say("skeletons", CONVERT, f"{_count(have['skeletons'], 'skeletons')} and "
@@ -323,9 +323,9 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
                                    "writes one file each)")
         elif feature == "bone_parents":
             if not holds.skeletons:
-                say(feature, DROP, f"the parents of {n} bones, with the skeletons")
+                say(feature, DROP, f"the parents of {counted(n, 'bone')}, with the skeletons")
             elif not holds.bone_parents:
-                say(feature, DROP, f"the parents of {n} bones: {target} makes every bone a root")
+                say(feature, DROP, f"the parents of {counted(n, 'bone')}: {target} makes every bone a root")
             else:
                 count(feature, None)
         elif feature == "normals":

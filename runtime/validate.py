@@ -15,6 +15,7 @@ from typing import Iterable, Mapping
 from modelgram.runtime.catalogue import Finding, Severity, code
 from modelgram.runtime.companions import DEFAULT_MAX_BYTES, META, granted
 from modelgram.runtime.errors import FormatNotFound, LimitError, ModelgramError
+from modelgram.runtime.wording import counted
 
 
 @dataclass
@@ -65,7 +66,7 @@ class Report:
         verdict = "ok" if self.ok else "FAILED"
         more = f", {self.total - len(self.findings)} more not shown" if self.truncated else ""
         lines.append(f"{name}: {verdict} ({self.format or '?'}, profile {self.profile or '-'}): "
-                     f"{self.errors} errors, {self.warnings} warnings{more}")
+                     f"{counted(self.errors, 'error')}, {counted(self.warnings, 'warning')}{more}")
         return "\n".join(lines)
 
 

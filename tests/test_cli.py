@@ -277,3 +277,23 @@ def test_a_binary_skeleton_alone_is_said_never_dropped_silently(robot):
     proc = run("validate", robot / "robot.mesh.xml")
     assert "OGRE_SKELETON_MISSING" in proc.stdout
     assert "not found beside the file" in api.load(robot / "robot.mesh.xml").metadata["unread"][0]
+
+
+OBJ_TRIANGLE = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
+
+
+def test_counts_are_said_in_the_singular_and_the_plural(tmp_path):
+    one = tmp_path / "one.obj"
+    one.write_text(OBJ_TRIANGLE + "f 1 2 9\n")
+    two = tmp_path / "two.obj"
+    two.write_text(OBJ_TRIANGLE + "f 1 2 9\nf 1 8 3\nusemtl nothing\nf 1 2 3\n")
+    assert "FAILED (obj, profile default): 1 error, 0 warnings" in run("validate", one).stdout
+    assert "FAILED (obj, profile default): 2 errors, 1 warning" in run("validate", two).stdout
+    numbers = tmp_path / "numbers.obj"
+    numbers.write_text("v 0 0 0\nv 1 x 0\nv 0 1 y\nf 1 2 3\n")
+    assert "(and 1 more error; `modelgram validate`" in run("info", numbers).stderr
+    numbers.write_text("v 0 0 0\nv 1 x 0\nv 0 1 y\nv z 0 0\nf 1 2 3\n")
+    assert "(and 2 more errors; `modelgram validate`" in run("info", numbers).stderr
+    fuzzed = run("fuzz", one, "--mutations", "0", "--truncations", "1").stdout
+    assert "traced over 1 sampled input " in fuzzed and " 2 inputs in " in fuzzed
+
