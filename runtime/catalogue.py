@@ -165,6 +165,23 @@ def all_codes() -> dict[str, Code]:
     return codes
 
 
+def formats_of(name: str) -> list:
+    """The registered formats declaring code `name` (none for a generic code)."""
+    from modelgram.runtime import registry
+
+    return [spec for spec in registry.formats() if any(c.code == name for c in spec.codes)]
+
+
+def close_codes(name: str, n: int = 5) -> list[str]:
+    """Known codes spelt most like `name` (a typo's likely meaning), best first."""
+    import difflib
+
+    known = all_codes()
+    key = name.strip().upper()
+    near = difflib.get_close_matches(key, known, n=n, cutoff=0.6)
+    return near or [c for c in sorted(known) if key and key in c][:n]
+
+
 def code(name: str) -> Code:
     for c in GENERIC:
         if c.code == name:

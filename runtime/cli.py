@@ -1,7 +1,7 @@
 """The `modelgram` command line.
 
 Exit codes: 0 success (for validate: no error finding remains), 1 validation errors, a
-refused conversion or fuzz failures, 2 a file that cannot be read, an unknown format or code,
+refused conversion, fuzz failures or `codes CODE` naming no code, 2 a file that cannot be read, an unknown format or code,
 or wrong usage, 3 a bug in modelgram (a Python exception it did not turn into its own error:
 "please report", the traceback with --debug). Heavy modules are imported by the command that
 needs them, so `modelgram --help` stays fast.
@@ -51,7 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--max", type=int, default=1000, metavar="N", help="keep at most N findings")
     _input_options(s)
 
-    s = sub.add_parser("codes", help="the catalogue of finding codes")
+    s = sub.add_parser("codes", help="the catalogue of finding codes, or one code's entry")
+    s.add_argument("code", nargs="?", metavar="CODE",
+                   help="print this code's entry: severity, formats, meaning, spec note")
     s.add_argument("--format", help="only this format's codes (and the generic ones)")
     s.add_argument("--json", action="store_true")
 
@@ -247,6 +249,8 @@ def cmd_codes(args) -> int:
     specs = [registry.get(args.format)] if args.format else registry.formats()
     for spec in specs:
         codes += [c for c in spec.codes if c not in codes]
+    if args.code is not None:
+        return _code_entry(args, codes)
     if args.json:
         print(json.dumps([{"code": c.code, "severity": str(c.severity), "pass": c.pass_name,
                            "message": c.message, "doc": c.doc} for c in codes], indent=2))
@@ -254,6 +258,69 @@ def cmd_codes(args) -> int:
         for c in codes:
             print(f"{c.code:<32} {str(c.severity):<8} {c.pass_name:<12} {c.doc}")
     return EXIT_OK
+
+
+def _code_entry(args, codes) -> int:
+    """One code's entry; exit 1, with the codes spelt like it, for a code not in `codes`."""
+    from modelgram.runtime import catalogue
+
+    key = args.code.strip().upper()
+    found = next((c for c in codes if c.code == key), None)
+    if found is None:
+        scope = f" of {args.format} (or generic)" if args.format else ""
+        if key in catalogue.all_codes():
+            hint = f": it is a code of {', '.join(s.id for s in catalogue.formats_of(key))}"
+        else:
+            near = catalogue.close_codes(key)
+            hint = f"; did you mean {', '.join(near)}?" if near else ""
+        print(f"modelgram: error: no code {args.code!r}{scope}{hint} "
+              f"(`modelgram codes` lists them)", file=sys.stderr)
+        return EXIT_FINDINGS
+    owners = catalogue.formats_of(found.code)
+    notes = _note_mentions(found.code, [s.spec_note for s in owners])
+    entry = {"code": found.code, "severity": str(found.severity), "pass": found.pass_name,
+             "formats": [s.id for s in owners] or ["every format (generic)"],
+             "message": found.message, "doc": found.doc,
+             "spec_notes": sorted({s.spec_note for s in owners if s.spec_note}
+                                  or {m["file"] for m in notes}),
+             "mentions": notes}
+    if args.json:
+        print(json.dumps(entry, indent=2))
+        return EXIT_OK
+    print(found.code)
+    for label, value in (("severity", entry["severity"]), ("pass", entry["pass"]),
+                         ("formats", ", ".join(entry["formats"])),
+                         ("message", found.message), ("meaning", found.doc),
+                         ("spec note", ", ".join(entry["spec_notes"]) or "-")):
+        print(f"  {label + ':':<10} {value}")
+    for m in notes:
+        print(f"    {m['file']}:{m['line']}: {m['text']}")
+    return EXIT_OK
+
+
+def _note_mentions(code: str, notes: list[str], limit: int = 5) -> list[dict]:
+    """Lines of the spec notes naming `code` (every note for a generic code), first `limit`."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    paths = dict.fromkeys(n for n in notes if n) or \
+        dict.fromkeys(str(p.relative_to(root)) for p in sorted(root.glob("spec_notes/*.md")))
+    out = []
+    for note in paths:
+        try:
+            text = (root / note).read_text(encoding="utf-8")
+        except OSError:                         # an install without the notes: the path alone
+            continue
+        for number, line in enumerate(text.splitlines(), 1):
+            if f"`{code}`" in line or code in line.split():
+                out.append({"file": note, "line": number, "text": _shorten(line.strip())})
+                if len(out) == limit:
+                    return out
+    return out
+
+
+def _shorten(text: str, width: int = 160) -> str:
+    return text if len(text) <= width else text[:width - 3] + "..."
 
 
 def cmd_dump(args) -> int:

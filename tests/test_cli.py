@@ -297,3 +297,30 @@ def test_counts_are_said_in_the_singular_and_the_plural(tmp_path):
     fuzzed = run("fuzz", one, "--mutations", "0", "--truncations", "1").stdout
     assert "traced over 1 sampled input " in fuzzed and " 2 inputs in " in fuzzed
 
+
+
+def test_codes_prints_one_codes_entry():
+    proc = run("codes", "OGRE_KEYFRAME_ORDER")
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0] == "OGRE_KEYFRAME_ORDER"
+    assert "  severity:  warning" in lines and "  formats:   ogre_mesh, ogre_skeleton" in lines
+    assert "  spec note: spec_notes/ogre.md" in lines
+    assert any(line.startswith("    spec_notes/ogre.md:") and "`OGRE_KEYFRAME_ORDER`" in line
+               for line in lines)
+    entry = json.loads(run("codes", "md2_no_st", "--json").stdout)     # any case
+    assert (entry["code"], entry["severity"], entry["formats"]) == ("MD2_NO_ST", "error", ["md2"])
+    assert entry["doc"] == "num_st must be greater than zero."
+    generic = json.loads(run("codes", "XML_TOO_DEEP", "--json").stdout)
+    assert generic["formats"] == ["every format (generic)"] and generic["mentions"]
+    assert run("codes", "--format", "md2", "STRUCT_UNREADABLE").returncode == 0
+
+
+def test_codes_of_an_unknown_code_names_the_close_ones():
+    proc = run("codes", "MD2_NO_S")
+    assert proc.returncode == 1 and proc.stdout == ""
+    assert "no code 'MD2_NO_S'; did you mean MD2_NO_ST" in proc.stderr
+    proc = run("codes", "--format", "md3", "MD2_NO_ST")
+    assert proc.returncode == 1 and "it is a code of md2" in proc.stderr
+    proc = run("codes", "NOTHING_LIKE_IT_AT_ALL")
+    assert proc.returncode == 1 and "did you mean" not in proc.stderr
