@@ -131,19 +131,49 @@ def main(argv: list[str] | None = None) -> int:
 
 # ---------------------------------------------------------------------------------------------
 
+# the flags column of `modelgram formats`: letter, row key, what the legend says it means
+FORMAT_FLAGS = (("r", "read", "reads it: info, validate, dump, rewrite"),
+                ("w", "write", "writes it: build, rewrite"),
+                ("v", "validate", "validates it with its own codes (`modelgram codes --format "
+                                  "FORMAT`)"),
+                ("s", "scene", "maps it to the scene model: info's scene counts, convert from "
+                               "and to it (without: a companion other files name)"))
+
+
 def cmd_formats(args) -> int:
     from modelgram.runtime import registry
+    specs = registry.formats()
     rows = [{"id": s.id, "title": s.title, "extensions": list(s.extensions),
              "read": s.can_read, "write": s.can_write, "validate": s.can_validate,
-             "profiles": list(s.profiles), "default_profile": s.default_profile}
-            for s in registry.formats()]
+             "scene": s.scene is not None,
+             "profiles": list(s.profiles), "default_profile": s.default_profile,
+             "other_forms": [{"extension": f.extension, "title": f.title, "tool": f.tool}
+                             for f in s.other_forms]}
+            for s in specs]
     if args.json:
         print(json.dumps(rows, indent=2))
         return EXIT_OK
-    for r in rows:
-        ops = "".join(c if r[k] else "-" for c, k in (("r", "read"), ("w", "write"), ("v", "validate")))
-        print(f"{r['id']:<10} {ops}  {' '.join(r['extensions']):<12} {r['title']}  "
-              f"(profiles: {', '.join(r['profiles'])}; default {r['default_profile']})")
+    table = [(r["id"], "".join(c if r[k] else "-" for c, k, _ in FORMAT_FLAGS),
+              " ".join(r["extensions"]), r["title"],
+              ", ".join(p + ("*" if p == r["default_profile"] else "") for p in r["profiles"]))
+             for r in rows]
+    heads = ("FORMAT", "FLAGS", "EXTENSIONS", "TITLE", "PROFILES")
+    widths = [max(len(x) for x in column) for column in zip(heads, *table)]
+    for line in (heads, *table):
+        print("  ".join(x.ljust(w) for x, w in zip(line, widths)).rstrip())
+    legend = [("FORMAT", "what --format, --to and --from take (an extension does too)")]
+    legend += [("FLAGS" if i == 0 else "", f"{c}  {meaning}")
+               for i, (c, _, meaning) in enumerate(FORMAT_FLAGS)]
+    legend += [("", "-  the format lacks it"),
+               ("PROFILES", "sets of limit tiers that `validate --profile` and `convert "
+                            "--profile` apply (docs/CODES.md lists each); * the default")]
+    legend += [("OTHER" if i == 0 else "", f"{form.extension}: {form.title}, not read; "
+                + form.tool.format(source=f"x{form.extension}", target=f"x{s.extensions[0]}")
+                + f" makes the {s.id} modelgram reads")
+               for i, (s, form) in enumerate((s, f) for s in specs for f in s.other_forms)]
+    print()
+    for label, text in legend:
+        print(f"{label:<10}{text}")
     return EXIT_OK
 
 

@@ -324,3 +324,19 @@ def test_codes_of_an_unknown_code_names_the_close_ones():
     assert proc.returncode == 1 and "it is a code of md2" in proc.stderr
     proc = run("codes", "NOTHING_LIKE_IT_AT_ALL")
     assert proc.returncode == 1 and "did you mean" not in proc.stderr
+
+
+def test_formats_explains_its_columns():
+    lines = run("formats").stdout.splitlines()
+    assert lines[0].split() == ["FORMAT", "FLAGS", "EXTENSIONS", "TITLE", "PROFILES"]
+    rows = {line.split()[0]: line.split() for line in lines[1:] if line and line[0] != " "}
+    assert rows["md2"][1:3] == ["rwvs", ".md2"] and rows["mtl"][1] == "rwv-"
+    assert rows["md3"][-5:] == ["default*,", "format,", "engine,", "ioq3,", "strict"]
+    legend = lines[lines.index("") + 1:]
+    labels = {line[:10].strip(): line[10:] for line in legend if line[:10].strip()}
+    assert [line[10:].split()[0] for line in legend[1:6]] == list("rwvs-")
+    assert labels["FLAGS"].startswith("r  reads it") and "* the default" in labels["PROFILES"]
+    assert "OgreXMLConverter x.mesh x.mesh.xml" in "\n".join(lines)
+    rows = {r["id"]: r for r in json.loads(run("formats", "--json").stdout)}
+    assert rows["obj"]["scene"] and not rows["mtl"]["scene"]
+    assert rows["ogre_mesh"]["other_forms"][0]["extension"] == ".mesh"
