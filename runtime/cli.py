@@ -31,21 +31,23 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     s = sub.add_parser("formats", help="list the registered formats")
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--json", action="store_true", help="one JSON object per format, in a list")
 
     s = sub.add_parser("info", help="format, version and scene counts of a file")
-    s.add_argument("file")
+    s.add_argument("file", help="the model file")
     s.add_argument("--format", help="format id or extension, instead of detection")
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--json", action="store_true", help="the counts as one JSON object")
     _input_options(s)
 
     s = sub.add_parser("validate", help="check files; exit 1 when an error remains")
-    s.add_argument("files", nargs="+", metavar="FILE")
+    s.add_argument("files", nargs="+", metavar="FILE", help="the model files to check")
     s.add_argument("--format", help="format id or extension, instead of detection")
     s.add_argument("--json", action="store_true", help="one JSON report per file, in a list")
     s.add_argument("--profile", help="limit tiers to apply (see `modelgram formats`)")
-    s.add_argument("--ignore", action="append", default=[], metavar="CODE")
-    s.add_argument("--only", action="append", default=[], metavar="CODE")
+    s.add_argument("--ignore", action="append", default=[], metavar="CODE",
+                   help="leave out this code's findings; repeatable")
+    s.add_argument("--only", action="append", default=[], metavar="CODE",
+                   help="keep only this code's findings; repeatable")
     s.add_argument("--severity", action="append", default=[], metavar="CODE=LEVEL",
                    help="re-rate a code: error, warning or info")
     s.add_argument("--max", type=int, default=1000, metavar="N", help="keep at most N findings")
@@ -55,29 +57,32 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("code", nargs="?", metavar="CODE",
                    help="print this code's entry: severity, formats, meaning, spec note")
     s.add_argument("--format", help="only this format's codes (and the generic ones)")
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--json", action="store_true", help="the codes (or the entry) as JSON")
 
     s = sub.add_parser("dump", help="the document as JSON")
-    s.add_argument("file")
-    s.add_argument("--format")
+    s.add_argument("file", help="the model file")
+    s.add_argument("--format", help="format id or extension, instead of detection")
     s.add_argument("-o", "--output", help="write to this file instead of standard output")
-    s.add_argument("--indent", type=int, default=None)
+    s.add_argument("--indent", type=int, default=None, metavar="N",
+                   help="indent the JSON by N spaces (default: one line)")
 
     s = sub.add_parser("build", help="write a file from a `dump` (dump then build gives the same bytes)")
-    s.add_argument("dump", metavar="DUMP.json")
-    s.add_argument("-o", "--output", required=True)
+    s.add_argument("dump", metavar="DUMP.json", help="a file `modelgram dump` wrote")
+    s.add_argument("-o", "--output", required=True,
+                   help="the model file to write (its format is the dump's)")
 
     s = sub.add_parser("rewrite", help="parse and write back (byte-identical when untouched)")
-    s.add_argument("input")
-    s.add_argument("output")
-    s.add_argument("--format")
+    s.add_argument("input", help="the model file to read")
+    s.add_argument("output", help="the file to write, in the same format")
+    s.add_argument("--format", help="format id or extension, instead of detection")
 
     s = sub.add_parser("convert", help="convert through the scene model")
-    s.add_argument("input")
+    s.add_argument("input", help="the model file to read")
     s.add_argument("output", help="the file to write; with {animation} in it, one file a "
                    "skeletal animation, {animation} replaced by its name")
     s.add_argument("--to", metavar="FORMAT", help="format id or extension (default: by OUTPUT's extension)")
-    s.add_argument("--from", dest="from_", metavar="FORMAT")
+    s.add_argument("--from", dest="from_", metavar="FORMAT",
+                   help="the input's format id or extension, instead of detection")
     s.add_argument("--profile", help="the limits the target is checked against before "
                    "writing ('format': the format's own, not an engine's; see `formats`)")
     s.add_argument("--mesh", type=int, default=None, metavar="N",
@@ -94,11 +99,13 @@ def build_parser() -> argparse.ArgumentParser:
     _input_options(s)
 
     s = sub.add_parser("fuzz", help="robustness campaign: truncations and random mutations")
-    s.add_argument("files", nargs="+", metavar="FILE")
-    s.add_argument("--mutations", type=int, default=10000)
+    s.add_argument("files", nargs="+", metavar="FILE", help="the model files to mutate")
+    s.add_argument("--mutations", type=int, default=10000, metavar="N",
+                   help="random mutations of each file (default: 10000)")
     s.add_argument("--truncations", default="all", help="'all' or how many offsets to sample")
-    s.add_argument("--seed", type=int, default=0)
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--seed", type=int, default=0, help="the random seed (the same seed, "
+                   "the same inputs)")
+    s.add_argument("--json", action="store_true", help="one JSON summary per file, in a list")
     s.add_argument("--save-failures", metavar="DIR", help="save inputs that fail here")
     return p
 

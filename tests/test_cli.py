@@ -340,3 +340,28 @@ def test_formats_explains_its_columns():
     rows = {r["id"]: r for r in json.loads(run("formats", "--json").stdout)}
     assert rows["obj"]["scene"] and not rows["mtl"]["scene"]
     assert rows["ogre_mesh"]["other_forms"][0]["extension"] == ".mesh"
+
+
+def _parsers(parser, name="modelgram"):
+    """`parser` and every subcommand's parser below it, with the command line naming it."""
+    import argparse
+    yield name, parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for command, sub in action.choices.items():
+                yield from _parsers(sub, f"{name} {command}")
+
+
+def test_every_option_and_argument_has_a_help_text():
+    import argparse
+    from modelgram.runtime import cli
+    parsers = dict(_parsers(cli.build_parser()))
+    assert set(cli.COMMANDS) == {name.split()[-1] for name in parsers} - {"modelgram"}
+    bare = [f"{name} {'/'.join(a.option_strings) or a.dest}"
+            for name, parser in parsers.items() for a in parser._actions
+            if not isinstance(a, argparse._SubParsersAction)
+            and (not a.help or not a.help.strip() or a.help == argparse.SUPPRESS)]
+    assert not bare, "no help text: " + ", ".join(bare)
+    for name, parser in parsers.items():       # each --help shows every option it has
+        text = parser.format_help()
+        assert all(o in text for a in parser._actions for o in a.option_strings), name
