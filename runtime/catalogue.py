@@ -75,8 +75,10 @@ E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
 GENERIC: tuple[Code, ...] = (
     Code("IO_UNREADABLE", E, "cannot read file: {reason}", "IO",
          "The file could not be opened or read."),
-    Code("FORMAT_UNKNOWN", E, "no registered format matches this file", "IO",
-         "Neither the content nor the extension identify a known format."),
+    Code("FORMAT_UNKNOWN", E, "{reason}", "IO",
+         "Neither the content nor the extension identify a known format (or they name a "
+         "form of one that modelgram does not read, such as a binary form that a tool "
+         "converts: the message names the command)."),
     Code("DOCUMENT_UNBUILDABLE", E, "the document cannot be written: {reason}", "STRUCTURE",
          "A document given to validate cannot be built into bytes (wrong types or shapes)."),
     Code("STRUCT_UNREADABLE", E, "{reason}", "STRUCTURE",
@@ -161,6 +163,23 @@ def all_codes() -> dict[str, Code]:
         for c in fmt.codes:
             codes.setdefault(c.code, c)
     return codes
+
+
+def formats_of(name: str) -> list:
+    """The registered formats declaring code `name` (none for a generic code)."""
+    from modelgram.runtime import registry
+
+    return [spec for spec in registry.formats() if any(c.code == name for c in spec.codes)]
+
+
+def close_codes(name: str, n: int = 5) -> list[str]:
+    """Known codes spelt most like `name` (a typo's likely meaning), best first."""
+    import difflib
+
+    known = all_codes()
+    key = name.strip().upper()
+    near = difflib.get_close_matches(key, known, n=n, cutoff=0.6)
+    return near or [c for c in sorted(known) if key and key in c][:n]
 
 
 def code(name: str) -> Code:

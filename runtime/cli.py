@@ -1,7 +1,7 @@
 """The `modelgram` command line.
 
 Exit codes: 0 success (for validate: no error finding remains), 1 validation errors, a
-refused conversion or fuzz failures, 2 a file that cannot be read, an unknown format or code,
+refused conversion, fuzz failures or `codes CODE` naming no code, 2 a file that cannot be read, an unknown format or code,
 or wrong usage, 3 a bug in modelgram (a Python exception it did not turn into its own error:
 "please report", the traceback with --debug). Heavy modules are imported by the command that
 needs them, so `modelgram --help` stays fast.
@@ -31,51 +31,58 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     s = sub.add_parser("formats", help="list the registered formats")
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--json", action="store_true", help="one JSON object per format, in a list")
 
     s = sub.add_parser("info", help="format, version and scene counts of a file")
-    s.add_argument("file")
+    s.add_argument("file", help="the model file")
     s.add_argument("--format", help="format id or extension, instead of detection")
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--json", action="store_true", help="the counts as one JSON object")
     _input_options(s)
 
     s = sub.add_parser("validate", help="check files; exit 1 when an error remains")
-    s.add_argument("files", nargs="+", metavar="FILE")
+    s.add_argument("files", nargs="+", metavar="FILE", help="the model files to check")
     s.add_argument("--format", help="format id or extension, instead of detection")
     s.add_argument("--json", action="store_true", help="one JSON report per file, in a list")
     s.add_argument("--profile", help="limit tiers to apply (see `modelgram formats`)")
-    s.add_argument("--ignore", action="append", default=[], metavar="CODE")
-    s.add_argument("--only", action="append", default=[], metavar="CODE")
+    s.add_argument("--ignore", action="append", default=[], metavar="CODE",
+                   help="leave out this code's findings; repeatable")
+    s.add_argument("--only", action="append", default=[], metavar="CODE",
+                   help="keep only this code's findings; repeatable")
     s.add_argument("--severity", action="append", default=[], metavar="CODE=LEVEL",
                    help="re-rate a code: error, warning or info")
     s.add_argument("--max", type=int, default=1000, metavar="N", help="keep at most N findings")
     _input_options(s)
 
-    s = sub.add_parser("codes", help="the catalogue of finding codes")
+    s = sub.add_parser("codes", help="the catalogue of finding codes, or one code's entry")
+    s.add_argument("code", nargs="?", metavar="CODE",
+                   help="print this code's entry: severity, formats, meaning, spec note")
     s.add_argument("--format", help="only this format's codes (and the generic ones)")
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--json", action="store_true", help="the codes (or the entry) as JSON")
 
     s = sub.add_parser("dump", help="the document as JSON")
-    s.add_argument("file")
-    s.add_argument("--format")
+    s.add_argument("file", help="the model file")
+    s.add_argument("--format", help="format id or extension, instead of detection")
     s.add_argument("-o", "--output", help="write to this file instead of standard output")
-    s.add_argument("--indent", type=int, default=None)
+    s.add_argument("--indent", type=int, default=None, metavar="N",
+                   help="indent the JSON by N spaces (default: one line)")
 
     s = sub.add_parser("build", help="write a file from a `dump` (dump then build gives the same bytes)")
-    s.add_argument("dump", metavar="DUMP.json")
-    s.add_argument("-o", "--output", required=True)
+    s.add_argument("dump", metavar="DUMP.json", help="a file `modelgram dump` wrote")
+    s.add_argument("-o", "--output", required=True,
+                   help="the model file to write (its format is the dump's)")
 
     s = sub.add_parser("rewrite", help="parse and write back (byte-identical when untouched)")
-    s.add_argument("input")
-    s.add_argument("output")
-    s.add_argument("--format")
+    s.add_argument("input", help="the model file to read")
+    s.add_argument("output", help="the file to write, in the same format")
+    s.add_argument("--format", help="format id or extension, instead of detection")
 
     s = sub.add_parser("convert", help="convert through the scene model")
-    s.add_argument("input")
+    s.add_argument("input", help="the model file to read")
     s.add_argument("output", help="the file to write; with {animation} in it, one file a "
                    "skeletal animation, {animation} replaced by its name")
     s.add_argument("--to", metavar="FORMAT", help="format id or extension (default: by OUTPUT's extension)")
-    s.add_argument("--from", dest="from_", metavar="FORMAT")
+    s.add_argument("--from", dest="from_", metavar="FORMAT",
+                   help="the input's format id or extension, instead of detection")
     s.add_argument("--profile", help="the limits the target is checked against before "
                    "writing ('format': the format's own, not an engine's; see `formats`)")
     s.add_argument("--mesh", default=None, metavar="merge|N|NAME",
@@ -102,11 +109,13 @@ def build_parser() -> argparse.ArgumentParser:
     _input_options(s)
 
     s = sub.add_parser("fuzz", help="robustness campaign: truncations and random mutations")
-    s.add_argument("files", nargs="+", metavar="FILE")
-    s.add_argument("--mutations", type=int, default=10000)
+    s.add_argument("files", nargs="+", metavar="FILE", help="the model files to mutate")
+    s.add_argument("--mutations", type=int, default=10000, metavar="N",
+                   help="random mutations of each file (default: 10000)")
     s.add_argument("--truncations", default="all", help="'all' or how many offsets to sample")
-    s.add_argument("--seed", type=int, default=0)
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--seed", type=int, default=0, help="the random seed (the same seed, "
+                   "the same inputs)")
+    s.add_argument("--json", action="store_true", help="one JSON summary per file, in a list")
     s.add_argument("--save-failures", metavar="DIR", help="save inputs that fail here")
     return p
 
@@ -139,19 +148,49 @@ def main(argv: list[str] | None = None) -> int:
 
 # ---------------------------------------------------------------------------------------------
 
+# the flags column of `modelgram formats`: letter, row key, what the legend says it means
+FORMAT_FLAGS = (("r", "read", "reads it: info, validate, dump, rewrite"),
+                ("w", "write", "writes it: build, rewrite"),
+                ("v", "validate", "validates it with its own codes (`modelgram codes --format "
+                                  "FORMAT`)"),
+                ("s", "scene", "maps it to the scene model: info's scene counts, convert from "
+                               "and to it (without: a companion other files name)"))
+
+
 def cmd_formats(args) -> int:
     from modelgram.runtime import registry
+    specs = registry.formats()
     rows = [{"id": s.id, "title": s.title, "extensions": list(s.extensions),
              "read": s.can_read, "write": s.can_write, "validate": s.can_validate,
-             "profiles": list(s.profiles), "default_profile": s.default_profile}
-            for s in registry.formats()]
+             "scene": s.scene is not None,
+             "profiles": list(s.profiles), "default_profile": s.default_profile,
+             "other_forms": [{"extension": f.extension, "title": f.title, "tool": f.tool}
+                             for f in s.other_forms]}
+            for s in specs]
     if args.json:
         print(json.dumps(rows, indent=2))
         return EXIT_OK
-    for r in rows:
-        ops = "".join(c if r[k] else "-" for c, k in (("r", "read"), ("w", "write"), ("v", "validate")))
-        print(f"{r['id']:<10} {ops}  {' '.join(r['extensions']):<12} {r['title']}  "
-              f"(profiles: {', '.join(r['profiles'])}; default {r['default_profile']})")
+    table = [(r["id"], "".join(c if r[k] else "-" for c, k, _ in FORMAT_FLAGS),
+              " ".join(r["extensions"]), r["title"],
+              ", ".join(p + ("*" if p == r["default_profile"] else "") for p in r["profiles"]))
+             for r in rows]
+    heads = ("FORMAT", "FLAGS", "EXTENSIONS", "TITLE", "PROFILES")
+    widths = [max(len(x) for x in column) for column in zip(heads, *table)]
+    for line in (heads, *table):
+        print("  ".join(x.ljust(w) for x, w in zip(line, widths)).rstrip())
+    legend = [("FORMAT", "what --format, --to and --from take (an extension does too)")]
+    legend += [("FLAGS" if i == 0 else "", f"{c}  {meaning}")
+               for i, (c, _, meaning) in enumerate(FORMAT_FLAGS)]
+    legend += [("", "-  the format lacks it"),
+               ("PROFILES", "sets of limit tiers that `validate --profile` and `convert "
+                            "--profile` apply (docs/CODES.md lists each); * the default")]
+    legend += [("OTHER" if i == 0 else "", f"{form.extension}: {form.title}, not read; "
+                + form.tool.format(source=f"x{form.extension}", target=f"x{s.extensions[0]}")
+                + f" makes the {s.id} modelgram reads")
+               for i, (s, form) in enumerate((s, f) for s in specs for f in s.other_forms)]
+    print()
+    for label, text in legend:
+        print(f"{label:<10}{text}")
     return EXIT_OK
 
 
@@ -175,6 +214,7 @@ def cmd_info(args) -> int:
     from modelgram.runtime import api
     from modelgram.runtime.catalogue import Severity
     from modelgram.runtime.errors import ModelgramError
+    from modelgram.runtime.wording import counted
 
     doc = api.read(args.file, args.format, **_input_limits(args))
     spec = doc.spec
@@ -184,6 +224,7 @@ def cmd_info(args) -> int:
     try:
         scene = spec.scene_module().to_scene(doc)
         info.update(scene.counts())
+        _say_unread(scene)
     except ModelgramError as e:
         info["scene_error"] = str(e)
     # the format's own counts: every num_* header field, without the prefix
@@ -201,10 +242,16 @@ def cmd_info(args) -> int:
     if errors or "scene_error" in info:
         first = errors[0].message if errors else info["scene_error"]
         print(f"modelgram: {args.file} is broken: {first}"
-              + (f" (and {len(errors) - 1} more errors; `modelgram validate` lists them)"
+              + (f" (and {counted(len(errors) - 1, 'more error')}; `modelgram validate` lists them)"
                  if len(errors) > 1 else ""), file=sys.stderr)
         return EXIT_FINDINGS
     return EXIT_OK
+
+
+def _say_unread(scene) -> None:
+    from modelgram.runtime.companions import UNREAD
+    for line in scene.metadata.get(UNREAD, ()):
+        print(f"modelgram: warning: {line}", file=sys.stderr)
 
 
 def cmd_validate(args) -> int:
@@ -249,6 +296,8 @@ def cmd_codes(args) -> int:
     specs = [registry.get(args.format)] if args.format else registry.formats()
     for spec in specs:
         codes += [c for c in spec.codes if c not in codes]
+    if args.code is not None:
+        return _code_entry(args, codes)
     if args.json:
         print(json.dumps([{"code": c.code, "severity": str(c.severity), "pass": c.pass_name,
                            "message": c.message, "doc": c.doc} for c in codes], indent=2))
@@ -256,6 +305,69 @@ def cmd_codes(args) -> int:
         for c in codes:
             print(f"{c.code:<32} {str(c.severity):<8} {c.pass_name:<12} {c.doc}")
     return EXIT_OK
+
+
+def _code_entry(args, codes) -> int:
+    """One code's entry; exit 1, with the codes spelt like it, for a code not in `codes`."""
+    from modelgram.runtime import catalogue
+
+    key = args.code.strip().upper()
+    found = next((c for c in codes if c.code == key), None)
+    if found is None:
+        scope = f" of {args.format} (or generic)" if args.format else ""
+        if key in catalogue.all_codes():
+            hint = f": it is a code of {', '.join(s.id for s in catalogue.formats_of(key))}"
+        else:
+            near = catalogue.close_codes(key)
+            hint = f"; did you mean {', '.join(near)}?" if near else ""
+        print(f"modelgram: error: no code {args.code!r}{scope}{hint} "
+              f"(`modelgram codes` lists them)", file=sys.stderr)
+        return EXIT_FINDINGS
+    owners = catalogue.formats_of(found.code)
+    notes = _note_mentions(found.code, [s.spec_note for s in owners])
+    entry = {"code": found.code, "severity": str(found.severity), "pass": found.pass_name,
+             "formats": [s.id for s in owners] or ["every format (generic)"],
+             "message": found.message, "doc": found.doc,
+             "spec_notes": sorted({s.spec_note for s in owners if s.spec_note}
+                                  or {m["file"] for m in notes}),
+             "mentions": notes}
+    if args.json:
+        print(json.dumps(entry, indent=2))
+        return EXIT_OK
+    print(found.code)
+    for label, value in (("severity", entry["severity"]), ("pass", entry["pass"]),
+                         ("formats", ", ".join(entry["formats"])),
+                         ("message", found.message), ("meaning", found.doc),
+                         ("spec note", ", ".join(entry["spec_notes"]) or "-")):
+        print(f"  {label + ':':<10} {value}")
+    for m in notes:
+        print(f"    {m['file']}:{m['line']}: {m['text']}")
+    return EXIT_OK
+
+
+def _note_mentions(code: str, notes: list[str], limit: int = 5) -> list[dict]:
+    """Lines of the spec notes naming `code` (every note for a generic code), first `limit`."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    paths = dict.fromkeys(n for n in notes if n) or \
+        dict.fromkeys(str(p.relative_to(root)) for p in sorted(root.glob("spec_notes/*.md")))
+    out = []
+    for note in paths:
+        try:
+            text = (root / note).read_text(encoding="utf-8")
+        except OSError:                         # an install without the notes: the path alone
+            continue
+        for number, line in enumerate(text.splitlines(), 1):
+            if f"`{code}`" in line or code in line.split():
+                out.append({"file": note, "line": number, "text": _shorten(line.strip())})
+                if len(out) == limit:
+                    return out
+    return out
+
+
+def _shorten(text: str, width: int = 160) -> str:
+    return text if len(text) <= width else text[:width - 3] + "..."
 
 
 def cmd_dump(args) -> int:

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from modelgram.runtime.errors import ModelgramError
+from modelgram.runtime.wording import counted
 
 KEEP, CONVERT, DROP, ERROR = "keep", "convert", "drop", "error"
 KEPT, QUANTISED, RECOMPUTED = "kept", "quantised", "recomputed"     # Holds.normals
@@ -85,8 +86,7 @@ _COVERS = {"empty_meshes": ("meshes",),       # an empty mesh left out is a mesh
 
 
 def _count(n: int, feature: str) -> str:
-    one, many = _WORDS[feature]
-    return f"{n} {one if n == 1 else many}"
+    return counted(n, *_WORDS[feature])
 
 
 def inventory(scene) -> dict[str, int]:
@@ -294,7 +294,8 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
     if baked:
         steps, before = baked
         for b in steps:
-            say(b.kinds[0], CONVERT, f"baked {b.frames} frames of {b.name!r} at {b.rate:g} fps")
+            say(b.kinds[0], CONVERT, f"baked {counted(b.frames, 'frame')} of {b.name!r} at "
+                                     f"{b.rate:g} fps")
             for kind in b.kinds[1:]:
                 say(kind, CONVERT, f"the {_WORDS[kind][0]} of {b.name!r}, baked with it")
         if before["skeletons"]:
@@ -391,9 +392,9 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
                     + ("" if every else "; --animation NAME picks one)"))
         elif feature == "bone_parents":
             if not holds.skeletons:
-                say(feature, DROP, f"the parents of {n} bones, with the skeletons")
+                say(feature, DROP, f"the parents of {counted(n, 'bone')}, with the skeletons")
             elif not holds.bone_parents:
-                say(feature, DROP, f"the parents of {n} bones: {target} makes every bone a root")
+                say(feature, DROP, f"the parents of {counted(n, 'bone')}: {target} makes every bone a root")
             else:
                 count(feature, None)
         elif feature == "normals":

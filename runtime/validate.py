@@ -15,6 +15,7 @@ from typing import Iterable, Mapping
 from modelgram.runtime.catalogue import Finding, Severity, code
 from modelgram.runtime.companions import DEFAULT_MAX_BYTES, META, granted
 from modelgram.runtime.errors import FormatNotFound, LimitError, ModelgramError
+from modelgram.runtime.wording import counted
 
 
 @dataclass
@@ -65,7 +66,7 @@ class Report:
         verdict = "ok" if self.ok else "FAILED"
         more = f", {self.total - len(self.findings)} more not shown" if self.truncated else ""
         lines.append(f"{name}: {verdict} ({self.format or '?'}, profile {self.profile or '-'}): "
-                     f"{self.errors} errors, {self.warnings} warnings{more}")
+                     f"{counted(self.errors, 'error')}, {counted(self.warnings, 'warning')}{more}")
         return "\n".join(lines)
 
 
@@ -125,10 +126,11 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
                            settings)
     try:
         spec = registry.get(format) if format else registry.detect(data[:HEAD], name)
-    except FormatNotFound:
-        return _finish(Report(name, None, profile), [code("FORMAT_UNKNOWN")()], settings)
+    except FormatNotFound as e:
+        return _finish(Report(name, None, profile), [code("FORMAT_UNKNOWN")(reason=e.message)],
+                       settings)
     try:
-        doc = spec.parse(data, max_depth=settings.max_depth)
+        doc = spec.parse(data, max_depth=settings.max_depth, name=name)
     except ModelgramError as e:
         return _finish(Report(name, spec.id, profile or spec.default_profile),
                        [code(getattr(e, "code", "STRUCT_UNREADABLE"))(

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -206,3 +208,160 @@ def test_info_on_a_broken_file_says_so_and_exits_1():
         pytest.skip("corpus file missing")
     proc = run("info", broken)
     assert proc.returncode == 1 and "is broken: mesh 0 weight 0: joint 999" in proc.stderr
+
+
+def _ogre_binary(xml: Path, binary: Path) -> Path:
+    """`binary` made by OgreXMLConverter from `xml` (a real Ogre binary file)."""
+    if shutil.which("OgreXMLConverter") is None:
+        pytest.skip("OgreXMLConverter not installed")
+    subprocess.run(["OgreXMLConverter", str(xml), str(binary)], capture_output=True, check=True,
+                   cwd=binary.parent, timeout=120)
+    assert binary.read_bytes()[:2] == b"\x00\x10"
+    return binary
+
+
+@pytest.fixture
+def robot(tmp_path):
+    """robot.mesh.xml and robot.skeleton.xml copied beside each other, and their binary forms."""
+    from conftest import require_corpus
+    models = require_corpus("ogre") / "ogre-media" / "models"
+    for name in ("robot.mesh.xml", "robot.skeleton.xml"):
+        (tmp_path / name).write_bytes((models / name).read_bytes())
+    _ogre_binary(tmp_path / "robot.mesh.xml", tmp_path / "robot.mesh")
+    _ogre_binary(tmp_path / "robot.skeleton.xml", tmp_path / "robot.skeleton")
+    return tmp_path
+
+
+def test_a_binary_ogre_file_alone_says_how_to_convert_it(robot):
+    for name, xml, format in (("robot.mesh", "robot.mesh.xml", "ogre_mesh"),
+                              ("robot.skeleton", "robot.skeleton.xml", "ogre_skeleton")):
+        for args in (["info", robot / name], ["convert", robot / name, robot / "r.obj"],
+                     ["info", "--format", format, robot / name], ["validate", robot / name],
+                     ["validate", "--format", format, robot / name]):
+            proc = run(*args)
+            out = proc.stderr + proc.stdout
+            assert proc.returncode == 2, (args, out)
+            assert f"{name} is Ogre's binary" in out and f"OgreXMLConverter {name} {xml}" in out
+    assert not (robot / "r.obj").exists()
+    proc = run("info", "--format", ".mesh", robot / "robot.mesh.xml")
+    assert proc.returncode == 2 and ".mesh is Ogre's binary mesh" in proc.stderr
+    assert "ogre_mesh (.mesh.xml) is the form it reads" in proc.stderr
+    proc = run("convert", robot / "robot.mesh.xml", robot / "out.mesh")
+    assert proc.returncode == 2 and "OgreXMLConverter out.mesh.xml out.mesh" in proc.stderr
+    assert not (robot / "out.mesh").exists()
+
+
+def test_the_xml_skeleton_is_used_beside_a_binary_one(robot):
+    from modelgram.runtime import api
+    scene = api.load(robot / "robot.mesh.xml")       # skeletonlink names robot.skeleton
+    assert len(scene.skeletons[0].bones) == 18 and len(scene.animations) == 5
+    assert "unread" not in scene.metadata
+    assert run("validate", robot / "robot.mesh.xml").returncode == 0
+    assert "OGRE_SKELETON" not in run("validate", robot / "robot.mesh.xml").stdout
+
+
+def test_a_binary_skeleton_alone_is_said_never_dropped_silently(robot):
+    from modelgram.runtime import api
+    (robot / "robot.skeleton.xml").unlink()
+    scene = api.load(robot / "robot.mesh.xml")
+    assert not scene.skeletons
+    (line,) = scene.metadata["unread"]
+    assert "OgreXMLConverter robot.skeleton robot.skeleton.xml" in line
+    proc = run("validate", robot / "robot.mesh.xml")
+    assert "warning: OGRE_SKELETON_BINARY" in proc.stdout and "OgreXMLConverter" in proc.stdout
+    for args in (["info", robot / "robot.mesh.xml"],
+                 ["convert", robot / "robot.mesh.xml", robot / "r.obj"]):
+        proc = run(*args)
+        assert proc.returncode == 0 and "robot.skeleton is Ogre's binary skeleton" in proc.stderr
+    (robot / "robot.skeleton").unlink()
+    proc = run("validate", robot / "robot.mesh.xml")
+    assert "OGRE_SKELETON_MISSING" in proc.stdout
+    assert "not found beside the file" in api.load(robot / "robot.mesh.xml").metadata["unread"][0]
+
+
+OBJ_TRIANGLE = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
+
+
+def test_counts_are_said_in_the_singular_and_the_plural(tmp_path):
+    one = tmp_path / "one.obj"
+    one.write_text(OBJ_TRIANGLE + "f 1 2 9\n")
+    two = tmp_path / "two.obj"
+    two.write_text(OBJ_TRIANGLE + "f 1 2 9\nf 1 8 3\nusemtl nothing\nf 1 2 3\n")
+    assert "FAILED (obj, profile default): 1 error, 0 warnings" in run("validate", one).stdout
+    assert "FAILED (obj, profile default): 2 errors, 1 warning" in run("validate", two).stdout
+    numbers = tmp_path / "numbers.obj"
+    numbers.write_text("v 0 0 0\nv 1 x 0\nv 0 1 y\nf 1 2 3\n")
+    assert "(and 1 more error; `modelgram validate`" in run("info", numbers).stderr
+    numbers.write_text("v 0 0 0\nv 1 x 0\nv 0 1 y\nv z 0 0\nf 1 2 3\n")
+    assert "(and 2 more errors; `modelgram validate`" in run("info", numbers).stderr
+    fuzzed = run("fuzz", one, "--mutations", "0", "--truncations", "1").stdout
+    assert "traced over 1 sampled input " in fuzzed and " 2 inputs in " in fuzzed
+
+
+
+def test_codes_prints_one_codes_entry():
+    proc = run("codes", "OGRE_KEYFRAME_ORDER")
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0] == "OGRE_KEYFRAME_ORDER"
+    assert "  severity:  warning" in lines and "  formats:   ogre_mesh, ogre_skeleton" in lines
+    assert "  spec note: spec_notes/ogre.md" in lines
+    assert any(line.startswith("    spec_notes/ogre.md:") and "`OGRE_KEYFRAME_ORDER`" in line
+               for line in lines)
+    entry = json.loads(run("codes", "md2_no_st", "--json").stdout)     # any case
+    assert (entry["code"], entry["severity"], entry["formats"]) == ("MD2_NO_ST", "error", ["md2"])
+    assert entry["doc"] == "num_st must be greater than zero."
+    generic = json.loads(run("codes", "XML_TOO_DEEP", "--json").stdout)
+    assert generic["formats"] == ["every format (generic)"] and generic["mentions"]
+    assert run("codes", "--format", "md2", "STRUCT_UNREADABLE").returncode == 0
+
+
+def test_codes_of_an_unknown_code_names_the_close_ones():
+    proc = run("codes", "MD2_NO_S")
+    assert proc.returncode == 1 and proc.stdout == ""
+    assert "no code 'MD2_NO_S'; did you mean MD2_NO_ST" in proc.stderr
+    proc = run("codes", "--format", "md3", "MD2_NO_ST")
+    assert proc.returncode == 1 and "it is a code of md2" in proc.stderr
+    proc = run("codes", "NOTHING_LIKE_IT_AT_ALL")
+    assert proc.returncode == 1 and "did you mean" not in proc.stderr
+
+
+def test_formats_explains_its_columns():
+    lines = run("formats").stdout.splitlines()
+    assert lines[0].split() == ["FORMAT", "FLAGS", "EXTENSIONS", "TITLE", "PROFILES"]
+    rows = {line.split()[0]: line.split() for line in lines[1:] if line and line[0] != " "}
+    assert rows["md2"][1:3] == ["rwvs", ".md2"] and rows["mtl"][1] == "rwv-"
+    assert rows["md3"][-5:] == ["default*,", "format,", "engine,", "ioq3,", "strict"]
+    legend = lines[lines.index("") + 1:]
+    labels = {line[:10].strip(): line[10:] for line in legend if line[:10].strip()}
+    assert [line[10:].split()[0] for line in legend[1:6]] == list("rwvs-")
+    assert labels["FLAGS"].startswith("r  reads it") and "* the default" in labels["PROFILES"]
+    assert "OgreXMLConverter x.mesh x.mesh.xml" in "\n".join(lines)
+    rows = {r["id"]: r for r in json.loads(run("formats", "--json").stdout)}
+    assert rows["obj"]["scene"] and not rows["mtl"]["scene"]
+    assert rows["ogre_mesh"]["other_forms"][0]["extension"] == ".mesh"
+
+
+def _parsers(parser, name="modelgram"):
+    """`parser` and every subcommand's parser below it, with the command line naming it."""
+    import argparse
+    yield name, parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for command, sub in action.choices.items():
+                yield from _parsers(sub, f"{name} {command}")
+
+
+def test_every_option_and_argument_has_a_help_text():
+    import argparse
+    from modelgram.runtime import cli
+    parsers = dict(_parsers(cli.build_parser()))
+    assert set(cli.COMMANDS) == {name.split()[-1] for name in parsers} - {"modelgram"}
+    bare = [f"{name} {'/'.join(a.option_strings) or a.dest}"
+            for name, parser in parsers.items() for a in parser._actions
+            if not isinstance(a, argparse._SubParsersAction)
+            and (not a.help or not a.help.strip() or a.help == argparse.SUPPRESS)]
+    assert not bare, "no help text: " + ", ".join(bare)
+    for name, parser in parsers.items():       # each --help shows every option it has
+        text = parser.format_help()
+        assert all(o in text for a in parser._actions for o in a.option_strings), name
