@@ -30,7 +30,7 @@ from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
 from modelgram.runtime.textual import (
-    DECIMAL, align, cut, format_ten_places, fromstring, read_decimals, token_bounds,
+    DECIMAL, align, cut, format_ten_places, fromstring, read_decimals, scaled, token_bounds,
 )
 
 INT, FLOAT, STRING, NAME = "int", "float", "string", "name"
@@ -1242,6 +1242,395 @@ class TextGrammar:
 
 
 # ---------------------------------------------------------------------------------------------
+# the scene read: the data alone, every number of the file converted at once
+
+class _Decline(Exception):
+    """What the scene read cannot vouch for: `parse` reads the file instead."""
+
+
+_SPACE, _WORD, _PUNCT, _STRING, _OTHER = 0, 1, 2, 3, 4
+_SCAN_ELEMENTS = (Keyword, Field, Count, IfPresent, Table, Values, Repeat)
+
+
+def _scannable(grammar: TextGrammar) -> bool:
+    """Whether the scene read knows every element and the lexer (idLexer's rules: no
+    escapes, no line-ended statements, whitespace as ASCII has it)."""
+    lexer = grammar.lexer
+    if grammar.encoding != "latin-1" or (lexer.space is not None or lexer.quote_escape or lexer.quote_in_words or lexer.newlines
+            or len(lexer.quote) != 1 or not (lexer.quote + lexer.punctuation).isascii()):
+        return False
+
+    def known(elements):
+        return all(isinstance(e, _SCAN_ELEMENTS) and known(getattr(e, "elements", ()))
+                   for e in elements)
+    return known(grammar.elements)
+
+
+@functools.lru_cache(maxsize=None)
+def _byte_classes(lexer: Lexer) -> bytes:
+    """Each byte's class outside strings and comments, as a bytes.translate table (faster
+    than numpy's indexing): blanks, punctuation, word characters; the quote and anything but
+    printable ASCII are _OTHER (the scene read declines them)."""
+    classes = np.full(256, _OTHER, np.uint8)
+    classes[33:127] = _WORD
+    classes[list(b" \t\n\v\f\r")] = _SPACE
+    classes[list(lexer.punctuation.encode())] = _PUNCT
+    classes[ord(lexer.quote)] = _OTHER
+    return classes.tobytes()
+
+
+_NUMBER_START = np.zeros(256, bool)
+_NUMBER_START[list(b"0123456789+-.")] = True
+
+
+class _Scan:
+    """The tokens of a text as arrays (start, end, kind), found by numpy over its bytes, and
+    the value of every token that starts like a number, all read by one integer parse."""
+
+    def __init__(self, text: str, raw: bytes, lexer: Lexer):
+        self.text, self.pos = text, 0
+        arr = self._arr = np.frombuffer(raw, np.uint8)
+        classes = np.frombuffer(bytearray(raw.translate(_byte_classes(lexer))), np.uint8)
+        strings, blanked = self._strings_and_comments(text, arr, classes, lexer)
+        if (classes == _OTHER).any():
+            raise _Decline
+        before = np.empty_like(classes)
+        before[:1], before[1:] = _SPACE, classes[:-1]
+        changed = classes != before
+        start = (classes != _SPACE) & (changed | (classes == _PUNCT))
+        start[strings] = True                          # a string right after another
+        stops = np.append(np.flatnonzero(start | changed), len(arr))
+        begins = np.flatnonzero(start[stops[:-1]])
+        self.starts, self.ends = stops[begins], stops[begins + 1]
+        self.kinds = classes[self.starts]
+        self.n = len(self.starts)
+        self._first = arr[self.starts]
+        self._matches: dict[str, np.ndarray] = {}
+        self.closes = np.flatnonzero((self.kinds == _PUNCT) & (self._first == ord("}")))
+        self._numbers(raw, blanked, lexer)
+
+    @staticmethod
+    def _strings_and_comments(text, arr, classes, lexer) -> tuple[list[int], list]:
+        """Marks the quoted strings and blanks the comments in `classes`, in the lexer's order
+        (a quote in a comment, a comment marker in a string or inside a word are neither);
+        returns where the strings start, and the (start, end) of strings and comments."""
+        quote, line, block = lexer.quote, lexer.line_comment, lexer.block_comment
+        marked = arr == ord(quote)
+        for marker in (line, block and block[0]):
+            if marker:
+                marked |= arr == ord(marker[0])
+        strings, blanked, covered = [], [], 0
+        for i in np.flatnonzero(marked).tolist():
+            if i < covered:
+                continue
+            if text[i] == quote:
+                close = text.find(quote, i + 1)
+                if close < 0 or "\n" in text[i + 1:close]:
+                    raise _Decline                     # never closed: parse says where
+                classes[i:close + 1] = _STRING
+                strings.append(i)
+                covered = close + 1
+                blanked.append((i, covered))
+                continue
+            if i and i != covered and classes[i - 1] == _WORD:
+                continue                               # inside a word: a character of it
+            if line and text.startswith(line, i):
+                end = text.find("\n", i)
+            elif block and text.startswith(block[0], i):
+                end = text.find(block[1], i + len(block[0]))
+                end = end + len(block[1]) if end >= 0 else -1
+            else:
+                continue
+            covered = len(text) if end < 0 else end
+            classes[i:covered] = _SPACE
+            blanked.append((i, covered))
+        return strings, blanked
+
+    def _numbers(self, raw: bytes, blanked: list, lexer: Lexer):
+        """Every word that starts like a number, [+-]digits[.digits]: the digits read as
+        integers (the points deleted, all else blanked), then m / 10**places, as read_decimals
+        does; another form anywhere declines the read."""
+        numeric = (self.kinds == _WORD) & _NUMBER_START[self._first]
+        buf = bytearray(raw.translate(_punctuation_blanked(lexer)))
+        for a, z in blanked:
+            buf[a:z] = b" " * (z - a)
+        view = np.frombuffer(buf, np.uint8)
+        words = np.flatnonzero((self.kinds == _WORD) & ~numeric)
+        lengths = (self.ends - self.starts)[words]
+        if len(words):
+            view[np.repeat(self.starts[words] - np.cumsum(lengths) + lengths, lengths)
+                 + np.arange(int(lengths.sum()))] = 32
+        if buf.translate(None, b" \t\n\v\f\r0123456789+-."):
+            raise _Decline                             # an exponent, a letter
+        which = np.flatnonzero(numeric)
+        starts, ends = self.starts[which], self.ends[which]
+        places, pointed = _places(buf, view, starts, ends)
+        first = self._first[which]
+        signed = (first == 45) | (first == 43)
+        if ((ends - starts - signed - pointed) < 1).any() or \
+                buf.count(b"-") + buf.count(b"+") != np.count_nonzero(signed):
+            raise _Decline                             # a sign or a point alone, a sign inside
+        m = fromstring(bytes(buf.translate(None, b".")), np.int64) if len(which) else \
+            np.zeros(0, np.int64)
+        if m is None or len(m) != len(which) or (np.abs(m) >= 2**53).any():
+            raise _Decline                             # more digits than a double holds
+        self.index = np.full(self.n, -1, np.int64)
+        self.index[which] = np.arange(len(which))
+        self.integers, self.integral = m, ~pointed
+        self.floats = scaled(m, -places, first == 45)
+
+    # -- reading
+
+    def value(self, i: int) -> str:
+        return self.text[int(self.starts[i]):int(self.ends[i])]
+
+    def peek(self) -> str | None:
+        return self.value(self.pos) if self.pos < self.n else None
+
+    def take(self) -> str:
+        if self.pos >= self.n:
+            raise _Decline
+        self.pos += 1
+        return self.value(self.pos - 1)
+
+    def matches(self, word: str) -> np.ndarray:
+        """Which tokens are `word`."""
+        hit = self._matches.get(word)
+        if hit is None:
+            raw = word.encode("latin-1")
+            at = np.flatnonzero(self.ends - self.starts == len(raw))
+            for k, byte in enumerate(raw):
+                at = at[self._arr[self.starts[at] + k] == byte]
+            hit = np.zeros(self.n, bool)
+            hit[at] = True
+            self._matches[word] = hit
+        return hit
+
+    def close(self, start) -> np.ndarray:
+        """The first '}' token from each of `start`."""
+        k = np.searchsorted(self.closes, start)
+        if (k == len(self.closes)).any():
+            raise _Decline
+        return self.closes[k]
+
+    def cells(self, at: np.ndarray, kind: str) -> np.ndarray:
+        """The values of tokens `at` (any shape) as `kind`."""
+        if kind == STRING:
+            if (self.kinds[at] != _STRING).any():
+                raise _Decline
+            flat = [self.text[a + 1:z - 1] for a, z in zip(self.starts[at].ravel().tolist(),
+                                                           self.ends[at].ravel().tolist())]
+            return np.array(flat, _dtype(STRING, flat)).reshape(at.shape)
+        if kind == NAME:
+            flat = [self.text[a:z] for a, z in zip(self.starts[at].ravel().tolist(),
+                                                   self.ends[at].ravel().tolist())]
+            return np.array(flat, object).reshape(at.shape)
+        k = self.index[at]
+        if kind not in (INT, FLOAT) or (k < 0).any() or (kind == INT and not self.integral[k].all()):
+            raise _Decline
+        return self.integers[k] if kind == INT else self.floats[k]
+
+
+def _places(buf: bytearray, view: np.ndarray, starts, ends) -> tuple[np.ndarray, np.ndarray]:
+    """Digits after the point of each number, and which have one (two points decline): the
+    places of the first point are tried on every number at once, the rest found by search."""
+    places, pointed = np.zeros(len(starts), np.int64), np.zeros(len(starts), bool)
+    dots = buf.count(b".")
+    if not dots:
+        return places, pointed
+    first = buf.find(b".")
+    guess = int(ends[np.searchsorted(starts, first, side="right") - 1]) - first - 1
+    at = ends - 1 - guess
+    pointed = (at >= starts) & (view[np.maximum(at, 0)] == 46)
+    places[pointed] = guess
+    if np.count_nonzero(pointed) == dots:             # every point found, one a number
+        return places, pointed
+    at = np.flatnonzero(view == 46)
+    owner = np.searchsorted(starts, at, side="right") - 1
+    if (np.diff(owner) == 0).any():
+        raise _Decline                                 # two points in a number
+    pointed = np.zeros(len(starts), bool)
+    pointed[owner] = True
+    places[owner] = ends[owner] - at - 1
+    return places, pointed
+
+
+@functools.lru_cache(maxsize=None)
+def _punctuation_blanked(lexer: Lexer) -> bytes:
+    table = bytearray(range(256))
+    for c in lexer.punctuation.encode():
+        table[c] = 32
+    return bytes(table)
+
+
+def _scan(elements, s: _Scan, data: dict) -> None:
+    for e in elements:
+        if isinstance(e, Keyword):                     # Punct too
+            if s.take() != e.text:
+                raise _Decline
+        elif isinstance(e, Field | Count):
+            data[e.name] = _checked(e, _scan_value(s, e.kind if isinstance(e, Field) else INT))
+        elif isinstance(e, IfPresent):
+            if s.peek() == e.starts_with():
+                _scan(e.elements, s, data)
+        elif isinstance(e, Table):
+            data[e.name] = _scan_table(e, s)
+        elif isinstance(e, Values):
+            end = int(s.close(s.pos))
+            data[e.name] = s.cells(np.arange(s.pos, end), e.kind)
+            s.pos = end
+        else:
+            data[e.name] = _scan_repeat(e, s)
+
+
+def _checked(e, value):
+    """A field's value; one parse would report (another version) or refuse (a negative
+    count) declines."""
+    if (isinstance(e, Field) and e.expect is not None and value != e.expect) or \
+            (isinstance(e, Count) and value < 0):
+        raise _Decline
+    return value
+
+
+def _scan_value(s: _Scan, kind: str):
+    at = s.pos
+    token = s.take()
+    if kind == STRING:
+        if s.kinds[at] != _STRING:
+            raise _Decline
+        return token[1:-1]
+    if kind == NAME:
+        return token
+    try:
+        return int(token) if kind == INT else float(token)
+    except ValueError:
+        raise _Decline from None
+
+
+def _scan_table(table: Table, s: _Scan) -> np.ndarray:
+    """Table.parse's rows, every cell taken from the converted tokens at once."""
+    w, start = table.width, s.pos
+    if table.keyword:
+        rows = s.matches(table.keyword)[start::w]
+        n = len(rows) if rows.all() else int(np.argmin(rows))
+    else:
+        n, short = divmod(int(s.close(start)) - start, w)
+        if short:
+            raise _Decline
+    if start + n * w > s.n:
+        raise _Decline
+    rows = (start + w * np.arange(n))[:, None]
+    j = 1 if table.keyword else 0
+    parens, numbers, layout = [], [], []
+    for c in table.columns:
+        if isinstance(c, Vec):
+            parens += [(j, "("), (j + c.n + 1, ")")]
+            offsets, shape = list(range(j + 1, j + 1 + c.n)), (c.n,)
+        elif isinstance(c, Several):
+            offsets, shape = list(range(j, j + c.n)), (c.n,)
+        else:
+            offsets, shape = [j], ()
+        layout.append((c, offsets, shape, len(numbers)))
+        if c.kind in (INT, FLOAT):
+            numbers += offsets
+        j += c.width
+    if parens:
+        at = rows + [o for o, _ in parens]
+        if ((s.kinds[at] != _PUNCT) | (s._first[at] != [ord(p) for _, p in parens])).any():
+            raise _Decline
+    k = s.index[rows + numbers]
+    if (k < 0).any():
+        raise _Decline
+    columns = []
+    for c, offsets, shape, first in layout:
+        if c.kind == INT:
+            cell = k[:, first:first + len(offsets)]
+            if not s.integral[cell].all():
+                raise _Decline
+            v = s.integers[cell]
+        elif c.kind == FLOAT:
+            v = s.floats[k[:, first:first + len(offsets)]]
+        elif c.kind == STRING:
+            v = s.cells(rows + offsets, STRING)
+        else:
+            raise _Decline
+        columns.append((c.name, v if shape else v[:, 0], shape))
+    out = np.zeros(n, [(name, v.dtype, shape) for name, v, shape in columns])
+    for name, v, _ in columns:
+        out[name] = v
+    s.pos = start + n * w
+    return out
+
+
+def _scan_repeat(e: Repeat, s: _Scan) -> list:
+    """Repeat.parse's records. Records of single tokens around at most one Values (md5anim
+    frames) are read all at once: they start where the first keyword stands, each one's
+    values run to the next '}'."""
+    first = e.starts_with()
+    if first is None:
+        raise _Decline
+    shape = [isinstance(x, Values) for x in e.elements]
+    if sum(shape) > 1 or not all(isinstance(x, Keyword | Field | Count | Values) for x in e.elements):
+        items = []
+        while s.peek() == first:
+            item: dict = {}
+            _scan(e.elements, s, item)
+            items.append(item)
+        return items
+    if not s.pos < s.n or not s.matches(first)[s.pos]:
+        return []
+    head = shape.index(True) if any(shape) else len(shape)
+    at = np.flatnonzero(s.matches(first)[s.pos:]) + s.pos
+    if any(shape):
+        ends = s.closes[np.minimum(np.searchsorted(s.closes, at + head), len(s.closes) - 1)] \
+            if len(s.closes) else at
+        after = ends + len(shape) - head - 1
+    else:
+        ends = after = at + head
+    chained = after[:-1] == at[1:]
+    n = 1 + (len(chained) if chained.all() else int(np.argmin(chained)))
+    at, ends, after = at[:n], ends[:n], after[:n]
+    if n < len(s.matches(first)) and (s.matches(first)[at[-1] + 1:after[-1]]).any():
+        raise _Decline                                 # a keyword inside a record
+    columns = []
+    for i, x in enumerate(e.elements):
+        where = at + i if i < head else ends + (i - head - 1)
+        if isinstance(x, Values):
+            if (ends < at + head).any() or (s.kinds[ends] != _PUNCT).any():
+                raise _Decline
+            lengths = ends - at - head
+            flat = np.repeat(at + head - np.cumsum(lengths) + lengths, lengths) + \
+                np.arange(int(lengths.sum()))
+            columns.append(np.split(s.cells(flat, x.kind), np.cumsum(lengths)[:-1]))
+        elif where.max(initial=0) >= s.n:
+            raise _Decline
+        elif isinstance(x, Keyword):
+            if not s.matches(x.text)[where].all():
+                raise _Decline
+        else:
+            kind = x.kind if isinstance(x, Field) else INT
+            values = s.cells(where, kind).tolist()
+            columns.append([_checked(x, v) for v in values]
+                           if getattr(x, "expect", None) is not None or isinstance(x, Count)
+                           else values)
+    names = [x.name for x in e.elements if not isinstance(x, Keyword)]
+    s.pos = int(after[-1])
+    return [dict(zip(names, record)) for record in zip(*columns)] if names else [{} for _ in range(n)]
+
+
+def _counts_agree(elements, data) -> bool:
+    for e in elements:
+        if isinstance(e, Count) and data.get(e.name) != len(data.get(e.of, ())):
+            return False
+        if isinstance(e, Repeat) and not all(_counts_agree(e.elements, item)
+                                             for item in data.get(e.name, [])):
+            return False
+        if isinstance(e, IfPresent) and not _counts_agree(e.elements, data):
+            return False
+    return True
+
+
+# ---------------------------------------------------------------------------------------------
 # the engine's entry points (the registry calls these)
 
 def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
@@ -1258,6 +1647,29 @@ def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
     doc = Document(fmt_id, values)
     doc.meta.update(source=None, text=text, spans=p.spans, cells=p.cells, tokens=tokens,
                     findings=p.findings, size=len(data))
+    return doc
+
+
+def parse_for_scene(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
+    """The document's data as `parse` gives it, for a scene mapping only: tokens found and
+    every number read by numpy over the whole text at once (`_Scan`), no spans or source kept,
+    so it cannot be written back as it was. Anything the scan cannot vouch for (a lexer or
+    element it does not know, a number of another form, a finding, an error) is read by
+    `parse` instead, whose errors and positions are the file's own."""
+    raw = bytes(data)
+    if _scannable(grammar):
+        try:
+            s = _Scan(raw.decode("latin-1"), raw, grammar.lexer)
+            values: dict = {}
+            _scan(grammar.elements, s, values)
+            if s.pos == s.n and _counts_agree(grammar.elements, values):
+                doc = Document(fmt_id, values)
+                doc.meta.update(source=None, findings=[], size=len(raw), scene_only=True)
+                return doc
+        except _Decline:
+            pass
+    doc = parse(grammar, raw, fmt_id)
+    doc.meta["scene_only"] = True
     return doc
 
 

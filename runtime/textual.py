@@ -85,7 +85,7 @@ def read_decimals(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.n
     parts = _decimal_parts(region, arr, starts, ends, table)
     if parts is None or (np.abs(parts[0]) >= 2**53).any():
         return None
-    return _scaled(parts[0], -parts[1], arr[starts] == 45)
+    return scaled(parts[0], -parts[1], arr[starts] == 45)
 
 
 def _decimal_parts(region, arr, starts, ends, table=_SAME):
@@ -116,7 +116,7 @@ def _decimal_parts(region, arr, starts, ends, table=_SAME):
     return m, places
 
 
-def _scaled(m: np.ndarray, exponent: np.ndarray, negative: np.ndarray) -> np.ndarray:
+def scaled(m: np.ndarray, exponent: np.ndarray, negative: np.ndarray) -> np.ndarray:
     """m * 10**exponent, exponents within [-22, 22]: one correctly rounded multiplication or
     division of exact doubles (m < 2**53, 10**22 at most), as strtod rounds; -0 kept."""
     out = m / _POW10_FLOAT[np.maximum(-exponent, 0)]      # one of the two powers is 1:
@@ -141,7 +141,7 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
         if parts is None:
             return None
         if (np.abs(parts[0]) < 2**53).all():
-            return _scaled(parts[0], -parts[1], arr[starts] == 45)
+            return scaled(parts[0], -parts[1], arr[starts] == 45)
     owner = np.searchsorted(starts, letters, side="right") - 1
     held = np.bincount(owner, minlength=len(starts))
     e = ((arr[letters] | 32) == 101) & (held[owner] == 1) & (letters > starts[owner]) & \
@@ -182,7 +182,7 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
         if far.any():                                   # beyond exact doubles
             other[kept[far]] = True
         near = ~other[kept]
-        values = _scaled(m[:len(kept)][near], exponent[near], arr[starts[kept[near]]] == 45)
+        values = scaled(m[:len(kept)][near], exponent[near], arr[starts[kept[near]]] == 45)
         out[kept[near]] = values
     try:
         out[other] = np.array([region[a:z] for a, z in zip(starts[other].tolist(),
