@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
@@ -114,7 +115,7 @@ def test_a_40000_item_continued_line_reads(keyword):
 
 # -- 3. polygons of any corner count ---------------------------------------------------------
 
-def test_a_40000_corner_concave_face_loads_fanned_with_a_note_and_a_finding():
+def test_a_40000_corner_concave_face_is_ear_clipped_whole():
     n = 40_000
     angle = [2 * math.pi * i / n for i in range(n)]
     radius = [1.0 if i % 2 else 0.5 for i in range(n)]             # a star: not convex
@@ -126,11 +127,12 @@ def test_a_40000_corner_concave_face_loads_fanned_with_a_note_and_a_finding():
     assert kept.face_sizes.tolist() == [n] and kept.normals.shape == (n, 3)
     doc = modelgram.parse(data, format="obj")
     (mesh,) = guarded(doc.spec.scene_module().to_scene, doc, triangulate_polygons=True).meshes
-    assert mesh.faces.shape == (n - 2, 3) and mesh.metadata["fanned_polygons"] == 1
+    assert mesh.faces.shape == (n - 2, 3)
+    a, b, c = (mesh.positions[mesh.faces[:, k]].astype(np.float64) for k in range(3))
+    area = np.cross(b - a, c - a)[:, 2] / 2                  # inside the star (6 decimals: slivers)
+    assert (area > -1e-9).all() and area.sum() == pytest.approx(n * 0.25 * math.sin(2 * math.pi / n), rel=1e-4)
     report = guarded(modelgram.validate, data, format="obj")
-    (fanned,) = [f for f in report.findings if f.code == "OBJ_FACE_FANNED"]
-    assert fanned.path == "/statements/1/sizes/0" and f"has {n} corners" in fanned.message
-    assert fanned.line == n + 1
+    assert report.ok
 
 
 # -- 4. one long token, an unclosed quote, bytes strtod does not take as blanks ---------------

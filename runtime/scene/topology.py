@@ -301,118 +301,457 @@ def fan_triangles(sizes: np.ndarray) -> np.ndarray:
 def _plane_coords(points: np.ndarray) -> np.ndarray:
     """(m, k, 2) coordinates of (m, k, 3) polygons in their own plane (Newell's normal, the
     dominant axis dropped, the winding kept counter-clockwise about the normal)."""
-    nxt = np.roll(points, -1, axis=1)
-    normal = np.stack([
-        ((points[..., 1] - nxt[..., 1]) * (points[..., 2] + nxt[..., 2])).sum(1),
-        ((points[..., 2] - nxt[..., 2]) * (points[..., 0] + nxt[..., 0])).sum(1),
-        ((points[..., 0] - nxt[..., 0]) * (points[..., 1] + nxt[..., 1])).sum(1)], axis=1)
+    k = points.shape[1]
+    uv = _flat_plane_coords(np.full(len(points), k, np.int64), points.reshape(-1, 3))
+    return uv.reshape(len(points), k, 2)
+
+
+def _ranges(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """starts[i] .. starts[i] + lengths[i] - 1 for every i, in one row."""
+    starts, lengths = np.asarray(starts, np.int64), np.asarray(lengths, np.int64)
+    total = int(lengths.sum())
+    before = np.cumsum(lengths) - lengths
+    return np.repeat(starts - before, lengths) + np.arange(total)
+
+
+def _cyclic_neighbours(starts: np.ndarray, lengths: np.ndarray):
+    """(segment of each row, previous row, next row) of rows in cyclic segments laid end to
+    end: segment i is rows starts[i] .. starts[i] + lengths[i] - 1."""
+    seg = np.repeat(np.arange(len(lengths)), lengths)
+    pos = np.arange(len(seg))
+    first, last = starts[seg], starts[seg] + lengths[seg] - 1
+    return seg, np.where(pos == first, last, pos - 1), np.where(pos == last, first, pos + 1)
+
+
+def _flat_plane_coords(sizes: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(c, 2) coordinates of polygons (their corners' points (c, 3), one polygon after the
+    other) each in its own plane: Newell's normal, its dominant axis dropped, the winding kept
+    counter-clockwise about it."""
+    sizes = np.asarray(sizes, np.int64)
+    starts = np.cumsum(sizes) - sizes
+    seg, _, nxt = _cyclic_neighbours(starts, sizes)
+    p, q = points, points[nxt]
+    terms = np.stack([(p[:, 1] - q[:, 1]) * (p[:, 2] + q[:, 2]),
+                      (p[:, 2] - q[:, 2]) * (p[:, 0] + q[:, 0]),
+                      (p[:, 0] - q[:, 0]) * (p[:, 1] + q[:, 1])], axis=1)
+    normal = np.stack([np.bincount(seg, terms[:, c], len(sizes)) for c in range(3)], axis=1)
     axis = np.argmax(np.abs(normal), axis=1)
     keep = np.array([[1, 2], [2, 0], [0, 1]])[axis]
-    uv = np.take_along_axis(points, keep[:, None, :].repeat(points.shape[1], 1), axis=2)
-    flip = np.take_along_axis(normal, axis[:, None], 1)[:, 0] < 0
-    uv[flip] = uv[flip][..., ::-1]
-    return uv
+    flip = normal[np.arange(len(sizes)), axis] < 0
+    keep[flip] = keep[flip][:, ::-1]
+    return np.take_along_axis(points, keep[seg], axis=1)
 
 
-def _convex(uv: np.ndarray) -> np.ndarray:
-    a = uv
-    b = np.roll(uv, -1, axis=1)
-    c = np.roll(uv, -2, axis=1)
-    cross = (b[..., 0] - a[..., 0]) * (c[..., 1] - b[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - b[..., 0])
-    return (cross >= -1e-12 * np.abs(cross).max(axis=1, keepdims=True).clip(1e-300)).all(axis=1)
+def _turns(x, y, prv, nxt):
+    """Twice the signed area of each corner's triangle (previous, corner, next)."""
+    return (x - x[prv]) * (y[nxt] - y) - (y - y[prv]) * (x[nxt] - x)
 
 
 def ear_clip(uv: np.ndarray) -> list[tuple[int, int, int]]:
-    """Triangles of one polygon (k, 2) by ear clipping, in the polygon's own winding. A corner
-    is an ear when it turns the polygon's way and no other corner lies in or on its triangle
-    (corners at the same place as the ear's, as a slit's two sides have, do not block it).
-    Should no ear exist (a self-intersecting polygon), the most convex corner is clipped."""
-    k = len(uv)
-    area = 0.5 * float(np.sum(uv[:, 0] * np.roll(uv[:, 1], -1) - np.roll(uv[:, 0], -1) * uv[:, 1]))
-    order = list(range(k)) if area >= 0 else list(range(k))[::-1]
-    span = float(np.ptp(uv, axis=0).max()) if k else 0.0
-    eps = 1e-12 * span * span
-    pts = [tuple(map(float, p)) for p in uv]
+    """Triangles of one polygon (k, 2) by ear clipping (see `clip_ears`), in its winding."""
+    uv = np.asarray(uv, np.float64).reshape(-1, 2)
+    tris, _ = clip_ears(np.array([len(uv)]), uv)
+    return [tuple(t) for t in tris.tolist()]
 
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
-    tris = []
-    while len(order) > 3:
-        n = len(order)
-        best, best_turn, clipped = 0, -np.inf, False
-        for j in range(n):
-            i0, i1, i2 = order[j - 1], order[j], order[(j + 1) % n]
-            a, b, c = pts[i0], pts[i1], pts[i2]
-            turn = cross(a, b, c)
-            if turn > best_turn:
-                best, best_turn = j, turn
-            if turn <= eps:
-                continue                              # reflex or flat corner
-            blocked = False
-            for m in order:
-                p = pts[m]
-                if m in (i0, i1, i2) or p == a or p == b or p == c:
-                    continue
-                if cross(a, b, p) >= -eps and cross(b, c, p) >= -eps and cross(c, a, p) >= -eps:
-                    blocked = True
+PAIRS_AT_ONCE = 1 << 22      # (ear, blocker) pairs tested in one numpy pass: bounds memory
+MOST_RESTARTS = 64           # clipping started anew without its flat corners, at most
+
+
+def clip_ears(sizes: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles (t, 3) as corner numbers, and the polygon of each (in polygon order), of
+    polygons given as their corners' plane coordinates (c, 2), one polygon after the other.
+
+    Ear clipping, every polygon at once: each round clips, in every polygon still open, ears
+    of which no two are neighbours (so each stays an ear of what the others leave). A corner
+    is an ear when it turns the polygon's way and no corner that does not (reflex or flat,
+    the only ones that can lie in a simple polygon's ear) lies in or on its triangle; corners
+    at the same place as the ear's, as a slit's two sides have, do not block it. Only the
+    corners a clip changes are tested again: the two beside it, and those whose recorded
+    blocker it was or made convex. A polygon left with convex corners only, or three, is
+    fanned. Should a polygon have no ear (self-intersecting, degenerate), its most convex
+    corner is clipped: a polygon of k >= 3 corners always gives k - 2 triangles, in its own
+    winding; smaller ones give none."""
+    sizes, uv = np.asarray(sizes, np.int64), np.asarray(uv, np.float64).reshape(-1, 2)
+    polys = np.flatnonzero(sizes >= 3)
+    if not len(polys):
+        return np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
+    rows = _ranges((np.cumsum(sizes) - sizes)[polys], sizes[polys])
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        tris, owner = _clip_without_flat_corners(sizes[polys], uv[rows])
+    return rows[tris], polys[owner]
+
+
+STRAIGHT = 1e-10      # the sine of a turn below which a corner counts as straight
+
+
+def _bend(x, y, prv, nxt):
+    """Each corner's turn as the sine of its angle, and whether its way goes on ahead."""
+    ux, uy, vx, vy = x - x[prv], y - y[prv], x[nxt] - x, y[nxt] - y
+    length = np.sqrt((ux * ux + uy * uy) * (vx * vx + vy * vy))
+    sine = (ux * vy - uy * vx) / np.where(length > 0, length, 1)
+    return sine, ux * vx + uy * vy > 0
+
+
+def _flat(x, y, prv, nxt):
+    """Corners on the straight way from their previous corner to their next."""
+    sine, ahead = _bend(x, y, prv, nxt)
+    return (np.abs(sine) <= STRAIGHT) & ahead
+
+
+def _clip_without_flat_corners(sizes, uv):
+    """Ear clipping with the corners that lie straight between their neighbours set aside,
+    then set back into the triangle on the edge they lie on: a long straight side would
+    otherwise be clipped one ear a round. Clipping makes corners flat too (a comb's gaps once
+    its teeth are gone): when enough have, what is left starts again without them."""
+    rows, owner_of = np.arange(len(uv)), np.arange(len(sizes))   # what is left, in the input
+    tris, owners, stages = [], [], []
+    while len(rows):
+        starts = np.cumsum(sizes) - sizes
+        poly, prv, nxt = _cyclic_neighbours(starts, sizes)
+        flat = _flat(uv[rows, 0], uv[rows, 1], prv, nxt)
+        flat &= (np.bincount(poly, ~flat, len(sizes)) >= 3)[poly]     # three corners stay
+        if flat.any():
+            stages.append(_flat_chains(sizes, starts, poly, flat, rows, owner_of))
+        kept = np.flatnonzero(~flat)
+        clipping = _EarClipping(np.bincount(poly[kept], minlength=len(sizes)), uv[rows[kept]])
+        again = (flat.any() or not tris) and len(tris) < MOST_RESTARTS   # else no change
+        t, o, left = clipping.run(
+            restart=(lambda alive, now_flat: now_flat > max(8, alive // 8)) if again else None)
+        tris.append(rows[kept][t])
+        owners.append(owner_of[o])
+        left_poly = clipping.poly[left]
+        sizes = np.bincount(left_poly)[np.unique(left_poly)] if len(left) else sizes[:0]
+        owner_of = owner_of[np.unique(left_poly)] if len(left) else owner_of[:0]
+        rows = rows[kept][left]
+    t, o = np.concatenate(tris), np.concatenate(owners)
+    for chains in reversed(stages):
+        t, o = _set_back(t, o, *chains)
+    order = np.argsort(o, kind="stable")
+    return t[order], o[order]
+
+
+def _flat_chains(sizes, starts, poly, flat, rows, owner_of):
+    """Each kept corner a followed by flat ones: (a, the next kept corner b, the rows a, the
+    flat ones and b one chain after the other, each chain's length, its polygon), as input
+    rows and polygons."""
+    kept = np.flatnonzero(~flat)
+    g = poly[kept]
+    b = np.roll(kept, -1)
+    last = np.append(g[1:] != g[:-1], True)
+    b[last] = kept[np.searchsorted(g, g[last])]                 # the polygon's first kept
+    gap = (b - kept - 1) % sizes[g]
+    has = gap > 0
+    a, b, gap, g = kept[has], b[has], gap[has], g[has]
+    at = _ranges(a - starts[g], gap + 2) % np.repeat(sizes[g], gap + 2)
+    return rows[a], rows[b], rows[starts[np.repeat(g, gap + 2)] + at], gap + 2, owner_of[g]
+
+
+def _set_back(tris, owner, a, b, chain, length, who):
+    """Each chain a, f.., b set into the triangle holding the directed edge a -> b, fanned
+    from its third corner; a triangle with chains on several edges takes them in turns."""
+    while len(a):
+        c = int(max(tris.max(initial=0), chain.max(initial=0))) + 1
+        keys = np.concatenate([tris[:, 0] * c + tris[:, 1], tris[:, 1] * c + tris[:, 2],
+                               tris[:, 2] * c + tris[:, 0]])
+        order = np.argsort(keys)
+        at = np.minimum(np.searchsorted(keys[order], a * c + b), len(keys) - 1)
+        edge = order[at]
+        tri = edge % len(tris)
+        found = keys[edge] == a * c + b
+        first = np.zeros(len(a), bool)                 # one chain a triangle this turn
+        _, one = np.unique(np.where(found, tri, -1 - np.arange(len(a))), return_index=True)
+        first[one] = True
+        now = found & first
+        later = found & ~first
+        # no such edge (a triangulation gone wrong): degenerate triangles keep the count
+        apex = np.where(now, tris[tri, (edge // len(tris) + 2) % 3], b)
+        go = now | ~found
+        starts = np.cumsum(length) - length
+        links = np.where(now, length - 1, length - 2)
+        step = _ranges(starts[go], links[go])
+        fans = np.stack([chain[step], chain[step + 1], np.repeat(apex[go], links[go])], 1)
+        keep = np.ones(len(tris), bool)
+        keep[tri[now]] = False
+        fan_owner = np.repeat(who[go], links[go])
+        tris = np.concatenate([tris[keep], fans])
+        owner = np.concatenate([owner[keep], fan_owner])
+        rest = _ranges(starts[later], length[later])
+        a, b, chain, length, who = a[later], b[later], chain[rest], length[later], who[later]
+    return tris, owner
+
+
+class _EarClipping:
+    """Polygons being clipped: their corners (one polygon after the other) linked in a cycle
+    each (prv, nxt), which are alive, their turns, which are ears, and for each convex corner
+    that is no ear one corner in its triangle (its blocker)."""
+
+    def __init__(self, sizes, uv):
+        n, c = len(sizes), len(uv)
+        self.sizes, self.starts = sizes, np.cumsum(sizes) - sizes
+        self.poly, self.prv, self.nxt = _cyclic_neighbours(self.starts, sizes)
+        x, y = uv[:, 0].copy(), uv[:, 1].copy()
+        area = np.bincount(self.poly, x * y[self.nxt] - x[self.nxt] * y, n)
+        mirrored = (area < 0)[self.poly]        # clockwise ones mirrored: all turn left
+        x[mirrored] = -x[mirrored]
+        self.x, self.y = x, y
+        self.low = np.stack([np.minimum.reduceat(v, self.starts) for v in (x, y)], 1)
+        self.extent = np.stack([np.maximum.reduceat(v, self.starts) for v in (x, y)], 1) - self.low
+        span = self.extent.max(1)
+        self.eps = (1e-12 * span * span)[self.poly]
+        self.margin = 1e-9 * span
+        self.turn = _turns(x, y, self.prv, self.nxt)
+        self.convex = _bend(x, y, self.prv, self.nxt)[0] > STRAIGHT
+        self.alive = np.ones(c, bool)
+        self.ear = np.zeros(c, bool)
+        self.none = c                            # no blocker; gone[c] stays False
+        self.blocker = np.full(c, c)
+        self.gone = np.zeros(c + 1, bool)
+        self.length = sizes.copy()
+        self.bent = np.bincount(self.poly, ~self.convex, n)     # alive corners not convex
+        self.ears = np.zeros(n, np.int64)
+        self._grid(np.flatnonzero(~self.convex))
+
+    def _grid(self, blockers):
+        """Bins the corners that can block into a grid a polygon, about two a cell, so an
+        ear's triangle meets those of the cells its box covers, not every one. Corners only
+        ever turn convex (or die), never the other way, so the grid stays good."""
+        n = len(self.sizes)
+        count = np.maximum(np.bincount(self.poly[blockers], minlength=n), 1)
+        w, h = self.extent[:, 0], self.extent[:, 1]
+        side = np.sqrt(2 * w * h / count)
+
+        def cells(length):
+            q = np.minimum(np.ceil(length / side), count)           # inf (a flat box): count
+            return np.where(np.isnan(q), 1, np.maximum(q, 1)).astype(np.int64)
+
+        self.cells = np.stack([cells(w), cells(h)], 1)
+        size = self.extent / self.cells
+        self.cell_size = np.where(size > 0, size, 1.0)
+        area = self.cells[:, 0] * self.cells[:, 1]
+        self.base = np.cumsum(area) - area
+        g = self.poly[blockers]
+        keys = self.base[g] + self._cell(self.x[blockers], g, 0) * self.cells[g, 1] \
+            + self._cell(self.y[blockers], g, 1)
+        order = np.argsort(keys, kind="stable")
+        self.blockers, self.keys = blockers[order], keys[order]
+
+    def _cell(self, v, g, axis):
+        at = (v - self.low[g, axis]) / self.cell_size[g, axis]
+        return np.clip(at, 0, self.cells[g, axis] - 1).astype(np.int64)
+
+    def _blocked(self, corners):
+        """Whether each convex corner's triangle holds a live corner of its polygon that is
+        not convex (other than at its three corners' places), and such a corner."""
+        x, y = self.x, self.y
+        blocker = np.full(len(corners), self.none)
+        a, b, c = self.prv[corners], corners, self.nxt[corners]
+        g = self.poly[corners]
+        margin = self.margin[g]
+        xs, ys = np.stack([x[a], x[b], x[c]]), np.stack([y[a], y[b], y[c]])
+        x0, x1 = self._cell(xs.min(0) - margin, g, 0), self._cell(xs.max(0) + margin, g, 0)
+        y0, y1 = self._cell(ys.min(0) - margin, g, 1), self._cell(ys.max(0) + margin, g, 1)
+        # one row a (corner, grid column of its box): the blockers of the cells of that
+        # column the triangle crosses (a long thin one crosses few of its box's)
+        which = np.repeat(np.arange(len(corners)), x1 - x0 + 1)
+        col = _ranges(x0, x1 - x0 + 1)
+        gw = g[which]
+        left = self.low[gw, 0] + col * self.cell_size[gw, 0] - margin[which]
+        right = left + self.cell_size[gw, 0] + 2 * margin[which]
+        low, high = np.full(len(which), np.inf), np.full(len(which), -np.inf)
+        for p, q in ((a, b), (b, c), (c, a)):        # each edge's stretch within the column
+            px, py, qx, qy = x[p][which], y[p][which], x[q][which], y[q][which]
+            lo_x, hi_x = np.minimum(px, qx), np.maximum(px, qx)
+            meets = (hi_x >= left) & (lo_x <= right)
+            slope = np.where(qx != px, (qy - py) / np.where(qx != px, qx - px, 1), 0)
+            for at in (np.clip(left, lo_x, hi_x), np.clip(right, lo_x, hi_x)):
+                yy = np.where(qx != px, py + (at - px) * slope, py)
+                low = np.where(meets, np.minimum(low, yy), low)
+                high = np.where(meets, np.maximum(high, yy), high)
+            vertical = meets & (qx == px)
+            low = np.where(vertical, np.minimum(low, np.minimum(py, qy)), low)
+            high = np.where(vertical, np.maximum(high, np.maximum(py, qy)), high)
+        m = margin[which]
+        y_lo = np.maximum(self._cell(low - m, gw, 1), y0[which])
+        y_hi = np.minimum(self._cell(high + m, gw, 1), y1[which])
+        y_hi = np.where(np.isfinite(low), y_hi, y_lo - 1)      # no stretch here: no cells
+        column = self.base[gw] + col * self.cells[gw, 1]
+        first = np.searchsorted(self.keys, column + y_lo)
+        counts = np.maximum(np.searchsorted(self.keys, column + y_hi, side="right") - first, 0)
+        bounds = np.cumsum(counts)
+        begin = 0
+        while begin < len(which):                   # PAIRS_AT_ONCE pairs at a time
+            end = max(int(np.searchsorted(bounds, bounds[begin] - counts[begin] + PAIRS_AT_ONCE,
+                                          "right")), begin + 1)
+            part = slice(begin, end)
+            pair = np.repeat(which[part], counts[part])
+            p = self.blockers[_ranges(first[part], counts[part])]
+            live = self.alive[p] & ~self.convex[p]
+            pair, p = pair[live], p[live]
+            ia, ib, ic = a[pair], b[pair], c[pair]
+            e = -self.eps[p]
+            px, py = x[p], y[p]
+            inside = ((x[ib] - x[ia]) * (py - y[ia]) - (y[ib] - y[ia]) * (px - x[ia]) >= e) \
+                & ((x[ic] - x[ib]) * (py - y[ib]) - (y[ic] - y[ib]) * (px - x[ib]) >= e) \
+                & ((x[ia] - x[ic]) * (py - y[ic]) - (y[ia] - y[ic]) * (px - x[ic]) >= e)
+            for q in (ia, ib, ic):                  # a corner at the triangle's corner's place
+                inside &= (px != x[q]) | (py != y[q])
+            blocker[pair[inside]] = p[inside]
+            begin = end
+        return blocker
+
+    def _assess(self, corners):
+        """Whether each of these live corners is an ear now, and if not, what blocks it."""
+        n = len(self.sizes)
+        self.ears -= np.bincount(self.poly[corners[self.ear[corners]]], minlength=n)
+        self.ear[corners] = False
+        self.blocker[corners] = self.none
+        convex = corners[self.convex[corners]]
+        blocker = self._blocked(convex)
+        ears = convex[blocker == self.none]
+        self.ear[ears] = True
+        self.blocker[convex] = blocker
+        self.ears += np.bincount(self.poly[ears], minlength=n)
+
+    def _independent(self, ears):
+        """Every other ear of each run of neighbouring ears (in cycle order, as `ears` sorted
+        are): no two chosen are neighbours, and each polygon with an ear gets one."""
+        at = np.arange(len(ears))
+        poly = self.poly[ears]
+        start = ~self.ear[self.prv[ears]]
+        start[1:] |= poly[1:] != poly[:-1]          # a run that wraps: its two ends apart
+        start[0] = True
+        since = at - np.maximum.accumulate(np.where(start, at, 0))
+        chosen = ears[since % 2 == 0]
+        self.gone[chosen] = True                    # where a run wraps, two neighbours
+        keep = ~self.gone[self.prv[chosen]]
+        self.gone[chosen] = False
+        return chosen[keep]
+
+    def _fan(self, polys):
+        rows = _ranges(self.starts[polys], self.sizes[polys])
+        rows = rows[self.alive[rows]]
+        self.alive[rows] = False
+        self.ear[rows] = False
+        return rows[fan_triangles(self.length[polys])], np.repeat(polys, self.length[polys] - 2)
+
+    def _most_convex(self, polys):
+        rows = _ranges(self.starts[polys], self.sizes[polys])
+        rows = rows[self.alive[rows]]
+        order = rows[np.lexsort((-np.nan_to_num(self.turn[rows], nan=-np.inf), self.poly[rows]))]
+        first = np.concatenate(([True], self.poly[order][1:] != self.poly[order][:-1]))
+        return order[first]
+
+    def run(self, restart=None):
+        """Triangles and their polygons, and the corners left alive when `restart(alive
+        corners, flat ones)` said to stop (polygons not finished: to be clipped anew)."""
+        n = len(self.sizes)
+        self._assess(np.flatnonzero(self.convex))
+        tris, owners = [], []
+        open_ = np.arange(n)
+        left = np.zeros(0, np.int64)
+        while len(open_):
+            closed = self.length[open_] < 3         # a quad clipped at two opposite ears
+            if closed.any():
+                rows = _ranges(self.starts[open_[closed]], self.sizes[open_[closed]])
+                self.alive[rows] = self.ear[rows] = False
+                open_ = open_[~closed]
+                if not len(open_):
                     break
-            if not blocked:
-                tris.append((i0, i1, i2))
-                order.pop(j)
-                clipped = True
-                break
-        if not clipped:
-            tris.append((order[best - 1], order[best], order[(best + 1) % n]))
-            order.pop(best)
-    tris.append(tuple(order))
-    if area < 0:                                      # back to the polygon's own winding
-        tris = [(a, c, b) for a, b, c in tris]
-    return tris
+            done = (self.bent[open_] == 0) | (self.length[open_] == 3)
+            if done.any():                          # convex, or a triangle: fanned
+                t, o = self._fan(open_[done])
+                tris.append(t)
+                owners.append(o)
+                open_ = open_[~done]
+                if not len(open_):
+                    break
+            stuck = open_[self.ears[open_] == 0]
+            if len(stuck):                          # no ear: the most convex corner
+                self.ear[self._most_convex(stuck)] = True
+                self.ears[stuck] += 1
+            clip = self._independent(np.flatnonzero(self.ear))
+            before, after, poly = self.prv[clip], self.nxt[clip], self.poly[clip]
+            tris.append(np.stack([before, clip, after], 1))
+            owners.append(poly)
+            clipped = np.bincount(poly, minlength=n)
+            self.length -= clipped
+            self.ears -= clipped
+            self.bent -= np.bincount(poly[~self.convex[clip]], minlength=n)
+            self.alive[clip] = False
+            self.ear[clip] = False
+            self.nxt[before], self.prv[after] = after, before
+            # the corners beside a clip turn anew (only ever more convex, for a simple polygon)
+            beside = np.unique(np.concatenate([before, after]))
+            was = self.convex[beside]
+            self.turn[beside] = _turns(self.x, self.y, self.prv, self.nxt)[beside] \
+                if len(beside) * 8 > len(self.x) else self._turns_of(beside)
+            now = self._sine(beside) > STRAIGHT
+            self.convex[beside] = now
+            self.bent += np.bincount(self.poly[beside], was.astype(np.int64) - now, n)
+            # what blocked an ear and is clipped or convex now blocks no more
+            self.gone[clip] = True
+            self.gone[beside[now & ~was]] = True
+            unblocked = np.flatnonzero(self.gone[self.blocker])
+            self.gone[:] = False
+            self._assess(np.union1d(beside, unblocked[self.alive[unblocked]]))
+            if restart is not None and len(beside):
+                alive = np.flatnonzero(self.alive)
+                flat = _flat(self.x, self.y, self.prv, self.nxt)[alive]
+                if restart(len(alive), int(flat.sum())):
+                    left = alive
+                    break
+        t = np.concatenate(tris) if tris else np.zeros((0, 3), np.int64)
+        o = np.concatenate(owners) if owners else np.zeros(0, np.int64)
+        order = np.argsort(o, kind="stable")
+        return t[order], o[order], left
 
+    def _sine(self, corners):
+        x, y, a, b = self.x, self.y, self.prv[corners], self.nxt[corners]
+        ux, uy, vx, vy = x[corners] - x[a], y[corners] - y[a], x[b] - x[corners], y[b] - y[corners]
+        length = np.sqrt((ux * ux + uy * uy) * (vx * vx + vy * vy))
+        return (ux * vy - uy * vx) / np.where(length > 0, length, 1)
 
-EAR_CLIP_CORNERS = 256      # ear clipping is cubic at worst: a larger polygon is fanned
+    def _turns_of(self, corners):
+        x, y, a, b = self.x, self.y, self.prv[corners], self.nxt[corners]
+        return (x[corners] - x[a]) * (y[b] - y[corners]) - (y[corners] - y[a]) * (x[b] - x[corners])
 
 
 def triangulate(sizes: np.ndarray, corners: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Triangles (t, 3) as corner numbers, and the polygon each came from. `points` are the
-    corners' positions (c, 3); a polygon with NaN corners (which validation reports), or with
-    more than EAR_CLIP_CORNERS, is fanned."""
+    """Triangles (t, 3) as corner numbers, and the polygon each came from, in polygon order.
+    `points` are the corners' positions (c, 3). Convex polygons are fanned from their first
+    corner, the others ear-clipped (`clip_ears`) in their own plane; a polygon with NaN or
+    infinite corners (which validation reports) is fanned."""
     with np.errstate(invalid="ignore", over="ignore"):
-        return _triangulate(sizes, corners, points)
+        return _triangulate(np.asarray(sizes, np.int64), np.asarray(points, np.float64))
 
 
-def _triangulate(sizes, corners, points):
-    offsets = np.concatenate(([0], np.cumsum(sizes)))[:-1]
-    tris, owner = [], []
-    for k in np.unique(sizes[sizes >= 3]).tolist():
-        polys = np.flatnonzero(sizes == k)
-        first = offsets[polys]
-        if k == 3:
-            tris.append(first[:, None] + np.arange(3))
-            owner.append(polys)
-            continue
-        corner_ids = first[:, None] + np.arange(k)
-        if k > EAR_CLIP_CORNERS:
-            tris.append(corner_ids[:, fan_triangles([k])].reshape(-1, 3))
-            owner.append(np.repeat(polys, k - 2))
-            continue
-        uv = _plane_coords(points[corner_ids])
-        convex = _convex(uv)
-        fan = np.stack([np.zeros(k - 2, np.int64), np.arange(1, k - 1), np.arange(2, k)], axis=1)
-        cp = np.flatnonzero(convex)
-        tris.append(corner_ids[cp][:, fan].reshape(-1, 3))
-        owner.append(np.repeat(polys[cp], k - 2))
-        for p in np.flatnonzero(~convex).tolist():
-            local = np.array(ear_clip(uv[p]), np.int64).reshape(-1, 3)
-            tris.append(corner_ids[p][local])
-            owner.append(np.full(len(local), polys[p]))
-    if not tris:
+def _triangulate(sizes, points):
+    starts = np.cumsum(sizes) - sizes
+    polys = np.flatnonzero(sizes >= 3)
+    if not len(polys):
         return np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
+    rows = _ranges(starts[polys], sizes[polys])
+    uv = _flat_plane_coords(sizes[polys], points[rows])
+    seg, prv, nxt = _cyclic_neighbours(np.cumsum(sizes[polys]) - sizes[polys], sizes[polys])
+    cross = _turns(uv[:, 0], uv[:, 1], prv, nxt)
+    most = np.zeros(len(polys))
+    np.maximum.at(most, seg, np.abs(np.nan_to_num(cross)))
+    bent = ~(cross >= -1e-12 * np.maximum(most, 1e-300)[seg])       # NaN too
+    finite = np.bincount(seg, ~np.isfinite(uv).all(axis=1), len(polys)) == 0
+    clipped = finite & (np.bincount(seg, bent, len(polys)) > 0)
+    fanned = ~clipped
+    fans = fan_triangles(sizes[polys[fanned]])
+    tris = [rows[fanned[seg]][fans]]
+    owner = [np.repeat(polys[fanned], sizes[polys[fanned]] - 2)]
+    if clipped.any():
+        mine = clipped[seg]
+        local, which = clip_ears(sizes[polys[clipped]], uv[mine])
+        tris.append(rows[mine][local])
+        owner.append(polys[clipped][which])
     t, o = np.concatenate(tris), np.concatenate(owner)
     order = np.argsort(o, kind="stable")                # keep the file's polygon order
     return t[order], o[order]
-
 
 
 class TriangleRun(NamedTuple):

@@ -12,7 +12,7 @@ from modelgram.runtime.lines import (
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import Arguments, Arity, Corners, FiniteNumbers
 from modelgram.schemas.obj.rules import (
-    CornerForms, FannedFaces, FileReferences, MaterialReferences, SomeColored, StreamIndex,
+    CornerForms, FileReferences, MaterialReferences, SomeColored, StreamIndex,
 )
 from modelgram.schemas.obj import views
 from modelgram.schemas.obj.forms import CORNERS, smoothing_group
@@ -79,7 +79,6 @@ rules = (
                                          "tinyobjloader drop smaller ones, ufbx keeps them)."),
     Corners("l", "OBJ_LINE_CORNERS", doc="A line needs at least 2 vertices."),
     Corners("p", "OBJ_POINT_CORNERS", doc="A point statement needs at least 1 vertex."),
-    FannedFaces("f", "OBJ_FACE_FANNED"),
     CornerForms("f", "OBJ_FACE_MIXED_FORMS", "OBJ_FACE_FORM"),
     CornerForms("l", "OBJ_LINE_MIXED_FORMS", "OBJ_LINE_FORM"),
     CornerForms("p", "OBJ_POINT_MIXED_FORMS", "OBJ_POINT_FORM"),

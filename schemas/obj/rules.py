@@ -14,7 +14,6 @@ from modelgram.runtime import companions
 from modelgram.runtime.catalogue import Code, Severity
 from modelgram.runtime.lines import row_counts
 from modelgram.runtime.rules import capped, code_table, refusal, statements_of
-from modelgram.runtime.scene.topology import EAR_CLIP_CORNERS
 from modelgram.schemas.obj.forms import FORM_SLOTS, present_slots
 from modelgram.schemas.obj.libraries import library_materials, referenced_files
 
@@ -97,34 +96,6 @@ class StreamIndex:
                                          | ((vals < 0) & (-vals > here)))
         owner = np.repeat(np.arange(len(items)), sizes)
         return [items[k] for k in np.unique(owner[wrong]).tolist()]
-
-
-@dataclass(frozen=True)
-class FannedFaces:
-    """A face of more than EAR_CLIP_CORNERS corners is fanned by `load`, not ear-clipped
-    (ear clipping is cubic at worst): right for a convex face, overlapping for a concave one."""
-
-    keyword: str
-    code: str
-
-    def codes(self):
-        return [Code(self.code, W, "{keyword} has {value} corners, over {most}: load fans it "
-                     "from its first corner (wrong if it is concave)", "LIMITS",
-                     f"load ear-clips faces of up to {EAR_CLIP_CORNERS} corners and fans larger "
-                     "ones, to bound the work a file can ask for.")]
-
-    def findings(self, context):
-        code = self.codes()[0]
-        found, total = [], 0
-        for i, item in statements_of(context.doc, self.keyword):
-            sizes = np.asarray(item["sizes"])
-            large = np.flatnonzero(sizes > EAR_CLIP_CORNERS)
-            total += len(large)
-            for row in large[:max(0, context.budget - len(found))].tolist():
-                found.append(code(keyword=self.keyword, value=int(sizes[row]), most=EAR_CLIP_CORNERS,
-                                  path=f"/statements/{i}/sizes/{row}",
-                                  offset=context.locate(f"/statements/{i}", "sizes", row)))
-        return found, total
 
 
 @dataclass(frozen=True)

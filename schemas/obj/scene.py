@@ -23,7 +23,7 @@ from modelgram.runtime.scene.names import readable
 from modelgram.runtime.scene.conditioners import NO_EMPTY
 from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
 from modelgram.runtime.scene.topology import (
-    EAR_CLIP_CORNERS, triangulate, vertex_normals, weld_index_rows,
+    triangulate, vertex_normals, weld_index_rows,
 )
 from modelgram.runtime.textual import integer, shortest_decimals
 from modelgram.schemas.obj.views import colors, normals, positions, resolved, texcoords
@@ -214,8 +214,6 @@ def _mesh(key, parts, v, vt, vn, rgba, triangulate_polygons):
                 metadata={"obj_object": obj, "obj_group": group, "dropped_elements": dropped,
                           # corners as assimp and ufbx count them: a polyline's per segment
                           "obj_corners": int(faces_.size if primitive == "lines" else sizes.sum())})
-    if primitive == "triangles" and (sizes > EAR_CLIP_CORNERS).any():
-        mesh.metadata["fanned_polygons"] = int((sizes > EAR_CLIP_CORNERS).sum())
     if has_vt:
         uv = vt[np.maximum(src[:, 1], 0)] if len(vt) else np.zeros((len(src), 2))
         uv[src[:, 1] < 0] = 0
