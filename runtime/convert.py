@@ -38,6 +38,8 @@ class Holds:
     tangents: bool = False
     materials: bool = True
     textures: bool = True
+    texture_semantics: tuple[str, ...] | None = None   # the kinds of texture kept (None: all)
+    unused_materials: bool = True         # materials no mesh uses are written
     skeletons: int = 0
     bone_parents: bool = True             # the bones' hierarchy (else every bone a root)
     skinned: bool = False
@@ -326,6 +328,35 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
         lost = sum(len(m.textures) for m in twins)
         if lost:
             say("textures", DROP, f"{_count(lost, 'textures')} of the merged materials")
+
+    unused = [m for i, m in enumerate(scene.materials)
+              if not any(mesh.material == i for mesh in scene.meshes)]
+    if holds.materials and not holds.unused_materials and unused and have["materials"]:
+        say("materials", DROP, f"{_count(len(unused), 'materials')} no mesh uses "
+                               f"({', '.join(repr(m.name) for m in unused[:3])}"
+                               f"{', ...' if len(unused) > 3 else ''}): {target} writes the "
+                               "materials of its meshes")
+        have["materials"] -= len(unused)
+        lost = sum(len(m.textures) for m in unused)
+        if lost:
+            say("textures", DROP, f"{_count(lost, 'textures')} of the materials no mesh uses")
+            have["textures"] -= lost
+    else:
+        unused = []
+    kinds = holds.texture_semantics
+    other = [t for m in scene.materials if not any(m is u for u in unused)
+             for t in m.textures if kinds is not None and t.semantic not in kinds]
+    if holds.textures and other:
+        say("textures", DROP, f"{_count(len(other), 'textures')} of other kinds than "
+                              f"{' or '.join(kinds)} ({', '.join(sorted({t.semantic for t in other}))}): "
+                              f"{target} keeps none")
+        have["textures"] -= len(other)
+    bad = [i for i, m in enumerate(scene.meshes)
+           if len(m.positions) and not np.isfinite(m.positions).all()]
+    if bad:
+        say("meshes", ERROR, f"{_count(len(bad), 'meshes')} with positions that are not finite "
+                             f"(NaN or infinite: mesh {bad[0]}, {scene.meshes[bad[0]].name!r}"
+                             f"{', ...' if len(bad) > 1 else ''}): no {target} file holds them")
 
     def count(feature, held):
         """A feature the target holds `held` of (None: any, 0 / False: none)."""

@@ -475,3 +475,34 @@ def test_mesh_by_name_or_merge(tmp_path):
     assert len(api.load(tmp_path / "m.md2").meshes[0].faces) == 1368
     run = _cli("convert", spider, tmp_path / "n.md2", "--mesh", "nope")
     assert run.returncode == 2 and "no mesh named 'nope' (meshes: 'HLeib01'" in run.stderr
+
+
+def test_mdr_frame_ranges_read_back_as_the_animations_they_were(tmp_path):
+    """MDR names its frames <animation><number>: the reader cuts them into those animations
+    again, and writes them back byte for byte."""
+    robot = CORPUS / "ogre/ogre-media/models/robot.mesh.xml"
+    api.convert(robot, tmp_path / "r.mdr")
+    scene = api.load(tmp_path / "r.mdr")
+    source = api.load(robot)
+    assert [(a.name, len(a.channels[0].times)) for a in scene.animations] == \
+        [("Die", 12), ("Idle", 58), ("Shoot", 12), ("Slump", 8), ("Walk", 26)]
+    assert [a.name for a in source.animations] == [a.name for a in scene.animations]
+    assert all(a.channels[0].times[0] == 0 for a in scene.animations)
+    api.convert(tmp_path / "r.mdr", tmp_path / "again.mdr")
+    assert (tmp_path / "again.mdr").read_bytes() == (tmp_path / "r.mdr").read_bytes()
+
+
+def test_what_the_target_cannot_keep_of_materials_is_said(tmp_path):
+    """A material no mesh uses (cornell_box's 'blue') into OBJ, textures of other kinds than
+    diffuse into md2, positions that are not finite anywhere: each a line of the plan."""
+    said = []
+    api.convert(CORPUS / "obj/tinyobjloader/cornell_box.obj", tmp_path / "c.obj", warn=said.append)
+    assert "drop: 1 material no mesh uses ('blue'): obj writes the materials of its meshes" in said
+    said = []
+    api.convert(CORPUS / "obj/tinyobjloader/pbr-mat-ext.obj", tmp_path / "p.md2", warn=said.append)
+    (line,) = [s for s in said if "of other kinds" in s]
+    assert line.startswith("drop: ") and line.endswith("md2 keeps none") and "diffuse" in line
+    with pytest.raises(ConversionError) as e:
+        api.convert(CORPUS / "obj/tinyobjloader/test-nan.obj", tmp_path / "n.obj")
+    assert "positions that are not finite" in e.value.plan.errors[0].message
+    assert not (tmp_path / "n.obj").exists()

@@ -8,6 +8,8 @@ Python loop over vertices.
 from __future__ import annotations
 
 import dataclasses
+import itertools
+import re
 
 import numpy as np
 
@@ -74,6 +76,18 @@ def frame_names(ranges: list[FrameRange], length: int = 15) -> list[str]:
         digits = max(3, len(str(r.count - 1)))
         prefix = "".join(ch for ch in r.name if ch.isalnum())[:max(1, length - digits)] or "frame"
         out += [f"{prefix}{f:0{digits}d}" for f in range(r.count)]
+    return out
+
+
+def named_ranges(names: list[str]) -> list[FrameRange]:
+    """Runs of frames named alike but for trailing digits (stand01 .. stand40): each run a
+    FrameRange named by what its names share, as `frame_names` writes them."""
+    base = [re.sub(r"\d+$", "", n) or n for n in names]
+    out, first = [], 0
+    for name, run in itertools.groupby(base):
+        count = len(list(run))
+        out.append(FrameRange(name, first, count))
+        first += count
     return out
 
 

@@ -13,8 +13,6 @@ fronts are counter-clockwise and the corner order matches assimp's face for face
 
 from __future__ import annotations
 
-import itertools
-import re
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +27,7 @@ from modelgram.runtime.scene import (
 )
 from modelgram.runtime.scene.conditioners import TRIANGLES, refuse_unmet
 from modelgram.runtime.scene.names import c_string
+from modelgram.runtime.scene.posing import named_ranges
 from modelgram.runtime.scene.quantize import nearest_direction, pack_in_bounds
 from modelgram.runtime.scene.topology import (
     first_seen_unique, flip_v, group_sums, strips_and_fans, vertex_normals, weld_index_rows,
@@ -41,6 +40,7 @@ DEFAULT_SKIN_SIZE = (256, 256)  # when neither the caller nor the scene gives on
 NEEDS = {"md2": (TRIANGLES,)}
 # what md2 holds of a scene, for convert's plan (runtime/convert.py)
 HOLDS = {"md2": Holds(
+    texture_semantics=("diffuse",),
     meshes=1, empty_meshes=False, normals=QUANTISED, uv_sets=1, morph_frames=True, bakes=True,
     merges=True,
     frame_animations=None,
@@ -103,13 +103,11 @@ def _check_mappable(doc: Document) -> None:
 
 
 def _animations(frame_names: list[str]) -> list[Animation]:
-    base = [re.sub(r"\d+$", "", n) or n for n in frame_names]
     out = []
-    for name, group in itertools.groupby(range(len(base)), key=base.__getitem__):
-        targets = np.array(list(group))
-        times = (targets - targets[0]) / FRAME_RATE
-        out.append(Animation(name, len(targets) / FRAME_RATE,
-                             [MorphChannel(0, times, targets)], FRAME_RATE))
+    for r in named_ranges(frame_names):
+        targets = np.arange(r.first, r.first + r.count)
+        out.append(Animation(r.name, r.count / FRAME_RATE,
+                             [MorphChannel(0, np.arange(r.count) / FRAME_RATE, targets)], FRAME_RATE))
     return out
 
 

@@ -22,6 +22,8 @@ What the formats hold and what we make of it (spec_notes/md4.md has the sources)
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from modelgram.runtime import registry
@@ -31,7 +33,8 @@ from modelgram.runtime.errors import (
     BuildError, LimitError, ModelgramError, ParseError, UnsupportedOperation,
 )
 from modelgram.runtime.convert import Holds
-from modelgram.runtime.scene.posing import bone_channels, bone_matrices, frame_names, frame_ranges, frame_times
+from modelgram.runtime.scene.posing import (
+    FrameRange, bone_channels, bone_matrices, frame_names, frame_ranges, frame_times, named_ranges)
 from modelgram.runtime.scene import (
     DEFAULT_MATERIAL, Animation, Bone, Material, Mesh, Node, NodeChannel, Scene, Skeleton, Skin,
     Texture,
@@ -49,7 +52,8 @@ FRAME_RATE = 20.0
 MAGIC = {"md4": b"IDP4", "mdr": b"RDM5"}
 NEEDS = {"md4": (TRIANGLES, ONE_SKELETON), "mdr": (TRIANGLES, ONE_SKELETON)}
 # what md4 and MDR hold of a scene, for convert's plan (runtime/convert.py)
-_MD4 = Holds(uv_sets=1, skeletons=1, bone_parents=False, skinned=True, skeleton_animations=None,
+_MD4 = Holds(texture_semantics=("diffuse",),
+             uv_sets=1, skeletons=1, bone_parents=False, skinned=True, skeleton_animations=None,
              frame_ranges=FRAME_RATE,
              split_by=("num_verts", "num_triangles"),
              notes={"materials": "as one shader name a mesh (the diffuse texture's path, "
@@ -97,7 +101,13 @@ def to_scene(doc: Document, frame_rate: float = FRAME_RATE) -> Scene:
     unit = np.all(np.abs(scales - 1) <= 1e-5, axis=(0, 2))                 # per bone
     channels = [NodeChannel("bone", b, times, matrices[:, b, :, 3].copy(), rotations[:, b],
                             None if unit[b] else scales[:, b]) for b in range(num_bones)]
-    animation = Animation(name, num_frames / frame_rate, channels, frame_rate)
+    names = doc.view("frame_names") if fmt == "mdr" and len(doc["frames"]) else []
+    ranges = named_ranges(names) if len(names) == num_frames else []
+    if len(ranges) <= 1:                       # one list of frames: one animation
+        ranges = [FrameRange(name, 0, num_frames)]
+    animations = [Animation(r.name, r.count / frame_rate,
+                            [_cut(c, r, frame_rate) for c in channels], frame_rate)
+                  for r in ranges]
 
     meshes, materials, shader_index, nodes = [], [], {}, []
     for l, lod in enumerate(doc["lods"]):
@@ -132,7 +142,16 @@ def to_scene(doc: Document, frame_rate: float = FRAME_RATE) -> Scene:
         if len(doc["frames"]):
             metadata["frame_names"] = doc.view("frame_names")
     return Scene(meshes=meshes, materials=materials, nodes=nodes, skeletons=[skeleton],
-                 animations=[animation], metadata=metadata)
+                 animations=animations, metadata=metadata)
+
+
+def _cut(channel: NodeChannel, r: FrameRange, frame_rate: float) -> NodeChannel:
+    """The channel's keys of one frame range, timed from its first frame."""
+    keys = slice(r.first, r.first + r.count)
+    return dataclasses.replace(
+        channel, times=np.arange(r.count) / frame_rate, translations=channel.translations[keys],
+        rotations=channel.rotations[keys],
+        scales=None if channel.scales is None else channel.scales[keys])
 
 
 def _check_mappable(doc: Document) -> None:
@@ -290,7 +309,9 @@ def from_scene(scene: Scene, format: str = "md4", compressed: bool = False,
     elif not compressed:
         names = scene.metadata.get("frame_names")
         ranges = frame_ranges(scene, sk, FRAME_RATE)
-        if not (isinstance(names, list) and len(names) == len(frames) and len(ranges) <= 1):
+        told = [r.count for r in named_ranges(names)] if isinstance(names, list) else []
+        if not (isinstance(names, list) and len(names) == len(frames)
+                and (len(ranges) <= 1 or told == [r.count for r in ranges])):
             names = frame_names(ranges) if len(ranges) > 1 and \
                 sum(r.count for r in ranges) == len(frames) else \
                 [f"frame{i}" for i in range(len(frames))]      # one range: nothing to tell

@@ -55,7 +55,8 @@ MD5_VERSION = 10
 NEEDS = {"md5mesh": (TRIANGLES, ONE_SKELETON)}
 # what each md5 file holds of a scene, for convert's plan (runtime/convert.py)
 HOLDS = {
-    "md5mesh": Holds(normals=RECOMPUTED, uv_sets=1, skeletons=1, skinned=True,
+    "md5mesh": Holds(texture_semantics=("diffuse",),
+                     normals=RECOMPUTED, uv_sets=1, skeletons=1, skinned=True,
                      notes={"materials": "as shader names"}),
     "md5anim": Holds(meshes=0, materials=False, textures=False, skeletons=1,
                      skeleton_animations=1, needs=("skeleton_animations",),

@@ -45,7 +45,8 @@ from modelgram.runtime.xml import ABSENT_INT
 NEEDS = {"ogre_mesh": (TRIANGLES, NO_EMPTY)}     # polygons ear-clipped; lines, points kept
 # what the Ogre XML formats hold of a scene, for convert's plan (runtime/convert.py)
 HOLDS = {
-    "ogre_mesh": Holds(empty_meshes=False, primitives=("triangles", "lines", "points"),
+    "ogre_mesh": Holds(unused_materials=False,
+                       empty_meshes=False, primitives=("triangles", "lines", "points"),
                        uv_sets=8, colours=2,
                        tangents=True, skeletons=1, skinned=True, skeleton_animations=None,
                        poses=True, pose_animations=None, morph_frames=True,

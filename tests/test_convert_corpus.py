@@ -1,0 +1,66 @@
+"""The conversion matrix over the whole corpus: every file a format here reads into a scene
+(broken/ and odd/ aside), into every format that writes scenes. Each conversion is refused
+before anything is written, or its output validates clean, loses nothing the plan did not
+say, and loads in the independent implementations: assimp (every target it reads, with the
+triangle count we read back) and OgreXMLConverter (Ogre meshes, to binary and back)."""
+
+from __future__ import annotations
+
+import subprocess
+
+import pytest
+
+import modelgram
+from modelgram.runtime import api, registry
+from modelgram.runtime.convert import ConversionError, inventory
+from modelgram.runtime.errors import BuildError, LimitError, UnsupportedOperation
+
+from conftest import CORPUS
+from peers import assimp_counts, assimp_info
+from test_ogre_oracle import through_binary, unique_materials
+
+PATTERNS = ("*.obj", "*.md2", "*.md3", "*.md4", "*.mdr", "*.md5mesh", "*.md5anim",
+            "*.md5camera", "*.mesh.xml", "*.skeleton.xml")
+SOURCES = sorted(p for pattern in PATTERNS for p in CORPUS.rglob(pattern)
+                 if not {"broken", "odd"} & set(p.parts))
+TARGETS = [s.id for s in registry.formats() if s.can_write and s.scene]
+EXTENSIONS = {s.id: s.extensions[0] for s in registry.formats() if s.extensions}
+ASSIMP_READS = {"obj", "md2", "md3", "md5mesh", "ogre_mesh"}
+TRIANGLES_ONLY = {"md2", "md3", "md5mesh", "ogre_mesh"}
+
+
+def _profile(target):
+    return "format" if "format" in registry.get(target).profiles else None
+
+
+@pytest.mark.parametrize("target", TARGETS)
+@pytest.mark.parametrize("source", SOURCES, ids=lambda p: str(p.relative_to(CORPUS)))
+def test_every_corpus_file_converts_or_is_refused(source, target, tmp_path):
+    out = tmp_path / f"out{EXTENSIONS[target]}"
+    said = []
+    try:
+        plan = api.convert(source, out, target, profile=_profile(target), warn=said.append)
+    except (ConversionError, LimitError, BuildError, UnsupportedOperation) as refused:
+        assert not out.exists() and str(refused)          # said, and nothing written
+        return
+    assert said == [plan.line(i) for i in plan.items if i.action in ("convert", "drop")]
+    report = modelgram.validate(out, profile=_profile(target) or "default")
+    assert report.ok, report.to_text()
+    back = api.load(out)
+    before, after = inventory(api.load(source)), inventory(back)
+    lost = [f for f in before if after[f] < before[f] and not plan.changes(f)]
+    assert not lost, (lost, plan.lines())
+    # assimp's Ogre importer reads triangle lists only (OgreXmlSerializer: v1 v2 v3 a face)
+    if target in ASSIMP_READS and any(len(m.faces) for m in back.meshes) and not (
+            target == "ogre_mesh" and any(m.primitive != "triangles" for m in back.meshes)):
+        run = assimp_info(out)
+        assert run.returncode == 0, f"assimp cannot load it: {run.stdout[-600:]}{run.stderr[-600:]}"
+        if target in TRIANGLES_ONLY:
+            faces = sum(len(m.faces) for m in back.meshes)
+            assert assimp_counts(run.stdout)["Faces"] == faces
+    if target == "ogre_mesh":
+        doc, _ = unique_materials(modelgram.read(out))
+        if doc is not None:
+            mine = tmp_path / "unique.mesh.xml"
+            modelgram.write(doc, mine)
+            through_binary(mine, tmp_path)
