@@ -6,7 +6,6 @@ triangle count we read back) and OgreXMLConverter (Ogre meshes, to binary and ba
 
 from __future__ import annotations
 
-
 import pytest
 
 import modelgram
