@@ -274,6 +274,7 @@ def cmd_validate(args) -> int:
     unknown = [c for c in (*args.only, *args.ignore, *overrides) if c not in known]
     if unknown:
         raise _usage(f"no such code: {', '.join(unknown)} (`modelgram codes` lists them)")
+    _codes_of_each_file(args.files, args.format, [*args.only, *args.ignore, *overrides])
     reports = [validate(f, format=args.format, profile=args.profile, ignore=args.ignore,
                         only=args.only, severity=overrides, max_findings=args.max,
                         **_input_limits(args))
@@ -287,6 +288,28 @@ def cmd_validate(args) -> int:
     if any(unreadable & set(r.codes()) for r in reports):
         return EXIT_USAGE
     return EXIT_OK if all(r.ok for r in reports) else EXIT_FINDINGS
+
+
+def _codes_of_each_file(files, format, asked) -> None:
+    """A code asked for (--only, --ignore, --severity) that a file's format never reports is
+    a usage error, naming whose code it is: it would filter nothing, silently."""
+    from modelgram.runtime import catalogue, registry
+    from modelgram.runtime.errors import ModelgramError
+    from modelgram.runtime.registry import HEAD
+
+    generic = {c.code for c in catalogue.GENERIC}
+    for f in files if asked else ():
+        try:
+            with open(f, "rb") as stream:
+                spec = registry.get(format) if format else registry.detect(stream.read(HEAD), str(f))
+        except (OSError, ModelgramError):
+            continue                            # validate reports the file itself
+        theirs = generic | {c.code for c in spec.codes}
+        foreign = [c for c in asked if c not in theirs]
+        if foreign:
+            whose = "; ".join(f"{c} is {', '.join(s.id for s in catalogue.formats_of(c))}'s"
+                              for c in foreign)
+            raise _usage(f"{f} is {spec.id}, which never reports {', '.join(foreign)} ({whose})")
 
 
 def cmd_codes(args) -> int:

@@ -175,6 +175,16 @@ def test_an_unknown_code_is_a_usage_error(tmp_path):
         assert proc.returncode == 2 and "no such code: " in proc.stderr, option
 
 
+def test_a_code_of_another_format_is_a_usage_error(faerie, tmp_path):
+    for option in (["--only", "OBJ_NONFINITE"], ["--ignore", "MD3_MAX_FRAMES"],
+                   ["--severity", "OGRE_SKELETON_BINARY=info"]):
+        proc = run("validate", *option, faerie)
+        assert proc.returncode == 2, option
+        assert f"faerie.md2 is md2, which never reports {option[1].split('=')[0]}" in proc.stderr
+    proc = run("validate", "--only", "MD2_MAX_FRAMES", "--ignore", "IO_UNREADABLE", faerie)
+    assert proc.returncode == 0, proc.stderr                  # its own and generic ones
+
+
 def test_a_bug_exits_3_with_please_report(monkeypatch, capsys):
     from modelgram.runtime import cli
     monkeypatch.setitem(cli.COMMANDS, "formats", lambda args: 1 / 0)
