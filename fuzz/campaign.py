@@ -49,6 +49,7 @@ import construct as cs
 from modelgram.runtime import registry
 from modelgram.runtime.binary import Section
 from modelgram.runtime.errors import ModelgramError
+from modelgram.runtime.progress import Progress
 from modelgram.runtime.text import TextGrammar, Tokens
 from modelgram.runtime.validate import validate
 from modelgram.runtime.wording import counted
@@ -559,10 +560,11 @@ class _Checker:
 def run(source, mutations: int = 10000, truncations="all", seed: int = 0, *,
         format: str | None = None, save_dir=None, slow_seconds: float = 2.0,
         hang_seconds: float = 30.0, memory_limit: int = 64 * MiB,
-        memory_sample: int = 100) -> CampaignResult:
+        memory_sample: int = 100, progress: bool = False) -> CampaignResult:
     """Check the source (bytes or a path), its prefixes (`truncations`: "all", or how many)
     and `mutations` random mutations of it. Inputs that fail are kept on the result and, with
-    `save_dir`, written there. Every `memory_sample`-th input runs under tracemalloc."""
+    `save_dir`, written there. Every `memory_sample`-th input runs under tracemalloc.
+    `progress`: a bar on stderr where it is a terminal (runtime/progress.py)."""
     if isinstance(source, (bytes, bytearray, memoryview)):
         data, name = bytes(source), "<bytes>"
     else:
@@ -574,27 +576,40 @@ def run(source, mutations: int = 10000, truncations="all", seed: int = 0, *,
                        memory_sample=memory_sample)
     rng = random.Random(seed)
     started = time.perf_counter()
-    checker.check(data, "the file itself")
-    if checker.text:
-        _run_text(checker, spec, data, mutations, truncations, rng)
-        result.seconds = time.perf_counter() - started
-        return result
-    fields = header_fields(spec, data)
-    byteorder = _byteorder(spec.grammar)
-    for cut in truncation_points(spec, data, truncations, rng):
-        checker.check(data[:cut], f"truncated to {cut} bytes")
-    for i in range(mutations):
-        mutated, how = mutate(rng, data, fields=fields, byteorder=byteorder)
-        checker.check(mutated, f"mutation {i}: {how}")
+    with Progress(f"fuzz {Path(name).name}", enabled=progress) as bar:
+        checker.check = _counted(checker.check, bar)
+        checker.check(data, "the file itself")
+        if checker.text:
+            _run_text(checker, spec, data, mutations, truncations, rng, bar)
+            result.seconds = time.perf_counter() - started
+            return result
+        fields = header_fields(spec, data)
+        byteorder = _byteorder(spec.grammar)
+        cuts = truncation_points(spec, data, truncations, rng)
+        bar.total = 1 + len(cuts) + mutations
+        for cut in cuts:
+            checker.check(data[:cut], f"truncated to {cut} bytes")
+        for i in range(mutations):
+            mutated, how = mutate(rng, data, fields=fields, byteorder=byteorder)
+            checker.check(mutated, f"mutation {i}: {how}")
     result.seconds = time.perf_counter() - started
     return result
 
 
+def _counted(check, bar):
+    def counted(data, how):
+        check(data, how)
+        bar.advance()
+    return counted
+
+
 def _run_text(checker: _Checker, spec, data: bytes, mutations: int, truncations,
-              rng: random.Random) -> None:
+              rng: random.Random, bar) -> None:
     """Text formats: prefixes at line ends and byte offsets, then token-level mutations. An
     empty (or token-less) source has nothing to mutate but what the raw edits add."""
-    for cut in line_truncations(data, truncations, rng):
+    cuts = line_truncations(data, truncations, rng)
+    bar.total = 1 + len(cuts) + mutations
+    for cut in cuts:
         checker.check(data[:cut], f"truncated to {cut} bytes")
     encoding = spec.grammar.encoding
     text = data.decode(encoding, errors="replace")
@@ -644,11 +659,12 @@ def main(argv=None) -> int:
     ap.add_argument("--memory-cap", type=int, default=4096, metavar="MiB",
                     help="address space the campaign may add (0: no cap; default %(default)s)")
     ap.add_argument("--json", action="store_true", help="print the results as JSON")
+    ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
     if args.memory_cap:
         _cap_address_space(args.memory_cap * MiB)
     results = [run(f, args.mutations, args.truncations, args.seed, format=args.format,
-                   save_dir=args.save) for f in args.files]
+                   save_dir=args.save, progress=not args.quiet) for f in args.files]
     if args.json:
         print(json.dumps([r.to_json() for r in results], indent=2))
     else:

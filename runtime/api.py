@@ -128,7 +128,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
             rate: float | None = None, apply=(), up: str | None = None,
             scale: float | None = None, report=None, warn=None,
             allow_outside: bool = False, max_companion_bytes: int = companions.DEFAULT_MAX_BYTES,
-            max_depth: int | None = None):
+            max_depth: int | None = None, progress: bool = False):
     """Convert file `source` into file `target` (format `format`, else by its extension)
     through the scene, and return the plan (runtime/convert.py). Before anything is written
     the plan says, feature by feature, what the target keeps, converts (the step named) and
@@ -148,8 +148,10 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     ("triangulate", "weld", "normals", "tangents", "flip-v"; runtime/scene/steps.py), then
     `up` ("z", or "y:z" from one axis to the other; the source's own, where the file says,
     else y) turns it and `scale` multiplies its lengths. `profile` and `mesh` are save's
-    options; the reading options are load's."""
+    options; the reading options are load's. `progress`: a bar on stderr, where it is a
+    terminal, once the work has run for two seconds (runtime/progress.py)."""
     from modelgram.runtime import convert as planning
+    from modelgram.runtime.progress import Progress
     from modelgram.runtime.scene.posing import attach, bake, bake_plan, without_poses
     reading = dict(allow_outside=allow_outside, max_companion_bytes=max_companion_bytes,
                    max_depth=max_depth)
@@ -160,6 +162,8 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
             warn(f"warning: {line}")            # a companion the read could not use
         return scene
 
+    bar = Progress(f"convert {Path(source).name}", enabled=progress)
+    bar.advance(0, "reading")
     scene = loaded(source, from_format)
     for anim in anims:                          # skeletal animations of the scene's skeleton
         scene = attach(scene, loaded(anim), Path(anim).name)
@@ -175,6 +179,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
         applied.append(line)
     if apply or up or scale is not None:
         from modelgram.runtime.scene.steps import apply as run_steps
+        bar.advance(note="steps")
         scene, lines = run_steps(scene, apply, up, scale)
         applied += lines
     module = spec.scene_module()
@@ -183,6 +188,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     split = []
     if limits.vertices is not None or limits.faces is not None:   # meshes over them: parts
         from modelgram.runtime.scene.splitting import split_meshes, split_plan
+        bar.advance(note="splitting")
         split = split_plan(scene, limits.vertices, limits.faces)
         scene = split_meshes(scene, limits.vertices, limits.faces)
     baked = None
@@ -190,6 +196,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
         steps = bake_plan(scene, rate)
         if steps:
             baked = (steps, planning.inventory(scene))
+            bar.advance(note="baking")
             scene = bake(scene, rate)
     merged = None
     if holds.merges and mesh is None:           # a one-mesh target: every mesh, merged
@@ -198,6 +205,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
         if len(taken) > 1:
             materials = {scene.meshes[i].material for i in taken} - {None}
             merged = (len(taken), len(materials), planning.inventory(scene))
+            bar.advance(note="merging")
             scene = merge_meshes(scene)
     each = "{animation}" in str(target)         # one file a skeletal animation
     if each and holds.skeleton_animations != 1 and not holds.frame_ranges:
@@ -210,6 +218,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
                          applied=applied, every=animation == "all")
     if report is not None:
         write_atomic(report, (plan.to_json() + "\n").encode())
+    bar.close()                                 # the plan's lines are not drawn over
     for item in plan.items:
         if warn is not None and item.action in (planning.CONVERT, planning.DROP):
             warn(plan.line(item))
@@ -221,17 +230,22 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     options = {k: v for k, v in (("profile", profile), ("mesh", mesh if mesh else None))
                if v is not None and k in parameters}
     if not each:
-        save(scene, target, spec.id, **options)
+        with Progress(f"convert {Path(source).name}", enabled=progress) as bar:
+            bar.advance(0, f"writing {Path(target).name}")
+            save(scene, target, spec.id, **options)
         return plan
     skeletal = [a for a in scene.animations if "skeleton_animations" in planning.animation_kinds(a)]
     names = [_file_part(a.name) or f"animation{i}" for i, a in enumerate(skeletal)]
     if len(set(names)) < len(names):
         names = [f"{i}_{n}" for i, n in enumerate(names)]
     others = [a for a in scene.animations if a not in skeletal]
-    for animation, part in zip(skeletal or [None], names or [""]):
-        alone = scene if animation is None else \
-            dataclasses.replace(scene, animations=[animation, *others])
-        save(alone, str(target).replace("{animation}", part), spec.id, **options)
+    with Progress(f"convert {Path(source).name}", len(names) or 1, enabled=progress) as bar:
+        for animation, part in zip(skeletal or [None], names or [""]):
+            alone = scene if animation is None else \
+                dataclasses.replace(scene, animations=[animation, *others])
+            bar.advance(0, f"writing {part}")
+            save(alone, str(target).replace("{animation}", part), spec.id, **options)
+            bar.advance()
     return plan
 
 

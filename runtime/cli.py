@@ -117,6 +117,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "the same inputs)")
     s.add_argument("--json", action="store_true", help="one JSON summary per file, in a list")
     s.add_argument("--save-failures", metavar="DIR", help="save inputs that fail here")
+    s.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress bar (drawn only on a terminal, after 2 s)")
     return p
 
 
@@ -434,7 +436,7 @@ def cmd_convert(args) -> int:
                     rate=args.fps, report=args.report,
                     apply=[p.strip() for p in args.apply.split(",") if p.strip()],
                     up=args.up, scale=args.scale,
-                    warn=warn,
+                    warn=warn, progress=not args.quiet,
                     **_input_limits(args))
     except ConversionError as e:
         for item in e.plan.errors:
@@ -457,6 +459,8 @@ def cmd_fuzz(args) -> int:
         argv.append("--json")
     if args.save_failures:
         argv += ["--save-failures", args.save_failures]
+    if args.quiet:
+        argv.append("--quiet")
     return campaign.main(argv)
 
 
