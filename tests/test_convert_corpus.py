@@ -6,6 +6,7 @@ triangle count we read back) and OgreXMLConverter (Ogre meshes, to binary and ba
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import modelgram
@@ -48,6 +49,7 @@ def test_every_corpus_file_converts_or_is_refused(source, target, tmp_path):
     before, after = inventory(api.load(source)), inventory(back)
     lost = [f for f in before if after[f] < before[f] and not plan.changes(f)]
     assert not lost, (lost, plan.lines())
+    _same_place(api.load(source), back, target, plan)
     # assimp's Ogre importer reads triangle lists only (OgreXmlSerializer: v1 v2 v3 a face)
     if target in ASSIMP_READS and any(len(m.faces) for m in back.meshes) and not (
             target == "ogre_mesh" and any(m.primitive != "triangles" for m in back.meshes)):
@@ -62,3 +64,34 @@ def test_every_corpus_file_converts_or_is_refused(source, target, tmp_path):
             mine = tmp_path / "unique.mesh.xml"
             modelgram.write(doc, mine)
             through_binary(mine, tmp_path)
+
+
+# The coordinate step of each target's encoding: md2 packs a frame into 255 steps of its box,
+# md3 into 1/64 units; the others store floats.
+def _step(target, extent):
+    return {"md2": extent / 255, "md3": np.full(3, 1 / 64)}.get(target, np.zeros(3))
+
+
+def _box(scene):
+    points = [m.positions for m in scene.meshes if len(m.positions)]
+    if not points:
+        return None
+    p = np.concatenate(points).astype(np.float64)
+    p = p[np.isfinite(p).all(axis=1)]
+    return (p.min(axis=0), p.max(axis=0)) if len(p) else None
+
+
+def _same_place(source, back, target, plan):
+    """The meshes' box read back is the source's, within the target's coordinate step,
+    where no step moves vertices (a bake poses them at the animation's first frame)."""
+    if any("baked" in line or "posed" in line for line in plan.lines()) \
+            or any(i.feature == "meshes" and i.action == "drop" for i in plan.items) \
+            or (plan.changes("skeletons") and source.animations):    # md4: bound at frame 0
+        return
+    before, after = _box(source), _box(back)
+    if before is None or after is None:
+        return
+    extent = before[1] - before[0]
+    tolerance = _step(target, extent) + 1e-5 * max(1.0, float(np.abs(before).max()))
+    assert np.all(np.abs(after[0] - before[0]) <= tolerance), (before, after)
+    assert np.all(np.abs(after[1] - before[1]) <= tolerance), (before, after)

@@ -58,6 +58,8 @@ _MD4 = Holds(texture_semantics=("diffuse",),
              split_by=("num_verts", "num_triangles"),
              notes={"materials": "as one shader name a mesh (the diffuse texture's path, "
                                  "else the name)",
+                    "skeletons": "bound at frame 0: md4 keeps no bind pose apart from its "
+                                 "frames, so the mesh reads back posed as the first frame",
                     "skeleton_animations": "sampled at 20 fps (md4 keeps no rate) one after "
                                            "another, as frame ranges (MDR's frame names "
                                            "name them)"})
