@@ -462,9 +462,11 @@ def documents(fmt, *, max_records: int = 6, edge: bool = True,
     surfaces). `edge` also draws type extremes, names one byte short of their width, and counts
     exactly at cheap limits. `profile` selects the limit tiers (default: the format's default
     profile). A text format's documents come from fuzz/text_strategies.py."""
-    from modelgram.fuzz import text_strategies
+    from modelgram.fuzz import nested_strategies, text_strategies
     if not isinstance(fmt, Model) and text_strategies.is_text(fmt):
         return text_strategies.documents(fmt, max_records=max_records)
+    if not isinstance(fmt, Model) and nested_strategies.is_nested(fmt):
+        return nested_strategies.documents(fmt, max_records=max_records)
     model = _model(fmt, profile)
     return _section(model, model.root, None, max_records, edge).map(
         lambda content: _document(model, content))
@@ -805,6 +807,10 @@ def invalid_variants(doc: Document, fmt=None, *, profile: str | None = None
     complete (from `documents`, `minimal_document`, or a parse). Rules that cannot break alone
     are skipped: emptying a block that another block indexes breaks its indices too; an index
     rule over empty blocks has nothing to break; a per-surface rule needs a surface."""
+    from modelgram.fuzz import nested_strategies
+    if not isinstance(fmt, Model) and nested_strategies.is_nested(fmt or doc.format):
+        yield from nested_strategies.invalid_variants(doc, fmt or doc.format)
+        return
     model = _model(fmt or doc.format, profile)
     for sm in model.sections.values():
         for rule in sm.limits:

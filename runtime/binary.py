@@ -972,3 +972,24 @@ def complete(grammar: BinaryGrammar, doc: Document) -> Document:
     if "bases" in doc.meta:
         return doc
     return parse(grammar, build(grammar, doc), doc.format)
+
+
+# ---------------------------------------------------------------------------------------------
+# nested records (runtime/nested.py): the same engine entry points for a NestedGrammar
+
+def _or_nested(fn):
+    """The engine function `fn`, or its runtime.nested counterpart for a NestedGrammar."""
+    import functools
+
+    @functools.wraps(fn)
+    def call(grammar, *args, **kwargs):
+        if isinstance(grammar, nested.NestedGrammar):
+            return getattr(nested, fn.__name__)(grammar, *args, **kwargs)
+        return fn(grammar, *args, **kwargs)
+    return call
+
+
+from modelgram.runtime import nested  # noqa: E402 - it builds on this module's Expect
+
+parse, build, coerce, content, complete, locator = (
+    _or_nested(f) for f in (parse, build, coerce, content, complete, locator))

@@ -1,0 +1,789 @@
+"""Nested records on the binary engine: a file that is a tree of named records, each a
+fixed head (its end offset, how many values it holds, their size in bytes, its name's
+length), its name, its values (each a one-byte type code and a payload), and optionally a
+list of child records closed by a null record (a head of zeros). The top-level list starts
+after the file header and is closed the same way; a footer follows it and a fixed tail ends
+the file.
+
+A grammar declares it all in construct (`NestedGrammar`): the header, one record head per
+range of versions (the version field picks the width), the payload of every type code (a
+fixed field, a length-prefixed byte string, or a `Packed` array), the footer and the tail.
+The engine compiles the declarations once into `struct` formats, in the byte order a header
+field selects (fields after it are read in that order).
+
+The document: the header's fields (magic left out), the top-level records under `RECORDS`
+and the footer's fields. A record is a dict: its name (`NAME`, text, latin-1 so every byte
+is kept), its values (`VALUES`, a list of [type code, value] or, for an array,
+[type code, numpy array, encoding]) and its children (`CHILDREN`, a list, or None when the
+record has no child list at all, which is not the same as an empty one: the null record is
+written for the empty list only). Arrays are numpy, decoded with `frombuffer`; deflated ones
+are inflated with the output bounded by the declared element count.
+
+Derived, never typed: end offsets, value counts, value-list sizes, name lengths, array
+counts and sizes, the tail's version and the footer padding. Lossless: a parsed document's
+arrays are read-only, and an array that is still the object parse made is written back with
+the bytes it was read from (its deflated stream, or whatever a broken one held); a value-list
+size that lied is written as it was while the values keep their size; the bytes between the
+footer and the tail are kept. Edit a record and its canonical bytes are written.
+
+Problems: an unreadable stream (truncated, a record ending outside the file or its parent,
+nesting past `max_depth`, an unknown type code) raises ParseError with the grammar's code and
+the byte offset; readable damage (a stream that does not inflate, array lengths that
+disagree, a value-list size that lies, a footer or tail that is not what it should be) is a
+finding at its offset. The codes are the grammar's (`NestedCodes`), so they carry its names.
+"""
+
+from __future__ import annotations
+
+import re
+import struct
+import zlib
+from dataclasses import dataclass, field
+from typing import Any
+
+import construct as cs
+import numpy as np
+
+from modelgram.runtime.binary import Expect
+from modelgram.runtime.catalogue import Code
+from modelgram.runtime.document import Document
+from modelgram.runtime.errors import BuildError, ParseError
+
+NAME, VALUES, CHILDREN, RECORDS = "name", "values", "children", "records"
+
+
+# ---------------------------------------------------------------------------------------------
+# grammar vocabulary
+
+@dataclass(frozen=True)
+class Packed:
+    """An array value of `element`s: the grammar's `array_head` (element count, encoding,
+    byte size), then that many bytes, raw or (encoding `deflated`) a zlib stream."""
+
+    element: cs.Construct
+
+
+@dataclass(frozen=True)
+class NestedCodes:
+    """The grammar's codes for what the engine finds (see the module docstring)."""
+
+    truncated: Code          # fatal: the file ends inside a record or list
+    outside: Code            # fatal: a record ends outside its parent, or before its own data
+    depth: Code              # fatal: nesting deeper than max_depth
+    type_code: Code          # fatal: a value of an unknown type code
+    inflate: Code            # a deflated array that does not inflate
+    array_length: Code       # an array's bytes do not hold its declared element count
+    encoding: Code           # an array encoding the grammar does not know
+    values_size: Code        # a record's value-list size is not its values' size
+    footer: Code             # the footer or tail is missing or short
+    tail: Code               # a tail field that is not what it must be
+    padding: Code            # bytes between footer and tail that are not zeros
+    tail_version: Code       # the tail's version is not the header's
+
+    def all(self) -> tuple[Code, ...]:
+        return tuple(getattr(self, f) for f in self.__dataclass_fields__)
+
+
+@dataclass(frozen=True)
+class NestedGrammar:
+    name: str
+    header: cs.Struct
+    version: str                              # header field that picks the record head
+    heads: tuple[tuple[int, cs.Struct], ...]  # (first version, record head), ascending
+    end: str                                  # head fields: absolute end offset,
+    count: str                                # number of values,
+    size: str                                 # bytes of the values,
+    name_length: str                          # bytes of the name (the name follows the head)
+    values: dict                              # type code -> construct or Packed
+    array_head: cs.Struct
+    array_count: str
+    array_encoding: str
+    array_size: str
+    codes: NestedCodes
+    deflated: int = 1                         # the encoding value of a zlib stream
+    order: str | None = None                  # header field: nonzero = big-endian after it
+    footer: cs.Struct | None = None           # right after the top-level list
+    tail: cs.Struct | None = None             # the file's last bytes
+    tail_version: str | None = None           # tail field repeating the header's version
+    padding: tuple[int, int] = (16, 0)        # canonical zeros: up to a multiple of [0], + [1]
+    max_depth: int = 32
+    versions: tuple[int, ...] = ()            # the versions files are known in, ascending
+    doc: str = ""
+
+    def derived_fields(self) -> set[str]:
+        """None of the data's fields is derived: counts, sizes and offsets are not in it."""
+        return set()
+
+    def chains(self) -> tuple:
+        return ()
+
+    def magic(self) -> bytes | None:
+        first = self.header.subcons[0].subcon
+        return first.value if isinstance(first, cs.Const) else None
+
+
+# ---------------------------------------------------------------------------------------------
+# construct -> struct formats
+
+def _unwrap(con):
+    while isinstance(con, cs.Renamed):
+        con = con.subcon
+    return con
+
+
+def _expected(con):
+    """The one allowed value of an Expect or Const field, else None."""
+    con = _unwrap(con)
+    if isinstance(con, cs.Const):
+        return con.value
+    return con.value if isinstance(con, Expect) else None
+
+
+def _format(con) -> str:
+    """The struct code of a fixed field (without byte order)."""
+    con = _unwrap(con)
+    if isinstance(con, (cs.Const, cs.Subconstruct)) and not isinstance(con, cs.FormatField) \
+            and not isinstance(con, cs.Bytes):
+        return _format(con.subcon)
+    if isinstance(con, cs.FormatField):
+        return con.fmtstr.lstrip("<>=!")
+    if isinstance(con, cs.Bytes) and isinstance(con.length, int):
+        return f"{con.length}s"
+    raise TypeError(f"{type(con).__name__} is not a fixed field of a nested-record grammar")
+
+
+@dataclass
+class _Fields:
+    """A construct Struct of fixed fields as one struct.Struct in a byte order."""
+
+    names: list[str]
+    expected: dict[str, Any]
+    packer: struct.Struct
+
+    @classmethod
+    def of(cls, con: cs.Struct, order: str) -> "_Fields":
+        subcons = _unwrap(con).subcons
+        return cls([sc.name for sc in subcons],
+                   {sc.name: _expected(sc.subcon) for sc in subcons if _expected(sc.subcon) is not None},
+                   struct.Struct(order + "".join(_format(sc.subcon) for sc in subcons)))
+
+    def read(self, buf, pos: int) -> dict:
+        return dict(zip(self.names, self.packer.unpack_from(buf, pos)))
+
+    def _codes(self) -> list[str]:
+        return re.findall(r"\d*[a-zA-Z?]", self.packer.format[1:])
+
+
+def _element_dtype(con, order: str) -> np.dtype:
+    code = _format(con)
+    kind = code[-1]
+    size = struct.calcsize("<" + code)
+    if kind in "efd":
+        return np.dtype(f"{order}f{size}")
+    if kind in "bhilq":
+        return np.dtype(f"{order}i{size}")
+    return np.dtype(f"{order}u{size}")
+
+
+@dataclass
+class _Compiled:
+    """A grammar's declarations in one byte order."""
+
+    head_narrow: list[tuple[int, _Fields]]
+    scalars: dict[str, struct.Struct]
+    prefixed: dict[str, struct.Struct]
+    arrays: dict[str, np.dtype]
+    array_head: _Fields
+    footer: _Fields | None
+    tail: _Fields | None
+
+    def head(self, version: int) -> _Fields:
+        chosen = self.head_narrow[0][1]
+        for first, fields in self.head_narrow:
+            if version >= first:
+                chosen = fields
+        return chosen
+
+
+_COMPILED: dict[tuple[int, str], _Compiled] = {}
+
+
+def compiled(grammar: NestedGrammar, order: str) -> _Compiled:
+    key = (id(grammar), order)
+    if key not in _COMPILED:
+        scalars, prefixed, arrays = {}, {}, {}
+        for tag, con in grammar.values.items():
+            if isinstance(con, Packed):
+                arrays[tag] = _element_dtype(con.element, order)
+                continue
+            con = _unwrap(con)
+            if isinstance(con, cs.Prefixed):
+                prefixed[tag] = struct.Struct(order + _format(con.lengthfield))
+            else:
+                scalars[tag] = struct.Struct(order + _format(con))
+        _COMPILED[key] = _Compiled(
+            [(first, _Fields.of(h, order)) for first, h in grammar.heads], scalars, prefixed,
+            arrays, _Fields.of(grammar.array_head, order),
+            _Fields.of(grammar.footer, order) if grammar.footer is not None else None,
+            _Fields.of(grammar.tail, order) if grammar.tail is not None else None)
+    return _COMPILED[key]
+
+
+def _header(grammar: NestedGrammar, buf: bytes) -> tuple[dict, str, int]:
+    """The header's fields, the byte order of what follows, and the header's size. Fields up
+    to the order flag read little-endian, the rest in the order it selects."""
+    values, pos, order = {}, 0, "<"
+    for sc in _unwrap(grammar.header).subcons:
+        fmt = struct.Struct(order + _format(sc.subcon))
+        if pos + fmt.size > len(buf):
+            raise ParseError(f"{grammar.name} header needs {pos + fmt.size} bytes, the file has "
+                             f"{len(buf)}", code=grammar.codes.truncated.code, offset=len(buf),
+                             path=f"/{sc.name}")
+        (value,) = fmt.unpack_from(buf, pos)
+        want = _expected(sc.subcon)
+        if isinstance(_unwrap(sc.subcon), cs.Const) and value != want:
+            at = next((i for i, (a, b) in enumerate(zip(value, want)) if a != b), 0)
+            raise ParseError(f"not a {grammar.name} file: {sc.name} is {value!r}, expected "
+                             f"{want!r} (byte {pos + at} differs)", offset=pos + at,
+                             path=f"/{sc.name}")
+        values[sc.name] = value
+        if sc.name == grammar.order:
+            order = ">" if value else "<"
+        pos += fmt.size
+    return values, order, pos
+
+
+# ---------------------------------------------------------------------------------------------
+# parse
+
+class _Reader:
+    def __init__(self, grammar: NestedGrammar, buf: bytes, order: str, version: int):
+        self.g, self.buf, self.size = grammar, buf, len(buf)
+        self.c = compiled(grammar, order)
+        self.head = self.c.head(version)
+        self.order = order
+        self.findings: list = []
+        self.packed: dict[int, tuple[np.ndarray, bytes]] = {}
+        self.pins: dict[int, tuple[dict, int, int]] = {}
+        self.bases: dict[str, int] = {}
+
+    def fatal(self, code: Code, message: str, offset: int, path: str):
+        raise ParseError(message, code=code.code, offset=max(0, min(offset, self.size)),
+                         path=path or "/")
+
+    def records(self, pos: int) -> tuple[list, int]:
+        """The top-level list from `pos`; returns it and where its null record ends. One
+        explicit stack, not recursion: a file nests as deep as max_depth allows.
+
+        A record's end offset is checked where the reading gets there, as ufbx reads: its
+        values and children are read within the bytes its parent and the file have, and the
+        end must be where its child list ends. So the deepest problem is the one reported
+        (nodes nested past max_depth whose ends also lie are refused for their depth)."""
+        g, head, buf, size = self.g, self.head, self.buf, self.size
+        hsize = head.packer.size
+        i_end, i_count = head.names.index(g.end), head.names.index(g.count)
+        i_size, i_name = head.names.index(g.size), head.names.index(g.name_length)
+        unpack = head.packer.unpack_from
+        top: list = []
+        # frame: siblings, the parent's declared end, the bytes it may use (its end, its
+        # parent's, the file's), depth, pointer prefix, the parent's head offset (None: top)
+        stack = [(top, size, size, 1, f"/{RECORDS}", None)]
+        while stack:
+            siblings, declared, bound, depth, prefix, parent_at = stack[-1]
+            path = f"{prefix}/{len(siblings)}"
+            if pos + hsize > bound:
+                self.beyond(bound, f"{path[1:]}: a record head needs bytes {pos}..{pos + hsize}",
+                            pos, path)
+            fields = unpack(buf, pos)
+            if not any(fields):                      # the null record closes the list
+                pos += hsize
+                stack.pop()
+                if parent_at is not None and pos != declared:
+                    parent = prefix.rsplit("/", 1)[0]
+                    outer = stack[-1][2]
+                    why = f", past the file's end {size}" if declared > size else \
+                        f", past its parent's end {outer}" if declared > outer else ""
+                    self.fatal(g.codes.truncated if declared > size else g.codes.outside,
+                               f"{parent[1:]}: its children end at {pos}, its {g.end} says "
+                               f"{declared}{why}", parent_at, parent)
+                continue
+            end, n_values, n_bytes, n_name = fields[i_end], fields[i_count], fields[i_size], fields[i_name]
+            start = pos
+            pos += hsize
+            if end < pos + n_name:
+                self.fatal(g.codes.outside, f"{path[1:]}: {g.end} is {end}, before the end of "
+                           f"its own head and name ({pos + n_name})", start, path)
+            inner = min(end, bound)
+            if pos + n_name > inner:
+                self.beyond(inner, f"{path[1:]}: its name runs to {pos + n_name}", start, path)
+            name = buf[pos:pos + n_name].decode("latin-1")
+            pos += n_name
+            values_at = pos
+            values, pos = self.values(pos, inner, n_values, path)
+            record = {NAME: name, VALUES: values, CHILDREN: None}
+            if pos - values_at != n_bytes:
+                self.findings.append(g.codes.values_size(
+                    record=path[1:], declared=n_bytes, actual=pos - values_at, field=g.size,
+                    path=path, offset=start + _field_start(head, g.size)))
+                self.pins[id(record)] = (record, n_bytes, pos - values_at)
+            siblings.append(record)
+            self.bases[path] = start
+            if pos < end:                              # a child list, closed by a null record
+                if depth + 1 > g.max_depth:
+                    self.fatal(g.codes.depth, f"{name!r} at depth {depth} (offset {start}) has "
+                               f"children, which would nest {depth + 1} deep: over the limit of "
+                               f"{g.max_depth}", start, path)
+                record[CHILDREN] = []
+                stack.append((record[CHILDREN], end, inner, depth + 1, f"{path}/{CHILDREN}", start))
+        return top, pos
+
+    def beyond(self, bound: int, what: str, at: int, path: str):
+        """Fatal: reading needs bytes past `bound`, the file's end or a record's."""
+        if bound >= self.size:
+            self.fatal(self.g.codes.truncated, f"{what}, the file has {self.size}", at, path)
+        self.fatal(self.g.codes.outside, f"{what}, past the end of its record at {bound}", at, path)
+
+    def values(self, pos: int, end: int, n: int, path: str) -> tuple[list, int]:
+        g, c, buf = self.g, self.c, self.buf
+        out = []
+        for k in range(n):
+            if pos >= end:
+                self.beyond(end, f"{path[1:]}/{VALUES}/{k}: value {k} of {n} would start at "
+                            f"{pos}", pos, f"{path}/{VALUES}/{k}")
+            tag = chr(buf[pos])
+            at = pos
+            pos += 1
+            if tag in c.scalars:
+                fmt = c.scalars[tag]
+                self.fits(pos + fmt.size, end, at, path, k)
+                (value,) = fmt.unpack_from(buf, pos)
+                pos += fmt.size
+                out.append([tag, value])
+            elif tag in c.prefixed:
+                fmt = c.prefixed[tag]
+                self.fits(pos + fmt.size, end, at, path, k)
+                (length,) = fmt.unpack_from(buf, pos)
+                pos += fmt.size
+                self.fits(pos + length, end, at, path, k)
+                out.append([tag, buf[pos:pos + length]])
+                pos += length
+            elif tag in c.arrays:
+                ah = c.array_head
+                self.fits(pos + ah.packer.size, end, at, path, k)
+                head = ah.read(buf, pos)
+                pos += ah.packer.size
+                nbytes = head[g.array_size]
+                self.fits(pos + nbytes, end, at, path, k)
+                out.append(self.array(tag, head, pos, nbytes, at, f"{path}/{VALUES}/{k}"))
+                pos += nbytes
+            else:
+                self.fatal(g.codes.type_code, f"{path[1:]}/{VALUES}/{k}: type code "
+                           f"{buf[at:at + 1]!r} is none of {''.join(g.values)}", at,
+                           f"{path}/{VALUES}/{k}")
+        return out, pos
+
+    def fits(self, stop: int, end: int, at: int, path: str, k: int):
+        if stop > end:
+            self.beyond(end, f"{path[1:]}/{VALUES}/{k}: the value at {at} runs to {stop}", at,
+                        f"{path}/{VALUES}/{k}")
+
+    def array(self, tag: str, head: dict, pos: int, nbytes: int, at: int, path: str) -> list:
+        g = self.g
+        dt = self.c.arrays[tag]
+        count, encoding = head[g.array_count], head[g.array_encoding]
+        want = count * dt.itemsize
+        raw = self.buf[pos:pos + nbytes]
+        broken = False
+        data_at = at + 1 + self.c.array_head.packer.size
+        count_at = at + 1 + _field_start(self.c.array_head, g.array_count)
+        if encoding == 0:
+            data = raw
+            if nbytes != want:
+                broken = True
+                self.findings.append(g.codes.array_length(
+                    value=path[1:], count=count, size=dt.itemsize, want=want,
+                    actual=f"{nbytes} bytes", path=path, offset=count_at))
+        elif encoding == g.deflated:
+            data, problem = _inflate(raw, want)
+            if problem is not None:
+                broken = True
+                self.findings.append(g.codes.inflate(
+                    value=path[1:], reason=problem, path=path, offset=data_at))
+            longer = isinstance(data, _Longer)
+            if problem is None and (len(data) != want or longer):
+                broken = True
+                self.findings.append(g.codes.array_length(
+                    value=path[1:], count=count, size=dt.itemsize, want=want,
+                    actual="more" if longer else f"{len(data)} bytes", path=path,
+                    offset=count_at))
+                data = bytes(data[:want])
+        else:
+            broken, data = True, b""
+            self.findings.append(g.codes.encoding(
+                value=path[1:], encoding=encoding, path=path,
+                offset=at + 1 + _field_start(self.c.array_head, g.array_encoding)))
+        usable = len(data) // dt.itemsize * dt.itemsize
+        array = np.frombuffer(data, dt, usable // dt.itemsize)
+        if broken or encoding != 0:
+            self.packed[id(array)] = (array, bytes(self.buf[at + 1:pos + nbytes]))
+        return [tag, array, encoding]
+
+
+class _Longer(bytes):
+    """Inflated bytes of a stream that holds more than was asked for."""
+
+
+def _inflate(raw: bytes, want: int) -> tuple[bytes, str | None]:
+    """At most `want` bytes of the zlib stream `raw` (the output bounded by the declared
+    size, whatever the stream would give), as a _Longer when the stream holds more; and what
+    is wrong with the stream, or None."""
+    inflater = zlib.decompressobj()
+    try:
+        data = inflater.decompress(raw, want) if want else b""
+        extra = b"" if inflater.eof else inflater.decompress(
+            inflater.unconsumed_tail if want else raw, 1)
+    except zlib.error as e:
+        return b"", str(e)
+    if extra:
+        return _Longer(data), None
+    if not inflater.eof:
+        return data, "the stream ends before its end marker"
+    if inflater.unused_data:
+        return data, f"{len(inflater.unused_data)} bytes follow the stream's end"
+    return data, None
+
+
+def _field_start(fields: _Fields, name: str) -> int:
+    codes = fields._codes()
+    i = fields.names.index(name)
+    return struct.calcsize("<" + "".join(codes[:i]))
+
+
+def parse(grammar: NestedGrammar, data: bytes | bytearray | memoryview, fmt_id: str) -> Document:
+    buf = bytes(data)
+    header, order, pos = _header(grammar, buf)
+    findings = []
+    for sc in _unwrap(grammar.header).subcons:
+        want = _expected(sc.subcon)
+        if want is not None and not isinstance(_unwrap(sc.subcon), cs.Const) and header[sc.name] != want:
+            findings.append(grammar.codes.tail(field=sc.name, value=header[sc.name],
+                                               expected=want, path=f"/{sc.name}",
+                                               offset=_header_offset(grammar, sc.name)))
+    reader = _Reader(grammar, buf, order, header[grammar.version])
+    top, pos = reader.records(pos)
+    values = {k: v for k, v in header.items()
+              if not isinstance(_unwrap(_subcon(grammar.header, k)), cs.Const)}
+    values[RECORDS] = top
+    between = _footer(grammar, reader, header, values, pos)
+    doc = Document(fmt_id, values)
+    doc.meta.update(size=len(buf), findings=findings + reader.findings, bases=reader.bases,
+                    packed=reader.packed, record_pins=reader.pins, between=between,
+                    order=order, records_end=pos)
+    return doc
+
+
+def _subcon(con: cs.Struct, name: str):
+    return next(sc.subcon for sc in _unwrap(con).subcons if sc.name == name)
+
+
+def _header_offset(grammar: NestedGrammar, name: str) -> int:
+    pos = 0
+    for sc in _unwrap(grammar.header).subcons:
+        if sc.name == name:
+            return pos
+        pos += struct.calcsize("<" + _format(sc.subcon))
+    raise KeyError(name)
+
+
+def _footer(grammar, reader: _Reader, header: dict, values: dict, pos: int):
+    """Read the footer after the list and the tail at the file's end into `values`; returns
+    the bytes between them (None: canonical zeros) and records findings."""
+    c, g, buf, size = reader.c, grammar, reader.buf, reader.size
+    if c.footer is None:
+        return buf[pos:] or None
+    need = c.footer.packer.size + (c.tail.packer.size if c.tail else 0)
+    if size - pos < need:
+        reader.findings.append(g.codes.footer(
+            size=size - pos, need=need, path="/", offset=pos))
+        for name in c.footer.names:
+            values[name] = None
+        return buf[pos:]
+    values.update(c.footer.read(buf, pos))
+    after = pos + c.footer.packer.size
+    if c.tail is None:
+        return buf[after:] or None
+    tail_at = size - c.tail.packer.size
+    tail = c.tail.read(buf, tail_at)
+    between = buf[after:tail_at]
+    for name in c.tail.names:
+        want = header[g.version] if name == g.tail_version else c.tail.expected.get(name)
+        if want is not None and tail[name] != want:
+            reader.findings.append((g.codes.tail_version if name == g.tail_version else g.codes.tail)(field=name, value=_shown(tail[name]),
+                                                expected=_shown(want), path=f"/{name}",
+                                                offset=tail_at + _field_start(c.tail, name)))
+    if any(between):
+        first = next(i for i, b in enumerate(between) if b)
+        reader.findings.append(g.codes.padding(size=len(between), start=after,
+                                               first=after + first, path="/", offset=after + first))
+    canonical = bytes(_padding(g, after)) + c.tail.packer.pack(
+        *[header[g.version] if n == g.tail_version else c.tail.expected.get(n, tail[n])
+          for n in c.tail.names])
+    return None if between + buf[tail_at:] == canonical else buf[after:]
+
+
+def _shown(value):
+    if isinstance(value, bytes) and len(value) > 16:
+        return f"{len(value)} bytes ({sum(1 for b in value if b)} not zero)"
+    return value
+
+
+def _padding(grammar: NestedGrammar, at: int) -> bytes:
+    unit, extra = grammar.padding
+    return b"\0" * ((-at) % unit + extra)
+
+
+# ---------------------------------------------------------------------------------------------
+# build
+
+def build(grammar: NestedGrammar, doc: Document) -> bytes:
+    data = doc.data         # not coerced: the records must stay the objects parse made
+    order = ">" if grammar.order and data.get(grammar.order) else "<"
+    c = compiled(grammar, order)
+    packed = doc.meta.get("packed", {})
+    pins = doc.meta.get("record_pins", {})
+    out = bytearray()
+    _build_header(grammar, data, out)
+    version = data[grammar.version]
+    head = c.head(version)
+    _build_records(grammar, c, head, data[RECORDS], out, packed, pins)
+    _build_footer(grammar, c, data, out, doc.meta.get("between"))
+    return bytes(out)
+
+
+def _build_header(grammar, data, out):
+    order = "<"
+    for sc in _unwrap(grammar.header).subcons:
+        value = data.get(sc.name)
+        if value is None:
+            value = _expected(sc.subcon)
+        if value is None:
+            raise BuildError(f"{grammar.name}: header field {sc.name} missing", path=f"/{sc.name}")
+        try:
+            out += struct.pack(order + _format(sc.subcon), value)
+        except struct.error as e:
+            raise BuildError(f"header field {sc.name}: {e}", path=f"/{sc.name}") from None
+        if sc.name == grammar.order:
+            order = ">" if value else "<"
+
+
+def _build_records(grammar, c: _Compiled, head: _Fields, top: list, out: bytearray,
+                   packed: dict, pins: dict):
+    g = grammar
+    hsize = head.packer.size
+    null = bytes(hsize)
+    # frame: (siblings, next index, pointer prefix, head offset of the parent or None)
+    stack = [(top, 0, f"/{RECORDS}", None)]
+    while stack:
+        siblings, i, prefix, parent_at = stack[-1]
+        if i == len(siblings):
+            stack.pop()
+            out += null
+            if parent_at is not None:
+                _patch_end(head, g, out, parent_at)
+            continue
+        stack[-1] = (siblings, i + 1, prefix, parent_at)
+        record = siblings[i]
+        path = f"{prefix}/{i}"
+        try:
+            name = record[NAME]
+            raw_name = name.encode("latin-1") if isinstance(name, str) else bytes(name)
+            values = record.get(VALUES) or []
+            children = record.get(CHILDREN)
+        except (AttributeError, KeyError, TypeError, UnicodeEncodeError) as e:
+            raise BuildError(f"{path[1:]}: not a record ({e})", path=path) from None
+        at = len(out)
+        out += null + raw_name
+        start = len(out)
+        for k, value in enumerate(values):
+            _build_value(g, c, value, out, packed, f"{path}/{VALUES}/{k}")
+        size = len(out) - start
+        pin = pins.get(id(record))
+        declared = pin[1] if pin is not None and pin[0] is record and pin[2] == size else size
+        fields = {g.end: 0, g.count: len(values), g.size: declared, g.name_length: len(raw_name)}
+        try:
+            head.packer.pack_into(out, at, *[fields.get(n, 0) for n in head.names])
+        except struct.error as e:
+            raise BuildError(f"{path[1:]}: {e}", path=path) from None
+        if children is None:
+            _patch_end(head, g, out, at)
+        else:
+            if not isinstance(children, list):
+                raise BuildError(f"{path[1:]}/{CHILDREN} must be a list or None", path=path)
+            stack.append((children, 0, f"{path}/{CHILDREN}", at))
+
+
+def _patch_end(head: _Fields, g, out: bytearray, at: int):
+    fmt = struct.Struct(head.packer.format[0] + head._codes()[head.names.index(g.end)])
+    fmt.pack_into(out, at + _field_start(head, g.end), len(out))
+
+
+def _build_value(g, c: _Compiled, value, out: bytearray, packed: dict, path: str):
+    try:
+        tag, payload = value[0], value[1]
+        if not isinstance(tag, str):
+            raise TypeError
+    except (TypeError, IndexError, KeyError):
+        raise BuildError(f"{path[1:]}: a value is [type code, value], not {value!r}", path=path) from None
+    out += tag.encode("latin-1") if isinstance(tag, str) else bytes(tag)
+    try:
+        if tag in c.scalars:
+            if isinstance(payload, str):
+                payload = payload.encode("latin-1")
+            out += c.scalars[tag].pack(payload)
+        elif tag in c.prefixed:
+            raw = payload.encode("utf-8") if isinstance(payload, str) else bytes(payload)
+            out += c.prefixed[tag].pack(len(raw)) + raw
+        elif tag in c.arrays:
+            kept = packed.get(id(payload))
+            if kept is not None and kept[0] is payload:
+                out += kept[1]
+                return
+            encoding = value[2] if len(value) > 2 else 0
+            arr = np.ascontiguousarray(payload, dtype=c.arrays[tag])
+            raw = arr.tobytes()
+            if encoding == g.deflated:
+                raw = zlib.compress(raw, 1)
+            elif encoding != 0:
+                raise BuildError(f"{path[1:]}: encoding {encoding} is neither 0 nor {g.deflated}",
+                                 path=path)
+            fields = {g.array_count: len(arr), g.array_encoding: encoding, g.array_size: len(raw)}
+            out += c.array_head.packer.pack(*[fields[n] for n in c.array_head.names]) + raw
+        else:
+            raise BuildError(f"{path[1:]}: type code {tag!r} is none of {''.join(g.values)}",
+                             path=path)
+    except (struct.error, TypeError, ValueError, OverflowError) as e:
+        raise BuildError(f"{path[1:]}: {tag!r} value {_shown_value(payload)}: {e}", path=path) from None
+
+
+def _shown_value(value) -> str:
+    text = repr(value)
+    return text if len(text) < 60 else text[:57] + "..."
+
+
+def _build_footer(grammar, c: _Compiled, data: dict, out: bytearray, between):
+    if c.footer is None:
+        if between:
+            out += between
+        return
+    if any(data.get(n) is None for n in c.footer.names):
+        if between:
+            out += between
+        return
+    out += c.footer.packer.pack(*[data[n] for n in c.footer.names])
+    if between is not None:
+        out += between
+        return
+    if c.tail is None:
+        return
+    out += _padding(grammar, len(out))
+    out += c.tail.packer.pack(*[data[grammar.version] if n == grammar.tail_version
+                                else c.tail.expected.get(n, bytes(0)) for n in c.tail.names])
+
+
+# ---------------------------------------------------------------------------------------------
+# plain data, content, locations
+
+def coerce(grammar: NestedGrammar, data: dict) -> dict:
+    """Plain data (JSON) as parsed data: array values as numpy arrays of their type's dtype."""
+    out = dict(data)
+    order = ">" if grammar.order and data.get(grammar.order) else "<"
+    c = compiled(grammar, order)
+    out[RECORDS] = _map_records(data.get(RECORDS) or [], lambda v: _coerce_value(c, v))
+    return out
+
+
+def _coerce_value(c: _Compiled, value):
+    if isinstance(value, (list, tuple)) and value and value[0] in c.arrays \
+            and not isinstance(value[1], np.ndarray):
+        try:
+            arr = np.asarray(value[1], dtype=c.arrays[value[0]])
+        except (TypeError, ValueError) as e:
+            raise BuildError(f"a {value[0]!r} array: {e}") from None
+        return [value[0], arr, *value[2:]]
+    return value
+
+
+def _map_records(records: list, fn) -> list:
+    """A copy of the tree with every value passed through fn (explicit stack)."""
+    top: list = []
+    stack = [(records, top)]
+    while stack:
+        src, dst = stack.pop()
+        for record in src:
+            if not isinstance(record, dict):
+                raise BuildError(f"a record must be a dict, not {type(record).__name__}")
+            copy = dict(record)
+            copy[VALUES] = [fn(v) for v in record.get(VALUES) or []]
+            children = record.get(CHILDREN)
+            if children is not None:
+                copy[CHILDREN] = []
+                stack.append((children, copy[CHILDREN]))
+            dst.append(copy)
+    return top
+
+
+def content(grammar: NestedGrammar, data: dict) -> dict:
+    out = {sc.name: _expected(sc.subcon) for sc in _unwrap(grammar.header).subcons
+           if _expected(sc.subcon) is not None and not isinstance(_unwrap(sc.subcon), cs.Const)}
+    out.update({k: v for k, v in data.items()
+                if not isinstance(_unwrap(_subcon_or_none(grammar.header, k)), cs.Const)})
+    out[RECORDS] = coerce(grammar, data)[RECORDS]
+    return out
+
+
+def _subcon_or_none(con, name):
+    for sc in _unwrap(con).subcons:
+        if sc.name == name:
+            return sc.subcon
+    return None
+
+
+def complete(grammar: NestedGrammar, doc: Document) -> Document:
+    if "bases" in doc.meta:
+        return doc
+    return parse(grammar, build(grammar, doc), doc.format)
+
+
+def locator(grammar: NestedGrammar, doc: Document):
+    """locate(scope, ...) -> the file offset of the record at pointer `scope`
+    ("/records/3/children/0"), or of a header field (scope "", record its name)."""
+    if "bases" not in doc.meta:
+        doc = parse(grammar, build(grammar, doc), doc.format)
+    bases = doc.meta["bases"]
+
+    def locate(scope, block=None, record=None, inner=None):
+        if not scope and block is None and isinstance(record, str):
+            try:
+                return _header_offset(grammar, record)
+            except KeyError:
+                return None
+        at = bases.get(scope)
+        return None if at is None else at + (inner or 0)
+
+    locate.dtype = lambda scope, block: None
+    return locate
+
+
+def walk(records: list):
+    """(pointer, record) of every record, parents before children, in file order."""
+    stack = [(f"/{RECORDS}", records, 0)]
+    while stack:
+        prefix, siblings, i = stack.pop()
+        if i == len(siblings):
+            continue
+        stack.append((prefix, siblings, i + 1))
+        record = siblings[i]
+        path = f"{prefix}/{i}"
+        yield path, record
+        if record.get(CHILDREN):
+            stack.append((f"{path}/{CHILDREN}", record[CHILDREN], 0))
