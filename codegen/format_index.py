@@ -4,6 +4,7 @@ read by runtime/registry.py."""
 
 FORMATS = (
     ('fbx', 'modelgram.schemas.fbx', ('.fbx',), b'Kaydara FBX Binary  \x00'),
+    ('fbx-ascii', 'modelgram.schemas.fbx', ('.fbx',), None),
     ('md2', 'modelgram.schemas.md2', ('.md2',), b'IDP2'),
     ('md3', 'modelgram.schemas.md3', ('.md3',), b'IDP3'),
     ('md4', 'modelgram.schemas.md4', ('.md4',), b'IDP4'),

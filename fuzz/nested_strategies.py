@@ -15,7 +15,6 @@ below and once above, for the rules that check it.
 from __future__ import annotations
 
 import construct as cs
-import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 

@@ -70,7 +70,8 @@ def write(doc: Document, path, format: str | None = None) -> None:
             named = _by_extension(path)
         except ModelgramError:
             named = None                         # an extension of no format: as asked
-        if named is not None and named.id != doc.format:
+        own = Path(path).suffix.lower() in spec.extensions     # two encodings share one
+        if named is not None and named.id != doc.format and not own:
             raise ModelgramError(f"{Path(path).name} names {named.id}; the document is "
                                  f"{doc.format}: convert through the scene (modelgram "
                                  "convert, or save(load(...)))", file=str(path))

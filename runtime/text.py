@@ -49,7 +49,9 @@ class Lexer:
     quote inside a word is a character of it) and `newlines` (Tokens records which tokens
     begin a line, for statements that end at the end of their line) and `number_blocks` (the
     numbers between a pair of braces that hold nothing else are one token, converted by numpy
-    at once: md5anim's frames)."""
+    at once: md5anim's frames) and `keyed_blocks` (the comma-separated numbers after that key
+    in a pair of braces holding nothing else are one token, converted at once: ASCII arrays
+    `{ a: 1,2,3 }`)."""
 
     line_comment: str | None = "//"
     block_comment: tuple[str, str] | None = ("/*", "*/")
@@ -60,6 +62,7 @@ class Lexer:
     quote_in_words: bool = False
     newlines: bool = False
     number_blocks: bool = False          # a { } holding only numbers is one token (Values)
+    keyed_blocks: str | None = None      # a { key: n,n,... } : its numbers are one token
 
     def _space(self) -> str:
         return "\\s" if self.space is None else "".join(re.escape(c) for c in self.space)
@@ -204,6 +207,28 @@ def _number_blocks(text: str, braces: _Braces) -> list[tuple[int, int, np.ndarra
     return out
 
 
+def _keyed_blocks(text: str, braces: _Braces, key: str) -> list[tuple[int, int, np.ndarray]]:
+    """(start, end, values) of the comma-separated numbers after `key:` in braces that hold
+    nothing else: int64 when no number has a point or an exponent, else float64, each block
+    read by np.fromstring, which must give one value per comma-separated item (else the
+    block is left to the tokens, to fail or read where they do)."""
+    head = re.compile(rf"{re.escape(key)}\s*:\s*")
+    out = []
+    for a, z in braces:
+        m = head.match(text, a, z)
+        if m is None or m.end() >= z:
+            continue
+        start = m.end()
+        body = text[start:z]
+        if not _NUMBER_CHARS.fullmatch(body.replace(",", " ")):
+            continue
+        dtype = np.float64 if any(c in body for c in ".eE") else np.int64
+        values = fromstring(body.replace(",", " "), dtype)
+        if values is not None and len(values) == body.count(",") + 1:
+            out.append((start, z, values))
+    return out
+
+
 @dataclass
 class RowBlock:
     """A run of one keyword table's rows read at once: their values and where each row's
@@ -335,6 +360,8 @@ class Tokens:
         self.rows: dict[int, RowBlock] = {}         # token index -> the table rows it stands for
         braces = _Braces(text)
         found = _number_blocks(text, braces) if blocks and lexer.number_blocks else []
+        if blocks and lexer.keyed_blocks:
+            found += _keyed_blocks(text, braces, lexer.keyed_blocks)
         found += [(a, z, rows) for table in (tables if blocks else ())
                   for a, z, rows in _row_blocks(text, table, braces)]
         found = sorted({f[0]: f for f in reversed(found)}.values(), key=lambda f: f[0])
@@ -1714,6 +1741,8 @@ def coerce(grammar: TextGrammar | tuple, data: dict) -> dict:
             out[e.name] = [coerce(e.elements, item) for item in data.get(e.name, [])]
         elif isinstance(e, IfPresent):
             out = coerce(e.elements, out)
+        elif hasattr(e, "coerce") and e.name in data:     # an element that converts its own
+            out[e.name] = e.coerce(data[e.name])
     return out
 
 

@@ -22,27 +22,16 @@ from modelgram.runtime.errors import BuildError, ModelgramError, ParseError
 from modelgram.runtime.nested import CHILDREN, NAME, RECORDS, VALUES, walk
 from modelgram.schemas.fbx import fbx
 
-from conftest import CORPUS, GOLDEN, UPDATE_GOLDEN, corpus_files
+from fbx_corpus import BINARY, matches_golden, rel
+from fbx_corpus import named as corpus
 
 SPEC = registry.get("fbx")
-FBX = CORPUS / "fbx"
-ALL = [p for p in corpus_files("fbx", "*") if p.suffix.lower() == ".fbx"]
-BINARY = [p for p in ALL if p.read_bytes()[:18] == b"Kaydara FBX Binary"]
 # Files no reader can take (their names or their bytes say why); each has its own test.
 UNREADABLE = {"synthetic_node_depth_fail_7400_binary.fbx",   # nests past 32 levels
               "transparentTest.fbx"}                         # every NUL byte became a space
 READABLE = [p for p in BINARY if p.name not in UNREADABLE]
 
 
-def rel(path) -> str:
-    return str(path.relative_to(FBX))
-
-
-def corpus(name: str):
-    found = [p for p in ALL if p.name == name]
-    if not found:
-        pytest.skip(f"corpus file {name} not found under {FBX}")
-    return found[0]
 
 
 def parse(data: bytes) -> Document:
@@ -246,13 +235,7 @@ ODD = [p for p in BINARY if p.parent.name == "odd"] + \
 
 @pytest.mark.parametrize("path", ODD, ids=rel)
 def test_odd_files_match_their_golden_reports(path):
-    report = modelgram.validate(path).to_json()
-    report["file"] = rel(path)
-    golden = GOLDEN / "fbx" / (path.name + ".report.json")
-    if UPDATE_GOLDEN:
-        golden.parent.mkdir(parents=True, exist_ok=True)
-        golden.write_text(json.dumps(report, indent=2) + "\n")
-    assert report == json.loads(golden.read_text())
+    matches_golden(path)
 
 
 def codes_of(path):

@@ -1,0 +1,197 @@
+"""FBX ASCII node layer on the text engine (runtime/keyed.py): every ASCII corpus file written
+back byte for byte (also through `modelgram rewrite`), canonical writing that reads back as
+the same tree, edits that change only their own lines, arrays read by numpy as one token,
+6.x continuation lines, string escapes, the version from the first comment, detection next to
+binary FBX, and the odd files' findings (golden reports)."""
+
+from __future__ import annotations
+
+
+import numpy as np
+import pytest
+
+import modelgram
+from modelgram.runtime import jsonio, registry
+from modelgram.runtime.document import Document
+from modelgram.runtime.errors import ParseError
+from modelgram.runtime.nested import CHILDREN, NAME, RECORDS, VALUES, walk
+
+from fbx_corpus import ASCII, FBX, matches_golden, rel
+from fbx_corpus import named as corpus
+
+SPEC = registry.get("fbx-ascii")
+UNREADABLE = {"synthetic_truncated_quot_fail_7500_ascii.fbx"}      # ends inside a string
+READABLE = [p for p in ASCII if p.name not in UNREADABLE]
+NAN = {"synthetic_cube_nan_6100_ascii.fbx"}                      # NaN != NaN in a scalar
+
+
+
+
+def parse(raw: bytes) -> Document:
+    return SPEC.parse(raw)
+
+
+def nodes(doc, name):
+    return [r for _, r in walk(doc[RECORDS]) if r[NAME] == name]
+
+
+def test_the_corpus_has_every_ascii_version():
+    versions = {parse(p.read_bytes())["version"] for p in READABLE}
+    assert {5800, 6100, 7100, 7300, 7400, 7500, 7700} <= versions
+
+
+@pytest.mark.parametrize("path", READABLE, ids=rel)
+def test_every_ascii_corpus_file_is_written_back_byte_for_byte(path):
+    raw = path.read_bytes()
+    doc = parse(raw)
+    assert SPEC.build(doc) == raw
+
+
+@pytest.mark.parametrize("path", [p for p in READABLE if p.name not in NAN], ids=rel)
+def test_canonical_writing_reads_back_as_the_same_tree(path):
+    doc = parse(path.read_bytes())
+    bare = Document(SPEC.id, dict(doc.data))              # no source: written canonically
+    text = SPEC.build(bare)
+    assert text.startswith(b"; FBX ")
+    assert parse(text) == doc
+    assert jsonio.loads(jsonio.dumps(bare)) == doc
+
+
+def test_modelgram_rewrite_keeps_the_bytes(tmp_path):
+    src = corpus("blender_279_default_6100_ascii.fbx")
+    out = tmp_path / "out.fbx"
+    from modelgram.runtime import cli
+    assert cli.main(["rewrite", str(src), str(out)]) in (0, None)
+    assert out.read_bytes() == src.read_bytes()
+
+
+def test_detection_tells_the_encodings_apart():
+    assert modelgram.validate(corpus("maya_cube_7500_ascii.fbx")).format == "fbx-ascii"
+    binary = FBX / "ufbx" / "maya_cube_7500_binary.fbx"
+    assert modelgram.validate(binary).format == "fbx"
+
+
+def test_values_take_the_binary_type_codes_their_spelling_says():
+    doc = parse(corpus("maya_cube_7500_ascii.fbx").read_bytes())
+    [model] = [m for m in nodes(doc, "Model") if m[VALUES][0][0] == "L"]
+    assert model[VALUES] == [["L", model[VALUES][0][1]], ["S", b"Model::pCube1"], ["S", b"Mesh"]]
+    [shading] = nodes(doc, "Shading")
+    assert shading[VALUES] == [["C", b"T"]]                 # a bare word: the binary C char
+    [verts] = nodes(doc, "Vertices")
+    code, array = verts[VALUES][0]
+    assert code == "d" and array.dtype == np.dtype("<f8") and array.shape == (24,)
+    assert array[:3].tolist() == [-0.5, -0.5, 0.5]
+    [index] = nodes(doc, "PolygonVertexIndex")
+    assert index[VALUES][0][0] == "i" and index[VALUES][0][1][3] == -3
+    key_times = [v for n in nodes(doc, "KeyTime") for v in n[VALUES]]
+    assert all(v[0] in "il" for v in key_times)
+    assert nodes(doc, "References")[0][CHILDREN] == []          # braces, no children
+    assert nodes(doc, "FBXVersion")[0][CHILDREN] is None        # no braces
+
+
+def test_arrays_are_one_token_converted_by_numpy():
+    doc = parse(corpus("jeep1.fbx").read_bytes())
+    tokens = doc.meta["tokens"]
+    assert tokens.blocks                                    # the arrays' numbers, read at once
+    largest = max(tokens.blocks.values(), key=len)
+    assert len(largest) > 3000
+    assert len(tokens) < 60000                              # not a token per number
+
+
+def test_legacy_continuation_lines_are_values_of_the_node():
+    doc = parse(corpus("maya_cube_6100_ascii.fbx").read_bytes())
+    [verts] = [n for n in nodes(doc, "Vertices") if len(n[VALUES]) > 3]
+    assert len(verts[VALUES]) == 24 and verts[VALUES][:3] == [["D", -0.5], ["D", -0.5], ["D", 0.5]]
+
+
+def test_a_leading_comma_before_embedded_content_is_skipped():
+    doc = parse(corpus("box_orphant_embedded_texture.fbx").read_bytes())
+    [content] = [n for n in nodes(doc, "Content") if n[VALUES]]
+    assert content[VALUES][0][0] == "S" and content[VALUES][0][1].startswith(b"AAAK")
+
+
+def test_strings_undo_the_escapes_and_canonical_writing_redoes_them():
+    raw = b'; FBX 7.4.0 project file\nA: "say &quot;hi&quot;&lf;", "a & b"\n'
+    doc = parse(raw)
+    assert doc[RECORDS][0][VALUES] == [["S", b'say "hi"\n'], ["S", b"a & b"]]
+    assert SPEC.build(doc) == raw
+    text = SPEC.build(Document(SPEC.id, dict(doc.data)))
+    assert b'"say &quot;hi&quot;&lf;"' in text and parse(text) == doc
+
+
+def test_an_edit_changes_its_own_lines_only():
+    raw = corpus("maya_cube_7500_ascii.fbx").read_bytes()
+    doc = parse(raw)
+    nodes(doc, "Year")[0][VALUES][0][1] = 2030
+    verts = nodes(doc, "Vertices")[0][VALUES][0]
+    edited = verts[1].copy()
+    edited[0] = 7.25
+    verts[1] = edited
+    nodes(doc, "References")[0][CHILDREN].append(
+        {NAME: "Extra", VALUES: [["S", b'q"x'], ["D", 1.5]], CHILDREN: None})
+    del nodes(doc, "Definitions")[0][CHILDREN][0]
+    out = SPEC.build(doc)
+    old, new = raw.decode("latin-1").splitlines(), out.decode("latin-1").splitlines()
+    import difflib
+    changed = [line for line in difflib.unified_diff(old, new, lineterm="", n=0)
+               if line[:1] in "+-" and not line.startswith(("+++", "---"))]
+    assert changed == ["-\t\tYear: 2020", "+\t\tYear: 2030", '+\tExtra: "q&quot;x", 1.5',
+                       "-\tVersion: 100", changed[4], changed[5]]
+    assert changed[4].startswith("-\t\t\ta: -0.5,") and changed[5].startswith("+\t\t\ta: 7.25,")
+    assert parse(out) == doc
+
+
+def test_the_version_comes_from_the_first_comment():
+    doc = parse(corpus("synthetic_unsupported_cube_8000_ascii.fbx").read_bytes())
+    assert doc["version"] == 8000                         # FBXVersion says 7500; ufbx reads 8000
+    assert nodes(doc, "FBXVersion")[0][VALUES] == [["L", 7500]]
+
+
+@pytest.mark.parametrize("text, where", [
+    (b"A: 1 {\n B: 2\n", (1, 6)),           # never closed: at its '{'
+    (b"A 1\n", (1, 1)),                     # no ':'
+    (b"A: *2 { a: 1,2\n", (2, 1)),          # an array without its '}': where the file ends
+    (b"A: 1\n}\n", (2, 1)),                 # a '}' closing nothing
+])
+def test_malformed_text_is_a_parse_error_at_its_line_and_column(text, where):
+    with pytest.raises(ParseError) as e:
+        parse(text)
+    assert (e.value.line, e.value.column) == where
+
+
+def test_an_array_whose_count_lies_is_reported():
+    doc = parse(b"; FBX 7.4.0 project file\nV: *3 {\n\ta: 1,2\n}\n")
+    [f] = doc.meta["findings"]
+    assert (f.code, f.line, f.column) == ("STRUCT_DERIVED_MISMATCH", 2, 4)
+
+
+ODD = [p for p in ASCII if p.parent.name == "odd"]
+
+
+@pytest.mark.parametrize("path", ODD, ids=rel)
+def test_odd_ascii_files_match_their_golden_reports(path):
+    matches_golden(path)
+
+
+def codes_of(path):
+    return [(f.code, f.line, f.column) for f in modelgram.validate(path).findings]
+
+
+def test_the_odd_ascii_files_say_what_their_names_say():
+    assert codes_of(corpus("synthetic_legacy_unquoted_child_fail_5800_ascii.fbx")) == [
+        ("FBX_BARE_WORD", 58, 28)]
+    assert codes_of(corpus("synthetic_truncated_quot_fail_7500_ascii.fbx")) == [
+        ("STRUCT_UNREADABLE", 358, 24)]
+    assert [c for c, _, _ in codes_of(corpus("synthetic_unsupported_cube_8000_ascii.fbx"))] == [
+        "FBX_VERSION_NEWER"]
+    nan = codes_of(corpus("synthetic_cube_nan_6100_ascii.fbx"))
+    assert [c for c, _, _ in nan] == ["FBX_NUMBER_MSVC"] * 3 and {line for _, line, _ in nan} == {148}
+    # duplicate ids are an object-layer matter: the node layer is clean
+    assert codes_of(corpus("synthetic_duplicate_id_7700_ascii.fbx")) == []
+
+
+def test_msvc_numbers_read_as_their_values():
+    doc = parse(corpus("synthetic_cube_nan_6100_ascii.fbx").read_bytes())
+    [verts] = [n for n in nodes(doc, "Vertices") if len(n[VALUES]) > 3]
+    first = [v[1] for v in verts[VALUES][:3]]
+    assert np.isnan(first[0]) and first[1] == -np.inf and first[2] == np.inf
