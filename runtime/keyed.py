@@ -17,7 +17,8 @@ encodings give one node shape: {name, values, children}.
 A name is a word or a quoted string followed by the lexer's `:`. A value's type code is
 inferred from its spelling (the text has none): an integer `L`, a decimal `D`, a string `S`
 (bytes, the grammar's `escapes` undone), a bare word `C` (bytes); an array of integers `i`
-(`l` when one is beyond int32), else `d`. The numbers of an array are one token of the lexer's
+(`l` when one is beyond int32), else `d`. The grammar's `typing` then gives the codes the
+spelling cannot tell (which integers are 32-bit, which arrays float32). The numbers of an array are one token of the lexer's
 `keyed_blocks`, converted by numpy at once.
 
 Lossless: every node keeps the tokens it came from; write copies a node that did not change
@@ -33,14 +34,15 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from modelgram.runtime.catalogue import Code
 from modelgram.runtime.errors import BuildError
-from modelgram.runtime.nested import CHILDREN, NAME, VALUES
+from modelgram.runtime.nested import CHILDREN, NAME, VALUES, map_records
 from modelgram.runtime.text import Element, Piece
-from modelgram.runtime.textual import INTEGER, NUMBER, align, cut
+from modelgram.runtime.textual import INTEGER, NUMBER, align, cut, shortest_decimals
 
 _MSVC = re.compile(r"([-+]?)\d+(?:\.\d*)?#(INF|IND|NAN|QNAN|SNAN)\d*", re.I)
 _INT32 = (-(1 << 31), (1 << 31) - 1)
@@ -95,6 +97,14 @@ class KeyedNodes(Element):
     array_key: str = "a"
     bare_word: Code | None = None
     nonfinite: Code | None = None
+    # the grammar's typing of what the spelling cannot tell: (parent's name, name, values
+    # with the codes inferred from the spelling) -> the values with the codes it means
+    typing: Any = None
+    # and its spelling of what it typed so: (name, value) -> the value as written (a float
+    # array written as the integers of its bits, say), or None
+    spelling: Any = None
+    single: tuple[str, ...] = ()              # codes of single floats: the fewest digits
+    arrays: Any = None                        # array code -> dtype (default ARRAY_DTYPES)
     indent: str = "\t"
     max_depth: int = 32
     before: str = ""
@@ -110,6 +120,7 @@ class KeyedNodes(Element):
             if m:
                 data[self.heading_field] = int("".join(m.groups()).ljust(4, "0"))
                 p.spans[f"{path}/{self.heading_field}"] = (0, 0, None)
+        self._parents = [None]
         items = self._list(f"{where}", 0, None)
         data[self.name] = items
         p.spans[where] = (0, t.pos, None)
@@ -149,6 +160,8 @@ class KeyedNodes(Element):
                     raise t.error("the file ends after a ','", path)
                 continue
             break
+        if self.typing is not None:
+            values = self.typing(self._parents[-1], name, values)
         p.spans[f"{path}#header"] = (first, t.pos, (name, _frozen_values(values)))
         if values:
             p.spans[f"{path}/{VALUES}"] = (at_values, t.pos, None)
@@ -158,7 +171,9 @@ class KeyedNodes(Element):
                 raise t.error(f"nodes nest deeper than {self.max_depth} levels", path)
             opened = t.pos
             t.pos += 1
+            self._parents.append(name)
             node[CHILDREN] = self._list(f"{path}/{CHILDREN}", depth + 1, opened)
+            self._parents.pop()
             p.spans[f"{path}#open"] = (opened, opened + 1, None)
             p.spans[f"{path}#close"] = (t.pos, t.pos + 1, None)
             t.pos += 1
@@ -241,20 +256,11 @@ class KeyedNodes(Element):
 
     def coerce(self, records):
         """Plain data (JSON) as parsed records: arrays as numpy of their code's dtype."""
-        out = []
-        stack = [(records or [], out)]
-        while stack:
-            src, dst = stack.pop()
-            for node in src:
-                copy = dict(node)
-                copy[VALUES] = [[v[0], np.asarray(v[1], ARRAY_DTYPES[v[0]]), *v[2:]]
-                                if v[0] in ARRAY_DTYPES and not isinstance(v[1], np.ndarray)
-                                else v for v in node.get(VALUES) or []]
-                if node.get(CHILDREN) is not None:
-                    copy[CHILDREN] = []
-                    stack.append((node[CHILDREN], copy[CHILDREN]))
-                dst.append(copy)
-        return out
+        dtypes = self.arrays or ARRAY_DTYPES
+        return map_records(records or [], lambda node: [
+            [v[0], np.asarray(v[1], dtypes[v[0]]), *v[2:]]
+            if v[0] in dtypes and not isinstance(v[1], np.ndarray) else v
+            for v in node.get(VALUES) or []])
 
     def write(self, w, data, path):
         where = f"{path}/{self.name}"
@@ -318,8 +324,11 @@ class KeyedNodes(Element):
             raise BuildError(f"{path[1:]}: a node needs a name (text)", path=path)
         if re.search(r"[\s:{},;\"*]", name):
             name = f'"{name}"'
+        values = node.get(VALUES) or []
+        if self.spelling is not None:
+            values = [self.spelling(name, v) or v for v in values]
         values = ", ".join(self._render_value(v, f"{path}/{VALUES}/{k}", indent)
-                           for k, v in enumerate(node.get(VALUES) or []))
+                           for k, v in enumerate(values))
         if node.get(CHILDREN) is not None and not values:
             return f"{name}: "                   # the SDK's `Name:  {`
         return f"{name}: {values}"
@@ -331,6 +340,8 @@ class KeyedNodes(Element):
             raise BuildError(f"{path[1:]}: a value is [type code, value]", path=path) from None
         if isinstance(payload, np.ndarray):
             flat = payload.reshape(-1)
+            if tag in self.single and flat.dtype.kind == "f":
+                flat = shortest_decimals(flat.astype(np.float32))
             numbers = ",".join(map(_spell, flat.tolist()))
             inner = indent + self.indent
             return f"*{len(flat)} {{\n{inner}{self.array_key}: {numbers}\n{indent}}}"
@@ -346,6 +357,8 @@ class KeyedNodes(Element):
         if isinstance(payload, (bool, int, np.integer)):
             return str(int(payload))
         if isinstance(payload, (float, np.floating)):
+            if tag in self.single:
+                return _spell(float(shortest_decimals(np.float32([payload]))[0]))
             return _spell(float(payload))
         raise BuildError(f"{path[1:]}: {type(payload).__name__} is no value of a node", path=path)
 

@@ -637,9 +637,13 @@ def _build_value(g, c: _Compiled, value, out: bytearray, packed: dict, path: str
     out += tag.encode("latin-1") if isinstance(tag, str) else bytes(tag)
     try:
         if tag in c.scalars:
+            fmt = c.scalars[tag]
             if isinstance(payload, str):
                 payload = payload.encode("latin-1")
-            out += c.scalars[tag].pack(payload)
+            if fmt.format.endswith("s") and len(payload) != fmt.size:    # struct would cut it
+                raise BuildError(f"{path[1:]}: a {tag!r} value is {fmt.size} byte(s), not "
+                                 f"{len(payload)} ({_shown_value(payload)})", path=path)
+            out += fmt.pack(payload)
         elif tag in c.prefixed:
             raw = payload.encode("utf-8") if isinstance(payload, str) else bytes(payload)
             out += c.prefixed[tag].pack(len(raw)) + raw
@@ -698,7 +702,8 @@ def coerce(grammar: NestedGrammar, data: dict) -> dict:
     out = dict(data)
     order = ">" if grammar.order and data.get(grammar.order) else "<"
     c = compiled(grammar, order)
-    out[RECORDS] = _map_records(data.get(RECORDS) or [], lambda v: _coerce_value(c, v))
+    out[RECORDS] = map_records(data.get(RECORDS) or [],
+                               lambda r: [_coerce_value(c, v) for v in r.get(VALUES) or []])
     return out
 
 
@@ -713,8 +718,8 @@ def _coerce_value(c: _Compiled, value):
     return value
 
 
-def _map_records(records: list, fn) -> list:
-    """A copy of the tree with every value passed through fn (explicit stack)."""
+def map_records(records: list, values) -> list:
+    """A copy of the tree whose records' value lists are values(record) (explicit stack)."""
     top: list = []
     stack = [(records, top)]
     while stack:
@@ -723,7 +728,7 @@ def _map_records(records: list, fn) -> list:
             if not isinstance(record, dict):
                 raise BuildError(f"a record must be a dict, not {type(record).__name__}")
             copy = dict(record)
-            copy[VALUES] = [fn(v) for v in record.get(VALUES) or []]
+            copy[VALUES] = values(record)
             children = record.get(CHILDREN)
             if children is not None:
                 copy[CHILDREN] = []

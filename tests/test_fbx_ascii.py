@@ -144,7 +144,7 @@ def test_an_edit_changes_its_own_lines_only():
 def test_the_version_comes_from_the_first_comment():
     doc = parse(corpus("synthetic_unsupported_cube_8000_ascii.fbx").read_bytes())
     assert doc["version"] == 8000                         # FBXVersion says 7500; ufbx reads 8000
-    assert nodes(doc, "FBXVersion")[0][VALUES] == [["L", 7500]]
+    assert nodes(doc, "FBXVersion")[0][VALUES] == [["I", 7500]]
 
 
 @pytest.mark.parametrize("text, where", [

@@ -5,7 +5,8 @@ order, its children and its values; every file ufbx refuses, we refuse or report
 ufbx's DOM is ufbx's reading, not the file's bytes, so it is compared through what ufbx
 does to it (each rule below names the case): its bindings show a string holding a NUL or no
 UTF-8 as ''; it types arrays for its own use (a float32 KeyValueFloat as doubles, ASCII
-arrays by name: `Normals: *3 {a: 0,0,1}` as doubles), keeps some as blobs (bool arrays as
+arrays by name: `Normals: *3 {a: 0,0,1}` as doubles; an ASCII float32 value as the text's
+double where we keep the float32 binary holds), keeps some as blobs (bool arrays as
 one byte per element: Smoothing, Visibility, Hole; embedded content and BinaryData as blob
 arrays) and joins a 6.x node's list of numbers into one array.
 
@@ -127,6 +128,11 @@ def value_problems(mine, theirs, binary: bool) -> list[str]:
             if b[0] == "b":              # bools a byte an element; bytes (c) as they are
                 ok = bytes.fromhex(b[1]) in ((value != 0).astype("u1").tobytes(),
                                              value.tobytes() if value.dtype.itemsize == 1 else b"")
+            elif b[0] == "a" and b[2] is not None and not binary and code == "f":
+                # ASCII's float32 arrays: ufbx keeps the text's doubles, or (KeyAttrDataFloat,
+                # printed as the integers of the floats' bits) those integers
+                ok = numbers_equal(value.view("<i4"), b[2]) if b[1] == "ARRAY_I32" else \
+                    numbers_equal(value, np.float32(b[2]))
             elif b[0] == "a" and b[2] is not None:
                 kinds = BINARY_ARRAYS.get(code, set()) if binary else \
                     {"ARRAY_I32", "ARRAY_I64", "ARRAY_F64", "ARRAY_F32"}
@@ -140,7 +146,8 @@ def value_problems(mine, theirs, binary: bool) -> list[str]:
         elif code == "C":
             ok = (b[0] == "n" and b[1] == value[0]) or (b[0] == "s" and b[1] == value.decode("latin-1"))
         elif code in "FD":
-            ok = b[0] == "n" and (value == b[2] or (math.isnan(value) and math.isnan(b[2])))
+            theirs_value = float(np.float32(b[2])) if code == "F" and not binary else b[2]
+            ok = b[0] == "n" and (value == theirs_value or (math.isnan(value) and math.isnan(b[2])))
         else:
             ok = b[0] == "n" and value == b[1]
         if not ok:

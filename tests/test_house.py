@@ -27,9 +27,10 @@ PYTHON_NAMES = {"obj"}        # Python's customary name for "an object", not the
 # Words some grammar alone spells that name no format: the engines' document keys that
 # grammars' views and rules address (the text engine's "statements" and "body", the line
 # engine's "keyword", "args" and "form", a spec's "profiles"), difflib's "equal" opcode,
-# numpy's "stable" sort, the triangle "strip" of the scene's topology, XML Schema's "true".
+# numpy's "stable" sort, the triangle "strip" of the scene's topology, XML Schema's "true",
+# the runtime's Document (FBX has a node of that name).
 SHARED_WORDS = {"statements", "body", "keyword", "args", "form", "count", "profiles", "equal",
-                "stable", "strip", "true"}
+                "stable", "strip", "true", "document"}
 
 
 def words(text: str) -> set[str]:

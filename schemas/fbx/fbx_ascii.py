@@ -13,6 +13,7 @@ from modelgram.runtime.keyed import KeyedNodes
 from modelgram.runtime.nested import RECORDS
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.text import Lexer, TextGrammar
+from modelgram.schemas.fbx.encodings import DTYPES, ascii_spelling, ascii_types
 from modelgram.schemas.fbx.fbx import grammar as binary_grammar
 from modelgram.schemas.fbx.rules import VersionRange
 
@@ -35,6 +36,10 @@ nodes = KeyedNodes(
     heading_field="version",
     escapes=(("&quot;", '"'), ("&lf;", "\n"), ("&cr;", "\r")),   # no &amp;: a lone & is itself
     array_key="a",
+    typing=ascii_types,          # the binary codes the spelling cannot tell (encodings.py)
+    spelling=ascii_spelling,     # and how the SDK writes them
+    single=("F", "f"),           # float32: the fewest digits that read back the same
+    arrays=DTYPES,               # the binary array codes' dtypes (JSON lists become these)
     bare_word=Code("FBX_BARE_WORD", E, "{token!r} is a bare word of more than one character "
                    "(quote it)", "SYNTAX",
                    "An unquoted value that is no number and longer than one character. Bare "
