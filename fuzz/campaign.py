@@ -493,11 +493,13 @@ class _Checker:
     def _exercise(self, data: bytes, label: str) -> None:
         spec, r = self.spec, self.result
         parsed = None               # True, False, or None when parse failed in a foreign way
+        fatal = "STRUCT_UNREADABLE"     # the code validate reports a refusal as (the error's)
         try:
             doc = spec.parse(data)
             parsed = True
         except ModelgramError as e:
             parsed = False
+            fatal = getattr(e, "code", fatal)
             r.refused[type(e).__name__] += 1
             r.refused_at[e.path or "/"] += 1
             if e.offset is None and e.line is None:
@@ -527,11 +529,11 @@ class _Checker:
         for f in report.findings:
             r.findings[f.code] += f.count
         if parsed is not None and report.format == spec.id:
-            unreadable = "STRUCT_UNREADABLE" in report.codes()
+            unreadable = fatal in report.codes()
             if unreadable == parsed:
                 self.fail("inconsistent", label,
                           f"parse {'succeeded' if parsed else 'failed'} but validate "
-                          f"{'reports' if unreadable else 'does not report'} STRUCT_UNREADABLE", data)
+                          f"{'reports' if unreadable else 'does not report'} {fatal}", data)
 
     def fail(self, kind: str, label: str, detail: str, data: bytes) -> None:
         r = self.result

@@ -221,12 +221,15 @@ def cmd_info(args) -> int:
     info = {"file": args.file, "format": spec.id, "title": spec.title}
     if "version" in doc:
         info["version"] = doc["version"]
-    try:
-        scene = spec.scene_module().to_scene(doc)
-        info.update(scene.counts())
-        _say_unread(scene)
-    except ModelgramError as e:
-        info["scene_error"] = str(e)
+    if spec.scene is None:          # a format read at its own level only: nothing broken
+        info["scene"] = "none: the format has no scene mapping yet"
+    else:
+        try:
+            scene = spec.scene_module().to_scene(doc)
+            info.update(scene.counts())
+            _say_unread(scene)
+        except ModelgramError as e:
+            info["scene_error"] = str(e)
     # the format's own counts: every num_* header field, without the prefix
     info.update({k[4:]: int(v) for k, v in doc.data.items() if k.startswith("num_")})
     info["bytes"] = doc.meta.get("size")

@@ -429,3 +429,16 @@ def test_random_byte_flips_give_findings_or_our_errors_only():
                 continue
             assert SPEC.build(doc) == bytes(data)
             modelgram.validate(bytes(data))
+
+
+@pytest.mark.parametrize("name", ["maya_cube_7500_binary.fbx", "maya_cube_6100_binary.fbx",
+                                  "maya_cube_7500_ascii.fbx"])
+def test_the_mutation_campaign_finds_no_failures(name, tmp_path):
+    """A seeded sample of `modelgram fuzz` (every input parsed, rebuilt, validated): findings
+    or modelgram's own located errors only, parsed inputs rebuilt byte for byte, validate
+    reporting each refusal by the error's code."""
+    from modelgram.fuzz import campaign
+    result = campaign.run(corpus(name), mutations=300, truncations=150, seed=16,
+                          save_dir=tmp_path)
+    assert result.ok, result.to_text()
+    assert result.parsed and sum(result.refused.values()), result.to_text()
