@@ -442,3 +442,10 @@ def test_the_mutation_campaign_finds_no_failures(name, tmp_path):
                           save_dir=tmp_path)
     assert result.ok, result.to_text()
     assert result.parsed and sum(result.refused.values()), result.to_text()
+
+
+def test_the_nesting_limit_can_be_raised_and_the_deep_file_then_fails_on_its_end_offsets():
+    path = corpus("synthetic_node_depth_fail_7400_binary.fbx")
+    deeper = modelgram.validate(path, max_depth=10_000)
+    assert [f.code for f in deeper.findings] in (["FBX_TRUNCATED"], ["FBX_NODE_OUTSIDE"])
+    assert [f.code for f in modelgram.validate(path, max_depth=8).findings] == ["FBX_NODE_DEPTH"]

@@ -195,3 +195,16 @@ def test_msvc_numbers_read_as_their_values():
     [verts] = [n for n in nodes(doc, "Vertices") if len(n[VALUES]) > 3]
     first = [v[1] for v in verts[VALUES][:3]]
     assert np.isnan(first[0]) and first[1] == -np.inf and first[2] == np.inf
+
+
+def test_quoted_names_crlf_and_comments_anywhere():
+    raw = (b'; FBX 6.1.0 project file\r\n"Transport Tool Settings": {\r\n'
+           b'\tA: 1, ; a comment between values\r\n\t2\r\n}\r\n')
+    doc = parse(raw)
+    [node] = doc[RECORDS]
+    assert node[NAME] == "Transport Tool Settings"
+    assert node[CHILDREN][0][VALUES] == [["I", 1], ["I", 2]]
+    assert SPEC.build(doc) == raw
+    text = SPEC.build(Document(SPEC.id, dict(doc.data)))
+    assert text.startswith(b'; FBX 6.1.0 project file\n"Transport Tool Settings":  {')
+    assert parse(text) == doc
