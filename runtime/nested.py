@@ -472,18 +472,14 @@ def parse(grammar: NestedGrammar, data: bytes | bytearray | memoryview, fmt_id: 
     reader = _Reader(grammar, buf, order, header[grammar.version])
     top, pos = reader.records(pos)
     values = {k: v for k, v in header.items()
-              if not isinstance(_unwrap(_subcon(grammar.header, k)), cs.Const)}
+              if not isinstance(_unwrap(_subcon_or_none(grammar.header, k)), cs.Const)}
     values[RECORDS] = top
     between = _footer(grammar, reader, header, values, pos)
     doc = Document(fmt_id, values)
     doc.meta.update(size=len(buf), findings=findings + reader.findings, bases=reader.bases,
                     packed=reader.packed, record_pins=reader.pins, between=between,
-                    order=order, records_end=pos)
+                    records_end=pos)
     return doc
-
-
-def _subcon(con: cs.Struct, name: str):
-    return next(sc.subcon for sc in _unwrap(con).subcons if sc.name == name)
 
 
 def _header_offset(grammar: NestedGrammar, name: str) -> int:
