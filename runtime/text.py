@@ -1399,7 +1399,8 @@ class _Scan:
             raise _Decline                             # a sign or a point alone, a sign inside
         m = fromstring(bytes(buf.translate(None, b".")), np.int64) if len(which) else \
             np.zeros(0, np.int64)
-        if m is None or len(m) != len(which) or (np.abs(m) >= 2**53).any():
+        if m is None or len(m) != len(which) or (np.abs(m) >= 2**53).any() \
+                or (places > 22).any():
             raise _Decline                             # more digits than a double holds
         self.index = np.full(self.n, -1, np.int64)
         self.index[which] = np.arange(len(which))

@@ -90,6 +90,7 @@ def _edits():
         "vert 0 ( 0.1875 -0.25 ) 0 2x//x",        # a comment marker inside a word
         "vert 0 ( 0.1875 -0.25 ) 0 12345678901234567890",
         "vert 0 ( nan -0.25 ) 0 2",
+        "vert 0 ( 0." + "0" * 5000 + " -0.25 ) 0 2",         # places past 10**22
         "vert 0 ( 0.1875 -0.25 ) 0",              # a short row
         "vert 0 ( 0.1875 -0.25 ) 0 2 vert",
         "vert 0 ( 0.1875 \xe9 ) 0 2",             # past ASCII

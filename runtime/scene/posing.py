@@ -59,7 +59,11 @@ def frame_ranges(scene: Scene, skeleton: int, rate: float) -> list[FrameRange]:
     """Every skeletal animation of the skeleton, one after another, each sampled at `rate`
     (a format of one frame list at a fixed rate, md4 / MDR, holds them so)."""
     out, first = [], 0
-    for a in scene.animations:
+    for i, a in enumerate(scene.animations):
+        keys = key_times(a, skeleton)
+        if not np.isfinite(keys).all():
+            raise BuildError(f"animation {i} ({a.name!r}) has key times that are not finite: "
+                             "no frames can sample it", path=f"/animations/{i}/channels")
         n = len(frame_times(a, skeleton, rate))
         if n:
             out.append(FrameRange(a.name, first, n))
