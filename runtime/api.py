@@ -153,7 +153,8 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     terminal, once the work has run for two seconds (runtime/progress.py)."""
     from modelgram.runtime import convert as planning
     from modelgram.runtime.progress import Progress
-    from modelgram.runtime.scene.posing import attach, bake, bake_plan, without_poses
+    from modelgram.runtime.scene.posing import (
+        attach, bake, bake_plan, under_one_root, without_poses)
     reading = dict(allow_outside=allow_outside, max_companion_bytes=max_companion_bytes,
                    max_depth=max_depth)
 
@@ -185,6 +186,10 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
         applied += lines
     module = spec.scene_module()
     holds = planning.holds_of(spec)
+    if holds.one_root:                          # several roots: one above them
+        scene, line = under_one_root(scene, spec.id)
+        if line:
+            applied.append(("skeletons", line))
     limits = planning.mesh_limits(spec, holds, profile)
     split = []
     if limits.vertices is not None or limits.faces is not None:   # meshes over them: parts

@@ -13,6 +13,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -506,3 +507,22 @@ def test_what_the_target_cannot_keep_of_materials_is_said(tmp_path):
         api.convert(CORPUS / "obj/tinyobjloader/test-nan.obj", tmp_path / "n.obj")
     assert "positions that are not finite" in e.value.plan.errors[0].message
     assert not (tmp_path / "n.obj").exists()
+
+
+def test_a_skeleton_of_many_roots_goes_under_one_for_md5anim(tmp_path):
+    """MDR's bones are all roots; md5anim holds one: a new root bone 'origin' goes above
+    them (said in the plan), and every frame poses the bones as before."""
+    from modelgram.runtime.scene.posing import bone_channels, bone_matrices, frame_times
+    api.convert(CORPUS / "ogre/ogre-media/models/robot.mesh.xml", tmp_path / "r.mdr")
+    said = []
+    api.convert(tmp_path / "r.mdr", tmp_path / "w.md5anim", animation="Walk", warn=said.append)
+    assert "convert: 18 root bones put under a new root bone 'origin' at the origin: md5anim " \
+        "holds one root" in said
+    assert modelgram.validate(tmp_path / "w.md5anim").ok
+    mdr, md5 = api.load(tmp_path / "r.mdr"), api.load(tmp_path / "w.md5anim")
+    walk = next(a for a in mdr.animations if a.name == "Walk")
+    times = frame_times(walk, 0, 20.0)
+    before = bone_matrices(mdr, 0, bone_channels(walk, 0), times)
+    after = bone_matrices(md5, 0, bone_channels(md5.animations[0], 0), times)
+    assert md5.skeletons[0].bones[0].name == "origin"
+    assert np.allclose(after[:, 1:], before, atol=1e-5) and np.allclose(after[:, 0], np.eye(4))

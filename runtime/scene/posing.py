@@ -14,11 +14,12 @@ import re
 import numpy as np
 
 from modelgram.runtime.errors import BuildError
-from modelgram.runtime.scene import Animation, MorphChannel, MorphTarget, NodeChannel, Scene
+from modelgram.runtime.scene import Animation, Bone, MorphChannel, MorphTarget, NodeChannel, Scene
 from modelgram.runtime.scene.sampling import sample_linear, sample_rotations
 from modelgram.runtime.scene.transforms import (
     compose_transforms, decompose_transforms, global_transforms, local_transforms,
 )
+from modelgram.runtime.wording import counted
 
 DEFAULT_RATE = 24.0          # frames a second, for an animation that names none
 
@@ -294,3 +295,38 @@ def attach(scene: Scene, other: Scene, source: str = "the animation") -> Scene:
                     for c in a.channels]
         animations.append(dataclasses.replace(a, channels=channels))
     return dataclasses.replace(scene, animations=animations)
+
+
+def under_one_root(scene: Scene, target: str, name: str = "origin") -> tuple[Scene, str | None]:
+    """Each skeleton of several root bones with one new root bone (`name`, at the model's
+    origin, bone 0) above them, every bone index shifted one along (parents, skins, bone
+    channels, nodes on bones); and the plan's line, or None where no skeleton needed it."""
+    roots = [sum(b.parent < 0 for b in k.bones) for k in scene.skeletons]
+    many = {i for i, n in enumerate(roots) if n > 1}
+    if not many:
+        return scene, None
+    skeletons = []
+    for i, k in enumerate(scene.skeletons):
+        if i not in many:
+            skeletons.append(k)
+            continue
+        taken, root = {b.name for b in k.bones}, name
+        while root in taken:
+            root += "_"
+        bones = [Bone(root, -1, np.eye(4))] + [
+            dataclasses.replace(b, parent=b.parent + 1 if b.parent >= 0 else 0) for b in k.bones]
+        skeletons.append(dataclasses.replace(k, bones=bones))
+    meshes = [m if m.skin is None or m.skin.skeleton not in many else dataclasses.replace(
+        m, skin=dataclasses.replace(m.skin, joints=np.asarray(m.skin.joints) + 1))
+        for m in scene.meshes]
+    animations = [dataclasses.replace(a, channels=[
+        dataclasses.replace(c, index=c.index + 1)
+        if isinstance(c, NodeChannel) and c.target == "bone" and c.skeleton in many else c
+        for c in a.channels]) for a in scene.animations]
+    nodes = [dataclasses.replace(n, metadata={**n.metadata, "bone": n.metadata["bone"] + 1})
+             if isinstance(n.metadata.get("bone"), int) and 0 in many else n for n in scene.nodes]
+    moved = sum(roots[i] for i in many)
+    line = (f"{counted(moved, 'root bone')} put under a new root bone {name!r} at the origin: "
+            f"{target} holds one root")
+    return dataclasses.replace(scene, skeletons=skeletons, meshes=meshes, animations=animations,
+                               nodes=nodes), line

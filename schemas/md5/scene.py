@@ -58,7 +58,7 @@ HOLDS = {
     "md5mesh": Holds(texture_semantics=("diffuse",),
                      normals=RECOMPUTED, uv_sets=1, skeletons=1, skinned=True,
                      notes={"materials": "as shader names"}),
-    "md5anim": Holds(meshes=0, materials=False, textures=False, skeletons=1,
+    "md5anim": Holds(meshes=0, materials=False, textures=False, skeletons=1, one_root=True,
                      skeleton_animations=1, needs=("skeleton_animations",),
                      notes={"skeleton_animations": "sampled at a whole frame rate"}),
     "md5camera": Holds(meshes=0, materials=False, textures=False, cameras=1, node_animations=1,
