@@ -10,10 +10,11 @@ import tempfile
 from pathlib import Path
 
 from modelgram.runtime import companions, registry
-from modelgram.runtime.registry import HEAD
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
+from modelgram.runtime.registry import HEAD
 from modelgram.runtime.scene import conditioners
+from modelgram.runtime.wording import counted
 
 
 def read_bytes(path) -> bytes:
@@ -154,7 +155,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     from modelgram.runtime import convert as planning
     from modelgram.runtime.progress import Progress
     from modelgram.runtime.scene.posing import (
-        attach, bake, bake_plan, under_one_root, without_poses)
+        attach, bake, bake_plan, fitting_rate, under_one_root, without_poses)
     reading = dict(allow_outside=allow_outside, max_companion_bytes=max_companion_bytes,
                    max_depth=max_depth)
 
@@ -200,6 +201,16 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     baked = None
     if holds.bakes:                             # frames, not skeletons or poses: baked
         steps = bake_plan(scene, rate)
+        most = planning.frame_limit(spec, holds, profile)
+        if most and sum(b.frames for b in steps) > most[0]:      # fewer frames a second
+            fitted = fitting_rate(scene, most[0], rate)
+            if fitted is not None:
+                applied.append(("skeleton_animations",
+                                f"{counted(sum(b.frames for b in steps), 'frame')} to bake, over "
+                                f"{spec.id}'s {most[0]} ({most[1]}): sampled at {fitted:.4g} fps "
+                                f"instead"))
+                rate = fitted
+                steps = bake_plan(scene, rate)
         if steps:
             baked = (steps, planning.inventory(scene))
             bar.advance(note="baking")

@@ -59,6 +59,8 @@ class Holds:
                                           # one after another in one frame list
                                           # (posing.frame_ranges)
     unplayed_frames: bool = True          # morph frames no frame animation plays
+    frames_field: str = ""                # the limits' field of the file's frame count:
+                                          # bakes over it are sampled at a lower rate
     split_by: tuple[str, str] = ()        # the limits' fields of a mesh's vertices and faces:
                                           # a mesh over them is split (runtime/scene/splitting.py)
     needs: tuple[str, ...] = ("meshes",)  # the features of which the scene must have one
@@ -199,6 +201,16 @@ def mesh_limits(spec, holds: Holds, profile: str | None = None) -> MeshLimits:
         found.append(min(held) if held else (None, None))
     (vertices, one), (faces, other) = found
     return MeshLimits(vertices, faces, tuple(s for s in (one, other) if s))
+
+
+def frame_limit(spec, holds: Holds, profile: str | None = None) -> tuple[int, str] | None:
+    """The lowest limit on the file's frame count (`holds.frames_field`) of the tiers
+    `profile` selects, and its source; None where there is none."""
+    tiers = spec.profiles.get(profile or spec.default_profile, frozenset())
+    held = [(lim.limit - 1 if lim.inclusive else lim.limit, lim.source) for lim in spec.limits
+            if holds.frames_field and lim.field == holds.frames_field and not lim.within
+            and set(lim.tiers) & tiers]
+    return min(held) if held else None
 
 
 @dataclass(frozen=True)

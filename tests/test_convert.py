@@ -526,3 +526,15 @@ def test_a_skeleton_of_many_roots_goes_under_one_for_md5anim(tmp_path):
     after = bone_matrices(md5, 0, bone_channels(md5.animations[0], 0), times)
     assert md5.skeletons[0].bones[0].name == "origin"
     assert np.allclose(after[:, 1:], before, atol=1e-5) and np.allclose(after[:, 0], np.eye(4))
+
+
+def test_a_bake_over_the_frame_limit_is_sampled_at_a_rate_that_fits(tmp_path):
+    """Bob's 5.8 s at --fps 200 would be 1159 md2 frames, over qfiles.h's 512: the bake runs
+    at the highest rate that fits, said in the plan; the file validates."""
+    said = []
+    api.convert(CORPUS / "md5/katsbits_bob/Bob.md5mesh", tmp_path / "b.md2",
+                anims=[CORPUS / "md5/katsbits_bob/Bob.md5anim"], rate=200, warn=said.append)
+    (line,) = [s for s in said if "to bake, over" in s]
+    assert line.startswith("convert: 1159 frames to bake, over md2's 512 (qfiles.h MAX_FRAMES)")
+    frames = len(modelgram.read(tmp_path / "b.md2")["frames"])
+    assert 500 <= frames <= 512 and modelgram.validate(tmp_path / "b.md2").ok

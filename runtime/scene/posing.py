@@ -169,6 +169,22 @@ def bake_plan(scene: Scene, rate: float | None = None) -> list[Baked]:
     return out
 
 
+def fitting_rate(scene: Scene, most: int, rate: float | None = None) -> float | None:
+    """The highest rate, at most the bake's own (`rate`, else each animation's), at which
+    every baked animation's frames together are at most `most`; None where even one frame
+    each is too many."""
+    baked = bake_plan(scene, rate)
+    if sum(b.frames for b in baked) <= most:
+        return rate
+    if len(baked) > most:
+        return None
+    total = sum(b.frames / b.rate for b in baked)          # seconds, as bake_plan counts
+    fitted = (most - len(baked)) / max(total, 1e-9)
+    while fitted > 0 and sum(b.frames for b in bake_plan(scene, fitted)) > most:
+        fitted *= 0.999                                      # floor() may round one over
+    return fitted if fitted > 0 else None
+
+
 def bake(scene: Scene, rate: float | None = None, name_length: int = 15) -> Scene:
     """The scene with its skeletal and pose animations baked into morph frames: every mesh
     gets one absolute morph target a frame (a skinned mesh its skinned pose, its poses'
