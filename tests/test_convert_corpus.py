@@ -49,7 +49,9 @@ def test_every_corpus_file_converts_or_is_refused(source, target, tmp_path):
     before, after = inventory(api.load(source)), inventory(back)
     lost = [f for f in before if after[f] < before[f] and not plan.changes(f)]
     assert not lost, (lost, plan.lines())
-    _same_place(api.load(source), back, target, plan)
+    read = api.load(source)
+    _same_place(read, back, target, plan)
+    _same_skeletons_and_animations(read, back, plan)
     # assimp's Ogre importer reads triangle lists only (OgreXmlSerializer: v1 v2 v3 a face)
     if target in ASSIMP_READS and any(len(m.faces) for m in back.meshes) and not (
             target == "ogre_mesh" and any(m.primitive != "triangles" for m in back.meshes)):
@@ -95,3 +97,19 @@ def _same_place(source, back, target, plan):
     tolerance = _step(target, extent) + 1e-5 * max(1.0, float(np.abs(before).max()))
     assert np.all(np.abs(after[0] - before[0]) <= tolerance), (before, after)
     assert np.all(np.abs(after[1] - before[1]) <= tolerance), (before, after)
+
+
+def _same_skeletons_and_animations(source, back, plan):
+    """Where the plan says nothing of them: the bones' names, and each skeletal
+    animation's name and length (within a frame of the slowest rate either holds)."""
+    if source.skeletons and back.skeletons and not plan.changes("skeletons"):
+        assert [b.name for b in back.skeletons[0].bones] == \
+            [b.name for b in source.skeletons[0].bones][:len(back.skeletons[0].bones)]
+    skeletal = [a for a in source.animations if any(
+        getattr(c, "target", None) == "bone" for c in a.channels)]
+    if skeletal and back.skeletons and not plan.changes("skeleton_animations"):
+        kept = {a.name: a for a in back.animations}
+        for a in skeletal:
+            assert a.name in kept, (a.name, sorted(kept))
+            step = 1 / min(a.frame_rate or 24, kept[a.name].frame_rate or 24)
+            assert abs(kept[a.name].duration - a.duration) <= step + 1e-6, a.name
