@@ -3,6 +3,7 @@ registrations. Do not edit by hand: (id, package, extensions, magic) of every fo
 read by runtime/registry.py."""
 
 FORMATS = (
+    ('collada', 'modelgram.schemas.collada', ('.dae',), None),
     ('md2', 'modelgram.schemas.md2', ('.md2',), b'IDP2'),
     ('md3', 'modelgram.schemas.md3', ('.md3',), b'IDP3'),
     ('md4', 'modelgram.schemas.md4', ('.md4',), b'IDP4'),

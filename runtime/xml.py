@@ -39,7 +39,7 @@ import gc
 import itertools
 import re
 import secrets
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache, partial
 from importlib import resources
 from typing import Any, Callable
@@ -53,6 +53,8 @@ from modelgram.runtime.errors import BuildError, ParseError
 from modelgram.runtime.textual import fromstring, read_decimals, read_numbers, spell, token_bounds
 
 FLOAT, INT, STRING = "float", "int", "string"
+ORDER = "#order"                          # an element's children's tags, where they interleave
+NS = "#ns"                                # an element's namespace, where not the document's
 BOOL, NAME = "bool", "name"              # text array values: true/false/1/0, whitespace-free words
 ABSENT_INT = np.iinfo(np.int64).min       # an int attribute the record does not have
 BYTE_SCAN = True        # regular records from the source bytes (_Scan); False: the tree only
@@ -131,14 +133,30 @@ class TextArray:
 
 
 @dataclass(frozen=True)
+class Version:
+    """A version of a format told by the root element's namespace: `values` are what the
+    root's attribute `attr` says in it. A document is read in the namespace its root is in,
+    kept in it when written back, and a document built from data goes in the namespace of
+    the version its root's `attr` names (else the grammar's `namespace`). `unread`: a version
+    modelgram does not read; a file in it is one ParseError with `code` and this message."""
+
+    namespace: str
+    values: tuple[str, ...] = ()
+    attr: str = "version"
+    unread: str = ""
+    code: str = "STRUCT_UNREADABLE"
+
+
+@dataclass(frozen=True)
 class XmlGrammar:
     name: str
     root: str
-    schema: str                       # XSD file name in schemas/
+    schema: str                       # XSD file name in schemas/ ("": found at run time)
     records: tuple[Records, ...] = ()
     counts: tuple[ChildCount, ...] = ()
     text_arrays: tuple[TextArray, ...] = ()
-    namespace: str | None = None
+    namespace: str | None = None      # the root's (the default one, when `versions` has more)
+    versions: tuple[Version, ...] = ()   # namespaces of the format's versions, read alike
     encoding: str = "latin-1"         # how the JSON dump carries the source bytes (all 256)
     indent: str = "  "                # a document built from nothing is indented so
     declaration: str = '<?xml version="1.0" encoding="UTF-8"?>'
@@ -149,6 +167,10 @@ class XmlGrammar:
     # deeper nesting is XML_TOO_DEEP before any walk; past libxml2's own limit (256) the
     # parser runs with huge_tree (deep node hierarchies are real in some formats)
     max_depth: int = 256
+    # True: an element whose children of different tags interleave (<a/><b/><a/>) keeps
+    # their tags in document order under ORDER ("#order"); a document built from data
+    # makes its children in that order, an edit that changes it reorders them
+    keep_order: bool = False
 
     def binding(self, parent: str, record: str) -> Records | None:
         return self.bindings().get((parent, record))
@@ -162,6 +184,11 @@ class XmlGrammar:
 
     def bound_under(self, parent: str) -> tuple[Records, ...]:
         return tuple(r for r in self.records if r.parent == parent)
+
+    def read_namespaces(self) -> tuple:
+        """The namespaces a root may be in: the grammar's and every read version's."""
+        return tuple(dict.fromkeys([self.namespace, *(v.namespace for v in self.versions
+                                                      if not v.unread)]))
 
     def text_array(self, tag: str) -> TextArray | None:
         found = self.__dict__.get("_text_arrays")
@@ -282,6 +309,9 @@ class _Reader:
         tasks on `pending` that fill it."""
         tag = local(el.tag)
         out: dict[str, Any] = {f"@{k}": v for k, v in el.attrib.items()}
+        namespace = el.tag[1:el.tag.index("}")] if el.tag[:1] == "{" else None
+        if namespace != self.g.namespace:             # (MathML inside, say)
+            out[NS] = namespace or ""
         text_array = self.g.text_array(tag)
         if text_array is not None:
             out["#text"] = self.array(el, text_array, ptr)
@@ -309,8 +339,12 @@ class _Reader:
                         if self.xpath(el, f"boolean({self.step(b.record)}[1])") else 1 << 62
         keys_at = {}
         tasks = []
+        order, mixed = [], False        # the children's tags in order; a tag seen again later
         for child in children:
             key = local(child.tag)
+            if self.g.keep_order:
+                mixed |= bool(order) and key != order[-1] and key in out
+                order.append(key)
             items = out.setdefault(key, [])
             if len(items) == 0 and bound:
                 keys_at[key] = where[child] if members is not None else \
@@ -318,6 +352,8 @@ class _Reader:
             tasks.append(partial(self._element, child, f"{ptr}/{key}/{len(items)}", items,
                                  len(items), pending))
             items.append(None)
+        if mixed:
+            out[ORDER] = order
         holder[at] = out
 
         def with_records():
@@ -871,6 +907,53 @@ def _qualified(grammar: XmlGrammar, tag: str) -> str:
     return f"{{{grammar.namespace}}}{tag}" if grammar.namespace else tag
 
 
+def in_namespace(grammar: XmlGrammar, namespace: str | None) -> XmlGrammar:
+    """The grammar reading and writing elements in `namespace` (one of its versions')."""
+    if namespace == grammar.namespace or not grammar.versions:
+        return grammar
+    return _in_namespace(grammar, namespace)
+
+
+@lru_cache(maxsize=64)
+def _in_namespace(grammar: XmlGrammar, namespace: str | None) -> XmlGrammar:
+    return replace(grammar, namespace=namespace)
+
+
+def as_read(grammar: XmlGrammar, doc: Document) -> XmlGrammar:
+    """The grammar in the namespace of the document: the one it was read in, else the one of
+    the version its root attribute names, else the grammar's own."""
+    if not grammar.versions:
+        return grammar
+    namespace = doc.meta.get("namespace")
+    if namespace is None and isinstance(doc.data, dict):
+        namespace = next((v.namespace for v in grammar.versions if not v.unread and
+                          doc.data.get(f"@{v.attr}") in v.values), grammar.namespace)
+    return in_namespace(grammar, namespace)
+
+
+def _root_namespace(grammar: XmlGrammar, root) -> XmlGrammar:
+    """The grammar in the root's namespace; ParseError where the root is not the grammar's
+    or is in a namespace no read version has (a version not read: its own code and words)."""
+    namespace = etree.QName(root).namespace
+    if local(root.tag) != grammar.root:
+        raise ParseError(f"the root element is <{local(root.tag)}>, a {grammar.name} file has "
+                         f"<{grammar.root}>", line=root.sourceline, column=1, path="/")
+    if not grammar.namespace and not grammar.versions:
+        return grammar
+    for v in grammar.versions:
+        if v.unread and namespace == v.namespace:
+            raise ParseError(v.unread.format(namespace=namespace,
+                                             value=root.get(v.attr, "")),
+                             code=v.code, line=root.sourceline, column=1, path="/")
+    known = grammar.read_namespaces()
+    if namespace not in known:
+        raise ParseError(f"the root <{grammar.root}> is in " + (
+            f"namespace {namespace!r}" if namespace else "no namespace") + f"; a "
+            f"{grammar.name} file's is in {' or '.join(repr(k) for k in known)}",
+            line=root.sourceline, column=1, path="/")
+    return in_namespace(grammar, namespace)
+
+
 def _attr_of(reader: _Reader, el, child: str, attr: str):
     el = _child_at(reader, el, child)
     return None if el is None else el.get(attr)
@@ -910,11 +993,21 @@ _NAME_START = np.zeros(256, bool)                 # bytes an element name may st
 _NAME_START[[*range(65, 91), *range(97, 123), ord("_"), ord(":"), *range(128, 256)]] = True
 
 
+def _encoding_of(data: bytes, declared: str | None) -> str:
+    """The document's encoding, lower case: a UTF-16 byte order mark or the first `<` in
+    two bytes say UTF-16 whatever the declaration says (libxml2 reads such bytes so and
+    reports the declared or default name, whose offsets would not be the bytes')."""
+    head = bytes(data[:2])
+    if head in (b"\xff\xfe", b"\xfe\xff", b"<\x00", b"\x00<"):
+        return "utf-16"
+    return (declared or "UTF-8").lower()
+
+
 class Source:
     def __init__(self, data: bytes, tree: etree._ElementTree):
         self.data = data
         self.tree = tree
-        self.encoding = (tree.docinfo.encoding or "UTF-8").lower()
+        self.encoding = _encoding_of(data, tree.docinfo.encoding)
         self._lines = None
         self._tags = None
         self.runs: dict = {}       # (parent, record tag) -> (pattern, keys): runs _Scan read
@@ -1034,16 +1127,15 @@ def _parse(grammar: XmlGrammar, data: bytes, fmt_id: str, lossless: bool) -> Doc
     data = bytes(data)
     tree = parse_tree(data, grammar.max_depth)
     root = tree.getroot()
-    if local(root.tag) != grammar.root or (grammar.namespace and
-                                           etree.QName(root).namespace != grammar.namespace):
-        raise ParseError(f"the root element is <{local(root.tag)}>, a {grammar.name} file has "
-                         f"<{grammar.root}>", line=root.sourceline, column=1, path="/")
+    grammar = _root_namespace(grammar, root)
     source = Source(data, tree)
     reader = _Reader(grammar, source)
     values = reader.element(root, "")
     doc = Document(fmt_id, values)
     doc.meta.update(source=None, findings=doctype_findings(tree, data) + reader.findings,
                     size=len(data))
+    if grammar.versions:
+        doc.meta["namespace"] = grammar.namespace
     if lossless:
         doc.meta.update(tree=tree, xml=source, snapshot=_snapshot(values),
                         text=data.decode("latin-1"))
@@ -1349,6 +1441,7 @@ def pristine(doc: Document) -> bool:
 def build(grammar: XmlGrammar, doc: Document) -> bytes:
     if not isinstance(doc.data, dict):
         raise BuildError(f"a {grammar.name} document's data is an element dict", path="/")
+    grammar = as_read(grammar, doc)
     if "tree" not in doc.meta:
         return _from_scratch(grammar, doc.data)
     if pristine(doc):
@@ -1437,9 +1530,21 @@ class _Writer:
                     el.text = new.get(key)
             elif (b := self.g.binding(tag, key)) is not None:
                 self.update_records(el, b, new.get(key), old.get(key), f"{ptr}/{key}", list(new))
+            elif key in (ORDER, NS):
+                if key == NS and new.get(key) != old.get(key):
+                    self.structural = True
+                    el.tag = f"{{{new[key]}}}{local(el.tag)}" if new.get(key) else \
+                        _qualified(self.g, local(el.tag))
+                continue
             else:
                 steps += self.update_children(el, key, new.get(key, []), old.get(key, []),
                                               f"{ptr}/{key}", list(new))
+        if (ORDER in new or ORDER in old) and _child_order(new) != _child_order(old):
+            def reordered() -> list:
+                self.structural = True
+                _reorder(el, _child_order(new), f"{ptr}/{ORDER}")
+                return []
+            steps.append(reordered)
         for c in self.g.counts:
             if c.element == tag:
                 self.derive_count(el, c.attr, _count_of(new, c.of), _count_of(old, c.of), new,
@@ -1473,6 +1578,8 @@ class _Writer:
         if not isinstance(new, list):
             raise BuildError(f"{ptr} must be a list of elements", path=ptr)
         existing = list(el.iterchildren(_qualified(self.g, key)))
+        if any(isinstance(o, dict) and NS in o for o in old):     # read by local name
+            existing = [c for c in el.iterchildren(etree.Element) if local(c.tag) == key]
         steps = [partial(self._update, e, key, n, o, f"{ptr}/{i}")
                  for i, (n, o, e) in enumerate(zip(new, old, existing))]
 
@@ -1662,7 +1769,11 @@ class _Writer:
             raise BuildError(f"{ptr} must be an element dict", path=ptr)
         steps = []
         together = next((runs for parent, runs in self.g.interleaved if parent == key), ())
+        if isinstance(d.get(NS), str):
+            el.tag = f"{{{d[NS]}}}{key}" if d[NS] else key
         for k, v in d.items():
+            if k in (ORDER, NS):
+                continue                          # the children made, they are put in order
             if k.startswith("@"):
                 el.set(k[1:], v if isinstance(v, str) else _text(v, f"{ptr}/{k}"))
             elif k == "#text" and (a := self.g.text_array(key)) is not None:
@@ -1694,6 +1805,8 @@ class _Writer:
                     raise BuildError(f"{ptr}/{k} must be a list of elements", path=f"{ptr}/{k}")
                 steps += [(etree.SubElement(el, _qualified(self.g, k)), k, item,
                            f"{ptr}/{k}/{i}") for i, item in enumerate(v)]
+        if ORDER in d:
+            _reorder(el, d[ORDER], f"{ptr}/{ORDER}")
         for c in self.g.counts:
             if c.element == key:
                 el.set(c.attr, str(_count_of(d, c.of)))
@@ -1810,7 +1923,8 @@ class _Writer:
         return b"".join(out)
 
     def serialise(self, root) -> bytes:
-        enc = self.source.tree.docinfo.encoding or "UTF-8"
+        enc = "UTF-16" if self.source.encoding == "utf-16" else \
+            self.source.tree.docinfo.encoding or "UTF-8"
         tags = self.source.tags()
         body = etree.tostring(root, encoding=enc, xml_declaration=False, with_tail=False)
         if self.g.space_before_slash and b" />" in self.source.data:
@@ -1944,6 +2058,44 @@ def _child_path(grammar, rec, child: str, rep, create: bool):
             made = True
         el = found
     return el, made
+
+
+def _child_order(d: dict) -> list:
+    """The tags of an element's children in order: its ORDER, else run after run as its keys
+    come."""
+    if ORDER in d:
+        return d[ORDER]
+    return [k for k, v in d.items() if isinstance(v, list) and not k.startswith(("@", "#"))
+            for _ in v]
+
+
+def _reorder(el, order, ptr: str) -> None:
+    """Puts el's element children in the order of their tags in `order` (a tag's i-th
+    occurrence there is its i-th child of that tag; children it does not name follow, as
+    they were). The whitespace and comments between children keep their places."""
+    if not isinstance(order, list) or not all(isinstance(t, str) for t in order):
+        raise BuildError(f"{ptr} must be a list of child tags", path=ptr)
+    nodes = list(el)
+    slots = [i for i, c in enumerate(nodes) if isinstance(c.tag, str)]
+    runs: dict = {}
+    for i in slots:
+        runs.setdefault(local(nodes[i].tag), []).append(nodes[i])
+    at = {tag: 0 for tag in runs}
+    placed = []
+    for tag in order:
+        k = at.get(tag, 0)
+        if tag in runs and k < len(runs[tag]):
+            placed.append(runs[tag][k])
+            at[tag] = k + 1
+    chosen = {id(c) for c in placed}
+    placed += [nodes[i] for i in slots if id(nodes[i]) not in chosen]
+    if [id(c) for c in placed] == [id(nodes[i]) for i in slots]:
+        return
+    tails = [nodes[i].tail for i in slots]
+    for i, c, tail in zip(slots, placed, tails):
+        nodes[i] = c
+        c.tail = tail
+    el[:] = nodes
 
 
 def _remove(el):
@@ -2231,6 +2383,7 @@ def locator(grammar: XmlGrammar, doc: Document) -> Callable:
     """locate(scope, block, record, inner) -> (line, column) of a record (and of the child
     holding the field at byte `inner` of the record's dtype) or of an element."""
     doc = complete(grammar, doc)
+    grammar = as_read(grammar, doc)
     root, source = doc.meta["tree"].getroot(), doc.meta["xml"]
 
     def locate(scope, block, record, inner=None):
@@ -2300,7 +2453,16 @@ def load_schema(name: str, package: str = "modelgram.schemas") -> etree.XMLSchem
 
 
 def sniff_root(name: str, namespace: str | None = None) -> Callable[[bytes], bool]:
-    """A sniffing rule: the first element of the head is <name> (after the prolog)."""
+    """A sniffing rule: the first element of the head is <name> (after the prolog), in the
+    head's UTF-8 or, after a UTF-16 byte order mark, UTF-16 text."""
     pattern = re.compile(rb"^(?:\xef\xbb\xbf)?\s*(?:<\?.*?\?>\s*|<!--.*?-->\s*|<!DOCTYPE[^>]*>\s*)*<"
                          + re.escape(name.encode()) + rb"[\s/>]", re.S)
-    return lambda head: bool(pattern.match(head))
+
+    def sniff(head: bytes) -> bool:
+        if _encoding_of(head, None) == "utf-16":
+            text = bytes(head[:len(head) & ~1]).decode("utf-16" if head[:2] in (
+                b"\xff\xfe", b"\xfe\xff") else ("utf-16-le" if head[:1] == b"<" else
+                                                  "utf-16-be"), "replace")
+            head = text.lstrip("\ufeff").encode("utf-8", "replace")
+        return bool(pattern.match(head))
+    return sniff

@@ -1,0 +1,80 @@
+"""COLLADA digital asset exchange, `.dae`: versions 1.4.0 / 1.4.1 (one namespace, one schema)
+and 1.5.0, on the XML engine.
+
+Source: the Khronos COLLADA 1.4.1 and 1.5.0 schemas (`collada_schema_1_4_1.xsd`,
+`collada_schema_1_5.xsd`, as Debian's opencollada-tools and PyPI's pycollada install them),
+and the COLLADA 1.4.1 / 1.5.0 specifications (chapter "Address Syntax"; the arrays and
+primitives). Facts and decisions: spec_notes/collada.md.
+
+The document level: every element as the engine gives it, the arrays' and index lists' texts
+as numpy arrays (float / int / bool / Name / IDREF / token / SIDREF arrays with their
+`count`; a primitive's `<p>`, `<vcount>`, a hole's `<h>`, a skin's `<v>`); an untouched
+file is written back byte for byte, in its own namespace and encoding (UTF-16 too).
+"""
+
+from modelgram.runtime.catalogue import Code, Severity
+from modelgram.runtime.registry import FormatSpec, register
+from modelgram.runtime.xml import BOOL, FLOAT, INT, NAME, TextArray, Version, XmlGrammar, \
+    sniff_root
+
+NS_141 = "http://www.collada.org/2005/11/COLLADASchema"      # 1.4.0 and 1.4.1
+NS_150 = "http://www.collada.org/2008/03/COLLADASchema"
+NS_131 = "http://www.collada.org/2005/COLLADASchema"         # 1.3.x, not read
+
+VERSION_UNREAD = Code(
+    "COLLADA_VERSION_UNREAD", Severity.ERROR, "{reason}", "STRUCTURE",
+    "A COLLADA document of a version before 1.4 (namespace "
+    "http://www.collada.org/2005/COLLADASchema, @version 1.3.x): its elements differ from "
+    "1.4's (no schema of 1.4 or 1.5 describes it) and modelgram does not read it. Nothing "
+    "else is reported. Re-export it as 1.4.1 (Blender's 1.4 exporter, Autodesk's FBX "
+    "converter), or convert it with a tool that reads 1.3 (COLLADA Refinery's upgrader).")
+
+grammar = XmlGrammar(
+    name="collada",
+    root="COLLADA",
+    schema="",                      # the official XSDs, found at run time (schemas.py)
+    namespace=NS_141,
+    versions=(
+        Version(NS_141, ("1.4.0", "1.4.1")),
+        Version(NS_150, ("1.5.0",)),
+        Version(NS_131, ("1.3.0", "1.3.1"),
+                unread="COLLADA {value} (namespace {namespace}) is not read: modelgram reads "
+                       "COLLADA 1.4.0, 1.4.1 and 1.5.0; re-export the model as COLLADA 1.4.1",
+                code=VERSION_UNREAD.code),
+    ),
+    text_arrays=(
+        TextArray("float_array", FLOAT, "count"),
+        TextArray("int_array", INT, "count"),
+        TextArray("bool_array", BOOL, "count"),
+        TextArray("Name_array", NAME, "count"),
+        TextArray("IDREF_array", NAME, "count"),
+        TextArray("token_array", NAME, "count"),          # 1.5
+        TextArray("SIDREF_array", NAME, "count"),         # 1.5
+        TextArray("p", INT),            # a primitive's indices (polygons: one <p> a polygon)
+        TextArray("vcount", INT),       # polylist: vertices a polygon; skin: influences a vertex
+        TextArray("h", INT),            # a hole of <ph>
+        TextArray("v", INT),            # skin: (joint, weight) index pairs
+    ),
+    indent="  ",
+    declaration='<?xml version="1.0" encoding="utf-8"?>',
+    # node hierarchies (skeletons) nest deep in real exports; libxml2's own limit is 256
+    max_depth=256,
+    # a node's transforms (translate, rotate, ... in any order: applied in document order),
+    # a polygons' <p> and <ph>, extra techniques: the order of children of different tags
+    keep_order=True,
+)
+
+rules = ()
+
+register(FormatSpec(
+    id="collada",
+    title="COLLADA 1.4.x / 1.5 digital asset (.dae)",
+    extensions=(".dae",),
+    engine="xml",
+    grammar=grammar,
+    sniff=sniff_root("COLLADA"),
+    rules=rules,
+    codes=(VERSION_UNREAD, *(c for r in rules for c in r.codes())),
+    profiles={"default": frozenset({"collada"}), "strict": frozenset({"collada", "strict"})},
+    spec_note="spec_notes/collada.md",
+))
