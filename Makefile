@@ -25,6 +25,9 @@ system-deps:
 	@command -v OgreXMLConverter >/dev/null \
 	  || { [ "$$(id -u)" = 0 ] && apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq ogre-1.12-tools >/dev/null; } \
 	  || echo "note: OgreXMLConverter (ogre-1.12-tools) not installed (needs root); the Ogre oracle tests will be skipped"
+	@[ -e /usr/lib/opencollada/collada_schema_1_5.xsd ] \
+	  || { [ "$$(id -u)" = 0 ] && apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq opencollada-tools >/dev/null; } \
+	  || echo "note: opencollada-tools not installed (needs root); COLLADA's official 1.5 XSD and DAEValidator tests will be skipped"
 
 demo: setup
 	mkdir -p $(OUT)

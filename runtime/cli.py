@@ -51,6 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--severity", action="append", default=[], metavar="CODE=LEVEL",
                    help="re-rate a code: error, warning or info")
     s.add_argument("--max", type=int, default=1000, metavar="N", help="keep at most N findings")
+    s.add_argument("--schema", action="append", default=[], metavar="PATH",
+                   help="an official XSD (or a folder holding it) to check XML formats "
+                        "against, tried before the installed ones; repeatable")
     _input_options(s)
 
     s = sub.add_parser("codes", help="the catalogue of finding codes, or one code's entry")
@@ -276,7 +279,7 @@ def cmd_validate(args) -> int:
         raise _usage(f"no such code: {', '.join(unknown)} (`modelgram codes` lists them)")
     reports = [validate(f, format=args.format, profile=args.profile, ignore=args.ignore,
                         only=args.only, severity=overrides, max_findings=args.max,
-                        **_input_limits(args))
+                        schema=args.schema, **_input_limits(args))
                for f in args.files]
     if args.json:
         print(json.dumps([r.to_json() for r in reports], indent=2))

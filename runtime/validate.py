@@ -80,6 +80,7 @@ class Settings:
     allow_outside: bool = False                     # companion files outside the model's tree
     max_companion_bytes: int = DEFAULT_MAX_BYTES
     max_depth: int | None = None                    # XML nesting; None: the format's own
+    schemas: tuple[str, ...] = ()                   # XSD files or folders to validate XML by
 
     def keeps(self, f: Finding) -> bool:
         if self.only and f.code not in self.only:
@@ -92,17 +93,19 @@ def validate(source, *, format: str | None = None, profile: str | None = None,
              severity: Mapping[str, str | Severity] | None = None,
              max_findings: int = 1000, allow_outside: bool = False,
              max_companion_bytes: int = DEFAULT_MAX_BYTES,
-             max_depth: int | None = None) -> Report:
+             max_depth: int | None = None, schema=None) -> Report:
     """Validate a file path, bytes, or a Document. Never raises for bad content. Companion
     files and nesting are read as api.read reads them (`allow_outside`, `max_companion_bytes`,
-    `max_depth`)."""
+    `max_depth`). `schema`: a path (or several) to an XSD or a folder holding one, tried
+    first by a format that validates against an official XSD found at run time."""
     from modelgram.runtime import registry
     from modelgram.runtime.document import Document
     from modelgram.runtime.registry import HEAD
 
     sev = {k: v if isinstance(v, Severity) else Severity.parse(v) for k, v in (severity or {}).items()}
+    schemas = (str(schema),) if isinstance(schema, (str, Path)) else tuple(map(str, schema or ()))
     settings = Settings(profile, frozenset(ignore), frozenset(only), sev, max(1, max_findings),
-                        allow_outside, max_companion_bytes, max_depth)
+                        allow_outside, max_companion_bytes, max_depth, schemas)
     origin = None           # the file a document came from: rules may look beside it
     if isinstance(source, Document):
         origin = source.meta.get("source")
@@ -173,7 +176,7 @@ def run_rules(spec, doc, tiers, settings: Settings | None = None) -> tuple[list[
     engine = spec.engine_module()
     doc = engine.complete(spec.grammar, doc)
     locate = engine.locator(spec.grammar, doc)
-    context = Context(doc, spec, tiers, locate, settings.max_findings)
+    context = Context(doc, spec, tiers, locate, settings.max_findings, settings.schemas)
     out: list[Finding] = []
     unlisted = 0
     for rule in (*spec.limits, *spec.rules):

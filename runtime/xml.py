@@ -171,6 +171,8 @@ class XmlGrammar:
     # their tags in document order under ORDER ("#order"); a document built from data
     # makes its children in that order, an edit that changes it reorders them
     keep_order: bool = False
+    # True: an element's text may pass libxml2's 10 MB limit (long arrays of numbers)
+    huge_text: bool = False
 
     def binding(self, parent: str, record: str) -> Records | None:
         return self.bindings().get((parent, record))
@@ -204,18 +206,22 @@ class XmlGrammar:
 _LIBXML_DEPTH = 256          # libxml2's nesting limit without XML_PARSE_HUGE
 
 
-def _parser(max_depth: int = _LIBXML_DEPTH) -> etree.XMLParser:
+def _parser(max_depth: int = _LIBXML_DEPTH, huge_text: bool = False) -> etree.XMLParser:
     # never a DTD, an entity's expansion or the network: what a file names is not fetched
     return etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
-                           huge_tree=max_depth > _LIBXML_DEPTH, remove_blank_text=False,
+                           huge_tree=max_depth > _LIBXML_DEPTH or huge_text,
+                           remove_blank_text=False,
                            remove_comments=False, remove_pis=False, strip_cdata=False)
 
 
-def parse_tree(data: bytes, max_depth: int = _LIBXML_DEPTH) -> etree._ElementTree:
+def parse_tree(data: bytes, max_depth: int = _LIBXML_DEPTH,
+               huge_text: bool = False) -> etree._ElementTree:
     """The element tree; ParseError (XML_TOO_DEEP when the elements nest deeper than
-    `max_depth`) with line:column when the bytes are not a well-formed document."""
+    `max_depth`) with line:column when the bytes are not a well-formed document.
+    `huge_text`: texts past libxml2's 10 MB limit are read (huge_tree; the depth is then
+    checked here, not by libxml2)."""
     try:
-        root = etree.fromstring(bytes(data), _parser(max_depth))
+        root = etree.fromstring(bytes(data), _parser(max_depth, huge_text))
     except etree.XMLSyntaxError as e:
         line, column = e.position if e.position else (None, None)
         if e.code == etree.ErrorTypes.ERR_RESOURCE_LIMIT and "depth" in e.msg:
@@ -224,8 +230,8 @@ def parse_tree(data: bytes, max_depth: int = _LIBXML_DEPTH) -> etree._ElementTre
                          column=column, path="/") from None
     except (ValueError, TypeError) as e:          # lxml's own complaints about the input
         raise ParseError(f"not XML: {e}", path="/") from None
-    deeper = None if max_depth == _LIBXML_DEPTH and _libxml_limits_depth() else \
-        _below_depth(max_depth)(root)
+    deeper = None if max_depth == _LIBXML_DEPTH and not huge_text and _libxml_limits_depth() \
+        else _below_depth(max_depth)(root)
     if deeper:
         raise _too_deep(max_depth, deeper[0].sourceline, None)
     return root.getroottree()
@@ -1125,7 +1131,7 @@ def parse(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document:
 def _parse(grammar: XmlGrammar, data: bytes, fmt_id: str, lossless: bool) -> Document:
     """The document; `lossless`: with the tree, source and snapshot it is written back by."""
     data = bytes(data)
-    tree = parse_tree(data, grammar.max_depth)
+    tree = parse_tree(data, grammar.max_depth, grammar.huge_text)
     root = tree.getroot()
     grammar = _root_namespace(grammar, root)
     source = Source(data, tree)
@@ -1182,7 +1188,7 @@ def _read_cut(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document | None:
         return None
     rest, marker, cuts = cut
     try:
-        tree = parse_tree(rest, grammar.max_depth)
+        tree = parse_tree(rest, grammar.max_depth, grammar.huge_text)
     except ParseError:
         return None
     root, info = tree.getroot(), tree.docinfo

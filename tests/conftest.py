@@ -53,7 +53,7 @@ def impasse():
     return impasse
 
 
-PEERS = ("assimp", "impasse", "kaitai", "ufbx", "pycollada", "npm", "ogre")
+PEERS = ("assimp", "impasse", "kaitai", "ufbx", "pycollada", "npm", "ogre", "opencollada")
 
 
 def pytest_runtest_makereport(item, call):

@@ -185,7 +185,8 @@ def test_bad_array_tokens_and_counts_are_findings():
     report = modelgram.validate(path)
     assert ("XML_ARRAY_COUNT", 39) in {(f.code, f.line) for f in report.findings}
     fresh = api.dumps(Document("collada", api.read(path).data))     # the count is derived
-    assert b'count="24">1 1 1' in fresh and modelgram.validate(fresh, format="collada").ok
+    assert b'count="24">1 1 1' in fresh
+    assert "XML_ARRAY_COUNT" not in modelgram.validate(fresh, format="collada").codes()
     data = (CORPUS / "collada" / "khronos-cts-1.4.1" / "shared_array.dae").read_bytes()
     broken = data.replace(b"<float_array", b"<float_array", 1)
     at = broken.index(b">", broken.index(b"<float_array")) + 1

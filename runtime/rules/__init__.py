@@ -22,7 +22,8 @@ _WHERE = {
     "trees": ("NUMBER", "UINT", "Contents", "Form", "UniqueName", "ValueForms", "Vocabulary",
               "is_variable", "located", "section_name", "statement_tree"),
     "links": ("FileReference", "Inherits", "refusal"),
-    "schema": ("DeclaredCounts", "SchemaValid", "Tolerated"),
+    "schema": ("DeclaredCounts", "Installed", "SchemaUnavailable", "SchemaValid", "Tolerated",
+               "find_schema"),
     "references": ("References",),
 }
 _MODULE_OF = {name: module for module, names in _WHERE.items() for name in names}
@@ -51,5 +52,6 @@ __all__ = [
     "NUMBER", "UINT", "Contents", "Form", "UniqueName", "ValueForms", "Vocabulary",
     "is_variable", "located", "section_name", "statement_tree",
     "FileReference", "Inherits", "refusal",
-    "DeclaredCounts", "SchemaValid", "Tolerated", "References",
+    "DeclaredCounts", "Installed", "SchemaUnavailable", "SchemaValid", "Tolerated",
+    "find_schema", "References",
 ]

@@ -20,14 +20,15 @@ Found = tuple[list[Finding], int]      # the findings listed, and how many there
 @dataclass(frozen=True)
 class Context:
     """What a rule runs on: the document, its format, the tiers of the selected profile, the
-    engine's locator (`locate(...)` gives a finding's offset or line:column) and how many
-    findings the rule may list."""
+    engine's locator (`locate(...)` gives a finding's offset or line:column), how many
+    findings the rule may list and the schema files the user named."""
 
     doc: Any
     spec: Any
     tiers: frozenset
     locate: Callable
     budget: int
+    schemas: tuple = ()     # XSD paths the user gave (an XML rule's official schema)
 
     def room(self, listed: int) -> int:
         """How many more findings may be listed once `listed` are."""

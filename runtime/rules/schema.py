@@ -1,37 +1,289 @@
-"""Rules of an XML document against its grammar: the grammar's XSD, the deviations from it
-that a reader tolerates, and the count attributes the grammar declares. Each finding is at its
+"""Rules of an XML document against its grammar: the grammar's XSD (shipped beside it, or an
+official one installed on the machine and found at run time), the deviations from it that a
+reader tolerates, and the count attributes the grammar declares. Each finding is at its
 element's line:column and data pointer."""
 
 from __future__ import annotations
 
 import copy
+import importlib.util
+import os
+from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
 
+import numpy as np
 from lxml import etree
 
 from modelgram.runtime.catalogue import GENERIC, Code, Severity
-from modelgram.runtime.xml import XmlGrammar, _count_of, complete, load_schema, local, pointer_of
+from modelgram.runtime.xml import (
+    XmlGrammar, _count_of, _parser, as_read, complete, load_schema, local, pointer_of,
+)
+
+
+@dataclass(frozen=True)
+class Installed:
+    """An XSD the format does not ship (another party's, installed on the machine) for the
+    documents in `namespace`, looked for at run time: first the paths the user gives (an
+    option, then environment variable `env`: paths joined by os.pathsep, each an XSD or a
+    folder holding one of `files`' names), then each of `files`. A path is absolute, or
+    "package:inner/path": a file inside an installed Python package, found without importing
+    it. `imports` maps each schemaLocation the XSD imports (a URL) to local candidates of the
+    same kinds, the first present used: the network is never asked. `title` names it in
+    messages, `hint` says how to get one."""
+
+    namespace: str
+    files: tuple[str, ...]
+    env: str = ""
+    imports: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    title: str = "the XSD"
+    hint: str = ""
+
+
+class SchemaUnavailable(Exception):
+    """No installed XSD fits, or the one found does not compile: the message says where it
+    looked."""
+
+
+def resolve_path(candidate: str) -> Path | None:
+    """The file a candidate names ("package:inner/path" inside an installed package), or
+    None when it is not there."""
+    package, sep, inner = candidate.partition(":")
+    if sep and "/" not in package and "\\" not in package and len(package) > 1:
+        try:
+            found = importlib.util.find_spec(package)
+        except (ImportError, ValueError):
+            found = None
+        places = list(found.submodule_search_locations or []) if found else []
+        path = next((Path(p) / inner for p in places if (Path(p) / inner).is_file()), None)
+        return path
+    path = Path(candidate)
+    return path if path.is_file() else None
+
+
+def _target_namespace(path: Path) -> str | None:
+    """An XSD's targetNamespace, from its root element alone."""
+    try:
+        for _, el in etree.iterparse(str(path), events=("start",), resolve_entities=False,
+                                     no_network=True, load_dtd=False):
+            return el.get("targetNamespace")
+    except (etree.XMLSyntaxError, OSError):
+        return None
+    return None
+
+
+def find_schema(installed: tuple[Installed, ...], namespace: str | None,
+                given: tuple[str, ...] = ()) -> tuple[etree.XMLSchema, Path]:
+    """The compiled XSD for documents in `namespace` and where it was found; SchemaUnavailable
+    saying every place looked at (and why each did not fit) when there is none."""
+    wanted = next((i for i in installed if i.namespace == namespace), None)
+    if wanted is None:
+        raise SchemaUnavailable(f"no schema is known for namespace {namespace!r}")
+    looked = []
+    env = os.environ.get(wanted.env, "") if wanted.env else ""
+    user = [("the option", p) for p in given] + [
+        (f"${wanted.env}", p) for p in env.split(os.pathsep) if p]
+    names = [Path(f.partition(":")[2] if ":" in f and not Path(f).is_absolute() else f).name
+             for f in wanted.files]
+    for origin, raw in user:
+        path = Path(raw).expanduser()
+        inside = [path / n for n in names] if path.is_dir() else [path]
+        for p in inside:
+            if not p.is_file():
+                looked.append(f"{p} ({origin}: {'no such file' if not p.exists() else 'not a file'})")
+                continue
+            target = _target_namespace(p)
+            if target != namespace:
+                looked.append(f"{p} ({origin}: its targetNamespace is {target!r})")
+                continue
+            return _compiled(str(p), wanted), p
+    if wanted.env and not env:
+        looked.append(f"${wanted.env} (not set)")
+    for candidate in wanted.files:
+        p = resolve_path(candidate)
+        if p is None:
+            looked.append(f"{candidate} (not there)")
+            continue
+        return _compiled(str(p), wanted), p
+    raise SchemaUnavailable(f"{wanted.title} was not found; looked at " + "; ".join(looked)
+                            + (f". {wanted.hint}" if wanted.hint else ""))
+
+
+def _compiled(path: str, wanted: Installed) -> etree.XMLSchema:
+    try:
+        return _compile(path, wanted.imports, os.path.getmtime(path))
+    except (etree.XMLSchemaParseError, etree.XMLSyntaxError, OSError) as e:
+        raise SchemaUnavailable(f"{wanted.title} at {path} does not compile: {e}") from None
+
+
+@lru_cache(maxsize=8)
+def _compile(path: str, imports: tuple, mtime: float) -> etree.XMLSchema:
+    """The XSD at `path` compiled, its imports read from local files (`imports`), every other
+    URL refused: no network, no entity, no DTD."""
+    local_files = {}
+    for url, candidates in imports:
+        found = next((p for p in map(resolve_path, candidates) if p is not None), None)
+        if found is not None:
+            local_files[url] = found
+
+    class Local(etree.Resolver):
+        def resolve(self, url, pubid, context):
+            if url in local_files:
+                return self.resolve_filename(str(local_files[url]), context)
+            if url == path or url == Path(path).as_uri():
+                return None
+            return self.resolve_string(_NOTHING, context)   # never fetched
+
+    parser = _parser()
+    parser.resolvers.add(Local())
+    tree = etree.parse(path, parser)
+    wanted = tree.xpath("//xs:import/@schemaLocation | //xs:include/@schemaLocation",
+                        namespaces={"xs": "http://www.w3.org/2001/XMLSchema"})
+    missing = [str(url) for url in wanted if str(url) not in local_files]
+    if missing:
+        raise SchemaUnavailable(f"{path} imports {', '.join(missing)}, found nowhere on this "
+                                f"machine (looked at: " + "; ".join(
+                                    c for url, cs in imports if url in missing for c in cs)
+                                + "); the network is never asked")
+    return etree.XMLSchema(tree)
+
+
+_NOTHING = '<xs:schema xmlns:xs="http://www.w3.org/2001/XMLSchema"/>'
+
+
+# -- list texts checked by numpy instead of the XSD validator -------------------------------
+
+_CLASS = np.full(256, 5, np.uint8)          # 0 digit, 1 ".", 2 e/E, 3 sign, 4 blank, 5 other
+_CLASS[np.frombuffer(b"0123456789", np.uint8)] = 0
+_CLASS[[ord(".")]] = 1
+_CLASS[[ord("e"), ord("E")]] = 2
+_CLASS[[ord("+"), ord("-")]] = 3
+_CLASS[[32, 9, 10, 13]] = 4
+
+
+def _shapes(*forms: str) -> np.ndarray:
+    """Codes of token shapes: a token's classes with each run of digits as one digit."""
+    return np.array(sorted({sum((int(c) + 1) * 6 ** i for i, c in enumerate(f)) for f in forms}))
+
+
+_MANTISSAS = ("0", "01", "010", "10")           # 1  1.  1.5  .5
+# forms libxml2 surely accepts (it takes more: "1e", INF, NaN, "-0" as an unsignedLong; a
+# text holding any of those is left to the validator)
+_LEXICAL = {
+    "xs:double": (_shapes(*(s + m + e for s in ("", "3") for m in _MANTISSAS
+                            for e in ("", "20", "230"))), None),
+    "xs:long": (_shapes("0", "30"), 18),           # at most 18 digits: in range
+    "xs:unsignedLong": (_shapes("0"), 19),
+}
+
+
+def lexically_valid(text: bytes, item: str) -> bool:
+    """Whether every whitespace-separated token of `text` is surely a valid lexical form of
+    XSD type `item` (xs:double, xs:long, xs:unsignedLong), by numpy over the whole text: a
+    token's shape (sign, digits, point, exponent) is one of the type's and, for integers, it
+    has few enough digits to be in range. False means "not surely": the validator decides."""
+    shapes, max_digits = _LEXICAL[item]
+    c = _CLASS.take(np.frombuffer(text, np.uint8))
+    if not len(c):
+        return True
+    if max_digits is not None:
+        return _integers(c, max_digits, signed=len(shapes) > 1)
+    if (c == 5).any():
+        return False
+    digit = c == 0
+    starts_run = digit
+    starts_run[1:] &= ~digit[:-1]                   # (digit is not needed past here)
+    c = c[(c != 0) | starts_run]                   # each run of digits as one
+    solid = c != 4
+    edges = np.flatnonzero(np.diff(solid.view(np.int8), prepend=0, append=0))
+    first, last = edges[0::2], edges[1::2]
+    if not len(first):
+        return True
+    lengths = last - first
+    if int(lengths.max()) > 8:
+        return False
+    at = np.flatnonzero(solid)
+    position = at - np.repeat(first, lengths)
+    weights = (c[at].astype(np.int64) + 1) * 6 ** position
+    codes = np.add.reduceat(weights, np.concatenate([[0], np.cumsum(lengths)[:-1]]))
+    return bool(np.isin(codes, shapes).all())
+
+
+def _integers(c: np.ndarray, max_digits: int, signed: bool) -> bool:
+    """Tokens of digits (after a sign, `signed`) of at most `max_digits` digits, from the
+    classes of a text's bytes: the gaps between blanks bound every token's length."""
+    sign = c == 3
+    if signed and sign.any():
+        at = np.flatnonzero(sign)
+        before = np.where(at > 0, c[np.maximum(at - 1, 0)], 4)
+        after = c[np.minimum(at + 1, len(c) - 1)]
+        if (before != 4).any() or (after != 0).any() or at[-1] == len(c) - 1:
+            return False
+        limit = max_digits + 1
+    elif sign.any():
+        return False
+    else:
+        limit = max_digits
+    if ((c != 0) & (c != 4) & ~sign).any():
+        return False
+    blanks = np.flatnonzero(c == 4)
+    gaps = np.diff(blanks, prepend=-1, append=len(c)) - 1
+    return int(gaps.max()) <= limit
 
 
 @dataclass(frozen=True)
 class SchemaValid:
     """The document against the grammar's XSD: every entry of lxml's error log is a finding,
-    at the element's line:column and data pointer."""
+    at the element's line:column and data pointer. `code`: the finding's code (XML_SCHEMA,
+    or a format's own), `installed`: the official XSDs found at run time (Installed) instead
+    of one shipped beside the grammar; `unavailable`: the code saying none was found (a
+    warning, an error under a profile with the tier `strict_tier`)."""
 
     code: str = "XML_SCHEMA"
+    installed: tuple[Installed, ...] = ()
+    unavailable: str = ""
+    doc: str = ""
+    strict_tier: str = "strict"
+    # (element, XSD item type) of elements the XSD types as a list of xs:double, xs:long or
+    # xs:unsignedLong wherever they stand: a long text of one is checked by numpy
+    # (lexically_valid) and, when surely valid, set aside while the validator runs; the
+    # verdict and every message stay the validator's
+    lists: tuple[tuple[str, str], ...] = ()
+    aside_min: int = 1 << 14                    # characters: shorter texts stay
 
     def codes(self):
-        return [c for c in GENERIC if c.code == self.code]
+        generic = [c for c in GENERIC if c.code == self.code]
+        own = generic or [Code(self.code, Severity.ERROR, "{reason}", "SCHEMA", self.doc or
+                               "The document breaks its official XSD.")]
+        if self.unavailable:
+            own.append(Code(self.unavailable, Severity.WARNING, "{reason}", "SCHEMA",
+                            "No official XSD of the document's version was found (the "
+                            "message says where modelgram looked, and how to get one), or "
+                            "the one found does not compile: the document is not checked "
+                            "against it. A warning; an error under the strict profile."))
+        return own
 
     def findings(self, context):
         grammar = context.spec.grammar
         doc = complete(grammar, context.doc)
-        schema = load_schema(grammar.schema)
+        if self.installed:
+            try:
+                schema, _ = find_schema(self.installed, as_read(grammar, doc).namespace,
+                                        tuple(getattr(context, "schemas", ())))
+            except SchemaUnavailable as e:
+                f = self.codes()[-1](reason=str(e), path="/")
+                if self.strict_tier in context.tiers:
+                    f.severity = Severity.ERROR
+                return [f], 1
+        else:
+            schema = load_schema(grammar.schema)
         source = doc.meta["xml"]
         tree = _without_entities(doc.meta["tree"], source.data)
         try:
-            if schema.validate(tree):
-                return [], 0
+            with self._set_aside(tree):
+                if schema.validate(tree):
+                    return [], 0
         except etree.XMLSchemaValidateError as e:     # libxml2 gave up: one finding, not a crash
             return [self.codes()[0](reason=f"the XSD validation stopped: {e}", path="/")], 1
         log = schema.error_log
@@ -43,9 +295,34 @@ class SchemaValid:
             line, column = source.where(el) if el is not None else (entry.line, None)
             if el is not None and entry.line and line != entry.line:
                 line, column = entry.line, None
-            out.append(self.codes()[0](reason=_schema_message(entry.message), line=line,
-                                       column=column, path=pointer_of(el) if el is not None else "/"))
+            out.append(self.codes()[0](reason=_schema_message(entry.message, source.tree),
+                                       line=line, column=column,
+                                       path=pointer_of(el) if el is not None else "/"))
         return out, len(log)
+
+
+    @contextmanager
+    def _set_aside(self, tree):
+        """The long list texts that are surely valid emptied (an empty list is valid for
+        these types: no length facet) while the block runs, then put back."""
+        aside = []
+        if self.lists:
+            namespace = etree.QName(tree.getroot()).namespace or ""
+            names = " or ".join(f"local-name()='{name}'" for name, _ in self.lists)
+            item = dict(self.lists)
+            for el in tree.xpath(f"//*[({names}) and namespace-uri()='{namespace}' and "
+                                 f"string-length(text()) >= {int(self.aside_min)}]"):
+                text = el.text
+                if len(el) == 0 and text.isascii() and \
+                        lexically_valid(text.encode("ascii"), item[local(el.tag)]):
+                    aside.append((el, text))
+        try:
+            for el, _ in aside:
+                el.text = None
+            yield
+        finally:
+            for el, text in aside:
+                el.text = text
 
 
 def _without_entities(tree, data: bytes):
@@ -74,8 +351,11 @@ def _entry_element(tree, entry):
     return found[0] if found and isinstance(found[0], etree._Element) else None
 
 
-def _schema_message(message: str) -> str:
-    return message.replace("{http://www.w3.org/2001/XMLSchema}", "xs:")
+def _schema_message(message: str, tree=None) -> str:
+    """libxml2's message, XML Schema's namespace as xs: and the document's own left out."""
+    message = message.replace("{http://www.w3.org/2001/XMLSchema}", "xs:")
+    namespace = etree.QName(tree.getroot()).namespace if tree is not None else None
+    return message.replace(f"{{{namespace}}}", "") if namespace else message
 
 
 @dataclass(frozen=True)

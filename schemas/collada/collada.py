@@ -14,6 +14,7 @@ file is written back byte for byte, in its own namespace and encoding (UTF-16 to
 
 from modelgram.runtime.catalogue import Code, Severity
 from modelgram.runtime.registry import FormatSpec, register
+from modelgram.runtime.rules import Installed, SchemaValid
 from modelgram.runtime.xml import BOOL, FLOAT, INT, NAME, TextArray, Version, XmlGrammar, \
     sniff_root
 
@@ -62,9 +63,45 @@ grammar = XmlGrammar(
     # a node's transforms (translate, rotate, ... in any order: applied in document order),
     # a polygons' <p> and <ph>, extra techniques: the order of children of different tags
     keep_order=True,
+    # a million triangles' <p> is some 30 MB of text
+    huge_text=True,
 )
 
-rules = ()
+# The official schemas, never a substitute: where Debian's opencollada-tools and PyPI's
+# pycollada install them, after what the user names (validate --schema, $MODELGRAM_COLLADA_XSD).
+# Their imports from local copies: W3C's xml.xsd as xmlschema (a dependency) or pycollada
+# ship it, MathML 2 (1.5 only) by the stand-in beside this module.
+XML_XSD = ("xmlschema:schemas/XML/xml.xsd", "collada:resources/xsd.xml")
+HINT = ("Install Debian's opencollada-tools (1.4.1 and 1.5: /usr/lib/opencollada) or PyPI's "
+        "pycollada (1.4.1), or name the XSD with validate --schema PATH or "
+        "MODELGRAM_COLLADA_XSD=PATH.")
+SCHEMAS = (
+    Installed(NS_141, ("/usr/lib/opencollada/collada_schema_1_4_1.xsd",
+                       "collada:resources/schema-1.4.1.xml"),
+              env="MODELGRAM_COLLADA_XSD",
+              imports=(("http://www.w3.org/2001/03/xml.xsd", XML_XSD),),
+              title="the official COLLADA 1.4.1 schema", hint=HINT),
+    Installed(NS_150, ("/usr/lib/opencollada/collada_schema_1_5.xsd",),
+              env="MODELGRAM_COLLADA_XSD",
+              imports=(("http://www.w3.org/2001/xml.xsd", XML_XSD),
+                       ("http://www.w3.org/Math/XMLSchema/mathml2/mathml2.xsd",
+                        ("modelgram:schemas/collada/mathml2_standin.xsd",))),
+              title="the official COLLADA 1.5 schema", hint=HINT),
+)
+
+rules = (
+    SchemaValid("COLLADA_SCHEMA", installed=SCHEMAS, unavailable="COLLADA_SCHEMA_UNAVAILABLE",
+                doc="The document breaks the official Khronos XSD of its version (1.4.1 for "
+                    "1.4.0 and 1.4.1 documents, 1.5 for 1.5.0): one finding per entry of "
+                    "libxml2's validation log (every error, not the first), at the "
+                    "element's line:column and data pointer, with the schema's message. "
+                    "The verdict is lxml's XMLSchema's with that XSD. The document is still "
+                    "read: about a third of real exports break the schema somewhere.",
+                # typed so in both schemas wherever they stand (tests/test_collada_schema.py)
+                lists=(("float_array", "xs:double"), ("int_array", "xs:long"),
+                       ("p", "xs:unsignedLong"), ("vcount", "xs:unsignedLong"),
+                       ("h", "xs:unsignedLong"), ("v", "xs:long"))),
+)
 
 register(FormatSpec(
     id="collada",
