@@ -1374,6 +1374,8 @@ class _Scan:
             np.zeros(0, np.int64)
         if m is None or len(m) != len(which) or (np.abs(m) >= 2**53).any():
             raise _Decline                             # more digits than a double holds
+        if len(places) and int(places.max()) > 22:
+            raise _Decline                             # past 10**22: scaled is exact to there
         self.index = np.full(self.n, -1, np.int64)
         self.index[which] = np.arange(len(which))
         self.integers, self.integral = m, ~pointed

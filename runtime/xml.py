@@ -280,6 +280,19 @@ def doctype_findings(tree: etree._ElementTree, data: bytes) -> list:
     return [code("XML_DOCTYPE_ENTITY")(declaration=d, line=line, path="/") for d in named]
 
 
+def children(d: dict | None, key: str) -> list:
+    """The element dicts of an element's `key` children in the document's data (none when
+    it has none or `d` is no element)."""
+    value = d.get(key) if isinstance(d, dict) else None
+    return [x for x in value if isinstance(x, dict)] if isinstance(value, list) else []
+
+
+def child(d: dict | None, key: str) -> dict | None:
+    """The first of an element's `key` children, or None."""
+    found = children(d, key)
+    return found[0] if found else None
+
+
 def local(tag: str) -> str:
     return tag.rpartition("}")[2] if tag[:1] == "{" else tag
 

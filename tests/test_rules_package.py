@@ -44,7 +44,7 @@ def test_every_rule_of_the_package_is_registered_by_a_format():
     kinds = [getattr(rules, name) for name in rules.__all__]
     unused = [k.__name__ for k in kinds if dataclasses.is_dataclass(k) and hasattr(k, "codes")
               and hasattr(k, "findings") and k not in used]
-    assert unused == ["References"]     # COLLADA's; until it lands, tests/test_xml_engine.py runs it
+    assert unused == []
 
 
 def test_a_limit_checks_its_own_tiers():

@@ -14,7 +14,10 @@ file is written back byte for byte, in its own namespace and encoding (UTF-16 to
 
 from modelgram.runtime.catalogue import Code, Severity
 from modelgram.runtime.registry import FormatSpec, register
-from modelgram.runtime.rules import Installed, SchemaValid
+from modelgram.runtime.rules import Installed, References, SchemaValid
+from modelgram.schemas.collada.rules import (
+    Accessors, FilesBeside, FloatsFinite, IdsEscaped, Primitives, SidsUnique,
+)
 from modelgram.runtime.xml import BOOL, FLOAT, INT, NAME, TextArray, Version, XmlGrammar, \
     sniff_root
 
@@ -89,6 +92,15 @@ SCHEMAS = (
               title="the official COLLADA 1.5 schema", hint=HINT),
 )
 
+# the attributes (and texts) holding URIs: every instance's url, inputs' and accessors'
+# sources, a skin's / morph's base, a channel's sampler, instance_material's target, the
+# physics references, a skeleton's root (DAEValidator's list, COLLADA 1.4.1 and 1.5)
+URIS = ("*@url", "input@source", "accessor@source", "skin@source", "morph@source",
+        "channel@source", "instance_material@target", "instance_rigid_body@target",
+        "instance_physics_model@parent", "convex_mesh@convex_hull_of",
+        "attachment@rigid_body", "ref_attachment@rigid_body", "render@camera_node",
+        "skeleton")
+
 rules = (
     SchemaValid("COLLADA_SCHEMA", installed=SCHEMAS, unavailable="COLLADA_SCHEMA_UNAVAILABLE",
                 doc="The document breaks the official Khronos XSD of its version (1.4.1 for "
@@ -101,6 +113,14 @@ rules = (
                 lists=(("float_array", "xs:double"), ("int_array", "xs:long"),
                        ("p", "xs:unsignedLong"), ("vcount", "xs:unsignedLong"),
                        ("h", "xs:unsignedLong"), ("v", "xs:long"))),
+    # what DAEValidator --check-unique-ids --check-links follows, and a channel's target
+    References(ids=("id",), uris=URIS, sids=("channel@target",)),
+    IdsEscaped("COLLADA_ID_UNESCAPED"),
+    SidsUnique("COLLADA_SID_DUPLICATE"),
+    FilesBeside("COLLADA_FILE_MISSING", URIS[:-1], ("image/init_from", "init_from/ref")),
+    Accessors("COLLADA_ACCESSOR_RANGE", "COLLADA_ACCESSOR_STRIDE"),
+    Primitives("COLLADA_PRIMITIVE_COUNT", "COLLADA_INDEX_RANGE"),
+    FloatsFinite("COLLADA_FLOAT_FINITE"),
 )
 
 register(FormatSpec(

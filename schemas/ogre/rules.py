@@ -20,23 +20,13 @@ import numpy as np
 from modelgram.runtime.catalogue import Code, Severity
 from modelgram.runtime.rules import Scope, elementwise
 from modelgram.runtime.rules.links import refusal
-from modelgram.runtime.xml import ABSENT_INT
+from modelgram.runtime.xml import ABSENT_INT, child as first, children as items
 
 E, W = Severity.ERROR, Severity.WARNING
 
 
 # ---------------------------------------------------------------------------------------------
 # reading the data
-
-def items(d: dict | None, key: str) -> list:
-    value = d.get(key) if isinstance(d, dict) else None
-    return [x for x in value if isinstance(x, dict)] if isinstance(value, list) else []
-
-
-def first(d: dict | None, key: str) -> dict | None:
-    found = items(d, key)
-    return found[0] if found else None
-
 
 def records(d: dict | None, key: str) -> np.ndarray | None:
     value = d.get(key) if isinstance(d, dict) else None
