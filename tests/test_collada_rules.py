@@ -237,3 +237,42 @@ def test_the_corpus_has_no_geometry_inconsistency():
     for path in FILES:
         found = [c for c, _ in geometry_findings(path.read_bytes()) if c != "COLLADA_FLOAT_FINITE"]
         assert found == [], path
+
+
+# -- skins --------------------------------------------------------------------------------------
+
+SKIN = CORPUS / "collada" / "khronos-cts-1.4.1" / "skin_1_influence.dae"
+SKINS = {"COLLADA_SKIN_COUNT", "COLLADA_SKIN_INDEX", "COLLADA_SKIN_WEIGHTS"}
+
+
+def skin_findings(data: bytes) -> list[tuple[str, int]]:
+    report = modelgram.validate(data, format="collada")
+    return [(f.code, f.line) for f in report.findings if f.code in SKINS]
+
+
+def test_a_consistent_skin_is_clean():
+    assert skin_findings(SKIN.read_bytes()) == []
+
+
+@pytest.mark.parametrize("change, found", [
+    ((b'<vertex_weights count="1000">', b'<vertex_weights count="999">'),
+     [("COLLADA_SKIN_COUNT", 154)]),                               # vcount 1000, base 1000
+    ((b"<vcount>1 1 1", b"<vcount>2 1 1"), [("COLLADA_SKIN_COUNT", 154)]),
+    ((b"<v>0 0 0 0", b"<v>5 0 0 0"), [("COLLADA_SKIN_INDEX", 158)]),     # one joint
+    ((b"<v>0 0 0 0", b"<v>-1 0 0 0"), []),                               # the bind shape
+    ((b"<v>0 0 0 0", b"<v>0 9 0 0"), [("COLLADA_SKIN_INDEX", 158)]),     # one weight
+], ids=["count", "vcount", "joint", "bind-shape", "weight"])
+def test_each_skin_inconsistency_is_its_finding(change, found):
+    data = SKIN.read_bytes()
+    assert change[0] in data
+    assert skin_findings(data.replace(*change, 1)) == found
+
+
+def test_weights_summing_to_other_than_one():
+    """assimp's library_animation_clips.dae: two of its 72 vertices' weights sum to 0.971
+    (checked by hand with lxml and numpy)."""
+    path = CORPUS / "collada" / "assimp" / "library_animation_clips.dae"
+    report = modelgram.validate(path)
+    weights = [f for f in report.findings if f.code == "COLLADA_SKIN_WEIGHTS"]
+    assert len(weights) == 1 and "2 vertices" in weights[0].message
+    assert "vertex 4: 0.971075" in weights[0].message and weights[0].severity.name == "WARNING"

@@ -411,3 +411,121 @@ class FloatsFinite:
                              value=repr(float(values[bad[0]])), index=int(bad[0]),
                              path=f"{ptr}/#text/{int(bad[0])}", line=line, column=column))
         return capped(out, context.budget)
+
+
+def source_values(ids: dict, uri) -> np.ndarray | None:
+    """The first param's values of the source a URI names (its accessor's offset, stride
+    and count over its array), or None."""
+    found = ids.get(fragment(uri) or "")
+    if found is None:
+        return None
+    d = found[1]
+    accessor = first(first(d, "technique_common"), "accessor")
+    array = next((first(d, a) for a in ARRAYS if first(d, a) is not None), None)
+    values = array.get("#text") if array else None
+    if accessor is None or not isinstance(values, np.ndarray):
+        return None
+    count, stride = integer(accessor, "count"), integer(accessor, "stride", 1)
+    offset = integer(accessor, "offset", 0)
+    if None in (count, stride, offset) or count < 0 or stride < 1 or offset < 0:
+        return None
+    return values[offset:offset + count * stride:stride][:count]
+
+
+@dataclass(frozen=True)
+class Skins:
+    """A skin's vertex_weights: one vcount a vertex of the base mesh (`count`), their sum of
+    (joint, weight) index tuples in <v>, each joint index below the joints' source (-1: the
+    bind shape) and each weight index below the weights' source, and each vertex's weights
+    summing to about 1."""
+
+    count_code: str
+    index_code: str
+    weights_code: str
+    tolerance: float = 0.01
+
+    def codes(self):
+        return [Code(self.count_code, E, "vertex_weights: {reason}", "COUNTS",
+                     "A skin's vertex_weights disagree with themselves or the base mesh: "
+                     "vcount holds one entry a vertex (count, the base mesh's vertices), <v> "
+                     "their sum of index tuples of max(offset) + 1 (COLLADA 1.4.1, "
+                     "vertex_weights)."),
+                Code(self.index_code, E, "vertex_weights: {semantic} index {value} (tuple "
+                     "{tuple}) is not below {bound}, the elements of {source!r}",
+                     "INDEX_RANGE", "A skin's <v> index past the joints or weights its input "
+                     "names (a joint index of -1 is the bind shape, allowed)."),
+                Code(self.weights_code, W, "vertex_weights: {n} vertices' weights do not "
+                     "sum to 1 (vertex {vertex}: {total})", "SKIN_WEIGHTS",
+                     "A vertex's influences should sum to 1 (COLLADA: weights are "
+                     "normalised); readers normalise or skin wrongly. Within "
+                     "0.01 passes.")]
+
+    def findings(self, context):
+        data = context.doc.data
+        ids = ids_of(data)
+        cc, ic, wc = self.codes()
+        out = []
+        for ptr, tag, d in elements(data):
+            if tag != "skin" or len(out) >= context.budget:
+                continue
+            weights = first(d, "vertex_weights")
+            if weights is None:
+                continue
+            at = f"{ptr}/vertex_weights/0"
+            inputs = items(weights, "input")
+            offsets = [integer(i, "offset", 0) for i in inputs]
+            count = integer(weights, "count")
+            if not inputs or None in offsets or count is None:
+                continue
+            k = max(offsets) + 1
+            vc = (first(weights, "vcount") or {}).get("#text")
+            v = (first(weights, "v") or {}).get("#text")
+            vc = vc if isinstance(vc, np.ndarray) else np.zeros(0, np.int64)
+            v = v if isinstance(v, np.ndarray) else np.zeros(0, np.int64)
+            base = accessor_count(ids, d.get("@source"))
+            reason = None
+            if len(vc) != count:
+                reason = f"count {count}, but vcount holds {len(vc)} entries"
+            elif base is not None and count != base:
+                reason = f"count {count}, but the base mesh {d.get('@source')!r} has {base} vertices"
+            elif (vc < 0).any() or len(v) != int(vc.sum()) * k:
+                reason = f"vcount sums to {int(vc.sum())} influences ({int(vc.sum()) * k} " \
+                         f"indices), <v> holds {len(v)}"
+            if reason:
+                line, column = _at(context, at)
+                out.append(cc(reason=reason, path=at, line=line, column=column))
+            if len(v) % k:
+                continue
+            per = v.reshape(-1, k)
+            joint_total = None
+            for inp, off in zip(inputs, offsets):
+                semantic = inp.get("@semantic", "?")
+                bound = accessor_count(ids, inp.get("@source"))
+                if bound is None:
+                    continue
+                col = per[:, off]
+                low = -1 if semantic == "JOINT" else 0
+                bad = np.flatnonzero((col < low) | (col >= bound))
+                if len(bad):
+                    line, column = _at(context, f"{at}/v/0")
+                    out.append(ic(semantic=semantic, value=int(col[bad[0]]), tuple=int(bad[0]),
+                                  bound=bound, source=inp.get("@source", ""),
+                                  path=f"{at}/v/0/#text/{int(bad[0]) * k + off}", line=line,
+                                  column=column))
+                    continue
+                if semantic == "WEIGHT" and len(vc) == count and len(per) == int(vc.sum()):
+                    values = source_values(ids, inp.get("@source"))
+                    if values is None or values.dtype.kind != "f" or len(values) < bound:
+                        continue
+                    w = values[col]
+                    has = vc > 0
+                    starts = np.concatenate([[0], np.cumsum(vc)[:-1]])[has]
+                    joint_total = np.add.reduceat(w, starts) if len(w) else np.zeros(0)
+                    off_one = np.flatnonzero(np.abs(joint_total - 1) > self.tolerance)
+                    if len(off_one):
+                        vertex = int(np.flatnonzero(has)[off_one[0]])
+                        line, column = _at(context, f"{at}/v/0")
+                        out.append(wc(n=len(off_one), vertex=vertex,
+                                      total=repr(round(float(joint_total[off_one[0]]), 6)),
+                                      path=f"{at}/v/0", line=line, column=column))
+        return capped(out, context.budget)
