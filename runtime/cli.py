@@ -225,9 +225,12 @@ def cmd_info(args) -> int:
     if "version" in doc:
         info["version"] = doc["version"]
     try:
-        scene = spec.scene_module().to_scene(doc)
-        info.update(scene.counts())
-        _say_unread(scene)
+        if spec.scene:                  # a format without a scene mapping (yet) is not broken
+            scene = spec.scene_module().to_scene(doc)
+            info.update(scene.counts())
+            _say_unread(scene)
+        else:
+            info["scene"] = "none (the format has no scene mapping)"
     except ModelgramError as e:
         info["scene_error"] = str(e)
     # the format's own counts: every num_* header field, without the prefix

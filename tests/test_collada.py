@@ -214,3 +214,10 @@ def test_truncations_and_flips_never_raise_a_foreign_exception(path):
             api.dumps(api.parse(v, "collada"))
         except ModelgramError:
             pass
+
+
+def test_info_on_a_format_without_a_scene_mapping(capsys):
+    from modelgram.runtime.cli import main
+    assert main(["info", str(CORPUS / "collada" / "assimp" / "duck.dae")]) == 0
+    out = capsys.readouterr()
+    assert "format:" in out.out and "collada" in out.out and "broken" not in out.err

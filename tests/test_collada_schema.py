@@ -315,3 +315,23 @@ def test_the_15_schema_compiles_with_the_mathml_stand_in():
         pytest.skip("the official COLLADA XSDs (Debian opencollada-tools) are not installed")
     formula = (CORPUS / "collada" / "khronos-cts-1.5" / "one_formula.dae").read_bytes()
     assert b"MathML" in formula and not ours(formula)[1]
+
+
+def test_the_fast_paths_agree_with_the_token_shapes(monkeypatch):
+    """Texts of digits, points and minus signs (most float arrays) and of digits alone (most
+    index lists) take shortcuts; on random such texts they say what the shape check says."""
+    from modelgram.runtime.rules import schema as s
+    rng = random.Random(5)
+
+    def general(text, item):
+        with monkeypatch.context() as m:
+            m.setattr(s, "_DECIMAL_BYTES", b"")
+            m.setattr(s, "_DIGITS_BLANKS", b"")
+            return s.lexically_valid(text, item)
+
+    for _ in range(4000):
+        text = "".join(rng.choice("0123456789.-  \n") for _ in range(rng.randrange(1, 14)))
+        assert lexically_valid(text.encode(), "xs:double") == general(text.encode(), "xs:double"), text
+        digits = "".join(rng.choice("0123456789  ") for _ in range(rng.randrange(1, 45)))
+        for item in ("xs:long", "xs:unsignedLong"):
+            assert lexically_valid(digits.encode(), item) == general(digits.encode(), item), digits

@@ -184,9 +184,16 @@ def lexically_valid(text: bytes, item: str) -> bool:
     token's shape (sign, digits, point, exponent) is one of the type's and, for integers, it
     has few enough digits to be in range. False means "not surely": the validator decides."""
     shapes, max_digits = _LEXICAL[item]
-    c = _CLASS.take(np.frombuffer(text, np.uint8))
-    if not len(c):
+    if not text:
         return True
+    if max_digits is not None and not text.translate(None, _DIGITS_BLANKS):
+        b = np.frombuffer(text, np.uint8)      # digits and blanks only (most index lists)
+        blanks = np.flatnonzero(b <= 32)
+        gaps = np.diff(blanks, prepend=-1, append=len(b)) - 1
+        return int(gaps.max()) <= max_digits
+    if max_digits is None and not text.translate(None, _DECIMAL_BYTES):
+        return _plain_decimals(np.frombuffer(text, np.uint8))
+    c = _CLASS.take(np.frombuffer(text, np.uint8))
     if max_digits is not None:
         return _integers(c, max_digits, signed=len(shapes) > 1)
     if (c == 5).any():
@@ -208,6 +215,41 @@ def lexically_valid(text: bytes, item: str) -> bool:
     weights = (c[at].astype(np.int64) + 1) * 6 ** position
     codes = np.add.reduceat(weights, np.concatenate([[0], np.cumsum(lengths)[:-1]]))
     return bool(np.isin(codes, shapes).all())
+
+
+_DIGITS_BLANKS = b"0123456789 \t\n\r"
+_DECIMAL_BYTES = b"0123456789.- \t\n\r"
+
+
+def _plain_decimals(b: np.ndarray) -> bool:
+    """Tokens of digits, points and minus signs only (no exponent): each is [-]digits,
+    [-]digits., [-].digits or [-]digits.digits when every minus starts a token before a digit
+    or a point, no token holds two points and every point has a digit beside it."""
+    n = len(b)
+    word = b > 32
+    minus = np.flatnonzero(b == 45)
+    if len(minus):
+        if minus[-1] == n - 1:
+            return False
+        before = b[np.maximum(minus - 1, 0)]
+        if ((minus > 0) & (before > 32)).any():
+            return False
+        after = b[minus + 1]
+        if not (((after - np.uint8(48)) < 10) | (after == 46)).all():
+            return False
+    dots = np.flatnonzero(b == 46)
+    if len(dots):
+        starts = np.flatnonzero(word & ~np.concatenate([[False], word[:-1]]))
+        owner = np.searchsorted(starts, dots, side="right")
+        if (np.diff(owner) == 0).any():
+            return False                           # two points in one token
+        before = b[np.maximum(dots - 1, 0)]
+        after = b[np.minimum(dots + 1, n - 1)]
+        digit_before = (dots > 0) & ((before - np.uint8(48)) < 10)
+        digit_after = (dots < n - 1) & ((after - np.uint8(48)) < 10)
+        if not (digit_before | digit_after).all():
+            return False
+    return True
 
 
 def _integers(c: np.ndarray, max_digits: int, signed: bool) -> bool:
