@@ -221,3 +221,41 @@ def test_info_on_a_format_without_a_scene_mapping(capsys):
     assert main(["info", str(CORPUS / "collada" / "assimp" / "duck.dae")]) == 0
     out = capsys.readouterr()
     assert "format:" in out.out and "collada" in out.out and "broken" not in out.err
+
+
+def _xml_mutants(data: bytes, rng: random.Random, n: int) -> list[bytes]:
+    """Mutants an XML-aware fuzzer makes: an element dropped or doubled, an attribute dropped
+    or set to a number, a token of a list text corrupted."""
+    out = []
+    for _ in range(n):
+        root = etree.fromstring(data, etree.XMLParser(huge_tree=True))
+        nodes = [e for e in root.iter() if isinstance(e.tag, str) and e is not root]
+        el = rng.choice(nodes)
+        how = rng.randrange(5)
+        if how == 0:
+            el.getparent().remove(el)
+        elif how == 1:
+            el.addnext(etree.fromstring(etree.tostring(el)))
+        elif how == 2 and el.attrib:
+            del el.attrib[rng.choice(list(el.attrib))]
+        elif how == 3 and el.attrib:
+            el.set(rng.choice(list(el.attrib)), rng.choice(["-1", "0", "999999999999", "x", ""]))
+        elif el.text and el.text.split():
+            tokens = el.text.split()
+            tokens[rng.randrange(len(tokens))] = rng.choice(["-5", "1e999", "nan", "x", "9" * 30])
+            el.text = " ".join(tokens)
+        out.append(etree.tostring(root.getroottree(), xml_declaration=True, encoding="utf-8"))
+    return out
+
+
+@pytest.mark.parametrize("path", READ[::2], ids=ids)
+def test_xml_aware_mutants_give_findings_never_a_foreign_exception(path):
+    rng = random.Random(path.name)
+    for mutant in _xml_mutants(path.read_bytes(), rng, 25):
+        report = modelgram.validate(mutant, format="collada")
+        assert report is not None
+        try:
+            doc = api.parse(mutant, "collada")
+            api.dumps(Document("collada", doc.data))
+        except ModelgramError:
+            pass
