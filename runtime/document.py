@@ -69,6 +69,18 @@ class Document:
         return f"Document({self.format}: {', '.join(parts)})"
 
 
+def _same_bytes(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two arrays of one dtype and shape hold the same bytes: compared as unsigned
+    integers in place (a copy of each as bytes costs eight times as much), as bytes where the
+    dtype cannot be viewed so (objects)."""
+    try:
+        words = np.uint64 if a.dtype.itemsize % 8 == 0 else np.uint8
+        return bool(np.array_equal(np.ascontiguousarray(a).reshape(-1).view(words),
+                                   np.ascontiguousarray(b).reshape(-1).view(words)))
+    except (TypeError, ValueError):
+        return np.ascontiguousarray(a).tobytes() == np.ascontiguousarray(b).tobytes()
+
+
 def same_value(a: Any, b: Any) -> bool:
     """Deep equality where arrays compare by dtype, shape and bytes (so NaN == NaN, -0 != 0).
     An explicit stack, not recursion: a document nests as deep as its file."""
@@ -77,8 +89,7 @@ def same_value(a: Any, b: Any) -> bool:
         a, b = pending.pop()
         if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
             if not (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)) or \
-                    a.dtype != b.dtype or a.shape != b.shape or \
-                    np.ascontiguousarray(a).tobytes() != np.ascontiguousarray(b).tobytes():
+                    a.dtype != b.dtype or a.shape != b.shape or not _same_bytes(a, b):
                 return False
         elif isinstance(a, dict) and isinstance(b, dict):
             if a.keys() != b.keys():

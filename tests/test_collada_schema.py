@@ -335,3 +335,31 @@ def test_the_fast_paths_agree_with_the_token_shapes(monkeypatch):
         digits = "".join(rng.choice("0123456789  ") for _ in range(rng.randrange(1, 45)))
         for item in ("xs:long", "xs:unsignedLong"):
             assert lexically_valid(digits.encode(), item) == general(digits.encode(), item), digits
+
+
+@pytest.mark.parametrize("token", ["1.5", "1e", "-5"])
+def test_long_arrays_of_a_utf16_document_keep_the_verdict(token, oracle):
+    """UTF-16 bytes are no texts one for one: the texts are read from the tree's copy."""
+    text = _big(p_tokens=[token]).decode().replace('encoding="utf-8"', 'encoding="UTF-16"')
+    data = text.encode("utf-16")
+    ok, lines = oracle(data)
+    got = ours(data)[1]
+    assert (not got) == ok and sorted(f.line for f in got) == lines
+
+
+def test_the_documents_tree_keeps_its_texts():
+    """Validation sets texts aside in a copy: the document read is written out whole after."""
+    from modelgram.runtime import api, registry
+    from modelgram.runtime.validate import run_rules
+    data = _big()
+    doc = api.parse(data, "collada")
+    spec = registry.get("collada")
+    found, _ = run_rules(spec, doc, spec.profiles["default"])      # on this very document
+    assert not [f for f in found if "SCHEMA" in f.code]
+    doc["@version"] = "1.4.0"
+    doc["asset"][0]["title"] = [{"#text": "t"}]            # a structural edit: the tree's texts
+    out = api.dumps(doc)
+    assert len(out) > len(data) - 100 and b"<p>" in out
+    again = api.parse(out, "collada")
+    p = again["library_geometries"][0]["geometry"][0]["mesh"][0]["triangles"][0]["p"][0]["#text"]
+    assert len(p) == 12000

@@ -8,7 +8,7 @@ from __future__ import annotations
 import copy
 import importlib.util
 import os
-from contextlib import contextmanager
+import re
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -321,11 +321,10 @@ class SchemaValid:
         else:
             schema = load_schema(grammar.schema)
         source = doc.meta["xml"]
-        tree = _without_entities(doc.meta["tree"], source.data)
+        tree = self._aside(_without_entities(doc.meta["tree"], source.data), source)
         try:
-            with self._set_aside(tree):
-                if schema.validate(tree):
-                    return [], 0
+            if schema.validate(tree):
+                return [], 0
         except etree.XMLSchemaValidateError as e:     # libxml2 gave up: one finding, not a crash
             return [self.codes()[0](reason=f"the XSD validation stopped: {e}", path="/")], 1
         log = schema.error_log
@@ -343,28 +342,65 @@ class SchemaValid:
         return out, len(log)
 
 
-    @contextmanager
-    def _set_aside(self, tree):
-        """The long list texts that are surely valid emptied (an empty list is valid for
-        these types: no length facet) while the block runs, then put back."""
-        aside = []
-        if self.lists:
-            namespace = etree.QName(tree.getroot()).namespace or ""
-            names = " or ".join(f"local-name()='{name}'" for name, _ in self.lists)
-            item = dict(self.lists)
-            for el in tree.xpath(f"//*[({names}) and namespace-uri()='{namespace}' and "
-                                 f"string-length(text()) >= {int(self.aside_min)}]"):
-                text = el.text
-                if len(el) == 0 and text.isascii() and \
-                        lexically_valid(text.encode("ascii"), item[local(el.tag)]):
-                    aside.append((el, text))
-        try:
-            for el, _ in aside:
+    def _aside(self, tree, source):
+        """The tree to validate: `tree`, or a copy of it whose long list texts that are
+        surely valid are emptied (an empty list is valid for these types: no length facet).
+        The document's own tree is never touched (its texts are what a structural edit
+        writes). The texts are found and checked in the source bytes where those are the
+        texts one for one, else read from the copy."""
+        if not self.lists:
+            return tree
+        namespace = etree.QName(tree.getroot()).namespace
+        item = {name: kind for name, kind in self.lists}
+        picks = _long_texts(source, {n.encode(): k for n, k in item.items()}, self.aside_min)
+        if picks is not None and not picks:
+            return tree
+        checked = copy.deepcopy(tree)
+        if picks is not None:                  # element numbers in document order
+            found = checked.xpath("(//*)[" + " or ".join(f"position()={k + 1}"
+                                                         for k in picks) + "]")
+            for el in found:
+                if etree.QName(el).namespace == namespace and local(el.tag) in item and \
+                        len(el) == 0:
+                    el.text = None
+            return checked
+        names = " or ".join(f"local-name()='{name}'" for name in item)
+        for el in checked.xpath(f"//*[({names}) and namespace-uri()='{namespace or ''}' and "
+                                f"string-length(text()) >= {int(self.aside_min)}]"):
+            text = el.text
+            if len(el) == 0 and text.isascii() and \
+                    lexically_valid(text.encode("ascii"), item[local(el.tag)]):
                 el.text = None
-            yield
-        finally:
-            for el, text in aside:
-                el.text = text
+        return checked
+
+
+def _long_texts(source, names: dict, least: int) -> list | None:
+    """The document-order numbers of the elements named in `names` whose text, at least
+    `least` bytes running from their start tag to their end tag, is surely valid for their
+    item type (lexically_valid over the source bytes); None where the source bytes cannot
+    be scanned (an encoding not ASCII-compatible): the caller reads the texts instead."""
+    tags = source.tags()
+    if tags is None:
+        return None
+    data = source.data
+    lt = np.flatnonzero(np.frombuffer(data, np.uint8) == 60)
+    picks = []
+    for i in np.flatnonzero(np.diff(lt) > least).tolist():
+        start, stop = int(lt[i]), int(lt[i + 1])
+        k = int(np.searchsorted(tags, start))
+        if k >= len(tags) or int(tags[k]) != start or data[stop:stop + 2] != b"</":
+            continue                           # no start tag, or not text to its end tag
+        _, end = source.tag(start)
+        if end > stop or data[end - 2:end] == b"/>":
+            continue
+        name = _TAG_NAME.match(data, start).group(1).rpartition(b":")[2]
+        kind = names.get(name)
+        if kind is not None and lexically_valid(data[end:stop], kind):
+            picks.append(k)
+    return picks
+
+
+_TAG_NAME = re.compile(rb"<([^\s/>]+)")
 
 
 def _without_entities(tree, data: bytes):
