@@ -276,3 +276,35 @@ def test_weights_summing_to_other_than_one():
     weights = [f for f in report.findings if f.code == "COLLADA_SKIN_WEIGHTS"]
     assert len(weights) == 1 and "2 vertices" in weights[0].message
     assert "vertex 4: 0.971075" in weights[0].message and weights[0].severity.name == "WARNING"
+
+
+# -- animations and morphs ----------------------------------------------------------------------
+
+ANIM = CORPUS / "collada" / "khronos-cts-1.4.1" / "1anim.dae"
+MORPH = CORPUS / "collada" / "khronos-cts-1.4.1" / "morph_two_targets.dae"
+SAMPLING = {"COLLADA_SAMPLER_KEYS", "COLLADA_SAMPLER_TIMES", "COLLADA_MORPH_TARGETS"}
+
+
+def sampling_findings(data: bytes) -> list[tuple[str, int]]:
+    report = modelgram.validate(data, format="collada")
+    return [(f.code, f.line) for f in report.findings if f.code in SAMPLING]
+
+
+@pytest.mark.parametrize("path, change, found", [
+    (ANIM, None, []),
+    (MORPH, None, []),
+    (ANIM, (b'<accessor count="2" source="#prop_translate_prop_translate_translate-output-array"',
+            b'<accessor count="1" source="#prop_translate_prop_translate_translate-output-array"'),
+     [("COLLADA_SAMPLER_KEYS", 81)]),
+    (ANIM, (b'translate-input-array" count="2">0 5<', b'translate-input-array" count="2">5 0<'),
+     [("COLLADA_SAMPLER_TIMES", 81)]),
+    (MORPH, (b'<accessor count="2" source="#morph-weights-array">',
+             b'<accessor count="1" source="#morph-weights-array">'),
+     [("COLLADA_MORPH_TARGETS", 168)]),
+], ids=["anim", "morph", "keys", "times", "targets"])
+def test_samplers_and_morphs(path, change, found):
+    data = path.read_bytes()
+    if change:
+        assert change[0] in data
+        data = data.replace(*change, 1)
+    assert sampling_findings(data) == found

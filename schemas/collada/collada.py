@@ -16,7 +16,7 @@ from modelgram.runtime.catalogue import Code, Severity
 from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.rules import Installed, References, SchemaValid
 from modelgram.schemas.collada.rules import (
-    Accessors, FilesBeside, FloatsFinite, IdsEscaped, Primitives, SidsUnique, Skins,
+    Accessors, FilesBeside, FloatsFinite, IdsEscaped, Primitives, Samplers, SidsUnique, Skins,
 )
 from modelgram.runtime.xml import BOOL, FLOAT, INT, NAME, TextArray, Version, XmlGrammar, \
     sniff_root
@@ -121,6 +121,7 @@ rules = (
     Accessors("COLLADA_ACCESSOR_RANGE", "COLLADA_ACCESSOR_STRIDE"),
     Primitives("COLLADA_PRIMITIVE_COUNT", "COLLADA_INDEX_RANGE"),
     Skins("COLLADA_SKIN_COUNT", "COLLADA_SKIN_INDEX", "COLLADA_SKIN_WEIGHTS"),
+    Samplers("COLLADA_SAMPLER_KEYS", "COLLADA_SAMPLER_TIMES", "COLLADA_MORPH_TARGETS"),
     FloatsFinite("COLLADA_FLOAT_FINITE"),
 )
 

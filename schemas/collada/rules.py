@@ -529,3 +529,60 @@ class Skins:
                                       total=repr(round(float(joint_total[off_one[0]]), 6)),
                                       path=f"{at}/v/0", line=line, column=column))
         return capped(out, context.budget)
+
+
+@dataclass(frozen=True)
+class Samplers:
+    """An animation sampler's inputs (INPUT times, OUTPUT values, INTERPOLATION, tangents)
+    hold one element a key each, the same number; its times do not decrease. A morph's
+    targets and weights are as many."""
+
+    keys_code: str
+    times_code: str
+    morph_code: str
+
+    def codes(self):
+        return [Code(self.keys_code, E, "sampler {name!r}: {counts}: one element a key each",
+                     "COUNTS", "A sampler's inputs hold different numbers of keys: its INPUT "
+                     "(times), OUTPUT, INTERPOLATION and tangent sources have one element a "
+                     "key (COLLADA 1.4.1, sampler)."),
+                Code(self.times_code, W, "sampler {name!r}: time {time} (key {key}) is before "
+                     "the time of the key before it", "COUNTS",
+                     "A sampler's INPUT times should not decrease: readers search them in "
+                     "order."),
+                Code(self.morph_code, E, "morph: {targets} targets but {weights} weights",
+                     "COUNTS", "A morph's MORPH_TARGET and MORPH_WEIGHT sources name one "
+                     "target and its weight each (COLLADA 1.4.1, targets).")]
+
+    def findings(self, context):
+        data = context.doc.data
+        ids = ids_of(data)
+        kc, tc, mc = self.codes()
+        out = []
+        for ptr, tag, d in elements(data):
+            if tag == "sampler":
+                inputs = [(i.get("@semantic", "?"), i.get("@source")) for i in items(d, "input")]
+                counts = {s: accessor_count(ids, src) for s, src in inputs}
+                known = {s: n for s, n in counts.items() if n is not None}
+                if len(set(known.values())) > 1:
+                    line, column = _at(context, ptr)
+                    out.append(kc(name=d.get("@id", ""), counts=", ".join(
+                        f"{s} {n}" for s, n in known.items()), path=ptr, line=line,
+                        column=column))
+                times = source_values(ids, dict(inputs).get("INPUT"))
+                if times is not None and times.dtype.kind == "f" and len(times) > 1:
+                    back = np.flatnonzero(np.diff(times) < 0)
+                    if len(back):
+                        line, column = _at(context, ptr)
+                        out.append(tc(name=d.get("@id", ""), time=repr(float(times[back[0] + 1])),
+                                      key=int(back[0]) + 1, path=ptr, line=line, column=column))
+            elif tag == "targets":
+                sources = {i.get("@semantic"): i.get("@source") for i in items(d, "input")}
+                if "MORPH_TARGET" in sources and "MORPH_WEIGHT" in sources:
+                    targets = accessor_count(ids, sources["MORPH_TARGET"])
+                    weights = accessor_count(ids, sources["MORPH_WEIGHT"])
+                    if None not in (targets, weights) and targets != weights:
+                        line, column = _at(context, ptr)
+                        out.append(mc(targets=targets, weights=weights, path=ptr, line=line,
+                                      column=column))
+        return capped(out, context.budget)
