@@ -69,10 +69,17 @@ class Document:
         return f"Document({self.format}: {', '.join(parts)})"
 
 
+# doc.meta key set while the validator's rules run on a document (none edits it then):
+# engines may skip checking that it is unedited (xml.pristine)
+FROZEN = "frozen"
+
+
 def _same_bytes(a: np.ndarray, b: np.ndarray) -> bool:
     """Whether two arrays of one dtype and shape hold the same bytes: compared as unsigned
     integers in place (a copy of each as bytes costs eight times as much), as bytes where the
     dtype cannot be viewed so (objects)."""
+    if a.nbytes < 1 << 16:                      # small: the copies cost less than the calls
+        return np.ascontiguousarray(a).tobytes() == np.ascontiguousarray(b).tobytes()
     try:
         words = np.uint64 if a.dtype.itemsize % 8 == 0 else np.uint8
         return bool(np.array_equal(np.ascontiguousarray(a).reshape(-1).view(words),

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Iterable, Mapping
 
 from modelgram.runtime.catalogue import Finding, Severity, code
+from modelgram.runtime.document import FROZEN
 from modelgram.runtime.companions import DEFAULT_MAX_BYTES, META, granted
 from modelgram.runtime.errors import FormatNotFound, LimitError, ModelgramError
 from modelgram.runtime.wording import counted
@@ -179,13 +180,21 @@ def run_rules(spec, doc, tiers, settings: Settings | None = None) -> tuple[list[
     context = Context(doc, spec, tiers, locate, settings.max_findings, settings.schemas)
     out: list[Finding] = []
     unlisted = 0
-    for rule in (*spec.limits, *spec.rules):
-        if not any(settings.keeps(_probe(c.code)) for c in rule.codes()):
-            continue
-        found, total = rule.findings(context)
-        out += found
-        if found and settings.keeps(found[-1]):
-            unlisted += total - len(found)
+    # the document is complete and no rule edits it: an engine need not check that again
+    # for each rule (a deep comparison of its data); the mark goes when the rules are done
+    marked = FROZEN not in doc.meta
+    doc.meta[FROZEN] = True
+    try:
+        for rule in (*spec.limits, *spec.rules):
+            if not any(settings.keeps(_probe(c.code)) for c in rule.codes()):
+                continue
+            found, total = rule.findings(context)
+            out += found
+            if found and settings.keeps(found[-1]):
+                unlisted += total - len(found)
+    finally:
+        if marked:
+            doc.meta.pop(FROZEN, None)
     return out, unlisted
 
 

@@ -48,7 +48,7 @@ import numpy as np
 from lxml import etree
 
 from modelgram.runtime.catalogue import code
-from modelgram.runtime.document import Document, same_value
+from modelgram.runtime.document import FROZEN, Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
 from modelgram.runtime.textual import fromstring, read_decimals, read_numbers, spell, token_bounds
 
@@ -549,6 +549,12 @@ class _Reader:
         match: strtod then read every token whole), true/false and names by one split.
         Malformed tokens are found token by token, only when there are some."""
         text = el.text or ""
+        if a.kind in (FLOAT, INT) and len(text) <= _SHORT_TEXT and \
+                _SHORT_FORM[a.kind].fullmatch(text):  # a few plain numbers: one call each
+            values = np.array(list(map(float if a.kind == FLOAT else int, text.split())),
+                              a.dtype) if text.strip() else np.zeros(0, a.dtype)
+            self._array_count(el, a, len(values), ptr)
+            return values
         if a.kind in (FLOAT, INT):
             raw = b" " + text.encode("utf-8")     # token_bounds wants a blank first
             buf = np.frombuffer(raw, np.uint8)
@@ -610,6 +616,14 @@ def _number_of(v: str, kind: str):
 
 
 _XML_TOKEN = re.compile(r"[^ \t\r\n]+")          # XML's whitespace separates list items
+# a short list text read token by token: decimals (Python's float rounds them as strtod
+# does), integers of at most 18 digits (in int64)
+_SHORT_TEXT = 256
+_SHORT_FORM = {
+    FLOAT: re.compile(r"[ \t\r\n]*(?:[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+                      r"(?:[ \t\r\n]+|\Z))*"),
+    INT: re.compile(r"[ \t\r\n]*(?:[+-]?[0-9]{1,18}(?:[ \t\r\n]+|\Z))*"),
+}
 _INT_MIN, _INT_MAX = np.iinfo(np.int64).min, np.iinfo(np.int64).max
 _EXPECTED = {FLOAT: "a number", INT: "an integer", BOOL: "true, false, 1 or 0"}
 
@@ -1453,8 +1467,11 @@ def _snapshot(value):
 
 
 def pristine(doc: Document) -> bool:
-    """The document is what its tree says: nothing edited since parse."""
-    return "tree" in doc.meta and same_value(doc.data, doc.meta["snapshot"])
+    """The document is what its tree says: nothing edited since parse (or, while the
+    validator's rules run on it, FROZEN: it was, and nothing edits it meanwhile)."""
+    if "tree" not in doc.meta:
+        return False
+    return bool(doc.meta.get(FROZEN)) or same_value(doc.data, doc.meta["snapshot"])
 
 
 def build(grammar: XmlGrammar, doc: Document) -> bytes:

@@ -94,20 +94,32 @@ class References:
 
 
 def _held(tree, holders: tuple[str, ...]) -> list[tuple]:
-    """(element, attribute or "" for its text, value) of every holder, in document order."""
+    """(element, attribute or "" for its text, value) of every holder, in document order:
+    one XPath step an attribute name (the elements holding it filtered after; a step per
+    holder would test every element once a holder), one for the texts."""
     if not holders:
         return []
-    steps = []
+    named: dict[str, set] = {}
+    texts = []
     for holder in holders:
         element, _, attr = holder.partition("@")
-        step = "*" if element == "*" else f"*[local-name()='{element}']"
-        steps.append(f"//{step}/@{attr}" if attr else f"//{step}[normalize-space()]")
+        if attr:
+            named.setdefault(attr, set()).add(element)
+        else:
+            texts.append(element)
+    steps = [f"//@{attr}" for attr in named]
+    if texts:
+        steps.append("//*[" + " or ".join(f"local-name()='{e}'" for e in texts)
+                     + "][normalize-space()]")
     out = []
     for node in tree.xpath(" | ".join(steps)):
         if isinstance(node, etree._Element):
             out.append((node, "", (node.text or "").strip()))
-        else:
-            out.append((node.getparent(), node.attrname, str(node)))
+            continue
+        el = node.getparent()
+        wanted = named.get(node.attrname, ())
+        if "*" in wanted or local(el.tag) in wanted:
+            out.append((el, node.attrname, str(node)))
     return out
 
 

@@ -39,14 +39,20 @@ ARRAYS = ("float_array", "int_array", "bool_array", "Name_array", "IDREF_array",
 # ---------------------------------------------------------------------------------------------
 # walking the data
 
+# index lists: no id, sid or URI of their own (the XSD gives them none), and a polygons'
+# <p>s can number a million; the rules read them through their primitive
+LISTS = frozenset({"p", "ph", "h", "vcount", "v"})
+
+
 def elements(data: dict):
-    """(pointer, tag, element) of every element, in document order; an explicit stack."""
+    """(pointer, tag, element) of every element but the index lists (LISTS), in document
+    order; an explicit stack."""
     pending = [("", "COLLADA", data)]
     while pending:
         ptr, tag, d = pending.pop()
         yield ptr, tag, d
         kids = [(f"{ptr}/{k}/{i}", k, item) for k, v in d.items()
-                if isinstance(v, list) and not k.startswith(("@", "#"))
+                if isinstance(v, list) and k not in LISTS and not k.startswith(("@", "#"))
                 for i, item in enumerate(v) if isinstance(item, dict)]
         pending.extend(reversed(kids))
 
@@ -302,7 +308,8 @@ class Primitives:
                      "polygons, tristrips, trifans and linestrips one <p> a polygon or "
                      "strip; each vertex max(offset) + 1 indices)."),
                 Code(self.index_code, E, "{primitive}: {semantic} index {value} (vertex "
-                     "{vertex}) is not below {bound}, the elements of {source!r}",
+                     "{vertex} of its list; {n} such) is not below {bound}, the elements of "
+                     "{source!r}",
                      "INDEX_RANGE", "An index of a primitive's <p> (or a skin's <v>) past "
                      "the elements of the source its input names (its accessor's count; a "
                      "VERTEX input: the POSITION source of <vertices>), or negative.")]
@@ -332,24 +339,30 @@ class Primitives:
                 out.append(cc(primitive=tag, reason=reason, path=ptr, line=line,
                               column=column))
                 continue
-            for q, p in lists:
-                if len(p) % k:
+            if not lists:
+                continue
+            sizes = np.array([len(a) for _, a in lists])
+            if (sizes % k).any():
+                continue
+            flat = np.concatenate([a for _, a in lists]).reshape(-1, k)
+            ends = np.cumsum(sizes // k)               # vertices up to the end of each list
+            for inp, off in zip(inputs, offsets):
+                bound = accessor_count(ids, inp.get("@source"))
+                if bound is None:
                     continue
-                per = p.reshape(-1, k)
-                for inp, off in zip(inputs, offsets):
-                    bound = accessor_count(ids, inp.get("@source"))
-                    if bound is None:
-                        continue
-                    column_ = per[:, off]
-                    bad = np.flatnonzero((column_ < 0) | (column_ >= bound) |
-                                         (column_ == ABSENT_INT))
-                    if len(bad):
-                        line, column = _at(context, q)
-                        out.append(ic(primitive=tag, semantic=inp.get("@semantic", "?"),
-                                      value=int(column_[bad[0]]), vertex=int(bad[0]),
-                                      bound=bound, source=inp.get("@source", ""),
-                                      path=f"{q}/#text/{int(bad[0]) * k + off}", line=line,
-                                      column=column))
+                column_ = flat[:, off]
+                bad = np.flatnonzero((column_ < 0) | (column_ >= bound))
+                if len(bad):
+                    vertex = int(bad[0])
+                    j = int(np.searchsorted(ends, vertex, side="right"))
+                    within = vertex - (int(ends[j - 1]) if j else 0)
+                    q = lists[j][0]
+                    line, column = _at(context, q)
+                    out.append(ic(primitive=tag, semantic=inp.get("@semantic", "?"),
+                                  value=int(column_[vertex]), vertex=within, n=len(bad),
+                                  bound=bound, source=inp.get("@source", ""),
+                                  path=f"{q}/#text/{within * k + off}", line=line,
+                                  column=column))
         return capped(out, context.budget)
 
     @staticmethod
