@@ -3,6 +3,7 @@ registrations. Do not edit by hand: (id, package, extensions, magic) of every fo
 read by runtime/registry.py."""
 
 FORMATS = (
+    ('collada', 'modelgram.schemas.collada', ('.dae',), None),
     ('fbx', 'modelgram.schemas.fbx', ('.fbx',), b'Kaydara FBX Binary  \x00'),
     ('fbx-ascii', 'modelgram.schemas.fbx', ('.fbx',), None),
     ('md2', 'modelgram.schemas.md2', ('.md2',), b'IDP2'),

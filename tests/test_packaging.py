@@ -19,6 +19,8 @@ def test_wheel_contents(tmp_path):
                      "modelgram/fuzz/__init__.py",
                      "modelgram/schemas/ogre/ogre_mesh.xsd", "modelgram/schemas/ogre/ogre_skeleton.xsd"):
         assert required in names
+    for package in sorted((REPO / "schemas").glob("*/__init__.py")):     # every format's
+        assert f"modelgram/schemas/{package.parent.name}/__init__.py" in names, package.parent.name
     assert not any(n.startswith(("modelgram/tests", "tests/", "modelgram/bench")) for n in names)
     entry = [n for n in names if n.endswith("entry_points.txt")]
     text = zipfile.ZipFile(wheel).read(entry[0]).decode()
