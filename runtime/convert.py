@@ -34,6 +34,10 @@ class Holds:
     primitives: tuple[str, ...] = ("triangles",)    # polygons are triangulated if absent
     normals: str = KEPT                   # KEPT, QUANTISED, RECOMPUTED (on load), "" none
     uv_sets: int | None = 1
+    uv_required: bool = False             # every vertex stores a UV (made up where absent)
+    mesh_names: str = ""                  # how a mesh is named when read back, where its
+                                          # own name is not stored ("" : it is)
+    unique_mesh_names: bool = False       # meshes of one name are renamed apart
     colours: int = 0
     tangents: bool = False
     materials: bool = True
@@ -364,6 +368,18 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
                               f"{' or '.join(kinds)} ({', '.join(sorted({t.semantic for t in other}))}): "
                               f"{target} keeps none")
         have["textures"] -= len(other)
+    if holds.mesh_names and have["meshes"] and any(m.name for m in scene.meshes):
+        say("meshes", CONVERT, f"the names of {_count(have['meshes'], 'meshes')} not kept: "
+                               f"{target} names a mesh {holds.mesh_names}")
+    names = [m.name for m in scene.meshes]
+    repeated = len(names) - len(set(names))
+    if holds.unique_mesh_names and repeated and not holds.mesh_names:
+        say("meshes", CONVERT, f"{_count(repeated, 'meshes')} renamed apart from a mesh of the "
+                               f"same name before it: {target} tells meshes apart by name")
+    bare = [m for m in scene.meshes if len(m.positions) and not m.texcoords]
+    if holds.uv_required and bare and have["meshes"]:
+        say("uv_sets", CONVERT, f"{_count(len(bare), 'meshes')} without UVs written with UV "
+                                f"(0, 0) at every vertex: {target} stores one a vertex")
     bad = [i for i, m in enumerate(scene.meshes)
            if len(m.positions) and not np.isfinite(m.positions).all()]
     if bad:

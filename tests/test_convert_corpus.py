@@ -52,6 +52,9 @@ def test_every_corpus_file_converts_or_is_refused(source, target, tmp_path):
     read = api.load(source)
     _same_place(read, back, target, plan)
     _same_skeletons_and_animations(read, back, plan)
+    _same_uvs(read, back, plan)
+    if not plan.changes("meshes") and len(back.meshes) == len(read.meshes):
+        assert [m.name for m in back.meshes] == [m.name for m in read.meshes]
     # assimp's Ogre importer reads triangle lists only (OgreXmlSerializer: v1 v2 v3 a face)
     if target in ASSIMP_READS and any(len(m.faces) for m in back.meshes) and not (
             target == "ogre_mesh" and any(m.primitive != "triangles" for m in back.meshes)):
@@ -113,3 +116,28 @@ def _same_skeletons_and_animations(source, back, plan):
             assert a.name in kept, (a.name, sorted(kept))
             step = 1 / min(a.frame_rate or 24, kept[a.name].frame_rate or 24)
             assert abs(kept[a.name].duration - a.duration) <= step + 1e-6, a.name
+
+
+def _uv_box(scene):
+    """The box of the first UV set over the vertices faces use (OBJ writes no others)."""
+    sets = [m.texcoords[0][np.unique(np.asarray(m.faces).ravel())] for m in scene.meshes
+            if m.texcoords and len(m.texcoords[0]) and np.asarray(m.faces).size]
+    if not sets:
+        return None
+    uv = np.concatenate(sets).astype(np.float64)
+    uv = uv[np.isfinite(uv).all(axis=1)]
+    return (uv.min(axis=0), uv.max(axis=0)) if len(uv) else None
+
+
+def _same_uvs(source, back, plan):
+    """The first UV set's box read back is the source's where the plan says nothing of UVs
+    or of the meshes (float32 in every target that keeps them as they are)."""
+    if plan.changes("uv_sets") or plan.changes("meshes") or any(
+            "baked" in line for line in plan.lines()):
+        return
+    before, after = _uv_box(source), _uv_box(back)
+    if before is None or after is None:
+        assert before is None or after is None
+        return
+    assert np.allclose(before[0], after[0], atol=1e-5) and \
+        np.allclose(before[1], after[1], atol=1e-5), (before, after)

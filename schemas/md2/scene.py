@@ -41,7 +41,7 @@ NEEDS = {"md2": (TRIANGLES,)}
 # what md2 holds of a scene, for convert's plan (runtime/convert.py)
 HOLDS = {"md2": Holds(
     texture_semantics=("diffuse",),
-    frames_field="num_frames",
+    frames_field="num_frames", uv_required=True, mesh_names="after the file",
     meshes=1, empty_meshes=False, normals=QUANTISED, uv_sets=1, morph_frames=True, bakes=True,
     merges=True,
     frame_animations=None,

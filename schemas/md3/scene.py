@@ -66,7 +66,7 @@ NEEDS = {"md3": (TRIANGLES,)}
 # what md3 holds of a scene, for convert's plan (runtime/convert.py)
 HOLDS = {"md3": Holds(
     texture_semantics=("diffuse",),
-    frames_field="num_frames",
+    frames_field="num_frames", uv_required=True,
     normals=QUANTISED, uv_sets=1, morph_frames=True, bakes=True, frame_animations=None,
     node_animations=None, split_by=("num_verts", "num_triangles"),
     notes={"normals": "latitude / longitude codes of 8 bits each",

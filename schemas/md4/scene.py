@@ -52,7 +52,7 @@ FRAME_RATE = 20.0
 MAGIC = {"md4": b"IDP4", "mdr": b"RDM5"}
 NEEDS = {"md4": (TRIANGLES, ONE_SKELETON), "mdr": (TRIANGLES, ONE_SKELETON)}
 # what md4 and MDR hold of a scene, for convert's plan (runtime/convert.py)
-_MD4 = Holds(texture_semantics=("diffuse",),
+_MD4 = Holds(texture_semantics=("diffuse",), uv_required=True,
              uv_sets=1, skeletons=1, bone_parents=False, skinned=True, skeleton_animations=None,
              frame_ranges=FRAME_RATE,
              split_by=("num_verts", "num_triangles"),

@@ -55,7 +55,8 @@ MD5_VERSION = 10
 NEEDS = {"md5mesh": (TRIANGLES, ONE_SKELETON)}
 # what each md5 file holds of a scene, for convert's plan (runtime/convert.py)
 HOLDS = {
-    "md5mesh": Holds(texture_semantics=("diffuse",),
+    "md5mesh": Holds(texture_semantics=("diffuse",), uv_required=True,
+                     mesh_names="by its shader",
                      normals=RECOMPUTED, uv_sets=1, skeletons=1, skinned=True,
                      notes={"materials": "as shader names"}),
     "md5anim": Holds(meshes=0, materials=False, textures=False, skeletons=1, one_root=True,

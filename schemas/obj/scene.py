@@ -30,7 +30,7 @@ from modelgram.schemas.obj.views import colors, normals, positions, resolved, te
 
 NEEDS = {"obj": (NO_EMPTY,)}        # OBJ holds polygons, lines and points as they are
 # what OBJ holds of a scene, for convert's plan (runtime/convert.py)
-HOLDS = {"obj": Holds(unused_materials=False,
+HOLDS = {"obj": Holds(unused_materials=False, unique_mesh_names=True,
                       empty_meshes=False, primitives=("triangles", "polygons", "lines", "points"),
                       uv_sets=1, colours=1,
                       notes={"colours": "as RGB after the position (alpha is not kept)"})}

@@ -45,7 +45,7 @@ from modelgram.runtime.xml import ABSENT_INT
 NEEDS = {"ogre_mesh": (TRIANGLES, NO_EMPTY)}     # polygons ear-clipped; lines, points kept
 # what the Ogre XML formats hold of a scene, for convert's plan (runtime/convert.py)
 HOLDS = {
-    "ogre_mesh": Holds(unused_materials=False,
+    "ogre_mesh": Holds(unused_materials=False, unique_mesh_names=True,
                        empty_meshes=False, primitives=("triangles", "lines", "points"),
                        uv_sets=8, colours=2,
                        tangents=True, skeletons=1, skinned=True, skeleton_animations=None,
