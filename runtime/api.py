@@ -124,13 +124,35 @@ def save(scene, path, format: str | None = None, **options) -> Document:
     return doc
 
 
+def _convert_pair(source, target, pair, options):
+    """A mesh format and its animation format written together: OUT.<mesh> and, where the
+    scene has skeletal animations, OUT_<animation>.<anim> each (or into OUT, a folder). Each
+    says what it changes; the mesh file does not say it drops the animations the other
+    writes, nor the animation files the meshes. The plan returned is the mesh file's."""
+    mesh_format, anim_format = (registry.get(f) for f in pair)
+    folder = Path(target).is_dir() or str(target).endswith(("/", "\\"))
+    base = Path(target) / Path(source).stem if folder else Path(target)
+    for spec in (mesh_format, anim_format):
+        if base.suffix in spec.extensions:
+            base = base.with_suffix("")
+    animated = bool(options.get("anims")) or _animated(load(source, options.get("from_format")))
+    animation_features = {"skeleton_animations", "skeletons", "bone_parents"}
+    plan = convert(source, f"{base}{mesh_format.extensions[0]}", mesh_format.id, **options,
+                   _said=lambda i: not (animated and i.feature == "skeleton_animations"))
+    if animated:
+        convert(source, f"{base}_{{animation}}{anim_format.extensions[0]}", anim_format.id,
+                **{**options, "animation": options.get("animation") or "all",
+                   "report": None}, _said=lambda i: i.feature in animation_features)
+    return plan
+
+
 def convert(source, target, format: str | None = None, *, from_format: str | None = None,
             anims=(), profile: str | None = None, mesh: int | str | None = None,
             animation: str | int | None = None,
             rate: float | None = None, apply=(), up: str | None = None,
             scale: float | None = None, report=None, warn=None,
             allow_outside: bool = False, max_companion_bytes: int = companions.DEFAULT_MAX_BYTES,
-            max_depth: int | None = None, progress: bool = False):
+            max_depth: int | None = None, progress: bool = False, _said=None):
     """Convert file `source` into file `target` (format `format`, else by its extension)
     through the scene, and return the plan (runtime/convert.py). Before anything is written
     the plan says, feature by feature, what the target keeps, converts (the step named) and
@@ -152,6 +174,10 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     else y) turns it and `scale` multiplies its lengths. `profile` and `mesh` are save's
     options; the reading options are load's. `progress`: a bar on stderr, where it is a
     terminal, once the work has run for two seconds (runtime/progress.py)."""
+    if format in registry.pairs():              # a mesh format and its animations' together
+        options = {k: v for k, v in locals().items()
+                   if k not in ("source", "target", "format", "_said")}
+        return _convert_pair(source, target, registry.pairs()[format], options)
     from modelgram.runtime import convert as planning
     from modelgram.runtime.progress import Progress
     from modelgram.runtime.scene.posing import (
@@ -237,7 +263,8 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
         write_atomic(report, (plan.to_json() + "\n").encode())
     bar.close()                                 # the plan's lines are not drawn over
     for item in plan.items:
-        if warn is not None and item.action in (planning.CONVERT, planning.DROP):
+        if warn is not None and item.action in (planning.CONVERT, planning.DROP) \
+                and (_said is None or _said(item)):
             warn(plan.line(item))
     if plan.errors:
         raise planning.ConversionError(plan)

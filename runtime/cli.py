@@ -83,7 +83,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("input", help="the model file to read")
     s.add_argument("output", help="the file to write; with {animation} in it, one file a "
                    "skeletal animation, {animation} replaced by its name")
-    s.add_argument("--to", metavar="FORMAT", help="format id or extension (default: by OUTPUT's extension)")
+    s.add_argument("--to", metavar="FORMAT", help="format id or extension (default: by OUTPUT's "
+                   "extension), or a pair of them written together (`formats` names them)")
     s.add_argument("--from", dest="from_", metavar="FORMAT",
                    help="the input's format id or extension, instead of detection")
     s.add_argument("--profile", help="the limits the target is checked against before "
@@ -434,7 +435,8 @@ def cmd_convert(args) -> int:
     from modelgram.runtime.convert import ConversionError
     from modelgram.runtime.errors import LimitError
 
-    target = registry.get(args.to).id if args.to else None
+    target = (args.to if args.to in registry.pairs() else registry.get(args.to).id) \
+        if args.to else None
     warn = None if args.quiet else (lambda line: print(f"modelgram: {line}", file=sys.stderr))
     try:
         api.convert(args.input, args.output, target, from_format=args.from_, anims=args.anim,

@@ -65,6 +65,8 @@ class FormatSpec:
     can_validate: bool = True
     spec_note: str = ""                   # spec_notes/<file>
     other_forms: tuple[OtherForm, ...] = ()   # encodings of it modelgram does not read
+    pair: tuple[str, str] | None = None   # (a target id, a format written beside this one):
+                                          # the mesh file and its animations' files together
 
     def __post_init__(self):
         if not self.codes:     # every code the format's limits and rules can emit
@@ -215,6 +217,11 @@ def detect(head: bytes, filename: str | None = None) -> FormatSpec:
     if found:
         raise OtherFormError(unread_message(*found, filename), file=filename)
     raise FormatNotFound("no registered format matches this file", file=filename)
+
+
+def pairs() -> dict[str, tuple[str, str]]:
+    """Targets written as two formats together: id -> (the mesh format, the animation one)."""
+    return {spec.pair[0]: (spec.id, spec.pair[1]) for spec in formats() if spec.pair}
 
 
 def _other_forms():

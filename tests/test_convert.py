@@ -538,3 +538,22 @@ def test_a_bake_over_the_frame_limit_is_sampled_at_a_rate_that_fits(tmp_path):
     assert line.startswith("convert: 1159 frames to bake, over md2's 512 (qfiles.h MAX_FRAMES)")
     frames = len(modelgram.read(tmp_path / "b.md2")["frames"])
     assert 500 <= frames <= 512 and modelgram.validate(tmp_path / "b.md2").ok
+
+
+def test_the_md5_pair_is_written_together(tmp_path):
+    """--to md5: the md5mesh and an md5anim a skeletal animation beside it, each valid; the
+    mesh file does not call the animations dropped; a scene without animations gets the
+    md5mesh alone."""
+    said = []
+    api.convert(CORPUS / "ogre/ogre-media/models/robot.mesh.xml", tmp_path / "r", "md5",
+                warn=said.append)
+    written = sorted(p.name for p in tmp_path.iterdir())
+    assert written == ["r.md5mesh"] + [f"r_{n}.md5anim" for n in
+                                       ("Die", "Idle", "Shoot", "Slump", "Walk")]
+    assert all(modelgram.validate(tmp_path / n).ok for n in written)
+    assert "convert: 5 skeletal animations, one file each: 'Die', 'Idle', 'Shoot', 'Slump', " \
+        "'Walk'" in said and not any("md5mesh holds none" in s or "md5anim holds none" in s
+                                     for s in said)
+    run = _cli("convert", CORPUS / "obj/assimp/spider.obj", tmp_path / "s.md5mesh", "--to", "md5")
+    assert run.returncode == 0, run.stderr
+    assert (tmp_path / "s.md5mesh").exists() and not list(tmp_path.glob("s_*.md5anim"))

@@ -85,4 +85,5 @@ register(FormatSpec(
     profiles={"default": frozenset({"engine"}), "strict": frozenset({"engine"})},
     scene="modelgram.schemas.md5.scene",
     spec_note="spec_notes/md5.md",
+    pair=("md5", "md5anim"),      # `--to md5`: the mesh and an md5anim an animation beside it
 ))
