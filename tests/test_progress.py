@@ -68,3 +68,22 @@ def test_quick_work_draws_none_and_a_conversion_names_its_stage(tmp_path):
                                  CORPUS / "md5/katsbits_bob/Bob.md5anim")
     assert code == 0
     assert "\rconvert Bob.md5mesh writing bob.md2" in drawn
+
+
+def test_one_long_step_still_shows_its_time():
+    """A read that takes a while draws the bar while it runs (a ticker, not only between
+    steps): a big OBJ converted, the bar showing 'reading' before the plan is said."""
+    import tempfile
+    with tempfile.TemporaryDirectory() as folder:
+        big = os.path.join(folder, "grid.obj")
+        n = 600
+        with open(big, "w") as f:
+            f.writelines(f"v {i % n} {i // n} 0\n" for i in range(n * n))
+            f.writelines(f"f {i + 1} {i + 2} {i + n + 2} {i + n + 1}\n"
+                         for i in range(n * (n - 1)) if (i + 1) % n)
+        code, drawn = _on_a_terminal("convert", big, os.path.join(folder, "g.md3"), "-q")
+        assert "convert grid.obj" not in drawn                  # -q: no bar
+        # drawn 0.3 s in: by the ticker, while the read (over a second here) runs
+        code, drawn = _on_a_terminal("convert", big, os.path.join(folder, "g.mesh.xml"),
+                                     env_after="0.3")
+        assert code == 0 and "\rconvert grid.obj reading" in drawn
