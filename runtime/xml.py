@@ -293,6 +293,22 @@ def child(d: dict | None, key: str) -> dict | None:
     return found[0] if found else None
 
 
+def in_order(d: dict | None) -> list[tuple[str, dict]]:
+    """An element's element children as (tag, element) in document order (its ORDER where
+    tags interleave, else run after run)."""
+    if not isinstance(d, dict):
+        return []
+    seen: dict[str, int] = {}
+    out = []
+    for tag in _child_order(d):
+        i = seen.get(tag, 0)
+        seen[tag] = i + 1
+        value = d.get(tag)
+        if isinstance(value, list) and i < len(value) and isinstance(value[i], dict):
+            out.append((tag, value[i]))
+    return out
+
+
 def local(tag: str) -> str:
     return tag.rpartition("}")[2] if tag[:1] == "{" else tag
 

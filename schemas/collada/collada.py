@@ -136,4 +136,5 @@ register(FormatSpec(
     codes=(VERSION_UNREAD, *(c for r in rules for c in r.codes())),
     profiles={"default": frozenset({"collada"}), "strict": frozenset({"collada", "strict"})},
     spec_note="spec_notes/collada.md",
+    scene="modelgram.schemas.collada.scene",
 ))

@@ -1,0 +1,555 @@
+"""COLLADA -> scene (reading; writing is not done yet).
+
+Geometry: one scene Mesh per primitive element (`<triangles>`, `<polylist>`, `<polygons>`,
+`<tristrips>`, `<trifans>`, `<lines>`, `<linestrips>`) of each `<geometry>`'s `<mesh>`, its
+material symbol kept (`metadata["collada_material"]`). A primitive's `<p>` holds, per vertex,
+one index per input offset; corners whose index tuples agree (over every offset an input
+reads) are one scene vertex (`weld_index_rows`, vectorised). Each input's source is read
+through its accessor (offset, stride, the named params only, as the specification says);
+a `VERTEX` input stands for every input of `<vertices>`, at its offset. Polygons stay
+polygons (`face_sizes`) unless all are triangles; strips and fans become triangles with
+OpenGL's windings; lines and line strips become 2-vertex segments.
+
+Scene: the visual scene `<scene>/<instance_visual_scene>` names (else the first), as a root
+node with the node tree below it; every transform element of a node in document order
+(matrix row-major, translate, rotate in degrees about an axis, scale, lookat, skew);
+`instance_geometry` (its `bind_material` maps a primitive's symbol to a material),
+`instance_node` (the library node's tree copied under the instancing node),
+`instance_controller` (the skin's or morph's base geometry, unskinned: skins and morphs are
+not mapped yet). `asset/up_axis` and `asset/unit` go to `scene.metadata`, nothing converted.
+
+Materials: each `<material>` of `library_materials` in order, through its effect's
+profile_COMMON technique (constant / lambert / phong / blinn): colours, shininess,
+transparency; a `<texture>` names a sampler2D newparam -> its surface newparam -> the
+surface's image (1.4), or the sampler's instance_image (1.5), or an image id directly (as
+some exporters write); the image's init_from is the texture's path.
+Facts and decisions: spec_notes/collada.md ("The scene").
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from modelgram.runtime.document import Document
+from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
+from modelgram.runtime.scene.topology import weld_index_rows
+from modelgram.runtime.xml import child as first, children as items, in_order
+from modelgram.schemas.collada.rules import fragment, ids_of, integer
+
+PRIMITIVES = ("triangles", "polylist", "polygons", "tristrips", "trifans", "lines",
+              "linestrips")
+TRANSFORMS = ("matrix", "translate", "rotate", "scale", "lookat", "skew")
+ARRAYS = ("float_array", "int_array", "bool_array")
+MAX_INSTANCE_DEPTH = 32       # instance_node chains (a node instancing itself would not end)
+
+
+# ---------------------------------------------------------------------------------------------
+# small readers
+
+def _floats(d: dict | None) -> np.ndarray:
+    """An element's text as float64 numbers (a bound array as it is); empty when it holds
+    none or something that is no number."""
+    text = d.get("#text") if isinstance(d, dict) else None
+    if isinstance(text, np.ndarray):
+        return text.astype(np.float64, copy=False)
+    try:
+        return np.array(str(text or "").split(), np.float64)
+    except ValueError:
+        return np.zeros(0)
+
+
+def _text(d: dict | None) -> str:
+    text = d.get("#text") if isinstance(d, dict) else None
+    return text.strip() if isinstance(text, str) else ""
+
+
+def _element(ids: dict, uri) -> dict | None:
+    found = ids.get(fragment(uri) or "")
+    return found[1] if found else None
+
+
+def source_columns(ids: dict, uri) -> np.ndarray | None:
+    """The (count, named params) float64 values of the source a URI names, read through its
+    accessor: element i's param j is array[offset + i * stride + j's place]. An unnamed param
+    is skipped (COLLADA 1.4.1, "accessor"); values past the array are NaN (the
+    COLLADA_ACCESSOR_RANGE rule reports them)."""
+    d = _element(ids, uri)
+    accessor = first(first(d, "technique_common"), "accessor")
+    if accessor is None:
+        return None
+    array = next((first(d, a) for a in ARRAYS if first(d, a) is not None), None)
+    if array is None:                                   # the accessor's own @source
+        array = _element(ids, accessor.get("@source"))
+    values = array.get("#text") if isinstance(array, dict) else None
+    if not isinstance(values, np.ndarray) or values.dtype.kind not in "fiub":
+        return None
+    count = integer(accessor, "count") or 0
+    params = items(accessor, "param")
+    stride = integer(accessor, "stride", 1) or 1
+    offset = integer(accessor, "offset", 0) or 0
+    places = np.array([j for j, p in enumerate(params) if p.get("@name")] or
+                      ([] if params else [0]), np.int64)
+    if count < 0 or offset < 0:
+        return None
+    at = offset + np.arange(count, dtype=np.int64)[:, None] * stride + places[None, :]
+    values = values.astype(np.float64, copy=False)
+    inside = at < len(values)
+    return np.where(inside, values[np.minimum(at, max(len(values) - 1, 0))] if len(values)
+                    else np.nan, np.nan)
+
+
+# ---------------------------------------------------------------------------------------------
+# geometry
+
+@dataclasses.dataclass
+class _Input:
+    semantic: str
+    source: str
+    offset: int
+    set: int
+
+
+def _inputs(ids: dict, primitive: dict) -> list[_Input]:
+    """A primitive's inputs, a VERTEX input replaced by its <vertices>' inputs (at its
+    offset)."""
+    out = []
+    for inp in items(primitive, "input"):
+        offset = integer(inp, "offset", 0) or 0
+        semantic = inp.get("@semantic", "")
+        if semantic == "VERTEX":
+            vertices = _element(ids, inp.get("@source"))
+            for v in items(vertices, "input"):
+                out.append(_Input(v.get("@semantic", ""), v.get("@source", ""), offset,
+                                  integer(v, "set", 0) or 0))
+        else:
+            out.append(_Input(semantic, inp.get("@source", ""), offset,
+                              integer(inp, "set", 0) or 0))
+    return out
+
+
+def _ints(d: dict | None) -> np.ndarray:
+    text = d.get("#text") if isinstance(d, dict) else None
+    return text.astype(np.int64, copy=False) if isinstance(text, np.ndarray) \
+        else np.zeros(0, np.int64)
+
+
+def _runs(sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(run of each position, position within its run) over runs of the given sizes."""
+    sizes = np.asarray(sizes, np.int64)
+    run = np.repeat(np.arange(len(sizes)), sizes)
+    starts = np.concatenate(([0], np.cumsum(sizes)[:-1])) if len(sizes) else sizes
+    return run, np.arange(int(sizes.sum())) - starts[run]
+
+
+def strip_triangles(kind: str, sizes: np.ndarray) -> np.ndarray:
+    """The triangles (corner numbers, (m, 3)) of strips or fans of the given corner counts,
+    all at once: runtime.scene.topology.run_triangles' windings (strip triangle i is (v[i],
+    v[i+1], v[i+2]), the odd ones (v[i+1], v[i], v[i+2]); fan triangle i (v[0], v[i+1],
+    v[i+2])), strips shorter than 3 drawing none."""
+    sizes = np.asarray(sizes, np.int64)
+    starts = np.concatenate(([0], np.cumsum(sizes)[:-1])) if len(sizes) else sizes
+    tris = np.maximum(sizes - 2, 0)
+    run, i = _runs(tris)
+    j = starts[run] + i
+    if kind == "fan":
+        return np.stack([starts[run], j + 1, j + 2], axis=1)
+    odd = i % 2 == 1
+    return np.stack([np.where(odd, j + 1, j), np.where(odd, j, j + 1), j + 2], axis=1)
+
+
+def _polygon_lists(d: dict) -> tuple[list[np.ndarray], int]:
+    """A <polygons>' polygons in document order (each <p>, and each <ph>'s outer <p>), and
+    how many holes (<h>) were left out."""
+    lists, holes = [], 0
+    for tag, el in in_order(d):
+        if tag == "p":
+            lists.append(_ints(el))
+        elif tag == "ph":
+            lists.append(_ints(first(el, "p")))
+            holes += len(items(el, "h"))
+    return lists, holes
+
+
+def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
+    """One primitive element as a scene Mesh."""
+    inputs = _inputs(ids, d)
+    k = max((i.offset for i in inputs), default=0) + 1
+    meta = {"collada_primitive": tag, "collada_material": d.get("@material")}
+    if tag == "polygons":
+        lists, holes = _polygon_lists(d)
+        if holes:
+            meta["unsupported"] = [f"{holes} holes (<ph>/<h>) left out: their polygons "
+                                   "are read without them"]
+    else:
+        lists = [_ints(p) for p in items(d, "p")]
+    lists = [a[:len(a) - len(a) % k] for a in lists]
+    flat = np.concatenate(lists) if lists else np.zeros(0, np.int64)
+    index = flat.reshape(-1, k)
+    per_list = np.array([len(a) // k for a in lists], np.int64)
+    if tag == "triangles":
+        index = index[:len(index) - len(index) % 3]
+        sizes = np.full(len(index) // 3, 3, np.int64)
+    elif tag == "lines":
+        index = index[:len(index) - len(index) % 2]
+        sizes = np.full(len(index) // 2, 2, np.int64)
+    elif tag == "polylist":
+        sizes = _ints(first(d, "vcount"))
+        if sizes.sum() != len(index) or (sizes < 0).any():   # the rules report it
+            sizes = np.zeros(0, np.int64)
+            index = index[:0]
+    else:                                   # one <p> a polygon, strip, fan or line strip
+        sizes = per_list
+    used = sorted({i.offset for i in inputs})
+    columns = [index[:, o] for o in used] or [np.zeros(len(index), np.int64)]
+    ids_, firsts = weld_index_rows(columns)
+    src = index[firsts]
+    if tag in ("tristrips", "trifans"):
+        faces, face_sizes, primitive = ids_[strip_triangles(tag[3:-1], sizes)], None, \
+            "triangles"
+    elif tag in ("lines", "linestrips"):
+        run, i = _runs(np.maximum(sizes - 1, 0))
+        starts = np.concatenate(([0], np.cumsum(sizes)[:-1])) if len(sizes) else sizes
+        j = starts[run] + i
+        faces, face_sizes, primitive = np.stack([ids_[j], ids_[j + 1]], axis=1), None, "lines"
+    else:
+        keep = sizes >= 3
+        if not keep.all():                  # a polygon of fewer than 3 corners: no face
+            meta["dropped_polygons"] = int((~keep).sum())
+            corner_kept = np.repeat(keep, sizes)
+            ids_kept, sizes = ids_[corner_kept], sizes[keep]
+        else:
+            ids_kept = ids_
+        if len(sizes) and (sizes == 3).all():
+            faces, face_sizes, primitive = ids_kept.reshape(-1, 3), None, "triangles"
+        elif len(sizes):
+            faces, face_sizes, primitive = ids_kept, sizes, "polygons"
+        else:
+            faces, face_sizes, primitive = np.zeros((0, 3), np.int64), None, "triangles"
+    mesh = Mesh(name=name, positions=np.zeros((len(src), 3)), faces=faces,
+                primitive=primitive, face_sizes=face_sizes, metadata=meta)
+    sets: dict[str, list[int]] = {}
+    for inp in inputs:
+        values = source_columns(ids, inp.source)
+        if values is None:
+            continue
+        at = src[:, inp.offset] if len(src) else np.zeros(0, np.int64)
+        bad = (at < 0) | (at >= len(values))
+        got = values[np.clip(at, 0, max(len(values) - 1, 0))] if len(values) else \
+            np.full((len(at), values.shape[1]), np.nan)
+        got[bad] = np.nan
+        _assign(mesh, inp, got, sets)
+    if sets:
+        mesh.metadata["collada_sets"] = sets
+    return mesh
+
+
+def _width(values: np.ndarray, n: int, fill: float = 0.0) -> np.ndarray:
+    if values.shape[1] >= n:
+        return values[:, :n]
+    return np.pad(values, ((0, 0), (0, n - values.shape[1])), constant_values=fill)
+
+
+def _assign(mesh: Mesh, inp: _Input, values: np.ndarray, sets: dict) -> None:
+    s = inp.semantic
+    if s == "POSITION":
+        mesh.positions = _width(values, 3)
+    elif s == "NORMAL" and mesh.normals is None:
+        mesh.normals = _width(values, 3)
+    elif s == "TEXCOORD":
+        sets.setdefault(s, []).append(inp.set)
+        uv = values if values.shape[1] in (2, 3) else _width(values, 2)
+        mesh.texcoords = [*mesh.texcoords, uv.astype(np.float32)]
+    elif s == "COLOR":
+        sets.setdefault(s, []).append(inp.set)
+        mesh.colors = [*mesh.colors, _width(values, 4, 1.0).astype(np.float32)]
+    elif s == "TEXTANGENT" and mesh.tangents is None:
+        mesh.tangents = _width(values, 3).astype(np.float32)
+    elif s == "TEXBINORMAL" and mesh.bitangents is None:
+        mesh.bitangents = _width(values, 3).astype(np.float32)
+    else:
+        mesh.attributes[f"{s}{inp.set}" if inp.set else s] = values.astype(np.float32)
+
+
+def _geometry_meshes(ids: dict, geometry: dict) -> list[Mesh]:
+    name = geometry.get("@name") or geometry.get("@id") or "geometry"
+    out = []
+    for mesh in items(geometry, "mesh"):
+        for tag, d in in_order(mesh):
+            if tag in PRIMITIVES:
+                m = primitive_mesh(ids, tag, d, name)
+                m.metadata["collada_geometry"] = geometry.get("@id")
+                out.append(m)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# transforms
+
+def _rotation(axis, degrees: float) -> np.ndarray:
+    axis = np.asarray(axis, np.float64)
+    norm = np.linalg.norm(axis)
+    m = np.eye(4)
+    if not norm:
+        return m
+    x, y, z = axis / norm
+    a = np.radians(degrees)
+    c, s, t = np.cos(a), np.sin(a), 1 - np.cos(a)
+    m[:3, :3] = [[t * x * x + c, t * x * y - s * z, t * x * z + s * y],
+                 [t * x * y + s * z, t * y * y + c, t * y * z - s * x],
+                 [t * x * z - s * y, t * y * z + s * x, t * z * z + c]]
+    return m
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v)
+    return v / n if n else v
+
+
+def transform_matrix(tag: str, values: np.ndarray) -> np.ndarray:
+    """The 4x4 matrix (column vectors) of one transform element's values; the identity when
+    they are too few (validation reports the schema's complaint)."""
+    m = np.eye(4)
+    need = {"matrix": 16, "translate": 3, "rotate": 4, "scale": 3, "lookat": 9, "skew": 7}
+    if len(values) < need[tag]:
+        return m
+    v = values
+    if tag == "matrix":                      # row-major, column vectors (COLLADA 1.4.1 5-77)
+        return v[:16].reshape(4, 4).copy()
+    if tag == "translate":
+        m[:3, 3] = v[:3]
+    elif tag == "rotate":
+        return _rotation(v[:3], v[3])
+    elif tag == "scale":
+        m[[0, 1, 2], [0, 1, 2]] = v[:3]
+    elif tag == "lookat":                    # eye, interest, up: the camera's frame, -z ahead
+        eye, interest, up = v[:3], v[3:6], v[6:9]
+        f = _unit(interest - eye)
+        s = _unit(np.cross(f, up))
+        u = np.cross(s, f)
+        m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = s, u, -f, eye
+    elif tag == "skew":                      # angle, rotation axis, translation axis
+        a, b = _unit(v[1:4]), _unit(v[4:7])
+        m[:3, :3] += np.tan(np.radians(v[0])) * np.outer(b, a)
+    return m
+
+
+def node_transform(node: dict) -> np.ndarray:
+    """A node's transform: its transform elements multiplied in document order."""
+    m = np.eye(4)
+    for tag, el in in_order(node):
+        if tag in TRANSFORMS:
+            m = m @ transform_matrix(tag, _floats(el))
+    return m
+
+
+# ---------------------------------------------------------------------------------------------
+# materials
+
+def _colour(d: dict | None):
+    c = _floats(first(d, "color"))
+    if len(c) < 3:
+        return None
+    return tuple(float(x) for x in (*c[:3], c[3] if len(c) > 3 else 1.0))
+
+
+def _float(d: dict | None):
+    f = _floats(first(d, "float"))
+    return float(f[0]) if len(f) else None
+
+
+def _newparams(effect: dict, profile: dict) -> dict:
+    out = {}
+    for holder in (effect, profile, first(profile, "technique")):
+        for p in items(holder, "newparam"):
+            if p.get("@sid"):
+                out[p["@sid"]] = p
+    return out
+
+
+def _image_path(ids: dict, image: dict | None) -> str | None:
+    init = first(image, "init_from")
+    if init is None:
+        return None
+    ref = first(init, "ref")                       # 1.5
+    return _text(ref) if ref is not None else _text(init)
+
+
+def _texture_path(ids: dict, params: dict, name: str) -> str | None:
+    """The image file a <texture texture=...> reaches: sampler2D -> surface -> image (1.4),
+    a sampler's instance_image (1.5), or an image id named directly."""
+    for _ in range(4):
+        p = params.get(name)
+        if p is None:
+            break
+        sampler = first(p, "sampler2D")
+        surface = first(p, "surface")
+        if sampler is not None:
+            image = first(sampler, "instance_image")
+            if image is not None:
+                return _image_path(ids, _element(ids, image.get("@url")))
+            name = _text(first(sampler, "source"))
+        elif surface is not None:
+            return _image_path(ids, (ids.get(_text(first(surface, "init_from"))) or
+                                     (None, None))[1])
+        else:
+            break
+    found = ids.get(name)
+    return _image_path(ids, found[1]) if found else None
+
+
+_SHADERS = ("constant", "lambert", "phong", "blinn")
+_COLOURS = {"emission": "emissive", "ambient": "ambient", "diffuse": "diffuse",
+            "specular": "specular"}
+
+
+def material_of(ids: dict, material: dict) -> Material:
+    out = Material(material.get("@name") or material.get("@id") or "material",
+                   properties={"collada_id": material.get("@id")})
+    effect = _element(ids, (first(material, "instance_effect") or {}).get("@url"))
+    profile = first(effect, "profile_COMMON")
+    technique = first(profile, "technique")
+    shader = next(((s, first(technique, s)) for s in _SHADERS
+                   if first(technique, s) is not None), (None, None))
+    if shader[0] is None:
+        if effect is not None and profile is None:
+            out.properties["collada_profiles"] = [k for k in effect if k.startswith("profile_")]
+        return out
+    out.properties["shading"] = shader[0]
+    params = _newparams(effect, profile)
+    for tag, el in in_order(shader[1]):
+        if tag in _COLOURS:
+            colour = _colour(el)
+            if colour is not None:
+                setattr(out, _COLOURS[tag], colour)
+            tex = first(el, "texture")
+            if tex is not None:
+                path = _texture_path(ids, params, tex.get("@texture", ""))
+                out.textures.append(Texture(path or tex.get("@texture", ""), _COLOURS[tag],
+                                            options={"texcoord": tex.get("@texcoord"),
+                                                     "resolved": path is not None}))
+        elif tag == "shininess":
+            out.shininess = _float(el)
+        elif tag == "transparency":
+            out.properties["transparency"] = _float(el)
+        elif tag == "transparent":
+            out.properties["transparent"] = _colour(el)
+            out.properties["opaque"] = el.get("@opaque", "A_ONE")
+        elif tag in ("reflective", "reflectivity", "index_of_refraction"):
+            out.properties[tag] = _colour(el) if tag == "reflective" else _float(el)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# the document
+
+def _asset(data: dict) -> dict:
+    asset = first(data, "asset")
+    meta = {}
+    up = _text(first(asset, "up_axis"))
+    if up:
+        meta["up_axis"] = up[0].lower() if up.endswith("_UP") else up
+        meta["collada_up_axis"] = up
+    unit = first(asset, "unit")
+    if unit is not None:
+        try:
+            meta["unit_meter"] = float(unit.get("@meter", 1.0))
+        except ValueError:
+            pass
+        meta["unit_name"] = unit.get("@name", "meter")
+    return meta
+
+
+def to_scene(doc: Document) -> Scene:
+    data = doc.data
+    ids = ids_of(data)
+    scene = Scene(metadata={"collada_version": data.get("@version"), **_asset(data)})
+    material_index = {}
+    for library in items(data, "library_materials"):
+        for m in items(library, "material"):
+            material_index.setdefault(m.get("@id"), len(scene.materials))
+            scene.materials.append(material_of(ids, m))
+    geometry_meshes: dict[str, list[Mesh]] = {}
+    unread: list[str] = []
+    for library in items(data, "library_geometries"):
+        for g in items(library, "geometry"):
+            geometry_meshes.setdefault(g.get("@id"), _geometry_meshes(ids, g))
+            other = [k for k in ("convex_mesh", "spline", "brep") if k in g]
+            if other:
+                unread.append(f"geometry {g.get('@id')!r}: {other[0]} is not mapped")
+    placed: dict[tuple, int] = {}        # (geometry, primitive, bound material) -> mesh index
+
+    def instance(node_index: int, geometry_id, bind: dict | None) -> None:
+        for j, m in enumerate(geometry_meshes.get(geometry_id, [])):
+            symbol = m.metadata.get("collada_material")
+            target = (bind or {}).get(symbol)
+            material = material_index.get(fragment(target) if target else symbol)
+            key = (geometry_id, j, material)
+            if key not in placed:
+                placed[key] = len(scene.meshes)
+                scene.meshes.append(m if not any(k[:2] == key[:2] for k in placed if k != key)
+                                    else dataclasses.replace(m, metadata=dict(m.metadata)))
+                scene.meshes[-1].material = material
+            scene.nodes[node_index].meshes.append(placed[key])
+
+    def bindings(inst: dict) -> dict:
+        tc = first(first(inst, "bind_material"), "technique_common")
+        return {im.get("@symbol"): im.get("@target") for im in items(tc, "instance_material")}
+
+    def base_geometry(controller: dict | None, depth: int = 0):
+        skin = first(controller, "skin")
+        morph = first(controller, "morph")
+        base = (skin or morph or {}).get("@source")
+        el = _element(ids, base)
+        if el is not None and depth < 4 and (first(el, "skin") or first(el, "morph")):
+            return base_geometry(el, depth + 1)
+        return fragment(base)
+
+    visual = _element(ids, (first(first(data, "scene"), "instance_visual_scene") or {})
+                      .get("@url"))
+    if visual is None:
+        visual = next((vs for lib in items(data, "library_visual_scenes")
+                       for vs in items(lib, "visual_scene")), None)
+    if visual is None:
+        for geometry_id in geometry_meshes:          # no scene: every geometry once, at the root
+            if not scene.nodes:
+                scene.nodes.append(Node("root"))
+            instance(0, geometry_id, None)
+        if unread:
+            scene.metadata["unread"] = unread
+        return scene
+    scene.nodes.append(Node(visual.get("@name") or visual.get("@id") or "scene",
+                            metadata={"collada_id": visual.get("@id")}))
+    pending = [(n, 0, 0) for n in reversed(items(visual, "node"))]
+    while pending:
+        node, parent, depth = pending.pop()
+        index = len(scene.nodes)
+        scene.nodes.append(Node(node.get("@name") or node.get("@id") or node.get("@sid") or
+                                f"node{index}", parent=parent,
+                                transform=node_transform(node),
+                                metadata={"collada_id": node.get("@id"),
+                                          "collada_type": node.get("@type", "NODE")}))
+        below = []
+        for tag, el in in_order(node):
+            if tag == "instance_geometry":
+                instance(index, fragment(el.get("@url")), bindings(el))
+            elif tag == "instance_controller":
+                instance(index, base_geometry(_element(ids, el.get("@url"))), bindings(el))
+                unread.append(f"node {scene.nodes[index].name!r}: instance_controller read as "
+                              "its base mesh, unskinned (skins and morphs are not mapped yet)")
+            elif tag == "instance_node":
+                target = _element(ids, el.get("@url"))
+                if target is not None and depth < MAX_INSTANCE_DEPTH:
+                    below.append((target, index, depth + 1))
+                elif target is None:
+                    unread.append(f"node {scene.nodes[index].name!r}: instance_node "
+                                  f"{el.get('@url')!r} not in this document")
+            elif tag == "node":
+                below.append((el, index, depth + 1))
+            elif tag in ("instance_camera", "instance_light"):
+                scene.nodes[index].metadata.setdefault("collada_unread", []).append(tag)
+        pending.extend(reversed(below))
+    if unread:
+        scene.metadata["unread"] = unread
+    return scene

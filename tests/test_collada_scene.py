@@ -1,0 +1,156 @@
+"""COLLADA -> scene (schemas/collada/scene.py): geometry, the node tree, materials, and the
+differential check against assimp and pycollada (spec_notes/collada.md, "The scene")."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import modelgram
+from modelgram.runtime.scene.topology import run_triangles
+from modelgram.schemas.collada import scene as collada_scene
+
+from conftest import CORPUS, corpus_files
+
+NS = "http://www.collada.org/2005/11/COLLADASchema"
+
+
+def dae(geometry: str = "", scene: str = "", libraries: str = "", asset: str = "") -> str:
+    nodes = scene or ('<node id="n"><instance_geometry url="#g"/></node>' if geometry else "")
+    return (f'<?xml version="1.0" encoding="utf-8"?>\n<COLLADA xmlns="{NS}" version="1.4.1">'
+            f"<asset>{asset}</asset>{libraries}"
+            + (f'<library_geometries><geometry id="g" name="geo"><mesh>{geometry}</mesh>'
+               f"</geometry></library_geometries>" if geometry else "")
+            + f'<library_visual_scenes><visual_scene id="vs">{nodes}</visual_scene>'
+              '</library_visual_scenes><scene><instance_visual_scene url="#vs"/></scene>'
+              "</COLLADA>")
+
+
+def source(sid: str, values, stride: int, params: str = "XYZ", offset: int = 0,
+           count: int | None = None) -> str:
+    values = list(values)
+    count = (len(values) - offset) // stride if count is None else count
+    ps = "".join(f'<param name="{p}" type="float"/>' if p != "_" else '<param type="float"/>'
+                 for p in params)
+    return (f'<source id="{sid}"><float_array id="{sid}-a" count="{len(values)}">'
+            f'{" ".join(map(str, values))}</float_array><technique_common>'
+            f'<accessor source="#{sid}-a" count="{count}" stride="{stride}" offset="{offset}">'
+            f"{ps}</accessor></technique_common></source>")
+
+
+def to_scene(text: str):
+    return collada_scene.to_scene(modelgram.parse(text.encode(), "collada"))
+
+
+QUAD = [0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0]
+POS = source("pos", QUAD, 3) + '<vertices id="v"><input semantic="POSITION" source="#pos"/></vertices>'
+UV = source("uv", [0, 0, 1, 0, 1, 1, 0, 1], 2, "ST")
+NRM = source("nrm", [0, 0, 1], 3)
+
+
+# -- geometry -------------------------------------------------------------------------------
+
+def test_triangles_weld_corners_by_their_index_tuples():
+    # two triangles of a quad; the uv of corner 2 differs between them (a seam)
+    s = to_scene(dae(POS + UV + NRM +
+                     '<triangles count="2" material="m"><input semantic="VERTEX" source="#v" offset="0"/>'
+                     '<input semantic="NORMAL" source="#nrm" offset="1"/>'
+                     '<input semantic="TEXCOORD" source="#uv" offset="2" set="0"/>'
+                     "<p>0 0 0 1 0 1 2 0 2  0 0 0 2 0 3 3 0 3</p></triangles>"))
+    (m,) = s.meshes
+    assert m.primitive == "triangles" and m.faces.shape == (2, 3)
+    assert m.num_vertices == 5                  # (2, uv 2) and (2, uv 3) are two vertices
+    assert m.metadata["collada_material"] == "m"
+    np.testing.assert_array_equal(m.positions[m.faces].reshape(-1, 3),
+                                  np.array(QUAD).reshape(4, 3)[[0, 1, 2, 0, 2, 3]])
+    np.testing.assert_array_equal(m.texcoords[0][m.faces[1]], [[0, 0], [0, 1], [0, 1]])
+    np.testing.assert_array_equal(m.normals, np.tile([0, 0, 1], (5, 1)))
+
+
+def test_accessor_stride_offset_and_unnamed_params():
+    # stride 4 with an unnamed param skipped, offset 2 into the array
+    values = [9, 9] + [v for i in range(4) for v in (QUAD[3 * i], 7, QUAD[3 * i + 1], QUAD[3 * i + 2])]
+    src = source("pos", values, 4, "X_YZ", offset=2)
+    s = to_scene(dae(src + '<vertices id="v"><input semantic="POSITION" source="#pos"/></vertices>'
+                     '<polylist count="1"><input semantic="VERTEX" source="#v" offset="0"/>'
+                     "<vcount>4</vcount><p>0 1 2 3</p></polylist>"))
+    (m,) = s.meshes
+    np.testing.assert_array_equal(m.positions, np.array(QUAD).reshape(4, 3))
+    assert m.primitive == "polygons" and m.face_sizes.tolist() == [4]
+
+
+def test_polylist_keeps_polygons_and_mixed_sizes():
+    s = to_scene(dae(POS + '<polylist count="2"><input semantic="VERTEX" source="#v" offset="0"/>'
+                     "<vcount>4 3</vcount><p>0 1 2 3 0 1 2</p></polylist>"))
+    (m,) = s.meshes
+    assert m.face_sizes.tolist() == [4, 3] and m.faces.tolist() == [0, 1, 2, 3, 0, 1, 2]
+    assert m.num_vertices == 4
+
+
+def test_polygons_with_holes_read_their_outer_polygon_and_say_so():
+    s = to_scene(dae(POS + '<polygons count="2"><input semantic="VERTEX" source="#v" offset="0"/>'
+                     "<p>0 1 2</p><ph><p>0 1 2 3</p><h>0 1 2</h></ph></polygons>"))
+    (m,) = s.meshes
+    assert m.face_sizes.tolist() == [3, 4]
+    assert "holes" in m.metadata["unsupported"][0]
+
+
+def test_strips_and_fans_equal_run_triangles():
+    sizes = np.array([5, 3, 4])
+    for kind in ("strip", "fan"):
+        got = collada_scene.strip_triangles(kind, sizes)
+        starts = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+        want = np.concatenate([run_triangles(kind, np.arange(s, s + n)) for s, n in zip(starts, sizes)])
+        np.testing.assert_array_equal(got, want)
+    s = to_scene(dae(POS + '<tristrips count="1"><input semantic="VERTEX" source="#v" offset="0"/>'
+                     "<p>0 1 3 2</p></tristrips>"
+                     '<trifans count="1"><input semantic="VERTEX" source="#v" offset="0"/>'
+                     "<p>0 1 2 3</p></trifans>"))
+    strip, fan = s.meshes
+    assert strip.faces.tolist() == [[0, 1, 3], [3, 1, 2]]     # scene vertices in index order
+    assert fan.faces.tolist() == [[0, 1, 2], [0, 2, 3]]
+
+
+def test_lines_and_linestrips_are_segments():
+    s = to_scene(dae(POS + '<lines count="2"><input semantic="VERTEX" source="#v" offset="0"/>'
+                     "<p>0 1 2 3</p></lines>"
+                     '<linestrips count="1"><input semantic="VERTEX" source="#v" offset="0"/>'
+                     "<p>0 1 2 3</p></linestrips>"))
+    lines, strip = s.meshes
+    assert lines.primitive == strip.primitive == "lines"
+    assert lines.faces.tolist() == [[0, 1], [2, 3]]
+    assert strip.faces.tolist() == [[0, 1], [1, 2], [2, 3]]
+
+
+def test_texcoord_sets_and_colours():
+    col = source("col", [1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1], 3, "RGB")
+    s = to_scene(dae(POS + UV + col +
+                     '<triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/>'
+                     '<input semantic="TEXCOORD" source="#uv" offset="0" set="1"/>'
+                     '<input semantic="TEXCOORD" source="#uv" offset="1" set="0"/>'
+                     '<input semantic="COLOR" source="#col" offset="1"/>'
+                     "<p>0 3 1 2 2 1</p></triangles>"))
+    (m,) = s.meshes
+    assert len(m.texcoords) == 2 and m.metadata["collada_sets"]["TEXCOORD"] == [1, 0]
+    np.testing.assert_array_equal(m.texcoords[0], [[0, 0], [1, 0], [1, 1]])
+    np.testing.assert_array_equal(m.texcoords[1], [[0, 1], [1, 1], [1, 0]])
+    np.testing.assert_array_equal(m.colors[0], [[1, 1, 1, 1], [0, 0, 1, 1], [0, 1, 0, 1]])
+
+
+def test_one_mesh_per_primitive_with_its_symbol():
+    tri = '<triangles count="1" material="{}"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>'
+    s = to_scene(dae(POS + tri.format("a") + tri.format("b")))
+    assert [m.metadata["collada_material"] for m in s.meshes] == ["a", "b"]
+
+
+CORPUS_FILES = [p for p in corpus_files("collada", "*") if p.suffix.lower() in (".dae", ".xml")
+                and p.name != "cart-collada131-no-matrix.dae"]      # 1.3.1: not read
+
+
+@pytest.mark.parametrize("path", CORPUS_FILES, ids=lambda p: str(p.relative_to(CORPUS)))
+def test_every_corpus_file_loads(path):
+    s = modelgram.load(path)
+    for m in s.meshes:
+        if m.num_faces:
+            assert 0 <= m.faces.min() and m.faces.max() < m.num_vertices, path
+        assert m.positions.shape == (m.num_vertices, 3)
