@@ -154,3 +154,85 @@ def test_every_corpus_file_loads(path):
         if m.num_faces:
             assert 0 <= m.faces.min() and m.faces.max() < m.num_vertices, path
         assert m.positions.shape == (m.num_vertices, 3)
+
+
+# -- the node tree and transforms -------------------------------------------------------------
+
+def _rot_z(deg):
+    a = np.radians(deg)
+    m = np.eye(4)
+    m[:2, :2] = [[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]
+    return m
+
+
+def test_transforms_apply_in_document_order():
+    node = ('<node id="n"><translate>1 2 3</translate><rotate>0 0 1 90</rotate>'
+            '<scale>2 2 2</scale><translate>1 0 0</translate>'
+            '<matrix>1 0 0 5 0 1 0 6 0 0 1 7 0 0 0 1</matrix></node>')
+    s = to_scene(dae(scene=node))
+    t = np.eye(4)
+    t[:3, 3] = (1, 2, 3)
+    sc = np.diag([2.0, 2, 2, 1])
+    t2 = np.eye(4)
+    t2[0, 3] = 1
+    mx = np.eye(4)
+    mx[:3, 3] = (5, 6, 7)                       # row-major: translation in the last column
+    np.testing.assert_allclose(s.nodes[1].transform, t @ _rot_z(90) @ sc @ t2 @ mx, atol=1e-12)
+
+
+def test_lookat_and_skew():
+    m = collada_scene.transform_matrix("lookat", np.array([0, 0, 5, 0, 0, 0, 0, 1, 0.0]))
+    np.testing.assert_allclose(m, [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 5], [0, 0, 0, 1]],
+                               atol=1e-12)         # at (0 0 5) looking down -z: no rotation
+    m = collada_scene.transform_matrix("lookat", np.array([5, 0, 0, 0, 0, 0, 0, 1, 0.0]))
+    np.testing.assert_allclose(m[:3, :3] @ [0, 0, -1], [-1, 0, 0], atol=1e-12)
+    m = collada_scene.transform_matrix("skew", np.array([45, 0, 1, 0, 1, 0, 0.0]))
+    np.testing.assert_allclose(m[:3, :3] @ [0, 2, 0], [2, 2, 0], atol=1e-12)  # x += tan45 * y
+
+
+def test_hierarchy_instance_node_and_bind_material():
+    libraries = ('<library_nodes><node id="lib"><translate>0 0 1</translate>'
+                 '<instance_geometry url="#g"><bind_material><technique_common>'
+                 '<instance_material symbol="s" target="#red"/></technique_common>'
+                 "</bind_material></instance_geometry></node></library_nodes>"
+                 '<library_effects><effect id="fx"><profile_COMMON><technique sid="t"><phong>'
+                 "<diffuse><color>1 0 0 1</color></diffuse><shininess><float>20</float></shininess>"
+                 "</phong></technique></profile_COMMON></effect></library_effects>"
+                 '<library_materials><material id="blue" name="Blue"><instance_effect url="#fx"/>'
+                 '</material><material id="red" name="Red"><instance_effect url="#fx"/></material>'
+                 "</library_materials>")
+    tree = ('<node id="a" name="A"><node id="b" name="B"><instance_node url="#lib"/></node>'
+            '<instance_geometry url="#g"><bind_material><technique_common>'
+            '<instance_material symbol="s" target="#blue"/></technique_common></bind_material>'
+            "</instance_geometry></node>")
+    tri = ('<triangles count="1" material="s"><input semantic="VERTEX" source="#v" offset="0"/>'
+           "<p>0 1 2</p></triangles>")
+    s = to_scene(dae(POS + tri, scene=tree, libraries=libraries,
+                     asset='<unit meter="0.01" name="centimeter"/><up_axis>Z_UP</up_axis>'))
+    names = [(n.name, n.parent) for n in s.nodes]
+    assert names == [("vs", -1), ("A", 0), ("B", 1), ("lib", 2)]
+    assert [m.name for m in s.materials] == ["Blue", "Red"]
+    assert s.materials[1].diffuse == (1, 0, 0, 1) and s.materials[1].shininess == 20
+    # one geometry, bound to two materials: two meshes sharing its arrays
+    assert len(s.meshes) == 2
+    assert s.nodes[1].meshes == [0] and s.nodes[3].meshes == [1]
+    assert [m.material for m in s.meshes] == [0, 1]
+    assert s.metadata["up_axis"] == "z" and s.metadata["unit_meter"] == 0.01
+    assert s.metadata["unit_name"] == "centimeter"
+
+
+def test_textures_through_sampler_surface_and_image():
+    libraries = ('<library_images><image id="img"><init_from>tex/duck.png</init_from></image>'
+                 '</library_images><library_effects><effect id="fx"><profile_COMMON>'
+                 '<newparam sid="surf"><surface type="2D"><init_from>img</init_from></surface></newparam>'
+                 '<newparam sid="samp"><sampler2D><source>surf</source></sampler2D></newparam>'
+                 '<technique sid="t"><lambert><emission><color>0 0 0 1</color></emission>'
+                 '<diffuse><texture texture="samp" texcoord="UV0"/></diffuse>'
+                 '</lambert></technique></profile_COMMON></effect></library_effects>'
+                 '<library_materials><material id="m"><instance_effect url="#fx"/></material>'
+                 "</library_materials>")
+    s = to_scene(dae(scene='<node id="n"/>', libraries=libraries))
+    (m,) = s.materials
+    assert m.properties["shading"] == "lambert" and m.emissive == (0, 0, 0, 1)
+    (t,) = m.textures
+    assert (t.path, t.semantic, t.options["texcoord"]) == ("tex/duck.png", "diffuse", "UV0")
