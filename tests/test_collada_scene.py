@@ -236,3 +236,119 @@ def test_textures_through_sampler_surface_and_image():
     assert m.properties["shading"] == "lambert" and m.emissive == (0, 0, 0, 1)
     (t,) = m.textures
     assert (t.path, t.semantic, t.options["texcoord"]) == ("tex/duck.png", "diffuse", "UV0")
+
+
+# -- differential: assimp and pycollada --------------------------------------------------------
+# Every difference is explained here and in spec_notes/collada.md ("The scene", "Differential
+# checks").
+
+def assimp_view(scene) -> tuple:
+    """Our (meshes, faces, corners, materials) as `assimp info -r` counts them: polygons as
+    stored, strips as triangles, a fan as one polygon; a vertex per corner."""
+    faces = corners = 0
+    for m in scene.meshes:
+        kind = m.metadata["collada_primitive"]
+        faces += m.metadata["collada_runs"] if kind == "trifans" else m.num_faces
+        corners += m.faces.size if kind in ("tristrips", "linestrips") else \
+            m.metadata["collada_corners"]
+    return len(scene.meshes), faces, corners, len(scene.materials)
+
+
+# assimp 5.2.5 cannot load these: UTF-16 (it reads the bytes as UTF-8), "  0.0 0.0 0.0 1.0  "
+# in library_animation_clips.dae ("does not start with digit"), and the CTS 1.5 files it
+# fails on (limit, one_formula: physics/formula only; simple and
+# position_texcoord_color_normal: 1.5 <init_from><ref>)
+ASSIMP_UNREADABLE = {"cube_UTF16LE.dae", "library_animation_clips.dae", "limit.dae",
+                     "one_formula.dae", "simple.dae", "position_texcoord_color_normal.dae"}
+# assimp finds no mesh and draws the node tree instead (its SkeletonMeshBuilder: one mesh,
+# 3 vertices a face, a bone a node, 'SkeletonMaterial' when the file has no material): no geometry (cameras, lights,
+# _reference_orthographic_no_geometry), only BREP geometry (CTS 1.5 line, sphere: not mapped
+# by us either), a primitive of count 0 (pycollada's empty_triangles: we keep the empty mesh),
+# or a morph controller (morph_two_targets: assimp makes no mesh of it; we instance its base
+# geometry, unmorphed)
+ASSIMP_SKELETON = {"cameras.dae", "lights.dae", "_reference_orthographic_no_geometry.dae",
+                   "line.dae", "sphere.dae", "empty_triangles.dae",
+                   "empty_triangles_with_multiple_ns.dae", "morph_two_targets.dae"}
+ASSIMP_FILES = [p for p in CORPUS_FILES if p.name not in ASSIMP_UNREADABLE]
+
+
+@pytest.mark.parametrize("path", ASSIMP_FILES, ids=lambda p: str(p.relative_to(CORPUS)))
+def test_counts_equal_assimp(path):
+    from peers import assimp_counts, assimp_info
+    run = assimp_info(path)
+    assert run.returncode == 0, path
+    theirs = assimp_counts(run.stdout)
+    scene = modelgram.load(path)
+    if path.name in ASSIMP_SKELETON:
+        # the node tree drawn: one mesh of 3 vertices a face, a bone a node
+        ((vertices, faces),) = theirs["per_mesh"]
+        assert vertices == 3 * faces and theirs["bones_per_mesh"][0] > 0
+        assert all(not m.num_faces for m in scene.meshes) or path.name == "morph_two_targets.dae"
+        return
+    meshes, faces, corners, materials = assimp_view(scene)
+    assert (meshes, faces, corners) == (theirs["Meshes"], theirs["Faces"], theirs["Vertices"])
+    assert theirs["per_mesh"] == [(assimp_view(_alone(m))[2], assimp_view(_alone(m))[1])
+                                  for m in scene.meshes]
+    if materials == 0:
+        # assimp adds its DefaultMaterial when no mesh has one (we add none)
+        assert theirs["Materials"] == 1 and all(m.material is None for m in scene.meshes)
+    else:
+        assert materials == theirs["Materials"]
+
+
+def _alone(mesh):
+    from modelgram.runtime.scene import Scene
+    return Scene(meshes=[mesh])
+
+
+def test_assimp_lists_are_current():
+    names = {p.name for p in CORPUS_FILES}
+    assert ASSIMP_UNREADABLE <= names and ASSIMP_SKELETON <= names
+
+
+def _pycollada(path):
+    collada = pytest.importorskip("collada")
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return collada.Collada(str(path), ignore=[collada.common.DaeError])
+
+
+# pycollada 0.9.3 reads no primitive of shared_array.dae's geometry (its <source>s share one
+# float_array, which pycollada's ignore=[DaeError] skips), and no 1.5 <material> (it reads
+# 1.4's effects only: CTS 1.5 simple, position_texcoord_color_normal)
+PYCOLLADA_NO_PRIMITIVES = {"shared_array.dae"}
+PYCOLLADA_NO_MATERIALS = {"khronos-cts-1.5/simple.dae",
+                          "khronos-cts-1.5/position_texcoord_color_normal.dae"}
+
+
+@pytest.mark.parametrize("path", CORPUS_FILES, ids=lambda p: str(p.relative_to(CORPUS)))
+def test_primitives_materials_and_positions_equal_pycollada(path):
+    c = _pycollada(path)
+    doc = modelgram.read(path)
+    from modelgram.schemas.collada.rules import ids_of
+    ours, _ = collada_scene.library_meshes(doc.data, ids_of(doc.data))
+    ours = [m for ms in ours.values() for m in ms]
+    theirs = [p for g in c.geometries for p in g.primitives]
+    name = str(path.relative_to(CORPUS / "collada"))
+    if path.name in PYCOLLADA_NO_PRIMITIVES:
+        assert not theirs and ours
+        return
+    assert len(ours) == len(theirs), name
+    scene = collada_scene.to_scene(doc)
+    if name in PYCOLLADA_NO_MATERIALS:
+        assert not c.materials and scene.materials
+    else:
+        assert len(scene.materials) == len(c.materials), name
+    if not theirs or theirs[0].vertex_index is None or not len(theirs[0].vertex_index):
+        assert not ours or not ours[0].num_faces       # pycollada's empty_triangles: count 0
+        return
+    p, m = theirs[0], ours[0]
+    want = np.asarray(p.vertex)[np.asarray(p.vertex_index).reshape(-1)]
+    got = m.positions[m.faces.reshape(-1)]
+    if m.metadata["collada_primitive"] == "tristrips":
+        # pycollada lists a strip's even triangles, then its odd ones (same windings): compare
+        # the triangles as a set
+        got, want = (np.sort(t.reshape(-1, 9).view([("", t.dtype)] * 9), axis=0)
+                     .view(t.dtype).reshape(-1, 3) for t in (got.astype(np.float64), want.astype(np.float64)))
+    np.testing.assert_allclose(got, want, atol=1e-6, err_msg=name)

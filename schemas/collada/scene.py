@@ -201,6 +201,9 @@ def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
             index = index[:0]
     else:                                   # one <p> a polygon, strip, fan or line strip
         sizes = per_list
+    # as stored: corners and runs (a strip's, fan's or line strip's <p>), as assimp counts
+    meta["collada_corners"] = int(sizes.sum())
+    meta["collada_runs"] = len(sizes)
     used = sorted({i.offset for i in inputs})
     columns = [index[:, o] for o in used] or [np.zeros(len(index), np.int64)]
     ids_, firsts = weld_index_rows(columns)
@@ -282,6 +285,19 @@ def _geometry_meshes(ids: dict, geometry: dict) -> list[Mesh]:
                 m.metadata["collada_geometry"] = geometry.get("@id")
                 out.append(m)
     return out
+
+
+def library_meshes(data: dict, ids: dict) -> tuple[dict[str, list[Mesh]], list[str]]:
+    """Every <geometry>'s meshes by its id, instanced or not, and what was not mapped."""
+    out: dict[str, list[Mesh]] = {}
+    unread: list[str] = []
+    for library in items(data, "library_geometries"):
+        for g in items(library, "geometry"):
+            out.setdefault(g.get("@id"), _geometry_meshes(ids, g))
+            other = [k for k in ("convex_mesh", "spline", "brep") if k in g]
+            if other:
+                unread.append(f"geometry {g.get('@id')!r}: {other[0]} is not mapped")
+    return out, unread
 
 
 # ---------------------------------------------------------------------------------------------
@@ -470,14 +486,7 @@ def to_scene(doc: Document) -> Scene:
         for m in items(library, "material"):
             material_index.setdefault(m.get("@id"), len(scene.materials))
             scene.materials.append(material_of(ids, m))
-    geometry_meshes: dict[str, list[Mesh]] = {}
-    unread: list[str] = []
-    for library in items(data, "library_geometries"):
-        for g in items(library, "geometry"):
-            geometry_meshes.setdefault(g.get("@id"), _geometry_meshes(ids, g))
-            other = [k for k in ("convex_mesh", "spline", "brep") if k in g]
-            if other:
-                unread.append(f"geometry {g.get('@id')!r}: {other[0]} is not mapped")
+    geometry_meshes, unread = library_meshes(data, ids)
     placed: dict[tuple, int] = {}        # (geometry, primitive, bound material) -> mesh index
 
     def instance(node_index: int, geometry_id, bind: dict | None) -> None:
