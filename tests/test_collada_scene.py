@@ -258,18 +258,29 @@ def assimp_view(scene) -> tuple:
 # in library_animation_clips.dae ("does not start with digit"), and the CTS 1.5 files it
 # fails on (limit, one_formula: physics/formula only; simple and
 # position_texcoord_color_normal: 1.5 <init_from><ref>)
-ASSIMP_UNREADABLE = {"cube_UTF16LE.dae", "library_animation_clips.dae", "limit.dae",
-                     "one_formula.dae", "simple.dae", "position_texcoord_color_normal.dae"}
+ASSIMP_UNREADABLE = {"assimp/cube_UTF16LE.dae", "assimp/library_animation_clips.dae",
+                     "khronos-cts-1.5/limit.dae", "khronos-cts-1.5/one_formula.dae",
+                     "khronos-cts-1.5/simple.dae",
+                     "khronos-cts-1.5/position_texcoord_color_normal.dae"}
 # assimp finds no mesh and draws the node tree instead (its SkeletonMeshBuilder: one mesh,
 # 3 vertices a face, a bone a node, 'SkeletonMaterial' when the file has no material): no geometry (cameras, lights,
 # _reference_orthographic_no_geometry), only BREP geometry (CTS 1.5 line, sphere: not mapped
 # by us either), a primitive of count 0 (pycollada's empty_triangles: we keep the empty mesh),
 # or a morph controller (morph_two_targets: assimp makes no mesh of it; we instance its base
 # geometry, unmorphed)
-ASSIMP_SKELETON = {"cameras.dae", "lights.dae", "_reference_orthographic_no_geometry.dae",
-                   "line.dae", "sphere.dae", "empty_triangles.dae",
-                   "empty_triangles_with_multiple_ns.dae", "morph_two_targets.dae"}
-ASSIMP_FILES = [p for p in CORPUS_FILES if p.name not in ASSIMP_UNREADABLE]
+ASSIMP_SKELETON = {"assimp/cameras.dae", "assimp/lights.dae",
+                   "khronos-cts-1.4.1/_reference_orthographic_no_geometry.dae",
+                   "khronos-cts-1.5/line.dae", "khronos-cts-1.5/sphere.dae",
+                   "pycollada/empty_triangles.dae",
+                   "pycollada/empty_triangles_with_multiple_ns.dae",
+                   "khronos-cts-1.4.1/morph_two_targets.dae"}
+
+
+def rel(path) -> str:
+    return path.relative_to(CORPUS / "collada").as_posix()
+
+
+ASSIMP_FILES = [p for p in CORPUS_FILES if rel(p) not in ASSIMP_UNREADABLE]
 
 
 @pytest.mark.parametrize("path", ASSIMP_FILES, ids=lambda p: str(p.relative_to(CORPUS)))
@@ -279,11 +290,11 @@ def test_counts_equal_assimp(path):
     assert run.returncode == 0, path
     theirs = assimp_counts(run.stdout)
     scene = modelgram.load(path)
-    if path.name in ASSIMP_SKELETON:
+    if rel(path) in ASSIMP_SKELETON:
         # the node tree drawn: one mesh of 3 vertices a face, a bone a node
         ((vertices, faces),) = theirs["per_mesh"]
         assert vertices == 3 * faces and theirs["bones_per_mesh"][0] > 0
-        assert all(not m.num_faces for m in scene.meshes) or path.name == "morph_two_targets.dae"
+        assert all(not m.num_faces for m in scene.meshes) or "morph" in path.name
         return
     meshes, faces, corners, materials = assimp_view(scene)
     assert (meshes, faces, corners) == (theirs["Meshes"], theirs["Faces"], theirs["Vertices"])
@@ -301,8 +312,16 @@ def _alone(mesh):
     return Scene(meshes=[mesh])
 
 
+@pytest.mark.parametrize("name", sorted(ASSIMP_UNREADABLE))
+def test_assimp_cannot_load_these(name):
+    from peers import assimp_info
+    (path,) = [p for p in CORPUS_FILES if rel(p) == name]
+    assert assimp_info(path).returncode != 0
+    assert modelgram.load(path) is not None
+
+
 def test_assimp_lists_are_current():
-    names = {p.name for p in CORPUS_FILES}
+    names = {rel(p) for p in CORPUS_FILES}
     assert ASSIMP_UNREADABLE <= names and ASSIMP_SKELETON <= names
 
 
@@ -317,7 +336,7 @@ def _pycollada(path):
 # pycollada 0.9.3 reads no primitive of shared_array.dae's geometry (its <source>s share one
 # float_array, which pycollada's ignore=[DaeError] skips), and no 1.5 <material> (it reads
 # 1.4's effects only: CTS 1.5 simple, position_texcoord_color_normal)
-PYCOLLADA_NO_PRIMITIVES = {"shared_array.dae"}
+PYCOLLADA_NO_PRIMITIVES = {"khronos-cts-1.4.1/shared_array.dae"}
 PYCOLLADA_NO_MATERIALS = {"khronos-cts-1.5/simple.dae",
                           "khronos-cts-1.5/position_texcoord_color_normal.dae"}
 
@@ -330,8 +349,8 @@ def test_primitives_materials_and_positions_equal_pycollada(path):
     ours, _ = collada_scene.library_meshes(doc.data, ids_of(doc.data))
     ours = [m for ms in ours.values() for m in ms]
     theirs = [p for g in c.geometries for p in g.primitives]
-    name = str(path.relative_to(CORPUS / "collada"))
-    if path.name in PYCOLLADA_NO_PRIMITIVES:
+    name = rel(path)
+    if name in PYCOLLADA_NO_PRIMITIVES:
         assert not theirs and ours
         return
     assert len(ours) == len(theirs), name
@@ -352,3 +371,28 @@ def test_primitives_materials_and_positions_equal_pycollada(path):
         got, want = (np.sort(t.reshape(-1, 9).view([("", t.dtype)] * 9), axis=0)
                      .view(t.dtype).reshape(-1, 3) for t in (got.astype(np.float64), want.astype(np.float64)))
     np.testing.assert_allclose(got, want, atol=1e-6, err_msg=name)
+
+
+def _pycollada_nodes(nodes, out):
+    import collada
+    for n in nodes:
+        if isinstance(n, collada.scene.Node):
+            out.setdefault(n.id, n.matrix)
+            _pycollada_nodes(n.children, out)
+    return out
+
+
+@pytest.mark.parametrize("path", CORPUS_FILES, ids=lambda p: str(p.relative_to(CORPUS)))
+def test_node_transforms_equal_pycollada(path):
+    c = _pycollada(path)
+    if c.scene is None:
+        return
+    theirs = _pycollada_nodes(c.scene.nodes, {})
+    scene = modelgram.load(path)
+    ours = {n.metadata.get("collada_id"): n.transform for n in scene.nodes[1:]}
+    compared = 0
+    for id_, matrix in theirs.items():
+        if id_ in ours:
+            np.testing.assert_allclose(ours[id_], matrix, atol=1e-5, rtol=1e-5, err_msg=id_)
+            compared += 1
+    assert compared or not theirs
