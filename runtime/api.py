@@ -106,7 +106,7 @@ def save(scene, path, format: str | None = None, **options) -> Document:
     `save` writes what the format holds and drops the rest without a word: `convert` says
     what, before writing."""
     spec = registry.get(format) if format else _by_extension(path)
-    module = spec.scene_module()
+    module = spec.scene_writer()
     scene = conditioners.condition(scene, module.NEEDS.get(spec.id, ()))
     encode = module.from_scene
     parameters = inspect.signature(encode).parameters

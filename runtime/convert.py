@@ -170,7 +170,7 @@ class ConversionError(ModelgramError):
 
 def holds_of(spec) -> Holds:
     """What format `spec` holds of a scene (its scene module's HOLDS)."""
-    held = getattr(spec.scene_module(), "HOLDS", {}).get(spec.id)
+    held = getattr(spec.scene_writer(), "HOLDS", {}).get(spec.id)
     if held is None:
         raise ModelgramError(f"{spec.id} declares no feature table (HOLDS): cannot plan a "
                              "conversion into it")

@@ -74,6 +74,21 @@ class FormatSpec:
     def engine_module(self):
         return importlib.import_module(ENGINES[self.engine])
 
+    @property
+    def writes_scenes(self) -> bool:
+        """Whether its scene mapping has a writer (`from_scene`): a mapping may read only."""
+        return self.scene is not None and hasattr(self.scene_module(), "from_scene")
+
+    def scene_writer(self):
+        """The scene module, which must write scenes (else UnsupportedOperation)."""
+        module = self.scene_module()
+        if not hasattr(module, "from_scene"):
+            from modelgram.runtime.errors import UnsupportedOperation
+            raise UnsupportedOperation(f"{self.id}: its scene mapping reads only; writing a "
+                                       "scene into it is not done (its documents are written "
+                                       "by modelgram.write)")
+        return module
+
     def scene_module(self):
         if not self.scene:
             from modelgram.runtime.errors import UnsupportedOperation

@@ -396,3 +396,18 @@ def test_node_transforms_equal_pycollada(path):
             np.testing.assert_allclose(ours[id_], matrix, atol=1e-5, rtol=1e-5, err_msg=id_)
             compared += 1
     assert compared or not theirs
+
+
+def test_the_scene_mapping_reads_only(tmp_path):
+    from modelgram.runtime import registry
+    from modelgram.runtime.errors import UnsupportedOperation
+    spec = registry.get("collada")
+    assert spec.scene and not spec.writes_scenes
+    scene = modelgram.load(CORPUS / "collada/assimp/duck.dae")
+    with pytest.raises(UnsupportedOperation, match="reads only"):
+        modelgram.save(scene, tmp_path / "out.dae")
+    assert not (tmp_path / "out.dae").exists()
+    with pytest.raises(UnsupportedOperation):
+        modelgram.convert(CORPUS / "collada/assimp/duck.dae", tmp_path / "again.dae")
+    modelgram.save(scene, tmp_path / "duck.obj")           # a scene read from COLLADA converts
+    assert modelgram.load(tmp_path / "duck.obj").counts()["faces"] == scene.counts()["faces"]

@@ -33,7 +33,7 @@ SOURCES = [CORPUS / rel for rel in (
     "ogre/ogre-media/models/robot.mesh.xml", "ogre/ogre-media/models/facial.mesh.xml",
     "ogre/ogre-media/models/robot.skeleton.xml",
 )]
-TARGETS = [s.id for s in registry.formats() if s.can_write and s.scene]
+TARGETS = [s.id for s in registry.formats() if s.can_write and s.writes_scenes]
 EXTENSIONS = {s.id: s.extensions[0] for s in registry.formats() if s.extensions}
 
 

@@ -22,7 +22,7 @@ PATTERNS = ("*.obj", "*.md2", "*.md3", "*.md4", "*.mdr", "*.md5mesh", "*.md5anim
             "*.md5camera", "*.mesh.xml", "*.skeleton.xml")
 SOURCES = sorted(p for pattern in PATTERNS for p in CORPUS.rglob(pattern)
                  if not {"broken", "odd"} & set(p.parts))
-TARGETS = [s.id for s in registry.formats() if s.can_write and s.scene]
+TARGETS = [s.id for s in registry.formats() if s.can_write and s.writes_scenes]
 EXTENSIONS = {s.id: s.extensions[0] for s in registry.formats() if s.extensions}
 ASSIMP_READS = {"obj", "md2", "md3", "md5mesh", "ogre_mesh"}
 TRIANGLES_ONLY = {"md2", "md3", "md5mesh", "ogre_mesh"}
