@@ -411,3 +411,61 @@ def test_the_scene_mapping_reads_only(tmp_path):
         modelgram.convert(CORPUS / "collada/assimp/duck.dae", tmp_path / "again.dae")
     modelgram.save(scene, tmp_path / "duck.obj")           # a scene read from COLLADA converts
     assert modelgram.load(tmp_path / "duck.obj").counts()["faces"] == scene.counts()["faces"]
+
+
+def test_hostile_documents_give_a_scene_or_our_error():
+    """Numbers in tags and attributes replaced (negative offsets and strides, huge counts,
+    indices past their sources), elements dropped, lists cut or doubled: to_scene returns a
+    scene or raises modelgram's own error, never another exception."""
+    import copy
+    import random
+    import re
+
+    from modelgram.runtime.errors import ModelgramError
+    rng = random.Random(15)
+    files = [p for p in CORPUS_FILES if p.stat().st_size < 100_000]
+    for path in files:
+        data = path.read_bytes()
+        for _ in range(4):
+            b = bytearray(data)
+            for _ in range(rng.randrange(1, 6)):
+                spans = [m.span() for m in re.finditer(rb"\d+", bytes(b))]
+                s, e = spans[rng.randrange(len(spans))]
+                b[s:e] = rng.choice([b"0", b"-1", b"999999999", b"3", b"nan", b"x"])
+            try:
+                doc = modelgram.parse(bytes(b), "collada")
+            except ModelgramError:
+                continue
+            try:
+                collada_scene.to_scene(doc)
+            except ModelgramError:
+                pass
+        base = modelgram.parse(data, "collada")
+        for _ in range(4):
+            doc = copy.deepcopy(base)
+            elements = [d for d in _walk(doc.data)]
+            for _ in range(rng.randrange(1, 5)):
+                d = rng.choice(elements)
+                keys = [k for k in d if k != "#order"]
+                if not keys:
+                    continue
+                k = rng.choice(keys)
+                if k.startswith("@"):
+                    d[k] = rng.choice(["", "-5", "#nothing", "99999999"])
+                elif isinstance(d[k], np.ndarray):
+                    d[k] = d[k][:rng.randrange(len(d[k]) + 1)]
+                else:
+                    del d[k]
+            try:
+                collada_scene.to_scene(doc)
+            except ModelgramError:
+                pass
+
+
+def _walk(d):
+    pending = [d]
+    while pending:
+        d = pending.pop()
+        yield d
+        pending.extend(x for v in d.values() if isinstance(v, list) for x in v
+                       if isinstance(x, dict))

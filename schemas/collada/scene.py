@@ -91,12 +91,15 @@ def source_columns(ids: dict, uri) -> np.ndarray | None:
     offset = integer(accessor, "offset", 0) or 0
     places = np.array([j for j, p in enumerate(params) if p.get("@name")] or
                       ([] if params else [0]), np.int64)
-    if count < 0 or offset < 0:
+    if count < 0 or offset < 0 or stride < 0:
         return None
+    # elements past the array are NaN whatever the count says: make no more of them than it
+    # holds (a count of 10^9 in a hostile file allocates nothing)
+    count = min(count, max(0, -(-(len(values) - offset) // stride)))
     at = offset + np.arange(count, dtype=np.int64)[:, None] * stride + places[None, :]
     values = values.astype(np.float64, copy=False)
-    inside = at < len(values)
-    return np.where(inside, values[np.minimum(at, max(len(values) - 1, 0))] if len(values)
+    inside = (at >= 0) & (at < len(values))
+    return np.where(inside, values[np.clip(at, 0, max(len(values) - 1, 0))] if len(values)
                     else np.nan, np.nan)
 
 
@@ -174,7 +177,7 @@ def _polygon_lists(d: dict) -> tuple[list[np.ndarray], int]:
 
 def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
     """One primitive element as a scene Mesh."""
-    inputs = _inputs(ids, d)
+    inputs = [i for i in _inputs(ids, d) if i.offset >= 0]     # a negative one: the schema's
     k = max((i.offset for i in inputs), default=0) + 1
     meta = {"collada_primitive": tag, "collada_material": d.get("@material")}
     if tag == "polygons":
