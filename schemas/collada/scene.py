@@ -498,11 +498,12 @@ def to_scene(doc: Document) -> Scene:
             target = (bind or {}).get(symbol)
             material = material_index.get(fragment(target) if target else symbol)
             key = (geometry_id, j, material)
-            if key not in placed:
+            if key not in placed:           # bound otherwise before: a mesh sharing its arrays
+                again = any(k[:2] == key[:2] for k in placed)
+                mesh = dataclasses.replace(m, metadata=dict(m.metadata)) if again else m
+                mesh.material = material
                 placed[key] = len(scene.meshes)
-                scene.meshes.append(m if not any(k[:2] == key[:2] for k in placed if k != key)
-                                    else dataclasses.replace(m, metadata=dict(m.metadata)))
-                scene.meshes[-1].material = material
+                scene.meshes.append(mesh)
             scene.nodes[node_index].meshes.append(placed[key])
 
     def bindings(inst: dict) -> dict:
