@@ -159,7 +159,8 @@ FORMAT_FLAGS = (("r", "read", "reads it: info, validate, dump, rewrite"),
                 ("v", "validate", "validates it with its own codes (`modelgram codes --format "
                                   "FORMAT`)"),
                 ("s", "scene", "maps it to the scene model: info's scene counts, convert from "
-                               "and to it (without: a companion other files name)"))
+                               "and to it (to it only where the mapping writes: --json "
+                               "scene_write; without s: a companion other files name)"))
 
 
 def cmd_formats(args) -> int:
@@ -167,7 +168,7 @@ def cmd_formats(args) -> int:
     specs = registry.formats()
     rows = [{"id": s.id, "title": s.title, "extensions": list(s.extensions),
              "read": s.can_read, "write": s.can_write, "validate": s.can_validate,
-             "scene": s.scene is not None,
+             "scene": s.scene is not None, "scene_write": s.writes_scenes,
              "profiles": list(s.profiles), "default_profile": s.default_profile,
              "other_forms": [{"extension": f.extension, "title": f.title, "tool": f.tool}
                              for f in s.other_forms]}

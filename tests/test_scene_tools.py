@@ -388,7 +388,7 @@ def polygon_scene():
 
 def test_every_scene_mapping_declares_known_needs_for_its_formats():
     for spec in registry.formats():
-        if spec.scene:
+        if spec.writes_scenes:          # a writer declares what it needs
             needs = spec.scene_module().NEEDS
             assert set(needs) <= {s.id for s in registry.formats()}
             assert all(n in conditioners.KNOWN for n in needs.get(spec.id, ()))
