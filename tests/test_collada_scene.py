@@ -371,6 +371,21 @@ def test_primitives_materials_and_positions_equal_pycollada(path):
         got, want = (np.sort(t.reshape(-1, 9).view([("", t.dtype)] * 9), axis=0)
                      .view(t.dtype).reshape(-1, 3) for t in (got.astype(np.float64), want.astype(np.float64)))
     np.testing.assert_allclose(got, want, atol=1e-6, err_msg=name)
+    if m.metadata["collada_primitive"] == "tristrips":
+        return
+    corners = m.faces.reshape(-1)
+    if p.normal is not None and m.normals is not None:
+        want = np.asarray(p.normal)[np.asarray(p.normal_index).reshape(-1)]
+        np.testing.assert_allclose(m.normals[corners], want, atol=1e-6, err_msg=name)
+    if len(p.texcoordset) and m.texcoords:
+        want = np.asarray(p.texcoordset[0])[np.asarray(p.texcoord_indexset[0]).reshape(-1)]
+        got = m.texcoords[0][corners][:, :want.shape[1]]
+        if name == "khronos-cts-1.4.1/NaN.dae":
+            # its texcoords are all NaN: we keep them (COLLADA_FLOAT_FINITE warns), pycollada
+            # reads them as 0
+            assert np.isnan(got).all() and not want.any()
+            return
+        np.testing.assert_allclose(got, want, atol=1e-6, err_msg=name)
 
 
 def _pycollada_nodes(nodes, out):
