@@ -387,7 +387,7 @@ def _newparams(effect: dict, profile: dict) -> dict:
     return out
 
 
-def _image_path(ids: dict, image: dict | None) -> str | None:
+def _image_path(image: dict | None) -> str | None:
     init = first(image, "init_from")
     if init is None:
         return None
@@ -407,15 +407,15 @@ def _texture_path(ids: dict, params: dict, name: str) -> str | None:
         if sampler is not None:
             image = first(sampler, "instance_image")
             if image is not None:
-                return _image_path(ids, _element(ids, image.get("@url")))
+                return _image_path(_element(ids, image.get("@url")))
             name = _text(first(sampler, "source"))
         elif surface is not None:
-            return _image_path(ids, (ids.get(_text(first(surface, "init_from"))) or
-                                     (None, None))[1])
+            return _image_path((ids.get(_text(first(surface, "init_from"))) or
+                                (None, None))[1])
         else:
             break
     found = ids.get(name)
-    return _image_path(ids, found[1]) if found else None
+    return _image_path(found[1]) if found else None
 
 
 _SHADERS = ("constant", "lambert", "phong", "blinn")
