@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 EXIT_OK, EXIT_FINDINGS, EXIT_USAGE, EXIT_BUG = 0, 1, 2, 3
 
@@ -43,6 +44,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("files", nargs="+", metavar="FILE", help="the model files to check")
     s.add_argument("--format", help="format id or extension, instead of detection")
     s.add_argument("--json", action="store_true", help="one JSON report per file, in a list")
+    s.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress bar (drawn only on a terminal, after 2 s)")
     s.add_argument("--profile", help="limit tiers to apply (see `modelgram formats`)")
     s.add_argument("--ignore", action="append", default=[], metavar="CODE",
                    help="leave out this code's findings; repeatable")
@@ -285,10 +288,16 @@ def cmd_validate(args) -> int:
     if unknown:
         raise _usage(f"no such code: {', '.join(unknown)} (`modelgram codes` lists them)")
     _codes_of_each_file(args.files, args.format, [*args.only, *args.ignore, *overrides])
-    reports = [validate(f, format=args.format, profile=args.profile, ignore=args.ignore,
-                        only=args.only, severity=overrides, max_findings=args.max,
-                        schema=args.schema, **_input_limits(args))
-               for f in args.files]
+    from modelgram.runtime.progress import Progress
+    reports = []
+    with Progress("validate", len(args.files), enabled=not args.quiet) as bar:
+        for f in args.files:                    # a bar for big files or many
+            bar.advance(0, Path(f).name)
+            reports.append(validate(f, format=args.format, profile=args.profile,
+                                    ignore=args.ignore, only=args.only, severity=overrides,
+                                    max_findings=args.max, schema=args.schema,
+                                    **_input_limits(args)))
+            bar.advance()
     if args.json:
         print(json.dumps([r.to_json() for r in reports], indent=2))
     else:

@@ -87,3 +87,11 @@ def test_one_long_step_still_shows_its_time():
         code, drawn = _on_a_terminal("convert", big, os.path.join(folder, "g.mesh.xml"),
                                      env_after="0.3")
         assert code == 0 and "\rconvert grid.obj reading" in drawn
+
+
+def test_validate_draws_a_bar_over_many_files():
+    files = [FAERIE] * 40
+    code, drawn = _on_a_terminal("validate", *files)
+    assert code == 0 and "\rvalidate [" in drawn and "faerie.md2" in drawn
+    code, drawn = _on_a_terminal("validate", "-q", *files)
+    assert code == 0 and "\rvalidate [" not in drawn
