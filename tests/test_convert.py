@@ -63,7 +63,6 @@ def test_nothing_is_lost_without_a_line_saying_so(source, target, tmp_path):
 
 
 def _scenes():
-    import numpy as np
     from modelgram.runtime.scene import Material, Mesh, Node, Scene
     quad = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], np.float32)
     uv = quad[:, :2].copy()
@@ -175,7 +174,6 @@ def _turning_arm():
     """Bone 1 one unit along x from the root bone 0; it turns 90 degrees about z over a
     second (keys at 0 and 1, 2 frames a second). Vertex 0 rides the root, 1 and 2 bone 1,
     3 both halves."""
-    import numpy as np
     from modelgram.runtime.scene import (
         Animation, Bone, Mesh, NodeChannel, Scene, Skeleton, Skin,
     )
@@ -195,7 +193,6 @@ def _turning_arm():
 
 
 def test_baking_poses_the_skinned_vertices_at_each_frame():
-    import numpy as np
     from modelgram.runtime.scene.posing import bake, bake_plan
     scene = _turning_arm()
     assert [(b.name, b.frames, b.rate) for b in bake_plan(scene)] == [("turn", 3, 2.0)]
@@ -235,7 +232,6 @@ def test_baked_md5_frames_are_doom3s_own_skinning():
     skin blends each bone's move of the bind position (linear blend skinning), where md5
     moves each weight's own offset; on Bob (70 units tall) they differ by 0.0021 at most, a
     seventh of md3's quantisation step (1/64) and far below md2's."""
-    import numpy as np
     from modelgram.runtime.scene.posing import attach, bake
     from modelgram.schemas.md5 import scene as md5_scene
     folder = CORPUS / "md5/katsbits_bob"
@@ -268,7 +264,6 @@ _FACES = st.integers(1, 60).flatmap(lambda n: st.lists(
 @settings(max_examples=200, deadline=None)
 @given(_FACES, st.one_of(st.none(), st.integers(3, 30)), st.one_of(st.none(), st.integers(1, 20)))
 def test_split_parts_are_in_order_within_the_limits_and_each_as_large_as_fits(faces, vertices, most):
-    import numpy as np
     from modelgram.runtime.scene.splitting import part_ranges
     faces = np.array(faces)
     ranges = part_ranges(faces, vertices, most)
@@ -284,7 +279,6 @@ def test_split_parts_are_in_order_within_the_limits_and_each_as_large_as_fits(fa
 
 
 def test_a_split_mesh_keeps_every_face_where_it_was_and_its_frames_follow():
-    import numpy as np
     from modelgram.runtime.scene.posing import attach, bake
     from modelgram.runtime.scene.splitting import split_meshes
     folder = CORPUS / "md5/katsbits_bob"
@@ -330,7 +324,6 @@ def test_an_md3_over_the_engines_limits_is_split_into_surfaces_assimp_reads(tmp_
 def test_ogre_poses_bake_into_md3_frames_as_their_weighted_offsets(tmp_path):
     """Each baked frame is the mesh plus its poses' offsets weighted by the animation's
     keys sampled at the frame's time (the weights interpolated linearly, as Ogre blends)."""
-    import numpy as np
     from modelgram.runtime.scene.posing import bake, pose_channels
     from modelgram.runtime.scene.sampling import sample_linear
     source = CORPUS / "ogre/ogre-media/models/facial.mesh.xml"
