@@ -173,6 +173,6 @@ register(FormatSpec(
     rules=rules,
     codes=codes.all() + tuple(c for r in rules for c in r.codes()),
     profiles={"default": frozenset({"format"})},
-    scene=None,
+    scene="modelgram.schemas.fbx.scene",
     spec_note="spec_notes/fbx.md",
 ))

@@ -75,5 +75,6 @@ register(FormatSpec(
     rules=rules,
     codes=(nodes.bare_word, nodes.nonfinite, *(c for r in rules for c in r.codes())),
     profiles={"default": frozenset({"format"})},
+    scene="modelgram.schemas.fbx.scene",
     spec_note="spec_notes/fbx.md",
 ))

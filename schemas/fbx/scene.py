@@ -1,0 +1,487 @@
+"""FBX -> scene (reading; writing is not done yet), binary and ASCII alike (one node tree).
+
+Objects: 7.x keeps them under `Objects` with an id (`L`), a name (`Name\\x00\\x01Class` in
+binary, `Class::Name` in ASCII) and a subclass; `Connections` holds `C: "OO", child, parent`
+(and `"OP", child, parent, property`). 6.x (and 5.x) names objects by their full name
+(`Model::pCube1`), keeps the geometry inside its Model and connects with `Connect`.
+
+Geometry: one scene Mesh per `Geometry` of class `Mesh` (6.x: per Model holding Vertices).
+`PolygonVertexIndex` ends each polygon with a negative index (`-1 - i`); polygons stay polygons
+(`face_sizes`) unless all are triangles. Layer elements (normals, UV sets, colour sets) are
+mapped to corners by their MappingInformationType (ByPolygonVertex, ByVertice / ByVertex,
+ByPolygon, AllSame) and ReferenceInformationType (Direct, IndexToDirect / Index); corners whose
+(vertex, normal, uv..., colour...) indices agree are one scene vertex (`weld_index_rows`).
+
+Nodes: every `Model` is a Node; an OO connection to another Model makes it its parent (else a
+root). Its transform composes FBX's (FBX SDK, "Computing transformation matrix"):
+T * Roff * Rp * Rpre * R * Rpost^-1 * Rp^-1 * Soff * Sp * S * Sp^-1, angles in degrees,
+R in the node's RotationOrder (XYZ: X applied first), Rpre / Rpost XYZ. A Geometry connected
+to a Model is the node's mesh; its first connected Material is the mesh's material.
+GlobalSettings' axes and unit scale go to scene.metadata, nothing converted.
+Facts and decisions: spec_notes/fbx.md ("The scene").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from modelgram.runtime.document import Document
+from modelgram.runtime.errors import ModelgramError
+from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
+from modelgram.runtime.scene.topology import weld_index_rows
+
+ORDERS = ("XYZ", "XZY", "YZX", "YXZ", "ZXY", "ZYX", "XYZ")     # eEulerXYZ .. eSphericXYZ
+SETTINGS = ("UpAxis", "UpAxisSign", "FrontAxis", "FrontAxisSign", "CoordAxis", "CoordAxisSign",
+            "OriginalUpAxis", "OriginalUpAxisSign", "UnitScaleFactor",
+            "OriginalUnitScaleFactor", "TimeMode", "CustomFrameRate")
+TEXTURE_SLOTS = {"DiffuseColor": "diffuse", "Diffuse": "diffuse", "SpecularColor": "specular",
+                 "NormalMap": "normal", "Bump": "bump", "EmissiveColor": "emissive",
+                 "TransparentColor": "opacity", "AmbientColor": "ambient",
+                 "ShininessExponent": "shininess", "ReflectionColor": "reflection"}
+
+
+# ---------------------------------------------------------------------------------------------
+# node-tree readers
+
+def _kids(node: dict | None, name: str | None = None) -> list[dict]:
+    out = (node or {}).get("children") or []
+    return out if name is None else [c for c in out if c.get("name") == name]
+
+
+def _kid(node: dict | None, name: str) -> dict | None:
+    return next(iter(_kids(node, name)), None)
+
+
+def _plain(value):
+    return value.decode("utf-8", "replace") if isinstance(value, (bytes, bytearray)) else value
+
+
+def _values(node: dict | None) -> list:
+    return [_plain(v[1]) for v in (node or {}).get("values") or []]
+
+
+def _array(node: dict | None, dtype) -> np.ndarray:
+    """A node's numbers as one array: its array value (7.x), or its scalar values (6.x ASCII
+    and binary write each number as a value of its own)."""
+    values = (node or {}).get("values") or []
+    if len(values) == 1 and isinstance(values[0][1], np.ndarray):
+        return np.asarray(values[0][1]).astype(dtype, copy=False).reshape(-1)
+    try:
+        return np.array([v[1] for v in values if not isinstance(v[1], (bytes, str))], dtype)
+    except (TypeError, ValueError):
+        return np.zeros(0, dtype)
+
+
+def _text(node: dict | None) -> str:
+    values = _values(node)
+    return str(values[0]) if values and isinstance(values[0], str) else ""
+
+
+def split_name(raw) -> tuple[str, str]:
+    """(class, name) of an object name: binary `Name\\x00\\x01Class`, ASCII `Class::Name`."""
+    text = _plain(raw) if raw is not None else ""
+    if "\x00\x01" in text:
+        name, _, cls = text.partition("\x00\x01")
+        return cls, name
+    cls, sep, name = text.partition("::")
+    return (cls, name) if sep else ("", text)
+
+
+LEGACY_CHANNELS = {"T": "Lcl Translation", "R": "Lcl Rotation", "S": "Lcl Scaling"}
+
+
+def _legacy_transform(obj: dict | None) -> dict[str, list]:
+    """5.x: `Channel: "Transform" { Channel: "T" { Channel: "X" { Default: 0 } ... } }`."""
+    out = {}
+    for transform in (c for c in _kids(obj, "Channel") if _values(c)[:1] == ["Transform"]):
+        for channel in _kids(transform, "Channel"):
+            name = LEGACY_CHANNELS.get((_values(channel) or [""])[0])
+            axes = {(_values(a) or [""])[0]: (_values(_kid(a, "Default")) or [None])[0]
+                    for a in _kids(channel, "Channel")}
+            if name and all(isinstance(axes.get(k), (int, float)) for k in "XYZ"):
+                out[name] = [axes["X"], axes["Y"], axes["Z"]]
+    return out
+
+
+def properties(obj: dict | None) -> dict[str, list]:
+    """Properties70 (`P: name, type, label, flags, values...`) or Properties60
+    (`Property: name, type, flags, values...`): name -> values."""
+    out = _legacy_transform(obj)
+    for p in _kids(_kid(obj, "Properties70"), "P"):
+        v = _values(p)
+        if v:
+            out[str(v[0])] = v[4:]
+    for p in _kids(_kid(obj, "Properties60"), "Property"):
+        v = _values(p)
+        if v:
+            out[str(v[0])] = v[3:]
+    return out
+
+
+def _numbers(props: dict, name: str, n: int, default=None):
+    v = [x for x in props.get(name, []) if isinstance(x, (int, float)) and not isinstance(x, bool)]
+    return np.array(v[:n], np.float64) if len(v) >= n else default
+
+
+# ---------------------------------------------------------------------------------------------
+# geometry
+
+def polygons(pvi: np.ndarray, count: int, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """(vertex of each corner, corners of each polygon) from PolygonVertexIndex: a polygon's last
+    index is written `-1 - i`. A last polygon without its end is closed (as ufbx does)."""
+    pvi = pvi.astype(np.int64, copy=False)
+    ends = pvi < 0
+    vertex = np.where(ends, -1 - pvi, pvi)
+    if len(pvi) and not ends[-1]:
+        ends = ends.copy()
+        ends[-1] = True
+    stops = np.flatnonzero(ends)
+    sizes = np.diff(np.concatenate(([-1], stops)))
+    if len(vertex) and int(vertex.max()) >= count:
+        bad = int(np.flatnonzero(vertex >= count)[0])
+        raise ModelgramError(f"{where}: PolygonVertexIndex[{bad}] names vertex "
+                             f"{int(vertex[bad])}, the geometry has {count}")
+    return vertex, sizes
+
+
+def _layer_indices(element: dict, index_name: str, vertex: np.ndarray, sizes: np.ndarray,
+                   rows: int, where: str) -> np.ndarray | None:
+    """Each corner's row in the element's data, or None when its mapping is none we read."""
+    mapping = _text(_kid(element, "MappingInformationType"))
+    reference = _text(_kid(element, "ReferenceInformationType"))
+    if mapping == "ByPolygonVertex":
+        at = np.arange(len(vertex), dtype=np.int64)
+    elif mapping in ("ByVertice", "ByVertex"):
+        at = vertex
+    elif mapping == "ByPolygon":
+        at = np.repeat(np.arange(len(sizes), dtype=np.int64), sizes)
+    elif mapping == "AllSame":
+        at = np.zeros(len(vertex), np.int64)
+    else:
+        return None
+    if reference in ("IndexToDirect", "Index"):
+        index = _array(_kid(element, index_name), np.int64)
+        if len(at) and (len(index) == 0 or int(at.max()) >= len(index)):
+            raise ModelgramError(f"{where}: {element['name']} maps {int(at.max()) + 1} entries "
+                                 f"by {mapping}, its index array holds {len(index)}")
+        at = index[at]
+    if len(at) and (int(at.max()) >= rows or int(at.min()) < -1):
+        raise ModelgramError(f"{where}: {element['name']} refers to row {int(at.max())}, its "
+                             f"data holds {rows}")
+    return at
+
+
+def _layer_data(element: dict, data_name: str, width: int) -> np.ndarray:
+    values = _array(_kid(element, data_name), np.float64)
+    return values[:len(values) // width * width].reshape(-1, width)
+
+
+LAYERS = (("LayerElementNormal", "Normals", 3, "normals"),
+          ("LayerElementUV", "UV", 2, "texcoords"),
+          ("LayerElementColor", "Colors", 4, "colors"))
+INDEX = {"Normals": "NormalsIndex", "UV": "UVIndex", "Colors": "ColorIndex"}
+
+
+def geometry_meshes(geometry: dict, name: str, unread: list) -> list[Mesh]:
+    """The geometry's mesh, split by material slot where its polygons use several."""
+    where = f"geometry {name!r}"
+    positions = _array(_kid(geometry, "Vertices"), np.float64)
+    positions = positions[:len(positions) // 3 * 3].reshape(-1, 3)
+    vertex, sizes = polygons(_array(_kid(geometry, "PolygonVertexIndex"), np.int64),
+                             len(positions), where)
+    columns = [vertex]
+    layers = []                 # (attribute, data, column number)
+    for element_name, data_name, width, attribute in LAYERS:
+        for element in _kids(geometry, element_name):
+            if attribute == "normals" and any(a == "normals" for a, _, _ in layers):
+                continue        # a second normal layer: the scene holds one
+            data = _layer_data(element, data_name, width)
+            try:
+                at = _layer_indices(element, INDEX[data_name], vertex, sizes, len(data),
+                                    where) if len(vertex) else np.zeros(0, np.int64)
+            except ModelgramError as e:     # the layer is dropped, the mesh stays
+                unread.append(f"{e.args[0]}: the layer is not read")
+                continue
+            if at is None:
+                unread.append(f"{where}: {element_name} mapping "
+                              f"{_text(_kid(element, 'MappingInformationType'))!r} not read")
+                continue
+            if len(at) and int(at.min()) < 0:          # -1: no value (ufbx reads it as zero)
+                data = np.vstack([data, np.zeros((1, width))])
+                at = np.where(at < 0, len(data) - 1, at)
+            layers.append((attribute, data, len(columns)))
+            columns.append(at)
+    ids, first = weld_index_rows(columns) if len(vertex) else (np.zeros(0, np.int64),
+                                                                np.zeros(0, np.int64))
+    triangles = len(sizes) and bool((sizes == 3).all())
+    mesh = Mesh(name=name, positions=positions[vertex[first]] if len(first) else np.zeros((0, 3)),
+                faces=ids.reshape(-1, 3) if triangles else ids,
+                primitive="triangles" if triangles or not len(sizes) else "polygons",
+                face_sizes=None if triangles or not len(sizes) else sizes)
+    for attribute, data, column in layers:
+        values = data[columns[column][first]]
+        if attribute == "normals":
+            mesh.normals = values
+        elif attribute == "texcoords":
+            mesh.texcoords.append(values.astype(np.float32))
+        else:
+            mesh.colors.append(values.astype(np.float32))
+    slots = material_slots(geometry, len(sizes), where, unread)
+    if slots is None or len(np.unique(slots)) < 2:
+        mesh.metadata["fbx_material_slot"] = int(slots[0]) if slots is not None and len(slots) \
+            else 0
+        return [mesh]
+    return split_by_slot(mesh, ids, sizes, slots)
+
+
+def material_slots(geometry: dict, polygons_: int, where: str, unread: list):
+    """Each polygon's material slot (LayerElementMaterial: AllSame or ByPolygon), or None."""
+    element = _kid(geometry, "LayerElementMaterial")
+    if element is None:
+        return None
+    slots = _array(_kid(element, "Materials"), np.int64)
+    mapping = _text(_kid(element, "MappingInformationType"))
+    if mapping == "AllSame" and len(slots):
+        return np.full(polygons_, slots[0], np.int64)
+    if mapping == "ByPolygon" and len(slots) >= polygons_:
+        return slots[:polygons_]
+    unread.append(f"{where}: LayerElementMaterial ({mapping!r}, {len(slots)} entries for "
+                  f"{polygons_} polygons) not read: one material")
+    return None
+
+
+def split_by_slot(mesh: Mesh, ids: np.ndarray, sizes: np.ndarray, slots: np.ndarray) -> list:
+    """One mesh per material slot a polygon uses (in slot order), each with the vertices its
+    polygons use, in the whole mesh's order."""
+    out = []
+    corner_slot = np.repeat(slots, sizes)
+    for slot in np.unique(slots):
+        keep = corner_slot == slot
+        used, local = np.unique(ids[keep], return_inverse=True)
+        part_sizes = sizes[slots == slot]
+        triangles = bool((part_sizes == 3).all())
+        part = Mesh(name=mesh.name, positions=mesh.positions[used],
+                    faces=local.reshape(-1, 3) if triangles else local,
+                    primitive="triangles" if triangles else "polygons",
+                    face_sizes=None if triangles else part_sizes,
+                    normals=None if mesh.normals is None else mesh.normals[used],
+                    texcoords=[t[used] for t in mesh.texcoords],
+                    colors=[c[used] for c in mesh.colors],
+                    metadata={"fbx_material_slot": int(slot)})
+        out.append(part)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# transforms
+
+def _rotation(degrees: np.ndarray, order: str = "XYZ") -> np.ndarray:
+    """The 4x4 rotation of Euler angles in degrees, the first axis of `order` applied first."""
+    r = np.radians(degrees)
+    c, s = np.cos(r), np.sin(r)
+    axes = {"X": np.array([[1, 0, 0], [0, c[0], -s[0]], [0, s[0], c[0]]]),
+            "Y": np.array([[c[1], 0, s[1]], [0, 1, 0], [-s[1], 0, c[1]]]),
+            "Z": np.array([[c[2], -s[2], 0], [s[2], c[2], 0], [0, 0, 1]])}
+    m = np.eye(4)
+    m[:3, :3] = axes[order[2]] @ axes[order[1]] @ axes[order[0]]
+    return m
+
+
+def _translation(v) -> np.ndarray:
+    m = np.eye(4)
+    m[:3, 3] = v
+    return m
+
+
+def model_transform(props: dict) -> np.ndarray:
+    """The local matrix of a Model's properties (FBX SDK's composition, as ufbx and Blender)."""
+    zero, one = np.zeros(3), np.ones(3)
+    t = _numbers(props, "Lcl Translation", 3, zero)
+    r = _numbers(props, "Lcl Rotation", 3, zero)
+    s = _numbers(props, "Lcl Scaling", 3, one)
+    order = _numbers(props, "RotationOrder", 1)
+    order = ORDERS[int(order[0])] if order is not None and 0 <= int(order[0]) < 7 else "XYZ"
+    rp = _numbers(props, "RotationPivot", 3, zero)
+    sp = _numbers(props, "ScalingPivot", 3, zero)
+    scaling = np.diag([*s, 1.0])
+    return (_translation(t) @ _translation(_numbers(props, "RotationOffset", 3, zero)) @
+            _translation(rp) @ _rotation(_numbers(props, "PreRotation", 3, zero)) @
+            _rotation(r, order) @ _rotation(_numbers(props, "PostRotation", 3, zero)).T @
+            _translation(-rp) @ _translation(_numbers(props, "ScalingOffset", 3, zero)) @
+            _translation(sp) @ scaling @ _translation(-sp))
+
+
+# ---------------------------------------------------------------------------------------------
+# materials
+
+def _colour(props: dict, names: tuple[str, ...], factor: str | None = None):
+    for n in names:
+        c = _numbers(props, n, 3)
+        if c is not None:
+            f = _numbers(props, factor, 1) if factor else None
+            k = float(f[0]) if f is not None else 1.0
+            return (float(c[0]) * k, float(c[1]) * k, float(c[2]) * k, 1.0)
+    return None
+
+
+def material_of(name: str, obj: dict) -> Material:
+    props = properties(obj)
+    m = Material(name)
+    m.diffuse = _colour(props, ("DiffuseColor", "Diffuse"), "DiffuseFactor")
+    m.specular = _colour(props, ("SpecularColor", "Specular"), "SpecularFactor")
+    m.ambient = _colour(props, ("AmbientColor", "Ambient"), "AmbientFactor")
+    m.emissive = _colour(props, ("EmissiveColor", "Emissive"), "EmissiveFactor")
+    shininess = _numbers(props, "ShininessExponent", 1, _numbers(props, "Shininess", 1))
+    m.shininess = float(shininess[0]) if shininess is not None else None
+    opacity = _numbers(props, "Opacity", 1)
+    transparency = _numbers(props, "TransparencyFactor", 1)
+    if opacity is not None:
+        m.opacity = float(opacity[0])
+    elif transparency is not None:
+        m.opacity = 1.0 - float(transparency[0])
+    if m.diffuse is not None and m.opacity is not None:
+        m.diffuse = (*m.diffuse[:3], m.opacity)
+    shading = _text(_kid(obj, "ShadingModel"))
+    if shading:
+        m.properties["fbx_shading_model"] = shading
+    return m
+
+
+# ---------------------------------------------------------------------------------------------
+# the scene
+
+def _objects(records: list) -> tuple[dict, list]:
+    """key -> (tag, subclass, name, node) of every object under Objects (5.x: the top-level
+    Models), in order; the key is the id (7.x) or the full name (5.x, 6.x)."""
+    objects, order = {}, []
+    legacy = [r for r in records if r.get("name") == "Model"]
+    for obj in [o for r in records if r.get("name") == "Objects" for o in _kids(r)] + legacy:
+        values = _values(obj)
+        if values and isinstance(values[0], int) and not isinstance(values[0], bool):
+            key, raw, sub = values[0], values[1] if len(values) > 1 else "", values[2:3]
+        else:
+            key, raw, sub = (values[0] if values else ""), (values[0] if values else ""), \
+                values[1:2]
+        if key in objects:
+            continue                # a duplicate id: the first one stands (ufbx keeps one)
+        objects[key] = (obj["name"], str(sub[0]) if sub else "", split_name(raw)[1], obj)
+        order.append(key)
+    return objects, order
+
+
+def _connections(records: list) -> list[tuple]:
+    out = []
+    for model in (r for r in records if r.get("name") == "Model"):       # 5.x: Children lists
+        parent = (_values(model) or [""])[0]
+        for listed in _kids(model, "Children"):
+            out.extend(("OO", child, parent, None) for child in _values(listed))
+    for section in (r for r in records if r.get("name") == "Connections"):
+        for c in _kids(section):
+            if c["name"] in ("C", "Connect"):
+                v = _values(c)
+                if len(v) >= 3:
+                    out.append((str(v[0]), v[1], v[2], v[3] if len(v) > 3 else None))
+    return out
+
+
+def _settings(records: list) -> dict:
+    meta = {}
+    for r in records:
+        if r.get("name") == "GlobalSettings":
+            props = properties(r)
+            for key in SETTINGS:
+                if key in props and props[key]:
+                    meta["fbx_" + key] = props[key][0]
+    return meta
+
+
+def to_scene(doc: Document) -> Scene:
+    data = doc.data
+    records = data.get("records") or []
+    scene = Scene(metadata={"fbx_version": data.get("version"), **_settings(records)})
+    objects, order = _objects(records)
+    for key in order:           # 6.x keeps GlobalSettings among the Objects
+        if objects[key][0] == "GlobalSettings":
+            for k, v in _settings([objects[key][3]]).items():
+                scene.metadata.setdefault(k, v)
+    links = _connections(records)
+    unread: list[str] = []
+    parents: dict = {}              # child key -> parent keys (OO), in order
+    for kind, child, parent, _ in links:
+        parents.setdefault(child, []).append((parent, kind))
+
+    materials, textures = {}, {}
+    for key in order:
+        tag, _, name, obj = objects[key]
+        if tag == "Material":
+            materials[key] = len(scene.materials)
+            scene.materials.append(material_of(name, obj))
+        elif tag == "Texture":
+            path = _text(_kid(obj, "RelativeFilename")) or _text(_kid(obj, "FileName"))
+            textures[key] = path
+    for kind, child, parent, prop in links:
+        if child in textures and parent in materials and textures[child]:
+            semantic = TEXTURE_SLOTS.get(str(prop or ""), str(prop or "diffuse"))
+            scene.materials[materials[parent]].textures.append(Texture(textures[child], semantic))
+
+    meshes = {}                      # geometry key -> mesh index
+    for key in order:
+        tag, sub, name, obj = objects[key]
+        holds = _kid(obj, "Vertices") is not None      # without polygons: no faces (a curve)
+        if (tag == "Geometry" and sub == "Mesh") or (tag == "Model" and holds):
+            if not holds:
+                unread.append(f"geometry {name!r}: no Vertices")
+                continue
+            meshes[key] = []
+            for mesh in geometry_meshes(obj, name, unread):
+                mesh.metadata["fbx_id"] = key
+                meshes[key].append(len(scene.meshes))
+                scene.meshes.append(mesh)
+        elif tag == "Geometry" and sub == "Shape":
+            unread.append(f"geometry {name!r}: blend shapes are not mapped yet")
+
+    models = [k for k in order if objects[k][0] == "Model"]
+    node_of = {}
+    for key in models:
+        tag, sub, name, obj = objects[key]
+        node_of[key] = len(scene.nodes)
+        scene.nodes.append(Node(name or f"node{len(scene.nodes)}",
+                                transform=model_transform(properties(obj)),
+                                metadata={"fbx_id": key, "fbx_type": sub}))
+    for key in models:
+        node = scene.nodes[node_of[key]]
+        parent = next((p for p, kind in parents.get(key, []) if kind == "OO" and p in node_of
+                       and p != key), None)
+        if parent is not None:
+            node.parent = node_of[parent]
+        if key in meshes:            # 6.x: the Model holds its geometry
+            node.meshes.extend(meshes[key])
+    # a cycle in the hierarchy would leave no root: break it where it closes
+    for i, node in enumerate(scene.nodes):
+        seen, at = {i}, node.parent
+        while at >= 0:
+            if at in seen:
+                unread.append(f"model {node.name!r}: its parents form a cycle; made a root")
+                node.parent = -1
+                break
+            seen.add(at)
+            at = scene.nodes[at].parent
+    for kind, child, parent, _ in links:
+        if kind != "OO" or parent not in node_of:
+            continue
+        node = scene.nodes[node_of[parent]]
+        if child in meshes:
+            node.meshes.extend(m for m in meshes[child] if m not in node.meshes)
+    slots: dict = {}                 # model -> its materials in connection order (the slots)
+    for kind, child, parent, _ in links:
+        if child in materials and parent in node_of:
+            slots.setdefault(parent, []).append(materials[child])
+    for key, found in slots.items():
+        for m in scene.nodes[node_of[key]].meshes:
+            mesh = scene.meshes[m]
+            slot = mesh.metadata.get("fbx_material_slot", 0)
+            if mesh.material is None and 0 <= slot < len(found):
+                mesh.material = found[slot]      # a mesh shared by models: the first one's
+    if unread:
+        scene.metadata["unread"] = unread
+    return scene
