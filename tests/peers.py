@@ -67,3 +67,18 @@ def mikktspace(positions: np.ndarray, normals: np.ndarray, texcoords: np.ndarray
         (workdir / name).write_bytes(np.ascontiguousarray(values, np.float32).tobytes())
     subprocess.run(["node", "tangents.js", str(workdir)], cwd=workdir, check=True, timeout=120)
     return np.frombuffer((workdir / "tangent").read_bytes(), np.float32).reshape(-1, 4)
+
+
+def ufbx_child(script: str, paths) -> dict:
+    """The JSON a script prints after reading `paths` with ufbx (PyPI) in a child process
+    (ufbx 0.0.5's bindings crash on free and on exit: the script frees nothing and leaves with
+    os._exit); skipped where ufbx is not installed."""
+    import importlib.util
+    import json
+    import sys
+    if importlib.util.find_spec("ufbx") is None:
+        pytest.skip("ufbx (PyPI) is not installed")
+    run = subprocess.run([sys.executable, "-c", script, *map(str, paths)],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    return json.loads(run.stdout)

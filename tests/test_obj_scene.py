@@ -16,7 +16,7 @@ from modelgram.runtime.scene import topology
 from modelgram.runtime.scene import conditioners
 from modelgram.schemas.obj import scene as obj_scene
 from conftest import CORPUS, corpus_files
-from peers import assimp_counts, assimp_info
+from peers import assimp_counts, assimp_info, ufbx_child
 
 OBJ_FILES = corpus_files("obj", "*.obj")
 
@@ -285,15 +285,7 @@ os._exit(0)                 # its interpreter teardown crashes too
 
 @pytest.fixture(scope="module")
 def ufbx_counts() -> dict:
-    import importlib.util
-    import json
-    import sys
-    if importlib.util.find_spec("ufbx") is None:
-        pytest.skip("ufbx (PyPI) is not installed")
-    run = subprocess.run([sys.executable, "-c", UFBX_SCRIPT, *map(str, OBJ_FILES)],
-                         capture_output=True, text=True, timeout=300)
-    assert run.returncode == 0, run.stderr[-2000:]
-    return json.loads(run.stdout)
+    return ufbx_child(UFBX_SCRIPT, OBJ_FILES)
 
 
 UFBX_UNREADABLE = {"empty.obj", "number_formats.obj", "catmark_torus_creases0.obj",

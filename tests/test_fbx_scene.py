@@ -1,0 +1,322 @@
+"""The FBX scene read (schemas/fbx/scene.py): geometry layers by mapping and reference,
+polygons kept, material slots, the Model hierarchy and its transforms, GlobalSettings; every
+corpus file gives a scene or modelgram's own error; differential checks against ufbx (PyPI, in
+a child process: its bindings crash on free and on exit) and `assimp info`. Every difference
+is named below, and in spec_notes/fbx.md ("The scene")."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+import numpy as np
+import pytest
+
+import modelgram
+from modelgram.runtime.errors import ModelgramError
+
+from fbx_corpus import ALL, rel
+from peers import assimp_counts, assimp_info, ufbx_child
+
+SMALL = """; FBX 7.4.0 project file
+FBXHeaderExtension:  {
+	FBXHeaderVersion: 1003
+	FBXVersion: 7400
+}
+GlobalSettings:  {
+	Version: 1000
+	Properties70:  {
+		P: "UpAxis", "int", "Integer", "",2
+		P: "UnitScaleFactor", "double", "Number", "",2.54
+	}
+}
+Objects:  {
+	Geometry: 10, "Geometry::g", "Mesh" {
+		Vertices: *15 {
+			a: 0,0,0,1,0,0,1,1,0,0,1,0,2,0,0
+		}
+		PolygonVertexIndex: *7 {
+			a: 0,1,2,-4,1,4,-3
+		}
+		LayerElementNormal: 0 {
+			MappingInformationType: "ByPolygon"
+			ReferenceInformationType: "Direct"
+			Normals: *6 {
+				a: 0,0,1,0,0,-1
+			}
+		}
+		LayerElementUV: 0 {
+			MappingInformationType: "ByPolygonVertex"
+			ReferenceInformationType: "IndexToDirect"
+			UV: *4 {
+				a: 0,0,1,1
+			}
+			UVIndex: *7 {
+				a: 0,1,1,0,0,1,1
+			}
+		}
+		LayerElementColor: 0 {
+			MappingInformationType: "ByVertice"
+			ReferenceInformationType: "Direct"
+			Colors: *20 {
+				a: 1,0,0,1,0,1,0,1,0,0,1,1,1,1,1,1,0,0,0,1
+			}
+		}
+		LayerElementMaterial: 0 {
+			MappingInformationType: "ByPolygon"
+			ReferenceInformationType: "IndexToDirect"
+			Materials: *2 {
+				a: 0,1
+			}
+		}
+	}
+	Model: 20, "Model::parent", "Null" {
+		Properties70:  {
+			P: "Lcl Translation", "Lcl Translation", "", "A",1,2,3
+		}
+	}
+	Model: 21, "Model::child", "Mesh" {
+		Properties70:  {
+			P: "Lcl Rotation", "Lcl Rotation", "", "A",90,0,0
+			P: "Lcl Scaling", "Lcl Scaling", "", "A",2,2,2
+		}
+	}
+	Material: 30, "Material::red", "" {
+		ShadingModel: "lambert"
+		Properties70:  {
+			P: "DiffuseColor", "Color", "", "A",1,0,0
+		}
+	}
+	Material: 31, "Material::blue", "" {
+		ShadingModel: "lambert"
+		Properties70:  {
+			P: "DiffuseColor", "Color", "", "A",0,0,1
+			P: "Opacity", "double", "Number", "",0.5
+		}
+	}
+}
+Connections:  {
+	C: "OO",20,0
+	C: "OO",21,20
+	C: "OO",10,21
+	C: "OO",30,21
+	C: "OO",31,21
+}
+"""
+
+
+def load_text(tmp_path, text: str):
+    path = tmp_path / "m.fbx"
+    path.write_text(text)
+    return modelgram.load(path)
+
+
+def test_layers_mappings_slots_and_hierarchy(tmp_path):
+    scene = load_text(tmp_path, SMALL)
+    assert scene.metadata["fbx_UpAxis"] == 2 and scene.metadata["fbx_UnitScaleFactor"] == 2.54
+    quad, tri = scene.meshes                       # split by LayerElementMaterial (ByPolygon)
+    assert quad.primitive == "polygons" and quad.face_sizes.tolist() == [4]
+    assert quad.positions[quad.faces].tolist() == [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+    assert quad.normals.tolist() == [[0, 0, 1]] * 4                    # ByPolygon, Direct
+    assert quad.texcoords[0].tolist() == [[0, 0], [1, 1], [1, 1], [0, 0]]   # IndexToDirect
+    assert quad.colors[0][:, 0].tolist() == [1, 0, 0, 1]               # ByVertice
+    assert tri.primitive == "triangles"
+    assert tri.positions[tri.faces[0]].tolist() == [[1, 0, 0], [2, 0, 0], [1, 1, 0]]
+    assert tri.normals.tolist() == [[0, 0, -1]] * 3
+    assert [m.material for m in scene.meshes] == [0, 1]
+    red, blue = scene.materials
+    assert red.diffuse == (1, 0, 0, 1) and blue.diffuse == (0, 0, 1, 0.5) and blue.opacity == 0.5
+    parent, child = scene.nodes
+    assert (parent.parent, child.parent, child.meshes) == (-1, 0, [0, 1])
+    assert parent.transform[:3, 3].tolist() == [1, 2, 3]
+    # Lcl Rotation 90 degrees about X, scaled by 2: y goes to z
+    assert np.allclose(child.transform[:3, :3], [[2, 0, 0], [0, 0, -2], [0, 2, 0]])
+
+
+def test_pivots_and_pre_rotation(tmp_path):
+    text = SMALL.replace('P: "Lcl Translation", "Lcl Translation", "", "A",1,2,3',
+                         'P: "RotationPivot", "Vector3D", "Vector", "",1,0,0\n'
+                         '\t\t\tP: "PreRotation", "Vector3D", "Vector", "",0,0,90\n'
+                         '\t\t\tP: "Lcl Rotation", "Lcl Rotation", "", "A",0,0,90')
+    parent = load_text(tmp_path, text).nodes[0]
+    # about the pivot (1, 0, 0) by 180 degrees: the origin goes to (2, 0, 0)
+    assert np.allclose(parent.transform @ [0, 0, 0, 1], [2, 0, 0, 1])
+
+
+@pytest.mark.parametrize("mapping,reference,expect", [
+    ("AllSame", "Direct", [[0, 0, 1]] * 7),
+    ("ByVertice", "Direct", [[0, 0, 1], [0, 0, -1], [0, 0, 1], [0, 0, -1], [0, 0, -1],
+                             [0, 0, 1], [0, 0, 1]]),
+])
+def test_normal_mappings(tmp_path, mapping, reference, expect):
+    text = SMALL.replace('"ByPolygon"\n\t\t\tReferenceInformationType: "Direct"\n\t\t\tNormals: *6 '
+                         '{\n\t\t\t\ta: 0,0,1,0,0,-1',
+                         f'"{mapping}"\n\t\t\tReferenceInformationType: "{reference}"\n\t\t\t'
+                         'Normals: *15 {\n\t\t\t\ta: 0,0,1,0,0,-1,0,0,1,0,0,-1,0,0,1')
+    text = text.replace("a: 0,1\n", "a: 0\n").replace('"ByPolygon"\n\t\t\tReferenceInformationType:'
+                                                     ' "IndexToDirect"\n\t\t\tMaterials',
+                                                     '"AllSame"\n\t\t\tReferenceInformationType:'
+                                                     ' "IndexToDirect"\n\t\t\tMaterials')
+    mesh, = load_text(tmp_path, text).meshes
+    sizes, flat = mesh.corners()
+    assert sizes.tolist() == [4, 3]
+    assert mesh.normals[flat].tolist() == expect
+
+
+def test_bad_indices_are_modelgram_errors_or_dropped_layers(tmp_path):
+    with pytest.raises(ModelgramError, match="PolygonVertexIndex"):
+        load_text(tmp_path, SMALL.replace("a: 0,1,2,-4,1,4,-3", "a: 0,1,2,-4,1,9,-3"))
+    scene = load_text(tmp_path, SMALL.replace("a: 0,1,1,0,0,1,1", "a: 0,1,1,0,0,1,7"))
+    assert not scene.meshes[0].texcoords
+    assert any("LayerElementUV" in u for u in scene.metadata["unread"])
+
+
+def test_versions_agree_on_the_maya_cube():
+    by_name = {p.name: p for p in ALL}
+    names = [n for n in ("maya_cube_6100_ascii.fbx", "maya_cube_6100_binary.fbx",
+                         "maya_cube_7100_ascii.fbx", "maya_cube_7400_binary.fbx",
+                         "maya_cube_7500_ascii.fbx", "maya_cube_big_endian_7500_binary.fbx")
+             if n in by_name]
+    if len(names) < 2:
+        pytest.skip("maya cube files missing")
+    scenes = [modelgram.load(by_name[n]) for n in names]
+    first = scenes[0].meshes[0]
+    for s in scenes[1:]:
+        m = s.meshes[0]
+        assert m.faces.tolist() == first.faces.tolist()
+        assert np.array_equal(m.positions, first.positions)
+        assert np.array_equal(m.normals, first.normals)
+        assert [t.tolist() for t in m.texcoords] == [t.tolist() for t in first.texcoords]
+
+
+# -- every corpus file ------------------------------------------------------------------------
+
+REFUSED = {   # the node layer refuses these (tests/test_fbx.py, test_fbx_ascii.py)
+    "transparentTest.fbx", "synthetic_node_depth_fail_7400_binary.fbx",
+    "synthetic_truncated_quot_fail_7500_ascii.fbx"}
+
+
+@pytest.mark.parametrize("path", ALL, ids=rel)
+def test_corpus_file_gives_a_scene_or_our_error(path):
+    try:
+        scene = modelgram.load(path)
+    except ModelgramError:
+        assert path.name in REFUSED
+        return
+    assert path.name not in REFUSED
+    for mesh in scene.meshes:
+        sizes, flat = mesh.corners()
+        assert int(sizes.sum()) == len(flat)
+        assert not len(flat) or int(flat.max()) < mesh.num_vertices
+        assert mesh.material is None or 0 <= mesh.material < len(scene.materials)
+    for node in scene.nodes:
+        assert -1 <= node.parent < len(scene.nodes)
+        assert all(0 <= m < len(scene.meshes) for m in node.meshes)
+
+
+# -- differential: ufbx -----------------------------------------------------------------------
+
+UFBX_SCRIPT = r"""
+import json, os, sys
+import ufbx
+out, keep = {}, []
+
+
+def read(path):
+    try:
+        return ufbx.load_file(path)
+    except Exception:
+        return None
+
+
+for path in sys.argv[1:]:
+    scene = out[path] = read(path)
+    if scene is None:
+        continue
+    keep.append(scene)            # never freed: its bindings crash on free and on exit
+    meshes = list(scene.meshes); keep.append(meshes)
+    first = None
+    if meshes:
+        vp = meshes[0].vertex_position; keep.append(vp)
+        values = list(vp.values); indices = list(vp.indices); keep.append((values, indices))
+        first = [[values[i].x, values[i].y, values[i].z] for i in indices]
+    out[path] = {"meshes": len(meshes), "faces": [m.num_faces for m in meshes],
+                 "corners": [m.num_indices for m in meshes], "first": first}
+print(json.dumps(out), flush=True)
+os._exit(0)
+"""
+
+# ufbx refuses them, we read them: a version it does not take (2000), and the 5800 file whose
+# name says it should fail (ufbx's legacy parser wants child names quoted; ours reads bare words)
+UFBX_REFUSES = {"synthetic_unsupported_cube_fail_2000_binary.fbx",
+                "synthetic_legacy_unquoted_child_fail_5800_ascii.fbx"}
+# two Geometry and two Model objects share ids: ufbx keeps both, we keep the first of each id
+# (which one a connection names is undecidable; semantic validation is to report it)
+UFBX_MESHES = {"synthetic_duplicate_id_7700_ascii.fbx": (1, [6], [24])}
+
+
+@pytest.fixture(scope="module")
+def ufbx_read() -> dict:
+    return ufbx_child(UFBX_SCRIPT, ALL)
+
+
+def per_geometry(scene) -> tuple[int, list, list]:
+    """(geometries, faces of each, corners of each): ufbx keeps a geometry as one mesh; we
+    split one by material slot."""
+    faces, corners = defaultdict(int), defaultdict(int)
+    for m in scene.meshes:
+        faces[m.metadata["fbx_id"]] += m.num_faces
+        corners[m.metadata["fbx_id"]] += len(m.corners()[1])
+    return len(faces), list(faces.values()), list(corners.values())
+
+
+@pytest.mark.parametrize("path", ALL, ids=rel)
+def test_meshes_agree_with_ufbx(path, ufbx_read):
+    theirs = ufbx_read[str(path)]
+    if theirs is None:
+        assert path.name in REFUSED | UFBX_REFUSES
+        return
+    scene = modelgram.load(path)
+    mine = per_geometry(scene)
+    if path.name in UFBX_MESHES:
+        assert mine == UFBX_MESHES[path.name]
+        return
+    assert mine == (theirs["meshes"], theirs["faces"], theirs["corners"])
+    if not theirs["first"]:
+        return
+    # first mesh's corner positions, in the file's corner order. Our scene keeps float32
+    # positions (the scene model's type), ufbx doubles: compared at float32, within 1e-6.
+    expect = np.array(theirs["first"], np.float64).reshape(-1, 3).astype(np.float32)
+    parts = [m for m in scene.meshes if m.metadata["fbx_id"] == scene.meshes[0].metadata["fbx_id"]]
+    got = np.concatenate([m.positions[m.corners()[1]] for m in parts])
+    if len(parts) > 1:          # split by material: the same corners, in slot order
+        got, expect = (np.unique(a, axis=0) for a in (got, expect))
+    # synthetic_cube_nan: NaN positions, in the same places
+    assert np.allclose(got, expect, atol=1e-6, rtol=0, equal_nan=True)
+
+
+# -- differential: assimp ---------------------------------------------------------------------
+
+# assimp refuses what its FBX importer does not take: versions before 7100 ("FBX-DOM
+# unsupported, old format version"), the big-endian file (it reads the record heads as
+# little-endian: "FBX-Tokenize (offset 0x23) block offset is out of range"), and what our
+# node layer refuses
+ASSIMP_REFUSES = {"blender_279_default_6100_ascii.fbx", "max2009_cube_anim_5800_ascii.fbx",
+                  "max2009_cube_anim_6100_binary.fbx", "max7_cube_5000_binary.fbx",
+                  "maya_cube_6100_ascii.fbx", "maya_cube_6100_binary.fbx",
+                  "maya_cube_big_endian_7500_binary.fbx", "synthetic_cube_nan_6100_ascii.fbx",
+                  "synthetic_legacy_unquoted_child_fail_5800_ascii.fbx",
+                  "synthetic_unsupported_cube_fail_2000_binary.fbx"}
+
+
+@pytest.mark.parametrize("path", ALL, ids=rel)
+def test_mesh_and_face_counts_agree_with_assimp(path):
+    theirs = assimp_counts(assimp_info(path).stdout)
+    if path.name in REFUSED | ASSIMP_REFUSES:
+        assert theirs.get("Meshes", 0) == 0
+        return
+    scene = modelgram.load(path)
+    # assimp splits by material slot as we do, but drops meshes without faces (Blender's
+    # faceless curve geometries: blender_292_circle, a tree in blender_293_barbarian)
+    meshes = [m for m in scene.meshes if m.num_faces]
+    assert theirs["Meshes"] == len(meshes)
+    assert theirs["Faces"] == sum(m.num_faces for m in meshes)
