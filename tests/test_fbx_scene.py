@@ -239,8 +239,15 @@ for path in sys.argv[1:]:
         vp = meshes[0].vertex_position; keep.append(vp)
         values = list(vp.values); indices = list(vp.indices); keep.append((values, indices))
         first = [[values[i].x, values[i].y, values[i].z] for i in indices]
+    nodes = [n for n in scene.nodes if not n.is_root]; keep.append(nodes)
+    matrices = []
+    for n in nodes:
+        m = n.node_to_parent; g = n.geometry_to_node; keep.append((m, g))
+        matrices.append([n.name, [[c.x, c.y, c.z] for c in (m.c0, m.c1, m.c2, m.c3)],
+                         [[c.x, c.y, c.z] for c in (g.c0, g.c1, g.c2, g.c3)]])
     out[path] = {"meshes": len(meshes), "faces": [m.num_faces for m in meshes],
-                 "corners": [m.num_indices for m in meshes], "first": first}
+                 "corners": [m.num_indices for m in meshes], "first": first,
+                 "nodes": matrices}
 print(json.dumps(out), flush=True)
 os._exit(0)
 """
@@ -320,3 +327,36 @@ def test_mesh_and_face_counts_agree_with_assimp(path):
     meshes = [m for m in scene.meshes if m.num_faces]
     assert theirs["Meshes"] == len(meshes)
     assert theirs["Faces"] == sum(m.num_faces for m in meshes)
+
+
+@pytest.mark.parametrize("path", ALL, ids=rel)
+def test_node_transforms_agree_with_ufbx(path, ufbx_read):
+    """Every ufbx node (a Model) is one of ours by name, with ufbx's node_to_parent as its
+    transform (within 1e-5 of the matrix's size), and ufbx's geometry_to_node as the transform
+    of the helper node holding its meshes (GeometricTranslation / Rotation / Scaling)."""
+    theirs = ufbx_read[str(path)]
+    if theirs is None:
+        return
+    scene = modelgram.load(path)
+    helpers = {n.parent: n for n in scene.nodes if n.metadata.get("fbx_geometric_transform")}
+    ours = defaultdict(list)
+    for i, n in enumerate(scene.nodes):
+        if not n.metadata.get("fbx_geometric_transform"):
+            ours[n.name].append(i)
+    # synthetic_duplicate_id: we keep the first object of each duplicated id (pCube2 and
+    # pointLight2 share ids with pCube1 and pointLight1)
+    missing = {"synthetic_duplicate_id_7700_ascii.fbx": {"pCube2", "pointLight2"}}.get(
+        path.name, set())
+    assert sum(map(len, ours.values())) == len(theirs["nodes"]) - len(missing)
+    for name, to_parent, geometry in theirs["nodes"]:
+        if name in missing:
+            assert name not in ours
+            continue
+        if len(ours[name]) != 1:       # names repeat: not told apart by name
+            continue
+        index = ours[name][0]
+        expect = np.array(to_parent).T
+        assert np.allclose(scene.nodes[index].transform[:3], expect,
+                           atol=1e-5 * max(1.0, np.abs(expect).max()), rtol=0), name
+        helper = helpers[index].transform[:3] if index in helpers else np.eye(4)[:3]
+        assert np.allclose(helper, np.array(geometry).T, atol=1e-6), name

@@ -311,6 +311,18 @@ def model_transform(props: dict) -> np.ndarray:
             _translation(sp) @ scaling @ _translation(-sp))
 
 
+def geometric_transform(props: dict) -> np.ndarray | None:
+    """GeometricTranslation / Rotation (XYZ) / Scaling: T * R * S, applied to the geometry
+    only (not inherited); None when they are absent or the identity."""
+    zero = np.zeros(3)
+    t = _numbers(props, "GeometricTranslation", 3, zero)
+    r = _numbers(props, "GeometricRotation", 3, zero)
+    s = _numbers(props, "GeometricScaling", 3, np.ones(3))
+    if not (t.any() or r.any() or (s != 1).any()):
+        return None
+    return _translation(t) @ _rotation(r) @ np.diag([*s, 1.0])
+
+
 # ---------------------------------------------------------------------------------------------
 # materials
 
@@ -384,6 +396,18 @@ def _connections(records: list) -> list[tuple]:
     return out
 
 
+def _take_models(records: list) -> dict:
+    """5.x: name -> the Model of the current take (else the first), whose channels' Default
+    values are the model's transform where the Model itself has none (Max 2009's 5800)."""
+    for takes in (r for r in records if r.get("name") == "Takes"):
+        current = _text(_kid(takes, "Current"))
+        found = _kids(takes, "Take")
+        take = next((t for t in found if (_values(t) or [None])[0] == current),
+                    found[0] if found else None)
+        return {(_values(m) or [""])[0]: m for m in _kids(take, "Model")}
+    return {}
+
+
 def _settings(records: list) -> dict:
     meta = {}
     for r in records:
@@ -442,11 +466,15 @@ def to_scene(doc: Document) -> Scene:
 
     models = [k for k in order if objects[k][0] == "Model"]
     node_of = {}
+    takes = _take_models(records)
     for key in models:
         tag, sub, name, obj = objects[key]
+        props = properties(obj)
+        if "Lcl Translation" not in props and key in takes:   # 5800: the take's defaults
+            props.update(_legacy_transform(takes[key]))
         node_of[key] = len(scene.nodes)
         scene.nodes.append(Node(name or f"node{len(scene.nodes)}",
-                                transform=model_transform(properties(obj)),
+                                transform=model_transform(props),
                                 metadata={"fbx_id": key, "fbx_type": sub}))
     for key in models:
         node = scene.nodes[node_of[key]]
@@ -482,6 +510,14 @@ def to_scene(doc: Document) -> Scene:
             slot = mesh.metadata.get("fbx_material_slot", 0)
             if mesh.material is None and 0 <= slot < len(found):
                 mesh.material = found[slot]      # a mesh shared by models: the first one's
+    for key in models:                # the geometric transform moves the meshes, not the children
+        index = node_of[key]
+        node = scene.nodes[index]
+        shift = geometric_transform(properties(objects[key][3]))
+        if node.meshes and shift is not None:
+            scene.nodes.append(Node(node.name, parent=index, transform=shift, meshes=node.meshes,
+                                    metadata={"fbx_geometric_transform": True}))
+            node.meshes = []
     if unread:
         scene.metadata["unread"] = unread
     return scene
