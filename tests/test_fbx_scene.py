@@ -245,9 +245,16 @@ for path in sys.argv[1:]:
         m = n.node_to_parent; g = n.geometry_to_node; keep.append((m, g))
         matrices.append([n.name, [[c.x, c.y, c.z] for c in (m.c0, m.c1, m.c2, m.c3)],
                          [[c.x, c.y, c.z] for c in (g.c0, g.c1, g.c2, g.c3)]])
+    materials = list(scene.materials); keep.append(materials)
+    colours = []
+    for m in materials:
+        c, f = m.fbx.diffuse_color, m.fbx.diffuse_factor; keep.append((c, f))
+        v = c.value_vec4; keep.append(v)
+        colours.append([m.name, [v.x, v.y, v.z] if c.has_value else None,
+                        f.value_vec4.x if f.has_value else None])
     out[path] = {"meshes": len(meshes), "faces": [m.num_faces for m in meshes],
                  "corners": [m.num_indices for m in meshes], "first": first,
-                 "nodes": matrices}
+                 "nodes": matrices, "materials": colours}
 print(json.dumps(out), flush=True)
 os._exit(0)
 """
@@ -360,3 +367,23 @@ def test_node_transforms_agree_with_ufbx(path, ufbx_read):
                            atol=1e-5 * max(1.0, np.abs(expect).max()), rtol=0), name
         helper = helpers[index].transform[:3] if index in helpers else np.eye(4)[:3]
         assert np.allclose(helper, np.array(geometry).T, atol=1e-6), name
+
+
+@pytest.mark.parametrize("path", ALL, ids=rel)
+def test_materials_agree_with_ufbx(path, ufbx_read):
+    """ufbx's materials are ours, in order, by name; our diffuse colour is its DiffuseColor
+    times DiffuseFactor (where it has them)."""
+    theirs = ufbx_read[str(path)]
+    if theirs is None:
+        return
+    scene = modelgram.load(path)
+    names = [name for name, _, _ in theirs["materials"]]
+    if path.name == "synthetic_duplicate_id_7700_ascii.fbx":    # lambert2 repeats an id
+        names.remove("lambert2")
+    assert [m.name for m in scene.materials] == names
+    for mine, (name, colour, factor) in zip(scene.materials, [m for m in theirs["materials"]
+                                                              if m[0] in names]):
+        if colour is None:
+            continue
+        expect = np.array(colour) * (1.0 if factor is None else factor)
+        assert mine.diffuse is not None and np.allclose(mine.diffuse[:3], expect, atol=1e-6), name
