@@ -221,6 +221,12 @@ import ufbx
 out, keep = {}, []
 
 
+def keep_all(items):
+    items = list(items)
+    keep.append(items)
+    return items
+
+
 def read(path):
     try:
         return ufbx.load_file(path)
@@ -254,7 +260,11 @@ for path in sys.argv[1:]:
                         f.value_vec4.x if f.has_value else None])
     out[path] = {"meshes": len(meshes), "faces": [m.num_faces for m in meshes],
                  "corners": [m.num_indices for m in meshes], "first": first,
-                 "nodes": matrices, "materials": colours}
+                 "nodes": matrices, "materials": colours,
+                 "lights": [[l.type.name.lower(), [l.color.x, l.color.y, l.color.z], l.intensity]
+                            for l in keep_all(scene.lights)],
+                 "cameras": [[c.projection_mode.name.lower(), c.near_plane, c.far_plane]
+                             for c in keep_all(scene.cameras)]}
 print(json.dumps(out), flush=True)
 os._exit(0)
 """
@@ -387,3 +397,23 @@ def test_materials_agree_with_ufbx(path, ufbx_read):
             continue
         expect = np.array(colour) * (1.0 if factor is None else factor)
         assert mine.diffuse is not None and np.allclose(mine.diffuse[:3], expect, atol=1e-6), name
+
+
+@pytest.mark.parametrize("path", ALL, ids=rel)
+def test_lights_and_cameras_agree_with_ufbx(path, ufbx_read):
+    """ufbx's lights (type, colour, intensity) and cameras (projection, near and far planes)
+    are ours, as sets (ours come in connection order)."""
+    theirs = ufbx_read[str(path)]
+    if theirs is None:
+        return
+    scene = modelgram.load(path)
+    lights = sorted((l.kind, *np.round(l.color, 6), round(l.intensity, 6)) for l in scene.lights)
+    expect = sorted((kind, *np.round(colour, 6), round(i, 6)) for kind, colour, i in
+                    theirs["lights"])
+    cameras = sorted((c.projection, round(c.near, 4) if c.near is not None else None,
+                      round(c.far, 4) if c.far is not None else None) for c in scene.cameras)
+    expect_cameras = sorted((p, round(n, 4), round(f, 4)) for p, n, f in theirs["cameras"])
+    if path.name == "synthetic_duplicate_id_7700_ascii.fbx":   # pointLight2 repeats an id
+        expect = expect[:1]
+    assert lights == expect
+    assert cameras == expect_cameras

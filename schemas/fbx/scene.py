@@ -27,7 +27,7 @@ import numpy as np
 
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
-from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
+from modelgram.runtime.scene import Camera, Light, Material, Mesh, Node, Scene, Texture
 from modelgram.runtime.scene.topology import weld_index_rows
 
 ORDERS = ("XYZ", "XZY", "YZX", "YXZ", "ZXY", "ZYX", "XYZ")     # eEulerXYZ .. eSphericXYZ
@@ -336,8 +336,7 @@ def _colour(props: dict, names: tuple[str, ...], factor: str | None = None):
     return None
 
 
-def material_of(name: str, obj: dict) -> Material:
-    props = properties(obj)
+def material_of(name: str, obj: dict, props: dict) -> Material:
     m = Material(name)
     m.diffuse = _colour(props, ("DiffuseColor", "Diffuse"), "DiffuseFactor")
     m.specular = _colour(props, ("SpecularColor", "Specular"), "SpecularFactor")
@@ -357,6 +356,33 @@ def material_of(name: str, obj: dict) -> Material:
     if shading:
         m.properties["fbx_shading_model"] = shading
     return m
+
+
+# ---------------------------------------------------------------------------------------------
+# lights and cameras
+
+LIGHT_TYPES = {0: "point", 1: "directional", 2: "spot", 3: "area", 4: "volume"}
+
+
+def light_of(name: str, props: dict) -> Light:
+    """LightType, Color, Intensity (a percentage: 100 is 1, as ufbx reads it). The cone
+    angles are not mapped yet."""
+    kind = _numbers(props, "LightType", 1)
+    colour = _numbers(props, "Color", 3, np.ones(3))
+    intensity = _numbers(props, "Intensity", 1, np.array([100.0]))
+    return Light(name, kind=LIGHT_TYPES.get(int(kind[0]) if kind is not None else 0, "point"),
+                 color=tuple(float(c) for c in colour), intensity=float(intensity[0]) / 100)
+
+
+def camera_of(name: str, props: dict) -> Camera:
+    """Projection (CameraProjectionType 1: orthographic), NearPlane, FarPlane; the field of
+    view (aperture, focal length and gate fit) is not mapped yet."""
+    projection = _numbers(props, "CameraProjectionType", 1)
+    near, far = _numbers(props, "NearPlane", 1), _numbers(props, "FarPlane", 1)
+    return Camera(name, projection="orthographic" if projection is not None and
+                  int(projection[0]) == 1 else "perspective",
+                  near=float(near[0]) if near is not None else None,
+                  far=float(far[0]) if far is not None else None)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -396,6 +422,32 @@ def _connections(records: list) -> list[tuple]:
     return out
 
 
+def _templates(records: list) -> dict:
+    """Definitions' PropertyTemplates (7.x): object tag -> {template name: properties}, the
+    defaults of what an object of the tag does not set (as ufbx and the SDK read them)."""
+    out: dict = {}
+    for definitions in (r for r in records if r.get("name") == "Definitions"):
+        for kind in _kids(definitions, "ObjectType"):
+            for template in _kids(kind, "PropertyTemplate"):
+                out.setdefault(_text(kind), {})[_text(template)] = properties(template)
+    return out
+
+
+def defaults(templates: dict, tag: str, sub: str, obj: dict) -> dict:
+    """The template an object takes: `Fbx<subclass>` (FbxCamera, FbxLight, FbxMesh),
+    FbxSurfacePhong / FbxSurfaceLambert by a Material's ShadingModel, else the tag's only
+    one (FbxNode for Models)."""
+    found = templates.get(tag) or {}
+    if tag == "Material":
+        shading = _text(_kid(obj, "ShadingModel")).lower()
+        name = "FbxSurfacePhong" if shading == "phong" else "FbxSurfaceLambert"
+    else:
+        name = "Fbx" + sub
+    if name in found:
+        return found[name]
+    return next(iter(found.values())) if len(found) == 1 else {}
+
+
 def _take_models(records: list) -> dict:
     """5.x: name -> the Model of the current take (else the first), whose channels' Default
     values are the model's transform where the Model itself has none (Max 2009's 5800)."""
@@ -424,6 +476,11 @@ def to_scene(doc: Document) -> Scene:
     records = data.get("records") or []
     scene = Scene(metadata={"fbx_version": data.get("version"), **_settings(records)})
     objects, order = _objects(records)
+    templates = _templates(records)
+
+    def props_of(key) -> dict:
+        tag, sub, _, obj = objects[key]
+        return {**defaults(templates, tag, sub, obj), **properties(obj)}
     for key in order:           # 6.x keeps GlobalSettings among the Objects
         if objects[key][0] == "GlobalSettings":
             for k, v in _settings([objects[key][3]]).items():
@@ -439,7 +496,7 @@ def to_scene(doc: Document) -> Scene:
         tag, _, name, obj = objects[key]
         if tag == "Material":
             materials[key] = len(scene.materials)
-            scene.materials.append(material_of(name, obj))
+            scene.materials.append(material_of(name, obj, props_of(key)))
         elif tag == "Texture":
             path = _text(_kid(obj, "RelativeFilename")) or _text(_kid(obj, "FileName"))
             textures[key] = path
@@ -469,7 +526,7 @@ def to_scene(doc: Document) -> Scene:
     takes = _take_models(records)
     for key in models:
         tag, sub, name, obj = objects[key]
-        props = properties(obj)
+        props = props_of(key)
         if "Lcl Translation" not in props and key in takes:   # 5800: the take's defaults
             props.update(_legacy_transform(takes[key]))
         node_of[key] = len(scene.nodes)
@@ -510,10 +567,27 @@ def to_scene(doc: Document) -> Scene:
             slot = mesh.metadata.get("fbx_material_slot", 0)
             if mesh.material is None and 0 <= slot < len(found):
                 mesh.material = found[slot]      # a mesh shared by models: the first one's
+    attributes = {}                  # NodeAttribute (7.x) or the Model itself (6.x)
+    for key in order:
+        tag, sub, name, obj = objects[key]
+        if tag == "NodeAttribute" or (tag == "Model" and not str(key).isdigit()):
+            attributes[key] = (sub, name, obj)
+    for kind, child, parent, _ in [("OO", k, k, None) for k in models] + links:
+        if kind != "OO" or child not in attributes or parent not in node_of:
+            continue
+        sub, name, obj = attributes[child]
+        props = props_of(child)
+        node = scene.nodes[node_of[parent]]
+        if sub == "Light" and node.light is None:
+            node.light = len(scene.lights)
+            scene.lights.append(light_of(node.name, props))
+        elif sub == "Camera" and node.camera is None:
+            node.camera = len(scene.cameras)
+            scene.cameras.append(camera_of(node.name, props))
     for key in models:                # the geometric transform moves the meshes, not the children
         index = node_of[key]
         node = scene.nodes[index]
-        shift = geometric_transform(properties(objects[key][3]))
+        shift = geometric_transform(props_of(key))
         if node.meshes and shift is not None:
             scene.nodes.append(Node(node.name, parent=index, transform=shift, meshes=node.meshes,
                                     metadata={"fbx_geometric_transform": True}))
