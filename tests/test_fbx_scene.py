@@ -417,3 +417,12 @@ def test_lights_and_cameras_agree_with_ufbx(path, ufbx_read):
         expect = expect[:1]
     assert lights == expect
     assert cameras == expect_cameras
+
+
+def test_enum_properties_that_are_no_numbers_fall_back():
+    from modelgram.schemas.fbx import scene as fbx_scene
+    nan = float("nan")
+    assert np.array_equal(fbx_scene.model_transform({"RotationOrder": [nan]}), np.eye(4))
+    assert np.array_equal(fbx_scene.model_transform({"RotationOrder": [1e300]}), np.eye(4))
+    assert fbx_scene.light_of("l", {"LightType": [float("inf")]}).kind == "point"
+    assert fbx_scene.camera_of("c", {"CameraProjectionType": [nan]}).projection == "perspective"

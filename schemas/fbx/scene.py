@@ -123,6 +123,12 @@ def _numbers(props: dict, name: str, n: int, default=None):
     return np.array(v[:n], np.float64) if len(v) >= n else default
 
 
+def _int(props: dict, name: str) -> int | None:
+    """An enum-like property as an int; None when absent or no finite number."""
+    v = _numbers(props, name, 1)
+    return int(v[0]) if v is not None and np.isfinite(v[0]) and abs(v[0]) < 2 ** 31 else None
+
+
 # ---------------------------------------------------------------------------------------------
 # geometry
 
@@ -299,8 +305,8 @@ def model_transform(props: dict) -> np.ndarray:
     t = _numbers(props, "Lcl Translation", 3, zero)
     r = _numbers(props, "Lcl Rotation", 3, zero)
     s = _numbers(props, "Lcl Scaling", 3, one)
-    order = _numbers(props, "RotationOrder", 1)
-    order = ORDERS[int(order[0])] if order is not None and 0 <= int(order[0]) < 7 else "XYZ"
+    order = _int(props, "RotationOrder")
+    order = ORDERS[order] if order is not None and 0 <= order < 7 else "XYZ"
     rp = _numbers(props, "RotationPivot", 3, zero)
     sp = _numbers(props, "ScalingPivot", 3, zero)
     scaling = np.diag([*s, 1.0])
@@ -367,20 +373,19 @@ LIGHT_TYPES = {0: "point", 1: "directional", 2: "spot", 3: "area", 4: "volume"}
 def light_of(name: str, props: dict) -> Light:
     """LightType, Color, Intensity (a percentage: 100 is 1, as ufbx reads it). The cone
     angles are not mapped yet."""
-    kind = _numbers(props, "LightType", 1)
+    kind = _int(props, "LightType")
     colour = _numbers(props, "Color", 3, np.ones(3))
     intensity = _numbers(props, "Intensity", 1, np.array([100.0]))
-    return Light(name, kind=LIGHT_TYPES.get(int(kind[0]) if kind is not None else 0, "point"),
+    return Light(name, kind=LIGHT_TYPES.get(kind if kind is not None else 0, "point"),
                  color=tuple(float(c) for c in colour), intensity=float(intensity[0]) / 100)
 
 
 def camera_of(name: str, props: dict) -> Camera:
     """Projection (CameraProjectionType 1: orthographic), NearPlane, FarPlane; the field of
     view (aperture, focal length and gate fit) is not mapped yet."""
-    projection = _numbers(props, "CameraProjectionType", 1)
+    projection = _int(props, "CameraProjectionType")
     near, far = _numbers(props, "NearPlane", 1), _numbers(props, "FarPlane", 1)
-    return Camera(name, projection="orthographic" if projection is not None and
-                  int(projection[0]) == 1 else "perspective",
+    return Camera(name, projection="orthographic" if projection == 1 else "perspective",
                   near=float(near[0]) if near is not None else None,
                   far=float(far[0]) if far is not None else None)
 
