@@ -240,11 +240,18 @@ for path in sys.argv[1:]:
         continue
     keep.append(scene)            # never freed: its bindings crash on free and on exit
     meshes = list(scene.meshes); keep.append(meshes)
-    first = None
+    first = normals = uvs = None
     if meshes:
         vp = meshes[0].vertex_position; keep.append(vp)
         values = list(vp.values); indices = list(vp.indices); keep.append((values, indices))
         first = [[values[i].x, values[i].y, values[i].z] for i in indices]
+        vn, vt = meshes[0].vertex_normal, meshes[0].vertex_uv; keep.append((vn, vt))
+        if vn.exists and not meshes[0].generated_normals:
+            values = list(vn.values); indices = list(vn.indices); keep.append((values, indices))
+            normals = [[values[i].x, values[i].y, values[i].z] for i in indices]
+        if vt.exists:
+            values = list(vt.values); indices = list(vt.indices); keep.append((values, indices))
+            uvs = [[values[i].x, values[i].y] for i in indices]
     nodes = [n for n in scene.nodes if not n.is_root]; keep.append(nodes)
     matrices = []
     for n in nodes:
@@ -260,6 +267,7 @@ for path in sys.argv[1:]:
                         f.value_vec4.x if f.has_value else None])
     out[path] = {"meshes": len(meshes), "faces": [m.num_faces for m in meshes],
                  "corners": [m.num_indices for m in meshes], "first": first,
+                 "normals": normals, "uvs": uvs,
                  "nodes": matrices, "materials": colours,
                  "lights": [[l.type.name.lower(), [l.color.x, l.color.y, l.color.z], l.intensity]
                             for l in keep_all(scene.lights)],
@@ -316,6 +324,17 @@ def test_meshes_agree_with_ufbx(path, ufbx_read):
         got, expect = (np.unique(a, axis=0) for a in (got, expect))
     # synthetic_cube_nan: NaN positions, in the same places
     assert np.allclose(got, expect, atol=1e-6, rtol=0, equal_nan=True)
+    # the first layer's normals and UVs at every corner (ufbx's corner order)
+    for ours_of, key in ((lambda m: m.normals, "normals"),
+                         (lambda m: m.texcoords[0] if m.texcoords else None, "uvs")):
+        if theirs[key] is None:
+            continue
+        assert all(ours_of(m) is not None for m in parts), key
+        got = np.concatenate([ours_of(m)[m.corners()[1]] for m in parts])
+        expect = np.array(theirs[key], np.float64).reshape(len(got), -1).astype(np.float32)
+        if len(parts) > 1:
+            got, expect = (np.unique(a, axis=0) for a in (got, expect))
+        assert np.allclose(got, expect, atol=1e-6, rtol=0, equal_nan=True), key
 
 
 # -- differential: assimp ---------------------------------------------------------------------

@@ -188,6 +188,37 @@ LAYERS = (("LayerElementNormal", "Normals", 3, "normals"),
 INDEX = {"Normals": "NormalsIndex", "UV": "UVIndex", "Colors": "ColorIndex"}
 
 
+def _node(name: str, values: list, children=None) -> dict:
+    return {"name": name, "values": values, "children": children}
+
+
+def legacy_layers(geometry: dict, vertices: int, corners: int) -> dict:
+    """5.x keeps normals as a Model's `Normals` (a vertex or a corner each, by their count)
+    and UVs as `GeometryUVInfo` (MappingInformationType, TextureUV, TextureUVVerticeIndex):
+    as 7.x layer elements. An index of a corner each is read per corner whatever the mapping
+    says (3ds Max writes "ByPolygon" there)."""
+    out = {}
+    normals = _kid(geometry, "Normals")
+    if normals is not None:
+        count = len(_array(normals, np.float64)) // 3
+        mapping = b"ByVertice" if count == vertices else b"ByPolygonVertex"
+        out["LayerElementNormal"] = [_node("Normals", [], [
+            _node("MappingInformationType", [["S", mapping]]),
+            _node("ReferenceInformationType", [["S", b"Direct"]]), normals])]
+    for info in _kids(geometry, "GeometryUVInfo"):
+        index = _kid(info, "TextureUVVerticeIndex")
+        # Max's 5.x files say ByPolygon with an index a corner each: read per corner (ufbx)
+        mapping = _kid(info, "MappingInformationType") or _node("MappingInformationType", [])
+        if index is not None and len(_array(index, np.int64)) == corners:
+            mapping = _node("MappingInformationType", [["S", b"ByPolygonVertex"]])
+        out.setdefault("LayerElementUV", []).append(_node("GeometryUVInfo", [], [
+            mapping,
+            _node("ReferenceInformationType", [["S", b"IndexToDirect" if index else b"Direct"]]),
+            _node("UV", (_kid(info, "TextureUV") or {}).get("values") or []),
+            _node("UVIndex", (index or {}).get("values") or [])]))
+    return out
+
+
 def geometry_meshes(geometry: dict, name: str, unread: list) -> list[Mesh]:
     """The geometry's mesh, split by material slot where its polygons use several."""
     where = f"geometry {name!r}"
@@ -197,8 +228,9 @@ def geometry_meshes(geometry: dict, name: str, unread: list) -> list[Mesh]:
                              len(positions), where)
     columns = [vertex]
     layers = []                 # (attribute, data, column number)
+    legacy = legacy_layers(geometry, len(positions), len(vertex))
     for element_name, data_name, width, attribute in LAYERS:
-        for element in _kids(geometry, element_name):
+        for element in _kids(geometry, element_name) or legacy.get(element_name, []):
             if attribute == "normals" and any(a == "normals" for a, _, _ in layers):
                 continue        # a second normal layer: the scene holds one
             data = _layer_data(element, data_name, width)
