@@ -240,18 +240,19 @@ for path in sys.argv[1:]:
         continue
     keep.append(scene)            # never freed: its bindings crash on free and on exit
     meshes = list(scene.meshes); keep.append(meshes)
-    first = normals = uvs = None
-    if meshes:
-        vp = meshes[0].vertex_position; keep.append(vp)
-        values = list(vp.values); indices = list(vp.indices); keep.append((values, indices))
-        first = [[values[i].x, values[i].y, values[i].z] for i in indices]
-        vn, vt = meshes[0].vertex_normal, meshes[0].vertex_uv; keep.append((vn, vt))
-        if vn.exists and not meshes[0].generated_normals:
-            values = list(vn.values); indices = list(vn.indices); keep.append((values, indices))
-            normals = [[values[i].x, values[i].y, values[i].z] for i in indices]
-        if vt.exists:
-            values = list(vt.values); indices = list(vt.indices); keep.append((values, indices))
-            uvs = [[values[i].x, values[i].y] for i in indices]
+    corners = []                  # per mesh: positions, normals, first UV set at each corner
+    for mesh in meshes:
+        layers = []
+        for attribute, width in (("vertex_position", 3), ("vertex_normal", 3),
+                                 ("vertex_uv", 2)):
+            a = getattr(mesh, attribute); keep.append(a)
+            if not a.exists or (attribute == "vertex_normal" and mesh.generated_normals):
+                layers.append(None)
+                continue
+            values = list(a.values); indices = list(a.indices); keep.append((values, indices))
+            axes = "xyz"[:width]
+            layers.append([[getattr(values[i], c) for c in axes] for i in indices])
+        corners.append(layers)
     nodes = [n for n in scene.nodes if not n.is_root]; keep.append(nodes)
     matrices = []
     for n in nodes:
@@ -266,8 +267,7 @@ for path in sys.argv[1:]:
         colours.append([m.name, [v.x, v.y, v.z] if c.has_value else None,
                         f.value_vec4.x if f.has_value else None])
     out[path] = {"meshes": len(meshes), "faces": [m.num_faces for m in meshes],
-                 "corners": [m.num_indices for m in meshes], "first": first,
-                 "normals": normals, "uvs": uvs,
+                 "corners": [m.num_indices for m in meshes], "values": corners,
                  "nodes": matrices, "materials": colours,
                  "lights": [[l.type.name.lower(), [l.color.x, l.color.y, l.color.z], l.intensity]
                             for l in keep_all(scene.lights)],
@@ -313,28 +313,26 @@ def test_meshes_agree_with_ufbx(path, ufbx_read):
         assert mine == UFBX_MESHES[path.name]
         return
     assert mine == (theirs["meshes"], theirs["faces"], theirs["corners"])
-    if not theirs["first"]:
-        return
-    # first mesh's corner positions, in the file's corner order. Our scene keeps float32
-    # positions (the scene model's type), ufbx doubles: compared at float32, within 1e-6.
-    expect = np.array(theirs["first"], np.float64).reshape(-1, 3).astype(np.float32)
-    parts = [m for m in scene.meshes if m.metadata["fbx_id"] == scene.meshes[0].metadata["fbx_id"]]
-    got = np.concatenate([m.positions[m.corners()[1]] for m in parts])
-    if len(parts) > 1:          # split by material: the same corners, in slot order
-        got, expect = (np.unique(a, axis=0) for a in (got, expect))
-    # synthetic_cube_nan: NaN positions, in the same places
-    assert np.allclose(got, expect, atol=1e-6, rtol=0, equal_nan=True)
-    # the first layer's normals and UVs at every corner (ufbx's corner order)
-    for ours_of, key in ((lambda m: m.normals, "normals"),
-                         (lambda m: m.texcoords[0] if m.texcoords else None, "uvs")):
-        if theirs[key] is None:
-            continue
-        assert all(ours_of(m) is not None for m in parts), key
-        got = np.concatenate([ours_of(m)[m.corners()[1]] for m in parts])
-        expect = np.array(theirs[key], np.float64).reshape(len(got), -1).astype(np.float32)
-        if len(parts) > 1:
-            got, expect = (np.unique(a, axis=0) for a in (got, expect))
-        assert np.allclose(got, expect, atol=1e-6, rtol=0, equal_nan=True), key
+    # every mesh's corner positions, normals and first UV set, in the file's corner order.
+    # Our scene keeps float32 (the scene model's type), ufbx doubles: compared at float32,
+    # within 1e-6; NaN for NaN (synthetic_cube_nan). A geometry we split by material is
+    # compared as sets of values.
+    geometries = list(dict.fromkeys(m.metadata["fbx_id"] for m in scene.meshes))
+    for geometry, values in zip(geometries, theirs["values"]):
+        parts = [m for m in scene.meshes if m.metadata["fbx_id"] == geometry]
+        for ours_of, expect in zip((lambda m: m.positions, lambda m: m.normals,
+                                    lambda m: m.texcoords[0] if m.texcoords else None), values):
+            if expect is None:
+                continue
+            assert all(ours_of(m) is not None for m in parts)
+            got = np.concatenate([ours_of(m)[m.corners()[1]] for m in parts])
+            if not len(got):            # a geometry without faces (Blender's curves)
+                assert not expect
+                continue
+            expect = np.array(expect, np.float64).reshape(len(got), -1).astype(np.float32)
+            if len(parts) > 1:
+                got, expect = (np.unique(a, axis=0) for a in (got, expect))
+            assert np.allclose(got, expect, atol=1e-6, rtol=0, equal_nan=True), parts[0].name
 
 
 # -- differential: assimp ---------------------------------------------------------------------
