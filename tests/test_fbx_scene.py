@@ -240,17 +240,17 @@ for path in sys.argv[1:]:
         continue
     keep.append(scene)            # never freed: its bindings crash on free and on exit
     meshes = list(scene.meshes); keep.append(meshes)
-    corners = []                  # per mesh: positions, normals, first UV set at each corner
+    corners = []              # per mesh: positions, normals, first UV and colour set per corner
     for mesh in meshes:
         layers = []
         for attribute, width in (("vertex_position", 3), ("vertex_normal", 3),
-                                 ("vertex_uv", 2)):
+                                 ("vertex_uv", 2), ("vertex_color", 4)):
             a = getattr(mesh, attribute); keep.append(a)
             if not a.exists or (attribute == "vertex_normal" and mesh.generated_normals):
                 layers.append(None)
                 continue
             values = list(a.values); indices = list(a.indices); keep.append((values, indices))
-            axes = "xyz"[:width]
+            axes = "xyzw"[:width]
             layers.append([[getattr(values[i], c) for c in axes] for i in indices])
         corners.append(layers)
     nodes = [n for n in scene.nodes if not n.is_root]; keep.append(nodes)
@@ -313,7 +313,7 @@ def test_meshes_agree_with_ufbx(path, ufbx_read):
         assert mine == UFBX_MESHES[path.name]
         return
     assert mine == (theirs["meshes"], theirs["faces"], theirs["corners"])
-    # every mesh's corner positions, normals and first UV set, in the file's corner order.
+    # every mesh's corner positions, normals, first UV and colour set, in the file's order.
     # Our scene keeps float32 (the scene model's type), ufbx doubles: compared at float32,
     # within 1e-6; NaN for NaN (synthetic_cube_nan). A geometry we split by material is
     # compared as sets of values.
@@ -321,7 +321,8 @@ def test_meshes_agree_with_ufbx(path, ufbx_read):
     for geometry, values in zip(geometries, theirs["values"]):
         parts = [m for m in scene.meshes if m.metadata["fbx_id"] == geometry]
         for ours_of, expect in zip((lambda m: m.positions, lambda m: m.normals,
-                                    lambda m: m.texcoords[0] if m.texcoords else None), values):
+                                    lambda m: m.texcoords[0] if m.texcoords else None,
+                                    lambda m: m.colors[0] if m.colors else None), values):
             if expect is None:
                 continue
             assert all(ours_of(m) is not None for m in parts)

@@ -165,7 +165,8 @@ def _layer_indices(element: dict, index_name: str, vertex: np.ndarray, sizes: np
         at = np.zeros(len(vertex), np.int64)
     else:
         return None
-    if reference in ("IndexToDirect", "Index"):
+    # IndexToDirect without its index array reads as Direct (ufbx; assimp's box.fbx colours)
+    if reference in ("IndexToDirect", "Index") and _kid(element, index_name) is not None:
         index = _array(_kid(element, index_name), np.int64)
         if len(at) and (len(index) == 0 or int(at.max()) >= len(index)):
             raise ModelgramError(f"{where}: {element['name']} maps {int(at.max()) + 1} entries "
