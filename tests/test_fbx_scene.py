@@ -240,11 +240,12 @@ for path in sys.argv[1:]:
         continue
     keep.append(scene)            # never freed: its bindings crash on free and on exit
     meshes = list(scene.meshes); keep.append(meshes)
-    corners = []              # per mesh: positions, normals, first UV and colour set per corner
+    corners = []              # per mesh, per corner: positions, normals, UVs, ...
     for mesh in meshes:
         layers = []
         for attribute, width in (("vertex_position", 3), ("vertex_normal", 3),
-                                 ("vertex_uv", 2), ("vertex_color", 4)):
+                                 ("vertex_uv", 2), ("vertex_color", 4),
+                                 ("vertex_tangent", 3), ("vertex_bitangent", 3)):
             a = getattr(mesh, attribute); keep.append(a)
             if not a.exists or (attribute == "vertex_normal" and mesh.generated_normals):
                 layers.append(None)
@@ -313,7 +314,8 @@ def test_meshes_agree_with_ufbx(path, ufbx_read):
         assert mine == UFBX_MESHES[path.name]
         return
     assert mine == (theirs["meshes"], theirs["faces"], theirs["corners"])
-    # every mesh's corner positions, normals, first UV and colour set, in the file's order.
+    # every mesh's corner positions, normals, first UV and colour sets, tangents and
+    # binormals, in the file's corner order.
     # Our scene keeps float32 (the scene model's type), ufbx doubles: compared at float32,
     # within 1e-6; NaN for NaN (synthetic_cube_nan). A geometry we split by material is
     # compared as sets of values.
@@ -322,7 +324,8 @@ def test_meshes_agree_with_ufbx(path, ufbx_read):
         parts = [m for m in scene.meshes if m.metadata["fbx_id"] == geometry]
         for ours_of, expect in zip((lambda m: m.positions, lambda m: m.normals,
                                     lambda m: m.texcoords[0] if m.texcoords else None,
-                                    lambda m: m.colors[0] if m.colors else None), values):
+                                    lambda m: m.colors[0] if m.colors else None,
+                                    lambda m: m.tangents, lambda m: m.bitangents), values):
             if expect is None:
                 continue
             assert all(ours_of(m) is not None for m in parts)

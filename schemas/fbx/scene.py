@@ -185,8 +185,12 @@ def _layer_data(element: dict, data_name: str, width: int) -> np.ndarray:
 
 LAYERS = (("LayerElementNormal", "Normals", 3, "normals"),
           ("LayerElementUV", "UV", 2, "texcoords"),
-          ("LayerElementColor", "Colors", 4, "colors"))
-INDEX = {"Normals": "NormalsIndex", "UV": "UVIndex", "Colors": "ColorIndex"}
+          ("LayerElementColor", "Colors", 4, "colors"),
+          ("LayerElementTangent", "Tangents", 3, "tangents"),
+          ("LayerElementBinormal", "Binormals", 3, "bitangents"))
+INDEX = {"Normals": "NormalsIndex", "UV": "UVIndex", "Colors": "ColorIndex",
+         "Tangents": "TangentsIndex", "Binormals": "BinormalsIndex"}
+ONE_ONLY = ("normals", "tangents", "bitangents")      # the scene holds one of each
 
 
 def _node(name: str, values: list, children=None) -> dict:
@@ -232,8 +236,8 @@ def geometry_meshes(geometry: dict, name: str, unread: list) -> list[Mesh]:
     legacy = legacy_layers(geometry, len(positions), len(vertex))
     for element_name, data_name, width, attribute in LAYERS:
         for element in _kids(geometry, element_name) or legacy.get(element_name, []):
-            if attribute == "normals" and any(a == "normals" for a, _, _ in layers):
-                continue        # a second normal layer: the scene holds one
+            if attribute in ONE_ONLY and any(a == attribute for a, _, _ in layers):
+                continue        # a second normal (tangent, binormal) layer
             data = _layer_data(element, data_name, width)
             try:
                 at = _layer_indices(element, INDEX[data_name], vertex, sizes, len(data),
@@ -263,6 +267,8 @@ def geometry_meshes(geometry: dict, name: str, unread: list) -> list[Mesh]:
             mesh.normals = values
         elif attribute == "texcoords":
             mesh.texcoords.append(values.astype(np.float32))
+        elif attribute in ("tangents", "bitangents"):
+            setattr(mesh, attribute, values.astype(np.float32))
         else:
             mesh.colors.append(values.astype(np.float32))
     slots = material_slots(geometry, len(sizes), where, unread)
@@ -306,6 +312,8 @@ def split_by_slot(mesh: Mesh, ids: np.ndarray, sizes: np.ndarray, slots: np.ndar
                     normals=None if mesh.normals is None else mesh.normals[used],
                     texcoords=[t[used] for t in mesh.texcoords],
                     colors=[c[used] for c in mesh.colors],
+                    tangents=None if mesh.tangents is None else mesh.tangents[used],
+                    bitangents=None if mesh.bitangents is None else mesh.bitangents[used],
                     metadata={"fbx_material_slot": int(slot)})
         out.append(part)
     return out
