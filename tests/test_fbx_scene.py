@@ -447,3 +447,18 @@ def test_enum_properties_that_are_no_numbers_fall_back():
     assert np.array_equal(fbx_scene.model_transform({"RotationOrder": [1e300]}), np.eye(4))
     assert fbx_scene.light_of("l", {"LightType": [float("inf")]}).kind == "point"
     assert fbx_scene.camera_of("c", {"CameraProjectionType": [nan]}).projection == "perspective"
+
+
+def test_fbx_converts_through_the_scene(tmp_path):
+    """Read only: an FBX scene converts into a format that writes scenes (OBJ here) and reads
+    back with its polygons and positions; writing FBX from a scene is refused."""
+    from modelgram.runtime import api, registry
+    source = [p for p in ALL if p.name == "maya_cube_7400_binary.fbx"]
+    if not source:
+        pytest.skip("maya_cube_7400_binary.fbx not in the corpus")
+    out = tmp_path / "cube.obj"
+    api.convert(source[0], out, "obj", warn=lambda line: None)
+    before, after = modelgram.load(source[0]).meshes[0], modelgram.load(out).meshes[0]
+    assert after.num_faces == before.num_faces == 6
+    assert np.allclose(np.unique(after.positions, axis=0), np.unique(before.positions, axis=0))
+    assert not registry.get("fbx").writes_scenes and not registry.get("fbx-ascii").writes_scenes
