@@ -254,6 +254,20 @@ for path in sys.argv[1:]:
             axes = "xyzw"[:width]
             layers.append([[getattr(values[i], c) for c in axes] for i in indices])
         corners.append(layers)
+    morphs = []                   # per mesh: [channel, offset at each corner] of its channels
+    for mesh in meshes:
+        indices = list(mesh.vertex_position.indices); keep.append(indices)
+        found = []
+        for deformer in keep_all(mesh.blend_deformers):
+            for channel in keep_all(deformer.channels):
+                shape = channel.target_shape; keep.append(shape)
+                if shape is None:
+                    continue
+                full = [[0.0, 0.0, 0.0] for _ in range(mesh.num_vertices)]
+                for v, o in zip(keep_all(shape.offset_vertices), keep_all(shape.position_offsets)):
+                    full[v] = [o.x, o.y, o.z]
+                found.append([channel.name, [full[i] for i in indices]])
+        morphs.append(found)
     nodes = [n for n in scene.nodes if not n.is_root]; keep.append(nodes)
     matrices = []
     for n in nodes:
@@ -269,6 +283,7 @@ for path in sys.argv[1:]:
                         f.value_vec4.x if f.has_value else None])
     out[path] = {"meshes": len(meshes), "faces": [m.num_faces for m in meshes],
                  "corners": [m.num_indices for m in meshes], "values": corners,
+                 "morphs": morphs,
                  "nodes": matrices, "materials": colours,
                  "lights": [[l.type.name.lower(), [l.color.x, l.color.y, l.color.z], l.intensity]
                             for l in keep_all(scene.lights)],
@@ -337,6 +352,28 @@ def test_meshes_agree_with_ufbx(path, ufbx_read):
             if len(parts) > 1:
                 got, expect = (np.unique(a, axis=0) for a in (got, expect))
             assert np.allclose(got, expect, atol=1e-6, rtol=0, equal_nan=True), parts[0].name
+
+
+@pytest.mark.parametrize("path", ALL, ids=rel)
+def test_blend_shapes_agree_with_ufbx(path, ufbx_read):
+    """Every mesh's blend shape channels are its morph targets (relative), by channel name
+    in order, the offsets at every corner equal to ufbx's at float32 within 1e-6."""
+    theirs = ufbx_read[str(path)]
+    if theirs is None:
+        return
+    scene = modelgram.load(path)
+    geometries = list(dict.fromkeys(m.metadata["fbx_id"] for m in scene.meshes))
+    for geometry, channels in zip(geometries, theirs["morphs"]):
+        parts = [m for m in scene.meshes if m.metadata["fbx_id"] == geometry]
+        for part in parts:
+            assert [t.name for t in part.morph_targets] == [name for name, _ in channels]
+            assert all(t.relative for t in part.morph_targets)
+        for i, (name, offsets) in enumerate(channels):
+            got = np.concatenate([m.morph_targets[i].positions[m.corners()[1]] for m in parts])
+            expect = np.array(offsets, np.float64).reshape(-1, 3).astype(np.float32)
+            if len(parts) > 1:
+                got, expect = (np.unique(a, axis=0) for a in (got, expect))
+            assert np.allclose(got, expect, atol=1e-6, rtol=0), name
 
 
 # -- differential: assimp ---------------------------------------------------------------------

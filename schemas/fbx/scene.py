@@ -27,7 +27,9 @@ import numpy as np
 
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
-from modelgram.runtime.scene import Camera, Light, Material, Mesh, Node, Scene, Texture
+from modelgram.runtime.scene import (
+    Camera, Light, Material, Mesh, MorphTarget, Node, Scene, Texture,
+)
 from modelgram.runtime.scene.topology import weld_index_rows
 
 ORDERS = ("XYZ", "XZY", "YZX", "YXZ", "ZXY", "ZYX", "XYZ")     # eEulerXYZ .. eSphericXYZ
@@ -271,6 +273,7 @@ def geometry_meshes(geometry: dict, name: str, unread: list) -> list[Mesh]:
             setattr(mesh, attribute, values.astype(np.float32))
         else:
             mesh.colors.append(values.astype(np.float32))
+    mesh.metadata["fbx_control_points"] = vertex[first]      # dropped again by to_scene
     slots = material_slots(geometry, len(sizes), where, unread)
     if slots is None or len(np.unique(slots)) < 2:
         mesh.metadata["fbx_material_slot"] = int(slots[0]) if slots is not None and len(slots) \
@@ -314,7 +317,8 @@ def split_by_slot(mesh: Mesh, ids: np.ndarray, sizes: np.ndarray, slots: np.ndar
                     colors=[c[used] for c in mesh.colors],
                     tangents=None if mesh.tangents is None else mesh.tangents[used],
                     bitangents=None if mesh.bitangents is None else mesh.bitangents[used],
-                    metadata={"fbx_material_slot": int(slot)})
+                    metadata={"fbx_material_slot": int(slot),
+                              "fbx_control_points": mesh.metadata["fbx_control_points"][used]})
         out.append(part)
     return out
 
@@ -517,6 +521,42 @@ def _settings(records: list) -> dict:
     return meta
 
 
+def blend_shapes(scene: Scene, objects: dict, links: list, meshes: dict, unread: list) -> None:
+    """7.x blend shapes: a Geometry of class Shape (Indexes: control points, Vertices: their
+    offsets) -> BlendShapeChannel -> Deformer BlendShape -> the Geometry, each by an OO
+    connection; a morph target (relative) of every mesh of the geometry, named by its channel,
+    in connection order."""
+    up = {}
+    for kind, child, parent, _ in links:
+        if kind == "OO":
+            up.setdefault(child, []).append(parent)
+    for kind, child, parent, _ in links:
+        tag, sub, name, shape = objects.get(child, ("", "", "", None))
+        if kind != "OO" or tag != "Geometry" or sub != "Shape" or \
+                objects.get(parent, ("",))[0] != "Deformer":
+            continue
+        channel = objects[parent][2] or name
+        targets = [g for d in up.get(parent, []) if objects.get(d, ("", ""))[1] == "BlendShape"
+                   for g in up.get(d, []) if g in meshes]
+        indexes = _array(_kid(shape, "Indexes"), np.int64)
+        offsets = _array(_kid(shape, "Vertices"), np.float64)
+        offsets = offsets[:len(offsets) // 3 * 3].reshape(-1, 3)
+        for geometry in targets:
+            parts = [scene.meshes[m] for m in meshes[geometry]]
+            points = max((int(p.metadata["fbx_control_points"].max(initial=-1)) for p in parts),
+                         default=-1) + 1
+            if len(indexes) != len(offsets) or (len(indexes) and (
+                    int(indexes.min()) < 0 or int(indexes.max()) >= points)):
+                unread.append(f"shape {name!r}: {len(indexes)} indexes, {len(offsets)} offsets "
+                              f"for {points} control points: not read")
+                continue
+            full = np.zeros((points, 3))
+            full[indexes] = offsets
+            for part in parts:
+                part.morph_targets.append(MorphTarget(
+                    channel, full[part.metadata["fbx_control_points"]], relative=True))
+
+
 def to_scene(doc: Document) -> Scene:
     data = doc.data
     records = data.get("records") or []
@@ -564,8 +604,6 @@ def to_scene(doc: Document) -> Scene:
                 mesh.metadata["fbx_id"] = key
                 meshes[key].append(len(scene.meshes))
                 scene.meshes.append(mesh)
-        elif tag == "Geometry" and sub == "Shape":
-            unread.append(f"geometry {name!r}: blend shapes are not mapped yet")
 
     models = [k for k in order if objects[k][0] == "Model"]
     node_of = {}
@@ -613,6 +651,9 @@ def to_scene(doc: Document) -> Scene:
             slot = mesh.metadata.get("fbx_material_slot", 0)
             if mesh.material is None and 0 <= slot < len(found):
                 mesh.material = found[slot]      # a mesh shared by models: the first one's
+    blend_shapes(scene, objects, links, meshes, unread)
+    for mesh in scene.meshes:
+        mesh.metadata.pop("fbx_control_points", None)
     attributes = {}                  # NodeAttribute (7.x) or the Model itself (6.x)
     for key in order:
         tag, sub, name, obj = objects[key]
