@@ -18,6 +18,9 @@ T * Roff * Rp * Rpre * R * Rpost^-1 * Rp^-1 * Soff * Sp * S * Sp^-1, angles in d
 R in the node's RotationOrder (XYZ: X applied first), Rpre / Rpost XYZ. A Geometry connected
 to a Model is the node's mesh; its first connected Material is the mesh's material.
 GlobalSettings' axes and unit scale go to scene.metadata, nothing converted.
+Properties an object does not set come from Definitions' PropertyTemplates. Lights and
+cameras come from NodeAttributes (6.x: the Model's own properties); blend shape channels are
+relative morph targets. Skins and animation are not mapped yet.
 Facts and decisions: spec_notes/fbx.md ("The scene").
 """
 
