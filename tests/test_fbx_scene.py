@@ -254,7 +254,7 @@ for path in sys.argv[1:]:
             axes = "xyzw"[:width]
             layers.append([[getattr(values[i], c) for c in axes] for i in indices])
         corners.append(layers)
-    morphs = []                   # per mesh: [channel, offset at each corner] of its channels
+    morphs, bound = [], []        # per mesh: [channel, offset at each corner] of its channels
     for mesh in meshes:
         indices = list(mesh.vertex_position.indices); keep.append(indices)
         found = []
@@ -268,6 +268,15 @@ for path in sys.argv[1:]:
                     full[v] = [o.x, o.y, o.z]
                 found.append([channel.name, [full[i] for i in indices]])
         morphs.append(found)
+        found = []                # [bone, its weight at each corner] of each cluster
+        for deformer in keep_all(mesh.skin_deformers):
+            for cluster in keep_all(deformer.clusters):
+                bone = cluster.bone_node; keep.append(bone)
+                full = [0.0] * mesh.num_vertices
+                for v, w in zip(keep_all(cluster.vertices), keep_all(cluster.weights)):
+                    full[v] += w
+                found.append([bone.name if bone else "", [full[i] for i in indices]])
+        bound.append(found)
     nodes = [n for n in scene.nodes if not n.is_root]; keep.append(nodes)
     matrices = []
     for n in nodes:
@@ -283,7 +292,7 @@ for path in sys.argv[1:]:
                         f.value_vec4.x if f.has_value else None])
     out[path] = {"meshes": len(meshes), "faces": [m.num_faces for m in meshes],
                  "corners": [m.num_indices for m in meshes], "values": corners,
-                 "morphs": morphs,
+                 "morphs": morphs, "skins": bound,
                  "nodes": matrices, "materials": colours,
                  "lights": [[l.type.name.lower(), [l.color.x, l.color.y, l.color.z], l.intensity]
                             for l in keep_all(scene.lights)],
@@ -354,17 +363,23 @@ def test_meshes_agree_with_ufbx(path, ufbx_read):
             assert np.allclose(got, expect, atol=1e-6, rtol=0, equal_nan=True), parts[0].name
 
 
+def geometry_parts(path, ufbx_read, key: str):
+    """(our scene, [(the meshes of each geometry, ufbx's `key` of its mesh)]); (None, []) where
+    ufbx does not read the file."""
+    theirs = ufbx_read[str(path)]
+    if theirs is None:
+        return None, []
+    scene = modelgram.load(path)
+    geometries = list(dict.fromkeys(m.metadata["fbx_id"] for m in scene.meshes))
+    return scene, [([m for m in scene.meshes if m.metadata["fbx_id"] == g], value)
+                   for g, value in zip(geometries, theirs[key])]
+
+
 @pytest.mark.parametrize("path", ALL, ids=rel)
 def test_blend_shapes_agree_with_ufbx(path, ufbx_read):
     """Every mesh's blend shape channels are its morph targets (relative), by channel name
     in order, the offsets at every corner equal to ufbx's at float32 within 1e-6."""
-    theirs = ufbx_read[str(path)]
-    if theirs is None:
-        return
-    scene = modelgram.load(path)
-    geometries = list(dict.fromkeys(m.metadata["fbx_id"] for m in scene.meshes))
-    for geometry, channels in zip(geometries, theirs["morphs"]):
-        parts = [m for m in scene.meshes if m.metadata["fbx_id"] == geometry]
+    for parts, channels in geometry_parts(path, ufbx_read, "morphs")[1]:
         for part in parts:
             assert [t.name for t in part.morph_targets] == [name for name, _ in channels]
             assert all(t.relative for t in part.morph_targets)
@@ -499,3 +514,23 @@ def test_fbx_converts_through_the_scene(tmp_path):
     assert after.num_faces == before.num_faces == 6
     assert np.allclose(np.unique(after.positions, axis=0), np.unique(before.positions, axis=0))
     assert not registry.get("fbx").writes_scenes and not registry.get("fbx-ascii").writes_scenes
+
+
+@pytest.mark.parametrize("path", ALL, ids=rel)
+def test_skins_agree_with_ufbx(path, ufbx_read):
+    """Every ufbx skin cluster is a bone of our skeleton, by name, and its weight at every
+    corner is the weight our skin gives that bone there (float32, within 1e-6)."""
+    scene, geometries = geometry_parts(path, ufbx_read, "skins")
+    for parts, clusters in geometries:
+        if not clusters:
+            assert all(m.skin is None for m in parts)
+            continue
+        bones = [b.name for b in scene.skeletons[parts[0].skin.skeleton].bones]
+        for bone, weights in clusters:
+            j = bones.index(bone)
+            got = np.concatenate([((m.skin.joints == j) * m.skin.weights).sum(1)[m.corners()[1]]
+                                  for m in parts])
+            expect = np.array(weights, np.float64).astype(np.float32)
+            if len(parts) > 1:
+                got, expect = np.sort(got), np.sort(expect)
+            assert np.allclose(got, expect, atol=1e-6, rtol=0), bone

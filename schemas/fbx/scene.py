@@ -20,7 +20,8 @@ to a Model is the node's mesh; its first connected Material is the mesh's materi
 GlobalSettings' axes and unit scale go to scene.metadata, nothing converted.
 Properties an object does not set come from Definitions' PropertyTemplates. Lights and
 cameras come from NodeAttributes (6.x: the Model's own properties); blend shape channels are
-relative morph targets. Skins and animation are not mapped yet.
+relative morph targets; skin clusters give one skeleton and per-vertex influences.
+Animation is not mapped yet.
 Facts and decisions: spec_notes/fbx.md ("The scene").
 """
 
@@ -31,7 +32,7 @@ import numpy as np
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.scene import (
-    Camera, Light, Material, Mesh, MorphTarget, Node, Scene, Texture,
+    Bone, Camera, Light, Material, Mesh, MorphTarget, Node, Scene, Skeleton, Skin, Texture,
 )
 from modelgram.runtime.scene.topology import weld_index_rows
 
@@ -560,6 +561,82 @@ def blend_shapes(scene: Scene, objects: dict, links: list, meshes: dict, unread:
                     channel, full[part.metadata["fbx_control_points"]], relative=True))
 
 
+def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
+          unread: list) -> None:
+    """7.x skins: Deformer Skin -> Geometry, SubDeformer Cluster -> Skin, the bone Model ->
+    Cluster (OO). One skeleton of every bone a cluster names, each bone's parent its nearest
+    ancestor among them, its bind matrix the cluster's TransformLink (16 doubles, column by
+    column); each control point's influences sorted by weight, spread to the scene vertices."""
+    up, down = {}, {}
+    for kind, child, parent, _ in links:
+        if kind == "OO":
+            up.setdefault(child, []).append(parent)
+            down.setdefault(parent, []).append(child)
+    bones, bone_of = [], {}
+    found = []                       # (geometry, cluster, bone model)
+    for key, (tag, sub, _, _) in objects.items():
+        if tag != "Deformer" or sub != "Skin":
+            continue
+        geometries = [g for g in up.get(key, []) if g in meshes]
+        for cluster in down.get(key, []):
+            if objects.get(cluster, ("", ""))[1] != "Cluster":
+                continue
+            model = next((b for b in down.get(cluster, []) if b in node_of), None)
+            if model is None:
+                continue
+            if model not in bone_of:
+                bone_of[model] = len(bones)
+                bones.append(model)
+            found.extend((g, cluster, model) for g in geometries)
+    if not bones:
+        return
+    skeleton = Skeleton("skeleton")
+    for model in bones:
+        link = _array(_kid(objects[_cluster_of(found, model)][3], "TransformLink"),
+                      np.float64)
+        bind = link.reshape(4, 4).T if len(link) == 16 else np.eye(4)
+        at, parent = scene.nodes[node_of[model]].parent, -1
+        while at >= 0 and parent < 0:
+            parent = next((bone_of[m] for m in bones if node_of[m] == at), -1)
+            at = scene.nodes[at].parent
+        skeleton.bones.append(Bone(scene.nodes[node_of[model]].name, parent, bind))
+    scene.skeletons.append(skeleton)
+    for geometry in dict.fromkeys(g for g, _, _ in found):
+        parts = [scene.meshes[m] for m in meshes[geometry]]
+        points = max(int(p.metadata["fbx_control_points"].max(initial=-1)) for p in parts) + 1
+        rows, joints, weights = [], [], []
+        for g, cluster, model in found:
+            if g != geometry:
+                continue
+            index = _array(_kid(objects[cluster][3], "Indexes"), np.int64)
+            weight = _array(_kid(objects[cluster][3], "Weights"), np.float64)
+            if len(index) != len(weight) or (len(index) and (int(index.min()) < 0 or
+                                                             int(index.max()) >= points)):
+                unread.append(f"cluster {objects[cluster][2]!r}: {len(index)} indexes, "
+                              f"{len(weight)} weights for {points} control points: not read")
+                continue
+            rows.append(index)
+            joints.append(np.full(len(index), bone_of[model]))
+            weights.append(weight)
+        if not rows:
+            continue
+        rows, joints, weights = (np.concatenate(a) for a in (rows, joints, weights))
+        order = np.lexsort((-weights, rows))
+        rows, joints, weights = rows[order], joints[order], weights[order]
+        starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
+        rank = np.arange(len(rows)) - np.repeat(starts, np.diff(np.r_[starts, len(rows)]))
+        k = int(rank.max()) + 1
+        table_j, table_w = np.zeros((points, k), np.int32), np.zeros((points, k), np.float32)
+        table_j[rows, rank], table_w[rows, rank] = joints, weights
+        for part in parts:
+            cp = part.metadata["fbx_control_points"]
+            part.skin = Skin(table_j[cp], table_w[cp], skeleton=len(scene.skeletons) - 1)
+
+
+def _cluster_of(found: list, model) -> object:
+    return next(c for _, c, m in found if m == model)
+
+
 def to_scene(doc: Document) -> Scene:
     data = doc.data
     records = data.get("records") or []
@@ -655,8 +732,6 @@ def to_scene(doc: Document) -> Scene:
             if mesh.material is None and 0 <= slot < len(found):
                 mesh.material = found[slot]      # a mesh shared by models: the first one's
     blend_shapes(scene, objects, links, meshes, unread)
-    for mesh in scene.meshes:
-        mesh.metadata.pop("fbx_control_points", None)
     attributes = {}                  # NodeAttribute (7.x) or the Model itself (6.x)
     for key in order:
         tag, sub, name, obj = objects[key]
@@ -674,6 +749,9 @@ def to_scene(doc: Document) -> Scene:
         elif sub == "Camera" and node.camera is None:
             node.camera = len(scene.cameras)
             scene.cameras.append(camera_of(node.name, props))
+    skins(scene, objects, links, meshes, node_of, unread)
+    for mesh in scene.meshes:
+        mesh.metadata.pop("fbx_control_points", None)
     for key in models:                # the geometric transform moves the meshes, not the children
         index = node_of[key]
         node = scene.nodes[index]
