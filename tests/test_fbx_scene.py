@@ -275,7 +275,9 @@ for path in sys.argv[1:]:
                 full = [0.0] * mesh.num_vertices
                 for v, w in zip(keep_all(cluster.vertices), keep_all(cluster.weights)):
                     full[v] += w
-                found.append([bone.name if bone else "", [full[i] for i in indices]])
+                b = cluster.bind_to_world; keep.append(b)
+                found.append([bone.name if bone else "", [full[i] for i in indices],
+                              [[c.x, c.y, c.z] for c in (b.c0, b.c1, b.c2, b.c3)]])
         bound.append(found)
     nodes = [n for n in scene.nodes if not n.is_root]; keep.append(nodes)
     matrices = []
@@ -518,16 +520,21 @@ def test_fbx_converts_through_the_scene(tmp_path):
 
 @pytest.mark.parametrize("path", ALL, ids=rel)
 def test_skins_agree_with_ufbx(path, ufbx_read):
-    """Every ufbx skin cluster is a bone of our skeleton, by name, and its weight at every
-    corner is the weight our skin gives that bone there (float32, within 1e-6)."""
+    """Every ufbx skin cluster is a bone of our skeleton, by name, with its bind_to_world as
+    the bone's bind matrix, and its weight at every corner is the weight our skin gives that
+    bone there (float32, within 1e-6)."""
     scene, geometries = geometry_parts(path, ufbx_read, "skins")
     for parts, clusters in geometries:
         if not clusters:
             assert all(m.skin is None for m in parts)
             continue
-        bones = [b.name for b in scene.skeletons[parts[0].skin.skeleton].bones]
-        for bone, weights in clusters:
+        skeleton = scene.skeletons[parts[0].skin.skeleton]
+        bones = [b.name for b in skeleton.bones]
+        for bone, weights, bind in clusters:
             j = bones.index(bone)
+            expect = np.array(bind).T              # ufbx's bind_to_world, 3x4
+            assert np.allclose(skeleton.bones[j].bind_matrix[:3], expect,
+                               atol=1e-6 * max(1.0, np.abs(expect).max()), rtol=0), bone
             got = np.concatenate([((m.skin.joints == j) * m.skin.weights).sum(1)[m.corners()[1]]
                                   for m in parts])
             expect = np.array(weights, np.float64).astype(np.float32)
