@@ -760,6 +760,9 @@ def to_scene(doc: Document) -> Scene:
             scene.nodes.append(Node(node.name, parent=index, transform=shift, meshes=node.meshes,
                                     metadata={"fbx_geometric_transform": True}))
             node.meshes = []
+    curves = sum(1 for k in order if objects[k][0] == "AnimationCurve")
+    if curves:
+        unread.append(f"{curves} animation curves: animation is not mapped yet")
     if unread:
         scene.metadata["unread"] = unread
     return scene
