@@ -28,9 +28,10 @@ PYTHON_NAMES = {"obj"}        # Python's customary name for "an object", not the
 # grammars' views and rules address (the text engine's "statements" and "body", the line
 # engine's "keyword", "args" and "form", a spec's "profiles"), difflib's "equal" opcode,
 # numpy's "stable" sort, the triangle "strip" of the scene's topology, XML Schema's "true",
-# the runtime's Document (FBX has a node of that name).
+# the runtime's Document (FBX has a node of that name), a tree's "children" (FBX 5.x has a
+# Children node).
 SHARED_WORDS = {"statements", "body", "keyword", "args", "form", "count", "profiles", "equal",
-                "stable", "strip", "true", "document"}
+                "stable", "strip", "true", "document", "children"}
 
 
 def words(text: str) -> set[str]:
