@@ -1,4 +1,4 @@
-"""COLLADA -> scene (reading; writing is not done yet).
+"""COLLADA <-> scene (reading here; writing in write.py, re-exported at the end).
 
 Geometry: one scene Mesh per primitive element (`<triangles>`, `<polylist>`, `<polygons>`,
 `<tristrips>`, `<trifans>`, `<lines>`, `<linestrips>`) of each `<geometry>`'s `<mesh>`, its
@@ -566,3 +566,7 @@ def to_scene(doc: Document) -> Scene:
     if unread:
         scene.metadata["unread"] = unread
     return scene
+
+
+# writing: schemas/collada/write.py
+from modelgram.schemas.collada.write import HOLDS, NEEDS, from_scene  # noqa: E402,F401
