@@ -413,19 +413,13 @@ def test_node_transforms_equal_pycollada(path):
     assert compared or not theirs
 
 
-def test_the_scene_mapping_reads_only(tmp_path):
+def test_the_scene_mapping_writes_too(tmp_path):
     from modelgram.runtime import registry
-    from modelgram.runtime.errors import UnsupportedOperation
     spec = registry.get("collada")
-    assert spec.scene and not spec.writes_scenes
+    assert spec.scene and spec.writes_scenes      # more in tests/test_collada_write.py
     scene = modelgram.load(CORPUS / "collada/assimp/duck.dae")
-    with pytest.raises(UnsupportedOperation, match="reads only"):
-        modelgram.save(scene, tmp_path / "out.dae")
-    assert not (tmp_path / "out.dae").exists()
-    with pytest.raises(UnsupportedOperation):
-        modelgram.convert(CORPUS / "collada/assimp/duck.dae", tmp_path / "again.dae")
-    modelgram.save(scene, tmp_path / "duck.obj")           # a scene read from COLLADA converts
-    assert modelgram.load(tmp_path / "duck.obj").counts()["faces"] == scene.counts()["faces"]
+    modelgram.save(scene, tmp_path / "again.dae")
+    assert modelgram.load(tmp_path / "again.dae").counts() == scene.counts()
 
 
 def test_hostile_documents_give_a_scene_or_our_error():

@@ -24,8 +24,9 @@ SOURCES = sorted(p for pattern in PATTERNS for p in CORPUS.rglob(pattern)
                  if not {"broken", "odd"} & set(p.parts))
 TARGETS = [s.id for s in registry.formats() if s.can_write and s.writes_scenes]
 EXTENSIONS = {s.id: s.extensions[0] for s in registry.formats() if s.extensions}
-ASSIMP_READS = {"obj", "md2", "md3", "md5mesh", "ogre_mesh"}
+ASSIMP_READS = {"obj", "md2", "md3", "md5mesh", "ogre_mesh", "collada"}
 TRIANGLES_ONLY = {"md2", "md3", "md5mesh", "ogre_mesh"}
+FACES_AS_WRITTEN = TRIANGLES_ONLY | {"collada"}     # assimp counts the faces we read back
 
 
 def _profile(target):
@@ -60,8 +61,8 @@ def test_every_corpus_file_converts_or_is_refused(source, target, tmp_path):
             target == "ogre_mesh" and any(m.primitive != "triangles" for m in back.meshes)):
         run = assimp_info(out)
         assert run.returncode == 0, f"assimp cannot load it: {run.stdout[-600:]}{run.stderr[-600:]}"
-        if target in TRIANGLES_ONLY:
-            faces = sum(len(m.faces) for m in back.meshes)
+        if target in FACES_AS_WRITTEN:
+            faces = sum(m.num_faces for m in back.meshes)
             assert assimp_counts(run.stdout)["Faces"] == faces
     if target == "ogre_mesh":
         doc, _ = unique_materials(modelgram.read(out))

@@ -278,8 +278,18 @@ def _assign(mesh: Mesh, inp: _Input, values: np.ndarray, sets: dict) -> None:
         mesh.attributes[f"{s}{inp.set}" if inp.set else s] = values.astype(np.float32)
 
 
+def own_name(el: dict, fallback: str | None = None) -> str | None:
+    """An element's name: the one our writer keeps in an `<extra>` of profile "modelgram"
+    where it is no xs:NCName (write.py), else its `@name`, else `fallback`."""
+    for extra in items(el, "extra"):
+        for technique in items(extra, "technique"):
+            if technique.get("@profile") == "modelgram" and _text(first(technique, "name")):
+                return _text(first(technique, "name"))
+    return el.get("@name") or fallback
+
+
 def _geometry_meshes(ids: dict, geometry: dict) -> list[Mesh]:
-    name = geometry.get("@name") or geometry.get("@id") or "geometry"
+    name = own_name(geometry, geometry.get("@id") or "geometry")
     out = []
     for mesh in items(geometry, "mesh"):
         for tag, d in in_order(mesh):
@@ -424,7 +434,7 @@ _COLOURS = {"emission": "emissive", "ambient": "ambient", "diffuse": "diffuse",
 
 
 def material_of(ids: dict, material: dict) -> Material:
-    out = Material(material.get("@name") or material.get("@id") or "material",
+    out = Material(own_name(material, material.get("@id") or "material"),
                    properties={"collada_id": material.get("@id")})
     effect = _element(ids, (first(material, "instance_effect") or {}).get("@url"))
     profile = first(effect, "profile_COMMON")
@@ -538,8 +548,8 @@ def to_scene(doc: Document) -> Scene:
     while pending:
         node, parent, depth = pending.pop()
         index = len(scene.nodes)
-        scene.nodes.append(Node(node.get("@name") or node.get("@id") or node.get("@sid") or
-                                f"node{index}", parent=parent,
+        scene.nodes.append(Node(own_name(node, node.get("@id") or node.get("@sid") or
+                                         f"node{index}"), parent=parent,
                                 transform=node_transform(node),
                                 metadata={"collada_id": node.get("@id"),
                                           "collada_type": node.get("@type", "NODE")}))

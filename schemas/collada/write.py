@@ -11,7 +11,8 @@ transform is not the identity), each mesh of a node an `<instance_geometry>` who
 specular colour or shininess is set), colours or a diffuse `<texture>` through `surface` and
 `sampler2D` newparams and an `<image>`. `asset` has `up_axis` / `unit` from scene.metadata.
 Counts and ids are derived here, never taken from the scene. Names are made xs:NCNames (the
-1.4.1 schema types `@name` so). Facts and decisions: spec_notes/collada.md ("Writing").
+1.4.1 schema types `@name` so), a name that is none kept as it is in an `<extra>` of profile
+"modelgram" (the reader prefers it). Facts and decisions: spec_notes/collada.md ("Writing").
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from modelgram.runtime.scene.conditioners import NO_EMPTY
 from modelgram.runtime.textual import format_number, shortest_decimals
 
 VERSION = "1.4.1"
+PROFILE = "modelgram"           # our <extra> technique: names that are no xs:NCName
 NEEDS = {"collada": (NO_EMPTY,)}
 # what a COLLADA document we write holds of a scene, for convert's plan (runtime/convert.py):
 # skeletons, skins, morphs, animations, cameras and lights are not written yet (0: dropped)
@@ -48,6 +50,24 @@ def ncname(name: str, fallback: str) -> str:
     become "_", and a name not starting with a letter or "_" gets "_" before it."""
     out = _NOT_NCNAME.sub("_", name or "") or fallback
     return out if out[0].isalpha() or out[0] == "_" else "_" + out
+
+
+def named(name: str, fallback: str) -> dict:
+    """An element's `@name` (an NCName) and, where the name is none, the name as it is in an
+    `<extra>` of our profile (`<technique profile="modelgram"><name>`), which the reader
+    prefers: the caller puts `extra` last, where the schema has it."""
+    safe = ncname(name, fallback)
+    out: dict = {"@name": safe}
+    if name and safe != name:
+        out["extra"] = [{"technique": [{"@profile": PROFILE, "name": [{"#text": name}]}]}]
+    return out
+
+
+def _last(d: dict, key: str = "extra") -> dict:
+    """`d` with its `key` moved to the end (where the schema puts `<extra>`)."""
+    if key in d:
+        d[key] = d.pop(key)
+    return d
 
 
 def _numbers(values) -> str:
@@ -109,7 +129,7 @@ def _geometry(mesh: Mesh, i: int, symbol: str | None) -> dict:
             "vertices": [{"@id": f"{gid}-vertices",
                           "input": [{"@semantic": "POSITION", "@source": f"#{gid}-positions"}]}],
             tag: [primitive]}
-    return {"@id": gid, "@name": ncname(mesh.name, gid), "mesh": [body]}
+    return _last({"@id": gid, **named(mesh.name, gid), "mesh": [body]})
 
 
 def _colour(value) -> dict:
@@ -170,7 +190,7 @@ def _asset(meta: dict) -> dict:
 
 def _node(scene: Scene, i: int, symbols: dict, children: dict) -> dict:
     node = scene.nodes[i]
-    out: dict = {"@id": f"node{i}", "@name": ncname(node.name, f"node{i}")}
+    out: dict = {"@id": f"node{i}", **named(node.name, f"node{i}")}
     m = np.asarray(node.transform, np.float64)
     if not np.allclose(m, np.eye(4), rtol=0, atol=0):
         out["matrix"] = [{"@sid": "transform", "#text": _numbers(m)}]
@@ -180,7 +200,7 @@ def _node(scene: Scene, i: int, symbols: dict, children: dict) -> dict:
     below = [_node(scene, c, symbols, children) for c in children.get(i, [])]
     if below:
         out["node"] = below
-    return out
+    return _last(out)
 
 
 def _instance(scene: Scene, j: int, symbols: dict) -> dict:
@@ -208,8 +228,8 @@ def from_scene(scene: Scene, **_) -> Document:
                if m.material is not None and 0 <= m.material < len(scene.materials)}
     images: list[dict] = []
     effects = [_effect(m, k, images) for k, m in enumerate(scene.materials)]
-    materials = [{"@id": f"material{k}", "@name": ncname(m.name, f"material{k}"),
-                  "instance_effect": [{"@url": f"#effect{k}"}]}
+    materials = [_last({"@id": f"material{k}", **named(m.name, f"material{k}"),
+                        "instance_effect": [{"@url": f"#effect{k}"}]})
                  for k, m in enumerate(scene.materials)]
     geometries = [_geometry(m, j, symbols.get(j)) for j, m in enumerate(scene.meshes)]
 

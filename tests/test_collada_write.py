@@ -1,0 +1,187 @@
+"""Writing COLLADA 1.4.1 from a scene (schemas/collada/write.py): what we write validates
+clean against the official XSD (and our semantic checks), loads in assimp and pycollada with
+the counts we wrote, and reads back to the scene it came from; corpus files of the other
+formats convert to .dae."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import modelgram
+from modelgram.runtime import api, registry
+from modelgram.runtime.convert import holds_of, inventory
+from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
+
+from conftest import CORPUS
+from peers import assimp_counts, assimp_info
+
+# a texture's image not beside the written file: a warning, the only finding we allow
+MISSING_FILE = "COLLADA_FILE_MISSING"
+
+
+def _scene() -> Scene:
+    rng = np.random.default_rng(7)
+    quad = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 1.5, 0]], np.float32)
+    tri_positions = rng.normal(size=(6, 3)).astype(np.float32)
+    normals = rng.normal(size=(6, 3)).astype(np.float32)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    triangles = Mesh("body part", tri_positions, np.array([[0, 1, 2], [3, 4, 5], [0, 2, 4]],
+                                                           np.int32),
+                     normals=normals,
+                     texcoords=[rng.random((6, 2)).astype(np.float32),
+                                rng.random((6, 2)).astype(np.float32)],
+                     colors=[rng.random((6, 4)).astype(np.float32)], material=0)
+    polygons = Mesh("lid", quad, np.array([0, 1, 2, 3, 3, 2, 4], np.int32),
+                    primitive="polygons", face_sizes=np.array([4, 3], np.int32),
+                    texcoords=[quad[:, :2].copy()], material=1)
+    lines = Mesh("wire", quad[:4], np.array([[0, 1], [1, 2], [2, 3]], np.int32),
+                 primitive="lines", material=2)
+    materials = [Material("red/paint 1", diffuse=(1.0, 0.0, 0.0, 1.0)),
+                 Material("shiny", diffuse=(0.2, 0.4, 0.6, 1.0), specular=(1.0, 1.0, 1.0, 1.0),
+                          shininess=32.0),
+                 Material("painted", textures=[Texture("paint.png")])]
+    move = np.eye(4)
+    move[:3, 3] = (1.0, 2.0, 3.0)
+    turn = np.array([[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], np.float64)
+    nodes = [Node("root"), Node("arm", parent=0, transform=move, meshes=[0]),
+             Node("left hand", parent=1, transform=turn, meshes=[1, 2])]
+    return Scene(meshes=[triangles, polygons, lines], materials=materials, nodes=nodes,
+                 metadata={"up_axis": "z", "unit_meter": 0.01, "unit_name": "centimeter"})
+
+
+@pytest.fixture()
+def written(tmp_path):
+    scene = _scene()
+    out = tmp_path / "model.dae"
+    (tmp_path / "paint.png").write_bytes(b"\x89PNG\r\n\x1a\n")      # the texture beside it
+    modelgram.save(scene, out)
+    return scene, out
+
+
+def test_collada_writes_scenes():
+    spec = registry.get("collada")
+    assert spec.writes_scenes
+    holds = holds_of(spec)
+    assert holds.skeletons == holds.cameras == holds.lights == 0 and not holds.skinned
+    assert holds.primitives == ("triangles", "polygons", "lines")
+
+
+def test_written_file_validates_clean(written):
+    _, out = written
+    report = modelgram.validate(out)
+    codes = [f.code for f in report.findings]
+    assert "COLLADA_SCHEMA_UNAVAILABLE" not in codes       # the official XSD did check it
+    assert report.ok and not codes, report.to_text()
+
+
+def test_written_file_is_what_we_wrote(written):
+    _, out = written
+    doc = modelgram.read(out)
+    assert doc.meta["namespace"] == "http://www.collada.org/2005/11/COLLADASchema"
+    kinds = [next(k for k in ("triangles", "polylist", "lines") if k in g["mesh"][0])
+             for g in doc.data["library_geometries"][0]["geometry"]]
+    assert kinds == ["triangles", "polylist", "lines"]
+    asset = doc.data["asset"][0]
+    assert asset["up_axis"][0]["#text"] == "Z_UP"
+    assert asset["unit"][0]["@meter"] == "0.01"
+
+
+def test_round_trip_keeps_the_scene(written):
+    scene, out = written
+    back = modelgram.load(out)
+    assert len(back.meshes) == len(scene.meshes)
+    # the scene's float32s are written as their shortest decimals: read back as float64s,
+    # they are the same float32s
+    f32 = np.float32
+    for a, b in zip(scene.meshes, back.meshes):
+        assert b.primitive == a.primitive
+        np.testing.assert_array_equal(b.positions.astype(f32), a.positions)
+        np.testing.assert_array_equal(b.corners()[0], a.corners()[0])
+        np.testing.assert_array_equal(b.corners()[1], a.corners()[1])
+        if a.normals is not None:
+            np.testing.assert_array_equal(b.normals.astype(f32), a.normals)
+        assert len(b.texcoords) == len(a.texcoords)
+        for u, v in zip(a.texcoords, b.texcoords):
+            np.testing.assert_array_equal(v.astype(f32), u)
+        for u, v in zip(a.colors, b.colors):
+            np.testing.assert_array_equal(v.astype(f32), u)
+        assert scene.materials[a.material].name == back.materials[b.material].name
+    # names that are no xs:NCName ("body part", "red/paint 1") are kept in our <extra>
+    assert [m.name for m in back.meshes] == [m.name for m in scene.meshes]
+    assert [m.name for m in back.materials] == [m.name for m in scene.materials]
+    assert [m.diffuse for m in back.materials[:2]] == [m.diffuse for m in scene.materials[:2]]
+    assert back.materials[1].specular == scene.materials[1].specular
+    assert back.materials[1].shininess == 32.0
+    assert back.materials[2].textures[0].path == "paint.png"
+    assert back.metadata["up_axis"] == "z" and back.metadata["unit_meter"] == 0.01
+    # the root is the visual scene; arm and hand keep their transforms and meshes (meshes are
+    # read back in the order nodes instance them: here the scene's own)
+    assert [n.name for n in back.nodes] == ["root", "arm", "left hand"]
+    assert [n.parent for n in back.nodes] == [-1, 0, 1]
+    for a, b in zip(scene.nodes, back.nodes):
+        np.testing.assert_allclose(b.transform, a.transform, atol=0)
+        assert b.meshes == a.meshes
+
+
+def test_assimp_loads_what_we_wrote(written):
+    scene, out = written
+    run = assimp_info(out)
+    assert run.returncode == 0, run.stdout[-600:] + run.stderr[-600:]
+    counts = assimp_counts(run.stdout)
+    assert counts["Meshes"] == len(scene.meshes)
+    assert counts["Faces"] == sum(m.num_faces for m in scene.meshes)
+    assert counts["Materials"] == len(scene.materials)
+
+
+def _pycollada(path):
+    collada = pytest.importorskip("collada")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return collada.Collada(str(path))
+
+
+def test_pycollada_loads_what_we_wrote(written):
+    scene, out = written
+    c = _pycollada(out)
+    primitives = [p for g in c.geometries for p in g.primitives]
+    assert len(primitives) == len(scene.meshes)
+    assert len(c.materials) == len(scene.materials)
+    for p, m in zip(primitives, scene.meshes):
+        assert len(p) == m.num_faces
+        want = m.positions[m.corners()[1]]
+        got = np.asarray(p.vertex)[np.asarray(p.vertex_index).reshape(-1)]
+        np.testing.assert_allclose(got, want, atol=1e-6)
+
+
+CONVERTED = ("obj/assimp/spider.obj", "md2/assimp/faerie.md2", "md5/katsbits_bob/Bob.md5mesh",
+             "ogre/ogre-media/models/robot.mesh.xml")
+
+
+@pytest.mark.parametrize("name", CONVERTED)
+def test_corpus_files_convert_to_collada(name, tmp_path):
+    source = CORPUS / name
+    out = tmp_path / "out.dae"
+    said = []
+    plan = api.convert(source, out, "collada", warn=said.append)
+    report = modelgram.validate(out)
+    assert report.ok, report.to_text()
+    assert {f.code for f in report.findings} <= {MISSING_FILE}, report.to_text()
+    read, back = api.load(source), api.load(out)
+    assert [m.num_faces for m in back.meshes] == [m.num_faces for m in read.meshes
+                                                   if m.num_faces and len(m.positions)]
+    before, after = inventory(read), inventory(back)
+    assert after["meshes"] == before["meshes"] - before["empty_meshes"]
+    if read.skeletons:
+        assert plan.changes("skeletons")          # said dropped, not lost silently
+    run = assimp_info(out)
+    assert run.returncode == 0, run.stdout[-600:] + run.stderr[-600:]
+    assert assimp_counts(run.stdout)["Faces"] == sum(m.num_faces for m in back.meshes)
+    c = _pycollada(out)
+    assert len([p for g in c.geometries for p in g.primitives]) == len(back.meshes)
+    first = back.meshes[0]
+    p = c.geometries[0].primitives[0]
+    np.testing.assert_allclose(np.asarray(p.vertex)[np.asarray(p.vertex_index).reshape(-1)],
+                               first.positions[first.corners()[1]], atol=1e-6)
