@@ -185,3 +185,9 @@ def test_corpus_files_convert_to_collada(name, tmp_path):
     p = c.geometries[0].primitives[0]
     np.testing.assert_allclose(np.asarray(p.vertex)[np.asarray(p.vertex_index).reshape(-1)],
                                first.positions[first.corners()[1]], atol=1e-6)
+
+
+def test_daevalidator_finds_nothing(written):
+    from test_collada_rules import daevalidator
+    _, out = written
+    assert daevalidator(out) == set()
