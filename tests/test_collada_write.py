@@ -191,3 +191,42 @@ def test_daevalidator_finds_nothing(written):
     from test_collada_rules import daevalidator
     _, out = written
     assert daevalidator(out) == set()
+
+
+COLLADA_FILES = sorted(p for p in (CORPUS / "collada").rglob("*") if p.suffix.lower() == ".dae")
+# what a file read from the corpus may bring along: its textures' paths, as they were written
+AS_THE_SOURCE_SAYS = {MISSING_FILE, "LINK_OUTSIDE"}
+
+
+@pytest.mark.parametrize("path", COLLADA_FILES, ids=lambda p: str(p.relative_to(CORPUS)))
+def test_corpus_collada_written_again(path, tmp_path):
+    """Every corpus document we read, written again from its scene: refused (no mesh: cameras,
+    lights, BREP only, empty triangles; NaN / INF texcoords) or clean against the XSD and our
+    checks, read back with the same faces and corner positions (within 1e-6), and loaded by
+    assimp with the meshes and faces read back."""
+    from modelgram.runtime.errors import BuildError, ModelgramError
+    try:
+        scene = modelgram.load(path)
+    except ModelgramError:
+        return                                            # the 1.3.1 file
+    out = tmp_path / "again.dae"
+    try:
+        modelgram.save(scene, out)
+    except BuildError as refused:
+        assert not out.exists() and ("no meshes" in str(refused) or "finite" in str(refused))
+        return
+    report = modelgram.validate(out)
+    assert {f.code for f in report.findings} <= AS_THE_SOURCE_SAYS, report.to_text()
+    assert report.ok
+    back = modelgram.load(out)
+    kept = [m for m in scene.meshes if m.num_faces and len(m.positions)]
+    assert sorted(m.num_faces for m in back.meshes) == sorted(m.num_faces for m in kept)
+    corners = [np.sort(m.positions[m.corners()[1]].astype(np.float64), axis=0) for m in kept]
+    again = [np.sort(m.positions[m.corners()[1]].astype(np.float64), axis=0) for m in back.meshes]
+    np.testing.assert_allclose(np.sort(np.concatenate(again), axis=0),
+                               np.sort(np.concatenate(corners), axis=0), atol=1e-6)
+    run = assimp_info(out)
+    assert run.returncode == 0, run.stdout[-600:] + run.stderr[-600:]
+    counts = assimp_counts(run.stdout)
+    assert (counts["Meshes"], counts["Faces"]) == \
+        (len(back.meshes), sum(m.num_faces for m in back.meshes))

@@ -82,6 +82,8 @@ def format_words() -> dict[str, str]:
     # what the scene model, Python and plain English share with a grammar names no format
     shared = words(SCENE.read_text(encoding="utf-8")) | set(keyword.kwlist) | set(dir(builtins))
     # ... and so do the catalogue's pass names, a finding's fields and the profiles
+    # the project's own name, which a writer may spell (COLLADA's <extra> profile) names no format
+    shared |= {"modelgram"}
     shared |= SHARED_WORDS | {code.pass_name.lower() for code in catalogue.all_codes().values()}
     shared |= {f.name for f in dataclasses.fields(catalogue.Finding)}
     shared |= {f.name for f in dataclasses.fields(Holds)}      # the plan's features
