@@ -41,7 +41,9 @@ def _scene() -> Scene:
                  primitive="lines", material=2)
     materials = [Material("red/paint 1", diffuse=(1.0, 0.0, 0.0, 1.0)),
                  Material("shiny", diffuse=(0.2, 0.4, 0.6, 1.0), specular=(1.0, 1.0, 1.0, 1.0),
-                          shininess=32.0),
+                          shininess=32.0, properties={"shading": "blinn", "reflectivity": 0.5,
+                                                      "reflective": (0.1, 0.2, 0.3, 1.0),
+                                                      "index_of_refraction": 1.5}),
                  Material("painted", textures=[Texture("paint.png")])]
     move = np.eye(4)
     move[:3, 3] = (1.0, 2.0, 3.0)
@@ -115,6 +117,9 @@ def test_round_trip_keeps_the_scene(written):
     assert [m.diffuse for m in back.materials[:2]] == [m.diffuse for m in scene.materials[:2]]
     assert back.materials[1].specular == scene.materials[1].specular
     assert back.materials[1].shininess == 32.0
+    props = back.materials[1].properties
+    assert (props["shading"], props["reflectivity"], props["reflective"],
+            props["index_of_refraction"]) == ("blinn", 0.5, (0.1, 0.2, 0.3, 1.0), 1.5)
     assert back.materials[2].textures[0].path == "paint.png"
     assert back.metadata["up_axis"] == "z" and back.metadata["unit_meter"] == 0.01
     # the root is the visual scene; arm and hand keep their transforms and meshes (meshes are
@@ -225,6 +230,14 @@ def test_corpus_collada_written_again(path, tmp_path):
     again = [np.sort(m.positions[m.corners()[1]].astype(np.float64), axis=0) for m in back.meshes]
     np.testing.assert_allclose(np.sort(np.concatenate(again), axis=0),
                                np.sort(np.concatenate(corners), axis=0), atol=1e-6)
+    def look(m):
+        return (m.name, m.diffuse, m.specular, m.ambient, m.emissive, m.shininess,
+                [t.path for t in m.textures if t.semantic == "diffuse"][:1])
+    assert [look(m) for m in back.materials] == [look(m) for m in scene.materials]
+    def look(m):
+        return (m.name, m.diffuse, m.specular, m.ambient, m.emissive, m.shininess,
+                [t.path for t in m.textures if t.semantic == "diffuse"][:1])
+    assert [look(m) for m in back.materials] == [look(m) for m in scene.materials]
     run = assimp_info(out)
     assert run.returncode == 0, run.stdout[-600:] + run.stderr[-600:]
     counts = assimp_counts(run.stdout)

@@ -137,6 +137,13 @@ def _colour(value) -> dict:
     return {"color": [{"#text": _numbers(c[:4])}]}
 
 
+_OPAQUE = ("A_ONE", "RGB_ZERO")          # 1.4.1's fx_opaque_enum
+
+
+def _float(value) -> dict:
+    return {"float": [{"#text": format_number(float(value))}]}
+
+
 def _effect(material: Material, k: int, images: list[dict]) -> dict:
     eid = f"effect{k}"
     newparams, texture = [], None
@@ -152,6 +159,9 @@ def _effect(material: Material, k: int, images: list[dict]) -> dict:
                       "sampler2D": [{"source": [{"#text": f"{image}-surface"}]}]}]
         texture = {"texture": [{"@texture": f"{image}-sampler", "@texcoord": f"UVSET{t.uv_set}"}]}
     phong = material.specular is not None or material.shininess is not None
+    props = material.properties
+    # blinn where the scene says so (read from COLLADA), else phong; it has phong's children
+    kind = ("blinn" if props.get("shading") == "blinn" else "phong") if phong else "lambert"
     shader: dict = {}
     if material.emissive is not None:
         shader["emission"] = [_colour(material.emissive)]
@@ -164,12 +174,25 @@ def _effect(material: Material, k: int, images: list[dict]) -> dict:
     if phong and material.specular is not None:
         shader["specular"] = [_colour(material.specular)]
     if phong and material.shininess is not None:
-        shader["shininess"] = [{"float": [{"#text": format_number(material.shininess)}]}]
+        shader["shininess"] = [_float(material.shininess)]
+    if props.get("reflective") is not None:
+        shader["reflective"] = [_colour(props["reflective"])]
+    if props.get("reflectivity") is not None:
+        shader["reflectivity"] = [_float(props["reflectivity"])]
     if material.opacity is not None:         # A_ONE: opacity = transparent.a x transparency
         shader["transparent"] = [{"@opaque": "A_ONE", **_colour((1.0, 1.0, 1.0, 1.0))}]
-        shader["transparency"] = [{"float": [{"#text": format_number(material.opacity)}]}]
+        shader["transparency"] = [_float(material.opacity)]
+    else:                                     # as read from COLLADA
+        if props.get("transparent") is not None:
+            opaque = props.get("opaque")
+            shader["transparent"] = [{**({"@opaque": opaque} if opaque in _OPAQUE else {}),
+                                      **_colour(props["transparent"])}]
+        if props.get("transparency") is not None:
+            shader["transparency"] = [_float(props["transparency"])]
+    if props.get("index_of_refraction") is not None:
+        shader["index_of_refraction"] = [_float(props["index_of_refraction"])]
     profile = {**({"newparam": newparams} if newparams else {}),
-               "technique": [{"@sid": "common", "phong" if phong else "lambert": [shader]}]}
+               "technique": [{"@sid": "common", kind: [shader]}]}
     return {"@id": eid, "@name": ncname(material.name, eid), "profile_COMMON": [profile]}
 
 
