@@ -243,3 +243,19 @@ def test_corpus_collada_written_again(path, tmp_path):
     counts = assimp_counts(run.stdout)
     assert (counts["Meshes"], counts["Faces"]) == \
         (len(back.meshes), sum(m.num_faces for m in back.meshes))
+
+
+@pytest.mark.parametrize("name", CONVERTED)
+def test_trimesh_loads_the_converted_files(name, tmp_path):
+    trimesh = pytest.importorskip("trimesh")
+    out = tmp_path / "out.dae"
+    api.convert(CORPUS / name, out, "collada", warn=lambda line: None)
+    back = api.load(out)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        loaded = trimesh.load(str(out), force="scene")
+    geometries = list(loaded.geometry.values())
+    assert len(geometries) == len(back.meshes)
+    # trimesh triangulates: a polygon of k corners is k - 2 triangles
+    assert sum(len(g.faces) for g in geometries) == \
+        sum(int((m.corners()[0] - 2).sum()) for m in back.meshes)
