@@ -44,6 +44,8 @@ class Holds:
     textures: bool = True
     texture_semantics: tuple[str, ...] | None = None   # the kinds of texture kept (None: all)
     unused_materials: bool = True         # materials no mesh uses are written
+    merges_named_materials: bool = True   # materials of one name are one (the format refers
+                                          # to a material by its name)
     skeletons: int = 0
     bone_parents: bool = True             # the bones' hierarchy (else every bone a root)
     one_root: bool = False                # a skeleton of one root bone (others go under one)
@@ -339,7 +341,7 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
         have["morph_frames"] -= unplayed
     names = [m.name for m in scene.materials]
     twins = [m for i, m in enumerate(scene.materials) if m.name in names[:i]]
-    if holds.materials and twins:
+    if holds.materials and twins and holds.merges_named_materials:
         say("materials", CONVERT, f"{_count(len(twins), 'materials')} merged with one of the "
                                   "same name before it")
         lost = sum(len(m.textures) for m in twins)

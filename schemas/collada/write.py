@@ -34,10 +34,11 @@ VERSION = "1.4.1"
 PROFILE = "modelgram"           # our <extra> technique: names that are no xs:NCName
 NEEDS = {"collada": (NO_EMPTY,)}
 # what a COLLADA document we write holds of a scene, for convert's plan (runtime/convert.py):
-# skeletons, skins, morphs, animations, cameras and lights are not written yet (0: dropped)
+# skeletons, skins, morphs, animations, cameras and lights are not written yet (0: dropped);
+# materials are referred to by id, so two of one name are both kept
 HOLDS = {"collada": Holds(empty_meshes=False, primitives=("triangles", "polygons", "lines"),
                           uv_sets=None, colours=8, node_transforms=True,
-                          texture_semantics=("diffuse",),
+                          texture_semantics=("diffuse",), merges_named_materials=False,
                           notes={"polygons": "as <polylist>"})}
 
 _PARAMS = {3: ("X", "Y", "Z"), 2: ("S", "T"), 4: ("R", "G", "B", "A")}
