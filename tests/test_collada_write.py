@@ -33,7 +33,9 @@ def _scene() -> Scene:
                      normals=normals,
                      texcoords=[rng.random((6, 2)).astype(np.float32),
                                 rng.random((6, 2)).astype(np.float32)],
-                     colors=[rng.random((6, 4)).astype(np.float32)], material=0)
+                     colors=[rng.random((6, 4)).astype(np.float32)], material=0,
+                     tangents=np.hstack([normals[:, [1, 2, 0]], np.ones((6, 1), np.float32)]),
+                     bitangents=normals[:, [2, 0, 1]].copy())
     polygons = Mesh("lid", quad, np.array([0, 1, 2, 3, 3, 2, 4], np.int32),
                     primitive="polygons", face_sizes=np.array([4, 3], np.int32),
                     texcoords=[quad[:, :2].copy()], material=1)
@@ -108,6 +110,10 @@ def test_round_trip_keeps_the_scene(written):
         assert len(b.texcoords) == len(a.texcoords)
         for u, v in zip(a.texcoords, b.texcoords):
             np.testing.assert_array_equal(v.astype(f32), u)
+        for u, v in ((a.tangents, b.tangents), (a.bitangents, b.bitangents)):
+            assert (u is None) == (v is None)
+            if u is not None:                       # xyz: a tangent's w is not written
+                np.testing.assert_array_equal(v.astype(f32), u[:, :3])
         for u, v in zip(a.colors, b.colors):
             np.testing.assert_array_equal(v.astype(f32), u)
         assert scene.materials[a.material].name == back.materials[b.material].name

@@ -37,9 +37,11 @@ NEEDS = {"collada": (NO_EMPTY,)}
 # skeletons, skins, morphs, animations, cameras and lights are not written yet (0: dropped);
 # materials are referred to by id, so two of one name are both kept
 HOLDS = {"collada": Holds(empty_meshes=False, primitives=("triangles", "polygons", "lines"),
-                          uv_sets=None, colours=8, node_transforms=True,
+                          uv_sets=None, colours=8, node_transforms=True, tangents=True,
                           texture_semantics=("diffuse",), merges_named_materials=False,
-                          notes={"polygons": "as <polylist>"})}
+                          notes={"polygons": "as <polylist>",
+                                 "tangents": "as TEXTANGENT / TEXBINORMAL, xyz (the "
+                                             "handedness w is not kept)"})}
 
 _PARAMS = {3: ("X", "Y", "Z"), 2: ("S", "T"), 4: ("R", "G", "B", "A")}
 _UV_PARAMS = {1: ("S",), 2: ("S", "T"), 3: ("S", "T", "P")}
@@ -110,6 +112,12 @@ def _geometry(mesh: Mesh, i: int, symbol: str | None) -> dict:
         sources.append(_source(f"{gid}-texcoords{k}", uv, _UV_PARAMS[min(np.shape(uv)[1], 3)]))
         inputs.append({"@semantic": "TEXCOORD", "@source": f"#{gid}-texcoords{k}",
                        "@offset": "0", "@set": str(k)})
+    for semantic, what, values in (("TEXTANGENT", "tangents", mesh.tangents),
+                                   ("TEXBINORMAL", "bitangents", mesh.bitangents)):
+        if values is not None and len(values):     # xyz: pycollada refuses a fourth param
+            sources.append(_source(f"{gid}-{what}", values, _PARAMS[3]))
+            inputs.append({"@semantic": semantic, "@source": f"#{gid}-{what}", "@offset": "0",
+                           "@set": "0"})
     for k, colour in enumerate(mesh.colors):
         colour = np.asarray(colour)
         sources.append(_source(f"{gid}-colors{k}", colour, _PARAMS[4][:colour.shape[1]]))
