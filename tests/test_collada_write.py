@@ -5,6 +5,7 @@ formats convert to .dae."""
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import numpy as np
@@ -265,3 +266,67 @@ def test_trimesh_loads_the_converted_files(name, tmp_path):
     # trimesh triangulates: a polygon of k corners is k - 2 triangles
     assert sum(len(g.faces) for g in geometries) == \
         sum(int((m.corners()[0] - 2).sum()) for m in back.meshes)
+
+
+# -- property: any scene of the kinds COLLADA holds writes clean and reads back ---------------
+
+from hypothesis import HealthCheck, given, settings          # noqa: E402
+from hypothesis import strategies as st                      # noqa: E402
+
+
+@st.composite
+def scenes(draw):
+    names = st.text(max_size=12)
+    meshes = []
+    for _ in range(draw(st.integers(1, 3))):
+        kind = draw(st.sampled_from(["triangles", "polygons", "lines"]))
+        n = draw(st.integers(3, 8))
+        positions = np.asarray(draw(st.lists(st.tuples(*[st.floats(-1e6, 1e6, width=32)] * 3),
+                                             min_size=n, max_size=n)), np.float32)
+        if kind == "polygons":
+            sizes = np.asarray(draw(st.lists(st.integers(3, 5), min_size=1, max_size=4)), np.int32)
+            faces = np.asarray(draw(st.lists(st.integers(0, n - 1), min_size=int(sizes.sum()),
+                                             max_size=int(sizes.sum()))), np.int32)
+            mesh = Mesh(draw(names), positions, faces, primitive=kind, face_sizes=sizes)
+        else:
+            k = 3 if kind == "triangles" else 2
+            m = draw(st.integers(1, 4))
+            faces = np.asarray(draw(st.lists(st.integers(0, n - 1), min_size=m * k,
+                                             max_size=m * k)), np.int32).reshape(m, k)
+            mesh = Mesh(draw(names), positions, faces, primitive=kind)
+        if draw(st.booleans()):
+            mesh.texcoords = [positions[:, :2] / 1e6]
+        meshes.append(mesh)
+    materials = [Material(draw(names), diffuse=(0.5, 0.25, 1.0, 1.0))
+                 for _ in range(draw(st.integers(0, 2)))]
+    for mesh in meshes:
+        mesh.material = draw(st.sampled_from([None, *range(len(materials))]))
+    nodes = [Node(draw(names))]
+    for i in range(draw(st.integers(0, 3))):
+        nodes.append(Node(draw(names), parent=draw(st.integers(0, len(nodes) - 1))))
+    for j in range(len(meshes)):
+        nodes[draw(st.integers(0, len(nodes) - 1))].meshes.append(j)
+    return Scene(meshes=meshes, materials=materials, nodes=nodes)
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                 HealthCheck.function_scoped_fixture])
+@given(scene=scenes())
+def test_any_scene_writes_clean_and_reads_back(scene, tmp_path):
+    out = tmp_path / "any.dae"
+    modelgram.save(scene, out)
+    report = modelgram.validate(out)
+    assert not report.findings, report.to_text()
+    back = modelgram.load(out)
+    assert sorted(m.num_faces for m in back.meshes) == sorted(m.num_faces for m in scene.meshes)
+    # names as XML holds them (no control characters); an empty name reads back as the id,
+    # and so does a name of white space only (U+0085 too: the XML engine reads a text of
+    # white space as formatting)
+    def kept(name):
+        name = re.sub("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]", "", name)
+        return name if name.strip() else ""
+    named = [m for m in scene.meshes if kept(m.name)]
+    assert sorted(kept(m.name) for m in named) == \
+        sorted(b.name for m, b in zip(scene.meshes, back.meshes) if kept(m.name)) or \
+        {kept(m.name) for m in named} <= {b.name for b in back.meshes}
+    assert {kept(n.name) for n in scene.nodes if kept(n.name)} <= {n.name for n in back.nodes}

@@ -283,8 +283,9 @@ def own_name(el: dict, fallback: str | None = None) -> str | None:
     where it is no xs:NCName (write.py), else its `@name`, else `fallback`."""
     for extra in items(el, "extra"):
         for technique in items(extra, "technique"):
-            if technique.get("@profile") == "modelgram" and _text(first(technique, "name")):
-                return _text(first(technique, "name"))
+            text = (first(technique, "name") or {}).get("#text")     # as written, unstripped
+            if technique.get("@profile") == "modelgram" and isinstance(text, str) and text:
+                return text
     return el.get("@name") or fallback
 
 
@@ -542,7 +543,7 @@ def to_scene(doc: Document) -> Scene:
         if unread:
             scene.metadata["unread"] = unread
         return scene
-    scene.nodes.append(Node(visual.get("@name") or visual.get("@id") or "scene",
+    scene.nodes.append(Node(own_name(visual, visual.get("@id") or "scene"),
                             metadata={"collada_id": visual.get("@id")}))
     pending = [(n, 0, 0) for n in reversed(items(visual, "node"))]
     while pending:

@@ -46,6 +46,8 @@ HOLDS = {"collada": Holds(empty_meshes=False, primitives=("triangles", "polygons
 _PARAMS = {3: ("X", "Y", "Z"), 2: ("S", "T"), 4: ("R", "G", "B", "A")}
 _UV_PARAMS = {1: ("S",), 2: ("S", "T"), 3: ("S", "T", "P")}
 _NOT_NCNAME = re.compile(r"[^A-Za-z0-9_.\-]")
+# characters XML 1.0 cannot hold (controls but tab, newline and return; surrogates; U+FFFE/F)
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
 
 
 def ncname(name: str, fallback: str) -> str:
@@ -61,8 +63,9 @@ def named(name: str, fallback: str) -> dict:
     prefers: the caller puts `extra` last, where the schema has it."""
     safe = ncname(name, fallback)
     out: dict = {"@name": safe}
-    if name and safe != name:
-        out["extra"] = [{"technique": [{"@profile": PROFILE, "name": [{"#text": name}]}]}]
+    kept = _NOT_XML.sub("", name or "")     # what XML cannot hold is left out of the name
+    if kept and safe != kept:
+        out["extra"] = [{"technique": [{"@profile": PROFILE, "name": [{"#text": kept}]}]}]
     return out
 
 
@@ -292,6 +295,6 @@ def from_scene(scene: Scene, **_) -> Document:
         data["library_materials"] = [{"material": materials}]
     data["library_geometries"] = [{"geometry": geometries}]
     data["library_visual_scenes"] = [{"visual_scene": [
-        {"@id": "visual_scene", "@name": ncname(name, "scene"), "node": nodes}]}]
+        _last({"@id": "visual_scene", **named(name, "scene"), "node": nodes})]}]
     data["scene"] = [{"instance_visual_scene": [{"@url": "#visual_scene"}]}]
     return Document("collada", data)
