@@ -1,4 +1,4 @@
-"""COLLADA -> scene (reading; writing is not done yet).
+"""COLLADA <-> scene (reading here; writing in write.py, re-exported at the end).
 
 Geometry: one scene Mesh per primitive element (`<triangles>`, `<polylist>`, `<polygons>`,
 `<tristrips>`, `<trifans>`, `<lines>`, `<linestrips>`) of each `<geometry>`'s `<mesh>`, its
@@ -278,8 +278,19 @@ def _assign(mesh: Mesh, inp: _Input, values: np.ndarray, sets: dict) -> None:
         mesh.attributes[f"{s}{inp.set}" if inp.set else s] = values.astype(np.float32)
 
 
+def own_name(el: dict, fallback: str | None = None) -> str | None:
+    """An element's name: the one our writer keeps in an `<extra>` of profile "modelgram"
+    where it is no xs:NCName (write.py), else its `@name`, else `fallback`."""
+    for extra in items(el, "extra"):
+        for technique in items(extra, "technique"):
+            text = (first(technique, "name") or {}).get("#text")     # as written, unstripped
+            if technique.get("@profile") == "modelgram" and isinstance(text, str) and text:
+                return text
+    return el.get("@name") or fallback
+
+
 def _geometry_meshes(ids: dict, geometry: dict) -> list[Mesh]:
-    name = geometry.get("@name") or geometry.get("@id") or "geometry"
+    name = own_name(geometry, geometry.get("@id") or "geometry")
     out = []
     for mesh in items(geometry, "mesh"):
         for tag, d in in_order(mesh):
@@ -424,7 +435,7 @@ _COLOURS = {"emission": "emissive", "ambient": "ambient", "diffuse": "diffuse",
 
 
 def material_of(ids: dict, material: dict) -> Material:
-    out = Material(material.get("@name") or material.get("@id") or "material",
+    out = Material(own_name(material, material.get("@id") or "material"),
                    properties={"collada_id": material.get("@id")})
     effect = _element(ids, (first(material, "instance_effect") or {}).get("@url"))
     profile = first(effect, "profile_COMMON")
@@ -532,14 +543,14 @@ def to_scene(doc: Document) -> Scene:
         if unread:
             scene.metadata["unread"] = unread
         return scene
-    scene.nodes.append(Node(visual.get("@name") or visual.get("@id") or "scene",
+    scene.nodes.append(Node(own_name(visual, visual.get("@id") or "scene"),
                             metadata={"collada_id": visual.get("@id")}))
     pending = [(n, 0, 0) for n in reversed(items(visual, "node"))]
     while pending:
         node, parent, depth = pending.pop()
         index = len(scene.nodes)
-        scene.nodes.append(Node(node.get("@name") or node.get("@id") or node.get("@sid") or
-                                f"node{index}", parent=parent,
+        scene.nodes.append(Node(own_name(node, node.get("@id") or node.get("@sid") or
+                                         f"node{index}"), parent=parent,
                                 transform=node_transform(node),
                                 metadata={"collada_id": node.get("@id"),
                                           "collada_type": node.get("@type", "NODE")}))
@@ -566,3 +577,7 @@ def to_scene(doc: Document) -> Scene:
     if unread:
         scene.metadata["unread"] = unread
     return scene
+
+
+# writing: schemas/collada/write.py
+from modelgram.schemas.collada.write import HOLDS, NEEDS, from_scene  # noqa: E402,F401
