@@ -130,16 +130,15 @@ def _convert_pair(source, target, pair, options):
     says what it changes; the mesh file does not say it drops the animations the other
     writes, nor the animation files the meshes. The plan returned is the mesh file's."""
     mesh_format, anim_format = (registry.get(f) for f in pair)
-    folder = Path(target).is_dir() or str(target).endswith(("/", "\\"))
-    base = Path(target) / Path(source).stem if folder else Path(target)
+    base = Path(target) / Path(source).stem if _is_folder(target) else Path(target)
     for spec in (mesh_format, anim_format):
         if base.suffix in spec.extensions:
             base = base.with_suffix("")
-    animated = bool(options.get("anims")) or _animated(load(source, options.get("from_format")))
     animation_features = {"skeleton_animations", "skeletons", "bone_parents"}
+    # the plan names skeletal animations only where the scene has some: the other file's
     plan = convert(source, f"{base}{mesh_format.extensions[0]}", mesh_format.id, **options,
-                   _said=lambda i: not (animated and i.feature == "skeleton_animations"))
-    if animated:
+                   _said=lambda i: i.feature != "skeleton_animations")
+    if any(i.feature == "skeleton_animations" for i in plan.items):
         convert(source, f"{base}_{{animation}}{anim_format.extensions[0]}", anim_format.id,
                 **{**options, "animation": options.get("animation") or "all",
                    "report": None}, _said=lambda i: i.feature in animation_features)
@@ -196,8 +195,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     scene = loaded(source, from_format)
     for anim in anims:                          # skeletal animations of the scene's skeleton
         scene = attach(scene, loaded(anim), Path(anim).name)
-    folder = Path(target).is_dir() or str(target).endswith(("/", "\\"))
-    if folder and format:                       # OUT a folder: a file each, or one named so
+    if _is_folder(target) and format:           # OUT a folder: a file each, or one named so
         target = Path(target) / ("{animation}" if _animated(scene) else Path(source).stem)
         target = Path(f"{target}{registry.get(format).extensions[0]}")
     spec = registry.get(format) if format else _by_extension(target)
@@ -291,6 +289,11 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
             save(alone, str(target).replace("{animation}", part), spec.id, **options)
             bar.advance()
     return plan
+
+
+def _is_folder(target) -> bool:
+    """An output that is a folder, or named as one (a trailing separator)."""
+    return Path(target).is_dir() or str(target).endswith(("/", "\\"))
 
 
 def _animated(scene) -> bool:

@@ -342,9 +342,11 @@ def _flat_plane_coords(sizes: np.ndarray, points: np.ndarray) -> np.ndarray:
     return np.take_along_axis(points, keep[seg], axis=1)
 
 
-def _turns(x, y, prv, nxt):
-    """Twice the signed area of each corner's triangle (previous, corner, next)."""
-    return (x - x[prv]) * (y[nxt] - y) - (y - y[prv]) * (x[nxt] - x)
+def _turns(x, y, prv, nxt, at=slice(None)):
+    """Twice the signed area of each corner's triangle (previous, corner, next): of every
+    corner, or of the corners `at`."""
+    px, py, a, b = x[at], y[at], prv[at], nxt[at]
+    return (px - x[a]) * (y[b] - py) - (py - y[a]) * (x[b] - px)
 
 
 def ear_clip(uv: np.ndarray) -> list[tuple[int, int, int]]:
@@ -385,17 +387,20 @@ def clip_ears(sizes: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray
 STRAIGHT = 1e-10      # the sine of a turn below which a corner counts as straight
 
 
-def _bend(x, y, prv, nxt):
-    """Each corner's turn as the sine of its angle, and whether its way goes on ahead."""
-    ux, uy, vx, vy = x - x[prv], y - y[prv], x[nxt] - x, y[nxt] - y
+def _bend(x, y, prv, nxt, at=slice(None)):
+    """Each corner's turn (or the corners `at`'s) as the sine of its angle, and whether its
+    way goes on ahead."""
+    px, py, a, b = x[at], y[at], prv[at], nxt[at]
+    ux, uy, vx, vy = px - x[a], py - y[a], x[b] - px, y[b] - py
     length = np.sqrt((ux * ux + uy * uy) * (vx * vx + vy * vy))
     sine = (ux * vy - uy * vx) / np.where(length > 0, length, 1)
     return sine, ux * vx + uy * vy > 0
 
 
-def _flat(x, y, prv, nxt):
-    """Corners on the straight way from their previous corner to their next."""
-    sine, ahead = _bend(x, y, prv, nxt)
+def _flat(x, y, prv, nxt, at=slice(None)):
+    """Corners (of all, or of those `at`) on the straight way from their previous corner to
+    their next."""
+    sine, ahead = _bend(x, y, prv, nxt, at)
     return (np.abs(sine) <= STRAIGHT) & ahead
 
 
@@ -684,9 +689,8 @@ class _EarClipping:
             # the corners beside a clip turn anew (only ever more convex, for a simple polygon)
             beside = np.unique(np.concatenate([before, after]))
             was = self.convex[beside]
-            self.turn[beside] = _turns(self.x, self.y, self.prv, self.nxt)[beside] \
-                if len(beside) * 8 > len(self.x) else self._turns_of(beside)
-            now = self._sine(beside) > STRAIGHT
+            self.turn[beside] = _turns(self.x, self.y, self.prv, self.nxt, beside)
+            now = _bend(self.x, self.y, self.prv, self.nxt, beside)[0] > STRAIGHT
             self.convex[beside] = now
             self.bent += np.bincount(self.poly[beside], was.astype(np.int64) - now, n)
             # what blocked an ear and is clipped or convex now blocks no more
@@ -697,7 +701,7 @@ class _EarClipping:
             self._assess(np.union1d(beside, unblocked[self.alive[unblocked]]))
             if restart is not None and len(beside):
                 alive = np.flatnonzero(self.alive)
-                flat = _flat(self.x, self.y, self.prv, self.nxt)[alive]
+                flat = _flat(self.x, self.y, self.prv, self.nxt, alive)
                 if restart(len(alive), int(flat.sum())):
                     left = alive
                     break
@@ -705,16 +709,6 @@ class _EarClipping:
         o = np.concatenate(owners) if owners else np.zeros(0, np.int64)
         order = np.argsort(o, kind="stable")
         return t[order], o[order], left
-
-    def _sine(self, corners):
-        x, y, a, b = self.x, self.y, self.prv[corners], self.nxt[corners]
-        ux, uy, vx, vy = x[corners] - x[a], y[corners] - y[a], x[b] - x[corners], y[b] - y[corners]
-        length = np.sqrt((ux * ux + uy * uy) * (vx * vx + vy * vy))
-        return (ux * vy - uy * vx) / np.where(length > 0, length, 1)
-
-    def _turns_of(self, corners):
-        x, y, a, b = self.x, self.y, self.prv[corners], self.nxt[corners]
-        return (x[corners] - x[a]) * (y[b] - y[corners]) - (y[corners] - y[a]) * (x[b] - x[corners])
 
 
 def triangulate(sizes: np.ndarray, corners: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
