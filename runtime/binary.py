@@ -830,26 +830,26 @@ def run_spans(runlist: RunList, words: np.ndarray) -> tuple[np.ndarray, np.ndarr
     words than remain), 'trailing' (words after the terminating 0). The walk is sequential
     (each count says where the next is), so it steps over Python ints, not numpy scalars."""
     per = dtype_of(runlist.item).itemsize // 4
-    values = np.asarray(words).astype("<i4", copy=False).tolist()
+    words = np.asarray(words).astype("<i4", copy=False)
+    values = words.tolist()
     n = len(values)
-    at, counts, problems = [], [], []
+    at, problems = [], []
+    step = at.append
     i = 0
-    while True:
-        if i >= n:
+    try:            # the hot loop: an IndexError ends it rather than a bound test per run
+        while c := values[i]:
+            step(i)
+            i += 1 + (c if c > 0 else -c) * per
+    except IndexError:
+        if i > n:   # the last run needs more words than remain
+            problems.append(("overrun", at.pop()))
+        else:
             problems.append(("unterminated", n))
-            break
-        c = values[i]
-        if c == 0:
-            if i + 1 != n:
-                problems.append(("trailing", i + 1))
-            break
-        if i + 1 + abs(c) * per > n:
-            problems.append(("overrun", i))
-            break
-        at.append(i)
-        counts.append(c)
-        i += 1 + abs(c) * per
-    return np.array(at, np.int64), np.array(counts, np.int64), problems
+    else:
+        if i + 1 != n:
+            problems.append(("trailing", i + 1))
+    at = np.array(at, np.int64)
+    return at, words[at].astype(np.int64), problems
 
 
 def decode_runs(runlist: RunList, words: np.ndarray) -> tuple[list[Run], list[tuple[str, int]]]:

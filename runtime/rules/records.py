@@ -160,6 +160,8 @@ class IndexRange(PerScope):
         bound = scope.value(self.bound)
         arr = scope.data[self.block]
         values = column(arr, self.field)
+        if not values.size or (values.max() < bound and (values.dtype.kind == "u" or values.min() >= 0)):
+            return [], 0        # the usual case, told by reductions without a full-size mask
         bad = (values < 0) | (values >= bound)
         name = _dotted(scope.path(self.bound)) if isinstance(self.bound, str) else self.what
         return elementwise(codes[self.code], scope, self.block, arr, self.field, values, bad,

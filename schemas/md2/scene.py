@@ -69,6 +69,8 @@ def to_scene(doc: Document) -> Scene:
     xyz, st = corners[first, 0], corners[first, 1]
     faces = corner_vertex.reshape(-1, 3)[:, ::-1]       # clockwise md2 -> counter-clockwise
 
+    if np.array_equal(xyz, np.arange(doc["frames"]["verts"].shape[1])):
+        xyz = slice(None)       # every vertex once, in file order (no seams): nothing to pick
     positions = doc.view("positions")[:, xyz]       # floats pick faster than 3-byte codes
     normals = doc.view("normals", vertices=xyz)
     # A zero skin size divides by 1, as assimp does.
