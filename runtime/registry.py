@@ -11,6 +11,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable
 
+from modelgram.runtime import allocator
 from modelgram.runtime.errors import FormatNotFound
 
 HEAD = 4096          # bytes of a file that content detection looks at
@@ -109,6 +110,7 @@ class FormatSpec:
         faster (`parse_for_scene`); such a document is not written back byte for byte.
         Data in one of the format's other forms is an OtherFormError saying how to convert
         it (`name`: the file's, for the command)."""
+        allocator.tune()
         for form in self.other_forms:
             if form.holds(bytes(data[:64])):
                 raise OtherFormError(unread_message(self, form, name), file=name)

@@ -1321,15 +1321,18 @@ class _Scan:
         strings, blanked = self._strings_and_comments(text, arr, classes, lexer)
         if (classes == _OTHER).any():
             raise _Decline
-        before = np.empty_like(classes)
-        before[:1], before[1:] = _SPACE, classes[:-1]
-        changed = classes != before
-        start = (classes != _SPACE) & (changed | (classes == _PUNCT))
-        start[strings] = True                          # a string right after another
-        stops = np.append(np.flatnonzero(start | changed), len(arr))
-        begins = np.flatnonzero(start[stops[:-1]])
-        self.starts, self.ends = stops[begins], stops[begins + 1]
-        self.kinds = classes[self.starts]
+        # a token starts where the class changes, at every punctuation mark and every string
+        # (one may follow another); it ends where the next change or mark is
+        edge = classes == _PUNCT
+        edge[:1] |= classes[:1] != _SPACE
+        edge[1:] |= classes[1:] != classes[:-1]
+        edge[strings] = True
+        stops = np.flatnonzero(edge)
+        kinds = classes[stops]
+        begins = np.flatnonzero(kinds != _SPACE)
+        self.starts = stops[begins]
+        self.ends = np.append(stops, len(arr))[begins + 1]
+        self.kinds = kinds[begins]
         self.n = len(self.starts)
         self._first = arr[self.starts]
         self._matches: dict[str, np.ndarray] = {}
@@ -1377,34 +1380,35 @@ class _Scan:
         """Every word that starts like a number, [+-]digits[.digits]: the digits read as
         integers (the points deleted, all else blanked), then m / 10**places, as read_decimals
         does; another form anywhere declines the read."""
-        numeric = (self.kinds == _WORD) & _NUMBER_START[self._first]
+        word = self.kinds == _WORD
+        numeric = word & _NUMBER_START[self._first]
         buf = bytearray(raw.translate(_punctuation_blanked(lexer)))
         for a, z in blanked:
             buf[a:z] = b" " * (z - a)
         view = np.frombuffer(buf, np.uint8)
-        words = np.flatnonzero((self.kinds == _WORD) & ~numeric)
-        lengths = (self.ends - self.starts)[words]
-        if len(words):
-            view[np.repeat(self.starts[words] - np.cumsum(lengths) + lengths, lengths)
+        words = word & ~numeric
+        if words.any():
+            a, z = self.starts[words], self.ends[words]
+            lengths = z - a
+            view[np.repeat(a - np.cumsum(lengths) + lengths, lengths)
                  + np.arange(int(lengths.sum()))] = 32
-        if buf.translate(None, b" \t\n\v\f\r0123456789+-."):
-            raise _Decline                             # an exponent, a letter
-        which = np.flatnonzero(numeric)
-        starts, ends = self.starts[which], self.ends[which]
+        starts, ends = self.starts[numeric], self.ends[numeric]
         places, pointed = _places(buf, view, starts, ends)
-        first = self._first[which]
+        first = self._first[numeric]
         signed = (first == 45) | (first == 43)
         if ((ends - starts - signed - pointed) < 1).any() or \
-                buf.count(b"-") + buf.count(b"+") != np.count_nonzero(signed):
+                np.count_nonzero((view == 45) | (view == 43)) != np.count_nonzero(signed):
             raise _Decline                             # a sign or a point alone, a sign inside
-        m = fromstring(bytes(buf.translate(None, b".")), np.int64) if len(which) else \
+        # any byte but digits, signs and blanks (an exponent, a letter) is refused by numpy's
+        # integer read, the points deleted
+        m = fromstring(bytes(buf.translate(None, b".")), np.int64) if len(starts) else \
             np.zeros(0, np.int64)
-        if m is None or len(m) != len(which) or (np.abs(m) >= 2**53).any():
+        if m is None or len(m) != len(starts) or (np.abs(m) >= 2**53).any():
             raise _Decline                             # more digits than a double holds
         if len(places) and int(places.max()) > 22:
             raise _Decline                             # past 10**22: scaled is exact to there
-        self.index = np.full(self.n, -1, np.int64)
-        self.index[which] = np.arange(len(which))
+        self.index = np.cumsum(numeric) - 1
+        self.index[~numeric] = -1
         self.integers, self.integral = m, ~pointed
         self.floats = scaled(m, -places, first == 45)
 
@@ -1464,7 +1468,7 @@ def _places(buf: bytearray, view: np.ndarray, starts, ends) -> tuple[np.ndarray,
     """Digits after the point of each number, and which have one (two points decline): the
     places of the first point are tried on every number at once, the rest found by search."""
     places, pointed = np.zeros(len(starts), np.int64), np.zeros(len(starts), bool)
-    dots = buf.count(b".")
+    dots = np.count_nonzero(view == 46)
     if not dots:
         return places, pointed
     first = buf.find(b".")
@@ -1630,7 +1634,11 @@ def _scan_repeat(e: Repeat, s: _Scan) -> list:
             lengths = ends - at - head
             flat = np.repeat(at + head - np.cumsum(lengths) + lengths, lengths) + \
                 np.arange(int(lengths.sum()))
-            columns.append(np.split(s.cells(flat, x.kind), np.cumsum(lengths)[:-1]))
+            cells = s.cells(flat, x.kind)
+            if (lengths == lengths[0]).all():           # as long as each other: rows of one
+                columns.append(list(cells.reshape(n, int(lengths[0]))))
+            else:
+                columns.append(np.split(cells, np.cumsum(lengths)[:-1]))
         elif where.max(initial=0) >= s.n:
             raise _Decline
         elif isinstance(x, Keyword):

@@ -119,8 +119,11 @@ def _decimal_parts(region, arr, starts, ends, table=_SAME):
 def scaled(m: np.ndarray, exponent: np.ndarray, negative: np.ndarray) -> np.ndarray:
     """m * 10**exponent, exponents within [-22, 22]: one correctly rounded multiplication or
     division of exact doubles (m < 2**53, 10**22 at most), as strtod rounds; -0 kept."""
-    out = m / _POW10_FLOAT[np.maximum(-exponent, 0)]      # one of the two powers is 1:
-    out *= _POW10_FLOAT[np.maximum(exponent, 0)]          # one rounding either way
+    if len(exponent) and exponent.max() <= 0:              # decimals: a division alone
+        out = m / _POW10_FLOAT[-exponent]
+    else:
+        out = m / _POW10_FLOAT[np.maximum(-exponent, 0)]  # one of the two powers is 1:
+        out *= _POW10_FLOAT[np.maximum(exponent, 0)]      # one rounding either way
     zero = np.flatnonzero(m == 0)                         # "-0.0" is -0.0
     if len(zero):
         out[zero[negative[zero]]] = -0.0

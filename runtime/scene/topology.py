@@ -18,8 +18,19 @@ def first_seen_unique(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Weld equal rows: `ids` gives each row its entry, numbered in order of first appearance,
     and `first` the row where each entry first appears (so `rows[first][ids] == rows`)."""
     rows = np.asarray(rows)
-    _, first, inverse = np.unique(rows.reshape(len(rows), -1), axis=0, return_index=True,
-                                  return_inverse=True)
+    flat = rows.reshape(len(rows), -1)
+    floats = flat.dtype.kind == "f"
+    if flat.dtype.kind in ("f", "i", "u", "b") and flat.shape[1] and not (floats and
+                                                                          np.isnan(flat).any()):
+        # each row as one opaque item (four times faster than axis=0): equal rows are equal
+        # bytes once -0.0 is 0.0 (a NaN, unequal to itself, takes the axis=0 path)
+        if floats:
+            flat = flat + flat.dtype.type(0)
+        flat = np.ascontiguousarray(flat)
+        items = flat.view(np.dtype((np.void, flat.itemsize * flat.shape[1]))).reshape(-1)
+        _, first, inverse = np.unique(items, return_index=True, return_inverse=True)
+    else:
+        _, first, inverse = np.unique(flat, axis=0, return_index=True, return_inverse=True)
     order = np.argsort(first)
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
@@ -231,8 +242,13 @@ def _on_plane(v: np.ndarray, normal: np.ndarray) -> np.ndarray:
 def _unit(v: np.ndarray) -> np.ndarray:
     """v made unit length; a zero vector stays zero (MikkTSpace's Normalize where NotZero)."""
     v = np.asarray(v, np.float64)
-    length = np.sqrt(np.einsum("ij,ij->i", v, v))[:, None]
-    return np.divide(v, length, out=np.zeros_like(v), where=length > np.finfo(np.float32).tiny)
+    length = np.sqrt(np.einsum("ij,ij->i", v, v))
+    zero = ~(length > np.finfo(np.float32).tiny)      # NaN too, as where= had it
+    if not zero.any():                  # a plain division: numpy's where= is the slow loop
+        return v / length[:, None]
+    out = v / np.where(zero, 1.0, length)[:, None]
+    out[zero] = 0.0
+    return out
 
 
 def _fallback_tangents(n: np.ndarray) -> np.ndarray:
