@@ -1540,19 +1540,28 @@ def _scan_value(s: _Scan, kind: str):
         raise _Decline from None
 
 
-def _scan_table(table: Table, s: _Scan) -> np.ndarray:
-    """Table.parse's rows, every cell taken from the converted tokens at once."""
-    w, start = table.width, s.pos
-    if table.keyword:
-        rows = s.matches(table.keyword)[start::w]
-        n = len(rows) if rows.all() else int(np.argmin(rows))
-    else:
-        n, short = divmod(int(s.close(start)) - start, w)
-        if short:
-            raise _Decline
-    if start + n * w > s.n:
-        raise _Decline
-    rows = (start + w * np.arange(n))[:, None]
+@dataclass(frozen=True)
+class _TablePlan:
+    """Where a table's cells stand in a row, worked out once a table: the punctuation marks
+    (offset, code), the number cells' offsets, each column's (column, offsets, shape, first
+    number), and, for a table of numbers alone, which number cells are integers and the
+    dtype its rows have (one int64 or float64 cell after another)."""
+
+    parens: np.ndarray
+    codes: np.ndarray
+    numbers: list
+    layout: list
+    integer: np.ndarray | None
+    dtype: np.dtype | None
+
+
+_PLANS: dict[int, tuple[Table, _TablePlan]] = {}
+
+
+def _table_plan(table: Table) -> _TablePlan:
+    kept = _PLANS.get(id(table))
+    if kept is not None and kept[0] is table:
+        return kept[1]
     j = 1 if table.keyword else 0
     parens, numbers, layout = [], [], []
     for c in table.columns:
@@ -1567,15 +1576,48 @@ def _scan_table(table: Table, s: _Scan) -> np.ndarray:
         if c.kind in (INT, FLOAT):
             numbers += offsets
         j += c.width
-    if parens:
-        at = rows + [o for o, _ in parens]
-        if ((s.kinds[at] != _PUNCT) | (s._first[at] != [ord(p) for _, p in parens])).any():
+    numeric = all(c.kind in (INT, FLOAT) for c in table.columns)
+    plan = _TablePlan(
+        np.array([o for o, _ in parens], np.int64), np.array([ord(p) for _, p in parens], np.uint8),
+        numbers, layout,
+        np.array([c.kind == INT for c, offsets, _, _ in layout for _ in offsets]) if numeric else None,
+        np.dtype([(c.name, _dtype(c.kind), shape) for c, _, shape, _ in layout]) if numeric else None)
+    _PLANS[id(table)] = (table, plan)
+    return plan
+
+
+def _scan_table(table: Table, s: _Scan) -> np.ndarray:
+    """Table.parse's rows, every cell taken from the converted tokens at once."""
+    w, start = table.width, s.pos
+    if table.keyword:
+        rows = s.matches(table.keyword)[start::w]
+        n = len(rows) if rows.all() else int(np.argmin(rows))
+    else:
+        n, short = divmod(int(s.close(start)) - start, w)
+        if short:
             raise _Decline
-    k = s.index[rows + numbers]
+    if start + n * w > s.n:
+        raise _Decline
+    plan = _table_plan(table)
+    rows = (start + w * np.arange(n))[:, None]
+    if len(plan.parens):
+        at = rows + plan.parens
+        if ((s.kinds[at] != _PUNCT) | (s._first[at] != plan.codes)).any():
+            raise _Decline
+    k = s.index[rows + plan.numbers]
     if (k < 0).any():
         raise _Decline
+    s.pos = start + n * w
+    if plan.dtype is not None:          # numbers alone: the rows are the cells' 8 bytes each
+        cells = s.floats[k].view(np.int64)
+        if plan.integer.any():
+            whole = k[:, plan.integer]
+            if not s.integral[whole].all():
+                raise _Decline
+            cells[:, plan.integer] = s.integers[whole]
+        return cells.view(plan.dtype).reshape(n)
     columns = []
-    for c, offsets, shape, first in layout:
+    for c, offsets, shape, first in plan.layout:
         if c.kind == INT:
             cell = k[:, first:first + len(offsets)]
             if not s.integral[cell].all():
@@ -1591,7 +1633,6 @@ def _scan_table(table: Table, s: _Scan) -> np.ndarray:
     out = np.zeros(n, [(name, v.dtype, shape) for name, v, shape in columns])
     for name, v, _ in columns:
         out[name] = v
-    s.pos = start + n * w
     return out
 
 

@@ -185,7 +185,14 @@ class XmlGrammar:
         return found
 
     def bound_under(self, parent: str) -> tuple[Records, ...]:
-        return tuple(r for r in self.records if r.parent == parent)
+        found = self.__dict__.get("_bound_under")     # asked once an element: kept as bindings
+        if found is None:
+            found = {}
+            for r in self.records:
+                found.setdefault(r.parent, []).append(r)
+            found = {k: tuple(v) for k, v in found.items()}
+            object.__setattr__(self, "_bound_under", found)
+        return found.get(parent, ())
 
     def read_namespaces(self) -> tuple:
         """The namespaces a root may be in: the grammar's and every read version's."""
@@ -418,8 +425,7 @@ class _Reader:
             n = len(members) if members is not None else int(self.xpath(parent, f"count({rec})"))
         columns = []
         if not n:
-            return np.zeros(0, [(f.name, _base(f), (len(f.attrs),) if f.vector else ())
-                                for f in b.fields if not f.child and not f.repeat])
+            return np.zeros(0, _empty_dtype(b))
         scan = _Scan(self, parent, b.record, n) if n >= _SCAN_MIN or cut else None
         if cut:
             scan.adopt(cut.keys, range(len(cut.keys)), cut.numbers)
@@ -812,8 +818,7 @@ class _Scan:
             self.scan()
         if self.groups is None:
             return None
-        path = tuple((step.partition("[")[0], int(step.partition("[")[2].rstrip("]") or 1))
-                     for step in child.split("/")) if child else ()
+        path = _key_path(child)
         if path not in self.paths and path != ():
             return np.zeros(0)                           # no record has the child
         present = [(path, a) in self.groups for a in f.attrs]
@@ -854,6 +859,14 @@ class _Scan:
         if self.groups is None or "/" in child:
             return None
         return sum(1 for path in self.paths if len(path) == 1 and path[0][0] == child)
+
+
+@lru_cache(maxsize=256)
+def _key_path(child: str) -> tuple:
+    """A field's child path ("rotate/axis", "texcoord[2]") as a template's keys name it:
+    ((tag, occurrence), ...); () for the record itself."""
+    return tuple((step.partition("[")[0], int(step.partition("[")[2].rstrip("]") or 1))
+                 for step in child.split("/")) if child else ()
 
 
 def _alike(data: bytes, first: int, end: int, hi: int, k: int, n: int):
@@ -950,6 +963,13 @@ _INT_BYTES[[*b"0123456789+- \t\r\n"]] = True
 
 def _base(f: AttrField) -> np.dtype:
     return np.dtype({FLOAT: np.float64, INT: np.int64, STRING: "U1"}[f.kind])
+
+
+@lru_cache(maxsize=256)
+def _empty_dtype(b: Records) -> np.dtype:
+    """The dtype of a parent's records when it has none: its own attributes' fields."""
+    return np.dtype([(f.name, _base(f), (len(f.attrs),) if f.vector else ())
+                     for f in b.fields if not f.child and not f.repeat])
 
 
 def _qualified(grammar: XmlGrammar, tag: str) -> str:
