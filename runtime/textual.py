@@ -146,6 +146,9 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
         if (np.abs(parts[0]) < 2**53).all():
             return scaled(parts[0], -parts[1], arr[starts] == 45)
     owner = np.searchsorted(starts, letters, side="right") - 1
+    if len(letters) and _FEW_OTHERS * (np.count_nonzero(other) + len(letters)) <= len(starts):
+        other[owner] = True             # few exponents: each read alone, as the other forms
+        return _with_others(region, arr, starts, ends, other)
     held = np.bincount(owner, minlength=len(starts))
     e = ((arr[letters] | 32) == 101) & (held[owner] == 1) & (letters > starts[owner]) & \
         (letters < ends[owner] - 1)
@@ -192,6 +195,32 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
                                                            ends[other].tolist())], np.float64)
     except (ValueError, OverflowError):
         return None
+    return out
+
+
+_FEW_OTHERS = 8            # tokens per one read alone: fewer such tokens take _with_others
+
+
+def _with_others(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.ndarray,
+                 other: np.ndarray) -> np.ndarray | None:
+    """read_numbers where the tokens `other` are read one by one by np.array (strtod: the
+    double the bulk read gives too), the rest, blanked of them, by read_decimals."""
+    out = np.empty(len(starts), np.float64)
+    a, z = starts[other], ends[other]
+    try:
+        out[other] = np.array([region[i:j] for i, j in zip(a.tolist(), z.tolist())], np.float64)
+    except (ValueError, OverflowError):
+        return None
+    plain = ~other
+    if plain.any():
+        blanked = arr.copy()
+        lengths = z - a
+        blanked[np.repeat(a - np.cumsum(lengths) + lengths, lengths) +
+                np.arange(int(lengths.sum()))] = 32
+        values = read_decimals(blanked.tobytes(), blanked, starts[plain], ends[plain])
+        if values is None:
+            return None
+        out[plain] = values
     return out
 
 

@@ -914,11 +914,11 @@ def _alike(data: bytes, first: int, end: int, hi: int, k: int, n: int):
 def _pointed(buf: np.ndarray, starts: np.ndarray) -> np.ndarray:
     """Which tokens (starting at `starts` in a buffer of them and blanks) hold a point, an
     e or an inf: no [+-]digits integer."""
+    if not len(starts):
+        return np.zeros(0, bool)
     odd = buf == 46
     odd |= buf > 57
-    pointed = np.zeros(len(starts), bool)
-    pointed[np.searchsorted(starts, np.flatnonzero(odd), side="right") - 1] = True
-    return pointed
+    return np.logical_or.reduceat(odd, starts)      # each token up to the next one's start
 
 
 def _inside(quotes: np.ndarray, length: int) -> np.ndarray:
@@ -1434,8 +1434,9 @@ def _alike_run(f: _Quoted, rec: bytes, first: int, last: int, hi: int, n: int, q
 
 def _run_numbers(f: _Quoted, runs: list) -> list | None:
     """Each run's (values, pointed) as _alike gives them, read all at once: the runs' values
-    alone over the file, one read_numbers a _CHUNK of it (its temporaries stay that size).
-    None where a value is no one number."""
+    alone, one blank before each (the bytes from each opening quote to its close, taken
+    out of the file, the quotes blanked), one read_numbers a _CHUNK of them (its temporaries
+    stay that size). None where a value is no one number."""
     if not runs:
         return None
     q = f.quotes
@@ -1444,13 +1445,15 @@ def _run_numbers(f: _Quoted, runs: list) -> list | None:
     pairs = np.repeat(firsts - np.cumsum(sizes) + sizes, sizes) + np.arange(int(sizes.sum()))
     starts, ends = q[2 * pairs] + 1, q[2 * pairs + 1]
     del pairs
-    inside = _between(starts - 1, ends, len(f.buf))
-    buf = np.full(len(f.buf), 32, np.uint8)                     # blanks but for the values
-    np.copyto(buf, f.buf, where=inside)
-    del inside
-    buf[0] = 32
-    if (ends <= starts).any() or np.count_nonzero(buf > 32) != int((ends - starts).sum()):
-        return None                              # a value of no token, or of several
+    lengths = ends - starts
+    if (lengths <= 0).any():
+        return None                              # a value of no token
+    buf = f.buf[_between(starts - 2, ends, len(f.buf))]         # '"' and the value, each
+    buf[buf == 34] = 32
+    if np.count_nonzero(buf > 32) != int(lengths.sum()):
+        return None                              # a value of several tokens
+    starts = np.cumsum(lengths + 1) - lengths                  # where each value is in buf
+    ends = starts + lengths
     values, pointed = np.empty(len(starts)), np.zeros(len(starts), bool)
     cuts = np.searchsorted(starts, np.arange(_CHUNK, int(ends[-1]), _CHUNK))
     for a, b in zip([0, *cuts.tolist()], [*cuts.tolist(), len(starts)]):
