@@ -43,6 +43,7 @@ VALIDATE = Target("validate / read", at_most=1.5)
 class Peer:
     name: str
     call: Callable[[Path, Path], object]        # (input, a scratch folder) -> anything
+    self_timed: bool = False    # call returns its own best seconds (a peer in a child process)
 
 
 @dataclass
@@ -87,6 +88,7 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
             memory: dict[str, str] = (), repeats: int = 10, budget: float = 5.0,
             load: Callable[[Path], object] | None = None, loader: str = "modelgram",
             save_options: dict | None = None, aimed: bool = True,
+            peak_refs: Callable[[Path], dict[str, float]] | None = None,
             results: Path = RESULTS) -> list[Row]:
     """Time modelgram's calls on `path` and the peers' (by operation), append the rows to
     `results` and return them. `targets`: by operation, (target, peer) pairs: the ratio
@@ -95,8 +97,10 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
     for the peak row (modelgram's own, `loader`, is always measured). `load`: what a user calls
     to load the file when it is more than `modelgram.load(path)` (an md5mesh with its md5anim;
     `loader` then names its twin in LOADERS). `save_options` go to the same-format save (a
-    profile for a file past the default one's limits). `aimed` False: the file is measured
-    against the same peers, but the targets are not its (they name other files)."""
+    profile for a file past the default one's limits). `peak_refs(path)`: more bytes the peak
+    row may compare with, by name (the decoded arrays; a peak a self-timed peer reported).
+    `aimed` False: the file is measured against the same peers, but the targets are not its
+    (they name other files)."""
     peers, targets, memory = dict(peers), dict(targets) if aimed else {}, dict(memory)
     load = load or modelgram.load
     name = Path(path).name
@@ -131,9 +135,11 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
                 skipped.append(f"{peer}: {got}")
             else:
                 theirs[peer] = got
+        if peak_refs is not None:
+            theirs.update(peak_refs(path))
+        ours_peak = _peak_in_child(loader, path)
         for want in targets.get("peak") or [(None, None)]:
-            rows.append(_row(fmt, name, "peak", _peak_in_child(loader, path), theirs,
-                             skipped, want))
+            rows.append(_row(fmt, name, "peak", ours_peak, theirs, skipped, want))
     _append(rows, results)
     return rows
 
@@ -185,6 +191,9 @@ def _peers(peers: list[Peer], scratch: Path, path: Path, repeats: int, budget: f
     theirs, skipped = {}, []
     for peer in peers:
         try:
+            if peer.self_timed:
+                theirs[peer.name] = peer.call(path, scratch)
+                continue
             peer.call(path, scratch)                    # warm, and proves it runs here
             theirs[peer.name] = _best(repeats, budget, peer.call, path, scratch)
         except Unavailable as e:
