@@ -30,7 +30,8 @@ from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
 from modelgram.runtime.textual import (
-    DECIMAL, align, cut, format_ten_places, fromstring, read_decimals, scaled, token_bounds,
+    DECIMAL, align, cut, format_ten_places, fromstring, read_decimals, read_separated, scaled,
+    token_bounds,
 )
 
 INT, FLOAT, STRING, NAME = "int", "float", "string", "name"
@@ -114,6 +115,7 @@ class Lexer:
 
 _BRACED = re.compile(r"\{([^{}]*)\}")
 _NUMBER_CHARS = re.compile(r"[-+.0-9eE\s]+", re.ASCII)     # blanks as strtod has them
+_NUMBER_BYTES = b"-+.0123456789eE, \t\n\r\f\v"             # the same, and commas
 _BLOCK_MIN = 64         # characters: smaller blocks are cheaper as tokens
 _ROWS_MIN = 8           # rows: a shorter run is cheaper as tokens
 
@@ -122,14 +124,19 @@ class _Braces:
     """The contents of every innermost pair of braces, blanks stripped: found once, when a
     block reader first asks, by numpy over the text's character codes."""
 
-    def __init__(self, text: str):
+    def __init__(self, text: str, raw: bytes | None = None):
+        """`raw`: the text's latin-1 bytes, where the caller has them (the file's own)."""
         self.text, self._spans, self._codes = text, None, None
+        self.raw = raw
 
     def codes(self) -> np.ndarray | None:
-        """The text's characters as uint8 codes (None past latin-1: the regex path then)."""
+        """The text's characters as uint8 codes (None past latin-1: the regex path then);
+        `raw` is then their bytes."""
         if self._codes is None:
             try:
-                self._codes = np.frombuffer(self.text.encode("latin-1"), np.uint8)
+                if self.raw is None:
+                    self.raw = self.text.encode("latin-1")
+                self._codes = np.frombuffer(self.raw, np.uint8)
             except UnicodeEncodeError:
                 self._codes = False
         return None if self._codes is False else self._codes
@@ -149,14 +156,21 @@ class _Braces:
                 start, end = a + len(inner) - len(inner.lstrip()), z - len(inner) + len(inner.rstrip())
                 spans.append((start, end) if end > start else (a, a))    # only blanks: empty
             return spans
-        marks = np.flatnonzero((c == 123) | (c == 125))
+        marks = np.flatnonzero(np.frombuffer(self.raw.translate(_BRACE_MARKS), bool))
         # an innermost pair: an opening brace whose next brace closes
         pair = np.flatnonzero((c[marks[:-1]] == 123) & (c[marks[1:]] == 125))
         a, z = marks[pair] + 1, marks[pair + 1]
-        solid = np.flatnonzero(~_LATIN1_SPACE.take(c))     # str.strip's blanks, as before
-        first = solid[np.minimum(np.searchsorted(solid, a), len(solid) - 1)] if len(solid) else a
-        last = solid[np.maximum(np.searchsorted(solid, z) - 1, 0)] + 1 if len(solid) else z
-        empty = (first >= z) | (last <= a)
+        # str.strip's blanks off both ends: step over them, all pairs at once (a few each)
+        first, last = a.copy(), z.copy()
+        for bound, step in ((first, 1), (last, -1)):
+            at = np.flatnonzero(first < last)
+            while len(at):
+                probe = bound[at] if step == 1 else bound[at] - 1
+                blank = _LATIN1_SPACE[c[probe]]
+                at = at[blank]
+                bound[at] += step
+                at = at[first[at] < last[at]]
+        empty = first >= last
         a, z = np.where(empty, a, first), np.where(empty, a, last)
         return list(zip(a.tolist(), z.tolist()))
 
@@ -166,12 +180,14 @@ class _Braces:
         c = self.codes()
         if c is None:
             return None
-        bad = np.flatnonzero(~allowed.take(c))
+        table = bytes((~allowed).astype(np.uint8))       # 1 where not allowed
+        bad = np.flatnonzero(np.frombuffer(self.raw.translate(table), bool))
         edges = np.searchsorted(bad, np.array(spans, np.int64).reshape(-1, 2))
         return (edges[:, 0] == edges[:, 1]).tolist()
 
 
 _LATIN1_SPACE = np.array([chr(i).isspace() for i in range(256)])
+_BRACE_MARKS = bytes(int(i in b"{}") for i in range(256))      # a translate table: 1 at braces
 _NUMBER_TABLE = np.array([bool(re.fullmatch(r"[-+.0-9eE\s]", chr(i), re.ASCII))
                           for i in range(256)])
 
@@ -210,21 +226,30 @@ def _number_blocks(text: str, braces: _Braces) -> list[tuple[int, int, np.ndarra
 def _keyed_blocks(text: str, braces: _Braces, key: str) -> list[tuple[int, int, np.ndarray]]:
     """(start, end, values) of the comma-separated numbers after `key:` in braces that hold
     nothing else: int64 when no number has a point or an exponent, else float64, each block
-    read by np.fromstring, which must give one value per comma-separated item (else the
-    block is left to the tokens, to fail or read where they do)."""
+    read at once (`read_separated`), which must give one value per comma-separated item (else
+    the block is left to the tokens, to fail or read where they do)."""
     head = re.compile(rf"{re.escape(key)}\s*:\s*")
+    raw = braces.raw if braces.codes() is not None else None
     out = []
     for a, z in braces:
         m = head.match(text, a, z)
         if m is None or m.end() >= z:
             continue
         start = m.end()
-        body = text[start:z]
-        if not _NUMBER_CHARS.fullmatch(body.replace(",", " ")):
+        if raw is None:
+            body = text[start:z]
+            if not _NUMBER_CHARS.fullmatch(body.replace(",", " ")):
+                continue
+            dtype = np.float64 if any(c in body for c in ".eE") else np.int64
+            values = fromstring(body.replace(",", " "), dtype)
+            if values is not None and len(values) == body.count(",") + 1:
+                out.append((start, z, values))
             continue
-        dtype = np.float64 if any(c in body for c in ".eE") else np.int64
-        values = fromstring(body.replace(",", " "), dtype)
-        if values is not None and len(values) == body.count(",") + 1:
+        body = raw[start:z]
+        if body.translate(None, _NUMBER_BYTES):            # a byte of no number
+            continue
+        values = read_separated(body, b"." in body or b"e" in body or b"E" in body)
+        if values is not None:
             out.append((start, z, values))
     return out
 
@@ -353,12 +378,13 @@ class Tokens:
     """The token stream of a text, with source offsets; line:column computed on demand."""
 
     def __init__(self, text: str, lexer: Lexer, file: str | None = None, blocks: bool = True,
-                 tables: tuple = ()):
+                 tables: tuple = (), raw: bytes | None = None):
+        """`raw`: the text's latin-1 bytes where the caller has them (saves encoding it)."""
         self.text, self.file = text, file
         self._line_starts = None
         self.blocks: dict[int, np.ndarray] = {}      # token index -> the numbers it stands for
         self.rows: dict[int, RowBlock] = {}         # token index -> the table rows it stands for
-        braces = _Braces(text)
+        braces = _Braces(text, raw)
         found = _number_blocks(text, braces) if blocks and lexer.number_blocks else []
         if blocks and lexer.keyed_blocks:
             found += _keyed_blocks(text, braces, lexer.keyed_blocks)
@@ -1663,8 +1689,10 @@ def _counts_agree(elements, data) -> bool:
 # the engine's entry points (the registry calls these)
 
 def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
-    text = bytes(data).decode(grammar.encoding)
-    tokens = Tokens(text, grammar.lexer, tables=grammar.row_tables())
+    raw = bytes(data)
+    text = raw.decode(grammar.encoding)
+    tokens = Tokens(text, grammar.lexer, tables=grammar.row_tables(),
+                    raw=raw if grammar.encoding == "latin-1" else None)
     p = _Parse(tokens)
     values: dict = {}
     for e in grammar.elements:

@@ -192,6 +192,78 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
     return out
 
 
+_SEPARATED_CHUNK = 1 << 18       # bytes: a chunk's temporaries stay in the cache
+_SEPARATED_SMALL = 1 << 12       # a shorter list goes to np.fromstring whole (less overhead)
+_BLANKS = b" \t\n\r\f\v"
+
+
+def read_separated(body: bytes, floats: bool, separator: bytes = b",") -> np.ndarray | None:
+    """The numbers of `body`, a list of them with `separator` between (blanks around allowed),
+    each item exactly one number: float64 (`floats`) or int64; None where an item is empty,
+    holds two numbers or is malformed. The values are strtod's (exact), read in chunks that
+    stay in the cache, by `read_decimals` (numpy's integer parsing), the few tokens of other
+    forms (an exponent, more than 18 characters) by float() one by one."""
+    blank = bytes.maketrans(separator, b" ")
+    n = len(body)
+    if n <= _SEPARATED_SMALL:
+        values = fromstring(body.translate(blank), np.float64 if floats else np.int64)
+        ok = values is not None and len(values) == body.count(separator) + 1
+        return values if ok else None
+    parts, a = [], 0
+    while a < n:
+        z = body.find(separator, a + _SEPARATED_CHUNK) if a + _SEPARATED_CHUNK < n else -1
+        z = n if z < 0 else z
+        region = b" " + body[a:z] + b" "
+        values = _read_chunk(region, blank, ord(separator)) if floats else \
+            fromstring(region.translate(blank), np.int64)
+        if values is None or len(values) != region.count(separator) + 1:
+            return None
+        parts.append(values)
+        a = z + 1
+    if body.endswith(separator):           # an empty last item
+        return None
+    return np.concatenate(parts) if len(parts) > 1 else parts[0]
+
+
+def _read_chunk(region: bytes, blank: bytes, separator: int) -> np.ndarray | None:
+    """read_decimals of a region of numbers between separators (blanks at both ends; `blank`
+    turns the separator into a blank), the tokens it cannot read (an exponent, more than 18
+    characters) set aside and read by float()."""
+    arr = np.frombuffer(region, np.uint8)
+    word = (arr > 32) & (arr != separator)
+    edges = np.flatnonzero(word[1:] != word[:-1]) + 1       # arr[0] and arr[-1] are blanks
+    starts, ends = edges[0::2], edges[1::2]
+    if not len(starts):
+        return np.zeros(0)
+    odd = (ends - starts) > 18
+    letters = np.flatnonzero(arr > 57)
+    if len(letters):
+        odd[np.searchsorted(starts, letters, side="right") - 1] = True
+    odd = np.flatnonzero(odd)
+    if len(odd) > len(starts) // 8:         # many: numpy's own float parsing
+        return fromstring(region.translate(blank), np.float64)
+    special, original = None, region
+    if len(odd):
+        a, z = starts[odd].tolist(), ends[odd].tolist()
+        try:
+            special = [float(region[i:j]) for i, j in zip(a, z)]
+        except ValueError:
+            return None
+        buf = bytearray(region)             # each becomes a "0." (2 bytes at least: e, > 18)
+        for i, j in zip(a, z):
+            buf[i:j] = b"0." + b" " * (j - i - 2)
+        region = bytes(buf)
+        arr = np.frombuffer(region, np.uint8)
+        ends = ends.copy()
+        ends[odd] = starts[odd] + 2
+    values = read_decimals(region, arr, starts, ends, blank)
+    if values is None:
+        return fromstring(original.translate(blank), np.float64)
+    if special is not None:
+        values[odd] = special
+    return values
+
+
 def fromstring(region, dtype) -> np.ndarray | None:
     """All numbers of a buffer, or None where one is malformed. numpy 2 raises for that;
     numpy 1.26 warns and returns a prefix, which the callers' counts then reject (warning
