@@ -259,6 +259,7 @@ def _header(grammar: NestedGrammar, buf: bytes) -> tuple[dict, str, int]:
 class _Reader:
     def __init__(self, grammar: NestedGrammar, buf: bytes, order: str, version: int):
         self.g, self.buf, self.size = grammar, buf, len(buf)
+        self.view = memoryview(buf)          # arrays are read from it without a copy
         self.c = compiled(grammar, order)
         self.head = self.c.head(version)
         self.order = order
@@ -392,7 +393,7 @@ class _Reader:
         dt = self.c.arrays[tag]
         count, encoding = head[g.array_count], head[g.array_encoding]
         want = count * dt.itemsize
-        raw = self.buf[pos:pos + nbytes]
+        raw = self.view[pos:pos + nbytes]       # a raw array is a view of the file's bytes
         broken = False
         data_at = at + 1 + self.c.array_head.packer.size
         count_at = at + 1 + _field_start(self.c.array_head, g.array_count)

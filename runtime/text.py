@@ -245,10 +245,15 @@ def _keyed_blocks(text: str, braces: _Braces, key: str) -> list[tuple[int, int, 
             if values is not None and len(values) == body.count(",") + 1:
                 out.append((start, z, values))
             continue
-        body = raw[start:z]
-        if body.translate(None, _NUMBER_BYTES):            # a byte of no number
+        if z - start > 1 << 16:              # the bytes tested in slices, never copied whole
+            other = any(raw[i:min(i + (1 << 16), z)].translate(None, _NUMBER_BYTES)
+                        for i in range(start, z, 1 << 16))
+        else:
+            other = raw[start:z].translate(None, _NUMBER_BYTES)
+        if other:                                           # a byte of no number
             continue
-        values = read_separated(body, b"." in body or b"e" in body or b"E" in body)
+        floats = any(raw.find(c, start, z) >= 0 for c in (b".", b"e", b"E"))
+        values = read_separated(raw, floats, start=start, end=z)
         if values is not None:
             out.append((start, z, values))
     return out

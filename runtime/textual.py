@@ -197,41 +197,46 @@ _SEPARATED_SMALL = 1 << 12       # a shorter list goes to np.fromstring whole (l
 _BLANKS = b" \t\n\r\f\v"
 
 
-def read_separated(body: bytes, floats: bool, separator: bytes = b",") -> np.ndarray | None:
-    """The numbers of `body`, a list of them with `separator` between (blanks around allowed),
-    each item exactly one number: float64 (`floats`) or int64; None where an item is empty,
-    holds two numbers or is malformed. The values are strtod's (exact), read in chunks that
-    stay in the cache, by `read_decimals` (numpy's integer parsing), the few tokens of other
-    forms (an exponent, more than 18 characters) by float() one by one."""
+def read_separated(body: bytes, floats: bool, separator: bytes = b",", start: int = 0,
+                   end: int | None = None) -> np.ndarray | None:
+    """The numbers of `body[start:end]`, a list of them with `separator` between (blanks
+    around allowed), each item exactly one number: float64 (`floats`) or int64; None where an
+    item is empty, holds two numbers or is malformed. The values are strtod's (exact), read
+    in chunks that stay in the cache (each sliced from `body`: the list is never copied
+    whole), by `read_decimals` (numpy's integer parsing), the few tokens of other forms (an
+    exponent, more than 18 characters) by float() one by one."""
     blank = bytes.maketrans(separator, b" ")
-    n = len(body)
-    if n <= _SEPARATED_SMALL:
-        values = fromstring(body.translate(blank), np.float64 if floats else np.int64)
-        ok = values is not None and len(values) == body.count(separator) + 1
+    end = len(body) if end is None else end
+    dtype = np.float64 if floats else np.int64
+    if end - start <= _SEPARATED_SMALL:
+        part = body[start:end]
+        values = fromstring(part.translate(blank), dtype)
+        ok = values is not None and len(values) == part.count(separator) + 1
         return values if ok else None
-    parts, a = [], 0
-    while a < n:
-        z = body.find(separator, a + _SEPARATED_CHUNK) if a + _SEPARATED_CHUNK < n else -1
-        z = n if z < 0 else z
-        region = b" " + body[a:z] + b" "
-        values = _read_chunk(region, blank, ord(separator)) if floats else \
-            fromstring(region.translate(blank), np.int64)
-        if values is None or len(values) != region.count(separator) + 1:
+    out = np.empty(body.count(separator, start, end) + 1, dtype)
+    a, k = start, 0
+    while a < end:
+        z = body.find(separator, a + _SEPARATED_CHUNK, end) if a + _SEPARATED_CHUNK < end else -1
+        z = end if z < 0 else z
+        chunk = body[a:z]
+        values = _read_chunk(chunk, blank, ord(separator)) if floats else \
+            fromstring(chunk.translate(blank), np.int64)
+        if values is None or k + len(values) > len(out) or \
+                len(values) != chunk.count(separator) + 1:
             return None
-        parts.append(values)
+        out[k:k + len(values)] = values
+        k += len(values)
         a = z + 1
-    if body.endswith(separator):           # an empty last item
-        return None
-    return np.concatenate(parts) if len(parts) > 1 else parts[0]
+    return out if k == len(out) else None            # short: an empty last item
 
 
 def _read_chunk(region: bytes, blank: bytes, separator: int) -> np.ndarray | None:
-    """read_decimals of a region of numbers between separators (blanks at both ends; `blank`
-    turns the separator into a blank), the tokens it cannot read (an exponent, more than 18
-    characters) set aside and read by float()."""
+    """read_decimals of a region of numbers between separators (`blank` turns the separator
+    into a blank), the tokens it cannot read (an exponent, more than 18 characters) set
+    aside and read by float()."""
     arr = np.frombuffer(region, np.uint8)
     word = (arr > 32) & (arr != separator)
-    edges = np.flatnonzero(word[1:] != word[:-1]) + 1       # arr[0] and arr[-1] are blanks
+    edges = np.flatnonzero(np.diff(word, prepend=False, append=False))
     starts, ends = edges[0::2], edges[1::2]
     if not len(starts):
         return np.zeros(0)

@@ -230,6 +230,32 @@ def legacy_layers(geometry: dict, vertices: int, corners: int) -> dict:
     return out
 
 
+def same_rows(vertex: np.ndarray, at: np.ndarray, data: np.ndarray) -> np.ndarray:
+    """Each corner's row of `data`, made the row of a representative corner of its control
+    point wherever the two rows hold the same bits: corners that agree by value, not only by
+    row, are then one vertex (normals a corner each, ByPolygonVertex Direct, as most exporters
+    write them, weld to the control points but at hard edges). Vectorised: one scatter for
+    the representatives, a gather and a comparison of the corners whose rows differ."""
+    if not len(at):
+        return at
+    representative = np.empty(int(vertex.max()) + 1, np.int64)
+    representative[vertex] = np.arange(len(vertex))      # any one corner of each point wins
+    theirs = at[representative[vertex]]
+    differ = np.flatnonzero(theirs != at)
+    if not len(differ):
+        return at
+    data = np.ascontiguousarray(data)
+    bits = data.view(f"u{data.dtype.itemsize}").reshape(len(data), -1)
+    mine, other = at[differ], theirs[differ]
+    same = np.ones(len(differ), bool)
+    for k in range(bits.shape[1]):          # column by column: 1-D gathers are the fast ones
+        column = np.ascontiguousarray(bits[:, k])
+        same &= column.take(mine) == column.take(other)
+    out = at.copy()
+    out[differ[same]] = theirs[differ[same]]
+    return out
+
+
 def geometry_meshes(geometry: dict, name: str, unread: list) -> list[Mesh]:
     """The geometry's mesh, split by material slot where its polygons use several."""
     where = f"geometry {name!r}"
@@ -259,7 +285,7 @@ def geometry_meshes(geometry: dict, name: str, unread: list) -> list[Mesh]:
                 data = np.vstack([data, np.zeros((1, width))])
                 at = np.where(at < 0, len(data) - 1, at)
             layers.append((attribute, data, len(columns)))
-            columns.append(at)
+            columns.append(same_rows(vertex, at, data))
     ids, first = weld_index_rows(columns) if len(vertex) else (np.zeros(0, np.int64),
                                                                 np.zeros(0, np.int64))
     triangles = len(sizes) and bool((sizes == 3).all())
