@@ -115,7 +115,6 @@ class Lexer:
 
 _BRACED = re.compile(r"\{([^{}]*)\}")
 _NUMBER_CHARS = re.compile(r"[-+.0-9eE\s]+", re.ASCII)     # blanks as strtod has them
-_NUMBER_BYTES = b"-+.0123456789eE, \t\n\r\f\v"             # the same, and commas
 _BLOCK_MIN = 64         # characters: smaller blocks are cheaper as tokens
 _ROWS_MIN = 8           # rows: a shorter run is cheaper as tokens
 
@@ -244,13 +243,6 @@ def _keyed_blocks(text: str, braces: _Braces, key: str) -> list[tuple[int, int, 
             values = fromstring(body.replace(",", " "), dtype)
             if values is not None and len(values) == body.count(",") + 1:
                 out.append((start, z, values))
-            continue
-        if z - start > 1 << 16:              # the bytes tested in slices, never copied whole
-            other = any(raw[i:min(i + (1 << 16), z)].translate(None, _NUMBER_BYTES)
-                        for i in range(start, z, 1 << 16))
-        else:
-            other = raw[start:z].translate(None, _NUMBER_BYTES)
-        if other:                                           # a byte of no number
             continue
         floats = any(raw.find(c, start, z) >= 0 for c in (b".", b"e", b"E"))
         values = read_separated(raw, floats, start=start, end=z)

@@ -17,6 +17,7 @@ needing more decimals) take Python's repr.
 
 from __future__ import annotations
 
+import functools
 import re
 import threading
 import warnings
@@ -194,23 +195,32 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
 
 _SEPARATED_CHUNK = 1 << 18       # bytes: a chunk's temporaries stay in the cache
 _SEPARATED_SMALL = 1 << 12       # a shorter list goes to np.fromstring whole (less overhead)
-_BLANKS = b" \t\n\r\f\v"
+_NUMBER_BYTES = b"-+.0123456789eE \t\n\r\f\v"     # what strtod reads, blanks as it skips
+
+
+@functools.lru_cache(maxsize=None)
+def _separated_table(separator: bytes) -> bytes:
+    """A translate table: the separator a blank, number bytes themselves, any other byte an
+    'x' (which no reading below takes for a number: the list is then refused)."""
+    return bytes(32 if i == separator[0] else i if i in _NUMBER_BYTES else 120
+                 for i in range(256))
 
 
 def read_separated(body: bytes, floats: bool, separator: bytes = b",", start: int = 0,
                    end: int | None = None) -> np.ndarray | None:
     """The numbers of `body[start:end]`, a list of them with `separator` between (blanks
     around allowed), each item exactly one number: float64 (`floats`) or int64; None where an
-    item is empty, holds two numbers or is malformed. The values are strtod's (exact), read
-    in chunks that stay in the cache (each sliced from `body`: the list is never copied
-    whole), by `read_decimals` (numpy's integer parsing), the few tokens of other forms (an
-    exponent, more than 18 characters) by float() one by one."""
-    blank = bytes.maketrans(separator, b" ")
+    item is empty, holds two numbers, is malformed or holds a byte of no number (nan and inf
+    included). The values are strtod's (exact), read in chunks that stay in the cache (each
+    sliced from `body`: the list is never copied whole), by `read_decimals` (numpy's integer
+    parsing), the few tokens of other forms (an exponent, more than 18 characters) by float()
+    one by one."""
+    table = _separated_table(separator)
     end = len(body) if end is None else end
     dtype = np.float64 if floats else np.int64
     if end - start <= _SEPARATED_SMALL:
         part = body[start:end]
-        values = fromstring(part.translate(blank), dtype)
+        values = fromstring(part.translate(table), dtype)
         ok = values is not None and len(values) == part.count(separator) + 1
         return values if ok else None
     out = np.empty(body.count(separator, start, end) + 1, dtype)
@@ -218,24 +228,22 @@ def read_separated(body: bytes, floats: bool, separator: bytes = b",", start: in
     while a < end:
         z = body.find(separator, a + _SEPARATED_CHUNK, end) if a + _SEPARATED_CHUNK < end else -1
         z = end if z < 0 else z
-        chunk = body[a:z]
-        values = _read_chunk(chunk, blank, ord(separator)) if floats else \
-            fromstring(chunk.translate(blank), np.int64)
-        if values is None or k + len(values) > len(out) or \
-                len(values) != chunk.count(separator) + 1:
+        items = body.count(separator, a, z) + 1
+        region = body[a:z].translate(table)
+        values = _read_chunk(region) if floats else fromstring(region, np.int64)
+        if values is None or len(values) != items or k + items > len(out):
             return None
-        out[k:k + len(values)] = values
-        k += len(values)
+        out[k:k + items] = values
+        k += items
         a = z + 1
     return out if k == len(out) else None            # short: an empty last item
 
 
-def _read_chunk(region: bytes, blank: bytes, separator: int) -> np.ndarray | None:
-    """read_decimals of a region of numbers between separators (`blank` turns the separator
-    into a blank), the tokens it cannot read (an exponent, more than 18 characters) set
-    aside and read by float()."""
+def _read_chunk(region: bytes) -> np.ndarray | None:
+    """read_decimals of a blank-separated region, the tokens it cannot read (an exponent,
+    more than 18 characters) set aside and read by float()."""
     arr = np.frombuffer(region, np.uint8)
-    word = (arr > 32) & (arr != separator)
+    word = arr > 32
     edges = np.flatnonzero(np.diff(word, prepend=False, append=False))
     starts, ends = edges[0::2], edges[1::2]
     if not len(starts):
@@ -246,7 +254,7 @@ def _read_chunk(region: bytes, blank: bytes, separator: int) -> np.ndarray | Non
         odd[np.searchsorted(starts, letters, side="right") - 1] = True
     odd = np.flatnonzero(odd)
     if len(odd) > len(starts) // 8:         # many: numpy's own float parsing
-        return fromstring(region.translate(blank), np.float64)
+        return fromstring(region, np.float64)
     special, original = None, region
     if len(odd):
         a, z = starts[odd].tolist(), ends[odd].tolist()
@@ -261,9 +269,9 @@ def _read_chunk(region: bytes, blank: bytes, separator: int) -> np.ndarray | Non
         arr = np.frombuffer(region, np.uint8)
         ends = ends.copy()
         ends[odd] = starts[odd] + 2
-    values = read_decimals(region, arr, starts, ends, blank)
+    values = read_decimals(region, arr, starts, ends)
     if values is None:
-        return fromstring(original.translate(blank), np.float64)
+        return fromstring(original, np.float64)
     if special is not None:
         values[odd] = special
     return values

@@ -161,7 +161,8 @@ def _layer_indices(element: dict, index_name: str, vertex: np.ndarray, sizes: np
     """Each corner's row in the element's data, or None when its mapping is none we read."""
     mapping = _text(_kid(element, "MappingInformationType"))
     reference = _text(_kid(element, "ReferenceInformationType"))
-    if mapping == "ByPolygonVertex":
+    by_corner = mapping == "ByPolygonVertex"
+    if by_corner:
         at = np.arange(len(vertex), dtype=np.int64)
     elif mapping in ("ByVertice", "ByVertex"):
         at = vertex
@@ -177,7 +178,7 @@ def _layer_indices(element: dict, index_name: str, vertex: np.ndarray, sizes: np
         if len(at) and (len(index) == 0 or int(at.max()) >= len(index)):
             raise ModelgramError(f"{where}: {element['name']} maps {int(at.max()) + 1} entries "
                                  f"by {mapping}, its index array holds {len(index)}")
-        at = index[at]
+        at = index[:len(at)] if by_corner else index[at]      # (a corner each: in order)
     if len(at) and (int(at.max()) >= rows or int(at.min()) < -1):
         raise ModelgramError(f"{where}: {element['name']} refers to row {int(at.max())}, its "
                              f"data holds {rows}")
@@ -230,30 +231,38 @@ def legacy_layers(geometry: dict, vertices: int, corners: int) -> dict:
     return out
 
 
+SAME_ROWS_CHUNK = 1 << 20        # corners compared at a time: the temporaries stay small
+
+
 def same_rows(vertex: np.ndarray, at: np.ndarray, data: np.ndarray) -> np.ndarray:
     """Each corner's row of `data`, made the row of a representative corner of its control
     point wherever the two rows hold the same bits: corners that agree by value, not only by
     row, are then one vertex (normals a corner each, ByPolygonVertex Direct, as most exporters
-    write them, weld to the control points but at hard edges). Vectorised: one scatter for
-    the representatives, a gather and a comparison of the corners whose rows differ."""
+    write them, weld to the control points but at hard edges). Vectorised, a million corners
+    at a time: one scatter for the representatives, then a gather and a comparison of the
+    corners whose rows differ."""
     if not len(at):
         return at
     representative = np.empty(int(vertex.max()) + 1, np.int64)
     representative[vertex] = np.arange(len(vertex))      # any one corner of each point wins
-    theirs = at[representative[vertex]]
-    differ = np.flatnonzero(theirs != at)
-    if not len(differ):
-        return at
     data = np.ascontiguousarray(data)
     bits = data.view(f"u{data.dtype.itemsize}").reshape(len(data), -1)
-    mine, other = at[differ], theirs[differ]
-    same = np.ones(len(differ), bool)
-    for k in range(bits.shape[1]):          # column by column: 1-D gathers are the fast ones
-        column = np.ascontiguousarray(bits[:, k])
-        same &= column.take(mine) == column.take(other)
-    out = at.copy()
-    out[differ[same]] = theirs[differ[same]]
-    return out
+    out = None
+    for start in range(0, len(at), SAME_ROWS_CHUNK):
+        mine = at[start:start + SAME_ROWS_CHUNK]
+        theirs = at[representative[vertex[start:start + SAME_ROWS_CHUNK]]]
+        differ = np.flatnonzero(theirs != mine)
+        if not len(differ):
+            continue
+        mine, theirs = mine[differ], theirs[differ]
+        same = np.ones(len(differ), bool)
+        for k in range(bits.shape[1]):      # column by column: 1-D gathers are the fast ones
+            column = bits[:, k]
+            same &= column.take(mine) == column.take(theirs)
+        if out is None:
+            out = at.copy()
+        out[start + differ[same]] = theirs[same]
+    return at if out is None else out
 
 
 def geometry_meshes(geometry: dict, name: str, unread: list) -> list[Mesh]:
