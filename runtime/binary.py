@@ -993,3 +993,11 @@ from modelgram.runtime import nested  # noqa: E402 - it builds on this module's 
 
 parse, build, coerce, content, complete, locator = (
     _or_nested(f) for f in (parse, build, coerce, content, complete, locator))
+
+
+def parse_for_scene(grammar, data, fmt_id: str):
+    """`parse`, for a scene mapping only: a nested grammar's document keeps no source bytes
+    for writing back (runtime/nested.py); any other grammar's is parse's."""
+    if isinstance(grammar, nested.NestedGrammar):
+        return nested.parse_for_scene(grammar, data, fmt_id)
+    return parse(grammar, data, fmt_id)

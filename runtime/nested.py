@@ -257,14 +257,16 @@ def _header(grammar: NestedGrammar, buf: bytes) -> tuple[dict, str, int]:
 # parse
 
 class _Reader:
-    def __init__(self, grammar: NestedGrammar, buf: bytes, order: str, version: int):
+    def __init__(self, grammar: NestedGrammar, buf: bytes, order: str, version: int,
+                 keep: bool = True):
         self.g, self.buf, self.size = grammar, buf, len(buf)
+        self.keep = keep                     # the bytes arrays were read from, to write back
         self.view = memoryview(buf)          # arrays are read from it without a copy
         self.c = compiled(grammar, order)
         self.head = self.c.head(version)
         self.order = order
         self.findings: list = []
-        self.packed: dict[int, tuple[np.ndarray, bytes]] = {}
+        self.packed: dict[int, tuple[np.ndarray, memoryview]] = {}
         self.pins: dict[int, tuple[dict, int, int]] = {}
         self.bases: dict[str, int] = {}
 
@@ -425,8 +427,11 @@ class _Reader:
                 offset=at + 1 + _field_start(self.c.array_head, g.array_encoding)))
         usable = len(data) // dt.itemsize * dt.itemsize
         array = np.frombuffer(data, dt, usable // dt.itemsize)
-        if broken or encoding != 0:
-            self.packed[id(array)] = (array, bytes(self.buf[at + 1:pos + nbytes]))
+        array.setflags(write=False)             # parsed arrays are read-only (an edit is new)
+        if (broken or encoding != 0) and self.keep:
+            # the bytes it was read from, written back while it is unchanged (a view of the
+            # file's: no copy of every deflated stream)
+            self.packed[id(array)] = (array, self.view[at + 1:pos + nbytes])
         return [tag, array, encoding]
 
 
@@ -434,23 +439,46 @@ class _Longer(bytes):
     """Inflated bytes of a stream that holds more than was asked for."""
 
 
-def _inflate(raw: bytes, want: int) -> tuple[bytes, str | None]:
+_INFLATE_CHUNK = 1 << 20          # compressed bytes fed at a time
+_DEFLATE_RATIO = 1032             # deflate's largest expansion (258 bytes from 2 bits)
+
+
+def _inflate(raw, want: int) -> tuple[bytes | bytearray, str | None]:
     """At most `want` bytes of the zlib stream `raw` (the output bounded by the declared
     size, whatever the stream would give), as a _Longer when the stream holds more; and what
-    is wrong with the stream, or None."""
+    is wrong with the stream, or None. Inflated into one buffer of the declared size, the
+    stream fed a megabyte at a time (zlib's own output buffer would grow to twice the array
+    on the way)."""
     inflater = zlib.decompressobj()
+    view = memoryview(raw)
+    got, fed, n = 0, 0, len(raw)
+    # deflate expands 1032 times at most: a count that lies allocates no more than that
+    want = min(want, _DEFLATE_RATIO * n + 1024)
+    out = bytearray(want)
     try:
-        data = inflater.decompress(raw, want) if want else b""
-        extra = b"" if inflater.eof else inflater.decompress(
-            inflater.unconsumed_tail if want else raw, 1)
+        while fed < n and got < want and not inflater.eof:
+            piece = inflater.decompress(view[fed:fed + _INFLATE_CHUNK], want - got)
+            fed = min(fed + _INFLATE_CHUNK, n)
+            out[got:got + len(piece)] = piece
+            got += len(piece)
+            if inflater.unconsumed_tail:     # the bound is reached inside this piece
+                break
+        unfed = n - fed
+        extra = b""
+        if not inflater.eof:                # what is left: its end marker, or more data
+            rest = bytes(inflater.unconsumed_tail) + bytes(view[fed:])
+            unfed = 0
+            extra = inflater.decompress(rest, 1)
     except zlib.error as e:
         return b"", str(e)
+    data = out if got == want else bytes(out[:got])
     if extra:
         return _Longer(data), None
     if not inflater.eof:
         return data, "the stream ends before its end marker"
-    if inflater.unused_data:
-        return data, f"{len(inflater.unused_data)} bytes follow the stream's end"
+    after = len(inflater.unused_data) + unfed
+    if after:
+        return data, f"{after} bytes follow the stream's end"
     return data, None
 
 
@@ -460,7 +488,18 @@ def _field_start(fields: _Fields, name: str) -> int:
     return struct.calcsize("<" + "".join(codes[:i]))
 
 
-def parse(grammar: NestedGrammar, data: bytes | bytearray | memoryview, fmt_id: str) -> Document:
+def parse_for_scene(grammar: NestedGrammar, data: bytes | bytearray | memoryview,
+                    fmt_id: str) -> Document:
+    """`parse`, for a scene mapping only: the bytes of deflated and broken arrays are not
+    kept (no view of the file outlives the read but the raw arrays'), so the document is not
+    written back byte for byte."""
+    doc = parse(grammar, data, fmt_id, keep=False)
+    doc.meta["scene_only"] = True
+    return doc
+
+
+def parse(grammar: NestedGrammar, data: bytes | bytearray | memoryview, fmt_id: str,
+          keep: bool = True) -> Document:
     buf = bytes(data)
     header, order, pos = _header(grammar, buf)
     findings = []
@@ -470,7 +509,7 @@ def parse(grammar: NestedGrammar, data: bytes | bytearray | memoryview, fmt_id: 
             findings.append(grammar.codes.tail(field=sc.name, value=header[sc.name],
                                                expected=want, path=f"/{sc.name}",
                                                offset=_header_offset(grammar, sc.name)))
-    reader = _Reader(grammar, buf, order, header[grammar.version])
+    reader = _Reader(grammar, buf, order, header[grammar.version], keep)
     top, pos = reader.records(pos)
     values = {k: v for k, v in header.items()
               if not isinstance(_unwrap(_subcon_or_none(grammar.header, k)), cs.Const)}

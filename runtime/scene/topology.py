@@ -45,8 +45,9 @@ def weld_index_rows(columns) -> tuple[np.ndarray, np.ndarray]:
                                   return_inverse=True)
         return ids.reshape(-1), first
     lead = cols[0] - lows[0] if lows[0] else cols[0]
-    representative = np.empty(spans[0], np.int64)
-    representative[lead] = np.arange(n)          # any one row of each value wins
+    row = np.int32 if n < 2**31 else np.int64     # row numbers: half the memory of int64
+    representative = np.empty(spans[0], row)
+    representative[lead] = np.arange(n, dtype=row)   # any one row of each value wins
     used = np.zeros(spans[0], bool)
     used[lead] = True
     leads = np.flatnonzero(used)                 # ascending: the entries' order of lead values
@@ -56,7 +57,7 @@ def weld_index_rows(columns) -> tuple[np.ndarray, np.ndarray]:
     for c in cols[1:]:
         seam |= c[rep] != c
     if not seam.any():
-        return rank_of_lead[lead], representative[leads]
+        return rank_of_lead[lead], representative[leads].astype(np.int64)
 
     def key(rows):
         k = lead[rows].astype(np.int64)
@@ -72,7 +73,7 @@ def weld_index_rows(columns) -> tuple[np.ndarray, np.ndarray]:
     order = np.argsort(np.concatenate([key(representative[leads]), seam_keys]), kind="stable")
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
-    ids = rank[rank_of_lead[lead]]
+    ids = rank[rank_of_lead][lead]              # the small table composed first: one big gather
     ids[seams] = rank[len(leads) + seam_ids.reshape(-1)]
     first = np.empty(len(order), np.int64)
     first[rank[:len(leads)]] = representative[leads]

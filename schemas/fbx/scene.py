@@ -78,6 +78,16 @@ def _array(node: dict | None, dtype) -> np.ndarray:
         return np.zeros(0, dtype)
 
 
+def _indices(node: dict | None) -> np.ndarray:
+    """An index array: a 7.x array of 32-bit integers as int32 (no copy; half the memory of
+    int64 over a million corners), anything else as int64."""
+    values = (node or {}).get("values") or []
+    if len(values) == 1 and isinstance(values[0][1], np.ndarray) \
+            and values[0][1].dtype.kind == "i" and values[0][1].dtype.itemsize == 4:
+        return values[0][1].astype(np.int32, copy=False).reshape(-1)
+    return _array(node, np.int64)
+
+
 def _text(node: dict | None) -> str:
     values = _values(node)
     return str(values[0]) if values and isinstance(values[0], str) else ""
@@ -141,7 +151,8 @@ def _int(props: dict, name: str) -> int | None:
 def polygons(pvi: np.ndarray, count: int, where: str) -> tuple[np.ndarray, np.ndarray]:
     """(vertex of each corner, corners of each polygon) from PolygonVertexIndex: a polygon's last
     index is written `-1 - i`. A last polygon without its end is closed (as ufbx does)."""
-    pvi = pvi.astype(np.int64, copy=False)
+    if pvi.dtype != np.int32:
+        pvi = pvi.astype(np.int64, copy=False)
     ends = pvi < 0
     vertex = np.where(ends, -1 - pvi, pvi)
     if len(pvi) and not ends[-1]:
@@ -163,7 +174,7 @@ def _layer_indices(element: dict, index_name: str, vertex: np.ndarray, sizes: np
     reference = _text(_kid(element, "ReferenceInformationType"))
     by_corner = mapping == "ByPolygonVertex"
     if by_corner:
-        at = np.arange(len(vertex), dtype=np.int64)
+        at = np.arange(len(vertex), dtype=vertex.dtype)
     elif mapping in ("ByVertice", "ByVertex"):
         at = vertex
     elif mapping == "ByPolygon":
@@ -174,7 +185,7 @@ def _layer_indices(element: dict, index_name: str, vertex: np.ndarray, sizes: np
         return None
     # IndexToDirect without its index array reads as Direct (ufbx; assimp's box.fbx colours)
     if reference in ("IndexToDirect", "Index") and _kid(element, index_name) is not None:
-        index = _array(_kid(element, index_name), np.int64)
+        index = _indices(_kid(element, index_name))
         if len(at) and (len(index) == 0 or int(at.max()) >= len(index)):
             raise ModelgramError(f"{where}: {element['name']} maps {int(at.max()) + 1} entries "
                                  f"by {mapping}, its index array holds {len(index)}")
@@ -231,20 +242,21 @@ def legacy_layers(geometry: dict, vertices: int, corners: int) -> dict:
     return out
 
 
-SAME_ROWS_CHUNK = 1 << 20        # corners compared at a time: the temporaries stay small
+SAME_ROWS_CHUNK = 1 << 18        # corners compared at a time: the temporaries stay small
 
 
 def same_rows(vertex: np.ndarray, at: np.ndarray, data: np.ndarray) -> np.ndarray:
     """Each corner's row of `data`, made the row of a representative corner of its control
     point wherever the two rows hold the same bits: corners that agree by value, not only by
     row, are then one vertex (normals a corner each, ByPolygonVertex Direct, as most exporters
-    write them, weld to the control points but at hard edges). Vectorised, a million corners
+    write them, weld to the control points but at hard edges). Vectorised, 262,144 corners
     at a time: one scatter for the representatives, then a gather and a comparison of the
     corners whose rows differ."""
     if not len(at):
         return at
-    representative = np.empty(int(vertex.max()) + 1, np.int64)
-    representative[vertex] = np.arange(len(vertex))      # any one corner of each point wins
+    corner = np.int32 if len(vertex) < 2**31 else np.int64
+    representative = np.empty(int(vertex.max()) + 1, corner)
+    representative[vertex] = np.arange(len(vertex), dtype=corner)  # any corner of each wins
     data = np.ascontiguousarray(data)
     bits = data.view(f"u{data.dtype.itemsize}").reshape(len(data), -1)
     out = None
@@ -270,8 +282,8 @@ def geometry_meshes(geometry: dict, name: str, unread: list) -> list[Mesh]:
     where = f"geometry {name!r}"
     positions = _array(_kid(geometry, "Vertices"), np.float64)
     positions = positions[:len(positions) // 3 * 3].reshape(-1, 3)
-    vertex, sizes = polygons(_array(_kid(geometry, "PolygonVertexIndex"), np.int64),
-                             len(positions), where)
+    vertex, sizes = polygons(_indices(_kid(geometry, "PolygonVertexIndex")), len(positions),
+                             where)
     columns = [vertex]
     layers = []                 # (attribute, data, column number)
     legacy = legacy_layers(geometry, len(positions), len(vertex))
@@ -297,13 +309,16 @@ def geometry_meshes(geometry: dict, name: str, unread: list) -> list[Mesh]:
             columns.append(same_rows(vertex, at, data))
     ids, first = weld_index_rows(columns) if len(vertex) else (np.zeros(0, np.int64),
                                                                 np.zeros(0, np.int64))
+    # each vertex's values, then the corners' columns let go before the mesh is made
+    values_of = [(attribute, data[columns[column][first]]) for attribute, data, column in layers]
+    points = vertex[first]
+    del columns, vertex, layers
     triangles = len(sizes) and bool((sizes == 3).all())
-    mesh = Mesh(name=name, positions=positions[vertex[first]] if len(first) else np.zeros((0, 3)),
+    mesh = Mesh(name=name, positions=positions[points] if len(first) else np.zeros((0, 3)),
                 faces=ids.reshape(-1, 3) if triangles else ids,
                 primitive="triangles" if triangles or not len(sizes) else "polygons",
                 face_sizes=None if triangles or not len(sizes) else sizes)
-    for attribute, data, column in layers:
-        values = data[columns[column][first]]
+    for attribute, values in values_of:
         if attribute == "normals":
             mesh.normals = values
         elif attribute == "texcoords":
@@ -312,7 +327,7 @@ def geometry_meshes(geometry: dict, name: str, unread: list) -> list[Mesh]:
             setattr(mesh, attribute, values.astype(np.float32))
         else:
             mesh.colors.append(values.astype(np.float32))
-    mesh.metadata["fbx_control_points"] = vertex[first]      # dropped again by to_scene
+    mesh.metadata["fbx_control_points"] = points              # dropped again by to_scene
     slots = material_slots(geometry, len(sizes), where, unread)
     if slots is None or len(np.unique(slots)) < 2:
         mesh.metadata["fbx_material_slot"] = int(slots[0]) if slots is not None and len(slots) \
