@@ -21,7 +21,7 @@ GlobalSettings' axes and unit scale go to scene.metadata, nothing converted.
 Properties an object does not set come from Definitions' PropertyTemplates. Lights and
 cameras come from NodeAttributes (6.x: the Model's own properties); blend shape channels are
 relative morph targets; skin clusters give one skeleton and per-vertex influences.
-Animation is not mapped yet.
+Animation stacks (6.x takes) are Animations (`anim.py`).
 Facts and decisions: spec_notes/fbx.md ("The scene").
 """
 
@@ -331,39 +331,74 @@ def split_by_slot(mesh: Mesh, ids: np.ndarray, sizes: np.ndarray, slots: np.ndar
 # transforms
 
 def _rotation(degrees: np.ndarray, order: str = "XYZ") -> np.ndarray:
-    """The 4x4 rotation of Euler angles in degrees, the first axis of `order` applied first."""
-    r = np.radians(degrees)
+    """The (..., 4, 4) rotations of (..., 3) Euler angles in degrees, the first axis of
+    `order` applied first."""
+    r = np.radians(np.asarray(degrees, np.float64))
     c, s = np.cos(r), np.sin(r)
-    axes = {"X": np.array([[1, 0, 0], [0, c[0], -s[0]], [0, s[0], c[0]]]),
-            "Y": np.array([[c[1], 0, s[1]], [0, 1, 0], [-s[1], 0, c[1]]]),
-            "Z": np.array([[c[2], -s[2], 0], [s[2], c[2], 0], [0, 0, 1]])}
-    m = np.eye(4)
-    m[:3, :3] = axes[order[2]] @ axes[order[1]] @ axes[order[0]]
+    one, zero = np.ones_like(r[..., 0]), np.zeros_like(r[..., 0])
+
+    def rows(*m):
+        return np.stack([np.stack(row, -1) for row in m], -2)
+    axes = {"X": rows((one, zero, zero), (zero, c[..., 0], -s[..., 0]),
+                      (zero, s[..., 0], c[..., 0])),
+            "Y": rows((c[..., 1], zero, s[..., 1]), (zero, one, zero),
+                      (-s[..., 1], zero, c[..., 1])),
+            "Z": rows((c[..., 2], -s[..., 2], zero), (s[..., 2], c[..., 2], zero),
+                      (zero, zero, one))}
+    m = np.zeros(r.shape[:-1] + (4, 4))
+    m[..., :3, :3] = axes[order[2]] @ axes[order[1]] @ axes[order[0]]
+    m[..., 3, 3] = 1
     return m
 
 
 def _translation(v) -> np.ndarray:
-    m = np.eye(4)
-    m[:3, 3] = v
+    v = np.asarray(v, np.float64)
+    m = np.zeros(v.shape[:-1] + (4, 4))
+    m[..., :3, 3] = v
+    m[..., [0, 1, 2, 3], [0, 1, 2, 3]] = 1
     return m
 
 
-def model_transform(props: dict) -> np.ndarray:
-    """The local matrix of a Model's properties (FBX SDK's composition, as ufbx and Blender)."""
-    zero, one = np.zeros(3), np.ones(3)
-    t = _numbers(props, "Lcl Translation", 3, zero)
-    r = _numbers(props, "Lcl Rotation", 3, zero)
-    s = _numbers(props, "Lcl Scaling", 3, one)
+def rotation_order(props: dict) -> str:
     order = _int(props, "RotationOrder")
-    order = ORDERS[order] if order is not None and 0 <= order < 7 else "XYZ"
-    rp = _numbers(props, "RotationPivot", 3, zero)
-    sp = _numbers(props, "ScalingPivot", 3, zero)
-    scaling = np.diag([*s, 1.0])
-    return (_translation(t) @ _translation(_numbers(props, "RotationOffset", 3, zero)) @
-            _translation(rp) @ _rotation(_numbers(props, "PreRotation", 3, zero)) @
-            _rotation(r, order) @ _rotation(_numbers(props, "PostRotation", 3, zero)).T @
-            _translation(-rp) @ _translation(_numbers(props, "ScalingOffset", 3, zero)) @
-            _translation(sp) @ scaling @ _translation(-sp))
+    return ORDERS[order] if order is not None and 0 <= order < 7 else "XYZ"
+
+
+def model_transform(props: dict, animated: dict | None = None) -> np.ndarray:
+    """The local matrix of a Model's properties (FBX SDK's composition, as ufbx and Blender):
+    (4, 4); (k, 4, 4) where `animated` gives some properties (k, 3) values instead."""
+    zero, one = np.zeros(3), np.ones(3)
+    animated = animated or {}
+
+    def vector(name, default):
+        return animated[name] if name in animated else _numbers(props, name, 3, default)
+    rp, sp = vector("RotationPivot", zero), vector("ScalingPivot", zero)
+    return (_translation(vector("Lcl Translation", zero)) @
+            _translation(vector("RotationOffset", zero)) @
+            _translation(rp) @ _rotation(vector("PreRotation", zero)) @
+            _rotation(vector("Lcl Rotation", zero), rotation_order(props)) @
+            np.swapaxes(_rotation(vector("PostRotation", zero)), -1, -2) @
+            _translation(-rp) @ _translation(vector("ScalingOffset", zero)) @
+            _translation(sp) @ _scaling(vector("Lcl Scaling", one)) @ _translation(-sp))
+
+
+def model_rotation(props: dict, animated: dict | None = None) -> np.ndarray:
+    """(..., 3, 3) Rpre * R * Rpost^-1: the rotation of the local matrix (its linear part is
+    this times diag(Lcl Scaling))."""
+    zero = np.zeros(3)
+    animated = animated or {}
+    r = animated.get("Lcl Rotation", _numbers(props, "Lcl Rotation", 3, zero))
+    return (_rotation(_numbers(props, "PreRotation", 3, zero)) @
+            _rotation(r, rotation_order(props)) @
+            np.swapaxes(_rotation(_numbers(props, "PostRotation", 3, zero)), -1, -2))[..., :3, :3]
+
+
+def _scaling(v) -> np.ndarray:
+    v = np.asarray(v, np.float64)
+    m = np.zeros(v.shape[:-1] + (4, 4))
+    m[..., [0, 1, 2], [0, 1, 2]] = v
+    m[..., 3, 3] = 1
+    return m
 
 
 def geometric_transform(props: dict) -> np.ndarray | None:
@@ -375,7 +410,7 @@ def geometric_transform(props: dict) -> np.ndarray | None:
     s = _numbers(props, "GeometricScaling", 3, np.ones(3))
     if not (t.any() or r.any() or (s != 1).any()):
         return None
-    return _translation(t) @ _rotation(r) @ np.diag([*s, 1.0])
+    return _translation(t) @ _rotation(r) @ _scaling(s)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -525,12 +560,12 @@ def _settings(records: list) -> dict:
     return meta
 
 
-def blend_shapes(scene: Scene, objects: dict, links: list, meshes: dict, unread: list) -> None:
+def blend_shapes(scene: Scene, objects: dict, links: list, meshes: dict, unread: list) -> dict:
     """7.x blend shapes: a Geometry of class Shape (Indexes: control points, Vertices: their
     offsets) -> BlendShapeChannel -> Deformer BlendShape -> the Geometry, each by an OO
     connection; a morph target (relative) of every mesh of the geometry, named by its channel,
-    in connection order."""
-    up = {}
+    in connection order. Returns {channel key: [(mesh, morph target)]}."""
+    up, out = {}, {}
     for kind, child, parent, _ in links:
         if kind == "OO":
             up.setdefault(child, []).append(parent)
@@ -557,8 +592,11 @@ def blend_shapes(scene: Scene, objects: dict, links: list, meshes: dict, unread:
             full = np.zeros((points, 3))
             full[indexes] = offsets
             for part in parts:
+                out.setdefault(parent, []).append((scene.meshes.index(part),
+                                                   len(part.morph_targets)))
                 part.morph_targets.append(MorphTarget(
                     channel, full[part.metadata["fbx_control_points"]], relative=True))
+    return out
 
 
 def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
@@ -600,6 +638,8 @@ def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
             parent = next((bone_of[m] for m in bones if node_of[m] == at), -1)
             at = scene.nodes[at].parent
         skeleton.bones.append(Bone(scene.nodes[node_of[model]].name, parent, bind))
+        scene.nodes[node_of[model]].metadata["fbx_bone"] = (len(scene.skeletons),
+                                                            len(skeleton.bones) - 1)
     scene.skeletons.append(skeleton)
     for geometry in dict.fromkeys(g for g, _, _ in found):
         parts = [scene.meshes[m] for m in meshes[geometry]]
@@ -731,7 +771,7 @@ def to_scene(doc: Document) -> Scene:
             slot = mesh.metadata.get("fbx_material_slot", 0)
             if mesh.material is None and 0 <= slot < len(found):
                 mesh.material = found[slot]      # a mesh shared by models: the first one's
-    blend_shapes(scene, objects, links, meshes, unread)
+    morphs = blend_shapes(scene, objects, links, meshes, unread)
     attributes = {}                  # NodeAttribute (7.x) or the Model itself (6.x)
     for key in order:
         tag, sub, name, obj = objects[key]
@@ -760,9 +800,8 @@ def to_scene(doc: Document) -> Scene:
             scene.nodes.append(Node(node.name, parent=index, transform=shift, meshes=node.meshes,
                                     metadata={"fbx_geometric_transform": True}))
             node.meshes = []
-    curves = sum(1 for k in order if objects[k][0] == "AnimationCurve")
-    if curves:
-        unread.append(f"{curves} animation curves: animation is not mapped yet")
+    from modelgram.schemas.fbx.anim import animations
+    animations(scene, records, objects, order, links, node_of, props_of, morphs, unread)
     if unread:
         scene.metadata["unread"] = unread
     return scene
