@@ -21,9 +21,12 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, ModelgramError, ParseError
 from modelgram.runtime.nested import CHILDREN, NAME, RECORDS, VALUES, walk
 from modelgram.schemas.fbx import fbx
+from modelgram.schemas.fbx.rules import OBJECT_RULES
 
 from fbx_corpus import BINARY, matches_golden, rel
 from fbx_corpus import named as corpus
+
+OBJECT_CODES = {c.code for r in OBJECT_RULES for c in r.codes()}
 
 SPEC = registry.get("fbx")
 # Files no reader can take (their names or their bytes say why); each has its own test.
@@ -156,10 +159,12 @@ def test_drawn_documents_round_trip_and_validate_clean(doc):
     assert back == doc
     assert SPEC.build(back) == raw
     assert jsonio.loads(jsonio.dumps(back)) == doc
-    assert modelgram.validate(raw, format="fbx").findings == []
+    # drawn trees are no FBX scenes: the object layer's rules (test_fbx_rules.py) are left out
+    assert modelgram.validate(raw, format="fbx", ignore=OBJECT_CODES).findings == []
     assert (len(raw) - 140) % 16 == 4
     for code, variant in invalid_variants(doc, SPEC):
-        assert modelgram.validate(SPEC.build(variant), format="fbx").codes() == [code]
+        assert modelgram.validate(SPEC.build(variant), format="fbx",
+                                  ignore=OBJECT_CODES).codes() == [code]
 
 
 # -- derived fields ------------------------------------------------------------------------------
@@ -247,8 +252,9 @@ def test_the_odd_files_say_what_their_names_say():
     found = codes_of(corpus("synthetic_unsupported_cube_fail_2000_binary.fbx"))
     assert ("FBX_VERSION_UNSUPPORTED", 23) in found
     assert ("FBX_PROPERTY_LIST_LEN", 14405) in found          # the synthetic edit at 14405
-    # integer holes are an object-layer matter: the node layer is clean
-    assert codes_of(corpus("synthetic_integer_holes_7700_binary.fbx")) == []
+    # integer holes: a bool array holding 0 to 3 (the object layer's rules, test_fbx_rules.py)
+    assert codes_of(corpus("synthetic_integer_holes_7700_binary.fbx")) == [
+        ("FBX_BOOL_VALUE", 20837)]
     assert codes_of(corpus("transparentTest.fbx")) == [("STRUCT_UNREADABLE", 20)]
 
 
@@ -256,7 +262,7 @@ def test_clean_corpus_files_have_no_findings_but_the_footers_they_really_have():
     for path in READABLE:
         if path.parent.name == "odd":
             continue
-        found = {c for c, _ in codes_of(path)}
+        found = {c for c, _ in codes_of(path)} - OBJECT_CODES   # test_fbx_rules.py's
         assert found <= {"FBX_FOOTER_PADDING", "FBX_FOOTER_VERSION"}, rel(path)
 
 

@@ -186,8 +186,10 @@ def test_the_odd_ascii_files_say_what_their_names_say():
         "FBX_VERSION_NEWER"]
     nan = codes_of(corpus("synthetic_cube_nan_6100_ascii.fbx"))
     assert [c for c, _, _ in nan] == ["FBX_NUMBER_MSVC"] * 3 and {line for _, line, _ in nan} == {148}
-    # duplicate ids are an object-layer matter: the node layer is clean
-    assert codes_of(corpus("synthetic_duplicate_id_7700_ascii.fbx")) == []
+    # duplicate ids are an object-layer matter (tests/test_fbx_rules.py): each repeated id
+    # at its object's line
+    assert codes_of(corpus("synthetic_duplicate_id_7700_ascii.fbx")) == [
+        ("FBX_OBJECT_ID_DUPLICATE", line, 2) for line in (382, 482, 501, 526, 553)]
 
 
 def test_msvc_numbers_read_as_their_values():

@@ -22,7 +22,7 @@ from modelgram.runtime.binary import Expect
 from modelgram.runtime.catalogue import Code, Severity
 from modelgram.runtime.nested import NestedCodes, NestedGrammar, Packed
 from modelgram.runtime.registry import FormatSpec, register
-from modelgram.schemas.fbx.rules import VersionRange
+from modelgram.schemas.fbx.rules import OBJECT_RULES, VersionRange
 
 E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
 
@@ -161,6 +161,7 @@ grammar = NestedGrammar(
 rules = (
     VersionRange("version", grammar.versions[0], grammar.versions[-1], "FBX_VERSION_UNSUPPORTED",
                  "FBX_VERSION_NEWER"),
+    *OBJECT_RULES,
 )
 
 register(FormatSpec(

@@ -15,7 +15,7 @@ from modelgram.runtime.registry import FormatSpec, register
 from modelgram.runtime.text import Lexer, TextGrammar
 from modelgram.schemas.fbx.encodings import DTYPES, ascii_spelling, ascii_types
 from modelgram.schemas.fbx.fbx import grammar as binary_grammar
-from modelgram.schemas.fbx.rules import VersionRange
+from modelgram.schemas.fbx.rules import OBJECT_RULES, VersionRange
 
 E, W = Severity.ERROR, Severity.WARNING
 
@@ -63,6 +63,7 @@ def _sniff(head: bytes) -> bool:
 rules = (
     VersionRange("version", 5800, binary_grammar.versions[-1], "FBX_VERSION_UNSUPPORTED",
                  "FBX_VERSION_NEWER"),
+    *OBJECT_RULES,
 )
 
 register(FormatSpec(

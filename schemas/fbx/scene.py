@@ -71,11 +71,19 @@ def _array(node: dict | None, dtype) -> np.ndarray:
     and binary write each number as a value of its own)."""
     values = (node or {}).get("values") or []
     if len(values) == 1 and isinstance(values[0][1], np.ndarray):
-        return np.asarray(values[0][1]).astype(dtype, copy=False).reshape(-1)
-    try:
-        return np.array([v[1] for v in values if not isinstance(v[1], (bytes, str))], dtype)
-    except (TypeError, ValueError):
-        return np.zeros(0, dtype)
+        found = np.asarray(values[0][1]).reshape(-1)
+    else:
+        try:
+            found = np.array([v[1] for v in values if not isinstance(v[1], (bytes, str))])
+        except (TypeError, ValueError):
+            return np.zeros(0, dtype)
+        if found.dtype.kind not in "iufb":
+            return np.zeros(0, dtype)
+    if np.dtype(dtype).kind in "iu" and found.dtype.kind == "f":
+        # integers wanted, numbers that are none (NaN, inf, past int64) read as a huge negative
+        # index: out of range wherever an index is checked
+        found = np.where(np.isfinite(found) & (np.abs(found) < 2.0 ** 62), found, -2.0 ** 62)
+    return found.astype(dtype, copy=False)
 
 
 def _text(node: dict | None) -> str:
@@ -85,7 +93,7 @@ def _text(node: dict | None) -> str:
 
 def split_name(raw) -> tuple[str, str]:
     """(class, name) of an object name: binary `Name\\x00\\x01Class`, ASCII `Class::Name`."""
-    text = _plain(raw) if raw is not None else ""
+    text = str(_plain(raw)) if raw is not None else ""
     if "\x00\x01" in text:
         name, _, cls = text.partition("\x00\x01")
         return cls, name
@@ -506,7 +514,7 @@ def _connections(records: list) -> list[tuple]:
         for c in _kids(section):
             if c["name"] in ("C", "Connect"):
                 v = _values(c)
-                if len(v) >= 3:
+                if len(v) >= 3 and all(isinstance(x, (int, float, str)) for x in v[1:3]):
                     out.append((str(v[0]), v[1], v[2], v[3] if len(v) > 3 else None))
     return out
 
