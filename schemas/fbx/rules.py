@@ -62,31 +62,8 @@ def _records(context) -> list:
 
 
 def _objects(records: list) -> list[tuple]:
-    """(key, tag, subclass, name, node, pointer) of every object in file order: 7.x and 6.x
-    `Objects` children, 5.x top-level Models; the key an id (7.x) or a full name."""
-    from modelgram.schemas.fbx.scene import _values, split_name
-    out = []
-    for i, record in enumerate(records):
-        if record.get("name") == "Model":
-            values = _values(record)
-            if values and not isinstance(values[0], (int, float, str)):
-                continue
-            out.append((values[0] if values else "", "Model", "", split_name(
-                values[0] if values else "")[1], record, f"/records/{i}"))
-        if record.get("name") != "Objects":
-            continue
-        for j, obj in enumerate(record.get("children") or []):
-            values = _values(obj)
-            if values and isinstance(values[0], int) and not isinstance(values[0], bool):
-                key, raw, sub = values[0], values[1] if len(values) > 1 else "", values[2:3]
-            else:
-                key, raw, sub = (values[0] if values else ""), (values[0] if values else ""), \
-                    values[1:2]
-            if not isinstance(key, (int, float, str)):    # an array where an id stands
-                continue
-            out.append((key, obj["name"], str(sub[0]) if sub else "", split_name(raw)[1], obj,
-                        f"/records/{i}/children/{j}"))
-    return out
+    from modelgram.schemas.fbx.scene import object_entries
+    return object_entries(records)
 
 
 def _connections(records: list) -> list[tuple]:
@@ -117,11 +94,20 @@ def _child(obj: dict, name: str, pointer: str):
     return None, None
 
 
-def _listed(found: list, total: int, budget: int):
-    return found[:budget], total
+class ObjectRule:
+    """A rule of the object layer: its codes are the Codes its class declares, in order; its
+    findings what `check(context, records, objects)` finds, listed up to the budget."""
+
+    def codes(self):
+        return [v for v in type(self).__dict__.values() if isinstance(v, Code)]
+
+    def findings(self, context):
+        records = _records(context)
+        found = self.check(context, records, _objects(records))
+        return found[:context.budget], len(found)
 
 
-class ObjectGraph:
+class ObjectGraph(ObjectRule):
     """Ids unique, connections naming objects that exist, no cycle among the Models'
     parents (passes UNIQUE_ID, LINKS)."""
 
@@ -139,17 +125,11 @@ class ObjectGraph:
                  "The Models' OO connections to their parents form a cycle: no model of it "
                  "reaches the root. modelgram's scene makes the model where it closes a root.")
 
-    def codes(self):
-        return [self.duplicate, self.unknown, self.cycle]
-
-    def findings(self, context):
-        records = _records(context)
-        objects = _objects(records)
-        out, total = [], 0
+    def check(self, context, records, objects) -> list:
+        out = []
         first: dict = {}
         for key, tag, _, name, _, pointer in objects:
             if key in first:
-                total += 1
                 out.append(self.duplicate(what=_label(tag, name, key), first=first[key][0],
                                           first_path=first[key][1], path=pointer,
                                           offset=_where(context, pointer)))
@@ -160,14 +140,10 @@ class ObjectGraph:
         for kind, child, parent, _, pointer in links:
             for side, value in (("child", child), ("parent", parent)):
                 if value not in known:
-                    total += 1
-                    if len(out) < context.budget:
-                        out.append(self.unknown(kind=kind, child=child, parent=parent,
-                                                side=side, path=pointer,
-                                                offset=_where(context, pointer)))
+                    out.append(self.unknown(kind=kind, child=child, parent=parent, side=side,
+                                            path=pointer, offset=_where(context, pointer)))
                     break
-        found, n = self._cycles(context, objects, links)
-        return _listed(out + found, total + n, context.budget)
+        return out + self._cycles(context, objects, links)
 
     def _cycles(self, context, objects, links):
         models = {}
@@ -190,26 +166,22 @@ class ObjectGraph:
                 out.append(self.cycle(what=_label("Model", name, at), length=len(ring),
                                       path=pointer, offset=_where(context, pointer)))
             done.update(path)
-        return out, len(out)
+        return out
 
 
-# layer elements: (element, data array, values a row, index array)
-LAYER_ELEMENTS = {
-    "LayerElementNormal": ("Normals", 3, "NormalsIndex"),
-    "LayerElementUV": ("UV", 2, "UVIndex"),
-    "LayerElementColor": ("Colors", 4, "ColorIndex"),
-    "LayerElementTangent": ("Tangents", 3, "TangentsIndex"),
-    "LayerElementBinormal": ("Binormals", 3, "BinormalsIndex"),
-    "LayerElementSmoothing": ("Smoothing", 1, None),
-    "LayerElementHole": ("Hole", 1, None),
-    "LayerElementVisibility": ("Visibility", 1, None),
-    "LayerElementEdgeCrease": ("EdgeCrease", 1, None),
-    "LayerElementPolygonGroup": ("PolygonGroup", 1, None),
-    "LayerElementMaterial": ("Materials", 1, None),
-}
+def _layer_elements() -> dict:
+    """element -> (its data array, values a row, its index array): the scene's layers
+    (schemas/fbx/scene.py LAYERS) and those it does not map."""
+    from modelgram.schemas.fbx.scene import INDEX, LAYERS
+    out = {element: (data, width, INDEX[data]) for element, data, width, _ in LAYERS}
+    for element, data in (("Smoothing", "Smoothing"), ("Hole", "Hole"),
+                          ("Visibility", "Visibility"), ("EdgeCrease", "EdgeCrease"),
+                          ("PolygonGroup", "PolygonGroup"), ("Material", "Materials")):
+        out["LayerElement" + element] = (data, 1, None)
+    return out
 
 
-class GeometryIndices:
+class GeometryIndices(ObjectRule):
     """A geometry's arrays agree: PolygonVertexIndex names vertices Vertices holds, each layer
     element holds what its mapping needs (Direct: data rows; IndexToDirect: indices, each
     naming a data row or -1), Vertices a multiple of 3 (passes INDEX_RANGE, COUNTS)."""
@@ -236,20 +208,11 @@ class GeometryIndices:
                  "An IndexToDirect index outside the element's data (-1 is allowed: no "
                  "value). modelgram's scene drops the layer.")
 
-    def codes(self):
-        return [self.polygon, self.unclosed, self.width, self.short, self.index]
-
-    def findings(self, context):
-        out, total = [], 0
-        for key, tag, sub, name, obj, pointer in _objects(_records(context)):
-            vertices, _ = _child(obj, "Vertices", pointer)
-            if vertices is None or not ((tag == "Geometry" and sub == "Mesh") or
-                                        tag == "Model"):
-                continue
-            found = self._geometry(context, _label(tag, name, key), obj, pointer)
-            total += len(found)
-            out += found[:context.room(len(out))]
-        return out, total
+    def check(self, context, records, objects) -> list:
+        return [f for key, tag, sub, name, obj, pointer in objects
+                if _child(obj, "Vertices", pointer)[0] is not None and (
+                    (tag == "Geometry" and sub == "Mesh") or tag == "Model")
+                for f in self._geometry(context, _label(tag, name, key), obj, pointer)]
 
     def _geometry(self, context, what, obj, pointer) -> list:
         from modelgram.schemas.fbx.scene import _array
@@ -279,8 +242,9 @@ class GeometryIndices:
                  "ByVertex": (count, "vertices"), "ByPolygon": (polygons, "polygons"),
                  "ByEdge": (edges, "edges"), "AllSame": (1, "entry")}
         from modelgram.schemas.fbx.scene import _kid, _text
+        elements = _layer_elements()
         for k, element in enumerate(obj.get("children") or []):
-            spec = LAYER_ELEMENTS.get(element.get("name"))
+            spec = elements.get(element.get("name"))
             if spec is None:
                 continue
             data_name, width, index_name = spec
@@ -316,7 +280,7 @@ class GeometryIndices:
         return out
 
 
-class Deformers:
+class Deformers(ObjectRule):
     """Skin clusters and blend shapes agree with their geometry: Indexes and Weights (or
     shape offsets) of one length, control points in range, weights in [0, 1] (passes
     SKIN_WEIGHTS, INDEX_RANGE, COUNTS)."""
@@ -333,13 +297,8 @@ class Deformers:
                   "outside 0..1 or not finite)", "SKIN_WEIGHTS",
                   "A skin weight below 0, above 1 or not finite.")
 
-    def codes(self):
-        return [self.length, self.index, self.weight]
-
-    def findings(self, context):
+    def check(self, context, records, objects) -> list:
         from modelgram.schemas.fbx.scene import _array
-        records = _records(context)
-        objects = _objects(records)
         by_key = {}
         for o in objects:
             by_key.setdefault(o[0], o)
@@ -361,7 +320,7 @@ class Deformers:
                 elif o[1] == "Deformer" and depth < 3:
                     found += geometries(p, depth + 1)
             return found
-        out, total = [], 0
+        out = []
         for key, tag, sub, name, obj, pointer in objects:
             shape = tag == "Geometry" and sub == "Shape"
             if not ((tag == "Deformer" and sub == "Cluster") or shape):
@@ -394,12 +353,11 @@ class Deformers:
                     found.append(self.weight(what=what, at=int(bad[0]),
                                              value=float(values[bad[0]]), bad=len(bad),
                                              path=op, offset=_where(context, op)))
-            total += len(found)
-            out += found[:context.room(len(out))]
-        return out, total
+            out += found
+        return out
 
 
-class Curves:
+class Curves(ObjectRule):
     """Animation curves: KeyTime and KeyValueFloat of one length, key times ascending, the
     key attributes covering the keys; 6.x takes' Key lists likewise (pass COUNTS)."""
 
@@ -416,14 +374,10 @@ class Curves:
                       "flag, summing to the key count) disagree; keys past them take the "
                       "last attribute.")
 
-    def codes(self):
-        return [self.length, self.order, self.attributes]
-
-    def findings(self, context):
+    def check(self, context, records, objects) -> list:
         from modelgram.schemas.fbx.scene import _array
-        records = _records(context)
         out = []
-        for key, tag, _, name, obj, pointer in _objects(records):
+        for key, tag, _, name, obj, pointer in objects:
             if tag != "AnimationCurve":
                 continue
             what = _label("curve", name, key)
@@ -456,8 +410,7 @@ class Curves:
                 p = rp or pointer
                 out.append(self.attributes(what=what, reason=reason, path=p,
                                            offset=_where(context, p)))
-        out += self._takes(context, records)
-        return out[:context.budget], len(out)
+        return out + self._takes(context, records)
 
     def _takes(self, context, records) -> list:
         from modelgram.schemas.fbx.anim import _legacy_keys, _value
@@ -492,7 +445,7 @@ class Curves:
         return out
 
 
-class BoolArrays:
+class BoolArrays(ObjectRule):
     """Bool arrays (`b`) hold 0 and 1 only (pass STRUCTURE)."""
 
     code = Code("FBX_BOOL_VALUE", W, "{name}[{at}] is {value}: a bool array holds 0 or 1 "
@@ -501,12 +454,9 @@ class BoolArrays:
                 "(synthetic_integer_holes_7700_binary: holes 0 to 3). ufbx and modelgram read "
                 "any non-zero as true.")
 
-    def codes(self):
-        return [self.code]
-
-    def findings(self, context):
-        out, total = [], 0
-        stack = [(r, f"/records/{i}") for i, r in enumerate(_records(context))]
+    def check(self, context, records, objects) -> list:
+        out = []
+        stack = [(r, f"/records/{i}") for i, r in enumerate(records)]
         while stack:
             node, pointer = stack.pop()
             for value in node.get("values") or []:
@@ -514,15 +464,12 @@ class BoolArrays:
                     a = np.asarray(value[1]).astype(np.int64)
                     bad = np.flatnonzero((a != 0) & (a != 1))
                     if len(bad):
-                        total += 1
-                        if len(out) < context.budget:
-                            out.append(self.code(name=node["name"], at=int(bad[0]),
-                                                 value=int(a[bad[0]]), bad=len(bad),
-                                                 path=pointer,
-                                                 offset=_where(context, pointer)))
+                        out.append(self.code(name=node["name"], at=int(bad[0]),
+                                             value=int(a[bad[0]]), bad=len(bad), path=pointer,
+                                             offset=_where(context, pointer)))
             stack += [(c, f"{pointer}/children/{k}")
                       for k, c in reversed(list(enumerate(node.get("children") or [])))]
-        return out, total
+        return out
 
 
 OBJECT_RULES = (ObjectGraph(), GeometryIndices(), Deformers(), Curves(), BoolArrays())

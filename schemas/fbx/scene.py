@@ -485,22 +485,35 @@ def camera_of(name: str, props: dict) -> Camera:
 # ---------------------------------------------------------------------------------------------
 # the scene
 
-def _objects(records: list) -> tuple[dict, list]:
-    """key -> (tag, subclass, name, node) of every object under Objects (5.x: the top-level
-    Models), in order; the key is the id (7.x) or the full name (5.x, 6.x)."""
-    objects, order = {}, []
-    legacy = [r for r in records if r.get("name") == "Model"]
-    for obj in [o for r in records if r.get("name") == "Objects" for o in _kids(r)] + legacy:
+def object_entries(records: list) -> list[tuple]:
+    """(key, tag, subclass, name, node, pointer) of every object, repeated ids included:
+    under Objects, then (5.x) the top-level Models; the key is the id (7.x) or the full name
+    (5.x, 6.x); an object whose key is no number or string is left out."""
+    found = [(o, f"/records/{i}/children/{j}") for i, r in enumerate(records)
+             if r.get("name") == "Objects" for j, o in enumerate(_kids(r))]
+    found += [(r, f"/records/{i}") for i, r in enumerate(records) if r.get("name") == "Model"]
+    out = []
+    for obj, pointer in found:
         values = _values(obj)
         if values and isinstance(values[0], int) and not isinstance(values[0], bool):
             key, raw, sub = values[0], values[1] if len(values) > 1 else "", values[2:3]
         else:
             key, raw, sub = (values[0] if values else ""), (values[0] if values else ""), \
                 values[1:2]
-        if key in objects:
-            continue                # a duplicate id: the first one stands (ufbx keeps one)
-        objects[key] = (obj["name"], str(sub[0]) if sub else "", split_name(raw)[1], obj)
-        order.append(key)
+        if isinstance(key, (int, float, str)):
+            out.append((key, obj["name"], str(sub[0]) if sub else "", split_name(raw)[1], obj,
+                        pointer))
+    return out
+
+
+def _objects(records: list) -> tuple[dict, list]:
+    """key -> (tag, subclass, name, node) of every object (`object_entries`), in order; of a
+    repeated id the first one stands (ufbx keeps both)."""
+    objects, order = {}, []
+    for key, tag, sub, name, obj, _ in object_entries(records):
+        if key not in objects:
+            objects[key] = (tag, sub, name, obj)
+            order.append(key)
     return objects, order
 
 
