@@ -21,6 +21,9 @@ inferred from its spelling (the text has none): an integer `L`, a decimal `D`, a
 spelling cannot tell (which integers are 32-bit, which arrays float32). The numbers of an array are one token of the lexer's
 `keyed_blocks`, converted by numpy at once.
 
+A value list the lexer read as one token (its `keyed_lists`: `Vertices: 1,2,3,...` over many
+lines) is one array tagged LIST (written back as a list of numbers, not as `*N {a: }`).
+
 Lossless: every node keeps the tokens it came from; write copies a node that did not change
 (its comments and spacing with it), rewrites an edited node's own line in place and keeps its
 children's text where they did not change, and writes new nodes canonically (the FBX SDK's
@@ -45,6 +48,7 @@ from modelgram.runtime.text import Element, Piece
 from modelgram.runtime.textual import INTEGER, NUMBER, align, cut, shortest_decimals
 
 _MSVC = re.compile(r"([-+]?)\d+(?:\.\d*)?#(INF|IND|NAN|QNAN|SNAN)\d*", re.I)
+LIST = ","                   # an array value's third item: written as a list of numbers
 _INT32 = (-(1 << 31), (1 << 31) - 1)
 ARRAY_DTYPES = {"i": np.dtype("<i4"), "l": np.dtype("<i8"), "d": np.dtype("<f8")}
 
@@ -152,7 +156,11 @@ class KeyedNodes(Element):
         at_values = t.pos
         if t.pos + 1 < n and t.values[t.pos] == "," and t.kinds[t.pos] == "punct":
             t.pos += 1              # `Content: ,` then the value on the next line (the SDK's)
-        while t.pos < n and not self._ends_values(t):
+        listed = t.pos < n and t.kinds[t.pos] == "numbers"   # a list the lexer read at once
+        if listed:
+            values.append([*_typed(t.blocks[t.pos]), LIST])
+            t.pos += 1
+        while not listed and t.pos < n and not self._ends_values(t):
             values.append(self._value(f"{path}/{VALUES}/{len(values)}"))
             if t.pos < n and t.values[t.pos] == "," and t.kinds[t.pos] == "punct":
                 t.pos += 1
@@ -343,6 +351,8 @@ class KeyedNodes(Element):
             if tag in self.single and flat.dtype.kind == "f":
                 flat = shortest_decimals(flat.astype(np.float32))
             numbers = ",".join(map(_spell, flat.tolist()))
+            if len(value) > 2 and value[2] == LIST:
+                return numbers
             inner = indent + self.indent
             return f"*{len(flat)} {{\n{inner}{self.array_key}: {numbers}\n{indent}}}"
         if isinstance(payload, (bytes, bytearray)) and tag != "C":

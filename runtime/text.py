@@ -51,7 +51,9 @@ class Lexer:
     numbers between a pair of braces that hold nothing else are one token, converted by numpy
     at once: md5anim's frames) and `keyed_blocks` (the comma-separated numbers after that key
     in a pair of braces holding nothing else are one token, converted at once: ASCII arrays
-    `{ a: 1,2,3 }`)."""
+    `{ a: 1,2,3 }`) and `keyed_lists` (a list of at least that many comma-separated numbers
+    after a name's `:`, nothing else in it, is one token, converted at once: 6.x ASCII FBX's
+    `Vertices: 1,2,3,...` over many lines)."""
 
     line_comment: str | None = "//"
     block_comment: tuple[str, str] | None = ("/*", "*/")
@@ -63,6 +65,7 @@ class Lexer:
     newlines: bool = False
     number_blocks: bool = False          # a { } holding only numbers is one token (Values)
     keyed_blocks: str | None = None      # a { key: n,n,... } : its numbers are one token
+    keyed_lists: int = 0                 # `name: n,n,...`, this many numbers or more: one token
 
     def _space(self) -> str:
         return "\\s" if self.space is None else "".join(re.escape(c) for c in self.space)
@@ -229,6 +232,29 @@ def _keyed_blocks(text: str, braces: _Braces, key: str) -> list[tuple[int, int, 
     return out
 
 
+_LIST = re.compile(r":[ \t]*([-+.0-9eE]+(?:[ \t\r\n]*,[ \t\r\n]*[-+.0-9eE]+)*)[ \t\r\n]*")
+
+
+def _keyed_lists(text: str, least: int, key: str | None) -> list[tuple[int, int, np.ndarray]]:
+    """(start, end, values) of each list of `least` or more comma-separated numbers after a
+    `:` (not the `key:` of a keyed block), nothing else in the list (the next character no
+    comma or colon), read as _keyed_blocks reads a block."""
+    out = []
+    for m in _LIST.finditer(text):
+        body = m.group(1)
+        count = body.count(",") + 1
+        if count < least or text[m.end():m.end() + 1] in (",", ":") and m.end() < len(text):
+            continue
+        if key and text[max(0, m.start() - len(key)):m.start()] == key and (
+                m.start() == len(key) or not text[m.start() - len(key) - 1].isalnum()):
+            continue
+        flat = body.replace(",", " ")
+        values = fromstring(flat, np.float64 if any(c in body for c in ".eE") else np.int64)
+        if values is not None and len(values) == count:
+            out.append((m.start(1), m.start(1) + len(body), values))
+    return out
+
+
 @dataclass
 class RowBlock:
     """A run of one keyword table's rows read at once: their values and where each row's
@@ -362,6 +388,8 @@ class Tokens:
         found = _number_blocks(text, braces) if blocks and lexer.number_blocks else []
         if blocks and lexer.keyed_blocks:
             found += _keyed_blocks(text, braces, lexer.keyed_blocks)
+        if blocks and lexer.keyed_lists:
+            found += _keyed_lists(text, lexer.keyed_lists, lexer.keyed_blocks)
         found += [(a, z, rows) for table in (tables if blocks else ())
                   for a, z, rows in _row_blocks(text, table, braces)]
         found = sorted({f[0]: f for f in reversed(found)}.values(), key=lambda f: f[0])
@@ -1662,8 +1690,19 @@ def _counts_agree(elements, data) -> bool:
 # ---------------------------------------------------------------------------------------------
 # the engine's entry points (the registry calls these)
 
+UTF8_BOM = b"\xef\xbb\xbf"
+
+
+def _without_bom(data) -> tuple[bytes, bool]:
+    """The bytes with a leading UTF-8 byte order mark read as three spaces (every offset and
+    column stays the file's), and whether there was one: `build` writes it back."""
+    raw = bytes(data)
+    return (b"   " + raw[3:], True) if raw.startswith(UTF8_BOM) else (raw, False)
+
+
 def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
-    text = bytes(data).decode(grammar.encoding)
+    data, bom = _without_bom(data)
+    text = data.decode(grammar.encoding)
     tokens = Tokens(text, grammar.lexer, tables=grammar.row_tables())
     p = _Parse(tokens)
     values: dict = {}
@@ -1675,7 +1714,7 @@ def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
     _count_findings(grammar.elements, values, "", p)
     doc = Document(fmt_id, values)
     doc.meta.update(source=None, text=text, spans=p.spans, cells=p.cells, tokens=tokens,
-                    findings=p.findings, size=len(data))
+                    findings=p.findings, size=len(data), bom=bom)
     return doc
 
 
@@ -1685,7 +1724,7 @@ def parse_for_scene(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
     so it cannot be written back as it was. Anything the scan cannot vouch for (a lexer or
     element it does not know, a number of another form, a finding, an error) is read by
     `parse` instead, whose errors and positions are the file's own."""
-    raw = bytes(data)
+    raw, _ = _without_bom(data)
     if _scannable(grammar):
         try:
             s = _Scan(raw.decode("latin-1"), raw, grammar.lexer)
@@ -1726,7 +1765,10 @@ def build(grammar: TextGrammar, doc: Document) -> bytes:
     w.lexer = grammar.lexer
     for e in grammar.elements:
         e.write(w, doc.data, "")
-    return w.result().encode(grammar.encoding)
+    out = w.result().encode(grammar.encoding)
+    if doc.meta.get("bom"):             # the mark parse read as three spaces, written back
+        out = UTF8_BOM + (out[3:] if out.startswith(b"   ") else out)
+    return out
 
 
 def coerce(grammar: TextGrammar | tuple, data: dict) -> dict:

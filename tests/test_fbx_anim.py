@@ -364,7 +364,7 @@ def test_curves_agree_with_ufbx_between_keys(animated):
             found = [f for f in found if f is not None]
             if len(found) != 1:          # names repeat (or ufbx's element is a node's
                 continue                 # attribute, named differently): not told apart
-            curve = found[0][0].curves[axis]
+            curve = found[0].curves[axis]
             assert curve is not None, (path, element, prop, axis)
             got = anim.evaluate(curve, np.array(times))
             size = max(1.0, np.abs(values).max())

@@ -6,6 +6,7 @@ binary FBX, and the odd files' findings (golden reports)."""
 
 from __future__ import annotations
 
+import re
 
 import numpy as np
 import pytest
@@ -98,10 +99,61 @@ def test_arrays_are_one_token_converted_by_numpy():
     assert len(tokens) < 60000                              # not a token per number
 
 
-def test_legacy_continuation_lines_are_values_of_the_node():
+def test_legacy_long_lists_are_one_array():
+    """6.x `Vertices: -0.5,-0.5,...` (16 numbers or more, nothing else): one array, tagged as
+    a list (written back as one, binary: a scalar each); shorter lists stay scalars."""
+    from modelgram.runtime.keyed import LIST
     doc = parse(corpus("maya_cube_6100_ascii.fbx").read_bytes())
-    [verts] = [n for n in nodes(doc, "Vertices") if len(n[VALUES]) > 3]
-    assert len(verts[VALUES]) == 24 and verts[VALUES][:3] == [["D", -0.5], ["D", -0.5], ["D", 0.5]]
+    [verts] = [n for n in nodes(doc, "Vertices") if n[VALUES]]
+    [(code, numbers, tag)] = verts[VALUES]
+    assert (code, tag, len(numbers)) == ("d", LIST, 24) and numbers[:3].tolist() == [-0.5, -0.5, 0.5]
+    [edges] = nodes(doc, "Edges")
+    assert edges[VALUES][0][0] == "I" and len(edges[VALUES]) == 12          # 12 numbers
+
+
+@pytest.mark.parametrize("body,kind", [
+    (",\n".join(",".join(str(k + 8 * row) for k in range(8)) for row in range(3)), "list"),
+    ("1,2,3,4,5,6,7,8, ; a comment in the list\n9,10,11,12,13,14,15,16,17", "scalars"),
+    ("1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,\"text\"", "scalars"),
+    ("1,2,3,4,5,6,7,8,9,10,11,12,13,14,15", "scalars"),
+    ("1.5,2,3,4,5,6,7,8,9,10,11,12,13,14,15,1e3", "list"),
+])
+def test_long_lists_read_at_once_only_when_they_are_numbers_alone(body, kind):
+    raw = f"; FBX 6.1.0 project file\nA:  {{\n\tVertices: {body}\n\tB: 1\n}}\n".encode()
+    doc = parse(raw)
+    [verts] = nodes(doc, "Vertices")
+    values = verts[VALUES]
+    assert (len(values) == 1 and isinstance(values[0][1], np.ndarray)) == (kind == "list")
+    numbers = values[0][1].tolist() if kind == "list" else [v[1] for v in values]
+    assert [float(x) for x in numbers if not isinstance(x, bytes)][:3] == \
+        [float(x) for x in re.findall(r"[-+.0-9e]+", body)[:3]]
+    assert SPEC.build(doc) == raw                                # byte for byte
+    if kind == "list":                        # an edit writes it back as a list
+        verts[VALUES] = [["d", np.arange(20.0), values[0][2]]]
+        text = SPEC.build(doc)
+        assert b"Vertices: 0.0,1.0,2.0," in text and b"*20" not in text
+        again = nodes(parse(text), "Vertices")[0][VALUES][0][1]
+        assert again.tolist() == list(range(20))
+
+
+def test_a_utf8_byte_order_mark_is_read_and_written_back(tmp_path):
+    """A BOM before the first comment reads as the file without it (the same tree, lines and
+    columns; the version from the comment) and is written back, also after an edit."""
+    plain = corpus("synthetic_cube_nan_6100_ascii.fbx").read_bytes()
+    raw = b"\xef\xbb\xbf" + plain
+    doc, before = parse(raw), parse(plain)
+    assert doc["version"] == 6100 and len(doc[RECORDS]) == len(before[RECORDS])
+    assert SPEC.build(doc) == raw
+    assert [(f.code, f.line, f.column) for f in doc.meta["findings"]] == \
+        [(f.code, f.line, f.column) for f in before.meta["findings"]]
+    doc[RECORDS][0][CHILDREN][0][VALUES] = [["I", 1004]]
+    edited = SPEC.build(doc)
+    assert edited.startswith(b"\xef\xbb\xbf; FBX 6.1.0") and parse(edited)[RECORDS][0][
+        CHILDREN][0][VALUES] == [["I", 1004]]
+    (tmp_path / "bom.fbx").write_bytes(raw)
+    (tmp_path / "plain.fbx").write_bytes(plain)
+    loaded = [modelgram.load(tmp_path / n).meshes[0] for n in ("bom.fbx", "plain.fbx")]
+    assert loaded[0].num_faces == loaded[1].num_faces == 6
 
 
 def test_a_leading_comma_before_embedded_content_is_skipped():

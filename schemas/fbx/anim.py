@@ -392,6 +392,9 @@ class Stack:
 
 
 def stacks_7x(objects: dict, order: list, links: list, unread: list) -> list[Stack]:
+    """7.x stacks: each AnimationStack's layers (OO), their curve nodes (OO), each curve
+    node's animated objects and properties (OP) and its components' curves (OP `d|X`, in X
+    Y Z order); a property animated in two layers is read from the first (noted)."""
     down: dict = {}
     for kind, child, parent, prop in links:
         down.setdefault(parent, []).append((child, kind, prop))
@@ -440,8 +443,7 @@ def stacks_7x(objects: dict, order: list, links: list, unread: list) -> list[Sta
                                               "not read")
                         c = curves.get(curve)
                         found.append(c if isinstance(c, Curve) else None)
-                    stack.properties[(target, prop)] = (Property(found, np.array(defaults)),
-                                                        components)
+                    stack.properties[(target, prop)] = Property(found, np.array(defaults))
         out.append(stack)
     return out
 
@@ -489,8 +491,8 @@ def stacks_6x(records: list, objects: dict, unread: list, version=None) -> list[
                                 curve = None
                             found.append(curve)
                         if any(c is not None for c in found):
-                            stack.properties[(target, prop)] = (
-                                Property(found, np.array(defaults)), ["d|X", "d|Y", "d|Z"])
+                            stack.properties[(target, prop)] = Property(found,
+                                                                        np.array(defaults))
             out.append(stack)
     return out
 
@@ -517,17 +519,17 @@ def _values_at(stack: Stack, key, props: dict, times: np.ndarray) -> dict:
         if found is None:
             continue
         own = _numbers(props, prop, 3, np.ones(3) if prop == "Lcl Scaling" else np.zeros(3))
-        defaults = found[0].defaults
+        defaults = found.defaults
         if len(defaults) != 3:
             continue
-        filled = Property(found[0].curves, np.where(np.isfinite(defaults), defaults, own))
+        filled = Property(found.curves, np.where(np.isfinite(defaults), defaults, own))
         out[prop] = filled.at(times)
     return out
 
 
 def _model_times(stack: Stack, key) -> np.ndarray:
-    found = [stack.properties[(key, p)][0].times() for p in TRANSFORMS
-             if (key, p) in stack.properties and len(stack.properties[(key, p)][0].defaults) == 3]
+    found = [stack.properties[(key, p)].times() for p in TRANSFORMS
+             if (key, p) in stack.properties and len(stack.properties[(key, p)].defaults) == 3]
     return np.unique(np.concatenate(found)) if found else np.zeros(0)
 
 
@@ -561,7 +563,7 @@ def animations(scene: Scene, records: list, objects: dict, order: list, links: l
         channels += _morph_channels(stack, morphs, objects, start)
         mapped = {(k, p) for k in animated for p in TRANSFORMS} | {
             (k, "DeformPercent") for k in morphs}
-        skipped = sorted({p for (k, p), (prop, _) in stack.properties.items()
+        skipped = sorted({p for (k, p), prop in stack.properties.items()
                           if (k, p) not in mapped and prop.times().size})
         if skipped:
             unread.append(f"animation {stack.name!r}: animated {', '.join(skipped)} not mapped")
@@ -634,10 +636,10 @@ def _morph_channels(stack: Stack, morphs: dict, objects: dict, start: float) -> 
     by_mesh: dict = {}
     for channel, targets in morphs.items():
         found = stack.properties.get((channel, "DeformPercent"))
-        if found is None or not found[0].times().size:
+        if found is None or not found.times().size:
             continue
         for mesh, target in targets:
-            by_mesh.setdefault(mesh, []).append((target, found[0]))
+            by_mesh.setdefault(mesh, []).append((target, found))
     out = []
     for mesh, animated in by_mesh.items():
         times = np.unique(np.concatenate([p.times() for _, p in animated]))

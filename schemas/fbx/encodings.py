@@ -32,6 +32,7 @@ import re
 import numpy as np
 
 from modelgram.runtime.document import Document
+from modelgram.runtime.keyed import LIST
 from modelgram.runtime.nested import NAME, RECORDS, VALUES, map_records
 
 INT32 = (-(1 << 31), (1 << 31) - 1)
@@ -64,6 +65,7 @@ DOUBLE_ARRAYS = {"Vertices", "Normals", "NormalsW", "Binormals", "BinormalsW", "
                  "VertexCrease", "KnotVector", "KnotVectorU", "KnotVectorV", "Points",
                  "KeyValueDouble"}
 DTYPES = {"i": "<i4", "l": "<i8", "d": "<f8", "f": "<f4", "b": "u1", "c": "u1"}
+SCALARS = {"i": "I", "l": "L", "d": "D", "f": "F"}     # a 6.x list's numbers in binary
 BLOBS = {"FileId", "Content", "BinaryData"}     # raw values, base64 strings in ASCII
 
 _CLASS_NAME = re.compile(rb"^([A-Za-z][A-Za-z0-9_]*)::(.*)$", re.S)
@@ -174,6 +176,10 @@ def to_binary(doc: Document, *, big_endian: int = 0,
                 m = _CLASS_NAME.match(payload)
                 if m:
                     payload = m.group(2) + b"\x00\x01" + m.group(1)
+            if isinstance(payload, np.ndarray) and len(v) > 2 and v[2] == LIST:
+                scalar = SCALARS.get(code, "D")       # 6.x: a list of numbers, scalars each
+                out += [[scalar, x] for x in payload.tolist()]
+                continue
             if isinstance(payload, np.ndarray):
                 arr = np.ascontiguousarray(payload, np.dtype(DTYPES[code]).newbyteorder(order))
                 out.append([code, arr, 1 if arr.nbytes > 128 else 0])

@@ -28,6 +28,7 @@ lexer = Lexer(
     quote='"',
     punctuation="{}:,*",
     keyed_blocks="a",            # `Vertices: *24 { a: ... }`: the numbers read at once
+    keyed_lists=16,              # 6.x `Vertices: 1,2,3,...`: one array (binary: scalars each)
 )
 
 nodes = KeyedNodes(
