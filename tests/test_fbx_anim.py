@@ -17,7 +17,7 @@ from modelgram.runtime.scene import MorphChannel, NodeChannel
 from modelgram.runtime.scene.transforms import compose_transforms
 from modelgram.schemas.fbx import anim
 
-from fbx_corpus import ALL, rel
+from fbx_corpus import ALL, named, rel
 from peers import assimp_info, ufbx_child
 from test_fbx_scene import REFUSED, UFBX_REFUSES, load_text
 
@@ -389,3 +389,21 @@ def test_animation_counts_agree_with_assimp(path):
     assert count == len(scene.animations)
     assert channels == sum(isinstance(c, NodeChannel) for a in scene.animations
                            for c in a.channels)
+
+
+def test_a_skeletal_animation_converts_to_md5anim_with_the_same_poses(tmp_path):
+    """Maya's wiggling sausage (3 joints, cubic curves): its bones come parents first, and the
+    md5anim written from it poses them as the FBX does at any time (within 1e-6)."""
+    from modelgram.runtime import api
+    from modelgram.runtime.scene.posing import bone_channels, bone_matrices
+    source = named("maya_game_sausage_7500_binary_wiggle.fbx")
+    fbx = modelgram.load(source)
+    bones = fbx.skeletons[0].bones
+    assert all(b.parent < i for i, b in enumerate(bones))
+    out = tmp_path / "wiggle.md5anim"
+    api.convert(source, out, "md5anim", warn=lambda line: None)
+    md5 = modelgram.load(out)
+    assert [b.name for b in md5.skeletons[0].bones] == [b.name for b in bones]
+    times = np.linspace(0, fbx.animations[0].duration, 17)
+    posed = [bone_matrices(s, 0, bone_channels(s.animations[0], 0), times) for s in (fbx, md5)]
+    assert np.allclose(*posed, atol=1e-6)

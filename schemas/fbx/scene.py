@@ -649,6 +649,16 @@ def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
             found.extend((g, cluster, model) for g in geometries)
     if not bones:
         return
+
+    def depth(model) -> int:         # how many of the bones are its ancestors
+        ancestors = {node_of[b] for b in bones}
+        at, n = scene.nodes[node_of[model]].parent, 0
+        while at >= 0 and n <= len(scene.nodes):
+            n += at in ancestors
+            at = scene.nodes[at].parent
+        return n
+    bones = sorted(bones, key=depth)     # parents before their children (md5 needs it)
+    bone_of = {model: i for i, model in enumerate(bones)}
     skeleton = Skeleton("skeleton")
     for model in bones:
         link = _array(_kid(objects[_cluster_of(found, model)][3], "TransformLink"),
