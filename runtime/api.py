@@ -149,7 +149,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
             anims=(), profile: str | None = None, mesh: int | str | None = None,
             animation: str | int | None = None,
             rate: float | None = None, apply=(), up: str | None = None,
-            scale: float | None = None, report=None, warn=None,
+            scale: float | None = None, version: int | None = None, report=None, warn=None,
             allow_outside: bool = False, max_companion_bytes: int = companions.DEFAULT_MAX_BYTES,
             max_depth: int | None = None, progress: bool = False, _said=None):
     """Convert file `source` into file `target` (format `format`, else by its extension)
@@ -170,8 +170,9 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     for a target that holds one. `apply`: steps run on the scene first, in order
     ("triangulate", "weld", "normals", "tangents", "flip-v"; runtime/scene/steps.py), then
     `up` ("z", or "y:z" from one axis to the other; the source's own, where the file says,
-    else y) turns it and `scale` multiplies its lengths. `profile` and `mesh` are save's
-    options; the reading options are load's. `progress`: a bar on stderr, where it is a
+    else y) turns it and `scale` multiplies its lengths. `profile`, `mesh` and `version` (the
+    target format's version, where its writer writes several) are save's options; the
+    reading options are load's. `progress`: a bar on stderr, where it is a
     terminal, once the work has run for two seconds (runtime/progress.py)."""
     if format in registry.pairs():              # a mesh format and its animations' together
         options = {k: v for k, v in locals().items()
@@ -211,6 +212,8 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
         applied += lines
     module = spec.scene_module()
     holds = planning.holds_of(spec)
+    if hasattr(module, "plan_lines"):           # what the writer changes of this scene
+        applied += module.plan_lines(scene, spec.id)
     if holds.one_root:                          # several roots: one above them
         scene, line = under_one_root(scene, spec.id)
         if line:
@@ -269,8 +272,12 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     if not holds.poses:                         # as the plan says: dropped
         scene = without_poses(scene)
     parameters = inspect.signature(module.from_scene).parameters
-    options = {k: v for k, v in (("profile", profile), ("mesh", mesh if mesh else None))
+    options = {k: v for k, v in (("profile", profile), ("mesh", mesh if mesh else None),
+                                 ("version", version))
                if v is not None and k in parameters}
+    if version is not None and "version" not in parameters:
+        raise ModelgramError(f"{spec.id} is written in one version: --format-version does "
+                             "not apply", file=str(target))
     if not each:
         with Progress(f"convert {Path(source).name}", enabled=progress) as bar:
             bar.advance(0, f"writing {Path(target).name}")

@@ -165,7 +165,7 @@ rules = (
 
 register(FormatSpec(
     id="fbx",
-    title="Autodesk FBX binary (node layer)",
+    title="Autodesk FBX binary",
     extensions=(".fbx",),
     engine="binary",
     grammar=grammar,

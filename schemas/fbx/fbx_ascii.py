@@ -67,7 +67,7 @@ rules = (
 
 register(FormatSpec(
     id="fbx-ascii",
-    title="Autodesk FBX ASCII (node layer)",
+    title="Autodesk FBX ASCII",
     extensions=(".fbx",),
     engine="text",
     grammar=grammar,

@@ -766,3 +766,6 @@ def to_scene(doc: Document) -> Scene:
     if unread:
         scene.metadata["unread"] = unread
     return scene
+
+
+from modelgram.schemas.fbx.write import HOLDS, NEEDS, from_scene, plan_lines  # noqa: E402,F401

@@ -1,0 +1,463 @@
+"""Writing FBX from a scene (schemas/fbx/write.py): binary 7400 (the default) and 7500, ASCII;
+our reader reads back what we wrote (counts, corner positions within 1e-5); ufbx (PyPI, in a
+child process), assimp 6 (PyPI cmeel-assimp's CLI) and Debian's assimp 5.2.5 load every file
+we write with the same mesh, face, vertex, material, bone and animation counts and corner
+positions within 1e-5; corpus files of the other formats (and FBX) convert to .fbx;
+hypothesis scenes round-trip."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+import modelgram
+from modelgram.runtime import api, registry
+from modelgram.runtime.convert import holds_of
+from modelgram.runtime.scene import conditioners
+from modelgram.runtime.scene import (
+    Animation, Bone, Camera, Light, Material, Mesh, MorphChannel, MorphTarget, Node,
+    NodeChannel, Scene, Skeleton, Skin, Texture,
+)
+from modelgram.schemas.fbx.write import TICKS, decompose, euler_xyz
+from modelgram.schemas.fbx.scene import _rotation
+
+from conftest import CORPUS
+from peers import ufbx_child
+
+TOL = 1e-5
+
+# corpus scenes of every family converted to FBX (present ones only)
+SOURCES = [CORPUS / p for p in (
+    "obj/ufbx/synthetic_simple_textures_0_obj.obj",
+    "obj/ufbx/blender_279_ball_0_obj.obj",
+    "md2/assimp/faerie.md2",
+    "md5/assimp/SimpleCube.md5mesh",
+    "md5/unvanquished/rifle/rifle_view.md5mesh",
+    "ogre/ogre-media/models/robot.mesh",
+    "ogre/ogre-media/models/facial.mesh",
+    "collada/assimp/cube_tristrips.dae",
+    "collada/khronos-cts-1.5/1anim.dae",
+    "fbx/ufbx/blender_279_default_7400_binary.fbx",
+    "fbx/ufbx/maya_cube_7400_binary.fbx",
+    "fbx/ufbx/blender_293_barbarian_7400_binary.fbx",
+)]
+SOURCES = [p for p in SOURCES if p.exists()]
+
+
+# -- the peers ------------------------------------------------------------------------------------
+
+UFBX_SCRIPT = r"""
+import json, os, sys
+import ufbx
+out, keep = {}, []
+def kept(items):
+    items = list(items); keep.append(items); return items
+for path in sys.argv[1:]:
+    try:
+        scene = ufbx.load_file(path)
+    except Exception as e:
+        out[path] = str(e); continue
+    keep.append(scene)
+    meshes = []
+    for mesh in kept(scene.meshes):
+        p = mesh.vertex_position; keep.append(p)
+        values = kept(p.values); indices = kept(p.indices)
+        bones = set()
+        for d in kept(mesh.skin_deformers):
+            for c in kept(d.clusters):
+                b = c.bone_node; keep.append(b)
+                bones.add(b.name if b else "")
+        channels = [c.name for d in kept(mesh.blend_deformers) for c in kept(d.channels)]
+        meshes.append({"name": mesh.name, "faces": mesh.num_faces, "indices": mesh.num_indices,
+                       "corners": [[values[i].x, values[i].y, values[i].z] for i in indices],
+                       "bones": sorted(bones), "channels": channels})
+    out[path] = {"meshes": meshes, "materials": [m.name for m in kept(scene.materials)],
+                 "stacks": [s.name for s in kept(scene.anim_stacks)],
+                 "curves": len(kept(scene.anim_curves)),
+                 "cameras": len(kept(scene.cameras)), "lights": len(kept(scene.lights)),
+                 "nodes": len([n for n in kept(scene.nodes) if not n.is_root])}
+print(json.dumps(out), flush=True)
+os._exit(0)
+"""
+
+
+def ufbx_read(paths) -> dict:
+    return ufbx_child(UFBX_SCRIPT, paths)
+
+
+def assimps() -> list[tuple[str, str]]:
+    """(label, command) of the assimp CLIs here: assimp 6 from PyPI's cmeel-assimp (in this
+    venv), Debian's assimp 5.2.5 (/usr/bin)."""
+    out = []
+    mine = Path(sys.executable).parent / "assimp"
+    if mine.exists():
+        out.append(("assimp 6", str(mine)))
+    system = shutil.which("assimp", path="/usr/bin:/usr/local/bin")
+    if system:
+        out.append(("assimp 5", system))
+    return out
+
+
+_MESH = re.compile(r'<Mesh types="[^"]*" material_index="(\d+)">(.*?)</Mesh>', re.S)
+_POSITIONS = re.compile(r'<Positions num="(\d+)"[^>]*>(.*?)</Positions>', re.S)
+_FACES = re.compile(r'<FaceList num="(\d+)"')
+_BONES = re.compile(r'<Bone name="')
+_COUNT = {k: re.compile(rf'<{k} num="(\d+)"') for k in ("MaterialList", "AnimationList")}
+
+
+def assimp_dump(command: str, path: Path, tmp: Path) -> dict | None:
+    """What `assimp dump` (assxml) says of a file: per mesh its corner positions, faces and
+    bones; the materials and animations; None where it does not load."""
+    out = tmp / (path.stem + ".assxml")
+    run = subprocess.run([command, "dump", str(path), str(out)], capture_output=True,
+                         text=True, errors="replace", timeout=120)
+    if run.returncode or not out.exists():
+        return None
+    text = out.read_text(errors="replace")
+    meshes = []
+    for material, body in _MESH.findall(text):
+        found = _POSITIONS.search(body)
+        positions = np.array(found.group(2).split(), np.float64).reshape(-1, 3) if found \
+            else np.zeros((0, 3))
+        meshes.append({"positions": positions, "faces": int(_FACES.search(body).group(1)),
+                       "bones": len(_BONES.findall(body)), "material": int(material)})
+    counts = {k: int(m.group(1)) if (m := rx.search(text)) else 0 for k, rx in _COUNT.items()}
+    return {"meshes": meshes, "materials": counts["MaterialList"],
+            "animations": counts["AnimationList"]}
+
+
+# -- what a scene should show ---------------------------------------------------------------------
+
+def corners(mesh: Mesh) -> np.ndarray:
+    return np.asarray(mesh.positions, np.float64)[mesh.corners()[1]]
+
+
+def close(a, b) -> bool:
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    return a.shape == b.shape and bool(np.all(np.abs(a - b) <= TOL * np.maximum(1, np.abs(a))))
+
+
+def weighted_bones(mesh: Mesh) -> int:
+    if mesh.skin is None:
+        return 0
+    j, w = np.asarray(mesh.skin.joints), np.asarray(mesh.skin.weights)
+    return len(np.unique(j[w != 0]))
+
+
+def check_round_trip(scene: Scene, path: Path) -> Scene:
+    back = modelgram.load(path)
+    assert len(back.meshes) == len(scene.meshes)
+    assert len(back.materials) == len(scene.materials)
+    for a, b in zip(scene.meshes, back.meshes):
+        assert a.name == b.name
+        assert np.array_equal(a.corners()[0], b.corners()[0])           # polygons as polygons
+        assert close(corners(a), corners(b)), a.name
+        if a.normals is not None:
+            assert close(np.asarray(a.normals)[a.corners()[1]], np.asarray(b.normals)[b.corners()[1]])
+        assert len(a.texcoords) == len(b.texcoords) and len(a.colors) == len(b.colors)
+        assert (a.material is None) == (b.material is None)
+        if a.material is not None:
+            assert scene.materials[a.material].name == back.materials[b.material].name
+        assert len(a.morph_targets) == len(b.morph_targets)
+        assert (a.skin is None) == (b.skin is None)
+    assert sum(len(s.bones) for s in back.skeletons) == sum(
+        len(s.bones) for s in scene.skeletons if any(
+            m.skin is not None and m.skin.skeleton == k for m in scene.meshes
+            for k in [scene.skeletons.index(s)]))
+    assert len(back.cameras) == len(scene.cameras) and len(back.lights) == len(scene.lights)
+    assert len(back.nodes) >= len(scene.nodes)
+    return back
+
+
+def check_ufbx(scene: Scene, theirs) -> None:
+    assert isinstance(theirs, dict), theirs
+    assert len(theirs["meshes"]) == len(scene.meshes)
+    for ours, mesh in zip(scene.meshes, theirs["meshes"]):
+        assert mesh["faces"] == ours.num_faces
+        assert close(corners(ours), np.array(mesh["corners"]).reshape(-1, 3)), ours.name
+        assert len(mesh["bones"]) == (len(scene.skeletons[ours.skin.skeleton].bones)
+                                      if ours.skin is not None else 0)
+        assert len(mesh["channels"]) == len(ours.morph_targets)
+    assert theirs["materials"] == [m.name for m in scene.materials]
+    assert len(theirs["stacks"]) == len(scene.animations)
+    assert theirs["cameras"] == len(scene.cameras) and theirs["lights"] == len(scene.lights)
+
+
+def check_assimp(scene: Scene, theirs) -> None:
+    """assimp lists meshes in the order it walks the nodes: each of ours is one of its, by
+    faces, corner positions and bones."""
+    assert theirs is not None, "assimp does not load it"
+    assert len(theirs["meshes"]) == len(scene.meshes)
+    left = list(theirs["meshes"])
+    for ours in scene.meshes:
+        found = next((k for k, m in enumerate(left) if m["faces"] == ours.num_faces and
+                      close(corners(ours), m["positions"])
+                      and m["bones"] == weighted_bones(ours)), None)
+        assert found is not None, f"mesh {ours.name!r} is none of assimp's"
+        del left[found]
+    used = {m.material for m in scene.meshes if scene.material_of(m) is not None}
+    default = any(scene.material_of(m) is None for m in scene.meshes)
+    assert theirs["materials"] == len(used) + default
+    animated = [a for a in scene.animations if any(
+        not isinstance(c, MorphChannel) for c in a.channels)]
+    assert theirs["animations"] >= len(animated)
+
+
+# -- a scene of every feature ---------------------------------------------------------------------
+
+def full_scene() -> Scene:
+    rng = np.random.default_rng(3)
+    quad = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 1.5, 0]], np.float32)
+    normals = np.tile(np.float32([0, 0, 1]), (5, 1))
+    lid = Mesh("lid", quad, np.array([0, 1, 2, 3, 3, 2, 4], np.int32), primitive="polygons",
+               face_sizes=np.array([4, 3], np.int32), normals=normals,
+               texcoords=[quad[:, :2].copy(), rng.random((5, 2)).astype(np.float32)],
+               colors=[rng.random((5, 4)).astype(np.float32)], material=0,
+               morph_targets=[MorphTarget("up", np.tile([0, 0, 1], (5, 1)), relative=True),
+                              MorphTarget("far", quad * 2)])
+    arm_positions = rng.normal(size=(6, 3)).astype(np.float32)
+    skin = Skin(np.array([[0, 1]] * 3 + [[1, 0]] * 3, np.int32),
+                np.array([[0.75, 0.25]] * 3 + [[1.0, 0.0]] * 3, np.float32))
+    arm = Mesh("arm", arm_positions, np.array([[0, 1, 2], [3, 4, 5], [0, 2, 4]], np.int32),
+               material=1, skin=skin)
+    line = Mesh("wire", quad[:4], np.array([[0, 1], [1, 2]], np.int32), primitive="lines")
+    up = np.eye(4)
+    up[:3, 3] = (0, 1, 0)
+    skeleton = Skeleton("rig", [Bone("hip", -1, np.eye(4)), Bone("knee", 0, up)])
+    move = np.eye(4)
+    move[:3, 3] = (1.0, 2.0, 3.0)
+    turn = np.array([[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 2, 0], [0, 0, 0, 1]], np.float64)
+    nodes = [Node("root"), Node("body", 0, move, [0, 2]), Node("hand", 1, turn, [1]),
+             Node("eye", 0, move, camera=0), Node("lamp", 0, light=0)]
+    times = np.array([0.0, 0.5, 1.0])
+    angle = np.radians([0, 90, 170]) / 2
+    quats = np.stack([np.zeros(3), np.zeros(3), np.sin(angle), np.cos(angle)], -1)
+    animations = [Animation("walk", 1.0, [
+        NodeChannel("bone", 1, times, translations=np.array([[0, 1, 0]] * 3), rotations=quats),
+        NodeChannel("node", 2, times, scales=np.array([[1, 1, 1], [2, 2, 2], [1, 1, 1]])),
+        MorphChannel(0, times, weights=np.array([[0, 0], [1, 0.5], [0, 1]]))], frame_rate=24.0)]
+    materials = [Material("paint", diffuse=(1, 0, 0, 1), textures=[Texture("paint.png")]),
+                 Material("shiny", diffuse=(0.2, 0.4, 0.6, 0.5), specular=(1, 1, 1, 1),
+                          shininess=32.0, opacity=0.5)]
+    return Scene(meshes=[lid, arm, line], materials=materials, nodes=nodes,
+                 skeletons=[skeleton], animations=animations,
+                 cameras=[Camera("eye", fov_y=0.8, near=0.1, far=100.0)],
+                 lights=[Light("lamp", "spot", (1, 0.5, 0.25), 2.0, outer_cone=0.5)],
+                 metadata={"up_axis": "z", "unit_meter": 0.01})
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fbx")
+    scene = full_scene()
+    files = {}
+    for fmt, version in (("fbx", 7400), ("fbx", 7500), ("fbx-ascii", 7400), ("fbx-ascii", 7500)):
+        path = out / f"full_{version}_{fmt}.fbx"
+        modelgram.save(scene, path, fmt, version=version)
+        files[(fmt, version)] = path
+    return scene, files
+
+
+def test_fbx_writes_scenes():
+    for fmt in ("fbx", "fbx-ascii"):
+        spec = registry.get(fmt)
+        assert spec.writes_scenes and "node layer" not in spec.title
+        holds = holds_of(spec)
+        assert holds.skinned and holds.poses and holds.node_transforms
+
+
+def test_the_header_says_the_version(written):
+    _, files = written
+    for (fmt, version), path in files.items():
+        data = path.read_bytes()
+        if fmt == "fbx":
+            assert data[:21] == b"Kaydara FBX Binary  \x00"
+            assert int.from_bytes(data[23:27], "little") == version
+        else:
+            assert data.startswith(f"; FBX {version // 1000}.{version // 100 % 10}.0".encode())
+        assert modelgram.validate(path).ok
+
+
+def test_written_files_read_back(written):
+    scene, files = written
+    for path in files.values():
+        back = check_round_trip(scene, path)
+        # the skinned mesh's bones are its nodes' bind matrices (its node is not moved)
+        knee = next(b for s in back.skeletons for b in s.bones if b.name == "knee")
+        hand = np.asarray(full_scene().nodes[1].transform) @ \
+            np.asarray(full_scene().nodes[2].transform)
+        assert np.allclose(knee.bind_matrix, hand @ scene.skeletons[0].bones[1].bind_matrix)
+        # the relative target as it was, the absolute one as offsets
+        lid = back.meshes[0]
+        assert [t.name for t in lid.morph_targets] == ["up", "far"]
+        assert all(t.relative for t in lid.morph_targets)
+        rows = lid.corners()[1]
+        assert close(np.asarray(lid.morph_targets[1].positions)[rows],
+                     corners(scene.meshes[0]))       # far = quad * 2 - quad
+        assert back.lights[0].kind == "spot" and np.isclose(back.lights[0].intensity, 2.0)
+        assert back.cameras[0].near == pytest.approx(0.1)
+        assert back.materials[1].opacity == pytest.approx(0.5)
+        assert back.materials[0].textures[0].path == "paint.png"
+        assert back.metadata["fbx_UpAxis"] == 2 and back.metadata["fbx_UnitScaleFactor"] == 1.0
+        # the node transforms as they were (hand scales z by 2)
+        names = {n.name: n for n in back.nodes}
+        for n in scene.nodes:
+            assert np.allclose(names[n.name].transform, n.transform, atol=1e-9), n.name
+
+
+def test_written_files_load_in_ufbx(written):
+    scene, files = written
+    read = ufbx_read(files.values())
+    for path in files.values():
+        check_ufbx(scene, read[str(path)])
+        assert read[str(path)]["curves"] == 3 + 3 + 3 + 2         # T, R, S and two weights
+
+
+@pytest.mark.parametrize("label,command", assimps() or [pytest.param("", "", marks=pytest.mark.skip(
+    reason="no assimp command line tool (cmeel-assimp, assimp-utils)"))])
+def test_written_files_load_in_assimp(written, label, command, tmp_path):
+    scene, files = written
+    for path in files.values():
+        check_assimp(scene, assimp_dump(command, path, tmp_path))
+
+
+def test_rotations_become_euler_degrees_and_back():
+    rng = np.random.default_rng(1)
+    q = rng.normal(size=(200, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    from modelgram.runtime.scene.transforms import matrices_from_quaternions
+    m = matrices_from_quaternions(q)
+    angles = euler_xyz(m)
+    back = np.array([_rotation(a)[:3, :3] for a in angles])
+    assert np.allclose(back, m, atol=1e-9)
+    locked = np.array([_rotation([30, 90, 0])[:3, :3], _rotation([10, -90, 40])[:3, :3]])
+    assert np.allclose([_rotation(a)[:3, :3] for a in euler_xyz(locked)], locked, atol=1e-9)
+
+
+def test_shear_is_said_in_the_plan(tmp_path):
+    scene = full_scene()
+    scene.nodes[2].transform = np.array([[1, 0.5, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0],
+                                         [0, 0, 0, 1]], np.float64)
+    assert decompose(scene.nodes[2].transform)[3] > 0.1
+    src = tmp_path / "in.dae"                   # COLLADA keeps the matrix as it is
+    modelgram.save(scene, src)
+    items = api.convert(src, tmp_path / "out.fbx").items
+    assert any(i.feature == "node_transforms" and i.action == "drop" and "shear" in i.message
+               for i in items)
+
+
+def test_animation_keys_are_ticks_and_degrees(written):
+    _, files = written
+    doc = modelgram.read(files[("fbx", 7400)])
+    objects = next(r for r in doc["records"] if r["name"] == "Objects")["children"]
+    curves = [o for o in objects if o["name"] == "AnimationCurve"]
+    times = next(c for c in curves[0]["children"] if c["name"] == "KeyTime")["values"][0][1]
+    assert times.tolist() == [0, TICKS // 2, TICKS]
+    # the knee's rotation about z: 0, 90, 170 degrees (R's Z curve)
+    z = [next(c for c in k["children"] if c["name"] == "KeyValueFloat")["values"][0][1]
+         for k in curves[3:6]]
+    assert np.allclose(z[2], [0, 90, 170], atol=1e-4)
+
+
+# -- corpus scenes -----------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def converted(tmp_path_factory):
+    out = tmp_path_factory.mktemp("converted")
+    done = []
+    for src in SOURCES:
+        target = out / f"{src.parent.name}_{src.stem.replace('.', '_')}.fbx"
+        plan = api.convert(src, target)
+        assert not plan.errors
+        done.append((src, target, modelgram.load(src), plan))
+    return done
+
+
+@pytest.mark.skipif(not SOURCES, reason="no corpus files")
+def test_corpus_scenes_convert_and_read_back(converted):
+    for src, target, scene, plan in converted:
+        written = conditioners.condition(
+            scene, registry.get("fbx").scene_writer().NEEDS["fbx"])
+        check_round_trip(written, target)
+
+
+@pytest.mark.skipif(not SOURCES, reason="no corpus files")
+def test_corpus_conversions_load_in_ufbx(converted):
+    read = ufbx_read([t for _, t, _, _ in converted])
+    for src, target, scene, _ in converted:
+        written = conditioners.condition(
+            scene, registry.get("fbx").scene_writer().NEEDS["fbx"])
+        check_ufbx(written, read[str(target)])
+
+
+@pytest.mark.skipif(not SOURCES, reason="no corpus files")
+@pytest.mark.parametrize("label,command", assimps() or [pytest.param("", "", marks=pytest.mark.skip(
+    reason="no assimp command line tool (cmeel-assimp, assimp-utils)"))])
+def test_corpus_conversions_load_in_assimp(converted, label, command, tmp_path):
+    for src, target, scene, _ in converted:
+        written = conditioners.condition(
+            scene, registry.get("fbx").scene_writer().NEEDS["fbx"])
+        check_assimp(written, assimp_dump(command, target, tmp_path))
+
+
+def test_cli_writes_binary_ascii_and_7500(tmp_path):
+    src = tmp_path / "in.fbx"
+    modelgram.save(full_scene(), src)
+    for args, head in (([], b"Kaydara"), (["--to", "fbx-ascii"], b"; FBX 7.4.0"),
+                       (["--format-version", "7500"], b"Kaydara"),
+                       (["--to", "fbx-ascii", "--format-version", "7500"], b"; FBX 7.5.0")):
+        out = tmp_path / f"out{len(args)}{head[:1].decode()}.fbx"
+        run = subprocess.run([sys.executable, "-m", "modelgram.runtime.cli", "convert", str(src),
+                              str(out), "-q", *args], capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+        assert out.read_bytes().startswith(head)
+        if "7500" in args and head == b"Kaydara":
+            assert int.from_bytes(out.read_bytes()[23:27], "little") == 7500
+    run = subprocess.run([sys.executable, "-m", "modelgram.runtime.cli", "convert", str(src),
+                          str(tmp_path / "x.fbx"), "--format-version", "6100"],
+                         capture_output=True, text=True)
+    assert run.returncode != 0 and "6100" in run.stderr
+
+
+# -- hypothesis scenes --------------------------------------------------------------------------
+
+from modelgram.fuzz.scene_strategies import scenes  # noqa: E402
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scenes(primitives=("triangles", "polygons", "lines")))
+def test_generated_scenes_round_trip(tmp_path_factory, scene):
+    out = tmp_path_factory.mktemp("gen") / "scene.fbx"
+    for fmt in ("fbx", "fbx-ascii"):
+        modelgram.save(scene, out, fmt)
+        written = conditioners.condition(
+            scene, registry.get(fmt).scene_writer().NEEDS[fmt])
+        check_round_trip(written, out)
+
+
+def test_generated_scenes_load_in_ufbx(tmp_path):
+    from hypothesis import find  # noqa: F401  (examples drawn below)
+    from hypothesis.strategies import lists
+    drawn = []
+
+    @settings(max_examples=25, deadline=None, database=None)
+    @given(lists(scenes(primitives=("triangles", "polygons")), min_size=1, max_size=1))
+    def collect(found):
+        drawn.append(found[0])
+    collect()
+    paths = []
+    for k, scene in enumerate(drawn):
+        path = tmp_path / f"gen{k}.fbx"
+        modelgram.save(scene, path)
+        paths.append(path)
+    read = ufbx_read(paths)
+    for scene, path in zip(drawn, paths):
+        check_ufbx(scene, read[str(path)])
