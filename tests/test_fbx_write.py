@@ -22,6 +22,7 @@ import modelgram
 from modelgram.runtime import api, registry
 from modelgram.runtime.convert import holds_of
 from modelgram.runtime.scene import conditioners
+from modelgram.runtime.scene.posing import attach
 from modelgram.runtime.scene import (
     Animation, Bone, Camera, Light, Material, Mesh, MorphChannel, MorphTarget, Node,
     NodeChannel, Scene, Skeleton, Skin, Texture,
@@ -36,19 +37,21 @@ TOL = 1e-5
 
 # corpus scenes of every family converted to FBX (present ones only)
 SOURCES = [CORPUS / p for p in (
-    "obj/ufbx/synthetic_simple_textures_0_obj.obj",
     "obj/ufbx/blender_279_ball_0_obj.obj",
+    "obj/ufbx/blender_282_suzanne.obj",
+    "obj/ufbx/blender_340_line_point_0_obj.obj",
     "md2/assimp/faerie.md2",
     "md5/assimp/SimpleCube.md5mesh",
-    "md5/unvanquished/rifle/rifle_view.md5mesh",
-    "ogre/ogre-media/models/robot.mesh",
-    "ogre/ogre-media/models/facial.mesh",
+    "md5/katsbits_bob/Bob.md5mesh",
+    "ogre/ogre-media/models/robot.mesh.xml",
+    "ogre/ogre-media/models/facial.mesh.xml",
     "collada/assimp/cube_tristrips.dae",
-    "collada/khronos-cts-1.5/1anim.dae",
+    "collada/khronos-cts-1.4.1/skin_1_influence.dae",
     "fbx/ufbx/blender_279_default_7400_binary.fbx",
     "fbx/ufbx/maya_cube_7400_binary.fbx",
     "fbx/ufbx/blender_293_barbarian_7400_binary.fbx",
 )]
+ANIMS = {"Bob.md5mesh": "Bob.md5anim"}          # skeletal animations played on a mesh's bones
 SOURCES = [p for p in SOURCES if p.exists()]
 
 
@@ -145,13 +148,6 @@ def close(a, b) -> bool:
     return a.shape == b.shape and bool(np.all(np.abs(a - b) <= TOL * np.maximum(1, np.abs(a))))
 
 
-def weighted_bones(mesh: Mesh) -> int:
-    if mesh.skin is None:
-        return 0
-    j, w = np.asarray(mesh.skin.joints), np.asarray(mesh.skin.weights)
-    return len(np.unique(j[w != 0]))
-
-
 def check_round_trip(scene: Scene, path: Path) -> Scene:
     back = modelgram.load(path)
     assert len(back.meshes) == len(scene.meshes)
@@ -183,24 +179,28 @@ def check_ufbx(scene: Scene, theirs) -> None:
     for ours, mesh in zip(scene.meshes, theirs["meshes"]):
         assert mesh["faces"] == ours.num_faces
         assert close(corners(ours), np.array(mesh["corners"]).reshape(-1, 3)), ours.name
-        assert len(mesh["bones"]) == (len(scene.skeletons[ours.skin.skeleton].bones)
-                                      if ours.skin is not None else 0)
+        assert len(mesh["bones"]) == skin_bones(scene, ours)
         assert len(mesh["channels"]) == len(ours.morph_targets)
     assert theirs["materials"] == [m.name for m in scene.materials]
     assert len(theirs["stacks"]) == len(scene.animations)
     assert theirs["cameras"] == len(scene.cameras) and theirs["lights"] == len(scene.lights)
 
 
+def skin_bones(scene: Scene, mesh: Mesh) -> int:
+    """The bones of a mesh's skeleton: a cluster each is written, weights or none."""
+    return len(scene.skeletons[mesh.skin.skeleton].bones) if mesh.skin is not None else 0
+
+
 def check_assimp(scene: Scene, theirs) -> None:
     """assimp lists meshes in the order it walks the nodes: each of ours is one of its, by
-    faces, corner positions and bones."""
+    faces, corner positions and bones (a bone a cluster: every bone of the skeleton)."""
     assert theirs is not None, "assimp does not load it"
     assert len(theirs["meshes"]) == len(scene.meshes)
     left = list(theirs["meshes"])
     for ours in scene.meshes:
         found = next((k for k, m in enumerate(left) if m["faces"] == ours.num_faces and
                       close(corners(ours), m["positions"])
-                      and m["bones"] == weighted_bones(ours)), None)
+                      and m["bones"] == skin_bones(scene, ours)), None)
         assert found is not None, f"mesh {ours.name!r} is none of assimp's"
         del left[found]
     used = {m.material for m in scene.meshes if scene.material_of(m) is not None}
@@ -208,7 +208,7 @@ def check_assimp(scene: Scene, theirs) -> None:
     assert theirs["materials"] == len(used) + default
     animated = [a for a in scene.animations if any(
         not isinstance(c, MorphChannel) for c in a.channels)]
-    assert theirs["animations"] >= len(animated)
+    assert theirs["animations"] == len(scene.animations) >= len(animated)
 
 
 # -- a scene of every feature ---------------------------------------------------------------------
@@ -367,6 +367,52 @@ def test_animation_keys_are_ticks_and_degrees(written):
     assert np.allclose(z[2], [0, 90, 170], atol=1e-4)
 
 
+UFBX_ANIMATION = r"""
+import json, os, sys
+import ufbx
+out, keep = {}, []
+for path in sys.argv[1:]:
+    scene = ufbx.load_file(path); keep.append(scene)
+    stacks = list(scene.anim_stacks); keep.append(stacks)
+    found = {}
+    for stack in stacks:
+        anim = stack.anim; keep.append(anim)
+        for name in ("knee", "hand"):
+            node = scene.find_node(name); keep.append(node)
+            rows = []
+            for t in (0.0, 0.25, 0.5, 1.0):
+                tr = ufbx.evaluate_transform(anim, node, t); keep.append(tr)
+                rows.append([[tr.translation.x, tr.translation.y, tr.translation.z],
+                             [tr.rotation.x, tr.rotation.y, tr.rotation.z, tr.rotation.w],
+                             [tr.scale.x, tr.scale.y, tr.scale.z]])
+            found[name] = rows
+        ch = [c for c in scene.blend_channels]; keep.append(ch)
+        found["weights"] = []
+        for c in ch:
+            keep.append(c)
+            found["weights"].append([c.name] + [ufbx.evaluate_blend_weight(anim, c, t) for t in (0.0, 0.5, 1.0)])
+    out[path] = found
+print(json.dumps(out), flush=True)
+os._exit(0)
+"""
+
+
+def test_animation_plays_in_ufbx(written):
+    """ufbx evaluates what we wrote to the scene's keys: the knee's translation and rotation
+    (0, 90, 170 degrees about z; 45 halfway between the first two), the hand's scales, the
+    blend shape weights."""
+    scene, files = written
+    read = ufbx_child(UFBX_ANIMATION, [files[("fbx", 7400)], files[("fbx-ascii", 7500)]])
+    for found in read.values():
+        knee = found["knee"]
+        q = np.array([row[1] for row in knee])
+        angles = np.degrees(2 * np.arctan2(q[:, 2], q[:, 3]))
+        assert np.allclose(angles, [0, 45, 90, 170], atol=1e-4)
+        assert np.allclose([row[0] for row in knee], [[0, 1, 0]] * 4)
+        assert np.allclose([row[2][0] for row in found["hand"]], [1, 1.5, 2, 1])
+        assert found["weights"] == [["up", 0.0, 1.0, 0.0], ["far", 0.0, 0.5, 1.0]]
+
+
 # -- corpus scenes -----------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
@@ -375,9 +421,13 @@ def converted(tmp_path_factory):
     done = []
     for src in SOURCES:
         target = out / f"{src.parent.name}_{src.stem.replace('.', '_')}.fbx"
-        plan = api.convert(src, target)
+        anims = [src.parent / ANIMS[src.name]] if src.name in ANIMS else []
+        plan = api.convert(src, target, anims=anims)
         assert not plan.errors
-        done.append((src, target, modelgram.load(src), plan))
+        scene = modelgram.load(src)
+        for anim in anims:
+            scene = attach(scene, modelgram.load(anim), anim.name)
+        done.append((src, target, scene, plan))
     return done
 
 

@@ -204,7 +204,7 @@ def plan_lines(scene: Scene, target: str) -> list[tuple]:
                     "rotation and the scales are written", DROP))
     extra = sum(max(0, len(_placed(n.meshes, scene)) - 1) for n in scene.nodes)
     if extra:
-        out.append(("meshes", f"{counted(extra, 'mesh')} on child models of their nodes: an "
+        out.append(("meshes", f"{counted(extra, 'mesh', 'meshes')} on child models of their nodes: an "
                     f"{target} model holds one geometry", CONVERT))
     wide_uv = sum(1 for m in scene.meshes for t in m.texcoords if np.shape(t)[1] > 2)
     if wide_uv:
