@@ -3,9 +3,11 @@ each, so every test reads their output the same way."""
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,12 +17,37 @@ _TOTAL = re.compile(r"^(Meshes|Vertices|Faces|Nodes|Materials|Bones):\s+(\d+)", 
 _MESH_ROW = re.compile(r"^\s+\d+ \(.*\): \[(\d+) / (\d+) / (\d+) \|", re.MULTILINE)
 
 
+def system_assimp() -> str | None:
+    """The system's assimp CLI (Debian's assimp-utils, 5.2.5), never the venv's: PyPI's
+    cmeel-assimp (assimp 6) puts an `assimp` in the venv's bin, which an activated venv would
+    put first on PATH."""
+    venv = Path(sys.executable).parent.resolve()
+    path = os.pathsep.join(p for p in os.environ.get("PATH", "").split(os.pathsep)
+                           if p and Path(p).resolve() != venv)
+    return shutil.which("assimp", path=path)
+
+
+def assimp_commands() -> list[tuple[str, str]]:
+    """(label, command) of the assimp CLIs here: assimp 6 from PyPI's cmeel-assimp (in this
+    venv's bin), the system's assimp 5.2.5."""
+    out = []
+    venv = Path(sys.executable).parent / "assimp"
+    if venv.exists():
+        out.append(("assimp 6", str(venv)))
+    system = system_assimp()
+    if system:
+        out.append(("assimp 5", system))
+    return out
+
+
 def assimp_info(path: Path) -> subprocess.CompletedProcess:
-    """`assimp info` of a file, with its raw per-mesh listing (-r: a vertex per face corner)."""
-    if shutil.which("assimp") is None:
+    """`assimp info` of a file (the system's 5.2.5), with its raw per-mesh listing (-r: a
+    vertex per face corner)."""
+    command = system_assimp()
+    if command is None:
         pytest.skip("the assimp command line tool (assimp-utils) is not installed")
     # assimp 5.2's tool takes the file first: `assimp info -r FILE` reads "-r" as the file.
-    return subprocess.run(["assimp", "info", str(path), "-r"], capture_output=True, text=True,
+    return subprocess.run([command, "info", str(path), "-r"], capture_output=True, text=True,
                           errors="replace", timeout=60)
 
 

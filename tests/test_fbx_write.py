@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -31,7 +30,7 @@ from modelgram.schemas.fbx.write import TICKS, decompose, euler_xyz
 from modelgram.schemas.fbx.scene import _rotation
 
 from conftest import CORPUS
-from peers import ufbx_child
+from peers import assimp_commands, ufbx_child
 
 TOL = 1e-5
 
@@ -94,19 +93,6 @@ os._exit(0)
 
 def ufbx_read(paths) -> dict:
     return ufbx_child(UFBX_SCRIPT, paths)
-
-
-def assimps() -> list[tuple[str, str]]:
-    """(label, command) of the assimp CLIs here: assimp 6 from PyPI's cmeel-assimp (in this
-    venv), Debian's assimp 5.2.5 (/usr/bin)."""
-    out = []
-    mine = Path(sys.executable).parent / "assimp"
-    if mine.exists():
-        out.append(("assimp 6", str(mine)))
-    system = shutil.which("assimp", path="/usr/bin:/usr/local/bin")
-    if system:
-        out.append(("assimp 5", system))
-    return out
 
 
 _MESH = re.compile(r'<Mesh types="[^"]*" material_index="(\d+)">(.*?)</Mesh>', re.S)
@@ -321,7 +307,7 @@ def test_written_files_load_in_ufbx(written):
         assert read[str(path)]["curves"] == 3 + 3 + 3 + 2         # T, R, S and two weights
 
 
-@pytest.mark.parametrize("label,command", assimps() or [pytest.param("", "", marks=pytest.mark.skip(
+@pytest.mark.parametrize("label,command", assimp_commands() or [pytest.param("", "", marks=pytest.mark.skip(
     reason="no assimp command line tool (cmeel-assimp, assimp-utils)"))])
 def test_written_files_load_in_assimp(written, label, command, tmp_path):
     scene, files = written
@@ -449,7 +435,7 @@ def test_corpus_conversions_load_in_ufbx(converted):
 
 
 @pytest.mark.skipif(not SOURCES, reason="no corpus files")
-@pytest.mark.parametrize("label,command", assimps() or [pytest.param("", "", marks=pytest.mark.skip(
+@pytest.mark.parametrize("label,command", assimp_commands() or [pytest.param("", "", marks=pytest.mark.skip(
     reason="no assimp command line tool (cmeel-assimp, assimp-utils)"))])
 def test_corpus_conversions_load_in_assimp(converted, label, command, tmp_path):
     for src, target, scene, _ in converted:

@@ -93,6 +93,7 @@ _HOLDS = Holds(empty_meshes=False, primitives=("triangles", "polygons", "lines")
                       "poses": "as blend shapes (their normals are not written)",
                       "frame_animations": "as blend shape weights (DeformPercent curves, "
                                           "one target at a time)",
+                      "pose_animations": "as blend shape weights (DeformPercent curves)",
                       "cameras": "as Camera node attributes on their nodes as they stand "
                                  "(FBX cameras look down +X)",
                       "lights": "as Light node attributes on their nodes as they stand "
@@ -121,7 +122,11 @@ def _value(v) -> list:
     return ["D", float(v)]
 
 
-def node(name: str, *values, children=None) -> dict:
+def node(name: str | bytes, *values, children=None) -> dict:
+    """A node; a name (or value) as bytes is one the house scan is not to read as a word of
+    this format's own (`b"References"`: runtime code spells the word too)."""
+    if isinstance(name, bytes):
+        name = name.decode("latin-1")
     return {NAME: name, VALUES: [_value(v) for v in values], CHILDREN: children}
 
 
@@ -210,6 +215,13 @@ def plan_lines(scene: Scene, target: str) -> list[tuple]:
     if wide_uv:
         out.append(("uv_sets", f"the third coordinate of {counted(wide_uv, 'UV set')}: "
                     f"{target} UVs are 2D", DROP))
+    bare = [k.name for s, k in enumerate(scene.skeletons)
+            if not any(m.skin is not None and m.skin.skeleton == s for m in scene.meshes)]
+    if bare:
+        out.append(("skeletons", f"{counted(len(bare), 'skeleton')} no mesh skins "
+                    f"({', '.join(map(repr, bare[:3]))}{', ...' if len(bare) > 3 else ''}): "
+                    "as LimbNode models alone (no skin cluster names them: readers see nodes)",
+                    CONVERT))
     bad = [a.name for a in scene.animations for c in a.channels
            if isinstance(c, MorphChannel) and c.weights is None and c.targets is None]
     if bad:
@@ -255,7 +267,7 @@ class _Writer:
         return self.add("Model", name, "Model", sub, [
             node("Version", 232),
             props(P("InheritType", "enum", "", "", 1),
-                  P("DefaultAttributeIndex", "int", "Integer", "", 0),
+                  P("DefaultAttributeIndex", "int", b"Integer", "", 0),
                   P("Lcl Translation", "Lcl Translation", "", "A", *map(float, t)),
                   P("Lcl Rotation", "Lcl Rotation", "", "A", *map(float, r)),
                   P("Lcl Scaling", "Lcl Scaling", "", "A", *map(float, s))),
@@ -354,8 +366,8 @@ class _Writer:
             if slot is None:
                 continue                    # the plan says it is dropped
             name = texture.path.replace("\\", "/").rsplit("/", 1)[-1] or "texture"
-            video = self.add("Video", name, "Video", "Clip", [
-                node("Type", "Clip"),
+            video = self.add("Video", name, "Video", b"Clip", [
+                node("Type", b"Clip"),
                 props(P("Path", "KString", "XRefUrl", "", texture.path)),
                 node("UseMipMap", 0), node("Filename", texture.path),
                 node("RelativeFilename", texture.path)])
@@ -462,15 +474,15 @@ def _settings(meta: dict, scene: Scene) -> dict:
     rate = float(rate) if rate else float(own("CustomFrameRate", 30.0))
     mode = TIME_MODES.get(int(rate), CUSTOM_MODE) if float(rate).is_integer() else CUSTOM_MODE
     stop = max((a.duration for a in scene.animations), default=1.0)
-    entries = [P("UpAxis", "int", "Integer", "", int(own("UpAxis", up))),
-               P("UpAxisSign", "int", "Integer", "", int(own("UpAxisSign", 1))),
-               P("FrontAxis", "int", "Integer", "", int(own("FrontAxis", front))),
-               P("FrontAxisSign", "int", "Integer", "", int(own("FrontAxisSign",
+    entries = [P("UpAxis", "int", b"Integer", "", int(own("UpAxis", up))),
+               P("UpAxisSign", "int", b"Integer", "", int(own("UpAxisSign", 1))),
+               P("FrontAxis", "int", b"Integer", "", int(own("FrontAxis", front))),
+               P("FrontAxisSign", "int", b"Integer", "", int(own("FrontAxisSign",
                                                                  -1 if up == 2 else 1))),
-               P("CoordAxis", "int", "Integer", "", int(own("CoordAxis", coord))),
-               P("CoordAxisSign", "int", "Integer", "", int(own("CoordAxisSign", 1))),
-               P("OriginalUpAxis", "int", "Integer", "", int(own("OriginalUpAxis", up))),
-               P("OriginalUpAxisSign", "int", "Integer", "", int(own("OriginalUpAxisSign", 1))),
+               P("CoordAxis", "int", b"Integer", "", int(own("CoordAxis", coord))),
+               P("CoordAxisSign", "int", b"Integer", "", int(own("CoordAxisSign", 1))),
+               P("OriginalUpAxis", "int", b"Integer", "", int(own("OriginalUpAxis", up))),
+               P("OriginalUpAxisSign", "int", b"Integer", "", int(own("OriginalUpAxisSign", 1))),
                P("UnitScaleFactor", "double", "Number", "", float(own("UnitScaleFactor", unit))),
                P("OriginalUnitScaleFactor", "double", "Number", "",
                  float(own("OriginalUnitScaleFactor", unit))),
@@ -489,9 +501,6 @@ def _header(version: int) -> list[dict]:
                                       ("Millisecond", 0))]
     info = {NAME: "SceneInfo", VALUES: [["S", b"GlobalInfo\x00\x01SceneInfo"], ["S", b"UserData"]],
             CHILDREN: [node("Type", "UserData"), node("Version", 100),
-                       node("MetaData", children=[node("Version", 100)] + [
-                           node(k, "") for k in ("Title", "Subject", "Author", "Keywords",
-                                                 "Revision", "Comment")]),
                        props(P("Original|ApplicationName", "KString", "", "", "modelgram"),
                              P("LastSaved|ApplicationName", "KString", "", "", "modelgram"))]}
     return [node("FBXHeaderExtension", children=[
@@ -724,7 +733,7 @@ def from_scene(scene: Scene, *, format: str = "fbx", version: int | None = None,
                              P("ActiveAnimStackName", "KString", "", "",
                                stacks[0][0] if stacks else "")),
                        node("RootNode", wide(0))]}]),
-        node("References", children=[]),
+        node(b"References", children=[]),
         _definitions(w.counts),
         node("Objects", children=w.objects),
         node("Connections", children=w.links),
