@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 OUT    ?= build/demo
 JOBS   ?= $(shell nproc 2>/dev/null || echo 1)
 
-.PHONY: setup system-deps demo test fuzz fuzz-hostile bench codegen clean
+.PHONY: setup system-deps bpy-venv demo test fuzz fuzz-hostile bench codegen clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -16,6 +16,17 @@ $(VENV)/.installed: pyproject.toml
 	touch $@
 
 setup: $(VENV)/.installed
+
+# Optional: Blender as a Python module (PyPI bpy 5.0.1, Python 3.11) for the tests marked
+# `blender` (Blender's FBX importer reads what we write). bpy pins numpy 1.26, so it lives in a
+# venv of its own, run as a child process; a big download (about 400 MB).
+BPY_VENV ?= .venv-bpy
+bpy-venv: $(BPY_VENV)/.installed
+$(BPY_VENV)/.installed:
+	$(PYTHON) -m venv $(BPY_VENV)
+	$(BPY_VENV)/bin/python -m pip install -q --upgrade pip
+	$(BPY_VENV)/bin/python -m pip install -q bpy==5.0.1
+	touch $@
 
 # The independent implementations the differential tests compare against (Debian packages).
 system-deps:
@@ -70,4 +81,4 @@ codegen: setup
 	$(PY) -m modelgram.codegen.format_index_render
 
 clean:
-	rm -rf build $(VENV) .pytest_cache .hypothesis
+	rm -rf build $(VENV) $(BPY_VENV) .pytest_cache .hypothesis

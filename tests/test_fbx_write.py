@@ -480,7 +480,6 @@ def test_generated_scenes_round_trip(tmp_path_factory, scene):
 
 
 def test_generated_scenes_load_in_ufbx(tmp_path):
-    from hypothesis import find  # noqa: F401  (examples drawn below)
     from hypothesis.strategies import lists
     drawn = []
 
@@ -497,3 +496,75 @@ def test_generated_scenes_load_in_ufbx(tmp_path):
     read = ufbx_read(paths)
     for scene, path in zip(drawn, paths):
         check_ufbx(scene, read[str(path)])
+
+
+# -- Blender (optional) -----------------------------------------------------------------------
+
+BPY_PYTHON = Path(__file__).resolve().parents[1] / ".venv-bpy" / "bin" / "python"
+BLENDER_SCRIPT = r"""
+import json, sys
+import bpy
+out = {}
+for path in sys.argv[1:]:
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    # bpy 5.0.1's importer sets a light's cycles.cast_shadow, which 5.0's Cycles no longer
+    # has (every FBX with a light fails): the property is added first
+    probe = bpy.data.lights.new("probe", "POINT")
+    if "cast_shadow" not in probe.cycles.bl_rna.properties:
+        type(probe.cycles).cast_shadow = bpy.props.BoolProperty()
+    bpy.data.lights.remove(probe)
+    bpy.ops.import_scene.fbx(filepath=path)
+    meshes = {}
+    for o in bpy.data.objects:
+        if o.type == "MESH" and o.data.name not in meshes:
+            m = o.data
+            meshes[m.name] = {"faces": len(m.polygons), "vertices": len(m.vertices),
+                              "positions": [list(v.co) for v in m.vertices],
+                              "shape_keys": len(m.shape_keys.key_blocks) - 1 if m.shape_keys else 0,
+                              "groups": len(o.vertex_groups)}
+    out[path] = {"meshes": meshes, "materials": sorted(m.name for m in bpy.data.materials),
+                 "bones": sum(len(a.bones) for a in bpy.data.armatures),
+                 "actions": len(bpy.data.actions),
+                 "cameras": len(bpy.data.cameras), "lights": len(bpy.data.lights)}
+print("JSON" + json.dumps(out), flush=True)
+"""
+
+
+def blender_read(paths) -> dict:
+    """What Blender's FBX importer (bpy in .venv-bpy, a child process) makes of binary files."""
+    if not BPY_PYTHON.exists():
+        pytest.skip("Blender as a Python module is not set up (make bpy-venv: .venv-bpy)")
+    run = subprocess.run([str(BPY_PYTHON), "-c", BLENDER_SCRIPT, *map(str, paths)],
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    line = next(x for x in run.stdout.splitlines() if x.startswith("JSON"))
+    return json.loads(line[4:])
+
+
+@pytest.mark.blender
+def test_written_files_load_in_blender(written, converted):
+    """Blender imports our binary FBX (it refuses ASCII) with our meshes (a geometry each, its
+    control points our vertices: positions within 1e-5), faces, materials and bones."""
+    scene, files = written
+    cases = [(scene, files[("fbx", 7400)]), (scene, files[("fbx", 7500)])] + [
+        (conditioners.condition(s, registry.get("fbx").scene_writer().NEEDS["fbx"]), t)
+        for _, t, s, _ in converted]
+    read = blender_read([path for _, path in cases])
+    for ours, path in cases:
+        theirs = read[str(path)]
+        assert len(theirs["meshes"]) == len(ours.meshes), path.name
+        left = list(theirs["meshes"].values())
+        for mesh in ours.meshes:
+            found = next((k for k, m in enumerate(left) if m["vertices"] == len(mesh.positions)
+                          and close(mesh.positions, np.array(m["positions"]).reshape(-1, 3))),
+                         None)
+            assert found is not None, f"{path.name}: mesh {mesh.name!r} is none of Blender's"
+            if mesh.primitive != "lines":
+                assert left[found]["faces"] == mesh.num_faces
+            assert left[found]["shape_keys"] == len(mesh.morph_targets)
+            del left[found]
+        # Blender names a second material of one name "name.001"
+        assert len(theirs["materials"]) == len(ours.materials)
+        assert {m.name for m in ours.materials} <= set(theirs["materials"])
+        assert theirs["bones"] == sum(len(s.bones) for s in ours.skeletons)
+        assert theirs["cameras"] == len(ours.cameras) and theirs["lights"] == len(ours.lights)

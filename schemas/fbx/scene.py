@@ -1,4 +1,4 @@
-"""FBX -> scene (reading; writing is not done yet), binary and ASCII alike (one node tree).
+"""FBX -> scene (reading; the writer is `write.py`), binary and ASCII alike (one node tree).
 
 Objects: 7.x keeps them under `Objects` with an id (`L`), a name (`Name\\x00\\x01Class` in
 binary, `Class::Name` in ASCII) and a subclass; `Connections` holds `C: "OO", child, parent`

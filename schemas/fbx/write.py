@@ -26,8 +26,8 @@ Objects:
   TransparencyFactor; a `Texture` and its `Video` for each texture (the path as it is),
   connected OP to the material's slot property (DiffuseColor, NormalMap, ...).
 - skins: every bone a `Model` of class LimbNode (a scene node of its name where there is
-  one, else made: the skeleton's roots under the skinned mesh's node, each bone's local
-  transform from the bind matrices), a `Deformer` Skin per skinned mesh and a `SubDeformer`
+  one, else made: the skeleton's roots beside the skinned mesh's Model, in its space, each
+  bone's local transform from the bind matrices), a `Deformer` Skin per skinned mesh and a `SubDeformer`
   Cluster per bone (Indexes, Weights, Transform = the bind matrix's inverse,
   TransformLink = the bone in world space at bind time), a `Pose` BindPose.
 - morph targets: a `Deformer` BlendShape per mesh, a BlendShapeChannel and a `Geometry`
@@ -453,13 +453,30 @@ def _times(channel) -> np.ndarray:
     return np.asarray(channel.times, np.float64).reshape(-1)
 
 
-def _model_of(n: int, scene: Scene) -> str:
+def _model_of(n: int, scene: Scene, bones: set[int]) -> str:
     node_ = scene.nodes[n]
     if node_.camera is not None and 0 <= node_.camera < len(scene.cameras):
         return "Camera"
     if node_.light is not None and 0 <= node_.light < len(scene.lights):
         return "Light"
-    return "Mesh" if _placed(node_.meshes, scene) else "Null"
+    if _placed(node_.meshes, scene):
+        return "Mesh"
+    return "LimbNode" if n in bones else "Null"
+
+
+def _bone_nodes(scene: Scene) -> set[int]:
+    """The nodes that are bones: of a bone's name (the first node of it), as a scene read from
+    FBX or COLLADA has them (Blender makes bones of LimbNode Models only)."""
+    first: dict[str, int] = {}
+    for i, n in enumerate(scene.nodes):
+        first.setdefault(n.name, i)
+    return {first[b.name] for s in scene.skeletons for b in s.bones if b.name in first}
+
+
+def _limb(w: "_Writer", name: str, model: int) -> None:
+    attribute = w.add("NodeAttribute", name, "NodeAttribute", "LimbNode", [
+        props(P("Size", "double", "Number", "", 1.0)), node("TypeFlags", "Skeleton")])
+    w.link(attribute, model)
 
 
 def _settings(meta: dict, scene: Scene) -> dict:
@@ -511,11 +528,12 @@ def _header(version: int) -> list[dict]:
             node("Creator", CREATOR)]
 
 
-def _bone_models(w: _Writer, scene: Scene, model_of: dict, world: np.ndarray,
+def _bone_models(w: _Writer, scene: Scene, model_of: dict,
                  mesh_node: dict) -> list[list[int]]:
     """The Model id of every bone of every skeleton: the scene node of the bone's name where
-    there is one, else a LimbNode made under its parent bone (a root under the node of the
-    first mesh it skins, else the scene's root)."""
+    there is one, else a LimbNode made under its parent bone (a root beside the Model of the
+    first mesh it skins, under that Model's parent and in its space; else the scene's
+    root)."""
     by_name = {}
     for i, n in enumerate(scene.nodes):
         by_name.setdefault(n.name, i)
@@ -539,13 +557,19 @@ def _bone_models(w: _Writer, scene: Scene, model_of: dict, world: np.ndarray,
                 continue
             bind = np.asarray(bone.bind_matrix, np.float64)
             p = parents[b]
-            local = bind if p < 0 else np.linalg.solve(
-                np.asarray(skeleton.bones[p].bind_matrix, np.float64), bind)
+            if p >= 0:
+                local, parent = np.linalg.solve(
+                    np.asarray(skeleton.bones[p].bind_matrix, np.float64), bind), ids[p]
+            elif holder is not None:          # beside the mesh's Model, in its space
+                up = scene.nodes[holder].parent
+                local = np.asarray(scene.nodes[holder].transform, np.float64) @ bind
+                parent = model_of.get(up, 0) if 0 <= up < len(scene.nodes) and up != holder \
+                    else 0
+            else:
+                local, parent = bind, 0
             ids[b] = w.model(bone.name, "LimbNode", local)
-            attribute = w.add("NodeAttribute", bone.name, "NodeAttribute", "LimbNode", [
-                props(P("Size", "double", "Number", "", 1.0)), node("TypeFlags", "Skeleton")])
-            w.link(attribute, ids[b])
-            w.link(ids[b], ids[p] if p >= 0 else model_of.get(holder, 0))
+            _limb(w, bone.name, ids[b])
+            w.link(ids[b], parent)
         out.append(ids)
     return out
 
@@ -579,10 +603,14 @@ def from_scene(scene: Scene, *, format: str = "fbx", version: int | None = None,
     mesh_node: dict[int, int] = {}            # mesh -> the node whose Model holds it
     mesh_model: dict[int, list[int]] = {}      # mesh -> the Models holding its geometry
     mesh_world: dict[int, np.ndarray] = {}
+    limbs = _bone_nodes(scene)
     for i in order:
         n = nodes[i]
-        key = model_of[i] = w.model(n.name, _model_of(i, scene), n.transform)
+        kind = _model_of(i, scene, limbs)
+        key = model_of[i] = w.model(n.name, kind, n.transform)
         w.link(key, model_of[parents[i]] if parents[i] >= 0 else 0)
+        if kind == "LimbNode":
+            _limb(w, n.name, key)
         for k, j in enumerate(_placed(n.meshes, scene)):
             holder = key if k == 0 else w.model(scene.meshes[j].name, "Mesh", np.eye(4))
             if k:
@@ -605,7 +633,7 @@ def from_scene(scene: Scene, *, format: str = "fbx", version: int | None = None,
             if scene.material_of(mesh) is not None:
                 w.link(materials[mesh.material], holder)
 
-    bones = _bone_models(w, scene, model_of, world, mesh_node)
+    bones = _bone_models(w, scene, model_of, mesh_node)
     pose_nodes = []
     for j, mesh in enumerate(scene.meshes):
         if mesh.skin is None or not 0 <= mesh.skin.skeleton < len(scene.skeletons):
