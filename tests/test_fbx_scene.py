@@ -504,8 +504,8 @@ def test_enum_properties_that_are_no_numbers_fall_back():
 
 
 def test_fbx_converts_through_the_scene(tmp_path):
-    """Read only: an FBX scene converts into a format that writes scenes (OBJ here) and reads
-    back with its polygons and positions; writing FBX from a scene is refused."""
+    """An FBX scene converts into a format that writes scenes (OBJ here) and reads back with
+    its polygons and positions; FBX writes scenes too (tests/test_fbx_write.py)."""
     from modelgram.runtime import api, registry
     source = [p for p in ALL if p.name == "maya_cube_7400_binary.fbx"]
     if not source:
@@ -515,7 +515,7 @@ def test_fbx_converts_through_the_scene(tmp_path):
     before, after = modelgram.load(source[0]).meshes[0], modelgram.load(out).meshes[0]
     assert after.num_faces == before.num_faces == 6
     assert np.allclose(np.unique(after.positions, axis=0), np.unique(before.positions, axis=0))
-    assert not registry.get("fbx").writes_scenes and not registry.get("fbx-ascii").writes_scenes
+    assert registry.get("fbx").writes_scenes and registry.get("fbx-ascii").writes_scenes
 
 
 @pytest.mark.parametrize("path", ALL, ids=rel)

@@ -568,3 +568,18 @@ def test_written_files_load_in_blender(written, converted):
         assert {m.name for m in ours.materials} <= set(theirs["materials"])
         assert theirs["bones"] == sum(len(s.bones) for s in ours.skeletons)
         assert theirs["cameras"] == len(ours.cameras) and theirs["lights"] == len(ours.lights)
+
+
+def test_arrays_raw_on_request(tmp_path):
+    """compress=False writes every array raw (encoding 0): larger, several times faster to
+    write; the same scene reads back."""
+    scene = full_scene()
+    packed, raw = tmp_path / "packed.fbx", tmp_path / "raw.fbx"
+    modelgram.save(scene, packed)
+    modelgram.save(scene, raw, compress=False)
+    assert raw.stat().st_size > packed.stat().st_size
+    from modelgram.runtime.nested import walk
+    encodings = {v[2] for _, r in walk(modelgram.read(raw)["records"]) for v in r["values"]
+                 if len(v) > 2}
+    assert encodings == {0}
+    check_round_trip(scene, raw)

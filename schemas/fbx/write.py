@@ -51,7 +51,7 @@ import numpy as np
 from modelgram.runtime.convert import CONVERT, DROP, Holds
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError
-from modelgram.runtime.nested import CHILDREN, NAME, RECORDS, VALUES
+from modelgram.runtime.nested import CHILDREN, NAME, RECORDS, VALUES, map_records
 from modelgram.runtime.scene import Mesh, MorphChannel, Scene
 from modelgram.runtime.scene.conditioners import NO_EMPTY
 from modelgram.runtime.scene.transforms import (
@@ -138,6 +138,11 @@ def array(code: str, values) -> list:
     a = np.ascontiguousarray(np.asarray(values).reshape(-1),
                              {"d": "<f8", "f": "<f4", "i": "<i4", "l": "<i8"}[code])
     return [code, a, 1 if a.nbytes > DEFLATE_ABOVE else 0]
+
+
+def _raw(values: list) -> list:
+    """A node's values with every array raw (encoding 0)."""
+    return [[v[0], v[1], 0] if len(v) > 2 else v for v in values]
 
 
 def P(name: str, kind: str, label: str, flags: str, *values) -> dict:
@@ -575,9 +580,22 @@ def _bone_models(w: _Writer, scene: Scene, model_of: dict,
 
 
 def from_scene(scene: Scene, *, format: str = "fbx", version: int | None = None,
-               **_) -> Document:
+               compress: bool = True, **_) -> Document:
     """The scene as an FBX node document: binary (`format` "fbx") or ASCII ("fbx-ascii"),
-    `version` 7400 (the default) or 7500."""
+    `version` 7400 (the default) or 7500; `compress`: binary arrays above 128 bytes as zlib
+    streams (as Blender and the SDK write them), else raw (larger, written several times
+    faster)."""
+    doc = _document(scene, version)
+    if not compress:
+        doc = Document("fbx", {**doc.data, RECORDS: map_records(doc[RECORDS],
+                                                                lambda r: _raw(r[VALUES]))})
+    if format == "fbx-ascii":
+        from modelgram.schemas.fbx.encodings import to_ascii
+        return to_ascii(doc)
+    return doc
+
+
+def _document(scene: Scene, version: int | None) -> Document:
     version = int(version or VERSIONS[0])
     if version not in VERSIONS:
         raise BuildError(f"FBX version {version} is not written: {' or '.join(map(str, VERSIONS))}",
@@ -770,12 +788,8 @@ def from_scene(scene: Scene, *, format: str = "fbx", version: int | None = None,
                 node("FileName", f"{name}.tak".replace(" ", "_")),
                 node("LocalTime", wide(0), wide(stop)),
                 node("ReferenceTime", wide(0), wide(stop))]) for name, stop in stacks])]
-    doc = Document("fbx", {"version": version, "big_endian": 0, RECORDS: records,
-                           "footer_id": FOOTER_ID})
-    if format == "fbx-ascii":
-        from modelgram.schemas.fbx.encodings import to_ascii
-        return to_ascii(doc)
-    return doc
+    return Document("fbx", {"version": version, "big_endian": 0, RECORDS: records,
+                            "footer_id": FOOTER_ID})
 
 
 def _morph_weights(channel: MorphChannel, scene: Scene) -> np.ndarray | None:
