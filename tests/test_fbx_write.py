@@ -583,3 +583,70 @@ def test_arrays_raw_on_request(tmp_path):
                  if len(v) > 2}
     assert encodings == {0}
     check_round_trip(scene, raw)
+
+
+def test_plan_lines_name_what_is_written_otherwise():
+    scene = full_scene()
+    scene.lights.append(Light("sky", "ambient", (0.5, 0.5, 0.5), 0.5))
+    scene.cameras.append(Camera("loose"))          # no node holds it
+    scene.meshes[0].texcoords[1] = np.hstack([scene.meshes[0].texcoords[1],
+                                              np.zeros((5, 1), np.float32)])
+    from modelgram.schemas.fbx.write import plan_lines
+    lines = {(f, a): line for f, line, a in plan_lines(scene, "fbx")}
+    assert "1 mesh on child models" in lines[("meshes", "convert")]
+    assert "AmbientColor" in lines[("lights", "convert")]
+    assert "third coordinate" in lines[("uv_sets", "drop")]
+    assert "no mesh skins" not in " ".join(lines.values())
+    doc = from_scene_doc(scene)
+    settings = next(r for r in doc["records"] if r["name"] == "GlobalSettings")
+    ambient = next(p for p in settings["children"][1]["children"]
+                   if p["values"][0][1] == b"AmbientColor")
+    assert [v[1] for v in ambient["values"][4:]] == [0.25, 0.25, 0.25]
+    objects = next(r for r in doc["records"] if r["name"] == "Objects")["children"]
+    assert sum(o["values"][2][1] == b"Camera" for o in objects if o["name"] == "Model") == 2
+    assert sum(o["values"][2][1] == b"Light" for o in objects if o["name"] == "Model") == 1
+
+
+def from_scene_doc(scene):
+    from modelgram.schemas.fbx.write import from_scene
+    return from_scene(scene)
+
+
+from hypothesis import strategies as hs  # noqa: E402
+
+
+@hs.composite
+def node_trees(draw):
+    count = draw(hs.integers(1, 6))
+    finite = hs.floats(-100, 100, allow_nan=False)
+    nodes = []
+    for i in range(count):
+        q = np.array(draw(hs.lists(hs.floats(-1, 1, allow_nan=False), min_size=4, max_size=4)))
+        if np.linalg.norm(q) < 1e-3:
+            q = np.array([0.0, 0.0, 0.0, 1.0])
+        scale = np.array(draw(hs.lists(hs.floats(0.01, 10), min_size=3, max_size=3)))
+        if draw(hs.booleans()):
+            scale[draw(hs.integers(0, 2))] *= -1             # a mirror
+        t = np.array(draw(hs.lists(finite, min_size=3, max_size=3)))
+        from modelgram.runtime.scene.transforms import compose_transforms
+        parent = draw(hs.integers(-1, i - 1)) if i else -1
+        nodes.append(Node(f"n{i}", parent, compose_transforms(t, q, scale), meshes=[0] if i == 0
+                          else []))
+    return nodes
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                 HealthCheck.function_scoped_fixture])
+@given(node_trees())
+def test_generated_node_transforms_round_trip(tmp_path, nodes):
+    """Translation, rotation (any quaternion: Euler XYZ, gimbal lock included) and per-axis
+    scales, a mirror among them, through Lcl Translation / Rotation / Scaling and back."""
+    tri = Mesh("t", np.eye(3, dtype=np.float32), np.array([[0, 1, 2]]))
+    scene = Scene(meshes=[tri], nodes=nodes)
+    out = tmp_path / "nodes.fbx"
+    modelgram.save(scene, out)
+    back = {n.name: n for n in modelgram.load(out).nodes}
+    for n in nodes:
+        m = np.asarray(n.transform)
+        assert np.allclose(back[n.name].transform, m, atol=1e-9 * max(1.0, np.abs(m).max())), n.name
+        assert back[n.name].parent == (-1 if n.parent < 0 else n.parent)

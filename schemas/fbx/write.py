@@ -227,6 +227,12 @@ def plan_lines(scene: Scene, target: str) -> list[tuple]:
                     f"({', '.join(map(repr, bare[:3]))}{', ...' if len(bare) > 3 else ''}): "
                     "as LimbNode models alone (no skin cluster names them: readers see nodes)",
                     CONVERT))
+    ambient = [light.name for light in scene.lights if light.kind not in LIGHT_TYPES]
+    if ambient:
+        out.append(("lights", f"{counted(len(ambient), 'light')} of no FBX light type "
+                    f"({', '.join(map(repr, ambient[:3]))}{', ...' if len(ambient) > 3 else ''}"
+                    "): their colour x intensity summed into GlobalSettings' AmbientColor",
+                    CONVERT))
     bad = [a.name for a in scene.animations for c in a.channels
            if isinstance(c, MorphChannel) and c.weights is None and c.targets is None]
     if bad:
@@ -462,11 +468,26 @@ def _model_of(n: int, scene: Scene, bones: set[int]) -> str:
     node_ = scene.nodes[n]
     if node_.camera is not None and 0 <= node_.camera < len(scene.cameras):
         return "Camera"
-    if node_.light is not None and 0 <= node_.light < len(scene.lights):
+    if _lit(node_, scene):
         return "Light"
     if _placed(node_.meshes, scene):
         return "Mesh"
     return "LimbNode" if n in bones else "Null"
+
+
+def _lit(node_, scene: Scene) -> bool:
+    """Whether a node holds a light FBX has a type for (ambient light is GlobalSettings')."""
+    return node_.light is not None and 0 <= node_.light < len(scene.lights) and \
+        scene.lights[node_.light].kind in LIGHT_TYPES
+
+
+def _ambient(scene: Scene) -> tuple[float, float, float]:
+    """GlobalSettings' AmbientColor: the scene's ambient lights' colours x intensities."""
+    total = np.zeros(3)
+    for light in scene.lights:
+        if light.kind not in LIGHT_TYPES:
+            total += np.asarray(light.color[:3], np.float64) * float(light.intensity)
+    return tuple(float(c) for c in total)
 
 
 def _bone_nodes(scene: Scene) -> set[int]:
@@ -508,7 +529,7 @@ def _settings(meta: dict, scene: Scene) -> dict:
                P("UnitScaleFactor", "double", "Number", "", float(own("UnitScaleFactor", unit))),
                P("OriginalUnitScaleFactor", "double", "Number", "",
                  float(own("OriginalUnitScaleFactor", unit))),
-               P("AmbientColor", "ColorRGB", "Color", "", 0.0, 0.0, 0.0),
+               P("AmbientColor", "ColorRGB", "Color", "", *_ambient(scene)),
                P("DefaultCamera", "KString", "", "", "Producer Perspective"),
                P("TimeMode", "enum", "", "", mode),
                P("TimeSpanStart", "KTime", "Time", "", 0),
@@ -622,12 +643,13 @@ def _document(scene: Scene, version: int | None) -> Document:
     mesh_model: dict[int, list[int]] = {}      # mesh -> the Models holding its geometry
     mesh_world: dict[int, np.ndarray] = {}
     limbs = _bone_nodes(scene)
+    kinds = [_model_of(i, scene, limbs) for i in range(len(nodes))]
+    for i, n in enumerate(nodes):             # in the scene's order: read back as it was
+        model_of[i] = w.model(n.name, kinds[i], n.transform)
     for i in order:
-        n = nodes[i]
-        kind = _model_of(i, scene, limbs)
-        key = model_of[i] = w.model(n.name, kind, n.transform)
+        n, key = nodes[i], model_of[i]
         w.link(key, model_of[parents[i]] if parents[i] >= 0 else 0)
-        if kind == "LimbNode":
+        if kinds[i] == "LimbNode":
             _limb(w, n.name, key)
         for k, j in enumerate(_placed(n.meshes, scene)):
             holder = key if k == 0 else w.model(scene.meshes[j].name, "Mesh", np.eye(4))
@@ -638,7 +660,7 @@ def _document(scene: Scene, version: int | None) -> Document:
             mesh_world.setdefault(j, world[i])
         if n.camera is not None and 0 <= n.camera < len(scene.cameras):
             w.link(w.camera(scene.cameras[n.camera]), key)
-        if n.light is not None and 0 <= n.light < len(scene.lights):
+        if _lit(n, scene):
             w.link(w.light(scene.lights[n.light]), key)
     for j, mesh in enumerate(scene.meshes):
         if j not in mesh_model:                 # a mesh no node holds: a root Model of its own
@@ -651,6 +673,18 @@ def _document(scene: Scene, version: int | None) -> Document:
             if scene.material_of(mesh) is not None:
                 w.link(materials[mesh.material], holder)
 
+    held_cameras = {n.camera for n in nodes}
+    held_lights = {n.light for n in nodes}
+    for k, camera in enumerate(scene.cameras):       # no node holds it: a root Model of its own
+        if k not in held_cameras:
+            holder = w.model(camera.name or f"camera{k}", "Camera", np.eye(4))
+            w.link(holder, 0)
+            w.link(w.camera(camera), holder)
+    for k, light in enumerate(scene.lights):
+        if k not in held_lights and light.kind in LIGHT_TYPES:
+            holder = w.model(light.name or f"light{k}", "Light", np.eye(4))
+            w.link(holder, 0)
+            w.link(w.light(light), holder)
     bones = _bone_models(w, scene, model_of, mesh_node)
     pose_nodes = []
     for j, mesh in enumerate(scene.meshes):
