@@ -650,3 +650,54 @@ def test_generated_node_transforms_round_trip(tmp_path, nodes):
         m = np.asarray(n.transform)
         assert np.allclose(back[n.name].transform, m, atol=1e-9 * max(1.0, np.abs(m).max())), n.name
         assert back[n.name].parent == (-1 if n.parent < 0 else n.parent)
+
+
+UFBX_SKINNED = r"""
+import json, os, sys
+import ufbx
+out, keep = {}, []
+for path in sys.argv[1:]:
+    scene = ufbx.load_file(path, evaluate_skinning=True); keep.append(scene)
+    found = []
+    for m in scene.meshes:
+        keep.append(m)
+        sp = m.skinned_position; keep.append(sp)
+        values = list(sp.values); keep.append(values)
+        found.append([m.name, m.skinned_is_local, [[v.x, v.y, v.z] for v in values]])
+    out[path] = found
+print(json.dumps(out), flush=True)
+os._exit(0)
+"""
+
+
+def test_skins_bind_in_ufbx(written, converted):
+    """ufbx skins each skinned mesh at the pose we wrote (made bones at their bind matrices):
+    its skinned positions are the mesh's vertices through its node's world transform, so
+    Transform / TransformLink and the bones' placement say what the scene says (the full
+    scene's arm, on a moved, turned and scaled node; md5's Bob, Ogre's robot, ...)."""
+    from modelgram.runtime.scene.transforms import global_transforms, transform_points
+    scene, files = written
+    cases = [(scene, files[("fbx", 7400)]), (scene, files[("fbx-ascii", 7500)])] + [
+        (s, t) for _, t, s, _ in converted if s.skeletons and not any(
+            n.name == b.name for n in s.nodes for k in s.skeletons for b in k.bones)]
+    assert len(cases) > 3
+    read = ufbx_child(UFBX_SKINNED, [path for _, path in cases])
+    for ours, path in cases:
+        ours = conditioners.condition(ours, registry.get("fbx").scene_writer().NEEDS["fbx"])
+        world = global_transforms([n.parent for n in ours.nodes],
+                                  np.array([np.asarray(n.transform) for n in ours.nodes]))
+        holder = {}
+        for i, n in enumerate(ours.nodes):
+            for j in n.meshes:
+                holder.setdefault(j, i)
+        for j, mesh in enumerate(ours.meshes):
+            if mesh.skin is None:
+                continue
+            name, local, positions = read[str(path)][j]
+            assert name == mesh.name and not local
+            expect = transform_points(world[holder[j]], mesh.positions) if j in holder \
+                else mesh.positions
+            # through a chain of bones (Bob's are 30 deep): within 1e-5 of the mesh's size
+            got = np.array(positions).reshape(-1, 3)
+            size = max(1.0, float(np.abs(expect).max()))
+            assert np.abs(got - expect).max() <= TOL * size, (path.name, name)
