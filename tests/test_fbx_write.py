@@ -95,6 +95,8 @@ def ufbx_read(paths) -> dict:
     return ufbx_child(UFBX_SCRIPT, paths)
 
 
+ASSIMPS = assimp_commands() or [pytest.param("", "", marks=pytest.mark.skip(
+    reason="no assimp command line tool (cmeel-assimp, assimp-utils)"))]
 _MESH = re.compile(r'<Mesh types="[^"]*" material_index="(\d+)">(.*?)</Mesh>', re.S)
 _POSITIONS = re.compile(r'<Positions num="(\d+)"[^>]*>(.*?)</Positions>', re.S)
 _FACES = re.compile(r'<FaceList num="(\d+)"')
@@ -143,7 +145,8 @@ def check_round_trip(scene: Scene, path: Path) -> Scene:
         assert np.array_equal(a.corners()[0], b.corners()[0])           # polygons as polygons
         assert close(corners(a), corners(b)), a.name
         if a.normals is not None:
-            assert close(np.asarray(a.normals)[a.corners()[1]], np.asarray(b.normals)[b.corners()[1]])
+            assert close(np.asarray(a.normals)[a.corners()[1]],
+                         np.asarray(b.normals)[b.corners()[1]])
         assert len(a.texcoords) == len(b.texcoords) and len(a.colors) == len(b.colors)
         assert (a.material is None) == (b.material is None)
         if a.material is not None:
@@ -215,13 +218,14 @@ def full_scene() -> Scene:
     arm = Mesh("arm", arm_positions, np.array([[0, 1, 2], [3, 4, 5], [0, 2, 4]], np.int32),
                material=1, skin=skin)
     line = Mesh("wire", quad[:4], np.array([[0, 1], [1, 2]], np.int32), primitive="lines")
+    dots = Mesh("dots", quad, np.array([[0], [4]], np.int32), primitive="points")
     up = np.eye(4)
     up[:3, 3] = (0, 1, 0)
     skeleton = Skeleton("rig", [Bone("hip", -1, np.eye(4)), Bone("knee", 0, up)])
     move = np.eye(4)
     move[:3, 3] = (1.0, 2.0, 3.0)
     turn = np.array([[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 2, 0], [0, 0, 0, 1]], np.float64)
-    nodes = [Node("root"), Node("body", 0, move, [0, 2]), Node("hand", 1, turn, [1]),
+    nodes = [Node("root", meshes=[3]), Node("body", 0, move, [0, 2]), Node("hand", 1, turn, [1]),
              Node("eye", 0, move, camera=0), Node("lamp", 0, light=0)]
     times = np.array([0.0, 0.5, 1.0])
     angle = np.radians([0, 90, 170]) / 2
@@ -233,7 +237,7 @@ def full_scene() -> Scene:
     materials = [Material("paint", diffuse=(1, 0, 0, 1), textures=[Texture("paint.png")]),
                  Material("shiny", diffuse=(0.2, 0.4, 0.6, 0.5), specular=(1, 1, 1, 1),
                           shininess=32.0, opacity=0.5)]
-    return Scene(meshes=[lid, arm, line], materials=materials, nodes=nodes,
+    return Scene(meshes=[lid, arm, line, dots], materials=materials, nodes=nodes,
                  skeletons=[skeleton], animations=animations,
                  cameras=[Camera("eye", fov_y=0.8, near=0.1, far=100.0)],
                  lights=[Light("lamp", "spot", (1, 0.5, 0.25), 2.0, outer_cone=0.5)],
@@ -307,8 +311,7 @@ def test_written_files_load_in_ufbx(written):
         assert read[str(path)]["curves"] == 3 + 3 + 3 + 2         # T, R, S and two weights
 
 
-@pytest.mark.parametrize("label,command", assimp_commands() or [pytest.param("", "", marks=pytest.mark.skip(
-    reason="no assimp command line tool (cmeel-assimp, assimp-utils)"))])
+@pytest.mark.parametrize("label,command", ASSIMPS)
 def test_written_files_load_in_assimp(written, label, command, tmp_path):
     scene, files = written
     for path in files.values():
@@ -333,6 +336,8 @@ def test_shear_is_said_in_the_plan(tmp_path):
     scene.nodes[2].transform = np.array([[1, 0.5, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0],
                                          [0, 0, 0, 1]], np.float64)
     assert decompose(scene.nodes[2].transform)[3] > 0.1
+    scene.meshes.pop()                          # the points: COLLADA holds none
+    scene.nodes[0].meshes = []
     src = tmp_path / "in.dae"                   # COLLADA keeps the matrix as it is
     modelgram.save(scene, src)
     items = api.convert(src, tmp_path / "out.fbx").items
@@ -376,7 +381,8 @@ for path in sys.argv[1:]:
         found["weights"] = []
         for c in ch:
             keep.append(c)
-            found["weights"].append([c.name] + [ufbx.evaluate_blend_weight(anim, c, t) for t in (0.0, 0.5, 1.0)])
+            found["weights"].append([c.name] + [ufbx.evaluate_blend_weight(anim, c, t)
+                                                for t in (0.0, 0.5, 1.0)])
     out[path] = found
 print(json.dumps(out), flush=True)
 os._exit(0)
@@ -435,8 +441,7 @@ def test_corpus_conversions_load_in_ufbx(converted):
 
 
 @pytest.mark.skipif(not SOURCES, reason="no corpus files")
-@pytest.mark.parametrize("label,command", assimp_commands() or [pytest.param("", "", marks=pytest.mark.skip(
-    reason="no assimp command line tool (cmeel-assimp, assimp-utils)"))])
+@pytest.mark.parametrize("label,command", ASSIMPS)
 def test_corpus_conversions_load_in_assimp(converted, label, command, tmp_path):
     for src, target, scene, _ in converted:
         written = conditioners.condition(
@@ -469,7 +474,7 @@ from modelgram.fuzz.scene_strategies import scenes  # noqa: E402
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(scenes(primitives=("triangles", "polygons", "lines")))
+@given(scenes())
 def test_generated_scenes_round_trip(tmp_path_factory, scene):
     out = tmp_path_factory.mktemp("gen") / "scene.fbx"
     for fmt in ("fbx", "fbx-ascii"):
@@ -484,7 +489,7 @@ def test_generated_scenes_load_in_ufbx(tmp_path):
     drawn = []
 
     @settings(max_examples=25, deadline=None, database=None)
-    @given(lists(scenes(primitives=("triangles", "polygons")), min_size=1, max_size=1))
+    @given(lists(scenes(), min_size=1, max_size=1))
     def collect(found):
         drawn.append(found[0])
     collect()
@@ -559,7 +564,7 @@ def test_written_files_load_in_blender(written, converted):
                           and close(mesh.positions, np.array(m["positions"]).reshape(-1, 3))),
                          None)
             assert found is not None, f"{path.name}: mesh {mesh.name!r} is none of Blender's"
-            if mesh.primitive != "lines":
+            if mesh.primitive not in ("lines", "points"):      # loose edges and vertices
                 assert left[found]["faces"] == mesh.num_faces
             assert left[found]["shape_keys"] == len(mesh.morph_targets)
             del left[found]
@@ -635,8 +640,8 @@ def node_trees(draw):
     return nodes
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow,
-                                                                 HealthCheck.function_scoped_fixture])
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(node_trees())
 def test_generated_node_transforms_round_trip(tmp_path, nodes):
     """Translation, rotation (any quaternion: Euler XYZ, gimbal lock included) and per-axis

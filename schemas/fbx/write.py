@@ -17,18 +17,19 @@ Objects:
   Model of its own. Shear cannot be written (T R S): the nearest rotation and the scale
   are, and the plan says so (`plan_lines`).
 - a `Geometry` (Mesh) for every scene mesh: Vertices, PolygonVertexIndex (`-1 - i` ends a
-  polygon: polygons stay polygons, lines are polygons of two corners), layer elements
-  mapped ByVertice / Direct (the scene's vertices are FBX's control points, one value
-  each): normals, every UV set, tangents and binormals (xyz), every colour set; a
-  LayerElementMaterial AllSame slot 0 where it has a material; a Layer per set index.
+  polygon: polygons stay polygons, lines and points are polygons of two and one
+  corners), layer elements mapped ByVertice / Direct (the scene's vertices are FBX's
+  control points, one value each): normals, every UV set, tangents and binormals (xyz),
+  every colour set; a LayerElementMaterial AllSame slot 0 where it has a material; a Layer
+  per set index.
 - a `Material` (FbxSurfacePhong where a specular colour or shininess is set, else Lambert):
   Diffuse, Ambient, Emissive, Specular colours, ShininessExponent, Opacity and
   TransparencyFactor; a `Texture` and its `Video` for each texture (the path as it is),
   connected OP to the material's slot property (DiffuseColor, NormalMap, ...).
 - skins: every bone a `Model` of class LimbNode (a scene node of its name where there is
   one, else made: the skeleton's roots beside the skinned mesh's Model, in its space, each
-  bone's local transform from the bind matrices), a `Deformer` Skin per skinned mesh and a `SubDeformer`
-  Cluster per bone (Indexes, Weights, Transform = the bind matrix's inverse,
+  bone's local transform from the bind matrices), a `Deformer` Skin per skinned mesh and a
+  `SubDeformer` Cluster per bone (Indexes, Weights, Transform = the bind matrix's inverse,
   TransformLink = the bone in world space at bind time), a `Pose` BindPose.
 - morph targets: a `Deformer` BlendShape per mesh, a BlendShapeChannel and a `Geometry`
   Shape (Indexes, Vertices: the offsets from the base) per target; absolute targets (md2
@@ -79,13 +80,14 @@ LIGHT_TYPES = {"point": 0, "directional": 1, "spot": 2, "area": 3, "volume": 4}
 _UP = {"x": 0, "y": 1, "z": 2}
 
 NEEDS = {"fbx": (NO_EMPTY,), "fbx-ascii": (NO_EMPTY,)}
-_HOLDS = Holds(empty_meshes=False, primitives=("triangles", "polygons", "lines"),
+_HOLDS = Holds(empty_meshes=False, primitives=("triangles", "polygons", "lines", "points"),
                uv_sets=None, colours=255, tangents=True, texture_semantics=tuple(SLOTS),
                merges_named_materials=False, skeletons=255, skinned=True,
                skeleton_animations=None, node_animations=None, morph_frames=True,
                poses=True, frame_animations=None, pose_animations=None, cameras=255,
                lights=255, node_transforms=True, needs=("meshes", "skeletons"),
                notes={"lines": "as polygons of two corners",
+                      "points": "as polygons of one corner",
                       "tangents": "as LayerElementTangent / Binormal, xyz (the handedness w "
                                   "is not kept)",
                       "morph_frames": "as blend shapes (offsets from the base positions; "
@@ -214,8 +216,8 @@ def plan_lines(scene: Scene, target: str) -> list[tuple]:
                     "rotation and the scales are written", DROP))
     extra = sum(max(0, len(_placed(n.meshes, scene)) - 1) for n in scene.nodes)
     if extra:
-        out.append(("meshes", f"{counted(extra, 'mesh', 'meshes')} on child models of their nodes: an "
-                    f"{target} model holds one geometry", CONVERT))
+        out.append(("meshes", f"{counted(extra, 'mesh', 'meshes')} on child models of their "
+                    f"nodes: an {target} model holds one geometry", CONVERT))
     wide_uv = sum(1 for m in scene.meshes for t in m.texcoords if np.shape(t)[1] > 2)
     if wide_uv:
         out.append(("uv_sets", f"the third coordinate of {counted(wide_uv, 'UV set')}: "
