@@ -56,7 +56,7 @@ from modelgram.runtime.nested import CHILDREN, NAME, RECORDS, VALUES, map_record
 from modelgram.runtime.scene import Mesh, MorphChannel, Scene
 from modelgram.runtime.scene.conditioners import NO_EMPTY
 from modelgram.runtime.scene.transforms import (
-    decompose_transforms, global_transforms, matrices_from_quaternions, parents_first,
+    decompose_transforms, global_transforms, matrices_from_quaternions, parents_first, singular,
 )
 from modelgram.runtime.wording import counted
 
@@ -556,6 +556,14 @@ def _header(version: int) -> list[dict]:
             node("Creator", CREATOR)]
 
 
+def _solve(a: np.ndarray, b: np.ndarray, path: str) -> np.ndarray:
+    """a^-1 @ b, or a BuildError at `path` where a is singular or not finite."""
+    if singular(a):
+        raise BuildError(f"{path[1:]} is singular or not finite: no bone transform is relative "
+                         "to it", path=path)
+    return np.linalg.solve(a, b)
+
+
 def _bone_models(w: _Writer, scene: Scene, model_of: dict,
                  mesh_node: dict) -> list[list[int]]:
     """The Model id of every bone of every skeleton: the scene node of the bone's name where
@@ -586,8 +594,8 @@ def _bone_models(w: _Writer, scene: Scene, model_of: dict,
             bind = np.asarray(bone.bind_matrix, np.float64)
             p = parents[b]
             if p >= 0:
-                local, parent = np.linalg.solve(
-                    np.asarray(skeleton.bones[p].bind_matrix, np.float64), bind), ids[p]
+                local, parent = _solve(np.asarray(skeleton.bones[p].bind_matrix, np.float64),
+                                       bind, f"/skeletons/{s}/bones/{p}/bind_matrix"), ids[p]
             elif holder is not None:          # beside the mesh's Model, in its space
                 up = scene.nodes[holder].parent
                 local = np.asarray(scene.nodes[holder].transform, np.float64) @ bind
@@ -630,10 +638,15 @@ def _document(scene: Scene, version: int | None) -> Document:
     nodes = scene.nodes
     parents = [n.parent if 0 <= n.parent < len(nodes) and n.parent != i else -1
                for i, n in enumerate(nodes)]
-    try:
-        order = parents_first(parents)
-    except ValueError:
-        order, parents = list(range(len(nodes))), [-1] * len(nodes)   # a cycle: all roots
+    for i in range(len(nodes)):               # a cycle is broken where it closes (as read)
+        seen, at = {i}, parents[i]
+        while at >= 0:
+            if at in seen:
+                parents[i] = -1
+                break
+            seen.add(at)
+            at = parents[at]
+    order = parents_first(parents)
     world = global_transforms(parents, np.array([np.asarray(n.transform, np.float64)
                                                  for n in nodes]).reshape(-1, 4, 4)) \
         if nodes else np.zeros((0, 4, 4))
@@ -716,7 +729,8 @@ def _document(scene: Scene, version: int | None) -> Document:
             cluster = w.add("Deformer", bone.name, "SubDeformer", "Cluster", [
                 node("Version", 100), node("UserData", "", ""),
                 node("Indexes", array("i", index)), node("Weights", array("d", weight)),
-                node("Transform", matrix16(np.linalg.inv(bind))),
+                node("Transform", matrix16(_solve(
+                    bind, np.eye(4), f"/skeletons/{mesh.skin.skeleton}/bones/{b}/bind_matrix"))),
                 node("TransformLink", matrix16(link))])
             w.link(cluster, skin)
             w.link(bones[mesh.skin.skeleton][b], cluster)
