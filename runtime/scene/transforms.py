@@ -206,6 +206,20 @@ def parents_first(parents) -> list[int]:
     return order
 
 
+def acyclic(parents) -> list[int]:
+    """Parents with every cycle cut: the joint that closes one becomes a root."""
+    out = list(parents)
+    for start in range(len(out)):
+        seen, j = {start}, out[start]
+        while j >= 0:
+            if j in seen:
+                out[start] = -1
+                break
+            seen.add(j)
+            j = out[j]
+    return out
+
+
 def global_transforms(parents, local: np.ndarray) -> np.ndarray:
     """(..., J, 4, 4) joint transforms in model space from parent-relative ones: a root keeps
     its own, a child is parent @ local. One step per joint (parents first, any listing order),

@@ -56,7 +56,8 @@ from modelgram.runtime.nested import CHILDREN, NAME, RECORDS, VALUES, map_record
 from modelgram.runtime.scene import Mesh, MorphChannel, Scene
 from modelgram.runtime.scene.conditioners import NO_EMPTY
 from modelgram.runtime.scene.transforms import (
-    decompose_transforms, global_transforms, matrices_from_quaternions, parents_first, singular,
+    acyclic, decompose_transforms, global_transforms, matrices_from_quaternions, parents_first,
+    singular,
 )
 from modelgram.runtime.wording import counted
 
@@ -638,14 +639,7 @@ def _document(scene: Scene, version: int | None) -> Document:
     nodes = scene.nodes
     parents = [n.parent if 0 <= n.parent < len(nodes) and n.parent != i else -1
                for i, n in enumerate(nodes)]
-    for i in range(len(nodes)):               # a cycle is broken where it closes (as read)
-        seen, at = {i}, parents[i]
-        while at >= 0:
-            if at in seen:
-                parents[i] = -1
-                break
-            seen.add(at)
-            at = parents[at]
+    parents = acyclic(parents)                # a cycle is broken where it closes (as read)
     order = parents_first(parents)
     world = global_transforms(parents, np.array([np.asarray(n.transform, np.float64)
                                                  for n in nodes]).reshape(-1, 4, 4)) \

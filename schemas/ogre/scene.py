@@ -35,7 +35,7 @@ from modelgram.runtime.scene import (
 from modelgram.runtime.scene.conditioners import NO_EMPTY, TRIANGLES
 from modelgram.runtime.scene.topology import fan_triangles, flip_v
 from modelgram.runtime.scene.transforms import (
-    axis_angles_from_quaternions, compose_transforms, conjugate_quaternions,
+    acyclic, axis_angles_from_quaternions, compose_transforms, conjugate_quaternions,
     decompose_transforms, global_transforms, local_transforms, multiply_quaternions,
     quaternions_from_axis_angles,
 )
@@ -117,7 +117,7 @@ def _skeleton_to_scene(data: dict, name: str) -> Scene:
                           if links is not None and len(links) else ()):
         if child in index and parent in index and parents[index[child]] == -1:
             parents[index[child]] = index[parent]
-    parents = _acyclic(parents)
+    parents = acyclic(parents)
     t = _column(bones, "position", 3)
     q = quaternions_from_axis_angles(_column(bones, "rotation_angle", 1)[:, 0],
                                      _column(bones, "rotation_axis", 3))
@@ -151,20 +151,6 @@ def _float(text, default=0.0) -> float:
         return float(text)
     except (TypeError, ValueError):
         return default
-
-
-def _acyclic(parents: list[int]) -> list[int]:
-    """Parents with every cycle cut (the bone that closes it becomes a root)."""
-    out = list(parents)
-    for start in range(len(out)):
-        seen, j = {start}, out[start]
-        while j >= 0:
-            if j in seen:
-                out[start] = -1
-                break
-            seen.add(j)
-            j = out[j]
-    return out
 
 
 # -- mesh -----------------------------------------------------------------------------------------
