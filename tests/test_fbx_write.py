@@ -706,3 +706,21 @@ def test_skins_bind_in_ufbx(written, converted):
             got = np.array(positions).reshape(-1, 3)
             size = max(1.0, float(np.abs(expect).max()))
             assert np.abs(got - expect).max() <= TOL * size, (path.name, name)
+
+
+def test_definitions_count_the_objects(written):
+    """Definitions' counts are derived from the objects written: one ObjectType a tag, the
+    total with GlobalSettings."""
+    _, files = written
+    for path in files.values():
+        records = modelgram.read(path)["records"]
+        objects = next(r for r in records if r["name"] == "Objects")["children"]
+        definitions = next(r for r in records if r["name"] == "Definitions")["children"]
+        kinds = {t["values"][0][1].decode(): t["children"][0]["values"][0][1]
+                 for t in definitions if t["name"] == "ObjectType"}
+        found = {}
+        for o in objects:
+            found[o["name"]] = found.get(o["name"], 0) + 1
+        assert kinds == {"GlobalSettings": 1, **found}
+        total = next(t for t in definitions if t["name"] == "Count")["values"][0][1]
+        assert total == sum(kinds.values())
