@@ -102,7 +102,8 @@ def save(scene, path, format: str | None = None, **options) -> Document:
 
     Options, where the format has them: `profile` (the limits checked before writing, e.g.
     md3's "format" for the 4096-vertex format limit rather than the engine's 1000), `mesh`
-    (md2: which mesh, it holds one), `compressed` (MDR frames), `all_lods` (md4 / MDR).
+    (md2: which mesh, it holds one), `compressed` (MDR frames), `all_lods` (md4 / MDR),
+    `version` (FBX: 7400, the default, or 7500), `compress` (FBX: zlib arrays, the default).
     `save` writes what the format holds and drops the rest without a word: `convert` says
     what, before writing."""
     spec = registry.get(format) if format else _by_extension(path)
