@@ -212,9 +212,8 @@ def plan_lines(scene: Scene, target: str) -> list[tuple]:
     sheared = [n.name for n in scene.nodes if _sheared(n.transform)]
     if sheared:
         out.append(("node_transforms", f"the shear of {counted(len(sheared), 'node transform')} "
-                    f"({', '.join(map(repr, sheared[:3]))}{', ...' if len(sheared) > 3 else ''}"
-                    f"): {target}'s Lcl Translation / Rotation / Scaling hold none; the nearest "
-                    "rotation and the scales are written", DROP))
+                    f"({_some(sheared)}): {target}'s Lcl Translation / Rotation / Scaling hold "
+                    "none; the nearest rotation and the scales are written", DROP))
     extra = sum(max(0, len(_placed(n.meshes, scene)) - 1) for n in scene.nodes)
     if extra:
         out.append(("meshes", f"{counted(extra, 'mesh', 'meshes')} on child models of their "
@@ -227,21 +226,24 @@ def plan_lines(scene: Scene, target: str) -> list[tuple]:
             if not any(m.skin is not None and m.skin.skeleton == s for m in scene.meshes)]
     if bare:
         out.append(("skeletons", f"{counted(len(bare), 'skeleton')} no mesh skins "
-                    f"({', '.join(map(repr, bare[:3]))}{', ...' if len(bare) > 3 else ''}): "
-                    "as LimbNode models alone (no skin cluster names them: readers see nodes)",
-                    CONVERT))
+                    f"({_some(bare)}): as LimbNode models alone (no skin cluster names them: "
+                    "readers see nodes)", CONVERT))
     ambient = [light.name for light in scene.lights if light.kind not in LIGHT_TYPES]
     if ambient:
         out.append(("lights", f"{counted(len(ambient), 'light')} of no FBX light type "
-                    f"({', '.join(map(repr, ambient[:3]))}{', ...' if len(ambient) > 3 else ''}"
-                    "): their colour x intensity summed into GlobalSettings' AmbientColor",
-                    CONVERT))
+                    f"({_some(ambient)}): their colour x intensity summed into GlobalSettings' "
+                    "AmbientColor", CONVERT))
     bad = [a.name for a in scene.animations for c in a.channels
            if isinstance(c, MorphChannel) and c.weights is None and c.targets is None]
     if bad:
         out.append(("pose_animations", f"{counted(len(bad), 'morph channel')} without targets "
                     "or weights", DROP))
     return out
+
+
+def _some(names: list[str]) -> str:
+    """The first three names, quoted, and "..." for more."""
+    return ", ".join(map(repr, names[:3])) + (", ..." if len(names) > 3 else "")
 
 
 def _placed(meshes, scene) -> list[int]:
