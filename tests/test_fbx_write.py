@@ -549,7 +549,8 @@ def blender_read(paths) -> dict:
 @pytest.mark.blender
 def test_written_files_load_in_blender(written, converted):
     """Blender imports our binary FBX (it refuses ASCII) with our meshes (a geometry each, its
-    control points our vertices: positions within 1e-5), faces, materials and bones."""
+    control points our vertices: positions within 1e-5), faces, shape keys, materials, bones
+    and actions (robot's 5 skeletal animations, faerie's 16 frame animations, ...)."""
     scene, files = written
     cases = [(scene, files[("fbx", 7400)]), (scene, files[("fbx", 7500)])] + [
         (conditioners.condition(s, registry.get("fbx").scene_writer().NEEDS["fbx"]), t)
@@ -573,6 +574,8 @@ def test_written_files_load_in_blender(written, converted):
         assert {m.name for m in ours.materials} <= set(theirs["materials"])
         assert theirs["bones"] == sum(len(s.bones) for s in ours.skeletons)
         assert theirs["cameras"] == len(ours.cameras) and theirs["lights"] == len(ours.lights)
+        # an action per animated object and stack: at least one an animation
+        assert theirs["actions"] >= len(ours.animations)
 
 
 def test_arrays_raw_on_request(tmp_path):
