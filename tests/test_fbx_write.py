@@ -85,7 +85,10 @@ for path in sys.argv[1:]:
                  "stacks": [s.name for s in kept(scene.anim_stacks)],
                  "curves": len(kept(scene.anim_curves)),
                  "cameras": len(kept(scene.cameras)), "lights": len(kept(scene.lights)),
-                 "nodes": len([n for n in kept(scene.nodes) if not n.is_root])}
+                 "nodes": len([n for n in kept(scene.nodes) if not n.is_root]),
+                 "local": {n.name: [[c.x, c.y, c.z] for c in (m.c0, m.c1, m.c2, m.c3)]
+                           for n in kept(scene.nodes) if not n.is_root
+                           for m in [n.node_to_parent] if not keep.append(m)}}
 print(json.dumps(out), flush=True)
 os._exit(0)
 """
@@ -308,6 +311,9 @@ def test_written_files_load_in_ufbx(written):
     read = ufbx_read(files.values())
     for path in files.values():
         check_ufbx(scene, read[str(path)])
+        for n in scene.nodes:                    # ufbx composes our Lcl back to the matrix
+            local = np.array(read[str(path)]["local"][n.name]).T
+            assert np.allclose(local, np.asarray(n.transform)[:3], atol=1e-9), n.name
         assert read[str(path)]["curves"] == 3 + 3 + 3 + 2         # T, R, S and two weights
 
 
