@@ -439,11 +439,20 @@ def test_corpus_scenes_convert_and_read_back(converted):
 
 @pytest.mark.skipif(not SOURCES, reason="no corpus files")
 def test_corpus_conversions_load_in_ufbx(converted):
-    read = ufbx_read([t for _, t, _, _ in converted])
-    for src, target, scene, _ in converted:
+    """The binary conversions, and each again as ASCII 7500 (`--to fbx-ascii`)."""
+    texts = []
+    for src, target, _, _ in converted:
+        text = target.with_name(target.stem + "_ascii.fbx")
+        anims = [src.parent / ANIMS[src.name]] if src.name in ANIMS else []
+        api.convert(src, text, "fbx-ascii", anims=anims, version=7500)
+        texts.append(text)
+    read = ufbx_read([t for _, t, _, _ in converted] + texts)
+    for (src, target, scene, _), text in zip(converted, texts):
         written = conditioners.condition(
             scene, registry.get("fbx").scene_writer().NEEDS["fbx"])
         check_ufbx(written, read[str(target)])
+        check_ufbx(written, read[str(text)])
+        check_round_trip(written, text)
 
 
 @pytest.mark.skipif(not SOURCES, reason="no corpus files")
