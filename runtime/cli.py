@@ -112,7 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="multiply every length (positions, bones, nodes, keyframes) by K")
     s.add_argument("--format-version", type=int, metavar="N", dest="format_version",
                    help="the version of the target format to write, where its writer writes "
-                        "several (see `formats`)")
+                        "several (its spec note names them; default: the writer's first)")
     s.add_argument("--report", metavar="FILE.json", help="write the plan as JSON")
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no line for each feature converted or dropped")
