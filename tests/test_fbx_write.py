@@ -742,3 +742,12 @@ def test_definitions_count_the_objects(written):
         assert kinds == {"GlobalSettings": 1, **found}
         total = next(t for t in definitions if t["name"] == "Count")["values"][0][1]
         assert total == sum(kinds.values())
+
+
+def test_written_files_rebuild_byte_for_byte(written):
+    """What we write is canonical: read and written back, the same bytes (binary and ASCII);
+    the engine derived every offset, length and the footer."""
+    _, files = written
+    for (fmt, _), path in files.items():
+        data = path.read_bytes()
+        assert registry.get(fmt).build(modelgram.read(path)) == data, path.name
