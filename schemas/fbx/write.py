@@ -86,7 +86,7 @@ _HOLDS = Holds(empty_meshes=False, primitives=("triangles", "polygons", "lines",
                merges_named_materials=False, skeletons=255, skinned=True,
                skeleton_animations=None, node_animations=None, morph_frames=True,
                poses=True, frame_animations=None, pose_animations=None, cameras=255,
-               lights=255, node_transforms=True, needs=("meshes", "skeletons"),
+               lights=255, node_transforms=True, needs=("meshes", "skeletons", "cameras", "lights"),
                notes={"lines": "as polygons of two corners",
                       "points": "as polygons of one corner",
                       "tangents": "as LayerElementTangent / Binormal, xyz (the handedness w "
@@ -634,9 +634,9 @@ def _document(scene: Scene, version: int | None) -> Document:
     if version not in VERSIONS:
         raise BuildError(f"FBX version {version} is not written: {' or '.join(map(str, VERSIONS))}",
                          path="/version")
-    if not scene.meshes and not scene.skeletons:
-        raise BuildError("the scene has no meshes and no skeletons: nothing to write",
-                         path="/meshes")
+    if not (scene.meshes or scene.skeletons or scene.cameras or scene.lights):
+        raise BuildError("the scene has no meshes, skeletons, cameras or lights: nothing to "
+                         "write", path="/meshes")
     w = _Writer(scene, version)
     nodes = scene.nodes
     parents = [n.parent if 0 <= n.parent < len(nodes) and n.parent != i else -1
