@@ -751,3 +751,27 @@ def test_written_files_rebuild_byte_for_byte(written):
     for (fmt, _), path in files.items():
         data = path.read_bytes()
         assert registry.get(fmt).build(modelgram.read(path)) == data, path.name
+
+
+@pytest.mark.parametrize("fmt", ["fbx", "fbx-ascii"])
+def test_skeletal_animation_reads_back_as_written(tmp_path, fmt):
+    """Bob's md5anim written into FBX comes back through our own reader: the same animation,
+    length and channels, each bone's pose at every key within float32 of the source's."""
+    bob = CORPUS / "md5" / "katsbits_bob"
+    source = modelgram.load(bob / "Bob.md5anim").animations[0]
+    out = tmp_path / f"bob.{fmt}"
+    modelgram.convert(bob / "Bob.md5mesh", out, format=fmt, anims=[bob / "Bob.md5anim"])
+    scene = modelgram.load(out, format=fmt)
+    back = scene.animations
+    assert [(a.name, len(a.channels)) for a in back] == [(source.name, len(source.channels))]
+    assert back[0].duration == pytest.approx(source.duration, abs=1e-6)
+    # bones come back parents first, in the reader's order: matched by name
+    names = [b.name for b in modelgram.load(bob / "Bob.md5mesh").skeletons[0].bones]
+    read_names = [b.name for b in scene.skeletons[0].bones]
+    theirs = {read_names[c.index]: c for c in back[0].channels}
+    for ours in source.channels:
+        got = theirs[names[ours.index]]
+        np.testing.assert_allclose(got.times, ours.times, atol=1e-6)
+        np.testing.assert_allclose(got.translations, ours.translations, atol=1e-4)
+        same_sign = np.sign(np.sum(got.rotations * ours.rotations, axis=1))[:, None]
+        np.testing.assert_allclose(got.rotations * same_sign, ours.rotations, atol=1e-4)
