@@ -87,9 +87,38 @@ def test_polylist_keeps_polygons_and_mixed_sizes():
     assert m.num_vertices == 4
 
 
-def test_polygons_with_holes_read_their_outer_polygon_and_say_so():
+def _area(points, triangles):
+    a, b, c = (points[triangles[:, k]] for k in range(3))
+    return np.linalg.norm(np.cross(b - a, c - a), axis=1) / 2
+
+
+def test_polygons_with_holes_are_cut_into_triangles():
+    # a 4 x 4 square with two 1 x 1 square holes (wound either way), and a plain triangle
+    ring = [0, 0, 0, 4, 0, 0, 4, 4, 0, 0, 4, 0]
+    hole = [1, 1, 0, 2, 1, 0, 2, 2, 0, 1, 2, 0]
+    other = [2.5, 2.5, 0, 2.5, 3.5, 0, 3.5, 3.5, 0, 3.5, 2.5, 0]
+    pos = source("pos", ring + hole + other, 3) + \
+        '<vertices id="v"><input semantic="POSITION" source="#v-p"/></vertices>'
+    pos = pos.replace('id="pos"', 'id="v-p"')
+    s = to_scene(dae(pos + '<polygons count="2"><input semantic="VERTEX" source="#v" offset="0"/>'
+                     "<p>0 1 2</p><ph><p>0 1 2 3</p><h>4 5 6 7</h><h>8 9 10 11</h></ph>"
+                     "</polygons>"))
+    (m,) = s.meshes
+    assert m.primitive == "triangles" and m.metadata["collada_holes_cut"] == 1
+    assert "unsupported" not in m.metadata
+    tris = m.faces[1:]
+    area = _area(m.positions.astype(np.float64), tris)
+    assert np.isclose(area.sum(), 16 - 2) and (area > 1e-9).all()
+    centres = m.positions[tris].mean(axis=1)
+    inside_hole = ((centres[:, 0] > 1) & (centres[:, 0] < 2) & (centres[:, 1] > 1) &
+                   (centres[:, 1] < 2))
+    assert not inside_hole.any()
+    assert len(tris) == 12 + 2 * 2 - 2          # n + 2h - 2 for n corners in all, h holes
+
+
+def test_holes_that_cannot_be_cut_are_said_so():
     s = to_scene(dae(POS + '<polygons count="2"><input semantic="VERTEX" source="#v" offset="0"/>'
-                     "<p>0 1 2</p><ph><p>0 1 2 3</p><h>0 1 2</h></ph></polygons>"))
+                     "<p>0 1 2</p><ph><p>0 1 2 3</p><h>0 1 9</h></ph></polygons>"))
     (m,) = s.meshes
     assert m.face_sizes.tolist() == [3, 4]
     assert "holes" in m.metadata["unsupported"][0]

@@ -70,7 +70,9 @@ def test_collada_writes_scenes():
     spec = registry.get("collada")
     assert spec.writes_scenes
     holds = holds_of(spec)
-    assert holds.skeletons == holds.cameras == holds.lights == 0 and not holds.skinned
+    # skeletons, skins, morphs, animations, cameras and lights: any number (write_motion.py)
+    assert holds.skeletons is holds.cameras is holds.lights is None and holds.skinned
+    assert holds.poses and holds.morph_frames and holds.skeleton_animations is None
     assert holds.primitives == ("triangles", "polygons", "lines")
 
 
@@ -186,13 +188,21 @@ def test_corpus_files_convert_to_collada(name, tmp_path):
                                                    if m.num_faces and len(m.positions)]
     before, after = inventory(read), inventory(back)
     assert after["meshes"] == before["meshes"] - before["empty_meshes"]
-    if read.skeletons:
-        assert plan.changes("skeletons")          # said dropped, not lost silently
+    # skeletons, skins, morph targets and animations are kept (write_motion.py)
+    assert [len(k.bones) for k in back.skeletons] == [len(k.bones) for k in read.skeletons]
+    assert len(back.animations) == len(read.animations)
+    assert not plan.changes("skeletons") and not plan.changes("skinned")
     run = assimp_info(out)
-    assert run.returncode == 0, run.stdout[-600:] + run.stderr[-600:]
-    assert assimp_counts(run.stdout)["Faces"] == sum(m.num_faces for m in back.meshes)
+    morphed = [m for m in back.meshes if m.morph_targets]
+    if not morphed:
+        # assimp 5.2.5 makes no mesh of a morph controller (nor of the CTS morph file):
+        # faerie's frames, written as morph targets, leave it "No meshes remaining"
+        assert run.returncode == 0, run.stdout[-600:] + run.stderr[-600:]
+        assert assimp_counts(run.stdout)["Faces"] == sum(m.num_faces for m in back.meshes)
     c = _pycollada(out)
-    assert len([p for g in c.geometries for p in g.primitives]) == len(back.meshes)
+    assert len([p for g in c.geometries for p in g.primitives if "-target" not in g.id]) == \
+        len(back.meshes)
+    assert len(c.controllers) == sum(m.skin is not None for m in back.meshes) + len(morphed)
     first = back.meshes[0]
     p = c.geometries[0].primitives[0]
     np.testing.assert_allclose(np.asarray(p.vertex)[np.asarray(p.vertex_index).reshape(-1)],
@@ -228,7 +238,10 @@ def test_corpus_collada_written_again(path, tmp_path):
         assert not out.exists() and ("no meshes" in str(refused) or "finite" in str(refused))
         return
     report = modelgram.validate(out)
-    assert {f.code for f in report.findings} <= AS_THE_SOURCE_SAYS, report.to_text()
+    # the source's own skin weights not summing to 1 (library_animation_clips) are written so
+    said = AS_THE_SOURCE_SAYS | ({"COLLADA_SKIN_WEIGHTS"} & {
+        f.code for f in modelgram.validate(path).findings})
+    assert {f.code for f in report.findings} <= said, report.to_text()
     assert report.ok
     back = modelgram.load(out)
     kept = [m for m in scene.meshes if m.num_faces and len(m.positions)]
@@ -245,7 +258,13 @@ def test_corpus_collada_written_again(path, tmp_path):
         return (m.name, m.diffuse, m.specular, m.ambient, m.emissive, m.shininess,
                 [t.path for t in m.textures if t.semantic == "diffuse"][:1])
     assert [look(m) for m in back.materials] == [look(m) for m in scene.materials]
+    assert [len(k.bones) for k in back.skeletons] == [len(k.bones) for k in scene.skeletons]
+    assert [(a.name, round(a.duration, 6), len(a.channels)) for a in back.animations] == \
+        [(a.name, round(a.duration, 6), len(a.channels)) for a in scene.animations]
+    assert (len(back.cameras), len(back.lights)) == (len(scene.cameras), len(scene.lights))
     run = assimp_info(out)
+    if any(m.morph_targets for m in back.meshes):
+        return           # assimp 5.2.5 makes no mesh of a morph controller (as of the source)
     assert run.returncode == 0, run.stdout[-600:] + run.stderr[-600:]
     counts = assimp_counts(run.stdout)
     assert (counts["Meshes"], counts["Faces"]) == \
@@ -262,10 +281,15 @@ def test_trimesh_loads_the_converted_files(name, tmp_path):
         warnings.simplefilter("ignore")
         loaded = trimesh.load(str(out), force="scene")
     geometries = list(loaded.geometry.values())
-    assert len(geometries) == len(back.meshes)
+    # trimesh 4 / 5 reads instance_geometry only: a skinned or morphed mesh (an
+    # instance_controller) is not among its geometries
+    plain = [m for m in back.meshes if m.skin is None and not m.morph_targets]
+    assert len(geometries) == len(plain)
+    if not plain:
+        return
     # trimesh triangulates: a polygon of k corners is k - 2 triangles
     assert sum(len(g.faces) for g in geometries) == \
-        sum(int((m.corners()[0] - 2).sum()) for m in back.meshes)
+        sum(int((m.corners()[0] - 2).sum()) for m in plain)
 
 
 # -- property: any scene of the kinds COLLADA holds writes clean and reads back ---------------

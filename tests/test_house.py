@@ -29,9 +29,9 @@ PYTHON_NAMES = {"obj"}        # Python's customary name for "an object", not the
 # engine's "keyword", "args" and "form", a spec's "profiles"), difflib's "equal" opcode,
 # numpy's "stable" sort, the triangle "strip" of the scene's topology, XML Schema's "true",
 # the runtime's Document (FBX has a node of that name), a tree's "children" (FBX 5.x has a
-# Children node).
+# Children node), a command's "output" (COLLADA's sampler input OUTPUT).
 SHARED_WORDS = {"statements", "body", "keyword", "args", "form", "count", "profiles", "equal",
-                "stable", "strip", "true", "document", "children"}
+                "stable", "strip", "true", "document", "children", "output"}
 
 
 def words(text: str) -> set[str]:

@@ -202,6 +202,7 @@ class Camera:
     near: float | None = None
     far: float | None = None
     ortho_height: float | None = None
+    metadata: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -213,6 +214,7 @@ class Light:
     range: float | None = None
     inner_cone: float | None = None      # radians
     outer_cone: float | None = None
+    metadata: dict[str, Any] = field(default_factory=dict)     # what the format has beyond
 
 
 @dataclass

@@ -118,6 +118,23 @@ def bone_matrices(scene: Scene, skeleton: int, channels: dict, times) -> np.ndar
         raise BuildError(str(e), path=f"/skeletons/{skeleton}") from None
 
 
+def influence_tables(vertex: np.ndarray, joints: np.ndarray, weights: np.ndarray, n: int
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """(n, k) joint and weight tables (a Skin's) of influences given as (vertex, joint,
+    weight) rows in any order, each vertex's sorted by weight, heaviest first; unused slots
+    joint 0, weight 0. All at once: one sort, no loop per vertex."""
+    if not len(vertex):
+        return np.zeros((n, 1), np.int32), np.zeros((n, 1), np.float32)
+    order = np.lexsort((-weights, vertex))
+    vertex, joints, weights = vertex[order], joints[order], weights[order]
+    starts = np.flatnonzero(np.r_[True, vertex[1:] != vertex[:-1]])
+    rank = np.arange(len(vertex)) - np.repeat(starts, np.diff(np.r_[starts, len(vertex)]))
+    k = int(rank.max()) + 1
+    table_j, table_w = np.zeros((n, k), np.int32), np.zeros((n, k), np.float32)
+    table_j[vertex, rank], table_w[vertex, rank] = joints, weights
+    return table_j, table_w
+
+
 def skinned(mesh, bind: np.ndarray, posed: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     """(F, n, 3) positions and normals of a skinned mesh at the (F, B, 4, 4) posed bones
     (linear blend: each slot's weight times its bone's posed @ inverse(bind) applied)."""

@@ -818,3 +818,53 @@ def run_triangles(kind: str, vertices: np.ndarray) -> np.ndarray:
     odd = i % 2 == 1
     return np.stack([np.where(odd, v[i + 1], v[i]), np.where(odd, v[i], v[i + 1]), v[i + 2]],
                     axis=1)
+
+
+def _segments_cross(a, b, c, d) -> np.ndarray:
+    """Whether segment a-b properly crosses each segment c[i]-d[i] (2D; touching ends not)."""
+    def side(p, q, r):
+        return (q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - \
+            (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0])
+    d1, d2 = side(c, d, a), side(c, d, b)
+    d3, d4 = side(a, b, c), side(a, b, d)
+    return (d1 * d2 < 0) & (d3 * d4 < 0)
+
+
+def bridge_holes(outer: np.ndarray, holes: list[np.ndarray]) -> np.ndarray:
+    """One ring of corner numbers for a polygon with holes (corners: the outer ring's, then
+    each hole's, numbered in that order): each hole joined to the ring by a bridge from its
+    corner of largest x (in the polygon's plane) to the nearest ring corner the bridge can
+    reach without crossing an edge, both bridge ends repeated (a weakly simple polygon that
+    `triangulate` clips). Holes are wound opposite to the ring first. Loops per hole and per
+    candidate corner, arrays per edge."""
+    points = np.concatenate([np.asarray(outer, np.float64)] +
+                            [np.asarray(h, np.float64) for h in holes])
+    uv = _flat_plane_coords(np.array([len(points)]), points)
+    sizes = [len(outer)] + [len(h) for h in holes]
+    starts = np.cumsum(sizes) - sizes
+    rings = [np.arange(s, s + n) for s, n in zip(starts, sizes)]
+
+    def area(ring):
+        x, y = uv[ring, 0], uv[ring, 1]
+        return float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+    ring = rings[0] if area(rings[0]) >= 0 else rings[0][::-1]
+    hole_rings = [h if area(h) < 0 else h[::-1] for h in rings[1:] if len(h) >= 3]
+    for h in sorted(hole_rings, key=lambda h: -uv[h, 0].max()):
+        m = h[int(np.argmax(uv[h, 0]))]
+        edges = [ring] + [g for g in hole_rings]
+        c = np.concatenate([uv[e] for e in edges])
+        d = np.concatenate([uv[np.roll(e, -1)] for e in edges])
+        ends = np.concatenate([np.stack([e, np.roll(e, -1)], 1) for e in edges])
+        distance = np.linalg.norm(uv[ring] - uv[m], axis=1)
+        chosen = None
+        for at in np.argsort(distance, kind="stable"):
+            p = ring[at]
+            touching = (ends == p).any(axis=1) | (ends == m).any(axis=1)
+            if not (_segments_cross(uv[m], uv[p], c, d) & ~touching).any():
+                chosen = at
+                break
+        at = int(np.argsort(distance)[0]) if chosen is None else int(chosen)
+        k = int(np.flatnonzero(h == m)[0])
+        loop = np.concatenate([h[k:], h[:k + 1]])
+        ring = np.concatenate([ring[:at + 1], loop, ring[at:]])
+    return ring

@@ -34,8 +34,10 @@ import numpy as np
 
 from modelgram.runtime.document import Document
 from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
-from modelgram.runtime.scene.topology import weld_index_rows
+from modelgram.runtime.scene.topology import bridge_holes, triangulate, weld_index_rows
 from modelgram.runtime.xml import child as first, children as items, in_order
+from modelgram.schemas.collada import motion, optics
+from modelgram.schemas.collada.motion import floats
 from modelgram.schemas.collada.rules import fragment, ids_of, integer
 
 PRIMITIVES = ("triangles", "polylist", "polygons", "tristrips", "trifans", "lines",
@@ -47,18 +49,6 @@ MAX_INSTANCE_DEPTH = 32       # instance_node chains (a node instancing itself w
 
 # ---------------------------------------------------------------------------------------------
 # small readers
-
-def _floats(d: dict | None) -> np.ndarray:
-    """An element's text as float64 numbers (a bound array as it is); empty when it holds
-    none or something that is no number."""
-    text = d.get("#text") if isinstance(d, dict) else None
-    if isinstance(text, np.ndarray):
-        return text.astype(np.float64, copy=False)
-    try:
-        return np.array(str(text or "").split(), np.float64)
-    except ValueError:
-        return np.zeros(0)
-
 
 def _text(d: dict | None) -> str:
     text = d.get("#text") if isinstance(d, dict) else None
@@ -162,17 +152,49 @@ def strip_triangles(kind: str, sizes: np.ndarray) -> np.ndarray:
     return np.stack([np.where(odd, j + 1, j), np.where(odd, j, j + 1), j + 2], axis=1)
 
 
-def _polygon_lists(d: dict) -> tuple[list[np.ndarray], int]:
+def _polygon_lists(d: dict) -> tuple[list[np.ndarray], list[tuple[int, list[np.ndarray]]]]:
     """A <polygons>' polygons in document order (each <p>, and each <ph>'s outer <p>), and
-    how many holes (<h>) were left out."""
-    lists, holes = [], 0
+    the holes (<h>) of each <ph> by its polygon's place."""
+    lists, holes = [], []
     for tag, el in in_order(d):
         if tag == "p":
             lists.append(_ints(el))
         elif tag == "ph":
             lists.append(_ints(first(el, "p")))
-            holes += len(items(el, "h"))
+            if items(el, "h"):
+                holes.append((len(lists) - 1, [_ints(h) for h in items(el, "h")]))
     return lists, holes
+
+
+def _cut_holes(ids: dict, inputs: list, k: int, lists: list, holes: list) -> tuple[list, int]:
+    """Polygons with holes as triangles: each hole bridged into its polygon's ring
+    (topology.bridge_holes) and the ring triangulated, in the corners' positions (the
+    POSITION input's); each triangle becomes a polygon list of its own. Returns the lists and
+    how many polygons could not be cut (kept without their holes)."""
+    position = next((i for i in inputs if i.semantic == "POSITION"), None)
+    values = source_columns(ids, position.source) if position is not None else None
+    if values is None or not len(values):
+        return lists, len(holes)
+    out, failed, at = [], 0, dict(holes)
+    for i, outer in enumerate(lists):
+        if i not in at:
+            out.append(outer)
+            continue
+        rings = [a[:len(a) - len(a) % k].reshape(-1, k) for a in [outer, *at[i]]]
+        corners = np.concatenate(rings)
+        index = corners[:, position.offset]
+        points = np.where(((index >= 0) & (index < len(values)))[:, None],
+                          _width(values[np.clip(index, 0, len(values) - 1)], 3), np.nan)
+        starts = np.cumsum([len(r) for r in rings]) - [len(r) for r in rings]
+        if len(rings[0]) < 3 or not np.isfinite(points).all():
+            out.append(outer)
+            failed += 1
+            continue
+        ring = bridge_holes(points[:len(rings[0])],
+                            [points[s:s + len(r)] for s, r in zip(starts[1:], rings[1:])])
+        tris, _ = triangulate(np.array([len(ring)]), ring, points[ring])
+        out.extend(corners[ring][t].reshape(-1) for t in tris)
+    return out, failed
 
 
 def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
@@ -183,8 +205,11 @@ def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
     if tag == "polygons":
         lists, holes = _polygon_lists(d)
         if holes:
-            meta["unsupported"] = [f"{holes} holes (<ph>/<h>) left out: their polygons "
-                                   "are read without them"]
+            lists, failed = _cut_holes(ids, inputs, k, lists, holes)
+            meta["collada_holes_cut"] = len(holes) - failed
+            if failed:
+                meta["unsupported"] = [f"{failed} polygons' holes (<ph>/<h>) left out: "
+                                       "their polygons are read without them"]
     else:
         lists = [_ints(p) for p in items(d, "p")]
     lists = [a[:len(a) - len(a) % k] for a in lists]
@@ -211,6 +236,12 @@ def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
     columns = [index[:, o] for o in used] or [np.zeros(len(index), np.int64)]
     ids_, firsts = weld_index_rows(columns)
     src = index[firsts]
+    vertex_offset = next((integer(i, "offset", 0) or 0 for i in items(d, "input")
+                          if i.get("@semantic") == "VERTEX"), None)
+    if vertex_offset is not None and 0 <= vertex_offset < k:
+        # each scene vertex's index into <vertices>: what skins and morphs address
+        meta["collada_vertex_index"] = src[:, vertex_offset].copy() if len(src) else \
+            np.zeros(0, np.int64)
     if tag in ("tristrips", "trifans"):
         faces, face_sizes, primitive = ids_[strip_triangles(tag[3:-1], sizes)], None, \
             "triangles"
@@ -370,7 +401,7 @@ def node_transform(node: dict) -> np.ndarray:
     m = np.eye(4)
     for tag, el in in_order(node):
         if tag in TRANSFORMS:
-            m = m @ transform_matrix(tag, _floats(el))
+            m = m @ transform_matrix(tag, floats(el))
     return m
 
 
@@ -378,14 +409,14 @@ def node_transform(node: dict) -> np.ndarray:
 # materials
 
 def _colour(d: dict | None):
-    c = _floats(first(d, "color"))
+    c = floats(first(d, "color"))
     if len(c) < 3:
         return None
     return tuple(float(x) for x in (*c[:3], c[3] if len(c) > 3 else 1.0))
 
 
 def _float(d: dict | None):
-    f = _floats(first(d, "float"))
+    f = floats(first(d, "float"))
     return float(f[0]) if len(f) else None
 
 
@@ -503,19 +534,25 @@ def to_scene(doc: Document) -> Scene:
     geometry_meshes, unread = library_meshes(data, ids)
     placed: dict[tuple, int] = {}        # (geometry, primitive, bound material) -> mesh index
 
-    def instance(node_index: int, geometry_id, bind: dict | None) -> None:
+    def instance(node_index: int, geometry_id, bind: dict | None, controlled=None) -> list:
+        """Place the geometry's meshes on the node; their scene indices. `controlled`: the
+        instance_controller (its meshes are its own: a skin or morph goes on them)."""
+        out = []
         for j, m in enumerate(geometry_meshes.get(geometry_id, [])):
             symbol = m.metadata.get("collada_material")
             target = (bind or {}).get(symbol)
             material = material_index.get(fragment(target) if target else symbol)
-            key = (geometry_id, j, material)
+            key = (geometry_id, j, material, controlled)
             if key not in placed:           # bound otherwise before: a mesh sharing its arrays
-                again = any(k[:2] == key[:2] for k in placed)
-                mesh = dataclasses.replace(m, metadata=dict(m.metadata)) if again else m
+                again = controlled is not None or any(k[:2] == key[:2] for k in placed)
+                mesh = dataclasses.replace(m, metadata=dict(m.metadata), morph_targets=[],
+                                           skin=None) if again else m
                 mesh.material = material
                 placed[key] = len(scene.meshes)
                 scene.meshes.append(mesh)
             scene.nodes[node_index].meshes.append(placed[key])
+            out.append(placed[key])
+        return out
 
     def bindings(inst: dict) -> dict:
         tc = first(first(inst, "bind_material"), "technique_common")
@@ -543,6 +580,9 @@ def to_scene(doc: Document) -> Scene:
         if unread:
             scene.metadata["unread"] = unread
         return scene
+    tree = motion.Tree(scene)
+    controllers: list[tuple[dict, dict, list[int], str]] = []
+    cameras, lights = optics.library(data, ids, scene)
     scene.nodes.append(Node(own_name(visual, visual.get("@id") or "scene"),
                             metadata={"collada_id": visual.get("@id")}))
     pending = [(n, 0, 0) for n in reversed(items(visual, "node"))]
@@ -554,14 +594,21 @@ def to_scene(doc: Document) -> Scene:
                                 transform=node_transform(node),
                                 metadata={"collada_id": node.get("@id"),
                                           "collada_type": node.get("@type", "NODE")}))
+        tree.sids[index] = node.get("@sid")
+        tree.stacks[index] = [(tag, el.get("@sid"), floats(el)) for tag, el in in_order(node)
+                              if tag in TRANSFORMS]
         below = []
         for tag, el in in_order(node):
             if tag == "instance_geometry":
                 instance(index, fragment(el.get("@url")), bindings(el))
             elif tag == "instance_controller":
-                instance(index, base_geometry(_element(ids, el.get("@url"))), bindings(el))
-                unread.append(f"node {scene.nodes[index].name!r}: instance_controller read as "
-                              "its base mesh, unskinned (skins and morphs are not mapped yet)")
+                controller = _element(ids, el.get("@url"))
+                placed_here = instance(index, base_geometry(controller), bindings(el),
+                                       controlled=id(el))
+                if controller is not None:
+                    controllers.append((controller, el, placed_here,
+                                        own_name(controller, controller.get("@id") or
+                                                 "controller")))
             elif tag == "instance_node":
                 target = _element(ids, el.get("@url"))
                 if target is not None and depth < MAX_INSTANCE_DEPTH:
@@ -572,11 +619,39 @@ def to_scene(doc: Document) -> Scene:
             elif tag == "node":
                 below.append((el, index, depth + 1))
             elif tag in ("instance_camera", "instance_light"):
-                scene.nodes[index].metadata.setdefault("collada_unread", []).append(tag)
+                optics.place(scene, index, tag, el, cameras if tag == "instance_camera"
+                             else lights)
         pending.extend(reversed(below))
+    unread.extend(controlled_meshes(ids, data, tree, controllers))
     if unread:
         scene.metadata["unread"] = unread
     return scene
+
+
+def controlled_meshes(ids: dict, data: dict, tree, controllers: list) -> list[str]:
+    """Skins and morphs onto the meshes their instance_controllers placed, then the
+    animations (they address the skeletons' joints and the morphs' weights)."""
+    unread, morphs = [], {}
+    geometry_names = {g.get("@id"): own_name(g, g.get("@id"))
+                      for lib in items(data, "library_geometries") for g in items(lib, "geometry")}
+    for controller, inst, meshes, name in controllers:
+        skin, morph = motion.controller_chain(ids, controller)
+        if morph is not None:
+            note = motion.read_morph(ids, tree.scene, morph, meshes, geometry_names)
+            if note:
+                unread.append(note)
+            weights = motion._input(first(morph, "targets"), "MORPH_WEIGHT")
+            count = len(tree.scene.meshes[meshes[0]].morph_targets) if meshes else 0
+            for key in (fragment((weights or {}).get("@source")), controller.get("@id")):
+                if key:
+                    entry = morphs.setdefault(key, ([], count))
+                    entry[0].extend(meshes)
+        if skin is not None:
+            note = motion.read_skin(ids, tree, skin, inst, meshes, name)
+            if note:
+                unread.append(note)
+    unread.extend(motion.read_animations(ids, data, tree, morphs))
+    return unread
 
 
 # writing: schemas/collada/write.py

@@ -29,19 +29,28 @@ from modelgram.runtime.errors import BuildError
 from modelgram.runtime.scene import Material, Mesh, Scene
 from modelgram.runtime.scene.conditioners import NO_EMPTY
 from modelgram.runtime.textual import format_number, shortest_decimals
+from modelgram.schemas.collada import write_motion
 
 VERSION = "1.4.1"
 PROFILE = "modelgram"           # our <extra> technique: names that are no xs:NCName
 NEEDS = {"collada": (NO_EMPTY,)}
 # what a COLLADA document we write holds of a scene, for convert's plan (runtime/convert.py):
-# skeletons, skins, morphs, animations, cameras and lights are not written yet (0: dropped);
+# skeletons, skins, morphs, animations, cameras and lights too (write_motion.py);
 # materials are referred to by id, so two of one name are both kept
 HOLDS = {"collada": Holds(empty_meshes=False, primitives=("triangles", "polygons", "lines"),
                           uv_sets=None, colours=8, node_transforms=True, tangents=True,
                           texture_semantics=("diffuse",), merges_named_materials=False,
+                          skeletons=None, skinned=True, skeleton_animations=None,
+                          morph_frames=True, poses=True, frame_animations=None,
+                          pose_animations=None, node_animations=None, cameras=None,
+                          lights=None, unplayed_frames=True,
                           notes={"polygons": "as <polylist>",
                                  "tangents": "as TEXTANGENT / TEXBINORMAL, xyz (the "
-                                             "handedness w is not kept)"})}
+                                             "handedness w is not kept)",
+                                 "skeleton_animations": "as TRANSFORM matrices a key",
+                                 "node_animations": "as TRANSFORM matrices a key",
+                                 "frame_animations": "as morph weights stepping (STEP)",
+                                 "morph_frames": "as morph targets (NORMALIZED)"})}
 
 _PARAMS = {3: ("X", "Y", "Z"), 2: ("S", "T"), 4: ("R", "G", "B", "A")}
 _UV_PARAMS = {1: ("S",), 2: ("S", "T"), 3: ("S", "T", "P")}
@@ -297,4 +306,5 @@ def from_scene(scene: Scene, **_) -> Document:
     data["library_visual_scenes"] = [{"visual_scene": [
         _last({"@id": "visual_scene", **named(name, "scene"), "node": nodes})]}]
     data["scene"] = [{"instance_visual_scene": [{"@url": "#visual_scene"}]}]
+    write_motion.add(scene, data)        # skins, morphs, animations, cameras, lights
     return Document("collada", data)

@@ -34,6 +34,7 @@ from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.scene import (
     Bone, Camera, Light, Material, Mesh, MorphTarget, Node, Scene, Skeleton, Skin, Texture,
 )
+from modelgram.runtime.scene.posing import influence_tables
 from modelgram.runtime.scene.topology import weld_index_rows
 
 ORDERS = ("XYZ", "XZY", "YZX", "YXZ", "ZXY", "ZYX", "XYZ")     # eEulerXYZ .. eSphericXYZ
@@ -620,14 +621,8 @@ def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
             weights.append(weight)
         if not rows:
             continue
-        rows, joints, weights = (np.concatenate(a) for a in (rows, joints, weights))
-        order = np.lexsort((-weights, rows))
-        rows, joints, weights = rows[order], joints[order], weights[order]
-        starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
-        rank = np.arange(len(rows)) - np.repeat(starts, np.diff(np.r_[starts, len(rows)]))
-        k = int(rank.max()) + 1
-        table_j, table_w = np.zeros((points, k), np.int32), np.zeros((points, k), np.float32)
-        table_j[rows, rank], table_w[rows, rank] = joints, weights
+        table_j, table_w = influence_tables(*(np.concatenate(a) for a in
+                                              (rows, joints, weights)), points)
         for part in parts:
             cp = part.metadata["fbx_control_points"]
             part.skin = Skin(table_j[cp], table_w[cp], skeleton=len(scene.skeletons) - 1)
