@@ -38,9 +38,10 @@ from modelgram.runtime.scene import (
     Animation, Bone, MorphChannel, MorphTarget, NodeChannel, Scene, Skeleton, Skin,
 )
 from modelgram.runtime.scene.posing import influence_tables
-from modelgram.runtime.scene.sampling import step_indices
+from modelgram.runtime.scene.sampling import sample_linear, sample_rotations, step_indices
 from modelgram.runtime.scene.transforms import (
-    decompose_transforms, matrices_from_quaternions, quaternions_from_axis_angles, singular,
+    compose_transforms, decompose_transforms, matrices_from_quaternions,
+    quaternions_from_axis_angles, singular,
 )
 from modelgram.runtime.xml import child as first, children as items, in_order
 from modelgram.schemas.collada.rules import fragment, integer
@@ -369,6 +370,28 @@ class Sampler:
         out[before], out[after] = v[0], v[-1]
         return out
 
+    def sample_matrices(self, times: np.ndarray) -> np.ndarray:
+        """(T, 16) a TRANSFORM sampler at `times`: each key's matrix decomposed, translations
+        and scales linear, rotations nlerp on the shorter arc (a matrix lerped element by
+        element would shrink a turn), STEP keys held; composed again row-major."""
+        kt = self.times
+        m = self.values[:, :16].reshape(-1, 4, 4)
+        if len(kt) < 2:
+            return self.sample(times)
+        t, q, sc = decompose_transforms(m)
+        out = compose_transforms(sample_linear(kt, t, times, None),
+                                 sample_rotations(kt, q, times, None),
+                                 sample_linear(kt, sc, times, None))
+        kinds = [self.interpolation[min(i, len(self.interpolation) - 1)].upper()
+                 for i in range(len(kt))]
+        step = np.array(kinds)[np.clip(np.searchsorted(kt, times, side="right") - 1, 0,
+                                       len(kt) - 1)] == "STEP"
+        out[step] = m[step_indices(kt, times[step])]
+        exact = np.searchsorted(kt, times)
+        at_key = (exact < len(kt)) & (kt[np.minimum(exact, len(kt) - 1)] == times)
+        out[at_key] = m[exact[at_key]]              # a key's own matrix, shear and all
+        return out.reshape(len(times), 16)
+
     def _bezier(self, lo, hi, f, times, w):
         kt, v = self.times, self.values
         ot, it = self.out_tangents, self.in_tangents
@@ -495,7 +518,8 @@ def _locals(animated: _Animated, times: np.ndarray) -> np.ndarray:
         for at, index, sampler in animated.parts:
             if at != k:
                 continue
-            got = sampler.sample(times)
+            got = sampler.sample_matrices(times) if tag == "matrix" and index is None and \
+                sampler.values.shape[1] >= 16 else sampler.sample(times)
             if index is None:
                 width = min(got.shape[1], row.shape[1])
                 row[:, :width] = got[:, :width]
