@@ -453,7 +453,7 @@ def plan(scene, holds: Holds, target: str, source: str = "the scene", mesh: int 
                     + "an output name with {animation}, or a folder, for one file each"
                     + ("" if every else "; --animation NAME picks one)"))
         elif feature == "bone_parents":
-            if not holds.skeletons:
+            if holds.skeletons == 0:                   # None: any number
                 say(feature, DROP, f"the parents of {counted(n, 'bone')}, with the skeletons")
             elif not holds.bone_parents:
                 say(feature, DROP, f"the parents of {counted(n, 'bone')}: {target} makes every bone a root")

@@ -52,9 +52,13 @@ def _numbers(values) -> str:
     return " ".join(format_number(v) for v in np.asarray(values, np.float64).reshape(-1))
 
 
-def _float_source(sid: str, values, params: tuple[tuple[str, str], ...], stride: int) -> dict:
-    flat = shortest_decimals(np.asarray(values, np.float64).astype(np.float32)).reshape(-1) \
-        if params[0][1] != "float4x4" else np.asarray(values, np.float64).reshape(-1)
+def _float_source(sid: str, values, params: tuple[tuple[str, str], ...], stride: int,
+                  exact: bool = False) -> dict:
+    """A float source; float32 data as its shortest decimals, `exact` (times, matrices) as
+    float64."""
+    values = np.asarray(values, np.float64)
+    flat = values.reshape(-1) if exact or params[0][1] == "float4x4" else \
+        shortest_decimals(values.astype(np.float32)).reshape(-1)
     return {"@id": sid,
             "float_array": [{"@id": f"{sid}-array", "@count": str(len(flat)), "#text": flat}],
             "technique_common": [{"accessor": [{
@@ -279,7 +283,7 @@ def _world(scene: Scene, animation, n: int, times: np.ndarray) -> np.ndarray:
 def _sampler(aid: str, times, outputs, params, stride: int, interpolation: str) -> dict:
     return [
         _float_source(f"{aid}-input", np.asarray(times, np.float64).reshape(-1, 1),
-                      (("TIME", "float"),), 1),
+                      (("TIME", "float"),), 1, exact=True),
         _float_source(f"{aid}-output", outputs, params, stride),
         _name_source(f"{aid}-interpolation", [interpolation] * len(times),
                      param=("INTERPOLATION", "name"))]
