@@ -282,3 +282,26 @@ def test_corpus_scenes_round_trip_through_collada(name, tmp_path):
     assert theirs["Animations"] == len(back.animations)
     assert theirs["Bones"] == sum(len(set(m.skin.joints[m.skin.weights > 0].tolist()))
                                   for m in back.meshes if m.skin is not None)
+
+
+def test_md2_frames_round_trip_as_stepping_morph_weights(tmp_path):
+    source = api.load(CORPUS / "md2" / "assimp" / "faerie.md2")
+    out = tmp_path / "faerie.dae"
+    plan = api.convert(CORPUS / "md2" / "assimp" / "faerie.md2", out, "collada",
+                       warn=lambda line: None)
+    assert all(i.action != "drop" for i in plan.items)
+    report = modelgram.validate(out)
+    assert {f.code for f in report.findings} <= {"COLLADA_FILE_MISSING"}, report.to_text()
+    back = api.load(out)
+    ((mesh,), (original,)) = back.meshes, source.meshes
+    assert len(mesh.morph_targets) == len(original.morph_targets) == 198
+    assert not any(t.relative for t in mesh.morph_targets)
+    order = mesh.metadata["collada_vertex_index"]
+    np.testing.assert_allclose(mesh.morph_targets[57].positions,
+                               original.morph_targets[57].positions[order], atol=1e-6)
+    assert [(a.name, a.duration) for a in back.animations] == \
+        [(a.name, a.duration) for a in source.animations]
+    for a1, a2 in zip(source.animations, back.animations):
+        (c1,), (c2,) = a1.channels, a2.channels
+        np.testing.assert_allclose(c2.times, c1.times)
+        assert (np.asarray(c2.weights).argmax(axis=1) == np.asarray(c1.targets)).all()

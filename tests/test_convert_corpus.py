@@ -56,9 +56,12 @@ def test_every_corpus_file_converts_or_is_refused(source, target, tmp_path):
     _same_uvs(read, back, plan)
     if not plan.changes("meshes") and len(back.meshes) == len(read.meshes):
         assert [m.name for m in back.meshes] == [m.name for m in read.meshes]
-    # assimp's Ogre importer reads triangle lists only (OgreXmlSerializer: v1 v2 v3 a face)
+    # assimp's Ogre importer reads triangle lists only (OgreXmlSerializer: v1 v2 v3 a face);
+    # assimp 5.2.5 makes no mesh of a COLLADA morph and refuses one beside other meshes
+    # (spec_notes/collada.md, "Writing a scene")
     if target in ASSIMP_READS and any(len(m.faces) for m in back.meshes) and not (
-            target == "ogre_mesh" and any(m.primitive != "triangles" for m in back.meshes)):
+            target == "ogre_mesh" and any(m.primitive != "triangles" for m in back.meshes)) \
+            and not (target == "collada" and any(m.morph_targets for m in back.meshes)):
         run = assimp_info(out)
         assert run.returncode == 0, f"assimp cannot load it: {run.stdout[-600:]}{run.stderr[-600:]}"
         if target in FACES_AS_WRITTEN:

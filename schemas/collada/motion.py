@@ -584,12 +584,15 @@ def read_animations(ids: dict, data: dict, tree: Tree, morphs: dict) -> list[str
             continue
         t = np.unique(np.concatenate(times)) if times else np.zeros(0)
         t = t[np.isfinite(t)]
-        if end is not None:
-            t = np.unique(np.concatenate([t[(t >= start) & (t <= end)], [start, end]]))
+        if end is not None:                  # a clip: its keys, its length, and its ends
+            cut = [start] if len(t) and t[0] < start - 1e-9 else []   # where it cuts keys
+            cut += [end] if len(t) and t[-1] > end + 1e-9 else []
+            t = np.unique(np.concatenate([t[(t >= start - 1e-9) & (t <= end + 1e-9)], cut]))
         if not len(t):
             continue
         local = {n: _locals(a, t) for n, a in animated.items()}
-        out = Animation(name, float(t[-1] - start), frame_rate=None)
+        out = Animation(name, float((end if end is not None else t[-1]) - start),
+                        frame_rate=None)
         bone_nodes = {n for nodes in skeleton_nodes.values() for n in nodes if n is not None}
         for n in sorted(local):
             if n in bone_nodes:
@@ -615,7 +618,11 @@ def read_animations(ids: dict, data: dict, tree: Tree, morphs: dict) -> list[str
                 out.channels.append(NodeChannel("bone", b, t - start, tr, rot, sc, skeleton=k))
         for meshes, index, count, sampler in weights:
             got = sampler.sample(t)
-            w = np.zeros((len(t), count))
+            # a weight no channel animates keeps the morph's own (MORPH_WEIGHT) value
+            rest = scene.meshes[meshes[0]].metadata.get("collada_morph_weights") if meshes \
+                else None
+            rest = rest if isinstance(rest, list) and len(rest) == count else [0.0] * count
+            w = np.broadcast_to(np.asarray(rest, np.float64), (len(t), count)).copy()
             if index is None:
                 w[:, :min(count, got.shape[1])] = got[:, :count]
             elif 0 <= index < count:

@@ -21,7 +21,7 @@ writes geometry, materials and the node tree, then calls `add` on the document's
   (`nodeI/transform`); a bone's matrix is made relative to its joint node's scene parent
   where that is no parent bone (the parent's pose at those times). Morph channels: one
   sampler a target (`morphJ-weights(k)`), weights LINEAR, frame steps (targets) STEP.
-  More than one animation: an `<animation_clip>` each (start 0, end its duration).
+  An `<animation_clip>` each (start 0, end its duration): names and lengths come back.
 - **Cameras / lights**: `library_cameras` (perspective yfov / aspect / znear / zfar, or
   orthographic ymag = ortho_height / 2) and `library_lights` (ambient, directional, point,
   spot: colour, attenuation from metadata, falloff_angle = 2 outer_cone in degrees), each
@@ -352,7 +352,11 @@ def _animation(scene: Scene, a: int, joints: Joints, written: set, node_ids: dic
                 t = np.clip(np.asarray(channel.targets, np.int64).reshape(-1)[:len(times)], 0, n - 1)
                 w[np.arange(len(t)), t] = 1
                 kind = "STEP"
+            rest = mesh.metadata.get("collada_morph_weights")
+            rest = rest if isinstance(rest, list) and len(rest) == n else [0.0] * n
             for k in range(w.shape[1]):
+                if np.all(w[:, k] == rest[k]) and k:    # unanimated: the morph's own weight
+                    continue
                 sub = f"{aid}-weight{k}"
                 parts.append({"@id": sub,
                               "source": _sampler(sub, times, w[:, k:k + 1],
@@ -501,7 +505,7 @@ def add(scene: Scene, data: dict) -> None:
                               for a in range(len(scene.animations))) if a is not None]
     if animations:
         libraries["library_animations"] = [{"animation": animations}]
-    if len(animations) > 1:
+    if animations:                 # a clip each: the reader gives them back apart, with
         libraries["library_animation_clips"] = [{"animation_clip": [
             {"@id": f"{a['@id']}-animation_clip", **_clip_name(a), "@start": "0",
              "@end": format_number(max(_duration(scene, a), 0.0)),
@@ -524,8 +528,11 @@ def _clip_name(a: dict) -> dict:
 
 
 def _duration(scene: Scene, a: dict) -> float:
-    index = int(a["@id"][len("animation"):])
-    return float(scene.animations[index].duration)
+    """The clip's end: the animation's duration, or its last key where that is later."""
+    animation = scene.animations[int(a["@id"][len("animation"):])]
+    last = max((float(np.max(c.times)) for c in animation.channels if len(c.times)),
+               default=0.0)
+    return max(float(animation.duration), last)
 
 
 class _NoJoints:
