@@ -472,3 +472,28 @@ def test_daevalidator_has_no_opinion_on_channel_targets():
         scene = modelgram.load(path)
         assert not [u for u in scene.metadata.get("unread", []) if "channel" in u], path
 
+
+
+def test_hostile_controllers_and_animations_give_a_scene_or_our_error(tmp_path):
+    """Attributes replaced (targets, counts, methods, URIs), arrays cut, doubled or given a
+    wild value, elements dropped, in every corpus file with controllers, animations,
+    cameras or lights: to_scene gives a scene (and save writes it or refuses it) or
+    modelgram's own error, never another exception."""
+    import copy
+    import random
+
+    from modelgram.runtime.errors import ModelgramError
+    from modelgram.schemas.collada import scene as collada_scene
+    from test_collada_scene import mutate
+    rng = random.Random(1515)
+    for path in [p for p in MOTION_FILES if p.stat().st_size < 200_000]:
+        base = modelgram.parse(path.read_bytes(), "collada")
+        for _ in range(10):
+            doc = copy.deepcopy(base)
+            mutate(doc.data, rng, ["", "-5", "#nothing", "99999999", "a/b.X", "n(3)(9)",
+                                   "RELATIVE", "0"], arrays=True)
+            try:
+                scene = collada_scene.to_scene(doc)
+                modelgram.save(scene, tmp_path / "again.dae")
+            except ModelgramError:
+                pass

@@ -481,23 +481,37 @@ def test_hostile_documents_give_a_scene_or_our_error():
         base = modelgram.parse(data, "collada")
         for _ in range(4):
             doc = copy.deepcopy(base)
-            elements = [d for d in _walk(doc.data)]
-            for _ in range(rng.randrange(1, 5)):
-                d = rng.choice(elements)
-                keys = [k for k in d if k != "#order"]
-                if not keys:
-                    continue
-                k = rng.choice(keys)
-                if k.startswith("@"):
-                    d[k] = rng.choice(["", "-5", "#nothing", "99999999"])
-                elif isinstance(d[k], np.ndarray):
-                    d[k] = d[k][:rng.randrange(len(d[k]) + 1)]
-                else:
-                    del d[k]
+            mutate(doc.data, rng, ["", "-5", "#nothing", "99999999"])
             try:
                 collada_scene.to_scene(doc)
             except ModelgramError:
                 pass
+
+
+def mutate(data: dict, rng, attributes: list[str], arrays: bool = False) -> None:
+    """1 to 4 random edits of a document's data: an attribute set to one of `attributes`,
+    an array cut (with `arrays`, also doubled or given a wild value), an element dropped."""
+    elements = list(_walk(data))
+    for _ in range(rng.randrange(1, 5)):
+        d = rng.choice(elements)
+        keys = [k for k in d if k != "#order"]
+        if not keys:
+            continue
+        k = rng.choice(keys)
+        if k.startswith("@"):
+            d[k] = rng.choice(attributes)
+        elif isinstance(d[k], np.ndarray):
+            a, pick = d[k], rng.randrange(3) if arrays else 0
+            if pick == 0:
+                d[k] = a[:rng.randrange(len(a) + 1)]
+            elif pick == 1 and a.dtype.kind in "if" and len(a):
+                a = a.copy()
+                a[rng.randrange(len(a))] = rng.choice([-1, 10 ** 9, 3])
+                d[k] = a
+            else:
+                d[k] = np.concatenate([a, a])
+        else:
+            del d[k]
 
 
 def _walk(d):

@@ -224,6 +224,8 @@ def read_skin(ids: dict, tree: Tree, skin: dict, instance: dict, meshes: list[in
     source = _element(ids, joint_input.get("@source"))
     by_sid = first(source, "IDREF_array") is None
     names = source_names(ids, joint_input.get("@source"))
+    if not names:
+        return f"skin of {name!r}: no joints: not skinned"
     ibm = source_values(ids, ibm_input.get("@source")) if ibm_input is not None else None
     ibm = ibm[:, :16].reshape(-1, 4, 4) if ibm is not None and ibm.shape[1] >= 16 else \
         np.broadcast_to(np.eye(4), (len(names), 4, 4))
@@ -500,8 +502,9 @@ def _extra_times(sampler: Sampler, index) -> np.ndarray:
     quaternions keep full turns."""
     if index != [3] or len(sampler.times) < 2:
         return np.zeros(0)
-    steps = np.abs(np.diff(sampler.values[:, 0]))
-    pieces = np.ceil(steps / 90.0).astype(np.int64)
+    steps = np.nan_to_num(np.abs(np.diff(sampler.values[:, 0])), posinf=0.0)
+    # at most 16 turns between two keys are kept (a hostile angle allocates no more)
+    pieces = np.minimum(np.ceil(steps / 90.0), 64).astype(np.int64)
     more = np.flatnonzero(pieces > 1)
     extra = [sampler.times[i] + (sampler.times[i + 1] - sampler.times[i]) * np.arange(1, pieces[i])
              / pieces[i] for i in more[:10000]]

@@ -320,14 +320,46 @@ def own_name(el: dict, fallback: str | None = None) -> str | None:
     return el.get("@name") or fallback
 
 
+def _mesh_index(el: dict) -> int | None:
+    """The scene mesh index our writer keeps in its `<extra>` where a node's controllers
+    would reorder its meshes (write_motion._keep_mesh_order)."""
+    for extra in items(el, "extra"):
+        for technique in items(extra, "technique"):
+            text = (first(technique, "mesh_index") or {}).get("#text")
+            if technique.get("@profile") == "modelgram" and isinstance(text, str) and \
+                    text.strip().isdigit():
+                return int(text)
+    return None
+
+
+def _in_written_order(scene: Scene) -> None:
+    """Meshes back in the order our writer had them, where it kept each one's index."""
+    order = [m.metadata.get("collada_mesh_index") for m in scene.meshes]
+    if not order or None in order or len(set(order)) != len(order):
+        return
+    new = np.argsort(order, kind="stable")
+    place = np.empty(len(new), np.int64)
+    place[new] = np.arange(len(new))
+    scene.meshes = [scene.meshes[i] for i in new]
+    for node in scene.nodes:
+        node.meshes = [int(place[i]) for i in node.meshes]
+    for animation in scene.animations:
+        for c in animation.channels:
+            if hasattr(c, "mesh"):
+                c.mesh = int(place[c.mesh])
+
+
 def _geometry_meshes(ids: dict, geometry: dict) -> list[Mesh]:
     name = own_name(geometry, geometry.get("@id") or "geometry")
+    index = _mesh_index(geometry)
     out = []
     for mesh in items(geometry, "mesh"):
         for tag, d in in_order(mesh):
             if tag in PRIMITIVES:
                 m = primitive_mesh(ids, tag, d, name)
                 m.metadata["collada_geometry"] = geometry.get("@id")
+                if index is not None:
+                    m.metadata["collada_mesh_index"] = index
                 out.append(m)
     return out
 
@@ -623,6 +655,7 @@ def to_scene(doc: Document) -> Scene:
                              else lights)
         pending.extend(reversed(below))
     unread.extend(controlled_meshes(ids, data, tree, controllers))
+    _in_written_order(scene)
     if unread:
         scene.metadata["unread"] = unread
     return scene

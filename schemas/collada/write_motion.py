@@ -35,6 +35,7 @@ import math
 
 import numpy as np
 
+from modelgram.runtime.errors import BuildError
 from modelgram.runtime.scene import MorphChannel, NodeChannel, Scene
 from modelgram.runtime.scene.sampling import sample_linear, sample_rotations
 from modelgram.runtime.scene.transforms import (
@@ -135,6 +136,9 @@ class Joints:
         self.ids: dict[int, list[str]] = {}
         self.scene_nodes: dict[int, list[int] | None] = {}
         for k, skeleton in enumerate(scene.skeletons):
+            if not skeleton.bones:            # nothing to joint (its skins: written plain)
+                self.ids[k], self.scene_nodes[k] = [], None
+                continue
             found = joint_nodes(scene, k)
             self.scene_nodes[k] = found
             if found is not None and all(n in nodes.by_index for n in found):
@@ -155,7 +159,7 @@ class Joints:
         bind = np.stack([np.asarray(b.bind_matrix, np.float64) for b in bones])
         try:
             local = local_transforms(parents, bind, bones=f"/skeletons/{k}/bones")
-        except Exception:                     # a singular parent: model-space poses
+        except BuildError:                    # a singular parent: model-space poses
             local = bind
         ids = [f"skeleton{k}-joint{b}" for b in range(len(bones))]
         made = {}
@@ -324,7 +328,7 @@ def _animation(scene: Scene, a: int, joints: Joints, written: set, node_ids: dic
             bind = np.stack([np.asarray(x.bind_matrix, np.float64) for x in bones])
             try:
                 pose = local_transforms(parents, bind)[b]
-            except Exception:
+            except BuildError:
                 pose = bind[b]
             m = _channel_matrices(channel, pose, times)
             found = joints.scene_nodes.get(k)
@@ -473,15 +477,18 @@ def add(scene: Scene, data: dict) -> None:
         top = source[1:]
         skeleton = None
         if mesh.skin is not None and joints is not None and 0 <= mesh.skin.skeleton < \
-                len(scene.skeletons):
+                len(scene.skeletons) and scene.skeletons[mesh.skin.skeleton].bones:
             k = mesh.skin.skeleton
             controllers.append(_skin_controller(scene, j, joints, source))
             top = f"controller{j}"
             bones = scene.skeletons[k].bones
             skeleton = [joints.ids[k][b] for b, bone in enumerate(bones)
                         if not 0 <= bone.parent < len(bones)]
+        if top == f"geometry{j}":             # no controller after all (no bones)
+            continue
         for node in _all_nodes(visual):
             _swap_instance(node, j, top, skeleton)
+    _keep_mesh_order(scene, geometries)
     libraries: dict = {}
     if controllers:
         libraries["library_controllers"] = [{"controller": controllers}]
@@ -521,6 +528,36 @@ def add(scene: Scene, data: dict) -> None:
     tail = {k: data.pop(k) for k in ("library_visual_scenes", "scene") if k in data}
     data.update(libraries)
     data.update(tail)
+
+
+def _keep_mesh_order(scene: Scene, geometries: list) -> None:
+    """A node's instance_controllers come before its instance_geometries (the schema's
+    order), so the reader, placing meshes as nodes instance them, would read a skinned or
+    morphed mesh before a plain one the node lists first: there, every geometry keeps its
+    scene mesh's index in our `<extra>` (`<mesh_index>`), by which the reader puts them back."""
+    def controlled(j):
+        m = scene.meshes[j]
+        return bool(m.morph_targets) or (m.skin is not None and 0 <= m.skin.skeleton <
+                                         len(scene.skeletons) and
+                                         bool(scene.skeletons[m.skin.skeleton].bones))
+    moved = any(controlled(b) and not controlled(a) for n in scene.nodes
+                for a, b in zip(n.meshes, n.meshes[1:])
+                if 0 <= a < len(scene.meshes) and 0 <= b < len(scene.meshes))
+    if not moved:
+        return
+    from modelgram.schemas.collada.write import PROFILE
+    for g in geometries:
+        ident = g.get("@id", "")
+        if not (ident.startswith("geometry") and ident[8:].isdigit()):
+            continue                          # a morph target's geometry
+        extra = g.pop("extra", None) or [{"technique": [{"@profile": PROFILE}]}]
+        technique = next((t for t in extra[0].get("technique", []) if t.get("@profile") ==
+                          PROFILE), None)
+        if technique is None:
+            technique = {"@profile": PROFILE}
+            extra[0].setdefault("technique", []).append(technique)
+        technique["mesh_index"] = [{"#text": ident[8:]}]
+        g["extra"] = extra
 
 
 def _clip_name(a: dict) -> dict:
