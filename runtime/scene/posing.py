@@ -122,16 +122,24 @@ def influence_tables(vertex: np.ndarray, joints: np.ndarray, weights: np.ndarray
                      ) -> tuple[np.ndarray, np.ndarray]:
     """(n, k) joint and weight tables (a Skin's) of influences given as (vertex, joint,
     weight) rows in any order, each vertex's sorted by weight, heaviest first; unused slots
-    joint 0, weight 0. All at once: one sort, no loop per vertex."""
+    joint 0, weight 0. All at once, no loop per vertex: rows already grouped by vertex (a
+    COLLADA skin's) are placed as they are and each table row sorted (a sort of k items);
+    others are sorted by (vertex, weight) first."""
     if not len(vertex):
         return np.zeros((n, 1), np.int32), np.zeros((n, 1), np.float32)
-    order = np.lexsort((-weights, vertex))
-    vertex, joints, weights = vertex[order], joints[order], weights[order]
+    grouped = bool((np.diff(vertex) >= 0).all())
+    if not grouped:
+        order = np.lexsort((-weights, vertex))
+        vertex, joints, weights = vertex[order], joints[order], weights[order]
     starts = np.flatnonzero(np.r_[True, vertex[1:] != vertex[:-1]])
     rank = np.arange(len(vertex)) - np.repeat(starts, np.diff(np.r_[starts, len(vertex)]))
     k = int(rank.max()) + 1
     table_j, table_w = np.zeros((n, k), np.int32), np.zeros((n, k), np.float32)
     table_j[vertex, rank], table_w[vertex, rank] = joints, weights
+    if grouped and k > 1:            # heaviest first; a stable sort keeps equal weights' order
+        by_weight = np.argsort(-table_w, axis=1, kind="stable")
+        table_j = np.take_along_axis(table_j, by_weight, axis=1)
+        table_w = np.take_along_axis(table_w, by_weight, axis=1)
     return table_j, table_w
 
 

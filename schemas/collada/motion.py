@@ -141,10 +141,18 @@ class Tree:
         self.stacks: dict[int, list[tuple[str, str | None, np.ndarray]]] = {}
         self.sids: dict[int, str | None] = {}
         self.skeleton_nodes: dict[int, list[int | None]] = {}     # skeleton -> its bones' nodes
+        self._sid_maps: dict[tuple, dict] = {}
+        self._ids = None
+        self._counted = 0
 
     def by_id(self, node_id: str) -> list[int]:
-        return [i for i, n in enumerate(self.scene.nodes)
-                if n.metadata.get("collada_id") == node_id]
+        """The scene nodes of a COLLADA node id (every copy instance_node made)."""
+        if self._ids is None or self._counted != len(self.scene.nodes):
+            self._ids: dict[str, list[int]] = {}
+            for i, n in enumerate(self.scene.nodes):
+                self._ids.setdefault(n.metadata.get("collada_id"), []).append(i)
+            self._counted = len(self.scene.nodes)
+        return self._ids.get(node_id, [])
 
     def below(self, roots: list[int]) -> list[int]:
         """The nodes of the subtrees at `roots`, roots first."""
@@ -162,9 +170,14 @@ class Tree:
         """The node a joint names: a sid below the skeleton roots (the whole tree without
         roots), else an id, else a node name."""
         if by_sid:
-            for i in self.below(roots or [0]):
-                if self.sids.get(i) == name:
-                    return i
+            key = tuple(roots or [0])
+            if key not in self._sid_maps:
+                found: dict = {}
+                for i in self.below(list(key)):
+                    found.setdefault(self.sids.get(i), i)
+                self._sid_maps[key] = found
+            if name in self._sid_maps[key]:
+                return self._sid_maps[key][name]
         found = self.by_id(name)
         if found:
             return found[0]

@@ -307,6 +307,7 @@ def _transform_animation(aid: str, times, matrices, target: str) -> dict:
 def _animation(scene: Scene, a: int, joints: Joints, written: set, node_ids: dict) -> dict | None:
     animation = scene.animations[a]
     parts = []
+    poses: dict[int, np.ndarray] = {}
     for c, channel in enumerate(animation.channels):
         aid = f"animation{a}-channel{c}"
         times = np.asarray(channel.times, np.float64).reshape(-1)
@@ -325,12 +326,13 @@ def _animation(scene: Scene, a: int, joints: Joints, written: set, node_ids: dic
                 continue
             bones = scene.skeletons[k].bones
             parents = [x.parent for x in bones]
-            bind = np.stack([np.asarray(x.bind_matrix, np.float64) for x in bones])
-            try:
-                pose = local_transforms(parents, bind)[b]
-            except BuildError:
-                pose = bind[b]
-            m = _channel_matrices(channel, pose, times)
+            if k not in poses:                # each bone's bind pose in its parent's space
+                bind = np.stack([np.asarray(x.bind_matrix, np.float64) for x in bones])
+                try:
+                    poses[k] = local_transforms(parents, bind)
+                except BuildError:
+                    poses[k] = bind
+            m = _channel_matrices(channel, poses[k][b], times)
             found = joints.scene_nodes.get(k)
             if found is not None:         # relative to the node's scene parent
                 node = found[b]
