@@ -15,8 +15,10 @@ node with the node tree below it; every transform element of a node in document 
 (matrix row-major, translate, rotate in degrees about an axis, scale, lookat, skew);
 `instance_geometry` (its `bind_material` maps a primitive's symbol to a material),
 `instance_node` (the library node's tree copied under the instancing node),
-`instance_controller` (the skin's or morph's base geometry, unskinned: skins and morphs are
-not mapped yet). `asset/up_axis` and `asset/unit` go to `scene.metadata`, nothing converted.
+`instance_controller` (the skin's or morph's base geometry as meshes of its own, skinned and
+morphed by motion.py, which then reads the animations), `instance_camera` /
+`instance_light` (optics.py). `<ph>` holes are bridged into their polygon and triangulated.
+`asset/up_axis` and `asset/unit` go to `scene.metadata`, nothing converted.
 
 Materials: each `<material>` of `library_materials` in order, through its effect's
 profile_COMMON technique (constant / lambert / phong / blinn): colours, shininess,

@@ -10,6 +10,7 @@ transform is not the identity), each mesh of a node an `<instance_geometry>` who
 `bind_vertex_input`). Materials: profile_COMMON effects, `<lambert>` (or `<phong>` where a
 specular colour or shininess is set), colours or a diffuse `<texture>` through `surface` and
 `sampler2D` newparams and an `<image>`. `asset` has `up_axis` / `unit` from scene.metadata.
+Skins, morphs, skeletons, animations, cameras and lights: write_motion.py, called last.
 Counts and ids are derived here, never taken from the scene. Names are made xs:NCNames (the
 1.4.1 schema types `@name` so), a name that is none kept as it is in an `<extra>` of profile
 "modelgram" (the reader prefers it). Facts and decisions: spec_notes/collada.md ("Writing").
