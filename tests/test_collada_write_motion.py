@@ -228,9 +228,10 @@ def _weights_by_vertex(mesh):
     """Each vertex's position and its sorted (joint, weight) influences, as sorted rows."""
     w = np.where(mesh.skin.weights > 0, mesh.skin.weights, 0)
     j = np.where(w > 0, mesh.skin.joints, -1)
-    order = np.argsort(-w, axis=1, kind="stable")
-    rows = np.hstack([mesh.positions.astype(np.float64),
-                      np.take_along_axis(j, order, 1), np.take_along_axis(w, order, 1)])
+    order = np.lexsort((j, -w), axis=1)       # heaviest first, equal weights by joint
+    j, w = np.take_along_axis(j, order, 1), np.take_along_axis(w, order, 1)
+    used = max(int((w > 0).sum(axis=1).max(initial=1)), 1)   # slots beyond: weight 0 only
+    rows = np.hstack([mesh.positions.astype(np.float64), j[:, :used], w[:, :used]])
     return np.unique(np.round(rows, 5), axis=0)
 
 
@@ -305,3 +306,85 @@ def test_md2_frames_round_trip_as_stepping_morph_weights(tmp_path):
         (c1,), (c2,) = a1.channels, a2.channels
         np.testing.assert_allclose(c2.times, c1.times)
         assert (np.asarray(c2.weights).argmax(axis=1) == np.asarray(c1.targets)).all()
+
+
+# -- property: random rigs write clean and read back --------------------------------------------
+
+from hypothesis import HealthCheck, given, settings          # noqa: E402
+from hypothesis import strategies as st                      # noqa: E402
+
+
+@st.composite
+def rigs(draw):
+    """A mesh skinned to a random bone tree (random rigid bind poses), 1 or 2 animations of
+    random bone channels (each with some of translations, rotations, scales), maybe a
+    relative morph target."""
+    seed = draw(st.integers(0, 2 ** 31 - 1))
+    rng = np.random.default_rng(seed)
+    b = draw(st.integers(1, 6))
+    parents = [-1] + [int(rng.integers(-1, i)) for i in range(1, b)]
+    turn = quaternions_from_axis_angles(rng.uniform(-3, 3, b), rng.normal(size=(b, 3)))
+    bind = compose_transforms(rng.normal(size=(b, 3)), turn, np.ones((b, 3)))
+    n = draw(st.integers(3, 12))
+    k = draw(st.integers(1, 3))
+    weights = rng.random((n, k)).astype(np.float32)
+    weights[rng.random((n, k)) < 0.3] = 0
+    weights[:, 0] += 0.1
+    weights /= weights.sum(axis=1, keepdims=True)
+    mesh = Mesh("skin", rng.normal(size=(n, 3)).astype(np.float32),
+                (np.arange(n)[:, None] + np.arange(3)) % n,     # every vertex used
+                skin=Skin(rng.integers(0, b, (n, k)).astype(np.int32), weights, 0))
+    if draw(st.booleans()):
+        mesh.morph_targets = [MorphTarget("bulge", rng.normal(size=(n, 3)).astype(np.float32),
+                                          relative=True)]
+    animations = []
+    for a in range(draw(st.integers(1, 2))):
+        channels = []
+        for bone in rng.choice(b, size=int(rng.integers(1, b + 1)), replace=False):
+            keys = int(rng.integers(1, 5))
+            times = np.sort(rng.choice(np.arange(0, 48) / 24, size=keys, replace=False))
+            channels.append(NodeChannel(
+                "bone", int(bone), times,
+                rng.normal(size=(keys, 3)) if rng.random() < 0.7 else None,
+                quaternions_from_axis_angles(rng.uniform(-1.5, 1.5, keys),
+                                             rng.normal(size=(keys, 3)))
+                if rng.random() < 0.7 else None,
+                rng.uniform(0.5, 2, (keys, 3)) if rng.random() < 0.3 else None))
+        animations.append(Animation(f"take {a}", float(max(c.times[-1] for c in channels)),
+                                    channels))
+    return Scene(meshes=[mesh], nodes=[Node("root"), Node("body", 0, meshes=[0])],
+                 skeletons=[Skeleton("rig", [Bone(f"bone {i}", p, bind[i])
+                                             for i, p in enumerate(parents)])],
+                 animations=animations)
+
+
+SLOW_OK = settings(max_examples=10, deadline=None,
+                   suppress_health_check=[HealthCheck.too_slow,
+                                          HealthCheck.function_scoped_fixture])
+
+
+def _clean_and_back(scene, out):
+    """The scene saved to `out`, which must validate with no finding at all, read back."""
+    modelgram.save(scene, out)
+    findings = modelgram.validate(out).findings
+    assert not findings, findings
+    return modelgram.load(out)
+
+
+@SLOW_OK
+@given(scene=rigs())
+def test_any_rig_writes_clean_and_reads_back(scene, tmp_path):
+    back = _clean_and_back(scene, tmp_path / "rig.dae")
+    assert [(b.name, b.parent) for b in back.skeletons[0].bones] == \
+        [(b.name, b.parent) for b in scene.skeletons[0].bones]
+    np.testing.assert_allclose([b.bind_matrix for b in back.skeletons[0].bones],
+                               [b.bind_matrix for b in scene.skeletons[0].bones], atol=1e-9)
+    (mesh,) = back.meshes
+    np.testing.assert_allclose(_weights_by_vertex(mesh), _weights_by_vertex(scene.meshes[0]),
+                               atol=1e-5)
+    assert [(a.name, a.duration) for a in back.animations] == \
+        [(a.name, a.duration) for a in scene.animations]
+    for a1, a2 in zip(scene.animations, back.animations):
+        times = key_times(a1, 0)
+        np.testing.assert_allclose(_poses(back, a2, 0, times), _poses(scene, a1, 0, times),
+                                   atol=1e-6)

@@ -564,10 +564,10 @@ def read_animations(ids: dict, data: dict, tree: Tree, morphs: dict) -> list[str
         parts = [_element(ids, i.get("@url")) for i in items(clip, "instance_animation")]
         start = _number(clip.get("@start"), 0.0)
         end = _number(clip.get("@end"), None)
-        groups.append((clip.get("@name") or clip.get("@id") or "animation_clip",
+        groups.append((_own_name(clip, clip.get("@id") or "animation_clip"),
                        [c for a in parts if a is not None for c in channels_of(a)], start, end))
     if not clips:
-        name = (tops[0].get("@name") or tops[0].get("@id") or "animation") if len(tops) == 1 \
+        name = _own_name(tops[0], tops[0].get("@id") or "animation") if len(tops) == 1 \
             else "animation"
         groups.append((name, [c for a in tops for c in channels_of(a)], 0.0, None))
     skeleton_nodes = tree.skeleton_nodes
@@ -652,6 +652,11 @@ def read_animations(ids: dict, data: dict, tree: Tree, morphs: dict) -> list[str
                     found.weights[:, index] = w[:, index]
         scene.animations.append(out)
     return unread
+
+
+def _own_name(el: dict, fallback: str) -> str:
+    from modelgram.schemas.collada.scene import own_name
+    return own_name(el, fallback)
 
 
 def _number(text, default):

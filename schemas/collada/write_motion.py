@@ -518,7 +518,8 @@ def add(scene: Scene, data: dict) -> None:
         libraries["library_animation_clips"] = [{"animation_clip": [
             {"@id": f"{a['@id']}-animation_clip", **_clip_name(a), "@start": "0",
              "@end": format_number(max(_duration(scene, a), 0.0)),
-             "instance_animation": [{"@url": f"#{a['@id']}"}]}
+             "instance_animation": [{"@url": f"#{a['@id']}"}],
+             **({"extra": a["extra"]} if "extra" in a else {})}      # the name as it is
             for k, a in enumerate(animations)]}]
     # every animated node has its <matrix sid="transform">
     for d in _all_nodes(visual):
