@@ -63,6 +63,7 @@ bench: setup system-deps
 	$(PY) bench/md5.py
 	$(PY) bench/obj.py
 	$(PY) bench/ogre.py
+	$(PY) bench/collada.py
 	$(PY) bench/summary.py
 
 codegen: setup

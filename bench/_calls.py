@@ -87,7 +87,7 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
             memory: dict[str, str] = (), repeats: int = 10, budget: float = 5.0,
             load: Callable[[Path], object] | None = None, loader: str = "modelgram",
             save_options: dict | None = None, aimed: bool = True,
-            results: Path = RESULTS) -> list[Row]:
+            validate_against: str = "read", results: Path = RESULTS) -> list[Row]:
     """Time modelgram's calls on `path` and the peers' (by operation), append the rows to
     `results` and return them. `targets`: by operation, (target, peer) pairs: the ratio
     modelgram must meet against that peer (None: the fastest that ran); an operation without
@@ -96,7 +96,9 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
     to load the file when it is more than `modelgram.load(path)` (an md5mesh with its md5anim;
     `loader` then names its twin in LOADERS). `save_options` go to the same-format save (a
     profile for a file past the default one's limits). `aimed` False: the file is measured
-    against the same peers, but the targets are not its (they name other files)."""
+    against the same peers, but the targets are not its (they name other files).
+    `validate_against`: modelgram's own call the validate row is divided by ("read", or
+    "load" where the issue sets the target against the load)."""
     peers, targets, memory = dict(peers), dict(targets) if aimed else {}, dict(memory)
     load = load or modelgram.load
     name = Path(path).name
@@ -117,8 +119,10 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
                 ours[op], refused[op] = None, [f"modelgram refuses: {str(e)[:160]}"]
         for op in OPERATIONS[:-1]:
             if op == "validate":
-                rows.append(_row(fmt, name, op, ours[op], {"modelgram read": ours["read"]},
-                                 [], (VALIDATE if aimed else None, "modelgram read")))
+                own = f"modelgram {validate_against}"
+                target = Target(f"validate / {validate_against}", VALIDATE.at_most)
+                rows.append(_row(fmt, name, op, ours[op], {own: ours[validate_against]},
+                                 [], (target if aimed else None, own)))
                 continue
             theirs, skipped = _peers(peers.get(op, []), scratch, path, repeats, budget)
             for want in targets.get(op) or [(None, None)]:
