@@ -1529,6 +1529,7 @@ class _Writer:
         self.regions: list = []       # (start, end, bytes): record runs rendered whole (dry)
         self.texts: dict = {}         # element -> its new text: text arrays changed (dry)
         self.rendered: dict | None = None   # from scratch: placeholder -> a run's records' text
+        self.mark = f"modelgram-text-{secrets.token_hex(8)}-"   # a long number text's stand-in
 
     @property
     def structural(self) -> bool:
@@ -1829,8 +1830,14 @@ class _Writer:
             if k.startswith("@"):
                 el.set(k[1:], v if isinstance(v, str) else _text(v, f"{ptr}/{k}"))
             elif k == "#text" and (a := self.g.text_array(key)) is not None:
-                el.text = _array_text(a, _array_values(a, v, f"{ptr}/#text"), f"{ptr}/#text") \
-                    or None
+                values = _array_values(a, v, f"{ptr}/#text")
+                if self.rendered is not None and a.kind in (FLOAT, INT) and \
+                        len(values) >= _ASIDE_MIN:    # spelled once, never copied by lxml
+                    el.text = f"{self.mark}{len(self.rendered)}"
+                    self.rendered[str(len(self.rendered))] = _array_bytes(a, values,
+                                                                          f"{ptr}/#text")
+                else:
+                    el.text = _array_text(a, values, f"{ptr}/#text") or None
             elif k == "#text":
                 el.text = v
             elif (b := self.g.binding(key, k)) is not None:
@@ -2076,13 +2083,18 @@ def _array_text(a: TextArray, values: np.ndarray, ptr: str) -> str:
         if len(_XML_TOKEN.findall(text)) != len(values):
             raise BuildError(f"{ptr}: a name is empty or holds whitespace", path=ptr)
         return text
+    return _array_bytes(a, values, ptr).decode("ascii")
+
+
+def _array_bytes(a: TextArray, values: np.ndarray, ptr: str) -> bytes:
+    """A number text array's canonical text (ASCII) as bytes."""
     if a.kind == INT and (values == ABSENT_INT).any():
         i = int(np.flatnonzero(values == ABSENT_INT)[0])
         raise BuildError(f"{ptr}/{i} is absent (a malformed integer): give it a value",
                          path=f"{ptr}/{i}")
     prefix = np.ones(len(values), np.int8)
     prefix[0] = 0
-    return spell(values, [b"", b" "], prefix).decode("ascii")
+    return spell(values, [b"", b" "], prefix)
 
 
 def _count_of(d: dict, of: str) -> int:
@@ -2254,14 +2266,22 @@ def _from_scratch(grammar: XmlGrammar, data: dict) -> bytes:
     body = etree.tostring(root, encoding="UTF-8", xml_declaration=False)
     if grammar.space_before_slash:
         body = _space_before_slash(body)
-    if w.rendered:                      # each placeholder element becomes its run's text
-        marks = re.compile(rb'<[^<>]*? ' + _PLACEHOLDER.encode() + rb'="(\d+)" ?/>')
-        body = marks.sub(lambda m: w.rendered[m.group(1).decode()], body)
     head = (grammar.declaration + "\n").encode() if grammar.declaration else b""
-    return head + body + b"\n"
+    if not w.rendered:
+        return head + body + b"\n"
+    # each placeholder element becomes its run's text, each text's stand-in its numbers
+    marks = re.compile(rb'<[^<>]*? ' + _PLACEHOLDER.encode() + rb'="(\d+)" ?/>|'
+                       + re.escape(w.mark.encode()) + rb'(\d+)')
+    pieces, at = [head], 0
+    for m in marks.finditer(body):
+        pieces += [body[at:m.start()], w.rendered[(m.group(1) or m.group(2)).decode()]]
+        at = m.end()
+    pieces += [body[at:], b"\n"]
+    return b"".join(pieces)
 
 
 RENDER_RUNS = True          # False: every record made as an element (tests compare both)
+_ASIDE_MIN = 4096           # values: a longer number text is spelled beside the tree
 _RENDER_MIN = 32            # records: shorter runs are made one by one
 _PLACEHOLDER = "modelgram-run"
 

@@ -187,12 +187,10 @@ def lexically_valid(text: bytes, item: str) -> bool:
     if not text:
         return True
     if max_digits is not None and not text.translate(None, _DIGITS_BLANKS):
-        b = np.frombuffer(text, np.uint8)      # digits and blanks only (most index lists)
-        blanks = np.flatnonzero(b <= 32)
-        gaps = np.diff(blanks, prepend=-1, append=len(b)) - 1
-        return int(gaps.max()) <= max_digits
+        # digits and blanks only (most index lists): no run of more digits than the type's
+        return b"0" * (max_digits + 1) not in text.translate(_ZEROS_SPACES)
     if max_digits is None and not text.translate(None, _DECIMAL_BYTES):
-        return _plain_decimals(np.frombuffer(text, np.uint8))
+        return _plain_decimals(text)
     c = _CLASS.take(np.frombuffer(text, np.uint8))
     if max_digits is not None:
         return _integers(c, max_digits, signed=len(shapes) > 1)
@@ -221,12 +219,17 @@ _DIGITS_BLANKS = b"0123456789 \t\n\r"
 _DECIMAL_BYTES = b"0123456789.- \t\n\r"
 
 
-def _plain_decimals(b: np.ndarray) -> bool:
+_ZEROS_SPACES = bytes.maketrans(b"0123456789\t\n\r", b"0000000000   ")
+
+
+def _plain_decimals(text: bytes) -> bool:
     """Tokens of digits, points and minus signs only (no exponent): each is [-]digits,
     [-]digits., [-].digits or [-]digits.digits when every minus starts a token before a digit
-    or a point, no token holds two points and every point has a digit beside it."""
+    or a point, no token holds two points and every point has a digit beside it. Only the
+    signs' and points' neighbours are looked at; two points in one token are two points
+    side by side once the digits and signs are deleted."""
+    b = np.frombuffer(text, np.uint8)
     n = len(b)
-    word = b > 32
     minus = np.flatnonzero(b == 45)
     if len(minus):
         if minus[-1] == n - 1:
@@ -239,16 +242,14 @@ def _plain_decimals(b: np.ndarray) -> bool:
             return False
     dots = np.flatnonzero(b == 46)
     if len(dots):
-        starts = np.flatnonzero(word & ~np.concatenate([[False], word[:-1]]))
-        owner = np.searchsorted(starts, dots, side="right")
-        if (np.diff(owner) == 0).any():
-            return False                           # two points in one token
         before = b[np.maximum(dots - 1, 0)]
         after = b[np.minimum(dots + 1, n - 1)]
         digit_before = (dots > 0) & ((before - np.uint8(48)) < 10)
         digit_after = (dots < n - 1) & ((after - np.uint8(48)) < 10)
         if not (digit_before | digit_after).all():
             return False
+        if b".." in text.translate(None, b"0123456789-"):
+            return False                           # two points in one token
     return True
 
 
