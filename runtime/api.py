@@ -102,7 +102,8 @@ def save(scene, path, format: str | None = None, **options) -> Document:
 
     Options, where the format has them: `profile` (the limits checked before writing, e.g.
     md3's "format" for the 4096-vertex format limit rather than the engine's 1000), `mesh`
-    (md2: which mesh, it holds one), `compressed` (MDR frames), `all_lods` (md4 / MDR).
+    (md2: which mesh, it holds one), `compressed` (MDR frames), `all_lods` (md4 / MDR),
+    `version` (COLLADA: "1.4.1", the default, or "1.5").
     `save` writes what the format holds and drops the rest without a word: `convert` says
     what, before writing."""
     spec = registry.get(format) if format else _by_extension(path)
@@ -149,7 +150,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
             anims=(), profile: str | None = None, mesh: int | str | None = None,
             animation: str | int | None = None,
             rate: float | None = None, apply=(), up: str | None = None,
-            scale: float | None = None, report=None, warn=None,
+            scale: float | None = None, version: str | None = None, report=None, warn=None,
             allow_outside: bool = False, max_companion_bytes: int = companions.DEFAULT_MAX_BYTES,
             max_depth: int | None = None, progress: bool = False, _said=None):
     """Convert file `source` into file `target` (format `format`, else by its extension)
@@ -170,7 +171,8 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     for a target that holds one. `apply`: steps run on the scene first, in order
     ("triangulate", "weld", "normals", "tangents", "flip-v"; runtime/scene/steps.py), then
     `up` ("z", or "y:z" from one axis to the other; the source's own, where the file says,
-    else y) turns it and `scale` multiplies its lengths. `profile` and `mesh` are save's
+    else y) turns it and `scale` multiplies its lengths. `profile`, `mesh` and `version` (the
+    target format's version, where its writer writes several: COLLADA "1.5") are save's
     options; the reading options are load's. `progress`: a bar on stderr, where it is a
     terminal, once the work has run for two seconds (runtime/progress.py)."""
     if format in registry.pairs():              # a mesh format and its animations' together
@@ -210,6 +212,10 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
         scene, lines = run_steps(scene, apply, up, scale)
         applied += lines
     module = spec.scene_module()
+    if version is not None and "version" not in inspect.signature(module.from_scene).parameters:
+        raise ModelgramError(f"{spec.id} is written in one version only: a target version "
+                             f"({version}) is for formats written in several (collada)",
+                             file=str(target))
     holds = planning.holds_of(spec)
     if holds.one_root:                          # several roots: one above them
         scene, line = under_one_root(scene, spec.id)
@@ -269,7 +275,8 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     if not holds.poses:                         # as the plan says: dropped
         scene = without_poses(scene)
     parameters = inspect.signature(module.from_scene).parameters
-    options = {k: v for k, v in (("profile", profile), ("mesh", mesh if mesh else None))
+    options = {k: v for k, v in (("profile", profile), ("mesh", mesh if mesh else None),
+                                 ("version", version))
                if v is not None and k in parameters}
     if not each:
         with Progress(f"convert {Path(source).name}", enabled=progress) as bar:

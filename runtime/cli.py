@@ -110,6 +110,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "up; FROM defaults to the file's own up axis where it says, else y")
     s.add_argument("--scale", type=float, metavar="K",
                    help="multiply every length (positions, bones, nodes, keyframes) by K")
+    s.add_argument("--target-version", metavar="VERSION",
+                   help="the version of the target format to write, where it writes several "
+                        "(collada: 1.4.1, the default, or 1.5)")
     s.add_argument("--report", metavar="FILE.json", help="write the plan as JSON")
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no line for each feature converted or dropped")
@@ -453,7 +456,7 @@ def cmd_convert(args) -> int:
                     profile=args.profile, mesh=args.mesh, animation=args.animation,
                     rate=args.fps, report=args.report,
                     apply=[p.strip() for p in args.apply.split(",") if p.strip()],
-                    up=args.up, scale=args.scale,
+                    up=args.up, scale=args.scale, version=args.target_version,
                     warn=warn, progress=not args.quiet,
                     **_input_limits(args))
     except ConversionError as e:

@@ -429,6 +429,17 @@ def _texture_path(ids: dict, params: dict, name: str) -> str | None:
     return _image_path(found[1]) if found else None
 
 
+def _kept_image(ids: dict, texture: dict) -> str | None:
+    """The image our 1.5 writer names in the texture's `<extra>` of profile "modelgram"
+    (`<instance_image url=>`), where its sampler is empty (write.py, `as_version`)."""
+    for extra in items(texture, "extra"):
+        for technique in items(extra, "technique"):
+            image = first(technique, "instance_image")
+            if technique.get("@profile") == "modelgram" and image is not None:
+                return _image_path(_element(ids, image.get("@url")))
+    return None
+
+
 _SHADERS = ("constant", "lambert", "phong", "blinn")
 _COLOURS = {"emission": "emissive", "ambient": "ambient", "diffuse": "diffuse",
             "specular": "specular"}
@@ -455,7 +466,8 @@ def material_of(ids: dict, material: dict) -> Material:
                 setattr(out, _COLOURS[tag], colour)
             tex = first(el, "texture")
             if tex is not None:
-                path = _texture_path(ids, params, tex.get("@texture", ""))
+                path = _texture_path(ids, params, tex.get("@texture", "")) or \
+                    _kept_image(ids, tex)
                 out.textures.append(Texture(path or tex.get("@texture", ""), _COLOURS[tag],
                                             options={"texcoord": tex.get("@texcoord"),
                                                      "resolved": path is not None}))

@@ -1,4 +1,5 @@
-"""scene -> COLLADA 1.4.1 (writing; `scene.py` re-exports `from_scene`, `HOLDS`, `NEEDS`).
+"""scene -> COLLADA 1.4.1, or 1.5.0 on request (writing; `scene.py` re-exports `from_scene`,
+`HOLDS`, `NEEDS`; the 1.5.0 spellings: `as_version` at the end).
 
 Every scene mesh is one `<geometry>` whose `<mesh>` has a `float_array` source (with its
 accessor) for positions, normals, each texcoord set and each colour set, a `<vertices>` of the
@@ -252,8 +253,10 @@ def _instance(scene: Scene, j: int, symbols: dict) -> dict:
     return inst
 
 
-def from_scene(scene: Scene, **_) -> Document:
-    """A COLLADA 1.4.1 document of the scene's meshes, materials and node tree."""
+def from_scene(scene: Scene, version: str | None = None, **_) -> Document:
+    """A COLLADA document of the scene's meshes, materials and node tree: 1.4.1, or 1.5.0
+    where `version` says so ("1.5" / "1.5.0"; `as_version`)."""
+    target = _version(version)
     if not scene.meshes:
         raise BuildError("the scene has no meshes: nothing to write into a COLLADA document",
                          path="/meshes")
@@ -297,4 +300,58 @@ def from_scene(scene: Scene, **_) -> Document:
     data["library_visual_scenes"] = [{"visual_scene": [
         _last({"@id": "visual_scene", **named(name, "scene"), "node": nodes})]}]
     data["scene"] = [{"instance_visual_scene": [{"@url": "#visual_scene"}]}]
-    return Document("collada", data)
+    return Document("collada", as_version(data, target))
+
+
+# -- the version written ----------------------------------------------------------------------
+# The document is made as 1.4.1; `as_version` then changes what 1.5.0 spells otherwise (the
+# engine puts a document whose @version is 1.5.0 in 1.5's namespace).
+
+VERSIONS = {"1.4": "1.4.1", "1.4.1": "1.4.1", "1.5": "1.5.0", "1.5.0": "1.5.0"}
+
+
+def _version(version: str | None) -> str:
+    if version is None:
+        return VERSION
+    if str(version) not in VERSIONS:
+        raise BuildError(f"COLLADA {version} is not written: modelgram writes COLLADA 1.4.1 "
+                         "(the default) and 1.5.0 (\"1.5\")", path="/@version")
+    return VERSIONS[str(version)]
+
+
+def as_version(data: dict, version: str) -> dict:
+    """A 1.4.1 document's data as `version` writes it. 1.5.0: an `<image>`'s path in
+    `<init_from><ref>`; no `<surface>` or `<sampler2D>` newparam: the official 1.5 XSD
+    derives `sampler2D` by a restriction without a content model, so a sampler holding its
+    `<instance_image>` breaks it (the Khronos CTS 1.5 files too), and assimp 5.2.5 fails on
+    an empty sampler and on a `<texture>` reaching a 1.5 image (it never reads a 1.5 image's
+    path). So the texture's `<instance_image>` goes in its `<extra>` of our profile, which
+    the reader follows (spec_notes/collada.md, "Writing 1.5"). Everything else is spelled
+    alike in the two schemas."""
+    if version == VERSION:
+        return data
+    data["@version"] = version
+    for library in data.get("library_images", []):
+        for image in library.get("image", []):
+            image["init_from"] = [{"ref": [{"#text": i["#text"]}]} for i in image["init_from"]]
+    for library in data.get("library_effects", []):
+        for effect in library.get("effect", []):
+            for profile in effect.get("profile_COMMON", []):
+                params = profile.pop("newparam", [])
+                images = {p["@sid"]: p["surface"][0]["init_from"][0]["#text"]
+                          for p in params if "surface" in p}
+                images.update({p["@sid"]: images[p["sampler2D"][0]["source"][0]["#text"]]
+                               for p in params if "sampler2D" in p})
+                for technique in profile["technique"]:
+                    for texture in _textures(technique):
+                        texture["extra"] = [{"technique": [{
+                            "@profile": PROFILE,
+                            "instance_image": [{"@url": f"#{images[texture['@texture']]}"}]}]}]
+    return data
+
+
+def _textures(technique: dict) -> list[dict]:
+    """The `<texture>` elements of a technique's shader's colour-or-texture children."""
+    return [t for shader in technique.values() if isinstance(shader, list)
+            for s in shader for child in s.values() if isinstance(child, list)
+            for c in child if isinstance(c, dict) for t in c.get("texture", [])]
