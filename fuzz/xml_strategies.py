@@ -1,5 +1,6 @@
 """Hypothesis strategies for XML grammars (runtime/xml.py): valid Ogre mesh and skeleton
-documents, as the data a parse gives, and the values of any text array.
+documents and COLLADA 1.4.1 / 1.5 documents (every primitive kind), as the data a parse
+gives, and the values of any text array.
 
 Derived from the grammar: every record array comes from its `Records` declaration (the
 fields, in the grammar's order, their kinds, vector widths and repeats, a random subset of the
@@ -34,23 +35,39 @@ INT64 = st.integers(-2 ** 63 + 1, 2 ** 63 - 1)      # the least int64 is ABSENT_
 XS = "{http://www.w3.org/2001/XMLSchema}"
 
 
-def enumerations(grammar: XmlGrammar) -> dict[tuple[str, str], list[str]]:
-    """(element, attribute) -> the values the grammar's XSD enumerates for it (named simple
-    types resolved), so that strategies draw attribute values from the schema itself."""
+def enumerations(grammar: XmlGrammar, xsd=None) -> dict[tuple[str, str], list[str]]:
+    """(element, attribute) -> the values the XSD enumerates for it, and (element, "#text")
+    -> those of an element whose text is of an enumerated type (named simple types
+    resolved), so that strategies draw such values from the schema itself. `xsd`: the path
+    of the XSD (an official one found at run time), else the grammar's own."""
     from importlib import resources
     from lxml import etree
-    text = resources.files("modelgram.schemas").joinpath(*grammar.schema.split("/")).read_bytes()
+    text = open(xsd, "rb").read() if xsd is not None else \
+        resources.files("modelgram.schemas").joinpath(*grammar.schema.split("/")).read_bytes()
     root = etree.fromstring(text, etree.XMLParser(resolve_entities=False, no_network=True))
     named = {t.get("name"): [e.get("value") for e in t.iter(f"{XS}enumeration")]
              for t in root.iter(f"{XS}simpleType") if t.get("name")}
+    typed: dict[str, list[str]] = {}           # a named complex type -> the elements of it
+    for element in root.iter(f"{XS}element"):
+        if element.get("name") and element.get("type"):
+            typed.setdefault(element.get("type"), []).append(element.get("name"))
     out: dict[tuple[str, str], list[str]] = {}
     for attr in root.iter(f"{XS}attribute"):
-        owner = next((a.get("name") for a in attr.iterancestors(f"{XS}element", f"{XS}complexType")
-                      if a.get("name")), None)
+        holder = next((a for a in attr.iterancestors(f"{XS}element", f"{XS}complexType")
+                       if a.get("name")), None)
         values = [e.get("value") for e in attr.iter(f"{XS}enumeration")] or \
             named.get(attr.get("type"), [])
-        if owner and values:
+        if holder is None or not values:
+            continue
+        owners = [holder.get("name")]
+        if holder.tag == f"{XS}complexType":    # 1.5's style: attributes on named types
+            owners += typed.get(holder.get("name"), [])
+        for owner in owners:
             out[(owner, attr.get("name"))] = values
+    for element in root.iter(f"{XS}element"):
+        values = named.get(element.get("type"))
+        if element.get("name") and values:
+            out[(element.get("name"), "#text")] = values
     return out
 
 
@@ -267,5 +284,130 @@ def skeletons(draw) -> Document:
     return Document("ogre_skeleton", normalise(g, "skeleton", data))
 
 
+# -- COLLADA -------------------------------------------------------------------------------------
+# The official XSD of each version gives the enumerations (up_axis, node@type); the grammar's
+# TextArray declarations the arrays' kinds (float_array float64, <p> / <vcount> / <h> int64).
+# Each primitive kind's index lists are as the XSD and the specification shape them: one <p>
+# a polygon (polygons, with holes in <ph>: its <p> and <h>s), a strip or a fan; one <p> of all
+# (triangles, lines, polylist with its <vcount>); an input per offset, every index within its
+# source, @count what it counts.
+
+PRIMITIVES = ("triangles", "polylist", "polygons", "tristrips", "trifans", "lines", "linestrips")
+COLLADA_VERSIONS = {"1.4.1": "http://www.collada.org/2005/11/COLLADASchema",
+                    "1.5.0": "http://www.collada.org/2008/03/COLLADASchema"}
+
+
+def _collada_enums(version: str) -> dict:
+    from modelgram.runtime.rules.schema import SchemaUnavailable, find_schema
+    from modelgram.schemas.collada.collada import SCHEMAS
+    g = registry.get("collada").grammar
+    try:
+        _, path = find_schema(SCHEMAS, COLLADA_VERSIONS[version])
+    except SchemaUnavailable:               # no official XSD here: the values they enumerate
+        return {("up_axis", "#text"): ["X_UP", "Y_UP", "Z_UP"], ("node", "type"): ["JOINT", "NODE"]}
+    return enumerations(g, str(path))
+
+
+def _array(g: XmlGrammar, tag: str, values) -> dict:
+    a = g.text_array(tag)
+    return {"#text": np.array(values, a.dtype)}
+
+
+@st.composite
+def _corners(draw, bounds: tuple[int, ...], k: int) -> list[int]:
+    """k corners, each an index a source (one per offset), flat."""
+    return [draw(st.integers(0, n - 1)) for _ in range(k) for n in bounds]
+
+
+@st.composite
+def _primitive(draw, g: XmlGrammar, kind: str, gid: str, bounds: tuple[int, ...]) -> dict:
+    inputs = [{"@semantic": "VERTEX", "@source": f"#{gid}-vertices", "@offset": "0"}]
+    if len(bounds) > 1:
+        inputs.append({"@semantic": "NORMAL", "@source": f"#{gid}-normals", "@offset": "1"})
+    out: dict = {"@count": None, "input": inputs}
+    p = lambda k: _array(g, "p", draw(_corners(bounds, k)))        # noqa: E731
+    if kind in ("triangles", "lines"):
+        n = draw(st.integers(1, 4))
+        out["p"] = [p(n * (3 if kind == "triangles" else 2))]
+    elif kind == "polylist":
+        sizes = draw(st.lists(st.integers(3, 6), min_size=1, max_size=4))
+        n = len(sizes)
+        out["vcount"] = [_array(g, "vcount", sizes)]
+        out["p"] = [p(sum(sizes))]
+    elif kind == "polygons":
+        out["p"] = [p(draw(st.integers(3, 5))) for _ in range(draw(st.integers(0, 3)))]
+        holed = [{"p": [p(draw(st.integers(3, 5)))],
+                  "h": [p(draw(st.integers(3, 4))) for _ in range(draw(st.integers(1, 2)))]}
+                 for _ in range(draw(st.integers(0 if out["p"] else 1, 2)))]
+        if holed:
+            out["ph"] = holed
+        if not out["p"]:
+            del out["p"]
+        n = len(out.get("p", [])) + len(holed)
+    else:                                       # a <p> a strip, fan or line strip
+        least = 2 if kind == "linestrips" else 3
+        out["p"] = [p(draw(st.integers(least, 6))) for _ in range(draw(st.integers(1, 3)))]
+        n = len(out["p"])
+    out["@count"] = str(n)
+    return out
+
+
+def _source(g: XmlGrammar, sid: str, values: list[float], width: int) -> dict:
+    return {"@id": sid,
+            "float_array": [{"@id": f"{sid}-array", "@count": str(len(values)),
+                             **_array(g, "float_array", values)}],
+            "technique_common": [{"accessor": [{
+                "@source": f"#{sid}-array", "@count": str(len(values) // width),
+                "@stride": str(width),
+                "param": [{"@name": p, "@type": "float"} for p in "XYZ"[:width]]}]}]}
+
+
+@st.composite
+def _geometry(draw, g: XmlGrammar, k: int, kinds: list[str]) -> dict:
+    gid = f"geometry{k}"
+    nv = draw(st.integers(1, 6))
+    mesh = {"source": [_source(g, f"{gid}-positions", draw(st.lists(FLOATS, min_size=3 * nv,
+                                                                    max_size=3 * nv)), 3)]}
+    bounds = (nv,)
+    if draw(st.booleans()):
+        nn = draw(st.integers(1, 4))
+        mesh["source"].append(_source(g, f"{gid}-normals", draw(st.lists(
+            SMALL, min_size=3 * nn, max_size=3 * nn)), 3))
+        bounds = (nv, nn)
+    mesh["vertices"] = [{"@id": f"{gid}-vertices",
+                         "input": [{"@semantic": "POSITION", "@source": f"#{gid}-positions"}]}]
+    for kind in kinds:
+        mesh[kind] = [draw(_primitive(g, kind, gid, bounds))
+                      for _ in range(draw(st.integers(1, 2)))]
+    return {"@id": gid, "@name": gid, "mesh": [mesh]}
+
+
+@st.composite
+def collada_documents(draw, versions=tuple(COLLADA_VERSIONS), kinds=PRIMITIVES) -> Document:
+    """A valid COLLADA document of the version(s) given: asset (its up_axis from the XSD's
+    enumeration), geometries whose meshes hold primitives of the kinds drawn (every kind in
+    `kinds` in some geometry), and a visual scene of nodes (their @type from the XSD)
+    instancing each geometry; as the data a parse gives."""
+    version = draw(st.sampled_from(versions))
+    enums = _collada_enums(version)
+    g = registry.get("collada").grammar
+    stamp = "2026-01-02T03:04:05Z"
+    asset = {"created": [{"#text": stamp}], "modified": [{"#text": stamp}],
+             "up_axis": [{"#text": draw(st.sampled_from(enums[("up_axis", "#text")]))}]}
+    order = draw(st.permutations(list(kinds)))
+    split = sorted(draw(st.sets(st.integers(1, len(order) - 1), max_size=2))) if \
+        len(order) > 1 else []
+    groups = [order[a:b] for a, b in zip([0, *split], [*split, len(order)])]
+    geometries = [draw(_geometry(g, k, group)) for k, group in enumerate(groups)]
+    nodes = [{"@id": f"node{k}", "@name": f"node{k}",
+              "@type": draw(st.sampled_from(enums[("node", "type")])),
+              "instance_geometry": [{"@url": f"#geometry{k}"}]} for k in range(len(geometries))]
+    data = {"@version": version, "asset": [asset],
+            "library_geometries": [{"geometry": geometries}],
+            "library_visual_scenes": [{"visual_scene": [{"@id": "scene", "node": nodes}]}],
+            "scene": [{"instance_visual_scene": [{"@url": "#scene"}]}]}
+    return Document("collada", data)
+
+
 def documents(fmt: str):
-    return {"ogre_mesh": meshes, "ogre_skeleton": skeletons}[fmt]()
+    return {"ogre_mesh": meshes, "ogre_skeleton": skeletons, "collada": collada_documents}[fmt]()

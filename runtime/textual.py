@@ -268,9 +268,10 @@ def _decimals(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     m = np.where(ok, scaled, 0).astype(np.int64)
     d = np.where(ok, MAX_DECIMALS, 0).astype(np.int64)
     for step in (8, 4, 2, 1):                    # strip trailing zeros, binary search
-        z = (d >= step) & (m % _POW10[step] == 0)
-        m[z] //= _POW10[step]
-        d[z] -= step
+        q = m // _POW10[step]                    # whole-array steps: no masked writes
+        z = (d >= step) & (q * _POW10[step] == m)
+        m = np.where(z, q, m)
+        d -= z * step
     return m, d, ok
 
 

@@ -29,7 +29,7 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError
 from modelgram.runtime.scene import Material, Mesh, Scene
 from modelgram.runtime.scene.conditioners import NO_EMPTY
-from modelgram.runtime.textual import format_number, shortest_decimals
+from modelgram.runtime.textual import format_number, shortest_decimals, spell
 
 VERSION = "1.4.1"
 PROFILE = "modelgram"           # our <extra> technique: names that are no xs:NCName
@@ -78,7 +78,11 @@ def _last(d: dict, key: str = "extra") -> dict:
 
 
 def _numbers(values) -> str:
-    return " ".join(format_number(v) for v in np.asarray(values, np.float64).reshape(-1))
+    """Numbers spelled as format_number spells each, space-separated: one spell of them all."""
+    flat = np.asarray(values, np.float64).reshape(-1)
+    prefix = np.ones(len(flat), np.int8)
+    prefix[:1] = 0
+    return spell(flat, [b"", b" "], prefix).decode("ascii")
 
 
 def _source(sid: str, values: np.ndarray, params: tuple[str, ...]) -> dict:
