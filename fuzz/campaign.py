@@ -373,6 +373,94 @@ def mutate_text(rng: random.Random, text: str, tokens) -> tuple[str, str]:
     return text, "; ".join(reversed(done))
 
 
+# -- XML documents: attributes, elements, numbers (any grammar of the XML engine) -------------
+
+_XML_TAG = re.compile(rb"<(/?)([A-Za-z_][\w.:-]*)(?:\s[^<>]*?)?(/?)>")
+_XML_ATTRIBUTE = re.compile(rb"""\s([A-Za-z_][\w.:-]*)\s*=\s*("[^"<]*"|'[^'<]*')""")
+_XML_NUMBER = re.compile(rb"(?<![\w.#-])[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?(?![\w.])")
+ATTRIBUTE_VALUES = (b"", b"-1", b"0", b"4294967296", b"99999999999999999999", b"nan", b"#",
+                    b"#nowhere", b"x y", b"&amp;", b"&#0;", b"\xc3\x28", b"1e999")
+
+
+def xml_elements(data: bytes, most: int = 20000) -> list[tuple[int, int]]:
+    """(start, end) of the elements of a document, by its tags (a stack of open tags;
+    comments, processing instructions and CDATA are not tags here): at most `most`, the
+    first ones."""
+    spans, open_tags = [], []
+    for m in _XML_TAG.finditer(data):
+        if len(spans) >= most:
+            break
+        if m.group(1):                                   # an end tag
+            while open_tags and open_tags[-1][0] != m.group(2):
+                open_tags.pop()
+            if open_tags:
+                spans.append((open_tags.pop()[1], m.end()))
+        elif m.group(3):                                 # an empty element
+            spans.append((m.start(), m.end()))
+        else:
+            open_tags.append((m.group(2), m.start()))
+    return spans
+
+
+def mutate_xml(rng: random.Random, data: bytes, elements) -> tuple[bytes, str]:
+    """One or two XML-aware edits: an attribute's value replaced, the attribute deleted or
+    given twice; an element deleted, or duplicated (1, 2 or 100 times; 100 only where that
+    adds at most 1 MiB); a number in a text
+    or an attribute corrupted (NUMBER_CORRUPTIONS, or its digits turned to letters)."""
+    done = []
+    for _ in range(rng.randint(1, 2)):
+        op = rng.choice(("attribute", "attribute", "delete", "duplicate", "number", "number"))
+        if op in ("delete", "duplicate") and elements:
+            a, b = rng.choice(elements)
+            if b > len(data) or data[a:a + 1] != b"<":
+                continue                                 # moved by the first edit
+            if op == "delete":
+                data = data[:a] + data[b:]
+                done.append(f"element at {a} deleted")
+            else:
+                times = rng.choice((1, 2, 100))
+                if times == 100 and (b - a) * times > 1 << 20:
+                    times = 2                # a copy, not a larger file (hostile.py's job)
+                data = data[:b] + data[a:b] * times + data[b:]
+                done.append(f"element at {a} x {times + 1}")
+        elif op == "attribute":
+            found = list(_XML_ATTRIBUTE.finditer(data, 0, min(len(data), 1 << 20)))
+            if not found:
+                continue
+            m = rng.choice(found)
+            how = rng.choice(("value", "value", "delete", "twice"))
+            if how == "value":
+                value = rng.choice(ATTRIBUTE_VALUES)
+                data = data[:m.start(2)] + b'"' + value + b'"' + data[m.end(2):]
+                done.append(f"@{m.group(1).decode(errors='replace')} at {m.start()} = {value!r}")
+            elif how == "delete":
+                data = data[:m.start()] + data[m.end():]
+                done.append(f"@{m.group(1).decode(errors='replace')} at {m.start()} deleted")
+            else:
+                data = data[:m.end()] + data[m.start():m.end()] + data[m.end():]
+                done.append(f"@{m.group(1).decode(errors='replace')} at {m.start()} twice")
+        else:
+            found = list(_XML_NUMBER.finditer(data, 0, min(len(data), 1 << 20)))
+            if not found:
+                continue
+            m = rng.choice(found)
+            value = m.group().decode()
+            new = value.translate(str.maketrans("0123456789", "oIzEhSGTBq")) \
+                if rng.random() < 0.3 else rng.choice(NUMBER_CORRUPTIONS)
+            data = data[:m.start()] + new.encode() + data[m.end():]
+            done.append(f"{value[:20]!r} -> {new[:20]!r} at {m.start()}")
+    return data, "; ".join(done) or "none"
+
+
+def xml_truncations(data: bytes, truncations, rng: random.Random) -> list[int]:
+    """Line truncations, and cuts just inside and after tags (a sample of N, or 400)."""
+    cuts = set(line_truncations(data, truncations, rng))
+    tags = [p for m in _XML_TAG.finditer(data) for p in (m.start() + 1, m.end() - 1, m.end())]
+    n = 400 if truncations == "all" else int(truncations)
+    cuts |= set(rng.sample(tags, min(len(tags), n)))
+    return sorted(p for p in cuts if 0 <= p < len(data))
+
+
 def line_truncations(data: bytes, truncations, rng: random.Random,
                      max_lines: int = 6000) -> list[int]:
     """Prefix lengths of a text: "all" cuts at every line end and start (a sample of
@@ -457,6 +545,8 @@ class _Checker:
         self.slow_seconds, self.hang_seconds = slow_seconds, hang_seconds
         self.memory_limit, self.memory_sample = memory_limit, max(1, memory_sample)
         self.text = spec.engine == "text"
+        self.xml = spec.engine == "xml"
+        self.scene = False            # also map each parsed document to the scene
 
     def check(self, data: bytes, label: str) -> None:
         r = self.result
@@ -510,6 +600,14 @@ class _Checker:
                           f"column: {e}", data)
         except Exception:
             self.fail("foreign-exception", label, "spec.parse: " + _short_traceback(), data)
+        if parsed and self.scene:
+            try:
+                spec.scene_module().to_scene(doc)
+            except ModelgramError:
+                pass
+            except Exception:
+                self.fail("scene-raised", label, "to_scene(spec.parse(data)): "
+                          + _short_traceback(), data)
         if parsed:
             r.parsed += 1
             try:
@@ -562,11 +660,14 @@ class _Checker:
 def run(source, mutations: int = 10000, truncations="all", seed: int = 0, *,
         format: str | None = None, save_dir=None, slow_seconds: float = 2.0,
         hang_seconds: float = 30.0, memory_limit: int = 64 * MiB,
-        memory_sample: int = 100, progress: bool = False) -> CampaignResult:
+        memory_sample: int = 100, progress: bool = False, scene: bool = False
+        ) -> CampaignResult:
     """Check the source (bytes or a path), its prefixes (`truncations`: "all", or how many)
     and `mutations` random mutations of it. Inputs that fail are kept on the result and, with
     `save_dir`, written there. Every `memory_sample`-th input runs under tracemalloc.
-    `progress`: a bar on stderr where it is a terminal (runtime/progress.py)."""
+    `progress`: a bar on stderr where it is a terminal (runtime/progress.py). `scene`: each
+    parsed input is mapped to the scene too (a scene or modelgram's error). An XML format
+    gets XML-aware mutations (mutate_xml) and truncations at tags."""
     if isinstance(source, (bytes, bytearray, memoryview)):
         data, name = bytes(source), "<bytes>"
     else:
@@ -576,13 +677,15 @@ def run(source, mutations: int = 10000, truncations="all", seed: int = 0, *,
     checker = _Checker(spec, result, save_dir=save_dir, slow_seconds=slow_seconds,
                        hang_seconds=hang_seconds, memory_limit=memory_limit,
                        memory_sample=memory_sample)
+    checker.scene = scene and spec.scene is not None
     rng = random.Random(seed)
     started = time.perf_counter()
     with Progress(f"fuzz {Path(name).name}", enabled=progress) as bar:
         checker.check = _counted(checker.check, bar)
         checker.check(data, "the file itself")
-        if checker.text:
-            _run_text(checker, spec, data, mutations, truncations, rng, bar)
+        if checker.text or checker.xml:
+            (_run_text if checker.text else _run_xml)(checker, spec, data, mutations,
+                                                      truncations, rng, bar)
             result.seconds = time.perf_counter() - started
             return result
         fields = header_fields(spec, data)
@@ -621,6 +724,23 @@ def _run_text(checker: _Checker, spec, data: bytes, mutations: int, truncations,
     for i in range(mutations):
         mutated, how = mutate_text(rng, text, tokens)
         checker.check(mutated.encode(encoding, errors="replace"), f"mutation {i}: {how}")
+
+
+def _run_xml(checker: _Checker, spec, data: bytes, mutations: int, truncations,
+             rng: random.Random, bar) -> None:
+    """XML formats: prefixes at lines and tags, then XML-aware mutations; a third of them
+    byte-level ones (flips, inserted runs), as the binary formats get."""
+    cuts = xml_truncations(data, truncations, rng)
+    bar.total = 1 + len(cuts) + mutations
+    for cut in cuts:
+        checker.check(data[:cut], f"truncated to {cut} bytes")
+    elements = xml_elements(data)
+    for i in range(mutations):
+        if i % 3 == 2:
+            mutated, how = mutate(rng, data)
+        else:
+            mutated, how = mutate_xml(rng, data, elements)
+        checker.check(mutated, f"mutation {i}: {how}")
 
 
 def _cap_address_space(extra: int) -> None:

@@ -103,7 +103,7 @@ def save(scene, path, format: str | None = None, **options) -> Document:
     Options, where the format has them: `profile` (the limits checked before writing, e.g.
     md3's "format" for the 4096-vertex format limit rather than the engine's 1000), `mesh`
     (md2: which mesh, it holds one), `compressed` (MDR frames), `all_lods` (md4 / MDR),
-    `version` (COLLADA: "1.4.1", the default, or "1.5").
+    `version` (the format's version to write, where its writer writes several).
     `save` writes what the format holds and drops the rest without a word: `convert` says
     what, before writing."""
     spec = registry.get(format) if format else _by_extension(path)
@@ -172,7 +172,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     ("triangulate", "weld", "normals", "tangents", "flip-v"; runtime/scene/steps.py), then
     `up` ("z", or "y:z" from one axis to the other; the source's own, where the file says,
     else y) turns it and `scale` multiplies its lengths. `profile`, `mesh` and `version` (the
-    target format's version, where its writer writes several: COLLADA "1.5") are save's
+    target format's version, where its writer writes several) are save's
     options; the reading options are load's. `progress`: a bar on stderr, where it is a
     terminal, once the work has run for two seconds (runtime/progress.py)."""
     if format in registry.pairs():              # a mesh format and its animations' together
@@ -214,7 +214,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     module = spec.scene_module()
     if version is not None and "version" not in inspect.signature(module.from_scene).parameters:
         raise ModelgramError(f"{spec.id} is written in one version only: a target version "
-                             f"({version}) is for formats written in several (collada)",
+                             f"({version}) is for formats written in several",
                              file=str(target))
     holds = planning.holds_of(spec)
     if holds.one_root:                          # several roots: one above them

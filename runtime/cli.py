@@ -111,8 +111,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--scale", type=float, metavar="K",
                    help="multiply every length (positions, bones, nodes, keyframes) by K")
     s.add_argument("--target-version", metavar="VERSION",
-                   help="the version of the target format to write, where it writes several "
-                        "(collada: 1.4.1, the default, or 1.5)")
+                   help="the version of the target format to write, where its writer writes "
+                        "several (its spec note names them)")
     s.add_argument("--report", metavar="FILE.json", help="write the plan as JSON")
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no line for each feature converted or dropped")

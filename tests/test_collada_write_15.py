@@ -102,6 +102,6 @@ def test_versions_not_written_are_refused(tmp_path):
     scene = _scene()
     with pytest.raises(ModelgramError, match="1.4.1"):
         modelgram.save(scene, tmp_path / "x.dae", version="1.3")
-    with pytest.raises(ModelgramError, match="one version"):
+    with pytest.raises(ModelgramError, match="one version only"):
         modelgram.convert(CORPUS / "obj" / "assimp" / "spider.obj", tmp_path / "x.obj",
                           version="1.5")

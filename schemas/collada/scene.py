@@ -177,8 +177,6 @@ def _polygon_lists(d: dict) -> tuple[list[np.ndarray], int]:
 
 def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
     """One primitive element as a scene Mesh."""
-    inputs = [i for i in _inputs(ids, d) if i.offset >= 0]     # a negative one: the schema's
-    k = max((i.offset for i in inputs), default=0) + 1
     meta = {"collada_primitive": tag, "collada_material": d.get("@material")}
     if tag == "polygons":
         lists, holes = _polygon_lists(d)
@@ -187,6 +185,10 @@ def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
                                    "are read without them"]
     else:
         lists = [_ints(p) for p in items(d, "p")]
+    # a negative offset, or one past every list (it indexes nothing): the rules' findings
+    longest = max((len(a) for a in lists), default=0)
+    inputs = [i for i in _inputs(ids, d) if 0 <= i.offset < max(longest, 1)]
+    k = max((i.offset for i in inputs), default=0) + 1
     lists = [a[:len(a) - len(a) % k] for a in lists]
     flat = np.concatenate(lists) if lists else np.zeros(0, np.int64)
     index = flat.reshape(-1, k)
@@ -339,7 +341,13 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 def transform_matrix(tag: str, values: np.ndarray) -> np.ndarray:
     """The 4x4 matrix (column vectors) of one transform element's values; the identity when
-    they are too few (validation reports the schema's complaint)."""
+    they are too few (validation reports the schema's complaint). Non-finite values give
+    non-finite matrices, without numpy's warnings (COLLADA_FLOAT_FINITE reports them)."""
+    with np.errstate(all="ignore"):
+        return _transform_matrix(tag, values)
+
+
+def _transform_matrix(tag: str, values: np.ndarray) -> np.ndarray:
     m = np.eye(4)
     need = {"matrix": 16, "translate": 3, "rotate": 4, "scale": 3, "lookat": 9, "skew": 7}
     if len(values) < need[tag]:
@@ -370,7 +378,8 @@ def node_transform(node: dict) -> np.ndarray:
     m = np.eye(4)
     for tag, el in in_order(node):
         if tag in TRANSFORMS:
-            m = m @ transform_matrix(tag, _floats(el))
+            with np.errstate(all="ignore"):             # inf * 0: the file's NaN
+                m = m @ transform_matrix(tag, _floats(el))
     return m
 
 
