@@ -179,7 +179,8 @@ def assimp_corners(path) -> np.ndarray:
     impasse, ffi = load_assimp()
     scene = impasse.load(str(path), processing=0)
     s = scene.meshes[0].struct
-    return np.frombuffer(ffi.buffer(s.mVertices, 12 * s.mNumVertices), np.float32).reshape(-1, 3)
+    # copied while the scene, which owns the buffer, is alive
+    return np.frombuffer(ffi.buffer(s.mVertices, 12 * s.mNumVertices), np.float32).reshape(-1, 3).copy()
 
 
 # -- the run --------------------------------------------------------------------------------------

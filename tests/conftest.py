@@ -53,7 +53,9 @@ def impasse():
     return impasse
 
 
-PEERS = ("assimp", "impasse", "kaitai", "ufbx", "pycollada", "npm", "ogre", "opencollada")
+# (importorskip says "could not import 'collada'" for pycollada)
+PEERS = ("assimp", "impasse", "kaitai", "ufbx", "pycollada", "'collada'", "trimesh", "npm",
+         "ogre", "opencollada")
 
 
 def pytest_runtest_makereport(item, call):
