@@ -117,6 +117,10 @@ def save(scene, path, format: str | None = None, **options) -> Document:
         options.setdefault("kind", spec.id)
     if "name" in parameters:                                # files that name their companions
         options.setdefault("name", Path(path).stem)
+    if options.get("version") is not None and "version" not in parameters:
+        raise ModelgramError(f"{spec.id} is written in one version only: a version "
+                             f"({options['version']}) is for formats written in several",
+                             file=str(path))
     doc = encode(scene, **options)
     companions = doc.meta.get("companions", {})
     for name, companion in companions.items():              # an OBJ's MTL library beside it

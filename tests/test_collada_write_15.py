@@ -105,3 +105,5 @@ def test_versions_not_written_are_refused(tmp_path):
     with pytest.raises(ModelgramError, match="one version only"):
         modelgram.convert(CORPUS / "obj" / "assimp" / "spider.obj", tmp_path / "x.obj",
                           version="1.5")
+    with pytest.raises(ModelgramError, match="one version only"):
+        modelgram.save(scene, tmp_path / "x.obj", version="1.5")
