@@ -103,7 +103,7 @@ def save(scene, path, format: str | None = None, **options) -> Document:
     Options, where the format has them: `profile` (the limits checked before writing, e.g.
     md3's "format" for the 4096-vertex format limit rather than the engine's 1000), `mesh`
     (md2: which mesh, it holds one), `compressed` (MDR frames), `all_lods` (md4 / MDR),
-    `version` (the format's version to write, where its writer writes several).
+    `version` (FBX: 7400, the default, or 7500), `compress` (FBX: zlib arrays, the default).
     `save` writes what the format holds and drops the rest without a word: `convert` says
     what, before writing."""
     spec = registry.get(format) if format else _by_extension(path)
@@ -118,9 +118,8 @@ def save(scene, path, format: str | None = None, **options) -> Document:
     if "name" in parameters:                                # files that name their companions
         options.setdefault("name", Path(path).stem)
     if options.get("version") is not None and "version" not in parameters:
-        raise ModelgramError(f"{spec.id} is written in one version only: a version "
-                             f"({options['version']}) is for formats written in several",
-                             file=str(path))
+        raise ModelgramError(f"{spec.id} is written in one version: a version "
+                             f"({options['version']}) does not apply", file=str(path))
     doc = encode(scene, **options)
     companions = doc.meta.get("companions", {})
     for name, companion in companions.items():              # an OBJ's MTL library beside it
@@ -154,7 +153,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
             anims=(), profile: str | None = None, mesh: int | str | None = None,
             animation: str | int | None = None,
             rate: float | None = None, apply=(), up: str | None = None,
-            scale: float | None = None, version: str | None = None, report=None, warn=None,
+            scale: float | None = None, version: int | str | None = None, report=None, warn=None,
             allow_outside: bool = False, max_companion_bytes: int = companions.DEFAULT_MAX_BYTES,
             max_depth: int | None = None, progress: bool = False, _said=None):
     """Convert file `source` into file `target` (format `format`, else by its extension)
@@ -176,8 +175,8 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     ("triangulate", "weld", "normals", "tangents", "flip-v"; runtime/scene/steps.py), then
     `up` ("z", or "y:z" from one axis to the other; the source's own, where the file says,
     else y) turns it and `scale` multiplies its lengths. `profile`, `mesh` and `version` (the
-    target format's version, where its writer writes several) are save's
-    options; the reading options are load's. `progress`: a bar on stderr, where it is a
+    target format's version, where its writer writes several) are save's options; the
+    reading options are load's. `progress`: a bar on stderr, where it is a
     terminal, once the work has run for two seconds (runtime/progress.py)."""
     if format in registry.pairs():              # a mesh format and its animations' together
         options = {k: v for k, v in locals().items()
@@ -216,11 +215,9 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
         scene, lines = run_steps(scene, apply, up, scale)
         applied += lines
     module = spec.scene_module()
-    if version is not None and "version" not in inspect.signature(module.from_scene).parameters:
-        raise ModelgramError(f"{spec.id} is written in one version only: a target version "
-                             f"({version}) is for formats written in several",
-                             file=str(target))
     holds = planning.holds_of(spec)
+    if hasattr(module, "plan_lines"):           # what the writer changes of this scene
+        applied += module.plan_lines(scene, spec.id)
     if holds.one_root:                          # several roots: one above them
         scene, line = under_one_root(scene, spec.id)
         if line:
@@ -282,6 +279,9 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     options = {k: v for k, v in (("profile", profile), ("mesh", mesh if mesh else None),
                                  ("version", version))
                if v is not None and k in parameters}
+    if version is not None and "version" not in parameters:
+        raise ModelgramError(f"{spec.id} is written in one version: --format-version does "
+                             "not apply", file=str(target))
     if not each:
         with Progress(f"convert {Path(source).name}", enabled=progress) as bar:
             bar.advance(0, f"writing {Path(target).name}")

@@ -17,6 +17,7 @@ needing more decimals) take Python's repr.
 
 from __future__ import annotations
 
+import functools
 import re
 import threading
 import warnings
@@ -119,8 +120,11 @@ def _decimal_parts(region, arr, starts, ends, table=_SAME):
 def scaled(m: np.ndarray, exponent: np.ndarray, negative: np.ndarray) -> np.ndarray:
     """m * 10**exponent, exponents within [-22, 22]: one correctly rounded multiplication or
     division of exact doubles (m < 2**53, 10**22 at most), as strtod rounds; -0 kept."""
-    out = m / _POW10_FLOAT[np.maximum(-exponent, 0)]      # one of the two powers is 1:
-    out *= _POW10_FLOAT[np.maximum(exponent, 0)]          # one rounding either way
+    if len(exponent) and exponent.max() <= 0:              # decimals: a division alone
+        out = m / _POW10_FLOAT[-exponent]
+    else:
+        out = m / _POW10_FLOAT[np.maximum(-exponent, 0)]  # one of the two powers is 1:
+        out *= _POW10_FLOAT[np.maximum(exponent, 0)]      # one rounding either way
     zero = np.flatnonzero(m == 0)                         # "-0.0" is -0.0
     if len(zero):
         out[zero[negative[zero]]] = -0.0
@@ -143,6 +147,9 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
         if (np.abs(parts[0]) < 2**53).all():
             return scaled(parts[0], -parts[1], arr[starts] == 45)
     owner = np.searchsorted(starts, letters, side="right") - 1
+    if len(letters) and _FEW_OTHERS * (np.count_nonzero(other) + len(letters)) <= len(starts):
+        other[owner] = True             # few exponents: each read alone, as the other forms
+        return _with_others(region, arr, starts, ends, other)
     held = np.bincount(owner, minlength=len(starts))
     e = ((arr[letters] | 32) == 101) & (held[owner] == 1) & (letters > starts[owner]) & \
         (letters < ends[owner] - 1)
@@ -190,6 +197,116 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
     except (ValueError, OverflowError):
         return None
     return out
+
+
+_FEW_OTHERS = 8            # tokens per one read alone: fewer such tokens take _with_others
+
+
+def _with_others(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.ndarray,
+                 other: np.ndarray) -> np.ndarray | None:
+    """read_numbers where the tokens `other` are read one by one by np.array (strtod: the
+    double the bulk read gives too), the rest, blanked of them, by read_decimals."""
+    out = np.empty(len(starts), np.float64)
+    a, z = starts[other], ends[other]
+    try:
+        out[other] = np.array([region[i:j] for i, j in zip(a.tolist(), z.tolist())], np.float64)
+    except (ValueError, OverflowError):
+        return None
+    plain = ~other
+    if plain.any():
+        blanked = arr.copy()
+        lengths = z - a
+        blanked[np.repeat(a - np.cumsum(lengths) + lengths, lengths) +
+                np.arange(int(lengths.sum()))] = 32
+        values = read_decimals(blanked.tobytes(), blanked, starts[plain], ends[plain])
+        if values is None:
+            return None
+        out[plain] = values
+    return out
+
+
+_SEPARATED_CHUNK = 1 << 18       # bytes: a chunk's temporaries stay in the cache
+_SEPARATED_SMALL = 1 << 12       # a shorter list goes to np.fromstring whole (less overhead)
+_NUMBER_BYTES = b"-+.0123456789eE \t\n\r\f\v"     # what strtod reads, blanks as it skips
+
+
+@functools.lru_cache(maxsize=None)
+def _separated_table(separator: bytes) -> bytes:
+    """A translate table: the separator a blank, number bytes themselves, any other byte an
+    'x' (which no reading below takes for a number: the list is then refused)."""
+    return bytes(32 if i == separator[0] else i if i in _NUMBER_BYTES else 120
+                 for i in range(256))
+
+
+def read_separated(body: bytes, floats: bool, separator: bytes = b",", start: int = 0,
+                   end: int | None = None) -> np.ndarray | None:
+    """The numbers of `body[start:end]`, a list of them with `separator` between (blanks
+    around allowed), each item exactly one number: float64 (`floats`) or int64; None where an
+    item is empty, holds two numbers, is malformed or holds a byte of no number (nan and inf
+    included). The values are strtod's (exact), read in chunks that stay in the cache (each
+    sliced from `body`: the list is never copied whole), by `read_decimals` (numpy's integer
+    parsing), the few tokens of other forms (an exponent, more than 18 characters) by float()
+    one by one."""
+    table = _separated_table(separator)
+    end = len(body) if end is None else end
+    dtype = np.float64 if floats else np.int64
+    if end - start <= _SEPARATED_SMALL:
+        part = body[start:end]
+        values = fromstring(part.translate(table), dtype)
+        ok = values is not None and len(values) == part.count(separator) + 1
+        return values if ok else None
+    out = np.empty(body.count(separator, start, end) + 1, dtype)
+    a, k = start, 0
+    while a < end:
+        z = body.find(separator, a + _SEPARATED_CHUNK, end) if a + _SEPARATED_CHUNK < end else -1
+        z = end if z < 0 else z
+        items = body.count(separator, a, z) + 1
+        region = body[a:z].translate(table)
+        values = _read_chunk(region) if floats else fromstring(region, np.int64)
+        if values is None or len(values) != items or k + items > len(out):
+            return None
+        out[k:k + items] = values
+        k += items
+        a = z + 1
+    return out if k == len(out) else None            # short: an empty last item
+
+
+def _read_chunk(region: bytes) -> np.ndarray | None:
+    """read_decimals of a blank-separated region, the tokens it cannot read (an exponent,
+    more than 18 characters) set aside and read by float()."""
+    arr = np.frombuffer(region, np.uint8)
+    word = arr > 32
+    edges = np.flatnonzero(np.diff(word, prepend=False, append=False))
+    starts, ends = edges[0::2], edges[1::2]
+    if not len(starts):
+        return np.zeros(0)
+    odd = (ends - starts) > 18
+    letters = np.flatnonzero(arr > 57)
+    if len(letters):
+        odd[np.searchsorted(starts, letters, side="right") - 1] = True
+    odd = np.flatnonzero(odd)
+    if len(odd) > len(starts) // 8:         # many: numpy's own float parsing
+        return fromstring(region, np.float64)
+    special, original = None, region
+    if len(odd):
+        a, z = starts[odd].tolist(), ends[odd].tolist()
+        try:
+            special = [float(region[i:j]) for i, j in zip(a, z)]
+        except ValueError:
+            return None
+        buf = bytearray(region)             # each becomes a "0." (2 bytes at least: e, > 18)
+        for i, j in zip(a, z):
+            buf[i:j] = b"0." + b" " * (j - i - 2)
+        region = bytes(buf)
+        arr = np.frombuffer(region, np.uint8)
+        ends = ends.copy()
+        ends[odd] = starts[odd] + 2
+    values = read_decimals(region, arr, starts, ends)
+    if values is None:
+        return fromstring(original, np.float64)
+    if special is not None:
+        values[odd] = special
+    return values
 
 
 def fromstring(region, dtype) -> np.ndarray | None:

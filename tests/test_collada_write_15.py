@@ -1,4 +1,4 @@
-"""Writing COLLADA 1.5.0 on request (`save(..., version="1.5")`, `convert --target-version
+"""Writing COLLADA 1.5.0 on request (`save(..., version="1.5")`, `convert --format-version
 1.5`; schemas/collada/write.py, `as_version`): valid against the official 1.5 XSD, clean in
 DAEValidator, loaded by assimp, read back by us to the scene written."""
 
@@ -83,11 +83,11 @@ def test_daevalidator_finds_nothing_in_15(written):
     assert daevalidator(out) == set()
 
 
-def test_convert_target_version_15(tmp_path):
+def test_convert_format_version_15(tmp_path):
     out = tmp_path / "spider.dae"
     run = subprocess.run([sys.executable, "-m", "modelgram.runtime.cli", "convert",
                           str(CORPUS / "obj" / "assimp" / "spider.obj"), str(out),
-                          "--target-version", "1.5", "-q"], capture_output=True, text=True)
+                          "--format-version", "1.5", "-q"], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert modelgram.read(out).meta["namespace"] == NS_150
     report = modelgram.validate(out)
@@ -102,8 +102,8 @@ def test_versions_not_written_are_refused(tmp_path):
     scene = _scene()
     with pytest.raises(ModelgramError, match="1.4.1"):
         modelgram.save(scene, tmp_path / "x.dae", version="1.3")
-    with pytest.raises(ModelgramError, match="one version only"):
+    with pytest.raises(ModelgramError, match="written in one version"):
         modelgram.convert(CORPUS / "obj" / "assimp" / "spider.obj", tmp_path / "x.obj",
                           version="1.5")
-    with pytest.raises(ModelgramError, match="one version only"):
+    with pytest.raises(ModelgramError, match="written in one version"):
         modelgram.save(scene, tmp_path / "x.obj", version="1.5")
