@@ -75,6 +75,7 @@ bench: setup system-deps
 	$(PY) bench/obj.py
 	$(PY) bench/ogre.py
 	$(PY) bench/fbx.py
+	$(PY) bench/collada.py
 	$(PY) bench/summary.py
 
 codegen: setup

@@ -89,7 +89,7 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
             load: Callable[[Path], object] | None = None, loader: str = "modelgram",
             save_options: dict | None = None, aimed: bool = True,
             peak_refs: Callable[[Path], dict[str, float]] | None = None,
-            results: Path = RESULTS) -> list[Row]:
+            validate_against: str = "read", results: Path = RESULTS) -> list[Row]:
     """Time modelgram's calls on `path` and the peers' (by operation), append the rows to
     `results` and return them. `targets`: by operation, (target, peer) pairs: the ratio
     modelgram must meet against that peer (None: the fastest that ran); an operation without
@@ -100,7 +100,8 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
     profile for a file past the default one's limits). `peak_refs(path)`: more bytes the peak
     row may compare with, by name (the decoded arrays; a peak a self-timed peer reported).
     `aimed` False: the file is measured against the same peers, but the targets are not its
-    (they name other files)."""
+    (they name other files). `validate_against`: modelgram's own call the validate row is
+    divided by ("read", or "load" where the issue sets the target against the load)."""
     peers, targets, memory = dict(peers), dict(targets) if aimed else {}, dict(memory)
     load = load or modelgram.load
     name = Path(path).name
@@ -121,8 +122,10 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
                 ours[op], refused[op] = None, [f"modelgram refuses: {str(e)[:160]}"]
         for op in OPERATIONS[:-1]:
             if op == "validate":
-                rows.append(_row(fmt, name, op, ours[op], {"modelgram read": ours["read"]},
-                                 [], (VALIDATE if aimed else None, "modelgram read")))
+                own = f"modelgram {validate_against}"
+                target = Target(f"validate / {validate_against}", VALIDATE.at_most)
+                rows.append(_row(fmt, name, op, ours[op], {own: ours[validate_against]},
+                                 [], (target if aimed else None, own)))
                 continue
             theirs, skipped = _peers(peers.get(op, []), scratch, path, repeats, budget)
             for want in targets.get(op) or [(None, None)]:

@@ -117,6 +117,9 @@ def save(scene, path, format: str | None = None, **options) -> Document:
         options.setdefault("kind", spec.id)
     if "name" in parameters:                                # files that name their companions
         options.setdefault("name", Path(path).stem)
+    if options.get("version") is not None and "version" not in parameters:
+        raise ModelgramError(f"{spec.id} is written in one version: a version "
+                             f"({options['version']}) does not apply", file=str(path))
     doc = encode(scene, **options)
     companions = doc.meta.get("companions", {})
     for name, companion in companions.items():              # an OBJ's MTL library beside it
@@ -150,7 +153,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
             anims=(), profile: str | None = None, mesh: int | str | None = None,
             animation: str | int | None = None,
             rate: float | None = None, apply=(), up: str | None = None,
-            scale: float | None = None, version: int | None = None, report=None, warn=None,
+            scale: float | None = None, version: int | str | None = None, report=None, warn=None,
             allow_outside: bool = False, max_companion_bytes: int = companions.DEFAULT_MAX_BYTES,
             max_depth: int | None = None, progress: bool = False, _said=None):
     """Convert file `source` into file `target` (format `format`, else by its extension)

@@ -110,9 +110,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "up; FROM defaults to the file's own up axis where it says, else y")
     s.add_argument("--scale", type=float, metavar="K",
                    help="multiply every length (positions, bones, nodes, keyframes) by K")
-    s.add_argument("--format-version", type=int, metavar="N", dest="format_version",
+    s.add_argument("--format-version", type=_format_version, metavar="N", dest="format_version",
                    help="the version of the target format to write, where its writer writes "
-                        "several (its spec note names them; default: the writer's first)")
+                        "several (its spec note names them; default: the writer's first): "
+                        "a number (7500) or a dotted one (1.5)")
     s.add_argument("--report", metavar="FILE.json", help="write the plan as JSON")
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no line for each feature converted or dropped")
@@ -205,6 +206,12 @@ def cmd_formats(args) -> int:
     for label, text in legend:
         print(f"{label:<10}{text}")
     return EXIT_OK
+
+
+def _format_version(text: str):
+    """A version as a writer takes it: an int where it is digits only (FBX's 7500), else the
+    text (COLLADA's "1.5")."""
+    return int(text) if text.isdigit() else text
 
 
 def _input_options(parser) -> None:

@@ -43,7 +43,7 @@ from modelgram.runtime.scene.transforms import (
     compose_transforms, decompose_transforms, matrices_from_quaternions,
     quaternions_from_axis_angles, singular,
 )
-from modelgram.runtime.xml import child as first, children as items, in_order
+from modelgram.runtime.xml import child as first, children as items
 from modelgram.schemas.collada.rules import fragment, integer
 
 ARRAYS = ("float_array", "int_array", "bool_array")

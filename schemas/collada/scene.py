@@ -201,19 +201,22 @@ def _cut_holes(ids: dict, inputs: list, k: int, lists: list, holes: list) -> tup
 
 def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
     """One primitive element as a scene Mesh."""
-    inputs = [i for i in _inputs(ids, d) if i.offset >= 0]     # a negative one: the schema's
-    k = max((i.offset for i in inputs), default=0) + 1
     meta = {"collada_primitive": tag, "collada_material": d.get("@material")}
+    holes = None
     if tag == "polygons":
         lists, holes = _polygon_lists(d)
-        if holes:
-            lists, failed = _cut_holes(ids, inputs, k, lists, holes)
-            meta["collada_holes_cut"] = len(holes) - failed
-            if failed:
-                meta["unsupported"] = [f"{failed} polygons' holes (<ph>/<h>) left out: "
-                                       "their polygons are read without them"]
     else:
         lists = [_ints(p) for p in items(d, "p")]
+    # a negative offset, or one past every list (it indexes nothing): the rules' findings
+    longest = max((len(a) for a in lists), default=0)
+    inputs = [i for i in _inputs(ids, d) if 0 <= i.offset < max(longest, 1)]
+    k = max((i.offset for i in inputs), default=0) + 1
+    if holes:
+        lists, failed = _cut_holes(ids, inputs, k, lists, holes)
+        meta["collada_holes_cut"] = len(holes) - failed
+        if failed:
+            meta["unsupported"] = [f"{failed} polygons' holes (<ph>/<h>) left out: "
+                                   "their polygons are read without them"]
     lists = [a[:len(a) - len(a) % k] for a in lists]
     flat = np.concatenate(lists) if lists else np.zeros(0, np.int64)
     index = flat.reshape(-1, k)
@@ -404,7 +407,13 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 def transform_matrix(tag: str, values: np.ndarray) -> np.ndarray:
     """The 4x4 matrix (column vectors) of one transform element's values; the identity when
-    they are too few (validation reports the schema's complaint)."""
+    they are too few (validation reports the schema's complaint). Non-finite values give
+    non-finite matrices, without numpy's warnings (COLLADA_FLOAT_FINITE reports them)."""
+    with np.errstate(all="ignore"):
+        return _transform_matrix(tag, values)
+
+
+def _transform_matrix(tag: str, values: np.ndarray) -> np.ndarray:
     m = np.eye(4)
     need = {"matrix": 16, "translate": 3, "rotate": 4, "scale": 3, "lookat": 9, "skew": 7}
     if len(values) < need[tag]:
@@ -435,7 +444,8 @@ def node_transform(node: dict) -> np.ndarray:
     m = np.eye(4)
     for tag, el in in_order(node):
         if tag in TRANSFORMS:
-            m = m @ transform_matrix(tag, floats(el))
+            with np.errstate(all="ignore"):             # inf * 0: the file's NaN
+                m = m @ transform_matrix(tag, floats(el))
     return m
 
 
@@ -494,6 +504,17 @@ def _texture_path(ids: dict, params: dict, name: str) -> str | None:
     return _image_path(found[1]) if found else None
 
 
+def _kept_image(ids: dict, texture: dict) -> str | None:
+    """The image our 1.5 writer names in the texture's `<extra>` of profile "modelgram"
+    (`<instance_image url=>`), where its sampler is empty (write.py, `as_version`)."""
+    for extra in items(texture, "extra"):
+        for technique in items(extra, "technique"):
+            image = first(technique, "instance_image")
+            if technique.get("@profile") == "modelgram" and image is not None:
+                return _image_path(_element(ids, image.get("@url")))
+    return None
+
+
 _SHADERS = ("constant", "lambert", "phong", "blinn")
 _COLOURS = {"emission": "emissive", "ambient": "ambient", "diffuse": "diffuse",
             "specular": "specular"}
@@ -520,7 +541,8 @@ def material_of(ids: dict, material: dict) -> Material:
                 setattr(out, _COLOURS[tag], colour)
             tex = first(el, "texture")
             if tex is not None:
-                path = _texture_path(ids, params, tex.get("@texture", ""))
+                path = _texture_path(ids, params, tex.get("@texture", "")) or \
+                    _kept_image(ids, tex)
                 out.textures.append(Texture(path or tex.get("@texture", ""), _COLOURS[tag],
                                             options={"texcoord": tex.get("@texcoord"),
                                                      "resolved": path is not None}))
