@@ -678,7 +678,8 @@ def to_scene(doc: Document) -> Scene:
                 optics.place(scene, index, tag, el, cameras if tag == "instance_camera"
                              else lights)
         pending.extend(reversed(below))
-    unread.extend(controlled_meshes(ids, data, tree, controllers))
+    with np.errstate(all="ignore"):      # a non-finite number is the file's: the rules say so
+        unread.extend(controlled_meshes(ids, data, tree, controllers))
     _in_written_order(scene)
     if unread:
         scene.metadata["unread"] = unread
