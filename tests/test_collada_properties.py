@@ -35,6 +35,13 @@ def _faces(kind: str, primitive: dict) -> int:
         return sum(n - 2 for n in lists)
     if kind == "linestrips":
         return sum(n - 1 for n in lists)
+    if kind == "polygons":      # a polygon with holes is bridged into one ring, triangulated
+        k = len(primitive["input"])
+        cut = 0
+        for ph in primitive.get("ph", []):
+            outer, holes = len(ph["p"][0]["#text"]) // k, [len(h["#text"]) // k for h in ph["h"]]
+            cut += outer + sum(holes) + 2 * len(holes) - 2 if outer >= 3 and holes else 1
+        return len(lists) + cut
     return int(primitive["@count"])
 
 
