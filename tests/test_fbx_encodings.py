@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import modelgram
 from modelgram.runtime import registry
 from modelgram.runtime.errors import BuildError
 from modelgram.runtime.nested import CHILDREN, NAME, RECORDS, VALUES, walk
@@ -100,3 +101,14 @@ def test_names_and_raw_values_change_spelling_between_encodings():
     raw = [n for _, n in walk(to_binary(ascii_doc)[RECORDS]) if n[NAME] == "Content"]
     assert {n[VALUES][0][0] for n in raw} == {"R"}
     assert raw[0][VALUES][0][1][:4] == b"\x89PNG"                # the embedded texture
+
+
+def test_decimals_where_integers_stand_keep_their_values():
+    """An array typed integer by its name (KeyTime: `l`) that holds decimals, NaN or numbers
+    past int64 stays doubles (no cast loses them); integral ones take the name's code."""
+    text = (b"; FBX 7.4.0 project file\nA: 1 {\n\tKeyTime: *2 {\n\t\ta: 1.5,1e400\n\t}\n"
+            b"\tKeyTime: *2 {\n\t\ta: 1,2\n\t}\n}\n")
+    odd, plain = A.parse(text)[RECORDS][0]["children"]
+    assert odd[VALUES][0][0] == "d" and odd[VALUES][0][1].tolist() == [1.5, float("inf")]
+    assert plain[VALUES][0][0] == "l" and plain[VALUES][0][1].tolist() == [1, 2]
+    assert modelgram.validate(text, format="fbx-ascii").codes() == []

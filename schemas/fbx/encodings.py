@@ -95,7 +95,10 @@ def ascii_types(parent: str | None, name: str, values: list) -> list:
             bits.setflags(write=False)
             out.append(["f", bits, *v[2:]])
         elif isinstance(value, np.ndarray):
-            out.append([_array_code(name, code), _array(value, _array_code(name, code)), *v[2:]])
+            typed = _array_code(name, code)
+            if not _holds(typed, value):     # decimals, NaN or beyond where integers stand
+                typed = code
+            out.append([typed, _array(value, typed), *v[2:]])
         else:
             out.append(v)
     return out
@@ -125,6 +128,18 @@ def _array_code(name: str, code: str) -> str:
     if name in INT_ARRAYS and code in "il":
         return "i" if code == "i" else "l"
     return code
+
+
+def _holds(code: str, values: np.ndarray) -> bool:
+    """Whether the array code's dtype holds the values exactly (integers for an integer
+    code: no decimals, NaN, infinity or number past its range)."""
+    dtype = np.dtype(DTYPES[code])
+    if dtype.kind not in "iu" or values.dtype.kind in "iub":
+        return True
+    info = np.iinfo(dtype)
+    with np.errstate(invalid="ignore"):
+        return bool(np.all((values == np.round(values)) & (values >= info.min) &
+                           (values <= info.max)))
 
 
 def _array(values: np.ndarray, code: str) -> np.ndarray:
