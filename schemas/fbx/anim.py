@@ -176,8 +176,10 @@ def read_curve(obj: dict) -> Curve | str:
         bits, stored = np.full(n, LINEAR_BIT, np.int64), np.zeros((n, 4), np.uint32)
     else:
         refs = np.clip(refs[:len(flags)], 0, n) if len(refs) else np.zeros(0, np.int64)
-        attr = np.repeat(np.arange(len(refs)), refs)[:n]
-        attr = np.concatenate([attr, np.full(n - len(attr), len(flags) - 1)]).astype(np.int64)
+        # key k takes the attribute whose run of KeyAttrRefCount keys holds it (past them all:
+        # the last); found by searching the runs' ends, whatever the counts claim
+        attr = np.minimum(np.searchsorted(np.cumsum(refs), np.arange(n), side="right"),
+                          len(flags) - 1).astype(np.int64)
         bits = flags[attr]
         table = np.zeros((len(flags), 4), np.uint32)
         whole = min(len(data) // 4, len(flags))
@@ -409,8 +411,9 @@ def stacks_7x(objects: dict, order: list, links: list, unread: list) -> list[Sta
         if tag != "AnimationStack":
             continue
         props = properties(obj)
-        ticks = [props.get(k, [None])[0] for k in ("LocalStart", "LocalStop")]
-        start, stop = (t / KTIME_SECOND if isinstance(t, (int, float)) else None for t in ticks)
+        ticks = [(props.get(k) or [None])[0] for k in ("LocalStart", "LocalStop")]
+        start, stop = (t / KTIME_SECOND if isinstance(t, (int, float)) and np.isfinite(t)
+                       else None for t in ticks)
         stack = Stack(name, start, stop)
         layers = [c for c, kind, _ in down.get(key, []) if objects.get(c, ("",))[0] ==
                   "AnimationLayer"]
@@ -542,7 +545,13 @@ def _bones(scene: Scene, node_of: dict) -> dict:
 def animations(scene: Scene, records: list, objects: dict, order: list, links: list,
                node_of: dict, props_of, morphs: dict, unread: list) -> None:
     """Every stack (7.x) or take (6.x) with something mapped is an Animation; the scene's
-    times start at the stack's LocalStart (kept in metadata `fbx_animation_starts`)."""
+    times start at the stack's LocalStart (kept in metadata `fbx_animation_starts`). Keys
+    that are no numbers (NaN, infinities) give NaN where they reach, without warnings."""
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        _animations(scene, records, objects, order, links, node_of, props_of, morphs, unread)
+
+
+def _animations(scene, records, objects, order, links, node_of, props_of, morphs, unread):
     stacks = stacks_7x(objects, order, links, unread) if any(
         objects[k][0] == "AnimationStack" for k in order) else stacks_6x(records, objects, unread,
                                                          scene.metadata.get("fbx_version"))

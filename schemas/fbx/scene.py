@@ -631,7 +631,7 @@ def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
         if kind == "OO":
             up.setdefault(child, []).append(parent)
             down.setdefault(parent, []).append(child)
-    bones, bone_of = [], {}
+    bones, bone_of, cluster_of = [], {}, {}
     found = []                       # (geometry, cluster, bone model)
     for key, (tag, sub, _, _) in objects.items():
         if tag != "Deformer" or sub != "Skin":
@@ -646,6 +646,7 @@ def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
             if model not in bone_of:
                 bone_of[model] = len(bones)
                 bones.append(model)
+                cluster_of[model] = cluster      # the first cluster naming it: its bind
             found.extend((g, cluster, model) for g in geometries)
     if not bones:
         return
@@ -661,8 +662,7 @@ def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
     bone_of = {model: i for i, model in enumerate(bones)}
     skeleton = Skeleton("skeleton")
     for model in bones:
-        link = _array(_kid(objects[_cluster_of(found, model)][3], "TransformLink"),
-                      np.float64)
+        link = _array(_kid(objects[cluster_of[model]][3], "TransformLink"), np.float64)
         bind = link.reshape(4, 4).T if len(link) == 16 else np.eye(4)
         at, parent = scene.nodes[node_of[model]].parent, -1
         while at >= 0 and parent < 0:
@@ -702,10 +702,6 @@ def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
         for part in parts:
             cp = part.metadata["fbx_control_points"]
             part.skin = Skin(table_j[cp], table_w[cp], skeleton=len(scene.skeletons) - 1)
-
-
-def _cluster_of(found: list, model) -> object:
-    return next(c for _, c, m in found if m == model)
 
 
 def to_scene(doc: Document) -> Scene:
