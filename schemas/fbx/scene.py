@@ -250,15 +250,16 @@ def same_rows(vertex: np.ndarray, at: np.ndarray, data: np.ndarray) -> np.ndarra
     point wherever the two rows hold the same bits: corners that agree by value, not only by
     row, are then one vertex (normals a corner each, ByPolygonVertex Direct, as most exporters
     write them, weld to the control points but at hard edges). Vectorised, 262,144 corners
-    at a time: one scatter for the representatives, then a gather and a comparison of the
-    corners whose rows differ."""
+    at a time: one scatter for the representatives, then a gather of the rows (each one
+    item of raw bytes) of the corners whose row differs from their representative's."""
     if not len(at):
         return at
     corner = np.int32 if len(vertex) < 2**31 else np.int64
     representative = np.empty(int(vertex.max()) + 1, corner)
     representative[vertex] = np.arange(len(vertex), dtype=corner)  # any corner of each wins
     data = np.ascontiguousarray(data)
-    bits = data.view(f"u{data.dtype.itemsize}").reshape(len(data), -1)
+    rows = data.view(np.dtype((np.void, data.itemsize * data[0].size))).reshape(-1) \
+        if len(data) else data.reshape(-1)
     out = None
     for start in range(0, len(at), SAME_ROWS_CHUNK):
         mine = at[start:start + SAME_ROWS_CHUNK]
@@ -266,11 +267,8 @@ def same_rows(vertex: np.ndarray, at: np.ndarray, data: np.ndarray) -> np.ndarra
         differ = np.flatnonzero(theirs != mine)
         if not len(differ):
             continue
-        mine, theirs = mine[differ], theirs[differ]
-        same = np.ones(len(differ), bool)
-        for k in range(bits.shape[1]):      # column by column: 1-D gathers are the fast ones
-            column = bits[:, k]
-            same &= column.take(mine) == column.take(theirs)
+        theirs = theirs[differ]
+        same = rows.take(mine[differ]) == rows.take(theirs)     # byte for byte
         if out is None:
             out = at.copy()
         out[start + differ[same]] = theirs[same]
