@@ -52,7 +52,9 @@ class Lexer:
     numbers between a pair of braces that hold nothing else are one token, converted by numpy
     at once: md5anim's frames) and `keyed_blocks` (the comma-separated numbers after that key
     in a pair of braces holding nothing else are one token, converted at once: ASCII arrays
-    `{ a: 1,2,3 }`)."""
+    `{ a: 1,2,3 }`) and `keyed_lists` (a list of at least that many comma-separated numbers
+    after a name's `:`, nothing else in it, is one token, converted at once: 6.x ASCII FBX's
+    `Vertices: 1,2,3,...` over many lines)."""
 
     line_comment: str | None = "//"
     block_comment: tuple[str, str] | None = ("/*", "*/")
@@ -64,6 +66,7 @@ class Lexer:
     newlines: bool = False
     number_blocks: bool = False          # a { } holding only numbers is one token (Values)
     keyed_blocks: str | None = None      # a { key: n,n,... } : its numbers are one token
+    keyed_lists: int = 0                 # `name: n,n,...`, this many numbers or more: one token
 
     def _space(self) -> str:
         return "\\s" if self.space is None else "".join(re.escape(c) for c in self.space)
@@ -251,6 +254,29 @@ def _keyed_blocks(text: str, braces: _Braces, key: str) -> list[tuple[int, int, 
     return out
 
 
+_LIST = re.compile(r":[ \t]*([-+.0-9eE]+(?:[ \t\r\n]*,[ \t\r\n]*[-+.0-9eE]+)*)[ \t\r\n]*")
+
+
+def _keyed_lists(text: str, least: int, key: str | None) -> list[tuple[int, int, np.ndarray]]:
+    """(start, end, values) of each list of `least` or more comma-separated numbers after a
+    `:` (not the `key:` of a keyed block), nothing else in the list (the next character no
+    comma or colon), read as _keyed_blocks reads a block."""
+    out = []
+    for m in _LIST.finditer(text):
+        body = m.group(1)
+        count = body.count(",") + 1
+        if count < least or text[m.end():m.end() + 1] in (",", ":") and m.end() < len(text):
+            continue
+        if key and text[max(0, m.start() - len(key)):m.start()] == key and (
+                m.start() == len(key) or not text[m.start() - len(key) - 1].isalnum()):
+            continue
+        flat = body.replace(",", " ")
+        values = fromstring(flat, np.float64 if any(c in body for c in ".eE") else np.int64)
+        if values is not None and len(values) == count:
+            out.append((m.start(1), m.start(1) + len(body), values))
+    return out
+
+
 @dataclass
 class RowBlock:
     """A run of one keyword table's rows read at once: their values and where each row's
@@ -385,6 +411,8 @@ class Tokens:
         found = _number_blocks(text, braces) if blocks and lexer.number_blocks else []
         if blocks and lexer.keyed_blocks:
             found += _keyed_blocks(text, braces, lexer.keyed_blocks)
+        if blocks and lexer.keyed_lists:
+            found += _keyed_lists(text, lexer.keyed_lists, lexer.keyed_blocks)
         found += [(a, z, rows) for table in (tables if blocks else ())
                   for a, z, rows in _row_blocks(text, table, braces)]
         found = sorted({f[0]: f for f in reversed(found)}.values(), key=lambda f: f[0])
@@ -1344,15 +1372,18 @@ class _Scan:
         strings, blanked = self._strings_and_comments(text, arr, classes, lexer)
         if (classes == _OTHER).any():
             raise _Decline
-        before = np.empty_like(classes)
-        before[:1], before[1:] = _SPACE, classes[:-1]
-        changed = classes != before
-        start = (classes != _SPACE) & (changed | (classes == _PUNCT))
-        start[strings] = True                          # a string right after another
-        stops = np.append(np.flatnonzero(start | changed), len(arr))
-        begins = np.flatnonzero(start[stops[:-1]])
-        self.starts, self.ends = stops[begins], stops[begins + 1]
-        self.kinds = classes[self.starts]
+        # a token starts where the class changes, at every punctuation mark and every string
+        # (one may follow another); it ends where the next change or mark is
+        edge = classes == _PUNCT
+        edge[:1] |= classes[:1] != _SPACE
+        edge[1:] |= classes[1:] != classes[:-1]
+        edge[strings] = True
+        stops = np.flatnonzero(edge)
+        kinds = classes[stops]
+        begins = np.flatnonzero(kinds != _SPACE)
+        self.starts = stops[begins]
+        self.ends = np.append(stops, len(arr))[begins + 1]
+        self.kinds = kinds[begins]
         self.n = len(self.starts)
         self._first = arr[self.starts]
         self._matches: dict[str, np.ndarray] = {}
@@ -1400,34 +1431,35 @@ class _Scan:
         """Every word that starts like a number, [+-]digits[.digits]: the digits read as
         integers (the points deleted, all else blanked), then m / 10**places, as read_decimals
         does; another form anywhere declines the read."""
-        numeric = (self.kinds == _WORD) & _NUMBER_START[self._first]
+        word = self.kinds == _WORD
+        numeric = word & _NUMBER_START[self._first]
         buf = bytearray(raw.translate(_punctuation_blanked(lexer)))
         for a, z in blanked:
             buf[a:z] = b" " * (z - a)
         view = np.frombuffer(buf, np.uint8)
-        words = np.flatnonzero((self.kinds == _WORD) & ~numeric)
-        lengths = (self.ends - self.starts)[words]
-        if len(words):
-            view[np.repeat(self.starts[words] - np.cumsum(lengths) + lengths, lengths)
+        words = word & ~numeric
+        if words.any():
+            a, z = self.starts[words], self.ends[words]
+            lengths = z - a
+            view[np.repeat(a - np.cumsum(lengths) + lengths, lengths)
                  + np.arange(int(lengths.sum()))] = 32
-        if buf.translate(None, b" \t\n\v\f\r0123456789+-."):
-            raise _Decline                             # an exponent, a letter
-        which = np.flatnonzero(numeric)
-        starts, ends = self.starts[which], self.ends[which]
+        starts, ends = self.starts[numeric], self.ends[numeric]
         places, pointed = _places(buf, view, starts, ends)
-        first = self._first[which]
+        first = self._first[numeric]
         signed = (first == 45) | (first == 43)
         if ((ends - starts - signed - pointed) < 1).any() or \
-                buf.count(b"-") + buf.count(b"+") != np.count_nonzero(signed):
+                np.count_nonzero((view == 45) | (view == 43)) != np.count_nonzero(signed):
             raise _Decline                             # a sign or a point alone, a sign inside
-        m = fromstring(bytes(buf.translate(None, b".")), np.int64) if len(which) else \
+        # any byte but digits, signs and blanks (an exponent, a letter) is refused by numpy's
+        # integer read, the points deleted
+        m = fromstring(bytes(buf.translate(None, b".")), np.int64) if len(starts) else \
             np.zeros(0, np.int64)
-        if m is None or len(m) != len(which) or (np.abs(m) >= 2**53).any():
+        if m is None or len(m) != len(starts) or (np.abs(m) >= 2**53).any():
             raise _Decline                             # more digits than a double holds
         if len(places) and int(places.max()) > 22:
             raise _Decline                             # past 10**22: scaled is exact to there
-        self.index = np.full(self.n, -1, np.int64)
-        self.index[which] = np.arange(len(which))
+        self.index = np.cumsum(numeric) - 1
+        self.index[~numeric] = -1
         self.integers, self.integral = m, ~pointed
         self.floats = scaled(m, -places, first == 45)
 
@@ -1487,7 +1519,7 @@ def _places(buf: bytearray, view: np.ndarray, starts, ends) -> tuple[np.ndarray,
     """Digits after the point of each number, and which have one (two points decline): the
     places of the first point are tried on every number at once, the rest found by search."""
     places, pointed = np.zeros(len(starts), np.int64), np.zeros(len(starts), bool)
-    dots = buf.count(b".")
+    dots = np.count_nonzero(view == 46)
     if not dots:
         return places, pointed
     first = buf.find(b".")
@@ -1559,19 +1591,28 @@ def _scan_value(s: _Scan, kind: str):
         raise _Decline from None
 
 
-def _scan_table(table: Table, s: _Scan) -> np.ndarray:
-    """Table.parse's rows, every cell taken from the converted tokens at once."""
-    w, start = table.width, s.pos
-    if table.keyword:
-        rows = s.matches(table.keyword)[start::w]
-        n = len(rows) if rows.all() else int(np.argmin(rows))
-    else:
-        n, short = divmod(int(s.close(start)) - start, w)
-        if short:
-            raise _Decline
-    if start + n * w > s.n:
-        raise _Decline
-    rows = (start + w * np.arange(n))[:, None]
+@dataclass(frozen=True)
+class _TablePlan:
+    """Where a table's cells stand in a row, worked out once a table: the punctuation marks
+    (offset, code), the number cells' offsets, each column's (column, offsets, shape, first
+    number), and, for a table of numbers alone, which number cells are integers and the
+    dtype its rows have (one int64 or float64 cell after another)."""
+
+    parens: np.ndarray
+    codes: np.ndarray
+    numbers: list
+    layout: list
+    integer: np.ndarray | None
+    dtype: np.dtype | None
+
+
+_PLANS: dict[int, tuple[Table, _TablePlan]] = {}
+
+
+def _table_plan(table: Table) -> _TablePlan:
+    kept = _PLANS.get(id(table))
+    if kept is not None and kept[0] is table:
+        return kept[1]
     j = 1 if table.keyword else 0
     parens, numbers, layout = [], [], []
     for c in table.columns:
@@ -1586,15 +1627,48 @@ def _scan_table(table: Table, s: _Scan) -> np.ndarray:
         if c.kind in (INT, FLOAT):
             numbers += offsets
         j += c.width
-    if parens:
-        at = rows + [o for o, _ in parens]
-        if ((s.kinds[at] != _PUNCT) | (s._first[at] != [ord(p) for _, p in parens])).any():
+    numeric = all(c.kind in (INT, FLOAT) for c in table.columns)
+    plan = _TablePlan(
+        np.array([o for o, _ in parens], np.int64), np.array([ord(p) for _, p in parens], np.uint8),
+        numbers, layout,
+        np.array([c.kind == INT for c, offsets, _, _ in layout for _ in offsets]) if numeric else None,
+        np.dtype([(c.name, _dtype(c.kind), shape) for c, _, shape, _ in layout]) if numeric else None)
+    _PLANS[id(table)] = (table, plan)
+    return plan
+
+
+def _scan_table(table: Table, s: _Scan) -> np.ndarray:
+    """Table.parse's rows, every cell taken from the converted tokens at once."""
+    w, start = table.width, s.pos
+    if table.keyword:
+        rows = s.matches(table.keyword)[start::w]
+        n = len(rows) if rows.all() else int(np.argmin(rows))
+    else:
+        n, short = divmod(int(s.close(start)) - start, w)
+        if short:
             raise _Decline
-    k = s.index[rows + numbers]
+    if start + n * w > s.n:
+        raise _Decline
+    plan = _table_plan(table)
+    rows = (start + w * np.arange(n))[:, None]
+    if len(plan.parens):
+        at = rows + plan.parens
+        if ((s.kinds[at] != _PUNCT) | (s._first[at] != plan.codes)).any():
+            raise _Decline
+    k = s.index[rows + plan.numbers]
     if (k < 0).any():
         raise _Decline
+    s.pos = start + n * w
+    if plan.dtype is not None:          # numbers alone: the rows are the cells' 8 bytes each
+        cells = s.floats[k].view(np.int64)
+        if plan.integer.any():
+            whole = k[:, plan.integer]
+            if not s.integral[whole].all():
+                raise _Decline
+            cells[:, plan.integer] = s.integers[whole]
+        return cells.view(plan.dtype).reshape(n)
     columns = []
-    for c, offsets, shape, first in layout:
+    for c, offsets, shape, first in plan.layout:
         if c.kind == INT:
             cell = k[:, first:first + len(offsets)]
             if not s.integral[cell].all():
@@ -1610,7 +1684,6 @@ def _scan_table(table: Table, s: _Scan) -> np.ndarray:
     out = np.zeros(n, [(name, v.dtype, shape) for name, v, shape in columns])
     for name, v, _ in columns:
         out[name] = v
-    s.pos = start + n * w
     return out
 
 
@@ -1653,7 +1726,11 @@ def _scan_repeat(e: Repeat, s: _Scan) -> list:
             lengths = ends - at - head
             flat = np.repeat(at + head - np.cumsum(lengths) + lengths, lengths) + \
                 np.arange(int(lengths.sum()))
-            columns.append(np.split(s.cells(flat, x.kind), np.cumsum(lengths)[:-1]))
+            cells = s.cells(flat, x.kind)
+            if (lengths == lengths[0]).all():           # as long as each other: rows of one
+                columns.append(list(cells.reshape(n, int(lengths[0]))))
+            else:
+                columns.append(np.split(cells, np.cumsum(lengths)[:-1]))
         elif where.max(initial=0) >= s.n:
             raise _Decline
         elif isinstance(x, Keyword):
@@ -1685,11 +1762,21 @@ def _counts_agree(elements, data) -> bool:
 # ---------------------------------------------------------------------------------------------
 # the engine's entry points (the registry calls these)
 
-def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
+UTF8_BOM = b"\xef\xbb\xbf"
+
+
+def _without_bom(data) -> tuple[bytes, bool]:
+    """The bytes with a leading UTF-8 byte order mark read as three spaces (every offset and
+    column stays the file's), and whether there was one: `build` writes it back."""
     raw = bytes(data)
-    text = raw.decode(grammar.encoding)
+    return (b"   " + raw[3:], True) if raw.startswith(UTF8_BOM) else (raw, False)
+
+
+def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
+    data, bom = _without_bom(data)
+    text = data.decode(grammar.encoding)
     tokens = Tokens(text, grammar.lexer, tables=grammar.row_tables(),
-                    raw=raw if grammar.encoding == "latin-1" else None)
+                    raw=data if grammar.encoding == "latin-1" else None)
     p = _Parse(tokens)
     values: dict = {}
     for e in grammar.elements:
@@ -1700,7 +1787,7 @@ def parse(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
     _count_findings(grammar.elements, values, "", p)
     doc = Document(fmt_id, values)
     doc.meta.update(source=None, text=text, spans=p.spans, cells=p.cells, tokens=tokens,
-                    findings=p.findings, size=len(data))
+                    findings=p.findings, size=len(data), bom=bom)
     return doc
 
 
@@ -1710,7 +1797,7 @@ def parse_for_scene(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
     so it cannot be written back as it was. Anything the scan cannot vouch for (a lexer or
     element it does not know, a number of another form, a finding, an error) is read by
     `parse` instead, whose errors and positions are the file's own."""
-    raw = bytes(data)
+    raw, _ = _without_bom(data)
     if _scannable(grammar):
         try:
             s = _Scan(raw.decode("latin-1"), raw, grammar.lexer)
@@ -1751,7 +1838,10 @@ def build(grammar: TextGrammar, doc: Document) -> bytes:
     w.lexer = grammar.lexer
     for e in grammar.elements:
         e.write(w, doc.data, "")
-    return w.result().encode(grammar.encoding)
+    out = w.result().encode(grammar.encoding)
+    if doc.meta.get("bom"):             # the mark parse read as three spaces, written back
+        out = UTF8_BOM + (out[3:] if out.startswith(b"   ") else out)
+    return out
 
 
 def coerce(grammar: TextGrammar | tuple, data: dict) -> dict:

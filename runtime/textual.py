@@ -120,8 +120,11 @@ def _decimal_parts(region, arr, starts, ends, table=_SAME):
 def scaled(m: np.ndarray, exponent: np.ndarray, negative: np.ndarray) -> np.ndarray:
     """m * 10**exponent, exponents within [-22, 22]: one correctly rounded multiplication or
     division of exact doubles (m < 2**53, 10**22 at most), as strtod rounds; -0 kept."""
-    out = m / _POW10_FLOAT[np.maximum(-exponent, 0)]      # one of the two powers is 1:
-    out *= _POW10_FLOAT[np.maximum(exponent, 0)]          # one rounding either way
+    if len(exponent) and exponent.max() <= 0:              # decimals: a division alone
+        out = m / _POW10_FLOAT[-exponent]
+    else:
+        out = m / _POW10_FLOAT[np.maximum(-exponent, 0)]  # one of the two powers is 1:
+        out *= _POW10_FLOAT[np.maximum(exponent, 0)]      # one rounding either way
     zero = np.flatnonzero(m == 0)                         # "-0.0" is -0.0
     if len(zero):
         out[zero[negative[zero]]] = -0.0
@@ -144,6 +147,9 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
         if (np.abs(parts[0]) < 2**53).all():
             return scaled(parts[0], -parts[1], arr[starts] == 45)
     owner = np.searchsorted(starts, letters, side="right") - 1
+    if len(letters) and _FEW_OTHERS * (np.count_nonzero(other) + len(letters)) <= len(starts):
+        other[owner] = True             # few exponents: each read alone, as the other forms
+        return _with_others(region, arr, starts, ends, other)
     held = np.bincount(owner, minlength=len(starts))
     e = ((arr[letters] | 32) == 101) & (held[owner] == 1) & (letters > starts[owner]) & \
         (letters < ends[owner] - 1)
@@ -190,6 +196,32 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
                                                            ends[other].tolist())], np.float64)
     except (ValueError, OverflowError):
         return None
+    return out
+
+
+_FEW_OTHERS = 8            # tokens per one read alone: fewer such tokens take _with_others
+
+
+def _with_others(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.ndarray,
+                 other: np.ndarray) -> np.ndarray | None:
+    """read_numbers where the tokens `other` are read one by one by np.array (strtod: the
+    double the bulk read gives too), the rest, blanked of them, by read_decimals."""
+    out = np.empty(len(starts), np.float64)
+    a, z = starts[other], ends[other]
+    try:
+        out[other] = np.array([region[i:j] for i, j in zip(a.tolist(), z.tolist())], np.float64)
+    except (ValueError, OverflowError):
+        return None
+    plain = ~other
+    if plain.any():
+        blanked = arr.copy()
+        lengths = z - a
+        blanked[np.repeat(a - np.cumsum(lengths) + lengths, lengths) +
+                np.arange(int(lengths.sum()))] = 32
+        values = read_decimals(blanked.tobytes(), blanked, starts[plain], ends[plain])
+        if values is None:
+            return None
+        out[plain] = values
     return out
 
 
@@ -353,9 +385,10 @@ def _decimals(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     m = np.where(ok, scaled, 0).astype(np.int64)
     d = np.where(ok, MAX_DECIMALS, 0).astype(np.int64)
     for step in (8, 4, 2, 1):                    # strip trailing zeros, binary search
-        z = (d >= step) & (m % _POW10[step] == 0)
-        m[z] //= _POW10[step]
-        d[z] -= step
+        q = m // _POW10[step]                    # whole-array steps: no masked writes
+        z = (d >= step) & (q * _POW10[step] == m)
+        m = np.where(z, q, m)
+        d -= z * step
     return m, d, ok
 
 

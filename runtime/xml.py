@@ -185,7 +185,14 @@ class XmlGrammar:
         return found
 
     def bound_under(self, parent: str) -> tuple[Records, ...]:
-        return tuple(r for r in self.records if r.parent == parent)
+        found = self.__dict__.get("_bound_under")     # asked once an element: kept as bindings
+        if found is None:
+            found = {}
+            for r in self.records:
+                found.setdefault(r.parent, []).append(r)
+            found = {k: tuple(v) for k, v in found.items()}
+            object.__setattr__(self, "_bound_under", found)
+        return found.get(parent, ())
 
     def read_namespaces(self) -> tuple:
         """The namespaces a root may be in: the grammar's and every read version's."""
@@ -418,8 +425,7 @@ class _Reader:
             n = len(members) if members is not None else int(self.xpath(parent, f"count({rec})"))
         columns = []
         if not n:
-            return np.zeros(0, [(f.name, _base(f), (len(f.attrs),) if f.vector else ())
-                                for f in b.fields if not f.child and not f.repeat])
+            return np.zeros(0, _empty_dtype(b))
         scan = _Scan(self, parent, b.record, n) if n >= _SCAN_MIN or cut else None
         if cut:
             scan.adopt(cut.keys, range(len(cut.keys)), cut.numbers)
@@ -812,8 +818,7 @@ class _Scan:
             self.scan()
         if self.groups is None:
             return None
-        path = tuple((step.partition("[")[0], int(step.partition("[")[2].rstrip("]") or 1))
-                     for step in child.split("/")) if child else ()
+        path = _key_path(child)
         if path not in self.paths and path != ():
             return np.zeros(0)                           # no record has the child
         present = [(path, a) in self.groups for a in f.attrs]
@@ -854,6 +859,14 @@ class _Scan:
         if self.groups is None or "/" in child:
             return None
         return sum(1 for path in self.paths if len(path) == 1 and path[0][0] == child)
+
+
+@lru_cache(maxsize=256)
+def _key_path(child: str) -> tuple:
+    """A field's child path ("rotate/axis", "texcoord[2]") as a template's keys name it:
+    ((tag, occurrence), ...); () for the record itself."""
+    return tuple((step.partition("[")[0], int(step.partition("[")[2].rstrip("]") or 1))
+                 for step in child.split("/")) if child else ()
 
 
 def _alike(data: bytes, first: int, end: int, hi: int, k: int, n: int):
@@ -901,11 +914,11 @@ def _alike(data: bytes, first: int, end: int, hi: int, k: int, n: int):
 def _pointed(buf: np.ndarray, starts: np.ndarray) -> np.ndarray:
     """Which tokens (starting at `starts` in a buffer of them and blanks) hold a point, an
     e or an inf: no [+-]digits integer."""
+    if not len(starts):
+        return np.zeros(0, bool)
     odd = buf == 46
     odd |= buf > 57
-    pointed = np.zeros(len(starts), bool)
-    pointed[np.searchsorted(starts, np.flatnonzero(odd), side="right") - 1] = True
-    return pointed
+    return np.logical_or.reduceat(odd, starts)      # each token up to the next one's start
 
 
 def _inside(quotes: np.ndarray, length: int) -> np.ndarray:
@@ -950,6 +963,13 @@ _INT_BYTES[[*b"0123456789+- \t\r\n"]] = True
 
 def _base(f: AttrField) -> np.dtype:
     return np.dtype({FLOAT: np.float64, INT: np.int64, STRING: "U1"}[f.kind])
+
+
+@lru_cache(maxsize=256)
+def _empty_dtype(b: Records) -> np.dtype:
+    """The dtype of a parent's records when it has none: its own attributes' fields."""
+    return np.dtype([(f.name, _base(f), (len(f.attrs),) if f.vector else ())
+                     for f in b.fields if not f.child and not f.repeat])
 
 
 def _qualified(grammar: XmlGrammar, tag: str) -> str:
@@ -1414,8 +1434,9 @@ def _alike_run(f: _Quoted, rec: bytes, first: int, last: int, hi: int, n: int, q
 
 def _run_numbers(f: _Quoted, runs: list) -> list | None:
     """Each run's (values, pointed) as _alike gives them, read all at once: the runs' values
-    alone over the file, one read_numbers a _CHUNK of it (its temporaries stay that size).
-    None where a value is no one number."""
+    alone, one blank before each (the bytes from each opening quote to its close, taken
+    out of the file, the quotes blanked), one read_numbers a _CHUNK of them (its temporaries
+    stay that size). None where a value is no one number."""
     if not runs:
         return None
     q = f.quotes
@@ -1424,13 +1445,15 @@ def _run_numbers(f: _Quoted, runs: list) -> list | None:
     pairs = np.repeat(firsts - np.cumsum(sizes) + sizes, sizes) + np.arange(int(sizes.sum()))
     starts, ends = q[2 * pairs] + 1, q[2 * pairs + 1]
     del pairs
-    inside = _between(starts - 1, ends, len(f.buf))
-    buf = np.full(len(f.buf), 32, np.uint8)                     # blanks but for the values
-    np.copyto(buf, f.buf, where=inside)
-    del inside
-    buf[0] = 32
-    if (ends <= starts).any() or np.count_nonzero(buf > 32) != int((ends - starts).sum()):
-        return None                              # a value of no token, or of several
+    lengths = ends - starts
+    if (lengths <= 0).any():
+        return None                              # a value of no token
+    buf = f.buf[_between(starts - 2, ends, len(f.buf))]         # '"' and the value, each
+    buf[buf == 34] = 32
+    if np.count_nonzero(buf > 32) != int(lengths.sum()):
+        return None                              # a value of several tokens
+    starts = np.cumsum(lengths + 1) - lengths                  # where each value is in buf
+    ends = starts + lengths
     values, pointed = np.empty(len(starts)), np.zeros(len(starts), bool)
     cuts = np.searchsorted(starts, np.arange(_CHUNK, int(ends[-1]), _CHUNK))
     for a, b in zip([0, *cuts.tolist()], [*cuts.tolist(), len(starts)]):
@@ -1529,6 +1552,7 @@ class _Writer:
         self.regions: list = []       # (start, end, bytes): record runs rendered whole (dry)
         self.texts: dict = {}         # element -> its new text: text arrays changed (dry)
         self.rendered: dict | None = None   # from scratch: placeholder -> a run's records' text
+        self.mark = f"modelgram-text-{secrets.token_hex(8)}-"   # a long number text's stand-in
 
     @property
     def structural(self) -> bool:
@@ -1829,8 +1853,14 @@ class _Writer:
             if k.startswith("@"):
                 el.set(k[1:], v if isinstance(v, str) else _text(v, f"{ptr}/{k}"))
             elif k == "#text" and (a := self.g.text_array(key)) is not None:
-                el.text = _array_text(a, _array_values(a, v, f"{ptr}/#text"), f"{ptr}/#text") \
-                    or None
+                values = _array_values(a, v, f"{ptr}/#text")
+                if self.rendered is not None and a.kind in (FLOAT, INT) and \
+                        len(values) >= _ASIDE_MIN:    # spelled once, never copied by lxml
+                    el.text = f"{self.mark}{len(self.rendered)}"
+                    self.rendered[str(len(self.rendered))] = _array_bytes(a, values,
+                                                                          f"{ptr}/#text")
+                else:
+                    el.text = _array_text(a, values, f"{ptr}/#text") or None
             elif k == "#text":
                 el.text = v
             elif (b := self.g.binding(key, k)) is not None:
@@ -2076,13 +2106,18 @@ def _array_text(a: TextArray, values: np.ndarray, ptr: str) -> str:
         if len(_XML_TOKEN.findall(text)) != len(values):
             raise BuildError(f"{ptr}: a name is empty or holds whitespace", path=ptr)
         return text
+    return _array_bytes(a, values, ptr).decode("ascii")
+
+
+def _array_bytes(a: TextArray, values: np.ndarray, ptr: str) -> bytes:
+    """A number text array's canonical text (ASCII) as bytes."""
     if a.kind == INT and (values == ABSENT_INT).any():
         i = int(np.flatnonzero(values == ABSENT_INT)[0])
         raise BuildError(f"{ptr}/{i} is absent (a malformed integer): give it a value",
                          path=f"{ptr}/{i}")
     prefix = np.ones(len(values), np.int8)
     prefix[0] = 0
-    return spell(values, [b"", b" "], prefix).decode("ascii")
+    return spell(values, [b"", b" "], prefix)
 
 
 def _count_of(d: dict, of: str) -> int:
@@ -2254,14 +2289,22 @@ def _from_scratch(grammar: XmlGrammar, data: dict) -> bytes:
     body = etree.tostring(root, encoding="UTF-8", xml_declaration=False)
     if grammar.space_before_slash:
         body = _space_before_slash(body)
-    if w.rendered:                      # each placeholder element becomes its run's text
-        marks = re.compile(rb'<[^<>]*? ' + _PLACEHOLDER.encode() + rb'="(\d+)" ?/>')
-        body = marks.sub(lambda m: w.rendered[m.group(1).decode()], body)
     head = (grammar.declaration + "\n").encode() if grammar.declaration else b""
-    return head + body + b"\n"
+    if not w.rendered:
+        return head + body + b"\n"
+    # each placeholder element becomes its run's text, each text's stand-in its numbers
+    marks = re.compile(rb'<[^<>]*? ' + _PLACEHOLDER.encode() + rb'="(\d+)" ?/>|'
+                       + re.escape(w.mark.encode()) + rb'(\d+)')
+    pieces, at = [head], 0
+    for m in marks.finditer(body):
+        pieces += [body[at:m.start()], w.rendered[(m.group(1) or m.group(2)).decode()]]
+        at = m.end()
+    pieces += [body[at:], b"\n"]
+    return b"".join(pieces)
 
 
 RENDER_RUNS = True          # False: every record made as an element (tests compare both)
+_ASIDE_MIN = 4096           # values: a longer number text is spelled beside the tree
 _RENDER_MIN = 32            # records: shorter runs are made one by one
 _PLACEHOLDER = "modelgram-run"
 

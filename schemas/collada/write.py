@@ -1,4 +1,5 @@
-"""scene -> COLLADA 1.4.1 (writing; `scene.py` re-exports `from_scene`, `HOLDS`, `NEEDS`).
+"""scene -> COLLADA 1.4.1, or 1.5.0 on request (writing; `scene.py` re-exports `from_scene`,
+`HOLDS`, `NEEDS`; the 1.5.0 spellings: `as_version` at the end).
 
 Every scene mesh is one `<geometry>` whose `<mesh>` has a `float_array` source (with its
 accessor) for positions, normals, each texcoord set and each colour set, a `<vertices>` of the
@@ -10,6 +11,7 @@ transform is not the identity), each mesh of a node an `<instance_geometry>` who
 `bind_vertex_input`). Materials: profile_COMMON effects, `<lambert>` (or `<phong>` where a
 specular colour or shininess is set), colours or a diffuse `<texture>` through `surface` and
 `sampler2D` newparams and an `<image>`. `asset` has `up_axis` / `unit` from scene.metadata.
+Skins, morphs, skeletons, animations, cameras and lights: write_motion.py, called last.
 Counts and ids are derived here, never taken from the scene. Names are made xs:NCNames (the
 1.4.1 schema types `@name` so), a name that is none kept as it is in an `<extra>` of profile
 "modelgram" (the reader prefers it). Facts and decisions: spec_notes/collada.md ("Writing").
@@ -28,20 +30,29 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError
 from modelgram.runtime.scene import Material, Mesh, Scene
 from modelgram.runtime.scene.conditioners import NO_EMPTY
-from modelgram.runtime.textual import format_number, shortest_decimals
+from modelgram.runtime.textual import format_number, shortest_decimals, spell
+from modelgram.schemas.collada import write_motion
 
 VERSION = "1.4.1"
 PROFILE = "modelgram"           # our <extra> technique: names that are no xs:NCName
 NEEDS = {"collada": (NO_EMPTY,)}
 # what a COLLADA document we write holds of a scene, for convert's plan (runtime/convert.py):
-# skeletons, skins, morphs, animations, cameras and lights are not written yet (0: dropped);
+# skeletons, skins, morphs, animations, cameras and lights too (write_motion.py);
 # materials are referred to by id, so two of one name are both kept
 HOLDS = {"collada": Holds(empty_meshes=False, primitives=("triangles", "polygons", "lines"),
                           uv_sets=None, colours=8, node_transforms=True, tangents=True,
                           texture_semantics=("diffuse",), merges_named_materials=False,
+                          skeletons=None, skinned=True, skeleton_animations=None,
+                          morph_frames=True, poses=True, frame_animations=None,
+                          pose_animations=None, node_animations=None, cameras=None,
+                          lights=None, unplayed_frames=True,
                           notes={"polygons": "as <polylist>",
                                  "tangents": "as TEXTANGENT / TEXBINORMAL, xyz (the "
-                                             "handedness w is not kept)"})}
+                                             "handedness w is not kept)",
+                                 "skeleton_animations": "as TRANSFORM matrices a key",
+                                 "node_animations": "as TRANSFORM matrices a key",
+                                 "frame_animations": "as morph weights stepping (STEP)",
+                                 "morph_frames": "as morph targets (NORMALIZED)"})}
 
 _PARAMS = {3: ("X", "Y", "Z"), 2: ("S", "T"), 4: ("R", "G", "B", "A")}
 _UV_PARAMS = {1: ("S",), 2: ("S", "T"), 3: ("S", "T", "P")}
@@ -77,7 +88,11 @@ def _last(d: dict, key: str = "extra") -> dict:
 
 
 def _numbers(values) -> str:
-    return " ".join(format_number(v) for v in np.asarray(values, np.float64).reshape(-1))
+    """Numbers spelled as format_number spells each, space-separated: one spell of them all."""
+    flat = np.asarray(values, np.float64).reshape(-1)
+    prefix = np.ones(len(flat), np.int8)
+    prefix[:1] = 0
+    return spell(flat, [b"", b" "], prefix).decode("ascii")
 
 
 def _source(sid: str, values: np.ndarray, params: tuple[str, ...]) -> dict:
@@ -252,8 +267,10 @@ def _instance(scene: Scene, j: int, symbols: dict) -> dict:
     return inst
 
 
-def from_scene(scene: Scene, **_) -> Document:
-    """A COLLADA 1.4.1 document of the scene's meshes, materials and node tree."""
+def from_scene(scene: Scene, version: str | None = None, **_) -> Document:
+    """A COLLADA document of the scene's meshes, materials and node tree: 1.4.1, or 1.5.0
+    where `version` says so ("1.5" / "1.5.0"; `as_version`)."""
+    target = _version(version)
     if not scene.meshes:
         raise BuildError("the scene has no meshes: nothing to write into a COLLADA document",
                          path="/meshes")
@@ -297,4 +314,59 @@ def from_scene(scene: Scene, **_) -> Document:
     data["library_visual_scenes"] = [{"visual_scene": [
         _last({"@id": "visual_scene", **named(name, "scene"), "node": nodes})]}]
     data["scene"] = [{"instance_visual_scene": [{"@url": "#visual_scene"}]}]
-    return Document("collada", data)
+    write_motion.add(scene, data)        # skins, morphs, animations, cameras, lights
+    return Document("collada", as_version(data, target))
+
+
+# -- the version written ----------------------------------------------------------------------
+# The document is made as 1.4.1; `as_version` then changes what 1.5.0 spells otherwise (the
+# engine puts a document whose @version is 1.5.0 in 1.5's namespace).
+
+VERSIONS = {"1.4": "1.4.1", "1.4.1": "1.4.1", "1.5": "1.5.0", "1.5.0": "1.5.0"}
+
+
+def _version(version: str | None) -> str:
+    if version is None:
+        return VERSION
+    if str(version) not in VERSIONS:
+        raise BuildError(f"COLLADA {version} is not written: modelgram writes COLLADA 1.4.1 "
+                         "(the default) and 1.5.0 (\"1.5\")", path="/@version")
+    return VERSIONS[str(version)]
+
+
+def as_version(data: dict, version: str) -> dict:
+    """A 1.4.1 document's data as `version` writes it. 1.5.0: an `<image>`'s path in
+    `<init_from><ref>`; no `<surface>` or `<sampler2D>` newparam: the official 1.5 XSD
+    derives `sampler2D` by a restriction without a content model, so a sampler holding its
+    `<instance_image>` breaks it (the Khronos CTS 1.5 files too), and assimp 5.2.5 fails on
+    an empty sampler and on a `<texture>` reaching a 1.5 image (it never reads a 1.5 image's
+    path). So the texture's `<instance_image>` goes in its `<extra>` of our profile, which
+    the reader follows (spec_notes/collada.md, "Writing 1.5"). Everything else is spelled
+    alike in the two schemas."""
+    if version == VERSION:
+        return data
+    data["@version"] = version
+    for library in data.get("library_images", []):
+        for image in library.get("image", []):
+            image["init_from"] = [{"ref": [{"#text": i["#text"]}]} for i in image["init_from"]]
+    for library in data.get("library_effects", []):
+        for effect in library.get("effect", []):
+            for profile in effect.get("profile_COMMON", []):
+                params = profile.pop("newparam", [])
+                images = {p["@sid"]: p["surface"][0]["init_from"][0]["#text"]
+                          for p in params if "surface" in p}
+                images.update({p["@sid"]: images[p["sampler2D"][0]["source"][0]["#text"]]
+                               for p in params if "sampler2D" in p})
+                for technique in profile["technique"]:
+                    for texture in _textures(technique):
+                        texture["extra"] = [{"technique": [{
+                            "@profile": PROFILE,
+                            "instance_image": [{"@url": f"#{images[texture['@texture']]}"}]}]}]
+    return data
+
+
+def _textures(technique: dict) -> list[dict]:
+    """The `<texture>` elements of a technique's shader's colour-or-texture children."""
+    return [t for shader in technique.values() if isinstance(shader, list)
+            for s in shader for child in s.values() if isinstance(child, list)
+            for c in child if isinstance(c, dict) for t in c.get("texture", [])]
