@@ -257,12 +257,19 @@ def _keyed_blocks(text: str, braces: _Braces, key: str) -> list[tuple[int, int, 
 _LIST = re.compile(r":[ \t]*([-+.0-9eE]+(?:[ \t\r\n]*,[ \t\r\n]*[-+.0-9eE]+)*)[ \t\r\n]*")
 
 
-def _keyed_lists(text: str, least: int, key: str | None) -> list[tuple[int, int, np.ndarray]]:
+def _keyed_lists(text: str, least: int, key: str | None,
+                 skip=()) -> list[tuple[int, int, np.ndarray]]:
     """(start, end, values) of each list of `least` or more comma-separated numbers after a
     `:` (not the `key:` of a keyed block), nothing else in the list (the next character no
-    comma or colon), read as _keyed_blocks reads a block."""
+    comma or colon), read as _keyed_blocks reads a block. The spans in `skip` (the keyed
+    blocks already read: a 7.x file's arrays, most of its text) are not searched."""
     out = []
-    for m in _LIST.finditer(text):
+    gaps, at = [], 0
+    for a, z in sorted(skip):
+        gaps.append((at, a))
+        at = max(at, z)
+    gaps.append((at, len(text)))
+    for m in (m for a, z in gaps if z > a for m in _LIST.finditer(text, a, z)):
         body = m.group(1)
         count = body.count(",") + 1
         if count < least or text[m.end():m.end() + 1] in (",", ":") and m.end() < len(text):
@@ -412,7 +419,8 @@ class Tokens:
         if blocks and lexer.keyed_blocks:
             found += _keyed_blocks(text, braces, lexer.keyed_blocks)
         if blocks and lexer.keyed_lists:
-            found += _keyed_lists(text, lexer.keyed_lists, lexer.keyed_blocks)
+            found += _keyed_lists(text, lexer.keyed_lists, lexer.keyed_blocks,
+                                  [(a, z) for a, z, _ in found])
         found += [(a, z, rows) for table in (tables if blocks else ())
                   for a, z, rows in _row_blocks(text, table, braces)]
         found = sorted({f[0]: f for f in reversed(found)}.values(), key=lambda f: f[0])
