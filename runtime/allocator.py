@@ -2,8 +2,9 @@
 
 glibc's malloc serves a request of 128 KiB or more by mmap and gives the pages back on free,
 so every such numpy temporary (a 30,000-number int64 column is 240 KiB) costs fresh pages:
-one page fault per 4 KiB, and on a virtual machine a fault is dear (measured here: `a - 1`
-on 30,000 int64 took 230 us, of which 8 us the arithmetic). glibc raises that threshold
+one page fault per 4 KiB, and on a virtual machine a fault is dear (measured here: `a - 1 - 5`
+on 30,000 int64, two such temporaries, took 230 us; 19 us with the settings below, 8 us into
+an array made before). glibc raises that threshold
 itself when an mmapped chunk is freed (up to 32 MiB, trimming the heap above twice it), but
 only to the size of the last one freed, so a parse of many columns keeps paying. `tune` sets
 the two at the values glibc's own heuristic reaches at most: requests up to 32 MiB come from

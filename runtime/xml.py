@@ -426,6 +426,10 @@ class _Reader:
         columns = []
         if not n:
             return np.zeros(0, _empty_dtype(b))
+        if members is not None and not cut and n < _SCAN_MIN:
+            few = _few_records(b, members)
+            if few is not None:
+                return few
         scan = _Scan(self, parent, b.record, n) if n >= _SCAN_MIN or cut else None
         if cut:
             scan.adopt(cut.keys, range(len(cut.keys)), cut.numbers)
@@ -963,6 +967,34 @@ _INT_BYTES[[*b"0123456789+- \t\r\n"]] = True
 
 def _base(f: AttrField) -> np.dtype:
     return np.dtype({FLOAT: np.float64, INT: np.int64, STRING: "U1"}[f.kind])
+
+
+def _few_records(b: Records, members: list) -> np.ndarray | None:
+    """The records of a few members listed by the caller, when every field is one number
+    attribute of the record itself and every record has each (a keyframe's poserefs): what
+    records() makes of them, without its general walk; None for anything else."""
+    dtype = _plain_dtype(b)
+    if dtype is None:
+        return None
+    out = np.zeros(len(members), dtype)
+    for f in b.fields:
+        raw = [e.get(f.attrs[0]) for e in members]
+        if None in raw:
+            return None
+        try:
+            out[f.name] = np.array(raw, dtype=dtype[f.name])
+        except (ValueError, OverflowError):
+            return None                          # records() reports it where it stands
+    return out
+
+
+@lru_cache(maxsize=256)
+def _plain_dtype(b: Records) -> np.dtype | None:
+    """The dtype of records whose fields are each one number attribute of the record."""
+    if not b.fields or any(f.child or f.repeat or f.split or len(f.attrs) != 1 or
+                           f.kind not in (FLOAT, INT) for f in b.fields):
+        return None
+    return np.dtype([(f.name, _base(f)) for f in b.fields])
 
 
 @lru_cache(maxsize=256)
