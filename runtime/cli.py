@@ -126,7 +126,47 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--save-failures", metavar="DIR", help="save inputs that fail here")
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no progress bar (drawn only on a terminal, after 2 s)")
+
+    s = sub.add_parser("fuzz-exporter", help="fuzz another tool's converter with generated "
+                       "scenes; failures shrunk to minimal reproducers")
+    s.add_argument("--from", dest="from_", required=True, metavar="FMT",
+                   help="the format the tool reads (our writer makes its input)")
+    s.add_argument("--to", required=True, metavar="FMT", help="the format the tool writes")
+    s.add_argument("--cmd", required=True, help="the command, with {in} and {out}: "
+                   "'assimp export {in} {out}'")
+    s.add_argument("--equivalence", default="full",
+                   choices=("surface", "faces", "attributes", "full"),
+                   help="what must survive, within what the convert plan keeps (default: full)")
+    _tool_fuzz_options(s)
+
+    s = sub.add_parser("fuzz-importer", help="fuzz another tool's reader with generated and "
+                       "mutated files")
+    s.add_argument("--format", required=True, metavar="FMT", help="the format the tool reads")
+    s.add_argument("--cmd", required=True, help="the command, with {in}: 'assimp info {in}'")
+    s.add_argument("--mutate", nargs="*", default=None, metavar="CORPUS",
+                   help="mutate generated files (always, with this option) and these files too")
+    s.add_argument("--counts", metavar="REGEX", help="named groups (?P<faces>\\d+) the tool "
+                   "prints, compared with our counts of a valid file (meshes, faces, vertices, "
+                   "materials, ...)")
+    _tool_fuzz_options(s)
     return p
+
+
+def _tool_fuzz_options(s) -> None:
+    s.add_argument("--examples", type=int, default=100, metavar="N",
+                   help="scenes or files to try (default: 100), shrinking not counted")
+    s.add_argument("--seed", type=int, default=0, help="the seed (the same seed, the same runs)")
+    s.add_argument("--timeout", type=float, default=30, metavar="T",
+                   help="seconds a run may take before it is a hang (default: 30)")
+    s.add_argument("--out", default="fuzz-findings", metavar="DIR",
+                   help="where reproducers go, a folder a kind of failure (default: fuzz-findings)")
+    s.add_argument("--scene", action="append", default=[], metavar="KNOB=VALUE",
+                   help="a knob of the scenes drawn (modelgram.fuzz.scenes: polygons=0, "
+                        "uv_sets=4, long_names=200, ...), repeatable")
+    s.add_argument("--tool-version", metavar="CMD",
+                   help="a command printing the tool's version (default: its Debian package, "
+                        "else PROGRAM --version)")
+    s.add_argument("--json", action="store_true", help="the summary as JSON; no progress line")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -482,6 +522,42 @@ def cmd_fuzz(args) -> int:
     return campaign.main(argv)
 
 
+def _knobs(pairs: list[str]) -> dict:
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep:
+            raise _usage(f"--scene {pair}: KNOB=VALUE")
+        low = value.lower()
+        out[key.strip()] = (low == "true") if low in ("true", "false") else \
+            (value if not value.lstrip("-").isdigit() else int(value))
+    return out
+
+
+def cmd_fuzz_exporter(args) -> int:
+    from modelgram.fuzz import tools
+    from modelgram.runtime import registry
+    source, target = registry.get(args.from_).id, registry.get(args.to).id
+    strategy = tools.default_scenes(source, target, **_knobs(args.scene))
+    summary = tools.fuzz_exporter(args.cmd, source, target, examples=args.examples,
+                                  seed=args.seed, timeout=args.timeout, out=args.out,
+                                  equivalence=args.equivalence, strategy=strategy,
+                                  progress=not args.json, version=args.tool_version)
+    return tools.print_summary(summary, args.json)
+
+
+def cmd_fuzz_importer(args) -> int:
+    from modelgram.fuzz import tools
+    from modelgram.runtime import registry
+    summary = tools.fuzz_importer(args.cmd, registry.get(args.format).id,
+                                  examples=args.examples, seed=args.seed, timeout=args.timeout,
+                                  out=args.out, corpus=args.mutate or (),
+                                  counts_pattern=args.counts, mutate=args.mutate is not None,
+                                  progress=not args.json, version=args.tool_version,
+                                  **_knobs(args.scene))
+    return tools.print_summary(summary, args.json)
+
+
 def _usage(message: str):
     from modelgram.runtime.errors import ModelgramError
     return ModelgramError(message)
@@ -489,7 +565,8 @@ def _usage(message: str):
 
 COMMANDS = {"formats": cmd_formats, "info": cmd_info, "validate": cmd_validate,
             "codes": cmd_codes, "dump": cmd_dump, "build": cmd_build, "rewrite": cmd_rewrite,
-            "convert": cmd_convert, "fuzz": cmd_fuzz}
+            "convert": cmd_convert, "fuzz": cmd_fuzz, "fuzz-exporter": cmd_fuzz_exporter,
+            "fuzz-importer": cmd_fuzz_importer}
 
 
 if __name__ == "__main__":

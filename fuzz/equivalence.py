@@ -1,0 +1,464 @@
+"""What must survive a tool's conversion between two formats, and whether it did.
+
+`declare(reference, source, target, level)` reads the convert plan (runtime/convert.py) of
+the reference scene (what our reader reads of the file the tool was given) into the target:
+a feature the plan keeps is compared, one it converts or drops is not (and the declaration
+says so). Levels, each including the one before:
+
+    surface      the faces of non-zero area: their corner positions, polygons up to
+                 triangulation (the same area and corners); meshes may be merged or split
+    faces        every face kept, degenerate ones too, one-to-one up to re-indexing
+                 (a face may start at another corner, but not turn round)
+    attributes   per corner the UV sets, normals and colours the plan keeps
+    full         the faces' materials (by name) with their diffuse colours and texture
+                 files, the skeleton (bone names, parents, bind positions) and skeletal
+                 animation at the reference's keys
+
+Geometry is compared pooled over the meshes, as faces of corner rows (position, then the
+attributes), so a tool is free to re-index, reorder, merge and split meshes. Tolerances
+(`Tolerances`) are relative to a value and absolute to the scene's extent, widened where the
+target quantises (md2 packs each frame in 8 bits an axis, md3 stores 1/64 units).
+
+`differences(reference, result, eq)` lists what differs: (aspect, message), the aspect naming
+which part ("faces", "degenerate-faces", "uv", "normals", "colours", "materials",
+"skeleton", "animation").
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from modelgram.runtime import registry
+from modelgram.runtime.convert import DROP, ERROR, holds_of, plan as conversion_plan
+from modelgram.runtime.scene import DEFAULT_MATERIAL
+from modelgram.runtime.scene.topology import triangulate
+
+LEVELS = ("surface", "faces", "attributes", "full")
+# quantising targets: (absolute step in units, or None; step relative to the extent)
+QUANTA = {"md2": (None, 1 / 255), "md3": (1 / 64, 0.0), "md4": (None, 0.0), "mdr": (1 / 64, 0.0)}
+
+
+@dataclass
+class Tolerances:
+    position_rtol: float = 1e-5          # text writers print 6 or 7 significant digits
+    position_atol: float = 0.0           # set from the extent and the target's quantum
+    uv: float = 1e-5
+    normal: float = 2e-3
+    colour: float = 1 / 255 + 1e-5
+    area: float = 0.0                    # a face of at most this area is degenerate
+
+
+@dataclass
+class Equivalence:
+    level: str
+    compared: list[str]
+    not_compared: dict[str, str]         # feature -> why (the plan's line)
+    tolerances: Tolerances = field(default_factory=Tolerances)
+    uv_sets: int = 1
+    plan: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {"level": self.level, "compared": self.compared,
+                "not_compared": self.not_compared, "tolerances": asdict(self.tolerances),
+                "uv_sets": self.uv_sets, "plan": self.plan}
+
+
+class Undeclarable(Exception):
+    """The plan refuses the conversion: the target cannot hold the scene."""
+
+
+def _extent(scene) -> float:
+    values = [np.abs(m.positions[np.isfinite(m.positions).all(axis=1)]).max()
+              for m in scene.meshes if len(m.positions)]
+    return float(max(values, default=0.0))
+
+
+def declare(reference, source: str, target: str, level: str = "full") -> Equivalence:
+    if level not in LEVELS:
+        raise ValueError(f"equivalence level {level!r}: one of {', '.join(LEVELS)}")
+    spec = registry.get(target)
+    holds = holds_of(spec)
+    planned = conversion_plan(reference, holds, spec.id, source=source)
+    if planned.errors:
+        raise Undeclarable("; ".join(i.message for i in planned.errors))
+    rank = LEVELS.index(level)
+    wanted = ["geometry"]
+    if rank >= 1:
+        wanted.append("faces")
+    if rank >= 2:
+        wanted += ["uv_sets", "normals", "colours"]
+    if rank >= 3:
+        wanted += ["materials", "textures", "skeletons", "skeleton_animations"]
+    not_compared = {}
+    for item in planned.items:
+        if item.action != "keep" and item.feature in wanted:
+            partly = item.feature == "uv_sets" and item.action == DROP and holds.uv_sets
+            if not partly and not (item.feature == "polygons"):
+                not_compared[item.feature] = planned.line(item)
+        if item.feature == "meshes" and item.action in (DROP, ERROR) and "holds one" in item.message:
+            not_compared["geometry"] = planned.line(item)
+    if holds.normals != "kept":
+        not_compared.setdefault("normals", f"{spec.id} stores normals {holds.normals or 'not at all'}")
+    tol = Tolerances()
+    step, relative = QUANTA.get(spec.id, (None, 0.0))
+    extent = _extent(reference)
+    tol.position_atol = max(1e-6 * extent, (step or 0.0) * 0.5 + relative * extent)
+    tol.area = 1e-7 * extent * extent
+    uv_sets = min(max((len(m.texcoords) for m in reference.meshes), default=0),
+                  holds.uv_sets if holds.uv_sets is not None else 99)
+    compared = [f for f in wanted if f not in not_compared]
+    return Equivalence(level, compared, not_compared, tol, uv_sets, planned.lines())
+
+
+# -- faces as rows ----------------------------------------------------------------------------
+
+@dataclass
+class Faces:
+    """Pooled faces of one corner count: corners (m, k, d) of per-corner rows, the columns'
+    tolerances (d,) absolute and relative, and which columns are attributes (not positions)."""
+
+    size: int
+    corners: np.ndarray
+    atol: np.ndarray
+    rtol: np.ndarray
+    area: np.ndarray
+
+
+def _material_ids(reference, result) -> dict[str, int]:
+    names = sorted({m.name for s in (reference, result) for m in s.materials} - {DEFAULT_MATERIAL})
+    return {n: i for i, n in enumerate(names)}
+
+
+def _face_rows(scene, eq: Equivalence, columns: dict, ids: dict[str, int]) -> dict[int, Faces]:
+    """Every face of the scene as corner rows of the compared columns, grouped by size."""
+    tol = eq.tolerances
+    groups: dict[int, list] = {}
+    for mesh in scene.meshes:
+        if not len(mesh.positions) or mesh.primitive not in ("triangles", "polygons", "lines", "points"):
+            continue
+        sizes, flat = mesh.corners()
+        if not len(sizes):
+            continue
+        parts, atol, rtol = [mesh.positions[flat].astype(np.float64)], [tol.position_atol] * 3, [tol.position_rtol] * 3
+        for k in range(columns.get("uv", 0)):
+            uv = mesh.texcoords[k][flat, :2] if k < len(mesh.texcoords) else np.full((len(flat), 2), np.nan)
+            parts.append(uv)
+            atol += [tol.uv] * 2
+            rtol += [0.0] * 2
+        if columns.get("normals"):
+            parts.append(mesh.normals[flat] if mesh.normals is not None and len(mesh.normals)
+                         else np.full((len(flat), 3), np.nan))
+            atol += [tol.normal] * 3
+            rtol += [0.0] * 3
+        if columns.get("colours"):
+            parts.append(mesh.colors[0][flat, :3] if mesh.colors else np.full((len(flat), 3), np.nan))
+            atol += [tol.colour] * 3
+            rtol += [0.0] * 3
+        if columns.get("materials"):
+            material = scene.material_of(mesh)
+            parts.append(np.full((len(flat), 1), ids.get(material.name, -1) if material else -1))
+            atol.append(0.0)
+            rtol.append(0.0)
+        rows = np.concatenate(parts, axis=1)
+        starts = np.cumsum(sizes) - sizes
+        for size in np.unique(sizes).tolist():
+            which = np.flatnonzero(sizes == size)
+            at = starts[which][:, None] + np.arange(size)
+            corners = rows[at]
+            groups.setdefault(size, []).append((corners, np.array(atol), np.array(rtol)))
+    out = {}
+    for size, items in groups.items():
+        corners = np.concatenate([c for c, _, _ in items])
+        out[size] = Faces(size, corners, items[0][1], items[0][2], _areas(corners))
+    return out
+
+
+def _areas(corners: np.ndarray) -> np.ndarray:
+    if corners.shape[1] < 3:
+        return np.zeros(len(corners))
+    p = corners[:, :, :3]
+    with np.errstate(all="ignore"):
+        cross = np.cross(p[:, 1:-1] - p[:, :1], p[:, 2:] - p[:, :1]).sum(axis=1)
+        return 0.5 * np.linalg.norm(cross, axis=1)
+
+
+def _keys(values: np.ndarray, atol: np.ndarray, rtol: np.ndarray) -> np.ndarray:
+    """Values snapped to their tolerance (a grid; neighbours across a grid line are caught by
+    the exact comparison afterwards): absolute steps, or significant bits where relative."""
+    v = np.nan_to_num(values.astype(np.float64), nan=1e300)
+    with np.errstate(all="ignore"):
+        step = np.where(atol > 0, atol * 2, 1.0)
+        snapped = np.where(atol > 0, np.round(v / step), v)
+        bits = np.where(rtol > 0, np.floor(-np.log2(np.where(rtol > 0, rtol, 1))), 52)
+        mantissa, exponent = np.frexp(snapped)
+        kept = np.ldexp(np.round(np.ldexp(mantissa, bits.astype(int))), exponent - bits.astype(int))
+    small = (np.abs(v) <= atol) & (atol > 0)
+    return np.where(small, 0.0, np.where(rtol > 0, kept, snapped))
+
+
+def _rotated(corners: np.ndarray, atol, rtol) -> np.ndarray:
+    """Each face turned to start at its least corner (by snapped position), order kept."""
+    m, k, _ = corners.shape
+    if k < 2 or not m:
+        return corners
+    keys = _keys(corners[:, :, :3], atol[:3], rtol[:3])
+    mask = np.ones((m, k), bool)
+    for c in range(3):
+        col = np.where(mask, keys[:, :, c], np.inf)
+        mask &= col == col.min(axis=1, keepdims=True)
+    start = mask.argmax(axis=1)
+    at = (start[:, None] + np.arange(k)) % k
+    return np.take_along_axis(corners, at[:, :, None], axis=1)
+
+
+def _close(a: np.ndarray, b: np.ndarray, atol, rtol) -> np.ndarray:
+    """(len(a), len(b)) whether each pair of rows agrees within tolerance (NaN = NaN)."""
+    with np.errstate(all="ignore"):
+        diff = np.abs(a[:, None, :] - b[None, :, :])
+        bound = 2 * atol + 2 * rtol * np.maximum(np.abs(a[:, None, :]), np.abs(b[None, :, :]))
+        same = (diff <= bound) | (np.isnan(a[:, None, :]) & np.isnan(b[None, :, :])) \
+            | (a[:, None, :] == b[None, :, :])
+    return same.all(axis=2)
+
+
+def unmatched(a: np.ndarray, b: np.ndarray, atol, rtol, rotations: int = 1):
+    """Rows of `a` and of `b` left over once equal rows are paired one to one: an exact pass
+    on snapped keys, then the rest pairwise within tolerance (each rotation of b's faces of
+    `rotations` corners). Returns (indices into a, indices into b)."""
+    n = len(a)
+    if not n or not len(b):
+        return np.arange(n), np.arange(len(b))
+    ka, kb = _keys(a, atol, rtol), _keys(b, atol, rtol)
+    _, inverse = np.unique(np.concatenate([ka, kb]), axis=0, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    groups = inverse.max() + 1
+    left_a = _surplus(inverse[:n], np.bincount(inverse[n:], minlength=groups))
+    left_b = _surplus(inverse[n:], np.bincount(inverse[:n], minlength=groups))
+    if not len(left_a) or not len(left_b) or len(left_a) * len(left_b) > 4_000_000:
+        return left_a, left_b
+    width = a.shape[1] // rotations
+    close = np.zeros((len(left_a), len(left_b)), bool)
+    for r in range(rotations):
+        turned = np.roll(b[left_b].reshape(len(left_b), rotations, width), r, axis=1).reshape(len(left_b), -1)
+        close |= _close(a[left_a], turned, atol, rtol)
+    used_a, used_b = np.zeros(len(left_a), bool), np.zeros(len(left_b), bool)
+    for i in np.flatnonzero(close.any(axis=1)):      # greedy, over the few left over
+        free = np.flatnonzero(close[i] & ~used_b)
+        if len(free):
+            used_a[i], used_b[free[0]] = True, True
+    return left_a[~used_a], left_b[~used_b]
+
+
+def _surplus(groups: np.ndarray, other_counts: np.ndarray) -> np.ndarray:
+    """Indices of rows whose group has more rows here than the other side has."""
+    order = np.argsort(groups, kind="stable")
+    sorted_groups = groups[order]
+    first = np.searchsorted(sorted_groups, sorted_groups, side="left")
+    rank = np.arange(len(groups)) - first
+    return np.sort(order[rank >= other_counts[sorted_groups]])
+
+
+# -- comparison -------------------------------------------------------------------------------
+
+def differences(reference, result, eq: Equivalence) -> list[tuple[str, str]]:
+    out: list[tuple[str, str]] = []
+    if "geometry" in eq.compared:
+        out += _geometry(reference, result, eq)
+    if "materials" in eq.compared:
+        out += _materials(reference, result, eq)
+    if "skeletons" in eq.compared and reference.skeletons:
+        out += _skeleton(reference, result, eq)
+    if "skeleton_animations" in eq.compared:
+        out += _animation(reference, result, eq)
+    return out
+
+
+def _geometry(reference, result, eq: Equivalence) -> list[tuple[str, str]]:
+    columns = {"uv": eq.uv_sets if "uv_sets" in eq.compared else 0,
+               "normals": "normals" in eq.compared and any(
+                   m.normals is not None and len(m.normals) for m in reference.meshes),
+               "colours": "colours" in eq.compared and any(m.colors for m in reference.meshes),
+               "materials": "materials" in eq.compared}
+    ids = _material_ids(reference, result)
+    ref, res = _face_rows(reference, eq, columns, ids), _face_rows(result, eq, columns, ids)
+    strict = "faces" in eq.compared
+    out = []
+    left_ref, left_res = {}, {}
+    for size in sorted(set(ref) | set(res)):
+        a, b = ref.get(size), res.get(size)
+        if a is not None and not strict:
+            a = _nonzero(a, eq.tolerances.area)
+        if b is not None and not strict:
+            b = _nonzero(b, eq.tolerances.area)
+        if a is None or b is None:
+            left_ref[size], left_res[size] = a, b
+            continue
+        ra = _rotated(a.corners, a.atol, a.rtol).reshape(len(a.corners), -1)
+        rb = _rotated(b.corners, b.atol, b.rtol).reshape(len(b.corners), -1)
+        ia, ib = unmatched(ra, rb, np.tile(a.atol, size), np.tile(a.rtol, size), rotations=size)
+        left_ref[size] = _subset(a, ia)
+        left_res[size] = _subset(b, ib)
+    # polygons the tool triangulated: the same area and the same corners
+    polys = [f for s, f in left_ref.items() if s > 3 and f is not None and len(f.corners)]
+    tris = left_res.get(3)
+    if polys and tris is not None and len(tris.corners):
+        area = sum(float(f.area.sum()) for f in polys)
+        if np.isclose(area, float(tris.area.sum()), rtol=1e-4, atol=eq.tolerances.position_atol * 10):
+            corners_ref = np.unique(np.concatenate([f.corners.reshape(-1, f.corners.shape[2]) for f in polys]), axis=0)
+            corners_res = np.unique(tris.corners.reshape(-1, tris.corners.shape[2]), axis=0)
+            ia, ib = unmatched(corners_ref, corners_res, tris.atol, tris.rtol)
+            if not len(ia) and not len(ib):
+                for s in [s for s in left_ref if s > 3]:
+                    left_ref[s] = None
+                left_res[3] = None
+    for size in sorted(set(left_ref) | set(left_res)):
+        a, b = left_ref.get(size), left_res.get(size)
+        lost = 0 if a is None else len(a.corners)
+        extra = 0 if b is None else len(b.corners)
+        if not lost and not extra:
+            continue
+        out.append((not lost, _classify(size, a, b, lost, extra, columns, eq.tolerances.area)))
+    return [found for _, found in sorted(out, key=lambda x: x[0])]   # faces lost first
+
+
+def _classify(size, a, b, lost, extra, columns, area) -> tuple[str, str]:
+    word = {1: "point", 2: "line", 3: "triangle"}.get(size, f"{size}-gon")
+    if a is not None and lost and b is not None and extra:
+        aspect = _which_attribute(a, b, columns)
+        if aspect:
+            return aspect, (f"{lost} {word}(s) whose corners' positions came through but not "
+                            f"their {aspect}: first reference corners {_show(a.corners[0])}, "
+                            f"a tool face {_show(b.corners[0])}")
+    degenerate = a is not None and lost and bool((a.area <= area).all()) and size >= 3
+    aspect = "degenerate-faces" if degenerate else "faces"
+    parts = []
+    if lost:
+        parts.append(f"{lost} {word}(s) of the input missing from the tool's output "
+                     f"(first: {_show(a.corners[0])})")
+    if extra:
+        parts.append(f"{extra} {word}(s) in the output not in the input (first: {_show(b.corners[0])})")
+    return aspect, "; ".join(parts)
+
+
+def _which_attribute(a: Faces, b: Faces, columns) -> str | None:
+    """The attribute that differs, where the same faces match on positions alone."""
+    pa = _rotated(a.corners, a.atol, a.rtol)[:, :, :3].reshape(len(a.corners), -1)
+    pb = _rotated(b.corners, b.atol, b.rtol)[:, :, :3].reshape(len(b.corners), -1)
+    ia, _ = unmatched(pa, pb, np.tile(a.atol[:3], a.size), np.tile(a.rtol[:3], a.size), a.size)
+    if len(ia) == len(a.corners):
+        return None
+    at = 3
+    for name, width in (("uv", 2 * columns["uv"]), ("normals", 3 * bool(columns["normals"])),
+                        ("colours", 3 * bool(columns["colours"])),
+                        ("materials", 1 * bool(columns["materials"]))):
+        if not width:
+            continue
+        cols = list(range(3)) + list(range(at, at + width))
+        ra = _rotated(a.corners, a.atol, a.rtol)[:, :, cols].reshape(len(a.corners), -1)
+        rb = _rotated(b.corners, b.atol, b.rtol)[:, :, cols].reshape(len(b.corners), -1)
+        ia, _ = unmatched(ra, rb, np.tile(a.atol[cols], a.size), np.tile(a.rtol[cols], a.size), a.size)
+        if len(ia):
+            return name
+        at += width
+    return "faces"
+
+
+def _show(corners: np.ndarray) -> str:
+    return "[" + ", ".join("(" + ", ".join(f"{v:.6g}" for v in c[:3]) + ")" for c in corners) + "]"
+
+
+def _nonzero(f: Faces, area: float) -> Faces:
+    keep = f.area > area if f.size >= 3 else np.ones(len(f.corners), bool)
+    return _subset(f, np.flatnonzero(keep))
+
+
+def _subset(f: Faces, index) -> Faces:
+    return Faces(f.size, f.corners[index], f.atol, f.rtol, f.area[index])
+
+
+def _materials(reference, result, eq) -> list[tuple[str, str]]:
+    used = {id(m) for m in (reference.material_of(x) for x in reference.meshes
+                            if len(x.positions) and x.num_faces) if m is not None}
+    theirs = {m.name: m for m in result.materials}
+    out = []
+    for m in reference.materials:
+        if id(m) not in used:
+            continue
+        other = theirs.get(m.name)
+        if other is None:
+            out.append(("materials", f"material {m.name!r} missing from the output "
+                                     f"(it has {sorted(theirs)[:5]})"))
+            continue
+        if m.diffuse is not None and (other.diffuse is None or not np.allclose(
+                m.diffuse[:3], other.diffuse[:3], atol=eq.tolerances.colour)):
+            out.append(("materials", f"material {m.name!r}: diffuse {m.diffuse[:3]} became "
+                                     f"{None if other.diffuse is None else tuple(other.diffuse[:3])}"))
+        if "textures" in eq.compared:
+            mine = sorted(t.path.replace("\\", "/").rsplit("/", 1)[-1] for t in m.textures)
+            got = {t.path.replace("\\", "/").rsplit("/", 1)[-1] for t in other.textures}
+            if not set(mine) <= got:
+                out.append(("materials", f"material {m.name!r}: textures {mine} became {sorted(got)}"))
+    return out
+
+
+def _bones(scene):
+    return {b.name: (b, scene.skeletons[0].bones[b.parent].name if b.parent >= 0 else None)
+            for b in (scene.skeletons[0].bones if scene.skeletons else [])}
+
+
+def _skeleton(reference, result, eq) -> list[tuple[str, str]]:
+    mine, theirs = _bones(reference), _bones(result)
+    out = []
+    if set(mine) - set(theirs):
+        out.append(("skeleton", f"bones missing: {sorted(set(mine) - set(theirs))[:5]}"))
+    for name, (bone, parent) in mine.items():
+        if name not in theirs:
+            continue
+        other, other_parent = theirs[name]
+        if parent != other_parent:
+            out.append(("skeleton", f"bone {name!r}: parent {parent!r} became {other_parent!r}"))
+        elif not np.allclose(bone.bind_matrix[:3, 3], other.bind_matrix[:3, 3],
+                             rtol=1e-4, atol=max(eq.tolerances.position_atol, 1e-5)):
+            out.append(("skeleton", f"bone {name!r}: bind position {bone.bind_matrix[:3, 3]} "
+                                    f"became {other.bind_matrix[:3, 3]}"))
+    return out
+
+
+def _animation(reference, result, eq) -> list[tuple[str, str]]:
+    mine = [a for a in reference.animations if any(getattr(c, "target", "") == "bone" for c in a.channels)]
+    theirs = {a.name: a for a in result.animations}
+    out = []
+    names = [b.name for b in result.skeletons[0].bones] if result.skeletons else []
+    for i, anim in enumerate(mine):
+        other = theirs.get(anim.name) or (result.animations[i] if i < len(result.animations) else None)
+        if other is None:
+            out.append(("animation", f"animation {anim.name!r} missing"))
+            continue
+        by_bone = {names[c.index]: c for c in other.channels
+                   if getattr(c, "target", "") == "bone" and c.index < len(names)}
+        for c in anim.channels:
+            if getattr(c, "target", "") != "bone":
+                continue
+            bone = reference.skeletons[c.skeleton].bones[c.index].name
+            o = by_bone.get(bone)
+            if o is None:
+                out.append(("animation", f"animation {anim.name!r}: bone {bone!r} has no channel"))
+                continue
+            for what in ("translations", "rotations"):
+                keys, got = getattr(c, what), getattr(o, what)
+                if keys is None or got is None or not len(o.times):
+                    continue
+                sampled = np.stack([np.interp(c.times, o.times, got[:, j]) for j in range(got.shape[1])], axis=1)
+                if what == "rotations":
+                    bad = np.abs((sampled * keys).sum(axis=1)) < 1 - 1e-3
+                else:
+                    bad = ~np.isclose(sampled, keys, rtol=1e-4, atol=1e-4).all(axis=1)
+                if bad.any():
+                    k = int(np.argmax(bad))
+                    out.append(("animation", f"animation {anim.name!r}, bone {bone!r}: {what[:-1]} "
+                                             f"at {c.times[k]:.4g} s is {sampled[k]}, the input's "
+                                             f"key {keys[k]}"))
+                    break
+    return out
