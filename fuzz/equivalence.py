@@ -14,7 +14,8 @@ says so). Levels, each including the one before:
                  files, the skeleton (bone names, parents, bind positions) and skeletal
                  animation at the reference's keys
 
-Geometry is compared pooled over the meshes, as faces of corner rows (position, then the
+A reference whose file is z up (the Quake formats) matches a tool's output as it is or turned
+to y up (`differences`). Geometry is compared pooled over the meshes, as faces of corner rows (position, then the
 attributes), so a tool is free to re-index, reorder, merge and split meshes. Tolerances
 (`Tolerances`) are relative to a value and absolute to the scene's extent, widened where the
 target quantises (md2 packs each frame in 8 bits an axis, md3 stores 1/64 units).
@@ -58,11 +59,12 @@ class Equivalence:
     tolerances: Tolerances = field(default_factory=Tolerances)
     uv_sets: int = 1
     plan: list[str] = field(default_factory=list)
+    turned: str = ""                     # the up-axis turn the output matched under
 
     def to_dict(self) -> dict:
         return {"level": self.level, "compared": self.compared,
                 "not_compared": self.not_compared, "tolerances": asdict(self.tolerances),
-                "uv_sets": self.uv_sets, "plan": self.plan}
+                "uv_sets": self.uv_sets, "plan": self.plan, "turned": self.turned}
 
 
 class Undeclarable(Exception):
@@ -75,7 +77,11 @@ def _extent(scene) -> float:
     return float(max(values, default=0.0))
 
 
-def declare(reference, source: str, target: str, level: str = "full") -> Equivalence:
+def declare(reference, source: str, target: str, level: str = "full", drawn=None) -> Equivalence:
+    """The equivalence of a conversion of `reference` from `source` into `target`. `drawn`:
+    the scene the input file was written from, where known: normals are compared only if
+    each of its meshes had some (else readers, ours and the tool's, make them up, and
+    differently on degenerate faces)."""
     if level not in LEVELS:
         raise ValueError(f"equivalence level {level!r}: one of {', '.join(LEVELS)}")
     spec = registry.get(target)
@@ -99,6 +105,8 @@ def declare(reference, source: str, target: str, level: str = "full") -> Equival
                 not_compared[item.feature] = planned.line(item)
         if item.feature == "meshes" and item.action in (DROP, ERROR) and "holds one" in item.message:
             not_compared["geometry"] = planned.line(item)
+    if drawn is not None and any(m.normals is None and m.num_faces for m in drawn.meshes):
+        not_compared["normals"] = "meshes of the input without normals: readers make them up"
     if holds.normals != "kept":
         not_compared.setdefault("normals", f"{spec.id} stores normals {holds.normals or 'not at all'}")
     tol = Tolerances()
@@ -126,9 +134,39 @@ class Faces:
     area: np.ndarray
 
 
+def _file_name(path: str) -> str:
+    return path.replace("\\", "/").rsplit("/", 1)[-1]
+
+
+def material_key(material) -> str:
+    """What identifies a material across a conversion: its name, or, for a material named
+    after its texture (the formats that store a skin or shader path and no name: md2, md3),
+    that texture's file name, which a tool may put under a name of its own."""
+    if material is None or material.name == DEFAULT_MATERIAL:
+        return ""
+    paths = [t.path for t in material.textures]
+    if paths and material.name in paths:
+        return "texture:" + _file_name(material.name)
+    return material.name
+
+
+def _matching_key(material, known) -> str:
+    """The material's key, or that of a texture it has where the reference knows that one."""
+    key = material_key(material)
+    if material is None or key in known:
+        return key
+    for t in material.textures:
+        if "texture:" + _file_name(t.path) in known:
+            return "texture:" + _file_name(t.path)
+    return key
+
+
 def _material_ids(reference, result) -> dict[str, int]:
-    names = sorted({m.name for s in (reference, result) for m in s.materials} - {DEFAULT_MATERIAL})
-    return {n: i for i, n in enumerate(names)}
+    """An id for each material key of the reference; any other (a material the reference
+    does not have, or none) is -1, so a face without a material may get one of the tool's
+    own (assimp's DefaultMaterial, "$Material_0"), but not another of the reference's."""
+    known = sorted({material_key(m) for m in reference.materials} - {""})
+    return {k: i for i, k in enumerate(known)}
 
 
 def _face_rows(scene, eq: Equivalence, columns: dict, ids: dict[str, int]) -> dict[int, Faces]:
@@ -157,8 +195,8 @@ def _face_rows(scene, eq: Equivalence, columns: dict, ids: dict[str, int]) -> di
             atol += [tol.colour] * 3
             rtol += [0.0] * 3
         if columns.get("materials"):
-            material = scene.material_of(mesh)
-            parts.append(np.full((len(flat), 1), ids.get(material.name, -1) if material else -1))
+            key = _matching_key(scene.material_of(mesh), ids)
+            parts.append(np.full((len(flat), 1), ids.get(key, -1)))
             atol.append(0.0)
             rtol.append(0.0)
         rows = np.concatenate(parts, axis=1)
@@ -263,6 +301,26 @@ def _surplus(groups: np.ndarray, other_counts: np.ndarray) -> np.ndarray:
 # -- comparison -------------------------------------------------------------------------------
 
 def differences(reference, result, eq: Equivalence) -> list[tuple[str, str]]:
+    """What differs; a reference whose file says another up axis than y (Quake's z) may also
+    come through turned to y up, as many tools turn it: the turned reference is tried too,
+    and the closer of the two kept (`eq.turned` says which)."""
+    found = _differences(reference, result, eq)
+    up = reference.metadata.get("up_axis")
+    if found and up in ("x", "z"):
+        from modelgram.runtime.scene.steps import reframe
+        turned = _differences(reframe(reference, f"{up}:y")[0], result, eq)
+        if _weight(turned) < _weight(found):
+            eq.turned = f"{up}:y"
+            return turned
+    return found
+
+
+def _weight(found) -> tuple[int, int]:
+    """Faces that differ in place count before attributes."""
+    return sum(a in ("faces", "degenerate-faces") for a, _ in found), len(found)
+
+
+def _differences(reference, result, eq: Equivalence) -> list[tuple[str, str]]:
     out: list[tuple[str, str]] = []
     if "geometry" in eq.compared:
         out += _geometry(reference, result, eq)
@@ -346,9 +404,9 @@ def _which_attribute(a: Faces, b: Faces, columns) -> str | None:
     """The attribute that differs, where the same faces match on positions alone."""
     pa = _rotated(a.corners, a.atol, a.rtol)[:, :, :3].reshape(len(a.corners), -1)
     pb = _rotated(b.corners, b.atol, b.rtol)[:, :, :3].reshape(len(b.corners), -1)
-    ia, _ = unmatched(pa, pb, np.tile(a.atol[:3], a.size), np.tile(a.rtol[:3], a.size), a.size)
-    if len(ia) == len(a.corners):
-        return None
+    ia, ib = unmatched(pa, pb, np.tile(a.atol[:3], a.size), np.tile(a.rtol[:3], a.size), a.size)
+    if len(ia) or len(ib):
+        return None                             # faces differ in place: a faces difference
     at = 3
     for name, width in (("uv", 2 * columns["uv"]), ("normals", 3 * bool(columns["normals"])),
                         ("colours", 3 * bool(columns["colours"])),
@@ -381,12 +439,13 @@ def _subset(f: Faces, index) -> Faces:
 def _materials(reference, result, eq) -> list[tuple[str, str]]:
     used = {id(m) for m in (reference.material_of(x) for x in reference.meshes
                             if len(x.positions) and x.num_faces) if m is not None}
-    theirs = {m.name: m for m in result.materials}
+    known = {material_key(m) for m in reference.materials}
+    theirs = {_matching_key(m, known): m for m in result.materials}
     out = []
     for m in reference.materials:
-        if id(m) not in used:
+        if id(m) not in used or not material_key(m):
             continue
-        other = theirs.get(m.name)
+        other = theirs.get(material_key(m))
         if other is None:
             out.append(("materials", f"material {m.name!r} missing from the output "
                                      f"(it has {sorted(theirs)[:5]})"))
@@ -396,8 +455,8 @@ def _materials(reference, result, eq) -> list[tuple[str, str]]:
             out.append(("materials", f"material {m.name!r}: diffuse {m.diffuse[:3]} became "
                                      f"{None if other.diffuse is None else tuple(other.diffuse[:3])}"))
         if "textures" in eq.compared:
-            mine = sorted(t.path.replace("\\", "/").rsplit("/", 1)[-1] for t in m.textures)
-            got = {t.path.replace("\\", "/").rsplit("/", 1)[-1] for t in other.textures}
+            mine = sorted(_file_name(t.path) for t in m.textures)
+            got = {_file_name(t.path) for t in other.textures}
             if not set(mine) <= got:
                 out.append(("materials", f"material {m.name!r}: textures {mine} became {sorted(got)}"))
     return out

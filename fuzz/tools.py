@@ -203,7 +203,7 @@ def check_exporter(cmd: str, from_: str, to: str, scene, *, timeout: float = 30,
     folder.mkdir(parents=True, exist_ok=True)
     source, reference = write_input(scene, from_, folder)
     try:
-        eq = declare(reference, from_, to, equivalence)
+        eq = declare(reference, from_, to, equivalence, drawn=scene)
     except Undeclarable as e:
         raise Rejected(f"{to} cannot hold the scene: {e}") from None
     output = folder / f"out{_extension(to)}"
@@ -297,6 +297,9 @@ class _Campaign:
         self.summary = summary
         self.out = out
         self.last: dict[str, Outcome] = {}
+        self.known: set[str] = set()
+        self.known_hits = 0                    # runs of this round failing in a known way
+        self.round_start = 0                   # runs before this round
         self.bar = Progress(label, summary.examples, enabled=progress)
         self.work = Path(tempfile.mkdtemp(prefix="modelgram-fuzz-"))
 
@@ -312,6 +315,10 @@ class _Campaign:
             shutil.rmtree(outcome.folder, ignore_errors=True)
             return
         s.failures[outcome.kind] = s.failures.get(outcome.kind, 0) + 1
+        if outcome.kind in self.known:         # found and shrunk in an earlier round
+            shutil.rmtree(outcome.folder, ignore_errors=True)
+            self.known_hits += 1
+            reject()
         previous = self.last.get(outcome.kind)
         if previous is not None:
             shutil.rmtree(previous.folder, ignore_errors=True)
@@ -348,13 +355,24 @@ def _hypothesis_settings(examples: int) -> settings:
                     verbosity=Verbosity.quiet, print_blob=False)
 
 
-def _drive(campaign: _Campaign, strategy, body, examples: int, seed: int) -> None:
-    """Run `body(value)` over `strategy` under hypothesis; failures end as reproducers."""
+ROUNDS = 4
 
-    @seeded(seed)
-    @_hypothesis_settings(examples)
-    @given(strategy)
+
+class _RoundOver(BaseException):
+    """Not an Exception: hypothesis lets it through at once, unshrunk."""
+
+
+def _drive(campaign: _Campaign, strategy, body, examples: int, seed: int) -> None:
+    """Run `body(value)` over `strategy` under hypothesis; failures end as reproducers.
+    Hypothesis stops looking soon after its first failure, so the campaign runs in rounds
+    (at most ROUNDS, each with the next seed, while examples remain): a round treats the
+    kinds found before as rejected examples, so it looks for other kinds, and shrinks those."""
+    from hypothesis.errors import HypothesisException, Unsatisfiable
+
     def test(value):
+        hits, others = campaign.known_hits, campaign.summary.runs - campaign.round_start - campaign.known_hits
+        if hits >= examples or hits >= 5 and hits > 4 * others:
+            raise _RoundOver                   # the tool fails mostly in known ways
         try:
             outcome = body(value, campaign.folder())
         except Rejected:
@@ -362,15 +380,22 @@ def _drive(campaign: _Campaign, strategy, body, examples: int, seed: int) -> Non
             reject()
         campaign.record(outcome)
 
-    try:
-        test()
-    except (ToolFailure, BaseExceptionGroup):
-        pass
-    except Exception as e:                 # hypothesis's own: a failure it could not replay
-        from hypothesis.errors import HypothesisException
-        if not isinstance(e, HypothesisException):
-            raise
-        campaign.summary.note = f"hypothesis: {type(e).__name__}: {str(e).splitlines()[0][:200]}"
+    for round in range(ROUNDS):
+        campaign.known, campaign.known_hits = set(campaign.last), 0
+        campaign.round_start = campaign.summary.runs
+        remaining = examples - campaign.summary.passed
+        if remaining <= 0:
+            break
+        try:
+            seeded(seed + round)(_hypothesis_settings(remaining)(given(strategy)(test)))()
+        except (ToolFailure, BaseExceptionGroup):
+            pass
+        except (Unsatisfiable, _RoundOver):    # every example failed in a known way
+            break
+        except HypothesisException as e:       # a failure it could not replay, say
+            campaign.summary.note = f"hypothesis: {type(e).__name__}: {str(e).splitlines()[0][:200]}"
+        if set(campaign.last) == campaign.known:
+            break                              # nothing new this round
 
 
 def default_scenes(from_: str, to: str, **knobs):

@@ -66,10 +66,15 @@ def scripts(tmp_path_factory) -> Path:
     return folder
 
 
+# small scenes: shrinking them takes fewer runs
+SMALL = dict(max_meshes=2, max_vertices=6, max_faces=4, materials=2, long_names=16)
+
+
 def fuzzed(scripts, name, tmp_path, examples=10, timeout=5.0):
     cmd = f"{PY} {scripts / name}.py {{in}} {{out}}"
     return tools.fuzz_exporter(cmd, "obj", "obj", examples=examples, seed=1, timeout=timeout,
-                               out=tmp_path / "found", progress=False)
+                               out=tmp_path / "found", progress=False,
+                               strategy=tools.default_scenes("obj", "obj", **SMALL))
 
 
 def faces_in(obj: Path) -> int:
@@ -165,7 +170,7 @@ faces = [line.split() for line in text.splitlines() if line.startswith("f ")]
 if any(len(f) > 4 for f in faces):
     import os, signal
     os.kill(os.getpid(), signal.SIGABRT)
-print("Faces:", len(faces) + (len(faces) > 2))
+print("Faces:", len(faces) + (len(faces) >= 2))
 """,
 }
 
@@ -175,7 +180,7 @@ def test_importer_crashes_and_wrong_counts_are_found(tmp_path):
     script.write_text(IMPORTERS["reader"])
     summary = tools.fuzz_importer(f"{PY} {script} {{in}}", "obj", examples=40, seed=2,
                                   out=tmp_path / "found", counts_pattern=r"^Faces: (?P<faces>\d+)",
-                                  progress=False, max_faces=4)
+                                  progress=False, **{**SMALL, "max_meshes": 1})
     assert {"signal", "counts"} <= set(summary.failures), summary.table()
     report = json.loads((Path(summary.reproducers["counts"]) / "report.json").read_text())
-    assert report["ours"]["faces"] == 3 and "faces: tool 4, ours 3" in report["detail"]
+    assert report["ours"]["faces"] == 2 and "faces: tool 3, ours 2" in report["detail"]
