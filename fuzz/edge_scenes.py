@@ -9,6 +9,7 @@ shrinks a failing scene towards the ordinary (one small triangle mesh, short ASC
     polygons         the largest polygon drawn (planar and convex: any triangulation of it
                      covers the same area); 0 or 3: triangles only
     materials        at most this many materials (a mesh each, or shared)
+    unmaterialled    meshes without a material (else every mesh has one)
     unicode_names    names outside ASCII (accents, CJK, emoji)
     long_names       the longest name drawn (0: short names only)
     extreme          coordinates up to 1e30 in magnitude, and tiny ones
@@ -176,14 +177,16 @@ def scenes(draw, *, max_meshes: int = 3, max_vertices: int = 10, max_faces: int 
            materials: int = 4, unicode_names: bool = True, long_names: int = 64,
            extreme: bool = True, denormal: bool = True, uv_sets: int = 1, normals: bool = True,
            colours: bool = False, depth: int = 0, influences: int = 0, keys: int = 0,
-           limits: str | None = None, textures: bool = True) -> Scene:
+           limits: str | None = None, textures: bool = True,
+           unmaterialled: bool = True) -> Scene:
     """A scene with the edge cases the knobs allow (see the module's docstring)."""
     name = names(unicode_names and _sometimes(draw, 4),
                  long_names if _sometimes(draw, 4) else 0)
     wild = _sometimes(draw, 4)               # one scene in four: far or tiny values
     size_limits = _limit_sizes(limits) if limits else (None, None)
     scene = Scene()
-    count = draw(st.integers(0, materials)) if materials else 0
+    count = draw(st.integers(0 if unmaterialled else 1, max(materials, 1))) \
+        if materials or not unmaterialled else 0
     if count:
         for material_name in draw(st.lists(name, min_size=count, max_size=count, unique=True)):
             m = Material(material_name)

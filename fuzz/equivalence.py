@@ -315,9 +315,11 @@ def differences(reference, result, eq: Equivalence) -> list[tuple[str, str]]:
     return found
 
 
-def _weight(found) -> tuple[int, int]:
-    """Faces that differ in place count before attributes."""
-    return sum(a in ("faces", "degenerate-faces") for a, _ in found), len(found)
+def _weight(found) -> tuple[int, int, int]:
+    """Faces that differ in place count first, then the corners' attributes (which turn
+    with the axes), then the rest."""
+    return (sum(a in ("faces", "degenerate-faces") for a, _ in found),
+            sum(a in ("uv", "normals", "colours") for a, _ in found), len(found))
 
 
 def _differences(reference, result, eq: Equivalence) -> list[tuple[str, str]]:

@@ -194,11 +194,13 @@ def write_input(scene, fmt: str, folder: Path) -> tuple[Path, object]:
 
 
 def check_exporter(cmd: str, from_: str, to: str, scene, *, timeout: float = 30,
-                   equivalence: str = "full", folder: str | Path | None = None) -> Outcome:
+                   equivalence: str = "full", folder: str | Path | None = None,
+                   ignore=()) -> Outcome:
     """Run exporter `cmd` ('TOOL {in} {out}') on `scene` written as `from_`, and judge its
     `to` output (see the module's docstring). Raises Rejected when our side cannot make the
     input. `folder`: where to work (default: a new temporary folder, kept: the Outcome
-    names its files)."""
+    names its files). `ignore`: validation codes that do not make the output invalid (a
+    finding already known, to look past it)."""
     folder = Path(folder) if folder else Path(tempfile.mkdtemp(prefix="modelgram-fuzz-"))
     folder.mkdir(parents=True, exist_ok=True)
     source, reference = write_input(scene, from_, folder)
@@ -225,7 +227,7 @@ def check_exporter(cmd: str, from_: str, to: str, scene, *, timeout: float = 30,
         return outcome("exit", f"exit status {run.returncode}: {_last_line(run.stderr or run.stdout)}")
     if not output.exists():
         return outcome("no-output", f"exit status 0 but no {output.name} written")
-    checked = validate(output, format=to)
+    checked = validate(output, format=to, ignore=ignore)
     if not checked.ok:
         errors = [f for f in checked.findings if str(f.severity) == "error"]
         return outcome("invalid-output", "; ".join(f"{f.code}: {f.message}" for f in errors[:3]),
@@ -371,7 +373,7 @@ def _drive(campaign: _Campaign, strategy, body, examples: int, seed: int) -> Non
 
     def test(value):
         hits, others = campaign.known_hits, campaign.summary.runs - campaign.round_start - campaign.known_hits
-        if hits >= examples or hits >= 5 and hits > 4 * others:
+        if hits >= examples or hits >= 20 and hits > 9 * others:
             raise _RoundOver                   # the tool fails mostly in known ways
         try:
             outcome = body(value, campaign.folder())
@@ -415,19 +417,20 @@ def _has_limits(fmt: str) -> bool:
 def fuzz_exporter(cmd: str, from_: str, to: str, *, examples: int = 100, seed: int = 0,
                   timeout: float = 30, out: str | Path | None = None,
                   equivalence: str = "full", strategy=None, progress: bool = True,
-                  version: str | None = None) -> Summary:
+                  version: str | None = None, ignore=()) -> Summary:
     """Fuzz exporter `cmd` from format `from_` to `to`; reproducers go under `out`."""
     started = time.monotonic()
     summary = Summary(cmd, tool_version(cmd, version), examples)
     campaign = _Campaign(summary, Path(out) if out else None, progress, f"fuzz-exporter {to}")
     strategy = strategy if strategy is not None else default_scenes(from_, to)
     _drive(campaign, strategy, lambda scene, folder: check_exporter(
-        cmd, from_, to, scene, timeout=timeout, equivalence=equivalence, folder=folder),
-        examples, seed)
+        cmd, from_, to, scene, timeout=timeout, equivalence=equivalence, folder=folder,
+        ignore=ignore), examples, seed)
     summary.seconds = time.monotonic() - started
     return campaign.finish({"found_by": f"modelgram fuzz-exporter --from {from_} --to {to} "
                                         f"--cmd {shlex.quote(cmd)} --examples {examples} "
-                                        f"--seed {seed} --equivalence {equivalence}",
+                                        f"--seed {seed} --equivalence {equivalence}"
+                                        + "".join(f" --ignore {c}" for c in ignore),
                             "version": summary.version})
 
 

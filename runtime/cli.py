@@ -137,6 +137,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--equivalence", default="full",
                    choices=("surface", "faces", "attributes", "full"),
                    help="what must survive, within what the convert plan keeps (default: full)")
+    s.add_argument("--ignore", action="append", default=[], metavar="CODE",
+                   help="a validation code of the output that is not a failure (one found "
+                        "already: to look past it), repeatable")
     _tool_fuzz_options(s)
 
     s = sub.add_parser("fuzz-importer", help="fuzz another tool's reader with generated and "
@@ -542,7 +545,8 @@ def cmd_fuzz_exporter(args) -> int:
     summary = tools.fuzz_exporter(args.cmd, source, target, examples=args.examples,
                                   seed=args.seed, timeout=args.timeout, out=args.out,
                                   equivalence=args.equivalence, strategy=strategy,
-                                  progress=not args.json, version=args.tool_version)
+                                  progress=not args.json, version=args.tool_version,
+                                  ignore=tuple(args.ignore))
     return tools.print_summary(summary, args.json)
 
 
