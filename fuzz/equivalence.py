@@ -138,11 +138,17 @@ def _file_name(path: str) -> str:
     return path.replace("\\", "/").rsplit("/", 1)[-1]
 
 
+# properties by which a reader marks a material it made up (a surface without a shader)
+MADE_UP = ("md3_no_shader",)
+
+
 def material_key(material) -> str:
     """What identifies a material across a conversion: its name, or, for a material named
     after its texture (the formats that store a skin or shader path and no name: md2, md3),
-    that texture's file name, which a tool may put under a name of its own."""
-    if material is None or material.name == DEFAULT_MATERIAL:
+    that texture's file name, which a tool may put under a name of its own. "" for none: no
+    material, the default one, or one the reader made up."""
+    if material is None or material.name == DEFAULT_MATERIAL or \
+            any(material.properties.get(p) for p in MADE_UP):
         return ""
     paths = [t.path for t in material.textures]
     if paths and material.name in paths:
@@ -237,28 +243,38 @@ def _keys(values: np.ndarray, atol: np.ndarray, rtol: np.ndarray) -> np.ndarray:
 
 
 def _rotated(corners: np.ndarray, atol, rtol) -> np.ndarray:
-    """Each face turned to start at its least corner (by snapped position), order kept."""
+    """Each face turned to start where its corner sequence is least (lexicographically, by
+    snapped positions), the corners' order kept: the same face written from another corner
+    comes out the same, ties between equal corners included."""
     m, k, _ = corners.shape
     if k < 2 or not m:
         return corners
-    keys = _keys(corners[:, :, :3], atol[:3], rtol[:3])
+    keys = _keys(corners[:, :, :3], atol[:3], rtol[:3])                  # (m, k, 3)
+    turns = (np.arange(k)[:, None] + np.arange(k)[None, :]) % k          # turn t, corner i
+    sequences = keys[:, turns, :].reshape(m, k, k * 3)                   # (m, turn, values)
     mask = np.ones((m, k), bool)
-    for c in range(3):
-        col = np.where(mask, keys[:, :, c], np.inf)
+    for c in range(k * 3):
+        col = np.where(mask, sequences[:, :, c], np.inf)
         mask &= col == col.min(axis=1, keepdims=True)
     start = mask.argmax(axis=1)
-    at = (start[:, None] + np.arange(k)) % k
-    return np.take_along_axis(corners, at[:, :, None], axis=1)
+    return np.take_along_axis(corners, turns[start][:, :, None], axis=1)
 
 
-def _close(a: np.ndarray, b: np.ndarray, atol, rtol) -> np.ndarray:
-    """(len(a), len(b)) whether each pair of rows agrees within tolerance (NaN = NaN)."""
+def _flat(corners: np.ndarray) -> np.ndarray:
+    """(m, k, d) corner rows -> (m, k * d) face rows (m may be 0)."""
+    return corners.reshape(corners.shape[0], corners.shape[1] * corners.shape[2])
+
+
+def _distance(a: np.ndarray, b: np.ndarray, atol, rtol) -> np.ndarray:
+    """(len(a), len(b)): how far each pair of rows is apart in units of the tolerance, the
+    worst column's (at most 1: they agree; NaN = NaN)."""
     with np.errstate(all="ignore"):
         diff = np.abs(a[:, None, :] - b[None, :, :])
         bound = 2 * atol + 2 * rtol * np.maximum(np.abs(a[:, None, :]), np.abs(b[None, :, :]))
-        same = (diff <= bound) | (np.isnan(a[:, None, :]) & np.isnan(b[None, :, :])) \
-            | (a[:, None, :] == b[None, :, :])
-    return same.all(axis=2)
+        far = np.where(diff == 0, 0.0, diff / np.where(bound > 0, bound, np.inf))
+        far = np.where(np.isnan(a[:, None, :]) & np.isnan(b[None, :, :]), 0.0, far)
+        far = np.where(np.isnan(far), np.inf, far)
+    return far.max(axis=2)
 
 
 def unmatched(a: np.ndarray, b: np.ndarray, atol, rtol, rotations: int = 1):
@@ -268,25 +284,37 @@ def unmatched(a: np.ndarray, b: np.ndarray, atol, rtol, rotations: int = 1):
     n = len(a)
     if not n or not len(b):
         return np.arange(n), np.arange(len(b))
-    ka, kb = _keys(a, atol, rtol), _keys(b, atol, rtol)
-    _, inverse = np.unique(np.concatenate([ka, kb]), axis=0, return_inverse=True)
-    inverse = inverse.reshape(-1)
-    groups = inverse.max() + 1
-    left_a = _surplus(inverse[:n], np.bincount(inverse[n:], minlength=groups))
-    left_b = _surplus(inverse[n:], np.bincount(inverse[:n], minlength=groups))
+    # equal rows first, so that rows merely within tolerance of several others (features
+    # smaller than the tolerance) do not take another's partner
+    same_a, same_b = _paired(np.nan_to_num(a, nan=1e300), np.nan_to_num(b, nan=1e300))
+    snap_a, snap_b = _paired(_keys(a[same_a], atol, rtol), _keys(b[same_b], atol, rtol))
+    left_a, left_b = same_a[snap_a], same_b[snap_b]
     if not len(left_a) or not len(left_b) or len(left_a) * len(left_b) > 4_000_000:
         return left_a, left_b
     width = a.shape[1] // rotations
-    close = np.zeros((len(left_a), len(left_b)), bool)
+    far = np.full((len(left_a), len(left_b)), np.inf)
     for r in range(rotations):
         turned = np.roll(b[left_b].reshape(len(left_b), rotations, width), r, axis=1).reshape(len(left_b), -1)
-        close |= _close(a[left_a], turned, atol, rtol)
+        far = np.minimum(far, _distance(a[left_a], turned, atol, rtol))
     used_a, used_b = np.zeros(len(left_a), bool), np.zeros(len(left_b), bool)
-    for i in np.flatnonzero(close.any(axis=1)):      # greedy, over the few left over
-        free = np.flatnonzero(close[i] & ~used_b)
-        if len(free):
-            used_a[i], used_b[free[0]] = True, True
+    rows, cols = np.nonzero(far <= 1)
+    for k in np.argsort(far[rows, cols], kind="stable"):   # nearest pairs first, greedy
+        i, j = rows[k], cols[k]
+        if not used_a[i] and not used_b[j]:
+            used_a[i], used_b[j] = True, True
     return left_a[~used_a], left_b[~used_b]
+
+
+def _paired(ka: np.ndarray, kb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the rows of ka and of kb left once equal rows are paired one to one."""
+    if not len(ka) or not len(kb):
+        return np.arange(len(ka)), np.arange(len(kb))
+    n = len(ka)
+    _, inverse = np.unique(np.concatenate([ka, kb]), axis=0, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    groups = inverse.max() + 1
+    return (_surplus(inverse[:n], np.bincount(inverse[n:], minlength=groups)),
+            _surplus(inverse[n:], np.bincount(inverse[:n], minlength=groups)))
 
 
 def _surplus(groups: np.ndarray, other_counts: np.ndarray) -> np.ndarray:
@@ -355,8 +383,18 @@ def _geometry(reference, result, eq: Equivalence) -> list[tuple[str, str]]:
         if a is None or b is None:
             left_ref[size], left_res[size] = a, b
             continue
-        ra = _rotated(a.corners, a.atol, a.rtol).reshape(len(a.corners), -1)
-        rb = _rotated(b.corners, b.atol, b.rtol).reshape(len(b.corners), -1)
+        # faces equal to the bit first (turned to their least corner exactly), then the
+        # rest within tolerance
+        exact = np.zeros_like(a.atol)
+        ea = _flat(_rotated(a.corners, exact, exact))
+        eb = _flat(_rotated(b.corners, exact, exact))
+        ja, jb = _paired(np.nan_to_num(ea, nan=1e300), np.nan_to_num(eb, nan=1e300))
+        a, b = _subset(a, ja), _subset(b, jb)
+        if not len(a.corners) or not len(b.corners):
+            left_ref[size], left_res[size] = a, b
+            continue
+        ra = _flat(_rotated(a.corners, a.atol, a.rtol))
+        rb = _flat(_rotated(b.corners, b.atol, b.rtol))
         ia, ib = unmatched(ra, rb, np.tile(a.atol, size), np.tile(a.rtol, size), rotations=size)
         left_ref[size] = _subset(a, ia)
         left_res[size] = _subset(b, ib)
@@ -404,8 +442,8 @@ def _classify(size, a, b, lost, extra, columns, area) -> tuple[str, str]:
 
 def _which_attribute(a: Faces, b: Faces, columns) -> str | None:
     """The attribute that differs, where the same faces match on positions alone."""
-    pa = _rotated(a.corners, a.atol, a.rtol)[:, :, :3].reshape(len(a.corners), -1)
-    pb = _rotated(b.corners, b.atol, b.rtol)[:, :, :3].reshape(len(b.corners), -1)
+    pa = _flat(_rotated(a.corners, a.atol, a.rtol)[:, :, :3])
+    pb = _flat(_rotated(b.corners, b.atol, b.rtol)[:, :, :3])
     ia, ib = unmatched(pa, pb, np.tile(a.atol[:3], a.size), np.tile(a.rtol[:3], a.size), a.size)
     if len(ia) or len(ib):
         return None                             # faces differ in place: a faces difference
@@ -416,8 +454,8 @@ def _which_attribute(a: Faces, b: Faces, columns) -> str | None:
         if not width:
             continue
         cols = list(range(3)) + list(range(at, at + width))
-        ra = _rotated(a.corners, a.atol, a.rtol)[:, :, cols].reshape(len(a.corners), -1)
-        rb = _rotated(b.corners, b.atol, b.rtol)[:, :, cols].reshape(len(b.corners), -1)
+        ra = _flat(_rotated(a.corners, a.atol, a.rtol)[:, :, cols])
+        rb = _flat(_rotated(b.corners, b.atol, b.rtol)[:, :, cols])
         ia, _ = unmatched(ra, rb, np.tile(a.atol[cols], a.size), np.tile(a.rtol[cols], a.size), a.size)
         if len(ia):
             return name

@@ -456,7 +456,7 @@ def importer_inputs(draw, fmt: str, corpus: tuple[Path, ...] = (), mutate: bool 
             reject()
         finally:
             shutil.rmtree(folder, ignore_errors=True)
-    edits = draw(st.integers(0, 3)) if mutate else 0
+    edits = draw(st.sampled_from([1, 2, 3, 0])) if mutate else 0     # most inputs mutated
     if edits:
         rng = random.Random(draw(st.integers(0, 2 ** 32 - 1)))
         spec = registry.get(fmt)

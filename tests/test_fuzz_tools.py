@@ -44,6 +44,29 @@ import sys
 text = open(sys.argv[1], encoding="utf-8").read()
 open(sys.argv[2], "w", encoding="utf-8").write(text + "f 1 2 999999\\n")
 """,
+    # faithful, but splits every polygon into triangles its own way (a fan from the
+    # second corner), renumbers the vertices backwards and starts each face elsewhere
+    "retriangulate": """
+import sys
+lines = open(sys.argv[1], encoding="utf-8").read().splitlines()
+v = [ln for ln in lines if ln.startswith("v ")]
+n = len(v)
+out = []
+def corner(c):
+    parts = c.split("/")
+    parts[0] = str(n + 1 - int(parts[0]))
+    return "/".join(parts)
+for ln in lines:
+    if ln.startswith("v "):
+        continue
+    if ln.startswith("f "):
+        c = [corner(x) for x in ln.split()[1:]]
+        c = c[1:] + c[:1]
+        out += ["f " + " ".join((c[0], c[i], c[i + 1])) for i in range(1, len(c) - 1)]
+    else:
+        out.append(ln)
+open(sys.argv[2], "w", encoding="utf-8").write("\\n".join(v[::-1] + out) + "\\n")
+""",
     "crash": """
 import os, signal
 os.kill(os.getpid(), signal.SIGSEGV)
@@ -131,6 +154,15 @@ def test_a_faithful_copier_passes_100_examples(tmp_path):
                                   out=tmp_path / "found", progress=False)
     assert summary.ok, summary.table()
     assert summary.passed >= 100 and not (tmp_path / "found").exists()
+
+
+def test_reindexing_and_another_triangulation_are_equivalent(scripts, tmp_path):
+    strategy = tools.default_scenes("obj", "obj", **{**SMALL, "polygons": 6}, uv_sets=0,
+                                    normals=False)
+    summary = tools.fuzz_exporter(f"{PY} {scripts / 'retriangulate'}.py {{in}} {{out}}",
+                                  "obj", "obj", examples=25, seed=4, out=tmp_path / "found",
+                                  progress=False, strategy=strategy)
+    assert summary.ok, summary.table()
 
 
 def test_check_exporter_for_a_users_test(scripts, tmp_path):
