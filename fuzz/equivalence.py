@@ -107,6 +107,10 @@ def declare(reference, source: str, target: str, level: str = "full", drawn=None
             not_compared["geometry"] = planned.line(item)
     if drawn is not None and any(m.normals is None and m.num_faces for m in drawn.meshes):
         not_compared["normals"] = "meshes of the input without normals: readers make them up"
+    stored = holds_of(registry.get(source)).normals
+    if stored not in ("kept", "quantised"):
+        not_compared.setdefault("normals", f"{source} stores normals {stored or 'not at all'}: "
+                                           "readers make them up")
     if holds.normals != "kept":
         not_compared.setdefault("normals", f"{spec.id} stores normals {holds.normals or 'not at all'}")
     tol = Tolerances()
@@ -114,6 +118,8 @@ def declare(reference, source: str, target: str, level: str = "full", drawn=None
     extent = _extent(reference)
     tol.position_atol = max(1e-6 * extent, (step or 0.0) * 0.5 + relative * extent)
     tol.area = 1e-7 * extent * extent
+    if "quantised" in (stored, holds.normals):   # codes decoded by two readers' tables
+        tol.normal = 0.01
     uv_sets = min(max((len(m.texcoords) for m in reference.meshes), default=0),
                   holds.uv_sets if holds.uv_sets is not None else 99)
     compared = [f for f in wanted if f not in not_compared]
@@ -337,7 +343,7 @@ def differences(reference, result, eq: Equivalence) -> list[tuple[str, str]]:
     if found and up in ("x", "z"):
         from modelgram.runtime.scene.steps import reframe
         turned = _differences(reframe(reference, f"{up}:y")[0], result, eq)
-        if _weight(turned) < _weight(found):
+        if _weight(turned) <= _weight(found):       # a tie: most tools turn it
             eq.turned = f"{up}:y"
             return turned
     return found
@@ -490,7 +496,12 @@ def _materials(reference, result, eq) -> list[tuple[str, str]]:
             out.append(("materials", f"material {m.name!r} missing from the output "
                                      f"(it has {sorted(theirs)[:5]})"))
             continue
-        if m.diffuse is not None and (other.diffuse is None or not np.allclose(
+        textured = bool({_file_name(t.path) for t in m.textures if t.semantic == "diffuse"}
+                        & {_file_name(t.path) for t in other.textures if t.semantic == "diffuse"})
+        # a diffuse colour may give way to the diffuse texture (COLLADA's common profile
+        # holds one or the other)
+        if m.diffuse is not None and not (textured and other.diffuse is None) and (
+                other.diffuse is None or not np.allclose(
                 m.diffuse[:3], other.diffuse[:3], atol=eq.tolerances.colour)):
             out.append(("materials", f"material {m.name!r}: diffuse {m.diffuse[:3]} became "
                                      f"{None if other.diffuse is None else tuple(other.diffuse[:3])}"))

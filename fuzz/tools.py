@@ -224,7 +224,8 @@ def check_exporter(cmd: str, from_: str, to: str, scene, *, timeout: float = 30,
     if run.signal:
         return outcome("signal", f"killed by {run.signal}")
     if run.returncode:
-        return outcome("exit", f"exit status {run.returncode}: {_last_line(run.stderr or run.stdout)}")
+        said = run.stderr.strip() or run.stdout.strip() or _log_errors(folder)
+        return outcome("exit", f"exit status {run.returncode}: {_last_line(said)}")
     if not output.exists():
         return outcome("no-output", f"exit status 0 but no {output.name} written")
     checked = validate(output, format=to, ignore=ignore)
@@ -243,6 +244,13 @@ def check_exporter(cmd: str, from_: str, to: str, scene, *, timeout: float = 30,
         return outcome(f"difference:{aspect}", found[0][1],
                        differences=[{"aspect": a, "message": m} for a, m in found[:10]])
     return outcome(None, "ok")
+
+
+def _log_errors(folder: Path) -> str:
+    """The lines saying "error" of the logs a silent tool left in its folder."""
+    lines = [ln for log in sorted(folder.glob("*.log"))
+             for ln in log.read_text(errors="replace").splitlines() if "error" in ln.lower()]
+    return "\n".join(lines)
 
 
 def _last_line(text: str) -> str:
@@ -490,7 +498,7 @@ def _mutated(campaign, spec, data: bytes, rng) -> tuple[bytes, str]:
 
 def check_importer(cmd: str, fmt: str, data: bytes, name: str, counts: dict | None = None, *,
                    timeout: float = 30, counts_pattern: str | None = None,
-                   folder: str | Path | None = None) -> Outcome:
+                   folder: str | Path | None = None, how: str = "") -> Outcome:
     """Run importer `cmd` ('TOOL {in}') on one file; `counts`: our reading of it when it is
     valid (then a non-zero exit is a failure, and so are counts the tool prints that differ)."""
     folder = Path(folder) if folder else Path(tempfile.mkdtemp(prefix="modelgram-fuzz-"))
@@ -499,7 +507,7 @@ def check_importer(cmd: str, fmt: str, data: bytes, name: str, counts: dict | No
     source.write_bytes(data)
     command = command_line(cmd, **{"in": source.name})
     run = run_command(command, folder, timeout)
-    report = {"format": fmt, "command": command, "valid_input": counts is not None,
+    report = {"format": fmt, "command": command, "made": how, "valid_input": counts is not None,
               "ours": counts, "returncode": run.returncode, "seconds": round(run.seconds, 3),
               "stderr": run.stderr[-1500:], "stdout": run.stdout[-1500:]}
 
@@ -533,7 +541,7 @@ def fuzz_importer(cmd: str, fmt: str, *, examples: int = 100, seed: int = 0,
     strategy = importer_inputs(fmt, tuple(Path(p) for p in corpus), mutate, **knobs)
     _drive(campaign, strategy, lambda value, folder: check_importer(
         cmd, fmt, value[0], value[1], value[2], timeout=timeout, counts_pattern=counts_pattern,
-        folder=folder), examples, seed)
+        folder=folder, how=value[3]), examples, seed)
     summary.seconds = time.monotonic() - started
     found_by = (f"modelgram fuzz-importer --format {fmt} --cmd {shlex.quote(cmd)} "
                 f"--examples {examples} --seed {seed}"

@@ -1,0 +1,4 @@
+#!/bin/sh
+# exit: exit status 3 on a valid file: assimp info: Unable to load input file in.md5mesh
+cd "$(dirname "$0")"
+assimp info in.md5mesh -r
