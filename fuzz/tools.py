@@ -533,7 +533,7 @@ def check_importer(cmd: str, fmt: str, data: bytes, name: str, counts: dict | No
 
 def fuzz_importer(cmd: str, fmt: str, *, examples: int = 100, seed: int = 0,
                   timeout: float = 30, out: str | Path | None = None, corpus=(),
-                  counts_pattern: str | None = None, mutate: bool = True,
+                  counts_pattern: str | None = None, mutate: bool = False,
                   progress: bool = True, version: str | None = None, **knobs) -> Summary:
     started = time.monotonic()
     summary = Summary(cmd, tool_version(cmd, version), examples)

@@ -216,3 +216,12 @@ def test_importer_crashes_and_wrong_counts_are_found(tmp_path):
     assert {"signal", "counts"} <= set(summary.failures), summary.table()
     report = json.loads((Path(summary.reproducers["counts"]) / "report.json").read_text())
     assert report["ours"]["faces"] == 2 and "faces: tool 3, ours 2" in report["detail"]
+
+
+def test_a_reader_may_refuse_a_mutated_file_but_not_a_valid_one(tmp_path):
+    summary = tools.fuzz_importer("sh -c 'exit 1' {in}", "md2", examples=8, seed=5,
+                                  out=tmp_path / "found", mutate=True, progress=False,
+                                  **{**SMALL, "max_meshes": 1})
+    assert set(summary.failures) == {"exit"}
+    report = json.loads((Path(summary.reproducers["exit"]) / "report.json").read_text())
+    assert report["valid_input"] is True and report["made"] == "generated"
