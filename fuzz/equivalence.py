@@ -10,13 +10,16 @@ says so). Levels, each including the one before:
     faces        every face kept, degenerate ones too, one-to-one up to re-indexing
                  (a face may start at another corner, but not turn round)
     attributes   per corner the UV sets, normals and colours the plan keeps
-    full         the faces' materials (by name) with their diffuse colours and texture
-                 files, the skeleton (bone names, parents, bind positions) and skeletal
+    full         the faces' materials (by name, or by texture for a format that names
+                 none) with their diffuse colours and texture files, the skeleton (bone names, parents, bind positions) and skeletal
                  animation at the reference's keys
 
 A reference whose file is z up (the Quake formats) matches a tool's output as it is or turned
-to y up (`differences`). Geometry is compared pooled over the meshes, as faces of corner rows (position, then the
-attributes), so a tool is free to re-index, reorder, merge and split meshes. Tolerances
+to y up (`differences`). Geometry is compared pooled over the meshes, as faces of corner rows
+(position, then the attributes), so a tool is free to re-index, reorder, merge and split meshes. Faces are paired
+one to one: those equal to the bit first (each turned to start at its least corner sequence),
+then those within tolerance, nearest first; polygons left over may match the triangles left
+over (the same area and the same corners: the tool triangulated them its own way). Tolerances
 (`Tolerances`) are relative to a value and absolute to the scene's extent, widened where the
 target quantises (md2 packs each frame in 8 bits an axis, md3 stores 1/64 units).
 
@@ -34,7 +37,6 @@ import numpy as np
 from modelgram.runtime import registry
 from modelgram.runtime.convert import DROP, ERROR, holds_of, plan as conversion_plan
 from modelgram.runtime.scene import DEFAULT_MATERIAL
-from modelgram.runtime.scene.topology import triangulate
 
 LEVELS = ("surface", "faces", "attributes", "full")
 # quantising targets: (absolute step in units, or None; step relative to the extent)
