@@ -903,8 +903,11 @@ def _alike(data: bytes, first: int, end: int, hi: int, k: int, n: int):
     inside = _inside(quotes, stop)
     if region[~inside].tobytes() != sep.join([template] * n):
         return None
-    buf = np.where(inside, region, np.uint8(32))
-    buf[0] = 32
+    del inside
+    # the values alone, each after one blank (its opening quote blanked): every pass below
+    # runs over them, not over the records' tags and names as well
+    buf = region[_between(quotes[0::2] - 1, quotes[1::2], stop)]
+    buf[buf == 34] = 32
     raw = buf.tobytes()
     starts, ends = token_bounds(buf)
     if len(starts) != n * k:
