@@ -55,7 +55,8 @@ def _value(grammar: NestedGrammar, order: str) -> st.SearchStrategy:
     for tag, con in grammar.values.items():
         if isinstance(con, Packed):
             dt = dtypes[tag]
-            elements = st.floats(allow_nan=False, width=8 * dt.itemsize) if dt.kind == "f" else None
+            elements = st.floats(allow_nan=False, width=8 * dt.itemsize) if dt.kind == "f" else \
+                st.integers(*con.values) if con.values else None
             arrays = hnp.arrays(dt, st.integers(0, 12), elements=elements)
             options.append(st.tuples(st.just(tag), arrays, st.sampled_from((0, grammar.deflated)))
                            .map(list))

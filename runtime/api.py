@@ -185,7 +185,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     from modelgram.runtime import convert as planning
     from modelgram.runtime.progress import Progress
     from modelgram.runtime.scene.posing import (
-        attach, bake, bake_plan, fitting_rate, under_one_root, without_poses)
+        attach, bake, bake_plan, fitting_rate, parents_first, under_one_root, without_poses)
     reading = dict(allow_outside=allow_outside, max_companion_bytes=max_companion_bytes,
                    max_depth=max_depth)
 
@@ -220,6 +220,10 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
         applied += module.plan_lines(scene, spec.id)
     if holds.one_root:                          # several roots: one above them
         scene, line = under_one_root(scene, spec.id)
+        if line:
+            applied.append(("skeletons", line))
+    if holds.parents_first:                     # a child listed before its parent
+        scene, line = parents_first(scene, spec.id)
         if line:
             applied.append(("skeletons", line))
     limits = planning.mesh_limits(spec, holds, profile)

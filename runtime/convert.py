@@ -49,6 +49,7 @@ class Holds:
     skeletons: int = 0
     bone_parents: bool = True             # the bones' hierarchy (else every bone a root)
     one_root: bool = False                # a skeleton of one root bone (others go under one)
+    parents_first: bool = False           # bones listed parents first (others reordered)
     skinned: bool = False
     skeleton_animations: int | None = 0
     morph_frames: bool = False            # absolute morph targets (md2 / md3 frames)

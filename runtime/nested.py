@@ -61,6 +61,8 @@ class Packed:
     byte size), then that many bytes, raw or (encoding `deflated`) a zlib stream."""
 
     element: cs.Construct
+    values: tuple[int, int] | None = None   # the elements' meaningful range (bools: 0, 1);
+                                            # others are read, and the rules report them
 
 
 @dataclass(frozen=True)

@@ -392,18 +392,24 @@ def test_animation_counts_agree_with_assimp(path):
 
 
 def test_a_skeletal_animation_converts_to_md5anim_with_the_same_poses(tmp_path):
-    """Maya's wiggling sausage (3 joints, cubic curves): its bones come parents first, and the
-    md5anim written from it poses them as the FBX does at any time (within 1e-6)."""
+    """Maya's wiggling sausage (3 joints, cubic curves, a child listed before its parent):
+    the plan says the bones are put parents first, and the md5anim written from it poses each
+    bone as the FBX does at any time (within 1e-6)."""
     from modelgram.runtime import api
     from modelgram.runtime.scene.posing import bone_channels, bone_matrices
     source = named("maya_game_sausage_7500_binary_wiggle.fbx")
     fbx = modelgram.load(source)
     bones = fbx.skeletons[0].bones
-    assert all(b.parent < i for i, b in enumerate(bones))
     out = tmp_path / "wiggle.md5anim"
-    api.convert(source, out, "md5anim", warn=lambda line: None)
+    said = []
+    api.convert(source, out, "md5anim", warn=said.append)
+    if any(b.parent > i for i, b in enumerate(bones)):
+        assert any("parents first" in line for line in said), said
     md5 = modelgram.load(out)
-    assert [b.name for b in md5.skeletons[0].bones] == [b.name for b in bones]
+    names = [b.name for b in md5.skeletons[0].bones]
+    assert sorted(names) == sorted(b.name for b in bones)
+    assert all(b.parent < i for i, b in enumerate(md5.skeletons[0].bones))
     times = np.linspace(0, fbx.animations[0].duration, 17)
     posed = [bone_matrices(s, 0, bone_channels(s.animations[0], 0), times) for s in (fbx, md5)]
-    assert np.allclose(*posed, atol=1e-6)
+    order = [names.index(b.name) for b in bones]
+    assert np.allclose(posed[0], posed[1][:, order], atol=1e-6)

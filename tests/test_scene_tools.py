@@ -442,3 +442,24 @@ def test_a_triangle_encoder_refuses_other_meshes(fmt, primitive, faces):
     mesh = Mesh("m", np.eye(4, 3), faces, primitive=primitive)
     with pytest.raises(UnsupportedOperation, match="triangles only"):
         registry.get(fmt).scene_module().from_scene(Scene(meshes=[mesh]))
+
+
+def test_bones_listed_before_their_parents_are_put_after_them():
+    """posing.parents_first: a child listed before its parent moves after it, the rest keep
+    their order, and every bone index follows (parents, skin joints, bone channels)."""
+    from modelgram.runtime.scene import Animation, Bone, Mesh, NodeChannel, Scene, Skeleton, Skin
+    from modelgram.runtime.scene.posing import parents_first
+    eye = np.eye(4)
+    bones = [Bone("hand", 2, eye), Bone("root", -1, eye), Bone("arm", 1, eye), Bone("leg", 1, eye)]
+    skin = Skin(np.array([[0, 3], [2, 1]], np.int32), np.array([[0.5, 0.5], [1, 0]], np.float32))
+    mesh = Mesh("m", np.zeros((2, 3), np.float32), np.zeros((0, 3), np.int32), skin=skin)
+    channel = NodeChannel("bone", 0, np.zeros(1), translations=np.ones((1, 3)))
+    scene = Scene(meshes=[mesh], skeletons=[Skeleton("s", bones)],
+                  animations=[Animation("a", 1.0, [channel])])
+    ordered, line = parents_first(scene, "md5mesh")
+    assert [b.name for b in ordered.skeletons[0].bones] == ["root", "arm", "hand", "leg"]
+    assert [b.parent for b in ordered.skeletons[0].bones] == [-1, 0, 1, 0]
+    assert ordered.meshes[0].skin.joints.tolist() == [[2, 3], [1, 0]]
+    assert ordered.animations[0].channels[0].index == 2          # still the hand
+    assert line == "3 bones reordered, parents first: md5mesh lists them so"
+    assert parents_first(ordered, "md5mesh") == (ordered, None)

@@ -338,6 +338,55 @@ def attach(scene: Scene, other: Scene, source: str = "the animation") -> Scene:
     return dataclasses.replace(scene, animations=animations)
 
 
+def parents_first(scene: Scene, target: str) -> tuple[Scene, str | None]:
+    """Each skeleton whose bones are not listed parents first reordered so they are: a bone
+    listed before one of its ancestors moves after them, the others keep their order; bone
+    indices renumbered (parents, skins, bone channels, nodes on bones). And the plan's line,
+    or None where every skeleton was so listed."""
+    orders = []
+    for k in scene.skeletons:
+        order, placed = [], set()
+        for i in range(len(k.bones)):
+            chain, at = [], i
+            while at >= 0 and at not in placed and len(chain) <= len(k.bones):
+                chain.append(at)
+                at = k.bones[at].parent
+            for b in reversed(chain):
+                if b not in placed:
+                    placed.add(b)
+                    order.append(b)
+        orders.append(None if order == list(range(len(k.bones))) else np.array(order))
+    moved = {i for i, o in enumerate(orders) if o is not None}
+    if not moved:
+        return scene, None
+    renumber = {}
+    skeletons = []
+    for i, k in enumerate(scene.skeletons):
+        if i not in moved:
+            skeletons.append(k)
+            continue
+        new = np.empty(len(k.bones), np.int64)
+        new[orders[i]] = np.arange(len(k.bones))
+        renumber[i] = new
+        skeletons.append(dataclasses.replace(k, bones=[dataclasses.replace(
+            k.bones[b], parent=int(new[k.bones[b].parent]) if k.bones[b].parent >= 0 else -1)
+            for b in orders[i].tolist()]))
+    meshes = [m if m.skin is None or m.skin.skeleton not in moved else dataclasses.replace(
+        m, skin=dataclasses.replace(m.skin, joints=renumber[m.skin.skeleton][
+            np.asarray(m.skin.joints)].astype(np.asarray(m.skin.joints).dtype)))
+        for m in scene.meshes]
+    animations = [dataclasses.replace(a, channels=[
+        dataclasses.replace(c, index=int(renumber[c.skeleton][c.index]))
+        if isinstance(c, NodeChannel) and c.target == "bone" and c.skeleton in moved else c
+        for c in a.channels]) for a in scene.animations]
+    nodes = [dataclasses.replace(n, metadata={**n.metadata, "bone": int(renumber[0][n.metadata["bone"]])})
+             if isinstance(n.metadata.get("bone"), int) and 0 in moved else n for n in scene.nodes]
+    count = sum(int((orders[i] != np.arange(len(orders[i]))).sum()) for i in moved)
+    line = f"{counted(count, 'bone')} reordered, parents first: {target} lists them so"
+    return dataclasses.replace(scene, skeletons=skeletons, meshes=meshes, animations=animations,
+                               nodes=nodes), line
+
+
 def under_one_root(scene: Scene, target: str, name: str = "origin") -> tuple[Scene, str | None]:
     """Each skeleton of several root bones with one new root bone (`name`, at the model's
     origin, bone 0) above them, every bone index shifted one along (parents, skins, bone

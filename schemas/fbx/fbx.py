@@ -77,7 +77,7 @@ property_types = {
     "d": Packed(Float64l),
     "l": Packed(Int64sl),
     "i": Packed(Int32sl),
-    "b": Packed(Int8ul),                   # bools, kept as their bytes
+    "b": Packed(Int8ul, values=(0, 1)),    # bools, kept as their bytes
     "c": Packed(Int8ul),                   # bytes (Blender BYTE_ARRAY; assimp's corpus)
 }
 

@@ -96,14 +96,14 @@ def _child(obj: dict, name: str, pointer: str):
 
 class ObjectRule:
     """A rule of the object layer: its codes are the Codes its class declares, in order; its
-    findings what `check(context, records, objects)` finds, listed up to the budget."""
+    findings what `found_in(context, records, objects)` finds, listed up to the budget."""
 
     def codes(self):
         return [v for v in type(self).__dict__.values() if isinstance(v, Code)]
 
     def findings(self, context):
         records = _records(context)
-        found = self.check(context, records, _objects(records))
+        found = self.found_in(context, records, _objects(records))
         return found[:context.budget], len(found)
 
 
@@ -125,7 +125,7 @@ class ObjectGraph(ObjectRule):
                  "The Models' OO connections to their parents form a cycle: no model of it "
                  "reaches the root. modelgram's scene makes the model where it closes a root.")
 
-    def check(self, context, records, objects) -> list:
+    def found_in(self, context, records, objects) -> list:
         out = []
         first: dict = {}
         for key, tag, _, name, _, pointer in objects:
@@ -208,7 +208,7 @@ class GeometryIndices(ObjectRule):
                  "An IndexToDirect index outside the element's data (-1 is allowed: no "
                  "value). modelgram's scene drops the layer.")
 
-    def check(self, context, records, objects) -> list:
+    def found_in(self, context, records, objects) -> list:
         return [f for key, tag, sub, name, obj, pointer in objects
                 if _child(obj, "Vertices", pointer)[0] is not None and (
                     (tag == "Geometry" and sub == "Mesh") or tag == "Model")
@@ -297,7 +297,7 @@ class Deformers(ObjectRule):
                   "outside 0..1 or not finite)", "SKIN_WEIGHTS",
                   "A skin weight below 0, above 1 or not finite.")
 
-    def check(self, context, records, objects) -> list:
+    def found_in(self, context, records, objects) -> list:
         from modelgram.schemas.fbx.scene import _array
         by_key = {}
         for o in objects:
@@ -374,7 +374,7 @@ class Curves(ObjectRule):
                       "flag, summing to the key count) disagree; keys past them take the "
                       "last attribute.")
 
-    def check(self, context, records, objects) -> list:
+    def found_in(self, context, records, objects) -> list:
         from modelgram.schemas.fbx.scene import _array
         out = []
         for key, tag, _, name, obj, pointer in objects:
@@ -454,7 +454,7 @@ class BoolArrays(ObjectRule):
                 "(synthetic_integer_holes_7700_binary: holes 0 to 3). ufbx and modelgram read "
                 "any non-zero as true.")
 
-    def check(self, context, records, objects) -> list:
+    def found_in(self, context, records, objects) -> list:
         out = []
         stack = [(r, f"/records/{i}") for i, r in enumerate(records)]
         while stack:

@@ -669,6 +669,8 @@ def blend_shapes(scene: Scene, objects: dict, links: list, meshes: dict, unread:
     return out
 
 
+
+
 def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
           unread: list) -> None:
     """7.x skins: Deformer Skin -> Geometry, SubDeformer Cluster -> Skin, the bone Model ->
@@ -700,14 +702,6 @@ def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
     if not bones:
         return
 
-    def depth(model) -> int:         # how many of the bones are its ancestors
-        ancestors = {node_of[b] for b in bones}
-        at, n = scene.nodes[node_of[model]].parent, 0
-        while at >= 0 and n <= len(scene.nodes):
-            n += at in ancestors
-            at = scene.nodes[at].parent
-        return n
-    bones = sorted(bones, key=depth)     # parents before their children (md5 needs it)
     bone_of = {model: i for i, model in enumerate(bones)}
     skeleton = Skeleton("skeleton")
     for model in bones:

@@ -57,10 +57,10 @@ NEEDS = {"md5mesh": (TRIANGLES, ONE_SKELETON)}
 HOLDS = {
     "md5mesh": Holds(texture_semantics=("diffuse",), uv_required=True,
                      mesh_names="by its shader",
-                     normals=RECOMPUTED, uv_sets=1, skeletons=1, skinned=True,
+                     normals=RECOMPUTED, uv_sets=1, skeletons=1, skinned=True, parents_first=True,
                      notes={"materials": "as shader names"}),
     "md5anim": Holds(meshes=0, materials=False, textures=False, skeletons=1, one_root=True,
-                     skeleton_animations=1, needs=("skeleton_animations",),
+                     parents_first=True, skeleton_animations=1, needs=("skeleton_animations",),
                      notes={"skeleton_animations": "sampled at a whole frame rate"}),
     "md5camera": Holds(meshes=0, materials=False, textures=False, cameras=1, node_animations=1,
                        needs=("cameras",)),
