@@ -41,6 +41,19 @@ from modelgram.runtime.scene import DEFAULT_MATERIAL
 LEVELS = ("surface", "faces", "attributes", "full")
 # quantising targets: (absolute step in units, or None; step relative to the extent)
 QUANTA = {"md2": (None, 1 / 255), "md3": (1 / 64, 0.0), "md4": (None, 0.0), "mdr": (1 / 64, 0.0)}
+# sources whose writer shows other readers another name than the one ours reads back:
+# (module, function(name, fallback)). Our COLLADA writer makes each @name an xs:NCName and
+# keeps the real name in an <extra> only our reader knows ("0" is written name="_0").
+SHOWN_NAMES = {"collada": ("modelgram.schemas.collada.write", "ncname")}
+
+
+def shown_name(source: str, name: str) -> str:
+    """The name other readers see for `name` in a file our `source` writer made."""
+    if source not in SHOWN_NAMES:
+        return name
+    import importlib
+    module, function = SHOWN_NAMES[source]
+    return getattr(importlib.import_module(module), function)(name, name or "_")
 
 
 @dataclass
@@ -62,6 +75,7 @@ class Equivalence:
     uv_sets: int = 1
     plan: list[str] = field(default_factory=list)
     turned: str = ""                     # the up-axis turn the output matched under
+    source: str = ""                     # the input's format (names its writer shows: SHOWN_NAMES)
 
     def to_dict(self) -> dict:
         return {"level": self.level, "compared": self.compared,
@@ -125,7 +139,7 @@ def declare(reference, source: str, target: str, level: str = "full", drawn=None
     uv_sets = min(max((len(m.texcoords) for m in reference.meshes), default=0),
                   holds.uv_sets if holds.uv_sets is not None else 99)
     compared = [f for f in wanted if f not in not_compared]
-    return Equivalence(level, compared, not_compared, tol, uv_sets, planned.lines())
+    return Equivalence(level, compared, not_compared, tol, uv_sets, planned.lines(), source=source)
 
 
 # -- faces as rows ----------------------------------------------------------------------------
@@ -378,7 +392,11 @@ def _geometry(reference, result, eq: Equivalence) -> list[tuple[str, str]]:
                "colours": "colours" in eq.compared and any(m.colors for m in reference.meshes),
                "materials": "materials" in eq.compared}
     ids = _material_ids(reference, result)
-    ref, res = _face_rows(reference, eq, columns, ids), _face_rows(result, eq, columns, ids)
+    shown = dict(ids)                    # the result may know a material by its shown name
+    for key, i in ids.items():
+        if not key.startswith("texture:"):
+            shown.setdefault(shown_name(eq.source, key), i)
+    ref, res = _face_rows(reference, eq, columns, ids), _face_rows(result, eq, columns, shown)
     strict = "faces" in eq.compared
     out = []
     left_ref, left_res = {}, {}
@@ -494,6 +512,8 @@ def _materials(reference, result, eq) -> list[tuple[str, str]]:
         if id(m) not in used or not material_key(m):
             continue
         other = theirs.get(material_key(m))
+        if other is None and material_key(m) == m.name:
+            other = theirs.get(shown_name(eq.source, m.name))
         if other is None:
             out.append(("materials", f"material {m.name!r} missing from the output "
                                      f"(it has {sorted(theirs)[:5]})"))
@@ -522,6 +542,9 @@ def _bones(scene):
 
 def _skeleton(reference, result, eq) -> list[tuple[str, str]]:
     mine, theirs = _bones(reference), _bones(result)
+    if eq.source in SHOWN_NAMES and set(mine) - set(theirs):      # the names others saw
+        shown = {name: shown_name(eq.source, name) for name in mine}
+        mine = {shown[n]: (b, None if p is None else shown[p]) for n, (b, p) in mine.items()}
     out = []
     if set(mine) - set(theirs):
         out.append(("skeleton", f"bones missing: {sorted(set(mine) - set(theirs))[:5]}"))
