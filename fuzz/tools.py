@@ -133,6 +133,8 @@ def run_command(command: str, cwd: Path, timeout: float) -> Run:
         killed = signal.Signals(-rc).name
     elif not hung and rc is not None and rc > 128 and rc - 128 in {int(s) for s in CRASH_SIGNALS}:
         killed = signal.Signals(rc - 128).name       # the shell reports its child's signal
+    elif not hung and rc is not None and 256 - rc in {int(s) for s in CRASH_SIGNALS}:
+        killed = signal.Signals(256 - rc).name       # a Python wrapper's sys.exit(-N) (cmeel's)
     return Run(command, rc, time.monotonic() - started, out.decode(errors="replace")[-4000:],
                err.decode(errors="replace")[-4000:], killed, hung)
 

@@ -49,3 +49,11 @@ def test_trimesh_export_script_passes_one_triangle(tmp_path):
     outcome = fuzz.check_exporter(_script("trimesh_export.py"), "obj", "obj",
                                   _triangle("red"), folder=tmp_path)
     assert outcome.ok, outcome.detail
+
+
+def test_a_python_wrapper_passing_on_its_childs_signal_is_a_crash(tmp_path):
+    """cmeel's `assimp` is a Python script exiting with its child's -6: status 250."""
+    from modelgram.fuzz.tools import run_command
+    run = run_command(f"{shlex.quote(sys.executable)} -S -c 'import sys; sys.exit(-6)'",
+                      tmp_path, 30)
+    assert run.returncode == 250 and run.signal == "SIGABRT"
