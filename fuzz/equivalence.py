@@ -429,7 +429,13 @@ def _geometry(reference, result, eq: Equivalence) -> list[tuple[str, str]]:
     tris = left_res.get(3)
     if polys and tris is not None and len(tris.corners):
         area = sum(float(f.area.sum()) for f in polys)
-        if np.isclose(area, float(tris.area.sum()), rtol=1e-4, atol=eq.tolerances.position_atol * 10):
+        same_area = np.isclose(area, float(tris.area.sum()), rtol=1e-4,
+                               atol=eq.tolerances.position_atol * 10)
+        # a polygon off its plane has no one area: each diagonal gives its own; then the
+        # triangles must be as many as a triangulation makes (k - 2 a k-gon)
+        bent = all(_bent(f, eq.tolerances).all() for f in polys) and \
+            len(tris.corners) == sum(len(f.corners) * (f.size - 2) for f in polys)
+        if same_area or bent:
             corners_ref = np.unique(np.concatenate([f.corners.reshape(-1, f.corners.shape[2]) for f in polys]), axis=0)
             corners_res = np.unique(tris.corners.reshape(-1, tris.corners.shape[2]), axis=0)
             ia, ib = unmatched(corners_ref, corners_res, tris.atol, tris.rtol)
@@ -445,6 +451,18 @@ def _geometry(reference, result, eq: Equivalence) -> list[tuple[str, str]]:
             continue
         out.append((not lost, _classify(size, a, b, lost, extra, columns, eq.tolerances.area)))
     return [found for _, found in sorted(out, key=lambda x: x[0])]   # faces lost first
+
+
+def _bent(f: Faces, tol: Tolerances) -> np.ndarray:
+    """Per polygon: whether a corner lies off the plane of its Newell normal by more than
+    the position tolerance (a non-planar polygon, whose area depends on its triangulation)."""
+    p = f.corners[:, :, :3].astype(np.float64)
+    normal = np.cross(p, np.roll(p, -1, axis=1)).sum(axis=1)
+    length = np.linalg.norm(normal, axis=1, keepdims=True)
+    normal = np.divide(normal, length, out=np.zeros_like(normal), where=length > 0)
+    off = np.abs(np.einsum("mkd,md->mk", p - p.mean(axis=1, keepdims=True), normal)).max(axis=1)
+    scale = np.abs(p).max(axis=(1, 2))
+    return off > 10 * (tol.position_atol + tol.position_rtol * scale)
 
 
 def _classify(size, a, b, lost, extra, columns, area) -> tuple[str, str]:

@@ -57,3 +57,16 @@ def test_a_python_wrapper_passing_on_its_childs_signal_is_a_crash(tmp_path):
     run = run_command(f"{shlex.quote(sys.executable)} -S -c 'import sys; sys.exit(-6)'",
                       tmp_path, 30)
     assert run.returncode == 250 and run.signal == "SIGABRT"
+
+
+def test_a_bent_quad_triangulated_along_either_diagonal_is_the_same():
+    """A non-planar quad (a saddle) has no one area: trimesh's triangulation along the other
+    diagonal than ours is no difference (trimesh-export-obj-collada's false positive)."""
+    saddle = np.float32([[1, 0, 0], [0, 1, 1], [-1, 0, 0], [0, -1, 1]])
+    reference = Scene(meshes=[Mesh("quad", saddle, np.int32([[0, 1, 2, 3]]))])
+    for tris in ([[0, 1, 2], [0, 2, 3]], [[1, 2, 3], [1, 3, 0]]):
+        result = Scene(meshes=[Mesh("quad", saddle, np.int32(tris))])
+        assert differences(reference, result, declare(reference, "obj", "obj")) == []
+    # but not a triangle short
+    result = Scene(meshes=[Mesh("quad", saddle, np.int32([[1, 2, 3]]))])
+    assert differences(reference, result, declare(reference, "obj", "obj"))
