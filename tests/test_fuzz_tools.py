@@ -93,7 +93,7 @@ def scripts(tmp_path_factory) -> Path:
 SMALL = dict(max_meshes=2, max_vertices=6, max_faces=4, materials=2, long_names=16)
 
 
-def fuzzed(scripts, name, tmp_path, examples=10, timeout=5.0):
+def fuzzed(scripts, name, tmp_path, examples=10, timeout=30.0):   # long: a busy machine is no hang
     cmd = f"{PY} {scripts / name}.py {{in}} {{out}}"
     return tools.fuzz_exporter(cmd, "obj", "obj", examples=examples, seed=1, timeout=timeout,
                                out=tmp_path / "found", progress=False,

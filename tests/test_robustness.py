@@ -293,7 +293,7 @@ def test_fuzz_regression(path):
     expected = json.loads(path.with_suffix(".json").read_text())["findings"]
     report = modelgram.validate(path)
     assert [{"code": f.code, "path": f.path, "offset": f.offset} for f in report.findings] == expected
-    result = campaign.run(path, mutations=100, truncations="all", seed=7)
+    result = campaign.run(path, mutations=100, truncations="all", seed=7, scene=True)
     assert result.ok, result.to_text()
 
 

@@ -742,6 +742,13 @@ def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
 
 
 def to_scene(doc: Document) -> Scene:
+    """The document's scene. Huge or non-finite numbers (the rules report them) are computed
+    with as they are, without numpy's warnings."""
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        return _to_scene(doc)
+
+
+def _to_scene(doc: Document) -> Scene:
     data = doc.data
     records = data.get("records") or []
     scene = Scene(metadata={"fbx_version": data.get("version"), **_settings(records)})

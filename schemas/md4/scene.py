@@ -87,6 +87,11 @@ def to_scene(doc: Document, frame_rate: float = FRAME_RATE) -> Scene:
     fmt = doc.format
     if fmt not in MAGIC:
         raise ModelgramError(f"modelgram.schemas.md4.scene maps md4 and mdr, not {fmt}")
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):   # NaN, huge: the rules'
+        return _to_scene(doc, fmt, frame_rate)
+
+
+def _to_scene(doc: Document, fmt: str, frame_rate: float) -> Scene:
     doc = complete(doc.spec.grammar, doc)      # a document typed in Python: counts filled in
     _check_mappable(doc)
     stored = np.asarray(doc.view("bone_matrices"), np.float32)           # (F, B, 3, 4)
