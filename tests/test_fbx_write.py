@@ -758,7 +758,8 @@ def test_skeletal_animation_reads_back_as_written(tmp_path, fmt):
     """Bob's md5anim written into FBX comes back through our own reader: the same animation,
     length and channels, each bone's pose at every key within float32 of the source's."""
     bob = CORPUS / "md5" / "katsbits_bob"
-    source = modelgram.load(bob / "Bob.md5anim").animations[0]
+    anim = modelgram.load(bob / "Bob.md5anim")
+    source = anim.animations[0]
     out = tmp_path / f"bob.{fmt}"
     modelgram.convert(bob / "Bob.md5mesh", out, format=fmt, anims=[bob / "Bob.md5anim"])
     scene = modelgram.load(out, format=fmt)
@@ -766,7 +767,7 @@ def test_skeletal_animation_reads_back_as_written(tmp_path, fmt):
     assert [(a.name, len(a.channels)) for a in back] == [(source.name, len(source.channels))]
     assert back[0].duration == pytest.approx(source.duration, abs=1e-6)
     # bones come back parents first, in the reader's order: matched by name
-    names = [b.name for b in modelgram.load(bob / "Bob.md5mesh").skeletons[0].bones]
+    names = [b.name for b in anim.skeletons[0].bones]      # what the channels index
     read_names = [b.name for b in scene.skeletons[0].bones]
     theirs = {read_names[c.index]: c for c in back[0].channels}
     for ours in source.channels:
