@@ -218,14 +218,12 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     holds = planning.holds_of(spec)
     if hasattr(module, "plan_lines"):           # what the writer changes of this scene
         applied += module.plan_lines(scene, spec.id)
-    if holds.one_root:                          # several roots: one above them
-        scene, line = under_one_root(scene, spec.id)
-        if line:
-            applied.append(("skeletons", line))
-    if holds.parents_first:                     # a child listed before its parent
-        scene, line = parents_first(scene, spec.id)
-        if line:
-            applied.append(("skeletons", line))
+    # several roots: one above them; a child listed before its parent: put after it
+    for wanted, step in ((holds.one_root, under_one_root), (holds.parents_first, parents_first)):
+        if wanted:
+            scene, line = step(scene, spec.id)
+            if line:
+                applied.append(("skeletons", line))
     limits = planning.mesh_limits(spec, holds, profile)
     split = []
     if limits.vertices is not None or limits.faces is not None:   # meshes over them: parts
