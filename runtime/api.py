@@ -185,7 +185,7 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     from modelgram.runtime import convert as planning
     from modelgram.runtime.progress import Progress
     from modelgram.runtime.scene.posing import (
-        attach, bake, bake_plan, fitting_rate, parents_first, under_one_root, without_poses)
+        attach, bake, bake_plan, bones_parents_first, fitting_rate, under_one_root, without_poses)
     reading = dict(allow_outside=allow_outside, max_companion_bytes=max_companion_bytes,
                    max_depth=max_depth)
 
@@ -219,7 +219,8 @@ def convert(source, target, format: str | None = None, *, from_format: str | Non
     if hasattr(module, "plan_lines"):           # what the writer changes of this scene
         applied += module.plan_lines(scene, spec.id)
     # several roots: one above them; a child listed before its parent: put after it
-    for wanted, step in ((holds.one_root, under_one_root), (holds.parents_first, parents_first)):
+    for wanted, step in ((holds.one_root, under_one_root),
+                         (holds.parents_first, bones_parents_first)):
         if wanted:
             scene, line = step(scene, spec.id)
             if line:

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 import modelgram
 from modelgram.runtime import registry
-from modelgram.runtime.errors import UnsupportedOperation
+from modelgram.runtime.errors import BuildError, UnsupportedOperation
 from modelgram.runtime.scene import (
     DEFAULT_MATERIAL, Material, Mesh, Scene, Skeleton, Bone, Skin, conditioners, sampling,
     topology, transforms,
@@ -140,10 +140,18 @@ def test_global_and_local_transforms_invert_each_other(seed, joints, frames):
         assert np.allclose(transforms.local_transforms(parents, model, inverse), local)
 
 
-def test_parents_first_refuses_cycles():
+def test_parents_first_keeps_the_order_where_it_can_and_refuses_cycles():
+    """transforms.parents_first: a listing already parents first stays as it is (not level by
+    level), a joint listed before its parent moves to after it, siblings keep their order; a
+    cycle or a parent outside the list is a BuildError at the bones."""
+    assert transforms.parents_first([-1, 0, 1, 0]) == [0, 1, 2, 3]
     assert transforms.parents_first([1, -1, 1]) == [1, 0, 2]
-    with pytest.raises(ValueError, match="cycle"):
-        transforms.parents_first([1, 0])
+    assert transforms.parents_first([2, -1, -1]) == [1, 2, 0]
+    assert transforms.parents_first([]) == []
+    for parents in ([1, 0], [-1, 1], [-1, 5]):
+        with pytest.raises(BuildError, match="cycle or point outside") as caught:
+            transforms.parents_first(parents, "/skeletons/2/bones")
+        assert caught.value.path == "/skeletons/2/bones"
 
 
 @given(st.sampled_from("xyz"), st.sampled_from("xyz"), st.sampled_from([None, "x", "y", "z"]))
@@ -445,10 +453,10 @@ def test_a_triangle_encoder_refuses_other_meshes(fmt, primitive, faces):
 
 
 def test_bones_listed_before_their_parents_are_put_after_them():
-    """posing.parents_first: a child listed before its parent moves after it, the rest keep
-    their order, and every bone index follows (parents, skin joints, bone channels)."""
+    """posing.bones_parents_first: a child listed before its parent moves after it, the rest
+    keep their order, and every bone index follows (parents, skin joints, bone channels)."""
     from modelgram.runtime.scene import Animation, Bone, Mesh, NodeChannel, Scene, Skeleton, Skin
-    from modelgram.runtime.scene.posing import parents_first
+    from modelgram.runtime.scene.posing import bones_parents_first
     eye = np.eye(4)
     bones = [Bone("hand", 2, eye), Bone("root", -1, eye), Bone("arm", 1, eye), Bone("leg", 1, eye)]
     skin = Skin(np.array([[0, 3], [2, 1]], np.int32), np.array([[0.5, 0.5], [1, 0]], np.float32))
@@ -456,10 +464,10 @@ def test_bones_listed_before_their_parents_are_put_after_them():
     channel = NodeChannel("bone", 0, np.zeros(1), translations=np.ones((1, 3)))
     scene = Scene(meshes=[mesh], skeletons=[Skeleton("s", bones)],
                   animations=[Animation("a", 1.0, [channel])])
-    ordered, line = parents_first(scene, "md5mesh")
+    ordered, line = bones_parents_first(scene, "md5mesh")
     assert [b.name for b in ordered.skeletons[0].bones] == ["root", "arm", "hand", "leg"]
     assert [b.parent for b in ordered.skeletons[0].bones] == [-1, 0, 1, 0]
     assert ordered.meshes[0].skin.joints.tolist() == [[2, 3], [1, 0]]
     assert ordered.animations[0].channels[0].index == 2          # still the hand
     assert line == "3 bones reordered, parents first: md5mesh lists them so"
-    assert parents_first(ordered, "md5mesh") == (ordered, None)
+    assert bones_parents_first(ordered, "md5mesh") == (ordered, None)

@@ -17,7 +17,7 @@ from modelgram.runtime.errors import BuildError
 from modelgram.runtime.scene import Animation, Bone, MorphChannel, MorphTarget, NodeChannel, Scene
 from modelgram.runtime.scene.sampling import sample_linear, sample_rotations
 from modelgram.runtime.scene.transforms import (
-    compose_transforms, decompose_transforms, global_transforms, local_transforms,
+    compose_transforms, decompose_transforms, global_transforms, local_transforms, parents_first,
 )
 from modelgram.runtime.wording import counted
 
@@ -112,10 +112,7 @@ def bone_matrices(scene: Scene, skeleton: int, channels: dict, times) -> np.ndar
         local[:, b, :3] = compose_transforms(sample_linear(c.times, c.translations, times, t0),
                                              sample_rotations(c.times, c.rotations, times, r0),
                                              sample_linear(c.times, c.scales, times, s0))[:, :3]
-    try:
-        return global_transforms(parents, local)
-    except ValueError as e:
-        raise BuildError(str(e), path=f"/skeletons/{skeleton}") from None
+    return global_transforms(parents, local, bones=f"/skeletons/{skeleton}/bones")
 
 
 def influence_tables(vertex: np.ndarray, joints: np.ndarray, weights: np.ndarray, n: int
@@ -338,23 +335,15 @@ def attach(scene: Scene, other: Scene, source: str = "the animation") -> Scene:
     return dataclasses.replace(scene, animations=animations)
 
 
-def parents_first(scene: Scene, target: str) -> tuple[Scene, str | None]:
-    """Each skeleton whose bones are not listed parents first reordered so they are: a bone
-    listed before one of its ancestors moves after them, the others keep their order; bone
-    indices renumbered (parents, skins, bone channels, nodes on bones). And the plan's line,
-    or None where every skeleton was so listed."""
+def bones_parents_first(scene: Scene, target: str) -> tuple[Scene, str | None]:
+    """Each skeleton whose bones are not listed parents first reordered so they are
+    (transforms.parents_first: a bone listed before its parent moves to after it, the others
+    keep their order); bone indices renumbered (parents, skins, bone channels, nodes on
+    bones). And the plan's line, or None where every skeleton was so listed. A cycle is a
+    BuildError at its skeleton's bones."""
     orders = []
-    for k in scene.skeletons:
-        order, placed = [], set()
-        for i in range(len(k.bones)):
-            chain, at = [], i
-            while at >= 0 and at not in placed and len(chain) <= len(k.bones):
-                chain.append(at)
-                at = k.bones[at].parent
-            for b in reversed(chain):
-                if b not in placed:
-                    placed.add(b)
-                    order.append(b)
+    for i, k in enumerate(scene.skeletons):
+        order = parents_first([b.parent for b in k.bones], f"/skeletons/{i}/bones")
         orders.append(None if order == list(range(len(k.bones))) else np.array(order))
     moved = {i for i, o in enumerate(orders) if o is not None}
     if not moved:

@@ -6,6 +6,8 @@ quaternions are (x, y, z, w). Everything works on stacks: leading axes are batch
 
 from __future__ import annotations
 
+import heapq
+
 import numpy as np
 
 from modelgram.runtime.errors import BuildError
@@ -189,20 +191,31 @@ def transform_points(matrices: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 # -- joint hierarchies ----------------------------------------------------------------------------
 
-def parents_first(parents) -> list[int]:
-    """The joints in an order where each comes after its parent; ValueError when the parents
-    form a cycle or point outside the list (the joints involved in the message)."""
-    order, placed = [], set()
-    pending = list(range(len(parents)))
-    while pending:
-        rest = [j for j in pending if parents[j] >= 0 and parents[j] not in placed]
-        ready = [j for j in pending if j not in rest]
-        if not ready:
-            raise ValueError(f"the skeleton's parents form a cycle or point outside it "
-                             f"(bones {rest})")
-        order += ready
-        placed.update(ready)
-        pending = rest
+def parents_first(parents, bones: str = "/skeletons/0/bones") -> list[int]:
+    """The joints in an order where each comes after its parent, and otherwise as listed: each
+    next is the first-listed joint whose parent is placed, so a listing already parents first
+    stays as it is, a joint listed before its parent moves to after it, and siblings keep their
+    order. A BuildError at `bones` (the skeleton's bone list) when the parents form a cycle or
+    point outside the list (the joints involved in the message)."""
+    parents = np.asarray(parents, np.int64).reshape(-1)
+    n = len(parents)
+    if np.all(parents < np.arange(n)):           # parents first already (roots are negative)
+        return list(range(n))
+    children = [[] for _ in range(n)]
+    for j, p in enumerate(parents.tolist()):
+        if 0 <= p < n:
+            children[p].append(j)
+    ready = np.flatnonzero(parents < 0).tolist()     # ascending: a heap already
+    order = []
+    while ready:
+        j = heapq.heappop(ready)
+        order.append(j)
+        for c in children[j]:
+            heapq.heappush(ready, c)
+    if len(order) < n:
+        rest = np.setdiff1d(np.arange(n), order).tolist()
+        raise BuildError(f"the skeleton's parents form a cycle or point outside it "
+                         f"(bones {rest})", path=bones)
     return order
 
 
@@ -220,27 +233,29 @@ def acyclic(parents) -> list[int]:
     return out
 
 
-def global_transforms(parents, local: np.ndarray) -> np.ndarray:
+def global_transforms(parents, local: np.ndarray, bones: str = "/skeletons/0/bones"
+                      ) -> np.ndarray:
     """(..., J, 4, 4) joint transforms in model space from parent-relative ones: a root keeps
-    its own, a child is parent @ local. One step per joint (parents first, any listing order),
-    vectorised over the leading axes (frames)."""
+    its own, a child is parent @ local. One step per joint (parents first, any listing order;
+    a cycle is parents_first's BuildError at `bones`), vectorised over the leading axes
+    (frames)."""
     local = np.asarray(local, np.float64)
     out = np.empty_like(local)
-    for j in parents_first(parents):
+    for j in parents_first(parents, bones):
         p = parents[j]
         out[..., j, :, :] = local[..., j, :, :] if p < 0 else \
             out[..., p, :, :] @ local[..., j, :, :]
     return out
 
 
-def global_rigid_transforms(parents, rotations: np.ndarray, translations: np.ndarray
-                            ) -> np.ndarray:
+def global_rigid_transforms(parents, rotations: np.ndarray, translations: np.ndarray,
+                            bones: str = "/skeletons/0/bones") -> np.ndarray:
     """global_transforms for joints given as (..., J, 3, 3) rotations and (..., J, 3)
     translations, composed apart as Doom 3's idJointMat does (R = Rp @ R, t = Rp @ t + tp;
     the last bit of a translation can differ from the 4x4 product's)."""
     r, t = np.asarray(rotations, np.float64), np.asarray(translations, np.float64)
     mr, mt = np.empty_like(r), np.empty_like(t)
-    for j in parents_first(parents):
+    for j in parents_first(parents, bones):
         p = parents[j]
         if p < 0:
             mr[..., j, :, :], mt[..., j, :] = r[..., j, :, :], t[..., j, :]

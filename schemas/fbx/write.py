@@ -580,11 +580,7 @@ def _bone_models(w: _Writer, scene: Scene, model_of: dict,
     for s, skeleton in enumerate(scene.skeletons):
         parents = [b.parent if 0 <= b.parent < len(skeleton.bones) else -1
                    for b in skeleton.bones]
-        try:
-            order = parents_first(parents)
-        except ValueError as e:
-            raise BuildError(f"skeleton {s} ({skeleton.name!r}): {e}",
-                             path=f"/skeletons/{s}/bones") from None
+        order = parents_first(parents, f"/skeletons/{s}/bones")
         skinned = [j for j, m in enumerate(scene.meshes) if m.skin is not None and
                    m.skin.skeleton == s]
         holder = mesh_node.get(skinned[0]) if skinned else None
