@@ -446,7 +446,8 @@ class Curves(ObjectRule):
 
 
 class BoolArrays(ObjectRule):
-    """Bool arrays (`b`) hold 0 and 1 only (pass STRUCTURE)."""
+    """Bool arrays (`b`) hold only the values the grammar declares for them (fbx.py's
+    `Packed(Int8ul, values=(0, 1))`; pass STRUCTURE)."""
 
     code = Code("FBX_BOOL_VALUE", W, "{name}[{at}] is {value}: a bool array holds 0 or 1 "
                 "({bad} other values)", "STRUCTURE",
@@ -455,6 +456,8 @@ class BoolArrays(ObjectRule):
                 "any non-zero as true.")
 
     def found_in(self, context, records, objects) -> list:
+        from modelgram.schemas.fbx.fbx import property_types    # the grammar imports the rules
+        low, high = property_types["b"].values
         out = []
         stack = [(r, f"/records/{i}") for i, r in enumerate(records)]
         while stack:
@@ -462,7 +465,7 @@ class BoolArrays(ObjectRule):
             for value in node.get("values") or []:
                 if value[0] == "b" and isinstance(value[1], np.ndarray) and len(value[1]):
                     a = np.asarray(value[1]).astype(np.int64)
-                    bad = np.flatnonzero((a != 0) & (a != 1))
+                    bad = np.flatnonzero((a < low) | (a > high))
                     if len(bad):
                         out.append(self.code(name=node["name"], at=int(bad[0]),
                                              value=int(a[bad[0]]), bad=len(bad), path=pointer,
