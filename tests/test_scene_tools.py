@@ -154,6 +154,30 @@ def test_parents_first_keeps_the_order_where_it_can_and_refuses_cycles():
         assert caught.value.path == "/skeletons/2/bones"
 
 
+
+def test_hostile_numbers_computes_without_warnings_and_restores_the_state():
+    """A function under hostile_numbers overflows, divides by zero and makes NaN without a
+    warning, where warnings are errors, called directly and re-entered; the state after is the
+    caller's again."""
+    import warnings
+
+    from modelgram.runtime.scene import hostile_numbers
+
+    @hostile_numbers
+    def compute(a, depth=1):
+        """Huge and non-finite numbers."""
+        inner = compute(a, depth - 1) if depth else ()
+        return (a * 1e308, a / 0, np.float64(np.inf) - np.inf) + inner
+
+    before = np.geterr()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = compute(np.float64(10.0))
+        with pytest.raises(RuntimeWarning):
+            np.float64(10.0) * 1e308
+    assert np.isinf(got[0]) and np.isinf(got[1]) and np.isnan(got[2]) and len(got) == 6
+    assert np.geterr() == before and compute.__doc__ == "Huge and non-finite numbers."
+
 @given(st.sampled_from("xyz"), st.sampled_from("xyz"), st.sampled_from([None, "x", "y", "z"]))
 def test_axis_conversion_then_back_is_identity(a, b, mirror):
     there = transforms.axis_conversion(a, b, mirror)

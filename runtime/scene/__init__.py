@@ -26,12 +26,27 @@ welding, normals, tangents, flip V, strips and fans), `sampling` (keyframes), `q
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 DEFAULT_MATERIAL = "DefaultMaterial"   # assimp's name for the material of a model without one
+
+
+def hostile_numbers(function):
+    """`function` computing with a file's numbers as they are, without numpy's warnings for
+    overflow, invalid operations (NaN) and division by zero: a hostile or broken file's numbers
+    may be huge or not finite, validation's findings report them, and a warning would say it
+    again (and fail where warnings are errors). For a format's to_scene and the tools it runs
+    on such numbers; a caller of the function gets the same, not only load()'s. A new
+    errstate each call (numpy 1.x's keeps its saved state on itself: no re-entry)."""
+    @functools.wraps(function)
+    def computed(*args, **kwargs):
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            return function(*args, **kwargs)
+    return computed
 
 
 def _f32(a, cols=None):

@@ -11,6 +11,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from modelgram.runtime.scene import hostile_numbers
 from modelgram.runtime.scene.transforms import normalised
 
 
@@ -847,7 +848,7 @@ def _segments_cross(a, b, c, d) -> np.ndarray:
     return (d1 * d2 < 0) & (d3 * d4 < 0)
 
 
-@np.errstate(invalid="ignore", over="ignore")     # huge or non-finite corners: validation's to report
+@hostile_numbers                                  # huge or non-finite corners: validation's to report
 def bridge_holes(outer: np.ndarray, holes: list[np.ndarray]) -> np.ndarray:
     """One ring of corner numbers for a polygon with holes (corners: the outer ring's, then
     each hole's, numbered in that order): each hole joined to the ring by a bridge from its

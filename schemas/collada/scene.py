@@ -35,7 +35,7 @@ import dataclasses
 import numpy as np
 
 from modelgram.runtime.document import Document
-from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture
+from modelgram.runtime.scene import Material, Mesh, Node, Scene, Texture, hostile_numbers
 from modelgram.runtime.scene.topology import bridge_holes, triangulate, weld_index_rows
 from modelgram.runtime.xml import child as first, children as items, in_order
 from modelgram.schemas.collada import motion, optics
@@ -678,14 +678,14 @@ def to_scene(doc: Document) -> Scene:
                 optics.place(scene, index, tag, el, cameras if tag == "instance_camera"
                              else lights)
         pending.extend(reversed(below))
-    with np.errstate(all="ignore"):      # a non-finite number is the file's: the rules say so
-        unread.extend(controlled_meshes(ids, data, tree, controllers))
+    unread.extend(controlled_meshes(ids, data, tree, controllers))
     _in_written_order(scene)
     if unread:
         scene.metadata["unread"] = unread
     return scene
 
 
+@hostile_numbers
 def controlled_meshes(ids: dict, data: dict, tree, controllers: list) -> list[str]:
     """Skins and morphs onto the meshes their instance_controllers placed, then the
     animations (they address the skeletons' joints and the morphs' weights)."""

@@ -33,6 +33,7 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.errors import ModelgramError
 from modelgram.runtime.scene import (
     Bone, Camera, Light, Material, Mesh, MorphTarget, Node, Scene, Skeleton, Skin, Texture,
+    hostile_numbers,
 )
 from modelgram.runtime.scene.posing import influence_tables
 from modelgram.runtime.scene.topology import weld_index_rows
@@ -741,14 +742,10 @@ def skins(scene: Scene, objects: dict, links: list, meshes: dict, node_of: dict,
             part.skin = Skin(table_j[cp], table_w[cp], skeleton=len(scene.skeletons) - 1)
 
 
+@hostile_numbers
 def to_scene(doc: Document) -> Scene:
     """The document's scene. Huge or non-finite numbers (the rules report them) are computed
     with as they are, without numpy's warnings."""
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        return _to_scene(doc)
-
-
-def _to_scene(doc: Document) -> Scene:
     data = doc.data
     records = data.get("records") or []
     scene = Scene(metadata={"fbx_version": data.get("version"), **_settings(records)})

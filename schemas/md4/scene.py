@@ -37,7 +37,7 @@ from modelgram.runtime.scene.posing import (
     FrameRange, bone_channels, bone_matrices, frame_names, frame_ranges, frame_times, named_ranges)
 from modelgram.runtime.scene import (
     DEFAULT_MATERIAL, Animation, Bone, Material, Mesh, Node, NodeChannel, Scene, Skeleton, Skin,
-    Texture,
+    Texture, hostile_numbers,
 )
 from modelgram.runtime.scene.conditioners import ONE_SKELETON, TRIANGLES, refuse_unmet
 from modelgram.runtime.scene.names import c_string
@@ -78,6 +78,7 @@ STORED_FRAMES = "md4_frame_bounds"           # structured: bounds (2, 3), local_
 
 # -- md4 / MDR -> scene ------------------------------------------------------------------------
 
+@hostile_numbers                                  # NaN, huge: the rules' to report
 def to_scene(doc: Document, frame_rate: float = FRAME_RATE) -> Scene:
     """A Skeleton of root bones (md4 names, `bone_N` for MDR) bound at frame 0, one Animation
     with a bone NodeChannel per bone (translation, rotation, and scale when a matrix is not a
@@ -87,8 +88,7 @@ def to_scene(doc: Document, frame_rate: float = FRAME_RATE) -> Scene:
     fmt = doc.format
     if fmt not in MAGIC:
         raise ModelgramError(f"modelgram.schemas.md4.scene maps md4 and mdr, not {fmt}")
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):   # NaN, huge: the rules'
-        return _to_scene(doc, fmt, frame_rate)
+    return _to_scene(doc, fmt, frame_rate)
 
 
 def _to_scene(doc: Document, fmt: str, frame_rate: float) -> Scene:
