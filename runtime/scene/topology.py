@@ -67,6 +67,7 @@ def weld_index_rows(columns) -> tuple[np.ndarray, np.ndarray]:
     seam = np.zeros(n, bool)
     for c in cols[1:]:
         seam |= c[rep] != c
+    del rep                                      # a row each: gone before the ids are made
     if not seam.any():
         return rank_of_lead[lead], representative[leads].astype(np.int64)
 
@@ -78,6 +79,7 @@ def weld_index_rows(columns) -> tuple[np.ndarray, np.ndarray]:
         return k
 
     seams = np.flatnonzero(seam)
+    del seam
     seam_keys, seam_first, seam_ids = np.unique(key(seams), return_index=True,
                                                 return_inverse=True)
     # a seam row differs from its lead's representative, so the two key sets are disjoint
