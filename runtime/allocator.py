@@ -41,5 +41,19 @@ def tune() -> bool:
         mallopt = ctypes.CDLL(None).mallopt
     except (OSError, AttributeError, ValueError):
         return False
-    return bool(mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD)) and \
+    global _tuned
+    _tuned = bool(mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD)) and \
         bool(mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD))
+    return _tuned
+
+
+_tuned = False
+
+
+def trim() -> None:
+    """Give the free pages the heap keeps back to the system (glibc's malloc_trim), where
+    `tune` set the thresholds: after a read whose temporaries are all freed, so that they
+    do not stay resident under what is made next (a scene from the arrays read)."""
+    if _tuned:
+        import ctypes
+        ctypes.CDLL(None).malloc_trim(0)

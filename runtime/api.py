@@ -36,11 +36,27 @@ def read(path, format: str | None = None, *, allow_outside: bool = False,
     return _read(path, format, allow_outside, max_companion_bytes, max_depth, False)
 
 
+def _read_head(path) -> bytes:
+    try:
+        with open(path, "rb") as f:
+            return f.read(HEAD)
+    except OSError as e:
+        raise ModelgramError(f"cannot read file: {e.strerror or e}", file=str(path)) from None
+    except ValueError as e:
+        raise ModelgramError(f"cannot read file: {e}", file=str(path)) from None
+
+
 def _read(path, format, allow_outside, max_companion_bytes, max_depth, scene_only) -> Document:
-    data = read_bytes(path)
+    # a scene read of a regular file: the engine may read it in pieces (the head detects)
+    streamed = scene_only and os.path.isfile(path)
+    data = _read_head(path) if streamed else read_bytes(path)
     spec = registry.get(format) if format else registry.detect(data[:HEAD], str(path))
     try:
-        doc = spec.parse(data, max_depth=max_depth, scene_only=scene_only, name=str(path))
+        doc = spec.parse_file_for_scene(path, data, max_depth=max_depth,
+                                        name=str(path)) if streamed else None
+        if doc is None:
+            data = read_bytes(path) if streamed else data
+            doc = spec.parse(data, max_depth=max_depth, scene_only=scene_only, name=str(path))
     except ModelgramError as e:
         e.file = e.file or str(path)
         raise

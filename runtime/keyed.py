@@ -406,7 +406,7 @@ def _typed(values: np.ndarray) -> list:
     elif len(values) and (values.min() < _INT32[0] or values.max() > _INT32[1]):
         arr, code = values.astype("<i8", copy=False), "l"
     else:
-        arr, code = values.astype("<i4"), "i"
+        arr, code = values.astype("<i4", copy=False), "i"      # int32 already: no copy
     arr.setflags(write=False)
     return [code, arr]
 

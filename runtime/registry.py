@@ -110,16 +110,34 @@ class FormatSpec:
         faster (`parse_for_scene`); such a document is not written back byte for byte.
         Data in one of the format's other forms is an OtherFormError saying how to convert
         it (`name`: the file's, for the command)."""
+        grammar = self._grammar(data, max_depth, name)
+        engine = self.engine_module()
+        read = getattr(engine, "parse_for_scene", engine.parse) if scene_only else engine.parse
+        return read(grammar, data, self.id)
+
+    def parse_file_for_scene(self, path, head: bytes, *, max_depth: int | None = None,
+                             name: str | None = None):
+        """`parse(data, scene_only=True)` of the file at `path` (`head`: its first bytes),
+        where the engine reads a large file in bounded pieces (its `parse_file_for_scene`:
+        the memory of the values, not of the file); None where it does not, and the caller
+        reads the bytes whole for `parse`."""
+        engine = self.engine_module()
+        read = getattr(engine, "parse_file_for_scene", None)
+        if read is None:
+            return None
+        return read(self._grammar(head, max_depth, name), path, self.id)
+
+    def _grammar(self, head, max_depth, name):
+        """The grammar a parse uses (nesting deepened or not), once data in one of the
+        format's other forms is refused."""
         allocator.tune()
         for form in self.other_forms:
-            if form.holds(bytes(data[:64])):
+            if form.holds(bytes(head[:64])):
                 raise OtherFormError(unread_message(self, form, name), file=name)
         grammar = self.grammar
         if max_depth is not None and hasattr(grammar, "max_depth"):
             grammar = replace(grammar, max_depth=max_depth)
-        engine = self.engine_module()
-        read = getattr(engine, "parse_for_scene", engine.parse) if scene_only else engine.parse
-        return read(grammar, data, self.id)
+        return grammar
 
     def build(self, doc) -> bytes:
         return self.engine_module().build(self.grammar, doc)

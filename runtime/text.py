@@ -26,6 +26,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from modelgram.runtime import allocator
 from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
@@ -1931,3 +1932,168 @@ def complete(grammar: TextGrammar, doc: Document) -> Document:
     if "tokens" in doc.meta:
         return doc
     return parse(grammar, build(grammar, doc), doc.format)
+
+
+# ---------------------------------------------------------------------------------------------
+# the scene read of a large file, in bounded pieces
+
+STREAM_FILE_MIN = 1 << 23     # bytes: a smaller file is read whole (parse_for_scene)
+STREAM_ARRAY_MIN = 1 << 16    # bytes of numbers: a shorter keyed block stays in the outline
+STREAM_WINDOW = 1 << 20       # bytes of the file resident at a time while numbers are read
+
+
+class _Mapped:
+    """A file mapped read-only, whose pages before an offset are given back (madvise
+    DONTNEED, where the system has it) once read: what stays resident is the window being
+    read, not the file. The pages stay in the page cache; touching them again reads them
+    from there."""
+
+    def __init__(self, f):
+        import mmap
+        self.mm = mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ)
+        self.size = len(self.mm)
+        self._dontneed = getattr(mmap, "MADV_DONTNEED", None)
+        self._page = mmap.PAGESIZE
+        self._released = 0
+
+    def release(self, offset: int) -> None:
+        end = offset - offset % self._page
+        if self._dontneed is not None and end > self._released:
+            self.mm.madvise(self._dontneed, self._released, end - self._released)
+            self._released = end
+
+    def close(self) -> None:
+        self.mm.close()
+
+
+def _pages(count: int, dtype) -> np.ndarray:
+    """An array of pages mapped for it alone (zeros until written; unmapped with it): not
+    the heap, where the windows' temporaries freed between such arrays would leave holes
+    that stay resident."""
+    import mmap
+    nbytes = max(count * np.dtype(dtype).itemsize, 1)
+    private = getattr(mmap, "MAP_PRIVATE", None)        # Unix: the process's own pages
+    pages = mmap.mmap(-1, nbytes) if private is None else mmap.mmap(
+        -1, nbytes, flags=private | mmap.MAP_ANONYMOUS)
+    return np.frombuffer(pages, dtype, count)
+
+
+def _stream_numbers(m: _Mapped, start: int, count: int,
+                    floats: bool = False) -> tuple[np.ndarray, int] | None:
+    """The `count` comma-separated numbers from `start` up to the next '}' of the mapped
+    file, read a window at a time (read_separated: what the keyed blocks read gives) into
+    one array made beforehand: int32 while every number is an integer within it, int64
+    past it, float64 when one has a point or an exponent (the windows before read again as
+    decimals: `-0` is -0.0 there); and where the '}' is. None for anything else (another
+    count, a malformed item, no '}'): the whole read decides."""
+    out = None                                    # made at the first window
+    at, k = start, 0
+    while True:
+        chunk = m.mm[at:at + STREAM_WINDOW]
+        close = chunk.find(b"}")
+        if close >= 0:
+            part = close
+        else:
+            part = chunk.rfind(b",")
+            if part < 0 or at + len(chunk) >= m.size:
+                return None
+        floats = floats or any(chunk.find(c, 0, part) >= 0 for c in (b".", b"e", b"E"))
+        values = read_separated(chunk, floats, end=part)
+        if values is None or k + len(values) > count:
+            return None
+        if floats and out is not None and out.dtype.kind != "f":
+            return _stream_numbers(m, start, count, floats=True)
+        if out is None:
+            out = _pages(count, np.float64 if floats else np.int32)
+        if out.dtype == np.int32 and len(values) and (
+                values.min() < -(1 << 31) or values.max() >= 1 << 31):
+            out = out.astype(np.int64)
+        out[k:k + len(values)] = values
+        k += len(values)
+        at += part + 1
+        m.release(at)
+        if close >= 0:
+            return (out, at - 1) if k == count else None
+
+
+def _outline(m: _Mapped, key: str) -> tuple[bytes, list[tuple[int, np.ndarray]]] | None:
+    """The file with the numbers of each large `*N { key: ... }` block replaced by a `0`
+    (the outline: the rest of the text, small next to the numbers), and (where each `0`
+    stands in the outline, the numbers read). None where a block's numbers do not read."""
+    head = re.compile(rb"\*[ \t\r\n]*(\d{1,15})[ \t\r\n]*\{[ \t\r\n]*" + re.escape(key.encode())
+                      + rb"[ \t\r\n]*:[ \t\r\n]*")
+    pieces, blocks, at, length = [], [], 0, 0     # the outline holds the file up to `at`
+    search = 0
+    while True:
+        found = head.search(m.mm, search)
+        if found is None:
+            break
+        start = found.end()
+        search = m.mm.find(b"}", start, start + STREAM_ARRAY_MIN)
+        if search >= 0:                              # a short block: the outline keeps it
+            continue
+        count = int(found.group(1))
+        if count > (m.size - start) // 2 + 1:       # more numbers than the file has room for
+            return None
+        pieces += [m.mm[at:start], b"0"]
+        length += start - at
+        read = _stream_numbers(m, start, count)
+        if read is None:
+            return None
+        blocks.append((length, read[0]))
+        length += 1
+        at = search = read[1]
+    pieces.append(m.mm[at:])
+    m.release(m.size)
+    return b"".join(pieces), blocks
+
+
+def parse_file_for_scene(grammar: TextGrammar, path, fmt_id: str) -> Document | None:
+    """`parse_for_scene` of a large file without holding its text: the file is mapped, the
+    numbers of its large keyed blocks (`Vertices: *N { a: ... }`) are read a window at a
+    time into their arrays (the pages read given back), and the rest, the outline, is
+    parsed as `parse` parses a text, each block's token given its numbers. The values are
+    those `parse` gives (the same number reads). None (the caller reads the bytes whole)
+    for a small file, a grammar without keyed blocks or of another encoding than latin-1,
+    and whatever the outline cannot vouch for: a block that does not read, an error or a
+    finding (their lines and columns are the file's own only in the whole read)."""
+    import os
+    key = grammar.lexer.keyed_blocks
+    if not key or grammar.encoding != "latin-1":
+        return None
+    try:
+        with open(path, "rb") as f:
+            if os.fstat(f.fileno()).st_size < STREAM_FILE_MIN:
+                return None
+            m = _Mapped(f)
+    except (OSError, ValueError):
+        return None
+    try:
+        outlined = _outline(m, key)
+    finally:
+        m.close()
+    if outlined is None:
+        return None
+    data, blocks = outlined
+    data, _ = _without_bom(data)
+    tokens = Tokens(data.decode("latin-1"), grammar.lexer, tables=grammar.row_tables(), raw=data)
+    del data
+    for offset, values in blocks:
+        i = int(np.searchsorted(tokens.starts, offset))
+        if tokens.starts[i] != offset or tokens.kinds[i] != "numbers":
+            return None                  # a block in a comment or string: the whole read
+        tokens.blocks[i] = values
+    blocks = values = None
+    p = _Parse(tokens)
+    out: dict = {}
+    try:
+        for e in grammar.elements:
+            e.parse(p, out, "")
+    except ParseError:
+        return None
+    if tokens.pos < len(tokens) or p.findings:
+        return None
+    doc = Document(fmt_id, out)
+    doc.meta.update(source=None, findings=[], size=m.size, scene_only=True)
+    allocator.trim()                     # the windows' temporaries: not resident any more
+    return doc

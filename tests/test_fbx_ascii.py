@@ -262,3 +262,110 @@ def test_quoted_names_crlf_and_comments_anywhere():
     text = SPEC.build(Document(SPEC.id, dict(doc.data)))
     assert text.startswith(b'; FBX 6.1.0 project file\n"Transport Tool Settings":  {')
     assert parse(text) == doc
+
+
+# -- the scene read of a large file, in bounded pieces (runtime/text.py parse_file_for_scene)
+
+@pytest.fixture
+def small_pieces(monkeypatch):
+    """Every file streamed, every array of 8 bytes or more read in windows of 64 bytes."""
+    from modelgram.runtime import text
+    monkeypatch.setattr(text, "STREAM_FILE_MIN", 0)
+    monkeypatch.setattr(text, "STREAM_ARRAY_MIN", 8)
+    monkeypatch.setattr(text, "STREAM_WINDOW", 64)
+
+
+def same_data(a, b) -> bool:
+    """Equal values of equal types, arrays of one dtype and the same bytes (NaN, -0.0)."""
+    if isinstance(a, np.ndarray):
+        return isinstance(b, np.ndarray) and a.dtype == b.dtype and a.shape == b.shape and \
+            a.tobytes() == b.tobytes() and a.flags.writeable == b.flags.writeable
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(same_data(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)):
+        return type(a) is type(b) and len(a) == len(b) and all(map(same_data, a, b))
+    return type(a) is type(b) and (a == b or a != a and b != b)
+
+
+def streamed(path):
+    with open(path, "rb") as f:
+        head = f.read(registry.HEAD)
+    return SPEC.parse_file_for_scene(path, head)
+
+
+def test_the_streamed_scene_read_gives_the_values_of_the_whole_read(small_pieces):
+    read = 0
+    for path in READABLE:
+        doc = streamed(path)
+        if doc is None:              # what the outline cannot vouch for: the whole read
+            continue
+        read += 1
+        whole = SPEC.parse(path.read_bytes(), scene_only=True)
+        assert same_data(doc.data, whole.data), rel(path)
+        assert doc.meta["scene_only"] and "text" not in doc.meta
+    assert read >= len(READABLE) // 2          # the 7.x files at least
+
+
+def array_file(tmp_path, body: bytes, name="big.fbx"):
+    path = tmp_path / name
+    path.write_bytes(b"; FBX 7.4.0 project file\nObjects:  {\n\tGeometry: 1, \"Geometry::g\", "
+                     b"\"Mesh\" {\n" + body + b"\t}\n}\n")
+    return path
+
+
+NUMBERS = b",".join(b"%d" % i for i in range(-500, 500))
+
+
+@pytest.mark.parametrize("numbers, dtype", [
+    (NUMBERS, "<i4"),                                       # integers: int32
+    (NUMBERS + b",4294967296", "<i8"),                      # one past int32, late: int64
+    (NUMBERS + b",1.5e-3,7", "<f8"),                        # a decimal late: all float64
+    (b"0.25," + NUMBERS, "<f8"),
+    (b"-0," + NUMBERS + b",0.5", "<f8"),                    # -0 before a decimal: -0.0
+])
+def test_streamed_arrays_take_the_type_their_numbers_need(tmp_path, small_pieces, numbers, dtype):
+    count = numbers.count(b",") + 1
+    path = array_file(tmp_path, b"\t\tKnots: *%d {\n\t\t\ta: %s\n\t\t} \n" % (count, numbers))
+    doc = streamed(path)
+    assert doc is not None
+    whole = SPEC.parse(path.read_bytes(), scene_only=True)
+    assert same_data(doc.data, whole.data)
+    [knots] = nodes(doc, "Knots")
+    assert knots[VALUES][0][1].dtype == np.dtype(dtype) and len(knots[VALUES][0][1]) == count
+
+
+@pytest.mark.parametrize("body", [
+    b"\t\tV: *1000 {\n\t\t\ta: " + NUMBERS[:-4] + b",x12\n\t\t}\n",      # no number
+    b"\t\tV: *1000 {\n\t\t\ta: " + NUMBERS.replace(b",7,", b",,") + b"\n\t\t}\n",   # empty item
+    b"\t\tV: *999 {\n\t\t\ta: " + NUMBERS + b"\n\t\t}\n",                # the count lies
+    b"\t\tV: *1000 {\n\t\t\ta: " + NUMBERS + b"\n",                      # never closed
+    b"\t\tV: *1000 {\n\t\t\ta: " + NUMBERS.replace(b",", b",\n", 3) + b"\n\t\t}\n\t\tA 1\n",
+    b"\t\t; V: *1000 { a: " + NUMBERS + b" }\n",                          # in a comment
+    b"\t\tV: \"*1000 { a: " + NUMBERS + b" }\"\n",                        # in a string
+])
+def test_what_the_outline_cannot_vouch_for_is_read_whole(tmp_path, small_pieces, body):
+    """A malformed file is the whole read's: its error at the file's line and column, its
+    findings; a block in a comment or a string is no array."""
+    path = array_file(tmp_path, body)
+    assert streamed(path) is None
+    try:
+        want = SPEC.parse(path.read_bytes(), scene_only=True)
+    except ParseError as e:
+        with pytest.raises(ParseError) as got:
+            modelgram.load(path)
+        assert (got.value.line, got.value.column) == (e.line, e.column)
+    else:
+        assert same_data(modelgram.read(path).data, want.data)
+
+
+def test_a_streamed_file_with_a_byte_order_mark(tmp_path, small_pieces):
+    path = array_file(tmp_path, b"\t\tV: *1000 {\n\t\t\ta: " + NUMBERS + b"\n\t\t}\n")
+    path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes())
+    doc = streamed(path)
+    assert doc is not None and doc["version"] == 7400
+    assert same_data(doc.data, SPEC.parse(path.read_bytes(), scene_only=True).data)
+
+
+def test_a_small_file_is_read_whole(tmp_path):
+    path = array_file(tmp_path, b"\t\tV: *1000 {\n\t\t\ta: " + NUMBERS + b"\n\t\t}\n")
+    assert streamed(path) is None                # below STREAM_FILE_MIN
