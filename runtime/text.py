@@ -15,6 +15,9 @@ text again for every element whose value is unchanged, and renders the canonical
 for what was edited (a whole table or repeat when its length changed). Whitespace and
 comments between elements are kept as they were. A document built in Python has no source
 and is written canonically.
+
+A scene read of a large file (`parse_file_for_scene`) keeps no text: its large keyed blocks
+are read a window at a time into their arrays, and only the rest is parsed as a text.
 """
 
 from __future__ import annotations
@@ -1942,28 +1945,21 @@ STREAM_ARRAY_MIN = 1 << 16    # bytes of numbers: a shorter keyed block stays in
 STREAM_WINDOW = 1 << 20       # bytes of the file resident at a time while numbers are read
 
 
-class _Mapped:
-    """A file mapped read-only, whose pages before an offset are given back (madvise
-    DONTNEED, where the system has it) once read: what stays resident is the window being
-    read, not the file. The pages stay in the page cache; touching them again reads them
-    from there."""
+class _Pieces:
+    """A file read a window at a time at any offset (os.pread where the system has it):
+    what is resident is the window being read, not the file (a mapping would also be, but
+    a file cut short meanwhile kills the process there)."""
 
     def __init__(self, f):
-        import mmap
-        self.mm = mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ)
-        self.size = len(self.mm)
-        self._dontneed = getattr(mmap, "MADV_DONTNEED", None)
-        self._page = mmap.PAGESIZE
-        self._released = 0
+        import os
+        self.f, self.size = f, os.fstat(f.fileno()).st_size
+        self._pread = getattr(os, "pread", None)
 
-    def release(self, offset: int) -> None:
-        end = offset - offset % self._page
-        if self._dontneed is not None and end > self._released:
-            self.mm.madvise(self._dontneed, self._released, end - self._released)
-            self._released = end
-
-    def close(self) -> None:
-        self.mm.close()
+    def read(self, at: int, n: int) -> bytes:
+        if self._pread is not None:
+            return self._pread(self.f.fileno(), n, at)
+        self.f.seek(at)
+        return self.f.read(n)
 
 
 def _pages(count: int, dtype) -> np.ndarray:
@@ -1978,31 +1974,31 @@ def _pages(count: int, dtype) -> np.ndarray:
     return np.frombuffer(pages, dtype, count)
 
 
-def _stream_numbers(m: _Mapped, start: int, count: int,
+def _stream_numbers(file: _Pieces, start: int, count: int,
                     floats: bool = False) -> tuple[np.ndarray, int] | None:
-    """The `count` comma-separated numbers from `start` up to the next '}' of the mapped
-    file, read a window at a time (read_separated: what the keyed blocks read gives) into
-    one array made beforehand: int32 while every number is an integer within it, int64
-    past it, float64 when one has a point or an exponent (the windows before read again as
+    """The `count` comma-separated numbers from `start` up to the next '}' of the file,
+    read a window at a time (read_separated: what the keyed blocks read gives) into one
+    array made beforehand: int32 while every number is an integer within it, int64 past
+    it, float64 when one has a point or an exponent (the windows before read again as
     decimals: `-0` is -0.0 there); and where the '}' is. None for anything else (another
     count, a malformed item, no '}'): the whole read decides."""
     out = None                                    # made at the first window
     at, k = start, 0
     while True:
-        chunk = m.mm[at:at + STREAM_WINDOW]
+        chunk = file.read(at, STREAM_WINDOW)
         close = chunk.find(b"}")
         if close >= 0:
             part = close
         else:
             part = chunk.rfind(b",")
-            if part < 0 or at + len(chunk) >= m.size:
+            if part < 0 or at + len(chunk) >= file.size:
                 return None
         floats = floats or any(chunk.find(c, 0, part) >= 0 for c in (b".", b"e", b"E"))
         values = read_separated(chunk, floats, end=part)
         if values is None or k + len(values) > count:
             return None
         if floats and out is not None and out.dtype.kind != "f":
-            return _stream_numbers(m, start, count, floats=True)
+            return _stream_numbers(file, start, count, floats=True)
         if out is None:
             out = _pages(count, np.float64 if floats else np.int32)
         if out.dtype == np.int32 and len(values) and (
@@ -2011,67 +2007,73 @@ def _stream_numbers(m: _Mapped, start: int, count: int,
         out[k:k + len(values)] = values
         k += len(values)
         at += part + 1
-        m.release(at)
         if close >= 0:
             return (out, at - 1) if k == count else None
 
 
-def _outline(m: _Mapped, key: str) -> tuple[bytes, list[tuple[int, np.ndarray]]] | None:
+_HEAD_SPAN = 256       # bytes: a head (`*N {` to `a:`) across two windows and longer stays text
+
+
+def _outline(file: _Pieces, key: str) -> tuple[bytes, list[tuple[int, np.ndarray]]] | None:
     """The file with the numbers of each large `*N { key: ... }` block replaced by a `0`
     (the outline: the rest of the text, small next to the numbers), and (where each `0`
     stands in the outline, the numbers read). None where a block's numbers do not read."""
     head = re.compile(rb"\*[ \t\r\n]*(\d{1,15})[ \t\r\n]*\{[ \t\r\n]*" + re.escape(key.encode())
                       + rb"[ \t\r\n]*:[ \t\r\n]*")
     pieces, blocks, at, length = [], [], 0, 0     # the outline holds the file up to `at`
-    search = 0
+    base, window, pos = 0, file.read(0, STREAM_WINDOW), 0     # searched: window[pos:]
     while True:
-        found = head.search(m.mm, search)
-        if found is None:
-            break
-        start = found.end()
-        search = m.mm.find(b"}", start, start + STREAM_ARRAY_MIN)
-        if search >= 0:                              # a short block: the outline keeps it
+        found = head.search(window, pos)
+        if found is None:          # the next window, a head's length back from this one's end
+            if base + len(window) >= file.size:
+                break
+            base += max(len(window) - min(_HEAD_SPAN, len(window) // 2), pos, 1)
+            window, pos = file.read(base, STREAM_WINDOW), 0
+            continue
+        start = base + found.end()
+        short = window.find(b"}", found.end(), found.end() + STREAM_ARRAY_MIN)
+        if short < 0 and found.end() + STREAM_ARRAY_MIN > len(window):    # past the window
+            short = file.read(start, STREAM_ARRAY_MIN).find(b"}")
+            short = -1 if short < 0 else found.end() + short
+        if short >= 0:                               # a short block: the outline keeps it
+            pos = short
             continue
         count = int(found.group(1))
-        if count > (m.size - start) // 2 + 1:       # more numbers than the file has room for
+        if count > (file.size - start) // 2 + 1:    # more numbers than the file has room for
             return None
-        pieces += [m.mm[at:start], b"0"]
+        pieces += [file.read(at, start - at), b"0"]
         length += start - at
-        read = _stream_numbers(m, start, count)
+        read = _stream_numbers(file, start, count)
         if read is None:
             return None
         blocks.append((length, read[0]))
         length += 1
-        at = search = read[1]
-    pieces.append(m.mm[at:])
-    m.release(m.size)
+        at = base = read[1]
+        window, pos = file.read(base, STREAM_WINDOW), 0
+    pieces.append(file.read(at, file.size - at))
     return b"".join(pieces), blocks
 
 
 def parse_file_for_scene(grammar: TextGrammar, path, fmt_id: str) -> Document | None:
-    """`parse_for_scene` of a large file without holding its text: the file is mapped, the
-    numbers of its large keyed blocks (`Vertices: *N { a: ... }`) are read a window at a
-    time into their arrays (the pages read given back), and the rest, the outline, is
+    """`parse_for_scene` of a large file without holding its text: the numbers of its large
+    keyed blocks (`Vertices: *N { a: ... }`) are read from the file a window at a time into
+    their arrays, and the rest, the outline, is
     parsed as `parse` parses a text, each block's token given its numbers. The values are
     those `parse` gives (the same number reads). None (the caller reads the bytes whole)
     for a small file, a grammar without keyed blocks or of another encoding than latin-1,
     and whatever the outline cannot vouch for: a block that does not read, an error or a
     finding (their lines and columns are the file's own only in the whole read)."""
-    import os
     key = grammar.lexer.keyed_blocks
     if not key or grammar.encoding != "latin-1":
         return None
     try:
         with open(path, "rb") as f:
-            if os.fstat(f.fileno()).st_size < STREAM_FILE_MIN:
+            file = _Pieces(f)
+            if file.size < STREAM_FILE_MIN:
                 return None
-            m = _Mapped(f)
+            outlined = _outline(file, key)
     except (OSError, ValueError):
         return None
-    try:
-        outlined = _outline(m, key)
-    finally:
-        m.close()
     if outlined is None:
         return None
     data, blocks = outlined
@@ -2094,6 +2096,6 @@ def parse_file_for_scene(grammar: TextGrammar, path, fmt_id: str) -> Document | 
     if tokens.pos < len(tokens) or p.findings:
         return None
     doc = Document(fmt_id, out)
-    doc.meta.update(source=None, findings=[], size=m.size, scene_only=True)
+    doc.meta.update(source=None, findings=[], size=file.size, scene_only=True)
     allocator.trim()                     # the windows' temporaries: not resident any more
     return doc

@@ -332,6 +332,11 @@ def test_streamed_arrays_take_the_type_their_numbers_need(tmp_path, small_pieces
     assert same_data(doc.data, whole.data)
     [knots] = nodes(doc, "Knots")
     assert knots[VALUES][0][1].dtype == np.dtype(dtype) and len(knots[VALUES][0][1]) == count
+    from modelgram.runtime import text
+    with open(path, "rb") as f:
+        outline, [(_, values)] = text._outline(text._Pieces(f), "a")
+    assert len(outline) < 150 and b"a: 0" in outline          # the numbers are not kept
+    assert same_data(values, knots[VALUES][0][1].astype(values.dtype))
 
 
 @pytest.mark.parametrize("body", [
