@@ -15,6 +15,9 @@ text again for every element whose value is unchanged, and renders the canonical
 for what was edited (a whole table or repeat when its length changed). Whitespace and
 comments between elements are kept as they were. A document built in Python has no source
 and is written canonically.
+
+A scene read of a large file (`parse_file_for_scene`) keeps no text: its large keyed blocks
+are read a window at a time into their arrays, and only the rest is parsed as a text.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from modelgram.runtime import allocator
 from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
@@ -1931,3 +1935,167 @@ def complete(grammar: TextGrammar, doc: Document) -> Document:
     if "tokens" in doc.meta:
         return doc
     return parse(grammar, build(grammar, doc), doc.format)
+
+
+# ---------------------------------------------------------------------------------------------
+# the scene read of a large file, in bounded pieces
+
+STREAM_FILE_MIN = 1 << 23     # bytes: a smaller file is read whole (parse_for_scene)
+STREAM_ARRAY_MIN = 1 << 16    # bytes of numbers: a shorter keyed block stays in the outline
+STREAM_WINDOW = 1 << 20       # bytes of the file resident at a time while numbers are read
+
+
+class _Pieces:
+    """A file read a window at a time at any offset (os.pread where the system has it):
+    what is resident is the window being read, not the file (a mapping would also be, but
+    a file cut short meanwhile kills the process there)."""
+
+    def __init__(self, f):
+        import os
+        self.f, self.size = f, os.fstat(f.fileno()).st_size
+        self._pread = getattr(os, "pread", None)
+
+    def read(self, at: int, n: int) -> bytes:
+        if self._pread is not None:
+            return self._pread(self.f.fileno(), n, at)
+        self.f.seek(at)
+        return self.f.read(n)
+
+
+def _pages(count: int, dtype) -> np.ndarray:
+    """An array of pages mapped for it alone (zeros until written; unmapped with it): not
+    the heap, where the windows' temporaries freed between such arrays would leave holes
+    that stay resident."""
+    import mmap
+    nbytes = max(count * np.dtype(dtype).itemsize, 1)
+    private = getattr(mmap, "MAP_PRIVATE", None)        # Unix: the process's own pages
+    pages = mmap.mmap(-1, nbytes) if private is None else mmap.mmap(
+        -1, nbytes, flags=private | mmap.MAP_ANONYMOUS)
+    return np.frombuffer(pages, dtype, count)
+
+
+def _stream_numbers(file: _Pieces, start: int, count: int,
+                    floats: bool = False) -> tuple[np.ndarray, int] | None:
+    """The `count` comma-separated numbers from `start` up to the next '}' of the file,
+    read a window at a time (read_separated: what the keyed blocks read gives) into one
+    array made beforehand: int32 while every number is an integer within it, int64 past
+    it, float64 when one has a point or an exponent (the windows before read again as
+    decimals: `-0` is -0.0 there); and where the '}' is. None for anything else (another
+    count, a malformed item, no '}'): the whole read decides."""
+    out = None                                    # made at the first window
+    at, k = start, 0
+    while True:
+        chunk = file.read(at, STREAM_WINDOW)
+        close = chunk.find(b"}")
+        if close >= 0:
+            part = close
+        else:
+            part = chunk.rfind(b",")
+            if part < 0 or at + len(chunk) >= file.size:
+                return None
+        floats = floats or any(chunk.find(c, 0, part) >= 0 for c in (b".", b"e", b"E"))
+        values = read_separated(chunk, floats, end=part)
+        if values is None or k + len(values) > count:
+            return None
+        if floats and out is not None and out.dtype.kind != "f":
+            return _stream_numbers(file, start, count, floats=True)
+        if out is None:
+            out = _pages(count, np.float64 if floats else np.int32)
+        if out.dtype == np.int32 and len(values) and (
+                values.min() < -(1 << 31) or values.max() >= 1 << 31):
+            out = out.astype(np.int64)
+        out[k:k + len(values)] = values
+        k += len(values)
+        at += part + 1
+        if close >= 0:
+            return (out, at - 1) if k == count else None
+
+
+_HEAD_SPAN = 256       # bytes: a head (`*N {` to `a:`) across two windows and longer stays text
+
+
+def _outline(file: _Pieces, key: str) -> tuple[bytes, list[tuple[int, np.ndarray]]] | None:
+    """The file with the numbers of each large `*N { key: ... }` block replaced by a `0`
+    (the outline: the rest of the text, small next to the numbers), and (where each `0`
+    stands in the outline, the numbers read). None where a block's numbers do not read."""
+    head = re.compile(rb"\*[ \t\r\n]*(\d{1,15})[ \t\r\n]*\{[ \t\r\n]*" + re.escape(key.encode())
+                      + rb"[ \t\r\n]*:[ \t\r\n]*")
+    pieces, blocks, at, length = [], [], 0, 0     # the outline holds the file up to `at`
+    base, window, pos = 0, file.read(0, STREAM_WINDOW), 0     # searched: window[pos:]
+    while True:
+        found = head.search(window, pos)
+        if found is None:          # the next window, a head's length back from this one's end
+            if base + len(window) >= file.size:
+                break
+            base += max(len(window) - min(_HEAD_SPAN, len(window) // 2), pos, 1)
+            window, pos = file.read(base, STREAM_WINDOW), 0
+            continue
+        start = base + found.end()
+        short = window.find(b"}", found.end(), found.end() + STREAM_ARRAY_MIN)
+        if short < 0 and found.end() + STREAM_ARRAY_MIN > len(window):    # past the window
+            short = file.read(start, STREAM_ARRAY_MIN).find(b"}")
+            short = -1 if short < 0 else found.end() + short
+        if short >= 0:                               # a short block: the outline keeps it
+            pos = short
+            continue
+        count = int(found.group(1))
+        if count > (file.size - start) // 2 + 1:    # more numbers than the file has room for
+            return None
+        pieces += [file.read(at, start - at), b"0"]
+        length += start - at
+        read = _stream_numbers(file, start, count)
+        if read is None:
+            return None
+        blocks.append((length, read[0]))
+        length += 1
+        at = base = read[1]
+        window, pos = file.read(base, STREAM_WINDOW), 0
+    pieces.append(file.read(at, file.size - at))
+    return b"".join(pieces), blocks
+
+
+def parse_file_for_scene(grammar: TextGrammar, path, fmt_id: str) -> Document | None:
+    """`parse_for_scene` of a large file without holding its text: the numbers of its large
+    keyed blocks (`Vertices: *N { a: ... }`) are read from the file a window at a time into
+    their arrays, and the rest, the outline, is
+    parsed as `parse` parses a text, each block's token given its numbers. The values are
+    those `parse` gives (the same number reads). None (the caller reads the bytes whole)
+    for a small file, a grammar without keyed blocks or of another encoding than latin-1,
+    and whatever the outline cannot vouch for: a block that does not read, an error or a
+    finding (their lines and columns are the file's own only in the whole read)."""
+    key = grammar.lexer.keyed_blocks
+    if not key or grammar.encoding != "latin-1":
+        return None
+    try:
+        with open(path, "rb") as f:
+            file = _Pieces(f)
+            if file.size < STREAM_FILE_MIN:
+                return None
+            outlined = _outline(file, key)
+    except (OSError, ValueError):
+        return None
+    if outlined is None:
+        return None
+    data, blocks = outlined
+    data, _ = _without_bom(data)
+    tokens = Tokens(data.decode("latin-1"), grammar.lexer, tables=grammar.row_tables(), raw=data)
+    del data
+    for offset, values in blocks:
+        i = int(np.searchsorted(tokens.starts, offset))
+        if tokens.starts[i] != offset or tokens.kinds[i] != "numbers":
+            return None                  # a block in a comment or string: the whole read
+        tokens.blocks[i] = values
+    blocks = values = None
+    p = _Parse(tokens)
+    out: dict = {}
+    try:
+        for e in grammar.elements:
+            e.parse(p, out, "")
+    except ParseError:
+        return None
+    if tokens.pos < len(tokens) or p.findings:
+        return None
+    doc = Document(fmt_id, out)
+    doc.meta.update(source=None, findings=[], size=file.size, scene_only=True)
+    allocator.trim()                     # the windows' temporaries: not resident any more
+    return doc
