@@ -35,10 +35,13 @@ finding at its offset. The codes are the grammar's (`NestedCodes`), so they carr
 
 from __future__ import annotations
 
+import os
 import re
 import struct
 import zlib
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from itertools import accumulate
 from typing import Any
 
 import construct as cs
@@ -584,6 +587,10 @@ def _padding(grammar: NestedGrammar, at: int) -> bytes:
 # build
 
 def build(grammar: NestedGrammar, doc: Document) -> bytes:
+    """The file: its pieces (heads, names, values, array payloads: numpy arrays themselves,
+    not copies) gathered in one list, the large arrays deflated on every core once the walk
+    has found them (`_Deflater`), the heads' offsets and sizes then computed from the pieces'
+    lengths, and the pieces joined once."""
     data = doc.data         # not coerced: the records must stay the objects parse made
     order = ">" if grammar.order and data.get(grammar.order) else "<"
     c = compiled(grammar, order)
@@ -593,9 +600,108 @@ def build(grammar: NestedGrammar, doc: Document) -> bytes:
     _build_header(grammar, data, out)
     version = data[grammar.version]
     head = c.head(version)
-    _build_records(grammar, c, head, data[RECORDS], out, packed, pins)
-    _build_footer(grammar, c, data, out, doc.meta.get("between"))
-    return bytes(out)
+    pieces, deflater = _Pieces([bytes(out)]), _Deflater()
+    _build_records(grammar, c, head, data[RECORDS], pieces, packed, pins, deflater)
+    deflater.run()
+    pieces.resolve(grammar, c, head)
+    tail = bytearray()
+    _build_footer(grammar, c, data, tail, doc.meta.get("between"), pieces.length)
+    pieces.parts.append(tail)
+    return b"".join(pieces.parts)
+
+
+DEFLATE_APART = 1 << 16     # bytes: arrays above it are deflated in worker threads
+
+
+class _Deflater:
+    """zlib streams of arrays (level 1). Small ones at once (a thread costs more than they
+    do); the large ones once the walk has found them all, the largest first, by this thread
+    and a helper thread for each other core this process may run on (zlib releases the GIL).
+    Each is zlib's one stream of the array, so the bytes are those of deflating in turn."""
+
+    def __init__(self):
+        self.jobs: list[_Deflation] = []
+
+    def __call__(self, arr: np.ndarray):
+        """The stream's bytes, or a job whose `raw` they are once `run` returns."""
+        if arr.nbytes <= DEFLATE_APART:
+            return zlib.compress(arr, 1)
+        job = _Deflation(arr)
+        self.jobs.append(job)
+        return job
+
+    def run(self) -> None:
+        todo = sorted(self.jobs, key=lambda j: j.arr.nbytes)     # pop() takes the largest
+
+        def drain():
+            while todo:
+                try:
+                    job = todo.pop()
+                except IndexError:          # another thread took the last one
+                    return
+                job.raw = zlib.compress(job.arr, 1)
+        try:
+            cores = len(os.sched_getaffinity(0))
+        except AttributeError:              # pragma: no cover - not Linux
+            cores = os.cpu_count() or 1
+        helpers = min(cores, len(todo)) - 1
+        if helpers < 1:
+            drain()
+            return
+        with ThreadPoolExecutor(helpers) as pool:
+            started = [pool.submit(drain) for _ in range(helpers)]
+            drain()
+            for done in started:
+                done.result()
+
+
+class _Deflation:
+    def __init__(self, arr: np.ndarray):
+        self.arr, self.raw = arr, None
+
+
+class _Pieces:
+    """The file's pieces in order and their byte lengths; a record's head (and its name) and
+    a deflated array's head are placeholders until every length is known."""
+
+    def __init__(self, parts: list):
+        self.parts = parts
+        self.sizes = [len(p) for p in parts]
+        self.records: list[list] = []   # [head piece, values from, values to, end, count,
+                                        #  name, pin, path]
+        self.arrays: list[tuple] = []   # (head piece, stream piece, tag, count, path)
+        self.length = 0
+
+    def add(self, part, size: int) -> None:
+        self.parts.append(part)
+        self.sizes.append(size)
+
+    def resolve(self, g, c: _Compiled, head: _Fields) -> None:
+        """Pack every placeholder head (the deflated streams are in)."""
+        parts, sizes = self.parts, self.sizes
+        names = c.array_head.names
+        for at, stream_at, tag, count, path in self.arrays:
+            raw = parts[stream_at]
+            if isinstance(raw, _Deflation):
+                raw = parts[stream_at] = raw.raw
+            sizes[stream_at] = len(raw)
+            fields = {g.array_count: count, g.array_encoding: g.deflated, g.array_size: len(raw)}
+            try:
+                parts[at] = tag + c.array_head.packer.pack(*[fields[n] for n in names])
+            except struct.error as e:
+                raise BuildError(f"{path[1:]}: {e}", path=path) from None
+        pos = list(accumulate(sizes, initial=0))
+        self.length = pos[-1]
+        pack = head.packer.pack
+        for at, first, last, end, count, raw_name, pin, path in self.records:
+            size = pos[last] - pos[first]
+            declared = pin[1] if pin is not None and pin[2] == size else size
+            fields = {g.end: pos[end], g.count: count, g.size: declared,
+                      g.name_length: len(raw_name)}
+            try:
+                parts[at] = pack(*[fields.get(n, 0) for n in head.names]) + raw_name
+            except struct.error as e:
+                raise BuildError(f"{path[1:]}: {e}", path=path) from None
 
 
 def _build_header(grammar, data, out):
@@ -614,22 +720,23 @@ def _build_header(grammar, data, out):
             order = ">" if value else "<"
 
 
-def _build_records(grammar, c: _Compiled, head: _Fields, top: list, out: bytearray,
-                   packed: dict, pins: dict):
+def _build_records(grammar, c: _Compiled, head: _Fields, top: list, pieces: _Pieces,
+                   packed: dict, pins: dict, deflater: _Deflater):
     g = grammar
     hsize = head.packer.size
     null = bytes(hsize)
-    # frame: (siblings, next index, pointer prefix, head offset of the parent or None)
+    records = pieces.records
+    # frame: (siblings, next index, pointer prefix, the parent's entry in records or None)
     stack = [(top, 0, f"/{RECORDS}", None)]
     while stack:
-        siblings, i, prefix, parent_at = stack[-1]
+        siblings, i, prefix, parent = stack[-1]
         if i == len(siblings):
             stack.pop()
-            out += null
-            if parent_at is not None:
-                _patch_end(head, g, out, parent_at)
+            pieces.add(null, hsize)
+            if parent is not None:
+                parent[3] = len(pieces.parts)
             continue
-        stack[-1] = (siblings, i + 1, prefix, parent_at)
+        stack[-1] = (siblings, i + 1, prefix, parent)
         record = siblings[i]
         path = f"{prefix}/{i}"
         try:
@@ -639,40 +746,29 @@ def _build_records(grammar, c: _Compiled, head: _Fields, top: list, out: bytearr
             children = record.get(CHILDREN)
         except (AttributeError, KeyError, TypeError, UnicodeEncodeError) as e:
             raise BuildError(f"{path[1:]}: not a record ({e})", path=path) from None
-        at = len(out)
-        out += null + raw_name
-        start = len(out)
+        at = len(pieces.parts)
+        pieces.add(None, hsize + len(raw_name))
         for k, value in enumerate(values):
-            _build_value(g, c, value, out, packed, f"{path}/{VALUES}/{k}")
-        size = len(out) - start
+            _build_value(g, c, value, pieces, packed, f"{path}/{VALUES}/{k}", deflater)
         pin = pins.get(id(record))
-        declared = pin[1] if pin is not None and pin[0] is record and pin[2] == size else size
-        fields = {g.end: 0, g.count: len(values), g.size: declared, g.name_length: len(raw_name)}
-        try:
-            head.packer.pack_into(out, at, *[fields.get(n, 0) for n in head.names])
-        except struct.error as e:
-            raise BuildError(f"{path[1:]}: {e}", path=path) from None
-        if children is None:
-            _patch_end(head, g, out, at)
-        else:
+        entry = [at, at + 1, len(pieces.parts), len(pieces.parts), len(values), raw_name,
+                 pin if pin is not None and pin[0] is record else None, path]
+        records.append(entry)
+        if children is not None:
             if not isinstance(children, list):
                 raise BuildError(f"{path[1:]}/{CHILDREN} must be a list or None", path=path)
-            stack.append((children, 0, f"{path}/{CHILDREN}", at))
+            stack.append((children, 0, f"{path}/{CHILDREN}", entry))
 
 
-def _patch_end(head: _Fields, g, out: bytearray, at: int):
-    fmt = struct.Struct(head.packer.format[0] + head._codes()[head.names.index(g.end)])
-    fmt.pack_into(out, at + _field_start(head, g.end), len(out))
-
-
-def _build_value(g, c: _Compiled, value, out: bytearray, packed: dict, path: str):
+def _build_value(g, c: _Compiled, value, pieces: _Pieces, packed: dict, path: str,
+                 deflater: _Deflater):
     try:
         tag, payload = value[0], value[1]
         if not isinstance(tag, str):
             raise TypeError
     except (TypeError, IndexError, KeyError):
         raise BuildError(f"{path[1:]}: a value is [type code, value], not {value!r}", path=path) from None
-    out += tag.encode("latin-1") if isinstance(tag, str) else bytes(tag)
+    code = tag.encode("latin-1")
     try:
         if tag in c.scalars:
             fmt = c.scalars[tag]
@@ -681,29 +777,37 @@ def _build_value(g, c: _Compiled, value, out: bytearray, packed: dict, path: str
             if fmt.format.endswith("s") and len(payload) != fmt.size:    # struct would cut it
                 raise BuildError(f"{path[1:]}: a {tag!r} value is {fmt.size} byte(s), not "
                                  f"{len(payload)} ({_shown_value(payload)})", path=path)
-            out += fmt.pack(payload)
+            raw = code + fmt.pack(payload)
+            pieces.add(raw, len(raw))
         elif tag in c.prefixed:
             raw = payload.encode("utf-8") if isinstance(payload, str) else bytes(payload)
-            out += c.prefixed[tag].pack(len(raw)) + raw
+            raw = code + c.prefixed[tag].pack(len(raw)) + raw
+            pieces.add(raw, len(raw))
         elif tag in c.arrays:
             kept = packed.get(id(payload))
             if kept is not None and kept[0] is payload:
-                out += kept[1]
+                pieces.add(code, 1)
+                pieces.add(kept[1], len(kept[1]))
                 return
             encoding = value[2] if len(value) > 2 else 0
-            arr = np.ascontiguousarray(payload, dtype=c.arrays[tag])
-            raw = arr.tobytes()
+            arr = np.ascontiguousarray(payload, dtype=c.arrays[tag]).reshape(-1)
             if encoding == g.deflated:
-                raw = zlib.compress(raw, 1)
-            elif encoding != 0:
+                pieces.arrays.append((len(pieces.parts), len(pieces.parts) + 1, code, len(arr),
+                                      path))
+                pieces.add(None, 1 + c.array_head.packer.size)
+                pieces.add(deflater(arr), 0)
+                return
+            if encoding != 0:
                 raise BuildError(f"{path[1:]}: encoding {encoding} is neither 0 nor {g.deflated}",
                                  path=path)
-            fields = {g.array_count: len(arr), g.array_encoding: encoding, g.array_size: len(raw)}
-            out += c.array_head.packer.pack(*[fields[n] for n in c.array_head.names]) + raw
+            fields = {g.array_count: len(arr), g.array_encoding: 0, g.array_size: arr.nbytes}
+            raw = code + c.array_head.packer.pack(*[fields[n] for n in c.array_head.names])
+            pieces.add(raw, len(raw))
+            pieces.add(arr, arr.nbytes)
         else:
             raise BuildError(f"{path[1:]}: type code {tag!r} is none of {''.join(g.values)}",
                              path=path)
-    except (struct.error, TypeError, ValueError, OverflowError) as e:
+    except (struct.error, TypeError, ValueError, OverflowError, UnicodeEncodeError) as e:
         raise BuildError(f"{path[1:]}: {tag!r} value {_shown_value(payload)}: {e}", path=path) from None
 
 
@@ -712,7 +816,8 @@ def _shown_value(value) -> str:
     return text if len(text) < 60 else text[:57] + "..."
 
 
-def _build_footer(grammar, c: _Compiled, data: dict, out: bytearray, between):
+def _build_footer(grammar, c: _Compiled, data: dict, out: bytearray, between, at: int):
+    """The footer and tail after the records, which end at byte `at`."""
     if c.footer is None:
         if between:
             out += between
@@ -727,7 +832,7 @@ def _build_footer(grammar, c: _Compiled, data: dict, out: bytearray, between):
         return
     if c.tail is None:
         return
-    out += _padding(grammar, len(out))
+    out += _padding(grammar, at + len(out))
     out += c.tail.packer.pack(*[data[grammar.version] if n == grammar.tail_version
                                 else c.tail.expected.get(n, bytes(0)) for n in c.tail.names])
 

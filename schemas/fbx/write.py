@@ -293,21 +293,13 @@ class _Writer:
     # -- geometry ------------------------------------------------------------------------------
 
     def geometry(self, mesh: Mesh, i: int) -> int:
-        positions = np.asarray(mesh.positions, np.float64)
-        if not np.isfinite(positions).all():
+        if not np.isfinite(mesh.positions).all():
             raise BuildError(f"mesh {i} ({mesh.name!r}): its positions are not all finite",
                              path=f"/meshes/{i}/positions")
-        sizes, flat = mesh.corners()
-        if len(flat) and (int(flat.min()) < 0 or int(flat.max()) >= len(positions)):
-            raise BuildError(f"mesh {i} ({mesh.name!r}): a face names a vertex it does not "
-                             f"have ({len(positions)})", path=f"/meshes/{i}/faces")
-        pvi = flat.astype(np.int64).copy()
-        if len(sizes):
-            ends = np.cumsum(sizes) - 1
-            pvi[ends] = -1 - pvi[ends]
+        positions = np.asarray(mesh.positions, np.float64)
         body = [node("Properties70", children=[]), node("GeometryVersion", 124),
                 node("Vertices", array("d", positions)),
-                node("PolygonVertexIndex", array("i", pvi))]
+                node("PolygonVertexIndex", array("i", _polygon_vertex_index(mesh, i)))]
         layers: list[list[tuple[str, int]]] = [[]]
 
         def element(kind: str, data_name: str, index: int, values, name: str = "") -> None:
@@ -458,6 +450,27 @@ class _Writer:
                 node("KeyAttrDataFloat", array("f", [0.0, 0.0, 0.0, 0.0])),
                 node("KeyAttrRefCount", array("i", [len(ticks)]))])
             self.link(curve, key, f"d|{name}")
+
+
+def _polygon_vertex_index(mesh: Mesh, i: int) -> np.ndarray:
+    """The corners as int32, each polygon's last one as -1 - index (its bits inverted); faces
+    of one size are a (faces, size) view whose last column is inverted in place."""
+    faces = np.asarray(mesh.faces)
+    n = len(mesh.positions)
+    if faces.size and (int(faces.min()) < 0 or int(faces.max()) >= n):
+        raise BuildError(f"mesh {i} ({mesh.name!r}): a face names a vertex it does not "
+                         f"have ({n})", path=f"/meshes/{i}/faces")
+    pvi = np.array(faces, "<i4").reshape(-1)           # a copy, in range: int32 holds it
+    if not pvi.size:
+        return pvi
+    if mesh.face_sizes is None:
+        rows = pvi.reshape(len(faces), -1)
+        np.invert(rows[:, -1], out=rows[:, -1])
+    else:
+        sizes, _ = mesh.corners()
+        ends = np.cumsum(sizes) - 1
+        pvi[ends] = ~pvi[ends]
+    return pvi
 
 
 def _unwrapped(degrees: np.ndarray) -> np.ndarray:
