@@ -87,9 +87,11 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
             targets: dict[str, list[tuple[Target, str | None]]] = (),
             memory: dict[str, str] = (), repeats: int = 10, budget: float = 5.0,
             load: Callable[[Path], object] | None = None, loader: str = "modelgram",
-            save_options: dict | None = None, aimed: bool = True,
+            save_options: dict | Callable[[Path], dict] | None = None, aimed: bool = True,
             peak_refs: Callable[[Path], dict[str, float]] | None = None,
-            validate_against: str = "read", results: Path = RESULTS) -> list[Row]:
+            validate_against: str = "read",
+            own_targets: dict[str, list[tuple[Target | None, str]]] = (),
+            results: Path = RESULTS) -> list[Row]:
     """Time modelgram's calls on `path` and the peers' (by operation), append the rows to
     `results` and return them. `targets`: by operation, (target, peer) pairs: the ratio
     modelgram must meet against that peer (None: the fastest that ran); an operation without
@@ -97,12 +99,18 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
     for the peak row (modelgram's own, `loader`, is always measured). `load`: what a user calls
     to load the file when it is more than `modelgram.load(path)` (an md5mesh with its md5anim;
     `loader` then names its twin in LOADERS). `save_options` go to the same-format save (a
-    profile for a file past the default one's limits). `peak_refs(path)`: more bytes the peak
+    profile for a file past the default one's limits; a function of the path: options by
+    file, FBX's array encoding as the source has it). `peak_refs(path)`: more bytes the peak
     row may compare with, by name (the decoded arrays; a peak a self-timed peer reported).
     `aimed` False: the file is measured against the same peers, but the targets are not its
     (they name other files). `validate_against`: modelgram's own call the validate row is
-    divided by ("read", or "load" where the issue sets the target against the load)."""
+    divided by ("read", or "load" where the issue sets the target against the load).
+    `own_targets`: by operation, (target, own call) pairs: a row of the operation against
+    modelgram's own call (FBX's save against its load and read; None: the ratio only)."""
     peers, targets, memory = dict(peers), dict(targets) if aimed else {}, dict(memory)
+    own_targets = dict(own_targets)
+    if callable(save_options):
+        save_options = save_options(Path(path))
     load = load or modelgram.load
     name = Path(path).name
     rows: list[Row] = []
@@ -126,6 +134,12 @@ def measure(fmt: str, path: Path, *, convert_to: str, peers: dict[str, list[Peer
                 target = Target(f"validate / {validate_against}", VALIDATE.at_most)
                 rows.append(_row(fmt, name, op, ours[op], {own: ours[validate_against]},
                                  [], (target if aimed else None, own)))
+                continue
+            for target, call in own_targets.get(op, []):
+                own = f"modelgram {call}"
+                rows.append(_row(fmt, name, op, ours[op], {own: ours[call]},
+                                 refused.get(op, []), (target if aimed else None, own)))
+            if op in own_targets and not peers.get(op):
                 continue
             theirs, skipped = _peers(peers.get(op, []), scratch, path, repeats, budget)
             for want in targets.get(op) or [(None, None)]:

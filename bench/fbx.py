@@ -22,9 +22,13 @@ process that reports its own best time and peak, as ufbx 0.0.5's bindings crash 
 at exit) and assimp (`impasse.load(path, processing=0)`), and the peak memory of one load
 against the decoded arrays (the node document's arrays, inflated: 110.6 MiB for the 1M-triangle files;
 the scene's mesh arrays, ufbx's and assimp's peaks are shown beside it). Before the timings, ufbx's
-first-mesh positions are checked against ours. Targets (issue 16): load within 1.5x of ufbx on
-binary (both forms); within 4x of ufbx and faster than assimp on ASCII; peak memory at most 2x
-the decoded arrays. Printed PASS/MISS, never asserted.
+first-mesh positions are checked against ours. `save` writes the loaded scene back in the
+array encoding its source has (`compress=False` for the raw-array file, the zlib default for
+the deflated one and for a corpus file with any deflated array): the pairing the save target
+uses. Targets (issue 16): load within 1.5x of ufbx on binary (both forms); within 4x of ufbx
+and faster than assimp on ASCII; save no slower than the load of the same file, in each of
+the two binary forms (the ratio to the read beside it); peak memory at most 2x the decoded
+arrays. Printed PASS/MISS, never asserted.
 """
 
 from __future__ import annotations
@@ -62,6 +66,7 @@ FORMS = ("binary", "zlib", "ascii")
 VS_UFBX_BINARY = Target("modelgram / ufbx", at_most=1.5)
 VS_UFBX_ASCII = Target("modelgram / ufbx", at_most=4)
 VS_ASSIMP = Target("modelgram / assimp", at_most=1)
+SAVE_VS_LOAD = Target("save / load", at_most=1)
 MEMORY = Target("modelgram peak / decoded arrays", at_most=2)
 DECODED = "decoded arrays"          # the node document's arrays, inflated: what the file holds
 SCENE_ARRAYS = "scene arrays"       # the mesh arrays of the scene a load gives: ratio only
@@ -184,6 +189,16 @@ def largest_corpus_files() -> list[Path]:
 def is_binary(path: Path) -> bool:
     with open(path, "rb") as f:
         return f.read(18) == b"Kaydara FBX Binary"
+
+
+def save_options(path: Path) -> dict:
+    """A binary file's save writes the array encoding the file has: raw (`compress=False`)
+    where none of its arrays is deflated, else zlib (the default)."""
+    if not is_binary(path):
+        return {}
+    deflated = any(len(v) > 2 and v[2] == 1 for _, record in walk(modelgram.read(path)[RECORDS])
+                   for v in record[VALUES] if isinstance(v[1], np.ndarray))
+    return {} if deflated else {"compress": False}
 
 
 def node_array_bytes(path: Path) -> int:
@@ -347,7 +362,8 @@ def main(argv=None) -> int:
     if binary:
         calls.section("fbx", binary, targeted=[p for f, p in paths.items() if f != "ascii"],
                       targets={"load": [(VS_UFBX_BINARY, "ufbx"), (None, "assimp (impasse)")],
-                               "peak": peak}, **common)
+                               "peak": peak}, save_options=save_options,
+                      own_targets={"save": [(SAVE_VS_LOAD, "load"), (None, "read")]}, **common)
     if ascii_files:
         calls.section("fbx-ascii", ascii_files, targeted=[p for f, p in paths.items()
                                                           if f == "ascii"],
