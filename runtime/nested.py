@@ -587,10 +587,10 @@ def _padding(grammar: NestedGrammar, at: int) -> bytes:
 # build
 
 def build(grammar: NestedGrammar, doc: Document) -> bytes:
-    """The file: its pieces (heads, names, values, array payloads: numpy arrays themselves,
-    not copies) gathered in one list, the large arrays deflated on every core once the walk
-    has found them (`_Deflater`), the heads' offsets and sizes then computed from the pieces'
-    lengths, and the pieces joined once."""
+    """The file: its pieces (heads, names, values, array payloads: byte views of the numpy
+    arrays, not copies) gathered in one list, the large arrays deflated on every core once
+    the walk has found them (`_Deflater`), the heads' offsets and sizes then computed from
+    the pieces' lengths (`_Pieces`), and the pieces joined once."""
     data = doc.data         # not coerced: the records must stay the objects parse made
     order = ">" if grammar.order and data.get(grammar.order) else "<"
     c = compiled(grammar, order)
@@ -603,9 +603,9 @@ def build(grammar: NestedGrammar, doc: Document) -> bytes:
     pieces, deflater = _Pieces([bytes(out)]), _Deflater()
     _build_records(grammar, c, head, data[RECORDS], pieces, packed, pins, deflater)
     deflater.run()
-    pieces.resolve(grammar, c, head)
+    length = pieces.resolve(grammar, c, head)
     tail = bytearray()
-    _build_footer(grammar, c, data, tail, doc.meta.get("between"), pieces.length)
+    _build_footer(grammar, c, data, tail, doc.meta.get("between"), length)
     pieces.parts.append(tail)
     return b"".join(pieces.parts)
 
@@ -661,47 +661,49 @@ class _Deflation:
 
 
 class _Pieces:
-    """The file's pieces in order and their byte lengths; a record's head (and its name) and
-    a deflated array's head are placeholders until every length is known."""
+    """The file's pieces in order, each bytes-like with its length in bytes; a record's head
+    (with its name) and a deflated array's head are zeros of their size until every length
+    is known, a large deflated stream a `_Deflation` until it has run."""
 
     def __init__(self, parts: list):
         self.parts = parts
-        self.sizes = [len(p) for p in parts]
         self.records: list[list] = []   # [head piece, values from, values to, end, count,
                                         #  name, pin, path]
-        self.arrays: list[tuple] = []   # (head piece, stream piece, tag, count, path)
-        self.length = 0
+        self.arrays: list[tuple] = []   # (head piece, tag, count, path)
 
-    def add(self, part, size: int) -> None:
-        self.parts.append(part)
-        self.sizes.append(size)
-
-    def resolve(self, g, c: _Compiled, head: _Fields) -> None:
-        """Pack every placeholder head (the deflated streams are in)."""
-        parts, sizes = self.parts, self.sizes
-        names = c.array_head.names
-        for at, stream_at, tag, count, path in self.arrays:
-            raw = parts[stream_at]
+    def resolve(self, g, c: _Compiled, head: _Fields) -> int:
+        """Pack every placeholder head (the deflated streams are in); the pieces' length."""
+        parts = self.parts
+        array_head = c.array_head.packer.pack
+        arrange = _arrangement(c.array_head.names, g.array_count, g.array_encoding, g.array_size)
+        for at, tag, count, path in self.arrays:
+            raw = parts[at + 1]
             if isinstance(raw, _Deflation):
-                raw = parts[stream_at] = raw.raw
-            sizes[stream_at] = len(raw)
-            fields = {g.array_count: count, g.array_encoding: g.deflated, g.array_size: len(raw)}
+                raw = parts[at + 1] = raw.raw
             try:
-                parts[at] = tag + c.array_head.packer.pack(*[fields[n] for n in names])
+                parts[at] = tag + array_head(*arrange(count, g.deflated, len(raw)))
             except struct.error as e:
                 raise BuildError(f"{path[1:]}: {e}", path=path) from None
-        pos = list(accumulate(sizes, initial=0))
-        self.length = pos[-1]
+        pos = list(accumulate(map(len, parts), initial=0))
         pack = head.packer.pack
+        arrange = _arrangement(head.names, g.end, g.count, g.size, g.name_length)
         for at, first, last, end, count, raw_name, pin, path in self.records:
             size = pos[last] - pos[first]
             declared = pin[1] if pin is not None and pin[2] == size else size
-            fields = {g.end: pos[end], g.count: count, g.size: declared,
-                      g.name_length: len(raw_name)}
             try:
-                parts[at] = pack(*[fields.get(n, 0) for n in head.names]) + raw_name
+                parts[at] = pack(*arrange(pos[end], count, declared, len(raw_name))) + raw_name
             except struct.error as e:
                 raise BuildError(f"{path[1:]}: {e}", path=path) from None
+        return pos[-1]
+
+
+def _arrangement(names: list[str], *given: str):
+    """A function of the `given` fields' values (in that order) giving every field's value in
+    `names`' order, 0 for the others."""
+    if list(names) == list(given):
+        return lambda *values: values
+    where = [given.index(n) if n in given else None for n in names]
+    return lambda *values: [0 if k is None else values[k] for k in where]
 
 
 def _build_header(grammar, data, out):
@@ -723,18 +725,18 @@ def _build_header(grammar, data, out):
 def _build_records(grammar, c: _Compiled, head: _Fields, top: list, pieces: _Pieces,
                    packed: dict, pins: dict, deflater: _Deflater):
     g = grammar
-    hsize = head.packer.size
-    null = bytes(hsize)
-    records = pieces.records
+    null = bytes(head.packer.size)
+    parts, records = pieces.parts, pieces.records
+    add = parts.append
     # frame: (siblings, next index, pointer prefix, the parent's entry in records or None)
     stack = [(top, 0, f"/{RECORDS}", None)]
     while stack:
         siblings, i, prefix, parent = stack[-1]
         if i == len(siblings):
             stack.pop()
-            pieces.add(null, hsize)
+            add(null)
             if parent is not None:
-                parent[3] = len(pieces.parts)
+                parent[3] = len(parts)
             continue
         stack[-1] = (siblings, i + 1, prefix, parent)
         record = siblings[i]
@@ -746,12 +748,12 @@ def _build_records(grammar, c: _Compiled, head: _Fields, top: list, pieces: _Pie
             children = record.get(CHILDREN)
         except (AttributeError, KeyError, TypeError, UnicodeEncodeError) as e:
             raise BuildError(f"{path[1:]}: not a record ({e})", path=path) from None
-        at = len(pieces.parts)
-        pieces.add(None, hsize + len(raw_name))
+        at = len(parts)
+        add(null + raw_name)
         for k, value in enumerate(values):
-            _build_value(g, c, value, pieces, packed, f"{path}/{VALUES}/{k}", deflater)
+            _build_value(g, c, value, pieces, packed, path, k, deflater)
         pin = pins.get(id(record))
-        entry = [at, at + 1, len(pieces.parts), len(pieces.parts), len(values), raw_name,
+        entry = [at, at + 1, len(parts), len(parts), len(values), raw_name,
                  pin if pin is not None and pin[0] is record else None, path]
         records.append(entry)
         if children is not None:
@@ -760,13 +762,16 @@ def _build_records(grammar, c: _Compiled, head: _Fields, top: list, pieces: _Pie
             stack.append((children, 0, f"{path}/{CHILDREN}", entry))
 
 
-def _build_value(g, c: _Compiled, value, pieces: _Pieces, packed: dict, path: str,
+def _build_value(g, c: _Compiled, value, pieces: _Pieces, packed: dict, record: str, k: int,
                  deflater: _Deflater):
+    """Value `k` of the record at pointer `record` onto the pieces."""
+    add = pieces.parts.append
     try:
         tag, payload = value[0], value[1]
         if not isinstance(tag, str):
             raise TypeError
     except (TypeError, IndexError, KeyError):
+        path = f"{record}/{VALUES}/{k}"
         raise BuildError(f"{path[1:]}: a value is [type code, value], not {value!r}", path=path) from None
     code = tag.encode("latin-1")
     try:
@@ -775,39 +780,39 @@ def _build_value(g, c: _Compiled, value, pieces: _Pieces, packed: dict, path: st
             if isinstance(payload, str):
                 payload = payload.encode("latin-1")
             if fmt.format.endswith("s") and len(payload) != fmt.size:    # struct would cut it
+                path = f"{record}/{VALUES}/{k}"
                 raise BuildError(f"{path[1:]}: a {tag!r} value is {fmt.size} byte(s), not "
                                  f"{len(payload)} ({_shown_value(payload)})", path=path)
-            raw = code + fmt.pack(payload)
-            pieces.add(raw, len(raw))
+            add(code + fmt.pack(payload))
         elif tag in c.prefixed:
             raw = payload.encode("utf-8") if isinstance(payload, str) else bytes(payload)
-            raw = code + c.prefixed[tag].pack(len(raw)) + raw
-            pieces.add(raw, len(raw))
+            add(code + c.prefixed[tag].pack(len(raw)) + raw)
         elif tag in c.arrays:
             kept = packed.get(id(payload))
             if kept is not None and kept[0] is payload:
-                pieces.add(code, 1)
-                pieces.add(kept[1], len(kept[1]))
+                add(code)
+                add(kept[1])
                 return
             encoding = value[2] if len(value) > 2 else 0
             arr = np.ascontiguousarray(payload, dtype=c.arrays[tag]).reshape(-1)
             if encoding == g.deflated:
-                pieces.arrays.append((len(pieces.parts), len(pieces.parts) + 1, code, len(arr),
-                                      path))
-                pieces.add(None, 1 + c.array_head.packer.size)
-                pieces.add(deflater(arr), 0)
+                pieces.arrays.append((len(pieces.parts), code, len(arr), f"{record}/{VALUES}/{k}"))
+                add(bytes(1 + c.array_head.packer.size))
+                add(deflater(arr))
                 return
             if encoding != 0:
+                path = f"{record}/{VALUES}/{k}"
                 raise BuildError(f"{path[1:]}: encoding {encoding} is neither 0 nor {g.deflated}",
                                  path=path)
             fields = {g.array_count: len(arr), g.array_encoding: 0, g.array_size: arr.nbytes}
-            raw = code + c.array_head.packer.pack(*[fields[n] for n in c.array_head.names])
-            pieces.add(raw, len(raw))
-            pieces.add(arr, arr.nbytes)
+            add(code + c.array_head.packer.pack(*[fields[n] for n in c.array_head.names]))
+            add(memoryview(arr).cast("B"))
         else:
+            path = f"{record}/{VALUES}/{k}"
             raise BuildError(f"{path[1:]}: type code {tag!r} is none of {''.join(g.values)}",
                              path=path)
-    except (struct.error, TypeError, ValueError, OverflowError, UnicodeEncodeError) as e:
+    except (struct.error, TypeError, ValueError, OverflowError) as e:
+        path = f"{record}/{VALUES}/{k}"
         raise BuildError(f"{path[1:]}: {tag!r} value {_shown_value(payload)}: {e}", path=path) from None
 
 
