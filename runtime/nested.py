@@ -590,7 +590,8 @@ def build(grammar: NestedGrammar, doc: Document) -> bytes:
     """The file: its pieces (heads, names, values, array payloads: byte views of the numpy
     arrays, not copies) gathered in one list, the large arrays deflated on every core once
     the walk has found them (`_Deflater`), the heads' offsets and sizes then computed from
-    the pieces' lengths (`_Pieces`), and the pieces joined once."""
+    the pieces' lengths (`_Pieces`), and the pieces joined once. Arrays are deflated by the
+    document's `meta["deflate"]` (data -> a zlib stream), else by `zlib_level_1`."""
     data = doc.data         # not coerced: the records must stay the objects parse made
     order = ">" if grammar.order and data.get(grammar.order) else "<"
     c = compiled(grammar, order)
@@ -600,7 +601,7 @@ def build(grammar: NestedGrammar, doc: Document) -> bytes:
     _build_header(grammar, data, out)
     version = data[grammar.version]
     head = c.head(version)
-    pieces, deflater = _Pieces([bytes(out)]), _Deflater()
+    pieces, deflater = _Pieces([bytes(out)]), _Deflater(doc.meta.get("deflate") or zlib_level_1)
     _build_records(grammar, c, head, data[RECORDS], pieces, packed, pins, deflater)
     deflater.run()
     length = pieces.resolve(grammar, c, head)
@@ -613,25 +614,46 @@ def build(grammar: NestedGrammar, doc: Document) -> bytes:
 DEFLATE_APART = 1 << 16     # bytes: arrays above it are deflated in worker threads
 
 
-class _Deflater:
-    """zlib streams of arrays (level 1). Small ones at once (a thread costs more than they
-    do); the large ones once the walk has found them all, the largest first, by this thread
-    and a helper thread for each other core this process may run on (zlib releases the GIL).
-    Each is zlib's one stream of the array, so the bytes are those of deflating in turn."""
+def zlib_level_1(data) -> bytes:
+    """zlib's level 1: the streams of nearly every deflated array in the corpus (Blender's
+    and the SDK's), so a parsed document's edited arrays deflate to the bytes a file of
+    theirs would hold. The default."""
+    return zlib.compress(data, 1)
 
-    def __init__(self):
+
+def isal_level_2(data) -> bytes:
+    """ISA-L's level 2 (the PyPI package isal): zlib streams of about zlib level 1's size,
+    four to ten times faster; for documents written from scratch. zlib's level 1 where it
+    cannot be imported."""
+    try:
+        from isal import isal_zlib
+    except ImportError:             # pragma: no cover - isal is a dependency
+        return zlib_level_1(data)
+    return isal_zlib.compress(data, 2)
+
+
+class _Deflater:
+    """zlib streams of arrays (by `deflate`). Small ones at once (a thread costs more than
+    they do); the large ones once the walk has found them all, the largest first, by this
+    thread and a helper thread for each other core this process may run on (zlib releases
+    the GIL). Each is one stream of the array, so the bytes are those of deflating in
+    turn."""
+
+    def __init__(self, deflate):
+        self.deflate = deflate
         self.jobs: list[_Deflation] = []
 
     def __call__(self, arr: np.ndarray):
         """The stream's bytes, or a job whose `raw` they are once `run` returns."""
         if arr.nbytes <= DEFLATE_APART:
-            return zlib.compress(arr, 1)
+            return self.deflate(arr)
         job = _Deflation(arr)
         self.jobs.append(job)
         return job
 
     def run(self) -> None:
         todo = sorted(self.jobs, key=lambda j: j.arr.nbytes)     # pop() takes the largest
+        deflate = self.deflate
 
         def drain():
             while todo:
@@ -639,7 +661,7 @@ class _Deflater:
                     job = todo.pop()
                 except IndexError:          # another thread took the last one
                     return
-                job.raw = zlib.compress(job.arr, 1)
+                job.raw = deflate(job.arr)
         try:
             cores = len(os.sched_getaffinity(0))
         except AttributeError:              # pragma: no cover - not Linux

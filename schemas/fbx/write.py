@@ -7,7 +7,8 @@ References, Definitions (each object type's count, derived), Objects, Connection
 Names are binary's `Name\\x00\\x01Class`; the ASCII document is the binary one converted by
 `encodings.to_ascii` (`Class::Name`, raw values base64). Offsets, lengths, counts and the
 footer are the node engine's (runtime/nested.py) to derive; arrays above 128 bytes are
-deflated (zlib level 1), as Blender writes them.
+deflated, as Blender writes them (zlib streams made by ISA-L at level 2: the size of zlib's
+level 1, Blender's, in a quarter of its time or less).
 
 Objects:
 - a `Model` for every scene node (class Mesh, Null, LimbNode, Camera, Light), its transform
@@ -52,7 +53,7 @@ import numpy as np
 from modelgram.runtime.convert import CONVERT, DROP, Holds
 from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError
-from modelgram.runtime.nested import CHILDREN, NAME, RECORDS, VALUES, map_records
+from modelgram.runtime.nested import CHILDREN, NAME, RECORDS, VALUES, isal_level_2, map_records
 from modelgram.runtime.scene import Mesh, MorphChannel, Scene
 from modelgram.runtime.scene.conditioners import NO_EMPTY
 from modelgram.runtime.scene.transforms import (
@@ -847,8 +848,10 @@ def _document(scene: Scene, version: int | None) -> Document:
                 node("FileName", f"{name}.tak".replace(" ", "_")),
                 node("LocalTime", wide(0), wide(stop)),
                 node("ReferenceTime", wide(0), wide(stop))]) for name, stop in stacks])]
-    return Document("fbx", {"version": version, "big_endian": 0, RECORDS: records,
-                            "footer_id": FOOTER_ID})
+    doc = Document("fbx", {"version": version, "big_endian": 0, RECORDS: records,
+                           "footer_id": FOOTER_ID})
+    doc.meta["deflate"] = isal_level_2       # the size of zlib's level 1, 4-10x faster
+    return doc
 
 
 def _morph_weights(channel: MorphChannel, scene: Scene) -> np.ndarray | None:
