@@ -76,7 +76,7 @@ def write(doc: Document, path, format: str | None = None) -> None:
             raise ModelgramError(f"{Path(path).name} names {named.id}; the document is "
                                  f"{doc.format}: convert through the scene (modelgram "
                                  "convert, or save(load(...)))", file=str(path))
-    write_atomic(path, spec.build(doc))
+    write_atomic(path, spec.build_pieces(doc))
 
 
 def load(path, format: str | None = None, *, allow_outside: bool = False,
@@ -124,7 +124,7 @@ def save(scene, path, format: str | None = None, **options) -> Document:
     companions = doc.meta.get("companions", {})
     for name, companion in companions.items():              # an OBJ's MTL library beside it
         write_atomic(Path(path).parent / name, companion.spec.build(companion))
-    write_atomic(path, spec.build(doc))
+    write_atomic(path, spec.build_pieces(doc))
     return doc
 
 
@@ -374,9 +374,10 @@ def _by_extension(path):
                              "format=)") from None
 
 
-def write_atomic(path, data: bytes) -> None:
+def write_atomic(path, data: bytes | list) -> None:
     """Never leaves a half-written file: write beside the target, fsync, rename over it. The
-    file gets the mode it had, or a new file's mode under the umask (mkstemp's is 0600)."""
+    file gets the mode it had, or a new file's mode under the umask (mkstemp's is 0600).
+    `data`: bytes, or bytes-like pieces written in turn (never joined into one copy)."""
     path = Path(path)
     directory = path.parent if str(path.parent) else Path(".")
     try:
@@ -386,7 +387,10 @@ def write_atomic(path, data: bytes) -> None:
     try:
         with os.fdopen(fd, "wb") as f:
             os.fchmod(f.fileno(), _mode_for(path))
-            f.write(data)
+            if isinstance(data, list):
+                f.writelines(data)
+            else:
+                f.write(data)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)

@@ -991,8 +991,14 @@ def _or_nested(fn):
 
 from modelgram.runtime import nested  # noqa: E402 - it builds on this module's Expect
 
-parse, build, coerce, content, complete, locator = (
-    _or_nested(f) for f in (parse, build, coerce, content, complete, locator))
+def build_pieces(grammar: BinaryGrammar, doc: Document) -> list:
+    """The file as pieces to write one after the other: `build`'s bytes (a nested grammar's
+    records and arrays apart, runtime/nested.py)."""
+    return [build(grammar, doc)]
+
+
+parse, build, build_pieces, coerce, content, complete, locator = (
+    _or_nested(f) for f in (parse, build, build_pieces, coerce, content, complete, locator))
 
 
 def parse_for_scene(grammar, data, fmt_id: str):

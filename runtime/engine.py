@@ -54,6 +54,9 @@ class Engine(Protocol):
         """The file's bytes, derived fields computed; a parsed document's untouched parts
         written as they were read. Raises BuildError."""
 
+    # optional: build_pieces(grammar, doc) -> list of bytes-like pieces whose join is build's
+    # bytes, written in turn by save (runtime/registry.py FormatSpec.build_pieces)
+
     def coerce(self, grammar: Any, data: dict) -> dict:
         """Plain data (from JSON) as the document data a parse gives (arrays, dtypes)."""
 

@@ -587,10 +587,15 @@ def _padding(grammar: NestedGrammar, at: int) -> bytes:
 # build
 
 def build(grammar: NestedGrammar, doc: Document) -> bytes:
-    """The file: its pieces (heads, names, values, array payloads: byte views of the numpy
+    return b"".join(build_pieces(grammar, doc))
+
+
+def build_pieces(grammar: NestedGrammar, doc: Document) -> list:
+    """The file as its pieces (bytes-like, in order; joined, `build`'s bytes), for writing
+    without joining them: its pieces (heads, names, values, array payloads: byte views of the numpy
     arrays, not copies) gathered in one list, the large arrays deflated on every core once
     the walk has found them (`_Deflater`), the heads' offsets and sizes then computed from
-    the pieces' lengths (`_Pieces`), and the pieces joined once. Arrays are deflated by the
+    the pieces' lengths (`_Pieces`). Arrays are deflated by the
     document's `meta["deflate"]` (data -> a zlib stream), else by `zlib_level_1`."""
     data = doc.data         # not coerced: the records must stay the objects parse made
     order = ">" if grammar.order and data.get(grammar.order) else "<"
@@ -608,7 +613,7 @@ def build(grammar: NestedGrammar, doc: Document) -> bytes:
     tail = bytearray()
     _build_footer(grammar, c, data, tail, doc.meta.get("between"), length)
     pieces.parts.append(tail)
-    return b"".join(pieces.parts)
+    return pieces.parts
 
 
 DEFLATE_APART = 1 << 16     # bytes: arrays above it are deflated in worker threads

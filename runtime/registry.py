@@ -124,6 +124,14 @@ class FormatSpec:
     def build(self, doc) -> bytes:
         return self.engine_module().build(self.grammar, doc)
 
+    def build_pieces(self, doc) -> list:
+        """The file as bytes-like pieces to write in turn (an engine's `build_pieces`, where it
+        has one: no copy of the whole file is made), else [build's bytes]."""
+        engine = self.engine_module()
+        if hasattr(engine, "build_pieces"):
+            return engine.build_pieces(self.grammar, doc)
+        return [engine.build(self.grammar, doc)]
+
     def matches(self, head: bytes) -> bool:
         if self.magic is not None:
             return head.startswith(self.magic)
