@@ -226,7 +226,20 @@ def _count_name(count) -> str | None:
 def dtype_of(con: cs.Construct, context: dict | None = None) -> np.dtype:
     """The numpy dtype laid out exactly as construct would parse `con` (packed, no padding).
 
-    Array counts written `this.field` are taken from `context` (the parsed header)."""
+    Array counts written `this.field` are taken from `context` (the parsed header); a
+    record without them is worked out once (the rules ask again for every check)."""
+    if context is None:
+        kept = _DTYPES.get(id(con))
+        if kept is None or kept[0] is not con:
+            kept = _DTYPES[id(con)] = (con, _dtype_of(con, None))
+        return kept[1]
+    return _dtype_of(con, context)
+
+
+_DTYPES: dict[int, tuple[cs.Construct, np.dtype]] = {}
+
+
+def _dtype_of(con: cs.Construct, context: dict | None) -> np.dtype:
     while isinstance(con, cs.Renamed):
         con = con.subcon
     if isinstance(con, cs.FormatField):
@@ -828,28 +841,49 @@ def run_spans(runlist: RunList, words: np.ndarray) -> tuple[np.ndarray, np.ndarr
     """Walk the words: (the count word of each run, its stored count) and problems as (kind,
     word index): 'unterminated' (the words end before a 0 count), 'overrun' (a run needs more
     words than remain), 'trailing' (words after the terminating 0). The walk is sequential
-    (each count says where the next is), so it steps over Python ints, not numpy scalars."""
+    (each count says where the next is); runs as long as the one before are found at once (a
+    guess that every run from here is as long, checked with one gather: the first that is not
+    ends it), the rest stepped over as Python ints, not numpy scalars."""
     per = dtype_of(runlist.item).itemsize // 4
     words = np.asarray(words).astype("<i4", copy=False)
-    values = words.tolist()
-    n = len(values)
-    at, problems = [], []
-    step = at.append
+    n = len(words)
+    found, at, problems = [], [], []        # runs found by guesses (arrays), then walked
     i = 0
+    for _ in range(_GUESSES):
+        if i >= n or not words[i]:
+            break
+        stride = 1 + abs(int(words[i])) * per
+        guess = np.arange(i, n, stride)
+        same = np.abs(words[guess]) == (stride - 1) // per   # as long as the first
+        k = len(guess) if same.all() else int(np.argmin(same))
+        found.append(guess[:k])
+        i += k * stride
+        if k < _GUESS_RUNS:                 # lengths that do not repeat: walk on
+            break
+    values = memoryview(np.require(words, np.int32, "CA")).cast("B").cast("i")   # Python ints
+    step = at.append
     try:            # the hot loop: an IndexError ends it rather than a bound test per run
         while c := values[i]:
             step(i)
             i += 1 + (c if c > 0 else -c) * per
     except IndexError:
         if i > n:   # the last run needs more words than remain
-            problems.append(("overrun", at.pop()))
+            if at:
+                problems.append(("overrun", at.pop()))
+            else:
+                problems.append(("overrun", int(found[-1][-1])))
+                found[-1] = found[-1][:-1]
         else:
             problems.append(("unterminated", n))
     else:
         if i + 1 != n:
             problems.append(("trailing", i + 1))
-    at = np.array(at, np.int64)
+    at = np.concatenate(found + [np.array(at, np.int64)]) if found else np.array(at, np.int64)
     return at, words[at].astype(np.int64), problems
+
+
+_GUESSES = 16           # guesses of equal runs a walk tries ...
+_GUESS_RUNS = 8         # ... while each finds at least this many
 
 
 def decode_runs(runlist: RunList, words: np.ndarray) -> tuple[list[Run], list[tuple[str, int]]]:

@@ -84,9 +84,12 @@ class Settings:
     schemas: tuple[str, ...] = ()                   # XSD files or folders to validate XML by
 
     def keeps(self, f: Finding) -> bool:
-        if self.only and f.code not in self.only:
+        return self.keeps_code(f.code)
+
+    def keeps_code(self, name: str) -> bool:
+        if self.only and name not in self.only:
             return False
-        return f.code not in self.ignore
+        return name not in self.ignore
 
 
 def validate(source, *, format: str | None = None, profile: str | None = None,
@@ -171,7 +174,7 @@ def as_written(spec, doc, profile: str, subject: str = "the scene"):
 def run_rules(spec, doc, tiers, settings: Settings | None = None) -> tuple[list[Finding], int]:
     """The rules' findings, each rule listing at most the cap; and how many it left unlisted
     (counted, never materialised: a file with a million bad indices stays cheap)."""
-    from modelgram.runtime.rules import Context
+    from modelgram.runtime.rules import Context, code_table
 
     settings = settings or Settings()
     engine = spec.engine_module()
@@ -186,7 +189,7 @@ def run_rules(spec, doc, tiers, settings: Settings | None = None) -> tuple[list[
     doc.meta[FROZEN] = True
     try:
         for rule in (*spec.limits, *spec.rules):
-            if not any(settings.keeps(_probe(c.code)) for c in rule.codes()):
+            if not any(settings.keeps_code(c) for c in code_table(rule)):
                 continue
             found, total = rule.findings(context)
             out += found
@@ -196,10 +199,6 @@ def run_rules(spec, doc, tiers, settings: Settings | None = None) -> tuple[list[
         if marked:
             doc.meta.pop(FROZEN, None)
     return out, unlisted
-
-
-def _probe(code_name: str) -> Finding:
-    return Finding(code_name, Severity.INFO, "")
 
 
 def _finish(report: Report, raw: list[Finding], settings: Settings, unlisted: int = 0) -> Report:

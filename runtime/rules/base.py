@@ -47,7 +47,15 @@ def capped(found: list, budget: int) -> Found:
 
 
 def code_table(rule) -> dict[str, Code]:
-    return {c.code: c for c in rule.codes()}
+    """The rule's codes by name, worked out once a rule (rules are frozen; validation asks
+    for every rule's codes twice a file)."""
+    kept = _TABLES.get(id(rule))
+    if kept is None or kept[0] is not rule:
+        kept = _TABLES[id(rule)] = (rule, {c.code: c for c in rule.codes()})
+    return kept[1]
+
+
+_TABLES: dict[int, tuple[object, dict]] = {}
 
 
 @dataclass(frozen=True)

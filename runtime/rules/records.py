@@ -23,6 +23,30 @@ from modelgram.runtime.rules.base import PerScope, Scope, column, elementwise
 E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
 
 
+def _unsigned(values: np.ndarray) -> np.ndarray:
+    """Signed integers seen as the unsigned ones of their size: a negative one is then above
+    any bound, so one max tells 0 <= v < bound."""
+    return values.view(values.dtype.str.replace("i", "u")) if values.dtype.kind == "i" else values
+
+
+def _max(values: np.ndarray, records: np.ndarray):
+    """values.max(); for a byte field strided through contiguous records (md2's normal index,
+    one byte in every 4-byte vertex), the max of the little-endian 32-bit words that end at
+    each byte, shifted down: the byte is their top one, so the words' max tells the bytes' max,
+    one reduction over contiguous words instead of a strided byte pass."""
+    if values.dtype != np.uint8 or values.flags.c_contiguous or not records.flags.c_contiguous:
+        return values.max()
+    raw = records.reshape(-1).view(np.uint8)
+    offset = values.__array_interface__["data"][0] - raw.__array_interface__["data"][0] - 3
+    if offset < 0 or any(s % 4 for s in values.strides):
+        return values.max()
+    try:
+        words = np.ndarray(values.shape, "<u4", buffer=raw, offset=offset, strides=values.strides)
+    except (TypeError, ValueError):             # not inside the records' bytes
+        return values.max()
+    return int(words.max()) >> 24
+
+
 def _dotted(path: str) -> str:
     return path[1:].replace("/", ".")
 
@@ -160,8 +184,9 @@ class IndexRange(PerScope):
         bound = scope.value(self.bound)
         arr = scope.data[self.block]
         values = column(arr, self.field)
-        if not values.size or (values.max() < bound and (values.dtype.kind == "u" or values.min() >= 0)):
-            return [], 0        # the usual case, told by reductions without a full-size mask
+        if not values.size or (_max(_unsigned(values), arr) < bound and
+                               (values.dtype.kind in "iu" or values.min() >= 0)):
+            return [], 0        # the usual case, told by one reduction without a full-size mask
         bad = (values < 0) | (values >= bound)
         name = _dotted(scope.path(self.bound)) if isinstance(self.bound, str) else self.what
         return elementwise(codes[self.code], scope, self.block, arr, self.field, values, bad,
@@ -357,6 +382,8 @@ class RunListWalk(PerScope):
         dt = dtype_of(self.runlist.item)
         per, fo = dt.itemsize // 4, dt.fields[self.index][1] // 4
         sizes = np.abs(counts)
+        if _all_below(words, at, sizes, per, fo, bound):
+            return out, total
         # the word of every item's index, in run order: all runs checked at once
         first = np.repeat(at + 1 + fo - (np.cumsum(sizes) - sizes) * per, sizes)
         where = first + np.arange(int(sizes.sum()), dtype=np.int64) * per
@@ -370,6 +397,18 @@ class RunListWalk(PerScope):
                 bound_name=self.bound, what=self.what, path=f"{here}/{block}/{word}",
                 offset=locate(here, block, word, 0)))
         return out, total
+
+
+def _all_below(words, at, sizes, per, fo, bound) -> bool:
+    """Whether every item's index word is in 0 .. bound-1, told at once where the runs are
+    all as long (one after the other: their index words are a strided view, one reduction);
+    False where that cannot be told so."""
+    if not len(at) or sizes[0] < 1 or (sizes != sizes[0]).any():
+        return not len(at)
+    n, stride = int(sizes[0]), 1 + int(sizes[0]) * per
+    view = np.lib.stride_tricks.as_strided(words[int(at[0]) + 1 + fo:], (len(at), n),
+                                           (stride * 4, per * 4), writeable=False)
+    return int(_unsigned(view).max()) < bound
 
 
 @dataclass(frozen=True)
