@@ -204,8 +204,13 @@ _FEW_OTHERS = 8            # tokens per one read alone: fewer such tokens take _
 
 def _with_others(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.ndarray,
                  other: np.ndarray) -> np.ndarray | None:
-    """read_numbers where the tokens `other` are read one by one by np.array (strtod: the
-    double the bulk read gives too), the rest, blanked of them, by read_decimals."""
+    """The numbers of tokens [starts, ends) of `region` (`arr` its bytes), the tokens `other`
+    (a bool mask: an exponent, inf, nan, more than 18 characters) read one by one by np.array
+    (strtod: the double the bulk read gives too), the rest, blanked of them, by read_decimals;
+    None where one is malformed. The reader of a few odd tokens for both read_numbers and
+    read_separated."""
+    if not other.any():
+        return read_decimals(region, arr, starts, ends)
     out = np.empty(len(starts), np.float64)
     a, z = starts[other], ends[other]
     try:
@@ -272,8 +277,10 @@ def read_separated(body: bytes, floats: bool, separator: bytes = b",", start: in
 
 
 def _read_chunk(region: bytes) -> np.ndarray | None:
-    """read_decimals of a blank-separated region, the tokens it cannot read (an exponent,
-    more than 18 characters) set aside and read by float()."""
+    """The numbers of a blank-separated region: `_with_others`, the tokens read_decimals
+    cannot read (an exponent, more than 18 characters) the ones set aside; numpy's own float
+    parsing where they are many, or where read_decimals refuses the rest (more digits than a
+    double holds exactly)."""
     arr = np.frombuffer(region, np.uint8)
     word = arr > 32
     edges = np.flatnonzero(np.diff(word, prepend=False, append=False))
@@ -284,29 +291,10 @@ def _read_chunk(region: bytes) -> np.ndarray | None:
     letters = np.flatnonzero(arr > 57)
     if len(letters):
         odd[np.searchsorted(starts, letters, side="right") - 1] = True
-    odd = np.flatnonzero(odd)
-    if len(odd) > len(starts) // 8:         # many: numpy's own float parsing
+    if _FEW_OTHERS * np.count_nonzero(odd) > len(starts):
         return fromstring(region, np.float64)
-    special, original = None, region
-    if len(odd):
-        a, z = starts[odd].tolist(), ends[odd].tolist()
-        try:
-            special = [float(region[i:j]) for i, j in zip(a, z)]
-        except ValueError:
-            return None
-        buf = bytearray(region)             # each becomes a "0." (2 bytes at least: e, > 18)
-        for i, j in zip(a, z):
-            buf[i:j] = b"0." + b" " * (j - i - 2)
-        region = bytes(buf)
-        arr = np.frombuffer(region, np.uint8)
-        ends = ends.copy()
-        ends[odd] = starts[odd] + 2
-    values = read_decimals(region, arr, starts, ends)
-    if values is None:
-        return fromstring(original, np.float64)
-    if special is not None:
-        values[odd] = special
-    return values
+    values = _with_others(region, arr, starts, ends, odd)
+    return fromstring(region, np.float64) if values is None else values
 
 
 def fromstring(region, dtype) -> np.ndarray | None:
