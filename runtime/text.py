@@ -1441,10 +1441,11 @@ class _Scan:
         does; another form anywhere declines the read."""
         word = self.kinds == _WORD
         numeric = word & _NUMBER_START[self._first]
-        buf = bytearray(raw.translate(_punctuation_blanked(lexer)))
+        buf = bytearray(raw)
         for a, z in blanked:
             buf[a:z] = b" " * (z - a)
         view = np.frombuffer(buf, np.uint8)
+        view[self.starts[self.kinds == _PUNCT]] = 32        # a mark is one byte
         words = word & ~numeric
         if words.any():
             a, z = self.starts[words], self.ends[words]
@@ -1458,14 +1459,14 @@ class _Scan:
         if ((ends - starts - signed - pointed) < 1).any() or \
                 np.count_nonzero((view == 45) | (view == 43)) != np.count_nonzero(signed):
             raise _Decline                             # a sign or a point alone, a sign inside
-        # any byte but digits, signs and blanks (an exponent, a letter) is refused by numpy's
-        # integer read, the points deleted
-        m = fromstring(bytes(buf.translate(None, b".")), np.int64) if len(starts) else \
-            np.zeros(0, np.int64)
-        if m is None or len(m) != len(starts) or (np.abs(m) >= 2**53).any():
-            raise _Decline                             # more digits than a double holds
         if len(places) and int(places.max()) > 22:
             raise _Decline                             # past 10**22: scaled is exact to there
+        _drop_points(view, starts[pointed], ends[pointed] - 1 - places[pointed])
+        # any byte but digits, signs and blanks (an exponent, a letter) is refused by numpy's
+        # integer read
+        m = fromstring(bytes(buf), np.int64) if len(starts) else np.zeros(0, np.int64)
+        if m is None or len(m) != len(starts) or (np.abs(m) >= 2**53).any():
+            raise _Decline                             # more digits than a double holds
         self.index = np.cumsum(numeric) - 1
         self.index[~numeric] = -1
         self.integers, self.integral = m, ~pointed
@@ -1523,6 +1524,16 @@ class _Scan:
         return self.integers[k] if kind == INT else self.floats[k]
 
 
+def _drop_points(view: np.ndarray, starts: np.ndarray, points: np.ndarray) -> None:
+    """Each number's point taken out in place, with the bytes before it moved one on and a
+    blank where the number started ("12.5" -> " 125"): the integer of its digits, for numpy's
+    integer read, without a copy of the text that deletes the points."""
+    lengths = points - starts
+    at = np.repeat(starts - np.cumsum(lengths) + lengths, lengths) + np.arange(int(lengths.sum()))
+    view[at + 1] = view[at]
+    view[starts] = 32
+
+
 def _places(buf: bytearray, view: np.ndarray, starts, ends) -> tuple[np.ndarray, np.ndarray]:
     """Digits after the point of each number, and which have one (two points decline): the
     places of the first point are tried on every number at once, the rest found by search."""
@@ -1547,15 +1558,11 @@ def _places(buf: bytearray, view: np.ndarray, starts, ends) -> tuple[np.ndarray,
     return places, pointed
 
 
-@functools.lru_cache(maxsize=None)
-def _punctuation_blanked(lexer: Lexer) -> bytes:
-    table = bytearray(range(256))
-    for c in lexer.punctuation.encode():
-        table[c] = 32
-    return bytes(table)
-
-
-def _scan(elements, s: _Scan, data: dict) -> None:
+def _scan(elements, s: _Scan, data: dict, later: list | None = None) -> None:
+    """The elements' values into `data`. A keyword table whose count was read before it (md5
+    `numverts` then the `vert` rows) is stepped over by that count and read later, with every
+    other such table of its element at once (`later` collects them; `_scan_later` reads and
+    checks them: a count that lies declines the read there)."""
     for e in elements:
         if isinstance(e, Keyword):                     # Punct too
             if s.take() != e.text:
@@ -1564,15 +1571,52 @@ def _scan(elements, s: _Scan, data: dict) -> None:
             data[e.name] = _checked(e, _scan_value(s, e.kind if isinstance(e, Field) else INT))
         elif isinstance(e, IfPresent):
             if s.peek() == e.starts_with():
-                _scan(e.elements, s, data)
+                _scan(e.elements, s, data, later)
         elif isinstance(e, Table):
-            data[e.name] = _scan_table(e, s)
+            n = _declared(elements, e, data) if later is not None and e.keyword else None
+            if n is None:
+                data[e.name] = _scan_table(e, s)
+            else:
+                later.append((e, s.pos, n, data))
+                s.pos += n * e.width
+                if s.pos > s.n:
+                    raise _Decline
         elif isinstance(e, Values):
             end = int(s.close(s.pos))
             data[e.name] = s.cells(np.arange(s.pos, end), e.kind)
             s.pos = end
         else:
-            data[e.name] = _scan_repeat(e, s)
+            data[e.name] = _scan_repeat(e, s, later)
+
+
+def _declared(elements, table: Table, data: dict) -> int | None:
+    """The count read before `table` that counts its rows, if any."""
+    for c in elements:
+        if isinstance(c, Count) and c.of == table.name and c.name in data:
+            return data[c.name]
+    return None
+
+
+def _scan_later(later: list, s: _Scan) -> None:
+    """The tables `_scan` stepped over, each table element's rows read at once: every row
+    must start with the keyword, and the token after a table's last row must not (as
+    `_scan_table` finds the rows), else the read declines."""
+    groups: dict[int, tuple[Table, list]] = {}
+    for job in later:
+        groups.setdefault(id(job[0]), (job[0], []))[1].append(job)
+    for table, jobs in groups.values():
+        w = table.width
+        starts = np.array([j[1] for j in jobs], np.int64)
+        counts = np.array([j[2] for j in jobs], np.int64)
+        first = np.cumsum(counts) - counts
+        rows = np.repeat(starts - first * w, counts) + w * np.arange(int(counts.sum()))
+        hit = s.matches(table.keyword)
+        after = starts + counts * w
+        if not hit[rows].all() or hit[after[after < s.n]].any():
+            raise _Decline
+        out = _table_cells(table, s, rows)
+        for (_, _, _, data), part in zip(jobs, np.split(out, np.cumsum(counts)[:-1])):
+            data[table.name] = part
 
 
 def _checked(e, value):
@@ -1657,8 +1701,16 @@ def _scan_table(table: Table, s: _Scan) -> np.ndarray:
             raise _Decline
     if start + n * w > s.n:
         raise _Decline
+    out = _table_cells(table, s, start + w * np.arange(n))
+    s.pos = start + n * w
+    return out
+
+
+def _table_cells(table: Table, s: _Scan, rows: np.ndarray) -> np.ndarray:
+    """The rows of `table` whose first tokens are `rows`, from the converted tokens."""
+    n = len(rows)
     plan = _table_plan(table)
-    rows = (start + w * np.arange(n))[:, None]
+    rows = rows[:, None]
     if len(plan.parens):
         at = rows + plan.parens
         if ((s.kinds[at] != _PUNCT) | (s._first[at] != plan.codes)).any():
@@ -1666,7 +1718,6 @@ def _scan_table(table: Table, s: _Scan) -> np.ndarray:
     k = s.index[rows + plan.numbers]
     if (k < 0).any():
         raise _Decline
-    s.pos = start + n * w
     if plan.dtype is not None:          # numbers alone: the rows are the cells' 8 bytes each
         cells = s.floats[k].view(np.int64)
         if plan.integer.any():
@@ -1695,7 +1746,7 @@ def _scan_table(table: Table, s: _Scan) -> np.ndarray:
     return out
 
 
-def _scan_repeat(e: Repeat, s: _Scan) -> list:
+def _scan_repeat(e: Repeat, s: _Scan, later: list | None = None) -> list:
     """Repeat.parse's records. Records of single tokens around at most one Values (md5anim
     frames) are read all at once: they start where the first keyword stands, each one's
     values run to the next '}'."""
@@ -1707,7 +1758,7 @@ def _scan_repeat(e: Repeat, s: _Scan) -> list:
         items = []
         while s.peek() == first:
             item: dict = {}
-            _scan(e.elements, s, item)
+            _scan(e.elements, s, item, later)
             items.append(item)
         return items
     if not s.pos < s.n or not s.matches(first)[s.pos]:
@@ -1810,7 +1861,9 @@ def parse_for_scene(grammar: TextGrammar, data: bytes, fmt_id: str) -> Document:
         try:
             s = _Scan(raw.decode("latin-1"), raw, grammar.lexer)
             values: dict = {}
-            _scan(grammar.elements, s, values)
+            later: list = []
+            _scan(grammar.elements, s, values, later)
+            _scan_later(later, s)
             if s.pos == s.n and _counts_agree(grammar.elements, values):
                 doc = Document(fmt_id, values)
                 doc.meta.update(source=None, findings=[], size=len(raw), scene_only=True)

@@ -6,6 +6,7 @@ full parse, with its findings and its errors."""
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import pytest
 
@@ -111,6 +112,12 @@ def _edits():
     yield "md5anim", anim.replace("frame 139 {", "frame 139 // last\n{")
     yield "md5anim", anim.rstrip().rstrip("}")
     yield "md5anim", anim.replace("numFrames 140", "numFrames 141")
+    bob = (BOB / "Bob.md5mesh").read_text("latin-1")
+    for key, by in (("numverts", -1), ("numverts", 1), ("numtris", -1), ("numweights", 1)):
+        for which in (0, -1):           # the first mesh's count or the last one's lies
+            found = list(re.finditer(rf"{key} (\d+)", bob))[which]
+            yield "md5mesh", (bob[:found.start(1)] + str(int(found.group(1)) + by)
+                              + bob[found.end(1):])
     yield "md5camera", (CORPUS / "md5" / "assimp" / "broken" / "InvalidCameraCut.md5camera"
                         ).read_text("latin-1")
 
