@@ -45,6 +45,39 @@ def _f32(a, cols=None):
     return a
 
 
+class Deferred:
+    """A value computed when first asked for: `fn(*args)`, run once, by a field that takes
+    one (`Mesh.tangents`). What a loader computes for every mesh but few callers read (md5's
+    tangents, a third of its mesh mapping) is then paid by those that read it."""
+
+    __slots__ = ("fn", "args")
+
+    def __init__(self, fn, *args):
+        self.fn, self.args = fn, args
+
+    def __call__(self):
+        return self.fn(*self.args)
+
+
+class _Lazy:
+    """A dataclass field that may be given a Deferred: computed on its first read and kept.
+    Every read goes through getattr (==, repr, asdict, replace), so none sees the Deferred."""
+
+    def __set_name__(self, owner, name):
+        self.slot = f"_{name}"
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return None                   # the field's default
+        value = obj.__dict__[self.slot]
+        if isinstance(value, Deferred):
+            value = obj.__dict__[self.slot] = value()
+        return value
+
+    def __set__(self, obj, value):
+        obj.__dict__[self.slot] = value
+
+
 @dataclass
 class Texture:
     path: str
@@ -96,7 +129,7 @@ class Mesh:
     face_sizes: np.ndarray | None = None
     normals: np.ndarray | None = None
     texcoords: list[np.ndarray] = field(default_factory=list)    # each (n, 2) or (n, 3)
-    tangents: np.ndarray | None = None  # (n, 3) or (n, 4) with handedness in w
+    tangents: np.ndarray | None = _Lazy()   # (n, 3) or (n, 4) with handedness in w; or a Deferred
     bitangents: np.ndarray | None = None
     colors: list[np.ndarray] = field(default_factory=list)       # each (n, 4) float32 RGBA
     attributes: dict[str, np.ndarray] = field(default_factory=dict)

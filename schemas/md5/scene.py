@@ -39,8 +39,8 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, ModelgramError, ParseError, UnsupportedOperation
 from modelgram.runtime.convert import RECOMPUTED, Holds
 from modelgram.runtime.scene import (
-    DEFAULT_MATERIAL, Animation, Bone, Camera, Material, Mesh, Node, NodeChannel, Scene, Skeleton,
-    Skin, Texture,
+    DEFAULT_MATERIAL, Animation, Bone, Camera, Deferred, Material, Mesh, Node, NodeChannel, Scene,
+    Skeleton, Skin, Texture,
 )
 from modelgram.runtime.scene.conditioners import ONE_SKELETON, TRIANGLES, refuse_unmet
 from modelgram.runtime.scene.sampling import sample_linear, sample_rotations
@@ -307,7 +307,7 @@ def _mesh_to_scene(doc: Document) -> Scene:
     uv = _texcoords(every)
     weld = np.concatenate([positions.astype(np.float32), group[:, None].astype(np.float32)], 1)
     normals = welded_normals(positions, faces, weld_by=weld)
-    tangent = tangents(positions, uv, faces, normals, groups=group)
+    tangent = _Tangents(positions, uv, faces, normals, group)   # when first read
     joint_slots, biases = _padded_skin(every)
     meshes, materials = [], []
     for i, m in enumerate(parts):
@@ -316,7 +316,8 @@ def _mesh_to_scene(doc: Document) -> Scene:
         shader = m["shader"]
         meshes.append(Mesh(m.get("name") or shader or f"mesh{i}", positions[v],
                            faces[t] - np.int32(vertex_cuts[i]),
-                           normals=normals[v], texcoords=[uv[v]], tangents=tangent[v],
+                           normals=normals[v], texcoords=[uv[v]],
+                           tangents=Deferred(tangent.part, v),
                            material=len(materials),
                            skin=Skin(joint_slots[v, :k].copy(), biases[v, :k].copy()),
                            metadata={STORED: {"name": m.get("name"), "shader": shader,
@@ -326,6 +327,21 @@ def _mesh_to_scene(doc: Document) -> Scene:
     return Scene(meshes=meshes, materials=materials, skeletons=[skeleton],
                  nodes=[Node(name, meshes=list(range(len(meshes))))],
                  metadata=_mesh_metadata(doc))
+
+
+class _Tangents:
+    """Every mesh's tangents at once (one pass, as they would be alone: `groups`), computed
+    when the first mesh's are read; `part(v)` is one mesh's vertices of them."""
+
+    def __init__(self, positions, uv, faces, normals, groups):
+        self.args, self.value = (positions, uv, faces, normals), None
+        self.groups = groups
+
+    def part(self, vertices: slice) -> np.ndarray:
+        if self.value is None:
+            self.value = tangents(*self.args, groups=self.groups)
+            self.args = None
+        return self.value[vertices]
 
 
 def _mesh_metadata(doc: Document) -> dict:
