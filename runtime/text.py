@@ -1445,7 +1445,6 @@ class _Scan:
         for a, z in blanked:
             buf[a:z] = b" " * (z - a)
         view = np.frombuffer(buf, np.uint8)
-        view[self.starts[self.kinds == _PUNCT]] = 32        # a mark is one byte
         words = word & ~numeric
         if words.any():
             a, z = self.starts[words], self.ends[words]
@@ -1461,10 +1460,10 @@ class _Scan:
             raise _Decline                             # a sign or a point alone, a sign inside
         if len(places) and int(places.max()) > 22:
             raise _Decline                             # past 10**22: scaled is exact to there
-        _drop_points(view, starts[pointed], ends[pointed] - 1 - places[pointed])
         # any byte but digits, signs and blanks (an exponent, a letter) is refused by numpy's
-        # integer read
-        m = fromstring(bytes(buf), np.int64) if len(starts) else np.zeros(0, np.int64)
+        # integer read, the marks blanked and the points deleted (one translate)
+        m = fromstring(bytes(buf).translate(_marks_blanked(lexer), b"."), np.int64) \
+            if len(starts) else np.zeros(0, np.int64)
         if m is None or len(m) != len(starts) or (np.abs(m) >= 2**53).any():
             raise _Decline                             # more digits than a double holds
         self.index = np.cumsum(numeric) - 1
@@ -1524,16 +1523,6 @@ class _Scan:
         return self.integers[k] if kind == INT else self.floats[k]
 
 
-def _drop_points(view: np.ndarray, starts: np.ndarray, points: np.ndarray) -> None:
-    """Each number's point taken out in place, with the bytes before it moved one on and a
-    blank where the number started ("12.5" -> " 125"): the integer of its digits, for numpy's
-    integer read, without a copy of the text that deletes the points."""
-    lengths = points - starts
-    at = np.repeat(starts - np.cumsum(lengths) + lengths, lengths) + np.arange(int(lengths.sum()))
-    view[at + 1] = view[at]
-    view[starts] = 32
-
-
 def _places(buf: bytearray, view: np.ndarray, starts, ends) -> tuple[np.ndarray, np.ndarray]:
     """Digits after the point of each number, and which have one (two points decline): the
     places of the first point are tried on every number at once, the rest found by search."""
@@ -1556,6 +1545,15 @@ def _places(buf: bytearray, view: np.ndarray, starts, ends) -> tuple[np.ndarray,
     pointed[owner] = True
     places[owner] = ends[owner] - at - 1
     return places, pointed
+
+
+@functools.lru_cache(maxsize=None)
+def _marks_blanked(lexer: Lexer) -> bytes:
+    """A translate table: the lexer's punctuation marks blanks, all else as it is."""
+    table = bytearray(range(256))
+    for c in lexer.punctuation.encode():
+        table[c] = 32
+    return bytes(table)
 
 
 def _scan(elements, s: _Scan, data: dict, later: list | None = None) -> None:
@@ -1807,6 +1805,8 @@ def _scan_repeat(e: Repeat, s: _Scan, later: list | None = None) -> list:
 
 
 def _counts_agree(elements, data) -> bool:
+    if not _counted(elements):
+        return True                     # nothing counted in these records (md5anim frames)
     for e in elements:
         if isinstance(e, Count) and data.get(e.name) != len(data.get(e.of, ())):
             return False
@@ -1816,6 +1816,19 @@ def _counts_agree(elements, data) -> bool:
         if isinstance(e, IfPresent) and not _counts_agree(e.elements, data):
             return False
     return True
+
+
+def _counted(elements: tuple) -> bool:
+    """Whether the elements hold a count, here or in a repeat or an optional part (worked
+    out once an element tuple)."""
+    kept = _COUNTED.get(id(elements))
+    if kept is None or kept[0] is not elements:
+        kept = _COUNTED[id(elements)] = (elements, any(
+            isinstance(e, Count) or _counted(getattr(e, "elements", ())) for e in elements))
+    return kept[1]
+
+
+_COUNTED: dict[int, tuple[tuple, bool]] = {}
 
 
 # ---------------------------------------------------------------------------------------------

@@ -391,9 +391,10 @@ def _anim_to_scene(doc: Document) -> Scene:
                                enumerate(zip(h["name"].tolist(), parents))])
     frames = len(components)
     times = np.arange(frames) / rate
-    quats = scene_quaternions(components[..., 3:])
-    channels = [NodeChannel("bone", j, times, components[:, j, :3].copy(), quats[:, j].copy())
-                for j in range(len(h))]
+    # joint by joint, each channel's keys contiguous: two copies, not two a joint
+    moves = np.ascontiguousarray(components[..., :3].transpose(1, 0, 2))
+    quats = np.ascontiguousarray(scene_quaternions(components[..., 3:]).transpose(1, 0, 2))
+    channels = [NodeChannel("bone", j, times, moves[j], quats[j]) for j in range(len(h))]
     animation = Animation(name, max(frames - 1, 0) / rate, channels, rate)
     stored = {"hierarchy": h.copy(), "baseframe": doc["baseframe"].copy(),
               "bounds": doc["bounds"].copy(),
