@@ -1490,11 +1490,16 @@ class _Scan:
         hit = self._matches.get(word)
         if hit is None:
             raw = word.encode("latin-1")
-            at = np.flatnonzero(self.ends - self.starts == len(raw))
-            for k, byte in enumerate(raw):
-                at = at[self._arr[self.starts[at] + k] == byte]
-            hit = np.zeros(self.n, bool)
-            hit[at] = True
+            hit = self._first == raw[0]
+            if len(raw) == 1:                   # a mark: a token of its own
+                hit &= (self.kinds == _PUNCT) | (self.ends - self.starts == 1)
+            else:
+                at = np.flatnonzero(hit)
+                at = at[self.ends[at] - self.starts[at] == len(raw)]
+                for k, byte in enumerate(raw[1:], 1):
+                    at = at[self._arr[self.starts[at] + k] == byte]
+                hit = np.zeros(self.n, bool)
+                hit[at] = True
             self._matches[word] = hit
         return hit
 
@@ -1810,8 +1815,8 @@ def _counts_agree(elements, data) -> bool:
     for e in elements:
         if isinstance(e, Count) and data.get(e.name) != len(data.get(e.of, ())):
             return False
-        if isinstance(e, Repeat) and not all(_counts_agree(e.elements, item)
-                                             for item in data.get(e.name, [])):
+        if isinstance(e, Repeat) and _counted(e.elements) and not all(
+                _counts_agree(e.elements, item) for item in data.get(e.name, [])):
             return False
         if isinstance(e, IfPresent) and not _counts_agree(e.elements, data):
             return False

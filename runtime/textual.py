@@ -120,7 +120,10 @@ def _decimal_parts(region, arr, starts, ends, table=_SAME):
 def scaled(m: np.ndarray, exponent: np.ndarray, negative: np.ndarray) -> np.ndarray:
     """m * 10**exponent, exponents within [-22, 22]: one correctly rounded multiplication or
     division of exact doubles (m < 2**53, 10**22 at most), as strtod rounds; -0 kept."""
-    if len(exponent) and exponent.max() <= 0:              # decimals: a division alone
+    low, high = (int(exponent.min()), int(exponent.max())) if len(exponent) else (0, 0)
+    if low == high and -22 <= low <= 0:                   # one number of places (%f's 6)
+        out = m / _POW10_FLOAT[-low]
+    elif high <= 0:                                       # decimals: a division alone
         out = m / _POW10_FLOAT[-exponent]
     else:
         out = m / _POW10_FLOAT[np.maximum(-exponent, 0)]  # one of the two powers is 1:

@@ -265,7 +265,10 @@ def _check_mesh_mappable(doc: Document) -> None:
     if len(bad):
         raise ParseError(f"joint {bad[0]} has parent {parents[bad[0]]}: parents must come first",
                          path=f"/joints/{bad[0]}/parent")
-    for i, m in enumerate(doc["meshes"]):
+    parts = doc["meshes"]
+    if not parts or _all_mappable(parts, len(joints)):
+        return
+    for i, m in enumerate(parts):         # only to name the first problem
         here = f"/meshes/{i}"
         verts, weights = m["verts"], m["weights"]
         s, c = verts["start_weight"], verts["count_weight"]
@@ -284,6 +287,22 @@ def _check_mesh_mappable(doc: Document) -> None:
             t, k = map(int, bad[0])
             raise ParseError(f"mesh {i} triangle {t}: index {tris[t, k]} is not below "
                              f"{len(verts)}", path=f"{here}/tris/{t}/indexes/{k}")
+
+
+def _all_mappable(parts: list[dict], num_joints: int) -> bool:
+    """Whether every mesh's weight runs, weight joints and triangle corners are in range,
+    told over all meshes at once (each value against its own mesh's bound)."""
+    nv, nw = ([len(m[key]) for m in parts] for key in ("verts", "weights"))
+    nt = [len(m["tris"]) for m in parts]
+    s = np.concatenate([m["verts"]["start_weight"] for m in parts]).astype(np.int64)
+    c = np.concatenate([m["verts"]["count_weight"] for m in parts]).astype(np.int64)
+    joint = np.concatenate([m["weights"]["joint"] for m in parts])
+    corners = np.concatenate([m["tris"]["indexes"] for m in parts]).astype(np.int64)
+    return bool(c.min(initial=1) >= 1 and s.min(initial=0) >= 0
+                and (s + c <= np.repeat(nw, nv)).all()
+                and joint.min(initial=0) >= 0 and joint.max(initial=-1) < num_joints
+                and corners.min(initial=0) >= 0
+                and (corners < np.repeat(nv, nt)[:, None]).all())
 
 
 def _mesh_to_scene(doc: Document) -> Scene:
