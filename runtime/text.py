@@ -1442,9 +1442,10 @@ class _Scan:
         word = self.kinds == _WORD
         numeric = word & _NUMBER_START[self._first]
         buf = bytearray(raw)
-        for a, z in blanked:
-            buf[a:z] = b" " * (z - a)
         view = np.frombuffer(buf, np.uint8)
+        if blanked:
+            spans = np.array(blanked, np.int64)
+            _fill(view, spans[:, 0], spans[:, 1], 32)
         words = word & ~numeric
         if words.any():
             a, z = self.starts[words], self.ends[words]
@@ -1526,6 +1527,13 @@ class _Scan:
         if kind not in (INT, FLOAT) or (k < 0).any() or (kind == INT and not self.integral[k].all()):
             raise _Decline
         return self.integers[k] if kind == INT else self.floats[k]
+
+
+def _fill(arr: np.ndarray, starts: np.ndarray, ends: np.ndarray, value) -> None:
+    """arr[a:z] = value for every span [a, z) of starts and ends (few, short spans)."""
+    lengths = ends - starts
+    arr[np.repeat(starts - np.cumsum(lengths) + lengths, lengths)
+        + np.arange(int(lengths.sum()))] = value
 
 
 def _places(buf: bytearray, view: np.ndarray, starts, ends) -> tuple[np.ndarray, np.ndarray]:
