@@ -192,7 +192,13 @@ def transform_points(matrices: np.ndarray, points: np.ndarray) -> np.ndarray:
 def parents_first(parents) -> list[int]:
     """The joints in an order where each comes after its parent; ValueError when the parents
     form a cycle or point outside the list (the joints involved in the message)."""
-    order, placed = [], set()
+    return [j for level in depth_levels(parents) for j in level]
+
+
+def depth_levels(parents) -> list[list[int]]:
+    """The joints by depth: the roots, then the joints whose parents are roots, and so on
+    (what parents_first lists one level after another); ValueError as parents_first."""
+    levels, placed = [], set()
     pending = list(range(len(parents)))
     while pending:
         rest = [j for j in pending if parents[j] >= 0 and parents[j] not in placed]
@@ -200,10 +206,10 @@ def parents_first(parents) -> list[int]:
         if not ready:
             raise ValueError(f"the skeleton's parents form a cycle or point outside it "
                              f"(bones {rest})")
-        order += ready
+        levels.append(ready)
         placed.update(ready)
         pending = rest
-    return order
+    return levels
 
 
 def acyclic(parents) -> list[int]:
@@ -240,11 +246,14 @@ def global_rigid_transforms(parents, rotations: np.ndarray, translations: np.nda
     the last bit of a translation can differ from the 4x4 product's)."""
     r, t = np.asarray(rotations, np.float64), np.asarray(translations, np.float64)
     mr, mt = np.empty_like(r), np.empty_like(t)
-    for j in parents_first(parents):
-        p = parents[j]
-        if p < 0:
-            mr[..., j, :, :], mt[..., j, :] = r[..., j, :, :], t[..., j, :]
-        else:
+    for level in depth_levels(parents):        # every joint of a depth at once: the same
+        j = np.array(level, np.int64)           # products, joint by joint, as one at a time
+        p = np.array([parents[k] for k in level], np.int64)
+        root = p < 0
+        if root.any():
+            mr[..., j[root], :, :], mt[..., j[root], :] = r[..., j[root], :, :], t[..., j[root], :]
+        j, p = j[~root], p[~root]
+        if len(j):
             mr[..., j, :, :] = mr[..., p, :, :] @ r[..., j, :, :]
             mt[..., j, :] = np.einsum("...ij,...j->...i", mr[..., p, :, :], t[..., j, :]) \
                 + mt[..., p, :]
