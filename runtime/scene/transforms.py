@@ -219,6 +219,23 @@ def parents_first(parents, bones: str = "/skeletons/0/bones") -> list[int]:
     return order
 
 
+def depth_levels(parents, bones: str = "/skeletons/0/bones") -> list[list[int]]:
+    """The joints by depth, each level as listed: the roots, then the joints whose parents are
+    roots, and so on (a level's joints can be composed at once); parents_first's BuildError."""
+    levels, placed = [], set()
+    pending = list(range(len(parents)))
+    while pending:
+        rest = [j for j in pending if parents[j] >= 0 and parents[j] not in placed]
+        ready = [j for j in pending if j not in rest]
+        if not ready:
+            raise BuildError(f"the skeleton's parents form a cycle or point outside it "
+                             f"(bones {rest})", path=bones)
+        levels.append(ready)
+        placed.update(ready)
+        pending = rest
+    return levels
+
+
 def acyclic(parents) -> list[int]:
     """Parents with every cycle cut: the joint that closes one becomes a root."""
     out = list(parents)
@@ -255,11 +272,14 @@ def global_rigid_transforms(parents, rotations: np.ndarray, translations: np.nda
     the last bit of a translation can differ from the 4x4 product's)."""
     r, t = np.asarray(rotations, np.float64), np.asarray(translations, np.float64)
     mr, mt = np.empty_like(r), np.empty_like(t)
-    for j in parents_first(parents, bones):
-        p = parents[j]
-        if p < 0:
-            mr[..., j, :, :], mt[..., j, :] = r[..., j, :, :], t[..., j, :]
-        else:
+    for level in depth_levels(parents, bones):  # every joint of a depth at once: the same
+        j = np.array(level, np.int64)            # products, joint by joint, as one at a time
+        p = np.array([parents[k] for k in level], np.int64)
+        root = p < 0
+        if root.any():
+            mr[..., j[root], :, :], mt[..., j[root], :] = r[..., j[root], :, :], t[..., j[root], :]
+        j, p = j[~root], p[~root]
+        if len(j):
             mr[..., j, :, :] = mr[..., p, :, :] @ r[..., j, :, :]
             mt[..., j, :] = np.einsum("...ij,...j->...i", mr[..., p, :, :], t[..., j, :]) \
                 + mt[..., p, :]

@@ -39,8 +39,8 @@ from modelgram.runtime.document import Document
 from modelgram.runtime.errors import BuildError, ModelgramError, ParseError, UnsupportedOperation
 from modelgram.runtime.convert import RECOMPUTED, Holds
 from modelgram.runtime.scene import (
-    DEFAULT_MATERIAL, Animation, Bone, Camera, Material, Mesh, Node, NodeChannel, Scene, Skeleton,
-    Skin, Texture,
+    DEFAULT_MATERIAL, Animation, Bone, Camera, Deferred, Material, Mesh, Node, NodeChannel, Scene,
+    Skeleton, Skin, Texture,
 )
 from modelgram.runtime.scene.conditioners import ONE_SKELETON, TRIANGLES, refuse_unmet
 from modelgram.runtime.scene.sampling import sample_linear, sample_rotations
@@ -265,7 +265,10 @@ def _check_mesh_mappable(doc: Document) -> None:
     if len(bad):
         raise ParseError(f"joint {bad[0]} has parent {parents[bad[0]]}: parents must come first",
                          path=f"/joints/{bad[0]}/parent")
-    for i, m in enumerate(doc["meshes"]):
+    parts = doc["meshes"]
+    if not parts or _all_mappable(parts, len(joints)):
+        return
+    for i, m in enumerate(parts):         # only to name the first problem
         here = f"/meshes/{i}"
         verts, weights = m["verts"], m["weights"]
         s, c = verts["start_weight"], verts["count_weight"]
@@ -284,6 +287,22 @@ def _check_mesh_mappable(doc: Document) -> None:
             t, k = map(int, bad[0])
             raise ParseError(f"mesh {i} triangle {t}: index {tris[t, k]} is not below "
                              f"{len(verts)}", path=f"{here}/tris/{t}/indexes/{k}")
+
+
+def _all_mappable(parts: list[dict], num_joints: int) -> bool:
+    """Whether every mesh's weight runs, weight joints and triangle corners are in range,
+    told over all meshes at once (each value against its own mesh's bound)."""
+    nv, nw = ([len(m[key]) for m in parts] for key in ("verts", "weights"))
+    nt = [len(m["tris"]) for m in parts]
+    s = np.concatenate([m["verts"]["start_weight"] for m in parts]).astype(np.int64)
+    c = np.concatenate([m["verts"]["count_weight"] for m in parts]).astype(np.int64)
+    joint = np.concatenate([m["weights"]["joint"] for m in parts])
+    corners = np.concatenate([m["tris"]["indexes"] for m in parts]).astype(np.int64)
+    return bool(c.min(initial=1) >= 1 and s.min(initial=0) >= 0
+                and (s + c <= np.repeat(nw, nv)).all()
+                and joint.min(initial=0) >= 0 and joint.max(initial=-1) < num_joints
+                and corners.min(initial=0) >= 0
+                and (corners < np.repeat(nv, nt)[:, None]).all())
 
 
 def _mesh_to_scene(doc: Document) -> Scene:
@@ -307,7 +326,7 @@ def _mesh_to_scene(doc: Document) -> Scene:
     uv = _texcoords(every)
     weld = np.concatenate([positions.astype(np.float32), group[:, None].astype(np.float32)], 1)
     normals = welded_normals(positions, faces, weld_by=weld)
-    tangent = tangents(positions, uv, faces, normals, groups=group)
+    tangent = _Tangents(positions, uv, faces, normals, group)   # when first read
     joint_slots, biases = _padded_skin(every)
     meshes, materials = [], []
     for i, m in enumerate(parts):
@@ -316,7 +335,8 @@ def _mesh_to_scene(doc: Document) -> Scene:
         shader = m["shader"]
         meshes.append(Mesh(m.get("name") or shader or f"mesh{i}", positions[v],
                            faces[t] - np.int32(vertex_cuts[i]),
-                           normals=normals[v], texcoords=[uv[v]], tangents=tangent[v],
+                           normals=normals[v], texcoords=[uv[v]],
+                           tangents=Deferred(tangent.part, v),
                            material=len(materials),
                            skin=Skin(joint_slots[v, :k].copy(), biases[v, :k].copy()),
                            metadata={STORED: {"name": m.get("name"), "shader": shader,
@@ -326,6 +346,21 @@ def _mesh_to_scene(doc: Document) -> Scene:
     return Scene(meshes=meshes, materials=materials, skeletons=[skeleton],
                  nodes=[Node(name, meshes=list(range(len(meshes))))],
                  metadata=_mesh_metadata(doc))
+
+
+class _Tangents:
+    """Every mesh's tangents at once (one pass, as they would be alone: `groups`), computed
+    when the first mesh's are read; `part(v)` is one mesh's vertices of them."""
+
+    def __init__(self, positions, uv, faces, normals, groups):
+        self.args, self.value = (positions, uv, faces, normals), None
+        self.groups = groups
+
+    def part(self, vertices: slice) -> np.ndarray:
+        if self.value is None:
+            self.value = tangents(*self.args, groups=self.groups)
+            self.args = None
+        return self.value[vertices]
 
 
 def _mesh_metadata(doc: Document) -> dict:
@@ -375,9 +410,10 @@ def _anim_to_scene(doc: Document) -> Scene:
                                enumerate(zip(h["name"].tolist(), parents))])
     frames = len(components)
     times = np.arange(frames) / rate
-    quats = scene_quaternions(components[..., 3:])
-    channels = [NodeChannel("bone", j, times, components[:, j, :3].copy(), quats[:, j].copy())
-                for j in range(len(h))]
+    # joint by joint, each channel's keys contiguous: two copies, not two a joint
+    moves = np.ascontiguousarray(components[..., :3].transpose(1, 0, 2))
+    quats = np.ascontiguousarray(scene_quaternions(components[..., 3:]).transpose(1, 0, 2))
+    channels = [NodeChannel("bone", j, times, moves[j], quats[j]) for j in range(len(h))]
     animation = Animation(name, max(frames - 1, 0) / rate, channels, rate)
     stored = {"hierarchy": h.copy(), "baseframe": doc["baseframe"].copy(),
               "bounds": doc["bounds"].copy(),
