@@ -115,6 +115,22 @@ def test_compose_then_decompose(seed):
     assert np.allclose(transforms.transform_points(m, p), expected)
 
 
+
+@PROPERTY
+@given(seeds, st.sampled_from([(1.0, 1.0, 1.0), (2.0, 2.0, 0.5), (0.5, 2.0, 2.0), (3.0, 1.0, 3.0)]))
+def test_a_mirror_with_tied_scales_decomposes_exactly(seed, magnitudes):
+    """A rotated mirror whose scales tie in magnitude: the SVD's smallest direction is any in
+    the tied plane, yet R diag(s) must give the matrix back (hypothesis found a rotated
+    diag(1, 1, -1) that came back with scales 1, 0.6, -0.6)."""
+    rng = np.random.default_rng(seed)
+    q = unit_quaternions(rng, 8)
+    s = np.array(magnitudes) * np.where(np.arange(3) == rng.integers(0, 3, (8, 1)), -1.0, 1.0)
+    linear = transforms.matrices_from_quaternions(q) * s[:, None, :]
+    r, got = transforms.rotations_and_scales(linear)
+    assert np.allclose(np.linalg.det(r), 1)
+    assert np.allclose(r * got[:, None, :], linear, atol=1e-12)
+    assert np.allclose(np.sort(np.abs(got)), np.sort(np.abs(s)))
+
 def random_hierarchy(rng, joints, frames):
     parents = [-1] + [int(rng.integers(-1, j)) for j in range(1, joints)]
     order = rng.permutation(joints)           # any listing order, parents need not come first

@@ -147,12 +147,26 @@ def rotations_and_scales(linear: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     # LAPACK's SVD fails on NaN and never returns on inf: a non-finite L gives NaN R and s
     finite = np.isfinite(m).all(axis=(-2, -1))[..., None, None]
     u, _, vt = np.linalg.svd(np.where(finite, m, np.eye(3)))
+    q = u @ vt                                   # the orthogonal polar factor
+    mirrored = np.linalg.det(q) < 0
     # A proper rotation: flip the direction of the smallest singular value if needed.
-    sign = np.where(np.linalg.det(u @ vt) < 0, -1.0, 1.0)
-    u = u.copy()
-    u[..., :, 2] *= sign[..., None]
-    r = np.where(finite, u @ vt, np.nan)
-    return r, np.einsum("...ji,...ji->...i", r, m)
+    flipped = u.copy()
+    flipped[..., :, 2] *= np.where(mirrored, -1.0, 1.0)[..., None]
+    r = flipped @ vt
+    s = np.einsum("...ji,...ji->...i", r, m)
+    # With that singular value tied (a mirror with equal scales: two or three), its direction
+    # is any in the tied plane, not an axis, and R diag(s) misses L. Flipping the axis nearest
+    # that direction instead is exact whenever L's columns are orthogonal.
+    axis = np.argmax(np.abs(vt[..., 2, :]), axis=-1)
+    sign = np.where(mirrored[..., None] & (np.arange(3) == axis[..., None]), -1.0, 1.0)
+    r_axis = q * sign[..., None, :]
+    s_axis = np.einsum("...ji,...ji->...i", r_axis, m)
+    miss = np.abs(r * s[..., None, :] - m).max(axis=(-2, -1))
+    miss_axis = np.abs(r_axis * s_axis[..., None, :] - m).max(axis=(-2, -1))
+    better = (miss_axis < 0.5 * miss)[..., None]
+    r = np.where(better[..., None], r_axis, r)
+    s = np.where(better, s_axis, s)
+    return np.where(finite, r, np.nan), np.where(finite[..., 0], s, np.nan)
 
 
 # -- 4x4 transforms -------------------------------------------------------------------------------
