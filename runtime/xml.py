@@ -320,6 +320,14 @@ def local(tag: str) -> str:
     return tag.rpartition("}")[2] if tag[:1] == "{" else tag
 
 
+class _AttributeKeys(dict):
+    """attribute name -> its key in an element's data ("@name"), made once a name."""
+
+    def __missing__(self, name: str) -> str:
+        key = self[name] = f"@{name}"
+        return key
+
+
 class _Reader:
     def __init__(self, grammar: XmlGrammar, source: "Source"):
         self.g = grammar
@@ -327,6 +335,9 @@ class _Reader:
         self.findings: list = []
         self.ns = {"m": grammar.namespace} if grammar.namespace else None
         self.xpaths: dict[str, etree.XPath] = {}
+        self._plans: dict[str, tuple] = {}         # tag -> _plan's
+        self._names = _AttributeKeys()
+        self._record_tags: dict[str, dict] = {}    # tag -> {qualified record tag: record}
 
     def step(self, tag: str) -> str:
         return "/".join(f"m:{t}" if self.ns else t for t in tag.split("/"))
@@ -339,40 +350,89 @@ class _Reader:
 
     def element(self, root, ptr: str) -> dict:
         """The element's data. Each element is a task on an explicit stack, not a recursive
-        call: the nesting is the file's. Tasks run in document order (findings keep it)."""
+        call: the nesting is the file's. Tasks run in document order (findings keep it): an
+        element's own (its attributes, text, the slots of its children), then its children's,
+        then its records (`_bound`). What depends on the tag alone is worked out once a tag
+        (`_plan`); an element of no bound records is read here, in the loop."""
         top = [None]
-        pending = [lambda: self._element(root, ptr, top, 0, pending)]
+        pending: list = [(root, root.tag, ptr, top, 0)]
+        plans, names, keep_order = self._plans, self._names, self.g.keep_order
         while pending:
-            pending.pop()()
+            task = pending.pop()
+            if type(task) is not tuple:
+                task()                                  # a parent's records
+                continue
+            el, full, ptr, holder, at = task
+            plan = plans.get(full) or self._plan(full)
+            out = {names[k]: v for k, v in el.items()}
+            if plan[1] is not None:                     # (MathML inside, say)
+                out[NS] = plan[1]
+            if plan[2] is not None:
+                out["#text"] = self.array(el, plan[2], ptr)
+            else:
+                text = el.text
+                if text and text.strip():
+                    out["#text"] = text
+            holder[at] = out
+            if plan[3]:
+                self._bound(el, plan[0], plan[3], out, ptr, holder, at, pending)
+            elif len(el):
+                tasks = []
+                order, mixed = [], False        # the children's tags in order; a tag seen again
+                for child in el.iterchildren(etree.Element):
+                    tag = child.tag
+                    key = (plans.get(tag) or self._plan(tag))[0]
+                    if keep_order:
+                        mixed |= bool(order) and key != order[-1] and key in out
+                        order.append(key)
+                    items = out.get(key)
+                    if items is None:
+                        items = out[key] = []
+                    tasks.append((child, tag, f"{ptr}/{key}/{len(items)}", items, len(items)))
+                    items.append(None)
+                if mixed:
+                    out[ORDER] = order
+                tasks.reverse()
+                pending += tasks
         return top[0]
 
-    def _element(self, el, ptr: str, holder: list, at: int, pending: list) -> None:
-        """Puts the element's data at holder[at]; its children's, then its records, are
-        tasks on `pending` that fill it."""
-        tag = local(el.tag)
-        out: dict[str, Any] = {f"@{k}": v for k, v in el.attrib.items()}
-        namespace = el.tag[1:el.tag.index("}")] if el.tag[:1] == "{" else None
-        if namespace != self.g.namespace:             # (MathML inside, say)
-            out[NS] = namespace or ""
-        text_array = self.g.text_array(tag)
-        if text_array is not None:
-            out["#text"] = self.array(el, text_array, ptr)
-        elif el.text and el.text.strip():
-            out["#text"] = el.text
-        bound = self.g.bound_under(tag)
+    def _plan(self, full: str) -> tuple:
+        """(local name, namespace to keep or None, text array, bound records) of a tag."""
+        tag = local(full)
+        namespace = full[1:full.index("}")] if full[:1] == "{" else None
+        plan = self._plans[full] = (tag, None if namespace == self.g.namespace else
+                                    namespace or "", self.g.text_array(tag),
+                                    self.g.bound_under(tag))
+        return plan
+
+    def _bound(self, el, tag: str, bound: tuple, out: dict, ptr: str, holder: list, at: int,
+               pending: list) -> None:
+        """An element with bound records: its other children are tasks on `pending`, then its
+        records one more, which puts its data in file order of its children's first ones."""
         members = None          # a few children: their records, listed here
-        if not bound:
-            children = el.iterchildren(etree.Element)
-        elif len(el) <= _FEW:   # Python over a few children costs less than XPaths
-            kids = [c for c in el if isinstance(c.tag, str)]
-            records = {_qualified(self.g, b.record): b.record for b in bound}
-            members = {r: [c for c in kids if c.tag == q] for q, r in records.items()}
-            children = [c for c in kids if c.tag not in records]
-            first = {r: kids.index(m[0]) if m else 1 << 62 for r, m in members.items()}
-            where = {c: i for i, c in enumerate(kids)}
+        if len(el) <= _FEW:     # Python over a few children costs less than XPaths
+            records = self._record_tags.get(tag)
+            if records is None:
+                records = self._record_tags[tag] = {_qualified(self.g, b.record): b.record
+                                                    for b in bound}
+            members = {r: [] for r in records.values()}
+            first = dict.fromkeys(members, 1 << 62)
+            children, where = [], []
+            i = 0
+            for c in el.iterchildren(etree.Element):
+                r = records.get(c.tag)
+                if r is None:
+                    children.append(c)
+                    where.append(i)
+                else:
+                    if not members[r]:
+                        first[r] = i
+                    members[r].append(c)
+                i += 1
         else:                   # the records are read by records(), never one by one here
             skip = " or ".join(f"self::{self.step(b.record)}" for b in bound)
             children = self.xpath(el, f"*[not({skip})]")
+            where = None
             first = {}          # a run's key goes where its first record is
             for b in bound:
                 if b.record not in first:
@@ -382,21 +442,21 @@ class _Reader:
         keys_at = {}
         tasks = []
         order, mixed = [], False        # the children's tags in order; a tag seen again later
-        for child in children:
-            key = local(child.tag)
+        plans = self._plans
+        for j, child in enumerate(children):
+            full = child.tag
+            key = (plans.get(full) or self._plan(full))[0]
             if self.g.keep_order:
                 mixed |= bool(order) and key != order[-1] and key in out
                 order.append(key)
             items = out.setdefault(key, [])
-            if len(items) == 0 and bound:
-                keys_at[key] = where[child] if members is not None else \
+            if len(items) == 0:
+                keys_at[key] = where[j] if where is not None else \
                     int(self.xpath(child, "count(preceding-sibling::*)"))
-            tasks.append(partial(self._element, child, f"{ptr}/{key}/{len(items)}", items,
-                                 len(items), pending))
+            tasks.append((child, full, f"{ptr}/{key}/{len(items)}", items, len(items)))
             items.append(None)
         if mixed:
             out[ORDER] = order
-        holder[at] = out
 
         def with_records():
             arrays = {b.record: self.records(el, b, f"{ptr}/{b.record}",
@@ -407,37 +467,33 @@ class _Reader:
             attrs = {k: v for k, v in out.items() if k.startswith(("@", "#"))}
             holder[at] = {**attrs, **{k: out[k] if k in out else arrays[k] for _, k in order}}
 
-        if bound:
-            pending.append(with_records)
-        pending.extend(reversed(tasks))
+        pending.append(with_records)
+        tasks.reverse()
+        pending += tasks
 
     # -- bound records ------------------------------------------------------------------------
 
     def records(self, parent, b: Records, ptr: str, members: list | None = None) -> np.ndarray:
         """The parent's `b.record` children as one array; `members`: those children, when
         the caller has listed them (a parent of a few children: read without XPath)."""
+        if self.source.cuts:
+            cut = self.source.cuts.get((parent, b.record))
+            if cut is not None:                          # read with every run alike
+                return cut
         rec = self.step(b.record)
         elements = members                               # fetched only for irregular records
-        cut = self.source.cuts.get((parent, b.record)) if self.source.cuts else None
-        if cut:
-            n = cut.n
-        else:
-            n = len(members) if members is not None else int(self.xpath(parent, f"count({rec})"))
+        n = len(members) if members is not None else int(self.xpath(parent, f"count({rec})"))
         columns = []
         if not n:
             return np.zeros(0, _empty_dtype(b))
-        if members is not None and not cut and n < _SCAN_MIN:
+        if members is not None and n < _SCAN_MIN:
             few = _few_records(b, members)
             if few is not None:
                 return few
-        scan = _Scan(self, parent, b.record, n) if n >= _SCAN_MIN or cut else None
-        if cut:
-            scan.adopt(cut.keys, range(len(cut.keys)), cut.numbers)
+        scan = _Scan(self, parent, b.record, n) if n >= _SCAN_MIN else None
         for f in b.fields:
             if f.repeat:
                 k = scan.repeats(f.child) if scan else None
-                if k is None and cut:
-                    raise _NeedsTree
                 if k is None and members is not None:
                     q = _qualified(self.g, f.child)
                     k = max((sum(1 for _ in e.iterchildren(q)) for e in members), default=0)
@@ -451,8 +507,6 @@ class _Reader:
                     if len(fast):
                         columns.append((name, fast))
                     continue
-                if cut:                                  # the tree holds one of the records
-                    raise _NeedsTree
                 # the first such child of each record: at most one value per record, so n
                 # values mean every record has it (a second such child is the XSD's business)
                 steps = [p if "[" in p else f"{p}[1]" for p in child.split("/")] if child else []
@@ -482,11 +536,7 @@ class _Reader:
                 if not cells or (child and not any(present)):
                     continue
                 columns.append((name, self._convert(parent, b, f, cells, present, n, ptr, name)))
-        dtype = np.dtype([(name, arr.dtype, arr.shape[1:]) for name, arr in columns])
-        out = np.zeros(n, dtype)
-        for name, arr in columns:
-            out[name] = arr
-        return out
+        return _structured(columns, n)
 
     def _repeats(self, parent, rec: str, f: AttrField, n: int) -> int:
         """How many times the child repeats in the record that has it most: two counts when
@@ -991,6 +1041,39 @@ def _few_records(b: Records, members: list) -> np.ndarray | None:
     return out
 
 
+def _structured(columns: list, n: int) -> np.ndarray:
+    """One record array of (name, column) pairs, in their order."""
+    out = np.zeros(n, [(name, arr.dtype, arr.shape[1:]) for name, arr in columns])
+    for name, arr in columns:
+        out[name] = arr
+    return out
+
+
+def _cut_records(b: Records, keys: list, numbers: tuple) -> np.ndarray:
+    """The records of runs cut out of the bytes (`numbers`: their (values, pointed), a row a
+    record, a column a key), as records() reads a run alike; _NeedsTree where a field needs
+    the tree (strings, several numbers in one attribute, "1.5" for an integer)."""
+    n = len(numbers[0])
+    scan = _Scan(None, None, b.record, n)
+    scan.adopt(keys, range(len(keys)), numbers)
+    columns = []
+    for f in b.fields:
+        if f.repeat:
+            k = scan.repeats(f.child)
+            if k is None:
+                raise _NeedsTree
+            occurrences = [(f"{f.name}_{i}", f"{f.child}[{i + 1}]") for i in range(k)]
+        else:
+            occurrences = [(f.name, f.child)]
+        for name, child in occurrences:
+            column = scan.column(f, child)
+            if column is None:
+                raise _NeedsTree
+            if len(column):
+                columns.append((name, column))
+    return _structured(columns, n)
+
+
 @lru_cache(maxsize=256)
 def _plain_dtype(b: Records) -> np.dtype | None:
     """The dtype of records whose fields are each one number attribute of the record."""
@@ -1115,7 +1198,7 @@ class Source:
         self._lines = None
         self._tags = None
         self.runs: dict = {}       # (parent, record tag) -> (pattern, keys): runs _Scan read
-        self.cuts: dict = {}       # (parent, record tag) -> _Cut: runs cut out before the parse
+        self.cuts: dict = {}       # (parent, record tag) -> records of runs cut out before the parse
 
     def line_start(self, line: int) -> int:
         if self._lines is None:
@@ -1297,17 +1380,20 @@ def _read_cut(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document | None:
     found = [pi for pi in tree.xpath("//processing-instruction()") if pi.target == marker]
     if len(found) != len(cuts) or {pi.text for pi in found} != set(cuts):
         return None                 # a marker inside a comment or CDATA: cut where no run is
+    alike: dict = {}                # (binding, keys) -> [(parent, cut)]: read as one
     for pi in found:
         c, parent, kept = cuts[pi.text], pi.getparent(), pi.getnext()
-        if parent is None or kept is None or not isinstance(kept.tag, str) or \
+        b = None if parent is None else grammar.binding(local(parent.tag), c.record)
+        if b is None or kept is None or not isinstance(kept.tag, str) or \
                 local(kept.tag) != c.record or (pi.tail or "").strip() or \
-                grammar.binding(local(parent.tag), c.record) is None or \
                 (parent, c.record) in source.cuts or \
                 len(parent.findall(_qualified(grammar, c.record))) != 1:
             return None
-        source.cuts[(parent, c.record)] = c
+        source.cuts[(parent, c.record)] = None
+        alike.setdefault((id(b), tuple(c.keys)), (b, []))[1].append((parent, c))
     reader = _Reader(grammar, source)
     try:
+        source.cuts = _cut_arrays(alike.values())
         values = reader.element(root, "")
     except (_NeedsTree, ParseError):
         return None
@@ -1316,6 +1402,20 @@ def _read_cut(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document | None:
     doc = Document(fmt_id, values)
     doc.meta.update(source=None, findings=[], size=len(data))
     return doc
+
+
+def _cut_arrays(alike) -> dict:
+    """(parent, record tag) -> its records, for each (binding, [(parent, cut)]) of runs
+    alike: all of one binding and keys read as one array, each parent's rows a view of it."""
+    out = {}
+    for b, members in alike:
+        numbers = members[0][1].numbers if len(members) == 1 else tuple(
+            np.concatenate([c.numbers[i] for _, c in members]) for i in (0, 1))
+        table, at = _cut_records(b, list(members[0][1].keys), numbers), 0
+        for parent, c in members:
+            out[(parent, c.record)] = table[at:at + c.n]
+            at += c.n
+    return out
 
 
 def _cut_runs(grammar: XmlGrammar, data: bytes):
