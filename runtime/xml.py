@@ -338,6 +338,7 @@ class _Reader:
         self._plans: dict[str, tuple] = {}         # tag -> _plan's
         self._names = _AttributeKeys()
         self._record_tags: dict[str, dict] = {}    # tag -> {qualified record tag: record}
+        self._later: list = []                     # few records read together (_read_later)
 
     def step(self, tag: str) -> str:
         return "/".join(f"m:{t}" if self.ns else t for t in tag.split("/"))
@@ -394,7 +395,43 @@ class _Reader:
                     out[ORDER] = order
                 tasks.reverse()
                 pending += tasks
+        self._read_later()
         return top[0]
+
+    def _read_later(self) -> None:
+        """The few records of many parents whose fields are each one number attribute (a
+        keyframe's poserefs), read all of one binding at once, each parent's rows a view of
+        them; where one value is missing or no number, each parent as records() reads it,
+        its findings where they would have come."""
+        groups: dict = {}
+        for item in self._later:
+            groups.setdefault(id(item[0]), []).append(item)
+        self._later = []
+        late = []                                     # (findings index, findings)
+        for items in groups.values():
+            b = items[0][0]
+            table = _few_records(b, [e for item in items for e in item[1]])
+            if table is not None:
+                at = 0
+                for _, few, data, _, _, _ in items:
+                    data[b.record] = table[at:at + len(few)]
+                    at += len(few)
+                continue
+            for _, few, data, el, ptr, where in items:
+                found, self.findings = self.findings, []
+                try:
+                    data[b.record] = self.records(el, b, f"{ptr}/{b.record}", few)
+                finally:
+                    found, self.findings = self.findings, found
+                if found:
+                    late.append((where, found))
+        if late:
+            late.sort(key=lambda p: p[0])             # stable: the order they were read in
+            merged, at = [], 0
+            for where, found in late:
+                merged += self.findings[at:where] + found
+                at = where
+            self.findings = merged + self.findings[at:]
 
     def _plan(self, full: str) -> tuple:
         """(local name, namespace to keep or None, text array, bound records) of a tag."""
@@ -459,13 +496,24 @@ class _Reader:
             out[ORDER] = order
 
         def with_records():
-            arrays = {b.record: self.records(el, b, f"{ptr}/{b.record}",
-                                             members[b.record] if members else None)
-                      for b in bound if b.record not in out}
+            arrays, later = {}, []
+            for b in bound:
+                if b.record in out:
+                    continue
+                few = members[b.record] if members else None
+                if few and len(few) < _SCAN_MIN and _plain_dtype(b) is not None and \
+                        not (self.source.cuts and (el, b.record) in self.source.cuts):
+                    arrays[b.record] = None                  # read with all such (_later)
+                    later.append((b, few))
+                else:
+                    arrays[b.record] = self.records(el, b, f"{ptr}/{b.record}", few)
             order = sorted([*((i, k) for k, i in keys_at.items()),
                             *((first[k], k) for k in arrays)], key=lambda p: p[0])
             attrs = {k: v for k, v in out.items() if k.startswith(("@", "#"))}
-            holder[at] = {**attrs, **{k: out[k] if k in out else arrays[k] for _, k in order}}
+            data = holder[at] = {**attrs, **{k: out[k] if k in out else arrays[k]
+                                             for _, k in order}}
+            for b, few in later:
+                self._later.append((b, few, data, el, ptr, len(self.findings)))
 
         pending.append(with_records)
         tasks.reverse()
@@ -480,16 +528,20 @@ class _Reader:
             cut = self.source.cuts.get((parent, b.record))
             if cut is not None:                          # read with every run alike
                 return cut
+        if members is not None:
+            n = len(members)
+            if not n:
+                return np.zeros(0, _empty_dtype(b))
+            if n < _SCAN_MIN:
+                few = _few_records(b, members)
+                if few is not None:
+                    return few
         rec = self.step(b.record)
         elements = members                               # fetched only for irregular records
         n = len(members) if members is not None else int(self.xpath(parent, f"count({rec})"))
         columns = []
         if not n:
             return np.zeros(0, _empty_dtype(b))
-        if members is not None and n < _SCAN_MIN:
-            few = _few_records(b, members)
-            if few is not None:
-                return few
         scan = _Scan(self, parent, b.record, n) if n >= _SCAN_MIN else None
         for f in b.fields:
             if f.repeat:
@@ -1074,20 +1126,31 @@ def _cut_records(b: Records, keys: list, numbers: tuple) -> np.ndarray:
     return _structured(columns, n)
 
 
-@lru_cache(maxsize=256)
+def _kept(b: Records, name: str, make: Callable):
+    """What `make(b)` gives, kept on the binding (hashing a binding per parent would cost
+    more than reading its records)."""
+    found = b.__dict__.get(name, _kept)
+    if found is _kept:
+        found = make(b)
+        object.__setattr__(b, name, found)
+    return found
+
+
 def _plain_dtype(b: Records) -> np.dtype | None:
     """The dtype of records whose fields are each one number attribute of the record."""
-    if not b.fields or any(f.child or f.repeat or f.split or len(f.attrs) != 1 or
-                           f.kind not in (FLOAT, INT) for f in b.fields):
-        return None
-    return np.dtype([(f.name, _base(f)) for f in b.fields])
+    def make(b):
+        if not b.fields or any(f.child or f.repeat or f.split or len(f.attrs) != 1 or
+                               f.kind not in (FLOAT, INT) for f in b.fields):
+            return None
+        return np.dtype([(f.name, _base(f)) for f in b.fields])
+    return _kept(b, "_plain_dtype", make)
 
 
-@lru_cache(maxsize=256)
 def _empty_dtype(b: Records) -> np.dtype:
     """The dtype of a parent's records when it has none: its own attributes' fields."""
-    return np.dtype([(f.name, _base(f), (len(f.attrs),) if f.vector else ())
-                     for f in b.fields if not f.child and not f.repeat])
+    return _kept(b, "_empty_dtype", lambda b: np.dtype(
+        [(f.name, _base(f), (len(f.attrs),) if f.vector else ())
+         for f in b.fields if not f.child and not f.repeat]))
 
 
 def _qualified(grammar: XmlGrammar, tag: str) -> str:
@@ -1444,7 +1507,7 @@ def _cut_runs(grammar: XmlGrammar, data: bytes):
         if run.first >= at:                             # not inside a run already taken
             kept.append(run)
             at = run.stop
-    f.lt = f.inside = f._outside = None              # what the values' read needs not
+    f.lt = f._outside = None                         # what the values' read needs not
     numbers = _run_numbers(f, kept)
     if numbers is None:                              # one malformed value: find its run
         each = [_run_numbers(f, [run]) for run in kept]
@@ -1465,27 +1528,44 @@ def _cut_runs(grammar: XmlGrammar, data: bytes):
 
 
 class _Quoted:
-    """A file's bytes, its `<`s and its double quotes, paired in order: pair j is quotes 2j
-    and 2j + 1; `inside[m]` counts the bytes within the first m pairs."""
+    """A file's bytes, its `<`s (`head`: the two bytes after each, as one number) and its
+    double quotes, paired in order: pair j is quotes 2j and 2j + 1; `inside[m]` counts the
+    bytes within the first m pairs. Split once: the bytes
+    of each pair's opening quote and value (`values`: pair j's at inside[j] + j) and all the
+    others (`outside`), each in file order."""
 
     def __init__(self, data: bytes):
         self.data = data
         self.buf = np.frombuffer(data, np.uint8)
         self.lt = np.flatnonzero(self.buf == 60)
+        after = self.buf[np.minimum(self.lt + 1, len(self.buf) - 1)].astype(np.uint16)
+        self.head = after << 8 | self.buf[np.minimum(self.lt + 2, len(self.buf) - 1)]
         self.quotes = np.flatnonzero(self.buf == 34)
         q = self.quotes
         pairs = q[1::2] - q[0:len(q) - 1:2] - 1
         self.inside = np.concatenate([[0], np.cumsum(pairs)])
-        self._outside = None
+        self._mask = self._outside = self._values = None
+
+    def _split(self) -> np.ndarray:
+        if self._mask is None:                   # an opening quote and its value: True
+            q = self.quotes[:len(self.quotes) & ~1]
+            self._mask = _between(q[0::2] - 1, q[1::2], len(self.buf))
+        return self._mask
 
     def outside(self, start: int, stop: int, pairs_before: tuple[int, int]) -> bytes:
-        """The bytes of [start, stop) outside the quotes' pairs (their quotes kept), given the
-        pairs that end before each."""
+        """The bytes of [start, stop) outside the pairs' opening quotes and values (their
+        closing quotes kept), given the pairs that end before each."""
         if self._outside is None:
-            self._outside = self.buf[~_inside(self.quotes[:len(self.quotes) & ~1],
-                                              len(self.buf))].tobytes()
-        a, b = (x - int(self.inside[m]) for x, m in zip((start, stop), pairs_before))
+            self._outside = self.buf[~self._split()].tobytes()
+        a, b = (x - int(self.inside[m]) - m for x, m in zip((start, stop), pairs_before))
         return self._outside[a:b]
+
+    def values(self) -> np.ndarray:
+        """The opening quote and value of every pair, one after another."""
+        if self._values is None:
+            self._values = self.buf[self._split()]
+            self._mask = None                    # outside() is done by then
+        return self._values
 
 
 @dataclass(frozen=True)
@@ -1501,10 +1581,12 @@ class _Run:
 
 def _record_runs(f: _Quoted, rec: bytes) -> list:
     """Each run of `rec` records alike (see _cut_runs)."""
-    buf, lt, quotes = f.buf, f.lt, f.quotes
-    at = lt[lt + len(rec) + 1 < len(buf)]
-    for j, c in enumerate(rec):
-        at = at[buf[at + 1 + j] == c]
+    buf, quotes = f.buf, f.quotes
+    at = f.lt[f.head == rec[0] << 8 | (rec[1] if len(rec) > 1 else 0)] if len(rec) > 1 else \
+        f.lt[f.head >> 8 == rec[0]]
+    at = at[at + len(rec) + 1 < len(buf)]
+    for j in range(2, len(rec)):
+        at = at[buf[at + 1 + j] == rec[j]]
     starts = at[_AFTER_NAME[buf[at + 1 + len(rec)]]]
     if len(starts) < _CUT_MIN:
         return []
@@ -1516,8 +1598,9 @@ def _record_runs(f: _Quoted, rec: bytes) -> list:
     shape = np.where(even[:-1] & even[1:], held * (1 << 32) + outside,
                      -1 - np.arange(len(held)))
     bounds = np.concatenate([[0], np.flatnonzero(shape[1:] != shape[:-1]) + 1, [len(shape)]])
+    long = np.flatnonzero(np.diff(bounds) >= _CUT_MIN - 1)        # (a shorter one is no run)
     runs, used = [], -1
-    for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
+    for a, b in zip(bounds[long].tolist(), bounds[long + 1].tolist()):
         a = max(a, used + 1)                   # the last record of a run starts no other
         if b - a + 1 < _CUT_MIN or shape[a] < 0:
             continue
@@ -1535,10 +1618,14 @@ def _alike_run(f: _Quoted, rec: bytes, first: int, last: int, hi: int, n: int, q
     """The run of n records from `first` to the one at `last`, when every one is spelled as
     the first is but for its values, with the first's blanks between them."""
     data = f.data
-    end = _record_end(data, first, rec, hi)
+    end = _record_end(data, first, rec, hi) if held and quote + held < len(f.quotes) else None
     if end is None:
         return None
     own = data[first:end]
+    second = int(f.quotes[quote + held]) - own.find(b'"')     # where the second record starts
+    sep = data[end:second]
+    if second < end or sep.strip():
+        return None
     if any(g in own for g in (b"&", b"'", b"<!", b"<?")) or \
             own.count(b"<") - 2 * own.count(b"</") != own.count(b"/>"):
         return None                              # not one element, every tag closed inside
@@ -1553,14 +1640,10 @@ def _alike_run(f: _Quoted, rec: bytes, first: int, last: int, hi: int, n: int, q
     last_quote = quote + n * held - 1
     if last_quote >= len(f.quotes):
         return None
-    second = int(f.quotes[quote + held]) - own.find(b'"')     # where the second record starts
-    sep = data[end:second]
-    if second < end or sep.strip():
-        return None
     stop = int(f.quotes[last_quote]) + len(own) - own.rfind(b'"')
     if stop > hi:
         return None
-    blank = _VALUES.sub(b'""', own)                 # the record, values empty
+    blank = _VALUES.sub(b'"', own)                  # the record, values and their opening quotes out
     pairs = quote // 2
     if f.outside(first, stop, (pairs, pairs + n * k)) != sep.join([blank] * n):
         return None
@@ -1583,7 +1666,10 @@ def _run_numbers(f: _Quoted, runs: list) -> list | None:
     lengths = ends - starts
     if (lengths <= 0).any():
         return None                              # a value of no token
-    buf = f.buf[_between(starts - 2, ends, len(f.buf))]         # '"' and the value, each
+    every, at = f.values(), f.inside[firsts] + firsts        # '"' and the value, each
+    stop = f.inside[firsts + sizes] + firsts + sizes
+    buf = every[int(at[0]):int(stop[0])].copy() if len(runs) == 1 else \
+        np.concatenate([every[a:b] for a, b in zip(at.tolist(), stop.tolist())])
     buf[buf == 34] = 32
     if np.count_nonzero(buf > 32) != int(lengths.sum()):
         return None                              # a value of several tokens
