@@ -11,6 +11,7 @@ Writing: one script beside the mesh with a material per scene material, in Ogre'
 from __future__ import annotations
 
 import copy
+import os
 from pathlib import Path
 
 from modelgram.runtime.scene.names import from_latin1, utf8_via_latin1
@@ -88,7 +89,17 @@ def script_paths(source: str | Path) -> list[Path]:
     ../materials/scripts."""
     folder = Path(source).parent
     places = [folder, folder.parent / "materials", folder.parent / "materials" / "scripts"]
-    return [s for place in places if place.is_dir() for s in sorted(place.glob("*.material"))]
+    return [place / name for place in places for name in sorted(_named(place, ".material"))]
+
+
+def _named(folder: Path, suffix: str) -> list[str]:
+    """The names in `folder` that end in `suffix` (what glob("*" + suffix) finds: any kind
+    of entry, hidden ones too; none where the folder cannot be listed)."""
+    try:
+        with os.scandir(folder) as entries:
+            return [e.name for e in entries if e.name.endswith(suffix)]
+    except OSError:
+        return []
 
 
 def library_near(source: str | None, wanted: set[str] | None = None) -> dict[str, Material]:

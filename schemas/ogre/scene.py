@@ -146,6 +146,11 @@ def _skeleton_to_scene(data: dict, name: str) -> Scene:
                  metadata={"ogre_skeleton": skeleton_meta})
 
 
+def _finite(a: np.ndarray) -> np.ndarray:
+    """np.nan_to_num(a) (a new array), without its cost where every value is finite."""
+    return a.copy() if np.isfinite(a).all() else np.nan_to_num(a)
+
+
 def _float(text, default=0.0) -> float:
     try:
         return float(text)
@@ -311,8 +316,8 @@ def _mesh_to_scene(doc: Document) -> Scene:
             faces=faces, primitive=primitive,
             normals=vd["normal"][:, :3] if "normal" in vd else None,
             texcoords=[_uv(t) for t in vd["texcoords"]],
-            tangents=np.nan_to_num(vd["tangent"]) if "tangent" in vd else None,
-            bitangents=np.nan_to_num(vd["binormal"]) if "binormal" in vd else None,
+            tangents=_finite(vd["tangent"]) if "tangent" in vd else None,
+            bitangents=_finite(vd["binormal"]) if "binormal" in vd else None,
             colors=[_rgba(vd[k]) for k in ("colour_diffuse", "colour_specular") if k in vd],
             material=names[material],
             skin=_skin(records(ba, "vertexboneassignment"), n, bone_index),
@@ -386,7 +391,7 @@ def _poses_and_animations(data: dict, meshes: list[Mesh]) -> list[Animation]:
             if offsets is not None and len(offsets):
                 idx = offsets["index"]
                 ok = (idx >= 0) & (idx < mesh.num_vertices)
-                delta[idx[ok]] = np.nan_to_num(offsets["offset"][ok])
+                delta[idx[ok]] = _finite(offsets["offset"][ok])
                 if "normal" in offsets.dtype.names and not np.isnan(offsets["normal"]).all() \
                         and mesh.normals is not None:
                     normals = mesh.normals.astype(np.float64).copy()
@@ -403,25 +408,19 @@ def _poses_and_animations(data: dict, meshes: list[Mesh]) -> list[Animation]:
             for m in _targets(data, track.get("@target"), number(track, "index", 0), meshes):
                 mesh = meshes[m]
                 if track.get("@type") == "pose":
-                    weights = np.zeros((len(keyframes), len(mesh.morph_targets)), np.float32)
-                    for k, kf in enumerate(keyframes):
-                        refs = records(kf, "poseref")
-                        for pi, inf in zip(refs["poseindex"].tolist() if refs is not None else (),
-                                           refs["influence"].tolist() if refs is not None and
-                                           "influence" in refs.dtype.names else ()):
-                            if (pi, m) in slot:
-                                weights[k, slot[(pi, m)]] = 1.0 if inf != inf else inf
-                    channels.append(MorphChannel(m, times, weights=weights))
+                    channels.append(MorphChannel(m, times, weights=_pose_weights(
+                        keyframes, {p: s for (p, mm), s in slot.items() if mm == m},
+                        len(mesh.morph_targets))))
                 else:                       # morph: absolute positions per keyframe
                     first_target = len(mesh.morph_targets)
                     for k, kf in enumerate(keyframes):
                         pos = records(kf, "position")
-                        p = np.nan_to_num(pos["position"]) if pos is not None and len(pos) \
+                        p = _finite(pos["position"]) if pos is not None and len(pos) \
                             else mesh.positions.astype(np.float64)
                         nrm = records(kf, "normal")
                         mesh.morph_targets.append(MorphTarget(
                             f"{anim.get('@name', a)}/{k}", p[:mesh.num_vertices],
-                            np.nan_to_num(nrm["normal"]) if nrm is not None and len(nrm)
+                            _finite(nrm["normal"]) if nrm is not None and len(nrm)
                             else None))
                     channels.append(MorphChannel(m, times, targets=np.arange(
                         first_target, first_target + len(keyframes))))
@@ -429,6 +428,29 @@ def _poses_and_animations(data: dict, meshes: list[Mesh]) -> list[Animation]:
             animations.append(Animation(anim.get("@name", ""), _float(anim.get("@length")),
                                         channels))
     return animations
+
+
+def _pose_weights(keyframes: list, slot: dict, targets: int) -> np.ndarray:
+    """(keyframes, targets) weights of a pose track: each keyframe's poserefs (pose index,
+    influence; none given: 1) put at the morph target `slot` maps the pose to (a pose it
+    does not map: left out); a later poseref of the same pose wins."""
+    weights = np.zeros((len(keyframes), targets), np.float32)
+    refs = [(k, r) for k, kf in enumerate(keyframes) if (r := records(kf, "poseref")) is not None
+            and "influence" in r.dtype.names and len(r)]
+    if not refs or not slot:
+        return weights
+    frame = np.concatenate([np.full(len(r), k) for k, r in refs])
+    pose = np.concatenate([r["poseindex"] for _, r in refs]).astype(np.int64)
+    influence = np.concatenate([r["influence"] for _, r in refs]).astype(np.float64)
+    top = max(slot)
+    lookup = np.full(top + 1, -1)
+    lookup[list(slot)] = list(slot.values())
+    known = (pose >= 0) & (pose <= top)
+    target = np.full(len(pose), -1)
+    target[known] = lookup[pose[known]]
+    used = target >= 0
+    weights[frame[used], target[used]] = np.where(np.isnan(influence[used]), 1.0, influence[used])
+    return weights
 
 
 # -- scene -> Ogre --------------------------------------------------------------------------------
