@@ -495,29 +495,42 @@ class _Reader:
         if mixed:
             out[ORDER] = order
 
-        def with_records():
-            arrays, later = {}, []
-            for b in bound:
-                if b.record in out:
-                    continue
-                few = members[b.record] if members else None
-                if few and len(few) < _SCAN_MIN and _plain_dtype(b) is not None and \
-                        not (self.source.cuts and (el, b.record) in self.source.cuts):
-                    arrays[b.record] = None                  # read with all such (_later)
-                    later.append((b, few))
-                else:
-                    arrays[b.record] = self.records(el, b, f"{ptr}/{b.record}", few)
+        if not tasks:           # no child to read first: the records now
+            self._with_records(el, bound, members, first, keys_at, out, ptr, holder, at)
+            return
+        pending.append(partial(self._with_records, el, bound, members, first, keys_at, out,
+                               ptr, holder, at))
+        tasks.reverse()
+        pending += tasks
+
+    def _with_records(self, el, bound: tuple, members: dict | None, first: dict,
+                      keys_at: dict, out: dict, ptr: str, holder: list, at: int) -> None:
+        """The element's records, its data's keys then put in file order of the first child
+        of each (its other children's, `keys_at`, and its records', `first`)."""
+        arrays, later, cuts = {}, [], self.source.cuts
+        for b in bound:
+            record = b.record
+            if record in out:
+                continue
+            few = members[record] if members else None
+            if few and len(few) < _SCAN_MIN and _plain_dtype(b) is not None and \
+                    not (cuts and (el, record) in cuts):
+                arrays[record] = None                        # read with all such (_later)
+                later.append((b, few))
+            else:
+                arrays[record] = self.records(el, b, f"{ptr}/{record}", few)
+        if keys_at:
             order = sorted([*((i, k) for k, i in keys_at.items()),
                             *((first[k], k) for k in arrays)], key=lambda p: p[0])
             attrs = {k: v for k, v in out.items() if k.startswith(("@", "#"))}
             data = holder[at] = {**attrs, **{k: out[k] if k in out else arrays[k]
                                              for _, k in order}}
-            for b, few in later:
-                self._later.append((b, few, data, el, ptr, len(self.findings)))
-
-        pending.append(with_records)
-        tasks.reverse()
-        pending += tasks
+        else:                   # out holds attributes and text alone: the records after them
+            data = out
+            for k in sorted(arrays, key=first.__getitem__):
+                data[k] = arrays[k]
+        for b, few in later:
+            self._later.append((b, few, data, el, ptr, len(self.findings)))
 
     # -- bound records ------------------------------------------------------------------------
 
@@ -1617,37 +1630,45 @@ def _alike_run(f: _Quoted, rec: bytes, first: int, last: int, hi: int, n: int, q
                held: int) -> _Run | None:
     """The run of n records from `first` to the one at `last`, when every one is spelled as
     the first is but for its values, with the first's blanks between them."""
+    last_quote = quote + n * held - 1
+    if not held or held % 2 or last_quote >= len(f.quotes):
+        return None                              # (an odd count: no template's)
     data = f.data
-    end = _record_end(data, first, rec, hi) if held and quote + held < len(f.quotes) else None
+    end = _record_end(data, first, rec, hi)
     if end is None:
         return None
     own = data[first:end]
     second = int(f.quotes[quote + held]) - own.find(b'"')     # where the second record starts
     sep = data[end:second]
-    if second < end or sep.strip():
-        return None
-    if any(g in own for g in (b"&", b"'", b"<!", b"<?")) or \
-            own.count(b"<") - 2 * own.count(b"</") != own.count(b"/>"):
-        return None                              # not one element, every tag closed inside
-    try:
-        template = _Scan._template(own)
-    except IndexError:
-        return None
-    if template is None or not template[1] or held != 2 * len(template[1]) or \
+    if second < end or sep.strip() or \
             not all(_DECIMAL.fullmatch(v) for v in own.split(b'"')[1::2]):
         return None                              # strings are the tree's to read
-    k = len(template[1])
-    last_quote = quote + n * held - 1
-    if last_quote >= len(f.quotes):
+    blank = _VALUES.sub(b'"', own)               # the record, values and their opening quotes out
+    keys = _run_keys(rec, blank)
+    if keys is None or held != 2 * len(keys):
         return None
     stop = int(f.quotes[last_quote]) + len(own) - own.rfind(b'"')
     if stop > hi:
         return None
-    blank = _VALUES.sub(b'"', own)                  # the record, values and their opening quotes out
     pairs = quote // 2
-    if f.outside(first, stop, (pairs, pairs + n * k)) != sep.join([blank] * n):
+    if f.outside(first, stop, (pairs, pairs + n * len(keys))) != (blank + sep) * (n - 1) + blank:
         return None
-    return _Run(rec.decode(), first, last, stop, n, template[1], pairs)
+    return _Run(rec.decode(), first, last, stop, n, keys, pairs)
+
+
+@lru_cache(maxsize=256)
+def _run_keys(rec: bytes, blank: bytes) -> list | None:
+    """The template keys of a record spelled `blank` (its values and their opening quotes
+    taken out; the values are decimals), or None where it is no run's: a reference, single
+    quote, comment, CDATA or PI in it, or not one element with every tag closed inside."""
+    if any(g in blank for g in (b"&", b"'", b"<!", b"<?")) or \
+            blank.count(b"<") - 2 * blank.count(b"</") != blank.count(b"/>"):
+        return None
+    try:
+        template = _Scan._template(blank.replace(b'"', b'""'))
+    except IndexError:
+        return None
+    return template[1] if template is not None and template[1] else None
 
 
 def _run_numbers(f: _Quoted, runs: list) -> list | None:
