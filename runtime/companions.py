@@ -84,7 +84,8 @@ def locate(folder, name: str, access: Access) -> Path:
     if os.path.isabs(name) and not access.allow_outside:
         raise Refused(OUTSIDE, "an absolute path, outside the model's folder", name)
     try:
-        real = os.path.realpath(Path(folder) / name)
+        real = os.path.realpath(Path(folder) / name) if access.root is not None else \
+            os.fspath(Path(folder) / name)      # no tree to stay in: no links to resolve
         if not access.allow_outside and access.root is not None \
                 and not _inside(real, access.root):
             raise Refused(OUTSIDE, "outside the model's folder", name)
@@ -117,9 +118,14 @@ def read(folder, name: str, access: Access) -> bytes:
     except OSError as e:
         raise Refused("", f"cannot be read ({e.strerror or e})", name) from None
     with os.fdopen(fd, "rb") as f:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
             raise Refused(NOT_REGULAR, "not a regular file", name)
-        data = f.read(access.max_bytes + 1)
+        # the size it has, then (grown since) more up to the cap: a read of the cap at once
+        # would allocate the cap first (64 MiB for a 1 KiB script)
+        data = f.read(min(info.st_size, access.max_bytes) + 1)
+        if len(data) > info.st_size:
+            data += f.read(access.max_bytes + 1 - len(data))
     if len(data) > access.max_bytes:
         raise Refused(TOO_LARGE, f"over the {access.max_bytes} bytes a companion file may "
                       "hold", name)

@@ -439,7 +439,7 @@ def _pose_weights(keyframes: list, slot: dict, targets: int) -> np.ndarray:
             and "influence" in r.dtype.names and len(r)]
     if not refs or not slot:
         return weights
-    frame = np.concatenate([np.full(len(r), k) for k, r in refs])
+    frame = np.repeat([k for k, _ in refs], [len(r) for _, r in refs])
     pose = np.concatenate([r["poseindex"] for _, r in refs]).astype(np.int64)
     influence = np.concatenate([r["influence"] for _, r in refs]).astype(np.float64)
     top = max(slot)
