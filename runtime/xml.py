@@ -1507,8 +1507,12 @@ def _cut_runs(grammar: XmlGrammar, data: bytes):
     if grammar.namespace or not grammar.records:
         return None
     f = _Quoted(data)
-    root = f.lt[_NAME_START[f.buf[np.minimum(f.lt + 1, len(f.buf) - 1)]]]
-    if not len(root) or data.find(b"<!DOCTYPE", 0, int(root[0])) >= 0:
+    root = next((at for at in f.lt[:64].tolist() if at + 1 < len(data) and
+                 _NAME_START[data[at + 1]]), None)      # the first start tag: in the prolog's few
+    if root is None:
+        named = f.lt[_NAME_START[f.buf[np.minimum(f.lt + 1, len(f.buf) - 1)]]]
+        root = int(named[0]) if len(named) else None
+    if root is None or data.find(b"<!DOCTYPE", 0, root) >= 0:
         return None                                  # a DTD: entities are parse's to report
     runs = []
     for record in sorted({b.record for b in grammar.records}):
@@ -1689,13 +1693,16 @@ def _run_numbers(f: _Quoted, runs: list) -> list | None:
         return None                              # a value of no token
     every, at = f.values(), f.inside[firsts] + firsts        # '"' and the value, each
     stop = f.inside[firsts + sizes] + firsts + sizes
-    buf = every[int(at[0]):int(stop[0])].copy() if len(runs) == 1 else \
-        np.concatenate([every[a:b] for a, b in zip(at.tolist(), stop.tolist())])
-    buf[buf == 34] = 32
-    if np.count_nonzero(buf > 32) != int(lengths.sum()):
-        return None                              # a value of several tokens
+    if len(runs) == 1:                           # blanked in place below: not kept for another
+        buf, f._values = every[int(at[0]):int(stop[0])], None
+    else:
+        buf = np.concatenate([every[a:b] for a, b in zip(at.tolist(), stop.tolist())])
+    del every
     starts = np.cumsum(lengths + 1) - lengths                  # where each value is in buf
     ends = starts + lengths
+    buf[starts - 1] = 32                         # each opening quote (no value holds one)
+    if np.count_nonzero(buf > 32) != int(lengths.sum()):
+        return None                              # a value of several tokens
     values, pointed = np.empty(len(starts)), np.zeros(len(starts), bool)
     cuts = np.searchsorted(starts, np.arange(_CHUNK, int(ends[-1]), _CHUNK))
     for a, b in zip([0, *cuts.tolist()], [*cuts.tolist(), len(starts)]):
