@@ -513,7 +513,9 @@ class _Reader:
             if record in out:
                 continue
             few = members[record] if members else None
-            if few and len(few) < _SCAN_MIN and _plain_dtype(b) is not None and \
+            if few is not None and not few:              # none (a cut run leaves one)
+                arrays[record] = np.zeros(0, _empty_dtype(b))
+            elif few and len(few) < _SCAN_MIN and _plain_dtype(b) is not None and \
                     not (cuts and (el, record) in cuts):
                 arrays[record] = None                        # read with all such (_later)
                 later.append((b, few))
@@ -1118,25 +1120,65 @@ def _cut_records(b: Records, keys: list, numbers: tuple) -> np.ndarray:
     """The records of runs cut out of the bytes (`numbers`: their (values, pointed), a row a
     record, a column a key), as records() reads a run alike; _NeedsTree where a field needs
     the tree (strings, several numbers in one attribute, "1.5" for an integer)."""
-    n = len(numbers[0])
-    scan = _Scan(None, None, b.record, n)
-    scan.adopt(keys, range(len(keys)), numbers)
-    columns = []
+    plan = _cut_plan(b, tuple(keys))
+    if plan is None:
+        raise _NeedsTree
+    dtype, fields = plan
+    values, pointed = numbers
+    out = np.zeros(len(values), dtype)
+    for name, kind, vector, sources in fields:
+        chosen = [j for j in sources if j >= 0]
+        if kind == INT and chosen and pointed[:, chosen].any():
+            raise _NeedsTree                         # "1.5" is no integer: the tree says so
+        column = out[name]
+        if len(chosen) == len(sources):              # every attribute there: one gather
+            taken = values[:, sources] if vector else values[:, sources[0]]
+            column[...] = taken if kind == FLOAT else taken.astype(np.int64)
+            continue
+        absent = np.nan if kind == FLOAT else ABSENT_INT
+        for i, j in enumerate(sources):
+            taken = absent if j < 0 else values[:, j] if kind == FLOAT else \
+                values[:, j].astype(np.int64)
+            if vector:
+                column[:, i] = taken
+            else:
+                column[...] = taken
+    return out
+
+
+@lru_cache(maxsize=256)
+def _cut_plan(b: Records, keys: tuple):
+    """(dtype, [(field, kind, vector, key index of each attribute or -1)]) of records alike
+    with these keys, as _Scan.column reads them; None where a field needs the tree."""
+    scan = _Scan(None, None, b.record, 0)
+    scan.adopt(list(keys), range(len(keys)), None)
+    fields = []
     for f in b.fields:
         if f.repeat:
             k = scan.repeats(f.child)
             if k is None:
-                raise _NeedsTree
+                return None
             occurrences = [(f"{f.name}_{i}", f"{f.child}[{i + 1}]") for i in range(k)]
         else:
             occurrences = [(f.name, f.child)]
         for name, child in occurrences:
-            column = scan.column(f, child)
-            if column is None:
-                raise _NeedsTree
-            if len(column):
-                columns.append((name, column))
-    return _structured(columns, n)
+            path = _key_path(child)
+            if path not in scan.paths and path != ():
+                continue                                 # no record has the child
+            present = [(path, a) in scan.groups for a in f.attrs]
+            if child and not any(present):
+                continue
+            if f.kind == STRING or f.split:
+                return None
+            width = len(f.attrs)
+            if f.vector and f.child:                     # trailing attributes no record uses
+                while width > 1 and not present[width - 1]:
+                    width -= 1
+            fields.append((name, f.kind, f.vector, [scan.groups[(path, a)] if ok else -1 for a, ok
+                                                    in zip(f.attrs[:width], present[:width])]))
+    dtype = np.dtype([(name, np.float64 if kind == FLOAT else np.int64,
+                       (len(sources),) if vector else ()) for name, kind, vector, sources in fields])
+    return dtype, fields
 
 
 def _kept(b: Records, name: str, make: Callable):
