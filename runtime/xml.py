@@ -939,21 +939,13 @@ class _Scan:
             self.scan()
         if self.groups is None:
             return None
-        path = _key_path(child)
-        if path not in self.paths and path != ():
-            return np.zeros(0)                           # no record has the child
-        present = [(path, a) in self.groups for a in f.attrs]
-        if child and not any(present):
-            return np.zeros(0)
-        if f.kind == STRING or f.split:
+        sources = self.sources(f, child)
+        if sources is None:
             return None
-        width = len(f.attrs)
-        if f.vector and f.child:                         # trailing attributes no record uses
-            while width > 1 and not present[width - 1]:
-                width -= 1
+        if not sources:
+            return np.zeros(0)                           # no record has the child
         dtype = np.float64 if f.kind == FLOAT else np.int64
-        there = present[:width]
-        chosen = [self.groups[(path, a)] for a, ok in zip(f.attrs, there) if ok]
+        chosen = [j for j in sources if j is not None]
         if self.numbers is not None:
             numbers, pointed = self.numbers
             if f.kind == INT and pointed[:, chosen].any():
@@ -965,13 +957,32 @@ class _Scan:
         if values is None:                               # not a number: the tree reports it
             return None
         cols, k = [], 0
-        for ok in there:
-            if ok:
+        for j in sources:
+            if j is not None:
                 cols.append(values[k])
                 k += 1
             else:
                 cols.append(np.full(self.n, np.nan if f.kind == FLOAT else ABSENT_INT, dtype))
         return np.stack(cols, axis=1) if f.vector else cols[0]
+
+    def sources(self, f: AttrField, child: str) -> list | None:
+        """The group of each of the field's attributes at `child` (None: no record has it;
+        trailing ones no record uses left out); [] when no record has the child; None when
+        only the tree reads the field (strings, several numbers in one attribute)."""
+        path = _key_path(child)
+        if path not in self.paths and path != ():
+            return []
+        present = [(path, a) in self.groups for a in f.attrs]
+        if child and not any(present):
+            return []
+        if f.kind == STRING or f.split:
+            return None
+        width = len(f.attrs)
+        if f.vector and f.child:                         # trailing attributes no record uses
+            while width > 1 and not present[width - 1]:
+                width -= 1
+        return [self.groups[(path, a)] if ok else None
+                for a, ok in zip(f.attrs[:width], present[:width])]
 
     def repeats(self, child: str) -> int | None:
         """How many `child`s every record has (the records are alike), or None."""
@@ -1162,20 +1173,11 @@ def _cut_plan(b: Records, keys: tuple):
         else:
             occurrences = [(f.name, f.child)]
         for name, child in occurrences:
-            path = _key_path(child)
-            if path not in scan.paths and path != ():
-                continue                                 # no record has the child
-            present = [(path, a) in scan.groups for a in f.attrs]
-            if child and not any(present):
-                continue
-            if f.kind == STRING or f.split:
+            sources = scan.sources(f, child)
+            if sources is None:
                 return None
-            width = len(f.attrs)
-            if f.vector and f.child:                     # trailing attributes no record uses
-                while width > 1 and not present[width - 1]:
-                    width -= 1
-            fields.append((name, f.kind, f.vector, [scan.groups[(path, a)] if ok else -1 for a, ok
-                                                    in zip(f.attrs[:width], present[:width])]))
+            if sources:                                  # ([]: no record has the child)
+                fields.append((name, f.kind, f.vector, [-1 if j is None else j for j in sources]))
     dtype = np.dtype([(name, np.float64 if kind == FLOAT else np.int64,
                        (len(sources),) if vector else ()) for name, kind, vector, sources in fields])
     return dtype, fields
