@@ -320,6 +320,14 @@ def local(tag: str) -> str:
     return tag.rpartition("}")[2] if tag[:1] == "{" else tag
 
 
+class _AttributeKeys(dict):
+    """attribute name -> its key in an element's data ("@name"), made once a name."""
+
+    def __missing__(self, name: str) -> str:
+        key = self[name] = f"@{name}"
+        return key
+
+
 class _Reader:
     def __init__(self, grammar: XmlGrammar, source: "Source"):
         self.g = grammar
@@ -327,6 +335,10 @@ class _Reader:
         self.findings: list = []
         self.ns = {"m": grammar.namespace} if grammar.namespace else None
         self.xpaths: dict[str, etree.XPath] = {}
+        self._plans: dict[str, tuple] = {}         # tag -> _plan's
+        self._names = _AttributeKeys()
+        self._record_tags: dict[str, dict] = {}    # tag -> {qualified record tag: record}
+        self._later: list = []                     # few records read together (_read_later)
 
     def step(self, tag: str) -> str:
         return "/".join(f"m:{t}" if self.ns else t for t in tag.split("/"))
@@ -339,40 +351,125 @@ class _Reader:
 
     def element(self, root, ptr: str) -> dict:
         """The element's data. Each element is a task on an explicit stack, not a recursive
-        call: the nesting is the file's. Tasks run in document order (findings keep it)."""
+        call: the nesting is the file's. Tasks run in document order (findings keep it): an
+        element's own (its attributes, text, the slots of its children), then its children's,
+        then its records (`_bound`). What depends on the tag alone is worked out once a tag
+        (`_plan`); an element of no bound records is read here, in the loop."""
         top = [None]
-        pending = [lambda: self._element(root, ptr, top, 0, pending)]
+        pending: list = [(root, root.tag, ptr, top, 0)]
+        plans, names, keep_order = self._plans, self._names, self.g.keep_order
         while pending:
-            pending.pop()()
+            task = pending.pop()
+            if type(task) is not tuple:
+                task()                                  # a parent's records
+                continue
+            el, full, ptr, holder, at = task
+            plan = plans.get(full) or self._plan(full)
+            out = {names[k]: v for k, v in el.items()}
+            if plan[1] is not None:                     # (MathML inside, say)
+                out[NS] = plan[1]
+            if plan[2] is not None:
+                out["#text"] = self.array(el, plan[2], ptr)
+            else:
+                text = el.text
+                if text and text.strip():
+                    out["#text"] = text
+            holder[at] = out
+            if plan[3]:
+                self._bound(el, plan[0], plan[3], out, ptr, holder, at, pending)
+            elif len(el):
+                tasks = []
+                order, mixed = [], False        # the children's tags in order; a tag seen again
+                for child in el.iterchildren(etree.Element):
+                    tag = child.tag
+                    key = (plans.get(tag) or self._plan(tag))[0]
+                    if keep_order:
+                        mixed |= bool(order) and key != order[-1] and key in out
+                        order.append(key)
+                    items = out.get(key)
+                    if items is None:
+                        items = out[key] = []
+                    tasks.append((child, tag, f"{ptr}/{key}/{len(items)}", items, len(items)))
+                    items.append(None)
+                if mixed:
+                    out[ORDER] = order
+                tasks.reverse()
+                pending += tasks
+        self._read_later()
         return top[0]
 
-    def _element(self, el, ptr: str, holder: list, at: int, pending: list) -> None:
-        """Puts the element's data at holder[at]; its children's, then its records, are
-        tasks on `pending` that fill it."""
-        tag = local(el.tag)
-        out: dict[str, Any] = {f"@{k}": v for k, v in el.attrib.items()}
-        namespace = el.tag[1:el.tag.index("}")] if el.tag[:1] == "{" else None
-        if namespace != self.g.namespace:             # (MathML inside, say)
-            out[NS] = namespace or ""
-        text_array = self.g.text_array(tag)
-        if text_array is not None:
-            out["#text"] = self.array(el, text_array, ptr)
-        elif el.text and el.text.strip():
-            out["#text"] = el.text
-        bound = self.g.bound_under(tag)
+    def _read_later(self) -> None:
+        """The few records of many parents whose fields are each one number attribute (a
+        keyframe's poserefs), read all of one binding at once, each parent's rows a view of
+        them; where one value is missing or no number, each parent as records() reads it,
+        its findings where they would have come."""
+        groups: dict = {}
+        for item in self._later:
+            groups.setdefault(id(item[0]), []).append(item)
+        self._later = []
+        late = []                                     # (findings index, findings)
+        for items in groups.values():
+            b = items[0][0]
+            table = _few_records(b, [e for item in items for e in item[1]])
+            if table is not None:
+                at = 0
+                for _, few, data, _, _, _ in items:
+                    data[b.record] = table[at:at + len(few)]
+                    at += len(few)
+                continue
+            for _, few, data, el, ptr, where in items:
+                found, self.findings = self.findings, []
+                try:
+                    data[b.record] = self.records(el, b, f"{ptr}/{b.record}", few)
+                finally:
+                    found, self.findings = self.findings, found
+                if found:
+                    late.append((where, found))
+        if late:
+            late.sort(key=lambda p: p[0])             # stable: the order they were read in
+            merged, at = [], 0
+            for where, found in late:
+                merged += self.findings[at:where] + found
+                at = where
+            self.findings = merged + self.findings[at:]
+
+    def _plan(self, full: str) -> tuple:
+        """(local name, namespace to keep or None, text array, bound records) of a tag."""
+        tag = local(full)
+        namespace = full[1:full.index("}")] if full[:1] == "{" else None
+        plan = self._plans[full] = (tag, None if namespace == self.g.namespace else
+                                    namespace or "", self.g.text_array(tag),
+                                    self.g.bound_under(tag))
+        return plan
+
+    def _bound(self, el, tag: str, bound: tuple, out: dict, ptr: str, holder: list, at: int,
+               pending: list) -> None:
+        """An element with bound records: its other children are tasks on `pending`, then its
+        records one more, which puts its data in file order of its children's first ones."""
         members = None          # a few children: their records, listed here
-        if not bound:
-            children = el.iterchildren(etree.Element)
-        elif len(el) <= _FEW:   # Python over a few children costs less than XPaths
-            kids = [c for c in el if isinstance(c.tag, str)]
-            records = {_qualified(self.g, b.record): b.record for b in bound}
-            members = {r: [c for c in kids if c.tag == q] for q, r in records.items()}
-            children = [c for c in kids if c.tag not in records]
-            first = {r: kids.index(m[0]) if m else 1 << 62 for r, m in members.items()}
-            where = {c: i for i, c in enumerate(kids)}
+        if len(el) <= _FEW:     # Python over a few children costs less than XPaths
+            records = self._record_tags.get(tag)
+            if records is None:
+                records = self._record_tags[tag] = {_qualified(self.g, b.record): b.record
+                                                    for b in bound}
+            members = {r: [] for r in records.values()}
+            first = dict.fromkeys(members, 1 << 62)
+            children, where = [], []
+            i = 0
+            for c in el.iterchildren(etree.Element):
+                r = records.get(c.tag)
+                if r is None:
+                    children.append(c)
+                    where.append(i)
+                else:
+                    if not members[r]:
+                        first[r] = i
+                    members[r].append(c)
+                i += 1
         else:                   # the records are read by records(), never one by one here
             skip = " or ".join(f"self::{self.step(b.record)}" for b in bound)
             children = self.xpath(el, f"*[not({skip})]")
+            where = None
             first = {}          # a run's key goes where its first record is
             for b in bound:
                 if b.record not in first:
@@ -382,62 +479,88 @@ class _Reader:
         keys_at = {}
         tasks = []
         order, mixed = [], False        # the children's tags in order; a tag seen again later
-        for child in children:
-            key = local(child.tag)
+        plans = self._plans
+        for j, child in enumerate(children):
+            full = child.tag
+            key = (plans.get(full) or self._plan(full))[0]
             if self.g.keep_order:
                 mixed |= bool(order) and key != order[-1] and key in out
                 order.append(key)
             items = out.setdefault(key, [])
-            if len(items) == 0 and bound:
-                keys_at[key] = where[child] if members is not None else \
+            if len(items) == 0:
+                keys_at[key] = where[j] if where is not None else \
                     int(self.xpath(child, "count(preceding-sibling::*)"))
-            tasks.append(partial(self._element, child, f"{ptr}/{key}/{len(items)}", items,
-                                 len(items), pending))
+            tasks.append((child, full, f"{ptr}/{key}/{len(items)}", items, len(items)))
             items.append(None)
         if mixed:
             out[ORDER] = order
-        holder[at] = out
 
-        def with_records():
-            arrays = {b.record: self.records(el, b, f"{ptr}/{b.record}",
-                                             members[b.record] if members else None)
-                      for b in bound if b.record not in out}
+        if not tasks:           # no child to read first: the records now
+            self._with_records(el, bound, members, first, keys_at, out, ptr, holder, at)
+            return
+        pending.append(partial(self._with_records, el, bound, members, first, keys_at, out,
+                               ptr, holder, at))
+        tasks.reverse()
+        pending += tasks
+
+    def _with_records(self, el, bound: tuple, members: dict | None, first: dict,
+                      keys_at: dict, out: dict, ptr: str, holder: list, at: int) -> None:
+        """The element's records, its data's keys then put in file order of the first child
+        of each (its other children's, `keys_at`, and its records', `first`)."""
+        arrays, later, cuts = {}, [], self.source.cuts
+        for b in bound:
+            record = b.record
+            if record in out:
+                continue
+            few = members[record] if members else None
+            if few is not None and not few:              # none (a cut run leaves one)
+                arrays[record] = np.zeros(0, _empty_dtype(b))
+            elif few and len(few) < _SCAN_MIN and _plain_dtype(b) is not None and \
+                    not (cuts and (el, record) in cuts):
+                arrays[record] = None                        # read with all such (_later)
+                later.append((b, few))
+            else:
+                arrays[record] = self.records(el, b, f"{ptr}/{record}", few)
+        if keys_at:
             order = sorted([*((i, k) for k, i in keys_at.items()),
                             *((first[k], k) for k in arrays)], key=lambda p: p[0])
             attrs = {k: v for k, v in out.items() if k.startswith(("@", "#"))}
-            holder[at] = {**attrs, **{k: out[k] if k in out else arrays[k] for _, k in order}}
-
-        if bound:
-            pending.append(with_records)
-        pending.extend(reversed(tasks))
+            data = holder[at] = {**attrs, **{k: out[k] if k in out else arrays[k]
+                                             for _, k in order}}
+        else:                   # out holds attributes and text alone: the records after them
+            data = out
+            for k in sorted(arrays, key=first.__getitem__):
+                data[k] = arrays[k]
+        for b, few in later:
+            self._later.append((b, few, data, el, ptr, len(self.findings)))
 
     # -- bound records ------------------------------------------------------------------------
 
     def records(self, parent, b: Records, ptr: str, members: list | None = None) -> np.ndarray:
         """The parent's `b.record` children as one array; `members`: those children, when
         the caller has listed them (a parent of a few children: read without XPath)."""
+        if self.source.cuts:
+            cut = self.source.cuts.get((parent, b.record))
+            if cut is not None:                          # read with every run alike
+                return cut
+        if members is not None:
+            n = len(members)
+            if not n:
+                return np.zeros(0, _empty_dtype(b))
+            if n < _SCAN_MIN:
+                few = _few_records(b, members)
+                if few is not None:
+                    return few
         rec = self.step(b.record)
         elements = members                               # fetched only for irregular records
-        cut = self.source.cuts.get((parent, b.record)) if self.source.cuts else None
-        if cut:
-            n = cut.n
-        else:
-            n = len(members) if members is not None else int(self.xpath(parent, f"count({rec})"))
+        n = len(members) if members is not None else int(self.xpath(parent, f"count({rec})"))
         columns = []
         if not n:
             return np.zeros(0, _empty_dtype(b))
-        if members is not None and not cut and n < _SCAN_MIN:
-            few = _few_records(b, members)
-            if few is not None:
-                return few
-        scan = _Scan(self, parent, b.record, n) if n >= _SCAN_MIN or cut else None
-        if cut:
-            scan.adopt(cut.keys, range(len(cut.keys)), cut.numbers)
+        scan = _Scan(self, parent, b.record, n) if n >= _SCAN_MIN else None
         for f in b.fields:
             if f.repeat:
                 k = scan.repeats(f.child) if scan else None
-                if k is None and cut:
-                    raise _NeedsTree
                 if k is None and members is not None:
                     q = _qualified(self.g, f.child)
                     k = max((sum(1 for _ in e.iterchildren(q)) for e in members), default=0)
@@ -451,8 +574,6 @@ class _Reader:
                     if len(fast):
                         columns.append((name, fast))
                     continue
-                if cut:                                  # the tree holds one of the records
-                    raise _NeedsTree
                 # the first such child of each record: at most one value per record, so n
                 # values mean every record has it (a second such child is the XSD's business)
                 steps = [p if "[" in p else f"{p}[1]" for p in child.split("/")] if child else []
@@ -482,11 +603,7 @@ class _Reader:
                 if not cells or (child and not any(present)):
                     continue
                 columns.append((name, self._convert(parent, b, f, cells, present, n, ptr, name)))
-        dtype = np.dtype([(name, arr.dtype, arr.shape[1:]) for name, arr in columns])
-        out = np.zeros(n, dtype)
-        for name, arr in columns:
-            out[name] = arr
-        return out
+        return _structured(columns, n)
 
     def _repeats(self, parent, rec: str, f: AttrField, n: int) -> int:
         """How many times the child repeats in the record that has it most: two counts when
@@ -822,21 +939,13 @@ class _Scan:
             self.scan()
         if self.groups is None:
             return None
-        path = _key_path(child)
-        if path not in self.paths and path != ():
-            return np.zeros(0)                           # no record has the child
-        present = [(path, a) in self.groups for a in f.attrs]
-        if child and not any(present):
-            return np.zeros(0)
-        if f.kind == STRING or f.split:
+        sources = self.sources(f, child)
+        if sources is None:
             return None
-        width = len(f.attrs)
-        if f.vector and f.child:                         # trailing attributes no record uses
-            while width > 1 and not present[width - 1]:
-                width -= 1
+        if not sources:
+            return np.zeros(0)                           # no record has the child
         dtype = np.float64 if f.kind == FLOAT else np.int64
-        there = present[:width]
-        chosen = [self.groups[(path, a)] for a, ok in zip(f.attrs, there) if ok]
+        chosen = [j for j in sources if j is not None]
         if self.numbers is not None:
             numbers, pointed = self.numbers
             if f.kind == INT and pointed[:, chosen].any():
@@ -848,13 +957,32 @@ class _Scan:
         if values is None:                               # not a number: the tree reports it
             return None
         cols, k = [], 0
-        for ok in there:
-            if ok:
+        for j in sources:
+            if j is not None:
                 cols.append(values[k])
                 k += 1
             else:
                 cols.append(np.full(self.n, np.nan if f.kind == FLOAT else ABSENT_INT, dtype))
         return np.stack(cols, axis=1) if f.vector else cols[0]
+
+    def sources(self, f: AttrField, child: str) -> list | None:
+        """The group of each of the field's attributes at `child` (None: no record has it;
+        trailing ones no record uses left out); [] when no record has the child; None when
+        only the tree reads the field (strings, several numbers in one attribute)."""
+        path = _key_path(child)
+        if path not in self.paths and path != ():
+            return []
+        present = [(path, a) in self.groups for a in f.attrs]
+        if child and not any(present):
+            return []
+        if f.kind == STRING or f.split:
+            return None
+        width = len(f.attrs)
+        if f.vector and f.child:                         # trailing attributes no record uses
+            while width > 1 and not present[width - 1]:
+                width -= 1
+        return [self.groups[(path, a)] if ok else None
+                for a, ok in zip(f.attrs[:width], present[:width])]
 
     def repeats(self, child: str) -> int | None:
         """How many `child`s every record has (the records are alike), or None."""
@@ -991,20 +1119,95 @@ def _few_records(b: Records, members: list) -> np.ndarray | None:
     return out
 
 
+def _structured(columns: list, n: int) -> np.ndarray:
+    """One record array of (name, column) pairs, in their order."""
+    out = np.zeros(n, [(name, arr.dtype, arr.shape[1:]) for name, arr in columns])
+    for name, arr in columns:
+        out[name] = arr
+    return out
+
+
+def _cut_records(b: Records, keys: list, numbers: tuple) -> np.ndarray:
+    """The records of runs cut out of the bytes (`numbers`: their (values, pointed), a row a
+    record, a column a key), as records() reads a run alike; _NeedsTree where a field needs
+    the tree (strings, several numbers in one attribute, "1.5" for an integer)."""
+    plan = _cut_plan(b, tuple(keys))
+    if plan is None:
+        raise _NeedsTree
+    dtype, fields = plan
+    values, pointed = numbers
+    out = np.zeros(len(values), dtype)
+    for name, kind, vector, sources in fields:
+        chosen = [j for j in sources if j >= 0]
+        if kind == INT and chosen and pointed[:, chosen].any():
+            raise _NeedsTree                         # "1.5" is no integer: the tree says so
+        column = out[name]
+        if len(chosen) == len(sources):              # every attribute there: one gather
+            taken = values[:, sources] if vector else values[:, sources[0]]
+            column[...] = taken if kind == FLOAT else taken.astype(np.int64)
+            continue
+        absent = np.nan if kind == FLOAT else ABSENT_INT
+        for i, j in enumerate(sources):
+            taken = absent if j < 0 else values[:, j] if kind == FLOAT else \
+                values[:, j].astype(np.int64)
+            if vector:
+                column[:, i] = taken
+            else:
+                column[...] = taken
+    return out
+
+
 @lru_cache(maxsize=256)
+def _cut_plan(b: Records, keys: tuple):
+    """(dtype, [(field, kind, vector, key index of each attribute or -1)]) of records alike
+    with these keys, as _Scan.column reads them; None where a field needs the tree."""
+    scan = _Scan(None, None, b.record, 0)
+    scan.adopt(list(keys), range(len(keys)), None)
+    fields = []
+    for f in b.fields:
+        if f.repeat:
+            k = scan.repeats(f.child)
+            if k is None:
+                return None
+            occurrences = [(f"{f.name}_{i}", f"{f.child}[{i + 1}]") for i in range(k)]
+        else:
+            occurrences = [(f.name, f.child)]
+        for name, child in occurrences:
+            sources = scan.sources(f, child)
+            if sources is None:
+                return None
+            if sources:                                  # ([]: no record has the child)
+                fields.append((name, f.kind, f.vector, [-1 if j is None else j for j in sources]))
+    dtype = np.dtype([(name, np.float64 if kind == FLOAT else np.int64,
+                       (len(sources),) if vector else ()) for name, kind, vector, sources in fields])
+    return dtype, fields
+
+
+def _kept(b: Records, name: str, make: Callable):
+    """What `make(b)` gives, kept on the binding (hashing a binding per parent would cost
+    more than reading its records)."""
+    found = b.__dict__.get(name, _kept)
+    if found is _kept:
+        found = make(b)
+        object.__setattr__(b, name, found)
+    return found
+
+
 def _plain_dtype(b: Records) -> np.dtype | None:
     """The dtype of records whose fields are each one number attribute of the record."""
-    if not b.fields or any(f.child or f.repeat or f.split or len(f.attrs) != 1 or
-                           f.kind not in (FLOAT, INT) for f in b.fields):
-        return None
-    return np.dtype([(f.name, _base(f)) for f in b.fields])
+    def make(b):
+        if not b.fields or any(f.child or f.repeat or f.split or len(f.attrs) != 1 or
+                               f.kind not in (FLOAT, INT) for f in b.fields):
+            return None
+        return np.dtype([(f.name, _base(f)) for f in b.fields])
+    return _kept(b, "_plain_dtype", make)
 
 
-@lru_cache(maxsize=256)
 def _empty_dtype(b: Records) -> np.dtype:
     """The dtype of a parent's records when it has none: its own attributes' fields."""
-    return np.dtype([(f.name, _base(f), (len(f.attrs),) if f.vector else ())
-                     for f in b.fields if not f.child and not f.repeat])
+    return _kept(b, "_empty_dtype", lambda b: np.dtype(
+        [(f.name, _base(f), (len(f.attrs),) if f.vector else ())
+         for f in b.fields if not f.child and not f.repeat]))
 
 
 def _qualified(grammar: XmlGrammar, tag: str) -> str:
@@ -1115,7 +1318,7 @@ class Source:
         self._lines = None
         self._tags = None
         self.runs: dict = {}       # (parent, record tag) -> (pattern, keys): runs _Scan read
-        self.cuts: dict = {}       # (parent, record tag) -> _Cut: runs cut out before the parse
+        self.cuts: dict = {}       # (parent, record tag) -> records of runs cut out before the parse
 
     def line_start(self, line: int) -> int:
         if self._lines is None:
@@ -1297,17 +1500,20 @@ def _read_cut(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document | None:
     found = [pi for pi in tree.xpath("//processing-instruction()") if pi.target == marker]
     if len(found) != len(cuts) or {pi.text for pi in found} != set(cuts):
         return None                 # a marker inside a comment or CDATA: cut where no run is
+    alike: dict = {}                # (binding, keys) -> [(parent, cut)]: read as one
     for pi in found:
         c, parent, kept = cuts[pi.text], pi.getparent(), pi.getnext()
-        if parent is None or kept is None or not isinstance(kept.tag, str) or \
+        b = None if parent is None else grammar.binding(local(parent.tag), c.record)
+        if b is None or kept is None or not isinstance(kept.tag, str) or \
                 local(kept.tag) != c.record or (pi.tail or "").strip() or \
-                grammar.binding(local(parent.tag), c.record) is None or \
                 (parent, c.record) in source.cuts or \
                 len(parent.findall(_qualified(grammar, c.record))) != 1:
             return None
-        source.cuts[(parent, c.record)] = c
+        source.cuts[(parent, c.record)] = None
+        alike.setdefault((id(b), tuple(c.keys)), (b, []))[1].append((parent, c))
     reader = _Reader(grammar, source)
     try:
+        source.cuts = _cut_arrays(alike.values())
         values = reader.element(root, "")
     except (_NeedsTree, ParseError):
         return None
@@ -1316,6 +1522,20 @@ def _read_cut(grammar: XmlGrammar, data: bytes, fmt_id: str) -> Document | None:
     doc = Document(fmt_id, values)
     doc.meta.update(source=None, findings=[], size=len(data))
     return doc
+
+
+def _cut_arrays(alike) -> dict:
+    """(parent, record tag) -> its records, for each (binding, [(parent, cut)]) of runs
+    alike: all of one binding and keys read as one array, each parent's rows a view of it."""
+    out = {}
+    for b, members in alike:
+        numbers = members[0][1].numbers if len(members) == 1 else tuple(
+            np.concatenate([c.numbers[i] for _, c in members]) for i in (0, 1))
+        table, at = _cut_records(b, list(members[0][1].keys), numbers), 0
+        for parent, c in members:
+            out[(parent, c.record)] = table[at:at + c.n]
+            at += c.n
+    return out
 
 
 def _cut_runs(grammar: XmlGrammar, data: bytes):
@@ -1331,8 +1551,12 @@ def _cut_runs(grammar: XmlGrammar, data: bytes):
     if grammar.namespace or not grammar.records:
         return None
     f = _Quoted(data)
-    root = f.lt[_NAME_START[f.buf[np.minimum(f.lt + 1, len(f.buf) - 1)]]]
-    if not len(root) or data.find(b"<!DOCTYPE", 0, int(root[0])) >= 0:
+    root = next((at for at in f.lt[:64].tolist() if at + 1 < len(data) and
+                 _NAME_START[data[at + 1]]), None)      # the first start tag: in the prolog's few
+    if root is None:
+        named = f.lt[_NAME_START[f.buf[np.minimum(f.lt + 1, len(f.buf) - 1)]]]
+        root = int(named[0]) if len(named) else None
+    if root is None or data.find(b"<!DOCTYPE", 0, root) >= 0:
         return None                                  # a DTD: entities are parse's to report
     runs = []
     for record in sorted({b.record for b in grammar.records}):
@@ -1344,7 +1568,7 @@ def _cut_runs(grammar: XmlGrammar, data: bytes):
         if run.first >= at:                             # not inside a run already taken
             kept.append(run)
             at = run.stop
-    f.lt = f.inside = f._outside = None              # what the values' read needs not
+    f.lt = f._outside = None                         # what the values' read needs not
     numbers = _run_numbers(f, kept)
     if numbers is None:                              # one malformed value: find its run
         each = [_run_numbers(f, [run]) for run in kept]
@@ -1365,27 +1589,44 @@ def _cut_runs(grammar: XmlGrammar, data: bytes):
 
 
 class _Quoted:
-    """A file's bytes, its `<`s and its double quotes, paired in order: pair j is quotes 2j
-    and 2j + 1; `inside[m]` counts the bytes within the first m pairs."""
+    """A file's bytes, its `<`s (`head`: the two bytes after each, as one number) and its
+    double quotes, paired in order: pair j is quotes 2j and 2j + 1; `inside[m]` counts the
+    bytes within the first m pairs. Split once: the bytes
+    of each pair's opening quote and value (`values`: pair j's at inside[j] + j) and all the
+    others (`outside`), each in file order."""
 
     def __init__(self, data: bytes):
         self.data = data
         self.buf = np.frombuffer(data, np.uint8)
         self.lt = np.flatnonzero(self.buf == 60)
+        after = self.buf[np.minimum(self.lt + 1, len(self.buf) - 1)].astype(np.uint16)
+        self.head = after << 8 | self.buf[np.minimum(self.lt + 2, len(self.buf) - 1)]
         self.quotes = np.flatnonzero(self.buf == 34)
         q = self.quotes
         pairs = q[1::2] - q[0:len(q) - 1:2] - 1
         self.inside = np.concatenate([[0], np.cumsum(pairs)])
-        self._outside = None
+        self._mask = self._outside = self._values = None
+
+    def _split(self) -> np.ndarray:
+        if self._mask is None:                   # an opening quote and its value: True
+            q = self.quotes[:len(self.quotes) & ~1]
+            self._mask = _between(q[0::2] - 1, q[1::2], len(self.buf))
+        return self._mask
 
     def outside(self, start: int, stop: int, pairs_before: tuple[int, int]) -> bytes:
-        """The bytes of [start, stop) outside the quotes' pairs (their quotes kept), given the
-        pairs that end before each."""
+        """The bytes of [start, stop) outside the pairs' opening quotes and values (their
+        closing quotes kept), given the pairs that end before each."""
         if self._outside is None:
-            self._outside = self.buf[~_inside(self.quotes[:len(self.quotes) & ~1],
-                                              len(self.buf))].tobytes()
-        a, b = (x - int(self.inside[m]) for x, m in zip((start, stop), pairs_before))
+            self._outside = self.buf[~self._split()].tobytes()
+        a, b = (x - int(self.inside[m]) - m for x, m in zip((start, stop), pairs_before))
         return self._outside[a:b]
+
+    def values(self) -> np.ndarray:
+        """The opening quote and value of every pair, one after another."""
+        if self._values is None:
+            self._values = self.buf[self._split()]
+            self._mask = None                    # outside() is done by then
+        return self._values
 
 
 @dataclass(frozen=True)
@@ -1401,10 +1642,12 @@ class _Run:
 
 def _record_runs(f: _Quoted, rec: bytes) -> list:
     """Each run of `rec` records alike (see _cut_runs)."""
-    buf, lt, quotes = f.buf, f.lt, f.quotes
-    at = lt[lt + len(rec) + 1 < len(buf)]
-    for j, c in enumerate(rec):
-        at = at[buf[at + 1 + j] == c]
+    buf, quotes = f.buf, f.quotes
+    at = f.lt[f.head == rec[0] << 8 | (rec[1] if len(rec) > 1 else 0)] if len(rec) > 1 else \
+        f.lt[f.head >> 8 == rec[0]]
+    at = at[at + len(rec) + 1 < len(buf)]
+    for j in range(2, len(rec)):
+        at = at[buf[at + 1 + j] == rec[j]]
     starts = at[_AFTER_NAME[buf[at + 1 + len(rec)]]]
     if len(starts) < _CUT_MIN:
         return []
@@ -1416,8 +1659,9 @@ def _record_runs(f: _Quoted, rec: bytes) -> list:
     shape = np.where(even[:-1] & even[1:], held * (1 << 32) + outside,
                      -1 - np.arange(len(held)))
     bounds = np.concatenate([[0], np.flatnonzero(shape[1:] != shape[:-1]) + 1, [len(shape)]])
+    long = np.flatnonzero(np.diff(bounds) >= _CUT_MIN - 1)        # (a shorter one is no run)
     runs, used = [], -1
-    for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
+    for a, b in zip(bounds[long].tolist(), bounds[long + 1].tolist()):
         a = max(a, used + 1)                   # the last record of a run starts no other
         if b - a + 1 < _CUT_MIN or shape[a] < 0:
             continue
@@ -1434,37 +1678,45 @@ def _alike_run(f: _Quoted, rec: bytes, first: int, last: int, hi: int, n: int, q
                held: int) -> _Run | None:
     """The run of n records from `first` to the one at `last`, when every one is spelled as
     the first is but for its values, with the first's blanks between them."""
+    last_quote = quote + n * held - 1
+    if not held or held % 2 or last_quote >= len(f.quotes):
+        return None                              # (an odd count: no template's)
     data = f.data
     end = _record_end(data, first, rec, hi)
     if end is None:
         return None
     own = data[first:end]
-    if any(g in own for g in (b"&", b"'", b"<!", b"<?")) or \
-            own.count(b"<") - 2 * own.count(b"</") != own.count(b"/>"):
-        return None                              # not one element, every tag closed inside
-    try:
-        template = _Scan._template(own)
-    except IndexError:
-        return None
-    if template is None or not template[1] or held != 2 * len(template[1]) or \
-            not all(_DECIMAL.fullmatch(v) for v in own.split(b'"')[1::2]):
-        return None                              # strings are the tree's to read
-    k = len(template[1])
-    last_quote = quote + n * held - 1
-    if last_quote >= len(f.quotes):
-        return None
     second = int(f.quotes[quote + held]) - own.find(b'"')     # where the second record starts
     sep = data[end:second]
-    if second < end or sep.strip():
+    if second < end or sep.strip() or \
+            not all(_DECIMAL.fullmatch(v) for v in own.split(b'"')[1::2]):
+        return None                              # strings are the tree's to read
+    blank = _VALUES.sub(b'"', own)               # the record, values and their opening quotes out
+    keys = _run_keys(rec, blank)
+    if keys is None or held != 2 * len(keys):
         return None
     stop = int(f.quotes[last_quote]) + len(own) - own.rfind(b'"')
     if stop > hi:
         return None
-    blank = _VALUES.sub(b'""', own)                 # the record, values empty
     pairs = quote // 2
-    if f.outside(first, stop, (pairs, pairs + n * k)) != sep.join([blank] * n):
+    if f.outside(first, stop, (pairs, pairs + n * len(keys))) != (blank + sep) * (n - 1) + blank:
         return None
-    return _Run(rec.decode(), first, last, stop, n, template[1], pairs)
+    return _Run(rec.decode(), first, last, stop, n, keys, pairs)
+
+
+@lru_cache(maxsize=256)
+def _run_keys(rec: bytes, blank: bytes) -> list | None:
+    """The template keys of a record spelled `blank` (its values and their opening quotes
+    taken out; the values are decimals), or None where it is no run's: a reference, single
+    quote, comment, CDATA or PI in it, or not one element with every tag closed inside."""
+    if any(g in blank for g in (b"&", b"'", b"<!", b"<?")) or \
+            blank.count(b"<") - 2 * blank.count(b"</") != blank.count(b"/>"):
+        return None
+    try:
+        template = _Scan._template(blank.replace(b'"', b'""'))
+    except IndexError:
+        return None
+    return template[1] if template is not None and template[1] else None
 
 
 def _run_numbers(f: _Quoted, runs: list) -> list | None:
@@ -1483,12 +1735,18 @@ def _run_numbers(f: _Quoted, runs: list) -> list | None:
     lengths = ends - starts
     if (lengths <= 0).any():
         return None                              # a value of no token
-    buf = f.buf[_between(starts - 2, ends, len(f.buf))]         # '"' and the value, each
-    buf[buf == 34] = 32
-    if np.count_nonzero(buf > 32) != int(lengths.sum()):
-        return None                              # a value of several tokens
+    every, at = f.values(), f.inside[firsts] + firsts        # '"' and the value, each
+    stop = f.inside[firsts + sizes] + firsts + sizes
+    if len(runs) == 1:                           # blanked in place below: not kept for another
+        buf, f._values = every[int(at[0]):int(stop[0])], None
+    else:
+        buf = np.concatenate([every[a:b] for a, b in zip(at.tolist(), stop.tolist())])
+    del every
     starts = np.cumsum(lengths + 1) - lengths                  # where each value is in buf
     ends = starts + lengths
+    buf[starts - 1] = 32                         # each opening quote (no value holds one)
+    if np.count_nonzero(buf > 32) != int(lengths.sum()):
+        return None                              # a value of several tokens
     values, pointed = np.empty(len(starts)), np.zeros(len(starts), bool)
     cuts = np.searchsorted(starts, np.arange(_CHUNK, int(ends[-1]), _CHUNK))
     for a, b in zip([0, *cuts.tolist()], [*cuts.tolist(), len(starts)]):
