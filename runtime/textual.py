@@ -99,9 +99,8 @@ def _decimal_parts(region, arr, starts, ends, table=_SAME):
         places = ends - dots - 1                            # one point in every number
         pointed = 1
     else:
-        owner = np.searchsorted(starts, dots, side="right") - 1
-        if len(dots) and (owner[0] < 0 or (np.diff(owner) == 0).any()
-                          or (dots >= ends[owner]).any()):
+        owner = owners(starts, dots)
+        if owner is None or (len(dots) and (dots >= ends[owner]).any()):
             return None
         places = np.zeros(len(starts), np.int64)
         places[owner] = ends[owner] - dots - 1
@@ -115,6 +114,21 @@ def _decimal_parts(region, arr, starts, ends, table=_SAME):
     if m is None or len(m) != len(starts):
         return None
     return m, places
+
+
+def owners(starts: np.ndarray, marks: np.ndarray) -> np.ndarray | None:
+    """For each of the sorted positions `marks`, the index of the last of the sorted
+    `starts` at or before it (its token); None where a mark comes before every start or
+    two marks share a token. One stable sort of the two runs side by side (timsort merges
+    them in a linear pass: a few times faster than a binary search of each mark, whose
+    probes miss the cache): a mark's token is the start just before it in that order."""
+    if not len(marks):
+        return np.zeros(0, np.int64)
+    order = np.argsort(np.concatenate([starts, marks]), kind="stable")
+    is_mark = order >= len(starts)
+    if is_mark[0] or (is_mark[1:] & is_mark[:-1]).any():
+        return None
+    return order[np.flatnonzero(is_mark) - 1]
 
 
 def scaled(m: np.ndarray, exponent: np.ndarray, negative: np.ndarray) -> np.ndarray:

@@ -37,6 +37,7 @@ from __future__ import annotations
 import copy
 import gc
 import itertools
+import os
 import re
 import secrets
 from dataclasses import dataclass, replace
@@ -50,7 +51,7 @@ from lxml import etree
 from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import FROZEN, Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
-from modelgram.runtime.textual import fromstring, read_decimals, read_numbers, spell, token_bounds
+from modelgram.runtime.textual import fromstring, read_numbers, spell, token_bounds
 
 FLOAT, INT, STRING = "float", "int", "string"
 ORDER = "#order"                          # an element's children's tags, where they interleave
@@ -327,6 +328,7 @@ class _Reader:
         self.findings: list = []
         self.ns = {"m": grammar.namespace} if grammar.namespace else None
         self.xpaths: dict[str, etree.XPath] = {}
+        self.prefetched: dict = {}       # element -> its text's numbers (prefetch), or None
 
     def step(self, tag: str) -> str:
         return "/".join(f"m:{t}" if self.ns else t for t in tag.split("/"))
@@ -569,11 +571,37 @@ class _Reader:
 
     # -- text arrays ----------------------------------------------------------------------
 
+    def prefetch(self, root) -> None:
+        """Long number texts (1M characters or more, two of them at least) converted ahead
+        by `text_numbers`, in two lanes of about equal work: one in a second thread, one in
+        this (numpy's bulk steps release the GIL), for `array` to take. Only the texts go to
+        the thread (lxml stays in this one); findings are still made by `array`, in document
+        order."""
+        arrays = {a.tag: a.kind for a in self.g.text_arrays if a.kind in (FLOAT, INT)}
+        if _WORKERS < 2 or not arrays or len(self.source.data) < 2 * _THREADED_TEXT:
+            return
+        big = [(el, text, arrays[local(el.tag)])
+               for el in root.iter(*(f"{{*}}{tag}" for tag in arrays))
+               if len(text := el.text or "") >= _THREADED_TEXT]
+        if len(big) < 2:
+            return
+        lanes, work = ([], []), [0, 0]       # the longest first, each to the lighter lane
+        for item in sorted(big, key=lambda b: -len(b[1]) * _TEXT_COST[b[2]]):
+            k = int(work[1] < work[0])
+            lanes[k].append(item)
+            work[k] += len(item[1]) * _TEXT_COST[item[2]]
+
+        def convert(lane):
+            return [(el, text_numbers(text, kind)) for el, text, kind in lane]
+        from concurrent.futures import ThreadPoolExecutor
+        with ThreadPoolExecutor(1) as pool:
+            other = pool.submit(convert, lanes[1])
+            self.prefetched = dict(convert(lanes[0]) + other.result())
+
     def array(self, el, a: TextArray, ptr: str) -> np.ndarray:
-        """The element's text as an array: decimals by read_decimals (exact, and faster than
-        strtod), other numbers by one np.fromstring over the text (its token count must
-        match: strtod then read every token whole), true/false and names by one split.
-        Malformed tokens are found token by token, only when there are some."""
+        """The element's text as an array: numbers by `text_numbers` (or as `prefetch`
+        read them), true/false and names by one split. Malformed tokens are found token by
+        token, only when there are some."""
         text = el.text or ""
         if a.kind in (FLOAT, INT) and len(text) <= _SHORT_TEXT and \
                 _SHORT_FORM[a.kind].fullmatch(text):  # a few plain numbers: one call each
@@ -582,16 +610,10 @@ class _Reader:
             self._array_count(el, a, len(values), ptr)
             return values
         if a.kind in (FLOAT, INT):
-            raw = b" " + text.encode("utf-8")     # token_bounds wants a blank first
-            buf = np.frombuffer(raw, np.uint8)
-            starts, ends = token_bounds(buf)       # blanks: bytes to space, as XML's are
-            values = read_decimals(raw, buf, starts, ends) if a.kind == FLOAT else None
+            values = self.prefetched.pop(el) if el in self.prefetched else \
+                text_numbers(text, a.kind)
             if values is None:
-                values = fromstring(raw, a.dtype) if len(starts) else np.zeros(0, a.dtype)
-            if values is None or len(values) != len(starts) or (
-                    a.kind == INT and len(values) and (values.min() == _INT_MIN or
-                                                       values.max() == _INT_MAX)):
-                values = self._array_tokens(el, a, text, ptr)    # (numpy clamps ints)
+                values = self._array_tokens(el, a, text, ptr)
         else:
             values = tokens = np.array(_XML_TOKEN.findall(text), dtype=str)
             if a.kind == BOOL:
@@ -651,6 +673,55 @@ _SHORT_FORM = {
     INT: re.compile(r"[ \t\r\n]*(?:[+-]?[0-9]{1,18}(?:[ \t\r\n]+|\Z))*"),
 }
 _INT_MIN, _INT_MAX = np.iinfo(np.int64).min, np.iinfo(np.int64).max
+_DIGITS_BLANKS = b"0123456789 \t\n\r"
+
+
+def _clamped(values: np.ndarray) -> bool:
+    """Whether an integer read may have been clamped by numpy (a value past int64)."""
+    return bool(len(values)) and (values.min() == _INT_MIN or values.max() == _INT_MAX)
+
+
+_WORKERS = min(2, os.cpu_count() or 1)      # threads reading long number texts, this one too
+_THREADED_TEXT = 1 << 20                     # characters: a text from which it is read aside
+_TEXT_COST = {FLOAT: 2, INT: 1}              # time a character, about
+
+
+def text_numbers(text: str, kind: str) -> np.ndarray | None:
+    """A text's whitespace-separated numbers, float64 (FLOAT) or int64 (INT), exactly as
+    strtod and strtoll read them; None where a token is malformed (or an integer past int64).
+    Digits and blanks alone: one np.fromstring (`_digits_only`); decimals, with or without an
+    exponent: read_numbers (numpy's integer parsing, exact, faster than strtod); anything
+    else: np.fromstring, its token count checked against the text's. Touches no lxml object
+    (a second thread may run it)."""
+    values = _digits_only(text) if kind == INT else None
+    if values is not None:
+        return values
+    dtype = np.float64 if kind == FLOAT else np.int64
+    raw = b" " + text.encode("utf-8")           # token_bounds wants a blank first
+    buf = np.frombuffer(raw, np.uint8)
+    starts, ends = token_bounds(buf)            # blanks: bytes to space, as XML's are
+    if not len(starts):
+        return np.zeros(0, dtype)
+    # (read_numbers leaves odd tokens to float(), which takes 1_0: strtod does not)
+    values = read_numbers(raw, buf, starts, ends) if kind == FLOAT and b"_" not in raw \
+        else None
+    if values is None:
+        values = fromstring(raw, dtype)
+    if values is None or len(values) != len(starts) or (kind == INT and _clamped(values)):
+        return None                             # (numpy clamps integers past int64)
+    return values
+
+
+def _digits_only(text: str) -> np.ndarray | None:
+    """The integers of a text of digits and XML blanks alone, by one np.fromstring: each
+    token is then one unsigned integer, so the values are the tokens one for one (no token
+    bounds needed to count them); None for any other text (signs included) or a clamped
+    value, which the general read then takes."""
+    raw = text.encode("utf-8")
+    if raw.translate(None, _DIGITS_BLANKS):
+        return None
+    values = fromstring(raw, np.int64) if raw.strip() else np.zeros(0, np.int64)
+    return None if values is None or _clamped(values) else values
 _EXPECTED = {FLOAT: "a number", INT: "an integer", BOOL: "true, false, 1 or 0"}
 
 
@@ -1234,6 +1305,7 @@ def _parse(grammar: XmlGrammar, data: bytes, fmt_id: str, lossless: bool) -> Doc
     grammar = _root_namespace(grammar, root)
     source = Source(data, tree)
     reader = _Reader(grammar, source)
+    reader.prefetch(root)
     values = reader.element(root, "")
     doc = Document(fmt_id, values)
     doc.meta.update(source=None, findings=doctype_findings(tree, data) + reader.findings,

@@ -194,3 +194,20 @@ def test_numbers_with_malformed_exponents_are_refused():
         text = f" 1 {bad} 2".encode()
         buf = np.frombuffer(text, np.uint8)
         assert read_numbers(text, buf, *token_bounds(buf)) is None, bad
+
+
+@settings(deadline=None, max_examples=200, derandomize=True)
+@given(st.lists(st.integers(0, 60), max_size=30, unique=True),
+       st.lists(st.integers(0, 60), max_size=30, unique=True))
+def test_each_mark_is_owned_by_the_last_start_before_it(starts, marks):
+    """textual.owners (one merge) is the binary search it replaces, and None where a mark
+    precedes every start or two marks share one."""
+    import numpy as np
+    from modelgram.runtime.textual import owners
+    starts, marks = np.array(sorted(starts), np.int64), np.array(sorted(marks), np.int64)
+    want = np.searchsorted(starts, marks, side="right") - 1
+    got = owners(starts, marks)
+    if len(marks) and (want[0] < 0 or (np.diff(want) == 0).any()):
+        assert got is None
+    else:
+        assert got is not None and got.tolist() == want.tolist()

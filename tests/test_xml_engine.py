@@ -4,6 +4,7 @@ bulk, the reference rule (ids, URI fragments, sid paths), and the engine's neutr
 from __future__ import annotations
 
 import io
+import threading
 import time
 import tokenize
 from pathlib import Path
@@ -368,3 +369,30 @@ def test_the_engine_code_names_no_format(module):
             assert not found, f"{module}:{tok.start[0]} names {found}: {tok.string[:60]}"
         if tok.type not in (tokenize.NL, tokenize.COMMENT):
             prev = tok.type
+
+
+def test_long_number_texts_read_ahead_in_a_second_thread_as_alone(monkeypatch):
+    """Texts past xml._THREADED_TEXT are converted ahead, two lanes at once (prefetch): the
+    document, its findings and their order are those of the read one element at a time."""
+    rng = np.random.default_rng(3)
+    floats = " ".join(f"{v:.6f}" for v in rng.standard_normal(300)) + " 0 -0 1e-3"
+    ints = " ".join(map(str, rng.integers(0, 1000, 400)))
+    data = (f'<doc>\n<float_array count="303">{floats}</float_array>\n'
+            f'<p>{ints}</p>\n<int_array count="3">1 -2 3</int_array>\n'
+            f'<float_array>{floats} 1_0 x</float_array>\n<p>{ints} -1</p>\n'
+            f'<vcount>{ints} 1.5</vcount>\n</doc>\n').encode()
+    alone = parse(data)
+    monkeypatch.setattr(xml, "_THREADED_TEXT", 1000)
+    calls = []
+    real = xml.text_numbers
+    monkeypatch.setattr(xml, "text_numbers",
+                        lambda *a: calls.append(threading.current_thread()) or real(*a))
+    ahead = parse(data)
+    assert len(calls) == 5 and threading.main_thread() in calls     # every long one, ahead
+    assert len(set(calls)) == (2 if xml._WORKERS > 1 else 1)
+    assert same_value(ahead.data, alone.data)
+    assert [(f.code, f.path, f.line, f.column) for f in ahead.meta["findings"]] == \
+        [(f.code, f.path, f.line, f.column) for f in alone.meta["findings"]] == [
+        ("XML_ARRAY_VALUE", "/float_array/1/#text/303", 5, 2872),
+        ("XML_ARRAY_VALUE", "/float_array/1/#text/304", 5, 2876),
+        ("XML_ARRAY_VALUE", "/vcount/0/#text/400", 7, 1559)]

@@ -88,8 +88,11 @@ def source_columns(ids: dict, uri) -> np.ndarray | None:
     # elements past the array are NaN whatever the count says: make no more of them than it
     # holds (a count of 10^9 in a hostile file allocates nothing)
     count = min(count, max(0, -(-(len(values) - offset) // stride)))
-    at = offset + np.arange(count, dtype=np.int64)[:, None] * stride + places[None, :]
     values = values.astype(np.float64, copy=False)
+    if offset == 0 and len(places) == stride and count * stride <= len(values) and \
+            (places == np.arange(stride)).all():
+        return values[:count * stride].reshape(count, stride)   # every param, packed: a view
+    at = offset + np.arange(count, dtype=np.int64)[:, None] * stride + places[None, :]
     inside = (at >= 0) & (at < len(values))
     return np.where(inside, values[np.clip(at, 0, max(len(values) - 1, 0))] if len(values)
                     else np.nan, np.nan)
