@@ -51,7 +51,8 @@ from lxml import etree
 from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import FROZEN, Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
-from modelgram.runtime.textual import fromstring, read_numbers, spell, token_bounds
+from modelgram.runtime.textual import fromstring, read_decimals, read_numbers, spell, \
+    token_bounds
 
 FLOAT, INT, STRING = "float", "int", "string"
 ORDER = "#order"                          # an element's children's tags, where they interleave
@@ -328,7 +329,7 @@ class _Reader:
         self.findings: list = []
         self.ns = {"m": grammar.namespace} if grammar.namespace else None
         self.xpaths: dict[str, etree.XPath] = {}
-        self.prefetched: dict = {}       # element -> its text's numbers (prefetch), or None
+        self.prefetched: dict = {}       # element -> text_numbers of its text (prefetch)
 
     def step(self, tag: str) -> str:
         return "/".join(f"m:{t}" if self.ns else t for t in tag.split("/"))
@@ -610,10 +611,12 @@ class _Reader:
             self._array_count(el, a, len(values), ptr)
             return values
         if a.kind in (FLOAT, INT):
-            values = self.prefetched.pop(el) if el in self.prefetched else \
+            values, form = self.prefetched.pop(el) if el in self.prefetched else \
                 text_numbers(text, a.kind)
             if values is None:
                 values = self._array_tokens(el, a, text, ptr)
+            elif form is not None and len(text) >= _FORM_KEPT:
+                self.source.forms[el] = form
         else:
             values = tokens = np.array(_XML_TOKEN.findall(text), dtype=str)
             if a.kind == BOOL:
@@ -674,6 +677,8 @@ _SHORT_FORM = {
 }
 _INT_MIN, _INT_MAX = np.iinfo(np.int64).min, np.iinfo(np.int64).max
 _DIGITS_BLANKS = b"0123456789 \t\n\r"
+_SIGNED_BYTES = _DIGITS_BLANKS + b"+-"
+_DECIMAL_BYTES = _SIGNED_BYTES + b"."
 
 
 def _clamped(values: np.ndarray) -> bool:
@@ -684,30 +689,52 @@ def _clamped(values: np.ndarray) -> bool:
 _WORKERS = min(2, os.cpu_count() or 1)      # threads reading long number texts, this one too
 _THREADED_TEXT = 1 << 20                     # characters: a text from which it is read aside
 _TEXT_COST = {FLOAT: 2, INT: 1}              # time a character, about
+_FORM_KEPT = 1 << 12                         # characters: a text whose form Source.forms keeps
 
 
-def text_numbers(text: str, kind: str) -> np.ndarray | None:
+def text_numbers(text: str, kind: str) -> tuple[np.ndarray | None, str | None]:
     """A text's whitespace-separated numbers, float64 (FLOAT) or int64 (INT), exactly as
-    strtod and strtoll read them; None where a token is malformed (or an integer past int64).
-    Digits and blanks alone: one np.fromstring (`_digits_only`); decimals, with or without an
-    exponent: read_numbers (numpy's integer parsing, exact, faster than strtod); anything
-    else: np.fromstring, its token count checked against the text's. Touches no lxml object
-    (a second thread may run it)."""
+    strtod and strtoll read them, and the form every token is known to have: "digits"
+    (unsigned integers within int64), "integers" (signed) or "decimals" ([+-]digits, a point
+    anywhere, no exponent), else None. (None, None) where a token is malformed (or an integer
+    past int64): the caller finds which. Digits and blanks alone: one np.fromstring
+    (`_digits_only`); integers: one np.fromstring once every token is [+-]digits; decimals,
+    with or without an exponent: read_decimals / read_numbers (numpy's integer parsing,
+    exact, faster than strtod). Touches no lxml object (a second thread may run it)."""
     values = _digits_only(text) if kind == INT else None
     if values is not None:
-        return values
-    dtype = np.float64 if kind == FLOAT else np.int64
+        return values, "digits"
     raw = b" " + text.encode("utf-8")           # token_bounds wants a blank first
     buf = np.frombuffer(raw, np.uint8)
     starts, ends = token_bounds(buf)            # blanks: bytes to space, as XML's are
     if not len(starts):
-        return np.zeros(0, dtype)
-    # (read_numbers leaves odd tokens to float(), which takes 1_0: strtod does not)
-    values = read_numbers(raw, buf, starts, ends) if kind == FLOAT and b"_" not in raw \
-        else None
-    if values is None:
-        values = fromstring(raw, dtype)
-    if values is None or len(values) != len(starts) or (kind == INT and _clamped(values)):
+        return np.zeros(0, np.float64 if kind == FLOAT else np.int64), "digits"
+    if kind == INT:
+        values = _signed(raw, buf, starts, ends)
+        return (values, "integers") if values is not None else (None, None)
+    if not raw.translate(None, _DECIMAL_BYTES):   # no exponent, inf or nan: one form
+        values = read_decimals(raw, buf, starts, ends)
+        if values is None:
+            values = read_numbers(raw, buf, starts, ends)   # (tokens past 18 characters)
+        return (values, "decimals") if values is not None else (None, None)
+    # read_numbers leaves odd tokens to float(), which takes 1_0 (strtod does not)
+    values = read_numbers(raw, buf, starts, ends) if b"_" not in raw else None
+    return values, None
+
+
+def _signed(raw: bytes, buf: np.ndarray, starts: np.ndarray, ends: np.ndarray
+            ) -> np.ndarray | None:
+    """The integers of a text whose every token is [+-]digits (one np.fromstring, each token
+    then read whole), None for any other (or a value past int64)."""
+    if raw.translate(None, _SIGNED_BYTES):
+        return None
+    first = buf[starts]
+    signed = (first == 45) | (first == 43)
+    if int(np.count_nonzero(signed)) != raw.count(b"-") + raw.count(b"+") or \
+            ((ends - starts)[signed] < 2).any():
+        return None                             # a sign inside a token, or a lone sign
+    values = fromstring(raw, np.int64)
+    if values is None or len(values) != len(starts) or _clamped(values):
         return None                             # (numpy clamps integers past int64)
     return values
 
@@ -1187,6 +1214,7 @@ class Source:
         self._tags = None
         self.runs: dict = {}       # (parent, record tag) -> (pattern, keys): runs _Scan read
         self.cuts: dict = {}       # (parent, record tag) -> _Cut: runs cut out before the parse
+        self.forms: dict = {}      # element -> the form of its long number text (text_numbers)
 
     def line_start(self, line: int) -> int:
         if self._lines is None:
@@ -1238,6 +1266,16 @@ class Source:
                 if len(starts) == elements:
                     self._tags = starts
         return self._tags if len(self._tags) else None
+
+    def forms_at(self) -> dict:
+        """The forms of the long number texts read (text_numbers: "digits", "integers",
+        "decimals"), by where their element's start tag starts; empty where the bytes
+        cannot be scanned."""
+        tags = self.tags() if self.forms else None
+        if tags is None:
+            return {}
+        return {int(tags[int(el.xpath("count(preceding::*) + count(ancestor::*)"))]): form
+                for el, form in self.forms.items()}
 
     def tag(self, start: int) -> tuple[int, int]:
         """(start, end) of the start tag at `start`."""

@@ -207,6 +207,28 @@ def test_lexical_forms_are_a_subset_of_libxml2s():
                 assert xsd.validate(etree.fromstring(f"<a>{t} 1</a>".encode())), (item, t)
 
 
+def test_the_forms_the_read_finds_are_a_subset_of_libxml2s():
+    """A number text the XML engine's read gives a form (xml.text_numbers: digits,
+    integers, decimals) is valid for every item type the schema rule then takes it for
+    (schema._PROVEN), without lexically_valid: libxml2 accepts it."""
+    from modelgram.runtime import xml
+    tokens = ODD_FLOATS + ODD_INTS + ["1", "-1.5", ".5", "5.", "+3", "-.5", "+7.", "0" * 30,
+                                      "-" + "9" * 18, "1." + "0" * 30, "9223372036854775806"]
+    schemas = {item: etree.XMLSchema(etree.fromstring(
+        '<xs:schema xmlns:xs="http://www.w3.org/2001/XMLSchema"><xs:simpleType name="L">'
+        f'<xs:list itemType="{item}"/></xs:simpleType><xs:element name="a" type="L"/>'
+        '</xs:schema>')) for item in ("xs:double", "xs:long", "xs:unsignedLong")}
+    seen = set()
+    for t in tokens:
+        for kind in (xml.FLOAT, xml.INT):
+            _, form = xml.text_numbers(f" {t} 1 ", kind)
+            seen.add(form)
+            for item in schema_rule._PROVEN.get(form, ()):
+                assert schemas[item].validate(etree.fromstring(f"<a>{t} 1</a>".encode())), \
+                    (t, kind, form, item)
+    assert seen >= {"digits", "integers", "decimals", None}
+
+
 def test_the_set_aside_elements_are_typed_so_everywhere():
     """Every declaration of each element the rule sets aside, in both official schemas, is a
     list of the item type the rule checks (through the named types and extensions)."""

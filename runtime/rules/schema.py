@@ -378,12 +378,14 @@ class SchemaValid:
 def _long_texts(source, names: dict, least: int) -> list | None:
     """The document-order numbers of the elements named in `names` whose text, at least
     `least` bytes running from their start tag to their end tag, is surely valid for their
-    item type (lexically_valid over the source bytes); None where the source bytes cannot
-    be scanned (an encoding not ASCII-compatible): the caller reads the texts instead."""
+    item type (the form the read found in it, else lexically_valid over the source bytes);
+    None where the source bytes cannot be scanned (an encoding not ASCII-compatible): the
+    caller reads the texts instead."""
     tags = source.tags()
     if tags is None:
         return None
     data = source.data
+    forms = source.forms_at()       # texts the read proved of a form: not checked again
     lt = np.flatnonzero(np.frombuffer(data, np.uint8) == 60)
     picks = []
     for i in np.flatnonzero(np.diff(lt) > least).tolist():
@@ -396,9 +398,16 @@ def _long_texts(source, names: dict, least: int) -> list | None:
             continue
         name = _TAG_NAME.match(data, start).group(1).rpartition(b":")[2]
         kind = names.get(name)
-        if kind is not None and lexically_valid(data[end:stop], kind):
+        if kind is not None and (kind in _PROVEN.get(forms.get(start), ()) or
+                                 lexically_valid(data[end:stop], kind)):
             picks.append(k)
     return picks
+
+
+# the item types a number text of each form the read found (Source.forms) surely is:
+# digits within int64, [+-]digits within int64, [+-]digits with a point somewhere
+_PROVEN = {"digits": ("xs:double", "xs:long", "xs:unsignedLong"),
+           "integers": ("xs:double", "xs:long"), "decimals": ("xs:double",)}
 
 
 _TAG_NAME = re.compile(rb"<([^\s/>]+)")

@@ -221,7 +221,8 @@ def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
             meta["unsupported"] = [f"{failed} polygons' holes (<ph>/<h>) left out: "
                                    "their polygons are read without them"]
     lists = [a[:len(a) - len(a) % k] for a in lists]
-    flat = np.concatenate(lists) if lists else np.zeros(0, np.int64)
+    flat = (lists[0] if len(lists) == 1 else np.concatenate(lists)) if lists else \
+        np.zeros(0, np.int64)
     index = flat.reshape(-1, k)
     per_list = np.array([len(a) // k for a in lists], np.int64)
     if tag == "triangles":
@@ -280,10 +281,13 @@ def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
         if values is None:
             continue
         at = src[:, inp.offset] if len(src) else np.zeros(0, np.int64)
-        bad = (at < 0) | (at >= len(values))
-        got = values[np.clip(at, 0, max(len(values) - 1, 0))] if len(values) else \
-            np.full((len(at), values.shape[1]), np.nan)
-        got[bad] = np.nan
+        if len(at) and 0 <= at.min() and at.max() < len(values):
+            got = values[at]                            # every index inside: one gather
+        else:
+            bad = (at < 0) | (at >= len(values))
+            got = values[np.clip(at, 0, max(len(values) - 1, 0))] if len(values) else \
+                np.full((len(at), values.shape[1]), np.nan)
+            got[bad] = np.nan
         _assign(mesh, inp, got, sets)
     if sets:
         mesh.metadata["collada_sets"] = sets
