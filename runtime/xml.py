@@ -577,9 +577,10 @@ class _Reader:
         by `text_numbers`, in two lanes of about equal work: one in a second thread, one in
         this (numpy's bulk steps release the GIL), for `array` to take. Only the texts go to
         the thread (lxml stays in this one); findings are still made by `array`, in document
-        order."""
+        order. Only where a core is spare (`_spare_core`): else `array` reads each in turn."""
         arrays = {a.tag: a.kind for a in self.g.text_arrays if a.kind in (FLOAT, INT)}
-        if _WORKERS < 2 or not arrays or len(self.source.data) < 2 * _THREADED_TEXT:
+        if _WORKERS < 2 or not arrays or len(self.source.data) < 2 * _THREADED_TEXT or \
+                not _spare_core():
             return
         big = [(el, text, arrays[local(el.tag)])
                for el in root.iter(*(f"{{*}}{tag}" for tag in arrays))
@@ -678,7 +679,6 @@ _SHORT_FORM = {
 _INT_MIN, _INT_MAX = np.iinfo(np.int64).min, np.iinfo(np.int64).max
 _DIGITS_BLANKS = b"0123456789 \t\n\r"
 _SIGNED_BYTES = _DIGITS_BLANKS + b"+-"
-_DECIMAL_BYTES = _SIGNED_BYTES + b"."
 
 
 def _clamped(values: np.ndarray) -> bool:
@@ -686,10 +686,25 @@ def _clamped(values: np.ndarray) -> bool:
     return bool(len(values)) and (values.min() == _INT_MIN or values.max() == _INT_MAX)
 
 
-_WORKERS = min(2, os.cpu_count() or 1)      # threads reading long number texts, this one too
+# threads reading long number texts, this one too; numpy 1.26 only warns at a malformed
+# token in np.fromstring (an error in the main thread alone: textual.fromstring), so there
+# the texts are read in this thread
+_WORKERS = min(2, os.cpu_count() or 1) if np.lib.NumpyVersion(np.__version__) >= "2.0.0" \
+    else 1
 _THREADED_TEXT = 1 << 20                     # characters: a text from which it is read aside
 _TEXT_COST = {FLOAT: 2, INT: 1}              # time a character, about
 _FORM_KEPT = 1 << 12                         # characters: a text whose form Source.forms keeps
+
+
+def _spare_core() -> bool:
+    """Whether a second thread would find a core to itself: the system's load average
+    (where it has one) leaves one free. On a machine busy with other work the two threads'
+    hand-offs of the GIL wait on each other's preemption, and the read ahead measured a fifth
+    slower than one thread alone (a 1M-triangle COLLADA file, load average 4 on 2 cores)."""
+    try:
+        return os.getloadavg()[0] < (os.cpu_count() or 1) - 0.5
+    except (AttributeError, OSError):           # no load average (Windows): assume a core
+        return True
 
 
 def text_numbers(text: str, kind: str) -> tuple[np.ndarray | None, str | None]:
@@ -698,13 +713,15 @@ def text_numbers(text: str, kind: str) -> tuple[np.ndarray | None, str | None]:
     (unsigned integers within int64), "integers" (signed) or "decimals" ([+-]digits, a point
     anywhere, no exponent), else None. (None, None) where a token is malformed (or an integer
     past int64): the caller finds which. Digits and blanks alone: one np.fromstring
-    (`_digits_only`); integers: one np.fromstring once every token is [+-]digits; decimals,
-    with or without an exponent: read_decimals / read_numbers (numpy's integer parsing,
-    exact, faster than strtod). Touches no lxml object (a second thread may run it)."""
+    (`_digits_only`); integers: one np.fromstring once every token is [+-]digits; decimals:
+    read_decimals (numpy's integer parsing, exact, faster than strtod), which refuses any
+    other form (each token is then proved [+-]digits[.digits]); other numbers: read_numbers.
+    Touches no lxml object (a second thread may run it)."""
     values = _digits_only(text) if kind == INT else None
     if values is not None:
         return values, "digits"
-    raw = b" " + text.encode("utf-8")           # token_bounds wants a blank first
+    # token_bounds wants a blank first; one last spares it appending the last token's end
+    raw = b"".join((b" ", text.encode("utf-8"), b" "))
     buf = np.frombuffer(raw, np.uint8)
     starts, ends = token_bounds(buf)            # blanks: bytes to space, as XML's are
     if not len(starts):
@@ -712,12 +729,11 @@ def text_numbers(text: str, kind: str) -> tuple[np.ndarray | None, str | None]:
     if kind == INT:
         values = _signed(raw, buf, starts, ends)
         return (values, "integers") if values is not None else (None, None)
-    if not raw.translate(None, _DECIMAL_BYTES):   # no exponent, inf or nan: one form
-        values = read_decimals(raw, buf, starts, ends)
-        if values is None:
-            values = read_numbers(raw, buf, starts, ends)   # (tokens past 18 characters)
-        return (values, "decimals") if values is not None else (None, None)
-    # read_numbers leaves odd tokens to float(), which takes 1_0 (strtod does not)
+    values = read_decimals(raw, buf, starts, ends)   # every token [+-]digits[.digits]
+    if values is not None:
+        return values, "decimals"
+    # exponents, inf, nan, long spellings; read_numbers leaves odd tokens to float(), which
+    # takes 1_0 (strtod does not)
     values = read_numbers(raw, buf, starts, ends) if b"_" not in raw else None
     return values, None
 

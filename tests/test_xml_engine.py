@@ -383,6 +383,7 @@ def test_long_number_texts_read_ahead_in_a_second_thread_as_alone(monkeypatch):
             f'<vcount>{ints} 1.5</vcount>\n</doc>\n').encode()
     alone = parse(data)
     monkeypatch.setattr(xml, "_THREADED_TEXT", 1000)
+    monkeypatch.setattr(xml, "_spare_core", lambda: True)
     calls = []
     real = xml.text_numbers
     monkeypatch.setattr(xml, "text_numbers",
