@@ -700,7 +700,7 @@ def _spare_core() -> bool:
     """Whether a second thread would find a core to itself: the system's load average
     (where it has one) leaves one free. On a machine busy with other work the two threads'
     hand-offs of the GIL wait on each other's preemption, and the read ahead measured a fifth
-    slower than one thread alone (a 1M-triangle COLLADA file, load average 4 on 2 cores)."""
+    slower than one thread alone (55 MB of number texts, load average 4 on 2 cores)."""
     try:
         return os.getloadavg()[0] < (os.cpu_count() or 1) - 0.5
     except (AttributeError, OSError):           # no load average (Windows): assume a core
@@ -765,6 +765,8 @@ def _digits_only(text: str) -> np.ndarray | None:
         return None
     values = fromstring(raw, np.int64) if raw.strip() else np.zeros(0, np.int64)
     return None if values is None or _clamped(values) else values
+
+
 _EXPECTED = {FLOAT: "a number", INT: "an integer", BOOL: "true, false, 1 or 0"}
 
 
