@@ -384,3 +384,19 @@ def test_the_documents_tree_keeps_its_texts():
     again = api.parse(out, "collada")
     p = again["library_geometries"][0]["geometry"][0]["mesh"][0]["triangles"][0]["p"][0]["#text"]
     assert len(p) == 12000
+
+
+def test_the_texts_set_aside_leave_the_documents_tree_as_it_was():
+    """The tree validated is a copy whose long texts are empty, made without copying them
+    (schema._copy_without_texts): the document's own tree, its elements and their texts,
+    tails and lines, are the same objects and bytes after it."""
+    data = (b'<r xmlns="urn:x" xmlns:q="urn:q">\n  <a q:k="1" id="x">1 2 3</a>  tail\n'
+            b'  <b>4 5 6</b><!-- c -->\n  <a>7</a>t2\n</r>')
+    tree = etree.ElementTree(etree.fromstring(data))
+    before, kids = etree.tostring(tree), list(tree.getroot())
+    checked = schema_rule._copy_without_texts(tree, [kids[0], kids[1], kids[3]])
+    assert etree.tostring(tree) == before and list(tree.getroot()) == kids
+    assert etree.tostring(checked) == (
+        b'<r xmlns="urn:x" xmlns:q="urn:q">\n  <a q:k="1" id="x"/>  tail\n'
+        b'  <b/><!-- c -->\n  <a/>t2\n</r>')
+    assert [el.sourceline for el in checked.getroot().iter("{urn:x}a", "{urn:x}b")] == [2, 3, 4]

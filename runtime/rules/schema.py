@@ -346,9 +346,9 @@ class SchemaValid:
     def _aside(self, tree, source):
         """The tree to validate: `tree`, or a copy of it whose long list texts that are
         surely valid are emptied (an empty list is valid for these types: no length facet).
-        The document's own tree is never touched (its texts are what a structural edit
-        writes). The texts are found and checked in the source bytes where those are the
-        texts one for one, else read from the copy."""
+        The document's own tree is left as it was (its texts are what a structural edit
+        writes): `_copy_without_texts`. The texts are found and checked in the source bytes
+        where those are the texts one for one, else read from a copy."""
         if not self.lists:
             return tree
         namespace = etree.QName(tree.getroot()).namespace
@@ -356,15 +356,13 @@ class SchemaValid:
         picks = _long_texts(source, {n.encode(): k for n, k in item.items()}, self.aside_min)
         if picks is not None and not picks:
             return tree
-        checked = copy.deepcopy(tree)
         if picks is not None:                  # element numbers in document order
-            found = checked.xpath("(//*)[" + " or ".join(f"position()={k + 1}"
-                                                         for k in picks) + "]")
-            for el in found:
-                if etree.QName(el).namespace == namespace and local(el.tag) in item and \
-                        len(el) == 0:
-                    el.text = None
-            return checked
+            found = tree.xpath("(//*)[" + " or ".join(f"position()={k + 1}"
+                                                      for k in picks) + "]")
+            return _copy_without_texts(tree, [
+                el for el in found if etree.QName(el).namespace == namespace and
+                local(el.tag) in item and len(el) == 0])
+        checked = copy.deepcopy(tree)
         names = " or ".join(f"local-name()='{name}'" for name in item)
         for el in checked.xpath(f"//*[({names}) and namespace-uri()='{namespace or ''}' and "
                                 f"string-length(text()) >= {int(self.aside_min)}]"):
@@ -373,6 +371,26 @@ class SchemaValid:
                     lexically_valid(text.encode("ascii"), item[local(el.tag)]):
                 el.text = None
         return checked
+
+
+def _copy_without_texts(tree, elements: list):
+    """A copy of the tree whose `elements` (that hold text alone) are empty: each is swapped
+    for an empty stand-in (its tag, attributes, tail and line) while the tree is copied, then
+    put back. Neither its long text is copied nor the tree's own nodes edited: each element
+    goes back as it was (a CDATA section in it stays one), only moved out and in."""
+    swapped = []
+    try:
+        for el in elements:
+            if el.getparent() is None:          # the root: its text stays, for the validator
+                continue
+            stand_in = el.makeelement(el.tag, el.attrib, el.nsmap)
+            stand_in.tail, stand_in.sourceline = el.tail, el.sourceline
+            el.getparent().replace(el, stand_in)
+            swapped.append((el, stand_in))
+        return copy.deepcopy(tree)
+    finally:
+        for el, stand_in in reversed(swapped):
+            stand_in.getparent().replace(stand_in, el)
 
 
 def _long_texts(source, names: dict, least: int) -> list | None:
