@@ -120,8 +120,8 @@ def owners(starts: np.ndarray, marks: np.ndarray) -> np.ndarray | None:
     """For each of the sorted positions `marks`, the index of the last of the sorted
     `starts` at or before it (its token); None where a mark comes before every start or
     two marks share a token. One stable sort of the two runs side by side (timsort merges
-    them in a linear pass: a few times faster than a binary search of each mark, whose
-    probes miss the cache): a mark's token is the start just before it in that order."""
+    them in a linear pass: faster than a binary search of each mark, whose probes miss the
+    cache; 23 ms against 33 for 1.5M points): a mark's token is the start just before it."""
     if not len(marks):
         return np.zeros(0, np.int64)
     order = np.argsort(np.concatenate([starts, marks]), kind="stable")

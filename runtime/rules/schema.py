@@ -377,7 +377,7 @@ def _copy_without_texts(tree, elements: list):
     """A copy of the tree whose `elements` (that hold text alone) are empty: each is swapped
     for an empty stand-in (its tag, attributes, tail and line) while the tree is copied, then
     put back. Neither its long text is copied nor the tree's own nodes edited: each element
-    goes back as it was (a CDATA section in it stays one), only moved out and in."""
+    goes back as it was (the same node, text and tail, only moved out and in)."""
     swapped = []
     try:
         for el in elements:
