@@ -37,12 +37,13 @@ from __future__ import annotations
 import copy
 import gc
 import itertools
+import os
 import re
 import secrets
 from dataclasses import dataclass, replace
 from functools import lru_cache, partial
 from importlib import resources
-from typing import Any, Callable
+from typing import Callable
 
 import numpy as np
 from lxml import etree
@@ -50,7 +51,8 @@ from lxml import etree
 from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import FROZEN, Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
-from modelgram.runtime.textual import fromstring, read_decimals, read_numbers, spell, token_bounds
+from modelgram.runtime.textual import fromstring, read_decimals, read_numbers, spell, \
+    token_bounds
 
 FLOAT, INT, STRING = "float", "int", "string"
 ORDER = "#order"                          # an element's children's tags, where they interleave
@@ -339,6 +341,7 @@ class _Reader:
         self._names = _AttributeKeys()
         self._record_tags: dict[str, dict] = {}    # tag -> {qualified record tag: record}
         self._later: list = []                     # few records read together (_read_later)
+        self.prefetched: dict = {}                 # element -> text_numbers of its text
 
     def step(self, tag: str) -> str:
         return "/".join(f"m:{t}" if self.ns else t for t in tag.split("/"))
@@ -686,11 +689,38 @@ class _Reader:
 
     # -- text arrays ----------------------------------------------------------------------
 
+    def prefetch(self, root) -> None:
+        """Long number texts (1M characters or more, two of them at least) converted ahead
+        by `text_numbers`, in two lanes of about equal work: one in a second thread, one in
+        this (numpy's bulk steps release the GIL), for `array` to take. Only the texts go to
+        the thread (lxml stays in this one); findings are still made by `array`, in document
+        order. Only where a core is spare (`_spare_core`): else `array` reads each in turn."""
+        arrays = {a.tag: a.kind for a in self.g.text_arrays if a.kind in (FLOAT, INT)}
+        if _WORKERS < 2 or not arrays or len(self.source.data) < 2 * _THREADED_TEXT or \
+                not _spare_core():
+            return
+        big = [(el, text, arrays[local(el.tag)])
+               for el in root.iter(*(f"{{*}}{tag}" for tag in arrays))
+               if len(text := el.text or "") >= _THREADED_TEXT]
+        if len(big) < 2:
+            return
+        lanes, work = ([], []), [0, 0]       # the longest first, each to the lighter lane
+        for item in sorted(big, key=lambda b: -len(b[1]) * _TEXT_COST[b[2]]):
+            k = int(work[1] < work[0])
+            lanes[k].append(item)
+            work[k] += len(item[1]) * _TEXT_COST[item[2]]
+
+        def convert(lane):
+            return [(el, text_numbers(text, kind)) for el, text, kind in lane]
+        from concurrent.futures import ThreadPoolExecutor
+        with ThreadPoolExecutor(1) as pool:
+            other = pool.submit(convert, lanes[1])
+            self.prefetched = dict(convert(lanes[0]) + other.result())
+
     def array(self, el, a: TextArray, ptr: str) -> np.ndarray:
-        """The element's text as an array: decimals by read_decimals (exact, and faster than
-        strtod), other numbers by one np.fromstring over the text (its token count must
-        match: strtod then read every token whole), true/false and names by one split.
-        Malformed tokens are found token by token, only when there are some."""
+        """The element's text as an array: numbers by `text_numbers` (or as `prefetch`
+        read them), true/false and names by one split. Malformed tokens are found token by
+        token, only when there are some."""
         text = el.text or ""
         if a.kind in (FLOAT, INT) and len(text) <= _SHORT_TEXT and \
                 _SHORT_FORM[a.kind].fullmatch(text):  # a few plain numbers: one call each
@@ -699,16 +729,12 @@ class _Reader:
             self._array_count(el, a, len(values), ptr)
             return values
         if a.kind in (FLOAT, INT):
-            raw = b" " + text.encode("utf-8")     # token_bounds wants a blank first
-            buf = np.frombuffer(raw, np.uint8)
-            starts, ends = token_bounds(buf)       # blanks: bytes to space, as XML's are
-            values = read_decimals(raw, buf, starts, ends) if a.kind == FLOAT else None
+            values, form = self.prefetched.pop(el) if el in self.prefetched else \
+                text_numbers(text, a.kind)
             if values is None:
-                values = fromstring(raw, a.dtype) if len(starts) else np.zeros(0, a.dtype)
-            if values is None or len(values) != len(starts) or (
-                    a.kind == INT and len(values) and (values.min() == _INT_MIN or
-                                                       values.max() == _INT_MAX)):
-                values = self._array_tokens(el, a, text, ptr)    # (numpy clamps ints)
+                values = self._array_tokens(el, a, text, ptr)
+            elif form is not None and len(text) >= _FORM_KEPT:
+                self.source.forms[el] = form
         else:
             values = tokens = np.array(_XML_TOKEN.findall(text), dtype=str)
             if a.kind == BOOL:
@@ -768,6 +794,96 @@ _SHORT_FORM = {
     INT: re.compile(r"[ \t\r\n]*(?:[+-]?[0-9]{1,18}(?:[ \t\r\n]+|\Z))*"),
 }
 _INT_MIN, _INT_MAX = np.iinfo(np.int64).min, np.iinfo(np.int64).max
+_DIGITS_BLANKS = b"0123456789 \t\n\r"
+_SIGNED_BYTES = _DIGITS_BLANKS + b"+-"
+
+
+def _clamped(values: np.ndarray) -> bool:
+    """Whether an integer read may have been clamped by numpy (a value past int64)."""
+    return bool(len(values)) and (values.min() == _INT_MIN or values.max() == _INT_MAX)
+
+
+# threads reading long number texts, this one too; numpy 1.26 only warns at a malformed
+# token in np.fromstring (an error in the main thread alone: textual.fromstring), so there
+# the texts are read in this thread
+_WORKERS = min(2, os.cpu_count() or 1) if np.lib.NumpyVersion(np.__version__) >= "2.0.0" \
+    else 1
+_THREADED_TEXT = 1 << 20                     # characters: a text from which it is read aside
+_TEXT_COST = {FLOAT: 2, INT: 1}              # time a character, about
+_FORM_KEPT = 1 << 12                         # characters: a text whose form Source.forms keeps
+
+
+def _spare_core() -> bool:
+    """Whether a second thread would find a core to itself: the system's load average
+    (where it has one) leaves one free. On a machine busy with other work the two threads'
+    hand-offs of the GIL wait on each other's preemption, and the read ahead measured a fifth
+    slower than one thread alone (55 MB of number texts, load average 4 on 2 cores)."""
+    try:
+        return os.getloadavg()[0] < (os.cpu_count() or 1) - 0.5
+    except (AttributeError, OSError):           # no load average (Windows): assume a core
+        return True
+
+
+def text_numbers(text: str, kind: str) -> tuple[np.ndarray | None, str | None]:
+    """A text's whitespace-separated numbers, float64 (FLOAT) or int64 (INT), exactly as
+    strtod and strtoll read them, and the form every token is known to have: "digits"
+    (unsigned integers within int64), "integers" (signed) or "decimals" ([+-]digits, a point
+    anywhere, no exponent), else None. (None, None) where a token is malformed (or an integer
+    past int64): the caller finds which. Digits and blanks alone: one np.fromstring
+    (`_digits_only`); integers: one np.fromstring once every token is [+-]digits; decimals:
+    read_decimals (numpy's integer parsing, exact, faster than strtod), which refuses any
+    other form (each token is then proved [+-]digits[.digits]); other numbers: read_numbers.
+    Touches no lxml object (a second thread may run it)."""
+    values = _digits_only(text) if kind == INT else None
+    if values is not None:
+        return values, "digits"
+    # token_bounds wants a blank first; one last spares it appending the last token's end
+    raw = b"".join((b" ", text.encode("utf-8"), b" "))
+    buf = np.frombuffer(raw, np.uint8)
+    starts, ends = token_bounds(buf)            # blanks: bytes to space, as XML's are
+    if not len(starts):
+        return np.zeros(0, np.float64 if kind == FLOAT else np.int64), "digits"
+    if kind == INT:
+        values = _signed(raw, buf, starts, ends)
+        return (values, "integers") if values is not None else (None, None)
+    values = read_decimals(raw, buf, starts, ends)   # every token [+-]digits[.digits]
+    if values is not None:
+        return values, "decimals"
+    # exponents, inf, nan, long spellings; read_numbers leaves odd tokens to float(), which
+    # takes 1_0 (strtod does not)
+    values = read_numbers(raw, buf, starts, ends) if b"_" not in raw else None
+    return values, None
+
+
+def _signed(raw: bytes, buf: np.ndarray, starts: np.ndarray, ends: np.ndarray
+            ) -> np.ndarray | None:
+    """The integers of a text whose every token is [+-]digits (one np.fromstring, each token
+    then read whole), None for any other (or a value past int64)."""
+    if raw.translate(None, _SIGNED_BYTES):
+        return None
+    first = buf[starts]
+    signed = (first == 45) | (first == 43)
+    if int(np.count_nonzero(signed)) != raw.count(b"-") + raw.count(b"+") or \
+            ((ends - starts)[signed] < 2).any():
+        return None                             # a sign inside a token, or a lone sign
+    values = fromstring(raw, np.int64)
+    if values is None or len(values) != len(starts) or _clamped(values):
+        return None                             # (numpy clamps integers past int64)
+    return values
+
+
+def _digits_only(text: str) -> np.ndarray | None:
+    """The integers of a text of digits and XML blanks alone, by one np.fromstring: each
+    token is then one unsigned integer, so the values are the tokens one for one (no token
+    bounds needed to count them); None for any other text (signs included) or a clamped
+    value, which the general read then takes."""
+    raw = text.encode("utf-8")
+    if raw.translate(None, _DIGITS_BLANKS):
+        return None
+    values = fromstring(raw, np.int64) if raw.strip() else np.zeros(0, np.int64)
+    return None if values is None or _clamped(values) else values
+
+
 _EXPECTED = {FLOAT: "a number", INT: "an integer", BOOL: "true, false, 1 or 0"}
 
 
@@ -1319,6 +1435,7 @@ class Source:
         self._tags = None
         self.runs: dict = {}       # (parent, record tag) -> (pattern, keys): runs _Scan read
         self.cuts: dict = {}       # (parent, record tag) -> records of runs cut out before the parse
+        self.forms: dict = {}      # element -> the form of its long number text (text_numbers)
 
     def line_start(self, line: int) -> int:
         if self._lines is None:
@@ -1370,6 +1487,16 @@ class Source:
                 if len(starts) == elements:
                     self._tags = starts
         return self._tags if len(self._tags) else None
+
+    def forms_at(self) -> dict:
+        """The forms of the long number texts read (text_numbers: "digits", "integers",
+        "decimals"), by where their element's start tag starts; empty where the bytes
+        cannot be scanned."""
+        tags = self.tags() if self.forms else None
+        if tags is None:
+            return {}
+        return {int(tags[int(el.xpath("count(preceding::*) + count(ancestor::*)"))]): form
+                for el, form in self.forms.items()}
 
     def tag(self, start: int) -> tuple[int, int]:
         """(start, end) of the start tag at `start`."""
@@ -1437,6 +1564,7 @@ def _parse(grammar: XmlGrammar, data: bytes, fmt_id: str, lossless: bool) -> Doc
     grammar = _root_namespace(grammar, root)
     source = Source(data, tree)
     reader = _Reader(grammar, source)
+    reader.prefetch(root)
     values = reader.element(root, "")
     doc = Document(fmt_id, values)
     doc.meta.update(source=None, findings=doctype_findings(tree, data) + reader.findings,

@@ -207,6 +207,28 @@ def test_lexical_forms_are_a_subset_of_libxml2s():
                 assert xsd.validate(etree.fromstring(f"<a>{t} 1</a>".encode())), (item, t)
 
 
+def test_the_forms_the_read_finds_are_a_subset_of_libxml2s():
+    """A number text the XML engine's read gives a form (xml.text_numbers: digits,
+    integers, decimals) is valid for every item type the schema rule then takes it for
+    (schema._PROVEN), without lexically_valid: libxml2 accepts it."""
+    from modelgram.runtime import xml
+    tokens = ODD_FLOATS + ODD_INTS + ["1", "-1.5", ".5", "5.", "+3", "-.5", "+7.", "0" * 30,
+                                      "-" + "9" * 18, "1." + "0" * 30, "9223372036854775806"]
+    schemas = {item: etree.XMLSchema(etree.fromstring(
+        '<xs:schema xmlns:xs="http://www.w3.org/2001/XMLSchema"><xs:simpleType name="L">'
+        f'<xs:list itemType="{item}"/></xs:simpleType><xs:element name="a" type="L"/>'
+        '</xs:schema>')) for item in ("xs:double", "xs:long", "xs:unsignedLong")}
+    seen = set()
+    for t in tokens:
+        for kind in (xml.FLOAT, xml.INT):
+            _, form = xml.text_numbers(f" {t} 1 ", kind)
+            seen.add(form)
+            for item in schema_rule._PROVEN.get(form, ()):
+                assert schemas[item].validate(etree.fromstring(f"<a>{t} 1</a>".encode())), \
+                    (t, kind, form, item)
+    assert seen >= {"digits", "integers", "decimals", None}
+
+
 def test_the_set_aside_elements_are_typed_so_everywhere():
     """Every declaration of each element the rule sets aside, in both official schemas, is a
     list of the item type the rule checks (through the named types and extensions)."""
@@ -362,3 +384,19 @@ def test_the_documents_tree_keeps_its_texts():
     again = api.parse(out, "collada")
     p = again["library_geometries"][0]["geometry"][0]["mesh"][0]["triangles"][0]["p"][0]["#text"]
     assert len(p) == 12000
+
+
+def test_the_texts_set_aside_leave_the_documents_tree_as_it_was():
+    """The tree validated is a copy whose long texts are empty, made without copying them
+    (schema._copy_without_texts): the document's own tree, its elements and their texts,
+    tails and lines, are the same objects and bytes after it."""
+    data = (b'<r xmlns="urn:x" xmlns:q="urn:q">\n  <a q:k="1" id="x">1 2 3</a>  tail\n'
+            b'  <b>4 5 6</b><!-- c -->\n  <a>7</a>t2\n</r>')
+    tree = etree.ElementTree(etree.fromstring(data))
+    before, kids = etree.tostring(tree), list(tree.getroot())
+    checked = schema_rule._copy_without_texts(tree, [kids[0], kids[1], kids[3]])
+    assert etree.tostring(tree) == before and list(tree.getroot()) == kids
+    assert etree.tostring(checked) == (
+        b'<r xmlns="urn:x" xmlns:q="urn:q">\n  <a q:k="1" id="x"/>  tail\n'
+        b'  <b/><!-- c -->\n  <a/>t2\n</r>')
+    assert [el.sourceline for el in checked.getroot().iter("{urn:x}a", "{urn:x}b")] == [2, 3, 4]

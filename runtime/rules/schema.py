@@ -346,9 +346,9 @@ class SchemaValid:
     def _aside(self, tree, source):
         """The tree to validate: `tree`, or a copy of it whose long list texts that are
         surely valid are emptied (an empty list is valid for these types: no length facet).
-        The document's own tree is never touched (its texts are what a structural edit
-        writes). The texts are found and checked in the source bytes where those are the
-        texts one for one, else read from the copy."""
+        The document's own tree is left as it was (its texts are what a structural edit
+        writes): `_copy_without_texts`. The texts are found and checked in the source bytes
+        where those are the texts one for one, else read from a copy."""
         if not self.lists:
             return tree
         namespace = etree.QName(tree.getroot()).namespace
@@ -356,15 +356,13 @@ class SchemaValid:
         picks = _long_texts(source, {n.encode(): k for n, k in item.items()}, self.aside_min)
         if picks is not None and not picks:
             return tree
-        checked = copy.deepcopy(tree)
         if picks is not None:                  # element numbers in document order
-            found = checked.xpath("(//*)[" + " or ".join(f"position()={k + 1}"
-                                                         for k in picks) + "]")
-            for el in found:
-                if etree.QName(el).namespace == namespace and local(el.tag) in item and \
-                        len(el) == 0:
-                    el.text = None
-            return checked
+            found = tree.xpath("(//*)[" + " or ".join(f"position()={k + 1}"
+                                                      for k in picks) + "]")
+            return _copy_without_texts(tree, [
+                el for el in found if etree.QName(el).namespace == namespace and
+                local(el.tag) in item and len(el) == 0])
+        checked = copy.deepcopy(tree)
         names = " or ".join(f"local-name()='{name}'" for name in item)
         for el in checked.xpath(f"//*[({names}) and namespace-uri()='{namespace or ''}' and "
                                 f"string-length(text()) >= {int(self.aside_min)}]"):
@@ -375,15 +373,37 @@ class SchemaValid:
         return checked
 
 
+def _copy_without_texts(tree, elements: list):
+    """A copy of the tree whose `elements` (that hold text alone) are empty: each is swapped
+    for an empty stand-in (its tag, attributes, tail and line) while the tree is copied, then
+    put back. Neither its long text is copied nor the tree's own nodes edited: each element
+    goes back as it was (the same node, text and tail, only moved out and in)."""
+    swapped = []
+    try:
+        for el in elements:
+            if el.getparent() is None:          # the root: its text stays, for the validator
+                continue
+            stand_in = el.makeelement(el.tag, el.attrib, el.nsmap)
+            stand_in.tail, stand_in.sourceline = el.tail, el.sourceline
+            el.getparent().replace(el, stand_in)
+            swapped.append((el, stand_in))
+        return copy.deepcopy(tree)
+    finally:
+        for el, stand_in in reversed(swapped):
+            stand_in.getparent().replace(stand_in, el)
+
+
 def _long_texts(source, names: dict, least: int) -> list | None:
     """The document-order numbers of the elements named in `names` whose text, at least
     `least` bytes running from their start tag to their end tag, is surely valid for their
-    item type (lexically_valid over the source bytes); None where the source bytes cannot
-    be scanned (an encoding not ASCII-compatible): the caller reads the texts instead."""
+    item type (the form the read found in it, else lexically_valid over the source bytes);
+    None where the source bytes cannot be scanned (an encoding not ASCII-compatible): the
+    caller reads the texts instead."""
     tags = source.tags()
     if tags is None:
         return None
     data = source.data
+    forms = source.forms_at()       # texts the read proved of a form: not checked again
     lt = np.flatnonzero(np.frombuffer(data, np.uint8) == 60)
     picks = []
     for i in np.flatnonzero(np.diff(lt) > least).tolist():
@@ -396,9 +416,16 @@ def _long_texts(source, names: dict, least: int) -> list | None:
             continue
         name = _TAG_NAME.match(data, start).group(1).rpartition(b":")[2]
         kind = names.get(name)
-        if kind is not None and lexically_valid(data[end:stop], kind):
+        if kind is not None and (kind in _PROVEN.get(forms.get(start), ()) or
+                                 lexically_valid(data[end:stop], kind)):
             picks.append(k)
     return picks
+
+
+# the item types a number text of each form the read found (Source.forms) surely is:
+# digits within int64, [+-]digits within int64, [+-]digits with a point somewhere
+_PROVEN = {"digits": ("xs:double", "xs:long", "xs:unsignedLong"),
+           "integers": ("xs:double", "xs:long"), "decimals": ("xs:double",)}
 
 
 _TAG_NAME = re.compile(rb"<([^\s/>]+)")

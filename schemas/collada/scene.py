@@ -88,8 +88,11 @@ def source_columns(ids: dict, uri) -> np.ndarray | None:
     # elements past the array are NaN whatever the count says: make no more of them than it
     # holds (a count of 10^9 in a hostile file allocates nothing)
     count = min(count, max(0, -(-(len(values) - offset) // stride)))
-    at = offset + np.arange(count, dtype=np.int64)[:, None] * stride + places[None, :]
     values = values.astype(np.float64, copy=False)
+    if offset == 0 and len(places) == stride and count * stride <= len(values) and \
+            (places == np.arange(stride)).all():
+        return values[:count * stride].reshape(count, stride)   # every param, packed: a view
+    at = offset + np.arange(count, dtype=np.int64)[:, None] * stride + places[None, :]
     inside = (at >= 0) & (at < len(values))
     return np.where(inside, values[np.clip(at, 0, max(len(values) - 1, 0))] if len(values)
                     else np.nan, np.nan)
@@ -218,7 +221,8 @@ def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
             meta["unsupported"] = [f"{failed} polygons' holes (<ph>/<h>) left out: "
                                    "their polygons are read without them"]
     lists = [a[:len(a) - len(a) % k] for a in lists]
-    flat = np.concatenate(lists) if lists else np.zeros(0, np.int64)
+    flat = (lists[0] if len(lists) == 1 else np.concatenate(lists)) if lists else \
+        np.zeros(0, np.int64)
     index = flat.reshape(-1, k)
     per_list = np.array([len(a) // k for a in lists], np.int64)
     if tag == "triangles":
@@ -277,10 +281,13 @@ def primitive_mesh(ids: dict, tag: str, d: dict, name: str) -> Mesh:
         if values is None:
             continue
         at = src[:, inp.offset] if len(src) else np.zeros(0, np.int64)
-        bad = (at < 0) | (at >= len(values))
-        got = values[np.clip(at, 0, max(len(values) - 1, 0))] if len(values) else \
-            np.full((len(at), values.shape[1]), np.nan)
-        got[bad] = np.nan
+        if len(at) and 0 <= at.min() and at.max() < len(values):
+            got = values[at]                            # every index inside: one gather
+        else:
+            bad = (at < 0) | (at >= len(values))
+            got = values[np.clip(at, 0, max(len(values) - 1, 0))] if len(values) else \
+                np.full((len(at), values.shape[1]), np.nan)
+            got[bad] = np.nan
         _assign(mesh, inp, got, sets)
     if sets:
         mesh.metadata["collada_sets"] = sets
