@@ -208,12 +208,24 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
         near = ~other[kept]
         values = scaled(m[:len(kept)][near], exponent[near], arr[starts[kept[near]]] == 45)
         out[kept[near]] = values
+    values = _odd_tokens(region, starts[other], ends[other])
+    if values is None:
+        return None
+    out[other] = values
+    return out
+
+
+def _odd_tokens(region: bytes, starts: np.ndarray, ends: np.ndarray) -> np.ndarray | None:
+    """The tokens [starts, ends) of `region` read one by one by np.array(tokens, float64)
+    (strtod's double); None where one is malformed. Python's float() and numpy take digit
+    groups ('1_0' as 10), which strtod and the formats do not: such a token is malformed."""
+    tokens = [region[a:z] for a, z in zip(starts.tolist(), ends.tolist())]
+    if any(b"_" in t for t in tokens):
+        return None
     try:
-        out[other] = np.array([region[a:z] for a, z in zip(starts[other].tolist(),
-                                                           ends[other].tolist())], np.float64)
+        return np.array(tokens, np.float64)
     except (ValueError, OverflowError):
         return None
-    return out
 
 
 _FEW_OTHERS = 8            # tokens per one read alone: fewer such tokens take _with_others
@@ -230,10 +242,10 @@ def _with_others(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
         return read_decimals(region, arr, starts, ends)
     out = np.empty(len(starts), np.float64)
     a, z = starts[other], ends[other]
-    try:
-        out[other] = np.array([region[i:j] for i, j in zip(a.tolist(), z.tolist())], np.float64)
-    except (ValueError, OverflowError):
+    values = _odd_tokens(region, a, z)
+    if values is None:
         return None
+    out[other] = values
     plain = ~other
     if plain.any():
         blanked = arr.copy()
@@ -320,12 +332,31 @@ def fromstring(region, dtype) -> np.ndarray | None:
     filters are global state, so only the main thread turns that warning into an error)."""
     try:
         if threading.current_thread() is not threading.main_thread():
-            return np.fromstring(region, dtype=dtype, sep=" ")
+            out = np.fromstring(region, dtype=dtype, sep=" ")
+            return out if _last_token_whole(region, dtype) else None
         with warnings.catch_warnings():
             warnings.simplefilter("error", DeprecationWarning)
             return np.fromstring(region, dtype=dtype, sep=" ")
     except (ValueError, DeprecationWarning):
         return None
+
+
+def _last_token_whole(region, dtype) -> bool:
+    """Whether the last token of a buffer is one number: numpy 1.26's prefix of a bad token
+    ("1 2x" as 1, 2) has the count of the tokens when the bad one is last."""
+    tail = region[-256:]
+    tail = tail.tobytes() if isinstance(tail, np.ndarray) else tail
+    tail = bytes(tail) if isinstance(tail, (bytearray, memoryview)) else tail
+    parts = tail.rsplit(None, 1)
+    token = parts[-1] if parts else tail[:0]
+    if ("_" if isinstance(token, str) else b"_") in token:    # Python's digit groups
+        return False
+    try:
+        if token:
+            (float if np.dtype(dtype).kind == "f" else int)(token)
+    except ValueError:
+        return False
+    return True
 
 
 # ---------------------------------------------------------------------------------------------

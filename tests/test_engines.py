@@ -196,6 +196,18 @@ def test_numbers_with_malformed_exponents_are_refused():
         assert read_numbers(text, buf, *token_bounds(buf)) is None, bad
 
 
+def test_numbers_with_digit_groups_are_refused():
+    """Python's float() and numpy read '1_0' as 10; strtod, the formats and their tools do not.
+    With few odd tokens and with many (each path of read_numbers), and in read_separated."""
+    import numpy as np
+    from modelgram.runtime.textual import read_numbers, read_separated, token_bounds
+    for text in [b" 1 1_0 2", b" 1e1_0 2", b" nan 1_0", b" " + b" ".join([b"1e1"] * 40 + [b"1_0"])]:
+        buf = np.frombuffer(text, np.uint8)
+        assert read_numbers(text, buf, *token_bounds(buf)) is None, text
+    assert read_separated(b"1,1_0,2", True) is None
+    assert read_separated(b"1,1_0e1," * 3000 + b"2", True) is None      # chunked, exponents
+
+
 @settings(deadline=None, max_examples=200, derandomize=True)
 @given(st.lists(st.integers(0, 60), max_size=30, unique=True),
        st.lists(st.integers(0, 60), max_size=30, unique=True))
@@ -211,3 +223,21 @@ def test_each_mark_is_owned_by_the_last_start_before_it(starts, marks):
         assert got is None
     else:
         assert got is not None and got.tolist() == want.tolist()
+
+
+def test_numbers_read_in_a_helper_thread_refuse_a_bad_last_token():
+    """Off the main thread numpy 1.26's fromstring only warns on a bad token and gives the
+    numbers before it: a bad last token ("1 2x") had the token count and read as 1, 2."""
+    import threading
+    import numpy as np
+    from modelgram.runtime.textual import fromstring
+    got = {}
+
+    def read():
+        for text in (b"1 2x", "1 2x", b"1 1_0", b"1 2 3"):
+            got[text] = fromstring(text, np.float64)
+    worker = threading.Thread(target=read)
+    worker.start()
+    worker.join()
+    assert got[b"1 2x"] is None and got["1 2x"] is None and got[b"1 1_0"] is None
+    assert got[b"1 2 3"].tolist() == [1, 2, 3]
