@@ -293,8 +293,14 @@ def test_fuzz_regression(path):
     expected = json.loads(path.with_suffix(".json").read_text())["findings"]
     report = modelgram.validate(path)
     assert [{"code": f.code, "path": f.path, "offset": f.offset} for f in report.findings] == expected
-    result = campaign.run(path, mutations=100, truncations="all", seed=7, scene=True)
+    # every cut of a small input; a larger one's every block edge (and a byte either side) and
+    # random others: all 26,688 cuts of the 26 KB FBX took 100 s, a tenth of the suite
+    cuts = "all" if path.stat().st_size <= ALL_CUTS_UP_TO else 3000
+    result = campaign.run(path, mutations=100, truncations=cuts, seed=7, scene=True)
     assert result.ok, result.to_text()
+
+
+ALL_CUTS_UP_TO = 8192      # bytes
 
 
 @pytest.mark.parametrize("golden", ["golden_md4", "golden_mdr", "golden_mdr_compressed"])
