@@ -35,7 +35,7 @@ from modelgram.runtime.document import Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
 from modelgram.runtime.textual import (
     DECIMAL, align, cut, format_ten_places, fromstring, read_decimals, read_separated, scaled,
-    token_bounds,
+    span_indices, token_bounds,
 )
 
 INT, FLOAT, STRING, NAME = "int", "float", "string", "name"
@@ -1449,13 +1449,11 @@ class _Scan:
         view = np.frombuffer(buf, np.uint8)
         if blanked:
             spans = np.array(blanked, np.int64)
-            _fill(view, spans[:, 0], spans[:, 1], 32)
+            view[span_indices(spans[:, 0], spans[:, 1] - spans[:, 0])] = 32
         words = word & ~numeric
         if words.any():
             a, z = self.starts[words], self.ends[words]
-            lengths = z - a
-            view[np.repeat(a - np.cumsum(lengths) + lengths, lengths)
-                 + np.arange(int(lengths.sum()))] = 32
+            view[span_indices(a, z - a)] = 32
         starts, ends = self.starts[numeric], self.ends[numeric]
         places, pointed = _places(buf, view, starts, ends)
         first = self._first[numeric]
@@ -1531,13 +1529,6 @@ class _Scan:
         if kind not in (INT, FLOAT) or (k < 0).any() or (kind == INT and not self.integral[k].all()):
             raise _Decline
         return self.integers[k] if kind == INT else self.floats[k]
-
-
-def _fill(arr: np.ndarray, starts: np.ndarray, ends: np.ndarray, value) -> None:
-    """arr[a:z] = value for every span [a, z) of starts and ends (few, short spans)."""
-    lengths = ends - starts
-    arr[np.repeat(starts - np.cumsum(lengths) + lengths, lengths)
-        + np.arange(int(lengths.sum()))] = value
 
 
 def _places(buf: bytearray, view: np.ndarray, starts, ends) -> tuple[np.ndarray, np.ndarray]:
@@ -1798,8 +1789,7 @@ def _scan_repeat(e: Repeat, s: _Scan, later: list | None = None) -> list:
             if (ends < at + head).any() or (s.kinds[ends] != _PUNCT).any():
                 raise _Decline
             lengths = ends - at - head
-            flat = np.repeat(at + head - np.cumsum(lengths) + lengths, lengths) + \
-                np.arange(int(lengths.sum()))
+            flat = span_indices(at + head, lengths)
             cells = s.cells(flat, x.kind)
             if (lengths == lengths[0]).all():           # as long as each other: rows of one
                 columns.append(list(cells.reshape(n, int(lengths[0]))))

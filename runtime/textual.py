@@ -148,6 +148,11 @@ def scaled(m: np.ndarray, exponent: np.ndarray, negative: np.ndarray) -> np.ndar
     return out
 
 
+def span_indices(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Every index of the spans [start, start + length), span after span, in one gather."""
+    return np.repeat(starts - np.cumsum(lengths) + lengths, lengths) + np.arange(int(lengths.sum()))
+
+
 def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.ndarray
                  ) -> np.ndarray | None:
     """read_decimals, where tokens may also carry an exponent ([eE][+-]digits: mantissa and
@@ -179,9 +184,7 @@ def read_numbers(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
     if plain.any():
         blanked = arr.copy()
         a, z = starts[other], ends[other]
-        lengths = z - a
-        at = np.repeat(a - np.cumsum(lengths) + lengths, lengths) + np.arange(int(lengths.sum()))
-        blanked[at] = 32
+        blanked[span_indices(a, z - a)] = 32
         blanked[e_at] = 32                  # mantissa and exponent: two tokens
         kept = np.flatnonzero(plain)
         token_starts = np.concatenate([starts[kept], e_at + 1])
@@ -249,9 +252,7 @@ def _with_others(region: bytes, arr: np.ndarray, starts: np.ndarray, ends: np.nd
     plain = ~other
     if plain.any():
         blanked = arr.copy()
-        lengths = z - a
-        blanked[np.repeat(a - np.cumsum(lengths) + lengths, lengths) +
-                np.arange(int(lengths.sum()))] = 32
+        blanked[span_indices(a, z - a)] = 32
         values = read_decimals(blanked.tobytes(), blanked, starts[plain], ends[plain])
         if values is None:
             return None

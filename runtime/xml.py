@@ -51,8 +51,8 @@ from lxml import etree
 from modelgram.runtime.catalogue import code
 from modelgram.runtime.document import FROZEN, Document, same_value
 from modelgram.runtime.errors import BuildError, ParseError
-from modelgram.runtime.textual import fromstring, read_decimals, read_numbers, spell, \
-    token_bounds
+from modelgram.runtime.textual import fromstring, read_decimals, read_numbers, span_indices, \
+    spell, token_bounds
 
 FLOAT, INT, STRING = "float", "int", "string"
 ORDER = "#order"                          # an element's children's tags, where they interleave
@@ -1857,7 +1857,7 @@ def _run_numbers(f: _Quoted, runs: list) -> list | None:
     q = f.quotes
     sizes = np.array([r.n * len(r.keys) for r in runs])
     firsts = np.array([r.pair for r in runs])
-    pairs = np.repeat(firsts - np.cumsum(sizes) + sizes, sizes) + np.arange(int(sizes.sum()))
+    pairs = span_indices(firsts, sizes)
     starts, ends = q[2 * pairs] + 1, q[2 * pairs + 1]
     del pairs
     lengths = ends - starts
